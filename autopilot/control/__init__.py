@@ -1,0 +1,1 @@
+"""Controllers: pure objects (gains in, command out)."""

@@ -1,0 +1,706 @@
+"""The multicopter flight stack: arming, modes, mission execution, the control cascade and
+the mixer. It sees sensor samples and GCS requests only; it never sees truth or sockets.
+
+Command methods return (MAV_RESULT, text): the MAVLink command service sends the result in
+COMMAND_ACK and the text (if any) as a STATUSTEXT."""
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+from autopilot import mission as mi
+from autopilot import modes as md
+from autopilot.airframe import RotorLayout
+from autopilot.control.attitude import AttitudeController, AttitudeGains
+from autopilot.control.pid import PidGains
+from autopilot.control.position import PositionController, PositionGains
+from autopilot.estimation import Estimate, Estimator
+from autopilot.frames import geodetic_to_ne, ned_to_geodetic, wrap_pi
+from autopilot.hal import BaroSample, BatterySample, GpsSample, ImuSample, MagSample
+from autopilot.mixer import Mixer
+from autopilot.params import ParamStore
+
+# MAV_RESULT
+ACCEPTED, TEMPORARILY_REJECTED, DENIED, UNSUPPORTED, FAILED = 0, 1, 2, 3, 4
+# MAV_SEVERITY
+EMERGENCY, ALERT, CRITICAL, ERROR, WARNING, NOTICE, INFO, DEBUG = range(8)
+FORCE_MAGIC = 21196
+LAND_DETECT_S = 1.0
+MAX_MISSION_ITEMS = 700
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something the GCS should hear about: STATUSTEXT, MISSION_ITEM_REACHED, MISSION_CURRENT."""
+    kind: str
+    severity: int = INFO
+    text: str = ""
+    seq: int = -1
+
+
+class Copter:
+    """One multicopter autopilot. Feed samples, call `update` at the control rate."""
+
+    def __init__(self, params: ParamStore, layout: RotorLayout, estimator: Estimator,
+                 control_rate_hz: int = 400) -> None:
+        self.params = params
+        self.layout = layout
+        self.estimator = estimator
+        self.dt = 1.0 / control_rate_hz
+        self.mixer = Mixer(layout)
+        self.att = AttitudeController(self._attitude_gains())
+        self.pos = PositionController(self._position_gains())
+        params.subscribe("ATC_", lambda n, v: self.att.set_gains(self._attitude_gains()))
+        params.subscribe("PSC_", lambda n, v: self.pos.set_gains(self._position_gains()))
+        params.subscribe("ANGLE_MAX", lambda n, v: self.pos.set_gains(self._position_gains()))
+        params.subscribe("MOT_THST_HOVER", lambda n, v: self.pos.set_gains(self._position_gains()))
+        self.now_us = 0
+        self.est: Estimate = estimator.estimate()
+        self.events: deque[Event] = deque(maxlen=200)
+        self.armed = False
+        self.landed = True
+        self.home: tuple[float, float, float] | None = None
+        self.mode: md.Mode = md.Stabilize()
+        self.auto = md.AutoController()
+        self.rtl = md.RtlController()
+        self.mission_items: list[mi.MissionItem] = []
+        self.mission_current = 0
+        self.outputs = [0.0] * len(layout.rotors)
+        self.throttle_out = 0.0
+        # targets
+        self.roll_t = self.pitch_t = 0.0
+        self.yaw_t = 0.0
+        self.yaw_rate_ff = 0.0
+        self.pos_target_ned = [0.0, 0.0, 0.0]
+        self._z_mode = "idle"
+        self._throttle_cmd = 0.0
+        self._vd_target = 0.0
+        self.guided_velocity: tuple[float, float, float] | None = None
+        self.guided_velocity_us = 0
+        self.speed_override_mps = 0.0
+        self._leg: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
+        self._leg_s = 0.0
+        self._leg_v = 0.0
+        self._takeoff_alt_d: float | None = None
+        self._landing = False
+        self._land_timer = 0.0
+        self._landed_timer = 0.0
+        # inputs
+        self.rc = [1500, 1500, 1000, 1500]
+        self.rc_us: int | None = None
+        self.gcs_lost = False
+        self.last_gps: GpsSample | None = None
+        self.last_imu: ImuSample | None = None
+        self.last_baro: BaroSample | None = None
+        self.last_mag: MagSample | None = None
+        self.battery = BatterySample(0, 12.6, 0.0)
+        self.consumed_mah = 0.0
+
+    # -- parameters -> gains ------------------------------------------------------------------
+    def _attitude_gains(self) -> AttitudeGains:
+        p = self.params
+        rad = math.radians
+        return AttitudeGains(
+            ang_p=(p["ATC_ANG_RLL_P"], p["ATC_ANG_PIT_P"], p["ATC_ANG_YAW_P"]),
+            accel_max_rads2=(rad(p["ATC_ACCEL_R_MAX"] / 100), rad(p["ATC_ACCEL_P_MAX"] / 100),
+                             rad(p["ATC_ACCEL_Y_MAX"] / 100)),
+            rate_max_rads=(rad(p["ATC_RATE_RP_MAX"]), rad(p["ATC_RATE_RP_MAX"]), rad(p["ATC_RATE_Y_MAX"])),
+            rate=tuple(PidGains.from_params(p.group(f"ATC_RAT_{ax}_")) for ax in ("RLL", "PIT", "YAW")))
+
+    def _position_gains(self) -> PositionGains:
+        p = self.params
+        v = p.group("PSC_VELXY_")
+        a = p.group("PSC_ACCZ_")
+        # ArduCopter 4.x units: VELXY IMAX in cm/s^2; ACCZ maps cm/s^2 to 0.1 % throttle
+        vel = PidGains(v["P"], v["I"], v["D"], v["FF"], v["IMAX"] / 100.0, v["FLTT"], v["FLTE"], v["FLTD"])
+        acc = PidGains(a["P"] * 0.1, a["I"] * 0.1, a["D"] * 0.1, a["FF"] * 0.1, a["IMAX"] / 1000.0,
+                       a["FLTT"], a["FLTE"], a["FLTD"])
+        return PositionGains(pos_xy_p=p["PSC_POSXY_P"], vel_xy=vel, pos_z_p=p["PSC_POSZ_P"],
+                             vel_z_p=p["PSC_VELZ_P"], accel_z=acc,
+                             accel_xy_max_mps2=p["PSC_ACC_XY_MAX"] / 100.0, accel_z_max_mps2=5.0,
+                             angle_max_rad=math.radians(p["ANGLE_MAX"] / 100.0),
+                             hover_throttle=p["MOT_THST_HOVER"])
+
+    # -- sensor inputs -------------------------------------------------------------------------
+    def feed_imu(self, s: ImuSample) -> None:
+        self.last_imu = s
+        self.estimator.imu(s)
+
+    def feed_gps(self, s: GpsSample) -> None:
+        self.last_gps = s
+        self.estimator.gps(s)
+
+    def feed_baro(self, s: BaroSample) -> None:
+        self.last_baro = s
+        self.estimator.baro(s)
+
+    def feed_mag(self, s: MagSample) -> None:
+        self.last_mag = s
+        self.estimator.mag(s)
+
+    def feed_battery(self, s: BatterySample, dt_s: float) -> None:
+        self.battery = s
+        self.consumed_mah += s.current_a * dt_s / 3.6
+
+    def set_rc(self, channels: list[int], now_us: int) -> None:
+        """RC_CHANNELS_OVERRIDE / MANUAL_CONTROL: PWM for roll, pitch, throttle, yaw."""
+        for i, v in enumerate(channels[:4]):
+            if 800 <= v <= 2200:
+                self.rc[i] = int(v)
+        self.rc_us = now_us
+
+    def rc_fresh(self) -> bool:
+        if self.rc_us is None:
+            return False
+        t = self.params["RC_OVERRIDE_TIME"]
+        return t < 0 or (self.now_us - self.rc_us) <= t * 1e6
+
+    # -- events ------------------------------------------------------------------------------
+    def say(self, severity: int, text: str) -> None:
+        self.events.append(Event("statustext", severity, text[:50]))
+
+    def set_mission_current(self, seq: int) -> None:
+        self.mission_current = seq
+        self.events.append(Event("mission_current", seq=seq))
+
+    def mission_item_reached(self, seq: int) -> None:
+        self.events.append(Event("mission_reached", seq=seq))
+        self.say(INFO, f"Reached command #{seq}")
+
+    # -- geometry helpers ----------------------------------------------------------------------
+    def home_ned(self) -> tuple[float, float, float]:
+        o = self.est.origin
+        if self.home is None or o is None:
+            return (0.0, 0.0, 0.0)
+        n, e = geodetic_to_ne(o[0], o[1], self.home[0], self.home[1])
+        return (n, e, o[2] - self.home[2])
+
+    def alt_above_home_m(self) -> float:
+        return self.home_ned()[2] - self.est.pos_ned_m[2]
+
+    def position_geodetic(self) -> tuple[float, float, float] | None:
+        o = self.est.origin
+        if o is None:
+            return None
+        p = self.est.pos_ned_m
+        return ned_to_geodetic(o[0], o[1], o[2], p[0], p[1], p[2])
+
+    def item_target_ned(self, item: mi.MissionItem, keep_alt: bool = False) -> tuple[float, float, float]:
+        o = self.est.origin
+        cur = self.est.pos_ned_m
+        if item.has_position and o is not None:
+            n, e = geodetic_to_ne(o[0], o[1], item.lat_deg, item.lon_deg)
+        else:
+            n, e = self.pos_target_ned[0], self.pos_target_ned[1]
+        if keep_alt:
+            d = self.pos_target_ned[2]
+        elif item.frame in mi.ABSOLUTE_FRAMES and o is not None:
+            d = o[2] - item.alt_m
+        elif item.alt_m == 0.0 and item.command == mi.NAV_LOITER_TIME:
+            d = cur[2]
+        else:
+            d = self.home_ned()[2] - item.alt_m
+        return (n, e, d)
+
+    # -- arming ------------------------------------------------------------------------------
+    def prearm_failure(self) -> str | None:
+        """The first reason arming must be refused, or None."""
+        e = self.est
+        if not e.attitude_ok:
+            return "PreArm: AHRS not healthy"
+        if self.mode.needs_position or self.mode.number == md.AUTO:
+            if self.last_gps is None or self.last_gps.fix_type < 3:
+                return "PreArm: Need 3D Fix"
+            if not e.position_ok:
+                return "PreArm: Need Position Estimate"
+        if abs(e.euler_rad[0]) > math.radians(25) or abs(e.euler_rad[1]) > math.radians(25):
+            return "PreArm: Leaning"
+        if self.battery.voltage_v < self.params["BATT_ARM_VOLT"]:
+            return f"PreArm: Battery below {self.params['BATT_ARM_VOLT']:.1f}V"
+        if self.mode.pilot_mode and self.rc[2] > 1100:
+            return "Arm: Throttle too high"
+        return None
+
+    def arm(self, force: bool = False) -> tuple[int, str | None]:
+        if self.armed:
+            return ACCEPTED, None
+        if not self.mode.armable and not force:
+            return FAILED, f"Arm: Mode {self.mode.name} not armable"
+        if not force and self.params["ARMING_CHECK"] != 0:
+            why = self.prearm_failure()
+            if why:
+                return FAILED, why
+        self.armed = True
+        self.landed = True
+        self._landed_timer = 0.0
+        self.consumed_mah = self.consumed_mah
+        if self.est.origin is not None:
+            self.home = self.position_geodetic()
+        self.yaw_t = self.est.euler_rad[2]
+        self.hold_current_position()
+        self.att.reset()
+        self.pos.reset_xy()
+        self.pos.reset_z()
+        self.say(INFO, "Arming motors")
+        return ACCEPTED, None
+
+    def disarm(self, force: bool = False, reason: str = "") -> tuple[int, str | None]:
+        if not self.armed:
+            return ACCEPTED, None
+        if not self.landed and not force:
+            return FAILED, "Disarm: vehicle is flying (use force)"
+        self.armed = False
+        self.landed = True
+        self._takeoff_alt_d = None
+        self._landing = False
+        self.auto.started = False
+        self.say(INFO, "Disarming motors" + (f": {reason}" if reason else ""))
+        return ACCEPTED, None
+
+    # -- modes -------------------------------------------------------------------------------
+    def set_mode(self, number: int) -> tuple[int, str | None]:
+        cls = md.MODES.get(int(number))
+        if cls is None:
+            return UNSUPPORTED, f"Mode {number} not supported"
+        if cls.number == self.mode.number:
+            return ACCEPTED, None
+        new = cls()
+        if new.needs_position and not self.est.position_ok:
+            return FAILED, f"Mode change to {new.name} failed: need position estimate"
+        if new.pilot_mode and not self.landed and not self.rc_fresh():
+            return FAILED, f"Mode change to {new.name} failed: no RC input"
+        old = self.mode
+        self.mode = new
+        try:
+            new.enter(self)
+        except md.ModeRefused as exc:
+            self.mode = old
+            return FAILED, str(exc)
+        self._landing = self._landing and new.number == md.LAND
+        return ACCEPTED, None
+
+    def mode_name(self) -> str:
+        return self.mode.name
+
+    # -- commands ----------------------------------------------------------------------------
+    def takeoff(self, alt_m: float) -> tuple[int, str | None]:
+        if not math.isfinite(alt_m) or not 0.5 <= alt_m <= 1000.0:
+            return DENIED, "Takeoff: altitude must be 0.5..1000 m"
+        if self.mode.number != md.GUIDED:
+            return FAILED, f"Takeoff: not in GUIDED (mode {self.mode.name})"
+        if not self.armed:
+            return FAILED, "Takeoff: vehicle not armed"
+        if not self.landed:
+            return FAILED, "Takeoff: already flying"
+        self.takeoff_start(alt_m)
+        return ACCEPTED, None
+
+    def mission_start(self) -> tuple[int, str | None]:
+        if not self.mission_items[1:]:
+            return FAILED, "Mission start: no mission"
+        if not self.armed:
+            return FAILED, "Mission start: vehicle not armed"
+        if self.mode.number != md.AUTO:
+            res, text = self.set_mode(md.AUTO)
+            if res != ACCEPTED:
+                return res, text
+        if self.mission_current < 1 or self.auto.done:
+            self.mission_current = 1
+        self.auto.start(self)
+        return ACCEPTED, None
+
+    def set_speed_override(self, speed_mps: float) -> tuple[int, str | None]:
+        if not math.isfinite(speed_mps) or not 0.2 <= speed_mps <= 20.0:
+            return DENIED, "Change speed: 0.2..20 m/s"
+        self.speed_override_mps = speed_mps
+        self.say(INFO, f"Speed set to {speed_mps:.1f} m/s")
+        return ACCEPTED, None
+
+    def set_home(self, lat: float, lon: float, alt: float) -> tuple[int, str | None]:
+        if not (math.isfinite(lat) and math.isfinite(lon) and math.isfinite(alt)) \
+                or abs(lat) > 90 or abs(lon) > 180 or (lat == 0 and lon == 0):
+            return DENIED, "Set home: invalid location"
+        if self.est.origin is not None:
+            n, e = geodetic_to_ne(self.est.origin[0], self.est.origin[1], lat, lon)
+            if math.hypot(n, e) > 50000.0:
+                return DENIED, "Set home: more than 50 km from origin"
+        self.home = (lat, lon, alt)
+        self.say(INFO, "Home set")
+        return ACCEPTED, None
+
+    def set_home_current(self) -> tuple[int, str | None]:
+        p = self.position_geodetic()
+        if p is None:
+            return FAILED, "Set home: no position"
+        self.home = p
+        return ACCEPTED, None
+
+    def set_home_from_item(self, item: mi.MissionItem) -> None:
+        if item.param1 == 1 or not item.has_position:
+            self.set_home_current()
+        else:
+            self.set_home(item.lat_deg, item.lon_deg, item.alt_m)
+
+    def guided_position(self, n: float, e: float, d: float, yaw: float | None = None) -> tuple[int, str | None]:
+        if self.mode.number != md.GUIDED:
+            return FAILED, "Guided target ignored: not in GUIDED"
+        if not all(math.isfinite(v) for v in (n, e, d)):
+            return DENIED, "Guided target: non-finite position"
+        if math.hypot(n - self.est.pos_ned_m[0], e - self.est.pos_ned_m[1]) > 10000.0:
+            return DENIED, "Guided target: more than 10 km away"
+        self.guided_velocity = None
+        if yaw is not None and math.isfinite(yaw):
+            self.yaw_t = wrap_pi(yaw)
+        if self.landed:
+            return FAILED, "Guided target: take off first"
+        self.start_leg((n, e, d))
+        return ACCEPTED, None
+
+    def guided_velocity_ned(self, vn: float, ve: float, vd: float) -> tuple[int, str | None]:
+        if self.mode.number != md.GUIDED:
+            return FAILED, "Guided velocity ignored: not in GUIDED"
+        if not all(math.isfinite(v) for v in (vn, ve, vd)) or max(abs(vn), abs(ve), abs(vd)) > 30.0:
+            return DENIED, "Guided velocity: must be finite and within 30 m/s"
+        if self.landed:
+            return FAILED, "Guided velocity: take off first"
+        self.guided_velocity = (vn, ve, vd)
+        self.guided_velocity_us = self.now_us
+        return ACCEPTED, None
+
+    def set_mission(self, items: list[mi.MissionItem]) -> None:
+        """Replace the stored mission (already validated). Item 0 is home."""
+        self.mission_items = list(items)
+        if self.mission_current >= len(items):
+            self.mission_current = 0
+        self.auto.done = False
+
+    def set_current_item(self, seq: int) -> tuple[int, str | None]:
+        if not 0 <= seq < len(self.mission_items):
+            return DENIED, f"Set current: no item {seq}"
+        if self.mode.number == md.AUTO and self.auto.started:
+            self.auto.begin(self, max(seq, 1))
+        else:
+            self.set_mission_current(seq)
+        return ACCEPTED, None
+
+    # -- target helpers used by modes ---------------------------------------------------------
+    def hold_current_position(self) -> None:
+        p = self.est.pos_ned_m
+        self.pos_target_ned = [p[0], p[1], p[2]]
+        self._leg = None
+        self.yaw_rate_ff = 0.0
+
+    def hold_current_altitude(self) -> None:
+        self.pos_target_ned[2] = self.est.pos_ned_m[2]
+
+    def pilot_throttle_curve(self) -> float:
+        x = min(max((self.rc[2] - 1000) / 1000.0, 0.0), 1.0) if self.rc_fresh() else 0.0
+        h = self.params["MOT_THST_HOVER"]
+        return 2 * x * h if x < 0.5 else h + (x - 0.5) * 2 * (1.0 - h)
+
+    def pilot_climb_rate(self) -> float:
+        if not self.rc_fresh():
+            return 0.0
+        x = (self.rc[2] - 1500) / 500.0
+        dz = 0.1
+        if abs(x) < dz:
+            return 0.0
+        up = self.params["PILOT_SPEED_UP"] / 100.0
+        dn = (self.params["PILOT_SPEED_DN"] or self.params["PILOT_SPEED_UP"]) / 100.0
+        x = (abs(x) - dz) / (1 - dz) * (1 if x > 0 else -1)
+        return x * (up if x > 0 else dn)
+
+    def _sticks(self) -> tuple[float, float, float]:
+        if not self.rc_fresh():
+            return 0.0, 0.0, 0.0
+        f = lambda v: max(-1.0, min(1.0, (v - 1500) / 500.0))
+        return f(self.rc[0]), f(self.rc[1]), f(self.rc[3])
+
+    def pilot_lean_and_yaw_rate(self) -> tuple[float, float, float]:
+        r, p, y = self._sticks()
+        amax = math.radians(self.params["ANGLE_MAX"] / 100.0)
+        return r * amax, p * amax, y * math.radians(self.params["ATC_RATE_Y_MAX"])
+
+    def pilot_velocity_and_yaw_rate(self) -> tuple[float, float, float]:
+        r, p, y = self._sticks()
+        v = self.params["LOIT_SPEED"] / 100.0
+        fwd, right = -p * v, r * v
+        yaw = self.est.euler_rad[2]
+        return (fwd * math.cos(yaw) - right * math.sin(yaw), fwd * math.sin(yaw) + right * math.cos(yaw),
+                y * math.radians(self.params["ATC_RATE_Y_MAX"]))
+
+    def hold_yaw_with_rate(self, yaw_rate: float, dt_s: float) -> None:
+        self.yaw_rate_ff = yaw_rate
+        if yaw_rate != 0.0:
+            self.yaw_t = wrap_pi(self.yaw_t + yaw_rate * dt_s)
+
+    def set_attitude_target(self, roll: float, pitch: float) -> None:
+        self.roll_t, self.pitch_t = roll, pitch
+
+    def throttle_direct(self, thr: float) -> None:
+        self._z_mode = "throttle"
+        self._throttle_cmd = thr
+        if self.landed and self.armed and thr > self.params["MOT_THST_HOVER"] * 0.5:
+            self.landed = False
+
+    def climb_at(self, rate_up_mps: float, dt_s: float) -> None:
+        if self.landed:
+            if rate_up_mps > 0.0 and self.armed and self.mode.pilot_mode:
+                self.landed = False
+                self.pos_target_ned[2] = self.est.pos_ned_m[2]
+            else:
+                self._z_mode = "idle"
+                return
+        self.pos_target_ned[2] -= rate_up_mps * dt_s
+        # keep the target within reach so releasing the stick stops promptly
+        err = self.pos_target_ned[2] - self.est.pos_ned_m[2]
+        if abs(err) > 2.0:
+            self.pos_target_ned[2] = self.est.pos_ned_m[2] + math.copysign(2.0, err)
+        self._z_mode = "vel"
+        self._vd_target = self.pos.z_velocity_for(self.est.pos_ned_m[2], self.pos_target_ned[2],
+                                                  -rate_up_mps, *self._z_speed_limits())
+
+    def climb_to(self, pd_target: float, dt_s: float, vel_ff_d: float = 0.0) -> None:
+        if self.landed:
+            self._z_mode = "idle"
+            return
+        self._z_mode = "vel"
+        self._vd_target = self.pos.z_velocity_for(self.est.pos_ned_m[2], pd_target, vel_ff_d,
+                                                  *self._z_speed_limits())
+
+    def _z_speed_limits(self) -> tuple[float, float]:
+        p = self.params
+        return p["WPNAV_SPEED_UP"] / 100.0, p["WPNAV_SPEED_DN"] / 100.0
+
+    def move_position_target(self, vn: float, ve: float, dt_s: float, tracking: bool = False) -> None:
+        t = self.pos_target_ned
+        t[0] += vn * dt_s
+        t[1] += ve * dt_s
+        if not tracking and vn == 0.0 and ve == 0.0:
+            return
+        # do not let the target run away from the vehicle
+        p = self.est.pos_ned_m
+        dn, de = t[0] - p[0], t[1] - p[1]
+        d = math.hypot(dn, de)
+        if d > 5.0:
+            t[0], t[1] = p[0] + dn * 5.0 / d, p[1] + de * 5.0 / d
+
+    def fly_to_target(self, dt_s: float, vel_ff=(0.0, 0.0), accel_ff=(0.0, 0.0)) -> None:
+        e = self.est
+        if self.landed:
+            self.roll_t = self.pitch_t = 0.0
+            return
+        self.roll_t, self.pitch_t = self.pos.update_xy(
+            e.pos_ned_m, e.vel_ned_mps, e.euler_rad[2], self.pos_target_ned, vel_ff, dt_s,
+            accel_ff_ne=accel_ff)
+
+    def hold_on_ground_or_position(self, dt_s: float) -> None:
+        if self.landed:
+            self._z_mode = "idle"
+            self.roll_t = self.pitch_t = 0.0
+            return
+        self.fly_to_target(dt_s)
+        self.climb_to(self.pos_target_ned[2], dt_s)
+
+    # -- legs (straight lines at WPNAV speed) -------------------------------------------------
+    def start_leg(self, end_ned) -> None:
+        start = tuple(self.pos_target_ned)
+        self._leg = (start, tuple(end_ned))
+        self._leg_s = 0.0
+        self._leg_v = 0.0
+        if self.params["WP_YAW_BEHAVIOR"] == 1:
+            dn, de = end_ned[0] - start[0], end_ned[1] - start[1]
+            if math.hypot(dn, de) > 2.0:
+                self.yaw_t = math.atan2(de, dn)
+
+    def distance_to_leg_end(self) -> float:
+        if self._leg is None:
+            return 0.0
+        end, p = self._leg[1], self.est.pos_ned_m
+        return math.sqrt((end[0] - p[0]) ** 2 + (end[1] - p[1]) ** 2 + (end[2] - p[2]) ** 2)
+
+    def fly_leg(self, dt_s: float) -> bool:
+        """Move the target along the current leg and fly to it; True once the target is at
+        the end. Without a leg, hold the current target."""
+        if self._leg is None:
+            self.hold_on_ground_or_position(dt_s)
+            return True
+        (sn, se, sd), (en, ee, ed) = self._leg
+        dn, de, dd = en - sn, ee - se, ed - sd
+        length = math.sqrt(dn * dn + de * de + dd * dd)
+        p = self.params
+        if length < 1e-3:
+            self.pos_target_ned = [en, ee, ed]
+            self.fly_to_target(dt_s)
+            self.climb_to(ed, dt_s)
+            return True
+        un, ue, ud = dn / length, de / length, dd / length
+        speed = self.speed_override_mps or p["WPNAV_SPEED"] / 100.0
+        # vertical component within the climb/descent limits
+        vlim = (p["WPNAV_SPEED_UP"] if ud < 0 else p["WPNAV_SPEED_DN"]) / 100.0
+        if abs(ud) > 1e-6:
+            speed = min(speed, vlim / abs(ud))
+        acc = p["WPNAV_ACCEL"] / 100.0
+        remaining = length - self._leg_s
+        v_allowed = min(speed, math.sqrt(max(0.0, 2.0 * acc * remaining)))
+        # the target may not run more than a few metres ahead of the vehicle
+        lag = self.distance_from_target()
+        if lag > 3.0:
+            v_allowed = min(v_allowed, speed * max(0.0, 1.0 - (lag - 3.0) / 3.0))
+        if self._leg_v < v_allowed:
+            self._leg_v = min(v_allowed, self._leg_v + acc * dt_s)
+        else:
+            self._leg_v = max(v_allowed, self._leg_v - 2.0 * acc * dt_s)
+        self._leg_s = min(length, self._leg_s + self._leg_v * dt_s)
+        s = self._leg_s
+        self.pos_target_ned = [sn + un * s, se + ue * s, sd + ud * s]
+        v = self._leg_v
+        self.fly_to_target(dt_s, vel_ff=(un * v, ue * v))
+        self.climb_to(self.pos_target_ned[2], dt_s, vel_ff_d=ud * v)
+        return s >= length
+
+    def distance_from_target(self) -> float:
+        p, t = self.est.pos_ned_m, self.pos_target_ned
+        return math.sqrt((t[0] - p[0]) ** 2 + (t[1] - p[1]) ** 2 + (t[2] - p[2]) ** 2)
+
+    # -- takeoff and landing ------------------------------------------------------------------
+    def takeoff_start(self, alt_m: float) -> None:
+        self.hold_current_position()
+        self._takeoff_alt_d = self.home_ned()[2] - alt_m
+        self.landed = False
+        self._landing = False
+        self.pos.reset_z(self.params["MOT_SPIN_MIN"])
+        self.say(INFO, f"Takeoff to {alt_m:.1f} m")
+
+    def takeoff_run(self, dt_s: float) -> bool:
+        """Climb towards the takeoff altitude; False once it is reached (or none is set)."""
+        if self._takeoff_alt_d is None:
+            return False
+        target = self._takeoff_alt_d
+        self.pos_target_ned[2] = max(target, self.pos_target_ned[2] - self._z_speed_limits()[0] * dt_s)
+        self.fly_to_target(dt_s)
+        self.climb_to(self.pos_target_ned[2], dt_s, vel_ff_d=-self._z_speed_limits()[0]
+                      if self.pos_target_ned[2] > target else 0.0)
+        if self.est.pos_ned_m[2] <= target + 0.3:
+            self._takeoff_alt_d = None
+            self.pos_target_ned[2] = target
+            return False
+        return True
+
+    def land_start(self) -> None:
+        self._landing = True
+        self._leg = None
+        p = self.est.pos_ned_m
+        self.pos_target_ned[0], self.pos_target_ned[1] = p[0], p[1]
+        self.say(INFO, "Landing")
+
+    def land_run(self, dt_s: float) -> None:
+        if self.landed:
+            self._z_mode = "idle"
+            return
+        p = self.params
+        alt = self.alt_above_home_m()
+        high = (p["LAND_SPEED_HIGH"] or p["WPNAV_SPEED_DN"]) / 100.0
+        rate = high if alt > p["LAND_ALT_LOW"] / 100.0 else p["LAND_SPEED"] / 100.0
+        self.fly_to_target(dt_s)
+        self._z_mode = "vel"
+        self._vd_target = rate
+        self.pos_target_ned[2] = self.est.pos_ned_m[2]
+
+    # -- the fast loop -----------------------------------------------------------------------
+    def update(self, now_us: int) -> list[float]:
+        """Run the mode, the cascade and the mixer; returns motor thrust fractions."""
+        self.now_us = now_us
+        self.est = self.estimator.estimate()
+        dt = self.dt
+        self._failsafes()
+        self._z_mode = "idle"
+        self.mode.run(self, dt)
+        n = len(self.outputs)
+        if not self.armed:
+            self.outputs = [0.0] * n
+            self.throttle_out = 0.0
+            self._reset_controllers()
+            return self.outputs
+        if self.landed and self._z_mode in ("idle", "vel"):
+            spin = self.params["MOT_SPIN_ARM"]
+            self.outputs = [spin] * n
+            self.throttle_out = 0.0
+            self._reset_controllers()
+            self._auto_disarm(dt)
+            return self.outputs
+        e = self.est
+        lim = self.mixer.limits
+        if self._z_mode == "throttle":
+            thr = self._throttle_cmd
+            self.pos.reset_z(thr)
+        else:
+            tilt = math.cos(e.euler_rad[0]) * math.cos(e.euler_rad[1])
+            thr = self.pos.update_z_vel(e.vel_ned_mps[2], e.accel_ned_mps2[2], self._vd_target, tilt, dt,
+                                        lim.throttle_lower, lim.throttle_upper)
+        self.att.angle_to_rate(e.q_ned_frd, self.roll_t, self.pitch_t, self.yaw_t, self.yaw_rate_ff)
+        roll, pitch, yaw = self.att.rate_to_torque(e.rates_frd_rads, dt, lim.roll_pitch, lim.yaw)
+        out = self.mixer.mix(thr, roll, pitch, yaw)
+        spin_min = self.params["MOT_SPIN_MIN"]
+        self.outputs = [max(v, spin_min) for v in out]
+        self.throttle_out = thr
+        self._land_detector(dt)
+        return self.outputs
+
+    def _reset_controllers(self) -> None:
+        self.att.reset()
+        self.pos.reset_xy()
+        self.pos.reset_z()
+        self.yaw_t = self.est.euler_rad[2]
+
+    def _land_detector(self, dt_s: float) -> None:
+        e = self.est
+        low = self.mixer.limits.throttle_lower or self.throttle_out < self.params["MOT_SPIN_MIN"] + 0.02
+        descending = self._landing or self._z_mode == "throttle" or self._vd_target > 0.0
+        if low and descending and abs(e.vel_ned_mps[2]) < 1.0:
+            self._land_timer += dt_s
+        else:
+            self._land_timer = 0.0
+        if self._land_timer >= LAND_DETECT_S:
+            self._land_timer = 0.0
+            self.landed = True
+            self._landed_timer = 0.0
+            self.say(INFO, "Landed")
+            if self.mode.number == md.AUTO:
+                self.auto.on_landed(self)
+            if self._landing:
+                self._landing = False
+                self.disarm(reason="landed")
+
+    def _auto_disarm(self, dt_s: float) -> None:
+        delay = self.params["DISARM_DELAY"]
+        self._landed_timer += dt_s
+        if delay > 0 and self._landed_timer >= delay:
+            self.disarm(reason="auto disarm")
+
+    def _failsafes(self) -> None:
+        if not self.armed or self.landed:
+            return
+        if self.mode.pilot_mode and not self.rc_fresh():
+            self.say(CRITICAL, "Radio Failsafe: LAND")
+            self.mode = md.Land()
+            self.mode.enter(self)
+        elif self.gcs_lost and self.params["FS_GCS_ENABLE"] and self.mode.number not in (md.LAND, md.RTL):
+            action = md.RTL if self.params["FS_GCS_ENABLE"] == 1 else md.LAND
+            self.say(CRITICAL, "GCS Failsafe")
+            if self.set_mode(action)[0] != ACCEPTED:
+                self.mode = md.Land()
+                self.mode.enter(self)
+
+    # -- state for telemetry ------------------------------------------------------------------
+    @property
+    def landed_state(self) -> int:
+        """MAV_LANDED_STATE: 1 on ground, 2 in air, 3 taking off, 4 landing."""
+        if self.landed:
+            return 1
+        if self._takeoff_alt_d is not None:
+            return 3
+        if self._landing:
+            return 4
+        return 2

@@ -1,0 +1,232 @@
+"""State estimation from sensor samples only: a GPS-aided complementary attitude filter
+(Mahony-style, with gyro-bias integral) and a filterpy Kalman filter for NED position and
+velocity driven by the rotated accelerometer, with delayed GPS and baro measurements
+compensated from a short state history."""
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+from filterpy.kalman import KalmanFilter
+
+from autopilot.frames import (geodetic_to_ne, quat_to_euler, rotate_frd_to_ned,
+                              rotate_ned_to_frd, wrap_pi)
+from autopilot.hal import BaroSample, GpsSample, ImuSample, MagSample
+
+GRAVITY_MPS2 = 9.80665
+_SEA_LEVEL_PA = 101325.0
+NAV_DIVIDER = 4
+
+
+def _baro_alt_m(pressure_pa: float) -> float:
+    return 44330.77 * (1.0 - (pressure_pa / _SEA_LEVEL_PA) ** 0.190263)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """What the controllers fly on. Position is NED from the estimator origin."""
+    time_us: int
+    q_ned_frd: tuple[float, float, float, float]
+    euler_rad: tuple[float, float, float]
+    rates_frd_rads: tuple[float, float, float]
+    pos_ned_m: tuple[float, float, float]
+    vel_ned_mps: tuple[float, float, float]
+    accel_ned_mps2: tuple[float, float, float]
+    origin: tuple[float, float, float] | None      # lat deg, lon deg, alt MSL m
+    attitude_ok: bool
+    position_ok: bool
+
+
+@dataclass
+class EstimatorConfig:
+    att_kp: float = 0.3             # accel/mag correction gain (rad/s per rad)
+    att_ki: float = 0.02            # gyro bias integral gain
+    accel_noise_mps2: float = 0.6   # KF process noise on the acceleration input
+    gps_pos_noise_m: float = 0.5
+    gps_vel_noise_mps: float = 0.15
+    baro_noise_m: float = 0.4
+    mag_declination_rad: float = 0.0
+
+
+class Estimator:
+    """Fed by `imu`, `gps`, `baro`, `mag` calls in time order; `estimate()` gives the result."""
+
+    HISTORY_S = 0.5
+
+    def __init__(self, config: EstimatorConfig | None = None, imu_rate_hz: int = 400) -> None:
+        self.cfg = config or EstimatorConfig()
+        self.dt = 1.0 / imu_rate_hz
+        self.q = (1.0, 0.0, 0.0, 0.0)
+        self.gyro_bias = [0.0, 0.0, 0.0]
+        self.rates = (0.0, 0.0, 0.0)
+        self.accel_ned = (0.0, 0.0, 0.0)
+        self._att_init = False
+        self._att_samples = 0
+        self._acc_ref = [0.0, 0.0, 0.0]
+        self._last_gps_vel: tuple[float, float, float] | None = None
+        self._last_gps_us = 0
+        self._mag: tuple[float, float, float] | None = None
+        self.origin: tuple[float, float, float] | None = None
+        self._baro_ground: list[float] = []
+        self._baro_ref_m: float | None = None
+        self.time_us = 0
+        self._acc_sum = [0.0, 0.0, 0.0]
+        self._acc_n = 0
+        self.kf = self._make_kf()
+        self._history: deque = deque(maxlen=int(self.HISTORY_S * imu_rate_hz / NAV_DIVIDER) + 2)
+        self.gps_updates = 0
+        self.baro_updates = 0
+
+    def _make_kf(self) -> KalmanFilter:
+        kf = KalmanFilter(dim_x=6, dim_z=5, dim_u=3)
+        dt = self.dt * NAV_DIVIDER
+        kf.F = np.eye(6)
+        kf.F[0:3, 3:6] = np.eye(3) * dt
+        kf.B = np.vstack([np.eye(3) * 0.5 * dt * dt, np.eye(3) * dt])
+        qa = self.cfg.accel_noise_mps2 ** 2
+        g = kf.B
+        kf.Q = g @ g.T * qa
+        kf.x = np.zeros(6)
+        kf.P = np.diag([100.0, 100.0, 100.0, 10.0, 10.0, 10.0])
+        self._h_gps = np.zeros((5, 6))
+        self._h_gps[0, 0] = self._h_gps[1, 1] = 1.0
+        self._h_gps[2, 3] = self._h_gps[3, 4] = self._h_gps[4, 5] = 1.0
+        self._r_gps = np.diag([self.cfg.gps_pos_noise_m ** 2] * 2 + [self.cfg.gps_vel_noise_mps ** 2] * 3)
+        self._h_baro = np.zeros((1, 6))
+        self._h_baro[0, 2] = 1.0
+        self._r_baro = np.array([[self.cfg.baro_noise_m ** 2]])
+        return kf
+
+    # -- samples ----------------------------------------------------------------------------
+    def imu(self, s: ImuSample) -> None:
+        """Propagate attitude and the navigation filter by one IMU period."""
+        self.time_us = s.time_us
+        f = s.accel_frd_mps2
+        if not self._att_init:
+            self._init_attitude(f)
+            return
+        cfg, dt = self.cfg, self.dt
+        gx, gy, gz = (s.gyro_frd_rads[i] - self.gyro_bias[i] for i in range(3))
+        # tilt error: measured specific-force direction vs. the one predicted from the
+        # GPS-derived acceleration, both in the body frame
+        fn = math.sqrt(f[0] ** 2 + f[1] ** 2 + f[2] ** 2)
+        ex = ey = ez = 0.0
+        if 0.5 * GRAVITY_MPS2 < fn < 1.5 * GRAVITY_MPS2:
+            ar = self._acc_ref
+            ph = rotate_ned_to_frd(self.q, (ar[0], ar[1], ar[2] - GRAVITY_MPS2))
+            pn = math.sqrt(ph[0] ** 2 + ph[1] ** 2 + ph[2] ** 2)
+            mx, my, mz = f[0] / fn, f[1] / fn, f[2] / fn
+            px, py, pz = ph[0] / pn, ph[1] / pn, ph[2] / pn
+            ex, ey, ez = my * pz - mz * py, mz * px - mx * pz, mx * py - my * px
+        if self._mag is not None:
+            m_ned = rotate_frd_to_ned(self.q, self._mag)
+            heading_err = wrap_pi(math.atan2(m_ned[1], m_ned[0]) - cfg.mag_declination_rad)
+            c = rotate_ned_to_frd(self.q, (0.0, 0.0, -heading_err))
+            ex += c[0]; ey += c[1]; ez += c[2]
+        kp, ki = cfg.att_kp, cfg.att_ki
+        self.gyro_bias[0] -= ki * ex * dt
+        self.gyro_bias[1] -= ki * ey * dt
+        self.gyro_bias[2] -= ki * ez * dt
+        wx, wy, wz = gx + kp * ex, gy + kp * ey, gz + kp * ez
+        qw, qx, qy, qz = self.q
+        h = 0.5 * dt
+        qw, qx, qy, qz = (qw + h * (-qx * wx - qy * wy - qz * wz), qx + h * (qw * wx + qy * wz - qz * wy),
+                          qy + h * (qw * wy - qx * wz + qz * wx), qz + h * (qw * wz + qx * wy - qy * wx))
+        n = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+        self.q = (qw / n, qx / n, qy / n, qz / n)
+        self.rates = (gx, gy, gz)
+        a = rotate_frd_to_ned(self.q, f)
+        self.accel_ned = (a[0], a[1], a[2] + GRAVITY_MPS2)
+        if self.origin is not None:
+            # the navigation filter runs at imu_rate / NAV_DIVIDER on the mean acceleration,
+            # as ArduPilot's EKF down-samples its IMU
+            acc = self._acc_sum
+            acc[0] += self.accel_ned[0]; acc[1] += self.accel_ned[1]; acc[2] += self.accel_ned[2]
+            self._acc_n += 1
+            if self._acc_n == NAV_DIVIDER:
+                self.kf.predict(u=np.array(acc) / NAV_DIVIDER)
+                self._history.append((s.time_us, self.kf.x.copy()))
+                self._acc_sum = [0.0, 0.0, 0.0]
+                self._acc_n = 0
+
+    def _init_attitude(self, f) -> None:
+        self._att_samples += 1
+        if self._att_samples < 10 or self._mag is None:
+            return
+        roll = math.atan2(-f[1], -f[2])
+        pitch = math.atan2(f[0], math.sqrt(f[1] ** 2 + f[2] ** 2))
+        from autopilot.frames import euler_to_quat
+        q0 = euler_to_quat(roll, pitch, 0.0)
+        m = rotate_frd_to_ned(q0, self._mag)
+        yaw = wrap_pi(self.cfg.mag_declination_rad - math.atan2(m[1], m[0]))
+        self.q = euler_to_quat(roll, pitch, yaw)
+        self._att_init = True
+
+    def mag(self, s: MagSample) -> None:
+        self._mag = s.field_frd_gauss
+
+    def gps(self, s: GpsSample) -> None:
+        """Set the origin at the first 3D fix, then fuse NE position and NED velocity."""
+        if s.fix_type < 3:
+            return
+        lat, lon, alt = s.lat_e7 * 1e-7, s.lon_e7 * 1e-7, s.alt_msl_mm * 1e-3
+        v = s.vel_ned_mps
+        if self._last_gps_vel is not None and s.time_us > self._last_gps_us:
+            dt = (s.time_us - self._last_gps_us) * 1e-6
+            k = min(1.0, dt / 0.3)
+            for i in range(3):
+                self._acc_ref[i] += k * ((v[i] - self._last_gps_vel[i]) / dt - self._acc_ref[i])
+        self._last_gps_vel, self._last_gps_us = v, s.time_us
+        if self.origin is None:
+            if not self._att_init or self._baro_ref_m is None:
+                return
+            self.origin = (lat, lon, alt)
+            self.kf.x = np.array([0.0, 0.0, self.kf.x[2], v[0], v[1], v[2]])
+            return
+        n, e = geodetic_to_ne(self.origin[0], self.origin[1], lat, lon)
+        z = np.array([n, e, v[0], v[1], v[2]])
+        z += self._h_gps @ self._shift_since(s.time_us)
+        self.kf.update(z, R=self._r_gps, H=self._h_gps)
+        self.gps_updates += 1
+
+    def baro(self, s: BaroSample) -> None:
+        alt = _baro_alt_m(s.pressure_pa)
+        if self._baro_ref_m is None:
+            self._baro_ground.append(alt)
+            if len(self._baro_ground) >= 25:
+                self._baro_ref_m = sum(self._baro_ground) / len(self._baro_ground)
+                self.kf.x[2] = 0.0
+            return
+        if self.origin is None:
+            return
+        z = np.array([-(alt - self._baro_ref_m)])
+        z += self._h_baro @ self._shift_since(s.time_us)
+        self.kf.update(z, R=self._r_baro, H=self._h_baro)
+        self.baro_updates += 1
+
+    def _shift_since(self, t_us: int) -> np.ndarray:
+        """How far the state moved since t_us (to bring a delayed measurement forward)."""
+        if not self._history or t_us >= self._history[-1][0]:
+            return np.zeros(6)
+        now = self._history[-1][1]
+        for ht, hx in reversed(self._history):
+            if ht <= t_us:
+                return now - hx
+        return now - self._history[0][1]
+
+    # -- output -----------------------------------------------------------------------------
+    @property
+    def position_ok(self) -> bool:
+        return self.origin is not None and self.gps_updates >= 5 and self.baro_updates >= 5
+
+    def estimate(self) -> Estimate:
+        x = self.kf.x
+        return Estimate(
+            time_us=self.time_us, q_ned_frd=self.q, euler_rad=quat_to_euler(self.q),
+            rates_frd_rads=self.rates,
+            pos_ned_m=(float(x[0]), float(x[1]), float(x[2])),
+            vel_ned_mps=(float(x[3]), float(x[4]), float(x[5])),
+            accel_ned_mps2=self.accel_ned, origin=self.origin,
+            attitude_ok=self._att_init, position_ok=self.position_ok)

@@ -1,0 +1,56 @@
+"""Boundary types between the simulated hardware and the autopilot: sensor samples and
+actuator outputs. Frozen dataclasses; units and frames are in the field names."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class ImuSample:
+    time_us: int
+    gyro_frd_rads: Vec3
+    accel_frd_mps2: Vec3
+
+
+@dataclass(frozen=True)
+class BaroSample:
+    time_us: int
+    pressure_pa: float
+    temperature_c: float
+
+
+@dataclass(frozen=True)
+class GpsSample:
+    """A GNSS solution as a u-blox receiver reports it (quantised to its output units)."""
+    time_us: int
+    lat_e7: int
+    lon_e7: int
+    alt_msl_mm: int
+    vel_ned_mps: Vec3
+    fix_type: int            # 0 none, 3 = 3D fix (GPS_FIX_TYPE)
+    num_sats: int
+    eph_m: float
+    epv_m: float
+
+
+@dataclass(frozen=True)
+class MagSample:
+    time_us: int
+    field_frd_gauss: Vec3
+
+
+@dataclass(frozen=True)
+class ActuatorOutputs:
+    """Motor (0..1 thrust fraction) or servo (-1..1) commands, in output-channel order."""
+    time_us: int
+    values: tuple[float, ...]
+    armed: bool
+
+
+@dataclass(frozen=True)
+class BatterySample:
+    time_us: int
+    voltage_v: float
+    current_a: float

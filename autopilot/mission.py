@@ -1,0 +1,112 @@
+"""Mission items and their validation (pure; the MAVLink mission service converts to them)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+# MAV_CMD numbers used here (common.xml)
+NAV_WAYPOINT = 16
+NAV_LOITER_UNLIM = 17
+NAV_LOITER_TIME = 19
+NAV_RETURN_TO_LAUNCH = 20
+NAV_LAND = 21
+NAV_TAKEOFF = 22
+DO_JUMP = 177
+DO_CHANGE_SPEED = 178
+DO_SET_HOME = 179
+
+NAV_COMMANDS = {NAV_WAYPOINT, NAV_LOITER_UNLIM, NAV_LOITER_TIME, NAV_RETURN_TO_LAUNCH, NAV_LAND,
+                NAV_TAKEOFF}
+SUPPORTED_COMMANDS = NAV_COMMANDS | {DO_JUMP, DO_CHANGE_SPEED, DO_SET_HOME}
+
+# MAV_FRAME numbers accepted for positions
+FRAME_GLOBAL = 0
+FRAME_MISSION = 2
+FRAME_GLOBAL_RELATIVE_ALT = 3
+FRAME_GLOBAL_INT = 5
+FRAME_GLOBAL_RELATIVE_ALT_INT = 6
+ABSOLUTE_FRAMES = {FRAME_GLOBAL, FRAME_GLOBAL_INT}
+RELATIVE_FRAMES = {FRAME_GLOBAL_RELATIVE_ALT, FRAME_GLOBAL_RELATIVE_ALT_INT}
+
+MAX_ALT_M = 10000.0
+
+
+class MissionItemError(ValueError):
+    """An item the vehicle cannot fly; `result` is the MAV_MISSION_RESULT to answer with."""
+
+    def __init__(self, message: str, result: int) -> None:
+        super().__init__(message)
+        self.result = result
+
+
+# MAV_MISSION_RESULT values
+MISSION_ACCEPTED = 0
+MISSION_ERROR = 1
+MISSION_UNSUPPORTED_FRAME = 2
+MISSION_UNSUPPORTED = 3
+MISSION_NO_SPACE = 4
+MISSION_INVALID = 5
+MISSION_INVALID_PARAM1 = 6
+MISSION_INVALID_PARAM2 = 7
+MISSION_INVALID_PARAM3 = 8
+MISSION_INVALID_PARAM4 = 9
+MISSION_INVALID_PARAM5_X = 10
+MISSION_INVALID_PARAM6_Y = 11
+MISSION_INVALID_PARAM7 = 12
+MISSION_INVALID_SEQUENCE = 13
+MISSION_DENIED = 14
+MISSION_OPERATION_CANCELLED = 15
+
+
+@dataclass(frozen=True)
+class MissionItem:
+    """One item in MISSION_ITEM_INT terms: lat/lon in degrees, altitude in metres."""
+    seq: int
+    command: int
+    frame: int = FRAME_GLOBAL_RELATIVE_ALT_INT
+    param1: float = 0.0
+    param2: float = 0.0
+    param3: float = 0.0
+    param4: float = 0.0
+    lat_deg: float = 0.0
+    lon_deg: float = 0.0
+    alt_m: float = 0.0
+    current: int = 0
+    autocontinue: int = 1
+
+    @property
+    def has_position(self) -> bool:
+        return not (self.lat_deg == 0.0 and self.lon_deg == 0.0)
+
+    def with_seq(self, seq: int) -> MissionItem:
+        return replace(self, seq=seq)
+
+
+def validate_item(item: MissionItem) -> None:
+    """Raise MissionItemError if the item is not one this vehicle can fly."""
+    values = (item.param1, item.param2, item.param3, item.param4, item.lat_deg, item.lon_deg, item.alt_m)
+    for i, v in enumerate(values):
+        if not math.isfinite(v) and not (i == 3 and math.isnan(v)):  # NaN yaw = "unchanged"
+            raise MissionItemError(f"item {item.seq}: param{i + 1} is not finite", MISSION_INVALID_PARAM1 + i
+                                   if i < 4 else MISSION_INVALID_PARAM5_X + (i - 4))
+    if item.command not in SUPPORTED_COMMANDS:
+        raise MissionItemError(f"item {item.seq}: command {item.command} not supported", MISSION_UNSUPPORTED)
+    if item.command in NAV_COMMANDS or item.command == DO_SET_HOME:
+        if item.frame not in ABSOLUTE_FRAMES | RELATIVE_FRAMES | {FRAME_MISSION}:
+            raise MissionItemError(f"item {item.seq}: frame {item.frame} not supported", MISSION_UNSUPPORTED_FRAME)
+        if not -90.0 <= item.lat_deg <= 90.0:
+            raise MissionItemError(f"item {item.seq}: latitude {item.lat_deg} outside [-90, 90]",
+                                   MISSION_INVALID_PARAM5_X)
+        if not -180.0 <= item.lon_deg <= 180.0:
+            raise MissionItemError(f"item {item.seq}: longitude {item.lon_deg} outside [-180, 180]",
+                                   MISSION_INVALID_PARAM6_Y)
+        if abs(item.alt_m) > MAX_ALT_M:
+            raise MissionItemError(f"item {item.seq}: altitude {item.alt_m} m beyond +-{MAX_ALT_M:g} m",
+                                   MISSION_INVALID_PARAM7)
+    if item.command in (NAV_WAYPOINT, NAV_LOITER_TIME) and item.param1 < 0:
+        raise MissionItemError(f"item {item.seq}: hold time {item.param1} s is negative", MISSION_INVALID_PARAM1)
+    if item.command == NAV_WAYPOINT and item.param2 < 0:
+        raise MissionItemError(f"item {item.seq}: acceptance radius {item.param2} m is negative",
+                               MISSION_INVALID_PARAM2)
+    if item.command == DO_JUMP and not (item.param1 >= 0 and item.param1 == int(item.param1)):
+        raise MissionItemError(f"item {item.seq}: jump target {item.param1} is not an index", MISSION_INVALID_PARAM1)

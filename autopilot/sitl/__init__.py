@@ -1,0 +1,1 @@
+"""Composition root: the only package that imports plants/, pymavlink and sockets together."""

@@ -1,0 +1,210 @@
+"""SimVehicle: wires the seed 002 plant, its sensors, wind and battery to the Copter flight
+stack on one Scheduler. Tick order at each time t (all tasks that are due):
+sensors sample truth at t -> estimator -> control (modes, cascade, mixer) -> sinks ->
+physics integrates t -> t + 1/1200 s with the new motor commands."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from autopilot.copter import Copter
+from autopilot.copter_params import COPTER_PARAMS
+from autopilot.estimation import Estimator
+from autopilot.frames import geodetic_to_ne, ned_to_geodetic, quat_to_euler, wrap_pi
+from autopilot.hal import BatterySample
+from autopilot.params import ParamSpec, ParamStore
+from autopilot.sitl.scheduler import Scheduler
+from plants.battery import Battery
+from plants.environment import Wind
+from plants.quadcopter import Quadcopter
+from plants.sensors import Barometer, Gps, Imu, Magnetometer, Truth
+
+PHYSICS_HZ = 1200
+CONTROL_HZ = 400
+IMU_HZ = 400
+BARO_HZ = 50
+MAG_HZ = 50
+GPS_HZ = 10
+SLOW_HZ = 10
+
+SIM_PARAMS = [
+    ParamSpec("SIM_GYR_RND", 0.1, 0.0, 10.0, "deg/s", "gyro white noise, 1-sigma"),
+    ParamSpec("SIM_ACC_RND", 0.05, 0.0, 5.0, "m/s/s", "accelerometer white noise, 1-sigma"),
+    ParamSpec("SIM_BARO_RND", 0.2, 0.0, 10.0, "m", "barometer noise as altitude, 1-sigma"),
+    ParamSpec("SIM_GPS_NOISE", 0.3, 0.0, 20.0, "m", "GPS position error, 1-sigma (5 s correlated)"),
+    ParamSpec("SIM_GPS_VNOISE", 0.05, 0.0, 5.0, "m/s", "GPS velocity noise, 1-sigma"),
+    ParamSpec("SIM_GPS_DISABLE", 0, 0, 1, "", "1 = GPS reports no fix", integer=True),
+    ParamSpec("SIM_MAG_RND", 3.0, 0.0, 200.0, "mGauss", "magnetometer noise, 1-sigma"),
+    ParamSpec("SIM_WIND_SPD", 0.0, 0.0, 40.0, "m/s", "steady wind speed"),
+    ParamSpec("SIM_WIND_DIR", 180.0, 0.0, 360.0, "deg", "direction the wind blows from"),
+    ParamSpec("SIM_WIND_TURB", 0.0, 0.0, 10.0, "m/s", "turbulence, 1-sigma"),
+    ParamSpec("SIM_BATT_VOLTAGE", 12.6, 6.0, 60.0, "V", "full battery voltage"),
+]
+
+
+@dataclass
+class EstimationErrorLog:
+    """Truth minus estimate, sampled at SLOW_HZ once the estimator has a position."""
+    rows: list[tuple[float, float, float, float]] = field(default_factory=list)  # t, horiz, vert, att
+
+    def max(self, col: int) -> float:
+        return max((r[col] for r in self.rows), default=0.0)
+
+
+class SimVehicle:
+    """A quadcopter SITL in one process: call `run_for(seconds)` or attach a MAVLink server."""
+
+    def __init__(self, home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
+                 seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
+        self.home = home
+        self.seed = seed
+        self.params = ParamStore([*COPTER_PARAMS, *SIM_PARAMS])
+        if params_file:
+            self.params.load_file(params_file)
+        for k, v in (extra_params or {}).items():
+            self.params.set(k, v, save=False)
+        ss = np.random.SeedSequence(seed)
+        rng_imu, rng_baro, rng_gps, rng_mag, rng_wind = (np.random.default_rng(s) for s in ss.spawn(5))
+        self.plant = Quadcopter()
+        self.x = self.plant.initial_state(math.radians(home[3]))
+        self.u = [0.0] * 7
+        self.truth = Truth()
+        p = self.params
+        self.imu = Imu(rng_imu, IMU_HZ, gyro_noise_rads=math.radians(p["SIM_GYR_RND"]),
+                       accel_noise_mps2=p["SIM_ACC_RND"])
+        self.baro = Barometer(rng_baro, home[2], BARO_HZ, noise_m=p["SIM_BARO_RND"])
+        self.gps = Gps(rng_gps, home[:3], GPS_HZ, noise_m=p["SIM_GPS_NOISE"], vel_noise_mps=p["SIM_GPS_VNOISE"])
+        self.mag = Magnetometer(rng_mag, rate_hz=MAG_HZ, noise_gauss=p["SIM_MAG_RND"] / 1000.0)
+        self.wind = Wind(rng_wind, p["SIM_WIND_SPD"], p["SIM_WIND_DIR"], p["SIM_WIND_TURB"])
+        self.battery = Battery(full_v=p["SIM_BATT_VOLTAGE"])
+        p.subscribe("SIM_", self._on_sim_param)
+        self.copter = Copter(p, self.plant.layout, Estimator(imu_rate_hz=IMU_HZ), CONTROL_HZ)
+        self.est_error = EstimationErrorLog()
+        self.sched = Scheduler(PHYSICS_HZ)
+        s = self.sched
+        s.add("imu", IMU_HZ, self._imu)
+        s.add("baro", BARO_HZ, self._baro)
+        s.add("mag", MAG_HZ, self._mag)
+        s.add("gps", GPS_HZ, self._gps)
+        s.add("control", CONTROL_HZ, self._control)
+        s.add("slow", SLOW_HZ, self._slow)
+        self._sinks_index = len(s.tasks)
+        s.add("physics", PHYSICS_HZ, self._physics)
+
+    # -- parameters --------------------------------------------------------------------------
+    def _on_sim_param(self, name: str, v: float) -> None:
+        if name == "SIM_GYR_RND":
+            self.imu.gyro_noise_rads = math.radians(v)
+        elif name == "SIM_ACC_RND":
+            self.imu.accel_noise_mps2 = v
+        elif name == "SIM_BARO_RND":
+            self.baro.noise_m = v
+        elif name == "SIM_GPS_NOISE":
+            self.gps.noise_m = v
+        elif name == "SIM_GPS_VNOISE":
+            self.gps.vel_noise_mps = v
+        elif name == "SIM_GPS_DISABLE":
+            self.gps.enabled = v == 0
+        elif name == "SIM_MAG_RND":
+            self.mag.noise_gauss = v / 1000.0
+        elif name == "SIM_WIND_SPD":
+            self.wind.speed_mps = v
+        elif name == "SIM_WIND_DIR":
+            self.wind.from_deg = v
+        elif name == "SIM_WIND_TURB":
+            self.wind.turbulence_mps = v
+
+    def add_task(self, name: str, rate_hz: int, fn) -> None:
+        """Add a sink or service task; it runs after control and before physics."""
+        task = self.sched.add(name, rate_hz, fn)
+        self.sched.tasks.remove(task)
+        self.sched.tasks.insert(self._sinks_index, task)
+        self._sinks_index += 1
+
+    # -- tasks -------------------------------------------------------------------------------
+    def _refresh_truth(self) -> None:
+        x, t = self.x, self.truth
+        t.pos_ned_m = (x[0], x[1], x[2])
+        t.vel_ned_mps = (x[3], x[4], x[5])
+        t.q_ned_frd = (x[6], x[7], x[8], x[9])
+        t.rates_frd_rads = (x[10], x[11], x[12])
+        t.specific_force_frd = self.plant.specific_force_frd(x, self.u)
+
+    def _imu(self, now_us: int) -> None:
+        self._refresh_truth()
+        s = self.imu.sample(now_us, self.truth)
+        if s is not None:
+            self.copter.feed_imu(s)
+
+    def _baro(self, now_us: int) -> None:
+        s = self.baro.sample(now_us, self.truth)
+        if s is not None:
+            self.copter.feed_baro(s)
+
+    def _mag(self, now_us: int) -> None:
+        s = self.mag.sample(now_us, self.truth)
+        if s is not None:
+            self.copter.feed_mag(s)
+
+    def _gps(self, now_us: int) -> None:
+        s = self.gps.sample(now_us, self.truth)
+        if s is not None:
+            self.copter.feed_gps(s)
+
+    def _control(self, now_us: int) -> None:
+        out = self.copter.update(now_us)
+        self.u[0:4] = out
+
+    def _slow(self, now_us: int) -> None:
+        dt = 1.0 / SLOW_HZ
+        w = self.wind.update(dt)
+        self.u[4:7] = w
+        cur = self.battery.current_a(self.u[0:4])
+        volts = self.battery.step(cur, dt)
+        self.copter.feed_battery(BatterySample(now_us, volts, cur), dt)
+        self._log_estimation_error(now_us)
+
+    def _physics(self, now_us: int) -> None:
+        self.x = self.plant.step(now_us * 1e-6, self.x, self.u, 1.0 / PHYSICS_HZ)
+
+    # -- truth vs estimate -------------------------------------------------------------------
+    def truth_geodetic(self) -> tuple[float, float, float]:
+        return ned_to_geodetic(self.home[0], self.home[1], self.home[2], self.x[0], self.x[1], self.x[2])
+
+    def estimation_error(self) -> tuple[float, float, float] | None:
+        """(horizontal m, vertical m, attitude rad) of the estimate against truth."""
+        e = self.copter.est
+        if e.origin is None:
+            return None
+        lat, lon, alt = ned_to_geodetic(e.origin[0], e.origin[1], e.origin[2], *e.pos_ned_m)
+        n, ea = geodetic_to_ne(self.home[0], self.home[1], lat, lon)
+        horiz = math.hypot(n - self.x[0], ea - self.x[1])
+        vert = abs((self.home[2] - self.x[2]) - alt)
+        tr = quat_to_euler(self.x[6:10])
+        att = max(abs(wrap_pi(a - b)) for a, b in zip(tr, e.euler_rad))
+        return horiz, vert, att
+
+    def _log_estimation_error(self, now_us: int) -> None:
+        if self.copter.est.position_ok:
+            err = self.estimation_error()
+            if err is not None:
+                self.est_error.rows.append((now_us * 1e-6, *err))
+
+    # -- running -----------------------------------------------------------------------------
+    @property
+    def time_s(self) -> float:
+        return self.sched.time_us * 1e-6
+
+    def run_for(self, seconds: float, stop=None) -> None:
+        self.sched.run_until(self.sched.time_us + int(round(seconds * 1e6)), stop)
+
+    def run_until(self, cond, timeout_s: float) -> bool:
+        """Step until cond() is true (checked every tick); False on timeout."""
+        end = self.sched.time_us + int(timeout_s * 1e6)
+        while self.sched.time_us < end:
+            self.sched.step()
+            if cond():
+                return True
+        return False

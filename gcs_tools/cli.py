@@ -1,0 +1,377 @@
+"""Command line: ``python -m gcs_tools [common options] SUBCOMMAND ...``.
+
+Exit codes: 0 ok, 1 failure (mission/param refused, bad file, flight error),
+2 usage, 3 no vehicle / link lost, 4 overall --timeout, 5 final COMMAND_ACK
+refusal, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from typing import Callable, Optional, Sequence
+
+from gcs_tools import __version__
+from gcs_tools.connect import (
+    DEFAULT_LINK_TIMEOUT_S,
+    DEFAULT_SOURCE_COMPONENT,
+    DEFAULT_SOURCE_SYSTEM,
+    DEFAULT_TARGET_COMPONENT,
+    DEFAULT_TARGET_SYSTEM,
+    DEFAULT_URL,
+    VehicleLink,
+)
+from gcs_tools.errors import (
+    EXIT_FAILURE,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    EXIT_USAGE,
+    GcsError,
+    ParamRefusedError,
+)
+from gcs_tools.fmt import format_param_value
+
+PROG = "python -m gcs_tools"
+
+COMMON_DEFAULTS = {
+    "connect": DEFAULT_URL,
+    "source_system": DEFAULT_SOURCE_SYSTEM,
+    "source_component": DEFAULT_SOURCE_COMPONENT,
+    "target_system": DEFAULT_TARGET_SYSTEM,
+    "target_component": DEFAULT_TARGET_COMPONENT,
+    "timeout": None,
+    "link_timeout": DEFAULT_LINK_TIMEOUT_S,
+}
+
+# Wall-second --timeout per command when none is given (None: no limit).
+DEFAULT_TIMEOUTS = {
+    "mission upload": 30.0,
+    "mission download": 30.0,
+    "mission clear": 15.0,
+    "fly-mission": 600.0,
+    "altitude-ramp": None,  # computed from --to/--rate/--hold
+    "params get": 15.0,
+    "params set": 15.0,
+    "params dump": 120.0,
+    "params load": 300.0,
+    "monitor": None,  # --count N: N + 15 s
+}
+
+
+# -- output ------------------------------------------------------------------------
+
+
+def out(text: str) -> None:
+    """CLI standard output (flushed so progress shows live)."""
+    print(text, flush=True)
+
+
+def err(text: str) -> None:
+    """CLI error output."""
+    print(f"gcs_tools: error: {text}", file=sys.stderr, flush=True)
+
+
+# -- argument types ----------------------------------------------------------------
+
+
+def _number(kind: Callable[[str], float], check: Callable[[float], bool], what: str):
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {what}") from None
+        if isinstance(value, float) and not math.isfinite(value) or not check(value):
+            raise argparse.ArgumentTypeError(f"{text!r} is not {what}")
+        return value
+
+    parse.__name__ = what
+    return parse
+
+
+positive_float = _number(float, lambda v: v > 0, "a positive number")
+nonneg_float = _number(float, lambda v: v >= 0, "a non-negative number")
+finite_float = _number(float, lambda v: True, "a number")
+system_id = _number(int, lambda v: 1 <= v <= 255, "a system id (1..255)")
+component_id = _number(int, lambda v: 0 <= v <= 255, "a component id (0..255)")
+positive_int = _number(int, lambda v: v >= 1, "a positive integer")
+
+
+def _common_options(parser: argparse.ArgumentParser) -> None:
+    # SUPPRESS keeps values given before the subcommand from being overwritten.
+    group = parser.add_argument_group("connection")
+    s = argparse.SUPPRESS
+    group.add_argument("--connect", metavar="URL", default=s,
+                       help=f"pymavlink connection string (default {DEFAULT_URL})")
+    group.add_argument("--source-system", metavar="N", type=system_id, default=s,
+                       help=f"our MAVLink system id (default {DEFAULT_SOURCE_SYSTEM})")
+    group.add_argument("--source-component", metavar="N", type=component_id, default=s,
+                       help=f"our MAVLink component id (default {DEFAULT_SOURCE_COMPONENT})")
+    group.add_argument("--target-system", metavar="N", type=system_id, default=s,
+                       help=f"vehicle system id (default {DEFAULT_TARGET_SYSTEM})")
+    group.add_argument("--target-component", metavar="N", type=component_id, default=s,
+                       help=f"vehicle component id (default {DEFAULT_TARGET_COMPONENT})")
+    group.add_argument("--timeout", metavar="S", type=positive_float, default=s,
+                       help="overall limit in wall seconds (default depends on the command)")
+    group.add_argument("--link-timeout", metavar="S", type=positive_float, default=s,
+                       help="link lost after this many wall seconds without a vehicle "
+                       f"HEARTBEAT (default {DEFAULT_LINK_TIMEOUT_S:g})")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argparse parser for every subcommand."""
+    parser = argparse.ArgumentParser(
+        prog=PROG,
+        description="Ground-station tools for an ArduPilot (ArduCopter) vehicle over MAVLink 2.",
+    )
+    parser.add_argument("--version", action="version", version=f"gcs_tools {__version__}")
+    _common_options(parser)
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    def leaf(sub, name: str, key: str, help_text: str) -> argparse.ArgumentParser:
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        _common_options(p)
+        p.set_defaults(key=key)
+        return p
+
+    mission = commands.add_parser("mission", help="upload, download or clear the mission")
+    mission_sub = mission.add_subparsers(dest="action", metavar="ACTION", required=True)
+    p = leaf(mission_sub, "upload", "mission upload", "upload a QGC WPL 110 file")
+    p.add_argument("file", metavar="FILE")
+    p.set_defaults(func=cmd_mission_upload)
+    p = leaf(mission_sub, "download", "mission download",
+             "download the vehicle's mission into a QGC WPL 110 file")
+    p.add_argument("file", metavar="FILE")
+    p.set_defaults(func=cmd_mission_download)
+    p = leaf(mission_sub, "clear", "mission clear", "clear the vehicle's mission")
+    p.set_defaults(func=cmd_mission_clear)
+
+    p = leaf(commands, "fly-mission", "fly-mission",
+             "upload FILE, arm in GUIDED, take off, fly it in AUTO until landed and disarmed")
+    p.add_argument("file", metavar="FILE")
+    p.add_argument("--takeoff-alt", metavar="M", type=positive_float, default=None,
+                   help="takeoff altitude (default: first NAV_TAKEOFF in FILE, else 10)")
+    p.add_argument("--track-csv", metavar="PATH", default=None,
+                   help="write every GLOBAL_POSITION_INT as a CSV row")
+    p.set_defaults(func=cmd_fly_mission)
+
+    p = leaf(commands, "altitude-ramp", "altitude-ramp",
+             "climb or descend at a fixed rate in GUIDED (taking off first if needed)")
+    p.add_argument("--to", metavar="M", type=finite_float, required=True,
+                   help="final altitude above home")
+    p.add_argument("--rate", metavar="MPS", type=positive_float, required=True,
+                   help="vertical speed of the target")
+    p.add_argument("--hold", metavar="S", type=nonneg_float, default=2.0,
+                   help="vehicle seconds within 0.5 m of --to before success (default 2)")
+    p.add_argument("--frame", choices=("global", "local"), default="global",
+                   help="SET_POSITION_TARGET_GLOBAL_INT (default) or _LOCAL_NED")
+    p.set_defaults(func=cmd_altitude_ramp)
+
+    params = commands.add_parser("params", help="read and write parameters")
+    params_sub = params.add_subparsers(dest="action", metavar="ACTION", required=True)
+    p = leaf(params_sub, "get", "params get", "print parameter values")
+    p.add_argument("names", metavar="NAME", nargs="+")
+    p.set_defaults(func=cmd_params_get)
+    p = leaf(params_sub, "set", "params set", "set a parameter and check the vehicle's echo")
+    p.add_argument("name", metavar="NAME")
+    p.add_argument("value", metavar="VALUE", type=finite_float)
+    p.set_defaults(func=cmd_params_set)
+    p = leaf(params_sub, "dump", "params dump", "save all parameters as NAME VALUE lines")
+    p.add_argument("file", metavar="FILE", help="output file, '-' for stdout")
+    p.set_defaults(func=cmd_params_dump)
+    p = leaf(params_sub, "load", "params load", "set every parameter of a NAME VALUE file")
+    p.add_argument("file", metavar="FILE")
+    p.set_defaults(func=cmd_params_load)
+
+    p = leaf(commands, "monitor", "monitor",
+             "print a status line every second and STATUSTEXTs as they arrive")
+    p.add_argument("--count", metavar="N", type=positive_int, default=None,
+                   help="stop after N status lines")
+    p.set_defaults(func=cmd_monitor)
+    return parser
+
+
+def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
+    """Parse ``argv`` and fill common defaults, including the per-command timeout."""
+    args = build_parser().parse_args(argv)
+    for name, value in COMMON_DEFAULTS.items():
+        if not hasattr(args, name):
+            setattr(args, name, value)
+    if args.timeout is None:
+        args.timeout = default_timeout(args)
+    return args
+
+
+def default_timeout(args: argparse.Namespace) -> Optional[float]:
+    key = args.key
+    if key == "altitude-ramp":
+        return 60.0 + 3.0 * (abs(args.to) / args.rate + args.hold)
+    if key == "monitor":
+        return None if args.count is None else args.count + 15.0
+    return DEFAULT_TIMEOUTS[key]
+
+
+# -- commands ----------------------------------------------------------------------
+
+
+def connect(args: argparse.Namespace) -> VehicleLink:
+    """Open --connect, arm the --timeout deadline and wait for the vehicle HEARTBEAT."""
+    link = VehicleLink(
+        args.connect,
+        source_system=args.source_system,
+        source_component=args.source_component,
+        target_system=args.target_system,
+        target_component=args.target_component,
+        link_timeout=args.link_timeout,
+    )
+    try:
+        link.set_deadline(args.timeout, what=args.key)
+        link.wait_vehicle(timeout=link.remaining() if args.timeout else 1e9)
+    except BaseException:
+        link.close()
+        raise
+    return link
+
+
+def cmd_mission_upload(args: argparse.Namespace) -> int:
+    from gcs_tools.mission import upload_mission
+    from gcs_tools.waypoints import load_wpl
+
+    items = load_wpl(args.file)
+    with connect(args) as link:
+        upload_mission(link, items, timeout=link.remaining() or 30.0)
+    out(f"uploaded {len(items)} items from {args.file}")
+    return EXIT_OK
+
+
+def cmd_mission_download(args: argparse.Namespace) -> int:
+    from gcs_tools.mission import download_mission
+    from gcs_tools.waypoints import save_wpl
+
+    with connect(args) as link:
+        items = download_mission(link, timeout=link.remaining() or 30.0)
+    save_wpl(args.file, items)
+    out(f"downloaded {len(items)} items to {args.file}")
+    return EXIT_OK
+
+
+def cmd_mission_clear(args: argparse.Namespace) -> int:
+    from gcs_tools.mission import clear_mission
+
+    with connect(args) as link:
+        clear_mission(link)
+    out("mission cleared")
+    return EXIT_OK
+
+
+def cmd_fly_mission(args: argparse.Namespace) -> int:
+    from gcs_tools.fly import fly_mission
+    from gcs_tools.waypoints import load_wpl
+
+    items = load_wpl(args.file)
+    with connect(args) as link:
+        result = fly_mission(
+            link, items, takeoff_alt=args.takeoff_alt, track_csv=args.track_csv, out=out
+        )
+    reached = ",".join(str(s) for s in result.reached) or "none"
+    out(
+        f"mission complete: reached items {reached}; max alt {result.max_alt_m:.1f} m; "
+        f"{result.wall_s:.1f} s"
+        + (f"; {result.track_rows} track rows in {args.track_csv}" if args.track_csv else "")
+    )
+    return EXIT_OK
+
+
+def cmd_altitude_ramp(args: argparse.Namespace) -> int:
+    from gcs_tools.ramp import altitude_ramp
+
+    with connect(args) as link:
+        result = altitude_ramp(
+            link, args.to, args.rate, hold=args.hold, frame=args.frame, out=out
+        )
+    out(
+        f"reached {result.final_alt_m:.2f} m (target {result.target_alt_m:g} m) after "
+        f"{result.ramp_vehicle_s:.1f} vehicle s, {result.setpoints_sent} setpoints"
+    )
+    return EXIT_OK
+
+
+def cmd_params_get(args: argparse.Namespace) -> int:
+    from gcs_tools.params import normalize_name, read_param
+
+    names = [normalize_name(n) for n in args.names]
+    with connect(args) as link:
+        for name in names:
+            param = read_param(link, name)
+            out(f"{param.name} {format_param_value(param.value)}")
+    return EXIT_OK
+
+
+def cmd_params_set(args: argparse.Namespace) -> int:
+    from gcs_tools.params import normalize_name, set_param
+
+    name = normalize_name(args.name)
+    with connect(args) as link:
+        value = set_param(link, name, args.value)
+    out(f"{name} {format_param_value(value)}")
+    return EXIT_OK
+
+
+def cmd_params_dump(args: argparse.Namespace) -> int:
+    from gcs_tools.params import fetch_all_params, format_param_file, save_param_file
+
+    with connect(args) as link:
+        params = fetch_all_params(link, timeout=link.remaining() or 120.0)
+    if args.file == "-":
+        sys.stdout.write(format_param_file(params))
+        sys.stdout.flush()
+    else:
+        save_param_file(args.file, params)
+        out(f"saved {len(params)} parameters to {args.file}")
+    return EXIT_OK
+
+
+def cmd_params_load(args: argparse.Namespace) -> int:
+    from gcs_tools.params import load_param_file, set_param
+
+    wanted = load_param_file(args.file)
+    refused = 0
+    with connect(args) as link:
+        for name, value in wanted.items():
+            try:
+                set_param(link, name, value)
+            except ParamRefusedError as exc:
+                err(str(exc))
+                refused += 1
+    out(f"set {len(wanted) - refused}/{len(wanted)} parameters from {args.file}")
+    return EXIT_FAILURE if refused else EXIT_OK
+
+
+def cmd_monitor(args: argparse.Namespace) -> int:
+    from gcs_tools.monitor import run_monitor
+
+    with connect(args) as link:
+        run_monitor(link, out, count=args.count)
+    return EXIT_OK
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Run one subcommand; returns the process exit code."""
+    try:
+        args = parse_args(argv)
+    except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
+        return exc.code if isinstance(exc.code, int) else EXIT_USAGE
+    try:
+        return args.func(args)
+    except GcsError as exc:
+        err(str(exc))
+        return exc.exit_code
+    except ValueError as exc:
+        err(str(exc))
+        return EXIT_USAGE
+    except OSError as exc:
+        err(str(exc))
+        return EXIT_FAILURE
+    except KeyboardInterrupt:
+        err("interrupted")
+        return EXIT_INTERRUPTED

@@ -1,0 +1,495 @@
+"""MAVLink link to one ArduPilot vehicle: connect, GCS heartbeat, watchdog, commands.
+
+No threads: every wait loop goes through :meth:`VehicleLink.recv`, which calls
+:meth:`VehicleLink.tick` to send the once-per-wall-second GCS HEARTBEAT, detect a
+lost link and enforce the command's overall deadline.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from typing import Callable, Iterable, Optional
+
+os.environ["MAVLINK20"] = "1"
+
+from pymavlink import mavutil  # noqa: E402
+from pymavlink.dialects.v20 import ardupilotmega as mavlink  # noqa: E402
+
+from gcs_tools.errors import (  # noqa: E402
+    CommandNoAckError,
+    CommandRefusedError,
+    LinkLostError,
+    NoVehicleError,
+    OverallTimeoutError,
+)
+
+DEFAULT_URL = "udpin:0.0.0.0:14550"
+DEFAULT_SOURCE_SYSTEM = 255
+DEFAULT_SOURCE_COMPONENT = mavlink.MAV_COMP_ID_MISSIONPLANNER
+DEFAULT_TARGET_SYSTEM = 1
+DEFAULT_TARGET_COMPONENT = 1
+DEFAULT_LINK_TIMEOUT_S = 5.0
+GCS_HEARTBEAT_PERIOD_S = 1.0
+
+COPTER_MODES = dict(mavutil.mode_mapping_acm)
+COPTER_MODE_NUMBERS = {name: number for number, name in COPTER_MODES.items()}
+MODE_AUTO = COPTER_MODE_NUMBERS["AUTO"]
+MODE_GUIDED = COPTER_MODE_NUMBERS["GUIDED"]
+
+Message = mavlink.MAVLink_message
+Hook = Callable[[Message], None]
+
+# Results after which repeating the same command later may succeed.
+RETRYABLE_RESULTS = frozenset(
+    {mavlink.MAV_RESULT_TEMPORARILY_REJECTED, mavlink.MAV_RESULT_FAILED}
+)
+
+
+def enum_name(enum: str, value: int) -> str:
+    """Symbolic name of ``value`` in MAVLink enum ``enum`` (e.g. MAV_RESULT_FAILED)."""
+    entry = mavlink.enums.get(enum, {}).get(value)
+    if entry is None or entry.name.endswith("_ENUM_END"):
+        return f"{enum}({value})"
+    return entry.name
+
+
+def command_name(command: int) -> str:
+    """Short MAV_CMD name without the prefix, e.g. NAV_TAKEOFF."""
+    name = enum_name("MAV_CMD", command)
+    return name[len("MAV_CMD_"):] if name.startswith("MAV_CMD_") else name
+
+
+def mode_name(heartbeat: Message) -> str:
+    """Flight mode name from a HEARTBEAT (copter names for ArduPilot vehicles)."""
+    return mavutil.mode_string_v10(heartbeat)
+
+
+class VehicleClock:
+    """Vehicle time (seconds since boot) from received time_boot_ms, extrapolated.
+
+    The rate of vehicle time against wall time (the SITL speedup) is estimated
+    from the samples, so :meth:`now` advances smoothly between messages.
+    Extrapolation stops ``max_extrapolation_s`` vehicle seconds after the last
+    sample so a paused vehicle does not run away.
+    """
+
+    def __init__(self, max_extrapolation_s: float = 0.3, window_s: float = 2.0):
+        self.max_extrapolation_s = max_extrapolation_s
+        self.window_s = window_s
+        self._samples: list[tuple[float, float]] = []  # (wall, vehicle)
+
+    @property
+    def valid(self) -> bool:
+        return bool(self._samples)
+
+    @property
+    def last_sample_s(self) -> Optional[float]:
+        return self._samples[-1][1] if self._samples else None
+
+    def update(self, time_boot_ms: int, wall: Optional[float] = None) -> None:
+        wall = time.monotonic() if wall is None else wall
+        vehicle = time_boot_ms / 1000.0
+        if self._samples and vehicle < self._samples[-1][1]:
+            if self._samples[-1][1] - vehicle > 1.0:
+                self._samples.clear()  # the vehicle rebooted
+            else:
+                return  # out-of-order or an older stream's stamp
+        self._samples.append((wall, vehicle))
+        while len(self._samples) > 2 and wall - self._samples[0][0] > self.window_s:
+            self._samples.pop(0)
+
+    def speedup(self) -> float:
+        """Vehicle seconds per wall second over the recent window (1.0 if unknown)."""
+        if len(self._samples) < 2:
+            return 1.0
+        (w0, v0), (w1, v1) = self._samples[0], self._samples[-1]
+        if w1 - w0 < 0.05 or v1 <= v0:
+            return 1.0
+        return (v1 - v0) / (w1 - w0)
+
+    def now(self, wall: Optional[float] = None) -> Optional[float]:
+        """Estimated current vehicle time in seconds, or None before any sample."""
+        if not self._samples:
+            return None
+        wall = time.monotonic() if wall is None else wall
+        last_wall, last_vehicle = self._samples[-1]
+        ahead = max(0.0, wall - last_wall) * self.speedup()
+        return last_vehicle + min(ahead, self.max_extrapolation_s)
+
+
+class VehicleLink:
+    """A pymavlink connection bound to one target vehicle (sysid/compid)."""
+
+    def __init__(
+        self,
+        url: str = DEFAULT_URL,
+        *,
+        source_system: int = DEFAULT_SOURCE_SYSTEM,
+        source_component: int = DEFAULT_SOURCE_COMPONENT,
+        target_system: int = DEFAULT_TARGET_SYSTEM,
+        target_component: int = DEFAULT_TARGET_COMPONENT,
+        link_timeout: float = DEFAULT_LINK_TIMEOUT_S,
+    ):
+        for label, value in (
+            ("source system", source_system),
+            ("target system", target_system),
+        ):
+            if not 1 <= value <= 255:
+                raise ValueError(f"{label} must be 1..255, got {value}")
+        for label, value in (
+            ("source component", source_component),
+            ("target component", target_component),
+        ):
+            if not 0 <= value <= 255:
+                raise ValueError(f"{label} must be 0..255, got {value}")
+        if link_timeout <= 0:
+            raise ValueError(f"link timeout must be positive, got {link_timeout}")
+        self.url = url
+        self.source_system = source_system
+        self.source_component = source_component
+        self.target_system = target_system
+        self.target_component = target_component
+        self.link_timeout = link_timeout
+        try:
+            self.master = mavutil.mavlink_connection(
+                url,
+                source_system=source_system,
+                source_component=source_component,
+                dialect="ardupilotmega",
+            )
+        except (OSError, ValueError, ImportError) as exc:
+            raise ValueError(f"cannot open connection {url!r}: {exc}") from exc
+        self.hooks: list[Hook] = []
+        self.last: dict[str, Message] = {}
+        self.heartbeat: Optional[Message] = None
+        self.clock = VehicleClock()
+        self.deadline: Optional[float] = None
+        self.deadline_what = "command"
+        self._deadline_seconds = 0.0
+        self._last_gcs_heartbeat: Optional[float] = None
+        self._last_vehicle_heartbeat: Optional[float] = None
+
+    # -- lifecycle -----------------------------------------------------------------
+
+    def close(self) -> None:
+        self.master.close()
+
+    def __enter__(self) -> "VehicleLink":
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        self.close()
+
+    @property
+    def mav(self) -> mavlink.MAVLink:
+        """The encoder; its ``*_send`` methods transmit to the vehicle."""
+        return self.master.mav
+
+    def set_deadline(self, seconds: Optional[float], what: str = "command") -> None:
+        """Make every later wait raise OverallTimeoutError after ``seconds`` wall s."""
+        if seconds is None:
+            self.deadline = None
+            return
+        if seconds <= 0:
+            raise ValueError(f"timeout must be positive, got {seconds}")
+        self._deadline_seconds = seconds
+        self.deadline = time.monotonic() + seconds
+        self.deadline_what = what
+
+    def remaining(self) -> Optional[float]:
+        """Wall seconds left before the deadline, or None without one."""
+        if self.deadline is None:
+            return None
+        return max(0.0, self.deadline - time.monotonic())
+
+    # -- state -------------------------------------------------------------------
+
+    @property
+    def connected(self) -> bool:
+        return self.heartbeat is not None
+
+    @property
+    def armed(self) -> bool:
+        hb = self.heartbeat
+        return bool(hb and hb.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
+
+    @property
+    def custom_mode(self) -> Optional[int]:
+        return self.heartbeat.custom_mode if self.heartbeat else None
+
+    @property
+    def mode(self) -> str:
+        return mode_name(self.heartbeat) if self.heartbeat else "UNKNOWN"
+
+    @property
+    def landed_state(self) -> Optional[int]:
+        ess = self.last.get("EXTENDED_SYS_STATE")
+        return ess.landed_state if ess else None
+
+    @property
+    def relative_alt_m(self) -> Optional[float]:
+        gpi = self.last.get("GLOBAL_POSITION_INT")
+        return gpi.relative_alt / 1000.0 if gpi else None
+
+    def vehicle_time_s(self) -> Optional[float]:
+        """Estimated vehicle time since boot in seconds (see VehicleClock)."""
+        return self.clock.now()
+
+    def is_vehicle_heartbeat(self, msg: Message) -> bool:
+        return (
+            msg.get_type() == "HEARTBEAT"
+            and msg.get_srcSystem() == self.target_system
+            and msg.get_srcComponent() == self.target_component
+            and msg.autopilot == mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA
+            and msg.type != mavlink.MAV_TYPE_GCS
+        )
+
+    def addressed_to_us(self, msg: Message) -> bool:
+        """True unless the message names another GCS as its target."""
+        target = getattr(msg, "target_system", 0)
+        return target in (0, self.source_system)
+
+    def add_hook(self, hook: Hook) -> None:
+        """Call ``hook(msg)`` for every message received from the vehicle."""
+        self.hooks.append(hook)
+
+    def remove_hook(self, hook: Hook) -> None:
+        if hook in self.hooks:
+            self.hooks.remove(hook)
+
+    # -- sending -----------------------------------------------------------------
+
+    def send_heartbeat(self) -> None:
+        self.mav.heartbeat_send(
+            mavlink.MAV_TYPE_GCS,
+            mavlink.MAV_AUTOPILOT_INVALID,
+            0,
+            0,
+            mavlink.MAV_STATE_ACTIVE,
+        )
+        self._last_gcs_heartbeat = time.monotonic()
+
+    def tick(self) -> None:
+        """Heartbeat, link watchdog and deadline; call from every wait loop."""
+        now = time.monotonic()
+        if (
+            self._last_gcs_heartbeat is None
+            or now - self._last_gcs_heartbeat >= GCS_HEARTBEAT_PERIOD_S
+        ):
+            self.send_heartbeat()
+        if (
+            self._last_vehicle_heartbeat is not None
+            and now - self._last_vehicle_heartbeat > self.link_timeout
+        ):
+            raise LinkLostError(
+                f"link lost: no HEARTBEAT from vehicle {self.target_system} "
+                f"for {now - self._last_vehicle_heartbeat:.1f} s"
+            )
+        if self.deadline is not None and now > self.deadline:
+            raise OverallTimeoutError(
+                f"{self.deadline_what} timed out after {self._deadline_seconds:g} s"
+            )
+
+    # -- receiving ---------------------------------------------------------------
+
+    def _read_one(self) -> tuple[bool, Optional[Message]]:
+        """(bytes were consumed, vehicle message or None)."""
+        msg = self.master.recv_msg()
+        if msg is None:
+            return False, None
+        if msg.get_type() == "BAD_DATA" or msg.get_srcSystem() != self.target_system:
+            return True, None
+        self._note(msg)
+        for hook in list(self.hooks):
+            hook(msg)
+        return True, msg
+
+    def _note(self, msg: Message) -> None:
+        mtype = msg.get_type()
+        if mtype == "HEARTBEAT":
+            if not self.is_vehicle_heartbeat(msg):
+                return
+            first = self.heartbeat is None
+            self.heartbeat = msg
+            self._last_vehicle_heartbeat = time.monotonic()
+            if first:
+                self.send_heartbeat()  # a udpin link can only now reach the vehicle
+        elif msg.get_srcComponent() != self.target_component:
+            return
+        self.last[mtype] = msg
+        time_boot_ms = getattr(msg, "time_boot_ms", None)
+        if isinstance(time_boot_ms, int) and mtype in (
+            "GLOBAL_POSITION_INT",
+            "SYSTEM_TIME",
+            "ATTITUDE",
+            "LOCAL_POSITION_NED",
+        ):
+            self.clock.update(time_boot_ms)
+
+    def recv(
+        self,
+        types: Optional[Iterable[str] | str] = None,
+        timeout: float = 0.0,
+        condition: Optional[Callable[[Message], bool]] = None,
+    ) -> Optional[Message]:
+        """Next vehicle message of ``types`` satisfying ``condition``, or None.
+
+        Waits at most ``timeout`` wall seconds; other messages are consumed
+        (hooks still see them).
+        """
+        if isinstance(types, str):
+            types = (types,)
+        wanted = frozenset(types) if types is not None else None
+        end = time.monotonic() + max(0.0, timeout)
+        while True:
+            self.tick()
+            consumed, msg = self._read_one()
+            if msg is not None and (wanted is None or msg.get_type() in wanted):
+                if condition is None or condition(msg):
+                    return msg
+            remaining = end - time.monotonic()
+            if remaining <= 0:
+                return None
+            if not consumed:
+                self.master.select(min(remaining, 0.05))
+
+    def drain(self, limit: int = 1000) -> None:
+        """Process up to ``limit`` messages already queued, without waiting."""
+        self.tick()
+        for _ in range(limit):
+            consumed, _ = self._read_one()
+            if not consumed:
+                return
+
+    def wait_vehicle(self, timeout: float = 30.0) -> Message:
+        """Wait for the target's HEARTBEAT (autopilot ARDUPILOTMEGA) and return it."""
+        if self.heartbeat is not None:
+            return self.heartbeat
+        try:
+            hb = self.recv("HEARTBEAT", timeout=timeout, condition=self.is_vehicle_heartbeat)
+        except OverallTimeoutError:
+            hb = None
+        if hb is None:
+            raise NoVehicleError(
+                f"no HEARTBEAT from an ArduPilot vehicle (sysid {self.target_system}, "
+                f"compid {self.target_component}) on {self.url} within {timeout:g} s"
+            )
+        return hb
+
+    # -- commands ----------------------------------------------------------------
+
+    def command_long(
+        self,
+        command: int,
+        params: Iterable[float] = (),
+        *,
+        ack_timeout: float = 1.0,
+        attempts: int = 3,
+    ) -> Optional[int]:
+        """Send COMMAND_LONG and return the final MAV_RESULT, or None if never acked.
+
+        Resends (confirmation incremented) when no COMMAND_ACK arrives within
+        ``ack_timeout``; an IN_PROGRESS ack extends the wait.
+        """
+        values = [float(p) for p in params]
+        if len(values) > 7:
+            raise ValueError(f"COMMAND_LONG takes 7 params, got {len(values)}")
+        values += [0.0] * (7 - len(values))
+
+        def is_ack(m: Message) -> bool:
+            return m.command == command and self.addressed_to_us(m)
+
+        for confirmation in range(max(1, attempts)):
+            self.mav.command_long_send(
+                self.target_system, self.target_component, command, confirmation, *values
+            )
+            wait = ack_timeout
+            while True:
+                ack = self.recv("COMMAND_ACK", timeout=wait, condition=is_ack)
+                if ack is None:
+                    break
+                if ack.result == mavlink.MAV_RESULT_IN_PROGRESS:
+                    wait = max(ack_timeout, 5.0)
+                    continue
+                return ack.result
+        return None
+
+    def command(self, command: int, params: Iterable[float] = (), *, what: str = "", **kw) -> None:
+        """COMMAND_LONG that must be ACCEPTED; raises CommandRefusedError/CommandNoAckError."""
+        label = what or command_name(command)
+        result = self.command_long(command, params, **kw)
+        if result is None:
+            raise CommandNoAckError(f"{label}: no COMMAND_ACK from the vehicle")
+        if result != mavlink.MAV_RESULT_ACCEPTED:
+            raise CommandRefusedError(
+                command, result, f"{label} refused: {enum_name('MAV_RESULT', result)}"
+            )
+
+    def set_mode_command(self, custom_mode: int, **kw) -> Optional[int]:
+        """MAV_CMD_DO_SET_MODE with a copter custom mode; returns the MAV_RESULT."""
+        return self.command_long(
+            mavlink.MAV_CMD_DO_SET_MODE,
+            (mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, custom_mode),
+            **kw,
+        )
+
+    def set_message_interval(self, message_id: int, rate_hz: float) -> bool:
+        """MAV_CMD_SET_MESSAGE_INTERVAL; True if the vehicle accepted it."""
+        interval_us = int(round(1e6 / rate_hz)) if rate_hz > 0 else -1
+        result = self.command_long(
+            mavlink.MAV_CMD_SET_MESSAGE_INTERVAL,
+            (message_id, interval_us),
+            ack_timeout=1.0,
+            attempts=2,
+        )
+        return result == mavlink.MAV_RESULT_ACCEPTED
+
+    def request_streams(
+        self, all_rate_hz: int = 4, intervals: Optional[dict[int, float]] = None
+    ) -> dict[int, bool]:
+        """REQUEST_DATA_STREAM(ALL) plus per-message intervals {msgid: Hz}.
+
+        Defaults to GLOBAL_POSITION_INT at 10 Hz and EXTENDED_SYS_STATE at 2 Hz;
+        returns {msgid: accepted}.
+        """
+        self.mav.request_data_stream_send(
+            self.target_system,
+            self.target_component,
+            mavlink.MAV_DATA_STREAM_ALL,
+            all_rate_hz,
+            1,
+        )
+        if intervals is None:
+            intervals = {
+                mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT: 10.0,
+                mavlink.MAVLINK_MSG_ID_EXTENDED_SYS_STATE: 2.0,
+            }
+        return {msgid: self.set_message_interval(msgid, hz) for msgid, hz in intervals.items()}
+
+
+def open_link(
+    url: str = DEFAULT_URL,
+    *,
+    source_system: int = DEFAULT_SOURCE_SYSTEM,
+    source_component: int = DEFAULT_SOURCE_COMPONENT,
+    target_system: int = DEFAULT_TARGET_SYSTEM,
+    target_component: int = DEFAULT_TARGET_COMPONENT,
+    link_timeout: float = DEFAULT_LINK_TIMEOUT_S,
+    wait_timeout: float = 30.0,
+) -> VehicleLink:
+    """Open ``url`` and wait for the vehicle's HEARTBEAT; closes the link on failure."""
+    link = VehicleLink(
+        url,
+        source_system=source_system,
+        source_component=source_component,
+        target_system=target_system,
+        target_component=target_component,
+        link_timeout=link_timeout,
+    )
+    try:
+        link.wait_vehicle(wait_timeout)
+    except BaseException:
+        link.close()
+        raise
+    return link

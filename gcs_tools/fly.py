@@ -1,0 +1,246 @@
+"""fly-mission: upload, arm in GUIDED, take off, run AUTO until landed and disarmed."""
+
+from __future__ import annotations
+
+import csv
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Optional, Sequence, TextIO
+
+from gcs_tools.connect import (
+    MODE_AUTO,
+    MODE_GUIDED,
+    Message,
+    VehicleLink,
+    command_name,
+    enum_name,
+    mavlink,
+    mode_name,
+)
+from gcs_tools.errors import FlightError
+from gcs_tools.guided import arm_when_ready, on_ground, set_mode, takeoff, wait_altitude
+from gcs_tools.mission import upload_mission
+from gcs_tools.waypoints import MissionItem, takeoff_altitude
+
+Output = Optional[Callable[[str], None]]
+
+DEFAULT_TAKEOFF_ALT_M = 10.0
+TAKEOFF_FRACTION = 0.9
+LANDED_CONFIRM_S = 3.0
+TRACK_CSV_COLUMNS = (
+    "time_boot_ms",
+    "lat_deg",
+    "lon_deg",
+    "relative_alt_m",
+    "vx_mps",
+    "vy_mps",
+    "vz_mps",
+    "mission_seq",
+)
+
+
+class TrackRecorder:
+    """Link hook writing every GLOBAL_POSITION_INT as a CSV row (TRACK_CSV_COLUMNS).
+
+    ``mission_seq`` is the last MISSION_CURRENT.seq seen, -1 before any.
+    """
+
+    def __init__(self, stream: TextIO):
+        self.stream = stream
+        self.writer = csv.writer(stream, lineterminator="\n")
+        self.writer.writerow(TRACK_CSV_COLUMNS)
+        self.mission_seq = -1
+        self.rows = 0
+
+    def __call__(self, msg: Message) -> None:
+        mtype = msg.get_type()
+        if mtype == "MISSION_CURRENT":
+            self.mission_seq = msg.seq
+        elif mtype == "GLOBAL_POSITION_INT":
+            self.writer.writerow(
+                (
+                    msg.time_boot_ms,
+                    f"{msg.lat / 1e7:.7f}",
+                    f"{msg.lon / 1e7:.7f}",
+                    f"{msg.relative_alt / 1000.0:.3f}",
+                    f"{msg.vx / 100.0:.2f}",
+                    f"{msg.vy / 100.0:.2f}",
+                    f"{msg.vz / 100.0:.2f}",
+                    self.mission_seq,
+                )
+            )
+            self.rows += 1
+            if self.rows % 20 == 0:
+                self.stream.flush()
+
+
+def load_track_csv(path: str | Path) -> list[dict[str, float]]:
+    """Rows of a --track-csv file as dicts of floats (time_boot_ms/mission_seq as int)."""
+    rows = []
+    with open(path, newline="", encoding="utf-8") as fh:
+        for row in csv.DictReader(fh):
+            parsed: dict[str, float] = {k: float(v) for k, v in row.items()}
+            parsed["time_boot_ms"] = int(parsed["time_boot_ms"])
+            parsed["mission_seq"] = int(parsed["mission_seq"])
+            rows.append(parsed)
+    return rows
+
+
+@dataclass
+class FlightResult:
+    """What fly_mission observed; returned on success."""
+
+    items_uploaded: int
+    takeoff_alt_m: float
+    reached: list[int] = field(default_factory=list)
+    max_alt_m: float = 0.0
+    wall_s: float = 0.0
+    track_rows: int = 0
+
+
+class _Progress:
+    """Hook printing STATUSTEXT, mode changes and mission progress."""
+
+    def __init__(self, link: VehicleLink, items: Sequence[MissionItem], out: Output):
+        self.link = link
+        self.items = items
+        self.out = out
+        self.mode: Optional[str] = None
+        self.current: Optional[int] = None
+        self.reached: list[int] = []
+        self.report_mission = False
+        self.max_alt = 0.0
+
+    def say(self, text: str) -> None:
+        if self.out is not None:
+            self.out(text)
+
+    def describe(self, seq: int) -> str:
+        if 0 <= seq < len(self.items):
+            return command_name(self.items[seq].command)
+        return "?"
+
+    def __call__(self, msg: Message) -> None:
+        mtype = msg.get_type()
+        if mtype == "STATUSTEXT":
+            self.say(f"vehicle: {msg.text}")
+        elif mtype == "HEARTBEAT" and self.link.is_vehicle_heartbeat(msg):
+            name = mode_name(msg)
+            if name != self.mode:
+                if self.mode is not None:
+                    self.say(f"mode {name}")
+                self.mode = name
+        elif mtype == "GLOBAL_POSITION_INT":
+            self.max_alt = max(self.max_alt, msg.relative_alt / 1000.0)
+        elif mtype == "MISSION_CURRENT" and self.report_mission:
+            if msg.seq != self.current:
+                self.current = msg.seq
+                total = len(self.items) - 1
+                self.say(f"mission: current item {msg.seq}/{total} ({self.describe(msg.seq)})")
+        elif mtype == "MISSION_ITEM_REACHED" and self.report_mission:
+            if not self.reached or self.reached[-1] != msg.seq:
+                self.reached.append(msg.seq)
+                self.say(f"mission: reached item {msg.seq} ({self.describe(msg.seq)})")
+
+
+def resolve_takeoff_alt(items: Sequence[MissionItem], takeoff_alt: Optional[float]) -> float:
+    """--takeoff-alt, else the file's first NAV_TAKEOFF altitude, else 10 m."""
+    if takeoff_alt is not None:
+        alt = takeoff_alt
+    else:
+        alt = takeoff_altitude(items)
+        if alt is None or alt <= 0:
+            alt = DEFAULT_TAKEOFF_ALT_M
+    if alt <= 0:
+        raise ValueError(f"takeoff altitude must be positive, got {alt:g}")
+    return float(alt)
+
+
+def fly_mission(
+    link: VehicleLink,
+    items: Sequence[MissionItem],
+    *,
+    takeoff_alt: Optional[float] = None,
+    track_csv: Optional[str | Path] = None,
+    out: Output = None,
+) -> FlightResult:
+    """Fly ``items`` on a connected link; returns FlightResult once landed and disarmed.
+
+    Raises CommandRefusedError (final refusal), LinkLostError,
+    OverallTimeoutError (link deadline), MissionError or FlightError.
+    """
+    if len(items) < 2:
+        raise ValueError("mission needs home (item 0) and at least one item")
+    alt = resolve_takeoff_alt(items, takeoff_alt)
+    started = time.monotonic()
+    progress = _Progress(link, items, out)
+    link.add_hook(progress)
+    track_file = None
+    recorder: Optional[TrackRecorder] = None
+    try:
+        if track_csv is not None:
+            track_file = open(track_csv, "w", newline="", encoding="utf-8")
+            recorder = TrackRecorder(track_file)
+            link.add_hook(recorder)
+        progress.say("requesting streams")
+        link.request_streams()
+        upload_mission(link, items)
+        progress.say(f"uploaded {len(items)} items (home + {len(items) - 1})")
+
+        already_flying = link.armed and not on_ground(link)
+        if not link.armed:
+            progress.say("waiting for the vehicle to be ready to arm")
+            attempts = arm_when_ready(link, out=progress.say)
+            progress.say(f"armed (attempt {attempts})")
+        elif not already_flying and link.custom_mode != MODE_GUIDED:
+            set_mode(link, MODE_GUIDED, "GUIDED")
+        if already_flying:
+            progress.say("vehicle already armed and flying; skipping takeoff")
+        else:
+            takeoff(link, alt, out=progress.say)
+            reached = wait_altitude(link, TAKEOFF_FRACTION * alt)
+            progress.say(f"at {reached:.1f} m; starting mission")
+
+        progress.report_mission = True
+        set_mode(link, MODE_AUTO, "AUTO")
+        link.command(mavlink.MAV_CMD_MISSION_START, (0, 0), what="mission start")
+        progress.say("mission started")
+        _wait_landed_disarmed(link, progress)
+        wall = time.monotonic() - started
+        progress.say(f"landed and disarmed after {wall:.1f} s")
+        return FlightResult(
+            items_uploaded=len(items),
+            takeoff_alt_m=alt,
+            reached=list(progress.reached),
+            max_alt_m=progress.max_alt,
+            wall_s=wall,
+            track_rows=recorder.rows if recorder else 0,
+        )
+    finally:
+        link.remove_hook(progress)
+        if recorder is not None:
+            link.remove_hook(recorder)
+        if track_file is not None:
+            track_file.close()
+
+
+def _wait_landed_disarmed(link: VehicleLink, progress: _Progress) -> None:
+    """Return once the vehicle is disarmed on the ground; FlightError if in the air."""
+    while link.armed:
+        link.recv(("HEARTBEAT", "EXTENDED_SYS_STATE"), timeout=0.5)
+    if link.landed_state is None or on_ground(link):
+        return
+    # Disarmed but EXTENDED_SYS_STATE still says airborne: give it time to catch up.
+    end = time.monotonic() + LANDED_CONFIRM_S
+    while time.monotonic() < end:
+        link.recv("EXTENDED_SYS_STATE", timeout=end - time.monotonic())
+        if on_ground(link):
+            return
+        if link.armed:
+            progress.say("vehicle re-armed")
+            return _wait_landed_disarmed(link, progress)
+    raise FlightError(
+        "vehicle disarmed while not landed "
+        f"({enum_name('MAV_LANDED_STATE', link.landed_state)})"
+    )

@@ -1,0 +1,138 @@
+"""GUIDED-mode building blocks: set mode, arm when ready, take off and climb."""
+
+from __future__ import annotations
+
+import time
+from typing import Callable, Optional
+
+from gcs_tools.connect import (
+    MODE_GUIDED,
+    RETRYABLE_RESULTS,
+    VehicleLink,
+    enum_name,
+    mavlink,
+)
+from gcs_tools.errors import CommandRefusedError, FlightError, OverallTimeoutError
+
+Output = Optional[Callable[[str], None]]
+ARM_RETRY_PERIOD_S = 2.0
+FINAL_REFUSAL = "final refusal"
+
+
+def _say(out: Output, text: str) -> None:
+    if out is not None:
+        out(text)
+
+
+def set_mode(link: VehicleLink, custom_mode: int, name: str) -> None:
+    """DO_SET_MODE that must be ACCEPTED (any refusal is final here)."""
+    link.command(
+        mavlink.MAV_CMD_DO_SET_MODE,
+        (mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, custom_mode),
+        what=f"mode change to {name}",
+    )
+
+
+def wait_armed_state(link: VehicleLink, armed: bool, timeout: float) -> bool:
+    """Wait until the vehicle HEARTBEAT shows ``armed``; True if it did."""
+    end = time.monotonic() + timeout
+    while link.armed != armed:
+        remaining = end - time.monotonic()
+        if remaining <= 0:
+            return False
+        link.recv("HEARTBEAT", timeout=remaining, condition=link.is_vehicle_heartbeat)
+    return True
+
+
+def arm_when_ready(link: VehicleLink, *, out: Output = None, period: float = ARM_RETRY_PERIOD_S) -> int:
+    """Set GUIDED and arm, retrying every ``period`` s until the vehicle accepts.
+
+    FAILED / TEMPORARILY_REJECTED answers (pre-arm checks not yet passing) are
+    retried until the link deadline; other refusals raise CommandRefusedError.
+    Returns the number of arming attempts.
+    """
+    attempts = 0
+    last_refusal = ""
+    try:
+        while not link.armed:
+            attempts += 1
+            next_try = time.monotonic() + period
+            result = link.set_mode_command(MODE_GUIDED, ack_timeout=1.0, attempts=1)
+            if result == mavlink.MAV_RESULT_ACCEPTED:
+                result = link.command_long(
+                    mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1,), ack_timeout=1.0, attempts=1
+                )
+                if result == mavlink.MAV_RESULT_ACCEPTED:
+                    if wait_armed_state(link, True, timeout=period):
+                        break
+                    last_refusal = "arming accepted but HEARTBEAT never showed armed"
+                elif result is None:
+                    last_refusal = "no COMMAND_ACK for arming"
+                elif result in RETRYABLE_RESULTS:
+                    last_refusal = f"arming refused: {enum_name('MAV_RESULT', result)}"
+                else:
+                    raise CommandRefusedError(
+                        mavlink.MAV_CMD_COMPONENT_ARM_DISARM,
+                        result,
+                        f"arming refused ({FINAL_REFUSAL}): {enum_name('MAV_RESULT', result)}",
+                    )
+            elif result is None:
+                last_refusal = "no COMMAND_ACK for mode change to GUIDED"
+            elif result in RETRYABLE_RESULTS:
+                last_refusal = f"mode change to GUIDED refused: {enum_name('MAV_RESULT', result)}"
+            else:
+                raise CommandRefusedError(
+                    mavlink.MAV_CMD_DO_SET_MODE,
+                    result,
+                    f"mode change to GUIDED refused ({FINAL_REFUSAL}): "
+                    f"{enum_name('MAV_RESULT', result)}",
+                )
+            _say(out, f"not ready to arm ({last_refusal}); retrying")
+            while not link.armed and time.monotonic() < next_try:
+                link.recv(timeout=next_try - time.monotonic())
+    except OverallTimeoutError as exc:
+        raise OverallTimeoutError(
+            f"{exc}: vehicle never became ready to arm ({last_refusal or 'no answer'}"
+            f"{'; last message: ' + link_last_text(link) if link_last_text(link) else ''})"
+        ) from None
+    return attempts
+
+
+def link_last_text(link: VehicleLink) -> str:
+    msg = link.last.get("STATUSTEXT")
+    return msg.text if msg is not None else ""
+
+
+def takeoff(link: VehicleLink, altitude: float, *, out: Output = None) -> None:
+    """NAV_TAKEOFF to ``altitude`` m; any refusal is final."""
+    if altitude <= 0:
+        raise ValueError(f"takeoff altitude must be positive, got {altitude:g}")
+    _say(out, f"taking off to {altitude:.1f} m")
+    link.command(mavlink.MAV_CMD_NAV_TAKEOFF, (0, 0, 0, 0, 0, 0, altitude), what="takeoff")
+
+
+def wait_altitude(link: VehicleLink, altitude: float, *, out: Output = None) -> float:
+    """Wait for GLOBAL_POSITION_INT.relative_alt >= ``altitude``; returns it.
+
+    Raises FlightError if the vehicle disarms meanwhile.
+    """
+    while True:
+        msg = link.recv(("GLOBAL_POSITION_INT", "HEARTBEAT"), timeout=0.5)
+        if not link.armed:
+            raise FlightError(
+                f"vehicle disarmed while climbing to {altitude:.1f} m"
+                + (f" ({link_last_text(link)})" if link_last_text(link) else "")
+            )
+        if msg is not None and msg.get_type() == "GLOBAL_POSITION_INT":
+            alt = msg.relative_alt / 1000.0
+            if alt >= altitude:
+                return alt
+
+
+def on_ground(link: VehicleLink) -> bool:
+    """Best guess whether the vehicle is landed (EXTENDED_SYS_STATE, else altitude)."""
+    state = link.landed_state
+    if state not in (None, mavlink.MAV_LANDED_STATE_UNDEFINED):
+        return state == mavlink.MAV_LANDED_STATE_ON_GROUND
+    alt = link.relative_alt_m
+    return alt is None or alt < 0.5

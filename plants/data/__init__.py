@@ -1,0 +1,1 @@
+"""Parameter sets, each citing the seed document and section it comes from."""

@@ -1,0 +1,141 @@
+"""Seed 002 quadcopter: 6-DoF rigid body in NED with motor lag, drag and ground contact.
+
+State x (17): position NED (m), velocity NED (m/s), attitude quaternion body->NED (w, x, y, z),
+body rates FRD (rad/s), rotor speeds (rad/s). Inputs u (7): four motor commands in 0..1
+(fraction of full thrust) and the wind velocity NED (m/s). Pure: no RNG, clock or I/O.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from autopilot.airframe import RotorLayout, plus_layout
+from plants.data.quadcopter_seed002 import SEED_002, QuadcopterParams
+from plants.integrators import rk4_step
+
+STATE_NAMES = ("pn_m", "pe_m", "pd_m", "vn_mps", "ve_mps", "vd_mps",
+               "qw", "qx", "qy", "qz", "p_rads", "q_rads", "r_rads",
+               "w1_rads", "w2_rads", "w3_rads", "w4_rads")
+INPUT_NAMES = ("m1_norm", "m2_norm", "m3_norm", "m4_norm",
+               "wind_n_mps", "wind_e_mps", "wind_d_mps")
+
+GROUND_FRICTION_PER_S = 20.0   # horizontal velocity decay while resting on the ground
+
+
+class Quadcopter:
+    """Truth physics of the seed 002 airframe; see plants/data/quadcopter_seed002.py."""
+
+    state_names = STATE_NAMES
+    input_names = INPUT_NAMES
+
+    def __init__(self, params: QuadcopterParams = SEED_002,
+                 layout: RotorLayout | None = None) -> None:
+        self.params = params
+        self.layout = layout or plus_layout(params.arm_m)
+        p = params
+        self._km_eff = p.km_nm_s2 * (p.arm_m if p.yaw_moment_uses_arm else 1.0)
+        self._wmax = p.rotor_speed_max_rads
+        rs = self.layout.rotors
+        # constants unpacked once per derivative call (attribute lookups are slow here)
+        self._k = (p.kf_n_s2, self._km_eff, p.mass_kg, p.gravity_mps2,
+                   0.5 * p.air_density_kgpm3 * p.drag_cda_m2 / p.mass_kg,
+                   p.ixx_kgm2, p.iyy_kgm2, p.izz_kgm2, p.rot_damping_nms, p.motor_tau_s,
+                   tuple(r.y_m for r in rs), tuple(r.x_m for r in rs), tuple(r.yaw_sign for r in rs))
+
+    # -- model ------------------------------------------------------------------------------
+    def initial_state(self, yaw_rad: float = 0.0) -> list[float]:
+        """At rest on the ground at the origin, motors stopped."""
+        h = 0.5 * yaw_rad
+        return [0.0] * 6 + [math.cos(h), 0.0, 0.0, math.sin(h)] + [0.0] * 7
+
+    def rotor_speed_command(self, cmd: float) -> float:
+        """Commanded rotor speed for a thrust-fraction command (thrust-linearised ESC)."""
+        if not cmd > 0.0:          # also catches NaN
+            return 0.0
+        if cmd >= 1.0:
+            return self._wmax
+        return self._wmax * math.sqrt(cmd)
+
+    def derivatives(self, t_s: float, x: Sequence[float], u: Sequence[float]) -> list[float]:
+        """dx/dt for state x and input u (see module docstring)."""
+        return self._deriv(t_s, x, (*u, *self._speed_commands(u)))
+
+    def specific_force_frd(self, x: Sequence[float], u: Sequence[float]) -> tuple[float, float, float]:
+        """What an ideal accelerometer at the centre of mass reads (m/s^2, FRD): the
+        non-gravitational acceleration (thrust, drag, ground reaction) in the body frame."""
+        d = self._deriv(0.0, x, (*u, *self._speed_commands(u)))
+        g = self.params.gravity_mps2
+        qw, qx, qy, qz = x[6], x[7], x[8], x[9]
+        fn, fe, fd = d[3], d[4], d[5] - g
+        return ((1 - 2 * (qy * qy + qz * qz)) * fn + 2 * (qx * qy + qw * qz) * fe + 2 * (qx * qz - qw * qy) * fd,
+                2 * (qx * qy - qw * qz) * fn + (1 - 2 * (qx * qx + qz * qz)) * fe + 2 * (qy * qz + qw * qx) * fd,
+                2 * (qx * qz + qw * qy) * fn + 2 * (qy * qz - qw * qx) * fe + (1 - 2 * (qx * qx + qy * qy)) * fd)
+
+    def _speed_commands(self, u: Sequence[float]) -> tuple[float, float, float, float]:
+        c = self.rotor_speed_command
+        return (c(u[0]), c(u[1]), c(u[2]), c(u[3]))
+
+    def _deriv(self, t_s: float, x: Sequence[float], u: Sequence[float]) -> list[float]:
+        """Derivatives with u extended by the four commanded rotor speeds (u[7:11])."""
+        (kf, km, m, g, kdrag, ixx, iyy, izz, c, tau,
+         (ry1, ry2, ry3, ry4), (rx1, rx2, rx3, rx4), (rz1, rz2, rz3, rz4)) = self._k
+        (pn, pe, pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr, w1, w2, w3, w4) = x
+        s1, s2, s3, s4 = w1 * w1, w2 * w2, w3 * w3, w4 * w4
+        tm = kf * (s1 + s2 + s3 + s4) / m          # thrust acceleration along -z body
+        # air-relative quadratic drag, NED
+        an, ae, ad = vn - u[4], ve - u[5], vd - u[6]
+        kd = kdrag * math.sqrt(an * an + ae * ae + ad * ad)
+        acc_n = -2 * (qx * qz + qw * qy) * tm - kd * an
+        acc_e = -2 * (qy * qz - qw * qx) * tm - kd * ae
+        acc_d = -(1 - 2 * (qx * qx + qy * qy)) * tm - kd * ad + g
+        if pd >= 0.0 and acc_d >= 0.0 and vd >= 0.0:
+            # resting on the ground: the normal force cancels the push, friction stops sliding
+            acc_d = 0.0
+            acc_n -= GROUND_FRICTION_PER_S * vn
+            acc_e -= GROUND_FRICTION_PER_S * ve
+        tx = -kf * (ry1 * s1 + ry2 * s2 + ry3 * s3 + ry4 * s4)
+        ty = kf * (rx1 * s1 + rx2 * s2 + rx3 * s3 + rx4 * s4)
+        tz = km * (rz1 * s1 + rz2 * s2 + rz3 * s3 + rz4 * s4)
+        out = [vn, ve, vd, acc_n, acc_e, acc_d,
+               0.5 * (-qx * wp - qy * wq - qz * wr), 0.5 * (qw * wp + qy * wr - qz * wq),
+               0.5 * (qw * wq - qx * wr + qz * wp), 0.5 * (qw * wr + qx * wq - qy * wp),
+               (tx - c * wp - (izz - iyy) * wq * wr) / ixx,
+               (ty - c * wq - (ixx - izz) * wp * wr) / iyy,
+               (tz - c * wr - (iyy - ixx) * wp * wq) / izz]
+        if tau > 0.0:
+            out += [(u[7] - w1) / tau, (u[8] - w2) / tau, (u[9] - w3) / tau, (u[10] - w4) / tau]
+        else:
+            out += [0.0, 0.0, 0.0, 0.0]
+        return out
+
+    # -- stepping ---------------------------------------------------------------------------
+    def step(self, t_s: float, x: Sequence[float], u: Sequence[float], dt_s: float) -> list[float]:
+        """Advance one fixed RK4 step, then apply the ground and unit-quaternion constraints."""
+        wc = self._speed_commands(u)
+        if self.params.motor_tau_s <= 0.0:
+            x = list(x)
+            x[13:17] = wc
+        xn = rk4_step(self._deriv, t_s, x, (*u, *wc), dt_s)
+        return self.constrain(xn)
+
+    def constrain(self, x: list[float]) -> list[float]:
+        """Renormalise the quaternion; keep the body on or above the ground."""
+        n = math.sqrt(x[6] * x[6] + x[7] * x[7] + x[8] * x[8] + x[9] * x[9])
+        x[6] /= n; x[7] /= n; x[8] /= n; x[9] /= n
+        if x[2] >= 0.0:
+            x[2] = 0.0
+            if x[5] > 0.0:
+                x[5] = 0.0
+            if self.thrust_n(x) < self.params.mass_kg * self.params.gravity_mps2:
+                # sitting on its legs: level, no rotation, keep heading
+                yaw = math.atan2(2 * (x[6] * x[9] + x[7] * x[8]), 1 - 2 * (x[8] ** 2 + x[9] ** 2))
+                x[6], x[7], x[8], x[9] = math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)
+                x[10] = x[11] = x[12] = 0.0
+        for i in range(13, 17):
+            if x[i] < 0.0:
+                x[i] = 0.0
+        return x
+
+    def thrust_n(self, x: Sequence[float]) -> float:
+        kf = self.params.kf_n_s2
+        return kf * (x[13] ** 2 + x[14] ** 2 + x[15] ** 2 + x[16] ** 2)
