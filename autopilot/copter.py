@@ -695,6 +695,11 @@ class Copter:
 
     # -- state for telemetry ------------------------------------------------------------------
     @property
+    def failsafe_active(self) -> bool:
+        return self.armed and not self.landed and (
+            (self.mode.pilot_mode and not self.rc_fresh()) or (self.gcs_lost and bool(self.params["FS_GCS_ENABLE"])))
+
+    @property
     def landed_state(self) -> int:
         """MAV_LANDED_STATE: 1 on ground, 2 in air, 3 taking off, 4 landing."""
         if self.landed:

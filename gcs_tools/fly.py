@@ -106,7 +106,7 @@ class _Progress:
         self.link = link
         self.items = items
         self.out = out
-        self.mode: Optional[str] = None
+        self.mode: Optional[str] = mode_name(link.heartbeat) if link.heartbeat else None
         self.current: Optional[int] = None
         self.reached: list[int] = []
         self.report_mission = False

@@ -44,6 +44,16 @@ def wait_armed_state(link: VehicleLink, armed: bool, timeout: float) -> bool:
     return True
 
 
+def _retryable(result: Optional[int], command: int, what: str) -> str:
+    """Why ``what`` did not succeed, if worth retrying; raises on a final refusal."""
+    if result is None:
+        return f"no COMMAND_ACK for {what}"
+    name = enum_name("MAV_RESULT", result)
+    if result in RETRYABLE_RESULTS:
+        return f"{what} refused: {name}"
+    raise CommandRefusedError(command, result, f"{what} refused ({FINAL_REFUSAL}): {name}")
+
+
 def arm_when_ready(link: VehicleLink, *, out: Output = None, period: float = ARM_RETRY_PERIOD_S) -> int:
     """Set GUIDED and arm, retrying every ``period`` s until the vehicle accepts.
 
@@ -52,49 +62,31 @@ def arm_when_ready(link: VehicleLink, *, out: Output = None, period: float = ARM
     Returns the number of arming attempts.
     """
     attempts = 0
-    last_refusal = ""
+    why = "no answer"
     try:
         while not link.armed:
             attempts += 1
             next_try = time.monotonic() + period
             result = link.set_mode_command(MODE_GUIDED, ack_timeout=1.0, attempts=1)
-            if result == mavlink.MAV_RESULT_ACCEPTED:
+            if result != mavlink.MAV_RESULT_ACCEPTED:
+                why = _retryable(result, mavlink.MAV_CMD_DO_SET_MODE, "mode change to GUIDED")
+            else:
                 result = link.command_long(
                     mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1,), ack_timeout=1.0, attempts=1
                 )
-                if result == mavlink.MAV_RESULT_ACCEPTED:
-                    if wait_armed_state(link, True, timeout=period):
-                        break
-                    last_refusal = "arming accepted but HEARTBEAT never showed armed"
-                elif result is None:
-                    last_refusal = "no COMMAND_ACK for arming"
-                elif result in RETRYABLE_RESULTS:
-                    last_refusal = f"arming refused: {enum_name('MAV_RESULT', result)}"
+                if result != mavlink.MAV_RESULT_ACCEPTED:
+                    why = _retryable(result, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, "arming")
+                elif wait_armed_state(link, True, timeout=period):
+                    break
                 else:
-                    raise CommandRefusedError(
-                        mavlink.MAV_CMD_COMPONENT_ARM_DISARM,
-                        result,
-                        f"arming refused ({FINAL_REFUSAL}): {enum_name('MAV_RESULT', result)}",
-                    )
-            elif result is None:
-                last_refusal = "no COMMAND_ACK for mode change to GUIDED"
-            elif result in RETRYABLE_RESULTS:
-                last_refusal = f"mode change to GUIDED refused: {enum_name('MAV_RESULT', result)}"
-            else:
-                raise CommandRefusedError(
-                    mavlink.MAV_CMD_DO_SET_MODE,
-                    result,
-                    f"mode change to GUIDED refused ({FINAL_REFUSAL}): "
-                    f"{enum_name('MAV_RESULT', result)}",
-                )
-            _say(out, f"not ready to arm ({last_refusal}); retrying")
+                    why = "arming accepted but HEARTBEAT never showed armed"
+            _say(out, f"not ready to arm ({why}); retrying")
             while not link.armed and time.monotonic() < next_try:
                 link.recv(timeout=next_try - time.monotonic())
     except OverallTimeoutError as exc:
-        raise OverallTimeoutError(
-            f"{exc}: vehicle never became ready to arm ({last_refusal or 'no answer'}"
-            f"{'; last message: ' + link_last_text(link) if link_last_text(link) else ''})"
-        ) from None
+        text = link_last_text(link)
+        detail = f"{why}; last vehicle message: {text}" if text else why
+        raise OverallTimeoutError(f"{exc}: vehicle never became ready to arm ({detail})") from None
     return attempts
 
 

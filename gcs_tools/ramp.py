@@ -88,7 +88,7 @@ class _Setpoints:
 
     def send(self, t: float, alt: float, climb: float) -> None:
         link = self.link
-        time_boot_ms = int(t * 1000) & 0xFFFFFFFF
+        time_boot_ms = int(round(t * 1000)) & 0xFFFFFFFF
         if self.frame == "global":
             link.mav.set_position_target_global_int_send(
                 time_boot_ms,
@@ -203,7 +203,7 @@ def altitude_ramp(
         )
         setpoints.send(ramp.t0, ramp.target(ramp.t0), ramp.climb_rate(ramp.t0))
         next_send = ramp.t0 + SETPOINT_PERIOD_S
-        next_print = math.floor(ramp.t0) + 1.0
+        next_print = 0.0  # ramp-relative vehicle seconds
         in_band_since: Optional[float] = None
         alt = ramp.start_alt
         while True:
@@ -221,12 +221,12 @@ def altitude_ramp(
                 continue
             t = msg.time_boot_ms / 1000.0
             alt = msg.relative_alt / 1000.0
-            if t >= next_print:
+            if t - ramp.t0 >= next_print:
                 say(
                     f"t={t - ramp.t0:6.1f} s  alt {alt:7.2f} m  target {ramp.target(t):7.2f} m  "
                     f"err {alt - ramp.target(t):+6.2f} m"
                 )
-                next_print = math.floor(t) + 1.0
+                next_print = math.floor(t - ramp.t0) + 1.0
             if abs(alt - ramp.to_alt) <= tolerance:
                 if in_band_since is None:
                     in_band_since = t

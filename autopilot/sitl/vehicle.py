@@ -14,6 +14,7 @@ from autopilot.copter_params import COPTER_PARAMS
 from autopilot.estimation import Estimator
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic, quat_to_euler, wrap_pi
 from autopilot.hal import BatterySample
+from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.params import ParamSpec, ParamStore
 from autopilot.sitl.scheduler import Scheduler
 from plants.battery import Battery
@@ -60,7 +61,7 @@ class SimVehicle:
                  seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
         self.home = home
         self.seed = seed
-        self.params = ParamStore([*COPTER_PARAMS, *SIM_PARAMS])
+        self.params = ParamStore([*COPTER_PARAMS, *STREAM_PARAMS, *SIM_PARAMS])
         if params_file:
             self.params.load_file(params_file)
         for k, v in (extra_params or {}).items():

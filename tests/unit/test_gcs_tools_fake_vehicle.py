@@ -97,12 +97,14 @@ class FakeVehicle:
         self.sock.bind(("127.0.0.1", 0))
         self.port = self.sock.getsockname()[1]
         self.peer = ("127.0.0.1", gcs_port) if gcs_port else None
+        self.fixed_peer = self.peer is not None
         self.mav = M.MAVLink(self, srcSystem=1, srcComponent=1)
         self.parser = M.MAVLink(None)
         self.speedup = speedup
         self.params = dict(
             params
-            or {
+            if params is not None
+            else {
                 "RTL_ALT": (1500.0, M.MAV_PARAM_TYPE_INT32),
                 "WPNAV_SPEED": (1000.0, M.MAV_PARAM_TYPE_REAL32),
                 "ANGLE_MAX": (3000.0, M.MAV_PARAM_TYPE_INT16),
@@ -184,11 +186,8 @@ class FakeVehicle:
                 ready, _, _ = select.select([self.sock], [], [], 0.005)
                 if ready:
                     data, addr = self.sock.recvfrom(65535)
-                    if self.peer is None:
-                        self.peer = addr
-                    if self.greeting:
-                        self.mav.statustext_send(M.MAV_SEVERITY_NOTICE, self.greeting.encode())
-                        self.greeting = None
+                    if not self.fixed_peer:
+                        self.peer = addr  # answer the latest GCS socket
                     for msg in self.parser.parse_buffer(data) or []:
                         self.received.append(msg)
                         self._handle(msg)
@@ -326,6 +325,11 @@ class FakeVehicle:
             self._ack(msg, ACCEPTED)
         else:
             self._ack(msg, M.MAV_RESULT_UNSUPPORTED)
+
+    def _on_request_data_stream(self, msg):
+        if self.greeting:
+            self.mav.statustext_send(M.MAV_SEVERITY_NOTICE, self.greeting.encode())
+            self.greeting = None
 
     def _on_set_position_target_global_int(self, msg):
         self.setpoints.append(msg)
@@ -787,3 +791,23 @@ def test_monitor_count_lines(capsys):
     assert len(status) == 3
     assert 1.8 < wall < 5  # one line per wall second
     assert status[-1].startswith("STABILIZE DISARMED alt 0.0m gs 1.5m/s hdg 90 gps 3D/10sats batt 12.60V 87%")
+
+
+def test_altitude_ramp_descent_in_local_frame(capsys):
+    with FakeVehicle(speedup=8.0, climb_rate=6.0) as fake:
+        args = ["--connect", fake.url, "--timeout", "20", "--hold", "0.5"]
+        assert cli.main(["altitude-ramp", "--to", "6", "--rate", "3", *args]) == 0
+        climb_setpoints = len(fake.setpoints)
+        assert cli.main(["altitude-ramp", "--to", "2", "--rate", "1", "--frame", "local", *args]) == 0
+        final_alt = fake.alt
+    assert fake.takeoff_alts == [3.0]  # the second ramp started in the air: no takeoff
+    local = fake.setpoints[climb_setpoints:]
+    assert local and all(s.get_type() == "SET_POSITION_TARGET_LOCAL_NED" for s in local)
+    assert all(s.coordinate_frame == M.MAV_FRAME_LOCAL_NED and s.type_mask == 3544 for s in local)
+    assert all((s.x, s.y) == (1.0, 2.0) for s in local)  # x/y held where the ramp began
+    downs = [-s.z for s in local]
+    assert downs == sorted(downs, reverse=True)
+    assert downs[-1] == pytest.approx(2.0, abs=0.05)
+    assert local[1].vz == pytest.approx(1.0)  # NED: descending is positive
+    assert final_alt == pytest.approx(2.0, abs=0.5)
+    print(capsys.readouterr().out)

@@ -1,0 +1,1 @@
+"""MAVLink at the edge: transports, pymavlink's generated codec, one service per microservice."""

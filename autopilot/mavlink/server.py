@@ -1,0 +1,145 @@
+"""The MAVLink router: links (a transport plus pymavlink's generated codec each) and the
+services that handle message types. The router holds no protocol logic of its own."""
+from __future__ import annotations
+
+import logging
+import os
+
+os.environ.setdefault("MAVLINK20", "1")
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+from autopilot.mavlink.transport import Transport
+
+log = logging.getLogger(__name__)
+Handler = Callable[["Link", object], None]
+
+
+class _Writer:
+    """File-like object the pymavlink codec writes packed frames into."""
+
+    def __init__(self, link: Link) -> None:
+        self.link = link
+
+    def write(self, data: bytes) -> None:
+        self.link.transport.send(bytes(data))
+        for tap in self.link.server.taps:
+            tap("tx", self.link, bytes(data))
+
+
+@dataclass
+class LinkStats:
+    received: int = 0
+    bad: int = 0
+    ignored: int = 0
+    sent: int = 0
+
+
+class Link:
+    """One MAVLink channel. Parsing restarts at every datagram on packet transports, so a
+    corrupt datagram cannot swallow the start of the next one (gcs-clients.md)."""
+
+    def __init__(self, server: MavlinkServer, index: int, transport: Transport) -> None:
+        self.server = server
+        self.index = index
+        self.transport = transport
+        self.mav = mavlink2.MAVLink(_Writer(self), srcSystem=server.sysid, srcComponent=server.compid)
+        self._parsers: dict[object, mavlink2.MAVLink] = {}
+        self.stats = LinkStats()
+        self.state: dict[str, object] = {}       # per-link state owned by services
+
+    def _parser(self, peer: object) -> mavlink2.MAVLink:
+        p = self._parsers.get(peer)
+        if p is None or not self.transport.stream:
+            p = mavlink2.MAVLink(None, srcSystem=self.server.sysid, srcComponent=self.server.compid)
+            p.robust_parsing = True
+            if self.transport.stream:
+                self._parsers[peer] = p
+        return p
+
+    def receive(self, now_s: float) -> list:
+        msgs = []
+        for dg in self.transport.recv(now_s):
+            for tap in self.server.taps:
+                tap("rx", self, dg.data)
+            try:
+                parsed = self._parser(dg.peer).parse_buffer(dg.data) or []
+            except Exception:         # pymavlink raises on some malformed frames even when robust
+                self.stats.bad += 1
+                continue
+            for m in parsed:
+                if m.get_type() == "BAD_DATA":
+                    self.stats.bad += 1
+                else:
+                    self.stats.received += 1
+                    msgs.append(m)
+        return msgs
+
+    def send(self, msg) -> None:
+        self.mav.send(msg)
+        self.stats.sent += 1
+
+
+@dataclass
+class MavlinkServer:
+    sysid: int = 1
+    compid: int = 1
+    links: list[Link] = field(default_factory=list)
+    taps: list[Callable[[str, Link, bytes], None]] = field(default_factory=list)
+    services: list = field(default_factory=list)
+    handlers: dict[str, list[Handler]] = field(default_factory=dict)
+    now_us: int = 0
+    wall_s: float = 0.0
+    handler_errors: int = 0
+
+    def add_link(self, transport: Transport) -> Link:
+        link = Link(self, len(self.links), transport)
+        self.links.append(link)
+        return link
+
+    def add_service(self, service) -> None:
+        self.services.append(service)
+        for name, fn in service.handlers().items():
+            self.handlers.setdefault(name, []).append(fn)
+
+    def addressed_to_us(self, msg) -> bool:
+        ts = getattr(msg, "target_system", None)
+        if ts not in (None, 0, self.sysid):
+            return False
+        tc = getattr(msg, "target_component", None)
+        return tc in (None, 0, self.compid)
+
+    def poll(self, now_us: int, wall_s: float) -> None:
+        """Receive and dispatch everything waiting, then let each service do its periodic work."""
+        self.now_us, self.wall_s = now_us, wall_s
+        for link in self.links:
+            for msg in link.receive(wall_s):
+                fns = self.handlers.get(msg.get_type())
+                if not fns or not self.addressed_to_us(msg):
+                    link.stats.ignored += 1
+                    continue
+                for fn in fns:
+                    try:
+                        fn(link, msg)
+                    except Exception as exc:     # a bug in one handler must not stop the flight
+                        self.handler_errors += 1
+                        log.exception("MAVLink handler for %s failed", msg.get_type())
+                        text = f"Error handling {msg.get_type()}: {type(exc).__name__}"[:50]
+                        link.send(mavlink2.MAVLink_statustext_message(mavlink2.MAV_SEVERITY_ERROR, text.encode()))
+        for s in self.services:
+            s.tick(now_us)
+
+    def broadcast(self, msg) -> None:
+        for link in self.links:
+            link.send(msg)
+
+    @property
+    def bad_packets(self) -> int:
+        return sum(link.stats.bad for link in self.links)
+
+    def close(self) -> None:
+        for link in self.links:
+            link.transport.close()

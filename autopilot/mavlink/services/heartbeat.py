@@ -1,0 +1,89 @@
+"""HEARTBEAT out at 1 Hz of sim time, banner STATUSTEXTs to each new GCS, GCS heartbeat
+tracking (wall seconds, so a healthy GCS is not declared lost at high speedups) and the
+vehicle's STATUSTEXT events."""
+from __future__ import annotations
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+from autopilot.mavlink.services import Service
+
+m = mavlink2
+
+
+class HeartbeatService(Service):
+    def __init__(self, server, vehicle, mav_type: int, banner: list[str]) -> None:
+        super().__init__(server, vehicle)
+        self.mav_type = mav_type
+        self.banner = banner
+        self._next_us = 0
+        self.last_gcs_wall_s: float | None = None
+
+    def handlers(self) -> dict:
+        return {"HEARTBEAT": self._on_heartbeat}
+
+    def _on_heartbeat(self, link, msg) -> None:
+        if msg.type == m.MAV_TYPE_GCS or msg.get_srcSystem() == self.vehicle.params["SYSID_MYGCS"]:
+            self.last_gcs_wall_s = self.server.wall_s
+            if not link.state.get("greeted"):
+                link.state["greeted"] = True
+                for line in self.banner:
+                    self.statustext(m.MAV_SEVERITY_INFO, line, link)
+
+    def heartbeat(self) -> mavlink2.MAVLink_heartbeat_message:
+        v = self.vehicle
+        base = (m.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | m.MAV_MODE_FLAG_STABILIZE_ENABLED
+                | m.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED)
+        if v.mode.guided_flag:
+            base |= m.MAV_MODE_FLAG_GUIDED_ENABLED
+        if v.armed:
+            base |= m.MAV_MODE_FLAG_SAFETY_ARMED
+        if v.failsafe_active:
+            status = m.MAV_STATE_CRITICAL
+        elif v.landed:
+            status = m.MAV_STATE_STANDBY
+        else:
+            status = m.MAV_STATE_ACTIVE
+        return m.MAVLink_heartbeat_message(self.mav_type, m.MAV_AUTOPILOT_ARDUPILOTMEGA, base,
+                                           v.mode.number, status, 3)
+
+    def tick(self, now_us: int) -> None:
+        v = self.vehicle
+        if now_us >= self._next_us:
+            self._next_us = now_us + 1_000_000
+            self.server.broadcast(self.heartbeat())
+        if self.last_gcs_wall_s is not None:
+            v.gcs_lost = self.server.wall_s - self.last_gcs_wall_s > v.params["FS_GCS_TIMEOUT"]
+        while v.events:
+            ev = v.events.popleft()
+            if ev.kind == "statustext":
+                self.statustext(ev.severity, ev.text)
+            else:
+                for s in self.server.services:
+                    on_event = getattr(s, "on_vehicle_event", None)
+                    if on_event is not None:
+                        on_event(ev)
+
+
+class FtpRefusalService(Service):
+    """MAVFTP is not offered: every request gets a well-formed NAK at once, so MAVProxy and
+    QGroundControl fall back to PARAM_REQUEST_LIST without retrying."""
+
+    OPENS = {3, 4, 6, 11}           # ListDirectory, OpenFileRO, CreateFile, OpenFileWO
+    NAK = 129
+    FILE_NOT_FOUND, FAIL = 10, 1
+
+    def handlers(self) -> dict:
+        return {"FILE_TRANSFER_PROTOCOL": self._on_ftp}
+
+    def _on_ftp(self, link, msg) -> None:
+        p = bytes(msg.payload)
+        if len(p) < 12:
+            return
+        seq = p[0] | (p[1] << 8)
+        session, opcode = p[2], p[3]
+        code = self.FILE_NOT_FOUND if opcode in self.OPENS else self.FAIL
+        nseq = (seq + 1) & 0xFFFF
+        hdr = bytes([nseq & 0xFF, nseq >> 8, session, self.NAK, 1, opcode, 0, 0, 0, 0, 0, 0, code])
+        payload = list(hdr + bytes(251 - len(hdr)))
+        link.send(m.MAVLink_file_transfer_protocol_message(0, msg.get_srcSystem(), msg.get_srcComponent(),
+                                                            payload))

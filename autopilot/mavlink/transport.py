@@ -1,0 +1,268 @@
+"""Byte transports for MAVLink links, named in pymavlink's connection-string notation:
+`udpout:HOST:PORT` (send to a fixed address, hear replies on the same socket),
+`udpin:HOST:PORT` (bind, learn peers from what arrives), `tcpin:HOST:PORT` (listen, accept
+clients), `tcp:HOST:PORT` (connect out). All are non-blocking and polled by the server."""
+from __future__ import annotations
+
+import errno
+import socket
+from dataclasses import dataclass, field
+
+
+class TransportError(OSError):
+    """A link could not be opened; the message names the endpoint and the reason."""
+
+
+DEFAULT_PORTS = {"udpout": 14550, "udpin": 14550, "tcpin": 5760, "tcp": 5760}
+PEER_TIMEOUT_S = 30.0
+
+
+@dataclass(frozen=True)
+class Endpoint:
+    kind: str
+    host: str
+    port: int
+
+    def __str__(self) -> str:
+        return f"{self.kind}:{self.host}:{self.port}"
+
+
+def parse_endpoint(url: str, instance: int = 0) -> Endpoint:
+    """Parse `kind:host:port`; `instance` adds 10*N to the port, as ArduPilot SITL's -I."""
+    parts = url.split(":")
+    if len(parts) not in (2, 3) or parts[0] not in DEFAULT_PORTS:
+        raise TransportError(f"bad MAVLink endpoint {url!r}: expected one of "
+                             f"{', '.join(k + ':HOST:PORT' for k in DEFAULT_PORTS)}")
+    kind, host = parts[0], parts[1] or "127.0.0.1"
+    try:
+        port = int(parts[2]) if len(parts) == 3 else DEFAULT_PORTS[kind]
+    except ValueError:
+        raise TransportError(f"bad port in MAVLink endpoint {url!r}") from None
+    port += 10 * instance
+    if not 0 < port < 65536:
+        raise TransportError(f"port {port} out of range in {url!r}")
+    return Endpoint(kind, host, port)
+
+
+@dataclass
+class Datagram:
+    data: bytes
+    peer: object           # opaque id of the sender (address or client socket)
+
+
+@dataclass
+class Transport:
+    """Base: `recv()` returns what arrived since the last call, `send()` goes to every peer."""
+    endpoint: Endpoint
+    send_errors: int = 0
+    stream: bool = False
+    _peers: dict = field(default_factory=dict)
+
+    def recv(self, now_s: float) -> list[Datagram]:
+        raise NotImplementedError
+
+    def send(self, data: bytes) -> None:
+        raise NotImplementedError
+
+    def close(self) -> None:
+        pass
+
+    def has_peer(self) -> bool:
+        return bool(self._peers)
+
+
+def _udp_socket() -> socket.socket:
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.setblocking(False)
+    return s
+
+
+class UdpOut(Transport):
+    def __init__(self, ep: Endpoint) -> None:
+        super().__init__(ep)
+        self.sock = _udp_socket()
+        try:
+            self.addr = (socket.gethostbyname(ep.host), ep.port)
+        except OSError as exc:
+            raise TransportError(f"{ep}: cannot resolve {ep.host}: {exc}") from None
+        self.sock.connect(self.addr)
+        self._peers[self.addr] = 0.0
+
+    def recv(self, now_s: float) -> list[Datagram]:
+        out = []
+        while True:
+            try:
+                data = self.sock.recv(65535)
+            except BlockingIOError:
+                return out
+            except ConnectionRefusedError:      # nobody listening yet: ICMP bounce
+                continue
+            except OSError:
+                return out
+            out.append(Datagram(data, self.addr))
+
+    def send(self, data: bytes) -> None:
+        try:
+            self.sock.send(data)
+        except (BlockingIOError, ConnectionRefusedError):
+            self.send_errors += 1
+        except OSError:
+            self.send_errors += 1
+
+    def close(self) -> None:
+        self.sock.close()
+
+
+class UdpIn(Transport):
+    def __init__(self, ep: Endpoint) -> None:
+        super().__init__(ep)
+        self.sock = _udp_socket()
+        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            self.sock.bind((ep.host, ep.port))
+        except OSError as exc:
+            self.sock.close()
+            raise TransportError(f"{ep}: cannot bind: {exc.strerror or exc}") from None
+
+    def recv(self, now_s: float) -> list[Datagram]:
+        out = []
+        while True:
+            try:
+                data, addr = self.sock.recvfrom(65535)
+            except (BlockingIOError, ConnectionRefusedError):
+                break
+            except OSError:
+                break
+            self._peers[addr] = now_s
+            out.append(Datagram(data, addr))
+        for addr, seen in list(self._peers.items()):
+            if now_s - seen > PEER_TIMEOUT_S:
+                del self._peers[addr]
+        return out
+
+    def send(self, data: bytes) -> None:
+        for addr in self._peers:
+            try:
+                self.sock.sendto(data, addr)
+            except OSError:
+                self.send_errors += 1
+
+    def close(self) -> None:
+        self.sock.close()
+
+
+class TcpIn(Transport):
+    def __init__(self, ep: Endpoint) -> None:
+        super().__init__(ep, stream=True)
+        self.listener = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        self.listener.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            self.listener.bind((ep.host, ep.port))
+        except OSError as exc:
+            self.listener.close()
+            raise TransportError(f"{ep}: cannot listen: {exc.strerror or exc}") from None
+        self.listener.listen(4)
+        self.listener.setblocking(False)
+
+    def recv(self, now_s: float) -> list[Datagram]:
+        while True:
+            try:
+                c, addr = self.listener.accept()
+            except (BlockingIOError, OSError):
+                break
+            c.setblocking(False)
+            c.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+            self._peers[c] = addr
+        out = []
+        for c in list(self._peers):
+            while True:
+                try:
+                    data = c.recv(65535)
+                except BlockingIOError:
+                    break
+                except OSError:
+                    data = b""
+                if not data:
+                    self._drop(c)
+                    break
+                out.append(Datagram(data, c))
+        return out
+
+    def _drop(self, c: socket.socket) -> None:
+        self._peers.pop(c, None)
+        c.close()
+
+    def send(self, data: bytes) -> None:
+        for c in list(self._peers):
+            try:
+                c.send(data)
+            except BlockingIOError:
+                self.send_errors += 1          # slow client: drop rather than block the loop
+            except OSError as exc:
+                if exc.errno not in (errno.EAGAIN,):
+                    self._drop(c)
+
+    def close(self) -> None:
+        for c in list(self._peers):
+            self._drop(c)
+        self.listener.close()
+
+
+class TcpOut(Transport):
+    def __init__(self, ep: Endpoint) -> None:
+        super().__init__(ep, stream=True)
+        self.sock = socket.create_connection((ep.host, ep.port), timeout=5.0)
+        self.sock.setblocking(False)
+        self._peers[self.sock] = (ep.host, ep.port)
+
+    def recv(self, now_s: float) -> list[Datagram]:
+        out = []
+        while True:
+            try:
+                data = self.sock.recv(65535)
+            except BlockingIOError:
+                return out
+            except OSError:
+                return out
+            if not data:
+                return out
+            out.append(Datagram(data, self.sock))
+
+    def send(self, data: bytes) -> None:
+        try:
+            self.sock.send(data)
+        except OSError:
+            self.send_errors += 1
+
+    def close(self) -> None:
+        self.sock.close()
+
+
+class MemoryTransport(Transport):
+    """In-process transport for unit tests: `inject` what a GCS would send, read `sent`."""
+
+    def __init__(self, name: str = "memory") -> None:
+        super().__init__(Endpoint("memory", name, 0))
+        self.inbox: list[Datagram] = []
+        self.sent: list[bytes] = []
+        self._peers["gcs"] = 0.0
+
+    def inject(self, data: bytes, peer: object = "gcs") -> None:
+        self.inbox.append(Datagram(data, peer))
+
+    def recv(self, now_s: float) -> list[Datagram]:
+        out, self.inbox = self.inbox, []
+        return out
+
+    def send(self, data: bytes) -> None:
+        self.sent.append(data)
+
+
+def open_transport(url: str, instance: int = 0) -> Transport:
+    ep = parse_endpoint(url, instance)
+    try:
+        return {"udpout": UdpOut, "udpin": UdpIn, "tcpin": TcpIn, "tcp": TcpOut}[ep.kind](ep)
+    except TransportError:
+        raise
+    except OSError as exc:
+        raise TransportError(f"{ep}: {exc.strerror or exc}") from None

@@ -1,0 +1,94 @@
+"""`python -m autopilot run ...`: start a vehicle that serves MAVLink."""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from autopilot.mavlink.transport import TransportError, open_transport
+from autopilot.params import ParamError
+
+PLANTS = ("quadcopter",)
+
+
+def _home(text: str) -> tuple[float, float, float, float]:
+    parts = text.split(",")
+    try:
+        vals = [float(p) for p in parts]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--home wants LAT,LON,ALT_M,HDG_DEG numbers, got {text!r}") from None
+    if len(vals) == 3:
+        vals.append(0.0)
+    if len(vals) != 4:
+        raise argparse.ArgumentTypeError("--home wants LAT,LON,ALT_M,HDG_DEG")
+    lat, lon, alt, hdg = vals
+    if not (-90 <= lat <= 90 and -180 <= lon <= 180 and -500 <= alt <= 9000 and 0 <= hdg <= 360):
+        raise argparse.ArgumentTypeError(f"--home {text!r} out of range (lat +-90, lon +-180, alt -500..9000 m, "
+                                         "heading 0..360)")
+    return lat, lon, alt, hdg
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m autopilot", description=__doc__)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run a vehicle serving MAVLink")
+    r.add_argument("--plant", choices=PLANTS, default="quadcopter")
+    r.add_argument("--mavlink", action="append", metavar="URL",
+                   help="MAVLink endpoint, pymavlink notation (repeatable); default udpout:127.0.0.1:14550")
+    r.add_argument("--speedup", type=float, default=1.0, help="1 real time, >1 faster, 0 as fast as possible")
+    r.add_argument("--home", type=_home, default=(-35.363262, 149.165237, 584.0, 0.0),
+                   help="LAT,LON,ALT_M,HDG_DEG (default ArduPilot's CMAC test field)")
+    r.add_argument("--sysid", type=int, default=None, help="MAVLink system id (SYSID_THISMAV)")
+    r.add_argument("--seed", type=int, default=0, help="seed for every sensor and wind RNG")
+    r.add_argument("--params", metavar="FILE", help="NAME VALUE lines applied at start")
+    r.add_argument("--param-save", metavar="FILE",
+                   help="load this file if it exists and save every PARAM_SET to it (atomic)")
+    r.add_argument("--instance", type=int, default=0, help="adds 10*N to default ports")
+    r.add_argument("--duration", type=float, default=None, metavar="S",
+                   help="stop after S simulated seconds")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.speedup < 0:
+        print("error: --speedup must be >= 0", file=sys.stderr)
+        return 2
+    import os
+
+    from autopilot.sitl.pacer import Pacer
+    from autopilot.sitl.runner import Runner, RunOptions, attach_mavlink
+    from autopilot.sitl.vehicle import SimVehicle
+
+    extra = {}
+    if args.sysid is not None:
+        extra["SYSID_THISMAV"] = args.sysid
+    try:
+        vehicle = SimVehicle(home=args.home, seed=args.seed, params_file=args.params, extra_params=extra)
+        if args.param_save:
+            if os.path.exists(args.param_save):
+                vehicle.params.load_file(args.param_save)
+            vehicle.params.save_path = args.param_save
+    except (ParamError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    # --instance shifts the default endpoint only; explicit URLs are taken as written
+    urls = args.mavlink or ["udpout:127.0.0.1:14550"]
+    offset = 0 if args.mavlink else args.instance
+    transports = []
+    try:
+        for url in urls:
+            transports.append(open_transport(url, offset))
+    except TransportError as exc:
+        for t in transports:
+            t.close()
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    pacer = Pacer(args.speedup)
+    server = attach_mavlink(vehicle, transports, pacer)
+    runner = Runner(vehicle, server, pacer, RunOptions(args.speedup, args.duration))
+    runner.install_signal_handlers()
+    print(f"{args.plant}: sysid {server.sysid}, MAVLink on {', '.join(str(t.endpoint) for t in transports)}, "
+          f"speedup {args.speedup:g}", file=sys.stderr, flush=True)
+    runner.run()
+    print(f"stopped at t={vehicle.time_s:.1f} s sim, pacer overruns {pacer.overruns}", file=sys.stderr)
+    return 0

@@ -1,0 +1,77 @@
+"""Builds a vehicle with its MAVLink server and runs it, paced to wall clock x speedup."""
+from __future__ import annotations
+
+import signal
+import threading
+from dataclasses import dataclass, field
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+from autopilot.mavlink.messages import CopterMessages
+from autopilot.mavlink.server import MavlinkServer
+from autopilot.mavlink.services.commands import CommandService
+from autopilot.mavlink.services.guided import GuidedService
+from autopilot.mavlink.services.heartbeat import FtpRefusalService, HeartbeatService
+from autopilot.mavlink.services.mission import MissionService
+from autopilot.mavlink.services.params import ParamService
+from autopilot.mavlink.services.telemetry import TelemetryService
+from autopilot.mavlink.transport import Transport
+from autopilot.sitl.pacer import Pacer
+
+MAVLINK_HZ = 50
+PACE_HZ = 100
+
+
+@dataclass
+class RunOptions:
+    speedup: float = 1.0
+    duration_s: float | None = None        # stop after this much simulated time
+
+
+def attach_mavlink(vehicle, transports: list[Transport], pacer: Pacer) -> MavlinkServer:
+    """Create the MAVLink server for a SimVehicle and schedule it at MAVLINK_HZ."""
+    c = vehicle.copter
+    server = MavlinkServer(sysid=int(c.params["SYSID_THISMAV"]), compid=1)
+    for t in transports:
+        server.add_link(t)
+    banner = ["ArduCopter V4.5.0 (mavsitl emulator)", f"Frame: {c.layout.name}",
+              f"Seed 002 quadcopter, sim seed {vehicle.seed}"]
+    msgs = CopterMessages(c, server)
+    telemetry = TelemetryService(server, c, msgs.builders())
+    server.add_service(HeartbeatService(server, c, mavlink2.MAV_TYPE_QUADROTOR, banner))
+    server.add_service(ParamService(server, c, c.params))
+    server.add_service(telemetry)
+    server.add_service(CommandService(server, c, telemetry))
+    server.add_service(MissionService(server, c))
+    server.add_service(GuidedService(server, c))
+    server.add_service(FtpRefusalService(server, c))
+    vehicle.add_task("mavlink", MAVLINK_HZ, lambda now_us: server.poll(now_us, pacer.wall_s()))
+    return server
+
+
+@dataclass
+class Runner:
+    vehicle: object
+    server: MavlinkServer
+    pacer: Pacer
+    options: RunOptions
+    stop_event: threading.Event = field(default_factory=threading.Event)
+
+    def install_signal_handlers(self) -> None:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, lambda *_: self.stop_event.set())
+
+    def run(self) -> None:
+        sched = self.vehicle.sched
+        pace_every = sched.base_rate_hz // PACE_HZ
+        end_us = None if self.options.duration_s is None else int(self.options.duration_s * 1e6)
+        self.pacer.reset(sched.time_us)
+        try:
+            while not self.stop_event.is_set():
+                for _ in range(pace_every):
+                    sched.step()
+                self.pacer.pace(sched.time_us)
+                if end_us is not None and sched.time_us >= end_us:
+                    break
+        finally:
+            self.server.close()
