@@ -27,6 +27,7 @@ ACCEPTED, TEMPORARILY_REJECTED, DENIED, UNSUPPORTED, FAILED = 0, 1, 2, 3, 4
 EMERGENCY, ALERT, CRITICAL, ERROR, WARNING, NOTICE, INFO, DEBUG = range(8)
 FORCE_MAGIC = 21196
 LAND_DETECT_S = 1.0
+NAV_DIVIDER = 4
 MAX_MISSION_ITEMS = 700
 
 
@@ -86,6 +87,7 @@ class Copter:
         self._landing = False
         self._land_timer = 0.0
         self._landed_timer = 0.0
+        self._nav_count = 0
         # inputs
         self.rc = [1500, 1500, 1000, 1500]
         self.rc_us: int | None = None
@@ -161,8 +163,9 @@ class Copter:
         self.events.append(Event("statustext", severity, text[:50]))
 
     def set_mission_current(self, seq: int) -> None:
-        self.mission_current = seq
-        self.events.append(Event("mission_current", seq=seq))
+        if seq != self.mission_current:
+            self.mission_current = seq
+            self.events.append(Event("mission_current", seq=seq))
 
     def mission_item_reached(self, seq: int) -> None:
         self.events.append(Event("mission_reached", seq=seq))
@@ -306,7 +309,7 @@ class Copter:
             if res != ACCEPTED:
                 return res, text
         if self.mission_current < 1 or self.auto.done:
-            self.mission_current = 1
+            self.set_mission_current(1)
         self.auto.start(self)
         return ACCEPTED, None
 
@@ -610,13 +613,18 @@ class Copter:
 
     # -- the fast loop -----------------------------------------------------------------------
     def update(self, now_us: int) -> list[float]:
-        """Run the mode, the cascade and the mixer; returns motor thrust fractions."""
+        """Run the mode (every NAV_DIVIDER calls), the cascade and the mixer; returns motor
+        thrust fractions. Navigation (mode logic, position and velocity loops) runs at
+        control rate / NAV_DIVIDER, as ArduCopter 3.x ran its position controller at 100 Hz;
+        the vertical acceleration loop, attitude and rate loops and the mixer run every call."""
         self.now_us = now_us
         self.est = self.estimator.estimate()
         dt = self.dt
-        self._failsafes()
-        self._z_mode = "idle"
-        self.mode.run(self, dt)
+        if self._nav_count == 0:
+            self._failsafes()
+            self._z_mode = "idle"
+            self.mode.run(self, dt * NAV_DIVIDER)
+        self._nav_count = (self._nav_count + 1) % NAV_DIVIDER
         n = len(self.outputs)
         if not self.armed:
             self.outputs = [0.0] * n

@@ -68,6 +68,7 @@ class Estimator:
         self._last_gps_vel: tuple[float, float, float] | None = None
         self._last_gps_us = 0
         self._mag: tuple[float, float, float] | None = None
+        self._mag_err = (0.0, 0.0, 0.0)
         self.origin: tuple[float, float, float] | None = None
         self._baro_ground: list[float] = []
         self._baro_ref_m: float | None = None
@@ -108,37 +109,40 @@ class Estimator:
             self._init_attitude(f)
             return
         cfg, dt = self.cfg, self.dt
-        gx, gy, gz = (s.gyro_frd_rads[i] - self.gyro_bias[i] for i in range(3))
+        b = self.gyro_bias
+        w = s.gyro_frd_rads
+        gx, gy, gz = w[0] - b[0], w[1] - b[1], w[2] - b[2]
+        qw, qx, qy, qz = self.q
+        # body->NED rotation matrix, used for every rotation below
+        r00 = 1 - 2 * (qy * qy + qz * qz); r01 = 2 * (qx * qy - qw * qz); r02 = 2 * (qx * qz + qw * qy)
+        r10 = 2 * (qx * qy + qw * qz); r11 = 1 - 2 * (qx * qx + qz * qz); r12 = 2 * (qy * qz - qw * qx)
+        r20 = 2 * (qx * qz - qw * qy); r21 = 2 * (qy * qz + qw * qx); r22 = 1 - 2 * (qx * qx + qy * qy)
         # tilt error: measured specific-force direction vs. the one predicted from the
         # GPS-derived acceleration, both in the body frame
-        fn = math.sqrt(f[0] ** 2 + f[1] ** 2 + f[2] ** 2)
-        ex = ey = ez = 0.0
+        fx, fy, fz = f
+        fn = math.sqrt(fx * fx + fy * fy + fz * fz)
+        ex, ey, ez = self._mag_err
         if 0.5 * GRAVITY_MPS2 < fn < 1.5 * GRAVITY_MPS2:
-            ar = self._acc_ref
-            ph = rotate_ned_to_frd(self.q, (ar[0], ar[1], ar[2] - GRAVITY_MPS2))
-            pn = math.sqrt(ph[0] ** 2 + ph[1] ** 2 + ph[2] ** 2)
-            mx, my, mz = f[0] / fn, f[1] / fn, f[2] / fn
-            px, py, pz = ph[0] / pn, ph[1] / pn, ph[2] / pn
-            ex, ey, ez = my * pz - mz * py, mz * px - mx * pz, mx * py - my * px
-        if self._mag is not None:
-            m_ned = rotate_frd_to_ned(self.q, self._mag)
-            heading_err = wrap_pi(math.atan2(m_ned[1], m_ned[0]) - cfg.mag_declination_rad)
-            c = rotate_ned_to_frd(self.q, (0.0, 0.0, -heading_err))
-            ex += c[0]; ey += c[1]; ez += c[2]
-        kp, ki = cfg.att_kp, cfg.att_ki
-        self.gyro_bias[0] -= ki * ex * dt
-        self.gyro_bias[1] -= ki * ey * dt
-        self.gyro_bias[2] -= ki * ez * dt
+            an, ae, ad = self._acc_ref[0], self._acc_ref[1], self._acc_ref[2] - GRAVITY_MPS2
+            px, py, pz = (r00 * an + r10 * ae + r20 * ad, r01 * an + r11 * ae + r21 * ad,
+                          r02 * an + r12 * ae + r22 * ad)
+            k = 1.0 / (fn * math.sqrt(px * px + py * py + pz * pz))
+            ex += (fy * pz - fz * py) * k
+            ey += (fz * px - fx * pz) * k
+            ez += (fx * py - fy * px) * k
+        kp, kidt = cfg.att_kp, cfg.att_ki * dt
+        b[0] -= kidt * ex
+        b[1] -= kidt * ey
+        b[2] -= kidt * ez
         wx, wy, wz = gx + kp * ex, gy + kp * ey, gz + kp * ez
-        qw, qx, qy, qz = self.q
         h = 0.5 * dt
         qw, qx, qy, qz = (qw + h * (-qx * wx - qy * wy - qz * wz), qx + h * (qw * wx + qy * wz - qz * wy),
                           qy + h * (qw * wy - qx * wz + qz * wx), qz + h * (qw * wz + qx * wy - qy * wx))
-        n = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-        self.q = (qw / n, qx / n, qy / n, qz / n)
+        n = 1.0 / math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+        self.q = (qw * n, qx * n, qy * n, qz * n)
         self.rates = (gx, gy, gz)
-        a = rotate_frd_to_ned(self.q, f)
-        self.accel_ned = (a[0], a[1], a[2] + GRAVITY_MPS2)
+        self.accel_ned = (r00 * fx + r01 * fy + r02 * fz, r10 * fx + r11 * fy + r12 * fz,
+                          r20 * fx + r21 * fy + r22 * fz + GRAVITY_MPS2)
         if self.origin is not None:
             # the navigation filter runs at imu_rate / NAV_DIVIDER on the mean acceleration,
             # as ArduPilot's EKF down-samples its IMU
@@ -165,7 +169,12 @@ class Estimator:
         self._att_init = True
 
     def mag(self, s: MagSample) -> None:
+        """Heading correction from the field direction (held until the next sample)."""
         self._mag = s.field_frd_gauss
+        if self._att_init:
+            m_ned = rotate_frd_to_ned(self.q, self._mag)
+            heading_err = wrap_pi(math.atan2(m_ned[1], m_ned[0]) - self.cfg.mag_declination_rad)
+            self._mag_err = rotate_ned_to_frd(self.q, (0.0, 0.0, -heading_err))
 
     def gps(self, s: GpsSample) -> None:
         """Set the origin at the first 3D fix, then fuse NE position and NED velocity."""

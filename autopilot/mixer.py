@@ -33,25 +33,27 @@ class Mixer:
     def mix(self, throttle: float, roll: float, pitch: float, yaw: float) -> list[float]:
         lim = self.limits
         lim.roll_pitch = lim.yaw = lim.throttle_lower = lim.throttle_upper = False
-        thr = min(max(throttle, 0.0), 1.0)
-        if thr != throttle:
-            lim.throttle_lower = throttle < 0.0
-            lim.throttle_upper = throttle > 1.0
-        rp = [ROLL_PITCH_SCALE * (roll * r + pitch * p) for r, p in zip(self.rf, self.pf)]
-        span = max(rp) - min(rp)
+        thr = throttle
+        if thr < 0.0:
+            thr, lim.throttle_lower = 0.0, True
+        elif thr > 1.0:
+            thr, lim.throttle_upper = 1.0, True
+        r, p = ROLL_PITCH_SCALE * roll, ROLL_PITCH_SCALE * pitch
+        rp = [r * a + p * b for a, b in zip(self.rf, self.pf)]
+        hi, lo = max(rp), min(rp)
+        span = hi - lo
         if span > 1.0:                       # attitude alone exceeds the motor range
             k = 1.0 / span
             rp = [v * k for v in rp]
             lim.roll_pitch = True
-        yw = [YAW_SCALE * yaw * y for y in self.yf]
+            span = 1.0
         # yaw gets the headroom attitude leaves (conservative: half the unused span)
-        yaw_room = 0.5 * max(0.0, 1.0 - min(span, 1.0))
-        ymax = max(abs(v) for v in yw)
-        if ymax > yaw_room:
-            k = yaw_room / ymax if ymax > 0 else 0.0
-            yw = [v * k for v in yw]
+        yaw_room = 0.5 * (1.0 - span)
+        y = YAW_SCALE * yaw
+        if abs(y) > yaw_room:
+            y = yaw_room if y > 0 else -yaw_room
             lim.yaw = True
-        d = [a + b for a, b in zip(rp, yw)]
+        d = [a + y * b for a, b in zip(rp, self.yf)]
         hi, lo = max(d), min(d)
         t = thr
         if t + hi > 1.0:
@@ -60,4 +62,8 @@ class Mixer:
         if t + lo < 0.0:
             t = -lo
             lim.throttle_lower = True
-        return [min(max(t + v, 0.0), 1.0) for v in d]
+        out = []
+        for v in d:
+            v += t
+            out.append(0.0 if v < 0.0 else 1.0 if v > 1.0 else v)
+        return out

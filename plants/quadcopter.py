@@ -11,7 +11,6 @@ from collections.abc import Sequence
 
 from autopilot.airframe import RotorLayout, plus_layout
 from plants.data.quadcopter_seed002 import SEED_002, QuadcopterParams
-from plants.integrators import rk4_step
 
 STATE_NAMES = ("pn_m", "pe_m", "pd_m", "vn_mps", "ve_mps", "vd_mps",
                "qw", "qx", "qy", "qz", "p_rads", "q_rads", "r_rads",
@@ -35,12 +34,9 @@ class Quadcopter:
         p = params
         self._km_eff = p.km_nm_s2 * (p.arm_m if p.yaw_moment_uses_arm else 1.0)
         self._wmax = p.rotor_speed_max_rads
-        rs = self.layout.rotors
-        # constants unpacked once per derivative call (attribute lookups are slow here)
-        self._k = (p.kf_n_s2, self._km_eff, p.mass_kg, p.gravity_mps2,
-                   0.5 * p.air_density_kgpm3 * p.drag_cda_m2 / p.mass_kg,
-                   p.ixx_kgm2, p.iyy_kgm2, p.izz_kgm2, p.rot_damping_nms, p.motor_tau_s,
-                   tuple(r.y_m for r in rs), tuple(r.x_m for r in rs), tuple(r.yaw_sign for r in rs))
+        self._wc_key: tuple | None = None
+        self._wc = (0.0, 0.0, 0.0, 0.0)
+        self._rigid = _make_rigid_deriv(p, self.layout, self._km_eff)
 
     # -- model ------------------------------------------------------------------------------
     def initial_state(self, yaw_rad: float = 0.0) -> list[float]:
@@ -72,50 +68,51 @@ class Quadcopter:
                 2 * (qx * qz + qw * qy) * fn + 2 * (qy * qz - qw * qx) * fe + (1 - 2 * (qx * qx + qy * qy)) * fd)
 
     def _speed_commands(self, u: Sequence[float]) -> tuple[float, float, float, float]:
-        c = self.rotor_speed_command
-        return (c(u[0]), c(u[1]), c(u[2]), c(u[3]))
+        key = (u[0], u[1], u[2], u[3])
+        if key != self._wc_key:             # commands change at the control rate only
+            c = self.rotor_speed_command
+            self._wc_key, self._wc = key, (c(u[0]), c(u[1]), c(u[2]), c(u[3]))
+        return self._wc
 
     def _deriv(self, t_s: float, x: Sequence[float], u: Sequence[float]) -> list[float]:
         """Derivatives with u extended by the four commanded rotor speeds (u[7:11])."""
-        (kf, km, m, g, kdrag, ixx, iyy, izz, c, tau,
-         (ry1, ry2, ry3, ry4), (rx1, rx2, rx3, rx4), (rz1, rz2, rz3, rz4)) = self._k
-        (pn, pe, pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr, w1, w2, w3, w4) = x
-        s1, s2, s3, s4 = w1 * w1, w2 * w2, w3 * w3, w4 * w4
-        tm = kf * (s1 + s2 + s3 + s4) / m          # thrust acceleration along -z body
-        # air-relative quadratic drag, NED
-        an, ae, ad = vn - u[4], ve - u[5], vd - u[6]
-        kd = kdrag * math.sqrt(an * an + ae * ae + ad * ad)
-        acc_n = -2 * (qx * qz + qw * qy) * tm - kd * an
-        acc_e = -2 * (qy * qz - qw * qx) * tm - kd * ae
-        acc_d = -(1 - 2 * (qx * qx + qy * qy)) * tm - kd * ad + g
-        if pd >= 0.0 and acc_d >= 0.0 and vd >= 0.0:
-            # resting on the ground: the normal force cancels the push, friction stops sliding
-            acc_d = 0.0
-            acc_n -= GROUND_FRICTION_PER_S * vn
-            acc_e -= GROUND_FRICTION_PER_S * ve
-        tx = -kf * (ry1 * s1 + ry2 * s2 + ry3 * s3 + ry4 * s4)
-        ty = kf * (rx1 * s1 + rx2 * s2 + rx3 * s3 + rx4 * s4)
-        tz = km * (rz1 * s1 + rz2 * s2 + rz3 * s3 + rz4 * s4)
-        out = [vn, ve, vd, acc_n, acc_e, acc_d,
-               0.5 * (-qx * wp - qy * wq - qz * wr), 0.5 * (qw * wp + qy * wr - qz * wq),
-               0.5 * (qw * wq - qx * wr + qz * wp), 0.5 * (qw * wr + qx * wq - qy * wp),
-               (tx - c * wp - (izz - iyy) * wq * wr) / ixx,
-               (ty - c * wq - (ixx - izz) * wp * wr) / iyy,
-               (tz - c * wr - (iyy - ixx) * wp * wq) / izz]
+        out = self._rigid(x, x[13:17], u)
+        tau = self.params.motor_tau_s
         if tau > 0.0:
-            out += [(u[7] - w1) / tau, (u[8] - w2) / tau, (u[9] - w3) / tau, (u[10] - w4) / tau]
+            out += [(u[7] - x[13]) / tau, (u[8] - x[14]) / tau, (u[9] - x[15]) / tau, (u[10] - x[16]) / tau]
         else:
             out += [0.0, 0.0, 0.0, 0.0]
         return out
 
+    def _rigid_deriv(self, x: Sequence[float], w: Sequence[float], u: Sequence[float]) -> list[float]:
+        """Derivatives of the 13 rigid-body states for rotor speeds w (see _make_rigid_deriv)."""
+        return self._rigid(x, w, u)
+
     # -- stepping ---------------------------------------------------------------------------
     def step(self, t_s: float, x: Sequence[float], u: Sequence[float], dt_s: float) -> list[float]:
-        """Advance one fixed RK4 step, then apply the ground and unit-quaternion constraints."""
+        """Advance one fixed step: the rigid body by classic RK4, the linear first-order motor
+        lag by its exact solution (the command is held over the step, so the rotor speed at
+        the RK4 stages is known in closed form). Then apply the ground and quaternion
+        constraints."""
         wc = self._speed_commands(u)
-        if self.params.motor_tau_s <= 0.0:
-            x = list(x)
-            x[13:17] = wc
-        xn = rk4_step(self._deriv, t_s, x, (*u, *wc), dt_s)
+        tau = self.params.motor_tau_s
+        if tau > 0.0:
+            ah, a1 = math.exp(-0.5 * dt_s / tau), math.exp(-dt_s / tau)
+            w0 = x[13:17]
+            wh = [c + (w - c) * ah for w, c in zip(w0, wc)]
+            w1 = [c + (w - c) * a1 for w, c in zip(w0, wc)]
+        else:
+            w0 = wh = w1 = list(wc)
+        f = self._rigid
+        h2 = 0.5 * dt_s
+        x13 = x[:13]
+        k1 = f(x13, w0, u)
+        k2 = f([xi + h2 * ki for xi, ki in zip(x13, k1)], wh, u)
+        k3 = f([xi + h2 * ki for xi, ki in zip(x13, k2)], wh, u)
+        k4 = f([xi + dt_s * ki for xi, ki in zip(x13, k3)], w1, u)
+        h6 = dt_s / 6.0
+        xn = [xi + h6 * (a + 2.0 * (b + c) + d) for xi, a, b, c, d in zip(x13, k1, k2, k3, k4)]
+        xn.extend(w1)
         return self.constrain(xn)
 
     def constrain(self, x: list[float]) -> list[float]:
@@ -139,3 +136,43 @@ class Quadcopter:
     def thrust_n(self, x: Sequence[float]) -> float:
         kf = self.params.kf_n_s2
         return kf * (x[13] ** 2 + x[14] ** 2 + x[15] ** 2 + x[16] ** 2)
+
+
+def _make_rigid_deriv(p: QuadcopterParams, layout: RotorLayout, km: float):
+    """Build the rigid-body derivative with every constant bound in the closure (the hot
+    path of the simulator: four calls per physics step)."""
+    kf, m, g = p.kf_n_s2, p.mass_kg, p.gravity_mps2
+    kdrag = 0.5 * p.air_density_kgpm3 * p.drag_cda_m2 / m
+    ixx, iyy, izz, c = p.ixx_kgm2, p.iyy_kgm2, p.izz_kgm2, p.rot_damping_nms
+    (ry1, ry2, ry3, ry4) = (r.y_m for r in layout.rotors)
+    (rx1, rx2, rx3, rx4) = (r.x_m for r in layout.rotors)
+    (rz1, rz2, rz3, rz4) = (r.yaw_sign for r in layout.rotors)
+    fric = GROUND_FRICTION_PER_S
+    sqrt = math.sqrt
+
+    def rigid(x, w, u):
+        pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr = x[2:13]
+        w1, w2, w3, w4 = w
+        s1, s2, s3, s4 = w1 * w1, w2 * w2, w3 * w3, w4 * w4
+        tm = kf * (s1 + s2 + s3 + s4) / m          # thrust acceleration along -z body
+        an, ae, ad = vn - u[4], ve - u[5], vd - u[6]   # air-relative velocity, NED
+        kd = kdrag * sqrt(an * an + ae * ae + ad * ad)
+        acc_n = -2 * (qx * qz + qw * qy) * tm - kd * an
+        acc_e = -2 * (qy * qz - qw * qx) * tm - kd * ae
+        acc_d = -(1 - 2 * (qx * qx + qy * qy)) * tm - kd * ad + g
+        if pd >= 0.0 and acc_d >= 0.0 and vd >= 0.0:
+            # resting on the ground: the normal force cancels the push, friction stops sliding
+            acc_d = 0.0
+            acc_n -= fric * vn
+            acc_e -= fric * ve
+        tx = -kf * (ry1 * s1 + ry2 * s2 + ry3 * s3 + ry4 * s4)
+        ty = kf * (rx1 * s1 + rx2 * s2 + rx3 * s3 + rx4 * s4)
+        tz = km * (rz1 * s1 + rz2 * s2 + rz3 * s3 + rz4 * s4)
+        return [vn, ve, vd, acc_n, acc_e, acc_d,
+                0.5 * (-qx * wp - qy * wq - qz * wr), 0.5 * (qw * wp + qy * wr - qz * wq),
+                0.5 * (qw * wq - qx * wr + qz * wp), 0.5 * (qw * wr + qx * wq - qy * wp),
+                (tx - c * wp - (izz - iyy) * wq * wr) / ixx,
+                (ty - c * wq - (ixx - izz) * wp * wr) / iyy,
+                (tz - c * wr - (iyy - ixx) * wp * wq) / izz]
+
+    return rigid

@@ -33,11 +33,12 @@ class Quantizer:
         self.lo, self.hi, self.bits = lo, hi, bits
         self.lsb = (hi - lo) / (2 ** bits)
         self._max_level = 2 ** bits - 1
+        self._inv_lsb = 1.0 / self.lsb
 
     def __call__(self, v: float) -> float:
         if v != v:  # NaN stays NaN so a fault is visible downstream
             return v
-        level = round((v - self.lo) / self.lsb)
+        level = round((v - self.lo) * self._inv_lsb)
         if level < 0:
             level = 0
         elif level > self._max_level:
@@ -92,13 +93,15 @@ class Imu:
         self._delay = _DelayLine(delay_us)
 
     def sample(self, now_us: int, truth: Truth) -> ImuSample | None:
-        n = self.rng.standard_normal(6)
+        n = self.rng.standard_normal(6).tolist()
         gq, aq = self.GYRO_Q, self.ACCEL_Q
         gs, as_ = self.gyro_noise_rads, self.accel_noise_mps2
         w, f, gb, ab = truth.rates_frd_rads, truth.specific_force_frd, self.gyro_bias, self.accel_bias
         s = ImuSample(now_us,
                       (gq(w[0] + gb[0] + gs * n[0]), gq(w[1] + gb[1] + gs * n[1]), gq(w[2] + gb[2] + gs * n[2])),
                       (aq(f[0] + ab[0] + as_ * n[3]), aq(f[1] + ab[1] + as_ * n[4]), aq(f[2] + ab[2] + as_ * n[5])))
+        if self._delay.delay_us == 0:
+            return s
         return self._delay.push_pop(now_us, s)
 
 

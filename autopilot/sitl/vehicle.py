@@ -91,7 +91,6 @@ class SimVehicle:
         s.add("gps", GPS_HZ, self._gps)
         s.add("control", CONTROL_HZ, self._control)
         s.add("slow", SLOW_HZ, self._slow)
-        self._sinks_index = len(s.tasks)
         s.add("physics", PHYSICS_HZ, self._physics)
 
     # -- parameters --------------------------------------------------------------------------
@@ -119,10 +118,7 @@ class SimVehicle:
 
     def add_task(self, name: str, rate_hz: int, fn) -> None:
         """Add a sink or service task; it runs after control and before physics."""
-        task = self.sched.add(name, rate_hz, fn)
-        self.sched.tasks.remove(task)
-        self.sched.tasks.insert(self._sinks_index, task)
-        self._sinks_index += 1
+        self.sched.add(name, rate_hz, fn, before="physics")
 
     # -- tasks -------------------------------------------------------------------------------
     def _refresh_truth(self) -> None:
