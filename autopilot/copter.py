@@ -28,6 +28,8 @@ EMERGENCY, ALERT, CRITICAL, ERROR, WARNING, NOTICE, INFO, DEBUG = range(8)
 FORCE_MAGIC = 21196
 LAND_DETECT_S = 1.0
 NAV_DIVIDER = 4
+GUIDED_DIRECT_M = 3.0   # a GUIDED position target this close to the last one is tracked directly
+LEG_SPEED_GAIN = 2.0    # 1/s, leg speed error to acceleration
 MAX_MISSION_ITEMS = 700
 
 
@@ -79,10 +81,13 @@ class Copter:
         self._vd_target = 0.0
         self.guided_velocity: tuple[float, float, float] | None = None
         self.guided_velocity_us = 0
+        self.guided_pos_ff = (0.0, 0.0, 0.0)
+        self.guided_pos_ff_us = 0
         self.speed_override_mps = 0.0
         self._leg: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
         self._leg_s = 0.0
         self._leg_v = 0.0
+        self._leg_a = 0.0
         self._takeoff_alt_d: float | None = None
         self._landing = False
         self._land_timer = 0.0
@@ -345,7 +350,11 @@ class Copter:
         else:
             self.set_home(item.lat_deg, item.lon_deg, item.alt_m)
 
-    def guided_position(self, n: float, e: float, d: float, yaw: float | None = None) -> tuple[int, str | None]:
+    def guided_position(self, n: float, e: float, d: float, yaw: float | None = None,
+                        vel_ff_ned: tuple[float, float, float] | None = None) -> tuple[int, str | None]:
+        """Fly to a NED point. A target far from the current one is flown as a straight leg;
+        a near one, or one sent with a velocity (a streamed trajectory), becomes the position
+        target at once with that velocity as feed-forward, as ArduCopter's GUIDED does."""
         if self.mode.number != md.GUIDED:
             return FAILED, "Guided target ignored: not in GUIDED"
         if not all(math.isfinite(v) for v in (n, e, d)):
@@ -357,7 +366,17 @@ class Copter:
             self.yaw_t = wrap_pi(yaw)
         if self.landed:
             return FAILED, "Guided target: take off first"
-        self.start_leg((n, e, d))
+        if vel_ff_ned is not None and not all(math.isfinite(v) and abs(v) <= 30.0 for v in vel_ff_ned):
+            return DENIED, "Guided target: velocity must be finite and within 30 m/s"
+        t = self.pos_target_ned
+        near = math.sqrt((n - t[0]) ** 2 + (e - t[1]) ** 2 + (d - t[2]) ** 2) < GUIDED_DIRECT_M
+        if vel_ff_ned is not None or (near and self._leg is None):
+            self._leg = None
+            self.pos_target_ned = [n, e, d]
+            self.guided_pos_ff = vel_ff_ned or (0.0, 0.0, 0.0)
+            self.guided_pos_ff_us = self.now_us
+        else:
+            self.start_leg((n, e, d))
         return ACCEPTED, None
 
     def guided_velocity_ned(self, vn: float, ve: float, vd: float) -> tuple[int, str | None]:
@@ -489,14 +508,17 @@ class Copter:
         if d > 5.0:
             t[0], t[1] = p[0] + dn * 5.0 / d, p[1] + de * 5.0 / d
 
-    def fly_to_target(self, dt_s: float, vel_ff=(0.0, 0.0), accel_ff=(0.0, 0.0)) -> None:
+    def fly_to_target(self, dt_s: float, vel_ff=(0.0, 0.0), accel_ff=(0.0, 0.0), speed_max: float = 0.0) -> None:
         e = self.est
         if self.landed:
             self.roll_t = self.pitch_t = 0.0
             return
         self.roll_t, self.pitch_t = self.pos.update_xy(
             e.pos_ned_m, e.vel_ned_mps, e.euler_rad[2], self.pos_target_ned, vel_ff, dt_s,
-            accel_ff_ne=accel_ff)
+            speed_max_mps=speed_max, accel_ff_ne=accel_ff)
+
+    def has_leg(self) -> bool:
+        return self._leg is not None
 
     def hold_on_ground_or_position(self, dt_s: float) -> None:
         if self.landed:
@@ -512,6 +534,7 @@ class Copter:
         self._leg = (start, tuple(end_ned))
         self._leg_s = 0.0
         self._leg_v = 0.0
+        self._leg_a = 0.0
         if self.params["WP_YAW_BEHAVIOR"] == 1:
             dn, de = end_ned[0] - start[0], end_ned[1] - start[1]
             if math.hypot(dn, de) > 2.0:
@@ -545,21 +568,30 @@ class Copter:
         if abs(ud) > 1e-6:
             speed = min(speed, vlim / abs(ud))
         acc = p["WPNAV_ACCEL"] / 100.0
+        jerk = p["WPNAV_JERK"]
         remaining = length - self._leg_s
-        v_allowed = min(speed, math.sqrt(max(0.0, 2.0 * acc * remaining)))
-        # the target may not run more than a few metres ahead of the vehicle
-        lag = self.distance_from_target()
-        if lag > 3.0:
-            v_allowed = min(v_allowed, speed * max(0.0, 1.0 - (lag - 3.0) / 3.0))
-        if self._leg_v < v_allowed:
-            self._leg_v = min(v_allowed, self._leg_v + acc * dt_s)
+        v, a = self._leg_v, self._leg_a
+        # jerk-limited bang-bang profile: brake when the remaining distance is what a
+        # jerk-limited stop from (v, a) needs, else accelerate towards the leg speed
+        if remaining <= _stopping_distance(v, a, acc, jerk) + v * dt_s:
+            a_want = -acc
         else:
-            self._leg_v = max(v_allowed, self._leg_v - 2.0 * acc * dt_s)
-        self._leg_s = min(length, self._leg_s + self._leg_v * dt_s)
-        s = self._leg_s
+            a_want = max(-acc, min(acc, (speed - v) * LEG_SPEED_GAIN))
+        # the target may not run more than a few metres ahead of the vehicle
+        if self.distance_from_target() > 4.0 and a_want > 0.0:
+            a_want = min(a_want, 0.0)
+        a = min(a_want, a + jerk * dt_s) if a_want > a else max(a_want, a - jerk * dt_s)
+        v += a * dt_s
+        if v <= 0.0:
+            # stopped: creep the rest of the way at the final-approach speed
+            v, a = (min(0.5, remaining / max(dt_s, 1e-6)) if remaining > 1e-3 else 0.0), 0.0
+        v = min(v, speed)
+        self._leg_s = s = min(length, self._leg_s + v * dt_s)
+        if s >= length:
+            v = a = 0.0
+        self._leg_v, self._leg_a = v, a
         self.pos_target_ned = [sn + un * s, se + ue * s, sd + ud * s]
-        v = self._leg_v
-        self.fly_to_target(dt_s, vel_ff=(un * v, ue * v))
+        self.fly_to_target(dt_s, vel_ff=(un * v, ue * v), accel_ff=(un * a, ue * a))
         self.climb_to(self.pos_target_ned[2], dt_s, vel_ff_d=ud * v)
         return s >= length
 
@@ -717,3 +749,20 @@ class Copter:
         if self._landing:
             return 4
         return 2
+
+
+def _stopping_distance(v: float, a: float, a_max: float, jerk: float) -> float:
+    """Distance to stop from speed v and acceleration a with |accel| <= a_max and |jerk| <=
+    jerk: ramp to -a_max, hold it, ramp back to zero (the classic S-curve stop)."""
+    if v <= 0.0:
+        return 0.0
+    t1 = max(0.0, (a + a_max) / jerk)                 # a -> -a_max
+    v1 = v + a * t1 - 0.5 * jerk * t1 * t1
+    d1 = v * t1 + 0.5 * a * t1 * t1 - jerk * t1 ** 3 / 6.0
+    v_tail = 0.5 * a_max * a_max / jerk              # speed shed while ramping -a_max -> 0
+    if v1 <= v_tail:
+        # no room to hold full deceleration: approximate the rest as a jerk-out from v1
+        return max(0.0, d1) + max(v1, 0.0) * (a_max / jerk) * 2.0 / 3.0
+    d2 = (v1 * v1 - v_tail * v_tail) / (2.0 * a_max)
+    d3 = v_tail * (a_max / jerk) * 2.0 / 3.0
+    return d1 + d2 + d3

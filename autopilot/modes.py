@@ -89,8 +89,14 @@ class Guided(Mode):
             c.move_position_target(gv[0], gv[1], dt_s, tracking=True)
             c.fly_to_target(dt_s, vel_ff=(gv[0], gv[1]))
             c.climb_at(-gv[2], dt_s)
-        else:
+        elif c.has_leg():
             c.fly_leg(dt_s)
+        else:
+            ff = c.guided_pos_ff
+            if c.now_us - c.guided_pos_ff_us > 1_000_000:
+                ff = (0.0, 0.0, 0.0)           # a stale trajectory point: hold it, no feed-forward
+            c.fly_to_target(dt_s, vel_ff=(ff[0], ff[1]), speed_max=c.params["WPNAV_SPEED"] / 100.0)
+            c.climb_to(c.pos_target_ned[2], dt_s, vel_ff_d=ff[2])
 
 
 class Auto(Mode):

@@ -55,7 +55,7 @@ DEFAULT_TIMEOUTS = {
     "params set": 15.0,
     "params dump": 120.0,
     "params load": 300.0,
-    "monitor": None,  # --count N: N + 15 s
+    "monitor": None,  # forever; with --count N: N + 15 s
 }
 
 
@@ -165,6 +165,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="vehicle seconds within 0.5 m of --to before success (default 2)")
     p.add_argument("--frame", choices=("global", "local"), default="global",
                    help="SET_POSITION_TARGET_GLOBAL_INT (default) or _LOCAL_NED")
+    p.add_argument("--track-csv", metavar="PATH", default=None,
+                   help="write every GLOBAL_POSITION_INT as a CSV row")
     p.set_defaults(func=cmd_altitude_ramp)
 
     params = commands.add_parser("params", help="read and write parameters")
@@ -184,7 +186,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_params_load)
 
     p = leaf(commands, "monitor", "monitor",
-             "print a status line every second and STATUSTEXTs as they arrive")
+             "print a status line every second and STATUSTEXTs as they arrive "
+             "(without --count, --timeout S watches for S seconds and exits 0)")
     p.add_argument("--count", metavar="N", type=positive_int, default=None,
                    help="stop after N status lines")
     p.set_defaults(func=cmd_monitor)
@@ -284,8 +287,9 @@ def cmd_fly_mission(args: argparse.Namespace) -> int:
 
 def cmd_altitude_ramp(args: argparse.Namespace) -> int:
     from gcs_tools.ramp import altitude_ramp
+    from gcs_tools.track import recording_track
 
-    with connect(args) as link:
+    with connect(args) as link, recording_track(link, args.track_csv):
         result = altitude_ramp(
             link, args.to, args.rate, hold=args.hold, frame=args.frame, out=out
         )
@@ -351,7 +355,13 @@ def cmd_monitor(args: argparse.Namespace) -> int:
     from gcs_tools.monitor import run_monitor
 
     with connect(args) as link:
-        run_monitor(link, out, count=args.count)
+        if args.count is None:
+            # Without --count, --timeout is how long to watch: ending then is success.
+            duration = link.remaining()
+            link.set_deadline(None)
+            run_monitor(link, out, duration=duration)
+        else:
+            run_monitor(link, out, count=args.count)
     return EXIT_OK
 
 

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import csv
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Optional, Sequence, TextIO
+from typing import Callable, Optional, Sequence
 
 from gcs_tools.connect import (
     MODE_AUTO,
@@ -21,6 +20,7 @@ from gcs_tools.connect import (
 from gcs_tools.errors import FlightError
 from gcs_tools.guided import arm_when_ready, on_ground, set_mode, takeoff, wait_altitude
 from gcs_tools.mission import upload_mission
+from gcs_tools.track import TRACK_CSV_COLUMNS, TrackRecorder, load_track_csv, recording_track
 from gcs_tools.waypoints import MissionItem, takeoff_altitude
 
 Output = Optional[Callable[[str], None]]
@@ -28,63 +28,14 @@ Output = Optional[Callable[[str], None]]
 DEFAULT_TAKEOFF_ALT_M = 10.0
 TAKEOFF_FRACTION = 0.9
 LANDED_CONFIRM_S = 3.0
-TRACK_CSV_COLUMNS = (
-    "time_boot_ms",
-    "lat_deg",
-    "lon_deg",
-    "relative_alt_m",
-    "vx_mps",
-    "vy_mps",
-    "vz_mps",
-    "mission_seq",
-)
 
-
-class TrackRecorder:
-    """Link hook writing every GLOBAL_POSITION_INT as a CSV row (TRACK_CSV_COLUMNS).
-
-    ``mission_seq`` is the last MISSION_CURRENT.seq seen, -1 before any.
-    """
-
-    def __init__(self, stream: TextIO):
-        self.stream = stream
-        self.writer = csv.writer(stream, lineterminator="\n")
-        self.writer.writerow(TRACK_CSV_COLUMNS)
-        self.mission_seq = -1
-        self.rows = 0
-
-    def __call__(self, msg: Message) -> None:
-        mtype = msg.get_type()
-        if mtype == "MISSION_CURRENT":
-            self.mission_seq = msg.seq
-        elif mtype == "GLOBAL_POSITION_INT":
-            self.writer.writerow(
-                (
-                    msg.time_boot_ms,
-                    f"{msg.lat / 1e7:.7f}",
-                    f"{msg.lon / 1e7:.7f}",
-                    f"{msg.relative_alt / 1000.0:.3f}",
-                    f"{msg.vx / 100.0:.2f}",
-                    f"{msg.vy / 100.0:.2f}",
-                    f"{msg.vz / 100.0:.2f}",
-                    self.mission_seq,
-                )
-            )
-            self.rows += 1
-            if self.rows % 20 == 0:
-                self.stream.flush()
-
-
-def load_track_csv(path: str | Path) -> list[dict[str, float]]:
-    """Rows of a --track-csv file as dicts of floats (time_boot_ms/mission_seq as int)."""
-    rows = []
-    with open(path, newline="", encoding="utf-8") as fh:
-        for row in csv.DictReader(fh):
-            parsed: dict[str, float] = {k: float(v) for k, v in row.items()}
-            parsed["time_boot_ms"] = int(parsed["time_boot_ms"])
-            parsed["mission_seq"] = int(parsed["mission_seq"])
-            rows.append(parsed)
-    return rows
+__all__ = [
+    "TRACK_CSV_COLUMNS",
+    "FlightResult",
+    "fly_mission",
+    "load_track_csv",
+    "resolve_takeoff_alt",
+]
 
 
 @dataclass
@@ -176,53 +127,56 @@ def fly_mission(
     started = time.monotonic()
     progress = _Progress(link, items, out)
     link.add_hook(progress)
-    track_file = None
-    recorder: Optional[TrackRecorder] = None
     try:
-        if track_csv is not None:
-            track_file = open(track_csv, "w", newline="", encoding="utf-8")
-            recorder = TrackRecorder(track_file)
-            link.add_hook(recorder)
-        progress.say("requesting streams")
-        link.request_streams()
-        upload_mission(link, items)
-        progress.say(f"uploaded {len(items)} items (home + {len(items) - 1})")
-
-        already_flying = link.armed and not on_ground(link)
-        if not link.armed:
-            progress.say("waiting for the vehicle to be ready to arm")
-            attempts = arm_when_ready(link, out=progress.say)
-            progress.say(f"armed (attempt {attempts})")
-        elif not already_flying and link.custom_mode != MODE_GUIDED:
-            set_mode(link, MODE_GUIDED, "GUIDED")
-        if already_flying:
-            progress.say("vehicle already armed and flying; skipping takeoff")
-        else:
-            takeoff(link, alt, out=progress.say)
-            reached = wait_altitude(link, TAKEOFF_FRACTION * alt)
-            progress.say(f"at {reached:.1f} m; starting mission")
-
-        progress.report_mission = True
-        set_mode(link, MODE_AUTO, "AUTO")
-        link.command(mavlink.MAV_CMD_MISSION_START, (0, 0), what="mission start")
-        progress.say("mission started")
-        _wait_landed_disarmed(link, progress)
-        wall = time.monotonic() - started
-        progress.say(f"landed and disarmed after {wall:.1f} s")
-        return FlightResult(
-            items_uploaded=len(items),
-            takeoff_alt_m=alt,
-            reached=list(progress.reached),
-            max_alt_m=progress.max_alt,
-            wall_s=wall,
-            track_rows=recorder.rows if recorder else 0,
-        )
+        with recording_track(link, track_csv) as recorder:
+            return _fly(link, items, alt, progress, recorder, started)
     finally:
         link.remove_hook(progress)
-        if recorder is not None:
-            link.remove_hook(recorder)
-        if track_file is not None:
-            track_file.close()
+
+
+def _fly(
+    link: VehicleLink,
+    items: Sequence[MissionItem],
+    alt: float,
+    progress: _Progress,
+    recorder: Optional[TrackRecorder],
+    started: float,
+) -> FlightResult:
+    """The flight itself, with hooks installed (see fly_mission)."""
+    progress.say("requesting streams")
+    link.request_streams()
+    upload_mission(link, items)
+    progress.say(f"uploaded {len(items)} items (home + {len(items) - 1})")
+
+    already_flying = link.armed and not on_ground(link)
+    if not link.armed:
+        progress.say("waiting for the vehicle to be ready to arm")
+        attempts = arm_when_ready(link, out=progress.say)
+        progress.say(f"armed (attempt {attempts})")
+    elif not already_flying and link.custom_mode != MODE_GUIDED:
+        set_mode(link, MODE_GUIDED, "GUIDED")
+    if already_flying:
+        progress.say("vehicle already armed and flying; skipping takeoff")
+    else:
+        takeoff(link, alt, out=progress.say)
+        reached = wait_altitude(link, TAKEOFF_FRACTION * alt)
+        progress.say(f"at {reached:.1f} m; starting mission")
+
+    progress.report_mission = True
+    set_mode(link, MODE_AUTO, "AUTO")
+    link.command(mavlink.MAV_CMD_MISSION_START, (0, 0), what="mission start")
+    progress.say("mission started")
+    _wait_landed_disarmed(link, progress)
+    wall = time.monotonic() - started
+    progress.say(f"landed and disarmed after {wall:.1f} s")
+    return FlightResult(
+        items_uploaded=len(items),
+        takeoff_alt_m=alt,
+        reached=list(progress.reached),
+        max_alt_m=progress.max_alt,
+        wall_s=wall,
+        track_rows=recorder.rows if recorder else 0,
+    )
 
 
 def _wait_landed_disarmed(link: VehicleLink, progress: _Progress) -> None:

@@ -23,6 +23,10 @@ _FIX_NAMES = {
 }
 
 
+def _one_decimal(value: float) -> str:
+    return f"{round(value, 1) + 0.0:.1f}"  # + 0.0 turns -0.0 into 0.0
+
+
 def status_line(last: Mapping[str, Message]) -> str:
     """One status line from the latest message of each type (missing parts show '-')."""
     hb = last.get("HEARTBEAT")
@@ -39,9 +43,9 @@ def status_line(last: Mapping[str, Message]) -> str:
         armed = "ARMED"
     else:
         armed = "DISARMED"
-    alt = f"{gpi.relative_alt / 1000.0:.1f}m" if gpi else "-"
+    alt = f"{_one_decimal(gpi.relative_alt / 1000.0)}m" if gpi else "-"
     if hud is not None:
-        speed = f"{hud.groundspeed:.1f}m/s"
+        speed = f"{_one_decimal(hud.groundspeed)}m/s"
         heading = f"{hud.heading:d}"
     elif gpi is not None:
         speed = f"{math.hypot(gpi.vx, gpi.vy) / 100.0:.1f}m/s"
@@ -75,15 +79,17 @@ def run_monitor(
     out: Output,
     *,
     count: Optional[int] = None,
+    duration: Optional[float] = None,
     period: float = 1.0,
 ) -> int:
-    """Print status lines every ``period`` wall s until ``count`` lines (or forever).
+    """Print status lines every ``period`` wall s until ``count`` lines or ``duration`` s.
 
-    Returns the number of status lines printed. Stops early only through the
-    link deadline or a lost link (exceptions).
+    With neither it runs until the link deadline, a lost link or Ctrl-C
+    (exceptions). Returns the number of status lines printed.
     """
     if count is not None and count < 1:
         raise ValueError(f"--count must be at least 1, got {count}")
+    end = None if duration is None else time.monotonic() + duration
 
     def on_text(msg: Message) -> None:
         if msg.get_type() == "STATUSTEXT":
@@ -96,6 +102,8 @@ def run_monitor(
         next_line = time.monotonic()
         while count is None or lines < count:
             now = time.monotonic()
+            if end is not None and now >= end:
+                break
             if now >= next_line:
                 out(status_line(link.last))
                 lines += 1
@@ -103,7 +111,8 @@ def run_monitor(
                 if next_line < now:
                     next_line = now + period
                 continue
-            link.recv(timeout=next_line - now)
+            wake = next_line if end is None else min(next_line, end)
+            link.recv(timeout=wake - now)
     finally:
         link.remove_hook(on_text)
     return lines

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 from typing import Callable, Optional
 
@@ -203,7 +202,8 @@ def altitude_ramp(
         )
         setpoints.send(ramp.t0, ramp.target(ramp.t0), ramp.climb_rate(ramp.t0))
         next_send = ramp.t0 + SETPOINT_PERIOD_S
-        next_print = 0.0  # ramp-relative vehicle seconds
+        say(f"t=   0.0 s  alt {ramp.start_alt:7.2f} m  target {ramp.start_alt:7.2f} m  err  +0.00 m")
+        next_print = 1.0  # ramp-relative vehicle seconds
         in_band_since: Optional[float] = None
         alt = ramp.start_alt
         while True:

@@ -43,7 +43,7 @@ from gcs_tools.params import (  # noqa: E402
     load_param_file,
     set_param,
 )
-from gcs_tools.waypoints import MissionItem, load_wpl, parse_wpl  # noqa: E402
+from gcs_tools.waypoints import load_wpl, parse_wpl  # noqa: E402
 
 M = mavlink2
 ACCEPTED = M.MAV_RESULT_ACCEPTED
@@ -746,13 +746,14 @@ def test_fly_mission_link_lost_exits_3(tmp_path, capsys):
     assert "link lost" in capsys.readouterr().err
 
 
-def test_altitude_ramp_follows_vehicle_time(capsys):
+def test_altitude_ramp_follows_vehicle_time(capsys, tmp_path):
+    track = tmp_path / "ramp.csv"
     speedup = 8.0
     with FakeVehicle(speedup=speedup, climb_rate=6.0) as fake:
         t0 = time.monotonic()
         rc = cli.main([
             "altitude-ramp", "--to", "13", "--rate", "2", "--hold", "1",
-            "--connect", fake.url, "--timeout", "20",
+            "--connect", fake.url, "--timeout", "20", "--track-csv", str(track),
         ])
         wall = time.monotonic() - t0
     captured = capsys.readouterr()
@@ -775,8 +776,13 @@ def test_altitude_ramp_follows_vehicle_time(capsys):
     assert sps[-1].vz == 0.0
     # 5 vehicle seconds of ramp took far less wall time at 8x.
     assert wall < 8
-    lines = [l for l in captured.out.splitlines() if l.startswith("t=")]
-    assert len(lines) >= 4 and "target" in lines[0]
+    lines = [line for line in captured.out.splitlines() if line.startswith("t=")]
+    assert len(lines) >= 5 and "target" in lines[0]
+    assert lines[0].startswith("t=   0.0 s")
+    stamps = [float(line[2:].split()[0]) for line in lines]
+    assert all(0.9 <= b - a <= 1.2 for a, b in zip(stamps, stamps[1:]))  # once per vehicle second
+    rows = load_track_csv(track)
+    assert rows[-1]["relative_alt_m"] == pytest.approx(13.0, abs=0.5)
 
 
 def test_monitor_count_lines(capsys):
@@ -797,12 +803,14 @@ def test_altitude_ramp_descent_in_local_frame(capsys):
     with FakeVehicle(speedup=8.0, climb_rate=6.0) as fake:
         args = ["--connect", fake.url, "--timeout", "20", "--hold", "0.5"]
         assert cli.main(["altitude-ramp", "--to", "6", "--rate", "3", *args]) == 0
-        climb_setpoints = len(fake.setpoints)
         assert cli.main(["altitude-ramp", "--to", "2", "--rate", "1", "--frame", "local", *args]) == 0
         final_alt = fake.alt
     assert fake.takeoff_alts == [3.0]  # the second ramp started in the air: no takeoff
-    local = fake.setpoints[climb_setpoints:]
-    assert local and all(s.get_type() == "SET_POSITION_TARGET_LOCAL_NED" for s in local)
+    kinds = [s.get_type() for s in fake.setpoints]
+    first_local = kinds.index("SET_POSITION_TARGET_LOCAL_NED")
+    assert set(kinds[:first_local]) == {"SET_POSITION_TARGET_GLOBAL_INT"}
+    local = fake.setpoints[first_local:]
+    assert all(kind == "SET_POSITION_TARGET_LOCAL_NED" for kind in kinds[first_local:])
     assert all(s.coordinate_frame == M.MAV_FRAME_LOCAL_NED and s.type_mask == 3544 for s in local)
     assert all((s.x, s.y) == (1.0, 2.0) for s in local)  # x/y held where the ramp began
     downs = [-s.z for s in local]
@@ -810,4 +818,16 @@ def test_altitude_ramp_descent_in_local_frame(capsys):
     assert downs[-1] == pytest.approx(2.0, abs=0.05)
     assert local[1].vz == pytest.approx(1.0)  # NED: descending is positive
     assert final_alt == pytest.approx(2.0, abs=0.5)
-    print(capsys.readouterr().out)
+    out = capsys.readouterr().out
+    assert "ramp 6.00 m -> 2.00 m at 1 m/s (4.0 vehicle s)" in out
+
+
+def test_monitor_timeout_without_count_is_a_duration(capsys):
+    with FakeVehicle() as fake:
+        t0 = time.monotonic()
+        rc = cli.main(["monitor", "--timeout", "2.5", "--connect", fake.url])
+        wall = time.monotonic() - t0
+    assert rc == 0
+    assert 2.2 < wall < 4
+    lines = capsys.readouterr().out.splitlines()
+    assert 2 <= len(lines) <= 3 and all(" DISARMED " in line for line in lines)

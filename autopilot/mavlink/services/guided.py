@@ -35,7 +35,10 @@ class GuidedService(Service):
         v = self.vehicle
         yaw_t = None if mask & IGNORE_YAW else yaw
         if not mask & IGNORE_POS:
-            res, text = v.guided_position(*pos, yaw=yaw_t)
+            # velocity components sent with a position are its feed-forward (bits 8/16/32 ignore)
+            ff = None if mask & IGNORE_VEL == IGNORE_VEL else tuple(
+                0.0 if mask & bit else vel[i] for i, bit in enumerate((8, 16, 32)))
+            res, text = v.guided_position(*pos, yaw=yaw_t, vel_ff_ned=ff)
         elif not mask & IGNORE_VEL:
             res, text = v.guided_velocity_ned(*vel)
             if res == 0 and yaw_t is not None and math.isfinite(yaw_t):

@@ -1,0 +1,1 @@
+"""Offline analysis helpers (step-response metrics, scenario runners)."""
