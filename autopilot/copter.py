@@ -275,9 +275,9 @@ class Copter:
             return ACCEPTED, None
         new = cls()
         if new.needs_position and not self.est.position_ok:
-            return FAILED, f"Mode change to {new.name} failed: need position estimate"
+            return FAILED, f"Mode change failed: {new.name} requires position"
         if new.pilot_mode and not self.landed and not self.rc_fresh():
-            return FAILED, f"Mode change to {new.name} failed: no RC input"
+            return FAILED, f"Mode change failed: {new.name} requires RC"
         old = self.mode
         self.mode = new
         try:
@@ -638,7 +638,10 @@ class Copter:
         alt = self.alt_above_home_m()
         high = (p["LAND_SPEED_HIGH"] or p["WPNAV_SPEED_DN"]) / 100.0
         rate = high if alt > p["LAND_ALT_LOW"] / 100.0 else p["LAND_SPEED"] / 100.0
-        self.fly_to_target(dt_s)
+        if self.est.position_ok:
+            self.fly_to_target(dt_s)
+        else:                                   # no position: land level, drifting with the wind
+            self.roll_t = self.pitch_t = 0.0
         self._z_mode = "vel"
         self._vd_target = rate
         self.pos_target_ned[2] = self.est.pos_ned_m[2]
@@ -652,6 +655,9 @@ class Copter:
         self.now_us = now_us
         self.est = self.estimator.estimate()
         dt = self.dt
+        if self.home is None and self.est.position_ok:
+            self.home = self.position_geodetic()       # as ArduPilot: home at the first good fix
+            self.say(INFO, "Home set at first position fix")
         if self._nav_count == 0:
             self._failsafes()
             self._z_mode = "idle"
@@ -722,7 +728,11 @@ class Copter:
     def _failsafes(self) -> None:
         if not self.armed or self.landed:
             return
-        if self.mode.pilot_mode and not self.rc_fresh():
+        if self.mode.needs_position and not self.est.position_ok:
+            self.say(CRITICAL, "EKF failsafe: lost position, LAND")
+            self.mode = md.Land()
+            self.mode.enter(self)
+        elif self.mode.pilot_mode and not self.rc_fresh():
             self.say(CRITICAL, "Radio Failsafe: LAND")
             self.mode = md.Land()
             self.mode.enter(self)
@@ -736,7 +746,7 @@ class Copter:
     # -- state for telemetry ------------------------------------------------------------------
     @property
     def failsafe_active(self) -> bool:
-        return self.armed and not self.landed and (
+        return self.armed and not self.landed and (not self.est.position_ok or
             (self.mode.pilot_mode and not self.rc_fresh()) or (self.gcs_lost and bool(self.params["FS_GCS_ENABLE"])))
 
     @property

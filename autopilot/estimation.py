@@ -18,6 +18,7 @@ from autopilot.hal import BaroSample, GpsSample, ImuSample, MagSample
 GRAVITY_MPS2 = 9.80665
 _SEA_LEVEL_PA = 101325.0
 NAV_DIVIDER = 4
+GPS_TIMEOUT_US = 1_000_000
 
 
 def _baro_alt_m(pressure_pa: float) -> float:
@@ -78,6 +79,7 @@ class Estimator:
         self.kf = self._make_kf()
         self._history: deque = deque(maxlen=int(self.HISTORY_S * imu_rate_hz / NAV_DIVIDER) + 2)
         self.gps_updates = 0
+        self._last_gps_fuse_us = 0
         self.baro_updates = 0
 
     def _make_kf(self) -> KalmanFilter:
@@ -199,6 +201,7 @@ class Estimator:
         z += self._h_gps @ self._shift_since(s.time_us)
         self.kf.update(z, R=self._r_gps, H=self._h_gps)
         self.gps_updates += 1
+        self._last_gps_fuse_us = s.time_us
 
     def baro(self, s: BaroSample) -> None:
         alt = _baro_alt_m(s.pressure_pa)
@@ -228,7 +231,9 @@ class Estimator:
     # -- output -----------------------------------------------------------------------------
     @property
     def position_ok(self) -> bool:
-        return self.origin is not None and self.gps_updates >= 5 and self.baro_updates >= 5
+        """A horizontal position worth flying on: GPS fused in the last GPS_TIMEOUT_US."""
+        return (self.origin is not None and self.gps_updates >= 5 and self.baro_updates >= 5
+                and self.time_us - self._last_gps_fuse_us < GPS_TIMEOUT_US)
 
     def estimate(self) -> Estimate:
         x = self.kf.x

@@ -1,0 +1,120 @@
+"""Test helpers: an in-process vehicle with its MAVLink server on a MemoryTransport, and a
+tiny GCS that speaks to it with pymavlink's generated codec (no sockets, sim time only)."""
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MAVLINK20", "1")
+
+from pymavlink.dialects.v20 import ardupilotmega as mavlink2
+
+from autopilot import modes as md
+from autopilot.mavlink.transport import MemoryTransport
+from autopilot.sitl.pacer import Pacer
+from autopilot.sitl.runner import attach_mavlink
+from autopilot.sitl.vehicle import SimVehicle
+
+m = mavlink2
+
+
+class _Sink:
+    def __init__(self) -> None:
+        self.data: list[bytes] = []
+
+    def write(self, b: bytes) -> None:
+        self.data.append(bytes(b))
+
+
+class FakeClock(Pacer):
+    """A pacer whose wall clock is the sim clock (deterministic protocol timeouts in tests)."""
+
+    def __init__(self, vehicle) -> None:
+        super().__init__(0)
+        self.vehicle = vehicle
+
+    def wall_s(self) -> float:
+        return self.vehicle.sched.time_us * 1e-6
+
+
+class MemoryGcs:
+    """Sends with `send(msg)`, collects everything the vehicle sent in `received`."""
+
+    def __init__(self, transport: MemoryTransport, sysid: int = 255, compid: int = 190) -> None:
+        self.t = transport
+        self.sink = _Sink()
+        self.mav = mavlink2.MAVLink(self.sink, srcSystem=sysid, srcComponent=compid)
+        self.parser = mavlink2.MAVLink(None)
+        self.parser.robust_parsing = True
+        self.received: list = []
+        self._seen = 0
+
+    def send(self, msg) -> None:
+        self.mav.send(msg)
+        for b in self.sink.data:
+            self.t.inject(b)
+        self.sink.data.clear()
+
+    def send_raw(self, data: bytes) -> None:
+        self.t.inject(data)
+
+    def pump(self) -> list:
+        new = self.t.sent[self._seen:]
+        self._seen = len(self.t.sent)
+        out = []
+        for b in new:
+            for msg in self.parser.parse_buffer(b) or []:
+                if msg.get_type() != "BAD_DATA":
+                    out.append(msg)
+        self.received.extend(out)
+        return out
+
+    def of_type(self, name: str) -> list:
+        self.pump()
+        return [x for x in self.received if x.get_type() == name]
+
+    def clear(self) -> None:
+        self.pump()
+        self.received.clear()
+
+
+class Harness:
+    """SimVehicle + MAVLink server on a MemoryTransport + MemoryGcs."""
+
+    def __init__(self, seed: int = 1, **kw) -> None:
+        self.v = SimVehicle(seed=seed, **kw)
+        self.c = self.v.copter
+        self.transport = MemoryTransport()
+        self.server = attach_mavlink(self.v, [self.transport], FakeClock(self.v))
+        self.gcs = MemoryGcs(self.transport)
+
+    def run(self, seconds: float) -> None:
+        self.v.run_for(seconds)
+        self.gcs.pump()
+
+    def until(self, cond, timeout_s: float) -> bool:
+        ok = self.v.run_until(cond, timeout_s)
+        self.gcs.pump()
+        return ok
+
+    def command(self, command: int, *params: float, wait_s: float = 0.2):
+        """COMMAND_LONG; returns the COMMAND_ACK for it."""
+        p = list(params) + [0.0] * (7 - len(params))
+        self.gcs.clear()
+        self.gcs.send(m.MAVLink_command_long_message(1, 1, command, 0, *p))
+        self.run(wait_s)
+        acks = [a for a in self.gcs.of_type("COMMAND_ACK") if a.command == command]
+        assert acks, f"no COMMAND_ACK for command {command}"
+        return acks[-1]
+
+    def statustexts(self) -> list[str]:
+        return [s.text for s in self.gcs.of_type("STATUSTEXT")]
+
+    def wait_position(self) -> None:
+        assert self.until(lambda: self.c.est.position_ok, 30), "estimator never got a position"
+
+    def takeoff(self, alt: float = 10.0) -> None:
+        self.wait_position()
+        assert self.c.set_mode(md.GUIDED)[0] == 0
+        assert self.command(m.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == 0
+        assert self.command(m.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, alt).result == 0
+        assert self.until(lambda: self.c.alt_above_home_m() > alt - 0.3 and self.c.landed_state == 2, 40)
