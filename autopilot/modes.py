@@ -283,7 +283,7 @@ class AutoController:
             arrived = c.fly_leg(dt_s)
             radius = item.param2 if item.command == mi.NAV_WAYPOINT and item.param2 > 0 \
                 else c.params["WPNAV_RADIUS"] / 100.0
-            if arrived or c.distance_to_leg_end() <= radius:
+            if arrived and c.distance_to_leg_end() <= radius:
                 if item.command == mi.NAV_LOITER_UNLIM:
                     return
                 self.stage = "hold"

@@ -1,0 +1,184 @@
+"""End to end on loopback UDP: the vehicle process and the real gcs_tools client (pymavlink)
+in separate processes, at speedup 10. The flown path (GLOBAL_POSITION_INT as the GCS records
+it) is checked against the mission's waypoints."""
+from __future__ import annotations
+
+import csv
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import pytest
+
+from autopilot.frames import geodetic_to_ne
+from gcs_tools.waypoints import load_wpl
+
+pytestmark = pytest.mark.e2e
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+MISSIONS = os.path.join(ROOT, "missions")
+SPEEDUP = 10
+# Measured on the GCS-reported position (GLOBAL_POSITION_INT), more than 3 m from either end
+# of a leg: worst 0.35 m (box, seed 1), 0.12 m (survey, seed 2), 0.10 m (loiter, seed 3).
+CROSS_TRACK_BOUND_M = 0.75
+PASS_RADIUS_M = 2.5
+
+
+def free_udp_port() -> int:
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def start_vehicle(port: int, *extra: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--mavlink", f"udpout:127.0.0.1:{port}",
+                             "--speedup", str(SPEEDUP), "--duration", "900", *extra],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def stop(proc: subprocess.Popen) -> tuple[int, str]:
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGTERM)
+    try:
+        _out, err = proc.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        _out, err = proc.communicate()
+    return proc.returncode, err
+
+
+def gcs(port: int, *args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "gcs_tools", *args, "--connect", f"udpin:127.0.0.1:{port}"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+
+
+def read_track(path: str) -> list[dict]:
+    with open(path, newline="") as fh:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+
+def seg_distance(p, a, b) -> float:
+    ax, ay = b[0] - a[0], b[1] - a[1]
+    L2 = ax * ax + ay * ay
+    if L2 < 1e-9:
+        return math.hypot(p[0] - a[0], p[1] - a[1])
+    t = max(0.0, min(1.0, ((p[0] - a[0]) * ax + (p[1] - a[1]) * ay) / L2))
+    return math.hypot(p[0] - a[0] - t * ax, p[1] - a[1] - t * ay)
+
+
+def legs(items):
+    """(seq, start NE, end NE) for each horizontal leg between positioned nav items."""
+    home = (items[0].lat, items[0].lon)
+    pts, out = [(0.0, 0.0)], []
+    for it in items[1:]:
+        if it.command in (16, 19, 21) and (it.lat or it.lon):
+            ne = geodetic_to_ne(home[0], home[1], it.lat, it.lon)
+            out.append((it.seq, pts[-1], ne))
+            pts.append(ne)
+        elif it.command == 20:
+            out.append((it.seq, pts[-1], (0.0, 0.0)))
+            pts.append((0.0, 0.0))
+    return out
+
+
+@pytest.mark.parametrize("mission,seed", [("quad_box_30m.waypoints", 1),
+                                          ("quad_survey_lawnmower.waypoints", 2),
+                                          ("quad_loiter_speed.waypoints", 3)])
+def test_fly_mission_over_udp_follows_the_waypoints(tmp_path, mission, seed):
+    port = free_udp_port()
+    veh = start_vehicle(port, "--seed", str(seed))
+    track_csv = str(tmp_path / "track.csv")
+    try:
+        res = gcs(port, "fly-mission", os.path.join(MISSIONS, mission), "--track-csv", track_csv,
+                  "--timeout", "100", timeout=130)
+    finally:
+        rc, err = stop(veh)
+    assert res.returncode == 0, f"fly-mission failed:\n{res.stdout}\n{res.stderr}\nvehicle:\n{err[-2000:]}"
+    assert rc == 0, err
+    items = load_wpl(os.path.join(MISSIONS, mission))
+    home = (items[0].lat, items[0].lon)
+    track = read_track(track_csv)
+    assert len(track) > 100
+    pts = [(geodetic_to_ne(home[0], home[1], r["lat_deg"], r["lon_deg"]), int(r["mission_seq"]), r)
+           for r in track]
+    # every positioned waypoint was passed within PASS_RADIUS_M
+    for seq, _a, b in legs(items):
+        closest = min(math.hypot(p[0] - b[0], p[1] - b[1]) for p, _s, _r in pts)
+        assert closest < PASS_RADIUS_M, f"{mission}: item {seq} passed at {closest:.2f} m"
+    # mid-leg cross-track error (away from the corners, where the acceptance radius cuts)
+    worst = 0.0
+    for seq, a, b in legs(items):
+        length = math.hypot(b[0] - a[0], b[1] - a[1])
+        if length < 8.0:
+            continue
+        for p, s, _r in pts:
+            if s == seq and math.hypot(p[0] - a[0], p[1] - a[1]) > 3.0 and math.hypot(p[0] - b[0], p[1] - b[1]) > 3.0:
+                worst = max(worst, seg_distance(p, a, b))
+    print(f"{mission}: worst mid-leg cross-track {worst:.2f} m")
+    assert worst < CROSS_TRACK_BOUND_M, f"{mission}: cross-track {worst:.2f} m"
+    assert "Reached" in res.stdout or "reached" in res.stdout
+    final = track[-1]
+    assert final["relative_alt_m"] < 0.5                         # it landed
+
+
+def test_params_set_get_and_refusal_over_udp(tmp_path):
+    port = free_udp_port()
+    save = str(tmp_path / "eeprom.parm")
+    veh = start_vehicle(port, "--param-save", save)
+    try:
+        ok = gcs(port, "params", "set", "WPNAV_SPEED", "750", timeout=30)
+        bad = gcs(port, "params", "set", "WPNAV_SPEED", "99999", timeout=30)
+        got = gcs(port, "params", "get", "WPNAV_SPEED", timeout=30)
+        dump = gcs(port, "params", "dump", str(tmp_path / "dump.parm"), timeout=60)
+    finally:
+        rc, err = stop(veh)
+    assert ok.returncode == 0, ok.stderr
+    assert bad.returncode == 1 and "750" in (bad.stdout + bad.stderr)
+    assert "750" in got.stdout
+    assert dump.returncode == 0
+    lines = open(tmp_path / "dump.parm").read().splitlines()
+    assert "WPNAV_SPEED 750" in lines and len(lines) > 90
+    saved = dict(line.split() for line in open(save).read().splitlines())
+    assert float(saved["WPNAV_SPEED"]) == 750.0                  # persisted atomically on set
+    assert rc == 0
+
+
+def test_altitude_ramp_climbs_at_the_requested_rate(tmp_path):
+    port = free_udp_port()
+    veh = start_vehicle(port, "--seed", "5")
+    track_csv = str(tmp_path / "ramp.csv")
+    try:
+        res = gcs(port, "altitude-ramp", "--to", "15", "--rate", "1.0", "--track-csv", track_csv,
+                  "--timeout", "90", timeout=120)
+    finally:
+        stop(veh)
+    assert res.returncode == 0, res.stdout + res.stderr
+    rows = read_track(track_csv)
+    # fit the climb rate between 5 m and 13 m
+    mid = [(r["time_boot_ms"] / 1000.0, r["relative_alt_m"]) for r in rows if 5.0 < r["relative_alt_m"] < 13.0]
+    assert len(mid) > 20
+    rate = (mid[-1][1] - mid[0][1]) / (mid[-1][0] - mid[0][0])
+    assert rate == pytest.approx(1.0, rel=0.15)
+    assert max(r["relative_alt_m"] for r in rows) < 15.8
+
+
+def test_sigterm_stops_the_vehicle_cleanly():
+    port = free_udp_port()
+    veh = start_vehicle(port)
+    time.sleep(2.0)
+    rc, err = stop(veh)
+    assert rc == 0
+    assert "stopped at t=" in err
+
+
+def test_bad_endpoint_fails_at_start_with_a_clear_message():
+    res = subprocess.run([sys.executable, "-m", "autopilot", "run", "--mavlink", "serial:/dev/nothing"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=30)
+    assert res.returncode == 2
+    assert "bad MAVLink endpoint 'serial:/dev/nothing'" in res.stderr
