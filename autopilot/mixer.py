@@ -3,6 +3,7 @@ fractions, with ArduPilot's priorities (attitude over yaw over throttle) and lim
 that the controllers use for anti-windup."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from autopilot.airframe import RotorLayout
@@ -29,8 +30,16 @@ class Mixer:
         self.yf = layout.yaw_factors()
         self.n = len(layout.rotors)
         self.limits = MotorLimits()
+        self.nan_rejects = 0
+        self._last_throttle = 0.0
 
     def mix(self, throttle: float, roll: float, pitch: float, yaw: float) -> list[float]:
+        if not (math.isfinite(throttle) and math.isfinite(roll) and math.isfinite(pitch) and math.isfinite(yaw)):
+            # a broken demand must not reach the motors: hold the last good throttle, level
+            self.nan_rejects += 1
+            throttle = self._last_throttle
+            roll = pitch = yaw = 0.0
+        self._last_throttle = throttle
         lim = self.limits
         lim.roll_pitch = lim.yaw = lim.throttle_lower = lim.throttle_upper = False
         thr = throttle

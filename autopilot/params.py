@@ -158,8 +158,15 @@ class ParamStore:
     def save(self, path: str) -> None:
         """Write every value atomically: temp file in the same folder, fsync, rename."""
         folder = os.path.dirname(os.path.abspath(path))
+        try:
+            mode = os.stat(path).st_mode & 0o777
+        except FileNotFoundError:
+            umask = os.umask(0)
+            os.umask(umask)
+            mode = 0o666 & ~umask
         fd, tmp = tempfile.mkstemp(prefix=".params-", dir=folder)
         try:
+            os.fchmod(fd, mode)     # mkstemp makes 0600; keep the file's usual permissions
             with os.fdopen(fd, "w", encoding="utf-8") as fh:
                 for name in self._names:
                     fh.write(f"{name} {self._values[name]:.9g}\n")

@@ -24,8 +24,12 @@ def step_metrics(t: Sequence[float], y: Sequence[float], y0: float, y_final: flo
     t10 = next((ti for ti, f in zip(t, frac) if f >= 0.1), math.nan)
     t90 = next((ti for ti, f in zip(t, frac) if f >= 0.9), math.nan)
     over = max(0.0, (max(frac) - 1.0) * 100.0)
-    settle = t[0]
-    for ti, f in zip(t, frac):
+    last_out = -1
+    for i, f in enumerate(frac):
         if abs(f - 1.0) > band:
-            settle = ti
+            last_out = i
+    if last_out == len(t) - 1:
+        settle = math.nan                      # never settled within the record
+    else:
+        settle = t[last_out + 1] if last_out >= 0 else t[0]
     return StepMetrics(t90 - t10, over, settle - t[0], y[-1])

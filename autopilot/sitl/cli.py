@@ -45,6 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--instance", type=int, default=0, help="adds 10*N to default ports")
     r.add_argument("--duration", type=float, default=None, metavar="S",
                    help="stop after S simulated seconds")
+    r.add_argument("--log", metavar="FILE", help="CSV flight log: truth, estimate and estimation error at 10 Hz")
     return ap
 
 
@@ -86,6 +87,16 @@ def main(argv: list[str] | None = None) -> int:
     pacer = Pacer(args.speedup)
     server = attach_mavlink(vehicle, transports, pacer)
     runner = Runner(vehicle, server, pacer, RunOptions(args.speedup, args.duration))
+    if args.log:
+        from autopilot.sitl.flightlog import FlightLog
+        try:
+            log = FlightLog(vehicle, args.log)
+        except OSError as exc:
+            server.close()
+            print(f"error: cannot write --log {args.log}: {exc.strerror}", file=sys.stderr)
+            return 2
+        vehicle.add_task("flightlog", FlightLog.RATE_HZ, log)
+        runner.closers.append(log.close)
     runner.install_signal_handlers()
     print(f"{args.plant}: sysid {server.sysid}, MAVLink on {', '.join(str(t.endpoint) for t in transports)}, "
           f"speedup {args.speedup:g}", file=sys.stderr, flush=True)

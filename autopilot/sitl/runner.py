@@ -56,6 +56,7 @@ class Runner:
     pacer: Pacer
     options: RunOptions
     stop_event: threading.Event = field(default_factory=threading.Event)
+    closers: list = field(default_factory=list)       # sinks to flush and close on exit
 
     def install_signal_handlers(self) -> None:
         for sig in (signal.SIGINT, signal.SIGTERM):
@@ -74,4 +75,6 @@ class Runner:
                 if end_us is not None and sched.time_us >= end_us:
                     break
         finally:
+            for close in self.closers:
+                close()
             self.server.close()

@@ -77,9 +77,6 @@ def test_response_that_never_reaches_90_percent_has_nan_rise_time():
     assert math.isnan(step_metrics(t, y, 0.0, 1.0).rise_s)
 
 
-@pytest.mark.xfail(reason="metrics.py:27-30 reports the time of the last sample still OUTSIDE the band "
-                          "as the settling time; the docstring says 'last entry into the band', which on "
-                          "sampled data is the first sample of the final in-band run", strict=True)
 def test_settling_time_on_a_coarse_grid_is_the_first_sample_back_inside_the_band():
     tau = 1.0
     t = [0.5 * k for k in range(21)]

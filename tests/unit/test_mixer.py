@@ -133,9 +133,6 @@ def test_saturated_roll_and_pitch_keep_their_ratio():
     assert r / p == pytest.approx(3.0 / -1.5)
 
 
-@pytest.mark.xfail(reason="Mixer.mix lets NaN through: the docstring promises outputs in [0, 1] "
-                          "but a NaN throttle or torque gives NaN motor outputs (mixer.py:34-69: no finiteness guard, the clip at line 68 passes NaN)",
-                   strict=True)
 def test_nan_demand_still_gives_outputs_in_0_1():
     m = _mixer()
     for args in ((math.nan, 0.0, 0.0, 0.0), (0.5, math.nan, 0.0, 0.0), (0.5, 0.0, 0.0, math.nan)):

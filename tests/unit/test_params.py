@@ -231,10 +231,6 @@ def test_save_failing_during_write_keeps_old_file_and_removes_temp(tmp_path, mon
     assert sorted(os.listdir(tmp_path)) == ["params.parm"]
 
 
-@pytest.mark.xfail(reason="params.py:160 creates the temp file with tempfile.mkstemp (mode 0600) and "
-                          "os.replace()s it over the target, so every save silently changes an existing "
-                          "0644 parameter file to 0600 (atomic save should keep the file's permissions)",
-                   strict=True)
 def test_save_keeps_the_permission_bits_of_the_file_it_replaces(tmp_path):
     import stat
     path = tmp_path / "params.parm"
