@@ -780,7 +780,8 @@ def test_altitude_ramp_follows_vehicle_time(capsys, tmp_path):
     assert len(lines) >= 5 and "target" in lines[0]
     assert lines[0].startswith("t=   0.0 s")
     stamps = [float(line[2:].split()[0]) for line in lines]
-    assert all(0.9 <= b - a <= 1.2 for a, b in zip(stamps, stamps[1:]))  # once per vehicle second
+    # once per vehicle second, to the granularity of the position messages (the fake runs on wall time)
+    assert all(0.85 <= b - a <= 1.6 for a, b in zip(stamps, stamps[1:])), stamps   # printed to 0.1 s
     rows = load_track_csv(track)
     assert rows[-1]["relative_alt_m"] == pytest.approx(13.0, abs=0.5)
 
