@@ -37,6 +37,7 @@ class Quadcopter:
         self._wc_key: tuple | None = None
         self._wc = (0.0, 0.0, 0.0, 0.0)
         self._rigid = _make_rigid_deriv(p, self.layout, self._km_eff)
+        self._rk4 = _make_rigid_rk4(p, self.layout, self._km_eff)
 
     # -- model ------------------------------------------------------------------------------
     def initial_state(self, yaw_rad: float = 0.0) -> list[float]:
@@ -103,15 +104,7 @@ class Quadcopter:
             w1 = [c + (w - c) * a1 for w, c in zip(w0, wc)]
         else:
             w0 = wh = w1 = list(wc)
-        f = self._rigid
-        h2 = 0.5 * dt_s
-        x13 = x[:13]
-        k1 = f(x13, w0, u)
-        k2 = f([xi + h2 * ki for xi, ki in zip(x13, k1)], wh, u)
-        k3 = f([xi + h2 * ki for xi, ki in zip(x13, k2)], wh, u)
-        k4 = f([xi + dt_s * ki for xi, ki in zip(x13, k3)], w1, u)
-        h6 = dt_s / 6.0
-        xn = [xi + h6 * (a + 2.0 * (b + c) + d) for xi, a, b, c, d in zip(x13, k1, k2, k3, k4)]
+        xn = self._rk4(x, w0, wh, w1, u, dt_s)
         xn.extend(w1)
         return self.constrain(xn)
 
@@ -176,3 +169,68 @@ def _make_rigid_deriv(p: QuadcopterParams, layout: RotorLayout, km: float):
                 (tz - c * wr - (iyy - ixx) * wp * wq) / izz]
 
     return rigid
+
+
+def _make_rigid_rk4(p: QuadcopterParams, layout: RotorLayout, km: float):
+    """Classic RK4 of the 13 rigid-body states, unrolled over scalars: the same equations as
+    `_make_rigid_deriv` (a test holds the two equal), written without lists because this is
+    the simulator's hot path (about 2x faster than the generic integrator)."""
+    kf, m, g = p.kf_n_s2, p.mass_kg, p.gravity_mps2
+    kdrag = 0.5 * p.air_density_kgpm3 * p.drag_cda_m2 / m
+    ixx, iyy, izz, c = p.ixx_kgm2, p.iyy_kgm2, p.izz_kgm2, p.rot_damping_nms
+    (ry1, ry2, ry3, ry4) = (r.y_m for r in layout.rotors)
+    (rx1, rx2, rx3, rx4) = (r.x_m for r in layout.rotors)
+    (rz1, rz2, rz3, rz4) = (r.yaw_sign for r in layout.rotors)
+    fric = GROUND_FRICTION_PER_S
+    sqrt = math.sqrt
+    kyz, kzx, kxy = (izz - iyy), (ixx - izz), (iyy - ixx)
+
+    def forces(w):
+        s1, s2, s3, s4 = w[0] * w[0], w[1] * w[1], w[2] * w[2], w[3] * w[3]
+        return (kf * (s1 + s2 + s3 + s4) / m, -kf * (ry1 * s1 + ry2 * s2 + ry3 * s3 + ry4 * s4),
+                kf * (rx1 * s1 + rx2 * s2 + rx3 * s3 + rx4 * s4), km * (rz1 * s1 + rz2 * s2 + rz3 * s3 + rz4 * s4))
+
+    def deriv(pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr, f, un, ue, ud):
+        tm, tx, ty, tz = f
+        an, ae, ad = vn - un, ve - ue, vd - ud
+        kd = kdrag * sqrt(an * an + ae * ae + ad * ad)
+        acc_n = -2 * (qx * qz + qw * qy) * tm - kd * an
+        acc_e = -2 * (qy * qz - qw * qx) * tm - kd * ae
+        acc_d = -(1 - 2 * (qx * qx + qy * qy)) * tm - kd * ad + g
+        if pd >= 0.0 and acc_d >= 0.0 and vd >= 0.0:
+            acc_d = 0.0
+            acc_n -= fric * vn
+            acc_e -= fric * ve
+        return (acc_n, acc_e, acc_d,
+                0.5 * (-qx * wp - qy * wq - qz * wr), 0.5 * (qw * wp + qy * wr - qz * wq),
+                0.5 * (qw * wq - qx * wr + qz * wp), 0.5 * (qw * wr + qx * wq - qy * wp),
+                (tx - c * wp - kyz * wq * wr) / ixx, (ty - c * wq - kzx * wp * wr) / iyy,
+                (tz - c * wr - kxy * wp * wq) / izz)
+
+    def rk4(x, w0, wh, w1, u, dt):
+        pn, pe, pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr = x[:13]
+        un, ue, ud = u[4], u[5], u[6]
+        f0, fh, f1 = forces(w0), forces(wh), forces(w1)
+        h = 0.5 * dt
+        a = deriv(pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr, f0, un, ue, ud)
+        # stage 2 state = x + h * k1 (the position derivative is the velocity)
+        vn2, ve2, vd2 = vn + h * a[0], ve + h * a[1], vd + h * a[2]
+        b = deriv(pd + h * vd, vn2, ve2, vd2, qw + h * a[3], qx + h * a[4], qy + h * a[5], qz + h * a[6],
+                  wp + h * a[7], wq + h * a[8], wr + h * a[9], fh, un, ue, ud)
+        vn3, ve3, vd3 = vn + h * b[0], ve + h * b[1], vd + h * b[2]
+        cc = deriv(pd + h * vd2, vn3, ve3, vd3, qw + h * b[3], qx + h * b[4], qy + h * b[5], qz + h * b[6],
+                   wp + h * b[7], wq + h * b[8], wr + h * b[9], fh, un, ue, ud)
+        vn4, ve4, vd4 = vn + dt * cc[0], ve + dt * cc[1], vd + dt * cc[2]
+        d = deriv(pd + dt * vd3, vn4, ve4, vd4, qw + dt * cc[3], qx + dt * cc[4], qy + dt * cc[5],
+                  qz + dt * cc[6], wp + dt * cc[7], wq + dt * cc[8], wr + dt * cc[9], f1, un, ue, ud)
+        s = dt / 6.0
+        return [pn + s * (vn + 2.0 * (vn2 + vn3) + vn4), pe + s * (ve + 2.0 * (ve2 + ve3) + ve4),
+                pd + s * (vd + 2.0 * (vd2 + vd3) + vd4),
+                vn + s * (a[0] + 2.0 * (b[0] + cc[0]) + d[0]), ve + s * (a[1] + 2.0 * (b[1] + cc[1]) + d[1]),
+                vd + s * (a[2] + 2.0 * (b[2] + cc[2]) + d[2]),
+                qw + s * (a[3] + 2.0 * (b[3] + cc[3]) + d[3]), qx + s * (a[4] + 2.0 * (b[4] + cc[4]) + d[4]),
+                qy + s * (a[5] + 2.0 * (b[5] + cc[5]) + d[5]), qz + s * (a[6] + 2.0 * (b[6] + cc[6]) + d[6]),
+                wp + s * (a[7] + 2.0 * (b[7] + cc[7]) + d[7]), wq + s * (a[8] + 2.0 * (b[8] + cc[8]) + d[8]),
+                wr + s * (a[9] + 2.0 * (b[9] + cc[9]) + d[9])]
+
+    return rk4

@@ -155,3 +155,30 @@ def test_derivatives_agree_with_central_difference_of_step():
     assert len(d) == 17
     for i, (a, b, di) in enumerate(zip(xp, xm, d)):
         assert (a - b) / (2 * h) == pytest.approx(di, rel=1e-6, abs=1e-6), q.state_names[i]
+
+
+def test_unrolled_rk4_equals_generic_rk4_of_the_rigid_body_derivative():
+    """The hot-path integrator is the same arithmetic as RK4 over `_rigid_deriv`."""
+    import math as _m
+
+    from plants.quadcopter import Quadcopter as _Q
+    q = _Q()
+    x = q.initial_state()
+    x[2], x[3], x[5] = -5.0, 1.0, -0.3
+    x[6:10] = [0.99, 0.05, -0.08, 0.1]
+    x[10:13] = [0.2, -0.1, 0.3]
+    x[13:17] = [1700.0, 1750.0, 1690.0, 1720.0]
+    u = [0.44, 0.45, 0.43, 0.46, 1.0, 2.0, 0.1]
+    dt = 1 / 1200
+    wc = q._speed_commands(u)
+    ah, a1 = _m.exp(-0.5 * dt / q.params.motor_tau_s), _m.exp(-dt / q.params.motor_tau_s)
+    w0 = x[13:17]
+    wh = [c + (w - c) * ah for w, c in zip(w0, wc)]
+    w1 = [c + (w - c) * a1 for w, c in zip(w0, wc)]
+    f, h2, x13 = q._rigid_deriv, dt / 2, x[:13]
+    k1 = f(x13, w0, u)
+    k2 = f([a + h2 * b for a, b in zip(x13, k1)], wh, u)
+    k3 = f([a + h2 * b for a, b in zip(x13, k2)], wh, u)
+    k4 = f([a + dt * b for a, b in zip(x13, k3)], w1, u)
+    generic = [xi + dt / 6 * (a + 2 * (b + c) + d) for xi, a, b, c, d in zip(x13, k1, k2, k3, k4)]
+    assert q._rk4(x, w0, wh, w1, u, dt) == pytest.approx(generic, abs=1e-12)
