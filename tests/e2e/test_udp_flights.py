@@ -182,3 +182,33 @@ def test_bad_endpoint_fails_at_start_with_a_clear_message():
                          cwd=ROOT, capture_output=True, text=True, timeout=30)
     assert res.returncode == 2
     assert "bad MAVLink endpoint 'serial:/dev/nothing'" in res.stderr
+
+
+def test_two_ground_stations_on_two_links_both_see_the_vehicle():
+    from pymavlink import mavutil
+    p1, p2 = free_udp_port(), free_udp_port()
+    veh = subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--mavlink", f"udpout:127.0.0.1:{p1}",
+                            "--mavlink", f"udpin:127.0.0.1:{p2}", "--speedup", "1", "--duration", "60"],
+                           cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    a = mavutil.mavlink_connection(f"udpin:127.0.0.1:{p1}", source_system=255)
+    b = mavutil.mavlink_connection(f"udpout:127.0.0.1:{p2}", source_system=254)
+    try:
+        assert a.wait_heartbeat(timeout=10) is not None
+        deadline = time.monotonic() + 10
+        hb_b = None
+        while hb_b is None and time.monotonic() < deadline:
+            b.mav.heartbeat_send(mavutil.mavlink.MAV_TYPE_GCS, mavutil.mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+            hb_b = b.recv_match(type="HEARTBEAT", blocking=True, timeout=1.0)
+        assert hb_b is not None and hb_b.autopilot == mavutil.mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA
+        b.mav.param_set_send(1, 1, b"LAND_SPEED", 70.0, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
+        seen = None
+        deadline = time.monotonic() + 10
+        while seen is None and time.monotonic() < deadline:
+            msg = a.recv_match(type="PARAM_VALUE", blocking=True, timeout=1.0)
+            if msg is not None and msg.param_id == "LAND_SPEED":
+                seen = msg
+        assert seen is not None and seen.param_value == 70.0     # the other GCS hears the change
+    finally:
+        a.close()
+        b.close()
+        stop(veh)
