@@ -36,8 +36,7 @@ class Quadcopter:
         self._wmax = p.rotor_speed_max_rads
         self._wc_key: tuple | None = None
         self._wc = (0.0, 0.0, 0.0, 0.0)
-        self._rigid = _make_rigid_deriv(p, self.layout, self._km_eff)
-        self._rk4 = _make_rigid_rk4(p, self.layout, self._km_eff)
+        self._rigid, self._rk4 = _make_rigid(p, self.layout, self._km_eff)
 
     # -- model ------------------------------------------------------------------------------
     def initial_state(self, yaw_rad: float = 0.0) -> list[float]:
@@ -86,7 +85,7 @@ class Quadcopter:
         return out
 
     def _rigid_deriv(self, x: Sequence[float], w: Sequence[float], u: Sequence[float]) -> list[float]:
-        """Derivatives of the 13 rigid-body states for rotor speeds w (see _make_rigid_deriv)."""
+        """Derivatives of the 13 rigid-body states for rotor speeds w (see _make_rigid)."""
         return self._rigid(x, w, u)
 
     # -- stepping ---------------------------------------------------------------------------
@@ -131,50 +130,11 @@ class Quadcopter:
         return kf * (x[13] ** 2 + x[14] ** 2 + x[15] ** 2 + x[16] ** 2)
 
 
-def _make_rigid_deriv(p: QuadcopterParams, layout: RotorLayout, km: float):
-    """Build the rigid-body derivative with every constant bound in the closure (the hot
-    path of the simulator: four calls per physics step)."""
-    kf, m, g = p.kf_n_s2, p.mass_kg, p.gravity_mps2
-    kdrag = 0.5 * p.air_density_kgpm3 * p.drag_cda_m2 / m
-    ixx, iyy, izz, c = p.ixx_kgm2, p.iyy_kgm2, p.izz_kgm2, p.rot_damping_nms
-    (ry1, ry2, ry3, ry4) = (r.y_m for r in layout.rotors)
-    (rx1, rx2, rx3, rx4) = (r.x_m for r in layout.rotors)
-    (rz1, rz2, rz3, rz4) = (r.yaw_sign for r in layout.rotors)
-    fric = GROUND_FRICTION_PER_S
-    sqrt = math.sqrt
-
-    def rigid(x, w, u):
-        pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr = x[2:13]
-        w1, w2, w3, w4 = w
-        s1, s2, s3, s4 = w1 * w1, w2 * w2, w3 * w3, w4 * w4
-        tm = kf * (s1 + s2 + s3 + s4) / m          # thrust acceleration along -z body
-        an, ae, ad = vn - u[4], ve - u[5], vd - u[6]   # air-relative velocity, NED
-        kd = kdrag * sqrt(an * an + ae * ae + ad * ad)
-        acc_n = -2 * (qx * qz + qw * qy) * tm - kd * an
-        acc_e = -2 * (qy * qz - qw * qx) * tm - kd * ae
-        acc_d = -(1 - 2 * (qx * qx + qy * qy)) * tm - kd * ad + g
-        if pd >= 0.0 and acc_d >= 0.0 and vd >= 0.0:
-            # resting on the ground: the normal force cancels the push, friction stops sliding
-            acc_d = 0.0
-            acc_n -= fric * vn
-            acc_e -= fric * ve
-        tx = -kf * (ry1 * s1 + ry2 * s2 + ry3 * s3 + ry4 * s4)
-        ty = kf * (rx1 * s1 + rx2 * s2 + rx3 * s3 + rx4 * s4)
-        tz = km * (rz1 * s1 + rz2 * s2 + rz3 * s3 + rz4 * s4)
-        return [vn, ve, vd, acc_n, acc_e, acc_d,
-                0.5 * (-qx * wp - qy * wq - qz * wr), 0.5 * (qw * wp + qy * wr - qz * wq),
-                0.5 * (qw * wq - qx * wr + qz * wp), 0.5 * (qw * wr + qx * wq - qy * wp),
-                (tx - c * wp - (izz - iyy) * wq * wr) / ixx,
-                (ty - c * wq - (ixx - izz) * wp * wr) / iyy,
-                (tz - c * wr - (iyy - ixx) * wp * wq) / izz]
-
-    return rigid
-
-
-def _make_rigid_rk4(p: QuadcopterParams, layout: RotorLayout, km: float):
-    """Classic RK4 of the 13 rigid-body states, unrolled over scalars: the same equations as
-    `_make_rigid_deriv` (a test holds the two equal), written without lists because this is
-    the simulator's hot path (about 2x faster than the generic integrator)."""
+def _make_rigid(p: QuadcopterParams, layout: RotorLayout, km: float):
+    """The rigid-body equations with every constant bound in closures. Returns
+    `rigid(x, w, u)` (the 13 derivatives for rotor speeds w) and `rk4(x, w0, wh, w1, u, dt)`,
+    classic RK4 unrolled over scalars because it is the simulator's hot path (about 2x faster
+    than the generic integrator; a test holds the two equal)."""
     kf, m, g = p.kf_n_s2, p.mass_kg, p.gravity_mps2
     kdrag = 0.5 * p.air_density_kgpm3 * p.drag_cda_m2 / m
     ixx, iyy, izz, c = p.ixx_kgm2, p.iyy_kgm2, p.izz_kgm2, p.rot_damping_nms
@@ -198,6 +158,7 @@ def _make_rigid_rk4(p: QuadcopterParams, layout: RotorLayout, km: float):
         acc_e = -2 * (qy * qz - qw * qx) * tm - kd * ae
         acc_d = -(1 - 2 * (qx * qx + qy * qy)) * tm - kd * ad + g
         if pd >= 0.0 and acc_d >= 0.0 and vd >= 0.0:
+            # resting on the ground: the normal force cancels the push, friction stops sliding
             acc_d = 0.0
             acc_n -= fric * vn
             acc_e -= fric * ve
@@ -233,4 +194,8 @@ def _make_rigid_rk4(p: QuadcopterParams, layout: RotorLayout, km: float):
                 wp + s * (a[7] + 2.0 * (b[7] + cc[7]) + d[7]), wq + s * (a[8] + 2.0 * (b[8] + cc[8]) + d[8]),
                 wr + s * (a[9] + 2.0 * (b[9] + cc[9]) + d[9])]
 
-    return rk4
+    def rigid(x, w, u):
+        return [x[3], x[4], x[5], *deriv(x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], x[12],
+                                         forces(w), u[4], u[5], u[6])]
+
+    return rigid, rk4
