@@ -19,7 +19,7 @@ from autopilot.estimation import Estimate, Estimator
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic, wrap_pi
 from autopilot.hal import BaroSample, BatterySample, GpsSample, ImuSample, MagSample
 from autopilot.mixer import Mixer
-from autopilot.params import ParamStore
+from autopilot.params import ParamError, ParamStore
 
 # MAV_RESULT
 ACCEPTED, TEMPORARILY_REJECTED, DENIED, UNSUPPORTED, FAILED = 0, 1, 2, 3, 4
@@ -27,6 +27,7 @@ ACCEPTED, TEMPORARILY_REJECTED, DENIED, UNSUPPORTED, FAILED = 0, 1, 2, 3, 4
 EMERGENCY, ALERT, CRITICAL, ERROR, WARNING, NOTICE, INFO, DEBUG = range(8)
 FORCE_MAGIC = 21196
 LAND_DETECT_S = 1.0
+GRAVITY = 9.80665
 NAV_DIVIDER = 4
 GUIDED_DIRECT_M = 3.0   # a GUIDED position target this close to the last one is tracked directly
 LEG_SPEED_GAIN = 2.0    # 1/s, leg speed error to acceleration
@@ -46,8 +47,12 @@ class Copter:
     """One multicopter autopilot. Feed samples, call `update` at the control rate."""
 
     def __init__(self, params: ParamStore, layout: RotorLayout, estimator: Estimator,
-                 control_rate_hz: int = 400) -> None:
+                 control_rate_hz: int = 400, lqr=None) -> None:
         self.params = params
+        self.lqr = lqr                  # HoverLqr or None (then CTRL_TYPE 1 is refused)
+        self.law = "pid"                # the law that produced the last outputs
+        self._vel_ref = [0.0, 0.0, 0.0]
+        self._acc_ref = (0.0, 0.0)
         self.layout = layout
         self.estimator = estimator
         self.dt = 1.0 / control_rate_hz
@@ -58,6 +63,8 @@ class Copter:
         params.subscribe("PSC_", lambda n, v: self.pos.set_gains(self._position_gains()))
         params.subscribe("ANGLE_MAX", lambda n, v: self.pos.set_gains(self._position_gains()))
         params.subscribe("MOT_THST_HOVER", lambda n, v: self.pos.set_gains(self._position_gains()))
+        params.subscribe("CTRL_TYPE", self._on_ctrl_type)
+        params.subscribe("LQR_", self._on_lqr_param)
         self.now_us = 0
         self.est: Estimate = estimator.estimate()
         self.events: deque[Event] = deque(maxlen=200)
@@ -93,6 +100,7 @@ class Copter:
         self._land_timer = 0.0
         self._landed_timer = 0.0
         self._nav_count = 0
+        self._lqr_bulk = False
         # inputs
         self.rc = [1500, 1500, 1000, 1500]
         self.rc_us: int | None = None
@@ -480,10 +488,12 @@ class Copter:
         if abs(err) > 2.0:
             self.pos_target_ned[2] = self.est.pos_ned_m[2] + math.copysign(2.0, err)
         self._z_mode = "vel"
+        self._vel_ref[2] = -rate_up_mps
         self._vd_target = self.pos.z_velocity_for(self.est.pos_ned_m[2], self.pos_target_ned[2],
                                                   -rate_up_mps, *self._z_speed_limits())
 
     def climb_to(self, pd_target: float, dt_s: float, vel_ff_d: float = 0.0) -> None:
+        self._vel_ref[2] = vel_ff_d
         if self.landed:
             self._z_mode = "idle"
             return
@@ -510,9 +520,13 @@ class Copter:
 
     def fly_to_target(self, dt_s: float, vel_ff=(0.0, 0.0), accel_ff=(0.0, 0.0), speed_max: float = 0.0) -> None:
         e = self.est
+        self._vel_ref[0], self._vel_ref[1] = vel_ff[0], vel_ff[1]
+        self._acc_ref = accel_ff
         if self.landed:
             self.roll_t = self.pitch_t = 0.0
             return
+        if self._lqr_wanted():
+            return                      # the LQR flies the position target directly
         self.roll_t, self.pitch_t = self.pos.update_xy(
             e.pos_ned_m, e.vel_ned_mps, e.euler_rad[2], self.pos_target_ned, vel_ff, dt_s,
             speed_max_mps=speed_max, accel_ff_ne=accel_ff)
@@ -644,6 +658,7 @@ class Copter:
             self.roll_t = self.pitch_t = 0.0
         self._z_mode = "vel"
         self._vd_target = rate
+        self._vel_ref[2] = rate
         self.pos_target_ned[2] = self.est.pos_ned_m[2]
 
     # -- the fast loop -----------------------------------------------------------------------
@@ -677,6 +692,18 @@ class Copter:
             self._auto_disarm(dt)
             return self.outputs
         e = self.est
+        if self._lqr_wanted():
+            if self.law != "lqr":
+                self._enter_lqr()
+            out = self.lqr.update(e, self.pos_target_ned, self._vel_ref, self.yaw_t, self._acc_ref)
+            spin_min = self.params["MOT_SPIN_MIN"]
+            self.outputs = [max(v, spin_min) for v in out]
+            self.throttle_out = sum(self.outputs) / len(self.outputs)
+            self._land_detector(dt, saturated_low=bool(self.lqr.ctrl.saturated.all() and
+                                                       max(self.outputs) <= spin_min + 1e-9))
+            return self.outputs
+        if self.law != "pid":
+            self._enter_pid()
         lim = self.mixer.limits
         if self._z_mode == "throttle":
             thr = self._throttle_cmd
@@ -694,15 +721,109 @@ class Copter:
         self._land_detector(dt)
         return self.outputs
 
+    # -- control-law selection ----------------------------------------------------------------
+    def _lqr_wanted(self) -> bool:
+        """LQR flies the position-controlled modes when CTRL_TYPE = 1; pilot-throttle
+        flight (STABILIZE) and flight without a position stay on the PID cascade."""
+        return (self.lqr is not None and self.params["CTRL_TYPE"] == 1 and self._z_mode == "vel"
+                and self.est.position_ok and not self.landed)
+
+    def _on_ctrl_type(self, name: str, value: float) -> None:
+        if value == 1 and self.lqr is None:
+            raise ParamError("CTRL_TYPE 1 (LQR) is not available: no LQR design for this vehicle")
+        self.say(NOTICE, "Control law: LQR" if value == 1 else "Control law: PID cascade")
+
+    def _on_lqr_param(self, name: str, value: float) -> None:
+        if self.lqr is None or self._lqr_bulk:
+            return
+        if name == "LQR_PRESET":
+            self.apply_lqr_preset(int(value))
+            return
+        self.redesign_lqr()
+
+    def lqr_weights(self) -> tuple[list[float], list[float]]:
+        from autopilot.copter_params import LQR_Q_NAMES, LQR_R_NAMES
+        return [self.params[n] for n in LQR_Q_NAMES], [self.params[n] for n in LQR_R_NAMES]
+
+    def redesign_lqr(self) -> None:
+        """Redesign from the LQR_Q_*/LQR_R_* parameters; a refused design raises ParamError
+        (the parameter store then restores the old value) and the old gains stay."""
+        from autopilot.control.lqr import LqrDesignError
+        q, r = self.lqr_weights()
+        try:
+            d = self.lqr.redesign(q, r)
+        except LqrDesignError as exc:
+            raise ParamError(f"LQR design refused: {exc}") from None
+        self.say(INFO, f"LQR redesigned, slowest pole |z| {max(abs(d.poles)):.4f}")
+
+    def apply_lqr_preset(self, preset: int) -> None:
+        from autopilot.copter_params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
+        if preset == 0:
+            return
+        q, r = LQR_PRESETS[preset]
+        old = self.lqr_weights()
+        self._lqr_bulk = True
+        try:
+            for n, v in zip(LQR_Q_NAMES + LQR_R_NAMES, list(q) + list(r)):
+                self.params.set(n, v, save=False)
+        finally:
+            self._lqr_bulk = False
+        try:
+            self.redesign_lqr()
+        except ParamError:
+            self._lqr_bulk = True
+            for n, v in zip(LQR_Q_NAMES + LQR_R_NAMES, old[0] + old[1]):
+                self.params.set(n, v, save=False)
+            self._lqr_bulk = False
+            raise
+
+    def _enter_lqr(self) -> None:
+        """Bumpless PID -> LQR: the LQR integrators take over what the cascade was giving."""
+        if self.law == "pid":
+            self.lqr.seed(self.est, self.pos_target_ned, self._vel_ref, self.yaw_t, self.outputs, self._acc_ref)
+        else:
+            self.lqr.reset()
+        self.law = "lqr"
+
+    def _enter_pid(self) -> None:
+        """Bumpless LQR -> PID: rate, vertical-acceleration and velocity integrators seeded
+        from the motor outputs and lean the LQR left behind."""
+        came_from, self.law = self.law, "pid"
+        out = self.outputs
+        if came_from != "lqr":
+            return
+        import numpy as np
+        from autopilot.mixer import ROLL_PITCH_SCALE, YAW_SCALE
+        M = np.column_stack([np.ones(len(out)), ROLL_PITCH_SCALE * np.array(self.mixer.rf),
+                             ROLL_PITCH_SCALE * np.array(self.mixer.pf), YAW_SCALE * np.array(self.mixer.yf)])
+        thr, roll, pitch, yaw = np.linalg.lstsq(M, np.array(out), rcond=None)[0]
+        for pid, v in zip(self.att.rate_pids, (roll, pitch, yaw)):
+            pid.reset_filter()
+            pid.set_integrator(float(v))
+        tilt = math.cos(self.est.euler_rad[0]) * math.cos(self.est.euler_rad[1])
+        self.pos.reset_z(float(thr) * tilt)
+        r, p, y = self.est.euler_rad
+        a_fwd, a_right = -math.tan(p) * GRAVITY, math.tan(r) * GRAVITY / max(math.cos(p), 0.5)
+        an = a_fwd * math.cos(y) - a_right * math.sin(y)
+        ae = a_fwd * math.sin(y) + a_right * math.cos(y)
+        for pid, a in ((self.pos.vel_pid_n, an), (self.pos.vel_pid_e, ae)):
+            pid.reset_filter()
+            pid.set_integrator(a)
+        self.roll_t, self.pitch_t = r, p
+
     def _reset_controllers(self) -> None:
+        self.law = "idle"
+        if self.lqr is not None:
+            self.lqr.reset()
         self.att.reset()
         self.pos.reset_xy()
         self.pos.reset_z()
         self.yaw_t = self.est.euler_rad[2]
 
-    def _land_detector(self, dt_s: float) -> None:
+    def _land_detector(self, dt_s: float, saturated_low: bool = False) -> None:
         e = self.est
-        low = self.mixer.limits.throttle_lower or self.throttle_out < self.params["MOT_SPIN_MIN"] + 0.02
+        low = (saturated_low or (self.law == "pid" and self.mixer.limits.throttle_lower)
+               or self.throttle_out < self.params["MOT_SPIN_MIN"] + 0.02)
         descending = self._landing or self._z_mode == "throttle" or self._vd_target > 0.0
         if low and descending and abs(e.vel_ned_mps[2]) < 1.0:
             self._land_timer += dt_s

@@ -8,7 +8,7 @@ from autopilot.params import ParamSpec, pid_specs
 COPTER_PARAMS: list[ParamSpec] = [
     ParamSpec("SYSID_THISMAV", 1, 1, 255, "", "MAVLink system id of this vehicle", integer=True),
     ParamSpec("SYSID_MYGCS", 255, 1, 255, "", "system id of the ground station", integer=True),
-    ParamSpec("CTRL_TYPE", 0, 0, 0, "", "0 cascaded PID (LQR arrives with issue 3)", integer=True),
+    ParamSpec("CTRL_TYPE", 0, 0, 1, "", "control law: 0 cascaded PID, 1 LQR", integer=True),
     # rate loop: rad/s error -> normalised torque (1 = full differential thrust)
     *pid_specs("ATC_RAT_RLL_", 1.5, 0.5, 0.03, 0.5, fltt=20.0, fltd=20.0, p_max=10.0),
     *pid_specs("ATC_RAT_PIT_", 1.5, 0.5, 0.03, 0.5, fltt=20.0, fltd=20.0, p_max=10.0),
@@ -56,4 +56,39 @@ COPTER_PARAMS: list[ParamSpec] = [
     ParamSpec("FS_GCS_TIMEOUT", 5, 2, 120, "s", "GCS heartbeat timeout (wall s)"),
     ParamSpec("BATT_CAPACITY", 5000, 100, 100000, "mAh", "battery capacity"),
     ParamSpec("BATT_ARM_VOLT", 10.5, 0.0, 60.0, "V", "minimum voltage to arm"),
+]
+
+# -- LQR weights (diagonals of Q and R, see autopilot/control/lqr_flight.py) -----------------
+from autopilot.control.lqr_flight import DEFAULT_Q, DEFAULT_R  # noqa: E402
+
+LQR_Q_NAMES = ["LQR_Q_N", "LQR_Q_E", "LQR_Q_D", "LQR_Q_VN", "LQR_Q_VE", "LQR_Q_VD", "LQR_Q_RLL",
+               "LQR_Q_PIT", "LQR_Q_YAW", "LQR_Q_P", "LQR_Q_Q", "LQR_Q_R", "LQR_Q_IN", "LQR_Q_IE", "LQR_Q_ID"]
+LQR_R_NAMES = ["LQR_R_M1", "LQR_R_M2", "LQR_R_M3", "LQR_R_M4"]
+
+# Seed 002 Q/R sets (digest §4.4), mapped to this controller. The seed's states are
+# [phi, phi', theta, theta', psi, psi', x, x', y, y', z, z'] with motor speeds (rad/s) as inputs;
+# here the inputs are thrust fractions, so R_here = R_seed / (dcmd/dw)^2 with
+# dcmd/dw = 2 w_eq / w_max^2 = 5.081e-4 at hover (factor 3.874e6). The seed has no integrators;
+# ours keep the default integrator weights. "manual" reads the seed's 13-entry Q_d as reading
+# (b) of the digest: attitude 1, positions 1000, velocities 10.
+_DCMD_DW = 2 * 1717.2868 / 2600.0 ** 2
+_I = list(DEFAULT_Q[12:15])
+
+
+def _seed_q(phi, dphi, th, dth, psi, dpsi, x, dx, y, dy, z, dz):
+    return [x, y, z, dx, dy, dz, phi, th, psi, dphi, dth, dpsi, *_I]
+
+
+LQR_PRESETS = {
+    1: (_seed_q(1, 1, 1, 1, 1, 1, 1000, 10, 1000, 10, 1000, 10), [1e-4 / _DCMD_DW ** 2] * 4),
+    2: (_seed_q(2624.34, 11.31, 51.96, 293.19, 4719.87, 7194.45, 9917.41, 1.03, 9917.41, 1.03, 9917.41, 1.03),
+        [128.27 / _DCMD_DW ** 2] * 4),
+    3: (_seed_q(627.40, 1.08, 8321.00, 1.06, 193.03, 6234.51, 6185.14, 266.1255, 6185.14, 266.1255,
+                6185.14, 266.1255), [6.10e-5 / _DCMD_DW ** 2] * 4),
+}
+
+COPTER_PARAMS += [
+    *(ParamSpec(n, q, 0.0, 1e6, "", "LQR state weight") for n, q in zip(LQR_Q_NAMES, DEFAULT_Q)),
+    *(ParamSpec(n, r, 1e-6, 1e10, "", "LQR input weight") for n, r in zip(LQR_R_NAMES, DEFAULT_R)),
+    ParamSpec("LQR_PRESET", 0, 0, 3, "", "load Q/R: 1 seed manual, 2 seed GA(1), 3 seed GA(2)", integer=True),
 ]

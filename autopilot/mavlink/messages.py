@@ -52,8 +52,13 @@ class CopterMessages:
             "LOCAL_POSITION_NED": self.local_position_ned, "ATTITUDE": self.attitude,
             "VFR_HUD": self.vfr_hud, "BATTERY_STATUS": self.battery_status,
             "SYSTEM_TIME": self.system_time, "HOME_POSITION": self.home_position,
-            "AUTOPILOT_VERSION": self.autopilot_version,
+            "AUTOPILOT_VERSION": self.autopilot_version, "NAMED_VALUE_INT": self.control_law,
         }
+
+    def control_law(self):
+        """NAMED_VALUE_INT "CTRL_LAW": the law flying now (0 PID cascade, 1 LQR, -1 idle)."""
+        law = {"pid": 0, "lqr": 1}.get(self.v.law, -1)
+        return m.MAVLink_named_value_int_message(self.boot_ms(), b"CTRL_LAW", law)
 
     def _remaining_pct(self) -> int:
         cap = self.v.params[self.cap_param]

@@ -38,6 +38,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--home", type=_home, default=(-35.363262, 149.165237, 584.0, 0.0),
                    help="LAT,LON,ALT_M,HDG_DEG (default ArduPilot's CMAC test field)")
     r.add_argument("--sysid", type=int, default=None, help="MAVLink system id (SYSID_THISMAV)")
+    r.add_argument("--controller", choices=("pid", "lqr"), default=None,
+                   help="control law at start (CTRL_TYPE 0 or 1; switchable in flight by PARAM_SET)")
     r.add_argument("--seed", type=int, default=0, help="seed for every sensor and wind RNG")
     r.add_argument("--params", metavar="FILE", help="NAME VALUE lines applied at start")
     r.add_argument("--param-save", metavar="FILE",
@@ -63,6 +65,8 @@ def main(argv: list[str] | None = None) -> int:
     extra = {}
     if args.sysid is not None:
         extra["SYSID_THISMAV"] = args.sysid
+    if args.controller is not None:
+        extra["CTRL_TYPE"] = 1 if args.controller == "lqr" else 0
     try:
         vehicle = SimVehicle(home=args.home, seed=args.seed, params_file=args.params, extra_params=extra)
         if args.param_save:

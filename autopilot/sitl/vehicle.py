@@ -81,7 +81,8 @@ class SimVehicle:
         self.wind = Wind(rng_wind, p["SIM_WIND_SPD"], p["SIM_WIND_DIR"], p["SIM_WIND_TURB"])
         self.battery = Battery(full_v=p["SIM_BATT_VOLTAGE"])
         p.subscribe("SIM_", self._on_sim_param)
-        self.copter = Copter(p, self.plant.layout, Estimator(imu_rate_hz=IMU_HZ), CONTROL_HZ)
+        self.copter = Copter(p, self.plant.layout, Estimator(imu_rate_hz=IMU_HZ), CONTROL_HZ,
+                             lqr=self._build_lqr())
         self.est_error = EstimationErrorLog()
         self.sched = Scheduler(PHYSICS_HZ)
         s = self.sched
@@ -92,6 +93,16 @@ class SimVehicle:
         s.add("control", CONTROL_HZ, self._control)
         s.add("slow", SLOW_HZ, self._slow)
         s.add("physics", PHYSICS_HZ, self._physics)
+
+    def _build_lqr(self):
+        """The hover LQR, designed from this plant's own trim and linearisation."""
+        from autopilot.control.lqr_flight import HoverLqr
+        from autopilot.copter_params import LQR_Q_NAMES, LQR_R_NAMES
+        from autopilot.sitl.lqr_models import quad_hover_model
+        model = quad_hover_model(self.plant.params)
+        p = self.params
+        return HoverLqr(model.sys, model.u_trim, p["MOT_SPIN_MIN"], 1.0, 1.0 / CONTROL_HZ,
+                        [p[n] for n in LQR_Q_NAMES], [p[n] for n in LQR_R_NAMES])
 
     # -- parameters --------------------------------------------------------------------------
     def _on_sim_param(self, name: str, v: float) -> None:

@@ -1,0 +1,100 @@
+"""Plant-agnostic trim and linearisation. Works on any `f(t, x, u) -> dx/dt` with named
+states and inputs; returns python-control StateSpace models. No plant is imported here."""
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+from scipy.optimize import least_squares
+
+Deriv = Callable[[float, Sequence[float], Sequence[float]], Sequence[float]]
+
+# Central differences with h_i = REL_STEP * max(1, |z_i|): the truncation error is O(h^2)
+# (about 1e-12 relative here) and the round-off about eps/h ~ 1e-10, so 1e-6 keeps both far
+# below the 1e-6 agreement the tests ask for.
+REL_STEP = 1e-6
+
+
+class TrimError(ValueError):
+    """No equilibrium found: the message gives the residual and what was free."""
+
+
+@dataclass(frozen=True)
+class TrimResult:
+    x: np.ndarray
+    u: np.ndarray
+    residual: float
+
+
+def trim(f: Deriv, x0: Sequence[float], u0: Sequence[float], *, free_x: Sequence[int] = (),
+         free_u: Sequence[int] = (), zero_derivs: Sequence[int] | None = None,
+         bounds_u: tuple[Sequence[float], Sequence[float]] | None = None, tol: float = 1e-8) -> TrimResult:
+    """Find x, u with the chosen derivatives zero, moving only the free states and inputs.
+
+    zero_derivs defaults to every state. Raises TrimError if the best residual (max abs
+    derivative) is above tol, for example when the plant cannot hold that condition."""
+    x0 = np.asarray(x0, dtype=float)
+    u0 = np.asarray(u0, dtype=float)
+    fx, fu = list(free_x), list(free_u)
+    rows = list(range(len(x0))) if zero_derivs is None else list(zero_derivs)
+    if not fx and not fu:
+        raise TrimError("trim needs at least one free state or input")
+
+    def unpack(z):
+        x, u = x0.copy(), u0.copy()
+        x[fx] = z[:len(fx)]
+        u[fu] = z[len(fx):]
+        return x, u
+
+    def resid(z):
+        x, u = unpack(z)
+        return np.asarray(f(0.0, x, u), dtype=float)[rows]
+
+    z0 = np.concatenate([x0[fx], u0[fu]])
+    lo = np.full(len(z0), -np.inf)
+    hi = np.full(len(z0), np.inf)
+    if bounds_u is not None:
+        lo[len(fx):] = np.asarray(bounds_u[0], dtype=float)[fu]
+        hi[len(fx):] = np.asarray(bounds_u[1], dtype=float)[fu]
+    z0 = np.clip(z0, np.where(np.isfinite(lo), lo, z0), np.where(np.isfinite(hi), hi, z0))
+    sol = least_squares(resid, z0, bounds=(lo, hi), xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=2000)
+    x, u = unpack(sol.x)
+    r = float(np.max(np.abs(resid(sol.x)))) if rows else 0.0
+    if not np.isfinite(r) or r > tol:
+        raise TrimError(f"no trim: residual {r:.3g} > {tol:g} with free states {fx} and free inputs {fu}"
+                        " (the condition may be outside what the actuators can hold)")
+    return TrimResult(x, u, r)
+
+
+def jacobians(f: Deriv, x: Sequence[float], u: Sequence[float], rel_step: float = REL_STEP
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """(A, B) = (df/dx, df/du) at (x, u) by central differences."""
+    x = np.asarray(x, dtype=float)
+    u = np.asarray(u, dtype=float)
+    n, m = len(x), len(u)
+    A = np.zeros((n, n))
+    B = np.zeros((n, m))
+    for i in range(n):
+        h = rel_step * max(1.0, abs(x[i]))
+        xp, xm = x.copy(), x.copy()
+        xp[i] += h
+        xm[i] -= h
+        A[:, i] = (np.asarray(f(0.0, xp, u)) - np.asarray(f(0.0, xm, u))) / (2 * h)
+    for j in range(m):
+        h = rel_step * max(1.0, abs(u[j]))
+        up, um = u.copy(), u.copy()
+        up[j] += h
+        um[j] -= h
+        B[:, j] = (np.asarray(f(0.0, x, up)) - np.asarray(f(0.0, x, um))) / (2 * h)
+    return A, B
+
+
+def linearize(f: Deriv, x: Sequence[float], u: Sequence[float], state_names: Sequence[str],
+              input_names: Sequence[str], rel_step: float = REL_STEP, name: str = "linear") -> ct.StateSpace:
+    """A python-control StateSpace (full-state output) of f about (x, u)."""
+    A, B = jacobians(f, x, u, rel_step)
+    n = len(state_names)
+    return ct.ss(A, B, np.eye(n), np.zeros((n, len(input_names))), states=list(state_names),
+                 inputs=list(input_names), outputs=list(state_names), name=name)
