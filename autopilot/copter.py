@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from autopilot import mission as mi
 from autopilot import modes as md
 from autopilot.airframe import RotorLayout
-from autopilot.control.attitude import AttitudeController, AttitudeGains
+from autopilot.control.attitude import AttitudeController, AttitudeGains, sqrt_controller
 from autopilot.control.pid import PidGains
 from autopilot.control.position import PositionController, PositionGains
 from autopilot.estimation import Estimate, Estimator
@@ -659,7 +659,10 @@ class Copter:
         self._z_mode = "vel"
         self._vd_target = rate
         self._vel_ref[2] = rate
-        self.pos_target_ned[2] = self.est.pos_ned_m[2]
+        # the height target descends at the landing rate and may run up to 2 m below the
+        # vehicle: after touchdown that error drives a state-feedback law (LQR) to idle
+        d = self.est.pos_ned_m[2]
+        self.pos_target_ned[2] = min(max(self.pos_target_ned[2] + rate * dt_s, d - 0.5), d + 2.0)
 
     # -- the fast loop -----------------------------------------------------------------------
     def update(self, now_us: int) -> list[float]:
@@ -800,15 +803,28 @@ class Copter:
         for pid, v in zip(self.att.rate_pids, (roll, pitch, yaw)):
             pid.reset_filter()
             pid.set_integrator(float(v))
-        tilt = math.cos(self.est.euler_rad[0]) * math.cos(self.est.euler_rad[1])
-        self.pos.reset_z(float(thr) * tilt)
-        r, p, y = self.est.euler_rad
+        e = self.est
+        g = self.pos.gains
+        tilt = math.cos(e.euler_rad[0]) * math.cos(e.euler_rad[1])
+        # vertical: the acceleration PID's integrator takes the collective, less its P term
+        a_t = g.vel_z_p * (self._vd_target - e.vel_ned_mps[2])
+        self.pos.reset_z(float(thr) * tilt - g.accel_z.p * (-a_t + e.accel_ned_mps2[2]))
+        # horizontal: the velocity PIDs' integrators take the acceleration of the present lean,
+        # less the P term they will add for the present velocity error
+        r, p, y = e.euler_rad
         a_fwd, a_right = -math.tan(p) * GRAVITY, math.tan(r) * GRAVITY / max(math.cos(p), 0.5)
         an = a_fwd * math.cos(y) - a_right * math.sin(y)
         ae = a_fwd * math.sin(y) + a_right * math.cos(y)
-        for pid, a in ((self.pos.vel_pid_n, an), (self.pos.vel_pid_e, ae)):
+        t = self.pos_target_ned
+        dn, de = t[0] - e.pos_ned_m[0], t[1] - e.pos_ned_m[1]
+        dist = math.hypot(dn, de)
+        v = sqrt_controller(dist, g.pos_xy_p, g.accel_xy_max_mps2) if dist > 1e-6 else 0.0
+        vt = (self._vel_ref[0] + (v * dn / dist if dist > 1e-6 else 0.0),
+              self._vel_ref[1] + (v * de / dist if dist > 1e-6 else 0.0))
+        for pid, a, vti, vi in ((self.pos.vel_pid_n, an, vt[0], e.vel_ned_mps[0]),
+                                (self.pos.vel_pid_e, ae, vt[1], e.vel_ned_mps[1])):
             pid.reset_filter()
-            pid.set_integrator(a)
+            pid.set_integrator(a - g.vel_xy.p * (vti - vi))
         self.roll_t, self.pitch_t = r, p
 
     def _reset_controllers(self) -> None:

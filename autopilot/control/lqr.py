@@ -56,7 +56,7 @@ def design(sys: ct.StateSpace, Q: Sequence[float], R: Sequence[float], dt: float
     E = np.asarray(E)
     if not np.all(np.isfinite(K)):
         raise LqrDesignError("gain is not finite")
-    if np.max(np.abs(E)) >= 1.0:
+    if np.max(np.abs(E)) >= 1.0 - 1e-9:        # a pole on the unit circle holds an error forever
         raise LqrDesignError(f"closed loop not stable: |pole| max {np.max(np.abs(E)):.6f} >= 1")
     return LqrDesign(K[:, :n], K[:, n:], Ci, dt, E, tuple(sys.state_labels), tuple(sys.input_labels))
 

@@ -11,8 +11,12 @@ from autopilot import modes as md
 from autopilot.frames import geodetic_to_ne
 
 
-def test_box_mission_reaches_every_item_in_order_and_lands():
-    h = Harness(seed=41)
+import pytest
+
+
+@pytest.mark.parametrize("ctrl", [0, 1], ids=["pid", "lqr"])
+def test_box_mission_reaches_every_item_in_order_and_lands(ctrl):
+    h = Harness(seed=41, extra_params={"CTRL_TYPE": ctrl})
     h.wait_position()
     items = box_items()
     assert upload(h, items).type == m.MAV_MISSION_ACCEPTED
@@ -40,12 +44,13 @@ def test_box_mission_reaches_every_item_in_order_and_lands():
     assert cur[-1].mission_state == m.MISSION_STATE_COMPLETE
 
 
-def test_loiter_time_and_speed_change_items_are_obeyed():
+@pytest.mark.parametrize("ctrl", [0, 1], ids=["pid", "lqr"])
+def test_loiter_time_and_speed_change_items_are_obeyed(ctrl):
     import os
 
     from gcs_tools.waypoints import load_wpl
     from test_mavlink_services import MISSIONS, item
-    h = Harness(seed=42)
+    h = Harness(seed=42, extra_params={"CTRL_TYPE": ctrl})
     h.wait_position()
     ws = load_wpl(os.path.join(MISSIONS, "quad_loiter_speed.waypoints"))
     items = [item(w.seq, w.command, w.lat, w.lon, w.alt, w.param1, w.param2,
