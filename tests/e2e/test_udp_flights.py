@@ -23,7 +23,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 MISSIONS = os.path.join(ROOT, "missions")
 SPEEDUP = 10
 # Measured on the GCS-reported position (GLOBAL_POSITION_INT), more than 3 m from either end
-# of a leg: worst 0.35 m (box, seed 1), 0.12 m (survey, seed 2), 0.10 m (loiter, seed 3).
+# of a leg: worst 0.35 / 0.12 / 0.11 m (box seed 1 / survey seed 2 / loiter seed 3) under the
+# PID cascade, 0.38 / 0.35 / 0.13 m under LQR.
 CROSS_TRACK_BOUND_M = 0.75
 PASS_RADIUS_M = 2.5
 
@@ -87,12 +88,13 @@ def legs(items):
     return out
 
 
+@pytest.mark.parametrize("controller", ["pid", "lqr"])
 @pytest.mark.parametrize("mission,seed", [("quad_box_30m.waypoints", 1),
                                           ("quad_survey_lawnmower.waypoints", 2),
                                           ("quad_loiter_speed.waypoints", 3)])
-def test_fly_mission_over_udp_follows_the_waypoints(tmp_path, mission, seed):
+def test_fly_mission_over_udp_follows_the_waypoints(tmp_path, mission, seed, controller):
     port = free_udp_port()
-    veh = start_vehicle(port, "--seed", str(seed))
+    veh = start_vehicle(port, "--seed", str(seed), "--controller", controller)
     track_csv = str(tmp_path / "track.csv")
     try:
         res = gcs(port, "fly-mission", os.path.join(MISSIONS, mission), "--track-csv", track_csv,
@@ -120,7 +122,7 @@ def test_fly_mission_over_udp_follows_the_waypoints(tmp_path, mission, seed):
         for p, s, _r in pts:
             if s == seq and math.hypot(p[0] - a[0], p[1] - a[1]) > 3.0 and math.hypot(p[0] - b[0], p[1] - b[1]) > 3.0:
                 worst = max(worst, seg_distance(p, a, b))
-    print(f"{mission}: worst mid-leg cross-track {worst:.2f} m")
+    print(f"{mission} {controller}: worst mid-leg cross-track {worst:.2f} m")
     assert worst < CROSS_TRACK_BOUND_M, f"{mission}: cross-track {worst:.2f} m"
     assert "Reached" in res.stdout or "reached" in res.stdout
     final = track[-1]
