@@ -36,7 +36,7 @@ class Quadcopter:
         self._wmax = p.rotor_speed_max_rads
         self._wc_key: tuple | None = None
         self._wc = (0.0, 0.0, 0.0, 0.0)
-        self._rigid, self._rk4 = _make_rigid(p, self.layout, self._km_eff)
+        self._rigid, self._rk4, self._rigid_sq = _make_rigid(p, self.layout, self._km_eff)
 
     # -- model ------------------------------------------------------------------------------
     def initial_state(self, yaw_rad: float = 0.0) -> list[float]:
@@ -66,6 +66,11 @@ class Quadcopter:
         return ((1 - 2 * (qy * qy + qz * qz)) * fn + 2 * (qx * qy + qw * qz) * fe + 2 * (qx * qz - qw * qy) * fd,
                 2 * (qx * qy - qw * qz) * fn + (1 - 2 * (qx * qx + qz * qz)) * fe + 2 * (qy * qz + qw * qx) * fd,
                 2 * (qx * qz + qw * qy) * fn + 2 * (qy * qz - qw * qx) * fe + (1 - 2 * (qx * qx + qy * qy)) * fd)
+
+    def paper_derivatives(self, t_s: float, x: Sequence[float], u: Sequence[float]) -> list[float]:
+        """The seed's idealised model (digest §10 "paper mode"): 13 rigid-body states, inputs
+        the four squared rotor speeds (rad^2/s^2, any sign, no limit, no lag) then the wind."""
+        return self._rigid_sq(x, u[:4], u)
 
     def _speed_commands(self, u: Sequence[float]) -> tuple[float, float, float, float]:
         key = (u[0], u[1], u[2], u[3])
@@ -145,10 +150,13 @@ def _make_rigid(p: QuadcopterParams, layout: RotorLayout, km: float):
     sqrt = math.sqrt
     kyz, kzx, kxy = (izz - iyy), (ixx - izz), (iyy - ixx)
 
-    def forces(w):
-        s1, s2, s3, s4 = w[0] * w[0], w[1] * w[1], w[2] * w[2], w[3] * w[3]
+    def forces_sq(s1, s2, s3, s4):
+        """Thrust acceleration and torques from squared rotor speeds (any sign in paper mode)."""
         return (kf * (s1 + s2 + s3 + s4) / m, -kf * (ry1 * s1 + ry2 * s2 + ry3 * s3 + ry4 * s4),
                 kf * (rx1 * s1 + rx2 * s2 + rx3 * s3 + rx4 * s4), km * (rz1 * s1 + rz2 * s2 + rz3 * s3 + rz4 * s4))
+
+    def forces(w):
+        return forces_sq(w[0] * w[0], w[1] * w[1], w[2] * w[2], w[3] * w[3])
 
     def deriv(pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr, f, un, ue, ud):
         tm, tx, ty, tz = f
@@ -198,4 +206,8 @@ def _make_rigid(p: QuadcopterParams, layout: RotorLayout, km: float):
         return [x[3], x[4], x[5], *deriv(x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], x[12],
                                          forces(w), u[4], u[5], u[6])]
 
-    return rigid, rk4
+    def rigid_sq(x, s, u):
+        return [x[3], x[4], x[5], *deriv(x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], x[12],
+                                         forces_sq(*s), u[4], u[5], u[6])]
+
+    return rigid, rk4, rigid_sq

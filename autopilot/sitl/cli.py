@@ -48,11 +48,36 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--duration", type=float, default=None, metavar="S",
                    help="stop after S simulated seconds")
     r.add_argument("--log", metavar="FILE", help="CSV flight log: truth, estimate and estimation error at 10 Hz")
+    c = sub.add_parser("compare", help="one scenario under PID and under LQR: metrics table and PNG")
+    c.add_argument("--plant", choices=PLANTS, default="quadcopter")
+    c.add_argument("--scenario", default="step-xyz",
+                   help="step-xyz (0.4 m in x, y and z at once), attitude (0.1 rad roll), altitude-ramp, or all")
+    c.add_argument("--seed", type=int, default=3)
+    c.add_argument("--png", metavar="PREFIX", default="compare",
+                   help="write PREFIX-SCENARIO.png (default compare-SCENARIO.png)")
     return ap
+
+
+def _compare(args) -> int:
+    from autopilot.analysis.compare import SCENARIOS, compare, plot, table
+    names = SCENARIOS if args.scenario == "all" else (args.scenario,)
+    for n in names:
+        if n not in SCENARIOS:
+            print(f"error: unknown scenario {n!r}; choose from {', '.join(SCENARIOS)} or all", file=sys.stderr)
+            return 2
+    for n in names:
+        res = compare(n, args.seed)
+        print(table(n, res))
+        path = f"{args.png}-{n}.png"
+        plot(n, res, path)
+        print(f"wrote {path}\n")
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if args.cmd == "compare":
+        return _compare(args)
     if args.speedup < 0:
         print("error: --speedup must be >= 0", file=sys.stderr)
         return 2
