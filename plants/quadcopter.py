@@ -35,6 +35,8 @@ class Quadcopter:
         self._km_eff = p.km_nm_s2 * (p.arm_m if p.yaw_moment_uses_arm else 1.0)
         self._wmax = p.rotor_speed_max_rads
         self._wc_key: tuple | None = None
+        self._lag_dt = -1.0
+        self._lag = (1.0, 1.0)
         self._wc = (0.0, 0.0, 0.0, 0.0)
         self._rigid, self._rk4, self._rigid_sq = _make_rigid(p, self.layout, self._km_eff)
 
@@ -102,7 +104,10 @@ class Quadcopter:
         wc = self._speed_commands(u)
         tau = self.params.motor_tau_s
         if tau > 0.0:
-            ah, a1 = math.exp(-0.5 * dt_s / tau), math.exp(-dt_s / tau)
+            if dt_s != self._lag_dt:
+                self._lag_dt = dt_s
+                self._lag = (math.exp(-0.5 * dt_s / tau), math.exp(-dt_s / tau))
+            ah, a1 = self._lag
             w0 = x[13:17]
             wh = [c + (w - c) * ah for w, c in zip(w0, wc)]
             w1 = [c + (w - c) * a1 for w, c in zip(w0, wc)]
@@ -156,7 +161,10 @@ def _make_rigid(p: QuadcopterParams, layout: RotorLayout, km: float):
                 kf * (rx1 * s1 + rx2 * s2 + rx3 * s3 + rx4 * s4), km * (rz1 * s1 + rz2 * s2 + rz3 * s3 + rz4 * s4))
 
     def forces(w):
-        return forces_sq(w[0] * w[0], w[1] * w[1], w[2] * w[2], w[3] * w[3])
+        w1, w2, w3, w4 = w
+        s1, s2, s3, s4 = w1 * w1, w2 * w2, w3 * w3, w4 * w4     # forces_sq inlined: hot path
+        return (kf * (s1 + s2 + s3 + s4) / m, -kf * (ry1 * s1 + ry2 * s2 + ry3 * s3 + ry4 * s4),
+                kf * (rx1 * s1 + rx2 * s2 + rx3 * s3 + rx4 * s4), km * (rz1 * s1 + rz2 * s2 + rz3 * s3 + rz4 * s4))
 
     def deriv(pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr, f, un, ue, ud):
         tm, tx, ty, tz = f
