@@ -9,16 +9,20 @@ import math
 from collections import deque
 from dataclasses import dataclass
 
+import numpy as np
+
 from autopilot import mission as mi
 from autopilot import modes as md
 from autopilot.airframe import RotorLayout
 from autopilot.control.attitude import AttitudeController, AttitudeGains, sqrt_controller
+from autopilot.control.lqr import LqrDesignError
 from autopilot.control.pid import PidGains
+from autopilot.copter_params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
 from autopilot.control.position import PositionController, PositionGains
 from autopilot.estimation import Estimate, Estimator
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic, wrap_pi
 from autopilot.hal import BaroSample, BatterySample, GpsSample, ImuSample, MagSample
-from autopilot.mixer import Mixer
+from autopilot.mixer import ROLL_PITCH_SCALE, YAW_SCALE, Mixer
 from autopilot.params import ParamError, ParamStore
 
 # MAV_RESULT
@@ -250,7 +254,6 @@ class Copter:
         self.armed = True
         self.landed = True
         self._landed_timer = 0.0
-        self.consumed_mah = self.consumed_mah
         if self.est.origin is not None:
             self.home = self.position_geodetic()
         self.yaw_t = self.est.euler_rad[2]
@@ -745,13 +748,11 @@ class Copter:
         self.redesign_lqr()
 
     def lqr_weights(self) -> tuple[list[float], list[float]]:
-        from autopilot.copter_params import LQR_Q_NAMES, LQR_R_NAMES
         return [self.params[n] for n in LQR_Q_NAMES], [self.params[n] for n in LQR_R_NAMES]
 
     def redesign_lqr(self) -> None:
         """Redesign from the LQR_Q_*/LQR_R_* parameters; a refused design raises ParamError
         (the parameter store then restores the old value) and the old gains stay."""
-        from autopilot.control.lqr import LqrDesignError
         q, r = self.lqr_weights()
         try:
             d = self.lqr.redesign(q, r)
@@ -760,7 +761,6 @@ class Copter:
         self.say(INFO, f"LQR redesigned, slowest pole |z| {max(abs(d.poles)):.4f}")
 
     def apply_lqr_preset(self, preset: int) -> None:
-        from autopilot.copter_params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
         if preset == 0:
             return
         q, r = LQR_PRESETS[preset]
@@ -795,8 +795,6 @@ class Copter:
         out = self.outputs
         if came_from != "lqr":
             return
-        import numpy as np
-        from autopilot.mixer import ROLL_PITCH_SCALE, YAW_SCALE
         M = np.column_stack([np.ones(len(out)), ROLL_PITCH_SCALE * np.array(self.mixer.rf),
                              ROLL_PITCH_SCALE * np.array(self.mixer.pf), YAW_SCALE * np.array(self.mixer.yf)])
         thr, roll, pitch, yaw = np.linalg.lstsq(M, np.array(out), rcond=None)[0]

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from filterpy.kalman import KalmanFilter
 
-from autopilot.frames import (geodetic_to_ne, quat_to_euler, rotate_frd_to_ned,
+from autopilot.frames import (euler_to_quat, geodetic_to_ne, quat_to_euler, rotate_frd_to_ned,
                               rotate_ned_to_frd, wrap_pi)
 from autopilot.hal import BaroSample, GpsSample, ImuSample, MagSample
 
@@ -163,7 +163,6 @@ class Estimator:
             return
         roll = math.atan2(-f[1], -f[2])
         pitch = math.atan2(f[0], math.sqrt(f[1] ** 2 + f[2] ** 2))
-        from autopilot.frames import euler_to_quat
         q0 = euler_to_quat(roll, pitch, 0.0)
         m = rotate_frd_to_ned(q0, self._mag)
         yaw = wrap_pi(self.cfg.mag_declination_rad - math.atan2(m[1], m[0]))

@@ -2,11 +2,9 @@
 mission into position/attitude targets on the Copter; the Copter runs the controllers."""
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 from autopilot import mission as mi
-from autopilot.frames import wrap_pi
 
 if TYPE_CHECKING:
     from autopilot.copter import Copter
@@ -307,9 +305,3 @@ class AutoController:
                 self.done = True
                 c.say(6, "Mission complete")
 
-
-def heading_to(dn: float, de: float, fallback: float) -> float:
-    return math.atan2(de, dn) if math.hypot(dn, de) > 1.0 else fallback
-
-
-__all__ = ["MODES", "ModeRefused", "wrap_pi"]

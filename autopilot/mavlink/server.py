@@ -63,8 +63,6 @@ class Link:
     def receive(self, now_s: float) -> list:
         msgs = []
         for dg in self.transport.recv(now_s):
-            for tap in self.server.taps:
-                tap("rx", self, dg.data)
             try:
                 parsed = self._parser(dg.peer).parse_buffer(dg.data) or []
             except Exception:         # pymavlink raises on some malformed frames even when robust
@@ -76,6 +74,8 @@ class Link:
                 else:
                     self.stats.received += 1
                     msgs.append(m)
+                    for tap in self.server.taps:
+                        tap("rx", self, bytes(m.get_msgbuf()))
         return msgs
 
     def send(self, msg) -> None:
@@ -88,7 +88,7 @@ class MavlinkServer:
     sysid: int = 1
     compid: int = 1
     links: list[Link] = field(default_factory=list)
-    taps: list[Callable[[str, Link, bytes], None]] = field(default_factory=list)
+    taps: list[Callable[[str, Link, bytes], None]] = field(default_factory=list)   # sinks: every packet sent and every valid one received
     services: list = field(default_factory=list)
     handlers: dict[str, list[Handler]] = field(default_factory=dict)
     now_us: int = 0

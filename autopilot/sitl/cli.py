@@ -48,6 +48,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--duration", type=float, default=None, metavar="S",
                    help="stop after S simulated seconds")
     r.add_argument("--log", metavar="FILE", help="CSV flight log: truth, estimate and estimation error at 10 Hz")
+    r.add_argument("--tlog", metavar="FILE",
+                   help="record every MAVLink packet sent and received (tlog, simulated-time stamps)")
     c = sub.add_parser("compare", help="one scenario under PID and under LQR: metrics table and PNG")
     c.add_argument("--plant", choices=PLANTS, default="quadcopter")
     c.add_argument("--scenario", default="step-xyz",
@@ -116,6 +118,15 @@ def main(argv: list[str] | None = None) -> int:
     pacer = Pacer(args.speedup)
     server = attach_mavlink(vehicle, transports, pacer)
     runner = Runner(vehicle, server, pacer, RunOptions(args.speedup, args.duration))
+    if args.tlog:
+        from autopilot.sitl.tlog_recorder import TlogRecorder
+        try:
+            rec = TlogRecorder(server, args.tlog)
+        except OSError as exc:
+            server.close()
+            print(f"error: cannot write --tlog {args.tlog}: {exc.strerror}", file=sys.stderr)
+            return 2
+        runner.closers.append(rec.close)
     if args.log:
         from autopilot.sitl.flightlog import FlightLog
         try:

@@ -6,6 +6,7 @@ import math
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
+from autopilot.frames import geodetic_to_ne
 from autopilot.mavlink.services import Service
 
 m = mavlink2
@@ -36,7 +37,7 @@ class CommandService(Service):
                 lambda link, p, is_int: self._request_message(link, [m.MAVLINK_MSG_ID_AUTOPILOT_VERSION] + p[1:],
                                                               is_int),
         }
-        self.extra: dict[int, object] = {}
+        self._frame: int | None = None       # frame of the COMMAND_INT being handled
 
     def register(self, command: int, fn) -> None:
         """Let another service (e.g. the CAN bridge) handle a command id."""
@@ -130,7 +131,6 @@ class CommandService(Service):
         o = v.est.origin
         if o is None:
             return m.MAV_RESULT_FAILED, "Reposition: no position estimate"
-        from autopilot.frames import geodetic_to_ne
         n, e = geodetic_to_ne(o[0], o[1], p[4], p[5])
         frame = self._frame if is_int else m.MAV_FRAME_GLOBAL_RELATIVE_ALT
         d = (o[2] - p[6]) if frame in (m.MAV_FRAME_GLOBAL, m.MAV_FRAME_GLOBAL_INT) else v.home_ned()[2] - p[6]
