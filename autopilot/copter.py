@@ -324,6 +324,8 @@ class Copter:
             res, text = self.set_mode(md.AUTO)
             if res != ACCEPTED:
                 return res, text
+        if self.auto.started and not self.auto.done:
+            return ACCEPTED, None           # already flying it (entering AUTO in the air starts it)
         if self.mission_current < 1 or self.auto.done:
             self.set_mission_current(1)
         self.auto.start(self)

@@ -15,7 +15,7 @@ from gcs_tools.connect import (
 from gcs_tools.errors import CommandRefusedError, FlightError, OverallTimeoutError
 
 Output = Optional[Callable[[str], None]]
-ARM_RETRY_PERIOD_S = 2.0
+ARM_RETRY_PERIOD_S = 0.5   # wall seconds; short, since at speedup N every wall second is N sim seconds
 FINAL_REFUSAL = "final refusal"
 
 

@@ -1,0 +1,72 @@
+"""The vehicle's own tlog (--tlog): simulated-time stamps, so the same seed, parameters and
+commands give the same file byte for byte whatever the speedup."""
+from __future__ import annotations
+
+import pytest
+from support import MemoryGcs, m
+
+from autopilot import modes as md
+from autopilot.mavlink.transport import MemoryTransport
+from autopilot.sitl.pacer import Pacer
+from autopilot.sitl.runner import Runner, RunOptions, attach_mavlink
+from autopilot.sitl.tlog_recorder import TLOG_EPOCH_US, TlogRecorder
+from autopilot.sitl.vehicle import SimVehicle
+
+
+def scripted_flight(path: str, speedup: float, ctrl: int = 0) -> None:
+    """A GCS script as a scheduler task: commands at fixed simulated times."""
+    v = SimVehicle(seed=9, extra_params={"CTRL_TYPE": ctrl})
+    t = MemoryTransport()
+    pacer = Pacer(speedup)
+    server = attach_mavlink(v, [t], pacer)
+    gcs = MemoryGcs(t)
+    script = {
+        4_000_000: m.MAVLink_command_long_message(1, 1, m.MAV_CMD_DO_SET_MODE, 0, 1, md.GUIDED, 0, 0, 0, 0, 0),
+        4_200_000: m.MAVLink_command_long_message(1, 1, m.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0),
+        4_400_000: m.MAVLink_command_long_message(1, 1, m.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 0, 5),
+        9_000_000: m.MAVLink_set_position_target_local_ned_message(
+            0, 1, 1, m.MAV_FRAME_LOCAL_NED, 0b110111111000, 6.0, 2.0, -5.0, 0, 0, 0, 0, 0, 0, 0, 0),
+    }
+
+    def gcs_script(now_us: int) -> None:
+        msg = script.get(now_us)
+        if msg is not None:
+            gcs.send(msg)
+
+    v.add_task("script", 50, gcs_script)
+    rec = TlogRecorder(server, path)
+    runner = Runner(v, server, pacer, RunOptions(speedup, duration_s=14.0))
+    runner.closers.append(rec.close)
+    runner.run()
+
+
+@pytest.mark.parametrize("ctrl", [0, 1], ids=["pid", "lqr"])
+def test_same_flight_gives_the_same_tlog_at_any_speedup(tmp_path, ctrl):
+    fast, paced = str(tmp_path / "fast.tlog"), str(tmp_path / "paced.tlog")
+    scripted_flight(fast, 0, ctrl)              # as fast as possible
+    scripted_flight(paced, 20.0, ctrl)          # paced at 20x wall clock (0.7 s)
+    a, b = open(fast, "rb").read(), open(paced, "rb").read()
+    assert len(a) > 20_000
+    assert a == b
+    first_stamp = int.from_bytes(a[:8], "big")
+    assert TLOG_EPOCH_US <= first_stamp < TLOG_EPOCH_US + 1_000_000
+
+
+def test_tlog_has_the_commands_received_and_reads_with_pymavlink(tmp_path):
+    from pymavlink import mavutil
+    path = str(tmp_path / "f.tlog")
+    scripted_flight(path, 0)
+    log = mavutil.mavlink_connection(path)
+    types, acks, alt = set(), [], 0.0
+    while True:
+        msg = log.recv_match()
+        if msg is None:
+            break
+        types.add(msg.get_type())
+        if msg.get_type() == "COMMAND_ACK":
+            acks.append((msg.command, msg.result))
+        if msg.get_type() == "GLOBAL_POSITION_INT":
+            alt = max(alt, msg.relative_alt / 1000.0)
+    assert {"COMMAND_LONG", "SET_POSITION_TARGET_LOCAL_NED", "HEARTBEAT", "ATTITUDE"} <= types
+    assert (m.MAV_CMD_NAV_TAKEOFF, 0) in acks
+    assert 4.5 < alt < 5.6
