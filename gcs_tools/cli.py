@@ -56,6 +56,10 @@ DEFAULT_TIMEOUTS = {
     "params dump": 120.0,
     "params load": 300.0,
     "monitor": None,  # forever; with --count N: N + 15 s
+    "record": None,  # until --duration or SIGINT/SIGTERM
+    "summary": None,
+    "compare": None,
+    "replay": None,
 }
 
 
@@ -191,7 +195,97 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--count", metavar="N", type=positive_int, default=None,
                    help="stop after N status lines")
     p.set_defaults(func=cmd_monitor)
+    _tlog_commands(commands)
     return parser
+
+
+def _tlog_commands(commands) -> None:
+    """record, summary, compare and replay (telemetry logs)."""
+    from gcs_tools.tlogcompare import ALIGNMENTS, DEFAULT_TOLERANCES
+
+    def offline(name: str, help_text: str, description: str) -> argparse.ArgumentParser:
+        p = commands.add_parser(name, help=help_text, description=description,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+        p.set_defaults(key=name)
+        return p
+
+    p = offline(
+        "record", "record the link to a tlog as a GCS (like MAVProxy)",
+        "Connect as a GCS, send a HEARTBEAT every second, ask each vehicle for all its\n"
+        "streams (REQUEST_DATA_STREAM MAV_DATA_STREAM_ALL) and write every message\n"
+        "received, and every one sent, to FILE with wall-clock timestamps. The file is\n"
+        "flushed every second; SIGINT/SIGTERM stop the recording cleanly (exit 0).",
+    )
+    p.add_argument("file", metavar="FILE", help="tlog to write (overwritten)")
+    s = argparse.SUPPRESS
+    p.add_argument("--connect", metavar="URL", default=s,
+                   help=f"pymavlink connection string (default {DEFAULT_URL})")
+    p.add_argument("--duration", metavar="S", type=positive_float, default=None,
+                   help="stop after S wall seconds (default: until SIGINT/SIGTERM)")
+    p.add_argument("--rate", metavar="HZ", type=_number(int, lambda v: 1 <= v <= 65535, "an integer 1..65535"),
+                   default=4, help="stream rate requested from the vehicle (default 4)")
+    p.add_argument("--source-system", metavar="N", type=system_id, default=s,
+                   help=f"our MAVLink system id (default {DEFAULT_SOURCE_SYSTEM})")
+    p.add_argument("--source-component", metavar="N", type=component_id, default=s,
+                   help=f"our MAVLink component id (default {DEFAULT_SOURCE_COMPONENT})")
+    p.set_defaults(func=cmd_record)
+
+    p = offline(
+        "summary", "print what a recorded flight did",
+        "Duration, vehicle, modes flown and time in each, arming, mission items\n"
+        "reached, max relative altitude and ground speed, distance flown, STATUSTEXTs\n"
+        "and message counts/rates per type (top 15). Exit 1 if FILE is unreadable.",
+    )
+    p.add_argument("file", metavar="FILE", help="tlog to read")
+    p.set_defaults(func=cmd_summary)
+
+    defaults = "\n".join(f"  {name} {tol:g}" for name, tol in DEFAULT_TOLERANCES.items())
+    p = offline(
+        "compare", "compare a flight with a reference flight, field by field",
+        "Align RUN and REFERENCE, interpolate RUN's vehicle telemetry at REFERENCE's\n"
+        "sample times and report each field's max and RMS deviation and the first time\n"
+        "it left its tolerance. Exit 0 if every field is within tolerance, 1 if any\n"
+        "is not, 2 on usage or file errors.\n\n"
+        "Fields are MESSAGE.field names (GLOBAL_POSITION_INT.lat/.lon as metres\n"
+        "north/east, relative_alt in m, angles wrap-aware) or mission_events (the\n"
+        "MISSION_ITEM_REACHED seqs, which must match exactly). Defaults (tolerance):\n"
+        f"{defaults}\n\n"
+        "--config FILE: one 'FIELD TOLERANCE' per line ('#' starts a comment), e.g.\n"
+        "  GLOBAL_POSITION_INT.relative_alt 0.5\n"
+        "  VFR_HUD.climb 0.3\n"
+        "Without --fields, fields named in --config/--tol are compared too; with\n"
+        "--fields, only those (--config entries for others are ignored). --tol wins\n"
+        "over --config, which wins over the defaults. --fields and --tol take several\n"
+        "values: put RUN.tlog REFERENCE.tlog first (or end the list with --).",
+    )
+    p.add_argument("run", metavar="RUN.tlog", help="the flight to check")
+    p.add_argument("reference", metavar="REFERENCE.tlog", help="the expected flight")
+    p.add_argument("--align", choices=ALIGNMENTS, default="time",
+                   help="t=0 at the first vehicle message (time, default), the first arming "
+                   "(arm) or the first MISSION_ITEM_REACHED (first-reached)")
+    p.add_argument("--fields", metavar="F", nargs="+", default=None,
+                   help="fields to compare (default: the list above)")
+    p.add_argument("--tol", metavar="FIELD=VALUE", nargs="+", action="extend", default=[],
+                   help="absolute tolerance of FIELD (repeatable)")
+    p.add_argument("--config", metavar="FILE", default=None,
+                   help="tolerance file of 'FIELD TOLERANCE' lines")
+    p.add_argument("--plot", metavar="PNG", default=None,
+                   help="write an overlay of run and reference, one subplot per field")
+    p.set_defaults(func=cmd_compare)
+
+    p = offline(
+        "replay", "play a recorded flight's vehicle packets to a GCS",
+        "Send the vehicle's packets of FILE (raw, as recorded; not the GCS's) to\n"
+        "--mavlink at the recorded pace scaled by --speed, so QGroundControl or MAVProxy\n"
+        "can watch the flight. Exit 0 at the end (or on SIGINT/SIGTERM).",
+    )
+    p.add_argument("file", metavar="FILE", help="tlog to play")
+    p.add_argument("--mavlink", metavar="URL", default="udpout:127.0.0.1:14550",
+                   help="pymavlink connection string to send to (default udpout:127.0.0.1:14550)")
+    p.add_argument("--speed", metavar="X", type=nonneg_float, default=1.0,
+                   help="pace factor: 2 = twice as fast, 0 = as fast as possible (default 1)")
+    p.add_argument("--loop", action="store_true", help="start over at the end until interrupted")
+    p.set_defaults(func=cmd_replay)
 
 
 def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
@@ -362,6 +456,89 @@ def cmd_monitor(args: argparse.Namespace) -> int:
             run_monitor(link, out, duration=duration)
         else:
             run_monitor(link, out, count=args.count)
+    return EXIT_OK
+
+
+def cmd_record(args: argparse.Namespace) -> int:
+    import threading
+
+    from gcs_tools.record import record, stop_on_signals
+
+    stop = threading.Event()
+    with stop_on_signals(stop):
+        result = record(
+            args.connect, args.file, duration=args.duration,
+            source_system=args.source_system, source_component=args.source_component,
+            stream_rate_hz=args.rate, stop=stop, out=out,
+        )
+    vehicles = ", ".join(str(v) for v in result.vehicles) or "none"
+    out(
+        f"recorded {result.received} messages received and {result.sent} sent in "
+        f"{result.wall_s:.1f} s to {result.path} (vehicles: {vehicles}"
+        + (f"; {result.bad_data} bad data" if result.bad_data else "") + ")"
+    )
+    return EXIT_OK
+
+
+def cmd_summary(args: argparse.Namespace) -> int:
+    from gcs_tools.summary import format_summary, summarize
+
+    out(format_summary(summarize(args.file)))
+    return EXIT_OK
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from gcs_tools.tlog import TlogError
+    from gcs_tools.tlogcompare import (
+        ToleranceError,
+        compare_tlogs,
+        load_tolerance_file,
+        plot_comparison,
+        tolerances_from,
+    )
+
+    try:
+        tolerances = load_tolerance_file(args.config) if args.config else {}
+        tolerances.update(tolerances_from(args.tol))
+        if args.fields is not None:
+            # Fields given explicitly: the config file may hold tolerances for others.
+            from_config = set(tolerances) - {t.partition("=")[0].strip() for t in args.tol}
+            tolerances = {k: v for k, v in tolerances.items()
+                          if k in args.fields or k not in from_config}
+        result = compare_tlogs(args.run, args.reference, fields=args.fields,
+                               tolerances=tolerances, align=args.align)
+    except (ToleranceError, TlogError, ValueError) as exc:
+        err(str(exc))
+        return EXIT_USAGE
+    except OSError as exc:
+        err(f"{exc.filename or ''}: {exc.strerror or exc}" if exc.filename else str(exc))
+        return EXIT_USAGE
+    out(result.format_report())
+    if args.plot:
+        try:
+            plot_comparison(result, args.plot)
+        except OSError as exc:
+            err(f"cannot write --plot {args.plot}: {exc.strerror or exc}")
+            return EXIT_USAGE
+        out(f"plot: {args.plot}")
+    return EXIT_OK if result.passed else EXIT_FAILURE
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    import threading
+
+    from gcs_tools.record import stop_on_signals
+    from gcs_tools.replay import replay
+
+    stop = threading.Event()
+    with stop_on_signals(stop):
+        result = replay(args.file, args.mavlink, speed=args.speed, loop=args.loop,
+                        stop=stop, out=out)
+    out(
+        f"sent {result.sent} packets of vehicle sysid {result.vehicle_sysid} in "
+        f"{result.wall_s:.1f} s ({result.passes} complete pass"
+        + ("es" if result.passes != 1 else "") + ("; interrupted" if result.stopped else "") + ")"
+    )
     return EXIT_OK
 
 
