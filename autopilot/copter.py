@@ -17,8 +17,8 @@ from autopilot.airframe import RotorLayout
 from autopilot.control.attitude import AttitudeController, AttitudeGains, sqrt_controller
 from autopilot.control.lqr import LqrDesignError
 from autopilot.control.pid import PidGains
-from autopilot.copter_params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
 from autopilot.control.position import PositionController, PositionGains
+from autopilot.copter_params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
 from autopilot.estimation import Estimate, Estimator
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic, wrap_pi
 from autopilot.hal import BaroSample, BatterySample, GpsSample, ImuSample, MagSample
@@ -26,16 +26,14 @@ from autopilot.mixer import ROLL_PITCH_SCALE, YAW_SCALE, Mixer
 from autopilot.params import ParamError, ParamStore
 
 # MAV_RESULT
-ACCEPTED, TEMPORARILY_REJECTED, DENIED, UNSUPPORTED, FAILED = 0, 1, 2, 3, 4
+ACCEPTED, DENIED, UNSUPPORTED, FAILED = 0, 2, 3, 4
 # MAV_SEVERITY
 EMERGENCY, ALERT, CRITICAL, ERROR, WARNING, NOTICE, INFO, DEBUG = range(8)
-FORCE_MAGIC = 21196
 LAND_DETECT_S = 1.0
 GRAVITY = 9.80665
 NAV_DIVIDER = 4
 GUIDED_DIRECT_M = 3.0   # a GUIDED position target this close to the last one is tracked directly
 LEG_SPEED_GAIN = 2.0    # 1/s, leg speed error to acceleration
-MAX_MISSION_ITEMS = 700
 
 
 @dataclass(frozen=True)

@@ -146,7 +146,7 @@ def plot(scenario: str, results: list[tuple[Run, dict]], path: str) -> None:
     axes = list(runs[0].y) if runs else []
     fig, ax = plt.subplots(len(axes) + 1, 1, figsize=(8, 2.4 * (len(axes) + 1)), sharex=True)
     for i, a in enumerate(axes):
-        for k, r in enumerate(runs):
+        for r in runs:
             line, = ax[i].plot(r.t, [y - r.refs[a][0] for y in r.y[a]], label=r.law)
             ax[i].axhline(r.refs[a][1] - r.refs[a][0], color=line.get_color(), lw=0.6, ls="--")
         ax[i].set_ylabel(f"{a} from start")

@@ -76,6 +76,19 @@ def _compare(args) -> int:
     return 0
 
 
+def _open_sinks(args, vehicle, server, runner) -> None:
+    """The optional recorders: --tlog (MAVLink packets) and --log (truth and estimate CSV)."""
+    if args.tlog:
+        from autopilot.sitl.tlog_recorder import TlogRecorder
+        rec = TlogRecorder(server, args.tlog)
+        runner.closers.append(rec.close)
+    if args.log:
+        from autopilot.sitl.flightlog import FlightLog
+        log = FlightLog(vehicle, args.log)
+        vehicle.add_task("flightlog", FlightLog.RATE_HZ, log)
+        runner.closers.append(log.close)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if args.cmd == "compare":
@@ -95,11 +108,13 @@ def main(argv: list[str] | None = None) -> int:
     if args.controller is not None:
         extra["CTRL_TYPE"] = 1 if args.controller == "lqr" else 0
     try:
-        vehicle = SimVehicle(home=args.home, seed=args.seed, params_file=args.params, extra_params=extra)
+        vehicle = SimVehicle(home=args.home, seed=args.seed, params_file=args.params)
         if args.param_save:
             if os.path.exists(args.param_save):
                 vehicle.params.load_file(args.param_save)
             vehicle.params.save_path = args.param_save
+        for name, value in extra.items():          # the command line has the last word
+            vehicle.params.set(name, value, save=False)
     except (ParamError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -118,25 +133,14 @@ def main(argv: list[str] | None = None) -> int:
     pacer = Pacer(args.speedup)
     server = attach_mavlink(vehicle, transports, pacer)
     runner = Runner(vehicle, server, pacer, RunOptions(args.speedup, args.duration))
-    if args.tlog:
-        from autopilot.sitl.tlog_recorder import TlogRecorder
-        try:
-            rec = TlogRecorder(server, args.tlog)
-        except OSError as exc:
-            server.close()
-            print(f"error: cannot write --tlog {args.tlog}: {exc.strerror}", file=sys.stderr)
-            return 2
-        runner.closers.append(rec.close)
-    if args.log:
-        from autopilot.sitl.flightlog import FlightLog
-        try:
-            log = FlightLog(vehicle, args.log)
-        except OSError as exc:
-            server.close()
-            print(f"error: cannot write --log {args.log}: {exc.strerror}", file=sys.stderr)
-            return 2
-        vehicle.add_task("flightlog", FlightLog.RATE_HZ, log)
-        runner.closers.append(log.close)
+    try:
+        _open_sinks(args, vehicle, server, runner)
+    except OSError as exc:
+        for close in runner.closers:
+            close()
+        server.close()
+        print(f"error: cannot write {exc.filename}: {exc.strerror}", file=sys.stderr)
+        return 2
     runner.install_signal_handlers()
     print(f"{args.plant}: sysid {server.sysid}, MAVLink on {', '.join(str(t.endpoint) for t in transports)}, "
           f"speedup {args.speedup:g}", file=sys.stderr, flush=True)
