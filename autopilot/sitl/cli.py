@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 
 from autopilot.mavlink.transport import TransportError, open_transport
@@ -93,6 +94,11 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if args.cmd == "compare":
         return _compare(args)
+    # handle SIGINT/SIGTERM from the first moment, so a stop during start-up is clean too
+    import threading
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
     if args.speedup < 0:
         print("error: --speedup must be >= 0", file=sys.stderr)
         return 2
@@ -132,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     pacer = Pacer(args.speedup)
     server = attach_mavlink(vehicle, transports, pacer)
-    runner = Runner(vehicle, server, pacer, RunOptions(args.speedup, args.duration))
+    runner = Runner(vehicle, server, pacer, RunOptions(args.speedup, args.duration), stop_event=stop)
     try:
         _open_sinks(args, vehicle, server, runner)
     except OSError as exc:
@@ -141,7 +147,6 @@ def main(argv: list[str] | None = None) -> int:
         server.close()
         print(f"error: cannot write {exc.filename}: {exc.strerror}", file=sys.stderr)
         return 2
-    runner.install_signal_handlers()
     print(f"{args.plant}: sysid {server.sysid}, MAVLink on {', '.join(str(t.endpoint) for t in transports)}, "
           f"speedup {args.speedup:g}", file=sys.stderr, flush=True)
     runner.run()

@@ -1,7 +1,6 @@
 """Builds a vehicle with its MAVLink server and runs it, paced to wall clock x speedup."""
 from __future__ import annotations
 
-import signal
 import threading
 from dataclasses import dataclass, field
 
@@ -57,10 +56,6 @@ class Runner:
     options: RunOptions
     stop_event: threading.Event = field(default_factory=threading.Event)
     closers: list = field(default_factory=list)       # sinks to flush and close on exit
-
-    def install_signal_handlers(self) -> None:
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(sig, lambda *_: self.stop_event.set())
 
     def run(self) -> None:
         sched = self.vehicle.sched

@@ -173,7 +173,8 @@ def test_altitude_ramp_climbs_at_the_requested_rate(tmp_path):
 def test_sigterm_stops_the_vehicle_cleanly():
     port = free_udp_port()
     veh = start_vehicle(port)
-    time.sleep(2.0)
+    assert "MAVLink on" in veh.stderr.readline()      # the vehicle is up and serving
+    time.sleep(0.5)
     rc, err = stop(veh)
     assert rc == 0
     assert "stopped at t=" in err
