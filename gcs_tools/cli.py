@@ -60,6 +60,7 @@ DEFAULT_TIMEOUTS = {
     "summary": None,
     "compare": None,
     "replay": None,
+    "can-monitor": None,  # --count N lines or --duration S
 }
 
 
@@ -196,7 +197,47 @@ def build_parser() -> argparse.ArgumentParser:
                    help="stop after N status lines")
     p.set_defaults(func=cmd_monitor)
     _tlog_commands(commands)
+    _can_monitor_command(commands)
     return parser
+
+
+def _can_monitor_command(commands) -> None:
+    """can-monitor (the vehicle's DroneCAN actuator mirror)."""
+    p = commands.add_parser(
+        "can-monitor", help="decode the vehicle's DroneCAN actuator mirror",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=(
+            "Decode the DroneCAN transfers on --bus and print one line per second of bus time:\n"
+            "per data type and node its rate and latest values (ESC RawCommand raw 0..8191 and\n"
+            "thrust fraction, ArrayCommand actuator commands, NodeStatus). --bus is\n"
+            "  virtual:NAME     python-can virtual channel (same process only)\n"
+            "  slcan:DEVICE     SLCAN device, e.g. the pty of the vehicle's slcan-pty: bus\n"
+            "  socketcan:IFACE  Linux SocketCAN interface\n"
+            "  mavcan:URL       CAN over MAVLink (MAV_CMD_CAN_FORWARD, CAN_FRAME) from\n"
+            "                   --target-system/--target-component (default 1/1)\n"
+            "--csv FILE writes time_s,type,node,transfer_id,channel,raw,value rows ('-':\n"
+            "standard output, no lines). Exit 0 at the end, 2 for a bad --bus, 3 if the bus\n"
+            "cannot be opened."),
+    )
+    p.set_defaults(key="can-monitor")
+    p.add_argument("--bus", metavar="SPEC", required=True, help="the CAN bus (see above)")
+    p.add_argument("--csv", metavar="FILE", default=None, help="also write every channel value as a CSV row")
+    stop = p.add_mutually_exclusive_group()
+    stop.add_argument("--count", metavar="N", type=positive_int, default=None, help="stop after N lines")
+    stop.add_argument("--duration", metavar="S", type=positive_float, default=None,
+                      help="stop after S wall seconds (default: until interrupted)")
+    p.add_argument("--mavcan-bus", metavar="N", type=_number(int, lambda v: 1 <= v <= 255, "a bus number 1..255"),
+                   default=1, help="vehicle CAN bus for mavcan: (1-based, default 1)")
+    s = argparse.SUPPRESS
+    p.add_argument("--source-system", metavar="N", type=system_id, default=s,
+                   help=f"our MAVLink system id for mavcan: (default {DEFAULT_SOURCE_SYSTEM})")
+    p.add_argument("--source-component", metavar="N", type=component_id, default=s,
+                   help=f"our MAVLink component id for mavcan: (default {DEFAULT_SOURCE_COMPONENT})")
+    p.add_argument("--target-system", metavar="N", type=system_id, default=s,
+                   help=f"vehicle system id for mavcan: (default {DEFAULT_TARGET_SYSTEM})")
+    p.add_argument("--target-component", metavar="N", type=component_id, default=s,
+                   help=f"vehicle component id for mavcan: (default {DEFAULT_TARGET_COMPONENT})")
+    p.set_defaults(func=cmd_can_monitor)
 
 
 def _tlog_commands(commands) -> None:
@@ -539,6 +580,36 @@ def cmd_replay(args: argparse.Namespace) -> int:
         f"{result.wall_s:.1f} s ({result.passes} complete pass"
         + ("es" if result.passes != 1 else "") + ("; interrupted" if result.stopped else "") + ")"
     )
+    return EXIT_OK
+
+
+def cmd_can_monitor(args: argparse.Namespace) -> int:
+    import can
+
+    from autopilot.can_mirror.buses import BusUnavailableError, UnknownBusSpecError
+    from gcs_tools.can_monitor import monitor_spec
+    from gcs_tools.errors import EXIT_LINK
+
+    try:
+        result = monitor_spec(
+            args.bus, out, csv_path=args.csv, count=args.count, duration=args.duration,
+            mavcan_bus=args.mavcan_bus, target_system=args.target_system,
+            target_component=args.target_component, source_system=args.source_system,
+            source_component=args.source_component,
+        )
+    except UnknownBusSpecError as exc:
+        err(str(exc))
+        return EXIT_USAGE
+    except BusUnavailableError as exc:
+        err(str(exc))
+        return EXIT_LINK
+    except can.CanError as exc:
+        err(f"CAN bus {args.bus!r} failed: {exc}")
+        return EXIT_LINK
+    if args.csv != "-":
+        types = ", ".join(f"{name.rpartition('.')[2]} {n}" for name, n in sorted(result.by_type.items()))
+        out(f"{result.transfers} transfers ({types or 'none'}), {result.malformed} malformed"
+            + (f"; {result.csv_rows} CSV rows in {args.csv}" if args.csv else ""))
     return EXIT_OK
 
 

@@ -115,7 +115,7 @@ def validate_node_id(node_id: int) -> int:
 def _finite(value: float, what: str) -> float:
     v = float(value)
     if not math.isfinite(v):
-        raise EncodingError(f"{what} is {value!r}: only finite values can be encoded")
+        raise EncodingError(f"{what} is {value!r}, not finite: only finite values can be encoded")
     return v
 
 
@@ -137,7 +137,7 @@ def raw_command(thrusts: Sequence[float]):
     """uavcan.equipment.esc.RawCommand for motor thrust fractions (output-channel order)."""
     if len(thrusts) > MAX_ESCS:
         raise EncodingError(f"RawCommand holds at most {MAX_ESCS} ESCs, got {len(thrusts)}")
-    return RAW_COMMAND(cmd=[esc_raw_from_thrust(t) for t in thrusts])
+    return RAW_COMMAND(cmd=[esc_raw_from_thrust(_finite(t, f"motor {i + 1} thrust")) for i, t in enumerate(thrusts)])
 
 
 def array_commands(values: Sequence[float], first_actuator_id: int = 1) -> list:
@@ -260,7 +260,7 @@ class DecodedTransfer:
     frame_count: int
     service: bool
     dest_node: Optional[int]
-    values: dict = field(repr=False)  # the message as plain Python (see to_python)
+    values: dict = field(repr=False, hash=False)  # the message as plain Python (see to_python)
     message: Any = field(repr=False, compare=False)  # the dronecan CompoundValue
 
     @property

@@ -153,7 +153,7 @@ class CanMirror:
                                  f"1 Hz fits under {self.MAX_BUS_LOAD:.0%} of {self.bitrate} bit/s")
             self.max_esc_rate_hz = float(top)
         rate = min(self.requested_esc_rate_hz, self.max_esc_rate_hz)
-        if rate != self.esc_rate_hz or motors == servos == 0:
+        if rate != self.esc_rate_hz:
             self.esc_rate_hz = rate
             self._esc_gate.set_rate(rate)
 
@@ -193,8 +193,10 @@ class CanMirror:
         return sent
 
     def tick(self, now_us: int) -> bool:
-        """Drain received frames (:meth:`poll`) and send NodeStatus if one is due (uptime in
-        whole simulated seconds). Returns True if NodeStatus was handed to the bus."""
+        """Drain received frames (:meth:`poll`) and send NodeStatus if one is due: uptime in
+        whole simulated seconds, health WARNING if ``health_warning`` is set or a bus error
+        happened since the last NodeStatus, mode OPERATIONAL, ``vendor_status_code``.
+        Returns True if NodeStatus was handed to the bus."""
         self.poll()
         if not self._status_gate.due(now_us):
             return False
