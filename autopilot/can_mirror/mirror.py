@@ -101,6 +101,7 @@ class CanMirror:
         self.vendor_status_code = 0       # NodeStatus vendor_specific_status_code (uint16)
         # counters
         self.frames_sent = 0
+        self.listeners: list = []          # fn(can.Message) for every frame sent or received (MAVCAN)
         self.transfers_sent: dict[str, int] = {}
         self.errors = 0
         self.last_error = ""
@@ -223,6 +224,8 @@ class CanMirror:
                             f"{type(exc).__name__}: {exc}")
                 return False          # the rest of this transfer is useless without this frame
             self.frames_sent += 1
+            for fn in self.listeners:
+                fn(msg)
         self.transfers_sent[name] = self.transfers_sent.get(name, 0) + 1
         return True
 
@@ -247,6 +250,8 @@ class CanMirror:
                 break
             n += 1
             self.frames_received += 1
+            for fn in self.listeners:
+                fn(msg)
             before = self._decoder.malformed
             self._decoder.feed(msg.arbitration_id, bytes(msg.data), extended=msg.is_extended_id,
                                timestamp=msg.timestamp, remote=msg.is_remote_frame,

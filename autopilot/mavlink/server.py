@@ -94,6 +94,7 @@ class MavlinkServer:
     now_us: int = 0
     wall_s: float = 0.0
     handler_errors: int = 0
+    current_msg: object = None        # the message being dispatched (who asked, for services)
 
     def add_link(self, transport: Transport) -> Link:
         link = Link(self, len(self.links), transport)
@@ -121,6 +122,7 @@ class MavlinkServer:
                 if not fns or not self.addressed_to_us(msg):
                     link.stats.ignored += 1
                     continue
+                self.current_msg = msg
                 for fn in fns:
                     try:
                         fn(link, msg)

@@ -49,6 +49,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--duration", type=float, default=None, metavar="S",
                    help="stop after S simulated seconds")
     r.add_argument("--log", metavar="FILE", help="CSV flight log: truth, estimate and estimation error at 10 Hz")
+    r.add_argument("--can", metavar="SPEC",
+                   help="mirror motor commands as DroneCAN on a python-can bus: virtual:NAME (in-process), "
+                        "slcan-pty:[LINK] (a pseudo-terminal for other processes), socketcan:IFACE")
     r.add_argument("--tlog", metavar="FILE",
                    help="record every MAVLink packet sent and received (tlog, simulated-time stamps)")
     c = sub.add_parser("compare", help="one scenario under PID and under LQR: metrics table and PNG")
@@ -136,15 +139,34 @@ def main(argv: list[str] | None = None) -> int:
             t.close()
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    mirror = None
+    if args.can:
+        from autopilot.can_mirror.buses import CanBusError, open_bus
+        try:
+            bus = open_bus(args.can)
+        except CanBusError as exc:
+            for t in transports:
+                t.close()
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        mirror = vehicle.attach_can(bus)
+        where = getattr(bus, "device_path", None)
+        print(f"CAN: DroneCAN node {mirror.node_id} on {args.can}" + (f" ({where})" if where else "")
+              + f", RawCommand {mirror.esc_rate_hz:g} Hz, bus load {100 * mirror.bus_load():.1f} %",
+              file=sys.stderr, flush=True)
     pacer = Pacer(args.speedup)
-    server = attach_mavlink(vehicle, transports, pacer)
+    server = attach_mavlink(vehicle, transports, pacer, mirror)
     runner = Runner(vehicle, server, pacer, RunOptions(args.speedup, args.duration), stop_event=stop)
+    if mirror is not None:
+        runner.closers.append(mirror.close)
     try:
         _open_sinks(args, vehicle, server, runner)
     except OSError as exc:
         for close in runner.closers:
             close()
         server.close()
+        if mirror is not None:
+            mirror.close()
         print(f"error: cannot write {exc.filename}: {exc.strerror}", file=sys.stderr)
         return 2
     print(f"{args.plant}: sysid {server.sysid}, MAVLink on {', '.join(str(t.endpoint) for t in transports)}, "

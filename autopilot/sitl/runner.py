@@ -27,7 +27,7 @@ class RunOptions:
     duration_s: float | None = None        # stop after this much simulated time
 
 
-def attach_mavlink(vehicle, transports: list[Transport], pacer: Pacer) -> MavlinkServer:
+def attach_mavlink(vehicle, transports: list[Transport], pacer: Pacer, can_mirror=None) -> MavlinkServer:
     """Create the MAVLink server for a SimVehicle and schedule it at MAVLINK_HZ."""
     c = vehicle.copter
     server = MavlinkServer(sysid=int(c.params["SYSID_THISMAV"]), compid=1)
@@ -40,7 +40,11 @@ def attach_mavlink(vehicle, transports: list[Transport], pacer: Pacer) -> Mavlin
     server.add_service(HeartbeatService(server, c, mavlink2.MAV_TYPE_QUADROTOR, banner))
     server.add_service(ParamService(server, c, c.params))
     server.add_service(telemetry)
-    server.add_service(CommandService(server, c, telemetry))
+    commands = CommandService(server, c, telemetry)
+    server.add_service(commands)
+    if can_mirror is not None:
+        from autopilot.mavlink.services.can_forward import CanForwardService
+        server.add_service(CanForwardService(server, c, can_mirror, commands))
     server.add_service(MissionService(server, c))
     server.add_service(GuidedService(server, c))
     server.add_service(FtpRefusalService(server, c))
