@@ -36,11 +36,19 @@ def mission_items() -> list[mi.MissionItem]:
                            w.lat, w.lon, w.alt) for w in load_wpl(MISSION)]
 
 
-def one_run(seconds: float) -> tuple[float, int]:
+def one_run(seconds: float, can_mirror: bool = False) -> tuple[float, int]:
     sink = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sink.bind(("127.0.0.1", 0))
     port = sink.getsockname()[1]
     v = SimVehicle(seed=7)
+    listener = None
+    if can_mirror:
+        import can
+
+        from autopilot.can_mirror.buses import open_bus
+        channel = f"bench-{time.monotonic_ns()}"
+        v.attach_can(open_bus(f"virtual:{channel}"))
+        listener = can.Bus(interface="virtual", channel=channel)
     server = attach_mavlink(v, [open_transport(f"udpout:127.0.0.1:{port}")], Pacer(0))
     c = v.copter
     c.set_mission(mission_items())
@@ -59,9 +67,14 @@ def one_run(seconds: float) -> tuple[float, int]:
                 received += len(sink.recv(65535))
             except BlockingIOError:
                 break
+        while listener is not None and listener.recv(timeout=0) is not None:
+            pass
     wall = time.perf_counter() - t0
     server.close()
     sink.close()
+    if listener is not None:
+        listener.shutdown()
+        v.can_mirror.close()
     return seconds / wall, received
 
 
@@ -79,12 +92,14 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=60.0)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--peer", metavar="PYTHON", help="interpreter with rotorpy installed")
+    ap.add_argument("--can", action="store_true", help="also mirror the motors as DroneCAN (400 Hz, virtual bus)")
     a = ap.parse_args()
     rtfs = []
     for _ in range(a.repeat):
-        rtf, nbytes = one_run(a.seconds)
+        rtf, nbytes = one_run(a.seconds, a.can)
         rtfs.append(rtf)
     print(f"mavsitl quadcopter physics_hz=1200 control_hz=400 sim_s={a.seconds:g} AUTO box mission, "
+          f"{'DroneCAN mirror 400 Hz, ' if a.can else ''}"
           f"telemetry {nbytes / a.seconds / 1000:.1f} kB/s to loopback: rtf_median={statistics.median(rtfs):.1f} "
           f"rtf_min={min(rtfs):.1f} rtf_max={max(rtfs):.1f}")
     if a.peer:
