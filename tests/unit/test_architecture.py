@@ -43,7 +43,13 @@ def test_autopilot_core_imports_no_plants_pymavlink_or_can():
         if rel.startswith(EDGE_PACKAGES):
             continue
         for mod in imports_of(full):
-            assert not mod.startswith(("plants", "pymavlink", "can", "socket")), f"{rel} imports {mod}"
+            assert not mod.startswith(("plants", "pymavlink", "can", "dronecan", "socket")), f"{rel} imports {mod}"
+
+
+def test_the_can_mirror_imports_no_plants_pymavlink_or_sockets():
+    for rel, full in py_files("autopilot/can_mirror"):
+        for mod in imports_of(full):
+            assert not mod.startswith(("plants", "pymavlink", "socket")), f"{rel} imports {mod}"
 
 
 def test_parameter_names_are_unique_and_fit_mavlink():

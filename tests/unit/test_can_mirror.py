@@ -1,7 +1,6 @@
 """CanMirror on python-can virtual buses (loopback only, one channel name per test)."""
 from __future__ import annotations
 
-import ast
 import os
 import uuid
 
@@ -203,24 +202,3 @@ def test_constructor_needs_no_network_and_validates():
         CanMirror(FailingBus(OSError()), node_id=200)
 
 
-def _imports(path):
-    tree = ast.parse(open(path, encoding="utf-8").read())
-    mods = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            mods |= {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom) and node.module:
-            mods.add(node.module)
-    return mods
-
-
-def test_only_the_can_mirror_imports_python_can_and_dronecan():
-    edge = ("autopilot/sitl/", "autopilot/mavlink/", "autopilot/analysis/", "autopilot/can_mirror/")
-    for dirpath, _dirs, files in os.walk(os.path.join(ROOT, "autopilot")):
-        for f in (f for f in files if f.endswith(".py")):
-            rel = os.path.relpath(os.path.join(dirpath, f), ROOT).replace(os.sep, "/")
-            mods = _imports(os.path.join(dirpath, f))
-            if rel.startswith("autopilot/can_mirror/"):
-                assert not any(m.startswith(("plants", "pymavlink", "socket")) for m in mods), rel
-            elif not rel.startswith(edge):
-                assert not any(m == "can" or m.startswith(("can.", "dronecan")) for m in mods), rel
