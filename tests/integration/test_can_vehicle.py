@@ -7,7 +7,7 @@ import itertools
 
 import can
 import pytest
-from support import Harness, m
+from support import Harness
 
 from autopilot.can_mirror.buses import open_bus
 from autopilot.can_mirror.encoding import TransferDecoder, esc_raw_from_thrust
