@@ -104,9 +104,7 @@ class UdpOut(Transport):
     def send(self, data: bytes) -> None:
         try:
             self.sock.send(data)
-        except (BlockingIOError, ConnectionRefusedError):
-            self.send_errors += 1
-        except OSError:
+        except OSError:                 # nobody listening (ICMP refused) or a full buffer: drop
             self.send_errors += 1
 
     def close(self) -> None:
@@ -129,9 +127,7 @@ class UdpIn(Transport):
         while True:
             try:
                 data, addr = self.sock.recvfrom(65535)
-            except (BlockingIOError, ConnectionRefusedError):
-                break
-            except OSError:
+            except OSError:             # BlockingIOError: nothing more waiting
                 break
             self._peers[addr] = now_s
             out.append(Datagram(data, addr))
