@@ -11,8 +11,8 @@ from autopilot.analysis.metrics import step_metrics
 from autopilot.copter_params import LQR_Q_NAMES
 
 # Largest tick-to-tick motor-output change (thrust fraction) in the 0.2 s after a switch.
-# Measured (seed 7, hover): PID->LQR 0.020 and 0.016, LQR->PID 0.026 and 0.029, against 0.016
-# to 0.042 between ticks in the second before a switch (sensor noise through the loops).
+# Measured by bench/step_responses.py (seed 7, hover): PID->LQR 0.011-0.014, LQR->PID
+# 0.020-0.024, against 0.014-0.026 between ticks before a switch (sensor noise).
 SWITCH_STEP_BOUND = 0.04
 
 
