@@ -48,12 +48,13 @@ def main() -> None:
     c.set_rc([1595, 1500, 1500, 1500], v.sched.time_us)
     t, y = record(v, lambda: quat_to_euler(v.x[6:10])[0], 1.5)
     show("roll 0.0995 rad (ALT_HOLD)", t, y, y[0], target)
-    for dist in (5.0, 20.0):
-        v, c = hover()
-        p, n0 = c.est.pos_ned_m, v.x[0]
-        c.guided_position(p[0] + dist, p[1], p[2])
-        t, y = record(v, lambda: v.x[0], 12)
-        show(f"GUIDED position {dist:g} m", t, y, n0, n0 + dist)
+    for ctrl, law in ((0, "PID"), (1, "LQR")):
+        for dist in (5.0, 20.0):
+            v, c = hover(ctrl=ctrl)
+            p, n0 = c.est.pos_ned_m, v.x[0]
+            c.guided_position(p[0] + dist, p[1], p[2])
+            t, y = record(v, lambda: v.x[0], 12)
+            show(f"{law} GUIDED position {dist:g} m", t, y, n0, n0 + dist)
     v, c = hover()
     p, a0 = c.est.pos_ned_m, -v.x[2]
     c.guided_position(p[0], p[1], p[2] - 5)
