@@ -20,7 +20,7 @@ MAX_VERT_ERR_M = 2.0
 GRAVITY = 9.80665
 
 # Weights in the order of the states then the integrators (Bryson's rule: 1 / acceptable error^2)
-# Tuned on 5 m and 20 m GUIDED steps (tests/integration/test_lqr.py): overshoot 3-4 % and 2 %.
+# Tuned on 5 m and 20 m GUIDED steps: overshoot 7.6 % and 0 % on truth (bench/step_responses.py).
 DEFAULT_Q = (1.0, 1.0, 4.0, 2.0, 2.0, 1.0, 10.0, 10.0, 25.0, 0.25, 0.25, 1.0, 0.2, 0.2, 0.5)
 DEFAULT_R = (10.0, 10.0, 10.0, 10.0)
 
