@@ -29,7 +29,8 @@ def test_mavcan_forwards_the_bus_over_the_gcs_udp_link():
     port = free_udp_port()
     veh = vehicle(port, "virtual:e2e-mavcan")
     try:
-        res = monitor(f"mavcan:udpin:127.0.0.1:{port}")
+        assert "CAN: DroneCAN node 10" in veh.stderr.readline()     # up before the monitor starts
+        res = monitor(f"mavcan:udpin:127.0.0.1:{port}", count=3)
     finally:
         stop(veh)
     assert res.returncode == 0, res.stdout + res.stderr
