@@ -274,7 +274,8 @@ def test_mission_upload_and_download_round_trip(h):
             got = floats[seq]
             assert got.command == sent.command and got.x == pytest.approx(sent.x * 1e-7, abs=4e-6)  # float32 degrees
     home = floats[0]
-    assert home.x == pytest.approx(h.c.home[0], abs=1e-6) if h.c.home else True
+    assert h.c.home is not None                      # set at the first position fix
+    assert home.x == pytest.approx(h.c.home[0], abs=4e-6)   # MISSION_ITEM carries float32 degrees
 
 
 @pytest.mark.parametrize("lat,lon,alt,result", [
