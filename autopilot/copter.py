@@ -6,8 +6,6 @@ COMMAND_ACK and the text (if any) as a STATUSTEXT."""
 from __future__ import annotations
 
 import math
-from collections import deque
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -20,15 +18,13 @@ from autopilot.control.pid import PidGains
 from autopilot.control.position import PositionController, PositionGains
 from autopilot.copter_params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
 from autopilot.estimation import Estimate, Estimator
-from autopilot.frames import geodetic_to_ne, ned_to_geodetic, wrap_pi
-from autopilot.hal import BaroSample, BatterySample, GpsSample, ImuSample, MagSample
+from autopilot.frames import geodetic_to_ne, wrap_pi
+from autopilot.hal import BaroSample, GpsSample, ImuSample, MagSample
 from autopilot.mixer import ROLL_PITCH_SCALE, YAW_SCALE, Mixer
 from autopilot.params import ParamError, ParamStore
+from autopilot.stack import (ACCEPTED, CRITICAL, DENIED, FAILED, INFO, LANDING, NOTICE, ON_GROUND,
+                             TAKEOFF, IN_AIR, FlightStack)
 
-# MAV_RESULT
-ACCEPTED, DENIED, UNSUPPORTED, FAILED = 0, 2, 3, 4
-# MAV_SEVERITY
-EMERGENCY, ALERT, CRITICAL, ERROR, WARNING, NOTICE, INFO, DEBUG = range(8)
 LAND_DETECT_S = 1.0
 GRAVITY = 9.80665
 NAV_DIVIDER = 4
@@ -36,28 +32,22 @@ GUIDED_DIRECT_M = 3.0   # a GUIDED position target this close to the last one is
 LEG_SPEED_GAIN = 2.0    # 1/s, leg speed error to acceleration
 
 
-@dataclass(frozen=True)
-class Event:
-    """Something the GCS should hear about: STATUSTEXT, MISSION_ITEM_REACHED, MISSION_CURRENT."""
-    kind: str
-    severity: int = INFO
-    text: str = ""
-    seq: int = -1
-
-
-class Copter:
+class Copter(FlightStack):
     """One multicopter autopilot. Feed samples, call `update` at the control rate."""
+
+    MODES = md.MODES
+    ROLES = {"AUTO": md.AUTO, "GUIDED": md.GUIDED, "LOITER": md.LOITER, "RTL": md.RTL, "LAND": md.LAND}
+    INITIAL_MODE = md.STABILIZE
+    VEHICLE_NAME = "copter"
 
     def __init__(self, params: ParamStore, layout: RotorLayout, estimator: Estimator,
                  control_rate_hz: int = 400, lqr=None) -> None:
-        self.params = params
+        super().__init__(params, control_rate_hz)
         self.lqr = lqr                  # HoverLqr or None (then CTRL_TYPE 1 is refused)
-        self.law = "pid"                # the law that produced the last outputs
         self._vel_ref = [0.0, 0.0, 0.0]
         self._acc_ref = (0.0, 0.0)
         self.layout = layout
         self.estimator = estimator
-        self.dt = 1.0 / control_rate_hz
         self.mixer = Mixer(layout)
         self.att = AttitudeController(self._attitude_gains())
         self.pos = PositionController(self._position_gains())
@@ -67,24 +57,12 @@ class Copter:
         params.subscribe("MOT_THST_HOVER", lambda n, v: self.pos.set_gains(self._position_gains()))
         params.subscribe("CTRL_TYPE", self._on_ctrl_type)
         params.subscribe("LQR_", self._on_lqr_param)
-        self.now_us = 0
         self.est: Estimate = estimator.estimate()
-        self.events: deque[Event] = deque(maxlen=200)
-        self.armed = False
-        self.landed = True
-        self.home: tuple[float, float, float] | None = None
-        self.mode: md.Mode = md.Stabilize()
         self.auto = md.AutoController()
         self.rtl = md.RtlController()
-        self.mission_items: list[mi.MissionItem] = []
-        self.mission_current = 0
         self.outputs = [0.0] * len(layout.rotors)
-        self.throttle_out = 0.0
         # targets
-        self.roll_t = self.pitch_t = 0.0
-        self.yaw_t = 0.0
         self.yaw_rate_ff = 0.0
-        self.pos_target_ned = [0.0, 0.0, 0.0]
         self._z_mode = "idle"
         self._throttle_cmd = 0.0
         self._vd_target = 0.0
@@ -103,16 +81,6 @@ class Copter:
         self._landed_timer = 0.0
         self._nav_count = 0
         self._lqr_bulk = False
-        # inputs
-        self.rc = [1500, 1500, 1000, 1500]
-        self.rc_us: int | None = None
-        self.gcs_lost = False
-        self.last_gps: GpsSample | None = None
-        self.last_imu: ImuSample | None = None
-        self.last_baro: BaroSample | None = None
-        self.last_mag: MagSample | None = None
-        self.battery = BatterySample(0, 12.6, 0.0)
-        self.consumed_mah = 0.0
 
     # -- parameters -> gains ------------------------------------------------------------------
     def _attitude_gains(self) -> AttitudeGains:
@@ -156,54 +124,7 @@ class Copter:
         self.last_mag = s
         self.estimator.mag(s)
 
-    def feed_battery(self, s: BatterySample, dt_s: float) -> None:
-        self.battery = s
-        self.consumed_mah += s.current_a * dt_s / 3.6
-
-    def set_rc(self, channels: list[int], now_us: int) -> None:
-        """RC_CHANNELS_OVERRIDE / MANUAL_CONTROL: PWM for roll, pitch, throttle, yaw."""
-        for i, v in enumerate(channels[:4]):
-            if 800 <= v <= 2200:
-                self.rc[i] = int(v)
-        self.rc_us = now_us
-
-    def rc_fresh(self) -> bool:
-        if self.rc_us is None:
-            return False
-        t = self.params["RC_OVERRIDE_TIME"]
-        return t < 0 or (self.now_us - self.rc_us) <= t * 1e6
-
-    # -- events ------------------------------------------------------------------------------
-    def say(self, severity: int, text: str) -> None:
-        self.events.append(Event("statustext", severity, text[:50]))
-
-    def set_mission_current(self, seq: int) -> None:
-        if seq != self.mission_current:
-            self.mission_current = seq
-            self.events.append(Event("mission_current", seq=seq))
-
-    def mission_item_reached(self, seq: int) -> None:
-        self.events.append(Event("mission_reached", seq=seq))
-        self.say(INFO, f"Reached command #{seq}")
-
     # -- geometry helpers ----------------------------------------------------------------------
-    def home_ned(self) -> tuple[float, float, float]:
-        o = self.est.origin
-        if self.home is None or o is None:
-            return (0.0, 0.0, 0.0)
-        n, e = geodetic_to_ne(o[0], o[1], self.home[0], self.home[1])
-        return (n, e, o[2] - self.home[2])
-
-    def alt_above_home_m(self) -> float:
-        return self.home_ned()[2] - self.est.pos_ned_m[2]
-
-    def position_geodetic(self) -> tuple[float, float, float] | None:
-        o = self.est.origin
-        if o is None:
-            return None
-        p = self.est.pos_ned_m
-        return ned_to_geodetic(o[0], o[1], o[2], p[0], p[1], p[2])
-
     def item_target_ned(self, item: mi.MissionItem, keep_alt: bool = False) -> tuple[float, float, float]:
         o = self.est.origin
         cur = self.est.pos_ned_m
@@ -223,15 +144,10 @@ class Copter:
 
     # -- arming ------------------------------------------------------------------------------
     def prearm_failure(self) -> str | None:
-        """The first reason arming must be refused, or None."""
+        why = super().prearm_failure()
+        if why:
+            return why
         e = self.est
-        if not e.attitude_ok:
-            return "PreArm: AHRS not healthy"
-        if self.mode.needs_position or self.mode.number == md.AUTO:
-            if self.last_gps is None or self.last_gps.fix_type < 3:
-                return "PreArm: Need 3D Fix"
-            if not e.position_ok:
-                return "PreArm: Need Position Estimate"
         if abs(e.euler_rad[0]) > math.radians(25) or abs(e.euler_rad[1]) > math.radians(25):
             return "PreArm: Leaning"
         if self.battery.voltage_v < self.params["BATT_ARM_VOLT"]:
@@ -240,65 +156,22 @@ class Copter:
             return "Arm: Throttle too high"
         return None
 
-    def arm(self, force: bool = False) -> tuple[int, str | None]:
-        if self.armed:
-            return ACCEPTED, None
-        if not self.mode.armable and not force:
-            return FAILED, f"Arm: Mode {self.mode.name} not armable"
-        if not force and self.params["ARMING_CHECK"] != 0:
-            why = self.prearm_failure()
-            if why:
-                return FAILED, why
-        self.armed = True
+    def on_armed(self) -> None:
         self.landed = True
         self._landed_timer = 0.0
-        if self.est.origin is not None:
-            self.home = self.position_geodetic()
         self.yaw_t = self.est.euler_rad[2]
         self.hold_current_position()
         self.att.reset()
         self.pos.reset_xy()
         self.pos.reset_z()
-        self.say(INFO, "Arming motors")
-        return ACCEPTED, None
 
-    def disarm(self, force: bool = False, reason: str = "") -> tuple[int, str | None]:
-        if not self.armed:
-            return ACCEPTED, None
-        if not self.landed and not force:
-            return FAILED, "Disarm: vehicle is flying (use force)"
-        self.armed = False
+    def on_disarmed(self) -> None:
         self.landed = True
         self._takeoff_alt_d = None
         self._landing = False
-        self.auto.started = False
-        self.say(INFO, "Disarming motors" + (f": {reason}" if reason else ""))
-        return ACCEPTED, None
 
-    # -- modes -------------------------------------------------------------------------------
-    def set_mode(self, number: int) -> tuple[int, str | None]:
-        cls = md.MODES.get(int(number))
-        if cls is None:
-            return UNSUPPORTED, f"Mode {number} not supported"
-        if cls.number == self.mode.number:
-            return ACCEPTED, None
-        new = cls()
-        if new.needs_position and not self.est.position_ok:
-            return FAILED, f"Mode change failed: {new.name} requires position"
-        if new.pilot_mode and not self.landed and not self.rc_fresh():
-            return FAILED, f"Mode change failed: {new.name} requires RC"
-        old = self.mode
-        self.mode = new
-        try:
-            new.enter(self)
-        except md.ModeRefused as exc:
-            self.mode = old
-            return FAILED, str(exc)
+    def on_mode_changed(self, old: md.Mode, new: md.Mode) -> None:
         self._landing = self._landing and new.number == md.LAND
-        return ACCEPTED, None
-
-    def mode_name(self) -> str:
-        return self.mode.name
 
     # -- commands ----------------------------------------------------------------------------
     def takeoff(self, alt_m: float) -> tuple[int, str | None]:
@@ -313,53 +186,12 @@ class Copter:
         self.takeoff_start(alt_m)
         return ACCEPTED, None
 
-    def mission_start(self) -> tuple[int, str | None]:
-        if not self.mission_items[1:]:
-            return FAILED, "Mission start: no mission"
-        if not self.armed:
-            return FAILED, "Mission start: vehicle not armed"
-        if self.mode.number != md.AUTO:
-            res, text = self.set_mode(md.AUTO)
-            if res != ACCEPTED:
-                return res, text
-        if self.auto.started and not self.auto.done:
-            return ACCEPTED, None           # already flying it (entering AUTO in the air starts it)
-        if self.mission_current < 1 or self.auto.done:
-            self.set_mission_current(1)
-        self.auto.start(self)
-        return ACCEPTED, None
-
     def set_speed_override(self, speed_mps: float) -> tuple[int, str | None]:
         if not math.isfinite(speed_mps) or not 0.2 <= speed_mps <= 20.0:
             return DENIED, "Change speed: 0.2..20 m/s"
         self.speed_override_mps = speed_mps
         self.say(INFO, f"Speed set to {speed_mps:.1f} m/s")
         return ACCEPTED, None
-
-    def set_home(self, lat: float, lon: float, alt: float) -> tuple[int, str | None]:
-        if not (math.isfinite(lat) and math.isfinite(lon) and math.isfinite(alt)) \
-                or abs(lat) > 90 or abs(lon) > 180 or (lat == 0 and lon == 0):
-            return DENIED, "Set home: invalid location"
-        if self.est.origin is not None:
-            n, e = geodetic_to_ne(self.est.origin[0], self.est.origin[1], lat, lon)
-            if math.hypot(n, e) > 50000.0:
-                return DENIED, "Set home: more than 50 km from origin"
-        self.home = (lat, lon, alt)
-        self.say(INFO, "Home set")
-        return ACCEPTED, None
-
-    def set_home_current(self) -> tuple[int, str | None]:
-        p = self.position_geodetic()
-        if p is None:
-            return FAILED, "Set home: no position"
-        self.home = p
-        return ACCEPTED, None
-
-    def set_home_from_item(self, item: mi.MissionItem) -> None:
-        if item.param1 == 1 or not item.has_position:
-            self.set_home_current()
-        else:
-            self.set_home(item.lat_deg, item.lon_deg, item.alt_m)
 
     def guided_position(self, n: float, e: float, d: float, yaw: float | None = None,
                         vel_ff_ned: tuple[float, float, float] | None = None) -> tuple[int, str | None]:
@@ -399,22 +231,6 @@ class Copter:
             return FAILED, "Guided velocity: take off first"
         self.guided_velocity = (vn, ve, vd)
         self.guided_velocity_us = self.now_us
-        return ACCEPTED, None
-
-    def set_mission(self, items: list[mi.MissionItem]) -> None:
-        """Replace the stored mission (already validated). Item 0 is home."""
-        self.mission_items = list(items)
-        if self.mission_current >= len(items):
-            self.mission_current = 0
-        self.auto.done = False
-
-    def set_current_item(self, seq: int) -> tuple[int, str | None]:
-        if not 0 <= seq < len(self.mission_items):
-            return DENIED, f"Set current: no item {seq}"
-        if self.mode.number == md.AUTO and self.auto.started:
-            self.auto.begin(self, max(seq, 1))
-        else:
-            self.set_mission_current(seq)
         return ACCEPTED, None
 
     # -- target helpers used by modes ---------------------------------------------------------
@@ -562,6 +378,12 @@ class Copter:
             return 0.0
         end, p = self._leg[1], self.est.pos_ned_m
         return math.sqrt((end[0] - p[0]) ** 2 + (end[1] - p[1]) ** 2 + (end[2] - p[2]) ** 2)
+
+    def nav_output(self) -> tuple[float, float, float, float, float, float]:
+        out = super().nav_output()
+        if self._leg is not None:
+            out = (*out[:4], self.distance_to_leg_end(), out[5])
+        return out
 
     def fly_leg(self, dt_s: float) -> bool:
         """Move the target along the current leg and fly to it; True once the target is at
@@ -888,12 +710,12 @@ class Copter:
     def landed_state(self) -> int:
         """MAV_LANDED_STATE: 1 on ground, 2 in air, 3 taking off, 4 landing."""
         if self.landed:
-            return 1
+            return ON_GROUND
         if self._takeoff_alt_d is not None:
-            return 3
+            return TAKEOFF
         if self._landing:
-            return 4
-        return 2
+            return LANDING
+        return IN_AIR
 
 
 def _stopping_distance(v: float, a: float, a_max: float, jerk: float) -> float:

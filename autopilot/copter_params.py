@@ -4,11 +4,10 @@ and parameter files carry over; gains were tuned for the seed 002 airframe (docs
 from __future__ import annotations
 
 from autopilot.params import ParamSpec, pid_specs
+from autopilot.stack import gcs_params, identity_params
 
 COPTER_PARAMS: list[ParamSpec] = [
-    ParamSpec("SYSID_THISMAV", 1, 1, 255, "", "MAVLink system id of this vehicle", integer=True),
-    ParamSpec("SYSID_MYGCS", 255, 1, 255, "", "system id of the ground station", integer=True),
-    ParamSpec("CTRL_TYPE", 0, 0, 1, "", "control law: 0 cascaded PID, 1 LQR", integer=True),
+    *identity_params(),
     # rate loop: rad/s error -> normalised torque (1 = full differential thrust)
     *pid_specs("ATC_RAT_RLL_", 1.5, 0.5, 0.03, 0.5, fltt=20.0, fltd=20.0, p_max=10.0),
     *pid_specs("ATC_RAT_PIT_", 1.5, 0.5, 0.03, 0.5, fltt=20.0, fltd=20.0, p_max=10.0),
@@ -50,11 +49,7 @@ COPTER_PARAMS: list[ParamSpec] = [
     ParamSpec("LAND_SPEED_HIGH", 0, 0, 500, "cm/s", "descent rate above LAND_ALT_LOW, 0 = WPNAV_SPEED_DN"),
     ParamSpec("LAND_ALT_LOW", 1000, 100, 10000, "cm", "altitude where final descent starts"),
     ParamSpec("DISARM_DELAY", 10, 0, 127, "s", "auto-disarm when landed, 0 off", integer=True),
-    ParamSpec("ARMING_CHECK", 1, 0, 1, "", "1 run pre-arm checks, 0 skip them", integer=True),
-    ParamSpec("RC_OVERRIDE_TIME", 3.0, -1.0, 120.0, "s", "RC override timeout (sim s), -1 never"),
-    ParamSpec("FS_GCS_ENABLE", 0, 0, 2, "", "GCS heartbeat loss: 0 off, 1 RTL, 2 LAND", integer=True),
-    ParamSpec("FS_GCS_TIMEOUT", 5, 2, 120, "s", "GCS heartbeat timeout (wall s)"),
-    ParamSpec("BATT_CAPACITY", 5000, 100, 100000, "mAh", "battery capacity"),
+    *gcs_params(),
     ParamSpec("BATT_ARM_VOLT", 10.5, 0.0, 60.0, "V", "minimum voltage to arm"),
 ]
 

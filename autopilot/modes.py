@@ -5,30 +5,12 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from autopilot import mission as mi
+from autopilot.stack import Mode, ModeRefused  # noqa: F401  (re-exported for the modes below)
 
 if TYPE_CHECKING:
     from autopilot.copter import Copter
 
 STABILIZE, ALT_HOLD, AUTO, GUIDED, LOITER, RTL, LAND = 0, 2, 3, 4, 5, 6, 9
-
-
-class ModeRefused(Exception):
-    """Entering a mode is not possible now; the message is sent to the GCS."""
-
-
-class Mode:
-    number = -1
-    name = "?"
-    needs_position = False
-    pilot_mode = False     # flies on RC sticks
-    armable = True
-    guided_flag = False    # MAV_MODE_FLAG_GUIDED_ENABLED in HEARTBEAT.base_mode
-
-    def enter(self, c: Copter) -> None:
-        """Raise ModeRefused to stay in the old mode."""
-
-    def run(self, c: Copter, dt_s: float) -> None:
-        raise NotImplementedError
 
 
 class Stabilize(Mode):
