@@ -12,7 +12,7 @@ from autopilot import modes as md
 from autopilot.mavlink.transport import MemoryTransport
 from autopilot.sitl.pacer import Pacer
 from autopilot.sitl.runner import attach_mavlink
-from autopilot.sitl.vehicle import SimVehicle
+from autopilot.sitl.vehicles import vehicle_class
 
 m = mavlink2
 
@@ -78,11 +78,12 @@ class MemoryGcs:
 
 
 class Harness:
-    """SimVehicle + MAVLink server on a MemoryTransport + MemoryGcs."""
+    """A registered vehicle (default the quadcopter) + MAVLink server on a MemoryTransport +
+    MemoryGcs. `c` is the vehicle's flight stack."""
 
-    def __init__(self, seed: int = 1, **kw) -> None:
-        self.v = SimVehicle(seed=seed, **kw)
-        self.c = self.v.copter
+    def __init__(self, seed: int = 1, plant: str = "quadcopter", **kw) -> None:
+        self.v = vehicle_class(plant)(seed=seed, **kw)
+        self.c = self.v.stack
         self.transport = MemoryTransport()
         self.server = attach_mavlink(self.v, [self.transport], FakeClock(self.v))
         self.gcs = MemoryGcs(self.transport)

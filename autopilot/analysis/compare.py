@@ -6,6 +6,7 @@ motor at a limit; "ss_err" the mean error over the last second."""
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass, field
 
 from autopilot import modes as md
@@ -168,3 +169,22 @@ def compare(scenario: str, seed: int = 3) -> list[tuple[Run, dict]]:
         run = run_scenario(scenario, ctrl, law, seed)
         results.append((run, {} if run.note else metrics(run, scenario)))
     return results
+
+
+DEFAULT_SCENARIO = "step-xyz"
+
+
+def run(scenario: str, seed: int, png_prefix: str) -> int:
+    """The `python -m autopilot compare --plant quadcopter` entry: table to stdout, PNG per scenario."""
+    names = SCENARIOS if scenario == "all" else (scenario,)
+    for n in names:
+        if n not in SCENARIOS:
+            print(f"error: unknown scenario {n!r}; choose from {', '.join(SCENARIOS)} or all", file=sys.stderr)
+            return 2
+    for n in names:
+        res = compare(n, seed)
+        print(table(n, res))
+        path = f"{png_prefix}-{n}.png"
+        plot(n, res, path)
+        print(f"wrote {path}\n")
+    return 0

@@ -1,5 +1,6 @@
-"""Telemetry message builders for a multirotor vehicle: each reads the flight stack's
-estimate and outputs (never truth) and returns a pymavlink message, or None if not ready."""
+"""Telemetry message builders for any FlightStack: each reads the stack's estimate and
+outputs (never truth) and returns a pymavlink message, or None if not ready. A vehicle whose
+telemetry differs subclasses VehicleMessages and overrides the builders it needs."""
 from __future__ import annotations
 
 import math
@@ -31,7 +32,7 @@ def _hdg_cdeg(yaw: float) -> int:
     return int(round(math.degrees(yaw) * 100)) % 36000
 
 
-class CopterMessages:
+class VehicleMessages:
     """Builders bound to one vehicle; `builders()` is what TelemetryService streams."""
 
     def __init__(self, vehicle, server, battery_capacity_mah_param: str = "BATT_CAPACITY") -> None:
@@ -95,25 +96,20 @@ class CopterMessages:
         total = max(len(v.mission_items) - 1, 0)
         if total == 0:
             state = m.MISSION_STATE_NO_MISSION
-        elif v.mode.number == 3 and v.auto.started and not v.auto.done:
+        elif v.in_auto() and v.auto.started and not v.auto.done:
             state = m.MISSION_STATE_ACTIVE
         elif v.auto.done:
             state = m.MISSION_STATE_COMPLETE
         else:
             state = m.MISSION_STATE_NOT_STARTED
         return m.MAVLink_mission_current_message(v.mission_current, total, state,
-                                                 1 if v.mode.number == 3 else 0)
+                                                 1 if v.in_auto() else 0)
 
     def nav_controller_output(self):
-        v = self.v
-        e = v.est
-        t = v.pos_target_ned
-        dn, de = t[0] - e.pos_ned_m[0], t[1] - e.pos_ned_m[1]
-        bearing = int(round(math.degrees(math.atan2(de, dn)))) if math.hypot(dn, de) > 0.1 else 0
-        wp_dist = int(min(v.distance_to_leg_end() if v._leg else math.hypot(dn, de), 65535))
+        roll, pitch, nav_bearing, target_bearing, dist, alt_err = self.v.nav_output()
         return m.MAVLink_nav_controller_output_message(
-            math.degrees(v.roll_t), math.degrees(v.pitch_t), int(math.degrees(v.yaw_t)) % 360,
-            bearing, wp_dist, e.pos_ned_m[2] - t[2], 0.0, 0.0)
+            roll, pitch, int(nav_bearing) % 360, int(round(target_bearing)), int(min(dist, 65535)),
+            alt_err, 0.0, 0.0)
 
     def extended_sys_state(self):
         return m.MAVLink_extended_sys_state_message(m.MAV_VTOL_STATE_UNDEFINED, self.v.landed_state)
@@ -135,8 +131,7 @@ class CopterMessages:
                                                  int(round(b.temperature_c * 100)))
 
     def servo_output_raw(self):
-        pwm = [int(round(1000 + 1000 * min(max(o, 0.0), 1.0))) for o in self.v.outputs]
-        pwm = (pwm + [0] * 16)[:16]
+        pwm = (self.v.servo_pwm() + [0] * 16)[:16]
         return m.MAVLink_servo_output_raw_message((self.server.now_us) & 0xFFFFFFFF, 0, *pwm)
 
     def rc_channels(self):
@@ -174,7 +169,7 @@ class CopterMessages:
         gs = math.hypot(e.vel_ned_mps[0], e.vel_ned_mps[1])
         pos = v.position_geodetic()
         hdg = int(math.degrees(e.euler_rad[2])) % 360
-        return m.MAVLink_vfr_hud_message(gs, gs, hdg, int(round(100 * min(max(v.throttle_out, 0.0), 1.0))),
+        return m.MAVLink_vfr_hud_message(v.airspeed_mps(), gs, hdg, int(round(100 * min(max(v.throttle_out, 0.0), 1.0))),
                                          pos[2] if pos else 0.0, -e.vel_ned_mps[2])
 
     def battery_status(self):

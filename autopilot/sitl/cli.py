@@ -7,8 +7,7 @@ import sys
 
 from autopilot.mavlink.transport import TransportError, open_transport
 from autopilot.params import ParamError
-
-PLANTS = ("quadcopter",)
+from autopilot.sitl.vehicles import PLANTS
 
 
 def _home(text: str) -> tuple[float, float, float, float]:
@@ -32,7 +31,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m autopilot", description=__doc__)
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run a vehicle serving MAVLink")
-    r.add_argument("--plant", choices=PLANTS, default="quadcopter")
+    r.add_argument("--plant", choices=tuple(PLANTS), default="quadcopter",
+                   help="; ".join(f"{k}: {e.summary}" for k, e in PLANTS.items()))
     r.add_argument("--mavlink", action="append", metavar="URL",
                    help="MAVLink endpoint, pymavlink notation (repeatable); default udpout:127.0.0.1:14550")
     r.add_argument("--speedup", type=float, default=1.0, help="1 real time, >1 faster, 0 as fast as possible")
@@ -54,10 +54,11 @@ def build_parser() -> argparse.ArgumentParser:
                         "slcan-pty:[LINK] (a pseudo-terminal for other processes), socketcan:IFACE")
     r.add_argument("--tlog", metavar="FILE",
                    help="record every MAVLink packet sent and received (tlog, simulated-time stamps)")
-    c = sub.add_parser("compare", help="one scenario under PID and under LQR: metrics table and PNG")
-    c.add_argument("--plant", choices=PLANTS, default="quadcopter")
-    c.add_argument("--scenario", default="step-xyz",
-                   help="step-xyz (0.4 m in x, y and z at once), attitude (0.1 rad roll), altitude-ramp, or all")
+    c = sub.add_parser("compare", help="re-run a vehicle's seed study: metrics table and PNGs")
+    c.add_argument("--plant", choices=tuple(PLANTS), default="quadcopter")
+    c.add_argument("--scenario", default=None,
+                   help="a scenario of the plant's study, or all (quadcopter: step-xyz = 0.4 m in x, y and z "
+                        "at once, attitude = 0.1 rad roll, altitude-ramp); default: the study's own")
     c.add_argument("--seed", type=int, default=3)
     c.add_argument("--png", metavar="PREFIX", default="compare",
                    help="write PREFIX-SCENARIO.png (default compare-SCENARIO.png)")
@@ -65,19 +66,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _compare(args) -> int:
-    from autopilot.analysis.compare import SCENARIOS, compare, plot, table
-    names = SCENARIOS if args.scenario == "all" else (args.scenario,)
-    for n in names:
-        if n not in SCENARIOS:
-            print(f"error: unknown scenario {n!r}; choose from {', '.join(SCENARIOS)} or all", file=sys.stderr)
-            return 2
-    for n in names:
-        res = compare(n, args.seed)
-        print(table(n, res))
-        path = f"{args.png}-{n}.png"
-        plot(n, res, path)
-        print(f"wrote {path}\n")
-    return 0
+    from autopilot.sitl.vehicles import study_module
+    study = study_module(args.plant)
+    return study.run(args.scenario or study.DEFAULT_SCENARIO, args.seed, args.png)
 
 
 def _open_sinks(args, vehicle, server, runner) -> None:
@@ -109,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from autopilot.sitl.pacer import Pacer
     from autopilot.sitl.runner import Runner, RunOptions, attach_mavlink
-    from autopilot.sitl.vehicle import SimVehicle
+    from autopilot.sitl.vehicles import vehicle_class
 
     extra = {}
     if args.sysid is not None:
@@ -117,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.controller is not None:
         extra["CTRL_TYPE"] = 1 if args.controller == "lqr" else 0
     try:
-        vehicle = SimVehicle(home=args.home, seed=args.seed, params_file=args.params)
+        vehicle = vehicle_class(args.plant)(home=args.home, seed=args.seed, params_file=args.params)
         if args.param_save:
             if os.path.exists(args.param_save):
                 vehicle.params.load_file(args.param_save)
@@ -140,6 +131,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     mirror = None
+    if args.can and not hasattr(vehicle, "attach_can"):
+        for t in transports:
+            t.close()
+        print(f"error: --can: the {args.plant} vehicle has no CAN mirror", file=sys.stderr)
+        return 2
     if args.can:
         from autopilot.can_mirror.buses import CanBusError, open_bus
         try:

@@ -4,9 +4,6 @@ from __future__ import annotations
 import threading
 from dataclasses import dataclass, field
 
-from pymavlink.dialects.v20 import ardupilotmega as mavlink2
-
-from autopilot.mavlink.messages import CopterMessages
 from autopilot.mavlink.server import MavlinkServer
 from autopilot.mavlink.services.commands import CommandService
 from autopilot.mavlink.services.guided import GuidedService
@@ -28,16 +25,13 @@ class RunOptions:
 
 
 def attach_mavlink(vehicle, transports: list[Transport], pacer: Pacer, can_mirror=None) -> MavlinkServer:
-    """Create the MAVLink server for a SimVehicle and schedule it at MAVLINK_HZ."""
-    c = vehicle.copter
+    """Create the MAVLink server for a registered vehicle and schedule it at MAVLINK_HZ."""
+    c = vehicle.stack
     server = MavlinkServer(sysid=int(c.params["SYSID_THISMAV"]), compid=1)
     for t in transports:
         server.add_link(t)
-    banner = ["ArduCopter V4.5.0 (mavsitl emulator)", f"Frame: {c.layout.name}",
-              f"Seed 002 quadcopter, sim seed {vehicle.seed}"]
-    msgs = CopterMessages(c, server)
-    telemetry = TelemetryService(server, c, msgs.builders())
-    server.add_service(HeartbeatService(server, c, mavlink2.MAV_TYPE_QUADROTOR, banner))
+    telemetry = TelemetryService(server, c, vehicle.messages(server).builders())
+    server.add_service(HeartbeatService(server, c, vehicle.MAV_TYPE, vehicle.banner()))
     server.add_service(ParamService(server, c, c.params))
     server.add_service(telemetry)
     commands = CommandService(server, c, telemetry)

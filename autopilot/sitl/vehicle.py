@@ -59,6 +59,8 @@ class EstimationErrorLog:
 class SimVehicle:
     """A quadcopter SITL in one process: call `run_for(seconds)` or attach a MAVLink server."""
 
+    MAV_TYPE = 2            # MAV_TYPE_QUADROTOR
+
     def __init__(self, home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
                  seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
         self.home = home
@@ -95,6 +97,19 @@ class SimVehicle:
         s.add("control", CONTROL_HZ, self._control)
         s.add("slow", SLOW_HZ, self._slow)
         s.add("physics", PHYSICS_HZ, self._physics)
+
+    @property
+    def stack(self) -> Copter:
+        """The flight stack the MAVLink services talk to."""
+        return self.copter
+
+    def banner(self) -> list[str]:
+        return ["ArduCopter V4.5.0 (mavsitl emulator)", f"Frame: {self.copter.layout.name}",
+                f"Seed 002 quadcopter, sim seed {self.seed}"]
+
+    def messages(self, server):
+        from autopilot.mavlink.messages import VehicleMessages
+        return VehicleMessages(self.copter, server)
 
     def _build_lqr(self):
         """The hover LQR, designed from this plant's own trim and linearisation."""
@@ -194,6 +209,11 @@ class SimVehicle:
     # -- truth vs estimate -------------------------------------------------------------------
     def truth_geodetic(self) -> tuple[float, float, float]:
         return ned_to_geodetic(self.home[0], self.home[1], self.home[2], self.x[0], self.x[1], self.x[2])
+
+    def truth_pose(self) -> tuple[float, float, float, float, float, float]:
+        """Truth for logs: (north m, east m, up m) from home and (roll, pitch, yaw) rad."""
+        x = self.x
+        return (x[0], x[1], -x[2], *quat_to_euler(x[6:10]))
 
     def estimation_error(self) -> tuple[float, float, float] | None:
         """(horizontal m, vertical m, attitude rad) of the estimate against truth."""

@@ -21,9 +21,9 @@ class CommandService(Service):
             m.MAV_CMD_COMPONENT_ARM_DISARM: self._arm_disarm,
             m.MAV_CMD_DO_SET_MODE: self._do_set_mode,
             m.MAV_CMD_NAV_TAKEOFF: self._takeoff,
-            m.MAV_CMD_NAV_LAND: lambda link, p, is_int: self.vehicle.set_mode(9),
-            m.MAV_CMD_NAV_RETURN_TO_LAUNCH: lambda link, p, is_int: self.vehicle.set_mode(6),
-            m.MAV_CMD_NAV_LOITER_UNLIM: lambda link, p, is_int: self.vehicle.set_mode(5),
+            m.MAV_CMD_NAV_LAND: lambda link, p, is_int: self.vehicle.set_role("LAND"),
+            m.MAV_CMD_NAV_RETURN_TO_LAUNCH: lambda link, p, is_int: self.vehicle.set_role("RTL"),
+            m.MAV_CMD_NAV_LOITER_UNLIM: lambda link, p, is_int: self.vehicle.set_role("LOITER"),
             m.MAV_CMD_MISSION_START: lambda link, p, is_int: self.vehicle.mission_start(),
             m.MAV_CMD_DO_CHANGE_SPEED: self._change_speed,
             m.MAV_CMD_DO_SET_HOME: self._set_home,
@@ -122,8 +122,8 @@ class CommandService(Service):
 
     def _reposition(self, link, p, is_int):
         v = self.vehicle
-        if v.mode.number != 4:
-            res, text = v.set_mode(4)
+        if v.mode.number != v.role("GUIDED"):
+            res, text = v.set_role("GUIDED")
             if res != m.MAV_RESULT_ACCEPTED:
                 return res, text
         if not self._finite(p[4], p[5], p[6]) or abs(p[4]) > 90 or abs(p[5]) > 180:

@@ -87,7 +87,7 @@ class MissionService(Service):
         item = self._to_item(msg)
         if msg.seq > 0:
             try:
-                mi.validate_item(item)
+                self.vehicle.validate_item(item)
             except mi.MissionItemError as exc:
                 self.upload = None
                 self.statustext(m.MAV_SEVERITY_WARNING, f"Mission rejected: {exc}", link)
@@ -163,7 +163,7 @@ class MissionService(Service):
         if self.upload is not None:
             self._ack(link, msg, m.MAV_MISSION_DENIED)
             return
-        if v.mode.number == 3 and v.armed and v.auto.started and not v.auto.done:
+        if v.in_auto() and v.armed and v.auto.started and not v.auto.done:
             self.statustext(m.MAV_SEVERITY_WARNING, "Mission clear refused: AUTO is flying it", link)
             self._ack(link, msg, m.MAV_MISSION_DENIED)
             return
