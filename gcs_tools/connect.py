@@ -19,6 +19,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink  # noqa: E402
 from gcs_tools.errors import (  # noqa: E402
     CommandNoAckError,
     CommandRefusedError,
+    GcsError,
     LinkLostError,
     NoVehicleError,
     OverallTimeoutError,
@@ -36,6 +37,14 @@ COPTER_MODES = dict(mavutil.mode_mapping_acm)
 COPTER_MODE_NUMBERS = {name: number for number, name in COPTER_MODES.items()}
 MODE_AUTO = COPTER_MODE_NUMBERS["AUTO"]
 MODE_GUIDED = COPTER_MODE_NUMBERS["GUIDED"]
+COPTER_TYPES = frozenset(t for t, table in mavutil.AP_MAV_TYPE_MODE_MAP_DEFAULT.items()
+                         if table is mavutil.mode_mapping_acm)
+
+
+def mode_numbers(mav_type: Optional[int]) -> dict[str, int]:
+    """ArduPilot mode name -> number for a HEARTBEAT type (copter names if unknown)."""
+    table = mavutil.AP_MAV_TYPE_MODE_MAP_DEFAULT.get(mav_type, mavutil.mode_mapping_acm)
+    return {name: number for number, name in table.items()}
 
 Message = mavlink.MAVLink_message
 Hook = Callable[[Message], None]
@@ -221,6 +230,28 @@ class VehicleLink:
     @property
     def mode(self) -> str:
         return mode_name(self.heartbeat) if self.heartbeat else "UNKNOWN"
+
+    @property
+    def is_copter(self) -> bool:
+        """True for multirotors (or before the first HEARTBEAT): they take off in GUIDED."""
+        return self.heartbeat is None or self.heartbeat.type in COPTER_TYPES
+
+    def mode_number(self, name: str) -> int:
+        """The custom mode number of ``name`` for this vehicle's type (Blimp, Plane, ...)."""
+        table = mode_numbers(self.heartbeat.type if self.heartbeat else None)
+        if name not in table:
+            raise GcsError(f"this vehicle ({self.mode_table_name()}) has no {name} mode")
+        return table[name]
+
+    def mode_table_name(self) -> str:
+        t = self.heartbeat.type if self.heartbeat else None
+        return enum_name("MAV_TYPE", t) if t is not None else "unknown type"
+
+    @property
+    def guided_mode(self) -> str:
+        """The mode that takes position targets: GUIDED, or LOITER on a Blimp (which has none)."""
+        table = mode_numbers(self.heartbeat.type if self.heartbeat else None)
+        return "GUIDED" if "GUIDED" in table else "LOITER"
 
     @property
     def landed_state(self) -> Optional[int]:

@@ -1,4 +1,6 @@
-"""fly-mission: upload, arm in GUIDED, take off, run AUTO until landed and disarmed."""
+"""fly-mission: upload, arm in GUIDED, take off, run AUTO until landed and disarmed. A vehicle
+that is not a multirotor (airship, plane) is armed where it is and flown in AUTO without a
+takeoff, until it has landed and disarmed or reports the mission complete."""
 
 from __future__ import annotations
 
@@ -8,8 +10,6 @@ from pathlib import Path
 from typing import Callable, Optional, Sequence
 
 from gcs_tools.connect import (
-    MODE_AUTO,
-    MODE_GUIDED,
     Message,
     VehicleLink,
     command_name,
@@ -148,14 +148,18 @@ def _fly(
     upload_mission(link, items)
     progress.say(f"uploaded {len(items)} items (home + {len(items) - 1})")
 
+    copter = link.is_copter
+    guided = link.mode_number(link.guided_mode)
     already_flying = link.armed and not on_ground(link)
     if not link.armed:
         progress.say("waiting for the vehicle to be ready to arm")
         attempts = arm_when_ready(link, out=progress.say)
         progress.say(f"armed (attempt {attempts})")
-    elif not already_flying and link.custom_mode != MODE_GUIDED:
-        set_mode(link, MODE_GUIDED, "GUIDED")
-    if already_flying:
+    elif copter and not already_flying and link.custom_mode != guided:
+        set_mode(link, guided, link.guided_mode)
+    if not copter:
+        progress.say(f"{link.mode_table_name()}: no takeoff, starting the mission where it is")
+    elif already_flying:
         progress.say("vehicle already armed and flying; skipping takeoff")
     else:
         takeoff(link, alt, out=progress.say)
@@ -163,12 +167,16 @@ def _fly(
         progress.say(f"at {reached:.1f} m; starting mission")
 
     progress.report_mission = True
-    set_mode(link, MODE_AUTO, "AUTO")
+    set_mode(link, link.mode_number("AUTO"), "AUTO")
     link.command(mavlink.MAV_CMD_MISSION_START, (0, 0), what="mission start")
     progress.say("mission started")
-    _wait_landed_disarmed(link, progress)
+    if copter:
+        _wait_landed_disarmed(link, progress)
+        how = "landed and disarmed"
+    else:
+        how = _wait_complete_or_landed(link, progress, len(items) - 1)
     wall = time.monotonic() - started
-    progress.say(f"landed and disarmed after {wall:.1f} s")
+    progress.say(f"{how} after {wall:.1f} s")
     return FlightResult(
         items_uploaded=len(items),
         takeoff_alt_m=alt,
@@ -177,6 +185,21 @@ def _fly(
         wall_s=wall,
         track_rows=recorder.rows if recorder else 0,
     )
+
+
+def _wait_complete_or_landed(link: VehicleLink, progress: _Progress, last_seq: int) -> str:
+    """Non-multirotors: return once the mission is complete (MISSION_CURRENT says so, or the
+    last item was reached) or the vehicle has landed and disarmed."""
+    while True:
+        msg = link.recv(("HEARTBEAT", "MISSION_CURRENT", "MISSION_ITEM_REACHED", "EXTENDED_SYS_STATE"),
+                        timeout=0.5)
+        if progress.reached and progress.reached[-1] >= last_seq:
+            return f"mission complete (item {last_seq} reached)"
+        if (msg is not None and msg.get_type() == "MISSION_CURRENT"
+                and getattr(msg, "mission_state", 0) == mavlink.MISSION_STATE_COMPLETE):
+            return "mission complete"
+        if not link.armed and on_ground(link):
+            return "landed and disarmed"
 
 
 def _wait_landed_disarmed(link: VehicleLink, progress: _Progress) -> None:

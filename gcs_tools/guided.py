@@ -6,7 +6,6 @@ import time
 from typing import Callable, Optional
 
 from gcs_tools.connect import (
-    MODE_GUIDED,
     RETRYABLE_RESULTS,
     VehicleLink,
     enum_name,
@@ -54,8 +53,10 @@ def _retryable(result: Optional[int], command: int, what: str) -> str:
     raise CommandRefusedError(command, result, f"{what} refused ({FINAL_REFUSAL}): {name}")
 
 
-def arm_when_ready(link: VehicleLink, *, out: Output = None, period: float = ARM_RETRY_PERIOD_S) -> int:
-    """Set GUIDED and arm, retrying every ``period`` s until the vehicle accepts.
+def arm_when_ready(link: VehicleLink, *, out: Output = None, period: float = ARM_RETRY_PERIOD_S,
+                   mode: Optional[str] = None) -> int:
+    """Set ``mode`` (default: the vehicle's guided mode, GUIDED or a Blimp's LOITER) and arm,
+    retrying every ``period`` s until the vehicle accepts.
 
     FAILED / TEMPORARILY_REJECTED answers (pre-arm checks not yet passing) are
     retried until the link deadline; other refusals raise CommandRefusedError.
@@ -63,13 +64,14 @@ def arm_when_ready(link: VehicleLink, *, out: Output = None, period: float = ARM
     """
     attempts = 0
     why = "no answer"
+    name = mode or link.guided_mode
     try:
         while not link.armed:
             attempts += 1
             next_try = time.monotonic() + period
-            result = link.set_mode_command(MODE_GUIDED, ack_timeout=1.0, attempts=1)
+            result = link.set_mode_command(link.mode_number(name), ack_timeout=1.0, attempts=1)
             if result != mavlink.MAV_RESULT_ACCEPTED:
-                why = _retryable(result, mavlink.MAV_CMD_DO_SET_MODE, "mode change to GUIDED")
+                why = _retryable(result, mavlink.MAV_CMD_DO_SET_MODE, f"mode change to {name}")
             else:
                 result = link.command_long(
                     mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1,), ack_timeout=1.0, attempts=1

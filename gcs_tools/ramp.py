@@ -1,4 +1,4 @@
-"""altitude-ramp: climb or descend at a fixed rate in GUIDED, paced by vehicle time."""
+"""altitude-ramp: climb or descend at a fixed rate in GUIDED (a Blimp's LOITER), paced by vehicle time."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 from typing import Callable, Optional
 
-from gcs_tools.connect import MODE_GUIDED, Message, VehicleLink, mavlink
+from gcs_tools.connect import Message, VehicleLink, mavlink
 from gcs_tools.errors import FlightError, GcsError
 from gcs_tools.guided import arm_when_ready, on_ground, set_mode, takeoff, wait_altitude
 
@@ -180,17 +180,21 @@ def altitude_ramp(
         link.request_streams(intervals=intervals)
         _latest(link, "GLOBAL_POSITION_INT")
 
-        if not link.armed or on_ground(link):
+        guided = link.guided_mode                  # GUIDED, or LOITER on a Blimp
+        if link.is_copter and (not link.armed or on_ground(link)):
             start = ramp_takeoff_alt(to_alt)
             if not link.armed:
-                say("arming in GUIDED")
+                say(f"arming in {guided}")
                 arm_when_ready(link, out=say)
-            elif link.custom_mode != MODE_GUIDED:
-                set_mode(link, MODE_GUIDED, "GUIDED")
+            elif link.custom_mode != link.mode_number(guided):
+                set_mode(link, link.mode_number(guided), guided)
             takeoff(link, start, out=say)
             wait_altitude(link, 0.9 * start)
-        elif link.custom_mode != MODE_GUIDED:
-            set_mode(link, MODE_GUIDED, "GUIDED")
+        elif not link.armed:                        # airships and planes fly from where they are
+            say(f"arming in {guided}")
+            arm_when_ready(link, out=say)
+        elif link.custom_mode != link.mode_number(guided):
+            set_mode(link, link.mode_number(guided), guided)
 
         gpi = _latest(link, "GLOBAL_POSITION_INT")
         local = _latest(link, "LOCAL_POSITION_NED") if frame == "local" else None
