@@ -16,6 +16,7 @@ from autopilot.frames import geodetic_to_ne, ned_to_geodetic, quat_to_euler, wra
 from autopilot.hal import BatterySample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.params import ParamSpec, ParamStore
+from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
 from plants.battery import Battery
 from plants.environment import Wind
@@ -42,8 +43,7 @@ SIM_PARAMS = [
     ParamSpec("SIM_WIND_DIR", 180.0, 0.0, 360.0, "deg", "direction the wind blows from"),
     ParamSpec("SIM_WIND_TURB", 0.0, 0.0, 10.0, "m/s", "turbulence, 1-sigma"),
     ParamSpec("SIM_BATT_VOLTAGE", 12.6, 6.0, 60.0, "V", "full battery voltage"),
-    ParamSpec("CAN_NODE_ID", 10, 1, 127, "", "DroneCAN node id of the actuator mirror", integer=True),
-    ParamSpec("CAN_ESC_RATE", 400, 1, 400, "Hz", "RawCommand rate (capped to the bus)", integer=True),
+    *can_params(),
 ]
 
 
@@ -146,15 +146,7 @@ class SimVehicle:
 
     def attach_can(self, bus):
         """Mirror the motor outputs on a python-can bus as DroneCAN (a sink: it never steers)."""
-        from autopilot.can_mirror.mirror import CanMirror
-        p = self.params
-        mirror = CanMirror(bus, node_id=int(p["CAN_NODE_ID"]), esc_rate_hz=p["CAN_ESC_RATE"],
-                           motors=len(self.copter.outputs))
-        p.subscribe("CAN_NODE_ID", lambda n, v: setattr(mirror, "node_id", int(v)))
-        self.add_task("can", CONTROL_HZ, lambda now_us: mirror.publish(now_us, self.copter.outputs))
-        self.add_task("can_status", 50, mirror.tick)
-        self.can_mirror = mirror
-        return mirror
+        return attach_can_mirror(self, bus, CONTROL_HZ, motors=lambda: self.copter.outputs)
 
     def add_task(self, name: str, rate_hz: int, fn) -> None:
         """Add a sink or service task; it runs after control and before physics."""
