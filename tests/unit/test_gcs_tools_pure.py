@@ -79,3 +79,29 @@ def test_status_line_with_missing_and_present_data():
     gpi = mavlink2.MAVLink_global_position_int_message(0, 0, 0, 0, -40, 300, 400, 0, 27000)
     line = status_line({"HEARTBEAT": hb, "GLOBAL_POSITION_INT": gpi})
     assert line == "GUIDED ARMED alt 0.0m gs 5.0m/s hdg 270 gps - batt - wp -"
+
+
+def test_mode_numbers_follow_the_heartbeat_type():
+    from pymavlink.dialects.v20 import ardupilotmega as mav2
+
+    from gcs_tools.connect import mode_numbers
+    assert mode_numbers(mav2.MAV_TYPE_QUADROTOR)["GUIDED"] == 4
+    assert mode_numbers(mav2.MAV_TYPE_FIXED_WING)["AUTO"] == 10
+    assert mode_numbers(mav2.MAV_TYPE_FIXED_WING)["CRUISE"] == 7
+    blimp = mode_numbers(mav2.MAV_TYPE_AIRSHIP)
+    assert blimp["LOITER"] == 3 and blimp["AUTO"] == 5 and "GUIDED" not in blimp
+    assert mode_numbers(None)["AUTO"] == 3            # no heartbeat yet: copter names
+
+
+def test_a_blimp_link_uses_loiter_as_its_guided_mode_and_refuses_unknown_names():
+    from pymavlink.dialects.v20 import ardupilotmega as mav2
+
+    from gcs_tools.connect import VehicleLink
+    from gcs_tools.errors import GcsError
+    link = VehicleLink.__new__(VehicleLink)            # no socket: only the heartbeat matters here
+    link.heartbeat = mav2.MAVLink_heartbeat_message(mav2.MAV_TYPE_AIRSHIP, 3, 0, 3, 3, 3)
+    assert not link.is_copter
+    assert link.guided_mode == "LOITER"
+    assert link.mode_number("AUTO") == 5
+    with pytest.raises(GcsError, match="no GUIDED mode"):
+        link.mode_number("GUIDED")
