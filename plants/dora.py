@@ -9,11 +9,11 @@ open; we use NED so MAVLink headings need no conversion. Ground tracks are the s
 Equations (deviations from seed 001 Eq.15, each from the digest):
   m11 du/dt = m v r + ma2 v_a r + X_a - c u_a + T1 + T2
   m22 dv/dt = -m u r - ma1 u_a r + Y_a - c v_a
-  m33 dr/dt = N_a - c_r r + (T1 - T2) d12 / 2
+  m33 dr/dt = N_a - (ma2 - ma1) u_a v_a - c_r r + (T1 - T2) d12 / 2
 with (u_a, v_a) the air-relative body velocity. The seed's Eq.15 is written with inertial-aligned
 velocities and no rotation terms (digest §10 item 10); with body-axis velocities the rigid-body
-and added-mass Coriolis terms above are needed. The Munk moment is left out, as in seed 000,
-whose moment coefficients carry the hull moment (seed 000 digest §10 item 23).
+and added-mass Coriolis terms above are needed, and the yaw row carries the Munk moment
+-(ma2 - ma1) u_a v_a of the added mass (see plants/data/dora_seed001.py).
   X_a = s qbar [CX1 cos^2 b + CX2 sin 2b sin(b/2)]
   Y_a =   qbar [CY1 cos(b/2) sin 2b + CY2 sin 2b + CY3 sin b |sin b|]
   N_a = s qbar [CN1 cos(b/2) sin 2b + CN2 sin 2b + CN3 sin b |sin b|] + qbar L CNr r
@@ -101,7 +101,9 @@ class Dora:
         m = self._m
         du = (m * vv * r + self._ma2 * va * r + Xa - p.lin_damp_uv_nspm * ua + t1 + t2) / self._m11
         dv = (-m * uu * r - self._ma1 * ua * r + Ya - p.lin_damp_uv_nspm * va) / self._m22
-        dr = (Na - p.lin_damp_r_nmsprad * r + (t1 - t2) * self._arm) / self._m33
+        munk = -(self._ma2 - self._ma1) * ua * va if p.munk_moment else 0.0
+        yaw = (t1 + t2) * p.d12_m if p.seed_yaw_sum else (t1 - t2) * self._arm
+        dr = (Na + munk - p.lin_damp_r_nmsprad * r + yaw) / self._m33
         fz = t3 - p.heaviness_kg * p.gravity_mps2 - self._half_rho * p.heave_cda_m2 * abs(w) * w \
             - p.lin_damp_uv_nspm * w
         dw = fz / self._mh

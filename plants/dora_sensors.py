@@ -12,7 +12,9 @@ Choices the seed leaves open (digest §10 item 19), ours:
   (the printed 14.0 m total is the linear sum with the 1.2 m clock). Each becomes a first-order
   Gauss-Markov process per axis with sigma = term / sqrt(2) (HDOP 1, split equally over north
   and east; RSS 5.69 m per axis) and a correlation time typical of its physics (assumed):
-  ephemeris 3600 s, troposphere and ionosphere 1800 s, multipath 10 s. The slow terms are
+  ephemeris 6 h (the broadcast orbit error grows between uploads), troposphere and ionosphere
+  3 h, multipath 60 s (a static antenna: the reflections change with the satellites' motion,
+  over minutes). The slow terms are
   nearly a bias over a 10 min flight, which is what Tab.2 shows: field and model means of the
   same size as their sigmas (digest §6.1). `tau_scale` scales every correlation time and
   `white=True` gives independent fixes of the same sigma (for comparison).
@@ -30,8 +32,8 @@ import numpy as np
 from plants.sensors import Quantizer
 
 # Tab.1 terms without the clock (Eq.34), metres 1-sigma, with our correlation times (s)
-GPS_TERMS = (("ephemeris", 7.0, 3600.0), ("troposphere", 3.6, 1800.0),
-             ("ionosphere", 0.7, 1800.0), ("multipath", 1.5, 10.0))
+GPS_TERMS = (("ephemeris", 7.0, 21600.0), ("troposphere", 3.6, 10800.0),
+             ("ionosphere", 0.7, 10800.0), ("multipath", 1.5, 60.0))
 GPS_SIGMA_M = math.sqrt(sum(t[1] ** 2 for t in GPS_TERMS)) / math.sqrt(2.0)   # 5.69 m per axis
 GPS_SPAN_M = 1024.0
 GPS_BITS = 12

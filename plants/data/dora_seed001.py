@@ -43,6 +43,10 @@ Scaling rules (each an assumption of ours, not seed data):
   loop (§2.3.5); our one-axis model is (m + k2 m_air) dw/dt = T3 - (W - B) - 1/2 rho Cz A |w| w
   with the heave added mass of the spheroid, the seed 000 lift-slope coefficient magnitude at
   90 deg incidence as the broadside drag area, and weight equal to buoyancy.
+- Munk moment: with added mass in the model, its yaw moment -(m22 - m11) u_a v_a (Fossen's
+  C_A term) is kept; seed 000 has none and does not say whether its C_M carry it (seed 000
+  digest §10 item 23). It halves the weathercock stiffness the seed 000 coefficients give, and
+  without it 1 m of thruster spacing cannot turn the nose 2 deg out of a 4 m/s wind.
 - Low-speed damping: the seed 000 aerodynamics vanish with airspeed, so at rest nothing damps
   yaw or sway. We add small linear terms (assumed): 0.5 N s/m on u and v and 2 N m s/rad on r,
   a few percent of the aerodynamic damping at 4 m/s.
@@ -106,6 +110,8 @@ class DoraParams:
     rho_kgpm3: float = RHO_KGPM3
     d12_m: float = D12_M
     added_mass: bool = True
+    munk_moment: bool = True                  # added-mass yaw moment -(m22 - m11) u_a v_a
+    seed_yaw_sum: bool = False                # True: the seed's printed (T1 + T2) d12 (Eq.13)
     # Lamb factors of the equivalent spheroid: surge, sway/heave, yaw/pitch
     k1: float = _K1
     k2: float = _K2

@@ -1,0 +1,108 @@
+"""The seed's observers (§4, digest §5.2-§5.5) as fixed-gain discrete predictors,
+x+ = Ad x + Bd u + L (y - C x), run at the compass rate on held GPS fixes.
+
+The gains come from the linearisation at heading 0 (design.py). Each step the position error
+is rotated into the frame of the heading estimate, the linear update runs there with the local
+position at zero and the heading taken relative to the reference heading (the design's 0: the
+heading column of A carries the weathercock stiffness about the design wind), and the position
+correction is rotated back. At heading 0 this is exactly the seed's linear observer; at other
+headings it is the same observer turned with the vehicle, so missions may fly any direction.
+
+Configurations (seed §6, `EST_TYPE` 1-3): 1 pole placement on (x, y, psi); 2 steady-state
+Kalman on (x, y, psi); 3 pole placement, then a Kalman fed with the measured (x, y, psi) and
+observer 1's (u, v, r) (the seed's Fig.2, digest §5.5)."""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from autopilot.dora.design import DoraDesign
+
+
+def wrap_pi(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+class HeadingFrameObserver:
+    """One fixed-gain observer; `L` has 3 columns (x, y, psi) or 6 (plus u, v, r)."""
+
+    def __init__(self, Ad: np.ndarray, Bd: np.ndarray, L: np.ndarray) -> None:
+        self.Ad, self.Bd, self.L = Ad, Bd, L
+        self.n_meas = L.shape[1]
+        self.pos = [0.0, 0.0]
+        self.psi = 0.0
+        self.nu = np.zeros(3)
+        self.dist = np.zeros(Ad.shape[0] - 6)     # force states (empty for the seed's 6)
+        self.initialised = False
+
+    def reset(self, x_m: float, y_m: float, psi_rad: float) -> None:
+        self.pos = [x_m, y_m]
+        self.psi = psi_rad
+        self.nu = np.zeros(3)
+        self.dist = np.zeros_like(self.dist)
+        self.initialised = True
+
+    def update(self, y: Sequence[float], u: Sequence[float], psi_ref: float = 0.0) -> None:
+        """y = (x, y, psi[, u, v, r]) measured this step; u = the thrust applied over it;
+        psi_ref = the heading the model's heading column is taken about (the design's 0)."""
+        if not all(math.isfinite(v) for v in y):
+            y = [self.pos[0], self.pos[1], self.psi, *self.nu][:self.n_meas]   # drop a bad sample
+        if not self.initialised:
+            self.reset(y[0], y[1], y[2])
+        c, s = math.cos(self.psi), math.sin(self.psi)
+        dx, dy = y[0] - self.pos[0], y[1] - self.pos[1]
+        innov = [c * dx + s * dy, -s * dx + c * dy, wrap_pi(y[2] - self.psi)]
+        if self.n_meas == 6:
+            innov += [y[3] - self.nu[0], y[4] - self.nu[1], y[5] - self.nu[2]]
+        dpsi = wrap_pi(self.psi - psi_ref)
+        xl = np.concatenate([[0.0, 0.0, dpsi], self.nu, self.dist])
+        xn = self.Ad @ xl + self.Bd @ np.asarray(u, dtype=float) + self.L @ np.asarray(innov)
+        self.pos = [self.pos[0] + c * xn[0] - s * xn[1], self.pos[1] + s * xn[0] + c * xn[1]]
+        self.psi = wrap_pi(psi_ref + xn[2])
+        self.nu = xn[3:6]
+        self.dist = xn[6:]
+
+    def state(self) -> tuple[float, float, float, float, float, float]:
+        return (self.pos[0], self.pos[1], self.psi, float(self.nu[0]), float(self.nu[1]), float(self.nu[2]))
+
+
+class DoraEstimator:
+    """Configuration 1, 2 or 3 of the seed; `update` once per estimator step."""
+
+    NAMES = {1: "pole placement", 2: "Kalman", 3: "pole placement + Kalman"}
+
+    def __init__(self, d: DoraDesign, config: int) -> None:
+        if config not in self.NAMES:
+            raise ValueError(f"observer configuration must be 1, 2 or 3, got {config}")
+        self.config = config
+        self.first = HeadingFrameObserver(d.Ad, d.Bd, d.L_kf if config == 2 else d.L_pp)
+        self.second = HeadingFrameObserver(d.Ad, d.Bd, d.L_kf6) if config == 3 else None
+
+    @property
+    def initialised(self) -> bool:
+        return self.first.initialised
+
+    def reset(self, x_m: float, y_m: float, psi_rad: float) -> None:
+        self.first.reset(x_m, y_m, psi_rad)
+        if self.second is not None:
+            self.second.reset(x_m, y_m, psi_rad)
+
+    def update(self, gps_xy: Sequence[float], psi_meas: float, u: Sequence[float],
+               psi_ref: float = 0.0) -> None:
+        y = (gps_xy[0], gps_xy[1], psi_meas)
+        n = self.first.nu.copy()               # observer 1's (u, v, r) for this same step
+        self.first.update(y, u, psi_ref)
+        if self.second is not None:
+            if not self.second.initialised:
+                self.second.reset(*self.first.pos, self.first.psi)
+            self.second.update((*y, float(n[0]), float(n[1]), float(n[2])), u, psi_ref)
+
+    def state(self) -> tuple[float, float, float, float, float, float]:
+        return (self.second or self.first).state()
+
+    @property
+    def disturbance(self) -> np.ndarray:
+        """Estimated body-axis accelerations (d_u, d_v, d_r) of the unmodelled forces."""
+        return (self.second or self.first).dist
