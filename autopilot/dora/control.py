@@ -24,27 +24,32 @@ def wrap_pi(a: float) -> float:
 
 @dataclass(frozen=True)
 class Reference:
-    """Where to hover: north, east (m from home), heading (rad)."""
+    """Where to be: north, east (m from the origin), heading (rad), and the surge speed the
+    target moves with along that heading (a waypoint leg's carrot; 0 for a hover)."""
 
     x_m: float
     y_m: float
     psi_rad: float
+    u_ref_mps: float = 0.0
 
 
 def _clip(v: float, lo: float, hi: float) -> float:
     return lo if v < lo else hi if v > hi else v
 
 
-def mix_surge_first(t1: float, t2: float, lo: float, hi: float) -> tuple[float, float]:
-    """Fit (T1, T2) into [lo, hi] keeping the common thrust and giving up differential
-    thrust first: in a wind the weathercock moment outweighs what 1 m of thruster spacing can
-    give, and spending the motors on yaw would leave nothing to hold position (ArduCopter
-    gives up yaw first for the same reason)."""
+def mix_surge_first(t1: float, t2: float, lo: float, hi: float,
+                    yaw_reserve: float = 0.3) -> tuple[float, float]:
+    """Fit (T1, T2) into [lo, hi]: the common thrust may use (1 - yaw_reserve) of the range,
+    the differential gets what is left. In a wind the weathercock moment outweighs what 1 m of
+    thruster spacing can give, so spending the motors on yaw would leave nothing to hold
+    position; the reserve keeps enough differential to steer on a leg (ArduCopter likewise
+    keeps roll and pitch before yaw)."""
     if lo <= t1 <= hi and lo <= t2 <= hi:
         return t1, t2
     if not (math.isfinite(t1) and math.isfinite(t2)):
         return 0.0, 0.0
-    mean = _clip(0.5 * (t1 + t2), lo, hi)
+    k = 1.0 - yaw_reserve
+    mean = _clip(0.5 * (t1 + t2), k * lo, k * hi)
     half = 0.5 * (t1 - t2)
     room = min(hi - mean, mean - lo)
     half = _clip(half, -room, room)
@@ -52,10 +57,10 @@ def mix_surge_first(t1: float, t2: float, lo: float, hi: float) -> tuple[float, 
 
 
 class LqrLaw:
-    """T = -K e with e = (R(-psi_ref)(p - p_ref), psi - psi_ref, u, v, r); the position error is
+    """T = -K e with e = (R(-psi_ref)(p - p_ref), psi - psi_ref, u - u_ref, v, r); the position error is
     limited to `err_max_m` so a far target gives a bounded (saturated) push, not a huge one."""
 
-    def __init__(self, K: np.ndarray, t_min_n: float, t_max_n: float, err_max_m: float = 20.0,
+    def __init__(self, K: np.ndarray, t_min_n: float, t_max_n: float, err_max_m: float = 8.0,
                  B_ff: np.ndarray | None = None) -> None:
         self.K = np.asarray(K, dtype=float)
         self.t_min, self.t_max = t_min_n, t_max_n
@@ -69,7 +74,7 @@ class LqrLaw:
         d = math.hypot(ex, ey)
         if d > self.err_max_m:
             ex, ey = ex * self.err_max_m / d, ey * self.err_max_m / d
-        return np.array([ex, ey, wrap_pi(est[2] - ref.psi_rad), est[3], est[4], est[5]])
+        return np.array([ex, ey, wrap_pi(est[2] - ref.psi_rad), est[3] - ref.u_ref_mps, est[4], est[5]])
 
     def update(self, est: Sequence[float], ref: Reference,
                dist: Sequence[float] | None = None) -> tuple[float, float]:
@@ -111,13 +116,13 @@ class PidCascade:
         dist = math.hypot(dx, dy)
         psi = est[2]
         if dist > g.near_m:
-            brg = math.atan2(dy, dx)
-            # fly forwards or backwards, whichever needs the smaller turn
-            self.heading_target = brg if abs(wrap_pi(brg - psi)) <= math.pi / 2 else wrap_pi(brg + math.pi)
+            self.heading_target = math.atan2(dy, dx)
         else:
             self.heading_target = ref.psi_rad
         along = dx * math.cos(psi) + dy * math.sin(psi)
-        speed_t = _clip(g.pos_p * along, -g.speed_max_mps, g.speed_max_mps)
+        # slow down while the nose is far off the heading target
+        align = max(0.0, math.cos(wrap_pi(self.heading_target - psi)))
+        speed_t = _clip(g.pos_p * along, -g.speed_max_mps, g.speed_max_mps) * align
         t_sum = self.speed.update(speed_t, est[3], dt_s, limit=self._sat)
         rate_t = _clip(g.yaw_p * wrap_pi(self.heading_target - psi), -g.yaw_rate_max_rads, g.yaw_rate_max_rads)
         moment = self.rate.update(rate_t, est[5], dt_s, limit=self._sat)

@@ -59,8 +59,8 @@ class HeadingFrameObserver:
         dpsi = wrap_pi(self.psi - psi_ref)
         xl = np.concatenate([[0.0, 0.0, dpsi], self.nu, self.dist])
         xn = self.Ad @ xl + self.Bd @ np.asarray(u, dtype=float) + self.L @ np.asarray(innov)
-        self.pos = [self.pos[0] + c * xn[0] - s * xn[1], self.pos[1] + s * xn[0] + c * xn[1]]
-        self.psi = wrap_pi(psi_ref + xn[2])
+        self.pos = [float(self.pos[0] + c * xn[0] - s * xn[1]), float(self.pos[1] + s * xn[0] + c * xn[1])]
+        self.psi = wrap_pi(psi_ref + float(xn[2]))
         self.nu = xn[3:6]
         self.dist = xn[6:]
 

@@ -21,6 +21,8 @@ class PlantEntry:
 PLANTS: dict[str, PlantEntry] = {
     "quadcopter": PlantEntry("autopilot.sitl.vehicle:SimVehicle", "autopilot.analysis.compare",
                              "seed 002 quadcopter (ArduCopter modes)"),
+    "dora": PlantEntry("autopilot.sitl.dora:DoraVehicle", "autopilot.analysis.dora_study",
+                       "seed 001 DORA airship, hover under wind with LQG (Blimp modes)"),
 }
 
 

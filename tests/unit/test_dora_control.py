@@ -114,9 +114,10 @@ def test_lqr_law_pushes_back_towards_the_target(d):
 
 def test_mixer_keeps_the_common_thrust_and_gives_up_yaw():
     assert mix_surge_first(3.0, 4.0, -10, 10) == (3.0, 4.0)
-    t1, t2 = mix_surge_first(18.0, 2.0, -10, 10)              # mean 10, diff 16 -> diff 0
-    assert (t1, t2) == (10.0, 10.0)
-    t1, t2 = mix_surge_first(14.0, -2.0, -10, 10)             # mean 6, diff 16 -> diff 8
+    # mean 10 is held to 7 (30 % yaw reserve), the differential gets the 3 N left each side
+    t1, t2 = mix_surge_first(18.0, 2.0, -10, 10)
+    assert (t1, t2) == pytest.approx((10.0, 4.0))
+    t1, t2 = mix_surge_first(14.0, -2.0, -10, 10)             # mean 6 kept, diff 16 -> 8
     assert (t1 + t2) / 2 == pytest.approx(6.0) and t1 - t2 == pytest.approx(8.0)
     assert mix_surge_first(float("nan"), 1.0, -10, 10) == (0.0, 0.0)
 

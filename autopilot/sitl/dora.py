@@ -1,0 +1,217 @@
+"""DoraVehicle: wires the seed 001 DORA plant, the seed's sensors, wind and battery to the
+DoraStack on one 100 Hz Scheduler. Tick order at each time t (all tasks that are due):
+sensors sample truth at t (GPS 1 Hz, compass 100 Hz, altimeter 10 Hz) -> control (estimator,
+modes, LQR or PID, altitude) -> sinks -> wind/battery (10 Hz) -> physics integrates t -> t + 0.01 s
+(RK4) with the thrusts just commanded.
+
+GPS_RAW_INT carries the seed's quantised fix: the 12-bit north/east (0.5 m steps about home)
+converted to latitude/longitude; the Garmin model gives no velocity (0 in the message), its
+altitude field is home plus the altimeter's height (the seed's GPS model has no altitude),
+eph is the 5.69 m per-axis sigma, 6 satellites as in the seed's validation run (§5 L282)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from autopilot.dora.design import linear_model
+from autopilot.dora.params import DORA_PARAMS
+from autopilot.dora.stack import DoraStack
+from autopilot.frames import geodetic_to_ne, ned_to_geodetic, wrap_pi
+from autopilot.hal import BatterySample, GpsSample
+from autopilot.mavlink.services.telemetry import STREAM_PARAMS
+from autopilot.params import ParamSpec, ParamStore
+from autopilot.sitl.scheduler import Scheduler
+from plants.battery import Battery
+from plants.dora import HOVER_POINT, Dora
+from plants.dora_sensors import DoraAltimeter, DoraCompass, DoraGps
+
+BASE_HZ = 100
+CONTROL_HZ = 100
+COMPASS_HZ = 100
+GPS_HZ = 1
+ALT_HZ = 10
+SLOW_HZ = 10
+SEED_NUM_SATS = 6
+
+SIM_PARAMS = [
+    ParamSpec("SIM_WIND_SPD", 0.0, 0.0, 15.0, "m/s", "steady wind speed"),
+    ParamSpec("SIM_WIND_DIR", 180.0, 0.0, 360.0, "deg", "direction the wind blows from"),
+    ParamSpec("SIM_GUST_SPD", 0.0, 0.0, 10.0, "m/s", "1-cosine gust (seed Eq.35) amplitude; setting it starts one"),
+    ParamSpec("SIM_GUST_DIR", 0.0, 0.0, 360.0, "deg", "direction the gust blows from"),
+    ParamSpec("SIM_GUST_LEN", 5.0, 0.5, 120.0, "s", "gust rise time dm (Eq.35) and hold"),
+    ParamSpec("SIM_SEED_WIND", 0, 0, 1, "", "1 = the seed's wind (4 m/s from 15 deg at 3 s, 5 deg at 30 s) from now",
+              integer=True),
+    ParamSpec("SIM_GPS_DISABLE", 0, 0, 1, "", "1 = GPS reports no fix", integer=True),
+    ParamSpec("SIM_GPS_SCALE", 1.0, 0.0, 5.0, "", "GPS error as a multiple of the seed's budget"),
+    ParamSpec("SIM_MAG_RND", 0.1, 0.0, 1.0, "rad", "compass noise, 1-sigma (seed: 0.1)"),
+    ParamSpec("SIM_BATT_VOLTAGE", 12.6, 6.0, 60.0, "V", "full battery voltage"),
+]
+
+
+def one_minus_cos(x: float, dm: float) -> float:
+    """Seed Eq.35 normalised (x in time here)."""
+    if x <= 0.0:
+        return 0.0
+    if x >= dm:
+        return 1.0
+    return 0.5 * (1.0 - math.cos(math.pi * x / dm))
+
+
+class DoraVehicle:
+    """The DORA airship SITL in one process (MAV_TYPE_AIRSHIP, Blimp modes)."""
+
+    MAV_TYPE = 7            # MAV_TYPE_AIRSHIP
+
+    def __init__(self, home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
+                 seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
+        self.home = home
+        self.seed = seed
+        self.params = ParamStore([*DORA_PARAMS, *STREAM_PARAMS, *SIM_PARAMS])
+        if params_file:
+            self.params.load_file(params_file)
+        for k, v in (extra_params or {}).items():
+            self.params.set(k, v, save=False)
+        p = self.params
+        ss = np.random.SeedSequence(seed)
+        r_gps, r_cmp, r_alt = (np.random.default_rng(s) for s in ss.spawn(3))
+        self.plant = Dora()
+        pp = self.plant.params
+        self.x = self.plant.initial_state(0.0, math.radians(home[3]))
+        self.u = [0.0, 0.0, 0.0, 0.0, 0.0]
+        self.gps = DoraGps(r_gps, scale=p["SIM_GPS_SCALE"])
+        self.compass = DoraCompass(r_cmp, sigma_rad=p["SIM_MAG_RND"])
+        self.altimeter = DoraAltimeter(r_alt)
+        self.battery = Battery(full_v=p["SIM_BATT_VOLTAGE"], capacity_mah=p["BATT_CAPACITY"])
+        self._gust_t0: float | None = None
+        self._seed_t0: float | None = None
+        self._h_meas = 0.0
+        p.subscribe("SIM_", self._on_sim_param)
+        self.dora = DoraStack(p, CONTROL_HZ, self._model_for, (pp.thrust_min_n, pp.thrust_max_n),
+                              pp.t3_max_n, pp.d12_m / 2.0)
+        self.sched = Scheduler(BASE_HZ)
+        s = self.sched
+        s.add("gps", GPS_HZ, self._gps)
+        s.add("compass", COMPASS_HZ, self._compass)
+        s.add("altimeter", ALT_HZ, self._altimeter)
+        s.add("control", CONTROL_HZ, self._control)
+        s.add("slow", SLOW_HZ, self._slow)
+        s.add("physics", BASE_HZ, self._physics)
+
+    def _model_for(self, airspeed_mps: float):
+        """The planar model linearised hovering nose into a wind of airspeed_mps (design.py)."""
+        return linear_model(self.plant.headwind_model(airspeed_mps), HOVER_POINT)
+
+    @property
+    def stack(self) -> DoraStack:
+        return self.dora
+
+    def banner(self) -> list[str]:
+        return ["Blimp V4.5.0 (mavsitl emulator)", "Frame: DORA airship, 2 forward + 1 vertical thruster",
+                f"Seed 001 DORA, sim seed {self.seed}"]
+
+    def messages(self, server):
+        from autopilot.mavlink.messages import VehicleMessages
+        return VehicleMessages(self.dora, server)
+
+    def add_task(self, name: str, rate_hz: int, fn) -> None:
+        self.sched.add(name, rate_hz, fn, before="slow")
+
+    # -- parameters ------------------------------------------------------------------------
+    def _on_sim_param(self, name: str, v: float) -> None:
+        if name == "SIM_GPS_DISABLE":
+            self.gps.enabled = v == 0
+        elif name == "SIM_GPS_SCALE":
+            self.gps.scale = v
+        elif name == "SIM_MAG_RND":
+            self.compass.sigma_rad = v
+        elif name == "SIM_GUST_SPD":
+            self._gust_t0 = self.time_s if v > 0 else None
+        elif name == "SIM_SEED_WIND":
+            self._seed_t0 = self.time_s if v else None
+
+    def wind_ned(self, t_s: float) -> tuple[float, float]:
+        """Steady wind + the 1-cosine gust + (if on) the seed's wind timeline, as (north, east)."""
+        p = self.params
+        d = math.radians(p["SIM_WIND_DIR"])
+        wn, we = -p["SIM_WIND_SPD"] * math.cos(d), -p["SIM_WIND_SPD"] * math.sin(d)
+        if self._gust_t0 is not None:
+            x = t_s - self._gust_t0
+            ln = p["SIM_GUST_LEN"]
+            k = one_minus_cos(x, ln) if x < 2 * ln else 1.0 - one_minus_cos(x - 2 * ln, ln)
+            g = math.radians(p["SIM_GUST_DIR"])
+            wn -= p["SIM_GUST_SPD"] * k * math.cos(g)
+            we -= p["SIM_GUST_SPD"] * k * math.sin(g)
+        if self._seed_t0 is not None:
+            x = t_s - self._seed_t0
+            mag = 4.0 * one_minus_cos(x - 3.0, 5.0)
+            ang = math.radians(15.0 + one_minus_cos(x - 30.0, 5.0) * (5.0 - 15.0))
+            wn -= mag * math.cos(ang)
+            we -= mag * math.sin(ang)
+        return wn, we
+
+    # -- tasks -----------------------------------------------------------------------------
+    def _gps(self, now_us: int) -> None:
+        n, e = self.gps.sample(self.x[0], self.x[1])
+        h0 = self.home
+        if not self.gps.enabled:
+            s = GpsSample(now_us, 0, 0, 0, (0.0, 0.0, 0.0), 1, 0, 99.99, 99.99)
+        else:
+            lat, lon, _alt = ned_to_geodetic(h0[0], h0[1], h0[2], n, e, 0.0)
+            s = GpsSample(now_us, int(round(lat * 1e7)), int(round(lon * 1e7)),
+                          int(round((h0[2] + self._h_meas) * 1000)), (0.0, 0.0, 0.0), 3, SEED_NUM_SATS,
+                          self.gps.sigma_m, 99.99)
+        self.dora.feed_gps(s)
+
+    def _compass(self, now_us: int) -> None:
+        self.dora.feed_compass(self.compass.sample(self.x[2]))
+
+    def _altimeter(self, now_us: int) -> None:
+        self._h_meas = self.altimeter.sample(self.x[6])
+        self.dora.feed_altimeter(self._h_meas, 1.0 / ALT_HZ)
+
+    def _control(self, now_us: int) -> None:
+        self.dora.update(now_us)
+        t1, t2, t3 = self.dora.thrust
+        self.u[0:3] = list(self.plant.clamp_inputs(t1, t2, t3))
+
+    def _slow(self, now_us: int) -> None:
+        dt = 1.0 / SLOW_HZ
+        self.u[3:5] = list(self.wind_ned(now_us * 1e-6))
+        cur = self.battery.current_a([abs(o) for o in self.dora.outputs])
+        volts = self.battery.step(cur, dt)
+        self.dora.feed_battery(BatterySample(now_us, volts, cur), dt)
+
+    def _physics(self, now_us: int) -> None:
+        from plants.integrators import rk4_step
+        self.x = rk4_step(self.plant.derivatives, now_us * 1e-6, self.x, self.u, 1.0 / BASE_HZ)
+
+    # -- truth -----------------------------------------------------------------------------
+    def truth_pose(self) -> tuple[float, float, float, float, float, float]:
+        x = self.x
+        return (x[0], x[1], x[6], 0.0, 0.0, x[2])
+
+    def estimation_error(self) -> tuple[float, float, float] | None:
+        e = self.dora.est
+        if e.origin is None or not e.position_ok:
+            return None
+        lat, lon, alt = ned_to_geodetic(e.origin[0], e.origin[1], e.origin[2], *e.pos_ned_m)
+        n, ea = geodetic_to_ne(self.home[0], self.home[1], lat, lon)
+        return (math.hypot(n - self.x[0], ea - self.x[1]), abs((self.home[2] + self.x[6]) - alt),
+                abs(wrap_pi(e.euler_rad[2] - self.x[2])))
+
+    # -- running ---------------------------------------------------------------------------
+    @property
+    def time_s(self) -> float:
+        return self.sched.time_us * 1e-6
+
+    def run_for(self, seconds: float, stop=None) -> None:
+        self.sched.run_until(self.sched.time_us + int(round(seconds * 1e6)), stop)
+
+    def run_until(self, cond, timeout_s: float) -> bool:
+        end = self.sched.time_us + int(timeout_s * 1e6)
+        while self.sched.time_us < end:
+            self.sched.step()
+            if cond():
+                return True
+        return False
