@@ -443,8 +443,8 @@ class DoraStack(FlightStack):
         if home is not None:
             n, e = geodetic_to_ne(home[0], home[1], item.lat_deg, item.lon_deg)
             if math.hypot(n, e) > MAX_RANGE_M:
-                raise mi.MissionItemError(f"item {item.seq}: {math.hypot(n, e):.0f} m from home, "
-                                          f"DORA's GPS spans {MAX_RANGE_M:g} m", mi.MISSION_INVALID_PARAM5_X)
+                raise mi.MissionItemError(f"item {item.seq}: {math.hypot(n, e):.0f} m > {MAX_RANGE_M:g} m GPS span",
+                                          mi.MISSION_INVALID_PARAM5_X)
         if item.frame in mi.RELATIVE_FRAMES and item.command != mi.NAV_LAND \
                 and not 0.0 <= item.alt_m <= MAX_ALT_M:
             raise mi.MissionItemError(f"item {item.seq}: altitude {item.alt_m:g} m outside 0..{MAX_ALT_M:g}",
