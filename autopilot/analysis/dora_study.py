@@ -107,7 +107,10 @@ def simulate(config: int, ctrl: str = "lqr", seconds: float = 600.0, seed: int =
              compass_sigma_rad: float | None = None, feedforward: bool = True,
              wvane_tau_s: float = 10.0, truth_feedback: bool = False,
              gps_white: bool = False, gps_tau_scale: float = 1.0) -> HoverRun:
-    """Hover at (0, 0, heading 0) at 10 m; config = observer configuration 1-3; ctrl 'lqr' or 'pid'."""
+    """Hover at 10 m where the first fix says the ship is; config = observer configuration 1-3,
+    ctrl 'lqr' or 'pid'. For diagnosis only: gps_sigma_m / compass_sigma_rad override the noise,
+    truth_feedback flies on truth, feedforward=False drops the force cancellation,
+    wvane_tau_s=0 holds the heading, gps_white / gps_tau_scale change the GPS error model."""
     d = d or build_design(params=params)
     plant = Dora(params)
     ss = np.random.SeedSequence(seed)
@@ -187,7 +190,15 @@ def metrics(run: HoverRun, settled_s: float = SETTLED_S) -> HoverMetrics:
                         float(np.abs(np.asarray(run.h) - HOVER_ALT_M).max()))
 
 
-SCENARIOS = ("wind-hover", "wind-hover-60s", "still-air")
+SCENARIOS = ("wind-hover", "wind-hover-60s", "seed-observers", "seed-point", "still-air")
+# what each scenario changes: run length, wind, design
+_SCENARIO_DOC = {
+    "wind-hover": "the seed's 600 s wind, our design",
+    "wind-hover-60s": "the first 60 s of it",
+    "seed-observers": "600 s wind; observers without the force states (the seed's six-state observers)",
+    "seed-point": "600 s wind; LQR and observers designed at the seed's still-air point u = v = 3 m/s",
+    "still-air": "600 s without wind",
+}
 DEFAULT_SCENARIO = "wind-hover"
 CASES = ((1, "lqr"), (2, "lqr"), (3, "lqr"), (3, "pid"))
 
@@ -226,7 +237,13 @@ def run(scenario: str, seed: int, png_prefix: str) -> int:
         return 2
     seconds = 60.0 if scenario == "wind-hover-60s" else 600.0
     wind = _Still() if scenario == "still-air" else SeedWind()
-    d = build_design()
+    if scenario == "seed-observers":
+        d = build_design(DoraGains(disturbance=False))
+    elif scenario == "seed-point":
+        d = build_design(design_airspeed_mps=None)
+    else:
+        d = build_design()
+    print(f"scenario {scenario}: {_SCENARIO_DOC[scenario]}")
     print(f"DORA hover at {HOVER_ALT_M:.0f} m, {seconds:.0f} s, scenario {scenario}, seed {seed}; "
           f"LQR Q = {d.gains.q_lqr}, R = {d.gains.r_lqr} I; rank(ctrb) = {d.ctrb_rank}")
     print(f"{'config':<34} {'D (m)':>8} {'D late':>8} {'max r':>7} {'thrust N s':>11} {'mean N':>7} "

@@ -51,3 +51,13 @@ def test_unknown_scenario_is_refused(capsys, tmp_path):
 
 def test_track_diameter_is_the_largest_distance_between_two_points():
     assert st.track_diameter([0, 3, 0, 1], [0, 4, 1, 1]) == pytest.approx(5.0)
+
+
+def test_with_the_seeds_six_state_observers_only_three_beats_two():
+    """Without our force states (scenario seed-observers) configuration 3 still beats 2 and
+    stays in the circle, but configuration 1 no longer fails: the seed's 145 m is reproduced
+    only with the force states (docs/dora.md)."""
+    d = st.build_design(st.DoraGains(disturbance=False))
+    d1, d2, d3 = (st.metrics(st.simulate(c, "lqr", 120.0, 1, st.SeedWind(), d)).diameter_m for c in (1, 2, 3))
+    assert d3 < d2 and d3 < st.ACCEPT_M
+    assert d1 < st.ACCEPT_M
