@@ -54,3 +54,19 @@ class BatterySample:
     time_us: int
     voltage_v: float
     current_a: float
+
+
+@dataclass(frozen=True)
+class AttitudeSample:
+    """An attitude and heading reference (IRS/AHRS) output: roll and true heading."""
+    time_us: int
+    roll_rad: float
+    heading_rad: float        # 0 north, clockwise, in [-pi, pi)
+
+
+@dataclass(frozen=True)
+class AirDataSample:
+    """Air data: true airspeed and the sideslip angle of a vane (positive wind from the right)."""
+    time_us: int
+    airspeed_mps: float
+    sideslip_rad: float

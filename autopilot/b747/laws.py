@@ -1,0 +1,114 @@
+"""Lateral control laws for the 747: pure objects, gains in, surface commands out.
+
+- `StateFeedback`: the seed's u = -K x (pole placement or LQR) turned into a turn-rate
+  follower: u = u_trim(r_ref) - K (x - x_trim(r_ref)), where (x_trim, u_trim) is the steady
+  coordinated turn at yaw rate r_ref (design.turn_trim). r_ref = 0 is the seed's regulator.
+  The state is either measured (full state) or the observer's estimate.
+- `Observer`: the seed's full-order Luenberger observer on y = [v, r], discretised (ZOH).
+- `PidCascade`: the ArduPlane-style alternative: roll angle -> roll rate -> aileron (with
+  feed-forward), and a yaw damper with sideslip feedback on the rudder.
+Commands are clipped to the surface travel; angles in rad, rates in rad/s, v in m/s.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from autopilot.b747.design import TurnTrim
+from autopilot.control.pid import Pid, PidGains
+
+
+@dataclass(frozen=True)
+class LateralState:
+    """[v, p, r, phi] as the controller sees it (measured or estimated)."""
+    v_mps: float
+    p_rads: float
+    r_rads: float
+    phi_rad: float
+
+    def vector(self) -> np.ndarray:
+        return np.array([self.v_mps, self.p_rads, self.r_rads, self.phi_rad])
+
+
+def _clip2(u: np.ndarray, u_max: Sequence[float]) -> tuple[float, float]:
+    return (float(min(max(u[0], -u_max[0]), u_max[0])), float(min(max(u[1], -u_max[1]), u_max[1])))
+
+
+class Observer:
+    """xhat_{k+1} = F xhat_k + G [u_k; y_k] (design.discrete_observer). `y` = [v, r] measured,
+    `u` = the surface commands actually sent (after clipping)."""
+
+    def __init__(self, F: np.ndarray, G: np.ndarray) -> None:
+        self.F = np.asarray(F, float)
+        self.G = np.asarray(G, float)
+        self.xhat = np.zeros(self.F.shape[0])
+
+    def reset(self, xhat: Sequence[float] | None = None) -> None:
+        self.xhat = np.zeros(self.F.shape[0]) if xhat is None else np.asarray(xhat, float).copy()
+
+    def estimate(self) -> LateralState:
+        x = self.xhat
+        return LateralState(float(x[0]), float(x[1]), float(x[2]), float(x[3]))
+
+    def update(self, u: Sequence[float], y: Sequence[float]) -> None:
+        if not all(math.isfinite(a) for a in (*u, *y)):
+            return                      # a bad sample is skipped; the estimate coasts on the model
+        self.xhat = self.F @ self.xhat + self.G @ np.array([u[0], u[1], y[0], y[1]])
+
+
+class StateFeedback:
+    """Turn-rate follower around the seed's state feedback (see module docstring)."""
+
+    def __init__(self, K: np.ndarray, trim: TurnTrim, u_max: Sequence[float]) -> None:
+        self.K = np.asarray(K, float)
+        self.trim = trim
+        self.u_max = tuple(u_max)
+
+    def update(self, x: LateralState, r_ref: float) -> tuple[float, float]:
+        x_ref = r_ref * self.trim.x_per_r
+        u = r_ref * self.trim.u_per_r - self.K @ (x.vector() - x_ref)
+        return _clip2(u, self.u_max)
+
+
+@dataclass(frozen=True)
+class CascadeGains:
+    roll_tconst_s: float       # roll angle error -> rate target time constant (RLL2SRV_TCONST)
+    roll_rate_max: float       # rad/s
+    rate: PidGains             # roll-rate PID on p, output aileron rad (FF on the rate target)
+    yaw: PidGains              # yaw-rate PID on r, output rudder rad (sign handled here)
+    slip_gain: float           # rudder rad per m/s of lateral velocity
+
+
+class PidCascade:
+    """ArduPlane-like roll and yaw loops. Aileron: p_tgt = clip((phi_ref - phi) / TCONST),
+    da = FF p_tgt + PID(p_tgt - p). Rudder: dr = -PID(r_ref - r) - slip_gain v (a positive
+    rudder yaws the 747 left here: B(3,2) < 0, and pushes v positive: B(1,2) > 0)."""
+
+    def __init__(self, gains: CascadeGains, u_max: Sequence[float]) -> None:
+        self.gains = gains
+        self.u_max = tuple(u_max)
+        self.rate_pid = Pid(gains.rate)
+        self.yaw_pid = Pid(gains.yaw)
+        self._sat = (False, False)
+
+    def set_gains(self, gains: CascadeGains) -> None:
+        self.gains = gains
+        self.rate_pid.set_gains(gains.rate)
+        self.yaw_pid.set_gains(gains.yaw)
+
+    def reset(self) -> None:
+        self.rate_pid.reset()
+        self.yaw_pid.reset()
+
+    def update(self, x: LateralState, phi_ref: float, r_ref: float, dt: float) -> tuple[float, float]:
+        g = self.gains
+        p_tgt = (phi_ref - x.phi_rad) / g.roll_tconst_s
+        p_tgt = min(max(p_tgt, -g.roll_rate_max), g.roll_rate_max)
+        da = self.rate_pid.update(p_tgt, x.p_rads, dt, limit=self._sat[0]) + self.rate_pid.ff()
+        dr = -self.yaw_pid.update(r_ref, x.r_rads, dt, limit=self._sat[1]) - g.slip_gain * x.v_mps
+        out = _clip2(np.array([da, dr]), self.u_max)
+        self._sat = (out[0] != da, out[1] != dr)
+        return out

@@ -1,0 +1,94 @@
+"""Seed 003 Boeing 747 lateral-directional plant: the seed's linear model plus the kinematics
+and surfaces it omits.
+
+State x (9): lateral velocity v (m/s), roll rate p, yaw rate r (rad/s), roll angle phi,
+heading psi (rad), position north/east (m) relative to the start, aileron and rudder
+deflections (rad). Inputs u (7): aileron and rudder commands (rad), the gust of Eq.39
+[v_g (m/s), p_g, r_g (rad/s)], and the wind north/east (m/s), which only moves the ground track.
+
+- [v, p, r, phi]: xdot = A x + B delta + B' gust (seed Eq.19/39), A, B, B' from
+  plants/data/b747_seed003.py (published or consistent form).
+- psi: psidot = r, the small-perturbation kinematics at theta0 = phi0 = 0 (seed Eq.16/17
+  give p = phidot; the same linearisation gives r = psidot). The seed has no heading state.
+- ground track at u0: north = u0 cos psi - v sin psi + wind_n, east = u0 sin psi + v cos psi
+  + wind_e. Altitude and airspeed are the flight condition's, held (the model has no
+  longitudinal states).
+- each surface: a first-order servo (tau) towards the command clipped to its travel, its
+  speed clipped to the rate limit. The seed has none of these (digest §9.11).
+
+Pure: no RNG, clock or I/O.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from plants.data.b747_seed003 import SEED_003, B747Params, lateral_matrices
+
+STATE_NAMES = ("v_mps", "p_rads", "r_rads", "phi_rad", "psi_rad", "pn_m", "pe_m", "da_rad", "dr_rad")
+INPUT_NAMES = ("da_cmd_rad", "dr_cmd_rad", "gust_v_mps", "gust_p_rads", "gust_r_rads",
+               "wind_n_mps", "wind_e_mps")
+
+
+def _clip(v: float, lim: float) -> float:
+    if v > lim:
+        return lim
+    if v < -lim:
+        return -lim
+    return v
+
+
+class B747Lateral:
+    """Truth physics of the seed 003 airframe; `params.form` selects the model form."""
+
+    state_names = STATE_NAMES
+    input_names = INPUT_NAMES
+
+    def __init__(self, params: B747Params = SEED_003) -> None:
+        self.params = params
+        self.A, self.B, self.Bg = lateral_matrices(params)
+
+    def initial_state(self, heading_rad: float = 0.0) -> list[float]:
+        """Trimmed cruise, wings level, at the origin, on the given heading."""
+        return [0.0, 0.0, 0.0, 0.0, heading_rad, 0.0, 0.0, 0.0, 0.0]
+
+    def derivatives(self, t_s: float, x: Sequence[float], u: Sequence[float]) -> list[float]:
+        """dx/dt for state x and input u (see module docstring)."""
+        p = self.params
+        A, B, Bg = self.A, self.B, self.Bg
+        v, pr, r, phi, psi = x[0], x[1], x[2], x[3], x[4]
+        da, dr = x[7], x[8]
+        gv, gp, gr = u[2], u[3], u[4]
+        lat = []
+        for i in range(4):
+            a, b, g = A[i], B[i], Bg[i]
+            lat.append(a[0] * v + a[1] * pr + a[2] * r + a[3] * phi + b[0] * da + b[1] * dr
+                       + g[0] * gv + g[1] * gp + g[2] * gr)
+        u0 = p.u0_mps
+        c, s = math.cos(psi), math.sin(psi)
+        tau = p.servo_tau_s
+        dda = (_clip(u[0], p.aileron_max_rad) - da) / tau
+        ddr = (_clip(u[1], p.rudder_max_rad) - dr) / tau
+        return [*lat, r,
+                u0 * c - v * s + u[5], u0 * s + v * c + u[6],
+                _clip(dda, p.aileron_rate_rads), _clip(ddr, p.rudder_rate_rads)]
+
+    def constrain(self, x: list[float]) -> list[float]:
+        """Keep the surfaces inside their travel (RK4 may step a hair past) and psi in [-pi, pi)."""
+        p = self.params
+        x[7] = _clip(x[7], p.aileron_max_rad)
+        x[8] = _clip(x[8], p.rudder_max_rad)
+        x[4] = (x[4] + math.pi) % (2.0 * math.pi) - math.pi
+        return x
+
+    def airspeed_mps(self, x: Sequence[float], u: Sequence[float]) -> float:
+        """True airspeed: u0 along the body axis and the air-relative lateral velocity."""
+        return math.hypot(self.params.u0_mps, x[0] - u[2])
+
+    def sideslip_rad(self, x: Sequence[float], u: Sequence[float]) -> float:
+        """Air-relative sideslip angle, what a vane reads."""
+        return math.atan2(x[0] - u[2], self.params.u0_mps)
+
+    def ground_velocity_ne(self, x: Sequence[float], u: Sequence[float]) -> tuple[float, float]:
+        d = self.derivatives(0.0, x, u)
+        return d[5], d[6]
