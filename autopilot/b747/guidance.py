@@ -21,7 +21,7 @@ def heading_hold(psi_target: float, psi: float, gain_per_s: float, r_max: float)
 
 @dataclass(frozen=True)
 class L1Gains:
-    period_s: float = 60.0       # NAVL1_PERIOD: slower than ArduPlane's 17 s, for the 747's loops
+    period_s: float = 120.0      # NAVL1_PERIOD: ArduPlane has 17 s; the 747's inner loops are slower
     damping: float = 0.75        # NAVL1_DAMPING
 
 
@@ -61,7 +61,8 @@ def l1_waypoint(g: L1Gains, pos: tuple[float, float], vel: tuple[float, float],
         v_cross = un * ve - ue * vn
         eta1 = math.atan2(-v_cross, v_along)
         eta2 = math.asin(clip(-xtrack / l1, 0.7071))
-        eta = clip(eta1 + eta2, math.pi / 2)
+        eta = eta1 + eta2
+    eta = clip(wrap_pi(eta), math.pi / 2)          # beyond 90 deg: turn at the limit (AP_L1 does too)
     acc = k * speed * speed / l1 * math.sin(eta)
     return L1Result(clip(acc / speed, r_max), xtrack, along, leg)
 
