@@ -101,6 +101,11 @@ class LateralController:
     def rate_for_phi(self, phi_ref: float) -> float:
         return phi_ref / self.trim.phi_per_r
 
+    def observe_only(self, measured: LateralState, u: tuple[float, float]) -> None:
+        """Run the observer on surfaces set by someone else (MANUAL)."""
+        self._observer.update(u, (measured.v_mps, measured.r_rads))
+        self.last_u = u
+
     def update(self, measured: LateralState, r_ref: float, dt: float) -> tuple[float, float]:
         if self.kind == CTRL_PID:
             u = self.cascade.update(measured, self.phi_for_rate(r_ref), r_ref, dt)
