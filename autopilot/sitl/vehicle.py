@@ -16,6 +16,7 @@ from autopilot.frames import geodetic_to_ne, ned_to_geodetic, quat_to_euler, wra
 from autopilot.hal import BatterySample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.params import ParamSpec, ParamStore
+from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
 from plants.battery import Battery
 from plants.environment import Wind
@@ -42,8 +43,7 @@ SIM_PARAMS = [
     ParamSpec("SIM_WIND_DIR", 180.0, 0.0, 360.0, "deg", "direction the wind blows from"),
     ParamSpec("SIM_WIND_TURB", 0.0, 0.0, 10.0, "m/s", "turbulence, 1-sigma"),
     ParamSpec("SIM_BATT_VOLTAGE", 12.6, 6.0, 60.0, "V", "full battery voltage"),
-    ParamSpec("CAN_NODE_ID", 10, 1, 127, "", "DroneCAN node id of the actuator mirror", integer=True),
-    ParamSpec("CAN_ESC_RATE", 400, 1, 400, "Hz", "RawCommand rate (capped to the bus)", integer=True),
+    *can_params(),
 ]
 
 
@@ -58,6 +58,8 @@ class EstimationErrorLog:
 
 class SimVehicle:
     """A quadcopter SITL in one process: call `run_for(seconds)` or attach a MAVLink server."""
+
+    MAV_TYPE = 2            # MAV_TYPE_QUADROTOR
 
     def __init__(self, home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
                  seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
@@ -96,6 +98,19 @@ class SimVehicle:
         s.add("slow", SLOW_HZ, self._slow)
         s.add("physics", PHYSICS_HZ, self._physics)
 
+    @property
+    def stack(self) -> Copter:
+        """The flight stack the MAVLink services talk to."""
+        return self.copter
+
+    def banner(self) -> list[str]:
+        return ["ArduCopter V4.5.0 (mavsitl emulator)", f"Frame: {self.copter.layout.name}",
+                f"Seed 002 quadcopter, sim seed {self.seed}"]
+
+    def messages(self, server):
+        from autopilot.mavlink.messages import VehicleMessages
+        return VehicleMessages(self.copter, server)
+
     def _build_lqr(self):
         """The hover LQR, designed from this plant's own trim and linearisation."""
         from autopilot.control.lqr_flight import HoverLqr
@@ -131,15 +146,7 @@ class SimVehicle:
 
     def attach_can(self, bus):
         """Mirror the motor outputs on a python-can bus as DroneCAN (a sink: it never steers)."""
-        from autopilot.can_mirror.mirror import CanMirror
-        p = self.params
-        mirror = CanMirror(bus, node_id=int(p["CAN_NODE_ID"]), esc_rate_hz=p["CAN_ESC_RATE"],
-                           motors=len(self.copter.outputs))
-        p.subscribe("CAN_NODE_ID", lambda n, v: setattr(mirror, "node_id", int(v)))
-        self.add_task("can", CONTROL_HZ, lambda now_us: mirror.publish(now_us, self.copter.outputs))
-        self.add_task("can_status", 50, mirror.tick)
-        self.can_mirror = mirror
-        return mirror
+        return attach_can_mirror(self, bus, CONTROL_HZ, motors=lambda: self.copter.outputs)
 
     def add_task(self, name: str, rate_hz: int, fn) -> None:
         """Add a sink or service task; it runs after control and before physics."""
@@ -194,6 +201,11 @@ class SimVehicle:
     # -- truth vs estimate -------------------------------------------------------------------
     def truth_geodetic(self) -> tuple[float, float, float]:
         return ned_to_geodetic(self.home[0], self.home[1], self.home[2], self.x[0], self.x[1], self.x[2])
+
+    def truth_pose(self) -> tuple[float, float, float, float, float, float]:
+        """Truth for logs: (north m, east m, up m) from home and (roll, pitch, yaw) rad."""
+        x = self.x
+        return (x[0], x[1], -x[2], *quat_to_euler(x[6:10]))
 
     def estimation_error(self) -> tuple[float, float, float] | None:
         """(horizontal m, vertical m, attitude rad) of the estimate against truth."""
