@@ -21,6 +21,10 @@ class PlantEntry:
 PLANTS: dict[str, PlantEntry] = {
     "quadcopter": PlantEntry("autopilot.sitl.vehicle:SimVehicle", "autopilot.analysis.compare",
                              "seed 002 quadcopter (ArduCopter modes)"),
+    "b747": PlantEntry("autopilot.sitl.b747:B747Vehicle", "autopilot.analysis.b747_study",
+                       "seed 003 Boeing 747, lateral-directional, published model (ArduPlane modes)"),
+    "b747-consistent": PlantEntry("autopilot.sitl.b747:B747ConsistentVehicle", "autopilot.analysis.b747_study",
+                                  "seed 003 Boeing 747, dimensionally consistent model (ArduPlane modes)"),
 }
 
 

@@ -1,0 +1,223 @@
+"""B747Vehicle: the seed 003 lateral plant, its sensors and wind wired to the B747Stack on one
+Scheduler (100 Hz base). Tick order at each time t (tasks that are due): sensors sample truth
+at t (gyro, AHRS, vane 50 Hz; GPS 5 Hz) -> control (50 Hz, ArduPlane's loop rate) -> slow
+(wind, 10 Hz) -> sinks -> physics integrates t -> t + 10 ms (RK4) with the new surface commands.
+
+The vehicle starts in cruise: airborne at u0 = 85.75 m/s and 11 000 m MSL (the altitude at
+which the seed's rho = 0.3639 kg/m^3 is the ISA density), on the `home` heading, at the `home`
+position; the `home` altitude argument is ignored (the flight condition fixes it) and home is
+that point at the cruise altitude."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from autopilot.b747.params import CTRL_DOC, b747_specs, ctrl_type_spec
+from autopilot.b747.stack import B747Stack
+from autopilot.control.linearize import linearize
+from autopilot.frames import geodetic_to_ne, wrap_pi
+from autopilot.mavlink.services.telemetry import STREAM_PARAMS
+from autopilot.params import ParamSpec, ParamStore
+from autopilot.sitl.can_attach import can_params
+from autopilot.sitl.scheduler import Scheduler
+from autopilot.stack import gcs_params, identity_params
+from plants.b747 import B747Lateral
+from plants.b747_sensors import Ahrs, RateGyro, SideslipVane
+from plants.data.b747_seed003 import SEED_003, SEED_003_CONSISTENT
+from plants.environment import Wind
+from plants.integrators import rk4_step
+from plants.sensors import Gps, Truth
+
+PHYSICS_HZ = 100
+CONTROL_HZ = 50
+SENSOR_HZ = 50
+GPS_HZ = 5
+SLOW_HZ = 10
+
+SIM_PARAMS = [
+    ParamSpec("SIM_GYR_RND", 0.02, 0.0, 5.0, "deg/s", "rate gyro white noise, 1-sigma"),
+    ParamSpec("SIM_AHRS_RND", 0.05, 0.0, 5.0, "deg", "AHRS roll noise, 1-sigma (heading 2x)"),
+    ParamSpec("SIM_BETA_RND", 0.05, 0.0, 5.0, "deg", "sideslip vane noise, 1-sigma"),
+    ParamSpec("SIM_GPS_NOISE", 0.3, 0.0, 20.0, "m", "GPS position error, 1-sigma (5 s correlated)"),
+    ParamSpec("SIM_GPS_VNOISE", 0.05, 0.0, 5.0, "m/s", "GPS velocity noise, 1-sigma"),
+    ParamSpec("SIM_GPS_DISABLE", 0, 0, 1, "", "1 = GPS reports no fix", integer=True),
+    ParamSpec("SIM_WIND_SPD", 0.0, 0.0, 60.0, "m/s", "steady wind speed (drifts the ground track)"),
+    ParamSpec("SIM_WIND_DIR", 180.0, 0.0, 360.0, "deg", "direction the wind blows from"),
+    ParamSpec("SIM_WIND_TURB", 0.0, 0.0, 10.0, "m/s", "turbulence, 1-sigma (its lateral part is the seed's v_g)"),
+]
+
+
+def lateral_design_model(plant: B747Lateral):
+    """The plant linearised about wings-level cruise with the surface positions as inputs:
+    (A, B) for the controller design, from the plant's own derivatives."""
+    def f(t, x4, u2):
+        x = plant.initial_state()
+        x[0:4] = list(x4)
+        x[7], x[8] = u2[0], u2[1]
+        return plant.derivatives(t, x, [0.0] * 7)[0:4]
+    sys = linearize(f, [0.0] * 4, [0.0, 0.0], ("v_mps", "p_rads", "r_rads", "phi_rad"),
+                    ("da_rad", "dr_rad"), name="b747_lateral")
+    return np.asarray(sys.A), np.asarray(sys.B)
+
+
+class B747Vehicle:
+    """A 747 SITL in one process: `run_for(seconds)`, or attach a MAVLink server."""
+
+    MAV_TYPE = 1            # MAV_TYPE_FIXED_WING
+    FORM = "published"
+
+    def __init__(self, home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
+                 seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
+        self.seed = seed
+        pset = SEED_003 if self.FORM == "published" else SEED_003_CONSISTENT
+        self.home = (home[0], home[1], pset.alt_msl_m, home[3])
+        ident = [ctrl_type_spec() if s.name == "CTRL_TYPE" else s for s in identity_params(CTRL_DOC, 2)]
+        self.params = ParamStore([*ident, *gcs_params(), *b747_specs(), *STREAM_PARAMS, *SIM_PARAMS,
+                                  *can_params(CONTROL_HZ)])
+        if params_file:
+            self.params.load_file(params_file)
+        for k, v in (extra_params or {}).items():
+            self.params.set(k, v, save=False)
+        ss = np.random.SeedSequence(seed)
+        rg, ra, rv, rgps, rw = (np.random.default_rng(s) for s in ss.spawn(5))
+        p = self.params
+        self.plant = B747Lateral(pset)
+        self.x = self.plant.initial_state(math.radians(home[3]))
+        self.u = [0.0] * 7
+        self.gyro = RateGyro(rg, SENSOR_HZ, noise_rads=math.radians(p["SIM_GYR_RND"]))
+        self.ahrs = Ahrs(ra, SENSOR_HZ, math.radians(p["SIM_AHRS_RND"]), math.radians(2 * p["SIM_AHRS_RND"]))
+        self.vane = SideslipVane(rv, SENSOR_HZ, math.radians(p["SIM_BETA_RND"]))
+        self.gps = Gps(rgps, self.home[:3], GPS_HZ, noise_m=p["SIM_GPS_NOISE"], vel_noise_mps=p["SIM_GPS_VNOISE"],
+                       lock_time_s=0.0)
+        self.wind = Wind(rw, p["SIM_WIND_SPD"], p["SIM_WIND_DIR"], p["SIM_WIND_TURB"])
+        self.truth = Truth()
+        p.subscribe("SIM_", self._on_sim_param)
+        A, B = lateral_design_model(self.plant)
+        self.stack = B747Stack(p, CONTROL_HZ, A, B, (pset.aileron_max_rad, pset.rudder_max_rad),
+                               self.home[0], self.home[1], self.home[2], pset.u0_mps, math.radians(home[3]))
+        self.sched = Scheduler(PHYSICS_HZ)
+        s = self.sched
+        s.add("sensors", SENSOR_HZ, self._sensors)
+        s.add("gps", GPS_HZ, self._gps)
+        s.add("control", CONTROL_HZ, self._control)
+        s.add("slow", SLOW_HZ, self._slow)
+        s.add("physics", PHYSICS_HZ, self._physics)
+
+    def banner(self) -> list[str]:
+        return ["ArduPlane V4.5.0 (mavsitl emulator)", f"Seed 003 Boeing 747 lateral model ({self.FORM})",
+                f"Cruise {self.plant.params.u0_mps:g} m/s at {self.home[2]:.0f} m MSL, sim seed {self.seed}"]
+
+    def messages(self, server):
+        from autopilot.mavlink.messages import VehicleMessages
+        from pymavlink.dialects.v20 import ardupilotmega as m
+
+        class B747Messages(VehicleMessages):
+            def control_law(self):
+                """CTRL_LAW: 0 PID cascade, 1 LQR, 2 pole placement, 3 manual, -1 idle."""
+                law = {"pid": 0, "lqr": 1, "pp": 2, "manual": 3}.get(self.v.law, -1)
+                return m.MAVLink_named_value_int_message(self.boot_ms(), b"CTRL_LAW", law)
+        return B747Messages(self.stack, server)
+
+    def _on_sim_param(self, name: str, v: float) -> None:
+        if name == "SIM_GYR_RND":
+            self.gyro.noise_rads = math.radians(v)
+        elif name == "SIM_AHRS_RND":
+            self.ahrs.roll_noise_rad, self.ahrs.heading_noise_rad = math.radians(v), math.radians(2 * v)
+        elif name == "SIM_BETA_RND":
+            self.vane.noise_rad = math.radians(v)
+        elif name == "SIM_GPS_NOISE":
+            self.gps.noise_m = v
+        elif name == "SIM_GPS_VNOISE":
+            self.gps.vel_noise_mps = v
+        elif name == "SIM_GPS_DISABLE":
+            self.gps.enabled = v == 0
+        elif name == "SIM_WIND_SPD":
+            self.wind.speed_mps = v
+        elif name == "SIM_WIND_DIR":
+            self.wind.from_deg = v
+        elif name == "SIM_WIND_TURB":
+            self.wind.turbulence_mps = v
+
+    def add_task(self, name: str, rate_hz: int, fn) -> None:
+        """Add a sink or service task; it runs after control and before physics."""
+        self.sched.add(name, rate_hz, fn, before="physics")
+
+    def attach_can(self, bus):
+        """Mirror aileron and rudder (-1..1 of travel) as DroneCAN actuator commands."""
+        from autopilot.sitl.can_attach import attach_can_mirror
+        return attach_can_mirror(self, bus, CONTROL_HZ, servos=lambda: self.stack.outputs)
+
+    # -- tasks -------------------------------------------------------------------------------
+    def _sensors(self, now_us: int) -> None:
+        x, u, c = self.x, self.u, self.stack
+        c.feed_gyro(self.gyro.sample(now_us, x[1], x[2]))
+        c.feed_attitude(self.ahrs.sample(now_us, x[3], x[4]))
+        c.feed_air(self.vane.sample(now_us, self.plant.airspeed_mps(x, u), self.plant.sideslip_rad(x, u)))
+
+    def _gps(self, now_us: int) -> None:
+        t = self.truth
+        vn, ve = self.plant.ground_velocity_ne(self.x, self.u)
+        t.pos_ned_m = (self.x[5], self.x[6], 0.0)
+        t.vel_ned_mps = (vn, ve, 0.0)
+        s = self.gps.sample(now_us, t)
+        if s is not None:
+            self.stack.feed_gps(s)
+
+    def _control(self, now_us: int) -> None:
+        da, dr = self.stack.update(now_us)
+        self.u[0] = da * self.plant.params.aileron_max_rad
+        self.u[1] = dr * self.plant.params.rudder_max_rad
+
+    def _slow(self, now_us: int) -> None:
+        wn, we, _wd = self.wind.update(1.0 / SLOW_HZ)
+        to = math.radians(self.wind.from_deg + 180.0)
+        sn, se = self.wind.speed_mps * math.cos(to), self.wind.speed_mps * math.sin(to)
+        psi = self.x[4]
+        self.u[2] = (wn - sn) * -math.sin(psi) + (we - se) * math.cos(psi)   # lateral gust v_g
+        self.u[5], self.u[6] = wn, we
+
+    def _physics(self, now_us: int) -> None:
+        self.x = self.plant.constrain(rk4_step(self.plant.derivatives, now_us * 1e-6, self.x, self.u,
+                                               1.0 / PHYSICS_HZ))
+
+    # -- truth vs estimate -------------------------------------------------------------------
+    def truth_pose(self) -> tuple[float, float, float, float, float, float]:
+        """(north m, east m, up m) from home and (roll, pitch, yaw) rad."""
+        return (self.x[5], self.x[6], 0.0, self.x[3], 0.0, self.x[4])
+
+    def estimation_error(self) -> tuple[float, float, float] | None:
+        c = self.stack
+        if not c.est.position_ok:
+            return None
+        n, e = c.nav.pos_ne_m
+        horiz = math.hypot(n - self.x[5], e - self.x[6])
+        att = max(abs(wrap_pi(c.est.euler_rad[0] - self.x[3])), abs(wrap_pi(c.est.euler_rad[2] - self.x[4])))
+        return horiz, 0.0, att
+
+    def truth_ne_of(self, lat: float, lon: float) -> tuple[float, float]:
+        return geodetic_to_ne(self.home[0], self.home[1], lat, lon)
+
+    # -- running -----------------------------------------------------------------------------
+    @property
+    def time_s(self) -> float:
+        return self.sched.time_us * 1e-6
+
+    def run_for(self, seconds: float, stop=None) -> None:
+        self.sched.run_until(self.sched.time_us + int(round(seconds * 1e6)), stop)
+
+    def run_until(self, cond, timeout_s: float) -> bool:
+        """Step until cond() is true (checked every tick); False on timeout."""
+        end = self.sched.time_us + int(timeout_s * 1e6)
+        while self.sched.time_us < end:
+            self.sched.step()
+            if cond():
+                return True
+        return False
+
+
+class B747ConsistentVehicle(B747Vehicle):
+    """The dimensionally consistent model (digest §2.6): unstable open-loop Dutch roll; gains
+    are re-designed for it from its own linearisation."""
+
+    FORM = "consistent"
