@@ -1,0 +1,63 @@
+"""End to end on loopback UDP: `python -m autopilot run --plant b747` and the real gcs_tools
+client (pymavlink) in separate processes. fly-mission uploads missions/b747_cruise_circuit,
+switches the airborne 747 to AUTO (no takeoff) and returns when the last item is reached; the
+flown path (GLOBAL_POSITION_INT as the GCS records it) is checked against the waypoints."""
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+
+import pytest
+
+from autopilot.frames import geodetic_to_ne
+from gcs_tools.waypoints import load_wpl
+from tests.e2e.test_udp_flights import free_udp_port, read_track, stop
+
+pytestmark = pytest.mark.e2e
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+MISSION = os.path.join(ROOT, "missions", "b747_cruise_circuit.waypoints")
+SPEEDUP = 60          # the circuit is 450-600 s of flight; ~10 s of wall time
+# Each waypoint is reached inside WP_RADIUS (1000 m) or past its finish line; the last one is
+# left as soon as it is reached (the mission ends, RTL turns for home), so its closest approach
+# is close to WP_RADIUS itself. The intermediate corners, where L1 cuts inside the turn, were
+# passed at 136-176 m (PID), 25-401 m (LQR), 97-487 m (pole placement) in-process, seed 1.
+LAST_PASS_RADIUS_M = 1100.0   # WP_RADIUS plus the flight between two GLOBAL_POSITION_INT samples
+CORNER_PASS_RADIUS_M = 600.0
+
+
+def start_b747(port: int, *extra: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--plant", "b747", "--mavlink",
+                             f"udpout:127.0.0.1:{port}", "--speedup", str(SPEEDUP), "--duration", "1500", *extra],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+@pytest.mark.parametrize("controller", ["lqr", "pid"])
+def test_fly_mission_over_udp_passes_every_waypoint(tmp_path, controller):
+    port = free_udp_port()
+    veh = start_b747(port, "--seed", "1", "--controller", controller)
+    track_csv = str(tmp_path / "track.csv")
+    try:
+        res = subprocess.run([sys.executable, "-m", "gcs_tools", "fly-mission", MISSION, "--track-csv", track_csv,
+                              "--timeout", "35", "--connect", f"udpin:127.0.0.1:{port}"],
+                             cwd=ROOT, capture_output=True, text=True, timeout=40)
+    finally:
+        rc, err = stop(veh)
+    assert res.returncode == 0, f"fly-mission failed:\n{res.stdout}\n{res.stderr}\nvehicle:\n{err[-2000:]}"
+    assert "no takeoff" in res.stdout and "mission complete" in res.stdout
+    items = load_wpl(MISSION)
+    home = (items[0].lat, items[0].lon)
+    track = read_track(track_csv)
+    assert len(track) > 100
+    pts = [geodetic_to_ne(home[0], home[1], r["lat_deg"], r["lon_deg"]) for r in track]
+    closest = []
+    for it in items[1:]:
+        w = geodetic_to_ne(home[0], home[1], it.lat, it.lon)
+        closest.append(min(math.hypot(p[0] - w[0], p[1] - w[1]) for p in pts))
+    print(f"b747 {controller}: closest approach per waypoint {[round(c) for c in closest]} m")
+    assert all(c < CORNER_PASS_RADIUS_M for c in closest[:-1]), closest
+    assert closest[-1] < LAST_PASS_RADIUS_M, closest
+    # altitude never left the flight condition's (held): relative altitude 0
+    assert max(abs(r["relative_alt_m"]) for r in track) < 1.0
