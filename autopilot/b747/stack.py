@@ -319,8 +319,7 @@ class B747Stack(FlightStack):
         if not math.isfinite(d_m):
             return "altitude is not finite"
         if abs(d_m) > ALT_TOL_M:
-            return (f"altitude is held at {self.alt_msl_m:.0f} m MSL, target asks "
-                    f"{self.alt_msl_m - d_m:.0f} m")
+            return f"alt {self.alt_msl_m - d_m:.0f} m, held {self.alt_msl_m:.0f}"   # fits STATUSTEXT
         return None
 
     def guided_position(self, n: float, e: float, d: float, yaw: float | None = None,
