@@ -12,6 +12,10 @@ Scenarios:
   gains, and the separation-principle loop (xhat(0) = 0, seed §5.8) for each pairing.
 - consistent: the dimensionally consistent model (digest §2.6): its poles, what the seed's
   gains do on it, and gains re-designed for it.
+- heading-step: the whole vehicle (sensors, estimator, observer, surfaces) in CRUISE turning
+  90 deg on MAV_CMD_CONDITION_YAW's target, under each CTRL_TYPE (observer on for PP/LQR).
+- mission: the whole vehicle flying missions/b747_cruise_circuit.waypoints in AUTO under each
+  CTRL_TYPE: time, closest approach to each waypoint, largest bank and surface use.
 
 Metrics (Table 2 has no definitions; these reproduce it, digest §8 #19): "overshoot" is the
 largest negative excursion of a state, or its positive peak if it never goes negative;
@@ -31,7 +35,8 @@ from plants.b747 import B747Lateral
 from plants.data import b747_seed003 as seed
 from plants.integrators import rk4_step
 
-SCENARIOS: tuple[str, ...] = ("table2", "surface-limits", "observers", "consistent")
+SCENARIOS: tuple[str, ...] = ("table2", "surface-limits", "observers", "consistent", "heading-step", "mission")
+LAWS = ((0, "PID cascade"), (1, "LQR + observer"), (2, "PP + observer"))
 DEFAULT_SCENARIO = "table2"
 STATES = ("v", "p", "r", "phi")
 UNITS = ("m/s", "rad/s", "rad/s", "rad")
@@ -265,13 +270,130 @@ def _run_consistent(png_prefix: str) -> None:
     print(f"wrote {path}")
 
 
+def _vehicle(ctrl: int, seed: int):
+    from autopilot.sitl.b747 import B747Vehicle
+    v = B747Vehicle(seed=seed, extra_params={"CTRL_TYPE": ctrl, "B7_OBSERVER": 1})
+    v.run_for(1.0)
+    return v
+
+
+def _plot_tracks(runs: dict, path: str, title: str, ylabels: tuple[str, ...]) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    n = len(ylabels)
+    fig, axs = plt.subplots(n, 1, figsize=(10, 2.4 * n), sharex=False)
+    for lab, (t, cols) in runs.items():
+        for i, ax in enumerate(axs):
+            if i == 0 and len(cols) > 4:
+                ax.plot(cols[4], cols[5], label=lab)
+            else:
+                ax.plot(t, cols[i], label=lab)
+    for ax, lab in zip(axs, ylabels):
+        ax.set_ylabel(lab)
+        ax.grid(True)
+    axs[0].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def _run_heading(png_prefix: str, seed: int) -> None:
+    print("Whole vehicle, CRUISE, heading target 0 -> 90 deg (sensors, estimator, surfaces; 300 s):")
+    print(f"{'law':16} {'t90% s':>8} {'settle 2deg s':>14} {'overshoot deg':>14} {'bank max deg':>13} "
+          f"{'|da| max':>9} {'|dr| max':>9} {'|v| max':>8}")
+    runs = {}
+    for ctrl, lab in LAWS:
+        v = _vehicle(ctrl, seed)
+        v.stack.yaw_t = math.radians(90.0)
+        t, hdg, bank, da, dr, vv = [], [], [], [], [], []
+        t0 = v.time_s
+
+        def rec():
+            if v.sched.tick % 10 == 0:
+                t.append(v.time_s - t0)
+                hdg.append(math.degrees(v.x[4]))
+                bank.append(math.degrees(v.x[3]))
+                da.append(math.degrees(v.x[7]))
+                dr.append(math.degrees(v.x[8]))
+                vv.append(v.x[0])
+            return False
+        v.run_until(rec, 300.0)
+        h = np.array(hdg)
+        tt = np.array(t)
+        t90 = float(tt[np.argmax(h >= 81.0)]) if (h >= 81.0).any() else math.nan
+        out = np.where(np.abs(h - 90.0) > 2.0)[0]
+        settle = float(tt[out[-1] + 1]) if out.size and out[-1] + 1 < len(tt) else math.nan
+        print(f"{lab:16} {t90:>8.1f} {settle:>14.1f} {max(0.0, h.max() - 90.0):>14.2f} {np.abs(bank).max():>13.1f} "
+              f"{np.abs(da).max():>9.2f} {np.abs(dr).max():>9.2f} {np.abs(vv).max():>8.3f}")
+        runs[lab] = (t, (hdg, bank, da, dr))
+    path = f"{png_prefix}-heading-step.png"
+    _plot_tracks(runs, path, "CRUISE: 90 deg heading change, whole vehicle",
+                 ("heading (deg)", "bank (deg)", "aileron (deg)", "rudder (deg)"))
+    print(f"wrote {path}")
+
+
+def _run_mission(png_prefix: str, seed: int) -> None:
+    import os
+
+    from autopilot import mission as mi
+    from autopilot.frames import geodetic_to_ne
+    path_wpl = os.path.join(os.path.dirname(__file__), "..", "..", "missions", "b747_cruise_circuit.waypoints")
+    rows = [ln.split("\t") for ln in open(path_wpl, encoding="utf-8").read().splitlines()[1:]]
+    items = [mi.MissionItem(int(r[0]), int(r[3]), int(r[2]), *(float(x) for x in r[4:8]), float(r[8]), float(r[9]),
+                            float(r[10])) for r in rows]
+    print("Whole vehicle, AUTO, missions/b747_cruise_circuit.waypoints (4 legs, 38.7 km):")
+    print(f"{'law':16} {'time s':>7} {'closest approach per waypoint m':>34} {'bank max':>9} {'|dr| max deg':>13}")
+    runs = {}
+    for ctrl, lab in LAWS:
+        v = _vehicle(ctrl, seed)
+        c = v.stack
+        for it in items:
+            c.validate_item(it)
+        c.set_mission(items)
+        c.set_mode(10)
+        wps = [geodetic_to_ne(v.home[0], v.home[1], it.lat_deg, it.lon_deg) for it in items[1:]]
+        best = [math.inf] * len(wps)
+        t, n, e, bank, dr = [], [], [], [], []
+        t0 = v.time_s
+
+        def rec():
+            for j, w in enumerate(wps):
+                best[j] = min(best[j], math.hypot(v.x[5] - w[0], v.x[6] - w[1]))
+            if v.sched.tick % 50 == 0:
+                t.append(v.time_s - t0)
+                n.append(v.x[5])
+                e.append(v.x[6])
+                bank.append(math.degrees(v.x[3]))
+                dr.append(math.degrees(v.x[8]))
+            return c.auto.done
+        v.run_until(rec, 1200.0)
+        print(f"{lab:16} {v.time_s - t0:>7.0f} {str([round(b) for b in best]):>34} {max(map(abs, bank)):>9.1f} "
+              f"{max(map(abs, dr)):>13.2f}")
+        runs[lab] = (t, (n, bank, dr, dr, e, n))
+    path = f"{png_prefix}-mission.png"
+    _plot_tracks(runs, path, "AUTO: cruise circuit (top: ground track, east vs north)",
+                 ("north (m) vs east", "bank (deg)", "rudder (deg)"))
+    print(f"wrote {path}")
+
+
 def run(scenario: str, seed: int = 0, png_prefix: str = "compare") -> int:
-    """Print the scenario's metrics and write its PNG. The study is deterministic (no noise),
-    so `seed` is accepted for the common interface and unused."""
+    """Print the scenario's metrics and write its PNG ("all" runs every scenario). The linear
+    scenarios are noise-free; `seed` seeds the sensors of the whole-vehicle ones."""
     runners = {"table2": _run_table2, "surface-limits": _run_limits, "observers": _run_observers,
                "consistent": _run_consistent}
-    if scenario not in runners:
-        print(f"error: unknown b747 scenario {scenario!r}; choose from {', '.join(SCENARIOS)}", file=sys.stderr)
-        return 2
-    runners[scenario](png_prefix)
+    vehicle_runners = {"heading-step": _run_heading, "mission": _run_mission}
+    names = SCENARIOS if scenario == "all" else (scenario,)
+    for name in names:
+        if name not in runners and name not in vehicle_runners:
+            print(f"error: unknown b747 scenario {name!r}; choose from {', '.join(SCENARIOS)} or all",
+                  file=sys.stderr)
+            return 2
+    for name in names:
+        if name in runners:
+            runners[name](png_prefix)
+        else:
+            vehicle_runners[name](png_prefix, seed)
+        print()
     return 0
