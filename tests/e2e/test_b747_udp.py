@@ -6,14 +6,16 @@ from __future__ import annotations
 
 import math
 import os
+import signal
+import socket
 import subprocess
 import sys
 
 import pytest
 
 from autopilot.frames import geodetic_to_ne
+from gcs_tools.track import load_track_csv
 from gcs_tools.waypoints import load_wpl
-from tests.e2e.test_udp_flights import free_udp_port, read_track, stop
 
 pytestmark = pytest.mark.e2e
 
@@ -26,6 +28,25 @@ SPEEDUP = 60          # the circuit is 450-600 s of flight; ~10 s of wall time
 # passed at 136-176 m (PID), 25-401 m (LQR), 97-487 m (pole placement) in-process, seed 1.
 LAST_PASS_RADIUS_M = 1100.0   # WP_RADIUS plus the flight between two GLOBAL_POSITION_INT samples
 CORNER_PASS_RADIUS_M = 600.0
+
+
+def free_udp_port() -> int:
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def stop(proc: subprocess.Popen) -> tuple[int, str]:
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGTERM)
+    try:
+        _out, err = proc.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        _out, err = proc.communicate()
+    return proc.returncode, err
 
 
 def start_b747(port: int, *extra: str) -> subprocess.Popen:
@@ -49,7 +70,7 @@ def test_fly_mission_over_udp_passes_every_waypoint(tmp_path, controller):   # t
     assert "no takeoff" in res.stdout and "mission complete" in res.stdout
     items = load_wpl(MISSION)
     home = (items[0].lat, items[0].lon)
-    track = read_track(track_csv)
+    track = load_track_csv(track_csv)
     assert len(track) > 100
     pts = [geodetic_to_ne(home[0], home[1], r["lat_deg"], r["lon_deg"]) for r in track]
     closest = []
