@@ -21,8 +21,10 @@ def test_table2_prints_seed_and_ours_side_by_side_and_writes_the_png(tmp_path, c
     assert os.path.getsize(prefix + "-table2.png") > 10000
 
 
-def test_surface_limits_show_the_seed_gain_pinned_at_the_rudder_stop(tmp_path, capsys):
-    assert study.run("surface-limits", 0, str(tmp_path / "c")) == 0
-    out = capsys.readouterr().out
-    line = next(ln for ln in out.splitlines() if ln.startswith("PP seed Eq.44    rudder at its stop"))
-    assert float(line.split("for")[1].split("s")[0]) > 1.0
+def test_with_surface_limits_the_seed_gain_sits_on_the_rudder_stop_and_still_recovers():
+    import numpy as np
+    from plants.data import b747_seed003 as seed
+    r = study.limited_free_response(np.array(seed.SEED_K_PP), horizon_s=30.0)
+    at_stop = np.mean(np.abs(r.u[:, 1]) >= seed.SEED_003.rudder_max_rad * 0.999) * 30.0
+    assert at_stop > 2.0                                 # the seed's gain asks 2.73 rad of rudder
+    assert abs(r.x[-1, 0]) < 0.2                         # v has come most of the way back from 1 m/s
