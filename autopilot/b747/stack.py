@@ -324,15 +324,15 @@ class B747Stack(FlightStack):
 
     def guided_position(self, n: float, e: float, d: float, yaw: float | None = None,
                         vel_ff_ned=None) -> tuple[int, str | None]:
+        if self.mode.number != Guided.number:
+            return FAILED, "Guided target ignored: not in GUIDED"
         if not (math.isfinite(n) and math.isfinite(e)):
             return DENIED, "Guided: position is not finite"
         why = self.altitude_refusal(d)
         if why:
             return DENIED, f"Guided refused: {why}"
-        if self.mode.number != Guided.number:
-            res, text = self.set_mode(Guided.number)
-            if res != ACCEPTED:
-                return res, text
+        if math.hypot(n - self.nav.pos_ne_m[0], e - self.nav.pos_ne_m[1]) > 100000.0:
+            return DENIED, "Guided target: more than 100 km away"
         self.guided_target = (n, e)
         return ACCEPTED, None
 

@@ -131,6 +131,27 @@ def test_reposition_at_another_altitude_is_refused_and_at_cruise_altitude_it_goe
     assert d < 1.2 * h.v.params["WP_LOITER_RAD"]
 
 
+def test_position_targets_outside_guided_or_at_another_altitude_are_refused():
+    h = b747()
+    lat, lon, _ = ned_to_geodetic(h.v.home[0], h.v.home[1], 0.0, 3000.0, 3000.0, 0.0)
+
+    def target(alt):
+        h.gcs.clear()
+        h.gcs.send(m.MAVLink_set_position_target_global_int_message(
+            0, 1, 1, m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, 0b110111111000, int(lat * 1e7), int(lon * 1e7), alt,
+            0, 0, 0, 0, 0, 0, 0, 0))
+        h.run(1.2)
+        return h.statustexts()
+    assert any("not in GUIDED" in t for t in target(0.0))
+    assert h.command(m.MAV_CMD_DO_SET_MODE, 1, GUIDED).result == 0
+    assert any("Guided refused: alt 11200 m, held 11000" in t for t in target(200.0))
+    assert any("not finite" in t for t in target(float("nan")))
+    before = h.c.guided_target
+    target(0.0)
+    n, e = geodetic_to_ne(h.v.home[0], h.v.home[1], lat, lon)
+    assert h.c.guided_target == pytest.approx((n, e), abs=1.0) and h.c.guided_target != before
+
+
 def test_rtl_flies_home_and_circles_it():
     h = b747(CTRL_TYPE=0)
     h.command(m.MAV_CMD_CONDITION_YAW, 90.0, 0, 1, 0)
