@@ -11,6 +11,9 @@ from autopilot.frames import geodetic_to_ne, ned_to_geodetic
 from autopilot.hal import AirDataSample, AttitudeSample, GpsSample, ImuSample
 
 
+GPS_TIMEOUT_S = 5.0
+
+
 class B747Estimator:
     def __init__(self, home_lat_deg: float, home_lon_deg: float, alt_msl_m: float) -> None:
         self.home = (home_lat_deg, home_lon_deg)
@@ -71,7 +74,8 @@ class B747Estimator:
 
     @property
     def position_ok(self) -> bool:
-        return self._fix is not None
+        """A fix younger than GPS_TIMEOUT_S (older ones are still carried forward, dead reckoning)."""
+        return self._fix is not None and self.now_us - self._fix[0] <= GPS_TIMEOUT_S * 1e6
 
     def lateral(self) -> LateralState:
         """v = TAS sin(beta) from the vane, p and r from the gyro, phi from the AHRS."""

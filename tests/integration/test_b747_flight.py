@@ -96,6 +96,20 @@ def test_fbwa_banks_to_the_stick_times_the_roll_limit():
     assert math.degrees(h.v.x[3]) == pytest.approx(0.5 * h.v.params["ROLL_LIMIT_DEG"], abs=1.5)
 
 
+def test_gps_loss_refuses_position_modes_and_cruise_keeps_flying():
+    h = b747()
+    h.v.params.set("SIM_GPS_DISABLE", 1)
+    h.run(6.0)
+    assert not h.c.est.position_ok
+    ack = h.command(m.MAV_CMD_DO_SET_MODE, 1, LOITER)
+    assert ack.result == m.MAV_RESULT_FAILED and any("requires position" in t for t in h.statustexts())
+    h.run(30.0)
+    assert h.c.mode.number == CRUISE and abs(h.v.x[4]) < math.radians(2.0)
+    h.v.params.set("SIM_GPS_DISABLE", 0)
+    h.run(2.0)
+    assert h.c.est.position_ok
+
+
 def test_manual_without_rc_is_refused_in_the_air():
     h = b747()
     ack = h.command(m.MAV_CMD_DO_SET_MODE, 1, MANUAL)
