@@ -10,7 +10,7 @@ import numpy as np
 
 from autopilot.b747 import design
 from autopilot.b747.laws import CascadeGains, LateralState, Observer, PidCascade, StateFeedback
-from autopilot.b747.params import CTRL_LQR, CTRL_PID, CTRL_PP
+from autopilot.b747.params import CTRL_PID, CTRL_PP
 from autopilot.control.pid import PidGains
 from autopilot.params import ParamError, ParamStore
 
