@@ -57,8 +57,9 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("compare", help="re-run a vehicle's seed study: metrics table and PNGs")
     c.add_argument("--plant", choices=tuple(PLANTS), default="quadcopter")
     c.add_argument("--scenario", default=None,
-                   help="a scenario of the plant's study, or all (quadcopter: step-xyz = 0.4 m in x, y and z "
-                        "at once, attitude = 0.1 rad roll, altitude-ramp); default: the study's own")
+                   help="a scenario of the plant's study or all; an unknown name lists them. quadcopter: "
+                        "step-xyz (0.4 m in x, y and z at once), attitude (0.1 rad roll), altitude-ramp; "
+                        "the other plants' are in docs/<plant>.md. Default: the study's own")
     c.add_argument("--seed", type=int, default=3)
     c.add_argument("--png", metavar="PREFIX", default="compare",
                    help="write PREFIX-SCENARIO.png (default compare-SCENARIO.png)")
