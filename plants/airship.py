@@ -1,0 +1,166 @@
+"""Seed 000 airship: longitudinal (vertical-plane) rigid-body model with virtual masses and
+parametric aerodynamics (seed App. D `xdot_long.m` with the digest §2.5 reconstruction).
+
+State x (6): u, w body velocities (m/s, FRD, ground-relative), theta pitch (rad), q pitch rate
+(rad/s), x_e along-track position (m), h altitude above the ground (m, up).
+Inputs u (7): thrust per motor (N), vectoring angle mu (deg), elevator (deg), then the air
+velocity: steady wind along the track and down (m/s, earth axes) and a gust along body X and
+body Z (m/s, the air's velocity, so +gust_u is a tailwind). The aerodynamics see the air-relative
+velocity; the inertial and kinematic terms the ground-relative one. Pure: no RNG, clock or I/O.
+The first three inputs must already be inside the actuator envelope (`AirshipActuators`).
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from plants.data.airship_seed000 import SEED_000, AirshipParams
+
+STATE_NAMES = ("u_mps", "w_mps", "theta_rad", "q_rads", "xe_m", "h_m")
+INPUT_NAMES = ("thrust_n", "mu_deg", "elevator_deg", "wind_x_mps", "wind_d_mps", "gust_u_mps", "gust_w_mps")
+CONTROL_INPUTS = 3
+D2R = math.pi / 180.0
+
+
+class Airship:
+    """Truth physics of the seed 000 airship; constants in plants/data/airship_seed000.py."""
+
+    state_names = STATE_NAMES
+    input_names = INPUT_NAMES
+
+    def __init__(self, params: AirshipParams = SEED_000) -> None:
+        self.params = p = params
+        self.m = p.mass_kg
+        self.mx, self.mz, self.jy = p.virtual_masses()
+        m, ax, az = self.m, p.cg_forward_m, p.cg_below_cv_m
+        mass = [[self.mx, 0.0, m * az], [0.0, self.mz, -m * ax], [m * az, -m * ax, self.jy]]
+        self._minv = _inv3(mass)
+        self.weight_n = m * p.gravity_mps2
+        self.buoyancy_n = p.air_density_kgpm3 * p.volume_m3 * p.gravity_mps2
+
+    def initial_state(self) -> list[float]:
+        """At rest on the ground, level."""
+        return [0.0] * 6
+
+    # -- model ----------------------------------------------------------------------------------
+    def forces(self, x: Sequence[float], u: Sequence[float]) -> tuple[float, float, float]:
+        """Generalised forces A + G + P + F_d (X N, Z N, M N m) of eq. (2.6) in body axes."""
+        p = self.params
+        ub, wb, th, q = x[0], x[1], x[2], x[3]
+        thrust, mu, de = u[0], u[1] * D2R, u[2] * D2R
+        sth, cth = math.sin(th), math.cos(th)
+        # air-relative velocity: earth wind (along track, down) into body axes, plus the gust
+        ua = ub - (u[3] * cth - u[4] * sth) - u[5]
+        wa = wb - (u[3] * sth + u[4] * cth) - u[6]
+        vt2 = ua * ua + wa * wa
+        qbar = 0.5 * p.air_density_kgpm3 * vt2
+        if vt2 > 0.0:
+            a = math.atan2(wa, ua)
+            ca, sa, s2a, ch = math.cos(a), math.sin(a), math.sin(2.0 * a), math.cos(0.5 * a)
+            xa = qbar * (p.cx1 * ca * abs(ca) + p.cx2 * s2a * math.sin(0.5 * a))
+            za = qbar * (p.cz1 * ch * s2a + p.cz2 * s2a + p.cz3 * sa * abs(sa)
+                         + p.elevator_surfaces * p.cz4 * de)
+            ma = qbar * (p.cm1 * ch * s2a + p.cm2 * s2a + p.cm3 * sa * abs(sa)
+                         + p.elevator_surfaces * p.cm4 * de + p.length_m * p.cmq * q)
+        else:
+            xa = za = ma = 0.0
+        m, ax, az = self.m, p.cg_forward_m, p.cg_below_cv_m
+        wb_ = self.weight_n - self.buoyancy_n
+        gx = -wb_ * sth
+        gz = wb_ * cth
+        gm = (-az * sth - ax * cth) * self.weight_n
+        cmu, smu = math.cos(mu), math.sin(mu)
+        px = 2.0 * thrust * cmu
+        pz = -2.0 * thrust * smu
+        pm = 2.0 * thrust * (p.motors_below_cv_m * cmu + p.motors_forward_m * smu)
+        fx = -self.mz * wb * q + m * ax * q * q                         # (2.37)
+        fz = self.mx * q * ub + m * az * q * q                          # (2.39)
+        fm = -(ax * q * ub + az * wb * q) * (m if p.pitch_inertial_uses_mass else 1.0)  # App. D / (2.41)
+        return xa + gx + px + fx, za + gz + pz + fz, ma + gm + pm + fm
+
+    def derivatives(self, t_s: float, x: Sequence[float], u: Sequence[float]) -> list[float]:
+        """dx/dt for state x and input u (see module docstring)."""
+        fx, fz, fm = self.forces(x, u)
+        mi = self._minv
+        ub, wb, th, q = x[0], x[1], x[2], x[3]
+        sth, cth = math.sin(th), math.cos(th)
+        return [mi[0][0] * fx + mi[0][1] * fz + mi[0][2] * fm,
+                mi[1][0] * fx + mi[1][1] * fz + mi[1][2] * fm,
+                q,
+                mi[2][0] * fx + mi[2][1] * fz + mi[2][2] * fm,
+                ub * cth + wb * sth,                      # = V cos(gamma), App. D
+                ub * sth - wb * cth]                      # = V sin(gamma), App. D
+
+    def specific_force_frd(self, x: Sequence[float], u: Sequence[float]) -> tuple[float, float, float]:
+        """What an ideal accelerometer at the centre of volume reads (m/s^2, FRD)."""
+        d = self.derivatives(0.0, x, u)
+        ub, wb, th, q = x[0], x[1], x[2], x[3]
+        sth, cth = math.sin(th), math.cos(th)
+        a_track = d[0] * cth - ub * sth * q + d[1] * sth + wb * cth * q
+        a_up = d[0] * sth + ub * cth * q - d[1] * cth + wb * sth * q
+        g = self.params.gravity_mps2
+        f_t, f_d = a_track, -a_up - g
+        return cth * f_t - sth * f_d, 0.0, sth * f_t + cth * f_d
+
+    def constrain(self, x: list[float]) -> list[float]:
+        """Keep the envelope on or above the ground (h >= 0): no descent through it."""
+        if x[5] < 0.0:
+            x[5] = 0.0
+            th = x[2]
+            sth, cth = math.sin(th), math.cos(th)
+            vt = x[0] * cth + x[1] * sth
+            vh = x[0] * sth - x[1] * cth
+            if vh < 0.0:
+                x[0], x[1] = vt * cth, vt * sth
+        return x
+
+    def step(self, t_s: float, x: Sequence[float], u: Sequence[float], dt_s: float) -> list[float]:
+        """One classic RK4 step with u held, then the ground constraint."""
+        f = self.derivatives
+        h2 = 0.5 * dt_s
+        k1 = f(t_s, x, u)
+        k2 = f(t_s + h2, [a + h2 * b for a, b in zip(x, k1)], u)
+        k3 = f(t_s + h2, [a + h2 * b for a, b in zip(x, k2)], u)
+        k4 = f(t_s + dt_s, [a + dt_s * b for a, b in zip(x, k3)], u)
+        h6 = dt_s / 6.0
+        return self.constrain([a + h6 * (b + 2.0 * c + 2.0 * d + e) for a, b, c, d, e in zip(x, k1, k2, k3, k4)])
+
+
+class AirshipActuators:
+    """Thrust, vectoring and elevator servos: position limits and slew rates (assumed, see
+    plants/data/airship_seed000.py). `step(cmd, dt)` moves towards the command and returns the
+    applied values; a NaN command holds the last value."""
+
+    def __init__(self, params: AirshipParams = SEED_000, initial: Sequence[float] = (0.0, 0.0, 0.0)) -> None:
+        p = params
+        self.lo = (0.0, p.mu_min_deg, -p.elevator_max_deg)
+        self.hi = (p.thrust_max_n, p.mu_max_deg, p.elevator_max_deg)
+        self.rate = (p.thrust_rate_nps, p.mu_rate_dps, p.elevator_rate_dps)
+        self.value = [min(max(v, lo), hi) for v, lo, hi in zip(initial, self.lo, self.hi)]
+
+    def reset(self, values: Sequence[float]) -> None:
+        self.value = [min(max(v, lo), hi) for v, lo, hi in zip(values, self.lo, self.hi)]
+
+    def step(self, cmd: Sequence[float], dt_s: float) -> list[float]:
+        out = self.value
+        for i in range(3):
+            c = cmd[i]
+            if c != c:
+                continue
+            c = min(max(c, self.lo[i]), self.hi[i])
+            lim = self.rate[i] * dt_s
+            out[i] += min(max(c - out[i], -lim), lim)
+        return list(out)
+
+
+def _inv3(a: list[list[float]]) -> list[list[float]]:
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a
+    c00 = a11 * a22 - a12 * a21
+    c01 = a12 * a20 - a10 * a22
+    c02 = a10 * a21 - a11 * a20
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    if det == 0.0:
+        raise ValueError("singular mass matrix")
+    return [[c00 / det, (a02 * a21 - a01 * a22) / det, (a01 * a12 - a02 * a11) / det],
+            [c01 / det, (a00 * a22 - a02 * a20) / det, (a02 * a10 - a00 * a12) / det],
+            [c02 / det, (a01 * a20 - a00 * a21) / det, (a00 * a11 - a01 * a10) / det]]
