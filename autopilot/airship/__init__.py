@@ -1,0 +1,1 @@
+"""The seed 000 airship flight stack: control laws, estimator adapter, guidance, parameters."""

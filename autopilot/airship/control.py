@@ -1,0 +1,169 @@
+"""The seed 000 control laws as pure objects: longitudinal state and reference in, actuator
+commands (thrust per motor N, vectoring deg, elevator deg) out. Vectoring is not a control
+input of either law (seed §3.2): it is held at the value the caller gives.
+
+PID (seed §3.2.1, digest §6.1): two non-cascaded loops,
+    elevator_deg = de_trim + (180/pi) * PID(h_ref - h)       (gains act in rad, +de climbs)
+    thrust_n     = T_trim + PI(u_ref - u)
+The seed states neither unit nor sign. Digest §5.4/§11 (a): in steady state +de gives +h_dot
+(the nose-down moment first, then the slow w-theta mode), and only "rad, +de to climb" makes
+the printed gains follow the ramp as the seed describes; the other three choices diverge or
+crawl (tests hold the divergence of the opposite sign).
+
+LQR (seed §2.3.2, §3.2.2, App. C): u = u_trim - K (x - x_ref), K from the trim linearisation
+with inputs [T, de], Q = diag(1, 1, 10, 10, 1, 1000), R = diag(0.1, 10) (text; App. C's
+R11 = 0.01 is the "code" preset), x_ref = [u_trim, w_trim, theta_trim, 0, x_e, h_ref]. The
+seed's "modification for the nonlinear model" is undescribed (digest §10 item 15); ours:
+deviation variables about trim, the x_e error is always zero (the airship flies a speed, not
+an along-track point), saturation with the actuator limits. Designed by the shared
+`autopilot.control.lqr.design` (discrete, zero-order hold at the control rate)."""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+
+from autopilot.control.lqr import LqrController, LqrDesign, design
+from autopilot.control.pid import Pid, PidGains
+
+R2D = 180.0 / math.pi
+
+# seed §3.2.1 (L542-556): altitude -> elevator PID, speed -> thrust PI
+SEED_ALT_PID = PidGains(p=0.1752, i=0.0001113, d=0.6897, imax=0.35)      # imax in rad of elevator
+SEED_SPD_PI = PidGains(p=1.9943, i=0.82755, d=0.0, imax=8.0)             # imax in N per motor
+# seed §3.2.2 (L558-572) and App. C (L807-844)
+SEED_LQR_Q = (1.0, 1.0, 10.0, 10.0, 1.0, 1000.0)
+SEED_LQR_R_TEXT = (0.1, 10.0)
+SEED_LQR_R_CODE = (0.01, 10.0)
+XE_INDEX = 4
+
+
+@dataclass(frozen=True)
+class LongState:
+    """What the laws fly on (from the estimator): body velocities, pitch, pitch rate,
+    along-track position and altitude above home."""
+    u_mps: float
+    w_mps: float
+    theta_rad: float
+    q_rads: float
+    xe_m: float
+    h_m: float
+
+    def vector(self) -> np.ndarray:
+        return np.array([self.u_mps, self.w_mps, self.theta_rad, self.q_rads, self.xe_m, self.h_m])
+
+
+@dataclass(frozen=True)
+class LongTarget:
+    speed_mps: float        # along the body X axis (the seed's speed loop flies u)
+    alt_m: float            # above home
+
+
+@dataclass(frozen=True)
+class ActuatorLimits:
+    thrust_min_n: float
+    thrust_max_n: float
+    elevator_max_deg: float
+
+    def clip(self, thrust_n: float, elevator_deg: float) -> tuple[float, float]:
+        return (min(max(thrust_n, self.thrust_min_n), self.thrust_max_n),
+                min(max(elevator_deg, -self.elevator_max_deg), self.elevator_max_deg))
+
+
+@dataclass(frozen=True)
+class LongCommand:
+    thrust_n: float
+    mu_deg: float
+    elevator_deg: float
+
+
+@dataclass(frozen=True)
+class TrimPoint:
+    """The operating point both laws are written about (from the plant's trim)."""
+    x: tuple[float, ...]
+    thrust_n: float
+    mu_deg: float
+    elevator_deg: float
+
+
+class SeedPidLaw:
+    """The seed's PID pair. `update(state, target, mu_deg, dt)` -> LongCommand."""
+
+    name = "PID"
+
+    def __init__(self, trim: TrimPoint, limits: ActuatorLimits, alt: PidGains = SEED_ALT_PID,
+                 speed: PidGains = SEED_SPD_PI, elevator_sign: float = 1.0) -> None:
+        self.trim = trim
+        self.limits = limits
+        self.alt = Pid(alt)
+        self.speed = Pid(speed)
+        self.elevator_sign = elevator_sign
+        self._sat_alt = False
+        self._sat_spd = False
+
+    def set_gains(self, alt: PidGains, speed: PidGains) -> None:
+        self.alt.set_gains(alt)
+        self.speed.set_gains(speed)
+
+    def reset(self) -> None:
+        self.alt.reset()
+        self.speed.reset()
+
+    def update(self, s: LongState, tgt: LongTarget, mu_deg: float, dt_s: float) -> LongCommand:
+        a = self.alt.update(tgt.alt_m, s.h_m, dt_s, limit=self._sat_alt)
+        v = self.speed.update(tgt.speed_mps, s.u_mps, dt_s, limit=self._sat_spd)
+        de = self.trim.elevator_deg + self.elevator_sign * R2D * a
+        t = self.trim.thrust_n + v
+        tc, dec = self.limits.clip(t, de)
+        self._sat_alt = dec != de
+        self._sat_spd = tc != t
+        return LongCommand(tc, mu_deg, dec)
+
+
+def lqr_model(sys: ct.StateSpace) -> ct.StateSpace:
+    """The seed's B_lqr = [B(:,1), B(:,3)]: thrust and elevator, vectoring held (App. C)."""
+    B = np.asarray(sys.B)
+    cols = [list(sys.input_labels).index("thrust_n"), list(sys.input_labels).index("elevator_deg")]
+    return ct.ss(sys.A, B[:, cols], sys.C, np.zeros((sys.noutputs, 2)), states=list(sys.state_labels),
+                 inputs=["thrust_n", "elevator_deg"], outputs=list(sys.output_labels), name="airship_lqr")
+
+
+class SeedLqrLaw:
+    """The seed's LQR. `update(state, target, mu_deg, dt)` -> LongCommand. Raises
+    autopilot.control.lqr.LqrDesignError at construction or `redesign` for bad weights."""
+
+    name = "LQR"
+
+    def __init__(self, sys: ct.StateSpace, trim: TrimPoint, limits: ActuatorLimits, dt_s: float,
+                 Q: Sequence[float] = SEED_LQR_Q, R: Sequence[float] = SEED_LQR_R_TEXT) -> None:
+        self.model = lqr_model(sys)
+        self.trim = trim
+        self.limits = limits
+        self.dt_s = dt_s
+        self.design: LqrDesign = design(self.model, Q, R, dt_s)
+        self.ctrl = LqrController(self.design, (trim.thrust_n, trim.elevator_deg),
+                                  (limits.thrust_min_n, -limits.elevator_max_deg),
+                                  (limits.thrust_max_n, limits.elevator_max_deg))
+
+    def redesign(self, Q: Sequence[float], R: Sequence[float]) -> LqrDesign:
+        d = design(self.model, Q, R, self.dt_s)
+        self.design = d
+        self.ctrl.set_design(d)
+        return d
+
+    def reset(self) -> None:
+        self.ctrl.reset()
+
+    def update(self, s: LongState, tgt: LongTarget, mu_deg: float, dt_s: float) -> LongCommand:
+        x = s.vector()
+        ref = np.array(self.trim.x, dtype=float)
+        k = tgt.speed_mps / self.trim.x[0]          # same angle of attack at another speed
+        ref[0] = tgt.speed_mps
+        ref[1] = self.trim.x[1] * k
+        ref[XE_INDEX] = x[XE_INDEX]
+        ref[5] = tgt.alt_m
+        u = self.ctrl.update(x - ref, np.zeros(0))
+        return LongCommand(float(u[0]), mu_deg, float(u[1]))

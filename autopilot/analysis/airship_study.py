@@ -1,0 +1,193 @@
+"""The seed 000 study re-run (seed §3.3, §4; digest §7, §8): altitude ramps 0 -> 10 m at 0.5 and
+1 m/s and 2 m/s gusts from t = 5 s to 10 s along body X, body Z and oblique, each under the
+seed's PID pair and its LQR, in the seed's setting: ideal sensors (seed assumption 2, App. A.1),
+free air (no ground), start at the V = 6 m/s trim, vectoring held at trim. Our additions, the
+assumed actuator limits and rates, are on (plants/data/airship_seed000.py); the plant is
+integrated by RK4 at 100 Hz and the laws run at 50 Hz.
+
+Gusts are the air's velocity (+X is a tailwind, +Z a downdraft), rectangular, on the
+aerodynamics only (digest §10 item 16 leaves shape, sign and entry open).
+
+Metrics (altitude h, truth): `reach_s` first time at the reference's final value (ramps) ·
+`over_m` overshoot above it · `settle_s` last entry into +-BAND_M around the final value ·
+`dh_max_m` largest |h - h_ref| after the ramp or during/after a gust · `iae_m_s` integral of
+|h - h_ref| · `T_min/T_max` thrust per motor · `de_pk` largest |elevator - trim| (deg) ·
+`sat_s` time with an actuator at a limit."""
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from autopilot.airship.control import (SEED_LQR_R_TEXT, ActuatorLimits, LongState, LongTarget, SeedLqrLaw,
+                                       SeedPidLaw, TrimPoint)
+from autopilot.sitl.airship_model import seed_trim
+from plants.airship import Airship, AirshipActuators
+from plants.data.airship_seed000 import SEED_000, AirshipParams
+from plants.integrators import rk4_step
+
+SCENARIOS = ("ramp-gentle", "ramp-steep", "gust-x", "gust-z", "gust-xz", "all")
+DEFAULT_SCENARIO = "all"
+RAMPS = {"ramp-gentle": 0.5, "ramp-steep": 1.0}            # m/s, seed §3.3
+_G = 2.0 / math.sqrt(2.0)
+GUSTS = {"gust-x": (2.0, 0.0), "gust-z": (0.0, 2.0), "gust-xz": (_G, _G)}   # body X, Z (m/s)
+GUST_START_S, GUST_END_S = 5.0, 10.0                       # seed §3.3
+CLIMB_M = 10.0
+DURATION_S = 100.0
+PHYS_DT = 0.01
+CTRL_DIV = 2
+BAND_M = 0.2                                               # 2 % of the 10 m climb
+
+
+@dataclass
+class Run:
+    law: str
+    scenario: str
+    t: list = field(default_factory=list)
+    x: list = field(default_factory=list)          # plant states
+    cmd: list = field(default_factory=list)        # applied thrust, mu, elevator
+    href: list = field(default_factory=list)
+
+
+def reference_alt(scenario: str, t_s: float) -> float:
+    rate = RAMPS.get(scenario)
+    return 0.0 if rate is None else min(CLIMB_M, rate * t_s)
+
+
+def gust_at(scenario: str, t_s: float) -> tuple[float, float]:
+    g = GUSTS.get(scenario)
+    return g if g is not None and GUST_START_S <= t_s < GUST_END_S else (0.0, 0.0)
+
+
+def make_law(law: str, params: AirshipParams = SEED_000, R=SEED_LQR_R_TEXT, pid_sign: float = 1.0):
+    tr = seed_trim(params)
+    point = TrimPoint(tr.x, tr.thrust_n, tr.mu_deg, tr.elevator_deg)
+    limits = ActuatorLimits(0.0, params.thrust_max_n, params.elevator_max_deg)
+    if law == "PID":
+        return SeedPidLaw(point, limits, elevator_sign=pid_sign), tr
+    if law == "LQR":
+        return SeedLqrLaw(tr.sys, point, limits, PHYS_DT * CTRL_DIV, R=R), tr
+    raise ValueError(f"unknown law {law!r}; PID or LQR")
+
+
+def simulate(scenario: str, law: str, params: AirshipParams = SEED_000, duration_s: float = DURATION_S,
+             R=SEED_LQR_R_TEXT, pid_sign: float = 1.0) -> Run:
+    """One closed-loop run in simulated time; deterministic (no noise in the seed's setting)."""
+    if scenario not in RAMPS and scenario not in GUSTS:
+        raise ValueError(f"unknown scenario {scenario!r}; choose from {', '.join(SCENARIOS[:-1])}")
+    ctrl, tr = make_law(law, params, R, pid_sign)
+    plant = Airship(params)
+    act = AirshipActuators(params, tr.u)
+    x = list(tr.x)
+    u = [*tr.u, 0.0, 0.0, 0.0, 0.0]
+    cmd = tr.u
+    run = Run(law, scenario)
+    dtc = PHYS_DT * CTRL_DIV
+    for k in range(int(round(duration_s / PHYS_DT))):
+        t = k * PHYS_DT
+        if k % CTRL_DIV == 0:
+            href = reference_alt(scenario, t)
+            c = ctrl.update(LongState(*x), LongTarget(tr.x[0], href), tr.mu_deg, dtc)
+            cmd = (c.thrust_n, c.mu_deg, c.elevator_deg)
+            run.t.append(t)
+            run.x.append(list(x))
+            run.cmd.append(list(u[:3]))
+            run.href.append(href)
+        u[0:3] = act.step(cmd, PHYS_DT)
+        u[5:7] = gust_at(scenario, t)
+        x = rk4_step(plant.derivatives, t, x, u, PHYS_DT)     # free air: no ground clamp
+    return run
+
+
+def metrics(run: Run, params: AirshipParams = SEED_000) -> dict[str, float]:
+    t = np.asarray(run.t)
+    h = np.asarray([s[5] for s in run.x])
+    href = np.asarray(run.href)
+    cmd = np.asarray(run.cmd)
+    dt = t[1] - t[0]
+    final = CLIMB_M if run.scenario in RAMPS else 0.0
+    err = h - href
+    reach = float(t[np.argmax(h >= final)]) if run.scenario in RAMPS and np.any(h >= final) else math.nan
+    outside = np.where(np.abs(h - final) > BAND_M)[0]
+    if outside.size == 0:
+        settle = 0.0
+    elif outside[-1] + 1 >= len(t):
+        settle = math.nan
+    else:
+        settle = float(t[outside[-1] + 1])
+    tr_de = seed_trim(params).elevator_deg
+    lo = (0.0, -params.elevator_max_deg)
+    hi = (params.thrust_max_n, params.elevator_max_deg)
+    sat = np.any(np.isclose(cmd[:, [0, 2]], lo, atol=1e-6) | np.isclose(cmd[:, [0, 2]], hi, atol=1e-6), axis=1)
+    after = t >= (CLIMB_M / RAMPS[run.scenario] if run.scenario in RAMPS else GUST_START_S)
+    return {"reach_s": reach, "over_m": float(max(0.0, h.max() - final)) if run.scenario in RAMPS else math.nan,
+            "settle_s": settle, "dh_max_m": float(np.max(np.abs(err[after]))),
+            "iae_m_s": float(np.sum(np.abs(err)) * dt), "T_min": float(cmd[:, 0].min()),
+            "T_max": float(cmd[:, 0].max()), "de_pk": float(np.max(np.abs(cmd[:, 2] - tr_de))),
+            "sat_s": float(np.sum(sat) * dt)}
+
+
+COLS = ("reach_s", "over_m", "settle_s", "dh_max_m", "iae_m_s", "T_min", "T_max", "de_pk", "sat_s")
+
+
+def table(rows: list[tuple[Run, dict]]) -> str:
+    head = f"{'scenario':12} {'law':4} " + " ".join(f"{c:>9}" for c in COLS)
+    lines = [head, "-" * len(head)]
+    for run, m in rows:
+        lines.append(f"{run.scenario:12} {run.law:4} " + " ".join(f"{m[c]:9.3f}" for c in COLS))
+    by = {(r.scenario, r.law): m for r, m in rows}
+    for sc in RAMPS:
+        if (sc, "PID") in by and (sc, "LQR") in by:
+            d = by[(sc, "LQR")]["settle_s"] - by[(sc, "PID")]["reach_s"]
+            lines.append(f"{sc}: LQR settles {d:.1f} s after the PID first reaches {CLIMB_M:g} m"
+                         " (seed §4: about 40 s on the gentle ramp)")
+    return "\n".join(lines)
+
+
+def plot(scenario: str, runs: list[Run], path: str) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    names = (("h (m)", lambda r: [s[5] for s in r.x]), ("u (m/s)", lambda r: [s[0] for s in r.x]),
+             ("w (m/s)", lambda r: [s[1] for s in r.x]), ("q (deg/s)", lambda r: [math.degrees(s[3]) for s in r.x]),
+             ("thrust/motor (N)", lambda r: [c[0] for c in r.cmd]), ("elevator (deg)", lambda r: [c[2] for c in r.cmd]))
+    fig, ax = plt.subplots(len(names), 1, figsize=(8, 12), sharex=True)
+    for i, (label, fn) in enumerate(names):
+        for r in runs:
+            ax[i].plot(r.t, fn(r), label=r.law, color="tab:orange" if r.law == "PID" else "tab:blue")
+        if i == 0:
+            ax[i].plot(runs[0].t, runs[0].href, "k--", lw=0.7, label="h_ref")
+            ax[i].legend(loc="lower right")
+        ax[i].set_ylabel(label)
+    ax[-1].set_xlabel("time (s)")
+    fig.suptitle(f"airship (seed 000), {scenario}: PID (orange) vs LQR (blue), as the seed's figures")
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+def study(scenarios) -> list[tuple[Run, dict]]:
+    rows = []
+    for sc in scenarios:
+        for law in ("PID", "LQR"):
+            r = simulate(sc, law)
+            rows.append((r, metrics(r)))
+    return rows
+
+
+def run(scenario: str, seed: int, png_prefix: str) -> int:
+    """The compare tool's entry. `seed` is unused: the seed's setting has no noise."""
+    if scenario not in SCENARIOS:
+        print(f"unknown airship scenario {scenario!r}; choose from {', '.join(SCENARIOS)}", file=sys.stderr)
+        return 2
+    chosen = SCENARIOS[:-1] if scenario == "all" else (scenario,)
+    rows = study(chosen)
+    print(table(rows))
+    for sc in chosen:
+        runs = [r for r, _ in rows if r.scenario == sc]
+        path = f"{png_prefix}-{sc}.png"
+        plot(sc, runs, path)
+        print(f"wrote {path}")
+    return 0
