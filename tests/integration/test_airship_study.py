@@ -1,0 +1,99 @@
+"""The seed 000 study (seed §4, digest §8): its qualitative findings on our re-run, closed loop
+in simulated time, ideal sensors as in the seed. Figures asserted are our own measurements
+(docs/airship.md); the seed gives no numbers except "about 40 s" (gentle ramp)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from autopilot.analysis import airship_study as st
+
+TRIM_U = 5.99908617
+
+
+@pytest.fixture(scope="module")
+def rows():
+    out = {}
+    for sc in ("ramp-gentle", "ramp-steep", "gust-x", "gust-z", "gust-xz"):
+        for law in ("PID", "LQR"):
+            r = st.simulate(sc, law)
+            out[(sc, law)] = (r, st.metrics(r))
+    return out
+
+
+@pytest.mark.parametrize("sc", ["ramp-gentle", "ramp-steep", "gust-x", "gust-z", "gust-xz"])
+@pytest.mark.parametrize("law", ["PID", "LQR"])
+def test_both_laws_reach_the_new_equilibrium(rows, sc, law):
+    run, m = rows[(sc, law)]
+    x = np.asarray(run.x[-250:])                       # the last 5 s
+    final = st.CLIMB_M if sc in st.RAMPS else 0.0
+    assert np.max(np.abs(x[:, 5] - final)) < 0.05
+    assert np.max(np.abs(x[:, 0] - TRIM_U)) < 0.05
+    assert np.max(np.abs(np.degrees(x[:, 3]))) < 0.1  # q deg/s
+    assert not math.isnan(m["settle_s"])
+
+
+@pytest.mark.parametrize("sc", ["ramp-gentle", "ramp-steep"])
+def test_pid_tracks_the_ramp_faster_and_overshoots_more(rows, sc):
+    pid, lqr = rows[(sc, "PID")][1], rows[(sc, "LQR")][1]
+    assert pid["reach_s"] < lqr["reach_s"]
+    assert pid["over_m"] > 2.0 * lqr["over_m"]
+
+
+def test_steep_ramp_overshoots_more_than_the_gentle_one_under_pid(rows):
+    assert rows[("ramp-steep", "PID")][1]["over_m"] > 2.0 * rows[("ramp-gentle", "PID")][1]["over_m"]
+
+
+@pytest.mark.parametrize("sc", ["ramp-gentle", "ramp-steep"])
+def test_lqr_climbs_more_smoothly_than_pid(rows, sc):
+    """Seed §4: PID oscillates in the climb and around the final altitude, LQR does not.
+    Measured as the peak pitch rate and the count of pitch-rate reversals above 0.5 deg/s."""
+    def peak_and_reversals(run):
+        q = np.degrees([s[3] for s in run.x])
+        big = q[np.abs(q) > 0.5]
+        return np.max(np.abs(q)), int(np.sum(np.diff(np.sign(big)) != 0))
+    pq, pn = peak_and_reversals(rows[(sc, "PID")][0])
+    lq, ln = peak_and_reversals(rows[(sc, "LQR")][0])
+    assert lq < 0.5 * pq and ln < pn
+
+
+def test_lqr_rides_the_horizontal_gust_with_less_altitude_and_elevator_motion(rows):
+    pid, lqr = rows[("gust-x", "PID")][1], rows[("gust-x", "LQR")][1]
+    assert lqr["dh_max_m"] < 0.2 * pid["dh_max_m"]
+    assert lqr["de_pk"] < 0.2 * pid["de_pk"]
+    assert pid["dh_max_m"] < 0.1                     # centimetres: the seed's "significant" rise is not seen
+
+
+def test_lqr_settles_after_the_pid_first_reaches_the_gentle_ramps_top(rows):
+    """The seed's one timing: LQR reaches the new equilibrium about 40 s after the PID first
+    reaches 10 m. Ours: about 5.6 s (docs/airship.md, why it differs)."""
+    pid, lqr = rows[("ramp-gentle", "PID")][1], rows[("ramp-gentle", "LQR")][1]
+    lag = lqr["settle_s"] - pid["reach_s"]
+    assert 3.0 < lag < 10.0
+    assert pid["reach_s"] == pytest.approx(20.1, abs=0.5)
+
+
+def test_opposite_elevator_sign_makes_the_seed_pid_diverge():
+    """Digest §11 (a): with -de to climb the printed gains fly away from the ramp."""
+    r = st.simulate("ramp-gentle", "PID", duration_s=40.0, pid_sign=-1.0)
+    assert abs(r.x[-1][5] - st.CLIMB_M) > 20.0
+
+
+def test_vertical_gust_moves_the_airship_far_more_than_the_horizontal_one(rows):
+    for law in ("PID", "LQR"):
+        assert rows[("gust-z", law)][1]["dh_max_m"] > 20 * rows[("gust-x", law)][1]["dh_max_m"]
+
+
+def test_run_prints_the_table_and_writes_one_png_per_scenario(tmp_path, capsys):
+    prefix = str(tmp_path / "air")
+    assert st.run("gust-x", 0, prefix) == 0
+    out = capsys.readouterr().out
+    assert "gust-x" in out and "PID" in out and "LQR" in out
+    assert (tmp_path / "air-gust-x.png").stat().st_size > 10_000
+
+
+def test_run_refuses_an_unknown_scenario(tmp_path, capsys):
+    assert st.run("loop-the-loop", 0, str(tmp_path / "x")) == 2
+    assert "unknown airship scenario" in capsys.readouterr().err
