@@ -1,0 +1,261 @@
+"""AirshipVehicle: wires the seed 000 plant, its actuators, sensors, wind and gusts to the
+airship flight stack on one Scheduler. Tick order at each time t (the tasks that are due):
+sensors sample truth at t -> estimator -> control (modes, law) -> sinks -> actuators and
+physics integrate t -> t + 1/100 s.
+
+The plant is planar: truth is mapped to NED along the home heading for the sensors, which are
+the shared 3D models (plants/sensors.py). Gusts are the seed's (§3.3): a rectangular air
+velocity along body X and/or body Z, SIM_GUST_X / SIM_GUST_Z m/s for SIM_GUST_DUR s, started
+in flight by writing SIM_GUST_START = 1 (it returns to 0 when the gust ends). Steady wind:
+SIM_WIND_SPD / SIM_WIND_DIR (its along-track part acts), SIM_WIND_DN (vertical, + down),
+SIM_WIND_TURB (Gauss-Markov turbulence, its own RNG)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from autopilot.airship.control import TrimPoint
+from autopilot.airship.estimation import TrackEstimator
+from autopilot.airship.guidance import Track
+from autopilot.airship.params import AIRSHIP_PARAMS
+from autopilot.airship.stack import AirshipStack, outputs_to_commands
+from autopilot.estimation import Estimator, EstimatorConfig
+from autopilot.frames import euler_to_quat, geodetic_to_ne, ned_to_geodetic, wrap_pi
+from autopilot.hal import BatterySample
+from autopilot.mavlink.services.telemetry import STREAM_PARAMS
+from autopilot.params import ParamSpec, ParamStore
+from autopilot.sitl.airship_model import seed_trim
+from autopilot.sitl.scheduler import Scheduler
+from autopilot.stack import gcs_params, identity_params
+from plants.airship import Airship, AirshipActuators
+from plants.battery import Battery
+from plants.data.airship_seed000 import SEED_000
+from plants.environment import Wind
+from plants.sensors import Barometer, Gps, Imu, Magnetometer, Truth
+
+PHYSICS_HZ = 100
+CONTROL_HZ = 50
+IMU_HZ = 100
+BARO_HZ = 50
+MAG_HZ = 50
+GPS_HZ = 10
+SLOW_HZ = 10
+
+SIM_PARAMS = [
+    ParamSpec("SIM_GYR_RND", 0.1, 0.0, 10.0, "deg/s", "gyro white noise, 1-sigma"),
+    ParamSpec("SIM_ACC_RND", 0.05, 0.0, 5.0, "m/s/s", "accelerometer white noise, 1-sigma"),
+    ParamSpec("SIM_BARO_RND", 0.1, 0.0, 10.0, "m", "barometer noise as altitude, 1-sigma"),
+    ParamSpec("SIM_GPS_NOISE", 0.3, 0.0, 20.0, "m", "GPS position error, 1-sigma (5 s correlated)"),
+    ParamSpec("SIM_GPS_VNOISE", 0.05, 0.0, 5.0, "m/s", "GPS velocity noise, 1-sigma"),
+    ParamSpec("SIM_GPS_DISABLE", 0, 0, 1, "", "1 = GPS reports no fix", integer=True),
+    ParamSpec("SIM_MAG_RND", 3.0, 0.0, 200.0, "mGauss", "magnetometer noise, 1-sigma"),
+    ParamSpec("SIM_WIND_SPD", 0.0, 0.0, 10.0, "m/s", "steady wind speed (its along-track part acts)"),
+    ParamSpec("SIM_WIND_DIR", 180.0, 0.0, 360.0, "deg", "direction the wind blows from"),
+    ParamSpec("SIM_WIND_DN", 0.0, -3.0, 3.0, "m/s", "steady vertical wind, positive down"),
+    ParamSpec("SIM_WIND_TURB", 0.0, 0.0, 3.0, "m/s", "turbulence, 1-sigma"),
+    ParamSpec("SIM_GUST_X", 2.0, -5.0, 5.0, "m/s", "gust air velocity along body X (+ tailwind; seed 2)"),
+    ParamSpec("SIM_GUST_Z", 0.0, -5.0, 5.0, "m/s", "gust air velocity along body Z (+ down)"),
+    ParamSpec("SIM_GUST_DUR", 5.0, 0.1, 60.0, "s", "gust duration (seed 5 s)"),
+    ParamSpec("SIM_GUST_START", 0, 0, 1, "", "write 1: a gust starts now; back to 0 at its end", integer=True),
+    ParamSpec("SIM_BATT_VOLTAGE", 12.6, 6.0, 60.0, "V", "full battery voltage"),
+]
+
+
+class AirshipVehicle:
+    """A seed 000 airship SITL in one process: `run_for(seconds)` or attach a MAVLink server.
+    It starts at rest on the ground at home, disarmed, pointing along the home heading."""
+
+    MAV_TYPE = 7            # MAV_TYPE_AIRSHIP
+
+    def __init__(self, home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
+                 seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
+        self.home = home
+        self.seed = seed
+        self.heading_rad = math.radians(home[3])
+        self.params = ParamStore([*identity_params(), *gcs_params(), *AIRSHIP_PARAMS, *STREAM_PARAMS,
+                                  *SIM_PARAMS])
+        if params_file:
+            self.params.load_file(params_file)
+        for k, v in (extra_params or {}).items():
+            self.params.set(k, v, save=False)
+        ss = np.random.SeedSequence(seed)
+        rng_imu, rng_baro, rng_gps, rng_mag, rng_wind = (np.random.default_rng(s) for s in ss.spawn(5))
+        self.plant = Airship(SEED_000)
+        self.actuators = AirshipActuators(SEED_000, (0.0, seed_trim().mu_deg, 0.0))
+        self.x = self.plant.initial_state()
+        self.u = [*self.actuators.value, 0.0, 0.0, 0.0, 0.0]
+        self.truth = Truth()
+        p = self.params
+        self.imu = Imu(rng_imu, IMU_HZ, gyro_noise_rads=math.radians(p["SIM_GYR_RND"]),
+                       accel_noise_mps2=p["SIM_ACC_RND"])
+        self.baro = Barometer(rng_baro, home[2], BARO_HZ, noise_m=p["SIM_BARO_RND"])
+        self.gps = Gps(rng_gps, home[:3], GPS_HZ, noise_m=p["SIM_GPS_NOISE"], vel_noise_mps=p["SIM_GPS_VNOISE"])
+        self.mag = Magnetometer(rng_mag, rate_hz=MAG_HZ, noise_gauss=p["SIM_MAG_RND"] / 1000.0)
+        self.wind = Wind(rng_wind, p["SIM_WIND_SPD"], p["SIM_WIND_DIR"], p["SIM_WIND_TURB"])
+        self.battery = Battery(full_v=p["SIM_BATT_VOLTAGE"], capacity_mah=p["BATT_CAPACITY"])
+        self.gust_until_us: int | None = None
+        p.subscribe("SIM_", self._on_sim_param)
+        self._trims: dict[float, tuple] = {}
+        est = TrackEstimator(Estimator(EstimatorConfig(), imu_rate_hz=IMU_HZ), self.heading_rad)
+        self.airship = AirshipStack(p, est, CONTROL_HZ, Track(home[:2], self.heading_rad), self._model)
+        self.sched = Scheduler(PHYSICS_HZ)
+        s = self.sched
+        s.add("imu", IMU_HZ, self._imu)
+        s.add("baro", BARO_HZ, self._baro)
+        s.add("mag", MAG_HZ, self._mag)
+        s.add("gps", GPS_HZ, self._gps)
+        s.add("control", CONTROL_HZ, self._control)
+        s.add("slow", SLOW_HZ, self._slow)
+        s.add("physics", PHYSICS_HZ, self._physics)
+
+    def _model(self, speed_mps: float):
+        """Trim and linearisation of this plant at a cruise speed (alpha = 1 deg, gamma = 0)."""
+        key = round(speed_mps, 6)
+        if key not in self._trims:
+            t = seed_trim(self.plant.params, speed_mps)
+            self._trims[key] = (TrimPoint(t.x, t.thrust_n, t.mu_deg, t.elevator_deg), t.sys)
+        return self._trims[key]
+
+    # -- the registry contract -------------------------------------------------------------------
+    @property
+    def stack(self) -> AirshipStack:
+        return self.airship
+
+    def banner(self) -> list[str]:
+        return ["Blimp V4.6.0 (mavsitl emulator)", "Frame: seed 000 airship, longitudinal",
+                f"Seed 000 airship, sim seed {self.seed}"]
+
+    def messages(self, server):
+        from autopilot.mavlink.messages import VehicleMessages
+        return VehicleMessages(self.airship, server)
+
+    def add_task(self, name: str, rate_hz: int, fn) -> None:
+        self.sched.add(name, rate_hz, fn, before="physics")
+
+    # -- SIM_ parameters ---------------------------------------------------------------------------
+    def _on_sim_param(self, name: str, v: float) -> None:
+        if name == "SIM_GYR_RND":
+            self.imu.gyro_noise_rads = math.radians(v)
+        elif name == "SIM_ACC_RND":
+            self.imu.accel_noise_mps2 = v
+        elif name == "SIM_BARO_RND":
+            self.baro.noise_m = v
+        elif name == "SIM_GPS_NOISE":
+            self.gps.noise_m = v
+        elif name == "SIM_GPS_VNOISE":
+            self.gps.vel_noise_mps = v
+        elif name == "SIM_GPS_DISABLE":
+            self.gps.enabled = v == 0
+        elif name == "SIM_MAG_RND":
+            self.mag.noise_gauss = v / 1000.0
+        elif name == "SIM_WIND_SPD":
+            self.wind.speed_mps = v
+        elif name == "SIM_WIND_DIR":
+            self.wind.from_deg = v
+        elif name == "SIM_WIND_TURB":
+            self.wind.turbulence_mps = v
+        elif name == "SIM_GUST_START":
+            if v == 1:
+                self.gust_until_us = self.sched.time_us + int(round(self.params["SIM_GUST_DUR"] * 1e6))
+            else:
+                self.gust_until_us = None
+
+    def gust_active(self) -> bool:
+        return self.gust_until_us is not None
+
+    # -- tasks -------------------------------------------------------------------------------------
+    def _refresh_truth(self) -> None:
+        x, t = self.x, self.truth
+        c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
+        th = x[2]
+        vt = x[0] * math.cos(th) + x[1] * math.sin(th)
+        vup = x[0] * math.sin(th) - x[1] * math.cos(th)
+        t.pos_ned_m = (x[4] * c, x[4] * s, -x[5])
+        t.vel_ned_mps = (vt * c, vt * s, -vup)
+        t.q_ned_frd = euler_to_quat(0.0, th, self.heading_rad)
+        t.rates_frd_rads = (0.0, x[3], 0.0)
+        t.specific_force_frd = self.plant.specific_force_frd(x, self.u)
+
+    def _imu(self, now_us: int) -> None:
+        self._refresh_truth()
+        smp = self.imu.sample(now_us, self.truth)
+        if smp is not None:
+            self.airship.feed_imu(smp)
+
+    def _baro(self, now_us: int) -> None:
+        smp = self.baro.sample(now_us, self.truth)
+        if smp is not None:
+            self.airship.feed_baro(smp)
+
+    def _mag(self, now_us: int) -> None:
+        smp = self.mag.sample(now_us, self.truth)
+        if smp is not None:
+            self.airship.feed_mag(smp)
+
+    def _gps(self, now_us: int) -> None:
+        smp = self.gps.sample(now_us, self.truth)
+        if smp is not None:
+            self.airship.feed_gps(smp)
+
+    def _control(self, now_us: int) -> None:
+        self.cmd = outputs_to_commands(self.airship.update(now_us))
+
+    def _slow(self, now_us: int) -> None:
+        dt = 1.0 / SLOW_HZ
+        wn, we, wd = self.wind.update(dt)
+        c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
+        self.u[3] = wn * c + we * s
+        self.u[4] = wd + self.params["SIM_WIND_DN"]
+        if self.gust_until_us is not None and now_us >= self.gust_until_us:
+            self.params.set("SIM_GUST_START", 0, save=False)      # the gust is over
+        self.u[5:7] = ((self.params["SIM_GUST_X"], self.params["SIM_GUST_Z"]) if self.gust_active()
+                       else (0.0, 0.0))
+        thrust_frac = self.u[0] / SEED_000.thrust_max_n
+        cur = self.battery.current_a([thrust_frac, thrust_frac])
+        volts = self.battery.step(cur, dt)
+        self.airship.feed_battery(BatterySample(now_us, volts, cur), dt)
+
+    def _physics(self, now_us: int) -> None:
+        dt = 1.0 / PHYSICS_HZ
+        cmd = getattr(self, "cmd", (0.0, self.actuators.value[1], 0.0))
+        self.u[0:3] = self.actuators.step(cmd, dt)
+        self.x = self.plant.step(now_us * 1e-6, self.x, self.u, dt)
+
+    # -- truth for logs and tests --------------------------------------------------------------------
+    def truth_pose(self) -> tuple[float, float, float, float, float, float]:
+        """(north m, east m, up m) from home and (roll, pitch, yaw) rad."""
+        x = self.x
+        return (x[4] * math.cos(self.heading_rad), x[4] * math.sin(self.heading_rad), x[5],
+                0.0, x[2], self.heading_rad)
+
+    def truth_geodetic(self) -> tuple[float, float, float]:
+        n, e, up = self.truth_pose()[:3]
+        return ned_to_geodetic(self.home[0], self.home[1], self.home[2], n, e, -up)
+
+    def estimation_error(self) -> tuple[float, float, float] | None:
+        """(horizontal m, vertical m, attitude rad) of the estimate against truth."""
+        e = self.airship.est
+        if e.origin is None:
+            return None
+        lat, lon, alt = ned_to_geodetic(e.origin[0], e.origin[1], e.origin[2], *e.pos_ned_m)
+        n, ea = geodetic_to_ne(self.home[0], self.home[1], lat, lon)
+        tn, te, tu = self.truth_pose()[:3]
+        return (math.hypot(n - tn, ea - te), abs((self.home[2] + tu) - alt),
+                abs(wrap_pi(e.euler_rad[1] - self.x[2])))
+
+    # -- running -------------------------------------------------------------------------------------
+    @property
+    def time_s(self) -> float:
+        return self.sched.time_us * 1e-6
+
+    def run_for(self, seconds: float, stop=None) -> None:
+        self.sched.run_until(self.sched.time_us + int(round(seconds * 1e6)), stop)
+
+    def run_until(self, cond, timeout_s: float) -> bool:
+        end = self.sched.time_us + int(timeout_s * 1e6)
+        while self.sched.time_us < end:
+            self.sched.step()
+            if cond():
+                return True
+        return False
