@@ -5,6 +5,9 @@ input of either law (seed §3.2): it is held at the value the caller gives.
 PID (seed §3.2.1, digest §6.1): two non-cascaded loops,
     elevator_deg = de_trim + (180/pi) * PID(h_ref - h)       (gains act in rad, +de climbs)
     thrust_n     = T_trim + PI(u_ref - u)
+The D term is Kd (h_dot_ref - h_dot) with h_dot = u sin(theta) - w cos(theta) from the state:
+the derivative of the error without differencing a sampled altitude (which, on the 25 Hz
+navigation filter's steps, spikes the elevator by tens of degrees).
 The seed states neither unit nor sign. Digest §5.4/§11 (a): in steady state +de gives +h_dot
 (the nose-down moment first, then the slow w-theta mode), and only "rad, +de to climb" makes
 the printed gains follow the ramp as the seed describes; the other three choices diverge or
@@ -60,6 +63,7 @@ class LongState:
 class LongTarget:
     speed_mps: float        # along the body X axis (the seed's speed loop flies u)
     alt_m: float            # above home
+    climb_mps: float = 0.0  # the reference's rate of change (the D term's h_dot_ref)
 
 
 @dataclass(frozen=True)
@@ -98,14 +102,16 @@ class SeedPidLaw:
                  speed: PidGains = SEED_SPD_PI, elevator_sign: float = 1.0) -> None:
         self.trim = trim
         self.limits = limits
-        self.alt = Pid(alt)
+        self.kd = alt.d
+        self.alt = Pid(_no_d(alt))
         self.speed = Pid(speed)
         self.elevator_sign = elevator_sign
         self._sat_alt = False
         self._sat_spd = False
 
     def set_gains(self, alt: PidGains, speed: PidGains) -> None:
-        self.alt.set_gains(alt)
+        self.kd = alt.d
+        self.alt.set_gains(_no_d(alt))
         self.speed.set_gains(speed)
 
     def reset(self) -> None:
@@ -113,7 +119,8 @@ class SeedPidLaw:
         self.speed.reset()
 
     def update(self, s: LongState, tgt: LongTarget, mu_deg: float, dt_s: float) -> LongCommand:
-        a = self.alt.update(tgt.alt_m, s.h_m, dt_s, limit=self._sat_alt)
+        hdot = s.u_mps * math.sin(s.theta_rad) - s.w_mps * math.cos(s.theta_rad)
+        a = self.alt.update(tgt.alt_m, s.h_m, dt_s, limit=self._sat_alt) + self.kd * (tgt.climb_mps - hdot)
         v = self.speed.update(tgt.speed_mps, s.u_mps, dt_s, limit=self._sat_spd)
         de = self.trim.elevator_deg + self.elevator_sign * R2D * a
         t = self.trim.thrust_n + v
@@ -121,6 +128,10 @@ class SeedPidLaw:
         self._sat_alt = dec != de
         self._sat_spd = tc != t
         return LongCommand(tc, mu_deg, dec)
+
+
+def _no_d(g: PidGains) -> PidGains:
+    return PidGains(p=g.p, i=g.i, d=0.0, ff=g.ff, imax=g.imax, fltt_hz=g.fltt_hz, flte_hz=g.flte_hz)
 
 
 def lqr_model(sys: ct.StateSpace) -> ct.StateSpace:

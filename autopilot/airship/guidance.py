@@ -24,25 +24,48 @@ class Track:
 
 
 class AltitudeReference:
-    """The altitude the laws are asked to hold (m above home): it moves towards `target` at no
-    more than `rate` m/s, so a step becomes the seed's ramp; `set(value)` jumps (a GCS streaming
-    its own ramp sets target and a rate above the stream's)."""
+    """The altitude the laws are asked to hold (m above home) and its rate (the PID's D-term
+    reference). Two ways to move it:
+    - `go(target, rate)`: a ramp towards target at `rate` m/s (a step becomes the seed's ramp);
+    - `follow(target, climb, max_rate)`: a GCS streaming its own ramp with a climb-rate
+      feed-forward; between messages the reference runs on at that rate for at most
+      FOLLOW_HOLD_S, a jump larger than that rate allows is ramped at `max_rate`."""
+
+    FOLLOW_HOLD_S = 0.5
 
     def __init__(self, value_m: float = 0.0) -> None:
         self.value = value_m
         self.target = value_m
         self.rate = 0.5
-        self.climb_rate = 0.0          # feed-forward (m/s) while ramping
+        self.climb_rate = 0.0
+        self._ff = 0.0
+        self._ff_left_s = 0.0
 
     def reset(self, value_m: float) -> None:
         self.value = self.target = value_m
-        self.climb_rate = 0.0
+        self.climb_rate = self._ff = self._ff_left_s = 0.0
 
     def go(self, target_m: float, rate_mps: float) -> None:
         self.target = target_m
         self.rate = rate_mps
+        self._ff = self._ff_left_s = 0.0
+
+    def follow(self, target_m: float, climb_mps: float, max_rate_mps: float) -> None:
+        climb = max(-max_rate_mps, min(max_rate_mps, climb_mps))
+        self.target = target_m
+        self.rate = max_rate_mps
+        if abs(target_m - self.value) <= max_rate_mps * self.FOLLOW_HOLD_S:
+            self.value = target_m           # in step with the stream: take it
+        self._ff = climb
+        self._ff_left_s = self.FOLLOW_HOLD_S
 
     def step(self, dt_s: float) -> float:
+        if self._ff_left_s > 0.0 and self.value == self.target:
+            self._ff_left_s -= dt_s
+            self.value += self._ff * dt_s
+            self.target = self.value
+            self.climb_rate = self._ff
+            return self.value
         d = self.target - self.value
         lim = self.rate * dt_s
         step = max(-lim, min(lim, d))
@@ -52,7 +75,7 @@ class AltitudeReference:
 
     @property
     def arrived(self) -> bool:
-        return self.value == self.target
+        return self.value == self.target and self._ff_left_s <= 0.0
 
 
 @dataclass(frozen=True)

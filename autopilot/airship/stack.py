@@ -204,7 +204,8 @@ class AirshipStack(FlightStack):
                         vel_ff_ned: tuple[float, float, float] | None = None) -> tuple[int, str | None]:
         """A LOITER altitude target (SET_POSITION_TARGET_*): only the altitude is used; the
         horizontal part is ignored (the airship flies its speed along the track). Reached at
-        no more than ASHIP_CLIMB_MAX m/s; a GCS streaming a ramp gets its ramp."""
+        no more than ASHIP_CLIMB_MAX m/s; a GCS streaming a ramp with a climb-rate
+        feed-forward (as gcs_tools altitude-ramp) gets its ramp (guidance.AltitudeReference)."""
         if self.mode.number != am.LOITER:
             return DENIED, "Position target: airship takes them in LOITER"
         if not all(math.isfinite(v) for v in (n, e, d)):
@@ -213,7 +214,11 @@ class AirshipStack(FlightStack):
         why = self.check_alt(alt)
         if why:
             return DENIED, f"Position target: {why}"
-        self.climb_to(alt, self.params["ASHIP_CLIMB_MAX"])
+        vmax = self.params["ASHIP_CLIMB_MAX"]
+        if vel_ff_ned is not None and math.isfinite(vel_ff_ned[2]):
+            self.alt_ref.follow(alt, -vel_ff_ned[2], vmax)
+        else:
+            self.climb_to(alt, vmax)
         return ACCEPTED, None
 
     def set_speed_override(self, speed_mps: float) -> tuple[int, str | None]:
@@ -295,7 +300,7 @@ class AirshipStack(FlightStack):
         else:
             h_ref = self.alt_ref.step(self.dt)
             law = self.active_law
-            c = law.update(self.long, LongTarget(self.speed_target, h_ref), mu, self.dt)
+            c = law.update(self.long, LongTarget(self.speed_target, h_ref, self.alt_ref.climb_rate), mu, self.dt)
             cmd = (c.thrust_n, c.mu_deg, c.elevator_deg)
             self.law = "lqr" if law is self.lqr else "pid"
         self.command = cmd

@@ -51,9 +51,12 @@ class Run:
     href: list = field(default_factory=list)
 
 
-def reference_alt(scenario: str, t_s: float) -> float:
+def reference_alt(scenario: str, t_s: float) -> tuple[float, float]:
+    """(h_ref m, h_ref rate m/s) at t_s."""
     rate = RAMPS.get(scenario)
-    return 0.0 if rate is None else min(CLIMB_M, rate * t_s)
+    if rate is None:
+        return 0.0, 0.0
+    return min(CLIMB_M, rate * t_s), (rate if rate * t_s < CLIMB_M else 0.0)
 
 
 def gust_at(scenario: str, t_s: float) -> tuple[float, float]:
@@ -88,8 +91,8 @@ def simulate(scenario: str, law: str, params: AirshipParams = SEED_000, duration
     for k in range(int(round(duration_s / PHYS_DT))):
         t = k * PHYS_DT
         if k % CTRL_DIV == 0:
-            href = reference_alt(scenario, t)
-            c = ctrl.update(LongState(*x), LongTarget(tr.x[0], href), tr.mu_deg, dtc)
+            href, climb = reference_alt(scenario, t)
+            c = ctrl.update(LongState(*x), LongTarget(tr.x[0], href, climb), tr.mu_deg, dtc)
             cmd = (c.thrust_n, c.mu_deg, c.elevator_deg)
             run.t.append(t)
             run.x.append(list(x))

@@ -21,6 +21,8 @@ class PlantEntry:
 PLANTS: dict[str, PlantEntry] = {
     "quadcopter": PlantEntry("autopilot.sitl.vehicle:SimVehicle", "autopilot.analysis.compare",
                              "seed 002 quadcopter (ArduCopter modes)"),
+    "airship": PlantEntry("autopilot.sitl.airship:AirshipVehicle", "autopilot.analysis.airship_study",
+                          "seed 000 airship, longitudinal (Blimp modes)"),
 }
 
 
