@@ -181,11 +181,11 @@ class AirshipStack(FlightStack):
     # -- commands ------------------------------------------------------------------------------
     def check_alt(self, alt_m: float) -> str | None:
         if not math.isfinite(alt_m):
-            return "altitude is not finite"
+            return "alt not finite"
         if alt_m < 0.0:
-            return f"altitude {alt_m:.1f} m is below home"
+            return f"alt {alt_m:.0f} m below home"
         if alt_m > self.params["ASHIP_ALT_MAX"]:
-            return f"altitude {alt_m:.1f} m above ASHIP_ALT_MAX {self.params['ASHIP_ALT_MAX']:g} m"
+            return f"alt {alt_m:.0f} > ASHIP_ALT_MAX"
         return None
 
     def takeoff(self, alt_m: float) -> tuple[int, str | None]:
@@ -251,17 +251,17 @@ class AirshipStack(FlightStack):
         if item.seq <= 1:
             self._validate_last_along = None
         if item.command in (mi.DO_JUMP, mi.NAV_RETURN_TO_LAUNCH):
-            what = "DO_JUMP" if item.command == mi.DO_JUMP else "RETURN_TO_LAUNCH"
-            raise mi.MissionItemError(f"item {item.seq}: {what} needs a turn; the airship flies one track",
+            what = "DO_JUMP" if item.command == mi.DO_JUMP else "RTL"
+            raise mi.MissionItemError(f"item {item.seq}: {what} needs a turn",
                                       mi.MISSION_UNSUPPORTED)
         if item.command == mi.DO_CHANGE_SPEED:
             spec = self.params.spec("ASHIP_SPEED")
             if not (item.param2 <= 0 or spec.min <= item.param2 <= spec.max):
-                raise mi.MissionItemError(f"item {item.seq}: speed {item.param2:g} outside "
-                                          f"[{spec.min:g}, {spec.max:g}] m/s", mi.MISSION_INVALID_PARAM2)
+                raise mi.MissionItemError(f"item {item.seq}: speed {item.param2:g} out of range",
+                                          mi.MISSION_INVALID_PARAM2)
         if item.command in (mi.NAV_WAYPOINT, mi.NAV_TAKEOFF, mi.NAV_LOITER_TIME, mi.NAV_LOITER_UNLIM):
             if item.command == mi.NAV_WAYPOINT and not item.has_position:
-                raise mi.MissionItemError(f"item {item.seq}: waypoint without a position", mi.MISSION_INVALID_PARAM5_X)
+                raise mi.MissionItemError(f"item {item.seq}: waypoint has no position", mi.MISSION_INVALID_PARAM5_X)
             alt = item_alt_above_home(item, self.home_alt_msl())
             why = self.check_alt(alt)
             if why and not (item.command != mi.NAV_TAKEOFF and not item.has_position and item.alt_m == 0.0):
@@ -270,13 +270,12 @@ class AirshipStack(FlightStack):
                                                   mi.NAV_LOITER_UNLIM):
             along, cross = self.track.along_cross(item.lat_deg, item.lon_deg)
             if abs(cross) > self.params["WP_XTRACK_MAX"]:
-                raise mi.MissionItemError(
-                    f"item {item.seq}: {abs(cross):.0f} m off the track (WP_XTRACK_MAX "
-                    f"{self.params['WP_XTRACK_MAX']:g})", mi.MISSION_INVALID_PARAM5_X)
+                raise mi.MissionItemError(f"item {item.seq}: {abs(cross):.0f} m off the track",
+                                          mi.MISSION_INVALID_PARAM5_X)
             last = self._validate_last_along
             if last is not None and along < last - self.params["WP_RADIUS"]:
-                raise mi.MissionItemError(f"item {item.seq}: {along:.0f} m along the track, behind "
-                                          f"{last:.0f} m; no turning back", mi.MISSION_INVALID_PARAM5_X)
+                raise mi.MissionItemError(f"item {item.seq}: behind {last:.0f} m, no turning",
+                                          mi.MISSION_INVALID_PARAM5_X)
             self._validate_last_along = along
 
     # -- the control step ----------------------------------------------------------------------
