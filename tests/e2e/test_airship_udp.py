@@ -1,0 +1,104 @@
+"""The airship end to end on loopback UDP: `python -m autopilot run --plant airship` in its own
+process, the real gcs_tools client (pymavlink) in another, at speedup 20. The altitude-profile
+mission under both laws, the seed's gentle climb through `gcs_tools altitude-ramp`, and a gust
+triggered in flight through SIM_ parameters."""
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+import pytest
+from test_udp_flights import free_udp_port, gcs, read_track, stop
+
+from autopilot.frames import geodetic_to_ne
+from gcs_tools.waypoints import load_wpl
+
+pytestmark = pytest.mark.e2e
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+MISSION = os.path.join(ROOT, "missions", "airship_altitude_profile.waypoints")
+SPEEDUP = 20
+
+
+def start_airship(port: int, *extra: str):
+    import subprocess
+    return subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--plant", "airship", "--mavlink",
+                             f"udpout:127.0.0.1:{port}", "--speedup", str(SPEEDUP), "--duration", "900", *extra],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+@pytest.mark.parametrize("controller", ["pid", "lqr"])
+def test_altitude_profile_mission_over_udp(tmp_path, controller):
+    port = free_udp_port()
+    veh = start_airship(port, "--seed", "3", "--controller", controller)
+    track_csv = str(tmp_path / "track.csv")
+    try:
+        res = gcs(port, "fly-mission", MISSION, "--track-csv", track_csv, "--timeout", "35", timeout=40)
+    finally:
+        rc, err = stop(veh)
+    assert res.returncode == 0, f"fly-mission failed:\n{res.stdout}\n{res.stderr}\nvehicle:\n{err[-2000:]}"
+    assert rc == 0, err
+    assert "reached items 1,2,3,5,6" in res.stdout
+    items = load_wpl(MISSION)
+    home = (items[0].lat, items[0].lon)
+    rows = read_track(track_csv)
+    pts = [(geodetic_to_ne(home[0], home[1], r["lat_deg"], r["lon_deg"]), r["relative_alt_m"]) for r in rows]
+    assert max(abs(p[0][1]) for p in pts) < 1.0                   # it never leaves the track (north)
+    for it in items:
+        if it.command == 16 and it.seq > 0:
+            n = geodetic_to_ne(home[0], home[1], it.lat, it.lon)[0]
+            alt = min(pts, key=lambda p: abs(p[0][0] - n))[1]
+            print(f"{controller}: item {it.seq} at {n:.0f} m: {alt:.2f} m (wants {it.alt:g})")
+            assert alt == pytest.approx(it.alt, abs=1.5)
+    assert max(p[1] for p in pts) < 22.0
+
+
+def test_altitude_ramp_drives_the_seeds_gentle_climb(tmp_path):
+    port = free_udp_port()
+    veh = start_airship(port, "--seed", "4")
+    track_csv = str(tmp_path / "ramp.csv")
+    try:
+        res = gcs(port, "altitude-ramp", "--to", "10", "--rate", "0.5", "--track-csv", track_csv,
+                  "--timeout", "35", timeout=40)
+    finally:
+        stop(veh)
+    assert res.returncode == 0, res.stdout + res.stderr
+    rows = read_track(track_csv)
+    mid = [(r["time_boot_ms"] / 1000.0, r["relative_alt_m"]) for r in rows if 2.0 < r["relative_alt_m"] < 8.0]
+    assert len(mid) > 20
+    rate = (mid[-1][1] - mid[0][1]) / (mid[-1][0] - mid[0][0])
+    assert rate == pytest.approx(0.5, rel=0.15)
+    assert max(r["relative_alt_m"] for r in rows) < 11.5
+
+
+def test_a_gust_triggered_over_udp_lifts_and_releases_the_airship(tmp_path):
+    from pymavlink import mavutil
+    port = free_udp_port()
+    veh = start_airship(port, "--seed", "5")
+    try:
+        res = gcs(port, "altitude-ramp", "--to", "10", "--rate", "1.0", "--timeout", "30", timeout=35)
+        assert res.returncode == 0, res.stdout + res.stderr
+        link = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255)
+        assert link.wait_heartbeat(timeout=10) is not None
+        for name, value in (("SIM_GUST_Z", 2.0), ("SIM_GUST_X", 0.0), ("SIM_GUST_DUR", 5.0), ("SIM_GUST_START", 1)):
+            link.mav.param_set_send(1, 1, name.encode(), value, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
+        alts, start_vals = [], []
+        t_end = time.monotonic() + 15.0
+        while time.monotonic() < t_end:
+            msg = link.recv_match(type=["GLOBAL_POSITION_INT", "PARAM_VALUE"], blocking=True, timeout=1.0)
+            if msg is None:
+                continue
+            if msg.get_type() == "PARAM_VALUE" and msg.param_id == "SIM_GUST_START":
+                start_vals.append(msg.param_value)
+            elif msg.get_type() == "GLOBAL_POSITION_INT":
+                alts.append((msg.time_boot_ms / 1000.0, msg.relative_alt / 1000.0))
+        link.close()
+    finally:
+        rc, err = stop(veh)
+    assert rc == 0, err
+    assert 1.0 in start_vals                               # the trigger was accepted
+    assert alts[-1][0] - alts[0][0] > 60.0                  # 15 s wall at speedup 20
+    dev = max(abs(a - 10.0) for _t, a in alts)
+    assert dev > 0.5                                        # the 2 m/s vertical gust moved it
+    assert abs(alts[-1][1] - 10.0) < 0.5                    # and it came back
