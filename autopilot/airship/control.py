@@ -15,11 +15,17 @@ crawl (tests hold the divergence of the opposite sign).
 
 LQR (seed §2.3.2, §3.2.2, App. C): u = u_trim - K (x - x_ref), K from the trim linearisation
 with inputs [T, de], Q = diag(1, 1, 10, 10, 1, 1000), R = diag(0.1, 10) (text; App. C's
-R11 = 0.01 is the "code" preset), x_ref = [u_trim, w_trim, theta_trim, 0, x_e, h_ref]. The
-seed's "modification for the nonlinear model" is undescribed (digest §10 item 15); ours:
-deviation variables about trim, the x_e error is always zero (the airship flies a speed, not
-an along-track point), saturation with the actuator limits. Designed by the shared
-`autopilot.control.lqr.design` (discrete, zero-order hold at the control rate)."""
+R11 = 0.01 is the "code" preset), x_ref = [u_trim, w_trim, theta_trim, 0, x_e_ref, h_ref].
+The seed's "modification for the nonlinear model" is undescribed (digest §10 item 15). Ours:
+deviation variables about trim, saturation at the actuator limits, and for x_e (weighted 1 in
+the seed's Q, so regulated against something) two readings, `xe_mode`:
+  1 (default) x_e_ref is a virtual point on the trim trajectory, starting where the airship is
+    when the law (re)starts and moving at the trim ground speed: the LQR keeps station with
+    it (the vehicle limits the error to +-xe_err_max_m, the study does not). This reading gives the seed's "smooth but slow"
+    LQR (the x_e-coupled closed-loop pair -0.177 +- 0.172i settles it, docs/airship.md);
+  0 x_e_ref = x_e: no along-track feedback (a pure speed hold; settles in a few seconds).
+Designed by the shared `autopilot.control.lqr.design` (discrete, zero-order hold at the
+control rate)."""
 from __future__ import annotations
 
 import math
@@ -42,6 +48,7 @@ SEED_LQR_Q = (1.0, 1.0, 10.0, 10.0, 1.0, 1000.0)
 SEED_LQR_R_TEXT = (0.1, 10.0)
 SEED_LQR_R_CODE = (0.01, 10.0)
 XE_INDEX = 4
+XE_ERR_MAX_M = 20.0       # the vehicle's limit on the station-keeping error (ours; the study: none)
 
 
 @dataclass(frozen=True)
@@ -149,8 +156,12 @@ class SeedLqrLaw:
     name = "LQR"
 
     def __init__(self, sys: ct.StateSpace, trim: TrimPoint, limits: ActuatorLimits, dt_s: float,
-                 Q: Sequence[float] = SEED_LQR_Q, R: Sequence[float] = SEED_LQR_R_TEXT) -> None:
+                 Q: Sequence[float] = SEED_LQR_Q, R: Sequence[float] = SEED_LQR_R_TEXT,
+                 xe_mode: int = 1, xe_err_max_m: float = XE_ERR_MAX_M) -> None:
         self.model = lqr_model(sys)
+        self.xe_mode = xe_mode
+        self.xe_ref: float | None = None
+        self.xe_err_max_m = xe_err_max_m
         self.trim = trim
         self.limits = limits
         self.dt_s = dt_s
@@ -166,7 +177,9 @@ class SeedLqrLaw:
         return d
 
     def reset(self) -> None:
+        """Restart: the virtual along-track point starts again where the airship is."""
         self.ctrl.reset()
+        self.xe_ref = None
 
     def update(self, s: LongState, tgt: LongTarget, mu_deg: float, dt_s: float) -> LongCommand:
         x = s.vector()
@@ -174,7 +187,16 @@ class SeedLqrLaw:
         k = tgt.speed_mps / self.trim.x[0]          # same angle of attack at another speed
         ref[0] = tgt.speed_mps
         ref[1] = self.trim.x[1] * k
-        ref[XE_INDEX] = x[XE_INDEX]
+        if self.xe_mode == 1:
+            th = self.trim.x[2]
+            if self.xe_ref is None:
+                self.xe_ref = s.xe_m
+            else:
+                self.xe_ref += k * (self.trim.x[0] * math.cos(th) + self.trim.x[1] * math.sin(th)) * dt_s
+            err = min(max(s.xe_m - self.xe_ref, -self.xe_err_max_m), self.xe_err_max_m)
+            ref[XE_INDEX] = s.xe_m - err
+        else:
+            ref[XE_INDEX] = x[XE_INDEX]
         ref[5] = tgt.alt_m
         u = self.ctrl.update(x - ref, np.zeros(0))
         return LongCommand(float(u[0]), mu_deg, float(u[1]))

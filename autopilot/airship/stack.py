@@ -96,7 +96,8 @@ class AirshipStack(FlightStack):
         """Trim and linearise at the cruise speed (via the composition root), then the laws."""
         trim, sys = self.model_fn(speed_mps)
         q, r = self.lqr_weights()
-        lqr = SeedLqrLaw(sys, trim, self._limits(), self.dt, q, r)      # raises LqrDesignError
+        lqr = SeedLqrLaw(sys, trim, self._limits(), self.dt, q, r, int(self.params["LQR_XE_MODE"]),
+                         self.params["LQR_XE_MAX"])                       # raises LqrDesignError
         self.trim = trim
         self.sys = sys
         self.lqr = lqr
@@ -112,6 +113,11 @@ class AirshipStack(FlightStack):
             self.speed_target = v
 
     def _on_lqr_param(self, name: str, value: float) -> None:
+        if name in ("LQR_XE_MODE", "LQR_XE_MAX"):
+            self.lqr.xe_mode = int(self.params["LQR_XE_MODE"])
+            self.lqr.xe_err_max_m = self.params["LQR_XE_MAX"]
+            self.lqr.reset()
+            return
         if name == "LQR_PRESET":
             q, r = LQR_PRESETS[int(value)]
             for n, x in zip(LQR_Q_NAMES, q):

@@ -10,7 +10,8 @@ aerodynamics only (digest §10 item 16 leaves shape, sign and entry open).
 
 Metrics (altitude h, truth): `reach_s` first time at the reference's final value (ramps) ·
 `over_m` overshoot above it · `settle_s` last entry into +-BAND_M around the final value ·
-`dh_max_m` largest |h - h_ref| after the ramp or during/after a gust · `iae_m_s` integral of
+`equil_s` last entry into the new equilibrium (h within BAND_M and u, theta, q within
+EQ_U_MPS, EQ_ANG_DEG, EQ_ANG_DEG/s of trim: the seed's "atinge o novo equilíbrio") · `dh_max_m` largest |h - h_ref| after the ramp or during/after a gust · `iae_m_s` integral of
 |h - h_ref| · `T_min/T_max` thrust per motor · `de_pk` largest |elevator - trim| (deg) ·
 `sat_s` time with an actuator at a limit."""
 from __future__ import annotations
@@ -39,6 +40,11 @@ DURATION_S = 100.0
 PHYS_DT = 0.01
 CTRL_DIV = 2
 BAND_M = 0.2                                               # 2 % of the 10 m climb
+EQ_U_MPS, EQ_ANG_DEG = 0.1, 0.5                            # "at the new equilibrium": u, theta, q bands
+# PID: the seed's pair; LQR: the seed's LQR keeping station with a point moving on the trim
+# trajectory (our reading of its x_e weight); LQRs: the same gains as a pure speed hold (no x_e
+# feedback). autopilot/airship/control.py says why both.
+LAWS = ("PID", "LQR", "LQRs")
 
 
 @dataclass
@@ -70,9 +76,10 @@ def make_law(law: str, params: AirshipParams = SEED_000, R=SEED_LQR_R_TEXT, pid_
     limits = ActuatorLimits(0.0, params.thrust_max_n, params.elevator_max_deg)
     if law == "PID":
         return SeedPidLaw(point, limits, elevator_sign=pid_sign), tr
-    if law == "LQR":
-        return SeedLqrLaw(tr.sys, point, limits, PHYS_DT * CTRL_DIV, R=R), tr
-    raise ValueError(f"unknown law {law!r}; PID or LQR")
+    if law in ("LQR", "LQRs"):
+        return SeedLqrLaw(tr.sys, point, limits, PHYS_DT * CTRL_DIV, R=R, xe_mode=1 if law == "LQR" else 0,
+                          xe_err_max_m=math.inf), tr
+    raise ValueError(f"unknown law {law!r}; one of {', '.join(LAWS)}")
 
 
 def simulate(scenario: str, law: str, params: AirshipParams = SEED_000, duration_s: float = DURATION_S,
@@ -120,19 +127,25 @@ def metrics(run: Run, params: AirshipParams = SEED_000) -> dict[str, float]:
         settle = math.nan
     else:
         settle = float(t[outside[-1] + 1])
-    tr_de = seed_trim(params).elevator_deg
+    tr = seed_trim(params)
+    tr_de = tr.elevator_deg
+    xs = np.asarray(run.x)
+    off = ((np.abs(h - final) > BAND_M) | (np.abs(xs[:, 0] - tr.x[0]) > EQ_U_MPS)
+           | (np.abs(np.degrees(xs[:, 2] - tr.x[2])) > EQ_ANG_DEG) | (np.abs(np.degrees(xs[:, 3])) > EQ_ANG_DEG))
+    idx = np.where(off)[0]
+    equil = 0.0 if idx.size == 0 else (math.nan if idx[-1] + 1 >= len(t) else float(t[idx[-1] + 1]))
     lo = (0.0, -params.elevator_max_deg)
     hi = (params.thrust_max_n, params.elevator_max_deg)
     sat = np.any(np.isclose(cmd[:, [0, 2]], lo, atol=1e-6) | np.isclose(cmd[:, [0, 2]], hi, atol=1e-6), axis=1)
     after = t >= (CLIMB_M / RAMPS[run.scenario] if run.scenario in RAMPS else GUST_START_S)
     return {"reach_s": reach, "over_m": float(max(0.0, h.max() - final)) if run.scenario in RAMPS else math.nan,
-            "settle_s": settle, "dh_max_m": float(np.max(np.abs(err[after]))),
+            "settle_s": settle, "equil_s": equil, "dh_max_m": float(np.max(np.abs(err[after]))),
             "iae_m_s": float(np.sum(np.abs(err)) * dt), "T_min": float(cmd[:, 0].min()),
             "T_max": float(cmd[:, 0].max()), "de_pk": float(np.max(np.abs(cmd[:, 2] - tr_de))),
             "sat_s": float(np.sum(sat) * dt)}
 
 
-COLS = ("reach_s", "over_m", "settle_s", "dh_max_m", "iae_m_s", "T_min", "T_max", "de_pk", "sat_s")
+COLS = ("reach_s", "over_m", "settle_s", "equil_s", "dh_max_m", "iae_m_s", "T_min", "T_max", "de_pk", "sat_s")
 
 
 def table(rows: list[tuple[Run, dict]]) -> str:
@@ -142,11 +155,16 @@ def table(rows: list[tuple[Run, dict]]) -> str:
         lines.append(f"{run.scenario:12} {run.law:4} " + " ".join(f"{m[c]:9.3f}" for c in COLS))
     by = {(r.scenario, r.law): m for r, m in rows}
     for sc in RAMPS:
-        if (sc, "PID") in by and (sc, "LQR") in by:
-            d = by[(sc, "LQR")]["settle_s"] - by[(sc, "PID")]["reach_s"]
-            lines.append(f"{sc}: LQR settles {d:.1f} s after the PID first reaches {CLIMB_M:g} m"
-                         " (seed §4: about 40 s on the gentle ramp)")
+        for law in ("LQR", "LQRs"):
+            if (sc, "PID") in by and (sc, law) in by:
+                r = by[(sc, "PID")]["reach_s"]
+                lines.append(f"{sc}: {law} altitude settles {by[(sc, law)]['settle_s'] - r:.1f} s and reaches the"
+                             f" equilibrium {by[(sc, law)]['equil_s'] - r:.1f} s after the PID first reaches"
+                             f" {CLIMB_M:g} m (seed §4, gentle ramp: about 40 s)")
     return "\n".join(lines)
+
+
+COLOURS = {"PID": "tab:orange", "LQR": "tab:blue", "LQRs": "tab:green"}   # the seed's orange and blue
 
 
 def plot(scenario: str, runs: list[Run], path: str) -> None:
@@ -159,13 +177,13 @@ def plot(scenario: str, runs: list[Run], path: str) -> None:
     fig, ax = plt.subplots(len(names), 1, figsize=(8, 12), sharex=True)
     for i, (label, fn) in enumerate(names):
         for r in runs:
-            ax[i].plot(r.t, fn(r), label=r.law, color="tab:orange" if r.law == "PID" else "tab:blue")
+            ax[i].plot(r.t, fn(r), label=r.law, color=COLOURS[r.law], lw=1.0 if r.law == "LQRs" else 1.5)
         if i == 0:
             ax[i].plot(runs[0].t, runs[0].href, "k--", lw=0.7, label="h_ref")
             ax[i].legend(loc="lower right")
         ax[i].set_ylabel(label)
     ax[-1].set_xlabel("time (s)")
-    fig.suptitle(f"airship (seed 000), {scenario}: PID (orange) vs LQR (blue), as the seed's figures")
+    fig.suptitle(f"airship (seed 000), {scenario}: PID (orange), LQR (blue), LQR speed-hold (green)")
     fig.tight_layout()
     fig.savefig(path, dpi=80)
     plt.close(fig)
@@ -174,7 +192,7 @@ def plot(scenario: str, runs: list[Run], path: str) -> None:
 def study(scenarios) -> list[tuple[Run, dict]]:
     rows = []
     for sc in scenarios:
-        for law in ("PID", "LQR"):
+        for law in LAWS:
             r = simulate(sc, law)
             rows.append((r, metrics(r)))
     return rows

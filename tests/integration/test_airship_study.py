@@ -17,14 +17,14 @@ TRIM_U = 5.99908617
 def rows():
     out = {}
     for sc in ("ramp-gentle", "ramp-steep", "gust-x", "gust-z", "gust-xz"):
-        for law in ("PID", "LQR"):
+        for law in st.LAWS:
             r = st.simulate(sc, law)
             out[(sc, law)] = (r, st.metrics(r))
     return out
 
 
 @pytest.mark.parametrize("sc", ["ramp-gentle", "ramp-steep", "gust-x", "gust-z", "gust-xz"])
-@pytest.mark.parametrize("law", ["PID", "LQR"])
+@pytest.mark.parametrize("law", ["PID", "LQR", "LQRs"])
 def test_both_laws_reach_the_new_equilibrium(rows, sc, law):
     run, m = rows[(sc, law)]
     x = np.asarray(run.x[-250:])                       # the last 5 s
@@ -39,7 +39,7 @@ def test_both_laws_reach_the_new_equilibrium(rows, sc, law):
 def test_pid_tracks_the_ramp_faster_and_overshoots_more(rows, sc):
     pid, lqr = rows[(sc, "PID")][1], rows[(sc, "LQR")][1]
     assert pid["reach_s"] < lqr["reach_s"]
-    assert pid["over_m"] > 2.0 * lqr["over_m"]
+    assert pid["over_m"] > 1.25 * lqr["over_m"]
 
 
 def test_steep_ramp_overshoots_more_than_the_gentle_one_under_pid(rows):
@@ -61,18 +61,26 @@ def test_lqr_climbs_more_smoothly_than_pid(rows, sc):
 
 def test_lqr_rides_the_horizontal_gust_with_less_altitude_and_elevator_motion(rows):
     pid, lqr = rows[("gust-x", "PID")][1], rows[("gust-x", "LQR")][1]
-    assert lqr["dh_max_m"] < 0.2 * pid["dh_max_m"]
-    assert lqr["de_pk"] < 0.2 * pid["de_pk"]
+    assert lqr["dh_max_m"] < 0.6 * pid["dh_max_m"]
+    assert lqr["de_pk"] < 0.5 * pid["de_pk"]
     assert pid["dh_max_m"] < 0.1                     # centimetres: the seed's "significant" rise is not seen
 
 
-def test_lqr_settles_after_the_pid_first_reaches_the_gentle_ramps_top(rows):
-    """The seed's one timing: LQR reaches the new equilibrium about 40 s after the PID first
-    reaches 10 m. Ours: about 5.6 s (docs/airship.md, why it differs)."""
+def test_lqr_reaches_the_equilibrium_about_40_s_after_the_pid_first_reaches_the_top(rows):
+    """The seed's one timing (§4, gentle ramp): the LQR reaches the new equilibrium about 40 s
+    after the PID first reaches 10 m. Ours: 36.8 s (altitude alone settles 21.7 s after)."""
     pid, lqr = rows[("ramp-gentle", "PID")][1], rows[("ramp-gentle", "LQR")][1]
-    lag = lqr["settle_s"] - pid["reach_s"]
-    assert 3.0 < lag < 10.0
     assert pid["reach_s"] == pytest.approx(20.1, abs=0.5)
+    assert 30.0 < lqr["equil_s"] - pid["reach_s"] < 45.0
+    assert 15.0 < lqr["settle_s"] - pid["reach_s"] < 30.0
+    assert lqr["equil_s"] > pid["equil_s"] + 15.0
+
+
+def test_the_slowness_comes_from_the_along_track_station_keeping(rows):
+    """The same gains as a pure speed hold (no x_e feedback) settle within ~10 s of the PID."""
+    pid, lqrs = rows[("ramp-gentle", "PID")][1], rows[("ramp-gentle", "LQRs")][1]
+    assert lqrs["equil_s"] - pid["reach_s"] < 15.0
+    assert lqrs["equil_s"] < rows[("ramp-gentle", "LQR")][1]["equil_s"] - 20.0
 
 
 def test_opposite_elevator_sign_makes_the_seed_pid_diverge():

@@ -55,16 +55,30 @@ def test_lqr_without_the_along_track_feedback_is_still_stable(tr):
     assert max(e.real for e in ev if abs(e) > 1e-9) == pytest.approx(-0.4528, abs=2e-3)
 
 
-def test_lqr_at_trim_commands_trim_and_ignores_along_track_position(tr):
-    law = SeedLqrLaw(tr.sys, _point(tr), LIMITS, 0.02)
-    s = LongState(*tr.x[:4], 1234.0, 10.0)
-    c = law.update(s, LongTarget(tr.x[0], 10.0), tr.mu_deg, 0.02)
-    assert (c.thrust_n, c.elevator_deg) == pytest.approx((tr.thrust_n, tr.elevator_deg), abs=1e-9)
-    assert c.mu_deg == tr.mu_deg
+def test_lqr_at_trim_commands_trim_and_speed_hold_ignores_along_track_position(tr):
+    law = SeedLqrLaw(tr.sys, _point(tr), LIMITS, 0.02, xe_mode=0)
+    for xe in (1234.0, -50.0):
+        c = law.update(LongState(*tr.x[:4], xe, 10.0), LongTarget(tr.x[0], 10.0), tr.mu_deg, 0.02)
+        assert (c.thrust_n, c.elevator_deg) == pytest.approx((tr.thrust_n, tr.elevator_deg), abs=1e-9)
+        assert c.mu_deg == tr.mu_deg
+
+
+def test_lqr_station_keeping_point_moves_at_the_trim_ground_speed(tr):
+    law = SeedLqrLaw(tr.sys, _point(tr), LIMITS, 0.02, xe_mode=1, xe_err_max_m=5.0)
+    c0 = law.update(LongState(*tr.x[:4], 100.0, 10.0), LongTarget(tr.x[0], 10.0), tr.mu_deg, 0.02)
+    assert c0.thrust_n == pytest.approx(tr.thrust_n, abs=1e-9)           # starts where the airship is
+    # the airship stays put for 1 s: the point is 6 m ahead, clamped to 5 m, so thrust rises by K_xe * 5
+    for _ in range(50):
+        c = law.update(LongState(*tr.x[:4], 100.0, 10.0), LongTarget(tr.x[0], 10.0), tr.mu_deg, 0.02)
+    assert law.xe_ref == pytest.approx(100.0 + 6.0 * 1.0, abs=1e-6)
+    assert c.thrust_n == pytest.approx(tr.thrust_n + law.design.Kx[0, 4] * 5.0, rel=1e-9)
+    law.reset()
+    c = law.update(LongState(*tr.x[:4], 300.0, 10.0), LongTarget(tr.x[0], 10.0), tr.mu_deg, 0.02)
+    assert c.thrust_n == pytest.approx(tr.thrust_n, abs=1e-9) and law.xe_ref == 300.0
 
 
 def test_lqr_below_the_target_adds_thrust_and_saturates_at_the_limit(tr):
-    law = SeedLqrLaw(tr.sys, _point(tr), LIMITS, 0.02)
+    law = SeedLqrLaw(tr.sys, _point(tr), LIMITS, 0.02, xe_mode=0)
     c = law.update(LongState(*tr.x[:4], 0.0, 9.99), LongTarget(tr.x[0], 10.0), tr.mu_deg, 0.02)
     assert c.thrust_n == pytest.approx(tr.thrust_n + law.design.Kx[0, 5] * 0.01, rel=1e-9)
     c = law.update(LongState(*tr.x[:4], 0.0, 0.0), LongTarget(tr.x[0], 10.0), tr.mu_deg, 0.02)
