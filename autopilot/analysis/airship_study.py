@@ -11,7 +11,7 @@ aerodynamics only (digest §10 item 16 leaves shape, sign and entry open).
 Metrics (altitude h, truth): `reach_s` first time at the reference's final value (ramps) ·
 `over_m` overshoot above it · `settle_s` last entry into +-BAND_M around the final value ·
 `equil_s` last entry into the new equilibrium (h within BAND_M and u, theta, q within
-EQ_U_MPS, EQ_ANG_DEG, EQ_ANG_DEG/s of trim: the seed's "atinge o novo equilíbrio") · `dh_max_m` largest |h - h_ref| after the ramp or during/after a gust · `iae_m_s` integral of
+EQ_U_MPS, EQ_ANG_DEG, EQ_ANG_DEG/s of trim: the seed's "atinge o novo equilíbrio"; seed setting only) · `dh_max_m` largest |h - h_ref| after the ramp or during/after a gust · `iae_m_s` integral of
 |h - h_ref| · `T_min/T_max` thrust per motor · `de_pk` largest |elevator - trim| (deg) ·
 `sat_s` time with an actuator at a limit."""
 from __future__ import annotations
@@ -29,7 +29,9 @@ from plants.airship import Airship, AirshipActuators
 from plants.data.airship_seed000 import SEED_000, AirshipParams
 from plants.integrators import rk4_step
 
-SCENARIOS = ("ramp-gentle", "ramp-steep", "gust-x", "gust-z", "gust-xz", "all")
+SEED_SCENARIOS = ("ramp-gentle", "ramp-steep", "gust-x", "gust-z", "gust-xz")
+VEHICLE_PREFIX = "vehicle-"
+SCENARIOS = (*SEED_SCENARIOS, *(VEHICLE_PREFIX + n for n in SEED_SCENARIOS), "all", "vehicle-all")
 DEFAULT_SCENARIO = "all"
 RAMPS = {"ramp-gentle": 0.5, "ramp-steep": 1.0}            # m/s, seed §3.3
 _G = 2.0 / math.sqrt(2.0)
@@ -86,7 +88,7 @@ def simulate(scenario: str, law: str, params: AirshipParams = SEED_000, duration
              R=SEED_LQR_R_TEXT, pid_sign: float = 1.0) -> Run:
     """One closed-loop run in simulated time; deterministic (no noise in the seed's setting)."""
     if scenario not in RAMPS and scenario not in GUSTS:
-        raise ValueError(f"unknown scenario {scenario!r}; choose from {', '.join(SCENARIOS[:-1])}")
+        raise ValueError(f"unknown scenario {scenario!r}; choose from {', '.join(SEED_SCENARIOS)}")
     ctrl, tr = make_law(law, params, R, pid_sign)
     plant = Airship(params)
     act = AirshipActuators(params, tr.u)
@@ -111,15 +113,64 @@ def simulate(scenario: str, law: str, params: AirshipParams = SEED_000, duration
     return run
 
 
+VEHICLE_BASE_ALT_M = 20.0
+
+
+def simulate_vehicle(scenario: str, law: str, seed: int = 0, duration_s: float = DURATION_S) -> Run:
+    """The same test on the whole vehicle (sensors with noise, estimator, flight stack, LOITER),
+    in simulated time: cruising at VEHICLE_BASE_ALT_M, the ramp streamed as gcs_tools
+    altitude-ramp streams it (10 Hz targets with a climb feed-forward), the gust triggered by
+    SIM_GUST_* parameters. h is recorded relative to the base altitude; LQRs sets LQR_XE_MODE 0."""
+    from autopilot.airship import modes as am
+    from autopilot.sitl.airship import AirshipVehicle
+    base = scenario[len(VEHICLE_PREFIX):]
+    if base not in RAMPS and base not in GUSTS:
+        raise ValueError(f"unknown scenario {scenario!r}")
+    extra = {"CTRL_TYPE": 0 if law == "PID" else 1, "LQR_XE_MODE": 0 if law == "LQRs" else 1}
+    v = AirshipVehicle(seed=seed, extra_params=extra)
+    c = v.stack
+    if not v.run_until(lambda: c.est.position_ok, 30.0):
+        raise RuntimeError("the estimator never got a position")
+    c.set_mode(am.LOITER)
+    c.arm()
+    c.takeoff(VEHICLE_BASE_ALT_M)
+    v.run_for(VEHICLE_BASE_ALT_M / v.params["ASHIP_CLIMB"] + 40.0)
+    c.active_law.reset()                            # the run starts from a settled cruise, fresh law
+    run = Run(law, scenario)
+    home_d = c.home_ned()[2]
+    if base in GUSTS:
+        gx, gz = GUSTS[base]
+        for name, val in (("SIM_GUST_X", gx), ("SIM_GUST_Z", gz), ("SIM_GUST_DUR", GUST_END_S - GUST_START_S)):
+            v.params.set(name, val, save=False)
+    t0 = v.sched.time_us
+    steps = int(round(duration_s / 0.02))
+    for k in range(steps):
+        t = (v.sched.time_us - t0) * 1e-6
+        href, climb = reference_alt(base, t)
+        if k % 5 == 0 and base in RAMPS:
+            c.guided_position(0.0, 0.0, home_d - (VEHICLE_BASE_ALT_M + href), vel_ff_ned=(0.0, 0.0, -climb))
+        if base in GUSTS and k == int(round(GUST_START_S / 0.02)):
+            v.params.set("SIM_GUST_START", 1, save=False)
+        x = list(v.x)
+        x[5] -= VEHICLE_BASE_ALT_M
+        run.t.append(t)
+        run.x.append(x)
+        run.cmd.append(list(v.u[:3]))
+        run.href.append(href)
+        v.run_for(0.02)
+    return run
+
+
 def metrics(run: Run, params: AirshipParams = SEED_000) -> dict[str, float]:
     t = np.asarray(run.t)
     h = np.asarray([s[5] for s in run.x])
     href = np.asarray(run.href)
     cmd = np.asarray(run.cmd)
     dt = t[1] - t[0]
-    final = CLIMB_M if run.scenario in RAMPS else 0.0
+    scen = run.scenario[len(VEHICLE_PREFIX):] if run.scenario.startswith(VEHICLE_PREFIX) else run.scenario
+    final = CLIMB_M if scen in RAMPS else 0.0
     err = h - href
-    reach = float(t[np.argmax(h >= final)]) if run.scenario in RAMPS and np.any(h >= final) else math.nan
+    reach = float(t[np.argmax(h >= final)]) if scen in RAMPS and np.any(h >= final) else math.nan
     outside = np.where(np.abs(h - final) > BAND_M)[0]
     if outside.size == 0:
         settle = 0.0
@@ -134,11 +185,13 @@ def metrics(run: Run, params: AirshipParams = SEED_000) -> dict[str, float]:
            | (np.abs(np.degrees(xs[:, 2] - tr.x[2])) > EQ_ANG_DEG) | (np.abs(np.degrees(xs[:, 3])) > EQ_ANG_DEG))
     idx = np.where(off)[0]
     equil = 0.0 if idx.size == 0 else (math.nan if idx[-1] + 1 >= len(t) else float(t[idx[-1] + 1]))
+    if run.scenario.startswith(VEHICLE_PREFIX):
+        equil = math.nan        # under sensor noise the LQR's u wanders +-0.5 m/s (no integrator)
     lo = (0.0, -params.elevator_max_deg)
     hi = (params.thrust_max_n, params.elevator_max_deg)
     sat = np.any(np.isclose(cmd[:, [0, 2]], lo, atol=1e-6) | np.isclose(cmd[:, [0, 2]], hi, atol=1e-6), axis=1)
-    after = t >= (CLIMB_M / RAMPS[run.scenario] if run.scenario in RAMPS else GUST_START_S)
-    return {"reach_s": reach, "over_m": float(max(0.0, h.max() - final)) if run.scenario in RAMPS else math.nan,
+    after = t >= (CLIMB_M / RAMPS[scen] if scen in RAMPS else GUST_START_S)
+    return {"reach_s": reach, "over_m": float(max(0.0, h.max() - final)) if scen in RAMPS else math.nan,
             "settle_s": settle, "equil_s": equil, "dh_max_m": float(np.max(np.abs(err[after]))),
             "iae_m_s": float(np.sum(np.abs(err)) * dt), "T_min": float(cmd[:, 0].min()),
             "T_max": float(cmd[:, 0].max()), "de_pk": float(np.max(np.abs(cmd[:, 2] - tr_de))),
@@ -149,18 +202,19 @@ COLS = ("reach_s", "over_m", "settle_s", "equil_s", "dh_max_m", "iae_m_s", "T_mi
 
 
 def table(rows: list[tuple[Run, dict]]) -> str:
-    head = f"{'scenario':12} {'law':4} " + " ".join(f"{c:>9}" for c in COLS)
+    head = f"{'scenario':20} {'law':4} " + " ".join(f"{c:>9}" for c in COLS)
     lines = [head, "-" * len(head)]
     for run, m in rows:
-        lines.append(f"{run.scenario:12} {run.law:4} " + " ".join(f"{m[c]:9.3f}" for c in COLS))
+        lines.append(f"{run.scenario:20} {run.law:4} " + " ".join(f"{m[c]:9.3f}" for c in COLS))
     by = {(r.scenario, r.law): m for r, m in rows}
-    for sc in RAMPS:
+    for sc in (*RAMPS, *(VEHICLE_PREFIX + r for r in RAMPS)):
         for law in ("LQR", "LQRs"):
             if (sc, "PID") in by and (sc, law) in by:
                 r = by[(sc, "PID")]["reach_s"]
-                lines.append(f"{sc}: {law} altitude settles {by[(sc, law)]['settle_s'] - r:.1f} s and reaches the"
-                             f" equilibrium {by[(sc, law)]['equil_s'] - r:.1f} s after the PID first reaches"
-                             f" {CLIMB_M:g} m (seed §4, gentle ramp: about 40 s)")
+                eq = by[(sc, law)]["equil_s"]
+                lines.append(f"{sc}: {law} altitude settles {by[(sc, law)]['settle_s'] - r:.1f} s"
+                             + ("" if math.isnan(eq) else f" and reaches the equilibrium {eq - r:.1f} s")
+                             + f" after the PID first reaches {CLIMB_M:g} m (seed §4, gentle ramp: about 40 s)")
     return "\n".join(lines)
 
 
@@ -189,22 +243,28 @@ def plot(scenario: str, runs: list[Run], path: str) -> None:
     plt.close(fig)
 
 
-def study(scenarios) -> list[tuple[Run, dict]]:
+def study(scenarios, seed: int = 0) -> list[tuple[Run, dict]]:
     rows = []
     for sc in scenarios:
         for law in LAWS:
-            r = simulate(sc, law)
+            r = simulate_vehicle(sc, law, seed) if sc.startswith(VEHICLE_PREFIX) else simulate(sc, law)
             rows.append((r, metrics(r)))
     return rows
 
 
 def run(scenario: str, seed: int, png_prefix: str) -> int:
-    """The compare tool's entry. `seed` is unused: the seed's setting has no noise."""
+    """The compare tool's entry. `seed` seeds the vehicle scenarios' sensors; the seed's own
+    setting has no noise."""
     if scenario not in SCENARIOS:
         print(f"unknown airship scenario {scenario!r}; choose from {', '.join(SCENARIOS)}", file=sys.stderr)
         return 2
-    chosen = SCENARIOS[:-1] if scenario == "all" else (scenario,)
-    rows = study(chosen)
+    if scenario == "all":
+        chosen = SEED_SCENARIOS
+    elif scenario == "vehicle-all":
+        chosen = tuple(VEHICLE_PREFIX + n for n in SEED_SCENARIOS)
+    else:
+        chosen = (scenario,)
+    rows = study(chosen, seed)
     print(table(rows))
     for sc in chosen:
         runs = [r for r, _ in rows if r.scenario == sc]

@@ -1,5 +1,5 @@
 """The airship end to end on loopback UDP: `python -m autopilot run --plant airship` in its own
-process, the real gcs_tools client (pymavlink) in another, at speedup 20. The altitude-profile
+process, the real gcs_tools client (pymavlink) in another, at speedup 40. The altitude-profile
 mission under both laws, the seed's gentle climb through `gcs_tools altitude-ramp`, and a gust
 triggered in flight through SIM_ parameters."""
 from __future__ import annotations
@@ -18,7 +18,7 @@ pytestmark = pytest.mark.e2e
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 MISSION = os.path.join(ROOT, "missions", "airship_altitude_profile.waypoints")
-SPEEDUP = 20
+SPEEDUP = 40
 
 
 def start_airship(port: int, *extra: str):
@@ -85,7 +85,7 @@ def test_a_gust_triggered_over_udp_lifts_and_releases_the_airship(tmp_path):
             link.mav.param_set_send(1, 1, name.encode(), value, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
         alts, start_vals = [], []
         t_end = time.monotonic() + 15.0
-        while time.monotonic() < t_end:
+        while time.monotonic() < t_end and not (alts and alts[-1][0] - alts[0][0] > 60.0):
             msg = link.recv_match(type=["GLOBAL_POSITION_INT", "PARAM_VALUE"], blocking=True, timeout=1.0)
             if msg is None:
                 continue
@@ -98,7 +98,7 @@ def test_a_gust_triggered_over_udp_lifts_and_releases_the_airship(tmp_path):
         rc, err = stop(veh)
     assert rc == 0, err
     assert 1.0 in start_vals                               # the trigger was accepted
-    assert alts[-1][0] - alts[0][0] > 60.0                  # 15 s wall at speedup 20
+    assert alts[-1][0] - alts[0][0] > 60.0                  # 60 s of vehicle time watched
     dev = max(abs(a - 10.0) for _t, a in alts)
     assert dev > 0.5                                        # the 2 m/s vertical gust moved it
     assert abs(alts[-1][1] - 10.0) < 0.5                    # and it came back

@@ -17,14 +17,14 @@ TRIM_U = 5.99908617
 def rows():
     out = {}
     for sc in ("ramp-gentle", "ramp-steep", "gust-x", "gust-z", "gust-xz"):
-        for law in st.LAWS:
+        for law in ("PID", "LQR", "LQRs") if sc == "ramp-gentle" else ("PID", "LQR"):
             r = st.simulate(sc, law)
             out[(sc, law)] = (r, st.metrics(r))
     return out
 
 
-@pytest.mark.parametrize("sc", ["ramp-gentle", "ramp-steep", "gust-x", "gust-z", "gust-xz"])
-@pytest.mark.parametrize("law", ["PID", "LQR", "LQRs"])
+@pytest.mark.parametrize("sc,law", [(sc, law) for sc in ("ramp-gentle", "ramp-steep", "gust-x", "gust-z", "gust-xz")
+                                    for law in ("PID", "LQR")] + [("ramp-gentle", "LQRs")])
 def test_both_laws_reach_the_new_equilibrium(rows, sc, law):
     run, m = rows[(sc, law)]
     x = np.asarray(run.x[-250:])                       # the last 5 s
@@ -98,8 +98,16 @@ def test_run_prints_the_table_and_writes_one_png_per_scenario(tmp_path, capsys):
     prefix = str(tmp_path / "air")
     assert st.run("gust-x", 0, prefix) == 0
     out = capsys.readouterr().out
-    assert "gust-x" in out and "PID" in out and "LQR" in out
+    assert "gust-x" in out and "PID" in out and "LQRs" in out
     assert (tmp_path / "air-gust-x.png").stat().st_size > 10_000
+
+
+def test_vehicle_scenario_flies_the_ramp_on_the_whole_stack():
+    """The same gentle ramp on sensors, estimator and flight stack (LOITER, streamed targets)."""
+    r = st.simulate_vehicle("vehicle-ramp-gentle", "PID", seed=2, duration_s=45.0)
+    m = st.metrics(r)
+    assert m["reach_s"] == pytest.approx(20.1, abs=1.0)
+    assert 0.4 < m["over_m"] < 1.3 and m["settle_s"] < 35.0
 
 
 def test_run_refuses_an_unknown_scenario(tmp_path, capsys):

@@ -129,7 +129,7 @@ def _mission(h):
     return [item(w.seq, w.command, w.lat, w.lon, w.alt, w.param1, w.param2, frames[w.frame]) for w in ws]
 
 
-@pytest.mark.parametrize("ctrl", [0, 1], ids=["pid", "lqr"])
+@pytest.mark.parametrize("ctrl", [0], ids=["pid"])      # the LQR flies it in tests/e2e/test_airship_udp.py
 def test_altitude_profile_mission_is_flown_and_lands(ctrl):
     home = (-35.363262, 149.165237, 584.0, 0.0)         # the mission file's track runs north
     h = _h(seed=11, ctrl=ctrl, home=home)
