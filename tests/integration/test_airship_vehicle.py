@@ -274,3 +274,18 @@ def test_param_names_fit_mavlink_and_are_unique():
     h = _h()
     names = h.v.params.names()
     assert len(names) == len(set(names)) and all(0 < len(n) <= 16 for n in names)
+
+
+def test_gcs_heartbeat_loss_lands_the_airship_when_the_failsafe_is_on():
+    h = _h(FS_GCS_ENABLE=1, FS_GCS_TIMEOUT=3)
+    hb = m.MAVLink_heartbeat_message(m.MAV_TYPE_GCS, m.MAV_AUTOPILOT_INVALID, 0, 0, 0, 3)
+    h.gcs.send(hb)
+    h.wait_position()
+    assert h.c.set_mode(am.LOITER)[0] == 0 and h.c.arm()[0] == 0 and h.c.takeoff(6.0)[0] == 0
+    for _ in range(40):                      # a GCS alive for 40 s, then silent
+        h.gcs.send(hb)
+        h.run(1.0)
+    assert h.c.mode.number == am.LOITER and h.v.x[5] > 5.5
+    assert h.until(lambda: h.c.mode.number == am.LAND, 5.0)   # FS_GCS_ENABLE 1 asks for RTL: none here
+    assert any("GCS lost" in t for t in h.statustexts())
+    assert h.until(lambda: not h.c.armed, 60.0) and h.v.x[5] < 0.5
