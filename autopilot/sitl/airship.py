@@ -26,6 +26,7 @@ from autopilot.hal import BatterySample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.params import ParamSpec, ParamStore
 from autopilot.sitl.airship_model import seed_trim
+from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
 from autopilot.stack import gcs_params, identity_params
 from plants.airship import Airship, AirshipActuators
@@ -65,6 +66,7 @@ SIM_PARAMS = [
     ParamSpec("SIM_GUST_DUR", 5.0, 0.1, 60.0, "s", "gust duration (seed 5 s)"),
     ParamSpec("SIM_GUST_START", 0, 0, 1, "", "write 1: a gust starts now; back to 0 at its end", integer=True),
     ParamSpec("SIM_BATT_VOLTAGE", 12.6, 6.0, 60.0, "V", "full battery voltage"),
+    *can_params(CONTROL_HZ),
 ]
 
 
@@ -135,6 +137,13 @@ class AirshipVehicle:
     def messages(self, server):
         from autopilot.mavlink.messages import VehicleMessages
         return VehicleMessages(self.airship, server)
+
+    def attach_can(self, bus):
+        """Mirror the actuators on a python-can bus as DroneCAN (a sink): the two motors as
+        RawCommand (thrust fractions), vectoring and elevator as ArrayCommand (-1..1 of
+        +-90 deg and +-25 deg)."""
+        return attach_can_mirror(self, bus, CONTROL_HZ, motors=lambda: self.airship.outputs[:2],
+                                 servos=lambda: [2.0 * v - 1.0 for v in self.airship.outputs[2:4]])
 
     def add_task(self, name: str, rate_hz: int, fn) -> None:
         self.sched.add(name, rate_hz, fn, before="physics")

@@ -289,3 +289,35 @@ def test_gcs_heartbeat_loss_lands_the_airship_when_the_failsafe_is_on():
     assert h.until(lambda: h.c.mode.number == am.LAND, 5.0)   # FS_GCS_ENABLE 1 asks for RTL: none here
     assert any("GCS lost" in t for t in h.statustexts())
     assert h.until(lambda: not h.c.armed, 60.0) and h.v.x[5] < 0.5
+
+
+def test_can_mirror_carries_the_motors_and_the_vectoring_and_elevator_servos():
+    import can as pycan
+
+    from autopilot.can_mirror.buses import open_bus
+    from autopilot.can_mirror.encoding import TransferDecoder
+    h = _h()
+    bus = open_bus("virtual:airship-can-test")
+    mirror = h.v.attach_can(bus)
+    listener = pycan.Bus(interface="virtual", channel="airship-can-test", receive_own_messages=False)
+    try:
+        _airborne(h, 5.0)
+        dec = TransferDecoder()
+        while listener.recv(timeout=0) is not None:
+            pass
+        h.run(1.0)
+        got = []
+        while (msg := listener.recv(timeout=0)) is not None:
+            t = dec.feed(msg.arbitration_id, bytes(msg.data), extended=msg.is_extended_id, timestamp=msg.timestamp)
+            if t is not None:
+                got.append(t)
+        raws = [t for t in got if t.short_type == "RawCommand"]
+        arrays = [t for t in got if t.short_type == "ArrayCommand"]
+        assert len(raws) >= 45 and len(arrays) >= 45                  # 50 Hz each
+        thrust, mu, de = h.v.cmd
+        assert raws[-1].esc_thrust == pytest.approx([thrust / 12.0] * 2, abs=0.03)
+        vals = [a[2] for a in arrays[-1].actuators]
+        assert vals == pytest.approx([mu / 90.0, de / 25.0], abs=0.05)
+    finally:
+        listener.shutdown()
+        mirror.close()
