@@ -21,8 +21,8 @@ deviation variables about trim, saturation at the actuator limits, and for x_e (
 the seed's Q, so regulated against something) two readings, `xe_mode`:
   1 (default) x_e_ref is a virtual point on the trim trajectory, starting where the airship is
     when the law (re)starts and moving at the trim ground speed: the LQR keeps station with
-    it (the vehicle limits the error to +-xe_err_max_m, the study does not). This reading gives the seed's "smooth but slow"
-    LQR (the x_e-coupled closed-loop pair -0.177 +- 0.172i settles it, docs/airship.md);
+    it (the vehicle limits the error to +-xe_err_max_m, the study does not). This reading
+    gives the seed's "smooth but slow" LQR (the x_e-coupled closed-loop pair -0.177 +- 0.172i settles it, docs/airship.md);
   0 x_e_ref = x_e: no along-track feedback (a pure speed hold; settles in a few seconds).
 Designed by the shared `autopilot.control.lqr.design` (discrete, zero-order hold at the
 control rate)."""

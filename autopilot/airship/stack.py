@@ -24,7 +24,7 @@ from autopilot.control.lqr import LqrDesignError
 from autopilot.control.pid import PidGains
 from autopilot.hal import BaroSample, GpsSample, ImuSample, MagSample
 from autopilot.params import ParamError, ParamStore
-from autopilot.stack import (ACCEPTED, DENIED, FAILED, INFO, LANDING, NOTICE, ON_GROUND, TAKEOFF, WARNING,
+from autopilot.stack import (ACCEPTED, DENIED, FAILED, LANDING, NOTICE, ON_GROUND, TAKEOFF, WARNING,
                              IN_AIR, FlightStack)
 
 # the output stage's full scale (the airframe's servos and motors, plants/data/airship_seed000.py)

@@ -11,7 +11,8 @@ aerodynamics only (digest §10 item 16 leaves shape, sign and entry open).
 Metrics (altitude h, truth): `reach_s` first time at the reference's final value (ramps) ·
 `over_m` overshoot above it · `settle_s` last entry into +-BAND_M around the final value ·
 `equil_s` last entry into the new equilibrium (h within BAND_M and u, theta, q within
-EQ_U_MPS, EQ_ANG_DEG, EQ_ANG_DEG/s of trim: the seed's "atinge o novo equilíbrio"; seed setting only) · `dh_max_m` largest |h - h_ref| after the ramp or during/after a gust · `iae_m_s` integral of
+EQ_U_MPS, EQ_ANG_DEG, EQ_ANG_DEG/s of trim: the seed's "atinge o novo equilíbrio"; seed setting
+only) · `dh_max_m` largest |h - h_ref| after the ramp or during/after a gust · `iae_m_s` integral of
 |h - h_ref| · `T_min/T_max` thrust per motor · `de_pk` largest |elevator - trim| (deg) ·
 `sat_s` time with an actuator at a limit."""
 from __future__ import annotations

@@ -15,6 +15,11 @@ from autopilot.airship import modes as am
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
 
 HOME = (-35.363262, 149.165237, 584.0, 90.0)      # heading east: the track runs east
+# what gcs_tools altitude-ramp sends: position and vz used, vx/vy, accelerations and yaw ignored
+RAMP_MASK = (m.POSITION_TARGET_TYPEMASK_VX_IGNORE | m.POSITION_TARGET_TYPEMASK_VY_IGNORE
+             | m.POSITION_TARGET_TYPEMASK_AX_IGNORE | m.POSITION_TARGET_TYPEMASK_AY_IGNORE
+             | m.POSITION_TARGET_TYPEMASK_AZ_IGNORE | m.POSITION_TARGET_TYPEMASK_YAW_IGNORE
+             | m.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE)
 
 
 def _h(seed=7, ctrl=0, home=HOME, **params):
@@ -87,7 +92,7 @@ def test_streamed_position_targets_ramp_the_altitude_in_loiter(ctrl):
     for k in range(int(20 / 0.1)):
         alt = min(15.0, 5.0 + 0.5 * k * 0.1)
         h.gcs.send(m.MAVLink_set_position_target_global_int_message(
-            int(h.v.time_s * 1000), 1, 1, m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, 0b110111000000 | 0b000000111000 & 0,
+            int(h.v.time_s * 1000), 1, 1, m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, RAMP_MASK,
             int(lat * 1e7), int(lon * 1e7), alt, 0, 0, -0.5 if alt < 15.0 else 0.0, 0, 0, 0, 0, 0))
         h.run(0.1)
         assert abs(h.v.x[5] - alt) < 1.5
