@@ -326,3 +326,25 @@ def test_can_mirror_carries_the_motors_and_the_vectoring_and_elevator_servos():
     finally:
         listener.shutdown()
         mirror.close()
+
+
+def test_vectoring_is_held_at_trim_unless_vec_mode_frees_it():
+    h = _h()
+    _airborne(h, 6.0)
+    assert h.v.u[1] == pytest.approx(1.6221, abs=1e-3)
+    h.v.params.set("VEC_MODE", 1)
+    h.v.params.set("VEC_ANGLE", 10.0)
+    h.run(1.0)                                          # 30 deg/s servo
+    assert h.v.u[1] == pytest.approx(10.0, abs=1e-6)
+    h.run(20.0)
+    # the laws fly on; off its trim the seed's tiny Ki (1.1e-4) leaves an altitude offset (0.8 m)
+    assert h.v.x[5] == pytest.approx(6.0, abs=1.5)
+
+
+def test_lqr_preset_loads_the_codes_weights_and_redesigns():
+    h = _h(ctrl=1)
+    k_text = h.c.lqr.design.Kx.copy()
+    h.gcs.send(m.MAVLink_param_set_message(1, 1, b"LQR_PRESET", 1, m.MAV_PARAM_TYPE_INT32))
+    h.run(0.3)
+    assert h.v.params["LQR_R_T"] == 0.01 and h.v.params["LQR_Q_H"] == 1000.0
+    assert h.c.lqr.design.Kx[0, 5] > 2.5 * k_text[0, 5]     # code R: 272.6 vs 87.6 N/m at 50 Hz
