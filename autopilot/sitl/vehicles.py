@@ -25,6 +25,8 @@ PLANTS: dict[str, PlantEntry] = {
                        "seed 003 Boeing 747, lateral-directional, published model (ArduPlane modes)"),
     "b747-consistent": PlantEntry("autopilot.sitl.b747:B747ConsistentVehicle", "autopilot.analysis.b747_study",
                                   "seed 003 Boeing 747, dimensionally consistent model (ArduPlane modes)"),
+    "airship": PlantEntry("autopilot.sitl.airship:AirshipVehicle", "autopilot.analysis.airship_study",
+                          "seed 000 airship, longitudinal (Blimp modes)"),
 }
 
 
