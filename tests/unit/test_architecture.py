@@ -53,8 +53,8 @@ def test_the_can_mirror_imports_no_plants_pymavlink_or_sockets():
 
 
 def test_parameter_names_are_unique_and_fit_mavlink():
-    from autopilot.sitl.vehicle import SimVehicle
-    v = SimVehicle()
-    names = v.params.names()
-    assert len(names) == len(set(names))
-    assert all(0 < len(n) <= 16 for n in names)
+    from autopilot.sitl.vehicles import PLANTS, vehicle_class
+    for plant in PLANTS:
+        names = vehicle_class(plant)().params.names()
+        assert len(names) == len(set(names)), plant
+        assert all(0 < len(n) <= 16 for n in names), plant
