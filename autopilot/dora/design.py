@@ -11,10 +11,14 @@ hold) and the GPS fix is held between its 1 s samples, as a Simulink sample-and-
   formula is single-output (digest §10 item 14); for three outputs we use python-control's
   `place` (Kautsky-Nichols), the multi-output generalisation.
 - Steady-state Kalman (seed §4.2): the limit of the Eq.30-33 recursion, computed with
-  python-control `dlqe` (discrete algebraic Riccati), G = I.
+  python-control `dlqe` (discrete algebraic Riccati), G = I, Q = diag(kf_q) dt (kf_q are
+  continuous intensities), R = sensor variances with the GPS one times the steps a fix is held.
 - Configuration 3's Kalman takes six measurements (GPS x, y, compass psi and observer 1's
-  u, v, r), C = I6, and R = diag(sensor variances, 1, 1, 1): the seed's "the others = 1"
-  (§4.2 L256) only makes sense with more than three measurements (digest §5.4).
+  u, v, r), C = I6, and R = diag(sensor variances, r, r, r): the seed's "the others = 1"
+  (§4.2 L256) only makes sense with more than three measurements (digest §5.4). We use r = 100
+  (the seed's 1 "adjusted systematically"; with 1 the Kalman follows observer 1's noisy speeds).
+- Force states (ours, `disturbance`): the observers' model adds three constant body-axis
+  accelerations for the wind force; docs/dora.md measures what they change.
 """
 from __future__ import annotations
 
