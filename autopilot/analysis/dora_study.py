@@ -8,7 +8,9 @@ between), every 0.1 s an altimeter sample; the controller acts on the estimate o
 Metrics per run: the diameter of the ground track (the largest distance between two points of
 the true track; the seed's "circle through the extreme points"), over the whole run and after
 the wind transients (t >= SETTLED_S), the largest distance from the hover point, and the thrust
-used (integral of |T1| + |T2|, and its mean)."""
+used (integral of |T1| + |T2|, and its mean). The wander is split into the estimation error
+(estimate minus truth), the control error (estimate minus setpoint) and the GPS error (held fix
+minus truth), each as a diameter."""
 from __future__ import annotations
 
 import math
@@ -71,6 +73,9 @@ class HoverRun:
     y: list = field(default_factory=list)
     xe: list = field(default_factory=list)
     ye: list = field(default_factory=list)
+    gx: list = field(default_factory=list)       # the held GPS fix
+    gy: list = field(default_factory=list)
+    hold_xy: tuple = (0.0, 0.0)                  # the setpoint
     psi: list = field(default_factory=list)
     h: list = field(default_factory=list)
     thrust_ns: float = 0.0
@@ -134,6 +139,7 @@ def simulate(config: int, ctrl: str = "lqr", seconds: float = 600.0, seed: int =
     fix = gps.sample(x[0], x[1])
     est.reset(fix[0], fix[1], compass.sample(x[2]))
     hold_xy = (x[0], x[1]) if truth_feedback else (fix[0], fix[1])   # hold where we are, as LOITER
+    run.hold_xy = (float(hold_xy[0]), float(hold_xy[1]))
     vane = Weathervane(wvane_tau_s)
     vane.reset(est.state()[2])
     t3 = 0.0
@@ -162,6 +168,8 @@ def simulate(config: int, ctrl: str = "lqr", seconds: float = 600.0, seed: int =
             run.y.append(x[1])
             run.xe.append(e[0])
             run.ye.append(e[1])
+            run.gx.append(fix[0])
+            run.gy.append(fix[1])
             run.psi.append(x[2])
             run.h.append(x[6])
     run.seconds = time.perf_counter() - wall
@@ -176,18 +184,26 @@ class HoverMetrics:
     thrust_ns: float
     mean_thrust_n: float
     h_err_max_m: float
+    # where the wander comes from: truth - setpoint = (estimate - setpoint) - (estimate - truth)
+    est_err_diameter_m: float     # D of estimate minus truth (estimation error)
+    ctrl_diameter_m: float        # D of estimate minus setpoint (control error)
+    gps_err_diameter_m: float     # D of the held fix minus truth (the GPS error itself)
 
 
 def metrics(run: HoverRun, settled_s: float = SETTLED_S) -> HoverMetrics:
     t = np.asarray(run.t)
     x, y = np.asarray(run.x), np.asarray(run.y)
+    xe, ye, gx, gy = (np.asarray(v) for v in (run.xe, run.ye, run.gx, run.gy))
     late = t >= settled_s
     dur = t[-1] if len(t) else 0.0
     return HoverMetrics(track_diameter(x, y),
                         track_diameter(x[late], y[late]) if late.sum() > 1 else math.nan,
                         float(np.hypot(x, y).max()), run.thrust_ns,
                         run.thrust_ns / dur if dur else math.nan,
-                        float(np.abs(np.asarray(run.h) - HOVER_ALT_M).max()))
+                        float(np.abs(np.asarray(run.h) - HOVER_ALT_M).max()),
+                        track_diameter(xe - x, ye - y),
+                        track_diameter(xe - run.hold_xy[0], ye - run.hold_xy[1]),
+                        track_diameter(gx - x, gy - y))
 
 
 SCENARIOS = ("wind-hover", "wind-hover-60s", "seed-observers", "seed-point", "still-air")
@@ -247,7 +263,7 @@ def run(scenario: str, seed: int, png_prefix: str) -> int:
     print(f"DORA hover at {HOVER_ALT_M:.0f} m, {seconds:.0f} s, scenario {scenario}, seed {seed}; "
           f"LQR Q = {d.gains.q_lqr}, R = {d.gains.r_lqr} I; rank(ctrb) = {d.ctrb_rank}")
     print(f"{'config':<34} {'D (m)':>8} {'D late':>8} {'max r':>7} {'thrust N s':>11} {'mean N':>7} "
-          f"{'seed D':>7} {'wall s':>7}")
+          f"{'seed D':>7} {'D est-tru':>9} {'D est-set':>9} {'D gps err':>9} {'wall s':>7}")
     out = []
     for config, ctrl in CASES:
         r = simulate(config, ctrl, seconds, seed, wind, d)
@@ -255,7 +271,8 @@ def run(scenario: str, seed: int, png_prefix: str) -> int:
         seed_d = SEED_DIAMETERS_M.get(config) if ctrl == "lqr" else None
         print(f"{str(config) + ' ' + r.label:<34} {m.diameter_m:8.2f} {m.settled_diameter_m:8.2f} "
               f"{m.max_dist_m:7.2f} {m.thrust_ns:11.0f} {m.mean_thrust_n:7.2f} "
-              f"{(f'{seed_d:.1f}' if seed_d else '-'):>7} {r.seconds:7.1f}")
+              f"{(f'{seed_d:.1f}' if seed_d else '-'):>7} {m.est_err_diameter_m:9.2f} {m.ctrl_diameter_m:9.2f} "
+              f"{m.gps_err_diameter_m:9.2f} {r.seconds:7.1f}")
         out.append((r, m))
     png = f"{png_prefix}-{scenario}.png"
     _plot(out, png, f"DORA seed 001 hover, scenario {scenario}, seed {seed}")
