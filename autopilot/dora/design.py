@@ -44,8 +44,15 @@ class DesignError(ValueError):
 class DoraGains:
     """Design choices (the numbers a GCS can change through parameters)."""
 
-    q_lqr: tuple[float, ...] = (100.0, 100.0, 0.0, 0.0, 0.0, 0.0)
-    r_lqr: float = 10.0
+    # Seed §3.2 starts at Q(x, y) = 100, R = I and "alters them systematically"; ours (measured
+    # over the 600 s wind scenario, seeds 1-8, docs/dora.md):
+    # - Q_y = 1000: nose into the wind the sideways error is corrected only through the heading
+    #   (no side thruster), so it gets 10x the weight; with the state known exactly the wind
+    #   onset's excursion falls from 7.1 to 2.3 m (seed 3).
+    # - R = 3: R = 1 makes the thrust chatter on the GPS steps and stops config 1 from failing
+    #   (17-18 m); R = 10 leaves config 2 and 3 outside 10 m on 5 and 3 of 8 seeds.
+    q_lqr: tuple[float, ...] = (100.0, 1000.0, 0.0, 0.0, 0.0, 0.0)
+    r_lqr: float = 3.0
     obs_pole_rads: float = 4.0        # pole placement: poles at -w (1, 1.1, 1.2, ...)
     kf_q: tuple[float, ...] = (0.0, 0.0, 0.0, 1.0, 1.0, 0.1, 1e-2, 1e-2, 1e-3)
     kf_r: tuple[float, ...] = (32.4, 32.4, 0.01)        # GPS sigma^2 (5.69 m), compass 0.1 rad

@@ -10,13 +10,13 @@ from autopilot.stack import gcs_params, identity_params
 
 DESIGN_PARAMS = [
     ParamSpec("EST_TYPE", 3, 1, 3, "", "observer: 1 pole placement, 2 Kalman, 3 both in series (seed §6)", integer=True),
-    ParamSpec("DLQ_Q_X", 100.0, 0.0, 1e6, "", "LQR weight on north error (seed start 100)"),
-    ParamSpec("DLQ_Q_Y", 100.0, 0.0, 1e6, "", "LQR weight on east error (seed start 100)"),
+    ParamSpec("DLQ_Q_X", 100.0, 0.0, 1e6, "", "LQR weight on along-heading error (seed start 100)"),
+    ParamSpec("DLQ_Q_Y", 1000.0, 0.0, 1e6, "", "LQR weight on sideways error (seed start 100)"),
     ParamSpec("DLQ_Q_PSI", 0.0, 0.0, 1e6, "", "LQR weight on heading error"),
     ParamSpec("DLQ_Q_U", 0.0, 0.0, 1e6, "", "LQR weight on surge speed"),
     ParamSpec("DLQ_Q_V", 0.0, 0.0, 1e6, "", "LQR weight on sway speed"),
     ParamSpec("DLQ_Q_R", 0.0, 0.0, 1e6, "", "LQR weight on yaw rate"),
-    ParamSpec("DLQ_R", 10.0, 1e-3, 1e6, "", "LQR weight on each thrust (seed start 1)"),
+    ParamSpec("DLQ_R", 3.0, 1e-3, 1e6, "", "LQR weight on each thrust (seed start 1)"),
     ParamSpec("DLQ_AIRSPD", 3.0, 0.5, 8.0, "m/s", "design point: hover nose into a wind of this speed"),
     ParamSpec("DLQ_FF", 1, 0, 1, "", "1 cancel the estimated wind force with thrust", integer=True),
     ParamSpec("DOBS_POLE", 4.0, 0.05, 20.0, "rad/s", "pole-placement observer speed"),

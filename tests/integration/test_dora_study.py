@@ -1,7 +1,7 @@
-"""Seed 001 §6 re-run, shortened: the seed's wind (4 m/s from 15 deg at t = 3 s, turning to
-5 deg at 30 s) for 120 s instead of 600 s (the full run is `python -m autopilot compare
---plant dora`, ~30 s of wall time). The seed reports 145 m, 7.7 m and 5.4 m; we check its
-ordering, config 1 >> config 2 > config 3, with 2 and 3 inside its 10 m circle."""
+"""Seed 001 §6 re-run: the seed's wind (4 m/s from 15 deg at t = 3 s, turning to 5 deg at
+30 s) for the seed's full 600 s (§6 L303), RNG seed 1 (about 5 s of wall time per run). The seed
+reports 145 m, 7.7 m and 5.4 m; we check its ordering, config 1 >> config 2 > config 3, with 2
+and 3 inside its 10 m circle (seed 1 gives about 1600 / 9.0 / 8.0 m, docs/dora.md)."""
 from __future__ import annotations
 
 import pytest
@@ -12,7 +12,7 @@ from autopilot.analysis import dora_study as st
 @pytest.fixture(scope="module")
 def results():
     d = st.build_design()
-    return {c: st.metrics(st.simulate(c, "lqr", 120.0, 1, st.SeedWind(), d)) for c in (1, 2, 3)}
+    return {c: st.metrics(st.simulate(c, "lqr", 600.0, 1, st.SeedWind(), d)) for c in (1, 2, 3)}
 
 
 def test_seed_ordering_of_the_three_observer_configurations(results):
@@ -61,3 +61,14 @@ def test_with_the_seeds_six_state_observers_only_three_beats_two():
     d1, d2, d3 = (st.metrics(st.simulate(c, "lqr", 120.0, 1, st.SeedWind(), d)).diameter_m for c in (1, 2, 3))
     assert d3 < d2 and d3 < st.ACCEPT_M
     assert d1 < st.ACCEPT_M
+
+
+def test_the_wander_splits_into_estimation_and_control_error(results):
+    """truth - setpoint = (estimate - setpoint) - (estimate - truth), so D(truth) is at most the
+    sum of the two diameters; and the GPS error itself stays inside the circle over 600 s
+    (seed 1: 7.1 m), so the wander is not forced by the sensor alone (docs/dora.md)."""
+    for c in (2, 3):
+        m = results[c]
+        assert m.diameter_m <= m.est_err_diameter_m + m.ctrl_diameter_m + 1e-9
+        assert 3.0 < m.gps_err_diameter_m < st.ACCEPT_M
+        assert m.est_err_diameter_m > 0.5 * m.gps_err_diameter_m   # the observer cannot average it away
