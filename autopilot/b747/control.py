@@ -9,7 +9,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from autopilot.b747 import design
-from autopilot.b747.laws import CascadeGains, LateralState, Observer, PidCascade, StateFeedback
+from autopilot.b747.laws import CascadeGains, LateralState, Observer, PidCascade, ReferenceModel, StateFeedback
 from autopilot.b747.params import CTRL_PID, CTRL_PP
 from autopilot.control.pid import PidGains
 from autopilot.params import ParamError, ParamStore
@@ -32,6 +32,7 @@ class LateralController:
         self.last_u = (0.0, 0.0)
         self._observer: Observer | None = None
         self._feedback: StateFeedback | None = None
+        self._sf_active = False            # a state-feedback law flew the last tick
         self.cascade = PidCascade(self._cascade_gains(), self.u_max)
         self.redesign()
         params.subscribe("", self._on_param)
@@ -71,8 +72,15 @@ class LateralController:
         if np.max(np.abs(np.linalg.eigvals(F))) >= 1.0:
             raise design.DesignError("observer not stable at the control rate")
         xhat = self._observer.xhat if self._observer is not None else None
+        reference = None
+        if p["B7_REF_WN"] > 0.0:
+            reference = ReferenceModel(design.roll_reference(self.A, self.B), self.trim, p["B7_REF_WN"],
+                                       math.radians(p["B7_REF_PMAX"]), math.radians(p["B7_REF_ACC"]), self.dt)
+            old = self._feedback.reference if self._feedback is not None else None
+            if old is not None:
+                reference.phi, reference.p, reference.r = old.phi, old.p, old.r
         self.K, self.L = K, L
-        self._feedback = StateFeedback(K, self.trim, self.u_max)
+        self._feedback = StateFeedback(K, self.trim, self.u_max, reference)
         self._observer = Observer(F, G)
         if xhat is not None:
             self._observer.reset(xhat)
@@ -91,6 +99,7 @@ class LateralController:
         """Start the observer at the measured state and re-seed the PIDs (mode or law change)."""
         self._observer.reset(measured.vector())
         self.cascade.reset()
+        self._sf_active = False              # the reference model restarts from the state
 
     def estimate(self) -> LateralState:
         return self._observer.estimate()
@@ -109,8 +118,12 @@ class LateralController:
     def update(self, measured: LateralState, r_ref: float, dt: float) -> tuple[float, float]:
         if self.kind == CTRL_PID:
             u = self.cascade.update(measured, self.phi_for_rate(r_ref), r_ref, dt)
+            self._sf_active = False
         else:
             x = self._observer.estimate() if self.uses_observer else measured
+            if not self._sf_active and self._feedback.reference is not None:
+                self._feedback.reference.reset(x)
+            self._sf_active = True
             u = self._feedback.update(x, r_ref)
         # the observer runs every tick, whichever law flies, so a switch finds it converged
         self._observer.update(u, (measured.v_mps, measured.r_rads))

@@ -100,3 +100,36 @@ def discrete_observer(A, B, C, L, dt: float) -> tuple[np.ndarray, np.ndarray]:
     A, B, C, L = (np.asarray(M, float) for M in (A, B, C, L))
     sysd = ct.c2d(ct.ss(A - L @ C, np.hstack([B, L]), np.eye(A.shape[0]), 0.0), dt, method="zoh")
     return np.asarray(sysd.A), np.asarray(sysd.B)
+
+
+@dataclass(frozen=True)
+class RollReference:
+    """A dynamically feasible turn entry for the linear model (v = 0 throughout): pick a bank
+    history phi(t) (with p = phi', p' = phi''), then rows 1-2 of x' = A x + B u give the two
+    surfaces and row 3 the yaw rate, r' = r_coef . [p, r, phi, p'] (the zero dynamics; stable
+    when r_coef[1] < 0). u = u_coef @ [p, r, phi, p']. Its steady state is the turn trim."""
+
+    u_coef: np.ndarray      # (2, 4)
+    r_coef: np.ndarray      # (4,)
+
+
+def roll_reference(A, B) -> RollReference:
+    """Solve rows 1-2 for (da, dr) given v = 0 and (p, r, phi, p'); refuse if the 2x2 input
+    block is singular or the yaw-rate zero dynamics are unstable (a reference could diverge)."""
+    A = np.asarray(A, float)
+    B = np.asarray(B, float)
+    Bi = B[:2, :]
+    if abs(np.linalg.det(Bi)) < 1e-12:
+        raise DesignError("no roll reference: rows 1-2 of B are singular")
+    Binv = np.linalg.inv(Bi)
+    # [v', p'] = A[:2, 1:] [p, r, phi] + Bi u with v' = 0
+    rhs = np.zeros((2, 4))
+    rhs[:, 0:3] = -A[:2, 1:4]
+    rhs[1, 3] = 1.0
+    u_coef = Binv @ rhs
+    r_coef = np.zeros(4)
+    r_coef[0:3] = A[2, 1:4]
+    r_coef += B[2, :] @ u_coef
+    if r_coef[1] >= 0.0:
+        raise DesignError(f"no roll reference: yaw-rate zero dynamics unstable ({r_coef[1]:.4f} 1/s)")
+    return RollReference(u_coef, r_coef)

@@ -4,6 +4,9 @@
   follower: u = u_trim(r_ref) - K (x - x_trim(r_ref)), where (x_trim, u_trim) is the steady
   coordinated turn at yaw rate r_ref (design.turn_trim). r_ref = 0 is the seed's regulator.
   The state is either measured (full state) or the observer's estimate.
+- `ReferenceModel`: optional (B7_REF_WN > 0, the default) turn entry: a bank-limited,
+  rate-limited bank history made feasible for the model (design.roll_reference) replaces the
+  step to the steady turn as (x_ref, u_ref); the seed's K only corrects the deviation from it.
 - `Observer`: the seed's full-order Luenberger observer on y = [v, r], discretised (ZOH).
 - `PidCascade`: the ArduPlane-style alternative: roll angle -> roll rate -> aileron (with
   feed-forward), and a yaw damper with sideslip feedback on the rudder.
@@ -17,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from autopilot.b747.design import TurnTrim
+from autopilot.b747.design import RollReference, TurnTrim
 from autopilot.control.pid import Pid, PidGains
 
 
@@ -59,17 +62,57 @@ class Observer:
         self.xhat = self.F @ self.xhat + self.G @ np.array([u[0], u[1], y[0], y[1]])
 
 
-class StateFeedback:
-    """Turn-rate follower around the seed's state feedback (see module docstring)."""
+class ReferenceModel:
+    """Turn entry for the state-feedback laws (B7_REF_WN > 0): the bank target phi_c =
+    phi_per_r r_ref is followed by a critically damped second-order filter (natural frequency
+    wn) whose roll rate and roll acceleration are limited; design.RollReference turns that
+    bank history into the feasible [v = 0, p, r, phi] and the surfaces that fly it. Euler
+    steps at the control rate (wn <= 1 rad/s, dt = 0.02 s)."""
 
-    def __init__(self, K: np.ndarray, trim: TurnTrim, u_max: Sequence[float]) -> None:
+    def __init__(self, ref: RollReference, trim: TurnTrim, wn: float, p_max: float, pdot_max: float,
+                 dt: float) -> None:
+        self.ref, self.trim = ref, trim
+        self.wn, self.p_max, self.pdot_max, self.dt = wn, p_max, pdot_max, dt
+        self.phi = self.p = self.r = 0.0
+
+    def reset(self, x: LateralState) -> None:
+        self.phi, self.p, self.r = x.phi_rad, x.p_rads, x.r_rads
+
+    def step(self, r_ref: float) -> tuple[np.ndarray, np.ndarray]:
+        """Advance one tick towards the turn at r_ref; returns (x_ref, u_ref)."""
+        wn = self.wn
+        phi_c = self.trim.phi_per_r * r_ref
+        pdot = wn * wn * (phi_c - self.phi) - 2.0 * wn * self.p
+        pdot = min(max(pdot, -self.pdot_max), self.pdot_max)
+        if abs(self.p) >= self.p_max and pdot * self.p > 0.0:
+            pdot = 0.0
+        s = np.array([self.p, self.r, self.phi, pdot])
+        u = self.ref.u_coef @ s
+        x = np.array([0.0, self.p, self.r, self.phi])
+        rdot = float(self.ref.r_coef @ s)
+        self.phi += self.p * self.dt
+        self.p = min(max(self.p + pdot * self.dt, -self.p_max), self.p_max)
+        self.r += rdot * self.dt
+        return x, u
+
+
+class StateFeedback:
+    """Turn-rate follower around the seed's state feedback (see module docstring). With a
+    ReferenceModel, x_ref and u_ref come from it instead of the steady turn at r_ref."""
+
+    def __init__(self, K: np.ndarray, trim: TurnTrim, u_max: Sequence[float],
+                 reference: ReferenceModel | None = None) -> None:
         self.K = np.asarray(K, float)
         self.trim = trim
         self.u_max = tuple(u_max)
+        self.reference = reference
 
     def update(self, x: LateralState, r_ref: float) -> tuple[float, float]:
-        x_ref = r_ref * self.trim.x_per_r
-        u = r_ref * self.trim.u_per_r - self.K @ (x.vector() - x_ref)
+        if self.reference is not None:
+            x_ref, u_ref = self.reference.step(r_ref)
+        else:
+            x_ref, u_ref = r_ref * self.trim.x_per_r, r_ref * self.trim.u_per_r
+        u = u_ref - self.K @ (x.vector() - x_ref)
         return _clip2(u, self.u_max)
 
 

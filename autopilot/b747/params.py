@@ -39,10 +39,14 @@ def b747_specs() -> list[ParamSpec]:
         S("B7_OBS_QR", 1.0, 0.0, 1e4, "", "observer weight on r"),
         S("B7_OBS_QPHI", 30.0, 0.0, 1e4, "", "observer weight on phi"),
         S("B7_OBS_R", 80.0, 1e-3, 1e4, "", "observer measurement weight on v and r"),
+        # turn-entry reference model for PP/LQR (ours, not the seed's; docs/b747.md)
+        S("B7_REF_WN", 0.5, 0.0, 1.0, "rad/s", "PP/LQR bank reference filter frequency; 0 = steady-turn trim only"),
+        S("B7_REF_PMAX", 5.0, 0.5, 10.0, "deg/s", "PP/LQR reference roll-rate limit"),
+        S("B7_REF_ACC", 1.0, 0.05, 5.0, "deg/s/s", "PP/LQR reference roll-acceleration limit"),
         # outer loops
         S("ROLL_LIMIT_DEG", 25.0, 5.0, 35.0, "deg", "bank limit; sets the largest turn rate"),
         S("B7_HDG_GAIN", 0.15, 0.005, 1.0, "1/s", "heading hold, PID cascade: yaw-rate demand per rad of error"),
-        S("B7_HDG_GAIN_SF", 0.03, 0.005, 1.0, "1/s", "heading hold, PP/LQR (slower inner loops): per rad of error"),
+        S("B7_HDG_GAIN_SF", 0.045, 0.005, 1.0, "1/s", "heading hold, PP/LQR (slower inner loops): per rad of error"),
         S("NAVL1_PERIOD", 120.0, 10.0, 200.0, "s", "L1 period (ArduPlane 17 s; the 747's inner loops are slower)"),
         S("NAVL1_DAMPING", 0.75, 0.6, 1.0, "", "L1 damping"),
         S("WP_RADIUS", 1000.0, 100.0, 10000.0, "m", "a waypoint is reached inside this radius or past its finish line"),

@@ -60,7 +60,8 @@ def test_arm_is_acknowledged_and_disarm_takeoff_speed_are_refused_with_reasons()
                          ids=["pid", "lqr-observer", "pp-full-state"])
 def test_cruise_turns_to_a_commanded_heading_and_holds_it(ctrl, observer, settle_s):
     """A 90 deg heading change by MAV_CMD_CONDITION_YAW in CRUISE. The PP and LQR loops are the
-    seed's slow regulators (spiral poles -0.0346 and -0.078), so their heading loop is slower."""
+    seed's slow regulators (spiral poles -0.0346 and -0.078) flown on the turn-entry reference
+    model; their heading loop is still slower than the cascade's (B7_HDG_GAIN_SF < B7_HDG_GAIN)."""
     h = b747(CTRL_TYPE=ctrl, B7_OBSERVER=observer)
     assert h.command(m.MAV_CMD_CONDITION_YAW, 90.0, 0, 1, 0).result == m.MAV_RESULT_ACCEPTED
     peak_bank = [0.0]

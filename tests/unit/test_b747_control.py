@@ -8,7 +8,7 @@ import pytest
 
 from autopilot.b747 import design, guidance
 from autopilot.b747.control import LateralController
-from autopilot.b747.laws import LateralState, Observer, StateFeedback
+from autopilot.b747.laws import LateralState, Observer, ReferenceModel, StateFeedback
 from autopilot.b747.params import b747_specs, ctrl_type_spec
 from autopilot.params import ParamError, ParamStore
 from plants.data.b747_seed003 import SEED_003, lateral_matrices
@@ -34,6 +34,35 @@ def test_turn_trim_is_an_equilibrium_with_zero_sideslip():
     # (u0 times the beta-form value) makes the bank 41 % steeper than u0/g for the same turn
     assert tr.phi_per_r / (85.75 / 9.81) == pytest.approx(1.0 - B[0, 1] * tr.u_per_r[1], rel=1e-9)
     assert tr.phi_per_r / (85.75 / 9.81) == pytest.approx(1.41, abs=0.01)
+
+
+def test_roll_reference_is_feasible_and_ends_in_the_turn_trim():
+    rr = design.roll_reference(A, B)
+    tr = design.turn_trim(A, B)
+    assert rr.r_coef[1] == pytest.approx(-0.2267, abs=1e-4)          # stable yaw-rate zero dynamics
+    # any (p, r, phi, p') with v = 0: the surfaces make v' = 0 and p' as asked, r' = r_coef . s
+    s = np.array([0.02, 0.01, 0.1, -0.003])
+    x = np.array([0.0, s[0], s[1], s[2]])
+    xdot = A @ x + B @ (rr.u_coef @ s)
+    assert xdot[0] == pytest.approx(0.0, abs=1e-12) and xdot[1] == pytest.approx(s[3], abs=1e-12)
+    assert xdot[2] == pytest.approx(rr.r_coef @ s, abs=1e-12)
+    # the filter, run to its end, is the steady coordinated turn at r_ref, and within its limits
+    ref = ReferenceModel(rr, tr, 0.5, math.radians(2.0), math.radians(1.0), 0.02)
+    r_ref = 0.03
+    p_peak = 0.0
+    for _ in range(5000):
+        x_ref, u_ref = ref.step(r_ref)
+        p_peak = max(p_peak, abs(x_ref[1]))
+    assert x_ref == pytest.approx(r_ref * tr.x_per_r, abs=1e-6)
+    assert u_ref == pytest.approx(r_ref * tr.u_per_r, abs=1e-6)
+    assert p_peak == pytest.approx(math.radians(2.0), abs=1e-12)     # the roll-rate limit binds
+
+
+def test_roll_reference_refuses_unstable_zero_dynamics():
+    A2 = A.copy()
+    A2[2, 2] = 1.0                      # a yaw-rate row that diverges with v held at 0
+    with pytest.raises(design.DesignError, match="zero dynamics"):
+        design.roll_reference(A2, B)
 
 
 def test_state_feedback_at_zero_rate_is_the_seeds_regulator_and_clips():
