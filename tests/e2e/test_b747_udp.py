@@ -25,9 +25,11 @@ SPEEDUP = 60          # the circuit is 450-600 s of flight; ~10 s of wall time
 # Each waypoint is reached inside WP_RADIUS (1000 m) or past its finish line; the last one is
 # left as soon as it is reached (the mission ends, RTL turns for home), so its closest approach
 # is close to WP_RADIUS itself. The intermediate corners, where L1 cuts inside the turn, were
-# passed at 136-176 m (PID), 25-401 m (LQR), 97-487 m (pole placement) in-process, seed 1.
+# passed at 24 / 40 / 52 m by LQR here (the GCS-recorded track, seed 1); in-process (seed 3)
+# LQR 24 / 37 / 56 m, pole placement 28 / 37 / 59 m, the PID cascade 138 / 148 / 178 m. Before
+# the turn-entry reference model (B7_REF_WN = 0) LQR passed at up to 401 m and this bound was 600 m.
 LAST_PASS_RADIUS_M = 1100.0   # WP_RADIUS plus the flight between two GLOBAL_POSITION_INT samples
-CORNER_PASS_RADIUS_M = 600.0
+CORNER_PASS_RADIUS_M = 150.0
 
 
 def free_udp_port() -> int:
