@@ -56,7 +56,7 @@ def test_arm_is_acknowledged_and_disarm_takeoff_speed_are_refused_with_reasons()
     assert abs(h.v.x[3]) < 0.01 and h.c.mode.number == CRUISE          # still flying level
 
 
-@pytest.mark.parametrize("ctrl,observer,settle_s", [(0, 0, 90.0), (1, 1, 200.0), (2, 0, 200.0)],
+@pytest.mark.parametrize("ctrl,observer,settle_s", [(0, 0, 90.0), (1, 1, 120.0), (2, 0, 120.0)],
                          ids=["pid", "lqr-observer", "pp-full-state"])
 def test_cruise_turns_to_a_commanded_heading_and_holds_it(ctrl, observer, settle_s):
     """A 90 deg heading change by MAV_CMD_CONDITION_YAW in CRUISE. The PP and LQR loops are the
@@ -64,9 +64,17 @@ def test_cruise_turns_to_a_commanded_heading_and_holds_it(ctrl, observer, settle
     model; their heading loop is still slower than the cascade's (B7_HDG_GAIN_SF < B7_HDG_GAIN)."""
     h = b747(CTRL_TYPE=ctrl, B7_OBSERVER=observer)
     assert h.command(m.MAV_CMD_CONDITION_YAW, 90.0, 0, 1, 0).result == m.MAV_RESULT_ACCEPTED
-    peak_bank = [0.0]
-    h.until(lambda: peak_bank.__setitem__(0, max(peak_bank[0], abs(h.v.x[3]))) and False, settle_s)
+    peak_bank, peak_hdg = [0.0], [0.0]
+
+    def track():
+        peak_bank[0] = max(peak_bank[0], abs(h.v.x[3]))
+        peak_hdg[0] = max(peak_hdg[0], wrap_pi(h.v.x[4]))
+        return False
+    h.until(track, settle_s)
     assert abs(wrap_pi(h.v.x[4] - math.radians(90.0))) < math.radians(3.0), heading_deg(h)
+    # overshoot: 0.0 / 0.6 / 0.5 deg measured (seed 3, docs/b747.md); 6.8 deg for LQR without
+    # the turn-entry reference model
+    assert peak_hdg[0] < math.radians(92.0), math.degrees(peak_hdg[0])
     assert peak_bank[0] <= math.radians(h.v.params["ROLL_LIMIT_DEG"]) * 1.05
     assert peak_bank[0] > math.radians(10.0)                                 # it banked to turn
     assert abs(h.v.x[0]) < 0.5                                               # small sideslip
