@@ -13,9 +13,11 @@ Scenarios:
 - consistent: the dimensionally consistent model (digest §2.6): its poles, what the seed's
   gains do on it, and gains re-designed for it.
 - heading-step: the whole vehicle (sensors, estimator, observer, surfaces) in CRUISE turning
-  90 deg on MAV_CMD_CONDITION_YAW's target, under each CTRL_TYPE (observer on for PP/LQR).
+  90 deg on MAV_CMD_CONDITION_YAW's target, under each CTRL_TYPE (observer on for PP/LQR), and
+  PP/LQR once more as flown before the turn-entry reference model (B7_REF_WN 0, heading gain 0.03).
 - mission: the whole vehicle flying missions/b747_cruise_circuit.waypoints in AUTO under each
-  CTRL_TYPE: time, closest approach to each waypoint, largest bank and surface use.
+  CTRL_TYPE (and PP/LQR without the reference model): time, closest approach to each waypoint,
+  largest bank and surface use.
 
 Metrics (Table 2 has no definitions; these reproduce it, digest §8 #19): "overshoot" is the
 largest negative excursion of a state, or its positive peak if it never goes negative;
@@ -37,6 +39,10 @@ from plants.integrators import rk4_step
 
 SCENARIOS: tuple[str, ...] = ("table2", "surface-limits", "observers", "consistent", "heading-step", "mission")
 LAWS = ((0, "PID cascade"), (1, "LQR + observer"), (2, "PP + observer"))
+# the same laws as flown before the turn-entry reference model (docs/b747.md): trim only
+TRIM_ONLY = {"B7_REF_WN": 0.0, "B7_HDG_GAIN_SF": 0.03}
+VEHICLE_RUNS = tuple((c, lab, {}) for c, lab in LAWS) + ((1, "LQR, trim only", TRIM_ONLY),
+                                                        (2, "PP, trim only", TRIM_ONLY))
 DEFAULT_SCENARIO = "table2"
 STATES = ("v", "p", "r", "phi")
 UNITS = ("m/s", "rad/s", "rad/s", "rad")
@@ -270,9 +276,9 @@ def _run_consistent(png_prefix: str) -> None:
     print(f"wrote {path}")
 
 
-def _vehicle(ctrl: int, seed: int):
+def _vehicle(ctrl: int, seed: int, extra: dict | None = None):
     from autopilot.sitl.b747 import B747Vehicle
-    v = B747Vehicle(seed=seed, extra_params={"CTRL_TYPE": ctrl, "B7_OBSERVER": 1})
+    v = B747Vehicle(seed=seed, extra_params={"CTRL_TYPE": ctrl, "B7_OBSERVER": 1, **(extra or {})})
     v.run_for(1.0)
     return v
 
@@ -304,8 +310,8 @@ def _run_heading(png_prefix: str, seed: int) -> None:
     print(f"{'law':16} {'t90% s':>8} {'settle 2deg s':>14} {'overshoot deg':>14} {'bank max deg':>13} "
           f"{'|da| max':>9} {'|dr| max':>9} {'|v| max':>8}")
     runs = {}
-    for ctrl, lab in LAWS:
-        v = _vehicle(ctrl, seed)
+    for ctrl, lab, extra in VEHICLE_RUNS:
+        v = _vehicle(ctrl, seed, extra)
         v.stack.yaw_t = math.radians(90.0)
         t, hdg, bank, da, dr, vv = [], [], [], [], [], []
         t0 = v.time_s
@@ -346,8 +352,8 @@ def _run_mission(png_prefix: str, seed: int) -> None:
     print("Whole vehicle, AUTO, missions/b747_cruise_circuit.waypoints (4 legs, 38.7 km):")
     print(f"{'law':16} {'time s':>7} {'closest approach per waypoint m':>34} {'bank max':>9} {'|dr| max deg':>13}")
     runs = {}
-    for ctrl, lab in LAWS:
-        v = _vehicle(ctrl, seed)
+    for ctrl, lab, extra in VEHICLE_RUNS:
+        v = _vehicle(ctrl, seed, extra)
         c = v.stack
         for it in items:
             c.validate_item(it)
