@@ -6,7 +6,9 @@ assumed actuator limits and rates, are on (plants/data/airship_seed000.py); the 
 integrated by RK4 at 100 Hz and the laws run at 50 Hz.
 
 Gusts are the air's velocity (+X is a tailwind, +Z a downdraft), rectangular, on the
-aerodynamics only (digest §10 item 16 leaves shape, sign and entry open).
+aerodynamics only (digest §10 item 16 leaves shape, sign and entry open). The seed's
+"significant altitude increase" after the body-X gust is not reproduced under any entry:
+`gust_x_finding` measures why, and `run` prints it with the gust-x table.
 
 Metrics (altitude h, truth): `reach_s` first time at the reference's final value (ramps) ·
 `over_m` overshoot above it · `settle_s` last entry into +-BAND_M around the final value ·
@@ -17,8 +19,10 @@ only) · `dh_max_m` largest |h - h_ref| after the ramp or during/after a gust ·
 `sat_s` time with an actuator at a limit."""
 from __future__ import annotations
 
+import functools
 import math
 import sys
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -85,13 +89,47 @@ def make_law(law: str, params: AirshipParams = SEED_000, R=SEED_LQR_R_TEXT, pid_
     raise ValueError(f"unknown law {law!r}; one of {', '.join(LAWS)}")
 
 
+# How a gust could enter the seed's equations, which have no wind at all (App. D `xdot_long.m`;
+# the Simulink wiring is unpublished, digest §10 item 16). "aero" is our plant's model; the
+# others are the readings the seed's silence leaves open, used only by gust_x_finding.
+GUST_ENTRIES = {
+    "aero": "air velocity along +X/+Z (tailwind/downdraft) in the aerodynamics only (ours)",
+    "aero-headwind": "the same with the opposite sign (headwind/updraft)",
+    "kinematic": "the air carries the body: added to x_e_dot and h_dot, aerodynamics unchanged",
+    "state": "added to u, w before the whole model (aerodynamics, inertial terms, kinematics)",
+}
+
+
+def gust_derivatives(plant: Airship, entry: str):
+    """plant.derivatives with the gust inputs (u[5], u[6]) entered as GUST_ENTRIES[entry] says."""
+    if entry == "aero":
+        return plant.derivatives
+    if entry not in GUST_ENTRIES:
+        raise ValueError(f"unknown gust entry {entry!r}; one of {', '.join(GUST_ENTRIES)}")
+
+    def f(t_s, x, u):
+        gu, gw = u[5], u[6]
+        if entry == "aero-headwind":
+            return plant.derivatives(t_s, x, [*u[:5], -gu, -gw])
+        calm = [*u[:5], 0.0, 0.0]
+        if entry == "state":
+            return plant.derivatives(t_s, [x[0] + gu, x[1] + gw, *x[2:]], calm)
+        d = plant.derivatives(t_s, x, calm)
+        sth, cth = math.sin(x[2]), math.cos(x[2])
+        d[4] += gu * cth + gw * sth
+        d[5] += gu * sth - gw * cth
+        return d
+    return f
+
+
 def simulate(scenario: str, law: str, params: AirshipParams = SEED_000, duration_s: float = DURATION_S,
-             R=SEED_LQR_R_TEXT, pid_sign: float = 1.0) -> Run:
+             R=SEED_LQR_R_TEXT, pid_sign: float = 1.0, gust_entry: str = "aero") -> Run:
     """One closed-loop run in simulated time; deterministic (no noise in the seed's setting)."""
     if scenario not in RAMPS and scenario not in GUSTS:
         raise ValueError(f"unknown scenario {scenario!r}; choose from {', '.join(SEED_SCENARIOS)}")
     ctrl, tr = make_law(law, params, R, pid_sign)
     plant = Airship(params)
+    deriv = gust_derivatives(plant, gust_entry)
     act = AirshipActuators(params, tr.u)
     x = list(tr.x)
     u = [*tr.u, 0.0, 0.0, 0.0, 0.0]
@@ -110,7 +148,7 @@ def simulate(scenario: str, law: str, params: AirshipParams = SEED_000, duration
             run.href.append(href)
         u[0:3] = act.step(cmd, PHYS_DT)
         u[5:7] = gust_at(scenario, t)
-        x = rk4_step(plant.derivatives, t, x, u, PHYS_DT)     # free air: no ground clamp
+        x = rk4_step(deriv, t, x, u, PHYS_DT)                 # free air: no ground clamp
     return run
 
 
@@ -160,6 +198,76 @@ def simulate_vehicle(scenario: str, law: str, seed: int = 0, duration_s: float =
         run.href.append(href)
         v.run_for(0.02)
     return run
+
+
+OPEN_LOOP_S = 60.0
+
+
+def open_loop_gust(gust: tuple[float, float], params: AirshipParams = SEED_000, entry: str = "aero",
+                   duration_s: float = OPEN_LOOP_S) -> float:
+    """Largest |h - h_trim| (m) with thrust, vectoring and elevator held at trim (no controller)
+    under the seed's 5 s gust."""
+    tr = seed_trim(params)
+    f = gust_derivatives(Airship(params), entry)
+    x, u, peak = list(tr.x), [*tr.u, 0.0, 0.0, 0.0, 0.0], 0.0
+    for k in range(int(round(duration_s / PHYS_DT))):
+        t = k * PHYS_DT
+        u[5:7] = gust if GUST_START_S <= t < GUST_END_S else (0.0, 0.0)
+        x = rk4_step(f, t, x, u, PHYS_DT)
+        peak = max(peak, abs(x[5]))
+    return peak
+
+
+@functools.lru_cache(maxsize=4)
+def gust_x_finding(params: AirshipParams = SEED_000, entries=tuple(GUST_ENTRIES), laws=("PID", "LQR"),
+                   duration_s: float = 60.0) -> dict:
+    """Why the seed's "significant altitude increase" after the body-X gust (seed §4, L614)
+    cannot come from its own equations: (1) at trim an air velocity along X enters the vertical
+    and pitch equations about 20x and 175x more weakly than one along Z (the gust columns are
+    minus the aerodynamic part of eq. (3.1)'s u and w columns, A(2,1) = 0.0063, A(4,1) = 0.0080
+    against A(2,2) = -0.1298, A(4,2) = -1.4074); (2) with no controller at all the 2 m/s 5 s
+    gust moves h by decimetres along X and by metres along Z; (3) closed loop, under every gust
+    entry of GUST_ENTRIES, the body-X gust never takes h out of the +-BAND_M band."""
+    tr = seed_trim(params)
+    plant = Airship(params)
+    x0, u0, eps = list(tr.x), [*tr.u, 0.0, 0.0, 0.0, 0.0], 1e-4
+
+    def column(i):
+        up, dn = list(u0), list(u0)
+        up[i] += eps
+        dn[i] -= eps
+        return [(a - b) / (2 * eps) for a, b in zip(plant.derivatives(0.0, x0, up), plant.derivatives(0.0, x0, dn))]
+    cx, cz = column(5), column(6)
+    unlimited = dataclasses.replace(params, thrust_max_n=1e6, thrust_rate_nps=1e9, elevator_max_deg=1e3,
+                                    elevator_rate_dps=1e9)
+    z_run = simulate("gust-z", "LQR", unlimited)
+    z_free, z_h = metrics(z_run, unlimited), [s[5] for s in z_run.x]
+    z_peak = max(z_h, key=abs)
+    closed = {}
+    for entry in entries:
+        for law in laws:
+            m = metrics(simulate("gust-x", law, params, duration_s, gust_entry=entry), params)
+            closed[(entry, law)] = (m["dh_max_m"], m["settle_s"])
+    return {"col_x": cx, "col_z": cz,
+            "open_x": open_loop_gust(GUSTS["gust-x"], params), "open_mx": open_loop_gust((-2.0, 0.0), params),
+            "open_z": open_loop_gust(GUSTS["gust-z"], params), "closed": closed,
+            "z_free_lqr": (z_peak, z_free["settle_s"])}
+
+
+def finding_lines(f: dict) -> list[str]:
+    cx, cz = f["col_x"], f["col_z"]
+    lines = ["gust-x finding (seed §4: 'aumento de altitude expressivo', settling in about 50 s): not from the seed's equations",
+             f"  at trim, per m/s of air velocity: w_dot {cx[1]:+.4f} (X) vs {cz[1]:+.4f} (Z) 1/s, "
+             f"q_dot {cx[3]:+.4f} (X) vs {cz[3]:+.4f} (Z) rad/s^2 per m/s (= -A(:,1), -A(:,2) of eq. 3.1)",
+             f"  open loop (controls held at trim), 2 m/s for 5 s: max|dh| {f['open_x']:.3f} m (+X tailwind), "
+             f"{f['open_mx']:.3f} m (-X headwind), {f['open_z']:.3f} m (+Z)"]
+    for (entry, law), (dh, settle) in f["closed"].items():
+        lines.append(f"  closed loop gust-x, entry {entry:13} {law:4}: max|dh| {dh:.3f} m, "
+                     f"{'never leaves' if settle == 0.0 else f'back inside at {settle:.1f} s of'} the +-{BAND_M:g} m band")
+    dz, sz = f["z_free_lqr"]
+    lines.append(f"  what the seed's sentence does fit: gust-z, LQR, no actuator limits (the seed has none): "
+                 f"peak dh {dz:+.3f} m, back inside the band at {sz:.1f} s")
+    return lines
 
 
 def metrics(run: Run, params: AirshipParams = SEED_000) -> dict[str, float]:
@@ -267,6 +375,8 @@ def run(scenario: str, seed: int, png_prefix: str) -> int:
         chosen = (scenario,)
     rows = study(chosen, seed)
     print(table(rows))
+    if "gust-x" in chosen:
+        print("\n".join(finding_lines(gust_x_finding())))
     for sc in chosen:
         runs = [r for r, _ in rows if r.scenario == sc]
         path = f"{png_prefix}-{sc}.png"

@@ -64,6 +64,7 @@ def test_lqr_rides_the_horizontal_gust_with_less_altitude_and_elevator_motion(ro
     assert lqr["dh_max_m"] < 0.6 * pid["dh_max_m"]
     assert lqr["de_pk"] < 0.5 * pid["de_pk"]
     assert pid["dh_max_m"] < 0.1                     # centimetres: the seed's "significant" rise is not seen
+    assert pid["sat_s"] == 0.0 and lqr["sat_s"] == 0.0   # our actuator limits play no part here
 
 
 def test_lqr_reaches_the_equilibrium_about_40_s_after_the_pid_first_reaches_the_top(rows):
@@ -94,11 +95,43 @@ def test_vertical_gust_moves_the_airship_far_more_than_the_horizontal_one(rows):
         assert rows[("gust-z", law)][1]["dh_max_m"] > 20 * rows[("gust-x", law)][1]["dh_max_m"]
 
 
+def test_the_seeds_body_x_rise_cannot_come_from_its_equations():
+    """Seed §4 (L614): "aumento de altitude expressivo" after the body-X gust, settling in about
+    50 s. The seed's own eq. (3.1) couples u into w_dot and q_dot through A(2,1) = 0.0063 and
+    A(4,1) = 0.0080, against A(2,2) = -0.1298 and A(4,2) = -1.4074 for w: a gust along X is
+    nearly invisible to the vertical and pitch equations, whatever way it enters."""
+    f = st.gust_x_finding()
+    cx, cz = f["col_x"], f["col_z"]
+    # the gust columns are minus the printed u and w columns (their aerodynamic part is all of it)
+    assert (cx[1], cx[3]) == pytest.approx((-0.0063, -0.0080), abs=1e-4)
+    assert (cz[1], cz[3]) == pytest.approx((0.1298, 1.4074), abs=1e-4)
+    # no controller: decimetres along X (either sign), metres along Z
+    assert 0.3 < f["open_x"] < 0.6 and 0.3 < f["open_mx"] < 0.6
+    assert f["open_z"] > 20 * max(f["open_x"], f["open_mx"])
+    # closed loop, every entry the seed leaves open: h never leaves the +-0.2 m band
+    assert set(f["closed"]) == {(e, law) for e in st.GUST_ENTRIES for law in ("PID", "LQR")}
+    for (entry, law), (dh, settle) in f["closed"].items():
+        assert 0.005 < dh < st.BAND_M, (entry, law, dh)
+        assert settle == 0.0
+    # the rise-then-settle-in-about-50-s the seed describes is what our body-Z gust does under
+    # the LQR once the actuator limits (ours, not the seed's) are lifted
+    peak, settle = f["z_free_lqr"]
+    assert peak > 2.0 and 40.0 < settle < 60.0
+
+
+def test_gust_entries_differ_and_an_unknown_one_is_refused():
+    f = st.gust_x_finding()
+    assert len({round(v[0], 4) for v in f["closed"].values()}) == len(f["closed"])
+    with pytest.raises(ValueError, match="unknown gust entry"):
+        st.simulate("gust-x", "PID", duration_s=1.0, gust_entry="sideways")
+
+
 def test_run_prints_the_table_and_writes_one_png_per_scenario(tmp_path, capsys):
     prefix = str(tmp_path / "air")
     assert st.run("gust-x", 0, prefix) == 0
     out = capsys.readouterr().out
     assert "gust-x" in out and "PID" in out and "LQRs" in out
+    assert "gust-x finding" in out and "entry kinematic     LQR : max|dh| 0.075 m" in out
     assert (tmp_path / "air-gust-x.png").stat().st_size > 10_000
 
 
