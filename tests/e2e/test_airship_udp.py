@@ -77,7 +77,8 @@ def test_a_gust_triggered_over_udp_lifts_and_releases_the_airship(tmp_path):
     port = free_udp_port()
     veh = start_airship(port, "--seed", "5")
     try:
-        res = gcs(port, "altitude-ramp", "--to", "10", "--rate", "1.0", "--timeout", "30", timeout=35)
+        res = gcs(port, "altitude-ramp", "--to", "10", "--rate", "1.0", "--hold", "10", "--timeout", "30",
+                  timeout=35)
         assert res.returncode == 0, res.stdout + res.stderr
         link = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255)
         assert link.wait_heartbeat(timeout=10) is not None
@@ -99,6 +100,7 @@ def test_a_gust_triggered_over_udp_lifts_and_releases_the_airship(tmp_path):
     assert rc == 0, err
     assert 1.0 in start_vals                               # the trigger was accepted
     assert alts[-1][0] - alts[0][0] > 60.0                  # 60 s of vehicle time watched
+    assert abs(alts[0][1] - 10.0) < 0.5                     # settled (10 s held) when the gust starts
     dev = max(abs(a - 10.0) for _t, a in alts)
-    assert dev > 0.5                                        # the 2 m/s vertical gust moved it
+    assert dev > 3.0                                        # the 2 m/s vertical gust moved it (PID: ~8 m)
     assert abs(alts[-1][1] - 10.0) < 0.5                    # and it came back

@@ -226,7 +226,8 @@ def test_a_gust_is_triggered_in_flight_from_sim_parameters(axis, param):
     assert h.v.params["SIM_GUST_START"] == 0 and h.v.u[5:7] == [0.0, 0.0]
     h.until(lambda: hs.append(h.v.x[5]) and False, 60.0)
     dev = max(abs(x - 10.0) for x in hs)
-    assert (dev > 0.5) if axis == "z" else (dev < 0.3)  # a vertical gust moves it, a head/tail one barely
+    # a vertical gust moves it by metres (study, vehicle-gust-z LQR: 5.4 m), a head/tail one barely
+    assert (dev > 3.0) if axis == "z" else (dev < 0.3)
     assert abs(hs[-1] - 10.0) < 0.3                    # and it comes back
     vals = [p for p in h.gcs.of_type("PARAM_VALUE") if p.param_id == "SIM_GUST_START"]
     assert vals and vals[0].param_value == 1
@@ -273,6 +274,8 @@ def test_out_of_range_and_nan_parameters_are_refused():
         h.run(0.3)
         vals = [p for p in h.gcs.of_type("PARAM_VALUE") if p.param_id == name.decode()]
         assert vals and vals[-1].param_value == pytest.approx(old)
+        assert h.v.params[name.decode()] == old
+        assert any(t.startswith(f"Param refused: {name.decode()}") for t in h.statustexts())
 
 
 def test_param_names_fit_mavlink_and_are_unique():

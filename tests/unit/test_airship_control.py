@@ -87,9 +87,10 @@ def test_lqr_below_the_target_adds_thrust_and_saturates_at_the_limit(tr):
 
 def test_lqr_refuses_negative_weights(tr):
     law = SeedLqrLaw(tr.sys, _point(tr), LIMITS, 0.02)
+    before = law.design.Kx.copy()
     with pytest.raises(LqrDesignError):
         law.redesign((1, 1, 10, 10, 1, -5), SEED_LQR_R_TEXT)
-    assert np.all(np.isfinite(law.design.Kx))
+    assert np.array_equal(law.design.Kx, before)                           # the old gain flies on
 
 
 def test_pid_at_trim_commands_trim(tr):

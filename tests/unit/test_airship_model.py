@@ -105,23 +105,24 @@ def test_eigenvalues_match_the_printed_modes(tr):
     assert sum(1 for e in ev if abs(e) < 1e-9) == 2                       # x_e and h integrators
 
 
-def test_printed_a44_would_move_the_pendulum_pair():
-    A = A_PRINTED.copy()
+def test_printed_a44_would_move_the_pendulum_pair(tr):
+    """Our A with only A(4,4) replaced by the printed -0.5989 loses the printed pendulum pair
+    -0.3428 +- 2.3638i: the printed A(4,4) and the printed eigenvalues cannot both be right."""
+    A = np.asarray(tr.sys.A).copy()
     A[3, 3] = -0.5989
     pend = max(np.linalg.eigvals(A), key=lambda e: e.imag)
     assert pend.real == pytest.approx(-0.3578, abs=2e-4)                   # digest §5.3
+    assert abs(pend.real - (-0.3428)) > 100 * DIGIT4
 
 
 def test_mode_labels_the_eigenvectors_show(tr):
     """Digest §10 item 6: the -0.242 mode is surge (u), the -0.016 mode is the slow w-theta one."""
     A = np.asarray(tr.sys.A)[:4, :4]
     ev, vec = np.linalg.eig(A)
-    for lam, v in zip(ev, vec.T):
-        v = np.abs(v) / np.max(np.abs(v))
-        if abs(lam - (-0.2421)) < 1e-3:
-            assert np.argmax(v) == 0
-        if abs(lam - (-0.0163)) < 1e-3:
-            assert np.argmax(v) == 2 and v[1] > 0.4
+    shape = {round(lam.real, 4): np.abs(v) / np.max(np.abs(v)) for lam, v in zip(ev, vec.T) if abs(lam.imag) < 1e-9}
+    assert set(shape) == {-0.2421, -0.0163}                                # both real modes are there
+    assert np.argmax(shape[-0.2421]) == 0                                  # u: surge, not "pitch subsidence"
+    assert np.argmax(shape[-0.0163]) == 2 and shape[-0.0163][1] > 0.4      # theta with w
 
 
 def test_elevator_factor_leaves_a_and_doubles_the_elevator_column(tr):
