@@ -75,15 +75,20 @@ def test_trim_elevator_reproduces_the_print_only_with_two_elevator_surfaces(tr):
 
 
 def test_trim_force_balance_rows_hold_separately(tr):
+    """Digest §9: at trim X_a + 2T cos(mu) = 0 and Z_a - 2T sin(mu) = 0 each on its own (no
+    inertial or weight term helps, q = 0 and W = B). X_a is rebuilt here from App. A.2's printed
+    C_X1 = -0.4054, C_X2 = 1.0624 at V = 6 m/s, alpha = 1 deg, qbar = 0.5 * 1.225 * 36."""
     a = Airship()
-    p = SEED_000
-    qbar = 0.5 * p.air_density_kgpm3 * 36.0
-    assert qbar == pytest.approx(22.05, abs=1e-12)
-    fx, fz, fm = a.forces(list(tr.x), [*tr.u, 0, 0, 0, 0])
-    assert max(abs(fx), abs(fz), abs(fm)) < 1e-9
+    x = list(tr.x)
+    assert max(abs(f) for f in a.forces(x, [*tr.u, 0, 0, 0, 0])) < 1e-9
+    xa, za, _ = a.forces(x, [0.0, tr.mu_deg, tr.elevator_deg, 0, 0, 0, 0])    # thrust off: aerodynamics alone
+    al = math.radians(1.0)
+    assert xa == pytest.approx(22.05 * (-0.4054 * math.cos(al) ** 2 + 1.0624 * math.sin(2 * al) * math.sin(al / 2)),
+                               rel=1e-6)
     mu = math.radians(tr.mu_deg)
-    assert 2 * tr.thrust_n * math.cos(mu) == pytest.approx(8.929213, abs=1e-6)   # X_p = -X_a
-    assert 2 * tr.thrust_n * p.motors_below_cv_m * math.cos(mu) == pytest.approx(7.366601, abs=1e-6)
+    assert xa == pytest.approx(-2 * tr.thrust_n * math.cos(mu), rel=1e-9)
+    assert za == pytest.approx(2 * tr.thrust_n * math.sin(mu), rel=1e-9)
+    assert za > 0.1                                   # the tilted thrust really carries some of Z
 
 
 def test_a_matrix_matches_equation_3_1_to_its_digits(tr):
