@@ -149,7 +149,7 @@ def main(argv: list[str] | None = None) -> int:
         mirror = vehicle.attach_can(bus)
         where = getattr(bus, "device_path", None)
         print(f"CAN: DroneCAN node {mirror.node_id} on {args.can}" + (f" ({where})" if where else "")
-              + f", RawCommand {mirror.esc_rate_hz:g} Hz, bus load {100 * mirror.bus_load():.1f} %",
+              + f", actuator commands {mirror.esc_rate_hz:g} Hz, bus load {100 * mirror.bus_load():.1f} %",
               file=sys.stderr, flush=True)
     pacer = Pacer(args.speedup)
     server = attach_mavlink(vehicle, transports, pacer, mirror)
