@@ -1,27 +1,29 @@
 """The vehicle's own tlog (--tlog): simulated-time stamps, so the same seed, parameters and
-commands give the same file byte for byte whatever the speedup."""
+commands give the same file byte for byte whatever the speedup, for every vehicle."""
 from __future__ import annotations
 
 import pytest
 from support import MemoryGcs, m
 
-from autopilot import modes as md
 from autopilot.mavlink.transport import MemoryTransport
 from autopilot.sitl.pacer import Pacer
 from autopilot.sitl.runner import Runner, RunOptions, attach_mavlink
 from autopilot.sitl.tlog_recorder import TLOG_EPOCH_US, TlogRecorder
-from autopilot.sitl.vehicle import SimVehicle
+from autopilot.sitl.vehicles import PLANTS, vehicle_class
 
 
-def scripted_flight(path: str, speedup: float, ctrl: int = 0) -> None:
-    """A GCS script as a scheduler task: commands at fixed simulated times."""
-    v = SimVehicle(seed=9, extra_params={"CTRL_TYPE": ctrl})
+def scripted_flight(path: str, speedup: float, ctrl: int = 0, plant: str = "quadcopter") -> None:
+    """A GCS script as a scheduler task: commands at fixed simulated times (the guided mode,
+    arm, take off to 5 m, a position target; a vehicle that refuses one answers the same way
+    every time)."""
+    v = vehicle_class(plant)(seed=9, extra_params={"CTRL_TYPE": ctrl})
     t = MemoryTransport()
     pacer = Pacer(speedup)
     server = attach_mavlink(v, [t], pacer)
     gcs = MemoryGcs(t)
+    guided = v.stack.role("GUIDED")
     script = {
-        4_000_000: m.MAVLink_command_long_message(1, 1, m.MAV_CMD_DO_SET_MODE, 0, 1, md.GUIDED, 0, 0, 0, 0, 0),
+        4_000_000: m.MAVLink_command_long_message(1, 1, m.MAV_CMD_DO_SET_MODE, 0, 1, guided, 0, 0, 0, 0, 0),
         4_200_000: m.MAVLink_command_long_message(1, 1, m.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0),
         4_400_000: m.MAVLink_command_long_message(1, 1, m.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 0, 5),
         9_000_000: m.MAVLink_set_position_target_local_ned_message(
@@ -50,6 +52,16 @@ def test_same_flight_gives_the_same_tlog_at_any_speedup(tmp_path, ctrl):
     assert a == b
     first_stamp = int.from_bytes(a[:8], "big")
     assert TLOG_EPOCH_US <= first_stamp < TLOG_EPOCH_US + 1_000_000
+
+
+@pytest.mark.parametrize("plant", sorted(set(PLANTS) - {"quadcopter"}))
+def test_every_vehicle_gives_the_same_tlog_at_any_speedup(tmp_path, plant):
+    fast, paced = str(tmp_path / "fast.tlog"), str(tmp_path / "paced.tlog")
+    scripted_flight(fast, 0, 1, plant)
+    scripted_flight(paced, 20.0, 1, plant)
+    a, b = open(fast, "rb").read(), open(paced, "rb").read()
+    assert len(a) > 20_000
+    assert a == b
 
 
 def test_tlog_has_the_commands_received_and_reads_with_pymavlink(tmp_path):
