@@ -1,5 +1,6 @@
 """Re-fly this project's reference flights over UDP and compare them with the recorded
-tlogs in tests/data, through the pytest plugin (autopilot/sitl/pytest_plugin.py).
+tlogs in tests/data, through the pytest plugin (autopilot/sitl/pytest_plugin.py): one per
+vehicle (quadcopter box mission under both laws, airship ramp, DORA hover, 747 waypoints).
 
 Re-record with:  ./run-tests tests/e2e/test_reference_flights.py --mavsitl-rerecord"""
 from __future__ import annotations
@@ -17,12 +18,19 @@ pytestmark = pytest.mark.e2e
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DATA = os.path.join(ROOT, "tests", "data")
 BOX = os.path.join(ROOT, "missions", "quad_box_30m.waypoints")
+B747_LEGS = os.path.join(ROOT, "missions", "b747_two_legs.waypoints")
+AIRSHIP_PROFILE = os.path.join(ROOT, "missions", "airship_altitude_profile.waypoints")
+
+
+def gcs(v, *args: str, timeout_s: float = 100) -> None:
+    res = subprocess.run([sys.executable, "-m", "gcs_tools", *args, "--connect", v.connect_url,
+                          "--timeout", str(timeout_s)], cwd=ROOT, capture_output=True, text=True,
+                         timeout=timeout_s + 30)
+    assert res.returncode == 0, res.stdout + res.stderr
 
 
 def fly(v, mission: str) -> None:
-    res = subprocess.run([sys.executable, "-m", "gcs_tools", "fly-mission", mission, "--connect", v.connect_url,
-                          "--timeout", "100"], cwd=ROOT, capture_output=True, text=True, timeout=130)
-    assert res.returncode == 0, res.stdout + res.stderr
+    gcs(v, "fly-mission", mission)
 
 
 @pytest.mark.parametrize("controller", ["pid", "lqr"])
@@ -47,3 +55,24 @@ def test_the_comparison_fails_when_a_gain_is_changed(sitl, tmp_path):
         assert_matches_reference(v.tlog, os.path.join(DATA, "quad_box_pid.tlog"), align="first-reached")
     msg = str(err.value)
     assert "at t=" in msg and "reference" in msg and "tolerance" in msg
+
+
+def test_airship_profile_matches_its_reference_flight(sitl):
+    """The altitude-profile mission (the seed's 0.5 m/s climb to 10 m, then waypoints at 20 m
+    and 8 m), aligned on the first item reached: before it the GCS's wall-clock pacing of arm
+    and AUTO decides when the climb starts (arming shows in a 1 Hz HEARTBEAT, so aligning on
+    arming jitters by up to a second)."""
+    v = sitl(plant="airship", seed=1, speedup=10)
+    gcs(v, "fly-mission", AIRSHIP_PROFILE, timeout_s=60)
+    assert v.stop() == 0
+    assert_matches_reference(v.tlog, os.path.join(DATA, "airship_profile.tlog"), align="first-reached")
+
+
+def test_b747_waypoints_match_their_reference_flight(sitl):
+    """Two 5 km legs with a 60 degree turn in AUTO (aligned on the first waypoint reached);
+    positions within 30 m, the scale of a 747's turn, attitude as the default."""
+    v = sitl(plant="b747", seed=1, speedup=60)
+    gcs(v, "fly-mission", B747_LEGS, timeout_s=60)
+    assert v.stop() == 0
+    assert_matches_reference(v.tlog, os.path.join(DATA, "b747_two_legs.tlog"), align="first-reached",
+                             tolerances={"GLOBAL_POSITION_INT.lat": 30.0, "GLOBAL_POSITION_INT.lon": 30.0})
