@@ -75,15 +75,20 @@ def test_trim_elevator_reproduces_the_print_only_with_two_elevator_surfaces(tr):
 
 
 def test_trim_force_balance_rows_hold_separately(tr):
+    """Digest §9: at trim X_a + 2T cos(mu) = 0 and Z_a - 2T sin(mu) = 0 each on its own (no
+    inertial or weight term helps, q = 0 and W = B). X_a is rebuilt here from App. A.2's printed
+    C_X1 = -0.4054, C_X2 = 1.0624 at V = 6 m/s, alpha = 1 deg, qbar = 0.5 * 1.225 * 36."""
     a = Airship()
-    p = SEED_000
-    qbar = 0.5 * p.air_density_kgpm3 * 36.0
-    assert qbar == pytest.approx(22.05, abs=1e-12)
-    fx, fz, fm = a.forces(list(tr.x), [*tr.u, 0, 0, 0, 0])
-    assert max(abs(fx), abs(fz), abs(fm)) < 1e-9
+    x = list(tr.x)
+    assert max(abs(f) for f in a.forces(x, [*tr.u, 0, 0, 0, 0])) < 1e-9
+    xa, za, _ = a.forces(x, [0.0, tr.mu_deg, tr.elevator_deg, 0, 0, 0, 0])    # thrust off: aerodynamics alone
+    al = math.radians(1.0)
+    assert xa == pytest.approx(22.05 * (-0.4054 * math.cos(al) ** 2 + 1.0624 * math.sin(2 * al) * math.sin(al / 2)),
+                               rel=1e-6)
     mu = math.radians(tr.mu_deg)
-    assert 2 * tr.thrust_n * math.cos(mu) == pytest.approx(8.929213, abs=1e-6)   # X_p = -X_a
-    assert 2 * tr.thrust_n * p.motors_below_cv_m * math.cos(mu) == pytest.approx(7.366601, abs=1e-6)
+    assert xa == pytest.approx(-2 * tr.thrust_n * math.cos(mu), rel=1e-9)
+    assert za == pytest.approx(2 * tr.thrust_n * math.sin(mu), rel=1e-9)
+    assert za > 0.1                                   # the tilted thrust really carries some of Z
 
 
 def test_a_matrix_matches_equation_3_1_to_its_digits(tr):
@@ -105,23 +110,24 @@ def test_eigenvalues_match_the_printed_modes(tr):
     assert sum(1 for e in ev if abs(e) < 1e-9) == 2                       # x_e and h integrators
 
 
-def test_printed_a44_would_move_the_pendulum_pair():
-    A = A_PRINTED.copy()
+def test_printed_a44_would_move_the_pendulum_pair(tr):
+    """Our A with only A(4,4) replaced by the printed -0.5989 loses the printed pendulum pair
+    -0.3428 +- 2.3638i: the printed A(4,4) and the printed eigenvalues cannot both be right."""
+    A = np.asarray(tr.sys.A).copy()
     A[3, 3] = -0.5989
     pend = max(np.linalg.eigvals(A), key=lambda e: e.imag)
     assert pend.real == pytest.approx(-0.3578, abs=2e-4)                   # digest §5.3
+    assert abs(pend.real - (-0.3428)) > 100 * DIGIT4
 
 
 def test_mode_labels_the_eigenvectors_show(tr):
     """Digest §10 item 6: the -0.242 mode is surge (u), the -0.016 mode is the slow w-theta one."""
     A = np.asarray(tr.sys.A)[:4, :4]
     ev, vec = np.linalg.eig(A)
-    for lam, v in zip(ev, vec.T):
-        v = np.abs(v) / np.max(np.abs(v))
-        if abs(lam - (-0.2421)) < 1e-3:
-            assert np.argmax(v) == 0
-        if abs(lam - (-0.0163)) < 1e-3:
-            assert np.argmax(v) == 2 and v[1] > 0.4
+    shape = {round(lam.real, 4): np.abs(v) / np.max(np.abs(v)) for lam, v in zip(ev, vec.T) if abs(lam.imag) < 1e-9}
+    assert set(shape) == {-0.2421, -0.0163}                                # both real modes are there
+    assert np.argmax(shape[-0.2421]) == 0                                  # u: surge, not "pitch subsidence"
+    assert np.argmax(shape[-0.0163]) == 2 and shape[-0.0163][1] > 0.4      # theta with w
 
 
 def test_elevator_factor_leaves_a_and_doubles_the_elevator_column(tr):
