@@ -21,6 +21,7 @@ from autopilot.frames import geodetic_to_ne, ned_to_geodetic, wrap_pi
 from autopilot.hal import BatterySample, GpsSample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.params import ParamSpec, ParamStore
+from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
 from plants.battery import Battery
 from plants.dora import HOVER_POINT, Dora
@@ -67,7 +68,7 @@ class DoraVehicle:
                  seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
         self.home = home
         self.seed = seed
-        self.params = ParamStore([*DORA_PARAMS, *STREAM_PARAMS, *SIM_PARAMS])
+        self.params = ParamStore([*DORA_PARAMS, *STREAM_PARAMS, *SIM_PARAMS, *can_params(CONTROL_HZ)])
         if params_file:
             self.params.load_file(params_file)
         for k, v in (extra_params or {}).items():
@@ -116,6 +117,13 @@ class DoraVehicle:
 
     def add_task(self, name: str, rate_hz: int, fn) -> None:
         self.sched.add(name, rate_hz, fn, before="slow")
+
+    def attach_can(self, bus):
+        """Mirror the three thrusters on a python-can bus as DroneCAN (a sink). They are
+        reversible, so they go out as ArrayCommand actuators 1-3 (T1, T2, T3 as -1..1 of their
+        limits, the values SERVO_OUTPUT_RAW reports as 1500 +- 500 us), not as RawCommand,
+        whose ArduPilot scaling has no reverse."""
+        return attach_can_mirror(self, bus, CONTROL_HZ, servos=lambda: self.dora.outputs)
 
     # -- parameters ------------------------------------------------------------------------
     def _on_sim_param(self, name: str, v: float) -> None:

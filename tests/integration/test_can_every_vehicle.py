@@ -36,6 +36,7 @@ def vehicle_on_can(request):
     h.until(lambda: h.c.est.position_ok, 30)
     h.c.set_role("GUIDED")
     h.c.arm()
+    h.c.takeoff(5.0)                 # airships climb; the 747 is airborne and refuses it
     yield h, mirror, listener
     listener.shutdown()
     mirror.close()
