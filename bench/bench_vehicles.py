@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Speed of every registered vehicle: the whole stack (plant, sensors, estimator, control,
-default telemetry to a loopback UDP sink) run as fast as possible in its LOITER role, armed
-where the vehicle allows (the quadcopter then idles on the ground; bench_sitl.py flies it). Prints the real-time factor per plant and, with
+default telemetry to a loopback UDP sink) run as fast as possible, flying: armed in its GUIDED
+role (a Blimp's LOITER) with a takeoff to 10 m (the 747 is airborne already and circles). Prints the real-time factor per plant and, with
 --peer PYTHON, the ratio to ../shared/bench/rotorpy_peer.py timed in the same run.
 
 Usage: python bench/bench_vehicles.py [--plant NAME|all] [--seconds 30] [--repeat 3] [--peer PY]
@@ -34,8 +34,10 @@ def one_run(plant: str, seconds: float) -> tuple[float, str]:
     s = v.stack
     v.run_until(lambda: s.est.position_ok, 60)
     state = "disarmed"
-    if s.set_role("LOITER")[0] == 0 and s.arm()[0] == 0:
-        state = f"armed in {s.mode.name}"
+    if s.set_role("GUIDED")[0] == 0 and s.arm()[0] == 0:
+        s.takeoff(10.0)
+        v.run_for(5.0)
+        state = f"{'on the ground' if s.landed else 'flying'} in {s.mode.name}"
     t0 = time.perf_counter()
     end = v.sched.time_us + int(seconds * 1e6)
     while v.sched.time_us < end:
