@@ -304,6 +304,8 @@ def _tlog_commands(commands) -> None:
     p.add_argument("--align", choices=ALIGNMENTS, default="time",
                    help="t=0 at the first vehicle message (time, default), the first arming "
                    "(arm) or the first MISSION_ITEM_REACHED (first-reached)")
+    p.add_argument("--from", dest="start_s", metavar="S", type=float, default=None,
+                   help="compare series only from aligned time S on (e.g. 0: from the alignment event)")
     p.add_argument("--fields", metavar="F", nargs="+", default=None,
                    help="fields to compare (default: the list above)")
     p.add_argument("--tol", metavar="FIELD=VALUE", nargs="+", action="extend", default=[],
@@ -547,7 +549,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
             tolerances = {k: v for k, v in tolerances.items()
                           if k in args.fields or k not in from_config}
         result = compare_tlogs(args.run, args.reference, fields=args.fields,
-                               tolerances=tolerances, align=args.align)
+                               tolerances=tolerances, align=args.align, start_s=args.start_s)
     except (ToleranceError, TlogError, ValueError) as exc:
         err(str(exc))
         return EXIT_USAGE

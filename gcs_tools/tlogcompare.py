@@ -461,7 +461,7 @@ def _exceeds(absdev, tol: float):
     return absdev > tol * (1 + 1e-9) + 1e-12  # no failure from float rounding at the limit
 
 
-def _compare_series(spec: FieldSpec, tol: float, ref, run) -> FieldResult:
+def _compare_series(spec: FieldSpec, tol: float, ref, run, start_s: Optional[float] = None) -> FieldResult:
     import numpy as np
 
     ref_t, ref_v = ref
@@ -474,6 +474,8 @@ def _compare_series(spec: FieldSpec, tol: float, ref, run) -> FieldResult:
         return FieldResult(max_dev=None, rms_dev=None, first_fail_s=None, passed=False,
                            note="no samples in the run", **base)
     mask = (ref_t >= run_t[0]) & (ref_t <= run_t[-1])
+    if start_s is not None:
+        mask &= ref_t >= start_s
     if not mask.any():
         return FieldResult(
             max_dev=None, rms_dev=None, first_fail_s=None, passed=False,
@@ -541,8 +543,11 @@ def compare_tlogs(
     fields: Optional[Sequence[str]] = None,
     tolerances: Optional[Mapping[str, float]] = None,
     align: str = "time",
+    start_s: Optional[float] = None,
 ) -> ComparisonResult:
     """Compare the run's vehicle telemetry with the reference's (see the module doc).
+    With ``start_s``, series are compared only from that aligned time on (e.g. 0: from the
+    alignment event, when what comes before it is paced by a GCS's wall clock).
 
     ``run``/``ref`` are tlog paths or loaded :class:`~gcs_tools.tlog.Tlog` objects;
     ``fields`` default to DEFAULT_FIELDS, ``tolerances`` ({field: absolute
@@ -564,7 +569,7 @@ def compare_tlogs(
             results.append(_compare_events(spec, ref_flight.events(), run_flight.events()))
         else:
             results.append(_compare_series(
-                spec, tol, ref_flight.series(spec, origin), run_flight.series(spec, origin)))
+                spec, tol, ref_flight.series(spec, origin), run_flight.series(spec, origin), start_s))
     return ComparisonResult(
         run_path=run_log.path, ref_path=ref_log.path, align=align,
         run_vehicle=run_flight.vehicle, ref_vehicle=ref_flight.vehicle,

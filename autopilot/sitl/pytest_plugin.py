@@ -101,9 +101,10 @@ def sitl(tmp_path):
 
 
 def assert_matches_reference(run_tlog: str, reference: str, tolerances: dict | None = None,
-                             align: str = "arm", fields=None) -> None:
+                             align: str = "arm", fields=None, start_s: float | None = None) -> None:
     """Fail with 'FIELD at t=...: value ..., reference ..., tolerance ...' unless the run
-    matches the reference; with re-recording on, replace the reference instead."""
+    matches the reference (from aligned time `start_s` on, if given); with re-recording on,
+    replace the reference instead."""
     from gcs_tools.tlogcompare import compare_tlogs
     if rerecording():
         os.makedirs(os.path.dirname(os.path.abspath(reference)), exist_ok=True)
@@ -111,6 +112,7 @@ def assert_matches_reference(run_tlog: str, reference: str, tolerances: dict | N
         return
     if not os.path.exists(reference):
         raise AssertionError(f"no reference {reference}: record it with pytest --mavsitl-rerecord")
-    result = compare_tlogs(run_tlog, reference, fields=fields, tolerances=tolerances, align=align)
+    result = compare_tlogs(run_tlog, reference, fields=fields, tolerances=tolerances, align=align,
+                           start_s=start_s)
     if not result.passed:
         raise AssertionError(result.failure_message())

@@ -59,13 +59,17 @@ def test_the_comparison_fails_when_a_gain_is_changed(sitl, tmp_path):
 
 def test_airship_profile_matches_its_reference_flight(sitl):
     """The altitude-profile mission (the seed's 0.5 m/s climb to 10 m, then waypoints at 20 m
-    and 8 m), aligned on the first item reached: before it the GCS's wall-clock pacing of arm
-    and AUTO decides when the climb starts (arming shows in a 1 Hz HEARTBEAT, so aligning on
-    arming jitters by up to a second)."""
+    and 8 m), compared from the first item reached on: before it the GCS's wall-clock pacing
+    of arm and AUTO decides where along the track the climb starts (arming shows in a 1 Hz
+    HEARTBEAT, so aligning on arming jitters by up to a second). That start also shifts the
+    along-track position by up to a second of flight (6 m/s), hence 8 m on latitude (the track
+    runs north) and 0.15 rad on pitch (the climbs start up to a second apart); altitude, speed
+    and the mission events keep the default tolerances."""
     v = sitl(plant="airship", seed=1, speedup=10)
     gcs(v, "fly-mission", AIRSHIP_PROFILE, timeout_s=60)
     assert v.stop() == 0
-    assert_matches_reference(v.tlog, os.path.join(DATA, "airship_profile.tlog"), align="first-reached")
+    assert_matches_reference(v.tlog, os.path.join(DATA, "airship_profile.tlog"), align="first-reached",
+                             start_s=0.0, tolerances={"GLOBAL_POSITION_INT.lat": 8.0, "ATTITUDE.pitch": 0.15})
 
 
 def test_b747_waypoints_match_their_reference_flight(sitl):

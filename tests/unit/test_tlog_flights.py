@@ -371,3 +371,14 @@ def test_the_real_tlog_compared_with_itself():
     assert result.field("ATTITUDE.roll").samples == 140
     lat = result.field("GLOBAL_POSITION_INT.lat")
     assert lat.samples == 0 and "no samples in the reference" in lat.note  # no GPS fix
+
+
+def test_from_compares_only_after_the_given_aligned_time(ref, tmp_path, capsys):
+    # an altitude difference before t = 8 s (say, a GCS-paced start) and none after it
+    run = make_flight(tmp_path / "run.tlog", alt_offset=lambda t: 3.0 if t < 8.0 else 0.0)
+    assert not compare_tlogs(run, ref).passed
+    later = compare_tlogs(run, ref, start_s=8.0)
+    assert later.passed
+    assert later.field("GLOBAL_POSITION_INT.relative_alt").max_dev == pytest.approx(0.0, abs=1e-3)
+    assert cli.main(["compare", run, ref, "--from", "8"]) == 0
+    assert cli.main(["compare", run, ref, "--from", "5"]) == 1
