@@ -21,11 +21,12 @@ from autopilot.airship.guidance import Track
 from autopilot.airship.params import AIRSHIP_PARAMS
 from autopilot.airship.stack import AirshipStack, outputs_to_commands
 from autopilot.estimation import Estimator, EstimatorConfig
-from autopilot.frames import euler_to_quat, geodetic_to_ne, ned_to_geodetic, wrap_pi
+from autopilot.frames import euler_to_quat, wrap_pi
 from autopilot.hal import BatterySample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.params import ParamSpec, ParamStore
 from autopilot.sitl.airship_model import seed_trim
+from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
 from autopilot.stack import gcs_params, identity_params
@@ -70,7 +71,7 @@ SIM_PARAMS = [
 ]
 
 
-class AirshipVehicle:
+class AirshipVehicle(SimVehicleBase):
     """A seed 000 airship SITL in one process: `run_for(seconds)` or attach a MAVLink server.
     It starts at rest on the ground at home, disarmed, pointing along the home heading."""
 
@@ -110,9 +111,9 @@ class AirshipVehicle:
         self.sched = Scheduler(PHYSICS_HZ)
         s = self.sched
         s.add("imu", IMU_HZ, self._imu)
-        s.add("baro", BARO_HZ, self._baro)
-        s.add("mag", MAG_HZ, self._mag)
-        s.add("gps", GPS_HZ, self._gps)
+        s.add("baro", BARO_HZ, self.sensor_task(self.baro, self.truth, self.airship.feed_baro))
+        s.add("mag", MAG_HZ, self.sensor_task(self.mag, self.truth, self.airship.feed_mag))
+        s.add("gps", GPS_HZ, self.sensor_task(self.gps, self.truth, self.airship.feed_gps))
         s.add("control", CONTROL_HZ, self._control)
         s.add("slow", SLOW_HZ, self._slow)
         s.add("physics", PHYSICS_HZ, self._physics)
@@ -134,10 +135,6 @@ class AirshipVehicle:
         return ["Blimp V4.6.0 (mavsitl emulator)", "Frame: seed 000 airship, longitudinal",
                 f"Seed 000 airship, sim seed {self.seed}"]
 
-    def messages(self, server):
-        from autopilot.mavlink.messages import VehicleMessages
-        return VehicleMessages(self.airship, server)
-
     def attach_can(self, bus):
         """Mirror the actuators on a python-can bus as DroneCAN (a sink): the two motors as
         RawCommand (thrust fractions), vectoring and elevator as ArrayCommand (-1..1 of
@@ -145,10 +142,6 @@ class AirshipVehicle:
         return attach_can_mirror(self, bus, CONTROL_HZ, motors=lambda: self.airship.outputs[:2],
                                  servos=lambda: [2.0 * v - 1.0 for v in self.airship.outputs[2:4]])
 
-    def add_task(self, name: str, rate_hz: int, fn) -> None:
-        self.sched.add(name, rate_hz, fn, before="physics")
-
-    # -- SIM_ parameters ---------------------------------------------------------------------------
     def _on_sim_param(self, name: str, v: float) -> None:
         if name == "SIM_GYR_RND":
             self.imu.gyro_noise_rads = math.radians(v)
@@ -198,21 +191,6 @@ class AirshipVehicle:
         if smp is not None:
             self.airship.feed_imu(smp)
 
-    def _baro(self, now_us: int) -> None:
-        smp = self.baro.sample(now_us, self.truth)
-        if smp is not None:
-            self.airship.feed_baro(smp)
-
-    def _mag(self, now_us: int) -> None:
-        smp = self.mag.sample(now_us, self.truth)
-        if smp is not None:
-            self.airship.feed_mag(smp)
-
-    def _gps(self, now_us: int) -> None:
-        smp = self.gps.sample(now_us, self.truth)
-        if smp is not None:
-            self.airship.feed_gps(smp)
-
     def _control(self, now_us: int) -> None:
         self.cmd = outputs_to_commands(self.airship.update(now_us))
 
@@ -244,33 +222,12 @@ class AirshipVehicle:
         return (x[4] * math.cos(self.heading_rad), x[4] * math.sin(self.heading_rad), x[5],
                 0.0, x[2], self.heading_rad)
 
-    def truth_geodetic(self) -> tuple[float, float, float]:
-        n, e, up = self.truth_pose()[:3]
-        return ned_to_geodetic(self.home[0], self.home[1], self.home[2], n, e, -up)
-
     def estimation_error(self) -> tuple[float, float, float] | None:
         """(horizontal m, vertical m, attitude rad) of the estimate against truth."""
-        e = self.airship.est
-        if e.origin is None:
+        est = self.estimate_from_home()
+        if est is None:
             return None
-        lat, lon, alt = ned_to_geodetic(e.origin[0], e.origin[1], e.origin[2], *e.pos_ned_m)
-        n, ea = geodetic_to_ne(self.home[0], self.home[1], lat, lon)
+        n, ea, alt = est
         tn, te, tu = self.truth_pose()[:3]
         return (math.hypot(n - tn, ea - te), abs((self.home[2] + tu) - alt),
-                abs(wrap_pi(e.euler_rad[1] - self.x[2])))
-
-    # -- running -------------------------------------------------------------------------------------
-    @property
-    def time_s(self) -> float:
-        return self.sched.time_us * 1e-6
-
-    def run_for(self, seconds: float, stop=None) -> None:
-        self.sched.run_until(self.sched.time_us + int(round(seconds * 1e6)), stop)
-
-    def run_until(self, cond, timeout_s: float) -> bool:
-        end = self.sched.time_us + int(timeout_s * 1e6)
-        while self.sched.time_us < end:
-            self.sched.step()
-            if cond():
-                return True
-        return False
+                abs(wrap_pi(self.airship.est.euler_rad[1] - self.x[2])))

@@ -19,6 +19,7 @@ from autopilot.control.linearize import linearize
 from autopilot.frames import geodetic_to_ne, wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.params import ParamSpec, ParamStore
+from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.can_attach import can_params
 from autopilot.sitl.scheduler import Scheduler
 from autopilot.stack import gcs_params, identity_params
@@ -61,7 +62,7 @@ def lateral_design_model(plant: B747Lateral):
     return np.asarray(sys.A), np.asarray(sys.B)
 
 
-class B747Vehicle:
+class B747Vehicle(SimVehicleBase):
     """A 747 SITL in one process: `run_for(seconds)`, or attach a MAVLink server."""
 
     MAV_TYPE = 1            # MAV_TYPE_FIXED_WING
@@ -139,10 +140,6 @@ class B747Vehicle:
         elif name == "SIM_WIND_TURB":
             self.wind.turbulence_mps = v
 
-    def add_task(self, name: str, rate_hz: int, fn) -> None:
-        """Add a sink or service task; it runs after control and before physics."""
-        self.sched.add(name, rate_hz, fn, before="physics")
-
     def attach_can(self, bus):
         """Mirror aileron and rudder (-1..1 of travel) as DroneCAN actuator commands."""
         from autopilot.sitl.can_attach import attach_can_mirror
@@ -197,23 +194,6 @@ class B747Vehicle:
 
     def truth_ne_of(self, lat: float, lon: float) -> tuple[float, float]:
         return geodetic_to_ne(self.home[0], self.home[1], lat, lon)
-
-    # -- running -----------------------------------------------------------------------------
-    @property
-    def time_s(self) -> float:
-        return self.sched.time_us * 1e-6
-
-    def run_for(self, seconds: float, stop=None) -> None:
-        self.sched.run_until(self.sched.time_us + int(round(seconds * 1e6)), stop)
-
-    def run_until(self, cond, timeout_s: float) -> bool:
-        """Step until cond() is true (checked every tick); False on timeout."""
-        end = self.sched.time_us + int(timeout_s * 1e6)
-        while self.sched.time_us < end:
-            self.sched.step()
-            if cond():
-                return True
-        return False
 
 
 class B747ConsistentVehicle(B747Vehicle):

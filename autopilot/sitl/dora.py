@@ -17,10 +17,11 @@ import numpy as np
 from autopilot.dora.design import linear_model
 from autopilot.dora.params import DORA_PARAMS
 from autopilot.dora.stack import DoraStack
-from autopilot.frames import geodetic_to_ne, ned_to_geodetic, wrap_pi
+from autopilot.frames import ned_to_geodetic, wrap_pi
 from autopilot.hal import BatterySample, GpsSample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.params import ParamSpec, ParamStore
+from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
 from plants.battery import Battery
@@ -59,10 +60,11 @@ def one_minus_cos(x: float, dm: float) -> float:
     return 0.5 * (1.0 - math.cos(math.pi * x / dm))
 
 
-class DoraVehicle:
+class DoraVehicle(SimVehicleBase):
     """The DORA airship SITL in one process (MAV_TYPE_AIRSHIP, Blimp modes)."""
 
     MAV_TYPE = 7            # MAV_TYPE_AIRSHIP
+    SINKS_BEFORE = "slow"   # added tasks run after control, before the battery and wind task
 
     def __init__(self, home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
                  seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
@@ -110,13 +112,6 @@ class DoraVehicle:
     def banner(self) -> list[str]:
         return ["Blimp V4.5.0 (mavsitl emulator)", "Frame: DORA airship, 2 forward + 1 vertical thruster",
                 f"Seed 001 DORA, sim seed {self.seed}"]
-
-    def messages(self, server):
-        from autopilot.mavlink.messages import VehicleMessages
-        return VehicleMessages(self.dora, server)
-
-    def add_task(self, name: str, rate_hz: int, fn) -> None:
-        self.sched.add(name, rate_hz, fn, before="slow")
 
     def attach_can(self, bus):
         """Mirror the three thrusters on a python-can bus as DroneCAN (a sink). They are
@@ -200,26 +195,9 @@ class DoraVehicle:
         return (x[0], x[1], x[6], 0.0, 0.0, x[2])
 
     def estimation_error(self) -> tuple[float, float, float] | None:
-        e = self.dora.est
-        if e.origin is None or not e.position_ok:
+        est = self.estimate_from_home() if self.dora.est.position_ok else None
+        if est is None:
             return None
-        lat, lon, alt = ned_to_geodetic(e.origin[0], e.origin[1], e.origin[2], *e.pos_ned_m)
-        n, ea = geodetic_to_ne(self.home[0], self.home[1], lat, lon)
+        n, ea, alt = est
         return (math.hypot(n - self.x[0], ea - self.x[1]), abs((self.home[2] + self.x[6]) - alt),
-                abs(wrap_pi(e.euler_rad[2] - self.x[2])))
-
-    # -- running ---------------------------------------------------------------------------
-    @property
-    def time_s(self) -> float:
-        return self.sched.time_us * 1e-6
-
-    def run_for(self, seconds: float, stop=None) -> None:
-        self.sched.run_until(self.sched.time_us + int(round(seconds * 1e6)), stop)
-
-    def run_until(self, cond, timeout_s: float) -> bool:
-        end = self.sched.time_us + int(timeout_s * 1e6)
-        while self.sched.time_us < end:
-            self.sched.step()
-            if cond():
-                return True
-        return False
+                abs(wrap_pi(self.dora.est.euler_rad[2] - self.x[2])))

@@ -12,10 +12,11 @@ import numpy as np
 from autopilot.copter import Copter
 from autopilot.copter_params import COPTER_PARAMS
 from autopilot.estimation import Estimator
-from autopilot.frames import geodetic_to_ne, ned_to_geodetic, quat_to_euler, wrap_pi
+from autopilot.frames import quat_to_euler, wrap_pi
 from autopilot.hal import BatterySample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.params import ParamSpec, ParamStore
+from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
 from plants.battery import Battery
@@ -56,7 +57,7 @@ class EstimationErrorLog:
         return max((r[col] for r in self.rows), default=0.0)
 
 
-class SimVehicle:
+class SimVehicle(SimVehicleBase):
     """A quadcopter SITL in one process: call `run_for(seconds)` or attach a MAVLink server."""
 
     MAV_TYPE = 2            # MAV_TYPE_QUADROTOR
@@ -91,9 +92,9 @@ class SimVehicle:
         self.sched = Scheduler(PHYSICS_HZ)
         s = self.sched
         s.add("imu", IMU_HZ, self._imu)
-        s.add("baro", BARO_HZ, self._baro)
-        s.add("mag", MAG_HZ, self._mag)
-        s.add("gps", GPS_HZ, self._gps)
+        s.add("baro", BARO_HZ, self.sensor_task(self.baro, self.truth, self.copter.feed_baro))
+        s.add("mag", MAG_HZ, self.sensor_task(self.mag, self.truth, self.copter.feed_mag))
+        s.add("gps", GPS_HZ, self.sensor_task(self.gps, self.truth, self.copter.feed_gps))
         s.add("control", CONTROL_HZ, self._control)
         s.add("slow", SLOW_HZ, self._slow)
         s.add("physics", PHYSICS_HZ, self._physics)
@@ -106,10 +107,6 @@ class SimVehicle:
     def banner(self) -> list[str]:
         return ["ArduCopter V4.5.0 (mavsitl emulator)", f"Frame: {self.copter.layout.name}",
                 f"Seed 002 quadcopter, sim seed {self.seed}"]
-
-    def messages(self, server):
-        from autopilot.mavlink.messages import VehicleMessages
-        return VehicleMessages(self.copter, server)
 
     def _build_lqr(self):
         """The hover LQR, designed from this plant's own trim and linearisation."""
@@ -148,10 +145,6 @@ class SimVehicle:
         """Mirror the motor outputs on a python-can bus as DroneCAN (a sink: it never steers)."""
         return attach_can_mirror(self, bus, CONTROL_HZ, motors=lambda: self.copter.outputs)
 
-    def add_task(self, name: str, rate_hz: int, fn) -> None:
-        """Add a sink or service task; it runs after control and before physics."""
-        self.sched.add(name, rate_hz, fn, before="physics")
-
     # -- tasks -------------------------------------------------------------------------------
     def _refresh_truth(self) -> None:
         x, t = self.x, self.truth
@@ -166,21 +159,6 @@ class SimVehicle:
         s = self.imu.sample(now_us, self.truth)
         if s is not None:
             self.copter.feed_imu(s)
-
-    def _baro(self, now_us: int) -> None:
-        s = self.baro.sample(now_us, self.truth)
-        if s is not None:
-            self.copter.feed_baro(s)
-
-    def _mag(self, now_us: int) -> None:
-        s = self.mag.sample(now_us, self.truth)
-        if s is not None:
-            self.copter.feed_mag(s)
-
-    def _gps(self, now_us: int) -> None:
-        s = self.gps.sample(now_us, self.truth)
-        if s is not None:
-            self.copter.feed_gps(s)
 
     def _control(self, now_us: int) -> None:
         out = self.copter.update(now_us)
@@ -199,9 +177,6 @@ class SimVehicle:
         self.x = self.plant.step(now_us * 1e-6, self.x, self.u, 1.0 / PHYSICS_HZ)
 
     # -- truth vs estimate -------------------------------------------------------------------
-    def truth_geodetic(self) -> tuple[float, float, float]:
-        return ned_to_geodetic(self.home[0], self.home[1], self.home[2], self.x[0], self.x[1], self.x[2])
-
     def truth_pose(self) -> tuple[float, float, float, float, float, float]:
         """Truth for logs: (north m, east m, up m) from home and (roll, pitch, yaw) rad."""
         x = self.x
@@ -209,15 +184,14 @@ class SimVehicle:
 
     def estimation_error(self) -> tuple[float, float, float] | None:
         """(horizontal m, vertical m, attitude rad) of the estimate against truth."""
-        e = self.copter.est
-        if e.origin is None:
+        est = self.estimate_from_home()
+        if est is None:
             return None
-        lat, lon, alt = ned_to_geodetic(e.origin[0], e.origin[1], e.origin[2], *e.pos_ned_m)
-        n, ea = geodetic_to_ne(self.home[0], self.home[1], lat, lon)
+        n, ea, alt = est
         horiz = math.hypot(n - self.x[0], ea - self.x[1])
         vert = abs((self.home[2] - self.x[2]) - alt)
         tr = quat_to_euler(self.x[6:10])
-        att = max(abs(wrap_pi(a - b)) for a, b in zip(tr, e.euler_rad))
+        att = max(abs(wrap_pi(a - b)) for a, b in zip(tr, self.copter.est.euler_rad))
         return horiz, vert, att
 
     def _log_estimation_error(self, now_us: int) -> None:
@@ -225,20 +199,3 @@ class SimVehicle:
             err = self.estimation_error()
             if err is not None:
                 self.est_error.rows.append((now_us * 1e-6, *err))
-
-    # -- running -----------------------------------------------------------------------------
-    @property
-    def time_s(self) -> float:
-        return self.sched.time_us * 1e-6
-
-    def run_for(self, seconds: float, stop=None) -> None:
-        self.sched.run_until(self.sched.time_us + int(round(seconds * 1e6)), stop)
-
-    def run_until(self, cond, timeout_s: float) -> bool:
-        """Step until cond() is true (checked every tick); False on timeout."""
-        end = self.sched.time_us + int(timeout_s * 1e6)
-        while self.sched.time_us < end:
-            self.sched.step()
-            if cond():
-                return True
-        return False
