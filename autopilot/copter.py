@@ -19,11 +19,10 @@ from autopilot.control.position import PositionController, PositionGains
 from autopilot.copter_params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
 from autopilot.estimation import Estimate, Estimator
 from autopilot.frames import geodetic_to_ne, wrap_pi
-from autopilot.hal import BaroSample, GpsSample, ImuSample, MagSample
 from autopilot.mixer import ROLL_PITCH_SCALE, YAW_SCALE, Mixer
 from autopilot.params import ParamError, ParamStore
 from autopilot.stack import (ACCEPTED, CRITICAL, DENIED, FAILED, INFO, LANDING, NOTICE, ON_GROUND,
-                             TAKEOFF, IN_AIR, FlightStack)
+                             TAKEOFF, IN_AIR, EstimatorFeeds, FlightStack)
 
 LAND_DETECT_S = 1.0
 GRAVITY = 9.80665
@@ -32,7 +31,7 @@ GUIDED_DIRECT_M = 3.0   # a GUIDED position target this close to the last one is
 LEG_SPEED_GAIN = 2.0    # 1/s, leg speed error to acceleration
 
 
-class Copter(FlightStack):
+class Copter(EstimatorFeeds, FlightStack):
     """One multicopter autopilot. Feed samples, call `update` at the control rate."""
 
     MODES = md.MODES
@@ -106,23 +105,6 @@ class Copter(FlightStack):
                              accel_xy_max_mps2=p["PSC_ACC_XY_MAX"] / 100.0, accel_z_max_mps2=5.0,
                              angle_max_rad=math.radians(p["ANGLE_MAX"] / 100.0),
                              hover_throttle=p["MOT_THST_HOVER"])
-
-    # -- sensor inputs -------------------------------------------------------------------------
-    def feed_imu(self, s: ImuSample) -> None:
-        self.last_imu = s
-        self.estimator.imu(s)
-
-    def feed_gps(self, s: GpsSample) -> None:
-        self.last_gps = s
-        self.estimator.gps(s)
-
-    def feed_baro(self, s: BaroSample) -> None:
-        self.last_baro = s
-        self.estimator.baro(s)
-
-    def feed_mag(self, s: MagSample) -> None:
-        self.last_mag = s
-        self.estimator.mag(s)
 
     # -- geometry helpers ----------------------------------------------------------------------
     def item_target_ned(self, item: mi.MissionItem, keep_alt: bool = False) -> tuple[float, float, float]:

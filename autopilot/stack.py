@@ -77,6 +77,27 @@ class Mode:
         raise NotImplementedError
 
 
+class EstimatorFeeds:
+    """feed_imu/gps/baro/mag for a stack that flies on the shared `estimation.Estimator`
+    (kept as `self.estimator`): each keeps the latest sample for telemetry and forwards it."""
+
+    def feed_imu(self, s: ImuSample) -> None:
+        self.last_imu = s
+        self.estimator.imu(s)
+
+    def feed_gps(self, s: GpsSample) -> None:
+        self.last_gps = s
+        self.estimator.gps(s)
+
+    def feed_baro(self, s: BaroSample) -> None:
+        self.last_baro = s
+        self.estimator.baro(s)
+
+    def feed_mag(self, s: MagSample) -> None:
+        self.last_mag = s
+        self.estimator.mag(s)
+
+
 def blank_estimate() -> Estimate:
     """An estimate with nothing known yet (no attitude, no position)."""
     z = (0.0, 0.0, 0.0)

@@ -22,10 +22,9 @@ from autopilot.airship.guidance import AltitudeReference, Track, item_alt_above_
 from autopilot.airship.params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
 from autopilot.control.lqr import LqrDesignError
 from autopilot.control.pid import PidGains
-from autopilot.hal import BaroSample, GpsSample, ImuSample, MagSample
 from autopilot.params import ParamError, ParamStore
 from autopilot.stack import (ACCEPTED, DENIED, FAILED, LANDING, NOTICE, ON_GROUND, TAKEOFF, WARNING,
-                             IN_AIR, FlightStack)
+                             IN_AIR, EstimatorFeeds, FlightStack)
 
 # the output stage's full scale (the airframe's servos and motors, plants/data/airship_seed000.py)
 OUT_THRUST_N = 12.0
@@ -44,7 +43,7 @@ def outputs_to_commands(out: list[float]) -> tuple[float, float, float]:
             out[3] * 2 * OUT_ELEV_DEG - OUT_ELEV_DEG)
 
 
-class AirshipStack(FlightStack):
+class AirshipStack(EstimatorFeeds, FlightStack):
     """One airship autopilot. Feed samples, call `update` at the control rate."""
 
     MODES = am.MODES
@@ -138,23 +137,6 @@ class AirshipStack(FlightStack):
     @property
     def active_law(self):
         return self.lqr if self.params["CTRL_TYPE"] == 1 else self.pid
-
-    # -- inputs --------------------------------------------------------------------------------
-    def feed_imu(self, s: ImuSample) -> None:
-        self.last_imu = s
-        self.estimator.imu(s)
-
-    def feed_gps(self, s: GpsSample) -> None:
-        self.last_gps = s
-        self.estimator.gps(s)
-
-    def feed_baro(self, s: BaroSample) -> None:
-        self.last_baro = s
-        self.estimator.baro(s)
-
-    def feed_mag(self, s: MagSample) -> None:
-        self.last_mag = s
-        self.estimator.mag(s)
 
     # -- geometry ------------------------------------------------------------------------------
     def along_track_m(self) -> float:
