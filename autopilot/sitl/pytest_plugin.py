@@ -40,7 +40,8 @@ def rerecording() -> bool:
     return _rerecord or os.environ.get(RERECORD_ENV) == "1"
 
 
-def _free_udp_port() -> int:
+def free_udp_port() -> int:
+    """A UDP port on 127.0.0.1 that is free now (the vehicle binds it next)."""
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     s.bind(("127.0.0.1", 0))
     port = s.getsockname()[1]
@@ -73,7 +74,7 @@ class SitlProcess:
 
 def start_sitl(tlog: str, plant: str = "quadcopter", seed: int = 0, speedup: float = 10.0,
                params: str | None = None, controller: str | None = None, extra: tuple = ()) -> SitlProcess:
-    port = _free_udp_port()
+    port = free_udp_port()
     cmd = [sys.executable, "-m", "autopilot", "run", "--plant", plant, "--seed", str(seed),
            "--speedup", str(speedup), "--mavlink", f"udpout:127.0.0.1:{port}", "--tlog", tlog, *extra]
     if params:

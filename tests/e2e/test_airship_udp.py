@@ -5,11 +5,10 @@ triggered in flight through SIM_ parameters."""
 from __future__ import annotations
 
 import os
-import sys
 import time
 
 import pytest
-from test_udp_flights import free_udp_port, gcs, read_track, stop
+from test_udp_flights import free_udp_port, gcs, read_track, start_vehicle, stop
 
 from autopilot.frames import geodetic_to_ne
 from gcs_tools.waypoints import load_wpl
@@ -21,17 +20,10 @@ MISSION = os.path.join(ROOT, "missions", "airship_altitude_profile.waypoints")
 SPEEDUP = 40
 
 
-def start_airship(port: int, *extra: str):
-    import subprocess
-    return subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--plant", "airship", "--mavlink",
-                             f"udpout:127.0.0.1:{port}", "--speedup", str(SPEEDUP), "--duration", "900", *extra],
-                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-
 @pytest.mark.parametrize("controller", ["pid", "lqr"])
 def test_altitude_profile_mission_over_udp(tmp_path, controller):
     port = free_udp_port()
-    veh = start_airship(port, "--seed", "3", "--controller", controller)
+    veh = start_vehicle(port, "--seed", "3", "--controller", controller, plant="airship", speedup=SPEEDUP)
     track_csv = str(tmp_path / "track.csv")
     try:
         res = gcs(port, "fly-mission", MISSION, "--track-csv", track_csv, "--timeout", "35", timeout=40)
@@ -56,7 +48,7 @@ def test_altitude_profile_mission_over_udp(tmp_path, controller):
 
 def test_altitude_ramp_drives_the_seeds_gentle_climb(tmp_path):
     port = free_udp_port()
-    veh = start_airship(port, "--seed", "4")
+    veh = start_vehicle(port, "--seed", "4", plant="airship", speedup=SPEEDUP)
     track_csv = str(tmp_path / "ramp.csv")
     try:
         res = gcs(port, "altitude-ramp", "--to", "10", "--rate", "0.5", "--track-csv", track_csv,
@@ -75,7 +67,7 @@ def test_altitude_ramp_drives_the_seeds_gentle_climb(tmp_path):
 def test_a_gust_triggered_over_udp_lifts_and_releases_the_airship(tmp_path):
     from pymavlink import mavutil
     port = free_udp_port()
-    veh = start_airship(port, "--seed", "5")
+    veh = start_vehicle(port, "--seed", "5", plant="airship", speedup=SPEEDUP)
     try:
         res = gcs(port, "altitude-ramp", "--to", "10", "--rate", "1.0", "--hold", "10", "--timeout", "30",
                   timeout=35)

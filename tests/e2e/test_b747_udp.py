@@ -6,12 +6,11 @@ from __future__ import annotations
 
 import math
 import os
-import signal
-import socket
 import subprocess
 import sys
 
 import pytest
+from test_udp_flights import free_udp_port, start_vehicle, stop
 
 from autopilot.frames import geodetic_to_ne
 from gcs_tools.track import load_track_csv
@@ -32,35 +31,11 @@ LAST_PASS_RADIUS_M = 1100.0   # WP_RADIUS plus the flight between two GLOBAL_POS
 CORNER_PASS_RADIUS_M = 150.0
 
 
-def free_udp_port() -> int:
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
-
-
-def stop(proc: subprocess.Popen) -> tuple[int, str]:
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGTERM)
-    try:
-        _out, err = proc.communicate(timeout=10)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        _out, err = proc.communicate()
-    return proc.returncode, err
-
-
-def start_b747(port: int, *extra: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--plant", "b747", "--mavlink",
-                             f"udpout:127.0.0.1:{port}", "--speedup", str(SPEEDUP), "--duration", "1500", *extra],
-                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-
 @pytest.mark.parametrize("controller", ["lqr"])        # the PID cascade flies it too (same bounds); one run keeps
 def test_fly_mission_over_udp_passes_every_waypoint(tmp_path, controller):   # the suite fast
     port = free_udp_port()
-    veh = start_b747(port, "--seed", "1", "--controller", controller)
+    veh = start_vehicle(port, "--seed", "1", "--controller", controller, plant="b747", speedup=SPEEDUP,
+                        duration_s=1500)
     track_csv = str(tmp_path / "track.csv")
     try:
         res = subprocess.run([sys.executable, "-m", "gcs_tools", "fly-mission", MISSION, "--track-csv", track_csv,

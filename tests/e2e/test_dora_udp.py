@@ -7,13 +7,12 @@ from __future__ import annotations
 import csv
 import math
 import os
-import signal
-import socket
 import subprocess
 import sys
 import time
 
 import pytest
+from test_udp_flights import free_udp_port, start_vehicle, stop
 
 from autopilot.frames import geodetic_to_ne
 from gcs_tools.waypoints import load_wpl
@@ -30,35 +29,9 @@ PASS_RADIUS_M = 5.0
 GPS_LSB_M = 2048.0 / 4096
 
 
-def free_udp_port() -> int:
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
-
-
-def start_vehicle(port: int, *extra: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--plant", "dora",
-                             "--mavlink", f"udpout:127.0.0.1:{port}", "--speedup", str(SPEEDUP),
-                             "--duration", "900", *extra],
-                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-
-def stop(proc: subprocess.Popen) -> tuple[int, str]:
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGTERM)
-    try:
-        _out, err = proc.communicate(timeout=10)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        _out, err = proc.communicate()
-    return proc.returncode, err
-
-
 def test_dora_flies_three_hover_points_over_udp(tmp_path):
     port = free_udp_port()
-    veh = start_vehicle(port, "--seed", "1")
+    veh = start_vehicle(port, "--seed", "1", plant="dora")
     track_csv = str(tmp_path / "track.csv")
     try:
         res = subprocess.run([sys.executable, "-m", "gcs_tools", "fly-mission", MISSION, "--track-csv", track_csv,
@@ -91,7 +64,7 @@ def test_dora_flies_three_hover_points_over_udp(tmp_path):
 def test_gps_raw_int_carries_the_quantised_fix():
     from pymavlink import mavutil
     port = free_udp_port()
-    veh = start_vehicle(port, "--seed", "2")
+    veh = start_vehicle(port, "--seed", "2", plant="dora")
     link = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255)
     try:
         assert link.wait_heartbeat(timeout=10) is not None

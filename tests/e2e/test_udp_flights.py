@@ -7,12 +7,13 @@ import csv
 import math
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
 
 import pytest
+
+from autopilot.sitl.pytest_plugin import free_udp_port  # noqa: F401  (shared with the other e2e tests)
 
 from autopilot.frames import geodetic_to_ne
 from gcs_tools.waypoints import load_wpl
@@ -29,17 +30,12 @@ CROSS_TRACK_BOUND_M = 0.75
 PASS_RADIUS_M = 2.5
 
 
-def free_udp_port() -> int:
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
-
-
-def start_vehicle(port: int, *extra: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--mavlink", f"udpout:127.0.0.1:{port}",
-                             "--speedup", str(SPEEDUP), "--duration", "900", *extra],
+def start_vehicle(port: int, *extra: str, plant: str = "quadcopter", speedup: float = SPEEDUP,
+                  duration_s: float = 900) -> subprocess.Popen:
+    """A vehicle process sending to the GCS port (also used by the other vehicles' e2e tests)."""
+    return subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--plant", plant,
+                             "--mavlink", f"udpout:127.0.0.1:{port}", "--speedup", str(speedup),
+                             "--duration", str(duration_s), *extra],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
