@@ -27,8 +27,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 from plants.data.dora_seed001 import SEED_001, DoraParams
+from plants.environment import one_minus_cos
 
 STATE_NAMES = ("pn_m", "pe_m", "psi_rad", "u_mps", "v_mps", "r_rads", "h_m", "w_up_mps")
 INPUT_NAMES = ("t1_n", "t2_n", "t3_n", "wind_n_mps", "wind_e_mps")
@@ -41,6 +43,27 @@ SEED_OPERATING_POINT = (0.0, 0.0, 0.0, 3.0, 3.0, 0.0)
 HOVER_POINT = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
 GROUND_FRICTION_PER_S = 5.0      # horizontal velocity decay while resting on the ground
+
+
+@dataclass(frozen=True)
+class SeedWind:
+    """Seed §6 L297-L301: 4 m/s from 15 deg off the initial nose from t = 3 s, turning to 5 deg
+    at t = 30 s; onset and turn follow Eq.35's 1-cosine with the gust length dm taken as time
+    (the seed gives no dm; we use ramp_s = 5 s, 20 m at 4 m/s). Directions are where the wind
+    comes from, clockwise from north (the initial heading)."""
+
+    speed_mps: float = 4.0
+    dir1_deg: float = 15.0
+    dir2_deg: float = 5.0
+    t_on_s: float = 3.0
+    t_turn_s: float = 30.0
+    ramp_s: float = 5.0
+
+    def __call__(self, t_s: float) -> tuple[float, float]:
+        mag = self.speed_mps * one_minus_cos(t_s - self.t_on_s, self.ramp_s)
+        k = one_minus_cos(t_s - self.t_turn_s, self.ramp_s)
+        d = math.radians(self.dir1_deg + k * (self.dir2_deg - self.dir1_deg))
+        return -mag * math.cos(d), -mag * math.sin(d)
 
 
 class Dora:

@@ -27,6 +27,16 @@ def isa_temperature_c(alt_msl_m: float) -> float:
     return SEA_LEVEL_TEMP_K - LAPSE_K_PER_M * alt_msl_m - 273.15
 
 
+def one_minus_cos(x: float, dm: float) -> float:
+    """The 1-cosine gust shape (seed 001 Eq.35, normalised, x in time): 0 before 0,
+    (1 - cos(pi x / dm)) / 2 on (0, dm), 1 after."""
+    if x <= 0.0:
+        return 0.0
+    if x >= dm:
+        return 1.0
+    return 0.5 * (1.0 - math.cos(math.pi * x / dm))
+
+
 class Wind:
     """Steady wind from a direction plus first-order (Gauss-Markov) turbulence.
 

@@ -24,7 +24,7 @@ from autopilot.dora.control import AltitudeHold, CascadeGains, LqrLaw, PidCascad
 from autopilot.dora.design import DoraDesign, DoraGains, design, linear_model
 from autopilot.dora.observers import DoraEstimator
 from plants.data.dora_seed001 import HOVER_ALT_M, SEED_001, DoraParams
-from plants.dora import HOVER_POINT, SEED_OPERATING_POINT, Dora
+from plants.dora import HOVER_POINT, SEED_OPERATING_POINT, Dora, SeedWind
 from plants.dora_sensors import DoraAltimeter, DoraCompass, DoraGps
 from plants.integrators import rk4_step
 
@@ -33,36 +33,6 @@ SETTLED_S = 90.0          # "after the initial wind condition": both wind change
 SEED_DIAMETERS_M = {1: 145.0, 2: 7.7, 3: 5.4}    # seed §6 L303-L305
 SEED_SETTLED_M = {3: 3.3}                         # seed §6 L305
 ACCEPT_M = 10.0                                   # seed §6 L303
-
-
-@dataclass(frozen=True)
-class SeedWind:
-    """Seed §6 L297-L301: 4 m/s from 15 deg off the initial nose from t = 3 s, turning to 5 deg
-    at t = 30 s; onset and turn follow Eq.35's 1-cosine with the gust length dm taken as time
-    (the seed gives no dm; we use ramp_s = 5 s, 20 m at 4 m/s). Directions are where the wind
-    comes from, clockwise from north (the initial heading)."""
-
-    speed_mps: float = 4.0
-    dir1_deg: float = 15.0
-    dir2_deg: float = 5.0
-    t_on_s: float = 3.0
-    t_turn_s: float = 30.0
-    ramp_s: float = 5.0
-
-    @staticmethod
-    def one_minus_cos(x: float, dm: float) -> float:
-        """Eq.35 normalised: 0 before 0, (1 - cos(pi x / dm)) / 2 on (0, dm), 1 after."""
-        if x <= 0.0:
-            return 0.0
-        if x >= dm:
-            return 1.0
-        return 0.5 * (1.0 - math.cos(math.pi * x / dm))
-
-    def __call__(self, t_s: float) -> tuple[float, float]:
-        mag = self.speed_mps * self.one_minus_cos(t_s - self.t_on_s, self.ramp_s)
-        k = self.one_minus_cos(t_s - self.t_turn_s, self.ramp_s)
-        d = math.radians(self.dir1_deg + k * (self.dir2_deg - self.dir1_deg))
-        return -mag * math.cos(d), -mag * math.sin(d)
 
 
 @dataclass

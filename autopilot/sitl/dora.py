@@ -25,7 +25,8 @@ from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
 from plants.battery import Battery
-from plants.dora import HOVER_POINT, Dora
+from plants.dora import HOVER_POINT, Dora, SeedWind
+from plants.environment import one_minus_cos
 from plants.dora_sensors import DoraAltimeter, DoraCompass, DoraGps
 
 BASE_HZ = 100
@@ -35,6 +36,7 @@ GPS_HZ = 1
 ALT_HZ = 10
 SLOW_HZ = 10
 SEED_NUM_SATS = 6
+SEED_WIND = SeedWind()      # SIM_SEED_WIND: the seed's timeline, from the moment it is set
 
 SIM_PARAMS = [
     ParamSpec("SIM_WIND_SPD", 0.0, 0.0, 15.0, "m/s", "steady wind speed"),
@@ -49,15 +51,6 @@ SIM_PARAMS = [
     ParamSpec("SIM_MAG_RND", 0.1, 0.0, 1.0, "rad", "compass noise, 1-sigma (seed: 0.1)"),
     ParamSpec("SIM_BATT_VOLTAGE", 12.6, 6.0, 60.0, "V", "full battery voltage"),
 ]
-
-
-def one_minus_cos(x: float, dm: float) -> float:
-    """Seed Eq.35 normalised (x in time here)."""
-    if x <= 0.0:
-        return 0.0
-    if x >= dm:
-        return 1.0
-    return 0.5 * (1.0 - math.cos(math.pi * x / dm))
 
 
 class DoraVehicle(SimVehicleBase):
@@ -146,11 +139,9 @@ class DoraVehicle(SimVehicleBase):
             wn -= p["SIM_GUST_SPD"] * k * math.cos(g)
             we -= p["SIM_GUST_SPD"] * k * math.sin(g)
         if self._seed_t0 is not None:
-            x = t_s - self._seed_t0
-            mag = 4.0 * one_minus_cos(x - 3.0, 5.0)
-            ang = math.radians(15.0 + one_minus_cos(x - 30.0, 5.0) * (5.0 - 15.0))
-            wn -= mag * math.cos(ang)
-            we -= mag * math.sin(ang)
+            sn, se = SEED_WIND(t_s - self._seed_t0)
+            wn += sn
+            we += se
         return wn, we
 
     # -- tasks -----------------------------------------------------------------------------
