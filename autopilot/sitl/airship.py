@@ -143,27 +143,9 @@ class AirshipVehicle(SimVehicleBase):
                                  servos=lambda: [2.0 * v - 1.0 for v in self.airship.outputs[2:4]])
 
     def _on_sim_param(self, name: str, v: float) -> None:
-        if name == "SIM_GYR_RND":
-            self.imu.gyro_noise_rads = math.radians(v)
-        elif name == "SIM_ACC_RND":
-            self.imu.accel_noise_mps2 = v
-        elif name == "SIM_BARO_RND":
-            self.baro.noise_m = v
-        elif name == "SIM_GPS_NOISE":
-            self.gps.noise_m = v
-        elif name == "SIM_GPS_VNOISE":
-            self.gps.vel_noise_mps = v
-        elif name == "SIM_GPS_DISABLE":
-            self.gps.enabled = v == 0
-        elif name == "SIM_MAG_RND":
-            self.mag.noise_gauss = v / 1000.0
-        elif name == "SIM_WIND_SPD":
-            self.wind.speed_mps = v
-        elif name == "SIM_WIND_DIR":
-            self.wind.from_deg = v
-        elif name == "SIM_WIND_TURB":
-            self.wind.turbulence_mps = v
-        elif name == "SIM_GUST_START":
+        if self.apply_sim_param(name, v):
+            return
+        if name == "SIM_GUST_START":
             if v == 1:
                 self.gust_until_us = self.sched.time_us + int(round(self.params["SIM_GUST_DUR"] * 1e6))
             else:

@@ -127,18 +127,8 @@ class B747Vehicle(SimVehicleBase):
             self.ahrs.roll_noise_rad, self.ahrs.heading_noise_rad = math.radians(v), math.radians(2 * v)
         elif name == "SIM_BETA_RND":
             self.vane.noise_rad = math.radians(v)
-        elif name == "SIM_GPS_NOISE":
-            self.gps.noise_m = v
-        elif name == "SIM_GPS_VNOISE":
-            self.gps.vel_noise_mps = v
-        elif name == "SIM_GPS_DISABLE":
-            self.gps.enabled = v == 0
-        elif name == "SIM_WIND_SPD":
-            self.wind.speed_mps = v
-        elif name == "SIM_WIND_DIR":
-            self.wind.from_deg = v
-        elif name == "SIM_WIND_TURB":
-            self.wind.turbulence_mps = v
+        else:
+            self.apply_sim_param(name, v)
 
     def attach_can(self, bus):
         """Mirror aileron and rudder (-1..1 of travel) as DroneCAN actuator commands."""

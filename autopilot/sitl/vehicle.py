@@ -85,7 +85,7 @@ class SimVehicle(SimVehicleBase):
         self.mag = Magnetometer(rng_mag, rate_hz=MAG_HZ, noise_gauss=p["SIM_MAG_RND"] / 1000.0)
         self.wind = Wind(rng_wind, p["SIM_WIND_SPD"], p["SIM_WIND_DIR"], p["SIM_WIND_TURB"])
         self.battery = Battery(full_v=p["SIM_BATT_VOLTAGE"])
-        p.subscribe("SIM_", self._on_sim_param)
+        p.subscribe("SIM_", self.apply_sim_param)
         self.copter = Copter(p, self.plant.layout, Estimator(imu_rate_hz=IMU_HZ), CONTROL_HZ,
                              lqr=self._build_lqr())
         self.est_error = EstimationErrorLog()
@@ -117,29 +117,6 @@ class SimVehicle(SimVehicleBase):
         p = self.params
         return HoverLqr(model.sys, model.u_trim, p["MOT_SPIN_MIN"], 1.0, 1.0 / CONTROL_HZ,
                         [p[n] for n in LQR_Q_NAMES], [p[n] for n in LQR_R_NAMES])
-
-    # -- parameters --------------------------------------------------------------------------
-    def _on_sim_param(self, name: str, v: float) -> None:
-        if name == "SIM_GYR_RND":
-            self.imu.gyro_noise_rads = math.radians(v)
-        elif name == "SIM_ACC_RND":
-            self.imu.accel_noise_mps2 = v
-        elif name == "SIM_BARO_RND":
-            self.baro.noise_m = v
-        elif name == "SIM_GPS_NOISE":
-            self.gps.noise_m = v
-        elif name == "SIM_GPS_VNOISE":
-            self.gps.vel_noise_mps = v
-        elif name == "SIM_GPS_DISABLE":
-            self.gps.enabled = v == 0
-        elif name == "SIM_MAG_RND":
-            self.mag.noise_gauss = v / 1000.0
-        elif name == "SIM_WIND_SPD":
-            self.wind.speed_mps = v
-        elif name == "SIM_WIND_DIR":
-            self.wind.from_deg = v
-        elif name == "SIM_WIND_TURB":
-            self.wind.turbulence_mps = v
 
     def attach_can(self, bus):
         """Mirror the motor outputs on a python-can bus as DroneCAN (a sink: it never steers)."""
