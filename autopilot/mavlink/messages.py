@@ -35,6 +35,8 @@ def _hdg_cdeg(yaw: float) -> int:
 class VehicleMessages:
     """Builders bound to one vehicle; `builders()` is what TelemetryService streams."""
 
+    LAW_NUMBERS = {"pid": 0, "lqr": 1}      # stack.law -> CTRL_LAW value (CTRL_TYPE numbering)
+
     def __init__(self, vehicle, server, battery_capacity_mah_param: str = "BATT_CAPACITY") -> None:
         self.v = vehicle
         self.server = server
@@ -57,8 +59,8 @@ class VehicleMessages:
         }
 
     def control_law(self):
-        """NAMED_VALUE_INT "CTRL_LAW": the law flying now (0 PID cascade, 1 LQR, -1 idle)."""
-        law = {"pid": 0, "lqr": 1}.get(self.v.law, -1)
+        """NAMED_VALUE_INT "CTRL_LAW": the law flying now (LAW_NUMBERS, -1 for any other)."""
+        law = self.LAW_NUMBERS.get(self.v.law, -1)
         return m.MAVLink_named_value_int_message(self.boot_ms(), b"CTRL_LAW", law)
 
     def _remaining_pct(self) -> int:

@@ -111,13 +111,9 @@ class B747Vehicle(SimVehicleBase):
 
     def messages(self, server):
         from autopilot.mavlink.messages import VehicleMessages
-        from pymavlink.dialects.v20 import ardupilotmega as m
 
         class B747Messages(VehicleMessages):
-            def control_law(self):
-                """CTRL_LAW: 0 PID cascade, 1 LQR, 2 pole placement, 3 manual, -1 idle."""
-                law = {"pid": 0, "lqr": 1, "pp": 2, "manual": 3}.get(self.v.law, -1)
-                return m.MAVLink_named_value_int_message(self.boot_ms(), b"CTRL_LAW", law)
+            LAW_NUMBERS = {"pid": 0, "lqr": 1, "pp": 2, "manual": 3}   # CTRL_TYPE 2 is pole placement
         return B747Messages(self.stack, server)
 
     def _on_sim_param(self, name: str, v: float) -> None:
