@@ -20,11 +20,11 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
-from autopilot import modes as md                      # noqa: E402
+from autopilot.vehicles.copter import modes as md                      # noqa: E402
 from autopilot.mavlink.transport import open_transport  # noqa: E402
 from autopilot.sitl.pacer import Pacer                 # noqa: E402
 from autopilot.sitl.runner import attach_mavlink       # noqa: E402
-from autopilot.sitl.vehicle import SimVehicle          # noqa: E402
+from autopilot.sitl.copter import SimVehicle          # noqa: E402
 from gcs_tools.waypoints import load_wpl             # noqa: E402
 from autopilot import mission as mi                    # noqa: E402
 

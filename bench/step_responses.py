@@ -10,10 +10,10 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from autopilot import modes as md                      # noqa: E402
+from autopilot.vehicles.copter import modes as md                      # noqa: E402
 from autopilot.analysis.metrics import step_metrics    # noqa: E402
 from autopilot.frames import quat_to_euler             # noqa: E402
-from autopilot.sitl.vehicle import SimVehicle          # noqa: E402
+from autopilot.sitl.copter import SimVehicle          # noqa: E402
 
 
 def hover(seed: int = 3, ctrl: int = 0):

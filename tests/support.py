@@ -8,7 +8,7 @@ os.environ.setdefault("MAVLINK20", "1")
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
-from autopilot import modes as md
+from autopilot.vehicles.copter import modes as md
 from autopilot.mavlink.transport import MemoryTransport
 from autopilot.sitl.pacer import Pacer
 from autopilot.sitl.runner import attach_mavlink

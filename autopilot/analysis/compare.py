@@ -9,7 +9,7 @@ import math
 import sys
 from dataclasses import dataclass, field
 
-from autopilot import modes as md
+from autopilot.vehicles.copter import modes as md
 from autopilot.analysis.metrics import step_metrics
 from autopilot.frames import quat_to_euler
 
@@ -33,7 +33,7 @@ COMPARE_PARAMS = {"SIM_GPS_NOISE": 0.05}
 
 
 def _hovering(ctrl: int, seed: int):
-    from autopilot.sitl.vehicle import SimVehicle
+    from autopilot.sitl.copter import SimVehicle
     v = SimVehicle(seed=seed, extra_params={"CTRL_TYPE": ctrl, **COMPARE_PARAMS})
     c = v.copter
     if not v.run_until(lambda: c.est.position_ok, 30):

@@ -4,7 +4,7 @@ sensors sample truth at t -> estimator -> control (modes, law) -> sinks -> actua
 physics integrate t -> t + 1/100 s.
 
 The plant is planar: truth is mapped to NED along the home heading for the sensors, which are
-the shared 3D models (plants/sensors.py). Gusts are the seed's (§3.3): a rectangular air
+the shared 3D models (plants/common/sensors.py). Gusts are the seed's (§3.3): a rectangular air
 velocity along body X and/or body Z, SIM_GUST_X / SIM_GUST_Z m/s for SIM_GUST_DUR s, started
 in flight by writing SIM_GUST_START = 1 (it returns to 0 when the gust ends). Steady wind:
 SIM_WIND_SPD / SIM_WIND_DIR (its along-track part acts), SIM_WIND_DN (vertical, + down),
@@ -15,11 +15,11 @@ import math
 
 import numpy as np
 
-from autopilot.airship.control import TrimPoint
-from autopilot.airship.estimation import TrackEstimator
-from autopilot.airship.guidance import Track
-from autopilot.airship.params import AIRSHIP_PARAMS
-from autopilot.airship.stack import AirshipStack, outputs_to_commands
+from autopilot.vehicles.airship.laws import TrimPoint
+from autopilot.vehicles.airship.estimation import TrackEstimator
+from autopilot.vehicles.airship.guidance import Track
+from autopilot.vehicles.airship.params import AIRSHIP_PARAMS
+from autopilot.vehicles.airship.stack import AirshipStack, outputs_to_commands
 from autopilot.estimation import Estimator, EstimatorConfig
 from autopilot.frames import euler_to_quat, wrap_pi
 from autopilot.hal import BatterySample
@@ -30,11 +30,11 @@ from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
 from autopilot.stack import gcs_params, identity_params
-from plants.airship import Airship, AirshipActuators
-from plants.battery import Battery
-from plants.data.airship_seed000 import SEED_000
-from plants.environment import Wind
-from plants.sensors import Barometer, Gps, Imu, Magnetometer, Truth
+from plants.airship.model import Airship, AirshipActuators
+from plants.common.battery import Battery
+from plants.airship.seed import SEED_000
+from plants.common.environment import Wind
+from plants.common.sensors import Barometer, Gps, Imu, Magnetometer, Truth
 
 PHYSICS_HZ = 100
 CONTROL_HZ = 50

@@ -10,8 +10,8 @@ import control as ct
 import numpy as np
 
 from autopilot.control.linearize import TrimResult, linearize, trim
-from plants.airship import CONTROL_INPUTS, INPUT_NAMES, STATE_NAMES, Airship
-from plants.data.airship_seed000 import SEED_000, TRIM_ALPHA_DEG, TRIM_SPEED_MPS, AirshipParams
+from plants.airship.model import CONTROL_INPUTS, INPUT_NAMES, STATE_NAMES, Airship
+from plants.airship.seed import SEED_000, TRIM_ALPHA_DEG, TRIM_SPEED_MPS, AirshipParams
 
 
 @dataclass(frozen=True)

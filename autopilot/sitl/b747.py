@@ -13,8 +13,8 @@ import math
 
 import numpy as np
 
-from autopilot.b747.params import CTRL_DOC, b747_specs, ctrl_type_spec
-from autopilot.b747.stack import B747Stack
+from autopilot.vehicles.b747.params import CTRL_DOC, b747_specs, ctrl_type_spec
+from autopilot.vehicles.b747.stack import B747Stack
 from autopilot.control.linearize import linearize
 from autopilot.frames import geodetic_to_ne, wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
@@ -23,12 +23,12 @@ from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.can_attach import can_params
 from autopilot.sitl.scheduler import Scheduler
 from autopilot.stack import gcs_params, identity_params
-from plants.b747 import B747Lateral
-from plants.b747_sensors import Ahrs, RateGyro, SideslipVane
-from plants.data.b747_seed003 import SEED_003, SEED_003_CONSISTENT
-from plants.environment import Wind
-from plants.integrators import rk4_step
-from plants.sensors import Gps, Truth
+from plants.b747.model import B747Lateral
+from plants.b747.sensors import Ahrs, RateGyro, SideslipVane
+from plants.b747.seed import SEED_003, SEED_003_CONSISTENT
+from plants.common.environment import Wind
+from plants.common.integrators import rk4_step
+from plants.common.sensors import Gps, Truth
 
 PHYSICS_HZ = 100
 CONTROL_HZ = 50

@@ -6,7 +6,7 @@ import math
 
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
 
-# SIM_ parameters of the shared sensor and wind models (plants/sensors.py, plants/environment.py):
+# SIM_ parameters of the shared sensor and wind models (plants/common/sensors.py, plants/common/environment.py):
 # name -> (vehicle attribute, model attribute, parameter value to model value)
 SHARED_SIM_PARAMS = {
     "SIM_GYR_RND": ("imu", "gyro_noise_rads", math.radians),

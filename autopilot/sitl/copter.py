@@ -9,8 +9,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from autopilot.copter import Copter
-from autopilot.copter_params import COPTER_PARAMS
+from autopilot.vehicles.copter.stack import Copter
+from autopilot.vehicles.copter.params import COPTER_PARAMS
 from autopilot.estimation import Estimator
 from autopilot.frames import quat_to_euler, wrap_pi
 from autopilot.hal import BatterySample
@@ -19,10 +19,10 @@ from autopilot.params import ParamSpec, ParamStore
 from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
-from plants.battery import Battery
-from plants.environment import Wind
-from plants.quadcopter import Quadcopter
-from plants.sensors import Barometer, Gps, Imu, Magnetometer, Truth
+from plants.common.battery import Battery
+from plants.common.environment import Wind
+from plants.copter.model import Quadcopter
+from plants.common.sensors import Barometer, Gps, Imu, Magnetometer, Truth
 
 PHYSICS_HZ = 1200
 CONTROL_HZ = 400
@@ -111,7 +111,7 @@ class SimVehicle(SimVehicleBase):
     def _build_lqr(self):
         """The hover LQR, designed from this plant's own trim and linearisation."""
         from autopilot.control.lqr_flight import HoverLqr
-        from autopilot.copter_params import LQR_Q_NAMES, LQR_R_NAMES
+        from autopilot.vehicles.copter.params import LQR_Q_NAMES, LQR_R_NAMES
         from autopilot.sitl.lqr_models import quad_hover_model
         model = quad_hover_model(self.plant.params)
         p = self.params

@@ -14,9 +14,9 @@ import math
 
 import numpy as np
 
-from autopilot.dora.design import linear_model
-from autopilot.dora.params import DORA_PARAMS
-from autopilot.dora.stack import DoraStack
+from autopilot.vehicles.dora.design import linear_model
+from autopilot.vehicles.dora.params import DORA_PARAMS
+from autopilot.vehicles.dora.stack import DoraStack
 from autopilot.frames import ned_to_geodetic, wrap_pi
 from autopilot.hal import BatterySample, GpsSample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
@@ -24,10 +24,10 @@ from autopilot.params import ParamSpec, ParamStore
 from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
-from plants.battery import Battery
-from plants.dora import HOVER_POINT, Dora, SeedWind
-from plants.environment import one_minus_cos
-from plants.dora_sensors import DoraAltimeter, DoraCompass, DoraGps
+from plants.common.battery import Battery
+from plants.dora.model import HOVER_POINT, Dora, SeedWind
+from plants.common.environment import one_minus_cos
+from plants.dora.sensors import DoraAltimeter, DoraCompass, DoraGps
 
 BASE_HZ = 100
 CONTROL_HZ = 100
@@ -177,7 +177,7 @@ class DoraVehicle(SimVehicleBase):
         self.dora.feed_battery(BatterySample(now_us, volts, cur), dt)
 
     def _physics(self, now_us: int) -> None:
-        from plants.integrators import rk4_step
+        from plants.common.integrators import rk4_step
         self.x = rk4_step(self.plant.derivatives, now_us * 1e-6, self.x, self.u, 1.0 / BASE_HZ)
 
     # -- truth -----------------------------------------------------------------------------

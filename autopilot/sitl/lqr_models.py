@@ -11,8 +11,8 @@ import numpy as np
 
 from autopilot.control.linearize import linearize, trim
 from autopilot.frames import euler_to_quat
-from plants.data.quadcopter_seed002 import QuadcopterParams
-from plants.quadcopter import Quadcopter
+from plants.copter.seed import QuadcopterParams
+from plants.copter.model import Quadcopter
 
 QUAD_STATES = ("n_m", "e_m", "d_m", "vn_mps", "ve_mps", "vd_mps", "roll_rad", "pitch_rad", "yaw_rad",
                "p_rads", "q_rads", "r_rads")

@@ -19,15 +19,15 @@ class PlantEntry:
 
 
 PLANTS: dict[str, PlantEntry] = {
-    "quadcopter": PlantEntry("autopilot.sitl.vehicle:SimVehicle", "autopilot.analysis.compare",
+    "quadcopter": PlantEntry("autopilot.sitl.copter:SimVehicle", "autopilot.analysis.compare",
                              "seed 002 quadcopter (ArduCopter modes)"),
-    "b747": PlantEntry("autopilot.sitl.b747:B747Vehicle", "autopilot.analysis.b747_study",
+    "b747": PlantEntry("autopilot.sitl.b747:B747Vehicle", "autopilot.vehicles.b747.study",
                        "seed 003 Boeing 747, lateral-directional, published model (ArduPlane modes)"),
-    "b747-consistent": PlantEntry("autopilot.sitl.b747:B747ConsistentVehicle", "autopilot.analysis.b747_study",
+    "b747-consistent": PlantEntry("autopilot.sitl.b747:B747ConsistentVehicle", "autopilot.vehicles.b747.study",
                                   "seed 003 Boeing 747, dimensionally consistent model (ArduPlane modes)"),
-    "airship": PlantEntry("autopilot.sitl.airship:AirshipVehicle", "autopilot.analysis.airship_study",
+    "airship": PlantEntry("autopilot.sitl.airship:AirshipVehicle", "autopilot.vehicles.airship.study",
                           "seed 000 airship, longitudinal (Blimp modes)"),
-    "dora": PlantEntry("autopilot.sitl.dora:DoraVehicle", "autopilot.analysis.dora_study",
+    "dora": PlantEntry("autopilot.sitl.dora:DoraVehicle", "autopilot.vehicles.dora.study",
                        "seed 001 DORA airship, hover under wind with LQG (Blimp modes)"),
 }
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from plants.data.airship_seed000 import SEED_000, AirshipParams
+from plants.airship.seed import SEED_000, AirshipParams
 
 STATE_NAMES = ("u_mps", "w_mps", "theta_rad", "q_rads", "xe_m", "h_m")
 INPUT_NAMES = ("thrust_n", "mu_deg", "elevator_deg", "wind_x_mps", "wind_d_mps", "gust_u_mps", "gust_w_mps")
@@ -23,7 +23,7 @@ D2R = math.pi / 180.0
 
 
 class Airship:
-    """Truth physics of the seed 000 airship; constants in plants/data/airship_seed000.py."""
+    """Truth physics of the seed 000 airship; constants in plants/airship/seed.py."""
 
     state_names = STATE_NAMES
     input_names = INPUT_NAMES
@@ -128,7 +128,7 @@ class Airship:
 
 class AirshipActuators:
     """Thrust, vectoring and elevator servos: position limits and slew rates (assumed, see
-    plants/data/airship_seed000.py). `step(cmd, dt)` moves towards the command and returns the
+    plants/airship/seed.py). `step(cmd, dt)` moves towards the command and returns the
     applied values; a NaN command holds the last value."""
 
     def __init__(self, params: AirshipParams = SEED_000, initial: Sequence[float] = (0.0, 0.0, 0.0)) -> None:

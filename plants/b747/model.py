@@ -7,7 +7,7 @@ deflections (rad). Inputs u (7): aileron and rudder commands (rad), the gust of 
 [v_g (m/s), p_g, r_g (rad/s)], and the wind north/east (m/s), which only moves the ground track.
 
 - [v, p, r, phi]: xdot = A x + B delta + B' gust (seed Eq.19/39), A, B, B' from
-  plants/data/b747_seed003.py (published or consistent form).
+  plants/b747/seed.py (published or consistent form).
 - psi: psidot = r, the small-perturbation kinematics at theta0 = phi0 = 0 (seed Eq.16/17
   give p = phidot; the same linearisation gives r = psidot). The seed has no heading state.
 - ground track at u0: north = u0 cos psi - v sin psi + wind_n, east = u0 sin psi + v cos psi
@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from plants.data.b747_seed003 import SEED_003, B747Params, lateral_matrices
+from plants.b747.seed import SEED_003, B747Params, lateral_matrices
 
 STATE_NAMES = ("v_mps", "p_rads", "r_rads", "phi_rad", "psi_rad", "pn_m", "pe_m", "da_rad", "dr_rad")
 INPUT_NAMES = ("da_cmd_rad", "dr_cmd_rad", "gust_v_mps", "gust_p_rads", "gust_r_rads",

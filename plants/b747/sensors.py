@@ -8,7 +8,7 @@ no noise. We fly on these instead (a Pitot tube cannot see lateral velocity, dig
 | rate gyro | p, r (FRD) | ICM-20689 at +-250 deg/s, 16 bit: 0.0076 deg/s | 0.02 deg/s, bias 0.01 deg/s | 50 Hz |
 | AHRS | roll, heading | 16-bit angle words over +-180 deg: 0.0055 deg | 0.05 deg roll, 0.1 deg heading | 50 Hz |
 | sideslip vane | beta (-> v = u0 tan beta) | 12-bit resolver over +-30 deg: 0.0146 deg | 0.05 deg | 50 Hz |
-| GPS | position, ground velocity | u-blox M8N model of plants/sensors.py | 0.3 m (5 s Gauss-Markov) | 5 Hz, 100 ms lag |
+| GPS | position, ground velocity | u-blox M8N model of plants/common/sensors.py | 0.3 m (5 s Gauss-Markov) | 5 Hz, 100 ms lag |
 """
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from autopilot.hal import AirDataSample, AttitudeSample, ImuSample
-from plants.sensors import Quantizer
+from plants.common.sensors import Quantizer
 
 
 class RateGyro:

@@ -19,7 +19,7 @@ import numpy as np
 
 from autopilot.frames import ned_to_geodetic, rotate_ned_to_frd
 from autopilot.hal import BaroSample, GpsSample, ImuSample, MagSample
-from plants.environment import isa_pressure_pa, isa_temperature_c
+from plants.common.environment import isa_pressure_pa, isa_temperature_c
 
 G0 = 9.80665
 

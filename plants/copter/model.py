@@ -10,7 +10,7 @@ import math
 from collections.abc import Sequence
 
 from autopilot.airframe import RotorLayout, plus_layout
-from plants.data.quadcopter_seed002 import SEED_002, QuadcopterParams
+from plants.copter.seed import SEED_002, QuadcopterParams
 
 STATE_NAMES = ("pn_m", "pe_m", "pd_m", "vn_mps", "ve_mps", "vd_mps",
                "qw", "qx", "qy", "qz", "p_rads", "q_rads", "r_rads",
@@ -22,7 +22,7 @@ GROUND_FRICTION_PER_S = 20.0   # horizontal velocity decay while resting on the 
 
 
 class Quadcopter:
-    """Truth physics of the seed 002 airframe; see plants/data/quadcopter_seed002.py."""
+    """Truth physics of the seed 002 airframe; see plants/copter/seed.py."""
 
     state_names = STATE_NAMES
     input_names = INPUT_NAMES

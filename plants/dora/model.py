@@ -13,7 +13,7 @@ Equations (deviations from seed 001 Eq.15, each from the digest):
 with (u_a, v_a) the air-relative body velocity. The seed's Eq.15 is written with inertial-aligned
 velocities and no rotation terms (digest §10 item 10); with body-axis velocities the rigid-body
 and added-mass Coriolis terms above are needed, and the yaw row carries the Munk moment
--(ma2 - ma1) u_a v_a of the added mass (see plants/data/dora_seed001.py).
+-(ma2 - ma1) u_a v_a of the added mass (see plants/dora/seed.py).
   X_a = s qbar [CX1 cos^2 b + CX2 sin 2b sin(b/2)]
   Y_a =   qbar [CY1 cos(b/2) sin 2b + CY2 sin 2b + CY3 sin b |sin b|]
   N_a = s qbar [CN1 cos(b/2) sin 2b + CN2 sin 2b + CN3 sin b |sin b|] + qbar L CNr r
@@ -29,8 +29,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from plants.data.dora_seed001 import SEED_001, DoraParams
-from plants.environment import one_minus_cos
+from plants.dora.seed import SEED_001, DoraParams
+from plants.common.environment import one_minus_cos
 
 STATE_NAMES = ("pn_m", "pe_m", "psi_rad", "u_mps", "v_mps", "r_rads", "h_m", "w_up_mps")
 INPUT_NAMES = ("t1_n", "t2_n", "t3_n", "wind_n_mps", "wind_e_mps")
@@ -67,7 +67,7 @@ class SeedWind:
 
 
 class Dora:
-    """Truth physics of the DORA airship; see plants/data/dora_seed001.py for the numbers."""
+    """Truth physics of the DORA airship; see plants/dora/seed.py for the numbers."""
 
     state_names = STATE_NAMES
     input_names = INPUT_NAMES

@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from plants.sensors import Quantizer
+from plants.common.sensors import Quantizer
 
 # Tab.1 terms without the clock (Eq.34), metres 1-sigma, with our correlation times (s)
 GPS_TERMS = (("ephemeris", 7.0, 21600.0), ("troposphere", 3.6, 10800.0),

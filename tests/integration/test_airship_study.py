@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from autopilot.analysis import airship_study as st
+from autopilot.vehicles.airship import study as st
 
 TRIM_U = 5.99908617
 

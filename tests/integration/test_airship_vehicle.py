@@ -11,7 +11,7 @@ import pytest
 from support import Harness, m
 from test_mavlink_services import MISSIONS, item, upload
 
-from autopilot.airship import modes as am
+from autopilot.vehicles.airship import modes as am
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
 
 HOME = (-35.363262, 149.165237, 584.0, 90.0)      # heading east: the track runs east
@@ -183,7 +183,7 @@ def test_a_waypoint_near_the_track_is_projected_onto_it():
     lat, lon, _ = ned_to_geodetic(-35.363262, 149.165237, 584.0, 500.0, 20.0, 0.0)      # 20 m off: kept
     items[3] = item(3, m.MAV_CMD_NAV_WAYPOINT, lat, lon, 20.0)
     assert upload(h, items).type == m.MAV_MISSION_ACCEPTED
-    from autopilot.airship.guidance import project
+    from autopilot.vehicles.airship.guidance import project
     it = project(h.c.mission_items[3], h.c.track, h.c.home_alt_msl())
     assert it.along_m == pytest.approx(500.0, abs=0.01) and it.alt_m == 20.0
 

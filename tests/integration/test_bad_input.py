@@ -7,7 +7,7 @@ import random
 import pytest
 from support import Harness, m
 
-from autopilot import modes as md
+from autopilot.vehicles.copter import modes as md
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ import math
 import pytest
 from support import Harness, m
 
-from autopilot import modes as md
+from autopilot.vehicles.copter import modes as md
 from autopilot.analysis.metrics import step_metrics
 from autopilot.frames import quat_to_euler
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from support import Harness
 
-from autopilot import modes as md
+from autopilot.vehicles.copter import modes as md
 
 
 def flight_bytes(seed: int) -> bytes:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pytest
 
-from autopilot.analysis import dora_study as st
+from autopilot.vehicles.dora import study as st
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,8 @@ import math
 import numpy as np
 from support import Harness, m
 
-from autopilot.analysis.dora_study import track_diameter
-from autopilot.dora import stack as ds
+from autopilot.vehicles.dora.study import track_diameter
+from autopilot.vehicles.dora import stack as ds
 from autopilot.frames import ned_to_geodetic
 
 

@@ -8,7 +8,7 @@ import pytest
 from support import Harness, m
 
 from autopilot.analysis.metrics import step_metrics
-from autopilot.copter_params import LQR_Q_NAMES
+from autopilot.vehicles.copter.params import LQR_Q_NAMES
 
 # Largest tick-to-tick motor-output change (thrust fraction) in the 0.2 s after a switch.
 # Measured by bench/step_responses.py (seed 7, hover): PID->LQR 0.011-0.014, LQR->PID
@@ -98,7 +98,7 @@ def test_weight_change_redesigns_and_a_refused_design_keeps_the_old_gains():
 
 @pytest.mark.parametrize("preset", [1, 2, 3])
 def test_seed_presets_load_and_design(preset):
-    from autopilot.copter_params import LQR_PRESETS
+    from autopilot.vehicles.copter.params import LQR_PRESETS
     h = Harness(seed=1)
     h.gcs.send(m.MAVLink_param_set_message(1, 1, b"LQR_PRESET", preset, m.MAV_PARAM_TYPE_INT32))
     h.run(0.1)

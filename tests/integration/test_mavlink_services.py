@@ -8,7 +8,7 @@ import os
 import pytest
 from support import Harness, m
 
-from autopilot import modes as md
+from autopilot.vehicles.copter import modes as md
 
 MISSIONS = os.path.join(os.path.dirname(__file__), "..", "..", "missions")
 

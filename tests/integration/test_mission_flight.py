@@ -7,7 +7,7 @@ import math
 from support import Harness, m
 from test_mavlink_services import box_items, upload
 
-from autopilot import modes as md
+from autopilot.vehicles.copter import modes as md
 from autopilot.frames import geodetic_to_ne
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from autopilot.analysis import seed002 as s2
+from autopilot.vehicles.copter import study as s2
 
 
 def test_roll_pid_step_reproduces_c5_within_5_percent():

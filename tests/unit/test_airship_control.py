@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from autopilot.airship.control import (SEED_LQR_Q, SEED_LQR_R_CODE, SEED_LQR_R_TEXT, ActuatorLimits, LongState,
+from autopilot.vehicles.airship.laws import (SEED_LQR_Q, SEED_LQR_R_CODE, SEED_LQR_R_TEXT, ActuatorLimits, LongState,
                                        LongTarget, SeedLqrLaw, SeedPidLaw, TrimPoint, lqr_model)
 from autopilot.control.lqr import LqrDesignError, design
 from autopilot.sitl.airship_model import seed_trim

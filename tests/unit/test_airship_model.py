@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from autopilot.sitl.airship_model import seed_trim, trim_state
-from plants.airship import Airship, AirshipActuators
-from plants.data.airship_seed000 import SEED_000
+from plants.airship.model import Airship, AirshipActuators
+from plants.airship.seed import SEED_000
 
 DIGIT4 = 1e-4 + 1e-12
 

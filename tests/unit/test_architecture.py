@@ -9,6 +9,7 @@ import os
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BOUNDARY = {"autopilot.hal", "autopilot.airframe", "autopilot.frames"}
 EDGE_PACKAGES = ("autopilot/sitl/", "autopilot/mavlink/", "autopilot/analysis/", "autopilot/can_mirror/")
+STUDY_MODULE = "/study.py"  # autopilot/vehicles/<v>/study.py runs the seed study on the plant: an edge module
 
 
 def imports_of(path: str) -> set[str]:
@@ -40,7 +41,7 @@ def test_plants_import_only_the_autopilot_boundary_modules():
 
 def test_autopilot_core_imports_no_plants_pymavlink_or_can():
     for rel, full in py_files("autopilot"):
-        if rel.startswith(EDGE_PACKAGES):
+        if rel.startswith(EDGE_PACKAGES) or (rel.startswith("autopilot/vehicles/") and rel.endswith(STUDY_MODULE)):
             continue
         for mod in imports_of(full):
             assert not mod.startswith(("plants", "pymavlink", "can", "dronecan", "socket")), f"{rel} imports {mod}"

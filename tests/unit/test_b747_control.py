@@ -6,12 +6,12 @@ import math
 import numpy as np
 import pytest
 
-from autopilot.b747 import design, guidance
-from autopilot.b747.control import LateralController
-from autopilot.b747.laws import LateralState, Observer, ReferenceModel, StateFeedback
-from autopilot.b747.params import b747_specs, ctrl_type_spec
+from autopilot.vehicles.b747 import design, guidance
+from autopilot.vehicles.b747.controller import LateralController
+from autopilot.vehicles.b747.laws import LateralState, Observer, ReferenceModel, StateFeedback
+from autopilot.vehicles.b747.params import b747_specs, ctrl_type_spec
 from autopilot.params import ParamError, ParamStore
-from plants.data.b747_seed003 import SEED_003, lateral_matrices
+from plants.b747.seed import SEED_003, lateral_matrices
 
 A, B, _ = (np.array(m) for m in lateral_matrices(SEED_003))
 UMAX = (SEED_003.aileron_max_rad, SEED_003.rudder_max_rad)

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from plants.b747 import B747Lateral
-from plants.b747_sensors import Ahrs, RateGyro, SideslipVane
-from plants.data.b747_seed003 import SEED_003, SEED_003_CONSISTENT, B747Params
-from plants.integrators import rk4_step
+from plants.b747.model import B747Lateral
+from plants.b747.sensors import Ahrs, RateGyro, SideslipVane
+from plants.b747.seed import SEED_003, SEED_003_CONSISTENT, B747Params
+from plants.common.integrators import rk4_step
 
 
 def fly(plant, x, u, seconds, dt=0.01):

@@ -1,5 +1,5 @@
 """Seed 003 reproductions (digest §8): every matrix is built from the seed's parameters
-(plants/data/b747_seed003.py) and compared with the seed's printed digits. Tolerance: one unit
+(plants/b747/seed.py) and compared with the seed's printed digits. Tolerance: one unit
 in the last printed digit unless a test says otherwise (the seed truncates some values and
 rounds others, digest §2.4, so half a unit is too tight for the truncated ones)."""
 from __future__ import annotations
@@ -7,9 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from autopilot.analysis import b747_study as study
-from autopilot.b747 import design
-from plants.data import b747_seed003 as seed
+from autopilot.vehicles.b747 import study as study
+from autopilot.vehicles.b747 import design
+from plants.b747 import seed
 
 
 def half_unit(printed: str) -> float:

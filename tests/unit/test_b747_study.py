@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import os
 
-from autopilot.analysis import b747_study as study
+from autopilot.vehicles.b747 import study as study
 
 
 def test_unknown_scenario_returns_2_with_a_message(capsys):
@@ -23,7 +23,7 @@ def test_table2_prints_seed_and_ours_side_by_side_and_writes_the_png(tmp_path, c
 
 def test_with_surface_limits_the_seed_gain_sits_on_the_rudder_stop_and_still_recovers():
     import numpy as np
-    from plants.data import b747_seed003 as seed
+    from plants.b747 import seed
     r = study.limited_free_response(np.array(seed.SEED_K_PP), horizon_s=30.0)
     at_stop = np.mean(np.abs(r.u[:, 1]) >= seed.SEED_003.rudder_max_rad * 0.999) * 30.0
     assert at_stop > 2.0                                 # the seed's gain asks 2.73 rad of rudder

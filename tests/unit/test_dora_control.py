@@ -7,11 +7,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from autopilot.analysis.dora_study import build_design
-from autopilot.dora.control import LqrLaw, Reference, Weathervane, mix_surge_first
-from autopilot.dora.design import DesignError, DoraGains, design, linear_model
-from autopilot.dora.observers import DoraEstimator
-from plants.dora import SEED_OPERATING_POINT, Dora
+from autopilot.vehicles.dora.study import build_design
+from autopilot.vehicles.dora.laws import LqrLaw, Reference, Weathervane, mix_surge_first
+from autopilot.vehicles.dora.design import DesignError, DoraGains, design, linear_model
+from autopilot.vehicles.dora.estimation import DoraEstimator
+from plants.dora.model import SEED_OPERATING_POINT, Dora
 
 
 @pytest.fixture(scope="module")
@@ -75,7 +75,7 @@ def test_observers_converge_on_noise_free_measurements(d, config):
     """The plant coasting from 1 m/s at heading 30 deg in still air, exact fixes held for 1 s;
     the estimator starts at rest 3 m off. After 300 s it has the position (within the 1 s hold
     and half a metre), the heading and the surge speed."""
-    from plants.integrators import rk4_step
+    from plants.common.integrators import rk4_step
     plant = Dora()
     psi = math.radians(30.0)
     x = [0.0, 0.0, psi, 1.0, 0.0, 0.0, 10.0, 0.0]

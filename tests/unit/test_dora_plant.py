@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from autopilot.control.linearize import linearize
-from plants.data import dora_seed001 as D
-from plants.dora import HORIZONTAL_INPUTS, HORIZONTAL_STATES, SEED_OPERATING_POINT, Dora
+from plants.dora import seed as D
+from plants.dora.model import HORIZONTAL_INPUTS, HORIZONTAL_STATES, SEED_OPERATING_POINT, Dora
 
 
 def lin(plant, op=SEED_OPERATING_POINT):

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from plants.dora_sensors import GPS_SIGMA_M, DoraCompass, DoraGps
+from plants.dora.sensors import GPS_SIGMA_M, DoraCompass, DoraGps
 
 # seed 001 Tab.2 (L284-291), model column; field runs for the range
 TAB2_MODEL_SIGMA = (2.7706, 4.7238)      # lon (east), lat (north)

@@ -11,7 +11,7 @@ import pytest
 from autopilot.estimation import Estimator
 from autopilot.frames import euler_to_quat, geodetic_to_ne, ned_to_geodetic, quat_to_euler, rotate_ned_to_frd, wrap_pi
 from autopilot.hal import BaroSample, GpsSample, ImuSample, MagSample
-from plants.environment import isa_pressure_pa
+from plants.common.environment import isa_pressure_pa
 
 G = 9.80665
 FIELD_NED = (0.22, 0.0, 0.42)

@@ -40,7 +40,7 @@ def test_trim_that_the_actuator_cannot_hold_is_refused_with_the_residual():
 
 def test_quadcopter_hover_linearisation_matches_the_seed_model():
     from autopilot.sitl.lqr_models import quad_hover_model
-    from plants.data.quadcopter_seed002 import SEED_002 as p
+    from plants.copter.seed import SEED_002 as p
     hm = quad_hover_model(p)
     A, B = np.asarray(hm.sys.A), np.asarray(hm.sys.B)
     assert hm.u_trim == pytest.approx([p.hover_thrust_frac] * 4, abs=1e-9)

@@ -7,9 +7,9 @@ import math
 import pytest
 
 from autopilot.frames import euler_to_quat
-from plants.data.quadcopter_seed002 import SEED_002 as P
-from plants.integrators import euler_step, rk4_step
-from plants.quadcopter import Quadcopter
+from plants.copter.seed import SEED_002 as P
+from plants.common.integrators import euler_step, rk4_step
+from plants.copter.model import Quadcopter
 
 NO_WIND = [0.0, 0.0, 0.0]
 
@@ -161,7 +161,7 @@ def test_unrolled_rk4_equals_generic_rk4_of_the_rigid_body_derivative():
     """The hot-path integrator is the same arithmetic as RK4 over `_rigid_deriv`."""
     import math as _m
 
-    from plants.quadcopter import Quadcopter as _Q
+    from plants.copter.model import Quadcopter as _Q
     q = _Q()
     x = q.initial_state()
     x[2], x[3], x[5] = -5.0, 1.0, -0.3

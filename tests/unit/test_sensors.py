@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from autopilot.frames import euler_to_quat, ned_to_geodetic
-from plants.environment import isa_altitude_m, isa_pressure_pa
-from plants.sensors import G0, Barometer, Gps, Imu, Magnetometer, Quantizer, Truth
+from plants.common.environment import isa_altitude_m, isa_pressure_pa
+from plants.common.sensors import G0, Barometer, Gps, Imu, Magnetometer, Quantizer, Truth
 
 HOME = (47.3977, 8.5456, 488.0)
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 
-from autopilot.airship.control import LongState
+from autopilot.vehicles.airship.laws import LongState
 from autopilot.estimation import Estimate, Estimator
 from autopilot.frames import euler_to_quat, quat_to_euler
 

@@ -10,7 +10,7 @@ lateral and yaw axes this longitudinal model does not have."""
 from __future__ import annotations
 
 from autopilot import mission as mi
-from autopilot.airship.guidance import project
+from autopilot.vehicles.airship.guidance import project
 from autopilot.stack import INFO, Mode, ModeRefused
 
 LAND, MANUAL, VELOCITY, LOITER, RTL, AUTO, HOLD = 0, 1, 2, 3, 4, 5, 6

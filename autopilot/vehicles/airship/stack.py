@@ -14,19 +14,19 @@ import math
 from collections.abc import Callable
 
 from autopilot import mission as mi
-from autopilot.airship import modes as am
-from autopilot.airship.control import (ActuatorLimits, LongState, LongTarget, SeedLqrLaw, SeedPidLaw,
+from autopilot.vehicles.airship import modes as am
+from autopilot.vehicles.airship.laws import (ActuatorLimits, LongState, LongTarget, SeedLqrLaw, SeedPidLaw,
                                        TrimPoint)
-from autopilot.airship.estimation import TrackEstimator, longitudinal
-from autopilot.airship.guidance import AltitudeReference, Track, item_alt_above_home
-from autopilot.airship.params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
+from autopilot.vehicles.airship.estimation import TrackEstimator, longitudinal
+from autopilot.vehicles.airship.guidance import AltitudeReference, Track, item_alt_above_home
+from autopilot.vehicles.airship.params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
 from autopilot.control.lqr import LqrDesignError
 from autopilot.control.pid import PidGains
 from autopilot.params import ParamError, ParamStore
 from autopilot.stack import (ACCEPTED, DENIED, FAILED, LANDING, NOTICE, ON_GROUND, TAKEOFF, WARNING,
                              IN_AIR, EstimatorFeeds, FlightStack)
 
-# the output stage's full scale (the airframe's servos and motors, plants/data/airship_seed000.py)
+# the output stage's full scale (the airframe's servos and motors, plants/airship/seed.py)
 OUT_THRUST_N = 12.0
 OUT_MU_DEG = 90.0
 OUT_ELEV_DEG = 25.0

@@ -2,7 +2,7 @@
 1 m/s and 2 m/s gusts from t = 5 s to 10 s along body X, body Z and oblique, each under the
 seed's PID pair and its LQR, in the seed's setting: ideal sensors (seed assumption 2, App. A.1),
 free air (no ground), start at the V = 6 m/s trim, vectoring held at trim. Our additions, the
-assumed actuator limits and rates, are on (plants/data/airship_seed000.py); the plant is
+assumed actuator limits and rates, are on (plants/airship/seed.py); the plant is
 integrated by RK4 at 100 Hz and the laws run at 50 Hz.
 
 Gusts are the air's velocity (+X is a tailwind, +Z a downdraft), rectangular, on the
@@ -27,12 +27,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from autopilot.airship.control import (SEED_LQR_R_TEXT, ActuatorLimits, LongState, LongTarget, SeedLqrLaw,
+from autopilot.vehicles.airship.laws import (SEED_LQR_R_TEXT, ActuatorLimits, LongState, LongTarget, SeedLqrLaw,
                                        SeedPidLaw, TrimPoint)
 from autopilot.sitl.airship_model import seed_trim
-from plants.airship import Airship, AirshipActuators
-from plants.data.airship_seed000 import SEED_000, AirshipParams
-from plants.integrators import rk4_step
+from plants.airship.model import Airship, AirshipActuators
+from plants.airship.seed import SEED_000, AirshipParams
+from plants.common.integrators import rk4_step
 
 SEED_SCENARIOS = ("ramp-gentle", "ramp-steep", "gust-x", "gust-z", "gust-xz")
 VEHICLE_PREFIX = "vehicle-"
@@ -50,7 +50,7 @@ BAND_M = 0.2                                               # 2 % of the 10 m cli
 EQ_U_MPS, EQ_ANG_DEG = 0.1, 0.5                            # "at the new equilibrium": u, theta, q bands
 # PID: the seed's pair; LQR: the seed's LQR keeping station with a point moving on the trim
 # trajectory (our reading of its x_e weight); LQRs: the same gains as a pure speed hold (no x_e
-# feedback). autopilot/airship/control.py says why both.
+# feedback). autopilot/vehicles/airship/laws.py says why both.
 LAWS = ("PID", "LQR", "LQRs")
 
 
@@ -160,7 +160,7 @@ def simulate_vehicle(scenario: str, law: str, seed: int = 0, duration_s: float =
     in simulated time: cruising at VEHICLE_BASE_ALT_M, the ramp streamed as gcs_tools
     altitude-ramp streams it (10 Hz targets with a climb feed-forward), the gust triggered by
     SIM_GUST_* parameters. h is recorded relative to the base altitude; LQRs sets LQR_XE_MODE 0."""
-    from autopilot.airship import modes as am
+    from autopilot.vehicles.airship import modes as am
     from autopilot.sitl.airship import AirshipVehicle
     base = scenario[len(VEHICLE_PREFIX):]
     if base not in RAMPS and base not in GUSTS:

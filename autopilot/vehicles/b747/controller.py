@@ -8,9 +8,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from autopilot.b747 import design
-from autopilot.b747.laws import CascadeGains, LateralState, Observer, PidCascade, ReferenceModel, StateFeedback
-from autopilot.b747.params import CTRL_PID, CTRL_PP
+from autopilot.vehicles.b747 import design
+from autopilot.vehicles.b747.laws import CascadeGains, LateralState, Observer, PidCascade, ReferenceModel, StateFeedback
+from autopilot.vehicles.b747.params import CTRL_PID, CTRL_PP
 from autopilot.control.pid import PidGains
 from autopilot.params import ParamError, ParamStore
 

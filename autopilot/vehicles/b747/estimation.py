@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-from autopilot.b747.laws import LateralState
+from autopilot.vehicles.b747.laws import LateralState
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
 from autopilot.hal import AirDataSample, AttitudeSample, GpsSample, ImuSample
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from autopilot.b747.design import RollReference, TurnTrim
+from autopilot.vehicles.b747.design import RollReference, TurnTrim
 from autopilot.control.pid import Pid, PidGains
 
 

@@ -5,7 +5,7 @@ condition's altitude) and cannot land, so the stack starts armed and flying; ARM
 acknowledged (already armed), DISARM is refused in the air, forced or not, and TAKEOFF and
 LAND are refused. Altitude and airspeed are the flight condition's: a command or mission item
 asking for another altitude or speed is refused with the reason. Modes set a yaw-rate demand
-for the lateral law (autopilot/b747/control.py), except MANUAL, which passes the sticks to the
+for the lateral law (autopilot/vehicles/b747/controller.py), except MANUAL, which passes the sticks to the
 surfaces.
 """
 from __future__ import annotations
@@ -14,10 +14,10 @@ import math
 from dataclasses import replace
 
 from autopilot import mission as mi
-from autopilot.b747 import guidance
-from autopilot.b747.control import LateralController
-from autopilot.b747.estimator import B747Estimator
-from autopilot.b747.params import CTRL_LQR, CTRL_PID, CTRL_PP
+from autopilot.vehicles.b747 import guidance
+from autopilot.vehicles.b747.controller import LateralController
+from autopilot.vehicles.b747.estimation import B747Estimator
+from autopilot.vehicles.b747.params import CTRL_LQR, CTRL_PID, CTRL_PP
 from autopilot.estimation import Estimate
 from autopilot.frames import euler_to_quat, geodetic_to_ne, wrap_pi
 from autopilot.hal import AirDataSample, AttitudeSample, GpsSample, ImuSample

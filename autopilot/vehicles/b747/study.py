@@ -6,7 +6,7 @@ Scenarios:
   printed pole-placement gain (Eq.44), our python-control `place` gain for the same poles and
   the LQR gain (python-control `lqr`, equal to Eq.49).
 - surface-limits: the same free responses on the plant with the surface travel, rate limits
-  and servo lag the seed omits (plants/data/b747_seed003.py), fed by the plant's state as
+  and servo lag the seed omits (plants/b747/seed.py), fed by the plant's state as
   in the seed (no sensors).
 - observers: the observer error e' = (A - L C) e from e(0) = x0 for the seed's Eq.50 and Eq.53
   gains, and the separation-principle loop (xhat(0) = 0, seed §5.8) for each pairing.
@@ -32,10 +32,10 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as la
 
-from autopilot.b747 import design
-from plants.b747 import B747Lateral
-from plants.data import b747_seed003 as seed
-from plants.integrators import rk4_step
+from autopilot.vehicles.b747 import design
+from plants.b747.model import B747Lateral
+from plants.b747 import seed
+from plants.common.integrators import rk4_step
 
 SCENARIOS: tuple[str, ...] = ("table2", "surface-limits", "observers", "consistent", "heading-step", "mission")
 LAWS = ((0, "PID cascade"), (1, "LQR + observer"), (2, "PP + observer"))

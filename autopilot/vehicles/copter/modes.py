@@ -8,7 +8,7 @@ from autopilot import mission as mi
 from autopilot.stack import Mode, ModeRefused  # noqa: F401  (re-exported for the modes below)
 
 if TYPE_CHECKING:
-    from autopilot.copter import Copter
+    from autopilot.vehicles.copter.stack import Copter
 
 STABILIZE, ALT_HOLD, AUTO, GUIDED, LOITER, RTL, LAND = 0, 2, 3, 4, 5, 6, 9
 

@@ -10,13 +10,13 @@ import math
 import numpy as np
 
 from autopilot import mission as mi
-from autopilot import modes as md
+from autopilot.vehicles.copter import modes as md
 from autopilot.airframe import RotorLayout
 from autopilot.control.attitude import AttitudeController, AttitudeGains, sqrt_controller
 from autopilot.control.lqr import LqrDesignError
 from autopilot.control.pid import PidGains
 from autopilot.control.position import PositionController, PositionGains
-from autopilot.copter_params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
+from autopilot.vehicles.copter.params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
 from autopilot.estimation import Estimate, Estimator
 from autopilot.frames import geodetic_to_ne, wrap_pi
 from autopilot.mixer import ROLL_PITCH_SCALE, YAW_SCALE, Mixer

@@ -12,9 +12,9 @@ from autopilot.control.linearize import linearize
 from autopilot.control.pid import Pid, PidGains
 from autopilot.frames import quat_to_euler
 from autopilot.sitl.lqr_models import QUAD_STATES, quad_controller_dynamics
-from plants.data.quadcopter_seed002 import SEED_002
-from plants.integrators import rk4_step
-from plants.quadcopter import Quadcopter
+from plants.copter.seed import SEED_002
+from plants.common.integrators import rk4_step
+from plants.copter.model import Quadcopter
 
 # Table 4.1 / 4.2 (seed L1621, L1628): parallel PID on the error, D on the error
 ROLL_PID = PidGains(p=58218931.9739, i=59218560.6453, d=13990620.429, imax=1e12)

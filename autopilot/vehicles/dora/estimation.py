@@ -18,7 +18,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from autopilot.dora.design import DoraDesign
+from autopilot.vehicles.dora.design import DoraDesign
 
 
 def wrap_pi(a: float) -> float:

@@ -6,7 +6,7 @@
   target along the heading and, when the target is off to the side, a heading target towards
   it; a speed PID gives the common thrust and a heading P plus yaw-rate PID the differential.
 - `AltitudeHold`: T3 from the altimeter (height P -> climb-rate PI on an alpha-beta estimate).
-Nothing here reads truth; `est` is (x, y, psi, u, v, r) from autopilot.dora.observers."""
+Nothing here reads truth; `est` is (x, y, psi, u, v, r) from autopilot.vehicles.dora.estimation."""
 from __future__ import annotations
 
 import math

@@ -18,10 +18,10 @@ import math
 from collections.abc import Callable
 
 from autopilot import mission as mi
-from autopilot.dora.control import (AltitudeHold, CascadeGains, LqrLaw, PidCascade, Reference,
+from autopilot.vehicles.dora.laws import (AltitudeHold, CascadeGains, LqrLaw, PidCascade, Reference,
                                     Weathervane)
-from autopilot.dora.design import DesignError, DoraGains, design
-from autopilot.dora.observers import DoraEstimator
+from autopilot.vehicles.dora.design import DesignError, DoraGains, design
+from autopilot.vehicles.dora.estimation import DoraEstimator
 from autopilot.control.pid import PidGains
 from autopilot.estimation import Estimate
 from autopilot.frames import euler_to_quat, geodetic_to_ne, wrap_pi

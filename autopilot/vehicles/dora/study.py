@@ -20,13 +20,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from autopilot.dora.control import AltitudeHold, CascadeGains, LqrLaw, PidCascade, Reference, Weathervane
-from autopilot.dora.design import DoraDesign, DoraGains, design, linear_model
-from autopilot.dora.observers import DoraEstimator
-from plants.data.dora_seed001 import HOVER_ALT_M, SEED_001, DoraParams
-from plants.dora import HOVER_POINT, SEED_OPERATING_POINT, Dora, SeedWind
-from plants.dora_sensors import DoraAltimeter, DoraCompass, DoraGps
-from plants.integrators import rk4_step
+from autopilot.vehicles.dora.laws import AltitudeHold, CascadeGains, LqrLaw, PidCascade, Reference, Weathervane
+from autopilot.vehicles.dora.design import DoraDesign, DoraGains, design, linear_model
+from autopilot.vehicles.dora.estimation import DoraEstimator
+from plants.dora.seed import HOVER_ALT_M, SEED_001, DoraParams
+from plants.dora.model import HOVER_POINT, SEED_OPERATING_POINT, Dora, SeedWind
+from plants.dora.sensors import DoraAltimeter, DoraCompass, DoraGps
+from plants.common.integrators import rk4_step
 
 DT_S = 0.01
 SETTLED_S = 90.0          # "after the initial wind condition": both wind changes are over by 35 s

@@ -1,0 +1,2 @@
+"""What every plant shares: integrators, the environment (atmosphere, wind), the shared sensor
+models and the battery."""

@@ -1,0 +1,2 @@
+"""The seed 002 copter: model (truth physics), seed (the parameter set, citing the seed), and sensors
+where it has its own."""

@@ -1,1 +1,0 @@
-"""Parameter sets, each citing the seed document and section it comes from."""
