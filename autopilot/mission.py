@@ -110,3 +110,158 @@ def validate_item(item: MissionItem) -> None:
                                MISSION_INVALID_PARAM2)
     if item.command == DO_JUMP and not (item.param1 >= 0 and item.param1 == int(item.param1)):
         raise MissionItemError(f"item {item.seq}: jump target {item.param1} is not an index", MISSION_INVALID_PARAM1)
+
+
+# -- the mission engine ---------------------------------------------------------------------
+# The callback name of each command: a vehicle flies NAV command X with start_X(item) and
+# verify_X(item, dt_s), and runs DO command X with do_X(item). Adding a command is one entry
+# here (and in SUPPORTED_COMMANDS), plus those methods on the vehicles that fly it.
+COMMAND_NAMES = {
+    NAV_WAYPOINT: "waypoint",
+    NAV_LOITER_UNLIM: "loiter_unlim",
+    NAV_LOITER_TIME: "loiter_time",
+    NAV_RETURN_TO_LAUNCH: "return_to_launch",
+    NAV_LAND: "land",
+    NAV_TAKEOFF: "takeoff",
+    DO_CHANGE_SPEED: "change_speed",
+    DO_SET_HOME: "set_home",
+}
+
+# what verify_X returns
+RUNNING = 0       # the NAV item is still being flown
+REACHED = 1       # done: report it reached, go on with the next item
+FINISHED = 2      # done and the mission ends here (a landing, a return to launch)
+
+MAX_DO_CHAIN = 1000   # DO items run in one go before giving up (a DO_JUMP loop without NAV items)
+
+
+class MissionCommands:
+    """A vehicle's half of the mission: how it starts and verifies each NAV command and runs each
+    DO command it supports. Subclasses define `start_<name>` / `verify_<name>` (NAV) and
+    `do_<name>` (DO) for the names in COMMAND_NAMES; a command without a handler is skipped
+    (a NAV one counts as reached at once), as ArduPilot skips commands the vehicle does not know. `complete` and `idle` are hooks."""
+
+    def __init__(self, stack) -> None:
+        self.stack = stack
+        self.engine: MissionEngine | None = None
+
+    def start(self, item: MissionItem) -> None:
+        handler = getattr(self, "start_" + COMMAND_NAMES.get(item.command, ""), None)
+        if handler is not None:
+            handler(item)
+
+    def verify(self, item: MissionItem, dt_s: float) -> int:
+        """RUNNING, REACHED or FINISHED; a NAV command without a handler is passed (REACHED)."""
+        handler = getattr(self, "verify_" + COMMAND_NAMES.get(item.command, ""), None)
+        return REACHED if handler is None else handler(item, dt_s)
+
+    def do(self, item: MissionItem) -> None:
+        handler = getattr(self, "do_" + COMMAND_NAMES.get(item.command, ""), None)
+        if handler is not None:
+            handler(item)
+
+    def complete(self, last: MissionItem | None, announce: bool) -> None:
+        """The mission ended: after `last` (a FINISHED item) or past the end (last None);
+        `announce` is False when it had already ended before."""
+
+    def idle(self, dt_s: float) -> None:
+        """Called each run once the mission is over."""
+
+
+class MissionEngine:
+    """The mission as ArduPilot's AP_Mission runs it: the item list (the stack's
+    `mission_items`, item 0 is home), the current NAV item, DO_JUMP counters and the DO items.
+
+    Starting at an index runs the DO items from there up to the next NAV item, in order
+    (DO_JUMP here: jump param1, param2 more times, -1 for ever), then starts that NAV item and
+    reports it in MISSION_CURRENT. Each `update` verifies the NAV item; once it is done it is
+    reported in MISSION_ITEM_REACHED and the next index is started. MISSION_CURRENT and
+    MISSION_ITEM_REACHED carry NAV items only, on every vehicle (ArduPilot's AP_Mission never
+    verifies a DO_JUMP; this emulator also leaves the other DO items out of
+    MISSION_ITEM_REACHED, which ArduPilot reports once executed: the recorded reference flights
+    hold the NAV-only behaviour). Past the last item the mission is complete."""
+
+    def __init__(self, stack, commands: MissionCommands) -> None:
+        self.stack = stack
+        self.commands = commands
+        commands.engine = self
+        self.started = False
+        self.done = False
+        self.index = 0
+        self.jump_counts: dict[int, int] = {}
+        self.prev_nav: MissionItem | None = None     # the NAV item reached just before this one
+
+    @property
+    def items(self) -> list[MissionItem]:
+        return self.stack.mission_items
+
+    def current_item(self) -> MissionItem | None:
+        """The NAV item being flown, or None once the mission is over."""
+        if self.done or not 1 <= self.index < len(self.items):
+            return None
+        return self.items[self.index]
+
+    def start(self) -> None:
+        """Start (or resume) at the stack's mission_current; after a completed mission, at 1."""
+        first = self.stack.mission_current if self.stack.mission_current >= 1 and not self.done else 1
+        self.started = True
+        self.done = False
+        self.jump_counts = {}
+        self.begin(first)
+
+    def begin(self, index: int) -> None:
+        """Run the DO items from `index` up to the next NAV item and start that (or complete)."""
+        self.prev_nav = None
+        self._advance(index)
+
+    def _advance(self, index: int) -> None:
+        items = self.items
+        chain = 0
+        while 1 <= index < len(items) and items[index].command not in NAV_COMMANDS and chain < MAX_DO_CHAIN:
+            index = self._run_do(items[index])
+            chain += 1
+        self.index = index
+        if not 1 <= index < len(items) or items[index].command not in NAV_COMMANDS:
+            self._complete(None)
+            return
+        self.stack.set_mission_current(index)
+        self.commands.start(items[index])
+
+    def _run_do(self, item: MissionItem) -> int:
+        if item.command == DO_JUMP:
+            target, repeat = int(item.param1), int(item.param2)
+            done = self.jump_counts.get(item.seq, 0)
+            if repeat < 0 or done < repeat:
+                self.jump_counts[item.seq] = done + 1
+                return target
+            return item.seq + 1
+        self.commands.do(item)
+        return item.seq + 1
+
+    def update(self, dt_s: float) -> None:
+        """Verify the current NAV item (call it from the AUTO mode's run)."""
+        item = self.current_item()
+        if item is None:
+            self.commands.idle(dt_s)
+            return
+        result = self.commands.verify(item, dt_s)
+        if result == REACHED:
+            self.stack.mission_item_reached(item.seq)
+            self.prev_nav = item
+            self._advance(item.seq + 1)
+        elif result == FINISHED:
+            self.finish_current()
+
+    def finish_current(self) -> None:
+        """The current NAV item ended the flight (a touchdown): report it and end the mission."""
+        item = self.current_item()
+        if item is None:
+            return
+        self.stack.mission_item_reached(item.seq)
+        self._complete(item)
+
+    def _complete(self, last: MissionItem | None) -> None:
+        announce = not self.done
+        self.done = True
+        self.index = len(self.items)
+        self.commands.complete(last, announce)

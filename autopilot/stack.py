@@ -124,7 +124,7 @@ class FlightStack:
         self.landed = True
         self.home: tuple[float, float, float] | None = None
         self.mode: Mode = self.MODES[self.INITIAL_MODE]()
-        self.auto = None                      # the mission runner: .started, .done, .start(), .begin()
+        self.auto: mi.MissionEngine | None = None   # the mission engine, with the vehicle's MissionCommands
         self.mission_items: list[mi.MissionItem] = []
         self.mission_current = 0
         self.outputs: list[float] = []
@@ -336,7 +336,7 @@ class FlightStack:
         if not 0 <= seq < len(self.mission_items):
             return DENIED, f"Set current: no item {seq}"
         if self.in_auto() and self.auto is not None and self.auto.started:
-            self.auto.begin(self, max(seq, 1))
+            self.auto.begin(max(seq, 1))
         else:
             self.set_mission_current(seq)
         return ACCEPTED, None
@@ -354,7 +354,7 @@ class FlightStack:
             return ACCEPTED, None           # already flying it (entering AUTO in the air starts it)
         if self.mission_current < 1 or self.auto.done:
             self.set_mission_current(1)
-        self.auto.start(self)
+        self.auto.start()
         return ACCEPTED, None
 
     # -- state for telemetry -------------------------------------------------------------------

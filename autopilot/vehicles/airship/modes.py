@@ -1,5 +1,5 @@
 """Airship modes with ArduPilot Blimp numbers (pymavlink mode_mapping_blimp): 0 LAND, 1 MANUAL,
-2 VELOCITY, 3 LOITER, 4 RTL, 5 AUTO, 6 HOLD, and the AUTO mission runner.
+2 VELOCITY, 3 LOITER, 4 RTL, 5 AUTO, 6 HOLD (the mission callbacks are in mission.py).
 
 LOITER holds the cruise speed and an altitude (the one at entry, then the GCS's position or
 takeoff targets). AUTO flies the mission as altitude targets at along-track positions. LAND
@@ -9,12 +9,9 @@ MANUAL maps the sticks to thrust and elevator. VELOCITY and RTL are refused: the
 lateral and yaw axes this longitudinal model does not have."""
 from __future__ import annotations
 
-from autopilot import mission as mi
-from autopilot.vehicles.airship.guidance import project
 from autopilot.stack import INFO, Mode, ModeRefused
 
 LAND, MANUAL, VELOCITY, LOITER, RTL, AUTO, HOLD = 0, 1, 2, 3, 4, 5, 6
-TAKEOFF_DONE_M = 0.5
 
 
 class Land(Mode):
@@ -93,12 +90,12 @@ class Auto(Mode):
             raise ModeRefused("AUTO: no mission")
         stack.hold_altitude_here()
         if stack.armed:
-            stack.auto.start(stack)
+            stack.auto.start()
 
     def run(self, stack, dt_s: float) -> None:
         if not stack.auto.started:
-            stack.auto.start(stack)
-        stack.auto.run(stack, dt_s)
+            stack.auto.start()
+        stack.auto.update(dt_s)
         if stack.mode is self and stack.armed:
             stack.fly()
 
@@ -111,80 +108,3 @@ class Hold(Mode):
 
 
 MODES = {c.number: c for c in (Land, Manual, Velocity, Loiter, Rtl, Auto, Hold)}
-
-
-class AutoRunner:
-    """One navigation item at a time. WAYPOINT: ramp the altitude reference to its altitude at
-    ASHIP_CLIMB; reached when the airship is within WP_RADIUS of its along-track position (or
-    past it). TAKEOFF: climb, reached within 0.5 m. LOITER_TIME: hold the altitude for param1 s
-    (after its position). LOITER_UNLIM: hold forever. LAND: at its position (or at once), LAND
-    mode. DO_CHANGE_SPEED acts at once. After the last item the airship holds its altitude."""
-
-    def __init__(self) -> None:
-        self.started = False
-        self.done = False
-        self.index = 0
-        self.item = None
-        self.timer_s = 0.0
-        self.stage = ""
-
-    def start(self, stack) -> None:
-        self.started = True
-        self.done = False
-        first = stack.mission_current if stack.mission_current >= 1 else 1
-        self.begin(stack, first)
-
-    def begin(self, stack, index: int) -> None:
-        items = stack.mission_items
-        while 1 <= index < len(items) and items[index].command not in mi.NAV_COMMANDS:
-            item = items[index]
-            if item.command == mi.DO_CHANGE_SPEED:
-                stack.set_speed_override(item.param2 if item.param2 > 0 else -1.0)
-            elif item.command == mi.DO_SET_HOME:
-                stack.set_home_from_item(item)
-            index += 1
-        self.index = index
-        if not 1 <= index < len(items):
-            self._finish(stack)
-            return
-        stack.set_mission_current(index)
-        self.item = project(items[index], stack.track, stack.home_alt_msl())
-        self.timer_s = 0.0
-        self.stage = "go"
-        if self.item.alt_m is not None:
-            stack.climb_to(self.item.alt_m, stack.params["ASHIP_CLIMB"])
-
-    def _finish(self, stack) -> None:
-        if not self.done:
-            self.done = True
-            stack.say(INFO, "Mission complete")
-        self.index = len(stack.mission_items)
-        self.item = None
-
-    def _next(self, stack) -> None:
-        stack.mission_item_reached(self.item.seq)
-        self.begin(stack, self.item.seq + 1)
-
-    def run(self, stack, dt_s: float) -> None:
-        it = self.item
-        if self.done or it is None:
-            return
-        along = stack.along_track_m()
-        at_position = it.along_m is None or along >= it.along_m - stack.params["WP_RADIUS"]
-        if it.command == mi.NAV_WAYPOINT:
-            if at_position:
-                self._next(stack)
-        elif it.command == mi.NAV_TAKEOFF:
-            if stack.alt_ref.arrived and abs(stack.long.h_m - it.alt_m) < TAKEOFF_DONE_M:
-                self._next(stack)
-        elif it.command == mi.NAV_LOITER_TIME:
-            if at_position:
-                self.timer_s += dt_s
-                if self.timer_s >= it.param1:
-                    self._next(stack)
-        elif it.command == mi.NAV_LAND:
-            if at_position:
-                stack.mission_item_reached(it.seq)
-                self._finish(stack)
-                stack.set_mode(LAND)
-        # NAV_LOITER_UNLIM: hold until the GCS changes something

@@ -19,6 +19,7 @@ from autopilot.vehicles.airship.laws import (ActuatorLimits, LongState, LongTarg
                                        TrimPoint)
 from autopilot.vehicles.airship.estimation import TrackEstimator, longitudinal
 from autopilot.vehicles.airship.guidance import AltitudeReference, Track, item_alt_above_home
+from autopilot.vehicles.airship.mission import AirshipMission
 from autopilot.vehicles.airship.params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
 from autopilot.control.lqr import LqrDesignError
 from autopilot.control.pid import PidGains
@@ -57,7 +58,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         self.estimator = estimator
         self.track = track
         self.model_fn = model_fn
-        self.auto = am.AutoRunner()
+        self.auto = mi.MissionEngine(self, AirshipMission(self))
         self.outputs = [0.0, 0.0, (0.0 + OUT_MU_DEG) / (2 * OUT_MU_DEG), 0.5]
         self.alt_ref = AltitudeReference(0.0)
         self.speed_target = params["ASHIP_SPEED"]

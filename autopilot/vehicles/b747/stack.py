@@ -17,173 +17,23 @@ from autopilot import mission as mi
 from autopilot.vehicles.b747 import guidance
 from autopilot.vehicles.b747.controller import LateralController
 from autopilot.vehicles.b747.estimation import B747Estimator
+from autopilot.vehicles.b747.mission import B747Mission
+from autopilot.vehicles.b747.modes import MODES, NAV_ITEMS, Auto, Cruise, Fbwa, Guided, Loiter, Manual, Rtl
 from autopilot.vehicles.b747.params import CTRL_LQR, CTRL_PID, CTRL_PP
 from autopilot.estimation import Estimate
-from autopilot.frames import euler_to_quat, geodetic_to_ne, wrap_pi
+from autopilot.frames import euler_to_quat, geodetic_to_ne
 from autopilot.hal import AirDataSample, AttitudeSample, GpsSample, ImuSample
 from autopilot.params import ParamStore
-from autopilot.stack import ACCEPTED, DENIED, FAILED, IN_AIR, INFO, UNSUPPORTED, FlightStack, Mode, ModeRefused
+from autopilot.stack import ACCEPTED, DENIED, FAILED, IN_AIR, INFO, UNSUPPORTED, FlightStack, Mode
 
 ALT_TOL_M = 1.0            # a target within this of the held altitude is "the same altitude"
 LAW_NAMES = {CTRL_PID: "pid", CTRL_LQR: "lqr", CTRL_PP: "pp"}
 
 
-def _stick(pwm: int) -> float:
-    """-1..1 from a PWM value, with ArduPilot's usual +-30 us dead zone."""
-    d = pwm - 1500
-    if abs(d) < 30:
-        return 0.0
-    return max(-1.0, min(1.0, d / 500.0))
-
-
-class Manual(Mode):
-    number, name, pilot_mode = 0, "MANUAL", True
-
-    def run(self, s: B747Stack, dt: float) -> None:
-        # roll stick right -> positive aileron (rolls right); right pedal -> negative rudder
-        # (yaws right: B(3,2) < 0 in the seed's sign convention)
-        s.manual_surfaces = (_stick(s.rc[0]) * s.u_max[0], -_stick(s.rc[3]) * s.u_max[1])
-
-
-class Fbwa(Mode):
-    """Roll hold: bank = roll stick x ROLL_LIMIT_DEG, wings level with the stick centred or no RC."""
-    number, name = 5, "FBWA"
-
-    def run(self, s: B747Stack, dt: float) -> None:
-        stick = _stick(s.rc[0]) if s.rc_fresh() else 0.0
-        phi = stick * math.radians(s.params["ROLL_LIMIT_DEG"])
-        s.r_ref = s.ctl.rate_for_phi(phi)
-
-
-class Cruise(Mode):
-    """Heading hold on `yaw_t` (set at entry to the current heading; MAV_CMD_CONDITION_YAW or
-    the roll stick, at 3 deg/s per full stick, move it)."""
-    number, name = 7, "CRUISE"
-
-    def enter(self, s: B747Stack) -> None:
-        s.yaw_t = s.nav.heading_rad
-
-    def run(self, s: B747Stack, dt: float) -> None:
-        if s.rc_fresh():
-            s.yaw_t = wrap_pi(s.yaw_t + _stick(s.rc[0]) * math.radians(3.0) * dt)
-        s.r_ref = guidance.heading_hold(s.yaw_t, s.nav.heading_rad, s.heading_gain(), s.r_max())
-
-
-class Loiter(Mode):
-    """Circle (WP_LOITER_RAD, clockwise) around the position where the mode was entered."""
-    number, name, needs_position = 12, "LOITER", True
-
-    def enter(self, s: B747Stack) -> None:
-        s.loiter_centre = s.nav.pos_ne_m
-
-    def run(self, s: B747Stack, dt: float) -> None:
-        s.fly_circle(s.loiter_centre)
-
-
-class Rtl(Mode):
-    """Fly home and circle there."""
-    number, name, needs_position = 11, "RTL", True
-
-    def run(self, s: B747Stack, dt: float) -> None:
-        s.fly_circle(s.home_ne())
-
-
-class Guided(Mode):
-    """Fly to the guided target (DO_REPOSITION, SET_POSITION_TARGET_GLOBAL_INT) and circle it;
-    with no target, circle where the mode was entered."""
-    number, name, needs_position, guided_flag = 15, "GUIDED", True, True
-
-    def enter(self, s: B747Stack) -> None:
-        s.guided_target = s.nav.pos_ne_m
-
-    def run(self, s: B747Stack, dt: float) -> None:
-        s.fly_circle(s.guided_target)
-
-
-class Auto(Mode):
-    number, name, needs_position = 10, "AUTO", True
-
-    def enter(self, s: B747Stack) -> None:
-        if not any(it.command in NAV_ITEMS for it in s.mission_items[1:]):
-            raise ModeRefused("Mode change failed: AUTO needs a mission with waypoints")
-        s.auto.start(s)
-
-    def run(self, s: B747Stack, dt: float) -> None:
-        s.auto.run(s)
-
-
-NAV_ITEMS = {mi.NAV_WAYPOINT, mi.NAV_LOITER_UNLIM, mi.NAV_RETURN_TO_LAUNCH}
-
-
-class AutoMission:
-    """Runs the stored mission: NAV_WAYPOINT legs by L1 (reached inside WP_RADIUS, or the
-    item's own acceptance radius if larger, or past the finish line through the waypoint at
-    right angles to the leg), NAV_LOITER_UNLIM circles its point, NAV_RETURN_TO_LAUNCH and the
-    end of the mission switch to RTL ("Mission complete, changing mode to RTL", as ArduPlane)."""
-
-    def __init__(self) -> None:
-        self.started = False
-        self.done = False
-        self.prev: tuple[float, float] = (0.0, 0.0)
-        self.loitering = False
-
-    def start(self, s: B747Stack) -> None:
-        self.started = True
-        if self.done or s.mission_current < 1:
-            s.set_mission_current(1)
-        self.done = False
-        self.begin(s, max(s.mission_current, 1))
-
-    def begin(self, s: B747Stack, seq: int) -> None:
-        self.prev = s.nav.pos_ne_m
-        self.loitering = False
-        s.set_mission_current(seq)
-        self._skip_non_nav(s)
-
-    def _skip_non_nav(self, s: B747Stack) -> None:
-        while s.mission_current < len(s.mission_items):
-            item = s.mission_items[s.mission_current]
-            if item.command in NAV_ITEMS:
-                return
-            if item.command == mi.DO_SET_HOME:
-                s.set_home_from_item(item)
-            s.mission_item_reached(s.mission_current)
-            s.set_mission_current(s.mission_current + 1)
-        self._finish(s)
-
-    def _finish(self, s: B747Stack) -> None:
-        self.done = True
-        s.say(INFO, "Mission complete, changing mode to RTL")
-        s.set_role("RTL")
-
-    def run(self, s: B747Stack) -> None:
-        if self.done or s.mission_current >= len(s.mission_items):
-            return
-        item = s.mission_items[s.mission_current]
-        target = s.item_ne(item)
-        if item.command == mi.NAV_RETURN_TO_LAUNCH:
-            s.mission_item_reached(s.mission_current)
-            self.done = True
-            s.set_role("RTL")
-            return
-        if item.command == mi.NAV_LOITER_UNLIM:
-            s.pos_target_ned = [target[0], target[1], 0.0]
-            s.fly_circle(target)
-            return
-        res = s.fly_leg(self.prev, target)
-        dist = math.hypot(target[0] - s.nav.pos_ne_m[0], target[1] - s.nav.pos_ne_m[1])
-        radius = max(s.params["WP_RADIUS"], item.param2)
-        if dist < radius or res.along_m >= res.leg_m:
-            s.mission_item_reached(s.mission_current)
-            self.prev = target
-            s.set_mission_current(s.mission_current + 1)
-            self._skip_non_nav(s)
-
-
 class B747Stack(FlightStack):
     """ArduPlane-numbered modes over the seed 003 lateral laws (module docstring)."""
 
-    MODES = {c.number: c for c in (Manual, Fbwa, Cruise, Auto, Rtl, Loiter, Guided)}
+    MODES = MODES
     ROLES = {"AUTO": Auto.number, "GUIDED": Guided.number, "LOITER": Loiter.number, "RTL": Rtl.number}
     INITIAL_MODE = Cruise.number
     VEHICLE_NAME = "b747"
@@ -201,7 +51,7 @@ class B747Stack(FlightStack):
         self.home = (home_lat_deg, home_lon_deg, alt_msl_m)
         self.armed = True                      # airborne from the start (module docstring)
         self.landed = False
-        self.auto = AutoMission()
+        self.auto = mi.MissionEngine(self, B747Mission(self))
         self.r_ref = 0.0
         self.manual_surfaces = (0.0, 0.0)
         self.loiter_centre = (0.0, 0.0)

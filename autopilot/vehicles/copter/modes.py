@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from autopilot import mission as mi
 from autopilot.stack import Mode, ModeRefused  # noqa: F401  (re-exported for the modes below)
 
 if TYPE_CHECKING:
@@ -88,13 +87,13 @@ class Auto(Mode):
         c.hold_current_position()
         c.auto.started = False
         if c.armed and not c.landed:
-            c.auto.start(c)
+            c.auto.start()
 
     def run(self, c: Copter, dt_s: float) -> None:
         if not c.auto.started:
             c.hold_on_ground_or_position(dt_s)
             return
-        c.auto.run(c, dt_s)
+        c.auto.update(dt_s)
 
 
 class Rtl(Mode):
@@ -165,125 +164,3 @@ class RtlController:
             c.fly_leg(dt_s)
         else:
             c.land_run(dt_s)
-
-
-class AutoController:
-    """Runs the mission: one navigation command at a time, DO commands as they come."""
-
-    def __init__(self) -> None:
-        self.started = False
-        self.index = 0
-        self.stage = ""
-        self.timer_s = 0.0
-        self.done = False
-        self.jump_counts: dict[int, int] = {}
-
-    def start(self, c: Copter) -> None:
-        self.started = True
-        self.done = False
-        self.jump_counts = {}
-        first = c.mission_current if c.mission_current >= 1 else 1
-        self.begin(c, first)
-
-    def begin(self, c: Copter, index: int) -> None:
-        """Start item `index`, running DO items until a NAV item (or the end) is reached."""
-        items = c.mission_items
-        while 1 <= index < len(items):
-            item = items[index]
-            if item.command in mi.NAV_COMMANDS:
-                break
-            index = self._do_command(c, item)
-        self.index = index
-        if index >= len(items) or index < 1:
-            self._finish(c)
-            return
-        c.set_mission_current(index)
-        self._start_nav(c, items[index])
-
-    def _do_command(self, c: Copter, item: mi.MissionItem) -> int:
-        if item.command == mi.DO_CHANGE_SPEED:
-            if item.param2 > 0:
-                c.set_speed_override(item.param2)
-        elif item.command == mi.DO_SET_HOME:
-            c.set_home_from_item(item)
-        elif item.command == mi.DO_JUMP:
-            target, repeat = int(item.param1), int(item.param2)
-            done = self.jump_counts.get(item.seq, 0)
-            if repeat < 0 or done < repeat:
-                self.jump_counts[item.seq] = done + 1
-                return target
-        return item.seq + 1
-
-    def _finish(self, c: Copter) -> None:
-        if not self.done:
-            self.done = True
-            c.say(6, "Mission complete")
-        self.index = len(c.mission_items)
-        c.hold_current_position()
-
-    def _start_nav(self, c: Copter, item: mi.MissionItem) -> None:
-        self.timer_s = 0.0
-        cmd = item.command
-        if cmd == mi.NAV_TAKEOFF:
-            self.stage = "takeoff"
-            c.takeoff_start(max(item.alt_m, 1.0) if item.frame in mi.RELATIVE_FRAMES
-                            else max(item.alt_m - c.home[2], 1.0))
-        elif cmd == mi.NAV_RETURN_TO_LAUNCH:
-            self.stage = "rtl"
-            c.rtl.start(c)
-        elif cmd == mi.NAV_LAND:
-            if item.has_position:
-                self.stage = "land_approach"
-                c.start_leg(c.item_target_ned(item, keep_alt=True))
-            else:
-                self.stage = "land"
-                c.land_start()
-        else:
-            self.stage = "leg"
-            c.start_leg(c.item_target_ned(item))
-
-    def run(self, c: Copter, dt_s: float) -> None:
-        items = c.mission_items
-        if self.done or self.index >= len(items):
-            c.fly_leg(dt_s)
-            return
-        item = items[self.index]
-        if self.stage == "takeoff":
-            if not c.takeoff_run(dt_s):
-                self._reached(c, item)
-        elif self.stage == "rtl":
-            c.rtl.run(c, dt_s)
-        elif self.stage == "land_approach":
-            if c.fly_leg(dt_s):
-                self.stage = "land"
-                c.land_start()
-        elif self.stage == "land":
-            c.land_run(dt_s)
-        elif self.stage == "leg":
-            arrived = c.fly_leg(dt_s)
-            radius = item.param2 if item.command == mi.NAV_WAYPOINT and item.param2 > 0 \
-                else c.params["WPNAV_RADIUS"] / 100.0
-            if arrived and c.distance_to_leg_end() <= radius:
-                if item.command == mi.NAV_LOITER_UNLIM:
-                    return
-                self.stage = "hold"
-                self.timer_s = 0.0
-        elif self.stage == "hold":
-            c.fly_leg(dt_s)
-            self.timer_s += dt_s
-            if self.timer_s >= item.param1:
-                self._reached(c, item)
-
-    def _reached(self, c: Copter, item: mi.MissionItem) -> None:
-        c.mission_item_reached(item.seq)
-        self.begin(c, item.seq + 1)
-
-    def on_landed(self, c: Copter) -> None:
-        """A NAV_LAND (or RTL) item finished with the touchdown."""
-        if self.index < len(c.mission_items):
-            item = c.mission_items[self.index]
-            if item.command in (mi.NAV_LAND, mi.NAV_RETURN_TO_LAUNCH):
-                c.mission_item_reached(item.seq)
-                self.done = True
-                c.say(6, "Mission complete")
-

@@ -16,6 +16,7 @@ from autopilot.control.attitude import AttitudeController, AttitudeGains, sqrt_c
 from autopilot.control.lqr import LqrDesignError
 from autopilot.control.pid import PidGains
 from autopilot.control.position import PositionController, PositionGains
+from autopilot.vehicles.copter.mission import CopterMission
 from autopilot.vehicles.copter.params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
 from autopilot.estimation import Estimate, Estimator
 from autopilot.frames import geodetic_to_ne, wrap_pi
@@ -57,7 +58,7 @@ class Copter(EstimatorFeeds, FlightStack):
         params.subscribe("CTRL_TYPE", self._on_ctrl_type)
         params.subscribe("LQR_", self._on_lqr_param)
         self.est: Estimate = estimator.estimate()
-        self.auto = md.AutoController()
+        self.auto = mi.MissionEngine(self, CopterMission(self))
         self.rtl = md.RtlController()
         self.outputs = [0.0] * len(layout.rotors)
         # targets
@@ -653,7 +654,7 @@ class Copter(EstimatorFeeds, FlightStack):
             self._landed_timer = 0.0
             self.say(INFO, "Landed")
             if self.mode.number == md.AUTO:
-                self.auto.on_landed(self)
+                self.auto.commands.on_landed()
             if self._landing:
                 self._landing = False
                 self.disarm(reason="landed")

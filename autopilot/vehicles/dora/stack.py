@@ -8,10 +8,7 @@ approaches to a far hold point are flown by the cascade under either (the LQR is
 law: it cannot turn DORA round to reach a point abeam). T3 holds the height. Nothing here reads truth or imports the plant: the
 composition root hands in `model_for(airspeed)`, the planar model's linearisation.
 
-Modes (ArduPilot Blimp numbers, pymavlink mode_mapping_blimp): 0 LAND, 1 MANUAL, 3 LOITER,
-4 RTL, 5 AUTO. LOITER holds position, height and heading; DORA has no side thruster, so in a
-wind the hover heading follows the nose into the wind (DWV_TAU). Blimp has no GUIDED: LOITER
-takes its role and accepts SET_POSITION_TARGET_* / DO_REPOSITION as a new hold point."""
+Modes (ArduPilot Blimp numbers) are in modes.py, the mission callbacks in mission.py."""
 from __future__ import annotations
 
 import math
@@ -22,190 +19,23 @@ from autopilot.vehicles.dora.laws import (AltitudeHold, CascadeGains, LqrLaw, Pi
                                     Weathervane)
 from autopilot.vehicles.dora.design import DesignError, DoraGains, design
 from autopilot.vehicles.dora.estimation import DoraEstimator
+from autopilot.vehicles.dora.mission import DoraMission
+from autopilot.vehicles.dora.modes import AUTO, LAND, LOITER, MANUAL, MODES, RTL, VELOCITY  # noqa: F401
 from autopilot.control.pid import PidGains
 from autopilot.estimation import Estimate
 from autopilot.frames import euler_to_quat, geodetic_to_ne, wrap_pi
 from autopilot.hal import GpsSample
 from autopilot.params import ParamStore
 from autopilot.stack import (ACCEPTED, DENIED, FAILED, INFO, IN_AIR, ON_GROUND, WARNING,
-                             FlightStack, Mode, ModeRefused)
+                             FlightStack, Mode)
 
-LAND, MANUAL, VELOCITY, LOITER, RTL, AUTO = 0, 1, 2, 3, 4, 5
 MAX_RANGE_M = 1000.0        # the GPS quantiser spans +-1024 m about home
 MAX_ALT_M = 500.0
 LANDED_ALT_M = 0.3
 
 
-class Manual(Mode):
-    """Sticks straight to the thrusters: pitch = common thrust, yaw = differential, throttle = T3."""
-    number, name, pilot_mode = MANUAL, "MANUAL", True
-
-    def run(self, s: DoraStack, dt_s: float) -> None:
-        s.manual_outputs()
-
-
-class Loiter(Mode):
-    number, name, needs_position, guided_flag = LOITER, "LOITER", True, True
-
-    def enter(self, s: DoraStack) -> None:
-        s.hold_here()
-
-    def run(self, s: DoraStack, dt_s: float) -> None:
-        s.fly_leg(dt_s)
-
-
-class Auto(Mode):
-    number, name, needs_position = AUTO, "AUTO", True
-
-    def enter(self, s: DoraStack) -> None:
-        if len(s.mission_items) < 2:
-            raise ModeRefused("Mode change failed: AUTO needs a mission")
-        s.hold_here()
-        if s.armed:
-            s.auto.start(s)
-
-    def run(self, s: DoraStack, dt_s: float) -> None:
-        if s.auto.started:
-            s.auto.run(s, dt_s)
-        else:
-            s.fly_leg(dt_s)
-
-
-class Rtl(Mode):
-    number, name, needs_position = RTL, "RTL", True
-
-    def enter(self, s: DoraStack) -> None:
-        if s.home is None:
-            raise ModeRefused("Mode change failed: RTL needs a home")
-        s.rtl_start()
-
-    def run(self, s: DoraStack, dt_s: float) -> None:
-        s.rtl_run(dt_s)
-
-
-class Land(Mode):
-    number, name, needs_position = LAND, "LAND", False
-
-    def enter(self, s: DoraStack) -> None:
-        s.land_start()
-
-    def run(self, s: DoraStack, dt_s: float) -> None:
-        s.land_run(dt_s)
-
-
-class DoraMission:
-    """AUTO: NAV_WAYPOINT / NAV_LOITER_TIME fly to the point and hold param1 s there;
-    NAV_LOITER_UNLIM holds; NAV_TAKEOFF climbs where it is; NAV_LAND goes there and lands;
-    NAV_RETURN_TO_LAUNCH flies RTL; DO_CHANGE_SPEED, DO_JUMP, DO_SET_HOME as ArduPilot."""
-
-    def __init__(self) -> None:
-        self.started = False
-        self.done = False
-        self.index = 0
-        self.stage = ""
-        self.timer_s = 0.0
-        self.jumps: dict[int, int] = {}
-
-    def start(self, s: DoraStack) -> None:
-        self.started, self.done, self.jumps = True, False, {}
-        self.begin(s, s.mission_current if s.mission_current >= 1 else 1)
-
-    def begin(self, s: DoraStack, index: int) -> None:
-        items = s.mission_items
-        guard = 0
-        while 1 <= index < len(items) and items[index].command not in mi.NAV_COMMANDS and guard < 1000:
-            index = self._do(s, items[index])
-            guard += 1
-        self.index = index
-        if not 1 <= index < len(items):
-            self._finish(s)
-            return
-        s.set_mission_current(index)
-        self._start(s, items[index])
-
-    def _do(self, s: DoraStack, item: mi.MissionItem) -> int:
-        if item.command == mi.DO_CHANGE_SPEED and item.param2 > 0:
-            s.set_speed_override(item.param2)
-        elif item.command == mi.DO_SET_HOME:
-            s.set_home_from_item(item)
-        elif item.command == mi.DO_JUMP:
-            done = self.jumps.get(item.seq, 0)
-            if item.param2 < 0 or done < item.param2:
-                self.jumps[item.seq] = done + 1
-                return int(item.param1)
-        return item.seq + 1
-
-    def _finish(self, s: DoraStack) -> None:
-        if not self.done:
-            self.done = True
-            s.say(INFO, "Mission complete")
-        self.index = len(s.mission_items)
-        s.hold_here()
-
-    def _start(self, s: DoraStack, item: mi.MissionItem) -> None:
-        self.timer_s = 0.0
-        if item.command == mi.NAV_TAKEOFF:
-            self.stage = "climb"
-            s.alt_target_m = s.item_height_m(item)
-        elif item.command == mi.NAV_RETURN_TO_LAUNCH:
-            self.stage = "rtl"
-            s.rtl_start()
-        elif item.command == mi.NAV_LAND:
-            self.stage = "land_approach" if item.has_position else "land"
-            if item.has_position:
-                n, e = s.item_ne(item)
-                s.start_leg(n, e, s.height_m())
-            else:
-                s.land_start()
-        else:
-            self.stage = "leg"
-            n, e = s.item_ne(item)
-            s.start_leg(n, e, s.item_height_m(item))
-
-    def run(self, s: DoraStack, dt_s: float) -> None:
-        items = s.mission_items
-        if self.done or self.index >= len(items):
-            s.fly_leg(dt_s)
-            return
-        item = items[self.index]
-        if self.stage == "climb":
-            s.fly_leg(dt_s)
-            if abs(s.height_m() - s.alt_target_m) < 1.0:
-                self._reached(s, item)
-        elif self.stage == "rtl":
-            s.rtl_run(dt_s)
-            if s.landed and not s.armed:
-                s.mission_item_reached(item.seq)
-                self.done = True
-                s.say(INFO, "Mission complete")
-        elif self.stage == "land_approach":
-            if s.fly_leg(dt_s):
-                self.stage = "land"
-                s.land_start()
-        elif self.stage == "land":
-            s.land_run(dt_s)
-            if s.landed:
-                s.mission_item_reached(item.seq)
-                self.done = True
-                s.say(INFO, "Mission complete")
-        elif self.stage == "leg":
-            if s.fly_leg(dt_s):
-                if item.command == mi.NAV_LOITER_UNLIM:
-                    return
-                self.stage = "hold"
-        elif self.stage == "hold":
-            s.fly_leg(dt_s)
-            self.timer_s += dt_s
-            if self.timer_s >= item.param1:
-                self._reached(s, item)
-
-    def _reached(self, s: DoraStack, item: mi.MissionItem) -> None:
-        s.mission_item_reached(item.seq)
-        self.begin(s, item.seq + 1)
-
-
 class DoraStack(FlightStack):
-    MODES = {c.number: c for c in (Land, Manual, Loiter, Rtl, Auto)}
+    MODES = MODES
     ROLES = {"AUTO": AUTO, "GUIDED": LOITER, "LOITER": LOITER, "RTL": RTL, "LAND": LAND}
     INITIAL_MODE = MANUAL
     VEHICLE_NAME = "DORA airship"
@@ -217,7 +47,7 @@ class DoraStack(FlightStack):
         self.t_min, self.t_max = thrust_limits_n
         self.t3_max = t3_max_n
         self.arm_m = arm_m
-        self.auto = DoraMission()
+        self.auto = mi.MissionEngine(self, DoraMission(self))
         self.origin: tuple[float, float, float] | None = None
         self.gps_ne: tuple[float, float] | None = None
         self.psi_meas: float | None = None
@@ -456,7 +286,7 @@ class DoraStack(FlightStack):
         if self.mode.number in (LOITER, AUTO):
             self.hold_here()
             if self.mode.number == AUTO:
-                self.auto.start(self)
+                self.auto.start()
 
     def on_mode_changed(self, old: Mode, new: Mode) -> None:
         if new.number != LAND:
