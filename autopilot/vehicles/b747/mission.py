@@ -2,14 +2,9 @@
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
-
 from autopilot import mission as mi
 from autopilot.mission import FINISHED, REACHED, RUNNING
 from autopilot.stack import INFO
-
-if TYPE_CHECKING:
-    from autopilot.vehicles.b747.stack import B747Stack
 
 
 class B747Mission(mi.MissionCommands):
@@ -20,9 +15,7 @@ class B747Mission(mi.MissionCommands):
     changing mode to RTL", as ArduPlane). DO_SET_HOME moves home. TAKEOFF, LAND, LOITER_TIME,
     DO_JUMP and DO_CHANGE_SPEED are refused at upload (B747Stack.validate_item)."""
 
-    stack: B747Stack
-
-    def __init__(self, stack: B747Stack) -> None:
+    def __init__(self, stack) -> None:
         super().__init__(stack)
         self.prev: tuple[float, float] = (0.0, 0.0)
 

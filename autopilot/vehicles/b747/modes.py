@@ -3,15 +3,11 @@ set a yaw-rate demand for the lateral law. The AUTO mission's callbacks are in m
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
-
 from autopilot import mission as mi
 from autopilot.frames import wrap_pi
 from autopilot.vehicles.b747 import guidance
 from autopilot.stack import Mode, ModeRefused
 
-if TYPE_CHECKING:
-    from autopilot.vehicles.b747.stack import B747Stack
 
 NAV_ITEMS = {mi.NAV_WAYPOINT, mi.NAV_LOITER_UNLIM, mi.NAV_RETURN_TO_LAUNCH}
 
@@ -27,7 +23,7 @@ def _stick(pwm: int) -> float:
 class Manual(Mode):
     number, name, pilot_mode = 0, "MANUAL", True
 
-    def run(self, s: B747Stack, dt: float) -> None:
+    def run(self, s, dt: float) -> None:
         # roll stick right -> positive aileron (rolls right); right pedal -> negative rudder
         # (yaws right: B(3,2) < 0 in the seed's sign convention)
         s.manual_surfaces = (_stick(s.rc[0]) * s.u_max[0], -_stick(s.rc[3]) * s.u_max[1])
@@ -37,7 +33,7 @@ class Fbwa(Mode):
     """Roll hold: bank = roll stick x ROLL_LIMIT_DEG, wings level with the stick centred or no RC."""
     number, name = 5, "FBWA"
 
-    def run(self, s: B747Stack, dt: float) -> None:
+    def run(self, s, dt: float) -> None:
         stick = _stick(s.rc[0]) if s.rc_fresh() else 0.0
         phi = stick * math.radians(s.params["ROLL_LIMIT_DEG"])
         s.r_ref = s.ctl.rate_for_phi(phi)
@@ -48,10 +44,10 @@ class Cruise(Mode):
     the roll stick, at 3 deg/s per full stick, move it)."""
     number, name = 7, "CRUISE"
 
-    def enter(self, s: B747Stack) -> None:
+    def enter(self, s) -> None:
         s.yaw_t = s.nav.heading_rad
 
-    def run(self, s: B747Stack, dt: float) -> None:
+    def run(self, s, dt: float) -> None:
         if s.rc_fresh():
             s.yaw_t = wrap_pi(s.yaw_t + _stick(s.rc[0]) * math.radians(3.0) * dt)
         s.r_ref = guidance.heading_hold(s.yaw_t, s.nav.heading_rad, s.heading_gain(), s.r_max())
@@ -61,10 +57,10 @@ class Loiter(Mode):
     """Circle (WP_LOITER_RAD, clockwise) around the position where the mode was entered."""
     number, name, needs_position = 12, "LOITER", True
 
-    def enter(self, s: B747Stack) -> None:
+    def enter(self, s) -> None:
         s.loiter_centre = s.nav.pos_ne_m
 
-    def run(self, s: B747Stack, dt: float) -> None:
+    def run(self, s, dt: float) -> None:
         s.fly_circle(s.loiter_centre)
 
 
@@ -72,7 +68,7 @@ class Rtl(Mode):
     """Fly home and circle there."""
     number, name, needs_position = 11, "RTL", True
 
-    def run(self, s: B747Stack, dt: float) -> None:
+    def run(self, s, dt: float) -> None:
         s.fly_circle(s.home_ne())
 
 
@@ -81,22 +77,22 @@ class Guided(Mode):
     with no target, circle where the mode was entered."""
     number, name, needs_position, guided_flag = 15, "GUIDED", True, True
 
-    def enter(self, s: B747Stack) -> None:
+    def enter(self, s) -> None:
         s.guided_target = s.nav.pos_ne_m
 
-    def run(self, s: B747Stack, dt: float) -> None:
+    def run(self, s, dt: float) -> None:
         s.fly_circle(s.guided_target)
 
 
 class Auto(Mode):
     number, name, needs_position = 10, "AUTO", True
 
-    def enter(self, s: B747Stack) -> None:
+    def enter(self, s) -> None:
         if not any(it.command in NAV_ITEMS for it in s.mission_items[1:]):
             raise ModeRefused("Mode change failed: AUTO needs a mission with waypoints")
         s.auto.start()
 
-    def run(self, s: B747Stack, dt: float) -> None:
+    def run(self, s, dt: float) -> None:
         s.auto.update(dt)
 
 

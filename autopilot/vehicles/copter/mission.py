@@ -3,13 +3,8 @@ command is started and verified and what the DO commands do; the shared MissionE
 (autopilot.mission) runs the list, DO_JUMP and the reporting."""
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from autopilot import mission as mi
 from autopilot.mission import REACHED, RUNNING
-
-if TYPE_CHECKING:
-    from autopilot.vehicles.copter.stack import Copter
 
 
 class CopterMission(mi.MissionCommands):
@@ -17,9 +12,7 @@ class CopterMission(mi.MissionCommands):
     param2 > 0 is its acceptance radius, else WPNAV_RADIUS); LOITER_UNLIM holds at its point;
     LAND (at its position, if it has one) and RTL end the mission at the touchdown."""
 
-    stack: Copter
-
-    def __init__(self, stack: Copter) -> None:
+    def __init__(self, stack) -> None:
         super().__init__(stack)
         self.stage = ""
         self.timer_s = 0.0
@@ -42,7 +35,7 @@ class CopterMission(mi.MissionCommands):
         self.timer_s = 0.0
         if item.has_position:
             self.stage = "land_approach"
-            c.start_leg(c.item_target_ned(item, keep_alt=True))
+            c.wpnav.start(c.item_target_ned(item, keep_alt=True))
         else:
             self.stage = "land"
             c.land_start()
@@ -50,7 +43,7 @@ class CopterMission(mi.MissionCommands):
     def start_waypoint(self, item: mi.MissionItem) -> None:
         self.timer_s = 0.0
         self.stage = "leg"
-        self.stack.start_leg(self.stack.item_target_ned(item))
+        self.stack.wpnav.start(self.stack.item_target_ned(item))
 
     start_loiter_time = start_loiter_unlim = start_waypoint
 
@@ -65,7 +58,7 @@ class CopterMission(mi.MissionCommands):
     def verify_land(self, item: mi.MissionItem, dt_s: float) -> int:
         c = self.stack
         if self.stage == "land_approach":
-            if c.fly_leg(dt_s):
+            if c.wpnav.fly(dt_s):
                 self.stage = "land"
                 c.land_start()
         else:
@@ -75,16 +68,16 @@ class CopterMission(mi.MissionCommands):
     def verify_waypoint(self, item: mi.MissionItem, dt_s: float) -> int:
         c = self.stack
         if self.stage == "leg":
-            arrived = c.fly_leg(dt_s)
+            arrived = c.wpnav.fly(dt_s)
             radius = item.param2 if item.command == mi.NAV_WAYPOINT and item.param2 > 0 \
                 else c.params["WPNAV_RADIUS"] / 100.0
-            if arrived and c.distance_to_leg_end() <= radius:
+            if arrived and c.wpnav.distance_to_end() <= radius:
                 if item.command == mi.NAV_LOITER_UNLIM:
                     return RUNNING
                 self.stage = "hold"
                 self.timer_s = 0.0
             return RUNNING
-        c.fly_leg(dt_s)
+        c.wpnav.fly(dt_s)
         self.timer_s += dt_s
         return REACHED if self.timer_s >= item.param1 else RUNNING
 
@@ -112,4 +105,4 @@ class CopterMission(mi.MissionCommands):
             self.stack.hold_current_position()
 
     def idle(self, dt_s: float) -> None:
-        self.stack.fly_leg(dt_s)
+        self.stack.wpnav.fly(dt_s)

@@ -2,12 +2,8 @@
 mission into position/attitude targets on the Copter; the Copter runs the controllers."""
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from autopilot.stack import Mode, ModeRefused  # noqa: F401  (re-exported for the modes below)
 
-if TYPE_CHECKING:
-    from autopilot.vehicles.copter.stack import Copter
 
 STABILIZE, ALT_HOLD, AUTO, GUIDED, LOITER, RTL, LAND = 0, 2, 3, 4, 5, 6, 9
 
@@ -15,48 +11,48 @@ STABILIZE, ALT_HOLD, AUTO, GUIDED, LOITER, RTL, LAND = 0, 2, 3, 4, 5, 6, 9
 class Stabilize(Mode):
     number, name, pilot_mode = STABILIZE, "STABILIZE", True
 
-    def run(self, c: Copter, dt_s: float) -> None:
-        roll, pitch, yaw_rate = c.pilot_lean_and_yaw_rate()
+    def run(self, c, dt_s: float) -> None:
+        roll, pitch, yaw_rate = c.pilot.lean_and_yaw_rate()
         c.hold_yaw_with_rate(yaw_rate, dt_s)
         c.set_attitude_target(roll, pitch)
-        c.throttle_direct(c.pilot_throttle_curve())
+        c.throttle_direct(c.pilot.throttle_curve())
 
 
 class AltHold(Mode):
     number, name, pilot_mode = ALT_HOLD, "ALT_HOLD", True
 
-    def enter(self, c: Copter) -> None:
+    def enter(self, c) -> None:
         c.hold_current_altitude()
 
-    def run(self, c: Copter, dt_s: float) -> None:
-        roll, pitch, yaw_rate = c.pilot_lean_and_yaw_rate()
+    def run(self, c, dt_s: float) -> None:
+        roll, pitch, yaw_rate = c.pilot.lean_and_yaw_rate()
         c.hold_yaw_with_rate(yaw_rate, dt_s)
         c.set_attitude_target(roll, pitch)
-        c.climb_at(c.pilot_climb_rate(), dt_s)
+        c.climb_at(c.pilot.climb_rate(), dt_s)
 
 
 class Loiter(Mode):
     number, name, pilot_mode, needs_position, guided_flag = LOITER, "LOITER", True, True, True
 
-    def enter(self, c: Copter) -> None:
+    def enter(self, c) -> None:
         c.hold_current_position()
 
-    def run(self, c: Copter, dt_s: float) -> None:
-        vn, ve, yaw_rate = c.pilot_velocity_and_yaw_rate()
+    def run(self, c, dt_s: float) -> None:
+        vn, ve, yaw_rate = c.pilot.velocity_and_yaw_rate()
         c.hold_yaw_with_rate(yaw_rate, dt_s)
         c.move_position_target(vn, ve, dt_s)
         c.fly_to_target(dt_s)
-        c.climb_at(c.pilot_climb_rate(), dt_s)
+        c.climb_at(c.pilot.climb_rate(), dt_s)
 
 
 class Guided(Mode):
     number, name, needs_position, guided_flag = GUIDED, "GUIDED", True, True
 
-    def enter(self, c: Copter) -> None:
+    def enter(self, c) -> None:
         c.guided_velocity = None
         c.hold_current_position()
 
-    def run(self, c: Copter, dt_s: float) -> None:
+    def run(self, c, dt_s: float) -> None:
         if c.takeoff_run(dt_s):
             return
         gv = c.guided_velocity
@@ -68,8 +64,8 @@ class Guided(Mode):
             c.move_position_target(gv[0], gv[1], dt_s, tracking=True)
             c.fly_to_target(dt_s, vel_ff=(gv[0], gv[1]))
             c.climb_at(-gv[2], dt_s)
-        elif c.has_leg():
-            c.fly_leg(dt_s)
+        elif c.wpnav.active:
+            c.wpnav.fly(dt_s)
         else:
             ff = c.guided_pos_ff
             if c.now_us - c.guided_pos_ff_us > 1_000_000:
@@ -81,7 +77,7 @@ class Guided(Mode):
 class Auto(Mode):
     number, name, needs_position, guided_flag = AUTO, "AUTO", True, True
 
-    def enter(self, c: Copter) -> None:
+    def enter(self, c) -> None:
         if not c.mission_items[1:]:
             raise ModeRefused("Mode change to AUTO failed: no mission")
         c.hold_current_position()
@@ -89,7 +85,7 @@ class Auto(Mode):
         if c.armed and not c.landed:
             c.auto.start()
 
-    def run(self, c: Copter, dt_s: float) -> None:
+    def run(self, c, dt_s: float) -> None:
         if not c.auto.started:
             c.hold_on_ground_or_position(dt_s)
             return
@@ -99,22 +95,22 @@ class Auto(Mode):
 class Rtl(Mode):
     number, name, needs_position, guided_flag, armable = RTL, "RTL", True, True, False
 
-    def enter(self, c: Copter) -> None:
+    def enter(self, c) -> None:
         if c.landed:
             raise ModeRefused("Mode change to RTL failed: landed")
         c.rtl.start(c)
 
-    def run(self, c: Copter, dt_s: float) -> None:
+    def run(self, c, dt_s: float) -> None:
         c.rtl.run(c, dt_s)
 
 
 class Land(Mode):
     number, name, armable = LAND, "LAND", False
 
-    def enter(self, c: Copter) -> None:
+    def enter(self, c) -> None:
         c.land_start()
 
-    def run(self, c: Copter, dt_s: float) -> None:
+    def run(self, c, dt_s: float) -> None:
         c.land_run(dt_s)
 
 
@@ -128,7 +124,7 @@ class RtlController:
         self.stage = "climb"
         self.timer_s = 0.0
 
-    def start(self, c: Copter) -> None:
+    def start(self, c) -> None:
         p = c.params
         self.stage = "climb"
         self.timer_s = 0.0
@@ -137,7 +133,7 @@ class RtlController:
         c.hold_current_position()
         c.pos_target_ned[2] = c.home_ned()[2] - alt
 
-    def run(self, c: Copter, dt_s: float) -> None:
+    def run(self, c, dt_s: float) -> None:
         p = c.params
         home = c.home_ned()
         if self.stage == "climb":
@@ -145,22 +141,22 @@ class RtlController:
             c.climb_to(c.pos_target_ned[2], dt_s)
             if abs(c.est.pos_ned_m[2] - c.pos_target_ned[2]) < 0.5:
                 self.stage = "return"
-                c.start_leg((home[0], home[1], home[2] - self.return_alt_m))
+                c.wpnav.start((home[0], home[1], home[2] - self.return_alt_m))
         elif self.stage == "return":
-            if c.fly_leg(dt_s):
+            if c.wpnav.fly(dt_s):
                 self.stage = "loiter"
         elif self.stage == "loiter":
-            c.fly_leg(dt_s)
+            c.wpnav.fly(dt_s)
             self.timer_s += dt_s
             if self.timer_s * 1000.0 >= p["RTL_LOIT_TIME"]:
                 final = p["RTL_ALT_FINAL"] / 100.0
                 if final > 0:
                     self.stage = "final"
-                    c.start_leg((home[0], home[1], home[2] - final))
+                    c.wpnav.start((home[0], home[1], home[2] - final))
                 else:
                     self.stage = "land"
                     c.land_start()
         elif self.stage == "final":
-            c.fly_leg(dt_s)
+            c.wpnav.fly(dt_s)
         else:
             c.land_run(dt_s)

@@ -1,14 +1,9 @@
 """DORA's mission callbacks; the shared MissionEngine (autopilot.mission) runs the list."""
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from autopilot import mission as mi
 from autopilot.mission import FINISHED, REACHED, RUNNING
 from autopilot.stack import INFO
-
-if TYPE_CHECKING:
-    from autopilot.vehicles.dora.stack import DoraStack
 
 
 class DoraMission(mi.MissionCommands):
@@ -16,9 +11,7 @@ class DoraMission(mi.MissionCommands):
     NAV_LOITER_UNLIM holds; NAV_TAKEOFF climbs where it is; NAV_LAND goes there and lands;
     NAV_RETURN_TO_LAUNCH flies RTL; DO_CHANGE_SPEED and DO_SET_HOME as ArduPilot."""
 
-    stack: DoraStack
-
-    def __init__(self, stack: DoraStack) -> None:
+    def __init__(self, stack) -> None:
         super().__init__(stack)
         self.stage = ""
         self.timer_s = 0.0

@@ -5,12 +5,8 @@ takes its role and accepts SET_POSITION_TARGET_* / DO_REPOSITION as a new hold p
 mission's callbacks are in mission.py."""
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from autopilot.stack import Mode, ModeRefused
 
-if TYPE_CHECKING:
-    from autopilot.vehicles.dora.stack import DoraStack
 
 LAND, MANUAL, VELOCITY, LOITER, RTL, AUTO = 0, 1, 2, 3, 4, 5
 
@@ -19,31 +15,31 @@ class Manual(Mode):
     """Sticks straight to the thrusters: pitch = common thrust, yaw = differential, throttle = T3."""
     number, name, pilot_mode = MANUAL, "MANUAL", True
 
-    def run(self, s: DoraStack, dt_s: float) -> None:
+    def run(self, s, dt_s: float) -> None:
         s.manual_outputs()
 
 
 class Loiter(Mode):
     number, name, needs_position, guided_flag = LOITER, "LOITER", True, True
 
-    def enter(self, s: DoraStack) -> None:
+    def enter(self, s) -> None:
         s.hold_here()
 
-    def run(self, s: DoraStack, dt_s: float) -> None:
+    def run(self, s, dt_s: float) -> None:
         s.fly_leg(dt_s)
 
 
 class Auto(Mode):
     number, name, needs_position = AUTO, "AUTO", True
 
-    def enter(self, s: DoraStack) -> None:
+    def enter(self, s) -> None:
         if len(s.mission_items) < 2:
             raise ModeRefused("Mode change failed: AUTO needs a mission")
         s.hold_here()
         if s.armed:
             s.auto.start()
 
-    def run(self, s: DoraStack, dt_s: float) -> None:
+    def run(self, s, dt_s: float) -> None:
         if s.auto.started:
             s.auto.update(dt_s)
         else:
@@ -53,22 +49,22 @@ class Auto(Mode):
 class Rtl(Mode):
     number, name, needs_position = RTL, "RTL", True
 
-    def enter(self, s: DoraStack) -> None:
+    def enter(self, s) -> None:
         if s.home is None:
             raise ModeRefused("Mode change failed: RTL needs a home")
         s.rtl_start()
 
-    def run(self, s: DoraStack, dt_s: float) -> None:
+    def run(self, s, dt_s: float) -> None:
         s.rtl_run(dt_s)
 
 
 class Land(Mode):
     number, name, needs_position = LAND, "LAND", False
 
-    def enter(self, s: DoraStack) -> None:
+    def enter(self, s) -> None:
         s.land_start()
 
-    def run(self, s: DoraStack, dt_s: float) -> None:
+    def run(self, s, dt_s: float) -> None:
         s.land_run(dt_s)
 
 
