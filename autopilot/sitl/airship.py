@@ -24,9 +24,10 @@ from autopilot.estimation import Estimator, EstimatorConfig
 from autopilot.frames import euler_to_quat, wrap_pi
 from autopilot.hal import BatterySample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
-from autopilot.params import ParamSpec, ParamStore
+from autopilot.params import ParamStore
 from autopilot.sitl.airship_model import seed_trim
 from autopilot.sitl.base import SimVehicleBase
+from autopilot.sitl.sim_params import sim_specs
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
 from autopilot.stack import gcs_params, identity_params
@@ -50,30 +51,14 @@ SLOW_HZ = 10
 # holding 10 m under the default sensor noise (seed 1, measured on this vehicle).
 ESTIMATOR = EstimatorConfig(accel_noise_mps2=0.2, att_kp=0.1)
 
-SIM_PARAMS = [
-    ParamSpec("SIM_GYR_RND", 0.1, 0.0, 10.0, "deg/s", "gyro white noise, 1-sigma"),
-    ParamSpec("SIM_ACC_RND", 0.05, 0.0, 5.0, "m/s/s", "accelerometer white noise, 1-sigma"),
-    ParamSpec("SIM_BARO_RND", 0.1, 0.0, 10.0, "m", "barometer noise as altitude, 1-sigma"),
-    ParamSpec("SIM_GPS_NOISE", 0.3, 0.0, 20.0, "m", "GPS position error, 1-sigma (5 s correlated)"),
-    ParamSpec("SIM_GPS_VNOISE", 0.05, 0.0, 5.0, "m/s", "GPS velocity noise, 1-sigma"),
-    ParamSpec("SIM_GPS_DISABLE", 0, 0, 1, "", "1 = GPS reports no fix", integer=True),
-    ParamSpec("SIM_MAG_RND", 3.0, 0.0, 200.0, "mGauss", "magnetometer noise, 1-sigma"),
-    ParamSpec("SIM_WIND_SPD", 0.0, 0.0, 10.0, "m/s", "steady wind speed (its along-track part acts)"),
-    ParamSpec("SIM_WIND_DIR", 180.0, 0.0, 360.0, "deg", "direction the wind blows from"),
-    ParamSpec("SIM_WIND_DN", 0.0, -3.0, 3.0, "m/s", "steady vertical wind, positive down"),
-    ParamSpec("SIM_WIND_TURB", 0.0, 0.0, 3.0, "m/s", "turbulence, 1-sigma"),
-    ParamSpec("SIM_GUST_X", 2.0, -5.0, 5.0, "m/s", "gust air velocity along body X (+ tailwind; seed 2)"),
-    ParamSpec("SIM_GUST_Z", 0.0, -5.0, 5.0, "m/s", "gust air velocity along body Z (+ down)"),
-    ParamSpec("SIM_GUST_DUR", 5.0, 0.1, 60.0, "s", "gust duration (seed 5 s)"),
-    ParamSpec("SIM_GUST_START", 0, 0, 1, "", "write 1: a gust starts now; back to 0 at its end", integer=True),
-    ParamSpec("SIM_BATT_VOLTAGE", 12.6, 6.0, 60.0, "V", "full battery voltage"),
-    *can_params(CONTROL_HZ),
-]
+SIM_PARAMS = [*sim_specs("airship"), *can_params(CONTROL_HZ)]
 
 
 class AirshipVehicle(SimVehicleBase):
     """A seed 000 airship SITL in one process: `run_for(seconds)` or attach a MAVLink server.
     It starts at rest on the ground at home, disarmed, pointing along the home heading."""
+
+    SIM_VEHICLE = "airship"
 
     MAV_TYPE = 7            # MAV_TYPE_AIRSHIP
 

@@ -18,8 +18,9 @@ from autopilot.vehicles.b747.stack import B747Stack
 from autopilot.control.linearize import linearize
 from autopilot.frames import geodetic_to_ne, wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
-from autopilot.params import ParamSpec, ParamStore
+from autopilot.params import ParamStore
 from autopilot.sitl.base import SimVehicleBase
+from autopilot.sitl.sim_params import sim_specs
 from autopilot.sitl.can_attach import can_params
 from autopilot.sitl.scheduler import Scheduler
 from autopilot.stack import gcs_params, identity_params
@@ -36,17 +37,7 @@ SENSOR_HZ = 50
 GPS_HZ = 5
 SLOW_HZ = 10
 
-SIM_PARAMS = [
-    ParamSpec("SIM_GYR_RND", 0.02, 0.0, 5.0, "deg/s", "rate gyro white noise, 1-sigma"),
-    ParamSpec("SIM_AHRS_RND", 0.05, 0.0, 5.0, "deg", "AHRS roll noise, 1-sigma (heading 2x)"),
-    ParamSpec("SIM_BETA_RND", 0.05, 0.0, 5.0, "deg", "sideslip vane noise, 1-sigma"),
-    ParamSpec("SIM_GPS_NOISE", 0.3, 0.0, 20.0, "m", "GPS position error, 1-sigma (5 s correlated)"),
-    ParamSpec("SIM_GPS_VNOISE", 0.05, 0.0, 5.0, "m/s", "GPS velocity noise, 1-sigma"),
-    ParamSpec("SIM_GPS_DISABLE", 0, 0, 1, "", "1 = GPS reports no fix", integer=True),
-    ParamSpec("SIM_WIND_SPD", 0.0, 0.0, 60.0, "m/s", "steady wind speed (drifts the ground track)"),
-    ParamSpec("SIM_WIND_DIR", 180.0, 0.0, 360.0, "deg", "direction the wind blows from"),
-    ParamSpec("SIM_WIND_TURB", 0.0, 0.0, 10.0, "m/s", "turbulence, 1-sigma (its lateral part is the seed's v_g)"),
-]
+SIM_PARAMS = [*sim_specs("b747")]
 
 
 def lateral_design_model(plant: B747Lateral):
@@ -64,6 +55,8 @@ def lateral_design_model(plant: B747Lateral):
 
 class B747Vehicle(SimVehicleBase):
     """A 747 SITL in one process: `run_for(seconds)`, or attach a MAVLink server."""
+
+    SIM_VEHICLE = "b747"
 
     MAV_TYPE = 1            # MAV_TYPE_FIXED_WING
     FORM = "published"
@@ -93,7 +86,7 @@ class B747Vehicle(SimVehicleBase):
                        lock_time_s=0.0)
         self.wind = Wind(rw, p["SIM_WIND_SPD"], p["SIM_WIND_DIR"], p["SIM_WIND_TURB"])
         self.truth = Truth()
-        p.subscribe("SIM_", self._on_sim_param)
+        p.subscribe("SIM_", self.apply_sim_param)
         A, B = lateral_design_model(self.plant)
         self.stack = B747Stack(p, CONTROL_HZ, A, B, (pset.aileron_max_rad, pset.rudder_max_rad),
                                self.home[0], self.home[1], self.home[2], pset.u0_mps, math.radians(home[3]))
@@ -115,16 +108,6 @@ class B747Vehicle(SimVehicleBase):
         class B747Messages(VehicleMessages):
             LAW_NUMBERS = {"pid": 0, "lqr": 1, "pp": 2, "manual": 3}   # CTRL_TYPE 2 is pole placement
         return B747Messages(self.stack, server)
-
-    def _on_sim_param(self, name: str, v: float) -> None:
-        if name == "SIM_GYR_RND":
-            self.gyro.noise_rads = math.radians(v)
-        elif name == "SIM_AHRS_RND":
-            self.ahrs.roll_noise_rad, self.ahrs.heading_noise_rad = math.radians(v), math.radians(2 * v)
-        elif name == "SIM_BETA_RND":
-            self.vane.noise_rad = math.radians(v)
-        else:
-            self.apply_sim_param(name, v)
 
     def attach_can(self, bus):
         """Mirror aileron and rudder (-1..1 of travel) as DroneCAN actuator commands."""

@@ -2,28 +2,14 @@
 task hook, the telemetry builders, truth and estimate in home coordinates)."""
 from __future__ import annotations
 
-import math
-
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
-
-# SIM_ parameters of the shared sensor and wind models (plants/common/sensors.py, plants/common/environment.py):
-# name -> (vehicle attribute, model attribute, parameter value to model value)
-SHARED_SIM_PARAMS = {
-    "SIM_GYR_RND": ("imu", "gyro_noise_rads", math.radians),
-    "SIM_ACC_RND": ("imu", "accel_noise_mps2", float),
-    "SIM_BARO_RND": ("baro", "noise_m", float),
-    "SIM_GPS_NOISE": ("gps", "noise_m", float),
-    "SIM_GPS_VNOISE": ("gps", "vel_noise_mps", float),
-    "SIM_GPS_DISABLE": ("gps", "enabled", lambda v: v == 0),
-    "SIM_MAG_RND": ("mag", "noise_gauss", lambda v: v / 1000.0),
-    "SIM_WIND_SPD": ("wind", "speed_mps", float),
-    "SIM_WIND_DIR": ("wind", "from_deg", float),
-    "SIM_WIND_TURB": ("wind", "turbulence_mps", float),
-}
-
+from autopilot.sitl.sim_params import apply_sim_target, sim_target
 
 class SimVehicleBase:
-    """Subclasses set `sched`, `home`, `stack` and implement `truth_pose()`."""
+    """Subclasses set `sched`, `home`, `stack`, SIM_VEHICLE (their column in sim_params) and
+    implement `truth_pose()`."""
+
+    SIM_VEHICLE = ""              # the vehicle's column in sim_params.ROWS
 
     SINKS_BEFORE = "physics"      # added tasks run after control, before this one
 
@@ -36,13 +22,8 @@ class SimVehicleBase:
         return VehicleMessages(self.stack, server)
 
     def apply_sim_param(self, name: str, v: float) -> bool:
-        """Set a SHARED_SIM_PARAMS parameter on this vehicle's model; False if not one."""
-        entry = SHARED_SIM_PARAMS.get(name)
-        if entry is None:
-            return False
-        owner, attr, convert = entry
-        setattr(getattr(self, owner), attr, convert(v))
-        return True
+        """Set the model attribute a SIM_ parameter drives (sim_params.ROWS); False if none."""
+        return apply_sim_target(self, sim_target(self.SIM_VEHICLE, name), v)
 
     @staticmethod
     def sensor_task(sensor, truth, feed):

@@ -15,8 +15,9 @@ from autopilot.estimation import Estimator
 from autopilot.frames import quat_to_euler, wrap_pi
 from autopilot.hal import BatterySample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
-from autopilot.params import ParamSpec, ParamStore
+from autopilot.params import ParamStore
 from autopilot.sitl.base import SimVehicleBase
+from autopilot.sitl.sim_params import sim_specs
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
 from plants.common.battery import Battery
@@ -32,20 +33,7 @@ MAG_HZ = 50
 GPS_HZ = 10
 SLOW_HZ = 10
 
-SIM_PARAMS = [
-    ParamSpec("SIM_GYR_RND", 0.1, 0.0, 10.0, "deg/s", "gyro white noise, 1-sigma"),
-    ParamSpec("SIM_ACC_RND", 0.05, 0.0, 5.0, "m/s/s", "accelerometer white noise, 1-sigma"),
-    ParamSpec("SIM_BARO_RND", 0.2, 0.0, 10.0, "m", "barometer noise as altitude, 1-sigma"),
-    ParamSpec("SIM_GPS_NOISE", 0.3, 0.0, 20.0, "m", "GPS position error, 1-sigma (5 s correlated)"),
-    ParamSpec("SIM_GPS_VNOISE", 0.05, 0.0, 5.0, "m/s", "GPS velocity noise, 1-sigma"),
-    ParamSpec("SIM_GPS_DISABLE", 0, 0, 1, "", "1 = GPS reports no fix", integer=True),
-    ParamSpec("SIM_MAG_RND", 3.0, 0.0, 200.0, "mGauss", "magnetometer noise, 1-sigma"),
-    ParamSpec("SIM_WIND_SPD", 0.0, 0.0, 40.0, "m/s", "steady wind speed"),
-    ParamSpec("SIM_WIND_DIR", 180.0, 0.0, 360.0, "deg", "direction the wind blows from"),
-    ParamSpec("SIM_WIND_TURB", 0.0, 0.0, 10.0, "m/s", "turbulence, 1-sigma"),
-    ParamSpec("SIM_BATT_VOLTAGE", 12.6, 6.0, 60.0, "V", "full battery voltage"),
-    *can_params(),
-]
+SIM_PARAMS = [*sim_specs("copter"), *can_params()]
 
 
 @dataclass
@@ -59,6 +47,8 @@ class EstimationErrorLog:
 
 class SimVehicle(SimVehicleBase):
     """A quadcopter SITL in one process: call `run_for(seconds)` or attach a MAVLink server."""
+
+    SIM_VEHICLE = "copter"
 
     MAV_TYPE = 2            # MAV_TYPE_QUADROTOR
 

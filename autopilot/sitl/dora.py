@@ -20,8 +20,9 @@ from autopilot.vehicles.dora.stack import DoraStack
 from autopilot.frames import ned_to_geodetic, wrap_pi
 from autopilot.hal import BatterySample, GpsSample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
-from autopilot.params import ParamSpec, ParamStore
+from autopilot.params import ParamStore
 from autopilot.sitl.base import SimVehicleBase
+from autopilot.sitl.sim_params import sim_specs
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
 from plants.common.battery import Battery
@@ -38,23 +39,13 @@ SLOW_HZ = 10
 SEED_NUM_SATS = 6
 SEED_WIND = SeedWind()      # SIM_SEED_WIND: the seed's timeline, from the moment it is set
 
-SIM_PARAMS = [
-    ParamSpec("SIM_WIND_SPD", 0.0, 0.0, 15.0, "m/s", "steady wind speed"),
-    ParamSpec("SIM_WIND_DIR", 180.0, 0.0, 360.0, "deg", "direction the wind blows from"),
-    ParamSpec("SIM_GUST_SPD", 0.0, 0.0, 10.0, "m/s", "1-cosine gust (seed Eq.35) amplitude; setting it starts one"),
-    ParamSpec("SIM_GUST_DIR", 0.0, 0.0, 360.0, "deg", "direction the gust blows from"),
-    ParamSpec("SIM_GUST_LEN", 5.0, 0.5, 120.0, "s", "gust rise time dm (Eq.35) and hold"),
-    ParamSpec("SIM_SEED_WIND", 0, 0, 1, "", "1 = the seed's wind (4 m/s from 15 deg at 3 s, 5 deg at 30 s) from now",
-              integer=True),
-    ParamSpec("SIM_GPS_DISABLE", 0, 0, 1, "", "1 = GPS reports no fix", integer=True),
-    ParamSpec("SIM_GPS_SCALE", 1.0, 0.0, 5.0, "", "GPS error as a multiple of the seed's budget"),
-    ParamSpec("SIM_MAG_RND", 0.1, 0.0, 1.0, "rad", "compass noise, 1-sigma (seed: 0.1)"),
-    ParamSpec("SIM_BATT_VOLTAGE", 12.6, 6.0, 60.0, "V", "full battery voltage"),
-]
+SIM_PARAMS = [*sim_specs("dora")]
 
 
 class DoraVehicle(SimVehicleBase):
     """The DORA airship SITL in one process (MAV_TYPE_AIRSHIP, Blimp modes)."""
+
+    SIM_VEHICLE = "dora"
 
     MAV_TYPE = 7            # MAV_TYPE_AIRSHIP
     SINKS_BEFORE = "slow"   # added tasks run after control, before the battery and wind task
@@ -115,13 +106,9 @@ class DoraVehicle(SimVehicleBase):
 
     # -- parameters ------------------------------------------------------------------------
     def _on_sim_param(self, name: str, v: float) -> None:
-        if name == "SIM_GPS_DISABLE":
-            self.gps.enabled = v == 0
-        elif name == "SIM_GPS_SCALE":
-            self.gps.scale = v
-        elif name == "SIM_MAG_RND":
-            self.compass.sigma_rad = v
-        elif name == "SIM_GUST_SPD":
+        if self.apply_sim_param(name, v):
+            return
+        if name == "SIM_GUST_SPD":
             self._gust_t0 = self.time_s if v > 0 else None
         elif name == "SIM_SEED_WIND":
             self._seed_t0 = self.time_s if v else None
