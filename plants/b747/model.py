@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from autopilot.frames import wrap_pi
 from plants.b747.seed import SEED_003, B747Params, lateral_matrices
 
 STATE_NAMES = ("v_mps", "p_rads", "r_rads", "phi_rad", "psi_rad", "pn_m", "pe_m", "da_rad", "dr_rad")
@@ -78,7 +79,7 @@ class B747Lateral:
         p = self.params
         x[7] = _clip(x[7], p.aileron_max_rad)
         x[8] = _clip(x[8], p.rudder_max_rad)
-        x[4] = (x[4] + math.pi) % (2.0 * math.pi) - math.pi
+        x[4] = wrap_pi(x[4])
         return x
 
     def airspeed_mps(self, x: Sequence[float], u: Sequence[float]) -> float:

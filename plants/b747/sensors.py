@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from autopilot.frames import wrap_pi
 from autopilot.hal import AirDataSample, AttitudeSample, ImuSample
 from plants.common.sensors import Quantizer
 
@@ -58,7 +59,7 @@ class Ahrs:
         q = self.ANGLE_Q
         roll = q(roll_rad + self.roll_noise_rad * float(n[0]))
         hdg = heading_rad + self.heading_noise_rad * float(n[1])
-        hdg = (hdg + math.pi) % (2.0 * math.pi) - math.pi
+        hdg = wrap_pi(hdg)
         return AttitudeSample(now_us, roll, q(hdg))
 
 

@@ -29,6 +29,7 @@ import math
 
 import numpy as np
 
+from autopilot.frames import wrap_pi
 from plants.common.sensors import Quantizer
 
 # Tab.1 terms without the clock (Eq.34), metres 1-sigma, with our correlation times (s)
@@ -41,11 +42,6 @@ GPS_PERIOD_S = 1.0
 COMPASS_SIGMA_RAD = 0.1
 COMPASS_BITS = 8
 COMPASS_PERIOD_S = 0.01
-
-
-def wrap_pi(a: float) -> float:
-    """Angle into [-pi, pi)."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 class DoraGps:

@@ -15,7 +15,7 @@ from autopilot import mission as mi
 from autopilot.airframe import RotorLayout
 from autopilot.control.attitude import AttitudeController
 from autopilot.control.position import PositionController
-from autopilot.estimation import Estimate, Estimator
+from autopilot.estimation import NAV_DIVIDER, Estimate, Estimator
 from autopilot.frames import geodetic_to_ne, wrap_pi
 from autopilot.mixer import Mixer
 from autopilot.params import ParamStore
@@ -29,7 +29,6 @@ from autopilot.vehicles.copter.laws import LawSwitch, attitude_gains, position_g
 from autopilot.vehicles.copter.mission import CopterMission
 from autopilot.vehicles.copter.pilot import PilotInput
 
-NAV_DIVIDER = 4
 GUIDED_DIRECT_M = 3.0   # a GUIDED position target this close to the last one is tracked directly
 
 

@@ -18,11 +18,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from autopilot.frames import wrap_pi
 from autopilot.vehicles.dora.design import DoraDesign
-
-
-def wrap_pi(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 class HeadingFrameObserver:

@@ -16,10 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from autopilot.control.pid import Pid, PidGains
-
-
-def wrap_pi(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
+from autopilot.frames import wrap_pi
 
 
 @dataclass(frozen=True)
