@@ -160,6 +160,15 @@ class MissionCommands:
         if handler is not None:
             handler(item)
 
+    def do_change_speed(self, item: MissionItem) -> None:
+        """DO_CHANGE_SPEED: param2 m/s (if > 0) becomes the leg speed."""
+        if item.param2 > 0:
+            self.stack.set_speed_override(item.param2)
+
+    def do_set_home(self, item: MissionItem) -> None:
+        """DO_SET_HOME: param1 = 1 the present position, else the item's."""
+        self.stack.set_home_from_item(item)
+
     def complete(self, last: MissionItem | None, announce: bool) -> None:
         """The mission ended: after `last` (a FINISHED item) or past the end (last None);
         `announce` is False when it had already ended before."""

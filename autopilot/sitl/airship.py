@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
 from autopilot.vehicles.airship.laws import TrimPoint
 from autopilot.vehicles.airship.estimation import TrackEstimator
@@ -24,7 +23,6 @@ from autopilot.estimation import Estimator, EstimatorConfig
 from autopilot.frames import euler_to_quat, wrap_pi
 from autopilot.hal import BatterySample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
-from autopilot.params import ParamStore
 from autopilot.sitl.airship_model import seed_trim
 from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.sim_params import sim_specs
@@ -34,8 +32,7 @@ from autopilot.stack import gcs_params, identity_params
 from plants.airship.model import Airship, AirshipActuators
 from plants.common.battery import Battery
 from plants.airship.seed import SEED_000
-from plants.common.environment import Wind
-from plants.common.sensors import Barometer, Gps, Imu, Magnetometer, Truth
+from plants.common.sensors import Truth
 
 PHYSICS_HZ = 100
 CONTROL_HZ = 50
@@ -43,6 +40,7 @@ IMU_HZ = 100
 BARO_HZ = 50
 MAG_HZ = 50
 GPS_HZ = 10
+SENSOR_HZ = (IMU_HZ, BARO_HZ, GPS_HZ, MAG_HZ)
 SLOW_HZ = 10
 
 # The shared estimator with airship tuning: an airship accelerates gently, so a lower
@@ -67,26 +65,16 @@ class AirshipVehicle(SimVehicleBase):
         self.home = home
         self.seed = seed
         self.heading_rad = math.radians(home[3])
-        self.params = ParamStore([*identity_params(), *gcs_params(), *AIRSHIP_PARAMS, *STREAM_PARAMS,
-                                  *SIM_PARAMS])
-        if params_file:
-            self.params.load_file(params_file)
-        for k, v in (extra_params or {}).items():
-            self.params.set(k, v, save=False)
-        ss = np.random.SeedSequence(seed)
-        rng_imu, rng_baro, rng_gps, rng_mag, rng_wind = (np.random.default_rng(s) for s in ss.spawn(5))
+        self.params = self.load_params([*identity_params(), *gcs_params(), *AIRSHIP_PARAMS, *STREAM_PARAMS,
+                                        *SIM_PARAMS], params_file, extra_params)
+        rngs = self.rngs(seed, 5)
         self.plant = Airship(SEED_000)
         self.actuators = AirshipActuators(SEED_000, (0.0, seed_trim().mu_deg, 0.0))
         self.x = self.plant.initial_state()
         self.u = [*self.actuators.value, 0.0, 0.0, 0.0, 0.0]
         self.truth = Truth()
         p = self.params
-        self.imu = Imu(rng_imu, IMU_HZ, gyro_noise_rads=math.radians(p["SIM_GYR_RND"]),
-                       accel_noise_mps2=p["SIM_ACC_RND"])
-        self.baro = Barometer(rng_baro, home[2], BARO_HZ, noise_m=p["SIM_BARO_RND"])
-        self.gps = Gps(rng_gps, home[:3], GPS_HZ, noise_m=p["SIM_GPS_NOISE"], vel_noise_mps=p["SIM_GPS_VNOISE"])
-        self.mag = Magnetometer(rng_mag, rate_hz=MAG_HZ, noise_gauss=p["SIM_MAG_RND"] / 1000.0)
-        self.wind = Wind(rng_wind, p["SIM_WIND_SPD"], p["SIM_WIND_DIR"], p["SIM_WIND_TURB"])
+        self.build_3d_sensors(rngs, SENSOR_HZ)
         self.battery = Battery(full_v=p["SIM_BATT_VOLTAGE"], capacity_mah=p["BATT_CAPACITY"])
         self.gust_until_us: int | None = None
         p.subscribe("SIM_", self._on_sim_param)
@@ -95,10 +83,7 @@ class AirshipVehicle(SimVehicleBase):
         self.airship = AirshipStack(p, est, CONTROL_HZ, Track(home[:2], self.heading_rad), self._model)
         self.sched = Scheduler(PHYSICS_HZ)
         s = self.sched
-        s.add("imu", IMU_HZ, self._imu)
-        s.add("baro", BARO_HZ, self.sensor_task(self.baro, self.truth, self.airship.feed_baro))
-        s.add("mag", MAG_HZ, self.sensor_task(self.mag, self.truth, self.airship.feed_mag))
-        s.add("gps", GPS_HZ, self.sensor_task(self.gps, self.truth, self.airship.feed_gps))
+        self.add_3d_sensor_tasks(self._imu, SENSOR_HZ)
         s.add("control", CONTROL_HZ, self._control)
         s.add("slow", SLOW_HZ, self._slow)
         s.add("physics", PHYSICS_HZ, self._physics)

@@ -18,7 +18,6 @@ from autopilot.vehicles.b747.stack import B747Stack
 from autopilot.control.linearize import linearize
 from autopilot.frames import geodetic_to_ne, wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
-from autopilot.params import ParamStore
 from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.sim_params import sim_specs
 from autopilot.sitl.can_attach import can_params
@@ -67,14 +66,9 @@ class B747Vehicle(SimVehicleBase):
         pset = SEED_003 if self.FORM == "published" else SEED_003_CONSISTENT
         self.home = (home[0], home[1], pset.alt_msl_m, home[3])
         ident = [ctrl_type_spec() if s.name == "CTRL_TYPE" else s for s in identity_params(CTRL_DOC, 2)]
-        self.params = ParamStore([*ident, *gcs_params(), *b747_specs(), *STREAM_PARAMS, *SIM_PARAMS,
-                                  *can_params(CONTROL_HZ)])
-        if params_file:
-            self.params.load_file(params_file)
-        for k, v in (extra_params or {}).items():
-            self.params.set(k, v, save=False)
-        ss = np.random.SeedSequence(seed)
-        rg, ra, rv, rgps, rw = (np.random.default_rng(s) for s in ss.spawn(5))
+        self.params = self.load_params([*ident, *gcs_params(), *b747_specs(), *STREAM_PARAMS, *SIM_PARAMS,
+                                        *can_params(CONTROL_HZ)], params_file, extra_params)
+        rg, ra, rv, rgps, rw = self.rngs(seed, 5)
         p = self.params
         self.plant = B747Lateral(pset)
         self.x = self.plant.initial_state(math.radians(home[3]))

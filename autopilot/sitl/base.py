@@ -2,7 +2,12 @@
 task hook, the telemetry builders, truth and estimate in home coordinates)."""
 from __future__ import annotations
 
+import math
+
+import numpy as np
+
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
+from autopilot.params import ParamSpec, ParamStore
 from autopilot.sitl.sim_params import apply_sim_target, sim_target
 
 class SimVehicleBase:
@@ -24,6 +29,45 @@ class SimVehicleBase:
     def apply_sim_param(self, name: str, v: float) -> bool:
         """Set the model attribute a SIM_ parameter drives (sim_params.ROWS); False if none."""
         return apply_sim_target(self, sim_target(self.SIM_VEHICLE, name), v)
+
+    @staticmethod
+    def load_params(specs: list[ParamSpec], params_file: str | None, extra_params: dict | None) -> ParamStore:
+        """The parameter store: the specs' defaults, then the file (if any), then the extras."""
+        params = ParamStore(specs)
+        if params_file:
+            params.load_file(params_file)
+        for k, v in (extra_params or {}).items():
+            params.set(k, v, save=False)
+        return params
+
+    @staticmethod
+    def rngs(seed: int, n: int) -> list:
+        """n independent generators from one seed (numpy SeedSequence.spawn), one per model."""
+        return [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(n)]
+
+    def build_3d_sensors(self, rngs, rates_hz: tuple[int, int, int, int]) -> None:
+        """The shared IMU, barometer, GPS, magnetometer and wind (plants/common) from the SIM_
+        parameters: rngs and rates in the order imu, baro, gps, mag (+ the wind's rng)."""
+        from plants.common.environment import Wind
+        from plants.common.sensors import Barometer, Gps, Imu, Magnetometer
+        p, home = self.params, self.home
+        rng_imu, rng_baro, rng_gps, rng_mag, rng_wind = rngs
+        imu_hz, baro_hz, gps_hz, mag_hz = rates_hz
+        self.imu = Imu(rng_imu, imu_hz, gyro_noise_rads=math.radians(p["SIM_GYR_RND"]),
+                       accel_noise_mps2=p["SIM_ACC_RND"])
+        self.baro = Barometer(rng_baro, home[2], baro_hz, noise_m=p["SIM_BARO_RND"])
+        self.gps = Gps(rng_gps, home[:3], gps_hz, noise_m=p["SIM_GPS_NOISE"], vel_noise_mps=p["SIM_GPS_VNOISE"])
+        self.mag = Magnetometer(rng_mag, rate_hz=mag_hz, noise_gauss=p["SIM_MAG_RND"] / 1000.0)
+        self.wind = Wind(rng_wind, p["SIM_WIND_SPD"], p["SIM_WIND_DIR"], p["SIM_WIND_TURB"])
+
+    def add_3d_sensor_tasks(self, imu_task, rates_hz: tuple[int, int, int, int]) -> None:
+        """Scheduler tasks imu, baro, mag, gps (in that order) feeding self.stack."""
+        imu_hz, baro_hz, gps_hz, mag_hz = rates_hz
+        s, st = self.sched, self.stack
+        s.add("imu", imu_hz, imu_task)
+        s.add("baro", baro_hz, self.sensor_task(self.baro, self.truth, st.feed_baro))
+        s.add("mag", mag_hz, self.sensor_task(self.mag, self.truth, st.feed_mag))
+        s.add("gps", gps_hz, self.sensor_task(self.gps, self.truth, st.feed_gps))
 
     @staticmethod
     def sensor_task(sensor, truth, feed):

@@ -7,7 +7,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import numpy as np
 
 from autopilot.vehicles.copter.stack import Copter
 from autopilot.vehicles.copter.params import COPTER_PARAMS
@@ -15,15 +14,13 @@ from autopilot.estimation import Estimator
 from autopilot.frames import quat_to_euler, wrap_pi
 from autopilot.hal import BatterySample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
-from autopilot.params import ParamStore
 from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.sim_params import sim_specs
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
 from plants.common.battery import Battery
-from plants.common.environment import Wind
 from plants.copter.model import Quadcopter
-from plants.common.sensors import Barometer, Gps, Imu, Magnetometer, Truth
+from plants.common.sensors import Truth
 
 PHYSICS_HZ = 1200
 CONTROL_HZ = 400
@@ -31,6 +28,7 @@ IMU_HZ = 400
 BARO_HZ = 50
 MAG_HZ = 50
 GPS_HZ = 10
+SENSOR_HZ = (IMU_HZ, BARO_HZ, GPS_HZ, MAG_HZ)
 SLOW_HZ = 10
 
 SIM_PARAMS = [*sim_specs("copter"), *can_params()]
@@ -56,24 +54,14 @@ class SimVehicle(SimVehicleBase):
                  seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
         self.home = home
         self.seed = seed
-        self.params = ParamStore([*COPTER_PARAMS, *STREAM_PARAMS, *SIM_PARAMS])
-        if params_file:
-            self.params.load_file(params_file)
-        for k, v in (extra_params or {}).items():
-            self.params.set(k, v, save=False)
-        ss = np.random.SeedSequence(seed)
-        rng_imu, rng_baro, rng_gps, rng_mag, rng_wind = (np.random.default_rng(s) for s in ss.spawn(5))
+        self.params = self.load_params([*COPTER_PARAMS, *STREAM_PARAMS, *SIM_PARAMS], params_file, extra_params)
+        rngs = self.rngs(seed, 5)
         self.plant = Quadcopter()
         self.x = self.plant.initial_state(math.radians(home[3]))
         self.u = [0.0] * 7
         self.truth = Truth()
         p = self.params
-        self.imu = Imu(rng_imu, IMU_HZ, gyro_noise_rads=math.radians(p["SIM_GYR_RND"]),
-                       accel_noise_mps2=p["SIM_ACC_RND"])
-        self.baro = Barometer(rng_baro, home[2], BARO_HZ, noise_m=p["SIM_BARO_RND"])
-        self.gps = Gps(rng_gps, home[:3], GPS_HZ, noise_m=p["SIM_GPS_NOISE"], vel_noise_mps=p["SIM_GPS_VNOISE"])
-        self.mag = Magnetometer(rng_mag, rate_hz=MAG_HZ, noise_gauss=p["SIM_MAG_RND"] / 1000.0)
-        self.wind = Wind(rng_wind, p["SIM_WIND_SPD"], p["SIM_WIND_DIR"], p["SIM_WIND_TURB"])
+        self.build_3d_sensors(rngs, SENSOR_HZ)
         self.battery = Battery(full_v=p["SIM_BATT_VOLTAGE"])
         p.subscribe("SIM_", self.apply_sim_param)
         self.copter = Copter(p, self.plant.layout, Estimator(imu_rate_hz=IMU_HZ), CONTROL_HZ,
@@ -81,10 +69,7 @@ class SimVehicle(SimVehicleBase):
         self.est_error = EstimationErrorLog()
         self.sched = Scheduler(PHYSICS_HZ)
         s = self.sched
-        s.add("imu", IMU_HZ, self._imu)
-        s.add("baro", BARO_HZ, self.sensor_task(self.baro, self.truth, self.copter.feed_baro))
-        s.add("mag", MAG_HZ, self.sensor_task(self.mag, self.truth, self.copter.feed_mag))
-        s.add("gps", GPS_HZ, self.sensor_task(self.gps, self.truth, self.copter.feed_gps))
+        self.add_3d_sensor_tasks(self._imu, SENSOR_HZ)
         s.add("control", CONTROL_HZ, self._control)
         s.add("slow", SLOW_HZ, self._slow)
         s.add("physics", PHYSICS_HZ, self._physics)

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
 from autopilot.vehicles.dora.design import linear_model
 from autopilot.vehicles.dora.params import DORA_PARAMS
@@ -20,7 +19,6 @@ from autopilot.vehicles.dora.stack import DoraStack
 from autopilot.frames import ned_to_geodetic, wrap_pi
 from autopilot.hal import BatterySample, GpsSample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
-from autopilot.params import ParamStore
 from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.sim_params import sim_specs
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
@@ -54,14 +52,10 @@ class DoraVehicle(SimVehicleBase):
                  seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
         self.home = home
         self.seed = seed
-        self.params = ParamStore([*DORA_PARAMS, *STREAM_PARAMS, *SIM_PARAMS, *can_params(CONTROL_HZ)])
-        if params_file:
-            self.params.load_file(params_file)
-        for k, v in (extra_params or {}).items():
-            self.params.set(k, v, save=False)
+        self.params = self.load_params([*DORA_PARAMS, *STREAM_PARAMS, *SIM_PARAMS, *can_params(CONTROL_HZ)],
+                                       params_file, extra_params)
         p = self.params
-        ss = np.random.SeedSequence(seed)
-        r_gps, r_cmp, r_alt = (np.random.default_rng(s) for s in ss.spawn(3))
+        r_gps, r_cmp, r_alt = self.rngs(seed, 3)
         self.plant = Dora()
         pp = self.plant.params
         self.x = self.plant.initial_state(0.0, math.radians(home[3]))

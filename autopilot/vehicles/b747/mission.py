@@ -43,9 +43,6 @@ class B747Mission(mi.MissionCommands):
             return REACHED
         return RUNNING
 
-    def do_set_home(self, item: mi.MissionItem) -> None:
-        self.stack.set_home_from_item(item)
-
     def complete(self, last: mi.MissionItem | None, announce: bool) -> None:
         if last is None:
             self.stack.say(INFO, "Mission complete, changing mode to RTL")

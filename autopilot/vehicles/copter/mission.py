@@ -83,15 +83,6 @@ class CopterMission(mi.MissionCommands):
 
     verify_loiter_time = verify_loiter_unlim = verify_waypoint
 
-    # -- DO ----------------------------------------------------------------------------------
-    def do_change_speed(self, item: mi.MissionItem) -> None:
-        if item.param2 > 0:
-            self.stack.set_speed_override(item.param2)
-
-    def do_set_home(self, item: mi.MissionItem) -> None:
-        self.stack.set_home_from_item(item)
-
-    # -- end ---------------------------------------------------------------------------------
     def on_landed(self) -> None:
         """The touchdown ends a LAND or RTL item."""
         item = self.engine.current_item()

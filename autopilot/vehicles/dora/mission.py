@@ -77,13 +77,6 @@ class DoraMission(mi.MissionCommands):
 
     verify_loiter_time = verify_loiter_unlim = verify_waypoint
 
-    def do_change_speed(self, item: mi.MissionItem) -> None:
-        if item.param2 > 0:
-            self.stack.set_speed_override(item.param2)
-
-    def do_set_home(self, item: mi.MissionItem) -> None:
-        self.stack.set_home_from_item(item)
-
     def complete(self, last: mi.MissionItem | None, announce: bool) -> None:
         if announce:
             self.stack.say(INFO, "Mission complete")
