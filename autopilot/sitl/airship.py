@@ -21,7 +21,6 @@ from autopilot.vehicles.airship.params import AIRSHIP_PARAMS
 from autopilot.vehicles.airship.stack import AirshipStack, outputs_to_commands
 from autopilot.estimation import Estimator, EstimatorConfig
 from autopilot.frames import euler_to_quat, wrap_pi
-from autopilot.hal import BatterySample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.sitl.airship_model import seed_trim
 from autopilot.sitl.base import SimVehicleBase
@@ -83,7 +82,7 @@ class AirshipVehicle(SimVehicleBase):
         self.airship = AirshipStack(p, est, CONTROL_HZ, Track(home[:2], self.heading_rad), self._model)
         self.sched = Scheduler(PHYSICS_HZ)
         s = self.sched
-        self.add_3d_sensor_tasks(self._imu, SENSOR_HZ)
+        self.add_3d_sensor_tasks(SENSOR_HZ)
         s.add("control", CONTROL_HZ, self._control)
         s.add("slow", SLOW_HZ, self._slow)
         s.add("physics", PHYSICS_HZ, self._physics)
@@ -137,12 +136,6 @@ class AirshipVehicle(SimVehicleBase):
         t.rates_frd_rads = (0.0, x[3], 0.0)
         t.specific_force_frd = self.plant.specific_force_frd(x, self.u)
 
-    def _imu(self, now_us: int) -> None:
-        self._refresh_truth()
-        smp = self.imu.sample(now_us, self.truth)
-        if smp is not None:
-            self.airship.feed_imu(smp)
-
     def _control(self, now_us: int) -> None:
         self.cmd = outputs_to_commands(self.airship.update(now_us))
 
@@ -157,9 +150,7 @@ class AirshipVehicle(SimVehicleBase):
         self.u[5:7] = ((self.params["SIM_GUST_X"], self.params["SIM_GUST_Z"]) if self.gust_active()
                        else (0.0, 0.0))
         thrust_frac = self.u[0] / SEED_000.thrust_max_n
-        cur = self.battery.current_a([thrust_frac, thrust_frac])
-        volts = self.battery.step(cur, dt)
-        self.airship.feed_battery(BatterySample(now_us, volts, cur), dt)
+        self.step_battery(now_us, [thrust_frac, thrust_frac], dt)
 
     def _physics(self, now_us: int) -> None:
         dt = 1.0 / PHYSICS_HZ

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
+from autopilot.hal import BatterySample
 from autopilot.params import ParamSpec, ParamStore
 from autopilot.sitl.sim_params import apply_sim_target, sim_target
 
@@ -60,11 +61,24 @@ class SimVehicleBase:
         self.mag = Magnetometer(rng_mag, rate_hz=mag_hz, noise_gauss=p["SIM_MAG_RND"] / 1000.0)
         self.wind = Wind(rng_wind, p["SIM_WIND_SPD"], p["SIM_WIND_DIR"], p["SIM_WIND_TURB"])
 
-    def add_3d_sensor_tasks(self, imu_task, rates_hz: tuple[int, int, int, int]) -> None:
+    def imu_task(self, now_us: int) -> None:
+        """Refresh truth (the subclass's `_refresh_truth`), sample the IMU, feed the stack."""
+        self._refresh_truth()
+        s = self.imu.sample(now_us, self.truth)
+        if s is not None:
+            self.stack.feed_imu(s)
+
+    def step_battery(self, now_us: int, thrust_fractions, dt_s: float) -> None:
+        """Step the battery model at this load and give the stack its sample."""
+        cur = self.battery.current_a(thrust_fractions)
+        volts = self.battery.step(cur, dt_s)
+        self.stack.feed_battery(BatterySample(now_us, volts, cur), dt_s)
+
+    def add_3d_sensor_tasks(self, rates_hz: tuple[int, int, int, int]) -> None:
         """Scheduler tasks imu, baro, mag, gps (in that order) feeding self.stack."""
         imu_hz, baro_hz, gps_hz, mag_hz = rates_hz
         s, st = self.sched, self.stack
-        s.add("imu", imu_hz, imu_task)
+        s.add("imu", imu_hz, self.imu_task)
         s.add("baro", baro_hz, self.sensor_task(self.baro, self.truth, st.feed_baro))
         s.add("mag", mag_hz, self.sensor_task(self.mag, self.truth, st.feed_mag))
         s.add("gps", gps_hz, self.sensor_task(self.gps, self.truth, st.feed_gps))

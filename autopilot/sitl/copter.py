@@ -12,7 +12,6 @@ from autopilot.vehicles.copter.stack import Copter
 from autopilot.vehicles.copter.params import COPTER_PARAMS
 from autopilot.estimation import Estimator
 from autopilot.frames import quat_to_euler, wrap_pi
-from autopilot.hal import BatterySample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.sim_params import sim_specs
@@ -69,7 +68,7 @@ class SimVehicle(SimVehicleBase):
         self.est_error = EstimationErrorLog()
         self.sched = Scheduler(PHYSICS_HZ)
         s = self.sched
-        self.add_3d_sensor_tasks(self._imu, SENSOR_HZ)
+        self.add_3d_sensor_tasks(SENSOR_HZ)
         s.add("control", CONTROL_HZ, self._control)
         s.add("slow", SLOW_HZ, self._slow)
         s.add("physics", PHYSICS_HZ, self._physics)
@@ -106,12 +105,6 @@ class SimVehicle(SimVehicleBase):
         t.rates_frd_rads = (x[10], x[11], x[12])
         t.specific_force_frd = self.plant.specific_force_frd(x, self.u)
 
-    def _imu(self, now_us: int) -> None:
-        self._refresh_truth()
-        s = self.imu.sample(now_us, self.truth)
-        if s is not None:
-            self.copter.feed_imu(s)
-
     def _control(self, now_us: int) -> None:
         out = self.copter.update(now_us)
         self.u[0:4] = out
@@ -120,9 +113,7 @@ class SimVehicle(SimVehicleBase):
         dt = 1.0 / SLOW_HZ
         w = self.wind.update(dt)
         self.u[4:7] = w
-        cur = self.battery.current_a(self.u[0:4])
-        volts = self.battery.step(cur, dt)
-        self.copter.feed_battery(BatterySample(now_us, volts, cur), dt)
+        self.step_battery(now_us, self.u[0:4], dt)
         self._log_estimation_error(now_us)
 
     def _physics(self, now_us: int) -> None:

@@ -17,7 +17,7 @@ from autopilot.vehicles.dora.design import linear_model
 from autopilot.vehicles.dora.params import DORA_PARAMS
 from autopilot.vehicles.dora.stack import DoraStack
 from autopilot.frames import ned_to_geodetic, wrap_pi
-from autopilot.hal import BatterySample, GpsSample
+from autopilot.hal import GpsSample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.sim_params import sim_specs
@@ -153,9 +153,7 @@ class DoraVehicle(SimVehicleBase):
     def _slow(self, now_us: int) -> None:
         dt = 1.0 / SLOW_HZ
         self.u[3:5] = list(self.wind_ned(now_us * 1e-6))
-        cur = self.battery.current_a([abs(o) for o in self.dora.outputs])
-        volts = self.battery.step(cur, dt)
-        self.dora.feed_battery(BatterySample(now_us, volts, cur), dt)
+        self.step_battery(now_us, [abs(o) for o in self.dora.outputs], dt)
 
     def _physics(self, now_us: int) -> None:
         from plants.common.integrators import rk4_step
