@@ -110,3 +110,9 @@ def validate_item(item: MissionItem) -> None:
                                MISSION_INVALID_PARAM2)
     if item.command == DO_JUMP and not (item.param1 >= 0 and item.param1 == int(item.param1)):
         raise MissionItemError(f"item {item.seq}: jump target {item.param1} is not an index", MISSION_INVALID_PARAM1)
+
+
+def from_wpl(row) -> MissionItem:
+    """The vehicle's item for one row of a QGC WPL file (a ``formats.wpl.MissionItem``)."""
+    return MissionItem(row.seq, row.command, row.frame, row.param1, row.param2, row.param3, row.param4,
+                       row.x, row.y, row.z, row.current, row.autocontinue)

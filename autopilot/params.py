@@ -8,6 +8,8 @@ import tempfile
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
+from formats.paramfile import iter_pairs
+
 MAX_NAME_LEN = 16  # MAVLink param_id
 
 
@@ -141,15 +143,9 @@ class ParamStore:
         """Apply `NAME VALUE` (or `NAME,VALUE`) lines; '#' starts a comment. Returns the count."""
         n = 0
         with open(path, encoding="utf-8") as fh:
-            for lineno, raw in enumerate(fh, 1):
-                line = raw.split("#", 1)[0].strip()
-                if not line:
-                    continue
-                parts = line.replace(",", " ").split()
-                if len(parts) != 2:
-                    raise ParamError(f"{path}:{lineno}: expected 'NAME VALUE', got {raw.strip()!r}")
+            for lineno, name, value in iter_pairs(fh, path=path, error=ParamError):
                 try:
-                    self.set(parts[0], float(parts[1]), save=False)
+                    self.set(name, float(value), save=False)
                 except (ParamError, ValueError) as exc:
                     raise ParamError(f"{path}:{lineno}: {exc}") from None
                 n += 1

@@ -25,15 +25,14 @@ from autopilot.mavlink.transport import open_transport  # noqa: E402
 from autopilot.sitl.pacer import Pacer                 # noqa: E402
 from autopilot.sitl.runner import attach_mavlink       # noqa: E402
 from autopilot.sitl.vehicle import SimVehicle          # noqa: E402
-from gcs_tools.waypoints import load_wpl             # noqa: E402
+from formats.wpl import load_wpl                      # noqa: E402
 from autopilot import mission as mi                    # noqa: E402
 
 MISSION = os.path.join(os.path.dirname(HERE), "missions", "quad_box_30m.waypoints")
 
 
 def mission_items() -> list[mi.MissionItem]:
-    return [mi.MissionItem(w.seq, w.command, w.frame, w.param1, w.param2, w.param3, w.param4,
-                           w.lat, w.lon, w.alt) for w in load_wpl(MISSION)]
+    return [mi.from_wpl(w) for w in load_wpl(MISSION)]
 
 
 def one_run(seconds: float, can_mirror: bool = False) -> tuple[float, int]:

@@ -27,10 +27,11 @@ from gcs_tools.errors import (
     EXIT_INTERRUPTED,
     EXIT_OK,
     EXIT_USAGE,
+    FormatError,
     GcsError,
     ParamRefusedError,
 )
-from gcs_tools.fmt import format_param_value
+from formats.numbers import format_param_value
 
 PROG = "python -m gcs_tools"
 
@@ -375,7 +376,7 @@ def connect(args: argparse.Namespace) -> VehicleLink:
 
 def cmd_mission_upload(args: argparse.Namespace) -> int:
     from gcs_tools.mission import upload_mission
-    from gcs_tools.waypoints import load_wpl
+    from formats.wpl import load_wpl
 
     items = load_wpl(args.file)
     with connect(args) as link:
@@ -386,7 +387,7 @@ def cmd_mission_upload(args: argparse.Namespace) -> int:
 
 def cmd_mission_download(args: argparse.Namespace) -> int:
     from gcs_tools.mission import download_mission
-    from gcs_tools.waypoints import save_wpl
+    from formats.wpl import save_wpl
 
     with connect(args) as link:
         items = download_mission(link, timeout=link.remaining() or 30.0)
@@ -406,7 +407,7 @@ def cmd_mission_clear(args: argparse.Namespace) -> int:
 
 def cmd_fly_mission(args: argparse.Namespace) -> int:
     from gcs_tools.fly import fly_mission
-    from gcs_tools.waypoints import load_wpl
+    from formats.wpl import load_wpl
 
     items = load_wpl(args.file)
     with connect(args) as link:
@@ -626,6 +627,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except GcsError as exc:
         err(str(exc))
         return exc.exit_code
+    except FormatError as exc:  # a malformed tlog, mission or parameter file
+        err(str(exc))
+        return EXIT_FAILURE
     except ValueError as exc:
         err(str(exc))
         return EXIT_USAGE

@@ -1,4 +1,8 @@
-"""Exceptions raised by gcs_tools; each carries the CLI exit code it maps to."""
+"""Exceptions raised by gcs_tools; each carries the CLI exit code it maps to. The file-format
+errors (WaypointFileError, ParamFileError, the tlog errors) are formats.errors' and map to
+EXIT_FAILURE (see cli.main)."""
+
+from formats.errors import FormatError, ParamFileError, WaypointFileError  # noqa: F401 (re-exported)
 
 EXIT_OK = 0
 EXIT_FAILURE = 1
@@ -13,21 +17,6 @@ class GcsError(Exception):
     """Base class for every gcs_tools failure."""
 
     exit_code = EXIT_FAILURE
-
-
-class WaypointFileError(GcsError, ValueError):
-    """A QGC WPL file is malformed; ``lineno`` is 1-based (0 if not line specific)."""
-
-    def __init__(self, message: str, *, path: str = "<string>", lineno: int = 0):
-        self.path = path
-        self.lineno = lineno
-        self.reason = message
-        where = f"{path}:{lineno}" if lineno else path
-        super().__init__(f"{where}: {message}")
-
-
-class ParamFileError(GcsError, ValueError):
-    """A NAME VALUE parameter file is malformed."""
 
 
 class NoVehicleError(GcsError):

@@ -21,7 +21,7 @@ from gcs_tools.errors import FlightError
 from gcs_tools.guided import arm_when_ready, on_ground, set_mode, takeoff, wait_altitude
 from gcs_tools.mission import upload_mission
 from gcs_tools.track import TRACK_CSV_COLUMNS, TrackRecorder, load_track_csv, recording_track
-from gcs_tools.waypoints import MissionItem, takeoff_altitude
+from formats.wpl import MissionItem, takeoff_altitude
 
 Output = Optional[Callable[[str], None]]
 

@@ -7,8 +7,8 @@ from typing import Callable, Optional, Sequence
 
 from gcs_tools.connect import Message, VehicleLink, enum_name, mavlink
 from gcs_tools.errors import MissionError, MissionRejectedError
-from gcs_tools.fmt import shortest_float32
-from gcs_tools.waypoints import MissionItem, check_sequence
+from formats.numbers import shortest_float32
+from formats.wpl import MissionItem, check_sequence
 
 MISSION_TYPE = mavlink.MAV_MISSION_TYPE_MISSION
 

@@ -9,7 +9,8 @@ from typing import Callable, Iterable, Mapping, Optional
 
 from gcs_tools.connect import Message, VehicleLink, mavlink
 from gcs_tools.errors import ParamError, ParamFileError, ParamNotFoundError, ParamRefusedError
-from gcs_tools.fmt import format_param_value, to_float32
+from formats.numbers import to_float32
+from formats.paramfile import format_params, iter_pairs
 
 PARAM_ID_LEN = 16
 NO_INDEX = 65535  # param_index of a PARAM_VALUE sent in answer to a by-name read
@@ -186,32 +187,26 @@ def fetch_all_params(
 
 def format_param_file(params: Mapping[str, float]) -> str:
     """``NAME VALUE`` lines sorted by name."""
-    return "".join(f"{name} {format_param_value(params[name])}\n" for name in sorted(params))
+    return format_params(params)
 
 
 def save_param_file(path: str | Path, params: Mapping[str, float]) -> None:
+    """Write ``params`` as a ``NAME VALUE`` file sorted by name."""
     Path(path).write_text(format_param_file(params), encoding="utf-8")
 
 
 def parse_param_file(text: str, *, path: str = "<string>") -> dict[str, float]:
     """Parse ``NAME VALUE`` (or ``NAME,VALUE``) lines; ``#`` starts a comment."""
     params: dict[str, float] = {}
-    for lineno, raw in enumerate(text.splitlines(), start=1):
-        line = raw.split("#", 1)[0].strip()
-        if not line:
-            continue
-        fields = line.replace(",", " ").split()
-        if len(fields) != 2:
-            raise ParamFileError(f"{path}:{lineno}: expected 'NAME VALUE', got {raw.strip()!r}")
+    for lineno, name, value in iter_pairs(text.splitlines(), path=path):
         try:
-            name = normalize_name(fields[0])
-            value = float(fields[1])
+            params[normalize_name(name)] = float(value)
         except ValueError as exc:
             raise ParamFileError(f"{path}:{lineno}: {exc}") from None
-        params[name] = value
     return params
 
 
 def load_param_file(path: str | Path) -> dict[str, float]:
+    """Read a ``NAME VALUE`` parameter file into ``{NAME: value}``."""
     path = Path(path)
     return parse_param_file(path.read_text(encoding="utf-8"), path=str(path))

@@ -14,6 +14,8 @@ from collections import Counter
 from dataclasses import dataclass, field
 from typing import Optional
 
+from pymavlink import mavextra
+
 from gcs_tools.tlog import (
     MAV_MODE_FLAG_SAFETY_ARMED,
     PathLike,
@@ -23,17 +25,13 @@ from gcs_tools.tlog import (
     load_tlog,
 )
 
-EARTH_RADIUS_M = 6371008.8
 TOP_TYPES = 15
 
 
 def haversine_m(lat1: float, lon1: float, lat2: float, lon2: float) -> float:
-    """Great-circle distance in metres between two points given in degrees."""
-    p1, p2 = math.radians(lat1), math.radians(lat2)
-    dp = p2 - p1
-    dl = math.radians(lon2 - lon1)
-    a = math.sin(dp / 2) ** 2 + math.cos(p1) * math.cos(p2) * math.sin(dl / 2) ** 2
-    return 2 * EARTH_RADIUS_M * math.asin(min(1.0, math.sqrt(a)))
+    """Great-circle distance in metres between two points given in degrees (pymavlink's
+    mavextra.distance_lat_lon: haversine on the mean Earth radius, 6371 km)."""
+    return mavextra.distance_lat_lon(lat1, lon1, lat2, lon2)
 
 
 @dataclass

@@ -21,6 +21,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Mapping, Optional, Sequence
 
+from formats.paramfile import iter_pairs
 from gcs_tools.errors import GcsError
 from gcs_tools.tlog import (
     MAV_MODE_FLAG_SAFETY_ARMED,
@@ -35,7 +36,7 @@ from gcs_tools.tlog import (
 
 MISSION_EVENTS = "mission_events"
 ALIGNMENTS = ("time", "arm", "first-reached")
-EARTH_RADIUS_M = 6371008.8
+EARTH_RADIUS_M = 6371000.0  # pymavlink's mean radius (mavextra.distance_lat_lon), as summary uses
 # Note in the report when the run covers less of the reference than this at either end.
 COVERAGE_NOTE_S = 0.5
 
@@ -166,16 +167,9 @@ def load_tolerance_file(path: PathLike) -> dict[str, float]:
     accepted); blank lines and text after ``#`` are ignored."""
     tolerances: dict[str, float] = {}
     with open(path, encoding="utf-8") as fh:
-        for lineno, line in enumerate(fh, 1):
-            text = line.split("#", 1)[0].strip()
-            if not text:
-                continue
-            parts = text.replace("=", " ").split()
-            if len(parts) != 2:
-                raise ToleranceError(
-                    f"{path}:{lineno}: expected 'FIELD TOLERANCE', got {line.strip()!r}"
-                )
-            name, value = parts
+        pairs = iter_pairs(fh, path=path, separators="=", expected="FIELD TOLERANCE",
+                           error=ToleranceError)
+        for lineno, name, value in pairs:
             try:
                 field_spec(name)
                 tolerances[name] = _check_tolerance(name, value)

@@ -345,10 +345,9 @@ def _run_mission(png_prefix: str, seed: int) -> None:
 
     from autopilot import mission as mi
     from autopilot.frames import geodetic_to_ne
+    from formats.wpl import load_wpl
     path_wpl = os.path.join(os.path.dirname(__file__), "..", "..", "missions", "b747_cruise_circuit.waypoints")
-    rows = [ln.split("\t") for ln in open(path_wpl, encoding="utf-8").read().splitlines()[1:]]
-    items = [mi.MissionItem(int(r[0]), int(r[3]), int(r[2]), *(float(x) for x in r[4:8]), float(r[8]), float(r[9]),
-                            float(r[10])) for r in rows]
+    items = [mi.from_wpl(row) for row in load_wpl(path_wpl)]
     print("Whole vehicle, AUTO, missions/b747_cruise_circuit.waypoints (4 legs, 38.7 km):")
     print(f"{'law':16} {'time s':>7} {'closest approach per waypoint m':>34} {'bank max':>9} {'|dr| max deg':>13}")
     runs = {}

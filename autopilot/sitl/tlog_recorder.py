@@ -9,7 +9,7 @@ TLOG_EPOCH_US = 1_767_225_600_000_000
 
 class TlogRecorder:
     def __init__(self, server, path: str) -> None:
-        from gcs_tools.tlog import TlogWriter
+        from formats.tlog import TlogWriter
         self.server = server
         self.writer = TlogWriter(path)
         server.taps.append(self)

@@ -1,4 +1,4 @@
-"""gcs_tools.tlog: TlogWriter / TlogReader round trips, flushing, bad data, the real
+"""formats.tlog: TlogWriter / TlogReader round trips, flushing, bad data, the real
 ArduPilot MAVLink 1 tlog in ../shared/data."""
 
 from __future__ import annotations
@@ -15,13 +15,8 @@ os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2  # noqa: E402
 
-from gcs_tools.tlog import (  # noqa: E402
-    TlogFormatError,
-    TlogReader,
-    TlogWriter,
-    iter_tlog,
-    load_tlog,
-)
+from formats.tlog import TlogFormatError, TlogReader, TlogWriter, iter_tlog  # noqa: E402
+from gcs_tools.tlog import load_tlog  # noqa: E402
 
 M = mavlink2
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -230,7 +225,7 @@ def test_writer_is_thread_safe(tmp_path):
 
 
 def test_writer_import_does_not_need_pymavlink():
-    code = ("import sys, gcs_tools.tlog as t; "
+    code = ("import sys, formats.tlog as t; "
             "assert 'pymavlink' not in sys.modules, 'pymavlink imported'; "
             "assert 'numpy' not in sys.modules, 'numpy imported'; print(t.TlogWriter.__name__)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60,
