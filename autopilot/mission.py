@@ -4,7 +4,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-# MAV_CMD numbers used here (common.xml)
+# MAV_CMD numbers used here (common.xml); written out because the core may not import pymavlink
+# (tests/unit/test_formats.py pins them, the frames and the results to its dialect)
 NAV_WAYPOINT = 16
 NAV_LOITER_UNLIM = 17
 NAV_LOITER_TIME = 19

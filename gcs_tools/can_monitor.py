@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Optional, TextIO
 
 import can
+from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
 from autopilot.can_mirror import encoding as enc
 from autopilot.can_mirror.buses import BusUnavailableError, UnknownBusSpecError, open_bus
@@ -33,8 +34,8 @@ Output = Callable[[str], None]
 
 MONITOR_SPECS = "virtual:NAME, slcan:DEVICE, socketcan:IFACE or mavcan:URL"
 CSV_COLUMNS = ("time_s", "type", "node", "transfer_id", "channel", "raw", "value")
-MAV_CMD_CAN_FORWARD = 32000
-MAV_COMP_ID_MAVCAN = 189
+MAV_CMD_CAN_FORWARD = mavlink.MAV_CMD_CAN_FORWARD
+MAV_COMP_ID_MAVCAN = mavlink.MAV_COMP_ID_MAVCAN
 CAN_FRAME_EXTENDED_FLAG = 1 << 31
 
 

@@ -29,8 +29,8 @@ import math
 import sys
 from dataclasses import dataclass
 
+import control as ct
 import numpy as np
-import scipy.linalg as la
 
 from autopilot.b747 import design
 from plants.b747 import B747Lateral
@@ -85,14 +85,17 @@ def gains(A: np.ndarray, B: np.ndarray) -> dict[str, np.ndarray]:
 
 def linear_free_response(A, B, K, x0=seed.SEED_TABLE2_X0, horizon_s=HORIZON_S, dt=DT_S, label="") -> Response:
     """x' = (A - B K) x from x0, sampled exactly every dt; u = -K x."""
-    n = int(round(horizon_s / dt)) + 1
-    Phi = la.expm((np.asarray(A) - np.asarray(B) @ K) * dt)
-    X = np.empty((n, 4))
-    x = np.asarray(x0, float)
-    for k in range(n):
-        X[k] = x
-        x = Phi @ x
-    return Response(label, np.arange(n) * dt, X, -(X @ np.asarray(K).T))
+    t = np.arange(int(round(horizon_s / dt)) + 1) * dt
+    X = free_response(np.asarray(A) - np.asarray(B) @ K, x0, t)
+    return Response(label, t, X, -(X @ np.asarray(K).T))
+
+
+def free_response(F: np.ndarray, x0, t: np.ndarray) -> np.ndarray:
+    """x(t) of x' = F x from x0 at the uniform times t, as rows (python-control's
+    initial_response: the exact matrix exponential per step)."""
+    n = F.shape[0]
+    sys = ct.ss(F, np.zeros((n, 1)), np.eye(n), np.zeros((n, 1)))
+    return ct.initial_response(sys, t, X0=np.asarray(x0, float)).outputs.T
 
 
 def limited_free_response(K, x0=seed.SEED_TABLE2_X0, horizon_s=HORIZON_S, dt=DT_S, label="",
@@ -235,16 +238,10 @@ def _run_observers(png_prefix: str) -> None:
         K = Ks[klab]
         for olab, L in (("PP obs", Lpp), ("LQR obs", Llqr)):
             Lam = np.block([[A - B @ K, B @ K], [np.zeros((4, 4)), A - L @ C]])
-            n = int(round(HORIZON_S / DT_S)) + 1
-            Phi = la.expm(Lam * DT_S)
-            z = np.concatenate([x0, x0])
-            X = np.empty((n, 8))
-            for k in range(n):
-                X[k] = z
-                z = Phi @ z
+            t = np.arange(int(round(HORIZON_S / DT_S)) + 1) * DT_S
+            X = free_response(Lam, np.concatenate([x0, x0]), t)
             xhat = X[:, :4] - X[:, 4:]
-            sep[f"{klab} + {olab}"] = Response(f"{klab} + {olab}", np.arange(n) * DT_S, X[:, :4],
-                                               -(xhat @ K.T))
+            sep[f"{klab} + {olab}"] = Response(f"{klab} + {olab}", t, X[:, :4], -(xhat @ K.T))
     print(_fmt_all(table2(sep), sep))
     path = f"{png_prefix}-observers.png"
     _plot({**resp, **sep}, path, "Observer errors (e(0) = x0) and separation loops (xhat(0) = 0)")

@@ -1,4 +1,8 @@
-"""Step-response metrics on uniformly or non-uniformly sampled signals."""
+"""Step-response metrics on uniformly or non-uniformly sampled signals.
+
+Ours beside python-control's step_info, which assumes a step from 0 and raises IndexError on
+a response that never reaches 90 % (ours takes y0 and reports nan); on the same step the two
+agree (tests/unit/test_formats.py)."""
 from __future__ import annotations
 
 import math

@@ -12,7 +12,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 from autopilot.mavlink.services import Service
 
 m = mavlink2
-MAV_CMD_CAN_FORWARD = 32000
+MAV_CMD_CAN_FORWARD = mavlink2.MAV_CMD_CAN_FORWARD
 FORWARD_TIMEOUT_S = 5.0
 EXTENDED_ID_FLAG = 0x80000000
 

@@ -3,6 +3,7 @@ tracking (wall seconds, so a healthy GCS is not declared lost at high speedups) 
 vehicle's STATUSTEXT events."""
 from __future__ import annotations
 
+from pymavlink import mavftp_op as ftp
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from autopilot.mavlink.services import Service
@@ -66,10 +67,12 @@ class HeartbeatService(Service):
 
 class FtpRefusalService(Service):
     """MAVFTP is not offered: every request gets a well-formed NAK at once, so MAVProxy and
-    QGroundControl fall back to PARAM_REQUEST_LIST without retrying."""
+    QGroundControl fall back to PARAM_REQUEST_LIST without retrying. The reply is packed by
+    pymavlink's FTP_OP; the two error codes are ours because pymavlink keeps them in mavftp
+    (which imports mavutil); tests/unit/test_formats.py pins them to mavftp.FtpError."""
 
-    OPENS = {3, 4, 6, 11}           # ListDirectory, OpenFileRO, CreateFile, OpenFileWO
-    NAK = 129
+    OPENS = {ftp.OP_ListDirectory, ftp.OP_OpenFileRO, ftp.OP_CreateFile, ftp.OP_OpenFileWO}
+    NAK = ftp.OP_Nack
     FILE_NOT_FOUND, FAIL = 10, 1
 
     def handlers(self) -> dict:
@@ -82,8 +85,7 @@ class FtpRefusalService(Service):
         seq = p[0] | (p[1] << 8)
         session, opcode = p[2], p[3]
         code = self.FILE_NOT_FOUND if opcode in self.OPENS else self.FAIL
-        nseq = (seq + 1) & 0xFFFF
-        hdr = bytes([nseq & 0xFF, nseq >> 8, session, self.NAK, 1, opcode, 0, 0, 0, 0, 0, 0, code])
-        payload = list(hdr + bytes(251 - len(hdr)))
+        nak = ftp.FTP_OP((seq + 1) & 0xFFFF, session, self.NAK, 1, opcode, 0, 0, bytearray([code])).pack()
+        payload = list(nak + bytes(251 - len(nak)))
         link.send(m.MAVLink_file_transfer_protocol_message(0, msg.get_srcSystem(), msg.get_srcComponent(),
                                                             payload))
