@@ -19,8 +19,8 @@ import math
 import os
 import struct
 import threading
-from dataclasses import dataclass
-from typing import Any, Iterator, NamedTuple, Optional, Union
+from collections.abc import Iterator
+from typing import Any, NamedTuple, Union
 
 from formats.errors import FormatError
 
@@ -47,7 +47,7 @@ class TlogFormatError(TlogError, ValueError):
     """A file holds no readable tlog records, or data is not one MAVLink packet."""
 
 
-def packet_length(data: Any, start: int = 0) -> Optional[int]:
+def packet_length(data: Any, start: int = 0) -> int | None:
     """Length in bytes of the MAVLink packet starting at ``data[start]`` from its header.
 
     Returns None if ``data[start]`` is not a MAVLink 1/2 start byte, or -1 if the
@@ -89,15 +89,15 @@ class TlogWriter:
         self._flush_every_us = int(round(flush_every_s * 1e6))
         self._file = open(self.path, "ab" if append else "wb")
         self._lock = threading.Lock()
-        self._last_flush_us: Optional[int] = None
+        self._last_flush_us: int | None = None
         self.records = 0
-        self.last_timestamp_us: Optional[int] = None
+        self.last_timestamp_us: int | None = None
 
     @property
     def closed(self) -> bool:
         return self._file.closed
 
-    def write(self, timestamp_us: int, raw_bytes: Union[bytes, bytearray, memoryview]) -> None:
+    def write(self, timestamp_us: int, raw_bytes: bytes | bytearray | memoryview) -> None:
         """Append one record: ``raw_bytes`` must be exactly one MAVLink 1 or 2 packet."""
         if isinstance(timestamp_us, bool) or not isinstance(timestamp_us, int):
             raise TypeError(f"timestamp_us must be an int (microseconds), got {timestamp_us!r}")
@@ -149,7 +149,7 @@ class TlogWriter:
             finally:
                 self._file.close()
 
-    def __enter__(self) -> "TlogWriter":
+    def __enter__(self) -> TlogWriter:
         return self
 
     def __exit__(self, *exc_info) -> None:

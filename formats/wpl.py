@@ -12,9 +12,9 @@ vehicle turns rows into its own validated ``autopilot.mission.MissionItem``
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Sequence
 
 from formats.errors import WaypointFileError
 from formats.numbers import format_fixed

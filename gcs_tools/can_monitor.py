@@ -19,8 +19,9 @@ import math
 import os
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable, Optional, TextIO
+from typing import TextIO
 
 import can
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
@@ -85,7 +86,7 @@ class MavCanBus(can.BusABC):
         self._conn.mav.command_long_send(self.target_system, self.target_component, MAV_CMD_CAN_FORWARD, 0,
                                          self.bus_number, 0, 0, 0, 0, 0, 0)
 
-    def _recv_internal(self, timeout: Optional[float]):
+    def _recv_internal(self, timeout: float | None):
         deadline = None if timeout is None else time.monotonic() + timeout
         while True:
             now = time.monotonic()
@@ -105,7 +106,7 @@ class MavCanBus(can.BusABC):
             elif deadline is not None and time.monotonic() >= deadline:
                 return None, False
 
-    def _message(self, m) -> Optional[can.Message]:
+    def _message(self, m) -> can.Message | None:
         if (m.get_srcSystem() != self.target_system or m.bus != self.bus_number - 1
                 or m.target_system not in (0, self.source_system)
                 or m.target_component not in (0, self.source_component)):
@@ -116,7 +117,7 @@ class MavCanBus(can.BusABC):
                            is_extended_id=bool(m.id & CAN_FRAME_EXTENDED_FLAG),
                            data=bytes(m.data[:length]), timestamp=getattr(m, "_timestamp", time.time()))
 
-    def send(self, msg: can.Message, timeout: Optional[float] = None) -> None:
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
         """Transmit ``msg`` on the vehicle's bus with CAN_FRAME."""
         can_id = msg.arbitration_id | (CAN_FRAME_EXTENDED_FLAG if msg.is_extended_id else 0)
         data = bytes(msg.data).ljust(8, b"\0")
@@ -153,7 +154,7 @@ def open_monitor_bus(spec: str, *, mavcan_bus: int = 1, target_system: int = 1, 
 class _Stream:
     """The transfers of one (data type, node) in the current window."""
     count: int = 0
-    last: Optional[enc.DecodedTransfer] = None
+    last: enc.DecodedTransfer | None = None
     actuators: dict = field(default_factory=dict)   # ArrayCommand: id -> latest value
 
 
@@ -216,7 +217,7 @@ class _Report:
         self.decoder = decoder
         self.quiet = quiet
         self.streams: dict[tuple[int, int, str, int], _Stream] = {}
-        self.window_start: Optional[float] = None
+        self.window_start: float | None = None
         self.lines = 0
         self._problems = 0
 
@@ -228,7 +229,7 @@ class _Report:
         for aid, _kind, value in t.actuators:
             s.actuators[aid] = value
 
-    def line(self, span: Optional[float] = None) -> None:
+    def line(self, span: float | None = None) -> None:
         """Report the window [window_start, +1 s) (or a partial one of ``span`` seconds)."""
         parts = []
         for key in sorted(self.streams):
@@ -252,8 +253,8 @@ class _Report:
             self.out(text)
 
 
-def run_can_monitor(bus: can.BusABC, out: Output, *, csv_file: Optional[TextIO] = None,
-                    count: Optional[int] = None, duration: Optional[float] = None,
+def run_can_monitor(bus: can.BusABC, out: Output, *, csv_file: TextIO | None = None,
+                    count: int | None = None, duration: float | None = None,
                     quiet: bool = False, idle_s: float = 1.0) -> CanMonitorResult:
     """Decode the DroneCAN transfers on ``bus`` and report them with ``out``, one line per
     second of bus time, until ``count`` lines or ``duration`` wall seconds (both None:
@@ -269,7 +270,7 @@ def run_can_monitor(bus: can.BusABC, out: Output, *, csv_file: Optional[TextIO] 
     start = time.monotonic()
     end = None if duration is None else start + duration
     last_frame = start
-    last_ts: Optional[float] = None
+    last_ts: float | None = None
 
     def done() -> bool:
         return count is not None and report.lines >= count
@@ -318,8 +319,8 @@ def run_can_monitor(bus: can.BusABC, out: Output, *, csv_file: Optional[TextIO] 
     return result
 
 
-def monitor_spec(spec: str, out: Output, *, csv_path: Optional[str] = None, count: Optional[int] = None,
-                 duration: Optional[float] = None, **bus_options) -> CanMonitorResult:
+def monitor_spec(spec: str, out: Output, *, csv_path: str | None = None, count: int | None = None,
+                 duration: float | None = None, **bus_options) -> CanMonitorResult:
     """Open ``spec`` (see :func:`open_monitor_bus`), run :func:`run_can_monitor`, close the bus."""
     bus = open_monitor_bus(spec, **bus_options)
     try:

@@ -10,8 +10,9 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from typing import Callable, Optional, Sequence
+from collections.abc import Callable, Sequence
 
+from formats.numbers import format_param_value
 from gcs_tools import __version__
 from gcs_tools.connect import (
     DEFAULT_LINK_TIMEOUT_S,
@@ -31,7 +32,6 @@ from gcs_tools.errors import (
     GcsError,
     ParamRefusedError,
 )
-from formats.numbers import format_param_value
 
 PROG = "python -m gcs_tools"
 
@@ -332,7 +332,7 @@ def _tlog_commands(commands) -> None:
     p.set_defaults(func=cmd_replay)
 
 
-def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
+def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     """Parse ``argv`` and fill common defaults, including the per-command timeout."""
     args = build_parser().parse_args(argv)
     for name, value in COMMON_DEFAULTS.items():
@@ -343,7 +343,7 @@ def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
     return args
 
 
-def default_timeout(args: argparse.Namespace) -> Optional[float]:
+def default_timeout(args: argparse.Namespace) -> float | None:
     key = args.key
     if key == "altitude-ramp":
         return 60.0 + 3.0 * (abs(args.to) / args.rate + args.hold)
@@ -375,8 +375,8 @@ def connect(args: argparse.Namespace) -> VehicleLink:
 
 
 def cmd_mission_upload(args: argparse.Namespace) -> int:
-    from gcs_tools.mission import upload_mission
     from formats.wpl import load_wpl
+    from gcs_tools.mission import upload_mission
 
     items = load_wpl(args.file)
     with connect(args) as link:
@@ -386,8 +386,8 @@ def cmd_mission_upload(args: argparse.Namespace) -> int:
 
 
 def cmd_mission_download(args: argparse.Namespace) -> int:
-    from gcs_tools.mission import download_mission
     from formats.wpl import save_wpl
+    from gcs_tools.mission import download_mission
 
     with connect(args) as link:
         items = download_mission(link, timeout=link.remaining() or 30.0)
@@ -406,8 +406,8 @@ def cmd_mission_clear(args: argparse.Namespace) -> int:
 
 
 def cmd_fly_mission(args: argparse.Namespace) -> int:
-    from gcs_tools.fly import fly_mission
     from formats.wpl import load_wpl
+    from gcs_tools.fly import fly_mission
 
     items = load_wpl(args.file)
     with connect(args) as link:
@@ -616,7 +616,7 @@ def cmd_can_monitor(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     """Run one subcommand; returns the process exit code."""
     try:
         args = parse_args(argv)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 import time
-from typing import Callable, Iterable, Optional
+from collections.abc import Callable, Iterable
 
 os.environ["MAVLINK20"] = "1"
 
@@ -41,7 +41,7 @@ COPTER_TYPES = frozenset(t for t, table in mavutil.AP_MAV_TYPE_MODE_MAP_DEFAULT.
                          if table is mavutil.mode_mapping_acm)
 
 
-def mode_numbers(mav_type: Optional[int]) -> dict[str, int]:
+def mode_numbers(mav_type: int | None) -> dict[str, int]:
     """ArduPilot mode name -> number for a HEARTBEAT type (copter names if unknown)."""
     table = mavutil.AP_MAV_TYPE_MODE_MAP_DEFAULT.get(mav_type, mavutil.mode_mapping_acm)
     return {name: number for number, name in table.items()}
@@ -93,10 +93,10 @@ class VehicleClock:
         return bool(self._samples)
 
     @property
-    def last_sample_s(self) -> Optional[float]:
+    def last_sample_s(self) -> float | None:
         return self._samples[-1][1] if self._samples else None
 
-    def update(self, time_boot_ms: int, wall: Optional[float] = None) -> None:
+    def update(self, time_boot_ms: int, wall: float | None = None) -> None:
         wall = time.monotonic() if wall is None else wall
         vehicle = time_boot_ms / 1000.0
         if self._samples and vehicle < self._samples[-1][1]:
@@ -117,7 +117,7 @@ class VehicleClock:
             return 1.0
         return (v1 - v0) / (w1 - w0)
 
-    def now(self, wall: Optional[float] = None) -> Optional[float]:
+    def now(self, wall: float | None = None) -> float | None:
         """Estimated current vehicle time in seconds, or None before any sample."""
         if not self._samples:
             return None
@@ -171,20 +171,20 @@ class VehicleLink:
             raise ValueError(f"cannot open connection {url!r}: {exc}") from exc
         self.hooks: list[Hook] = []
         self.last: dict[str, Message] = {}
-        self.heartbeat: Optional[Message] = None
+        self.heartbeat: Message | None = None
         self.clock = VehicleClock()
-        self.deadline: Optional[float] = None
+        self.deadline: float | None = None
         self.deadline_what = "command"
         self._deadline_seconds = 0.0
-        self._last_gcs_heartbeat: Optional[float] = None
-        self._last_vehicle_heartbeat: Optional[float] = None
+        self._last_gcs_heartbeat: float | None = None
+        self._last_vehicle_heartbeat: float | None = None
 
     # -- lifecycle -----------------------------------------------------------------
 
     def close(self) -> None:
         self.master.close()
 
-    def __enter__(self) -> "VehicleLink":
+    def __enter__(self) -> VehicleLink:
         return self
 
     def __exit__(self, *exc_info) -> None:
@@ -195,7 +195,7 @@ class VehicleLink:
         """The encoder; its ``*_send`` methods transmit to the vehicle."""
         return self.master.mav
 
-    def set_deadline(self, seconds: Optional[float], what: str = "command") -> None:
+    def set_deadline(self, seconds: float | None, what: str = "command") -> None:
         """Make every later wait raise OverallTimeoutError after ``seconds`` wall s."""
         if seconds is None:
             self.deadline = None
@@ -206,7 +206,7 @@ class VehicleLink:
         self.deadline = time.monotonic() + seconds
         self.deadline_what = what
 
-    def remaining(self) -> Optional[float]:
+    def remaining(self) -> float | None:
         """Wall seconds left before the deadline, or None without one."""
         if self.deadline is None:
             return None
@@ -224,7 +224,7 @@ class VehicleLink:
         return bool(hb and hb.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
 
     @property
-    def custom_mode(self) -> Optional[int]:
+    def custom_mode(self) -> int | None:
         return self.heartbeat.custom_mode if self.heartbeat else None
 
     @property
@@ -254,16 +254,16 @@ class VehicleLink:
         return "GUIDED" if "GUIDED" in table else "LOITER"
 
     @property
-    def landed_state(self) -> Optional[int]:
+    def landed_state(self) -> int | None:
         ess = self.last.get("EXTENDED_SYS_STATE")
         return ess.landed_state if ess else None
 
     @property
-    def relative_alt_m(self) -> Optional[float]:
+    def relative_alt_m(self) -> float | None:
         gpi = self.last.get("GLOBAL_POSITION_INT")
         return gpi.relative_alt / 1000.0 if gpi else None
 
-    def vehicle_time_s(self) -> Optional[float]:
+    def vehicle_time_s(self) -> float | None:
         """Estimated vehicle time since boot in seconds (see VehicleClock)."""
         return self.clock.now()
 
@@ -324,7 +324,7 @@ class VehicleLink:
 
     # -- receiving ---------------------------------------------------------------
 
-    def _read_one(self) -> tuple[bool, Optional[Message]]:
+    def _read_one(self) -> tuple[bool, Message | None]:
         """(bytes were consumed, vehicle message or None)."""
         msg = self.master.recv_msg()
         if msg is None:
@@ -360,10 +360,10 @@ class VehicleLink:
 
     def recv(
         self,
-        types: Optional[Iterable[str] | str] = None,
+        types: Iterable[str] | str | None = None,
         timeout: float = 0.0,
-        condition: Optional[Callable[[Message], bool]] = None,
-    ) -> Optional[Message]:
+        condition: Callable[[Message], bool] | None = None,
+    ) -> Message | None:
         """Next vehicle message of ``types`` satisfying ``condition``, or None.
 
         Waits at most ``timeout`` wall seconds; other messages are consumed
@@ -417,7 +417,7 @@ class VehicleLink:
         *,
         ack_timeout: float = 1.0,
         attempts: int = 3,
-    ) -> Optional[int]:
+    ) -> int | None:
         """Send COMMAND_LONG and return the final MAV_RESULT, or None if never acked.
 
         Resends (confirmation incremented) when no COMMAND_ACK arrives within
@@ -457,7 +457,7 @@ class VehicleLink:
                 command, result, f"{label} refused: {enum_name('MAV_RESULT', result)}"
             )
 
-    def set_mode_command(self, custom_mode: int, **kw) -> Optional[int]:
+    def set_mode_command(self, custom_mode: int, **kw) -> int | None:
         """MAV_CMD_DO_SET_MODE with a copter custom mode; returns the MAV_RESULT."""
         return self.command_long(
             mavlink.MAV_CMD_DO_SET_MODE,
@@ -477,7 +477,7 @@ class VehicleLink:
         return result == mavlink.MAV_RESULT_ACCEPTED
 
     def request_streams(
-        self, all_rate_hz: int = 4, intervals: Optional[dict[int, float]] = None
+        self, all_rate_hz: int = 4, intervals: dict[int, float] | None = None
     ) -> dict[int, bool]:
         """REQUEST_DATA_STREAM(ALL) plus per-message intervals {msgid: Hz}.
 

@@ -5,10 +5,11 @@ takeoff, until it has landed and disarmed or reports the mission complete."""
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Optional, Sequence
 
+from formats.wpl import MissionItem, takeoff_altitude
 from gcs_tools.connect import (
     Message,
     VehicleLink,
@@ -21,9 +22,8 @@ from gcs_tools.errors import FlightError
 from gcs_tools.guided import arm_when_ready, on_ground, set_mode, takeoff, wait_altitude
 from gcs_tools.mission import upload_mission
 from gcs_tools.track import TRACK_CSV_COLUMNS, TrackRecorder, load_track_csv, recording_track
-from formats.wpl import MissionItem, takeoff_altitude
 
-Output = Optional[Callable[[str], None]]
+Output = Callable[[str], None] | None
 
 DEFAULT_TAKEOFF_ALT_M = 10.0
 TAKEOFF_FRACTION = 0.9
@@ -57,8 +57,8 @@ class _Progress:
         self.link = link
         self.items = items
         self.out = out
-        self.mode: Optional[str] = mode_name(link.heartbeat) if link.heartbeat else None
-        self.current: Optional[int] = None
+        self.mode: str | None = mode_name(link.heartbeat) if link.heartbeat else None
+        self.current: int | None = None
         self.reached: list[int] = []
         self.report_mission = False
         self.max_alt = 0.0
@@ -95,7 +95,7 @@ class _Progress:
                 self.say(f"mission: reached item {msg.seq} ({self.describe(msg.seq)})")
 
 
-def resolve_takeoff_alt(items: Sequence[MissionItem], takeoff_alt: Optional[float]) -> float:
+def resolve_takeoff_alt(items: Sequence[MissionItem], takeoff_alt: float | None) -> float:
     """--takeoff-alt, else the file's first NAV_TAKEOFF altitude, else 10 m."""
     if takeoff_alt is not None:
         alt = takeoff_alt
@@ -112,8 +112,8 @@ def fly_mission(
     link: VehicleLink,
     items: Sequence[MissionItem],
     *,
-    takeoff_alt: Optional[float] = None,
-    track_csv: Optional[str | Path] = None,
+    takeoff_alt: float | None = None,
+    track_csv: str | Path | None = None,
     out: Output = None,
 ) -> FlightResult:
     """Fly ``items`` on a connected link; returns FlightResult once landed and disarmed.
@@ -139,7 +139,7 @@ def _fly(
     items: Sequence[MissionItem],
     alt: float,
     progress: _Progress,
-    recorder: Optional[TrackRecorder],
+    recorder: TrackRecorder | None,
     started: float,
 ) -> FlightResult:
     """The flight itself, with hooks installed (see fly_mission)."""

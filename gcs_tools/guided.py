@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from typing import Callable, Optional
+from collections.abc import Callable
 
 from gcs_tools.connect import (
     RETRYABLE_RESULTS,
@@ -13,7 +13,7 @@ from gcs_tools.connect import (
 )
 from gcs_tools.errors import CommandRefusedError, FlightError, OverallTimeoutError
 
-Output = Optional[Callable[[str], None]]
+Output = Callable[[str], None] | None
 ARM_RETRY_PERIOD_S = 0.5   # wall seconds; short, since at speedup N every wall second is N sim seconds
 FINAL_REFUSAL = "final refusal"
 
@@ -43,7 +43,7 @@ def wait_armed_state(link: VehicleLink, armed: bool, timeout: float) -> bool:
     return True
 
 
-def _retryable(result: Optional[int], command: int, what: str) -> str:
+def _retryable(result: int | None, command: int, what: str) -> str:
     """Why ``what`` did not succeed, if worth retrying; raises on a final refusal."""
     if result is None:
         return f"no COMMAND_ACK for {what}"
@@ -54,7 +54,7 @@ def _retryable(result: Optional[int], command: int, what: str) -> str:
 
 
 def arm_when_ready(link: VehicleLink, *, out: Output = None, period: float = ARM_RETRY_PERIOD_S,
-                   mode: Optional[str] = None) -> int:
+                   mode: str | None = None) -> int:
     """Set ``mode`` (default: the vehicle's guided mode, GUIDED or a Blimp's LOITER) and arm,
     retrying every ``period`` s until the vehicle accepts.
 

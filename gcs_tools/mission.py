@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import time
-from typing import Callable, Optional, Sequence
+from collections.abc import Callable, Sequence
 
-from gcs_tools.connect import Message, VehicleLink, enum_name, mavlink
-from gcs_tools.errors import MissionError, MissionRejectedError
 from formats.numbers import shortest_float32
 from formats.wpl import MissionItem, check_sequence
+from gcs_tools.connect import Message, VehicleLink, enum_name, mavlink
+from gcs_tools.errors import MissionError, MissionRejectedError
 
 MISSION_TYPE = mavlink.MAV_MISSION_TYPE_MISSION
 
@@ -20,7 +20,7 @@ FILE_TO_INT_FRAME = {
 }
 INT_TO_FILE_FRAME = {v: k for k, v in FILE_TO_INT_FRAME.items()}
 
-Progress = Optional[Callable[[int, int], None]]
+Progress = Callable[[int, int], None] | None
 
 
 def _degrees_to_e7(value: float) -> int:
@@ -171,7 +171,7 @@ def download_mission(
     ours = _ours(link)
     started = time.monotonic()
 
-    def refusal_or(seq: Optional[int]) -> Callable[[Message], bool]:
+    def refusal_or(seq: int | None) -> Callable[[Message], bool]:
         # A non-ACCEPTED ack aborts; an ACCEPTED one is stale and ignored.
         def check(m: Message) -> bool:
             if not ours(m):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Callable, Mapping, Optional
+from collections.abc import Callable, Mapping
 
 from gcs_tools.connect import Message, VehicleLink, enum_name, mavlink, mode_name
 
@@ -78,8 +78,8 @@ def run_monitor(
     link: VehicleLink,
     out: Output,
     *,
-    count: Optional[int] = None,
-    duration: Optional[float] = None,
+    count: int | None = None,
+    duration: float | None = None,
     period: float = 1.0,
 ) -> int:
     """Print status lines every ``period`` wall s until ``count`` lines or ``duration`` s.

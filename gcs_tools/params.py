@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable, Mapping, Optional
 
-from gcs_tools.connect import Message, VehicleLink, mavlink
-from gcs_tools.errors import ParamError, ParamFileError, ParamNotFoundError, ParamRefusedError
 from formats.numbers import to_float32
 from formats.paramfile import format_params, iter_pairs
+from gcs_tools.connect import Message, VehicleLink, mavlink
+from gcs_tools.errors import ParamError, ParamFileError, ParamNotFoundError, ParamRefusedError
 
 PARAM_ID_LEN = 16
 NO_INDEX = 65535  # param_index of a PARAM_VALUE sent in answer to a by-name read
@@ -97,7 +97,7 @@ def set_param(
     name: str,
     value: float,
     *,
-    param_type: Optional[int] = None,
+    param_type: int | None = None,
     timeout: float = 1.0,
     tries: int = 3,
 ) -> float:
@@ -111,7 +111,7 @@ def set_param(
     if param_type is None:
         param_type = read_param(link, name, timeout=timeout, tries=tries).type
     link.drain()
-    mismatch: Optional[float] = None
+    mismatch: float | None = None
     for _ in range(max(1, tries)):
         link.mav.param_set_send(
             link.target_system, link.target_component, name.encode("ascii"), value, param_type
@@ -139,7 +139,7 @@ def fetch_all_params(
     timeout: float = 60.0,
     idle: float = 1.0,
     batch: int = 20,
-    progress: Optional[Callable[[int, int], None]] = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, float]:
     """PARAM_REQUEST_LIST, then PARAM_REQUEST_READ by index for any gaps.
 
@@ -147,7 +147,7 @@ def fetch_all_params(
     """
     started = time.monotonic()
     by_index: dict[int, ParamValue] = {}
-    count: Optional[int] = None
+    count: int | None = None
     list_requests = 1
     link.drain()
     link.mav.param_request_list_send(link.target_system, link.target_component)

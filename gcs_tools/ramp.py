@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable, Optional
 
 from gcs_tools.connect import Message, VehicleLink, mavlink
 from gcs_tools.errors import FlightError, GcsError
 from gcs_tools.guided import arm_when_ready, on_ground, set_mode, takeoff, wait_altitude
 
-Output = Optional[Callable[[str], None]]
+Output = Callable[[str], None] | None
 
 RAMP_TAKEOFF_ALT_M = 3.0
 MIN_TAKEOFF_ALT_M = 1.0
@@ -76,7 +76,7 @@ def ramp_takeoff_alt(to_alt: float) -> float:
 class _Setpoints:
     """Sends position+vz targets in the chosen frame, holding x/y fixed."""
 
-    def __init__(self, link: VehicleLink, frame: str, gpi: Message, local: Optional[Message]):
+    def __init__(self, link: VehicleLink, frame: str, gpi: Message, local: Message | None):
         self.link = link
         self.frame = frame
         self.lat = gpi.lat
@@ -208,7 +208,7 @@ def altitude_ramp(
         next_send = ramp.t0 + SETPOINT_PERIOD_S
         say(f"t=   0.0 s  alt {ramp.start_alt:7.2f} m  target {ramp.start_alt:7.2f} m  err  +0.00 m")
         next_print = 1.0  # ramp-relative vehicle seconds
-        in_band_since: Optional[float] = None
+        in_band_since: float | None = None
         alt = ramp.start_alt
         while True:
             msg = link.recv(("GLOBAL_POSITION_INT", "HEARTBEAT"), timeout=0.01)

@@ -11,9 +11,9 @@ from __future__ import annotations
 import signal
 import threading
 import time
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Callable, Iterator, Optional
 
 from gcs_tools.tlog import MAGIC_V1, PathLike, TlogWriter, is_vehicle_heartbeat
 
@@ -65,12 +65,12 @@ def record(
     url: str,
     path: PathLike,
     *,
-    duration: Optional[float] = None,
+    duration: float | None = None,
     source_system: int = 255,
     source_component: int = 190,
     stream_rate_hz: int = DEFAULT_STREAM_RATE_HZ,
-    stop: Optional[threading.Event] = None,
-    out: Optional[Output] = None,
+    stop: threading.Event | None = None,
+    out: Output | None = None,
 ) -> RecordResult:
     """Record from ``url`` into the tlog ``path`` until ``duration`` wall seconds
     pass (forever if None) or ``stop`` is set."""

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable, Optional
 
 from gcs_tools.tlog import PathLike, TlogFormatError, load_tlog
 
@@ -38,8 +38,8 @@ def replay(
     *,
     speed: float = 1.0,
     loop: bool = False,
-    stop: Optional[threading.Event] = None,
-    out: Optional[Output] = None,
+    stop: threading.Event | None = None,
+    out: Output | None = None,
 ) -> ReplayResult:
     """Send the vehicle's packets of tlog ``path`` to ``url``.
 

@@ -12,7 +12,6 @@ import math
 import time
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import Optional
 
 from pymavlink import mavextra
 
@@ -52,16 +51,16 @@ class FlightSummary:
     end_us: int
     messages: int
     bad_bytes: int
-    vehicle: Optional[VehicleInfo]
+    vehicle: VehicleInfo | None
     other_systems: dict[int, int] = field(default_factory=dict)  # sysid -> HEARTBEAT type
     modes: list[ModeSpan] = field(default_factory=list)
     arming: list[tuple[float, bool]] = field(default_factory=list)  # (t, armed)
     reached: list[tuple[float, int]] = field(default_factory=list)  # (t, seq)
-    max_rel_alt_m: Optional[float] = None
+    max_rel_alt_m: float | None = None
     alt_source: str = ""
-    max_groundspeed_mps: Optional[float] = None
+    max_groundspeed_mps: float | None = None
     speed_source: str = ""
-    distance_m: Optional[float] = None
+    distance_m: float | None = None
     statustexts: list[tuple[float, int, str]] = field(default_factory=list)  # (t, severity, text)
     counts: Counter = field(default_factory=Counter)
 
@@ -102,10 +101,10 @@ def summarize(log: PathLike | Tlog) -> FlightSummary:
     def t_of(timestamp_us: int) -> float:
         return (timestamp_us - start_us) * 1e-6
 
-    mode_name: Optional[str] = None
+    mode_name: str | None = None
     mode_start = 0.0
-    armed: Optional[bool] = None
-    last_fix: Optional[tuple[float, float]] = None
+    armed: bool | None = None
+    last_fix: tuple[float, float] | None = None
     distance = 0.0
     max_gpi_alt = max_hud_alt = max_hud_speed = max_gpi_speed = None
     for ts, msg in records:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Any
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink
 
@@ -64,11 +64,11 @@ class Tlog:
     unknown: int = 0
 
     @property
-    def start_us(self) -> Optional[int]:
+    def start_us(self) -> int | None:
         return self.records[0].timestamp_us if self.records else None
 
     @property
-    def end_us(self) -> Optional[int]:
+    def end_us(self) -> int | None:
         return self.records[-1].timestamp_us if self.records else None
 
     @property
@@ -77,7 +77,7 @@ class Tlog:
             return 0.0
         return (self.records[-1].timestamp_us - self.records[0].timestamp_us) * 1e-6
 
-    def vehicle(self) -> Optional[VehicleInfo]:
+    def vehicle(self) -> VehicleInfo | None:
         """See :func:`find_vehicle`."""
         return find_vehicle(self.records)
 
@@ -95,7 +95,7 @@ def is_vehicle_heartbeat(msg: Any) -> bool:
     )
 
 
-def find_vehicle(records) -> Optional[VehicleInfo]:
+def find_vehicle(records) -> VehicleInfo | None:
     """The first system sending a vehicle HEARTBEAT (see is_vehicle_heartbeat), or None."""
     for record in records:
         msg = record.msg

@@ -18,8 +18,9 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping, Optional, Sequence
+from typing import Any
 
 from formats.paramfile import iter_pairs
 from gcs_tools.errors import GcsError
@@ -54,7 +55,7 @@ DEFAULT_FIELDS: tuple[str, ...] = tuple(DEFAULT_TOLERANCES)
 
 _TWO_PI = 2 * math.pi
 # (message, field) -> (kind, scale, unit, wrap period or None, invalid raw value or None)
-_KNOWN: dict[tuple[str, str], tuple[str, float, str, Optional[float], Optional[int]]] = {
+_KNOWN: dict[tuple[str, str], tuple[str, float, str, float | None, int | None]] = {
     ("GLOBAL_POSITION_INT", "lat"): ("north", 1e-7, "m north", None, None),
     ("GLOBAL_POSITION_INT", "lon"): ("east", 1e-7, "m east", None, None),
     ("GLOBAL_POSITION_INT", "relative_alt"): ("value", 1e-3, "m", None, None),
@@ -98,11 +99,11 @@ class FieldSpec:
     kind: str
     scale: float = 1.0
     unit: str = ""
-    wrap: Optional[float] = None
-    invalid: Optional[int] = None
+    wrap: float | None = None
+    invalid: int | None = None
 
 
-_MESSAGE_FIELDS: Optional[dict[str, list[str]]] = None
+_MESSAGE_FIELDS: dict[str, list[str]] | None = None
 
 
 def _message_fields() -> dict[str, list[str]]:
@@ -179,7 +180,7 @@ def load_tolerance_file(path: PathLike) -> dict[str, float]:
 
 
 def resolve_fields(
-    fields: Optional[Sequence[str]], tolerances: Optional[Mapping[str, float]]
+    fields: Sequence[str] | None, tolerances: Mapping[str, float] | None
 ) -> list[tuple[FieldSpec, float]]:
     """Fields to compare with their tolerances.
 
@@ -240,10 +241,10 @@ class FieldResult:
     """
 
     name: str
-    max_dev: Optional[float]
-    rms_dev: Optional[float]
+    max_dev: float | None
+    rms_dev: float | None
     tolerance: float
-    first_fail_s: Optional[float]
+    first_fail_s: float | None
     passed: bool
     unit: str = ""
     samples: int = 0
@@ -372,7 +373,7 @@ def _alignment_us(tlog: Tlog, vehicle: VehicleInfo, records: list, align: str) -
     if align == "time":
         return records[0].timestamp_us
     if align == "arm":
-        armed: Optional[bool] = None
+        armed: bool | None = None
         started_armed = False
         for ts, msg in records:
             if not is_vehicle_heartbeat(msg):
@@ -412,13 +413,13 @@ class _Flight:
         for ts, msg in records:
             self.by_type.setdefault(msg.get_type(), []).append(((ts - self.t0_us) * 1e-6, msg))
 
-    def first_fix(self) -> Optional[tuple[float, float]]:
+    def first_fix(self) -> tuple[float, float] | None:
         for _t, msg in self.by_type.get("GLOBAL_POSITION_INT", ()):
             if msg.lat != 0 or msg.lon != 0:
                 return msg.lat * 1e-7, msg.lon * 1e-7
         return None
 
-    def series(self, spec: FieldSpec, origin: Optional[tuple[float, float]]):
+    def series(self, spec: FieldSpec, origin: tuple[float, float] | None):
         """(times, values) numpy arrays of ``spec``, sorted by time."""
         import numpy as np
 
@@ -455,7 +456,7 @@ def _exceeds(absdev, tol: float):
     return absdev > tol * (1 + 1e-9) + 1e-12  # no failure from float rounding at the limit
 
 
-def _compare_series(spec: FieldSpec, tol: float, ref, run, start_s: Optional[float] = None) -> FieldResult:
+def _compare_series(spec: FieldSpec, tol: float, ref, run, start_s: float | None = None) -> FieldResult:
     import numpy as np
 
     ref_t, ref_v = ref
@@ -511,7 +512,7 @@ def _compare_events(spec: FieldSpec, ref: list[tuple[float, int]], run: list[tup
     run_seqs = [seq for _t, seq in run]
     length = max(len(ref_seqs), len(run_seqs))
 
-    def at(seqs: list[int], i: int) -> Optional[int]:
+    def at(seqs: list[int], i: int) -> int | None:
         return seqs[i] if i < len(seqs) else None
 
     mismatched = [i for i in range(length) if at(ref_seqs, i) != at(run_seqs, i)]
@@ -534,10 +535,10 @@ def _compare_events(spec: FieldSpec, ref: list[tuple[float, int]], run: list[tup
 def compare_tlogs(
     run: PathLike | Tlog,
     ref: PathLike | Tlog,
-    fields: Optional[Sequence[str]] = None,
-    tolerances: Optional[Mapping[str, float]] = None,
+    fields: Sequence[str] | None = None,
+    tolerances: Mapping[str, float] | None = None,
     align: str = "time",
-    start_s: Optional[float] = None,
+    start_s: float | None = None,
 ) -> ComparisonResult:
     """Compare the run's vehicle telemetry with the reference's (see the module doc).
     With ``start_s``, series are compared only from that aligned time on (e.g. 0: from the

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import csv
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator, Optional, TextIO
+from typing import TextIO
 
 from gcs_tools.connect import Message, VehicleLink
 
@@ -55,7 +56,7 @@ class TrackRecorder:
 
 
 @contextmanager
-def recording_track(link: VehicleLink, path: Optional[str | Path]) -> Iterator[Optional[TrackRecorder]]:
+def recording_track(link: VehicleLink, path: str | Path | None) -> Iterator[TrackRecorder | None]:
     """Record to ``path`` while the block runs (yields None and records nothing without a path)."""
     if path is None:
         yield None
