@@ -77,6 +77,7 @@ class MissionItem:
 
     @property
     def has_position(self) -> bool:
+        """False for lat = lon = 0, MAVLink's "no position: use the current one"."""
         return not (self.lat_deg == 0.0 and self.lon_deg == 0.0)
 
     def with_seq(self, seq: int) -> MissionItem:

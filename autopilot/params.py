@@ -19,6 +19,7 @@ class ParamError(ValueError):
 
 @dataclass(frozen=True)
 class ParamSpec:
+    """One declared parameter: name (<= 16 characters), default, allowed range, units, doc."""
     name: str
     default: float
     min: float
@@ -79,19 +80,23 @@ class ParamStore:
         return len(self._names)
 
     def get(self, name: str, default: float | None = None) -> float | None:
+        """The value, or `default` for a name this store does not declare."""
         return self._values.get(name, default)
 
     def spec(self, name: str) -> ParamSpec:
+        """The declaration of `name`; ParamError if unknown."""
         try:
             return self._specs[name]
         except KeyError:
             raise ParamError(f"unknown parameter {name!r}") from None
 
     def index(self, name: str) -> int:
+        """The MAVLink param_index of `name` (its declaration order); ParamError if unknown."""
         self.spec(name)
         return self._names.index(name)
 
     def name_at(self, index: int) -> str:
+        """The name at MAVLink param_index `index`; ParamError outside the table."""
         if not 0 <= index < len(self._names):
             raise ParamError(f"parameter index {index} outside 0..{len(self._names) - 1}")
         return self._names[index]

@@ -52,6 +52,7 @@ HORIZON_S = 200.0
 
 @dataclass
 class Response:
+    """A free response: times, the four lateral states and the surface deflections."""
     label: str
     t: np.ndarray
     x: np.ndarray          # (N, 4)
@@ -60,18 +61,21 @@ class Response:
 
 @dataclass(frozen=True)
 class StateMetrics:
+    """Table 2's figures for one state (definitions in the module docstring)."""
     overshoot: float
     settling_s: float
     max_abs: float
 
 
 def matrices(form: str = "published") -> tuple[np.ndarray, np.ndarray]:
+    """A and B of the seed's lateral model, "published" or the dimensionally "consistent" one."""
     p = seed.SEED_003 if form == "published" else seed.SEED_003_CONSISTENT
     A, B, _ = seed.lateral_matrices(p)
     return np.array(A), np.array(B)
 
 
 def seed_design_poles() -> list[complex]:
+    """The closed-loop poles the seed places (roll, Dutch roll, spiral)."""
     return design.handling_poles(seed.SEED_POLES_ROLL, seed.SEED_POLES_DUTCH_WN, seed.SEED_POLES_DUTCH_ZETA,
                                  seed.SEED_POLES_SPIRAL)
 
@@ -117,6 +121,7 @@ def limited_free_response(K, x0=seed.SEED_TABLE2_X0, horizon_s=HORIZON_S, dt=DT_
 
 
 def state_metrics(t: np.ndarray, s: np.ndarray) -> StateMetrics:
+    """Overshoot, 2 % settling time and peak of one state (the module docstring's definitions)."""
     lo = float(s.min())
     over = -lo if lo < 0.0 else float(s.max())
     peak = float(np.abs(s).max())
@@ -126,6 +131,7 @@ def state_metrics(t: np.ndarray, s: np.ndarray) -> StateMetrics:
 
 
 def table2(responses: dict[str, Response]) -> dict[str, dict[str, StateMetrics]]:
+    """{law: {state: StateMetrics}} for each response."""
     return {lab: {n: state_metrics(r.t, r.x[:, i]) for i, n in enumerate(STATES)} for lab, r in responses.items()}
 
 

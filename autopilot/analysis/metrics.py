@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class StepMetrics:
+    """Rise time, overshoot, settling time and final value of one step response."""
     rise_s: float          # 10 % -> 90 % of the step
     overshoot_pct: float
     settling_s: float      # last entry into the +-band around the final value

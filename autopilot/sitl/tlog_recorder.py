@@ -8,6 +8,8 @@ TLOG_EPOCH_US = 1_767_225_600_000_000
 
 
 class TlogRecorder:
+    """A server tap writing each packet with the simulated time as its stamp."""
+
     def __init__(self, server, path: str) -> None:
         from formats.tlog import TlogWriter
         self.server = server

@@ -18,6 +18,8 @@ EXTENDED_ID_FLAG = 0x80000000
 
 
 class CanForwardService(Service):
+    """MAV_CMD_CAN_FORWARD: the mirror's CAN frames sent as CAN_FRAME to each GCS that asked."""
+
     def __init__(self, server, vehicle, mirror, commands) -> None:
         super().__init__(server, vehicle)
         self.mirror = mirror
@@ -58,6 +60,7 @@ class CanForwardService(Service):
             self.frames_forwarded += 1
 
     def tick(self, now_us: int) -> None:
+        """Stop forwarding to a GCS that has not renewed its request within FORWARD_TIMEOUT_S."""
         w = self.server.wall_s
         for idx in [i for i, (_s, _c, t) in self.forwards.items() if w - t > FORWARD_TIMEOUT_S]:
             del self.forwards[idx]

@@ -20,6 +20,8 @@ UINT16_MAX = 65535
 
 
 class GuidedService(Service):
+    """Position/velocity targets (SET_POSITION_TARGET_*) and pilot input (RC override, MANUAL_CONTROL)."""
+
     def __init__(self, server, vehicle) -> None:
         super().__init__(server, vehicle)
         self._last_refusal_us = -10**12
@@ -107,7 +109,9 @@ class GuidedService(Service):
         v.set_rc(ch, self.server.now_us)
 
     def _on_manual(self, link, msg) -> None:
-        clip = lambda x, lo, hi: max(lo, min(hi, x))
+        def clip(x, lo, hi):
+            return max(lo, min(hi, x))
+
         pitch = 1500 - clip(msg.x, -1000, 1000) // 2          # forward stick = low PWM
         roll = 1500 + clip(msg.y, -1000, 1000) // 2
         thr = 1000 + clip(msg.z, 0, 1000)

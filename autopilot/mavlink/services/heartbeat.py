@@ -12,6 +12,8 @@ m = mavlink2
 
 
 class HeartbeatService(Service):
+    """HEARTBEAT out, banner to each new GCS, GCS-lost tracking and the vehicle's STATUSTEXTs."""
+
     def __init__(self, server, vehicle, mav_type: int, banner: list[str]) -> None:
         super().__init__(server, vehicle)
         self.mav_type = mav_type
@@ -31,6 +33,7 @@ class HeartbeatService(Service):
                     self.statustext(m.MAV_SEVERITY_INFO, line, link)
 
     def heartbeat(self) -> mavlink2.MAVLink_heartbeat_message:
+        """The vehicle's HEARTBEAT now: ArduPilot base-mode flags, custom mode, MAV_STATE."""
         v = self.vehicle
         base = (m.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | m.MAV_MODE_FLAG_STABILIZE_ENABLED
                 | m.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED)
@@ -48,6 +51,7 @@ class HeartbeatService(Service):
                                            v.mode.number, status, 3)
 
     def tick(self, now_us: int) -> None:
+        """Send the 1 Hz HEARTBEAT, update gcs_lost, and send the queued STATUSTEXT events."""
         v = self.vehicle
         if now_us >= self._next_us:
             self._next_us = now_us + 1_000_000
