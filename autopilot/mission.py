@@ -84,6 +84,12 @@ class MissionItem:
         return replace(self, seq=seq)
 
 
+def from_wpl(row) -> MissionItem:
+    """The vehicle's item for one row of a QGC WPL file (a ``formats.wpl.MissionItem``)."""
+    return MissionItem(row.seq, row.command, row.frame, row.param1, row.param2, row.param3, row.param4,
+                       row.x, row.y, row.z, row.current, row.autocontinue)
+
+
 def validate_item(item: MissionItem) -> None:
     """Raise MissionItemError if the item is not one this vehicle can fly."""
     values = (item.param1, item.param2, item.param3, item.param4, item.lat_deg, item.lon_deg, item.alt_m)
@@ -112,9 +118,3 @@ def validate_item(item: MissionItem) -> None:
                                MISSION_INVALID_PARAM2)
     if item.command == DO_JUMP and not (item.param1 >= 0 and item.param1 == int(item.param1)):
         raise MissionItemError(f"item {item.seq}: jump target {item.param1} is not an index", MISSION_INVALID_PARAM1)
-
-
-def from_wpl(row) -> MissionItem:
-    """The vehicle's item for one row of a QGC WPL file (a ``formats.wpl.MissionItem``)."""
-    return MissionItem(row.seq, row.command, row.frame, row.param1, row.param2, row.param3, row.param4,
-                       row.x, row.y, row.z, row.current, row.autocontinue)
