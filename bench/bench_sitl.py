@@ -25,7 +25,7 @@ from autopilot.mavlink.transport import open_transport  # noqa: E402
 from autopilot.sitl.pacer import Pacer                 # noqa: E402
 from autopilot.sitl.runner import attach_mavlink       # noqa: E402
 from autopilot.sitl.vehicle import SimVehicle          # noqa: E402
-from formats.wpl import load_wpl                      # noqa: E402
+from gcs_tools.waypoints import load_wpl             # noqa: E402
 from autopilot import mission as mi                    # noqa: E402
 
 MISSION = os.path.join(os.path.dirname(HERE), "missions", "quad_box_30m.waypoints")
