@@ -4,7 +4,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-# MAV_CMD numbers used here (common.xml)
+# MAV_CMD numbers used here (common.xml); written out because the core may not import pymavlink
+# (tests/unit/test_formats.py pins them, the frames and the results to its dialect)
 NAV_WAYPOINT = 16
 NAV_LOITER_UNLIM = 17
 NAV_LOITER_TIME = 19
@@ -76,10 +77,17 @@ class MissionItem:
 
     @property
     def has_position(self) -> bool:
+        """False for lat = lon = 0, MAVLink's "no position: use the current one"."""
         return not (self.lat_deg == 0.0 and self.lon_deg == 0.0)
 
     def with_seq(self, seq: int) -> MissionItem:
         return replace(self, seq=seq)
+
+
+def from_wpl(row) -> MissionItem:
+    """The vehicle's item for one row of a QGC WPL file (a ``formats.wpl.MissionItem``)."""
+    return MissionItem(row.seq, row.command, row.frame, row.param1, row.param2, row.param3, row.param4,
+                       row.x, row.y, row.z, row.current, row.autocontinue)
 
 
 def validate_item(item: MissionItem) -> None:

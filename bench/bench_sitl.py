@@ -32,8 +32,7 @@ MISSION = os.path.join(os.path.dirname(HERE), "missions", "quad_box_30m.waypoint
 
 
 def mission_items() -> list[mi.MissionItem]:
-    return [mi.MissionItem(w.seq, w.command, w.frame, w.param1, w.param2, w.param3, w.param4,
-                           w.lat, w.lon, w.alt) for w in load_wpl(MISSION)]
+    return [mi.from_wpl(w) for w in load_wpl(MISSION)]
 
 
 def one_run(seconds: float, can_mirror: bool = False) -> tuple[float, int]:

@@ -29,8 +29,8 @@ import math
 import sys
 from dataclasses import dataclass
 
+import control as ct
 import numpy as np
-import scipy.linalg as la
 
 from autopilot.vehicles.b747 import design
 from plants.b747.model import B747Lateral
@@ -52,6 +52,7 @@ HORIZON_S = 200.0
 
 @dataclass
 class Response:
+    """A free response: times, the four lateral states and the surface deflections."""
     label: str
     t: np.ndarray
     x: np.ndarray          # (N, 4)
@@ -60,18 +61,21 @@ class Response:
 
 @dataclass(frozen=True)
 class StateMetrics:
+    """Table 2's figures for one state (definitions in the module docstring)."""
     overshoot: float
     settling_s: float
     max_abs: float
 
 
 def matrices(form: str = "published") -> tuple[np.ndarray, np.ndarray]:
+    """A and B of the seed's lateral model, "published" or the dimensionally "consistent" one."""
     p = seed.SEED_003 if form == "published" else seed.SEED_003_CONSISTENT
     A, B, _ = seed.lateral_matrices(p)
     return np.array(A), np.array(B)
 
 
 def seed_design_poles() -> list[complex]:
+    """The closed-loop poles the seed places (roll, Dutch roll, spiral)."""
     return design.handling_poles(seed.SEED_POLES_ROLL, seed.SEED_POLES_DUTCH_WN, seed.SEED_POLES_DUTCH_ZETA,
                                  seed.SEED_POLES_SPIRAL)
 
@@ -85,14 +89,17 @@ def gains(A: np.ndarray, B: np.ndarray) -> dict[str, np.ndarray]:
 
 def linear_free_response(A, B, K, x0=seed.SEED_TABLE2_X0, horizon_s=HORIZON_S, dt=DT_S, label="") -> Response:
     """x' = (A - B K) x from x0, sampled exactly every dt; u = -K x."""
-    n = int(round(horizon_s / dt)) + 1
-    Phi = la.expm((np.asarray(A) - np.asarray(B) @ K) * dt)
-    X = np.empty((n, 4))
-    x = np.asarray(x0, float)
-    for k in range(n):
-        X[k] = x
-        x = Phi @ x
-    return Response(label, np.arange(n) * dt, X, -(X @ np.asarray(K).T))
+    t = np.arange(int(round(horizon_s / dt)) + 1) * dt
+    X = free_response(np.asarray(A) - np.asarray(B) @ K, x0, t)
+    return Response(label, t, X, -(X @ np.asarray(K).T))
+
+
+def free_response(F: np.ndarray, x0, t: np.ndarray) -> np.ndarray:
+    """x(t) of x' = F x from x0 at the uniform times t, as rows (python-control's
+    initial_response: the exact matrix exponential per step)."""
+    n = F.shape[0]
+    sys = ct.ss(F, np.zeros((n, 1)), np.eye(n), np.zeros((n, 1)))
+    return ct.initial_response(sys, t, X0=np.asarray(x0, float)).outputs.T
 
 
 def limited_free_response(K, x0=seed.SEED_TABLE2_X0, horizon_s=HORIZON_S, dt=DT_S, label="",
@@ -114,6 +121,7 @@ def limited_free_response(K, x0=seed.SEED_TABLE2_X0, horizon_s=HORIZON_S, dt=DT_
 
 
 def state_metrics(t: np.ndarray, s: np.ndarray) -> StateMetrics:
+    """Overshoot, 2 % settling time and peak of one state (the module docstring's definitions)."""
     lo = float(s.min())
     over = -lo if lo < 0.0 else float(s.max())
     peak = float(np.abs(s).max())
@@ -123,6 +131,7 @@ def state_metrics(t: np.ndarray, s: np.ndarray) -> StateMetrics:
 
 
 def table2(responses: dict[str, Response]) -> dict[str, dict[str, StateMetrics]]:
+    """{law: {state: StateMetrics}} for each response."""
     return {lab: {n: state_metrics(r.t, r.x[:, i]) for i, n in enumerate(STATES)} for lab, r in responses.items()}
 
 
@@ -235,16 +244,10 @@ def _run_observers(png_prefix: str) -> None:
         K = Ks[klab]
         for olab, L in (("PP obs", Lpp), ("LQR obs", Llqr)):
             Lam = np.block([[A - B @ K, B @ K], [np.zeros((4, 4)), A - L @ C]])
-            n = int(round(HORIZON_S / DT_S)) + 1
-            Phi = la.expm(Lam * DT_S)
-            z = np.concatenate([x0, x0])
-            X = np.empty((n, 8))
-            for k in range(n):
-                X[k] = z
-                z = Phi @ z
+            t = np.arange(int(round(HORIZON_S / DT_S)) + 1) * DT_S
+            X = free_response(Lam, np.concatenate([x0, x0]), t)
             xhat = X[:, :4] - X[:, 4:]
-            sep[f"{klab} + {olab}"] = Response(f"{klab} + {olab}", np.arange(n) * DT_S, X[:, :4],
-                                               -(xhat @ K.T))
+            sep[f"{klab} + {olab}"] = Response(f"{klab} + {olab}", t, X[:, :4], -(xhat @ K.T))
     print(_fmt_all(table2(sep), sep))
     path = f"{png_prefix}-observers.png"
     _plot({**resp, **sep}, path, "Observer errors (e(0) = x0) and separation loops (xhat(0) = 0)")
@@ -345,10 +348,9 @@ def _run_mission(png_prefix: str, seed: int) -> None:
 
     from autopilot import mission as mi
     from autopilot.frames import geodetic_to_ne
+    from formats.wpl import load_wpl
     path_wpl = os.path.join(os.path.dirname(__file__), "..", "..", "missions", "b747_cruise_circuit.waypoints")
-    rows = [ln.split("\t") for ln in open(path_wpl, encoding="utf-8").read().splitlines()[1:]]
-    items = [mi.MissionItem(int(r[0]), int(r[3]), int(r[2]), *(float(x) for x in r[4:8]), float(r[8]), float(r[9]),
-                            float(r[10])) for r in rows]
+    items = [mi.from_wpl(row) for row in load_wpl(path_wpl)]
     print("Whole vehicle, AUTO, missions/b747_cruise_circuit.waypoints (4 legs, 38.7 km):")
     print(f"{'law':16} {'time s':>7} {'closest approach per waypoint m':>34} {'bank max':>9} {'|dr| max deg':>13}")
     runs = {}
