@@ -192,17 +192,9 @@ def test_the_cycle_finder_finds_a_cycle_and_no_false_one():
     assert import_cycles({"a": {"b"}, "b": set(), "c": {"a", "b"}}) == []
 
 
-# The copter's stack <-> modes cycle, before and after issue 12's move into
-# autopilot/vehicles/copter/; issue 12's copter split removes it: then delete this and the xfail.
-PRE_SPLIT_CYCLES = ([["autopilot.copter", "autopilot.modes"]],
-                    [["autopilot.vehicles.copter.modes", "autopilot.vehicles.copter.stack"]])
-
-
 def test_no_modules_import_each_other():
     modules = module_files()
     graph = {name: module_imports(name, full, modules) for name, full in modules.items()}
     cycles = import_cycles(graph)
-    if cycles in PRE_SPLIT_CYCLES:
-        pytest.xfail(f"{' <-> '.join(cycles[0])}: issue 12's copter split removes it")
     assert not cycles, "import cycles (each list imports itself round the loop): " + "; ".join(
         " <-> ".join(c) for c in cycles)
