@@ -7,8 +7,6 @@ from __future__ import annotations
 import ast
 import os
 
-import pytest
-
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BOUNDARY = {"autopilot.hal", "autopilot.airframe", "autopilot.frames"}
 EDGE_PACKAGES = ("autopilot/sitl/", "autopilot/mavlink/", "autopilot/analysis/", "autopilot/can_mirror/")
