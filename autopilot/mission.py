@@ -82,16 +82,61 @@ class MissionItem:
         return replace(self, seq=seq)
 
 
+# The fields (0-3 param1..4, 4 x/lat, 5 y/lon, 6 z/alt) each command reads. The others are
+# unused: MAVLink lets a GCS put anything there (MAVSDK sends NaN, QGroundControl 0), and
+# ArduPilot ignores them, so validation does too and `normalise_item` sets them to 0.
+USED_FIELDS: dict[int, tuple[int, ...]] = {
+    NAV_WAYPOINT: (0, 1, 3, 4, 5, 6),          # hold s, acceptance radius m, yaw, position
+    NAV_LOITER_UNLIM: (3, 4, 5, 6),
+    NAV_LOITER_TIME: (0, 3, 4, 5, 6),
+    NAV_RETURN_TO_LAUNCH: (),
+    NAV_LAND: (3, 4, 5, 6),
+    NAV_TAKEOFF: (3, 4, 5, 6),
+    DO_JUMP: (0, 1),                          # target seq, repeat count
+    DO_CHANGE_SPEED: (0, 1),                  # speed type, speed (param3 throttle is not used)
+    DO_SET_HOME: (0, 4, 5, 6),
+}
+YAW_COMMANDS = {NAV_WAYPOINT, NAV_LOITER_UNLIM, NAV_LOITER_TIME, NAV_LAND, NAV_TAKEOFF}
+_FIELDS = ("param1", "param2", "param3", "param4", "lat_deg", "lon_deg", "alt_m")
+
+
+def _nan_means_default(command: int, index: int) -> bool:
+    """NaN with a MAVLink meaning: yaw "keep the current heading mode"; a waypoint's hold
+    time and acceptance radius "the default" (MAVSDK sends NaN for both when not set)."""
+    return (index == 3 and command in YAW_COMMANDS) or (command == NAV_WAYPOINT and index in (0, 1))
+
+
+def normalise_item(item: MissionItem) -> MissionItem:
+    """The item as the vehicle stores it: unused fields and NaN-for-default hold/radius 0
+    (ArduPilot's defaults), a NaN yaw kept (it means "unchanged"). Unknown commands are
+    returned as they are, for validate_item to refuse."""
+    used = USED_FIELDS.get(item.command)
+    if used is None:
+        return item
+    changes = {}
+    for i, name in enumerate(_FIELDS):
+        v = getattr(item, name)
+        if i not in used:
+            if v != 0.0:
+                changes[name] = 0.0
+        elif math.isnan(v) and _nan_means_default(item.command, i) and i != 3:
+            changes[name] = 0.0
+    return replace(item, **changes) if changes else item
+
+
 def validate_item(item: MissionItem) -> None:
-    """Raise MissionItemError if the item is not one this vehicle can fly."""
-    values = (item.param1, item.param2, item.param3, item.param4, item.lat_deg, item.lon_deg, item.alt_m)
-    for i, v in enumerate(values):
-        if not math.isfinite(v) and not (i == 3 and math.isnan(v)):  # NaN yaw = "unchanged"
-            raise MissionItemError(f"item {item.seq}: param{i + 1} is not finite", MISSION_INVALID_PARAM1 + i
-                                   if i < 4 else MISSION_INVALID_PARAM5_X + (i - 4))
+    """Raise MissionItemError if the item is not one this vehicle can fly. Fields the command
+    does not use are not checked (see USED_FIELDS)."""
     if item.command not in SUPPORTED_COMMANDS:
         raise MissionItemError(f"item {item.seq}: command {item.command} not supported", MISSION_UNSUPPORTED)
-    if item.command in NAV_COMMANDS or item.command == DO_SET_HOME:
+    used = USED_FIELDS[item.command]
+    for i, name in enumerate(_FIELDS):
+        v = getattr(item, name)
+        if i in used and not math.isfinite(v) and not (math.isnan(v) and _nan_means_default(item.command, i)):
+            raise MissionItemError(f"item {item.seq}: param{i + 1} is not finite", MISSION_INVALID_PARAM1 + i
+                                   if i < 4 else MISSION_INVALID_PARAM5_X + (i - 4))
+    item = normalise_item(item)
+    if (item.command in NAV_COMMANDS or item.command == DO_SET_HOME) and 4 in used:
         if item.frame not in ABSOLUTE_FRAMES | RELATIVE_FRAMES | {FRAME_MISSION}:
             raise MissionItemError(f"item {item.seq}: frame {item.frame} not supported", MISSION_UNSUPPORTED_FRAME)
         if not -90.0 <= item.lat_deg <= 90.0:
@@ -110,3 +155,6 @@ def validate_item(item: MissionItem) -> None:
                                MISSION_INVALID_PARAM2)
     if item.command == DO_JUMP and not (item.param1 >= 0 and item.param1 == int(item.param1)):
         raise MissionItemError(f"item {item.seq}: jump target {item.param1} is not an index", MISSION_INVALID_PARAM1)
+    if item.command == DO_CHANGE_SPEED and item.param2 < 0 and item.param2 not in (-1.0, -2.0):
+        raise MissionItemError(f"item {item.seq}: speed {item.param2:g} must be >= 0, -1 (no change) or -2 "
+                               "(default)", MISSION_INVALID_PARAM2)

@@ -64,13 +64,13 @@ def test_altitude_beyond_10_km_is_invalid_param7(alt):
     assert _result(_wp(alt_m=alt)) == ms.MISSION_INVALID_PARAM7
 
 
-@pytest.mark.parametrize("field, result", [
-    ("param1", ms.MISSION_INVALID_PARAM1), ("param2", ms.MISSION_INVALID_PARAM2),
-    ("param3", ms.MISSION_INVALID_PARAM3), ("lat_deg", ms.MISSION_INVALID_PARAM5_X),
-    ("lon_deg", ms.MISSION_INVALID_PARAM6_Y), ("alt_m", ms.MISSION_INVALID_PARAM7),
+@pytest.mark.parametrize("field, value, result", [
+    ("param1", math.inf, ms.MISSION_INVALID_PARAM1), ("param2", -math.inf, ms.MISSION_INVALID_PARAM2),
+    ("lat_deg", math.nan, ms.MISSION_INVALID_PARAM5_X),
+    ("lon_deg", math.nan, ms.MISSION_INVALID_PARAM6_Y), ("alt_m", math.nan, ms.MISSION_INVALID_PARAM7),
 ])
-def test_nan_field_names_its_param(field, result):
-    assert _result(_wp(**{field: math.nan})) == result
+def test_non_finite_used_field_names_its_param(field, value, result):
+    assert _result(_wp(**{field: value})) == result
 
 
 def test_infinite_param4_is_refused_though_nan_param4_is_allowed():

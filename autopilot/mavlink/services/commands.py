@@ -106,8 +106,16 @@ class CommandService(Service):
     def _change_speed(self, link, p, is_int):
         if not self._finite(p[1]):
             return m.MAV_RESULT_DENIED, "Change speed: speed is not finite"
-        if p[1] < 0:                       # -1 = no change
+        if p[1] == -1:                     # -1 = no change (common.xml)
             return m.MAV_RESULT_ACCEPTED, None
+        if p[1] == -2:                     # -2 = back to the default speed
+            if hasattr(self.vehicle, "speed_override_mps"):
+                self.vehicle.speed_override_mps = 0.0     # the copter: 0 means WPNAV_SPEED again
+            elif hasattr(self.vehicle, "speed_override"):
+                self.vehicle.speed_override = None        # the airships: their cruise parameter
+            return m.MAV_RESULT_ACCEPTED, None
+        if p[1] < 0:
+            return m.MAV_RESULT_DENIED, "Change speed: speed must be >= 0, -1 (no change) or -2 (default)"
         return self.vehicle.set_speed_override(p[1])
 
     def _set_home(self, link, p, is_int):
@@ -139,6 +147,8 @@ class CommandService(Service):
     def _condition_yaw(self, link, p, is_int):
         if not self._finite(p[0], p[2], p[3]):
             return m.MAV_RESULT_DENIED, "Condition yaw: non-finite parameter"
+        if not 0.0 <= p[0] <= 360.0 or p[3] not in (0.0, 1.0):     # as ArduCopter checks it
+            return m.MAV_RESULT_DENIED, "Condition yaw: angle 0..360 deg, param4 0 (absolute) or 1 (relative)"
         v = self.vehicle
         yaw = math.radians(p[0])
         if p[3] == 1:
@@ -150,13 +160,15 @@ class CommandService(Service):
         return self.telemetry.set_message_interval(link, p[0], p[1])
 
     def _get_interval(self, link, p, is_int):
+        if not self._finite(p[0]) or p[0] != int(p[0]) or not 0 <= p[0] <= 0xFFFFFF:
+            return m.MAV_RESULT_DENIED, "Get message interval: param1 must be a message id"
         iv = self.telemetry.get_message_interval(link, p[0])
         link.send(m.MAVLink_message_interval_message(int(p[0]) & 0xFFFF, iv))
         return m.MAV_RESULT_ACCEPTED, None
 
     def _request_message(self, link, p, is_int):
-        if not self._finite(p[0]):
-            return m.MAV_RESULT_DENIED, None
+        if not self._finite(p[0]) or p[0] != int(p[0]) or not 0 <= p[0] <= 0xFFFFFF:
+            return m.MAV_RESULT_DENIED, "Request message: param1 must be a message id"
         if self.telemetry.send_now(link, int(p[0])):
             return m.MAV_RESULT_ACCEPTED, None
         return m.MAV_RESULT_UNSUPPORTED, None

@@ -114,8 +114,8 @@ class MissionService(Service):
             lat, lon = float(msg.x), float(msg.y)
         frame = {mi.FRAME_GLOBAL: mi.FRAME_GLOBAL_INT,
                  mi.FRAME_GLOBAL_RELATIVE_ALT: mi.FRAME_GLOBAL_RELATIVE_ALT_INT}.get(msg.frame, msg.frame)
-        return mi.MissionItem(msg.seq, msg.command, frame, msg.param1, msg.param2, msg.param3, msg.param4,
-                              lat, lon, float(msg.z), msg.current, msg.autocontinue)
+        return mi.normalise_item(mi.MissionItem(msg.seq, msg.command, frame, msg.param1, msg.param2, msg.param3,
+                                                msg.param4, lat, lon, float(msg.z), msg.current, msg.autocontinue))
 
     def _home_item(self) -> mi.MissionItem:
         h = self.vehicle.home or (0.0, 0.0, 0.0)
