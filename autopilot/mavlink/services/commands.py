@@ -11,6 +11,7 @@ from autopilot.mavlink.services import Service
 
 m = mavlink2
 FORCE_MAGIC = 21196
+MAX_TARGET_RANGE_M = 50_000.0     # as far as DO_SET_HOME may move home
 
 
 class CommandService(Service):
@@ -130,15 +131,18 @@ class CommandService(Service):
 
     def _reposition(self, link, p, is_int):
         v = self.vehicle
-        if v.mode.number != v.role("GUIDED"):
-            res, text = v.set_role("GUIDED")
-            if res != m.MAV_RESULT_ACCEPTED:
-                return res, text
-        if not self._finite(p[4], p[5], p[6]) or abs(p[4]) > 90 or abs(p[5]) > 180:
+        # check the location before switching to GUIDED: a refused reposition changes nothing
+        if not self._finite(p[4], p[5], p[6]) or abs(p[4]) > 90 or abs(p[5]) > 180 or (p[4] == 0 and p[5] == 0):
             return m.MAV_RESULT_DENIED, "Reposition: invalid location"
         o = v.est.origin
         if o is None:
             return m.MAV_RESULT_FAILED, "Reposition: no position estimate"
+        if math.hypot(*geodetic_to_ne(o[0], o[1], p[4], p[5])) > MAX_TARGET_RANGE_M:
+            return m.MAV_RESULT_DENIED, f"Reposition: more than {MAX_TARGET_RANGE_M / 1000:g} km away"
+        if v.mode.number != v.role("GUIDED"):
+            res, text = v.set_role("GUIDED")
+            if res != m.MAV_RESULT_ACCEPTED:
+                return res, text
         n, e = geodetic_to_ne(o[0], o[1], p[4], p[5])
         frame = self._frame if is_int else m.MAV_FRAME_GLOBAL_RELATIVE_ALT
         d = (o[2] - p[6]) if frame in (m.MAV_FRAME_GLOBAL, m.MAV_FRAME_GLOBAL_INT) else v.home_ned()[2] - p[6]

@@ -15,6 +15,7 @@ IGNORE_POS = 0b111
 IGNORE_VEL = 0b111000
 IGNORE_YAW = 1024
 UINT16_MAX = 65535
+MAX_TARGET_RANGE_M = 50_000.0     # as DO_REPOSITION and DO_SET_HOME
 
 
 class GuidedService(Service):
@@ -35,6 +36,10 @@ class GuidedService(Service):
         v = self.vehicle
         yaw_t = None if mask & IGNORE_YAW else yaw
         if not mask & IGNORE_POS:
+            o = v.est.pos_ned_m
+            if not all(math.isfinite(x) for x in pos) or math.hypot(pos[0] - o[0], pos[1] - o[1]) > MAX_TARGET_RANGE_M:
+                self._refuse(link, f"Guided target: not finite or beyond {MAX_TARGET_RANGE_M / 1000:g} km")
+                return
             # velocity components sent with a position are its feed-forward (bits 8/16/32 ignore)
             ff = None if mask & IGNORE_VEL == IGNORE_VEL else tuple(
                 0.0 if mask & bit else vel[i] for i, bit in enumerate((8, 16, 32)))
@@ -105,9 +110,17 @@ class GuidedService(Service):
         v.set_rc(ch, self.server.now_us)
 
     def _on_manual(self, link, msg) -> None:
-        clip = lambda x, lo, hi: max(lo, min(hi, x))
-        pitch = 1500 - clip(msg.x, -1000, 1000) // 2          # forward stick = low PWM
-        roll = 1500 + clip(msg.y, -1000, 1000) // 2
-        thr = 1000 + clip(msg.z, 0, 1000)
-        yaw = 1500 + clip(msg.r, -1000, 1000) // 2
-        self.vehicle.set_rc([roll, pitch, thr, yaw], self.server.now_us)
+        """Axes in -1000..1000 (throttle z 0..1000) become PWM. INT16_MAX marks an axis as
+        unused (common.xml) and any other value outside the range is absurd: that axis keeps
+        its last value. A message with no valid axis is no pilot input at all."""
+        ch = list(self.vehicle.rc)
+        axes = ((msg.y, 0, -1000, 1000, lambda a: 1500 + a // 2),       # roll
+                (msg.x, 1, -1000, 1000, lambda a: 1500 - a // 2),       # pitch: forward stick = low PWM
+                (msg.z, 2, 0, 1000, lambda a: 1000 + a),                # throttle
+                (msg.r, 3, -1000, 1000, lambda a: 1500 + a // 2))       # yaw
+        valid = False
+        for value, i, lo, hi, pwm in axes:
+            if lo <= value <= hi:
+                ch[i], valid = pwm(value), True
+        if valid:
+            self.vehicle.set_rc(ch, self.server.now_us)
