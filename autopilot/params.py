@@ -51,6 +51,29 @@ def pid_specs(prefix: str, p: float, i: float, d: float, imax: float, *, ff: flo
 Listener = Callable[[str, float], None]
 
 
+def _temp_prefix(path: str) -> str:
+    return f".{os.path.basename(path)}.tmp-"
+
+
+def clean_stale_temp_files(path: str) -> list[str]:
+    """Delete the temp files a `save(path)` killed mid-write (kill -9) left beside `path`.
+    Call at start, before anything saves to it; returns what was removed."""
+    folder = os.path.dirname(os.path.abspath(path))
+    prefix, removed = _temp_prefix(path), []
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return removed
+    for name in names:
+        if name.startswith(prefix):
+            try:
+                os.unlink(os.path.join(folder, name))
+                removed.append(name)
+            except OSError:
+                pass
+    return removed
+
+
 class ParamStore:
     """Values for a fixed list of specs. `set` refuses unknown names, NaN and out-of-range
     values with a ParamError and leaves the old value in place."""
@@ -140,19 +163,23 @@ class ParamStore:
     def load_file(self, path: str) -> int:
         """Apply `NAME VALUE` (or `NAME,VALUE`) lines; '#' starts a comment. Returns the count."""
         n = 0
-        with open(path, encoding="utf-8") as fh:
-            for lineno, raw in enumerate(fh, 1):
-                line = raw.split("#", 1)[0].strip()
-                if not line:
-                    continue
-                parts = line.replace(",", " ").split()
-                if len(parts) != 2:
-                    raise ParamError(f"{path}:{lineno}: expected 'NAME VALUE', got {raw.strip()!r}")
-                try:
-                    self.set(parts[0], float(parts[1]), save=False)
-                except (ParamError, ValueError) as exc:
-                    raise ParamError(f"{path}:{lineno}: {exc}") from None
-                n += 1
+        try:
+            with open(path, encoding="utf-8") as fh:
+                lines = fh.readlines()
+        except UnicodeDecodeError as exc:
+            raise ParamError(f"{path}: not UTF-8 text (byte {exc.start}); want 'NAME VALUE' lines") from None
+        for lineno, raw in enumerate(lines, 1):
+            line = raw.split("#", 1)[0].strip()
+            if not line:
+                continue
+            parts = line.replace(",", " ").split()
+            if len(parts) != 2:
+                raise ParamError(f"{path}:{lineno}: expected 'NAME VALUE', got {raw.strip()!r}")
+            try:
+                self.set(parts[0], float(parts[1]), save=False)
+            except (ParamError, ValueError) as exc:
+                raise ParamError(f"{path}:{lineno}: {exc}") from None
+            n += 1
         return n
 
     def save(self, path: str) -> None:
@@ -164,7 +191,7 @@ class ParamStore:
             umask = os.umask(0)
             os.umask(umask)
             mode = 0o666 & ~umask
-        fd, tmp = tempfile.mkstemp(prefix=".params-", dir=folder)
+        fd, tmp = tempfile.mkstemp(prefix=_temp_prefix(path), dir=folder)
         try:
             os.fchmod(fd, mode)     # mkstemp makes 0600; keep the file's usual permissions
             with os.fdopen(fd, "w", encoding="utf-8") as fh:

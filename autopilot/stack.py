@@ -45,6 +45,8 @@ def gcs_params(battery_mah: float = 5000) -> list[ParamSpec]:
         ParamSpec("FS_GCS_ENABLE", 0, 0, 2, "", "GCS heartbeat loss: 0 off, 1 RTL, 2 LAND", integer=True),
         ParamSpec("FS_GCS_TIMEOUT", 5, 2, 120, "s", "GCS heartbeat timeout (wall s)"),
         ParamSpec("BATT_CAPACITY", battery_mah, 100, 1e7, "mAh", "battery capacity"),
+        ParamSpec("SYSID_ENFORCE", 0, 0, 1, "", "1: only SYSID_MYGCS may send commands and writes "
+                  "(mavlink/access.py)", integer=True),
     ]
 
 

@@ -12,6 +12,7 @@ import math
 import sys
 from typing import Callable, Optional, Sequence
 
+from gcs_tools.signing import load_key_file
 from gcs_tools import __version__
 from gcs_tools.connect import (
     DEFAULT_LINK_TIMEOUT_S,
@@ -42,6 +43,7 @@ COMMON_DEFAULTS = {
     "target_component": DEFAULT_TARGET_COMPONENT,
     "timeout": None,
     "link_timeout": DEFAULT_LINK_TIMEOUT_S,
+    "signing_key": None,
 }
 
 # Wall-second --timeout per command when none is given (None: no limit).
@@ -118,6 +120,9 @@ def _common_options(parser: argparse.ArgumentParser) -> None:
                        help=f"vehicle component id (default {DEFAULT_TARGET_COMPONENT})")
     group.add_argument("--timeout", metavar="S", type=positive_float, default=s,
                        help="overall limit in wall seconds (default depends on the command)")
+    group.add_argument("--signing-key", metavar="FILE", default=s,
+                       help="sign every frame with this MAVLink 2 key and accept only signed replies "
+                            "(32-byte file, or one line of text: a passphrase, as MAVProxy's signing setup)")
     group.add_argument("--link-timeout", metavar="S", type=positive_float, default=s,
                        help="link lost after this many wall seconds without a vehicle "
                        f"HEARTBEAT (default {DEFAULT_LINK_TIMEOUT_S:g})")
@@ -356,6 +361,7 @@ def default_timeout(args: argparse.Namespace) -> Optional[float]:
 
 def connect(args: argparse.Namespace) -> VehicleLink:
     """Open --connect, arm the --timeout deadline and wait for the vehicle HEARTBEAT."""
+    key = load_key_file(args.signing_key) if args.signing_key else None
     link = VehicleLink(
         args.connect,
         source_system=args.source_system,
@@ -364,6 +370,8 @@ def connect(args: argparse.Namespace) -> VehicleLink:
         target_component=args.target_component,
         link_timeout=args.link_timeout,
     )
+    if key is not None:
+        link.master.setup_signing(key, sign_outgoing=True)
     try:
         link.set_deadline(args.timeout, what=args.key)
         link.wait_vehicle(timeout=link.remaining() if args.timeout else 1e9)
@@ -628,6 +636,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return exc.exit_code
     except ValueError as exc:
         err(str(exc))
+        return EXIT_USAGE
+    except (FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError) as exc:
+        err(f"{exc.filename}: {exc.strerror}" if exc.filename else str(exc))     # a bad path given
         return EXIT_USAGE
     except OSError as exc:
         err(str(exc))

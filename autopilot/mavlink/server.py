@@ -50,26 +50,38 @@ class Link:
         self._parsers: dict[object, mavlink2.MAVLink] = {}
         self.stats = LinkStats()
         self.state: dict[str, object] = {}       # per-link state owned by services
+        self.trusted = False                      # unsigned frames accepted here (signing.py)
+        if server.signing is not None:
+            server.signing.attach(self)
 
     def _parser(self, peer: object) -> mavlink2.MAVLink:
         p = self._parsers.get(peer)
         if p is None or not self.transport.stream:
             p = mavlink2.MAVLink(None, srcSystem=self.server.sysid, srcComponent=self.server.compid)
             p.robust_parsing = True
+            if self.server.signing is not None:
+                self.server.signing.prepare_parser(self, p)
             if self.transport.stream:
                 self._parsers[peer] = p
         return p
 
     def receive(self, now_s: float) -> list:
         msgs = []
+        sig = self.server.signing
         for dg in self.transport.recv(now_s):
+            refused = sig.refused if sig is not None else 0
             try:
                 parsed = self._parser(dg.peer).parse_buffer(dg.data) or []
             except Exception:         # pymavlink raises on some malformed frames even when robust
                 self.stats.bad += 1
                 continue
+            unsigned = sig.refused - refused if sig is not None else 0   # dropped by the signing policy
             for m in parsed:
                 if m.get_type() == "BAD_DATA":
+                    if unsigned > 0:
+                        unsigned -= 1
+                        self.stats.ignored += 1
+                        continue
                     self.stats.bad += 1
                 else:
                     self.stats.received += 1
@@ -95,6 +107,8 @@ class MavlinkServer:
     wall_s: float = 0.0
     handler_errors: int = 0
     current_msg: object = None        # the message being dispatched (who asked, for services)
+    signing: object = None            # a signing.SigningPolicy: checks incoming, signs outgoing
+    gate: Callable[[Link, object], bool] | None = None   # access.WriteGate: who may steer
 
     def add_link(self, transport: Transport) -> Link:
         link = Link(self, len(self.links), transport)
@@ -119,7 +133,7 @@ class MavlinkServer:
         for link in self.links:
             for msg in link.receive(wall_s):
                 fns = self.handlers.get(msg.get_type())
-                if not fns or not self.addressed_to_us(msg):
+                if not fns or not self.addressed_to_us(msg) or (self.gate is not None and not self.gate(link, msg)):
                     link.stats.ignored += 1
                     continue
                 self.current_msg = msg

@@ -33,7 +33,9 @@ def parse_endpoint(url: str, instance: int = 0) -> Endpoint:
     if len(parts) not in (2, 3) or parts[0] not in DEFAULT_PORTS:
         raise TransportError(f"bad MAVLink endpoint {url!r}: expected one of "
                              f"{', '.join(k + ':HOST:PORT' for k in DEFAULT_PORTS)}")
-    kind, host = parts[0], parts[1] or "127.0.0.1"
+    kind, host = parts[0], parts[1] or "127.0.0.1"     # no host: loopback only, never the network
+    if len(parts) == 2 and parts[1].isdigit():          # `udpin:14551`: a port on loopback
+        parts, host = [kind, "127.0.0.1", parts[1]], "127.0.0.1"
     try:
         port = int(parts[2]) if len(parts) == 3 else DEFAULT_PORTS[kind]
     except ValueError:
@@ -112,15 +114,20 @@ class UdpOut(Transport):
 
 
 class UdpIn(Transport):
+    """Bound without SO_REUSEADDR: a port another socket holds (even one that set
+    SO_REUSEADDR, as pymavlink's udpin does) is refused instead of silently shared."""
+
     def __init__(self, ep: Endpoint) -> None:
         super().__init__(ep)
         self.sock = _udp_socket()
-        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             self.sock.bind((ep.host, ep.port))
         except OSError as exc:
             self.sock.close()
-            raise TransportError(f"{ep}: cannot bind: {exc.strerror or exc}") from None
+            why = exc.strerror or exc
+            if exc.errno == errno.EADDRINUSE:
+                why = "port in use by another program (sharing a UDP port, e.g. through SO_REUSEADDR, is refused)"
+            raise TransportError(f"{ep}: cannot bind: {why}") from None
 
     def recv(self, now_s: float) -> list[Datagram]:
         out = []
@@ -147,9 +154,55 @@ class UdpIn(Transport):
         self.sock.close()
 
 
+MAX_BACKLOG_BYTES = 256 * 1024     # per TCP peer; beyond it whole frames are dropped
+
+
+class _StreamWriter:
+    """Writes frames to non-blocking stream sockets without ever cutting one: what a short
+    send() leaves is kept and sent first next time; when a slow reader's backlog is full, new
+    frames are dropped whole (counted in `dropped`)."""
+
+    def __init__(self) -> None:
+        self.backlog: dict[socket.socket, bytearray] = {}
+        self.dropped = 0
+
+    def write(self, c: socket.socket, data: bytes) -> None:
+        """Raises OSError (not EAGAIN) when the peer is gone."""
+        buf = self.backlog.get(c)
+        if buf:
+            self.flush(c)
+            buf = self.backlog.get(c)
+        if buf:
+            if len(buf) + len(data) > MAX_BACKLOG_BYTES:
+                self.dropped += 1
+                return
+            buf += data
+            return
+        try:
+            n = c.send(data)
+        except BlockingIOError:
+            n = 0
+        if n < len(data):
+            self.backlog[c] = bytearray(data[n:])
+
+    def flush(self, c: socket.socket) -> None:
+        buf = self.backlog.get(c)
+        while buf:
+            try:
+                n = c.send(buf)
+            except BlockingIOError:
+                return
+            del buf[:n]
+        self.backlog.pop(c, None)
+
+    def forget(self, c: socket.socket) -> None:
+        self.backlog.pop(c, None)
+
+
 class TcpIn(Transport):
     def __init__(self, ep: Endpoint) -> None:
         super().__init__(ep, stream=True)
+        self.writer = _StreamWriter()
         self.listener = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         self.listener.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
@@ -171,6 +224,11 @@ class TcpIn(Transport):
             self._peers[c] = addr
         out = []
         for c in list(self._peers):
+            try:
+                self.writer.flush(c)          # what a short send left, before anything new
+            except OSError:
+                self._drop(c)
+                continue
             while True:
                 try:
                     data = c.recv(65535)
@@ -186,17 +244,18 @@ class TcpIn(Transport):
 
     def _drop(self, c: socket.socket) -> None:
         self._peers.pop(c, None)
+        self.writer.forget(c)
         c.close()
 
     def send(self, data: bytes) -> None:
         for c in list(self._peers):
+            before = self.writer.dropped
             try:
-                c.send(data)
-            except BlockingIOError:
-                self.send_errors += 1          # slow client: drop rather than block the loop
-            except OSError as exc:
-                if exc.errno not in (errno.EAGAIN,):
-                    self._drop(c)
+                self.writer.write(c, data)
+            except OSError:
+                self._drop(c)
+                continue
+            self.send_errors += self.writer.dropped - before      # slow client: whole frames dropped
 
     def close(self) -> None:
         for c in list(self._peers):
@@ -207,6 +266,7 @@ class TcpIn(Transport):
 class TcpOut(Transport):
     def __init__(self, ep: Endpoint) -> None:
         super().__init__(ep, stream=True)
+        self.writer = _StreamWriter()
         self.sock = socket.create_connection((ep.host, ep.port), timeout=5.0)
         self.sock.setblocking(False)
         self._peers[self.sock] = (ep.host, ep.port)
@@ -225,10 +285,12 @@ class TcpOut(Transport):
             out.append(Datagram(data, self.sock))
 
     def send(self, data: bytes) -> None:
+        before = self.writer.dropped
         try:
-            self.sock.send(data)
+            self.writer.write(self.sock, data)
         except OSError:
             self.send_errors += 1
+        self.send_errors += self.writer.dropped - before
 
     def close(self) -> None:
         self.sock.close()

@@ -4,6 +4,7 @@ from __future__ import annotations
 import threading
 from dataclasses import dataclass, field
 
+from autopilot.mavlink.access import WriteGate
 from autopilot.mavlink.server import MavlinkServer
 from autopilot.mavlink.services.commands import CommandService
 from autopilot.mavlink.services.guided import GuidedService
@@ -11,6 +12,7 @@ from autopilot.mavlink.services.heartbeat import FtpRefusalService, HeartbeatSer
 from autopilot.mavlink.services.mission import MissionService
 from autopilot.mavlink.services.params import ParamService
 from autopilot.mavlink.services.telemetry import TelemetryService
+from autopilot.mavlink.signing import SigningPolicy, SigningService
 from autopilot.mavlink.transport import Transport
 from autopilot.sitl.pacer import Pacer
 
@@ -24,12 +26,18 @@ class RunOptions:
     duration_s: float | None = None        # stop after this much simulated time
 
 
-def attach_mavlink(vehicle, transports: list[Transport], pacer: Pacer, can_mirror=None) -> MavlinkServer:
-    """Create the MAVLink server for a registered vehicle and schedule it at MAVLINK_HZ."""
+def attach_mavlink(vehicle, transports: list[Transport], pacer: Pacer, can_mirror=None,
+                   signing: SigningPolicy | None = None, trusted: tuple[int, ...] = ()) -> MavlinkServer:
+    """Create the MAVLink server for a registered vehicle and schedule it at MAVLINK_HZ.
+    `signing` holds the key (none: signing off until a SETUP_SIGNING); links whose index is
+    in `trusted` accept unsigned frames."""
     c = vehicle.stack
-    server = MavlinkServer(sysid=int(c.params["SYSID_THISMAV"]), compid=1)
+    server = MavlinkServer(sysid=int(c.params["SYSID_THISMAV"]), compid=1,
+                           signing=signing if signing is not None else SigningPolicy())
+    server.gate = WriteGate(server, c.params)
     for t in transports:
-        server.add_link(t)
+        link = server.add_link(t)
+        link.trusted = link.index in trusted
     telemetry = TelemetryService(server, c, vehicle.messages(server).builders())
     server.add_service(HeartbeatService(server, c, vehicle.MAV_TYPE, vehicle.banner()))
     server.add_service(ParamService(server, c, c.params))
@@ -42,6 +50,7 @@ def attach_mavlink(vehicle, transports: list[Transport], pacer: Pacer, can_mirro
     server.add_service(MissionService(server, c))
     server.add_service(GuidedService(server, c))
     server.add_service(FtpRefusalService(server, c))
+    server.add_service(SigningService(server, c, server.signing))
     vehicle.add_task("mavlink", MAVLINK_HZ, lambda now_us: server.poll(now_us, pacer.wall_s()))
     return server
 
