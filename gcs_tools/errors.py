@@ -18,6 +18,8 @@ class GcsError(Exception):
 class WaypointFileError(GcsError, ValueError):
     """A QGC WPL file is malformed; ``lineno`` is 1-based (0 if not line specific)."""
 
+    exit_code = EXIT_USAGE          # a bad input file is a bad value on the command line
+
     def __init__(self, message: str, *, path: str = "<string>", lineno: int = 0):
         self.path = path
         self.lineno = lineno
@@ -28,6 +30,8 @@ class WaypointFileError(GcsError, ValueError):
 
 class ParamFileError(GcsError, ValueError):
     """A NAME VALUE parameter file is malformed."""
+
+    exit_code = EXIT_USAGE
 
 
 class NoVehicleError(GcsError):
