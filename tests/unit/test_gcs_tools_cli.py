@@ -106,7 +106,7 @@ def test_bad_parameter_name_is_usage_error(capsys):
 
 
 def test_missing_file_fails_cleanly(tmp_path, capsys):
-    assert cli.main(["mission", "upload", str(tmp_path / "none.txt"), "--timeout", "1"]) == 1
+    assert cli.main(["mission", "upload", str(tmp_path / "none.txt"), "--timeout", "1"]) == 2        # a bad value on the command line (issue 14)
     assert "No such file" in capsys.readouterr().err
 
 

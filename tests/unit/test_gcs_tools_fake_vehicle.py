@@ -591,7 +591,7 @@ def test_download_cli_writes_wpl(tmp_path):
 
 def test_upload_cli_bad_file_fails_before_connecting(tmp_path, capsys):
     bad = mission_file(tmp_path, "bad.waypoints", "QGC WPL 110\n0\t1\t0\n")
-    assert cli.main(["mission", "upload", str(bad), "--connect", "udpout:127.0.0.1:9", "--timeout", "2"]) == 1
+    assert cli.main(["mission", "upload", str(bad), "--connect", "udpout:127.0.0.1:9", "--timeout", "2"]) == 2   # bad value: usage
     assert "bad.waypoints:2: expected 12 fields, got 3" in capsys.readouterr().err
 
 
