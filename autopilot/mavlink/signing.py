@@ -123,8 +123,8 @@ class SigningPolicy:
 
     def save(self) -> None:
         """Write key, timestamp and stream timestamps atomically (temp file, fsync, rename)."""
-        if not self.store_path:
-            return
+        if not self.store_path or (self.key is None and not os.path.exists(self.store_path)):
+            return                      # never signed: nothing to keep
         data = {"key": self.key.hex() if self.key else None, "timestamp": self.current_timestamp(),
                 "streams": [[*k, t] for k, t in sorted(self.streams.items())]}
         folder = os.path.dirname(os.path.abspath(self.store_path))

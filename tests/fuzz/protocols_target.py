@@ -15,13 +15,11 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path[:0] = [HERE, os.path.dirname(HERE)]
 
-from mavgen import FOCUS, ByteSource, draw_message  # noqa: E402
-from support import Harness, m  # noqa: E402
-
-from autopilot import mission as mi  # noqa: E402
+from mavgen import FOCUS, ByteSource, draw_message, m  # noqa: E402
 
 PROTOCOLS = [c for c in FOCUS if c.id != m.MAVLINK_MSG_ID_HEARTBEAT]
 _h = None
+mi = None
 _t_us = 0
 
 
@@ -29,15 +27,20 @@ class FuzzFinding(AssertionError):
     pass
 
 
-def _harness() -> Harness:
-    global _h
+def _harness():
+    """Imported here, not at the top, so that atheris can instrument the autopilot modules."""
+    global _h, mi
     if _h is None:
+        from support import Harness
+
+        from autopilot import mission
+        mi = mission
         _h = Harness(seed=1)
         _h.run(1.0)
     return _h
 
 
-def check(h: Harness) -> None:
+def check(h) -> None:
     if h.server.handler_errors:
         raise FuzzFinding(f"{h.server.handler_errors} exceptions escaped a handler")
     for n in h.c.params.names():
@@ -77,7 +80,8 @@ def one_input(data: bytes) -> None:
 
 def main() -> None:
     import atheris
-    atheris.instrument_all()            # coverage of the autopilot and pymavlink code loaded above
+    with atheris.instrument_imports(include=["autopilot"]):     # coverage of the vehicle's own code
+        _harness()
     atheris.Setup(sys.argv, one_input)
     atheris.Fuzz()
 
