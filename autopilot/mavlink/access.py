@@ -68,5 +68,5 @@ class WriteGate:
         now = self.server.now_us
         if now - self._last_report_us >= REPORT_EVERY_US:
             self._last_report_us = now
-            text = f"{name} from {sysid} refused: only SYSID_MYGCS {gcs} steers"[:50]
+            text = f"{name} from {sysid} refused: SYSID_MYGCS {gcs}"[:50]
             link.send(m.MAVLink_statustext_message(m.MAV_SEVERITY_WARNING, text.encode()))
