@@ -150,7 +150,7 @@ def test_haversine():
 
 
 def test_summary_of_missing_and_bad_files(tmp_path, capsys):
-    assert cli.main(["summary", str(tmp_path / "none.tlog")]) == 1
+    assert cli.main(["summary", str(tmp_path / "none.tlog")]) == 2        # a bad path is a bad value (issue 14)
     assert "No such file" in capsys.readouterr().err
     junk = tmp_path / "junk.tlog"
     junk.write_bytes(b"not a log" * 50)

@@ -36,9 +36,9 @@ class GuidedService(Service):
         v = self.vehicle
         yaw_t = None if mask & IGNORE_YAW else yaw
         if not mask & IGNORE_POS:
-            o = v.est.pos_ned_m
-            if not all(math.isfinite(x) for x in pos) or math.hypot(pos[0] - o[0], pos[1] - o[1]) > MAX_TARGET_RANGE_M:
-                self._refuse(link, f"Guided target: not finite or beyond {MAX_TARGET_RANGE_M / 1000:g} km")
+            o = v.est.pos_ned_m          # non-finite targets: the vehicle refuses them with its reason
+            if all(math.isfinite(x) for x in pos) and math.hypot(pos[0] - o[0], pos[1] - o[1]) > MAX_TARGET_RANGE_M:
+                self._refuse(link, f"Guided target: beyond {MAX_TARGET_RANGE_M / 1000:g} km")
                 return
             # velocity components sent with a position are its feed-forward (bits 8/16/32 ignore)
             ff = None if mask & IGNORE_VEL == IGNORE_VEL else tuple(
