@@ -86,10 +86,7 @@ class TlogWriter:
         self.path = os.fspath(path)
         self.flush_every_s = float(flush_every_s)
         self._flush_every_us = int(round(flush_every_s * 1e6))
-        # unbuffered file + our own buffer of whole records: what reaches the OS always ends
-        # on a record boundary, so a kill -9 cannot leave half a record at the end
-        self._file = open(self.path, "ab" if append else "wb", buffering=0)
-        self._pending = bytearray()
+        self._file = open(self.path, "ab" if append else "wb")
         self._lock = threading.Lock()
         self._last_flush_us: Optional[int] = None
         self.records = 0
@@ -123,7 +120,7 @@ class TlogWriter:
         with self._lock:
             if self._file.closed:
                 raise ValueError(f"TlogWriter for {self.path} is closed")
-            self._pending += STAMP.pack(timestamp_us) + packet
+            self._file.write(STAMP.pack(timestamp_us) + packet)
             self.records += 1
             self.last_timestamp_us = timestamp_us
             last = self._last_flush_us
@@ -131,22 +128,14 @@ class TlogWriter:
                 # First record, or the clock went back: count the interval from here.
                 self._last_flush_us = last = timestamp_us
             if timestamp_us - last >= self._flush_every_us:
-                self._write_pending()
+                self._file.flush()
                 self._last_flush_us = timestamp_us
-
-    def _write_pending(self) -> None:
-        view = memoryview(self._pending)
-        while view:
-            n = self._file.write(view)
-            view = view[n:]
-        view.release()
-        self._pending.clear()
 
     def flush(self) -> None:
         """Hand buffered records to the operating system now."""
         with self._lock:
             if not self._file.closed:
-                self._write_pending()
+                self._file.flush()
 
     def close(self) -> None:
         """Flush, fsync and close (a second call does nothing)."""
@@ -154,7 +143,7 @@ class TlogWriter:
             if self._file.closed:
                 return
             try:
-                self._write_pending()
+                self._file.flush()
                 os.fsync(self._file.fileno())
             finally:
                 self._file.close()
