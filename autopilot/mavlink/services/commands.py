@@ -11,6 +11,7 @@ from autopilot.mavlink.services import Service
 
 m = mavlink2
 FORCE_MAGIC = 21196
+MAX_TARGET_RANGE_M = 50_000.0     # as far as DO_SET_HOME may move home
 
 
 class CommandService(Service):
@@ -106,8 +107,16 @@ class CommandService(Service):
     def _change_speed(self, link, p, is_int):
         if not self._finite(p[1]):
             return m.MAV_RESULT_DENIED, "Change speed: speed is not finite"
-        if p[1] < 0:                       # -1 = no change
+        if p[1] == -1:                     # -1 = no change (common.xml)
             return m.MAV_RESULT_ACCEPTED, None
+        if p[1] == -2:                     # -2 = back to the default speed
+            if hasattr(self.vehicle, "speed_override_mps"):
+                self.vehicle.speed_override_mps = 0.0     # the copter: 0 means WPNAV_SPEED again
+            elif hasattr(self.vehicle, "speed_override"):
+                self.vehicle.speed_override = None        # the airships: their cruise parameter
+            return m.MAV_RESULT_ACCEPTED, None
+        if p[1] < 0:
+            return m.MAV_RESULT_DENIED, "Change speed: speed must be >= 0, -1 (no change) or -2 (default)"
         return self.vehicle.set_speed_override(p[1])
 
     def _set_home(self, link, p, is_int):
@@ -122,15 +131,18 @@ class CommandService(Service):
 
     def _reposition(self, link, p, is_int):
         v = self.vehicle
-        if v.mode.number != v.role("GUIDED"):
-            res, text = v.set_role("GUIDED")
-            if res != m.MAV_RESULT_ACCEPTED:
-                return res, text
-        if not self._finite(p[4], p[5], p[6]) or abs(p[4]) > 90 or abs(p[5]) > 180:
+        # check the location before switching to GUIDED: a refused reposition changes nothing
+        if not self._finite(p[4], p[5], p[6]) or abs(p[4]) > 90 or abs(p[5]) > 180 or (p[4] == 0 and p[5] == 0):
             return m.MAV_RESULT_DENIED, "Reposition: invalid location"
         o = v.est.origin
         if o is None:
             return m.MAV_RESULT_FAILED, "Reposition: no position estimate"
+        if math.hypot(*geodetic_to_ne(o[0], o[1], p[4], p[5])) > MAX_TARGET_RANGE_M:
+            return m.MAV_RESULT_DENIED, f"Reposition: more than {MAX_TARGET_RANGE_M / 1000:g} km away"
+        if v.mode.number != v.role("GUIDED"):
+            res, text = v.set_role("GUIDED")
+            if res != m.MAV_RESULT_ACCEPTED:
+                return res, text
         n, e = geodetic_to_ne(o[0], o[1], p[4], p[5])
         frame = self._frame if is_int else m.MAV_FRAME_GLOBAL_RELATIVE_ALT
         d = (o[2] - p[6]) if frame in (m.MAV_FRAME_GLOBAL, m.MAV_FRAME_GLOBAL_INT) else v.home_ned()[2] - p[6]
@@ -139,6 +151,8 @@ class CommandService(Service):
     def _condition_yaw(self, link, p, is_int):
         if not self._finite(p[0], p[2], p[3]):
             return m.MAV_RESULT_DENIED, "Condition yaw: non-finite parameter"
+        if not 0.0 <= p[0] <= 360.0 or p[3] not in (0.0, 1.0):     # as ArduCopter checks it
+            return m.MAV_RESULT_DENIED, "Condition yaw: angle 0..360 deg, param4 0 (absolute) or 1 (relative)"
         v = self.vehicle
         yaw = math.radians(p[0])
         if p[3] == 1:
@@ -150,13 +164,15 @@ class CommandService(Service):
         return self.telemetry.set_message_interval(link, p[0], p[1])
 
     def _get_interval(self, link, p, is_int):
+        if not self._finite(p[0]) or p[0] != int(p[0]) or not 0 <= p[0] <= 0xFFFFFF:
+            return m.MAV_RESULT_DENIED, "Get message interval: param1 must be a message id"
         iv = self.telemetry.get_message_interval(link, p[0])
         link.send(m.MAVLink_message_interval_message(int(p[0]) & 0xFFFF, iv))
         return m.MAV_RESULT_ACCEPTED, None
 
     def _request_message(self, link, p, is_int):
-        if not self._finite(p[0]):
-            return m.MAV_RESULT_DENIED, None
+        if not self._finite(p[0]) or p[0] != int(p[0]) or not 0 <= p[0] <= 0xFFFFFF:
+            return m.MAV_RESULT_DENIED, "Request message: param1 must be a message id"
         if self.telemetry.send_now(link, int(p[0])):
             return m.MAV_RESULT_ACCEPTED, None
         return m.MAV_RESULT_UNSUPPORTED, None
