@@ -155,17 +155,19 @@ def simulate(scenario: str, law: str, params: AirshipParams = SEED_000, duration
 VEHICLE_BASE_ALT_M = 20.0
 
 
-def simulate_vehicle(scenario: str, law: str, seed: int = 0, duration_s: float = DURATION_S) -> Run:
+def simulate_vehicle(scenario: str, law: str, seed: int = 0, duration_s: float = DURATION_S,
+                     params: dict | None = None) -> Run:
     """The same test on the whole vehicle (sensors with noise, estimator, flight stack, LOITER),
     in simulated time: cruising at VEHICLE_BASE_ALT_M, the ramp streamed as gcs_tools
     altitude-ramp streams it (10 Hz targets with a climb feed-forward), the gust triggered by
-    SIM_GUST_* parameters. h is recorded relative to the base altitude; LQRs sets LQR_XE_MODE 0."""
+    SIM_GUST_* parameters. h is recorded relative to the base altitude; LQRs sets LQR_XE_MODE 0.
+    `params` are set at start (what a campaign varies: SIM_WIND_SPD, a gain, ...)."""
     from autopilot.airship import modes as am
     from autopilot.sitl.airship import AirshipVehicle
     base = scenario[len(VEHICLE_PREFIX):]
     if base not in RAMPS and base not in GUSTS:
         raise ValueError(f"unknown scenario {scenario!r}")
-    extra = {"CTRL_TYPE": 0 if law == "PID" else 1, "LQR_XE_MODE": 0 if law == "LQRs" else 1}
+    extra = {**(params or {}), "CTRL_TYPE": 0 if law == "PID" else 1, "LQR_XE_MODE": 0 if law == "LQRs" else 1}
     v = AirshipVehicle(seed=seed, extra_params=extra)
     c = v.stack
     if not v.run_until(lambda: c.est.position_ok, 30.0):
@@ -180,7 +182,8 @@ def simulate_vehicle(scenario: str, law: str, seed: int = 0, duration_s: float =
     if base in GUSTS:
         gx, gz = GUSTS[base]
         for name, val in (("SIM_GUST_X", gx), ("SIM_GUST_Z", gz), ("SIM_GUST_DUR", GUST_END_S - GUST_START_S)):
-            v.params.set(name, val, save=False)
+            if name not in (params or {}):          # a campaign's own gust wins
+                v.params.set(name, val, save=False)
     t0 = v.sched.time_us
     steps = int(round(duration_s / 0.02))
     for k in range(steps):

@@ -32,9 +32,9 @@ class Run:
 COMPARE_PARAMS = {"SIM_GPS_NOISE": 0.05}
 
 
-def _hovering(ctrl: int, seed: int):
+def _hovering(ctrl: int, seed: int, params: dict | None = None):
     from autopilot.sitl.vehicle import SimVehicle
-    v = SimVehicle(seed=seed, extra_params={"CTRL_TYPE": ctrl, **COMPARE_PARAMS})
+    v = SimVehicle(seed=seed, extra_params={**COMPARE_PARAMS, **(params or {}), "CTRL_TYPE": ctrl})
     c = v.copter
     if not v.run_until(lambda: c.est.position_ok, 30):
         raise RuntimeError("no position estimate")
@@ -64,8 +64,10 @@ def _record(v, c, run: Run, axes: dict, seconds: float, each=None) -> None:
     v.run_until(rec, seconds)
 
 
-def run_scenario(name: str, ctrl: int, law: str, seed: int = 3) -> Run:
-    v, c = _hovering(ctrl, seed)
+def run_scenario(name: str, ctrl: int, law: str, seed: int = 3, params: dict | None = None) -> Run:
+    """One scenario under CTRL_TYPE `ctrl`; `params` (e.g. SIM_WIND_SPD) are set at start,
+    over COMPARE_PARAMS (what a campaign varies)."""
+    v, c = _hovering(ctrl, seed, params)
     run = Run(law)
     x = v.x
     if name == "step-xyz":

@@ -63,6 +63,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--seed", type=int, default=3)
     c.add_argument("--png", metavar="PREFIX", default="compare",
                    help="write PREFIX-SCENARIO.png (default compare-SCENARIO.png)")
+    from autopilot.campaign.cli import add_parser as add_campaign
+    add_campaign(sub)
     return ap
 
 
@@ -89,6 +91,9 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if args.cmd == "compare":
         return _compare(args)
+    if args.cmd == "campaign":
+        from autopilot.campaign.cli import main as campaign_main
+        return campaign_main(args)
     # handle SIGINT/SIGTERM from the first moment, so a stop during start-up is clean too
     import threading
     stop = threading.Event()

@@ -8,7 +8,8 @@ import os
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BOUNDARY = {"autopilot.hal", "autopilot.airframe", "autopilot.frames"}
-EDGE_PACKAGES = ("autopilot/sitl/", "autopilot/mavlink/", "autopilot/analysis/", "autopilot/can_mirror/")
+EDGE_PACKAGES = ("autopilot/sitl/", "autopilot/mavlink/", "autopilot/analysis/", "autopilot/can_mirror/",
+                 "autopilot/campaign/")
 
 
 def imports_of(path: str) -> set[str]:
