@@ -87,9 +87,11 @@ def _raise_stop(signum, frame):
 
 
 def run_campaign(spec: Spec, out_dir: str, workers: int | None = None, scheduler: str | None = None,
-                 retry_failed: bool = False, progress: bool | None = None, rev: str | None = None) -> Outcome:
+                 retry_failed: bool = False, progress: bool | None = None, rev: str | None = None,
+                 run_fn=run_case) -> Outcome:
     """Run the spec's cases not yet in `out_dir` for this code revision. Returns every row of the
-    spec at this revision (stored earlier or now)."""
+    spec at this revision (stored earlier or now). `run_fn` is what a worker calls on the case
+    dict (run_case; tests pass one that kills its worker)."""
     t_start = time.monotonic()
     rev = rev or git_revision()
     store = ResultStore(out_dir)
@@ -102,7 +104,7 @@ def run_campaign(spec: Spec, out_dir: str, workers: int | None = None, scheduler
     old_term = signal.signal(signal.SIGTERM, _raise_stop) if _main_thread() else None
     try:
         if todo:
-            ran = _run_on_dask(spec, todo, rev, store, bar, workers, scheduler)
+            ran = _run_on_dask(spec, todo, rev, store, bar, workers, scheduler, run_fn)
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -122,7 +124,7 @@ def _main_thread() -> bool:
 
 
 def _run_on_dask(spec: Spec, todo: list[Case], rev: str, store: ResultStore, bar: Progress,
-                 workers: int | None, scheduler: str | None) -> int:
+                 workers: int | None, scheduler: str | None, run_fn) -> int:
     import logging
 
     import dask
@@ -134,7 +136,7 @@ def _run_on_dask(spec: Spec, todo: list[Case], rev: str, store: ResultStore, bar
             client = Client(scheduler, timeout=30)
         else:
             n = workers or os.cpu_count() or 1
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                                    silence_logs=logging.ERROR)
             client = Client(cluster)
     ran = 0
@@ -144,7 +146,7 @@ def _run_on_dask(spec: Spec, todo: list[Case], rev: str, store: ResultStore, bar
 
         def submit(case: Case):
             attempts[case.key] = attempts.get(case.key, 0) + 1
-            fut = client.submit(run_case, case.as_dict(), key=f"case-{case.key}-{rev}-try{attempts[case.key]}",
+            fut = client.submit(run_fn, case.as_dict(), key=f"case-{case.key}-{rev}-try{attempts[case.key]}",
                                 pure=False)
             by_future[fut.key] = case
             return fut

@@ -55,8 +55,11 @@ def is_mission(scenario: str) -> bool:
 
 
 def mission_path(scenario: str) -> str:
-    return scenario if os.path.isabs(scenario) else os.path.join(ROOT, scenario) \
-        if not os.path.exists(scenario) else os.path.abspath(scenario)
+    """An absolute path as given; a relative one from the working directory if it is there,
+    else from the checkout's root (where a worker started elsewhere finds missions/)."""
+    if os.path.isabs(scenario):
+        return scenario
+    return os.path.abspath(scenario) if os.path.exists(scenario) else os.path.join(ROOT, scenario)
 
 
 # ---- the studies' scenarios -------------------------------------------------------------------
@@ -110,6 +113,7 @@ SCENARIOS = {
     "airship": {n: _airship(n) for n in ("vehicle-ramp-gentle", "vehicle-ramp-steep", "vehicle-gust-x",
                                          "vehicle-gust-z", "vehicle-gust-xz")},
     "dora": {"wind-hover": _dora_hover(600.0, True), "wind-hover-60s": _dora_hover(60.0, True),
+             "wind-hover-20s": _dora_hover(20.0, True),      # a short smoke run of the same flight
              "still-air": _dora_hover(600.0, False)},
     "b747": {"heading-step": _b747("heading-step"), "mission": _b747("mission")},
     "b747-consistent": {},

@@ -69,8 +69,11 @@ class ResultStore:
 
     def append(self, row: dict) -> None:
         line = json.dumps({k: _clean(v) for k, v in row.items()}, allow_nan=False) + "\n"
-        fd = os.open(self.jsonl, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+        fd = os.open(self.jsonl, os.O_RDWR | os.O_CREAT | os.O_APPEND, 0o644)
         try:
+            size = os.fstat(fd).st_size
+            if size and os.pread(fd, 1, size - 1) != b"\n":
+                line = "\n" + line            # end a torn line first, so this row stays whole
             os.write(fd, line.encode())
             os.fsync(fd)
         finally:
