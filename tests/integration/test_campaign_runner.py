@@ -59,3 +59,38 @@ def test_the_store_survives_a_torn_last_line_and_keys_by_revision(tmp_path):
     import pyarrow.parquet as pq
     t = pq.read_table(path)
     assert t.num_rows == len(rows) and "diameter_m" in t.column_names and "git_rev" in t.column_names
+
+
+def _cli(*args, cwd=None):
+    import subprocess
+    return subprocess.run([sys.executable, "-m", "autopilot", "campaign", *args], capture_output=True, text=True,
+                          timeout=180, cwd=cwd)
+
+
+def test_the_cli_refuses_a_bad_spec_before_anything_runs(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[axes]\nplant = ["dora"]\nscenario = ["wind-hover"]\nSIM_WIND_SPD = [0, 99]\n')
+    r = _cli("run", str(bad), "--out", str(tmp_path / "out"))
+    assert r.returncode == 2
+    assert f"{bad}:4: SIM_WIND_SPD: 99 outside its range [0, 15] m/s" in r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_show_and_compare_read_campaign_directories(tmp_path):
+    def fill(d, values):
+        st = ResultStore(str(d))
+        for seed, v in enumerate(values):
+            st.append({"campaign": "c", "spec_hash": "s", "case_hash": f"k{seed}", "git_rev": "r", "plant": "dora",
+                       "controller": "obs3", "scenario": "wind-hover", "seed": seed, "status": "ok", "error": "",
+                       "attempts": 1, "worker": "w", "wall_s": 1.0, "diameter_m": v})
+    fill(tmp_path / "a", [5.0, 5.5, 6.0, 5.2])
+    fill(tmp_path / "b", [5.1, 5.4, 6.1, 5.3])
+    fill(tmp_path / "c", [9.0, 9.5, 10.0, 9.2])
+    show = _cli("show", str(tmp_path / "a"))
+    assert show.returncode == 0 and "dora obs3 wind-hover" in show.stdout and "diameter_m" in show.stdout
+    same = _cli("compare", str(tmp_path / "a"), str(tmp_path / "b"))
+    assert same.returncode == 0 and "0 of 1 cell metrics moved" in same.stdout
+    moved = _cli("compare", str(tmp_path / "a"), str(tmp_path / "c"))
+    assert moved.returncode == 1 and "1 of 1 cell metrics moved" in moved.stdout and "+4" in moved.stdout
+    missing = _cli("show", str(tmp_path / "nowhere"))
+    assert missing.returncode == 2 and "not a campaign directory" in missing.stderr
