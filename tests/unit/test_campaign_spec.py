@@ -123,3 +123,21 @@ def test_deterministic_cells_move_on_any_change():
     assert not same[0]["moved"]
     axes, diff = report.compare(a, [_row("obs1", 1, 10.001)])
     assert diff[0]["moved"] and math.isclose(diff[0]["delta"], 0.001, rel_tol=1e-6)
+
+
+def test_the_progress_line_is_drawn_on_a_terminal_and_quiet_otherwise():
+    import io
+
+    from autopilot.campaign.driver import Progress
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+    tty, pipe = Tty(), io.StringIO()
+    for stream in (tty, pipe):
+        p = Progress(10, 2, stream=stream)
+        p.update(True)
+        p.update(False)
+        p.close()
+    assert "4/10 runs, 1 failed" in tty.getvalue() and "runs/s" in tty.getvalue() and "s left" in tty.getvalue()
+    assert pipe.getvalue() == ""
