@@ -141,12 +141,14 @@ def _run_on_dask(spec: Spec, todo: list[Case], rev: str, store: ResultStore, bar
             client = Client(cluster)
     ran = 0
     try:
+        import uuid
+        session = uuid.uuid4().hex[:8]         # task keys unique to this driver, on a shared scheduler too
         attempts: dict[str, int] = {}
         by_future = {}
 
         def submit(case: Case):
             attempts[case.key] = attempts.get(case.key, 0) + 1
-            fut = client.submit(run_fn, case.as_dict(), key=f"case-{case.key}-{rev}-try{attempts[case.key]}",
+            fut = client.submit(run_fn, case.as_dict(), key=f"case-{case.key}-{session}-try{attempts[case.key]}",
                                 pure=False)
             by_future[fut.key] = case
             return fut
