@@ -133,7 +133,7 @@ def test_sigterm_loses_no_finished_run_and_the_next_run_resumes(tmp_path):
            "--no-plots"]
     p = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     jsonl = out / "runs.jsonl"
-    deadline = time.monotonic() + 180
+    deadline = time.monotonic() + 600          # a cluster start and a 20 s hover, on a loaded machine too
     try:
         while time.monotonic() < deadline and (not jsonl.exists() or not jsonl.read_text().count("\n")):
             time.sleep(0.2)
@@ -148,7 +148,7 @@ def test_sigterm_loses_no_finished_run_and_the_next_run_resumes(tmp_path):
     assert "interrupted" in err
     first = [json.loads(ln) for ln in jsonl.read_text().splitlines()]
     assert 1 <= len(first) < 6
-    again = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    again = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=900)
     assert again.returncode == 0, again.stderr
     assert f"{6 - len(first)} runs now, {len(first)} already stored, 6/6 stored" in again.stderr
     rows = [json.loads(ln) for ln in jsonl.read_text().splitlines()]
