@@ -1,0 +1,519 @@
+"""Geofence in the AC_Fence spirit (pure: positions in, breaches and decisions out).
+
+Behaviour follows ArduPilot's `libraries/AC_Fence/AC_Fence.cpp`, `AC_PolyFence_loader.cpp` and
+`ArduCopter/fence.cpp` (4.5/4.6; read, not copied):
+
+- FENCE_TYPE bits: 1 maximum altitude, 2 circle centred on home (FENCE_RADIUS), 4 the
+  uploaded inclusion/exclusion polygons and circles, 8 minimum altitude. FENCE_ENABLE turns on
+  every configured fence except the floor, which enables itself once the vehicle is
+  FENCE_MARGIN above FENCE_ALT_MIN and is switched off while landing.
+- The uploaded fence (mission type 1) is a list of MAV_CMD_NAV_FENCE_* items: polygon vertices
+  (param1 = vertex count of their polygon, consecutive), circles (param1 = radius m) and a
+  return point. The vehicle is outside when it is outside any inclusion zone (their
+  intersection, or their union with FENCE_OPTIONS bit 1) or inside any exclusion zone.
+- A breach of the altitude or circle fence re-arms a backup fence 20 m further out, so that
+  flying on outwards raises a fresh breach; FENCE_MARGIN marks margin breaches.
+- FENCE_ACTION (ArduCopter numbers): 0 report only, 1 RTL or land, 2 always land, 3 SmartRTL or
+  RTL or land, 4 brake or land, 5 SmartRTL or land. More than 100 m outside, the copter lands;
+  on the ground (or with manual throttle at zero) it disarms. `breach_response` returns the
+  modes to try in order; the vehicle takes the first one it has.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from autopilot import mission as mi
+from autopilot import mission_commands as mc
+from autopilot.frames import geodetic_to_ne
+from autopilot.params import ParamSpec
+
+# FENCE_TYPE bits (AC_Fence.h)
+ALT_MAX, CIRCLE, POLYGON, ALT_MIN = 1, 2, 4, 8
+ARMING_FENCES = ALT_MAX | CIRCLE | POLYGON
+ALL_FENCES = ARMING_FENCES | ALT_MIN
+_NAMES = ((ALT_MAX, "Max Alt"), (CIRCLE, "Circle"), (POLYGON, "Polygon"), (ALT_MIN, "Min Alt"))
+
+# FENCE_ACTION, ArduCopter's numbers
+REPORT_ONLY, RTL_AND_LAND, ALWAYS_LAND, SMART_RTL, BRAKE, SMART_RTL_OR_LAND = range(6)
+GIVE_UP_DISTANCE_M = 100.0           # AC_FENCE_GIVE_UP_DISTANCE: further out than this, land
+BACKUP_DISTANCE_M = 20.0             # AC_FENCE_*_BACKUP_DISTANCE for a copter
+OPTION_INCLUSION_UNION = 2           # FENCE_OPTIONS bit 1
+CHECK_PERIOD_US = 40_000             # ArduCopter checks the fence at 25 Hz
+
+# FENCE_BREACH (MAVLink) for FENCE_STATUS.breach_type
+BREACH_NONE, BREACH_MINALT, BREACH_MAXALT, BREACH_BOUNDARY = 0, 1, 2, 3
+MITIGATE_UNKNOWN = 0
+
+# fence item commands (MAV_CMD, common.xml)
+NAV_FENCE_RETURN_POINT = 5000
+NAV_FENCE_POLYGON_VERTEX_INCLUSION = 5001
+NAV_FENCE_POLYGON_VERTEX_EXCLUSION = 5002
+NAV_FENCE_CIRCLE_INCLUSION = 5003
+NAV_FENCE_CIRCLE_EXCLUSION = 5004
+FENCE_COMMANDS = {NAV_FENCE_RETURN_POINT, NAV_FENCE_POLYGON_VERTEX_INCLUSION, NAV_FENCE_POLYGON_VERTEX_EXCLUSION,
+                  NAV_FENCE_CIRCLE_INCLUSION, NAV_FENCE_CIRCLE_EXCLUSION}
+MAX_FENCE_ITEMS = 200
+
+FENCE_PARAMS: list[ParamSpec] = [
+    ParamSpec("FENCE_ENABLE", 0, 0, 1, "", "1 enables the configured fences (the floor once above it)", integer=True),
+    ParamSpec("FENCE_TYPE", 7, 0, 15, "", "bits: 1 max alt, 2 circle on home, 4 polygons/circles, 8 min alt",
+              integer=True),
+    ParamSpec("FENCE_ACTION", 1, 0, 5, "", "0 report, 1 RTL or land, 2 land, 3 SmartRTL/RTL/land, 4 brake/land, "
+              "5 SmartRTL/land", integer=True),
+    ParamSpec("FENCE_ALT_MAX", 100.0, 10.0, 1000.0, "m", "maximum altitude above home"),
+    ParamSpec("FENCE_ALT_MIN", -10.0, -100.0, 100.0, "m", "minimum altitude above home"),
+    ParamSpec("FENCE_RADIUS", 300.0, 30.0, 10000.0, "m", "radius of the circle fence around home"),
+    ParamSpec("FENCE_MARGIN", 2.0, 0.0, 10.0, "m", "distance to keep from the fence"),
+    ParamSpec("FENCE_OPTIONS", 0, 0, 7, "", "bit 1: allowed area is the union of the inclusion zones",
+              integer=True),
+    ParamSpec("FENCE_TOTAL", 0, 0, MAX_FENCE_ITEMS, "", "number of fence items stored (read only)", integer=True),
+]
+
+
+def fence_names(mask: int) -> str:
+    """ArduPilot's wording: "Polygon fence", "Max Alt and Circle fences", ..."""
+    names = [n for bit, n in _NAMES if mask & bit]
+    if not names:
+        return ""
+    text = names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+    return text + (" fences" if len(names) > 1 else " fence")
+
+
+# -- zones ------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Polygon:
+    inclusion: bool
+    vertices: tuple[tuple[float, float], ...]      # (lat, lon) degrees
+
+
+@dataclass(frozen=True)
+class Circle:
+    inclusion: bool
+    center: tuple[float, float]                    # (lat, lon) degrees
+    radius_m: float
+
+
+@dataclass(frozen=True)
+class FenceZones:
+    """The uploaded fence, in the order it came, plus the optional return point."""
+    polygons: tuple[Polygon, ...] = ()
+    circles: tuple[Circle, ...] = ()
+    return_point: tuple[float, float] | None = None
+    items: tuple[mi.MissionItem, ...] = ()
+
+    @property
+    def count(self) -> int:
+        return len(self.polygons) + len(self.circles)
+
+
+def _fence_error(item: mi.MissionItem, text: str, result: int = mi.MISSION_INVALID) -> mi.MissionItemError:
+    return mi.MissionItemError(f"fence item {item.seq}: {text}", result)
+
+
+def validate_fence_item(item: mi.MissionItem) -> None:
+    """Checks one fence item on its own (the polygon structure is checked by `parse_fence`)."""
+    if item.command not in FENCE_COMMANDS:
+        raise _fence_error(item, f"{mc.command_name(item.command)} is not a fence item", mi.MISSION_UNSUPPORTED)
+    for i, v in enumerate((item.param1, item.lat_deg, item.lon_deg)):
+        if not math.isfinite(v):
+            raise _fence_error(item, "value is not finite", (mi.MISSION_INVALID_PARAM1, mi.MISSION_INVALID_PARAM5_X,
+                                                             mi.MISSION_INVALID_PARAM6_Y)[i])
+    if not -90.0 <= item.lat_deg <= 90.0 or (item.lat_deg == 0.0 and item.lon_deg == 0.0):
+        raise _fence_error(item, f"latitude {item.lat_deg} invalid", mi.MISSION_INVALID_PARAM5_X)
+    if not -180.0 <= item.lon_deg <= 180.0:
+        raise _fence_error(item, f"longitude {item.lon_deg} invalid", mi.MISSION_INVALID_PARAM6_Y)
+    if item.command in (NAV_FENCE_POLYGON_VERTEX_INCLUSION, NAV_FENCE_POLYGON_VERTEX_EXCLUSION):
+        if item.param1 < 3 or item.param1 != int(item.param1) or item.param1 > MAX_FENCE_ITEMS:
+            raise _fence_error(item, f"polygon vertex count {item.param1:g} must be an integer >= 3",
+                               mi.MISSION_INVALID_PARAM1)
+    if item.command in (NAV_FENCE_CIRCLE_INCLUSION, NAV_FENCE_CIRCLE_EXCLUSION) and not item.param1 > 0:
+        raise _fence_error(item, f"circle radius {item.param1:g} m must be positive", mi.MISSION_INVALID_PARAM1)
+
+
+def parse_fence(items: Sequence[mi.MissionItem]) -> FenceZones:
+    """Zones from a complete fence upload; MissionItemError if a polygon is cut short."""
+    polygons: list[Polygon] = []
+    circles: list[Circle] = []
+    ret = None
+    i = 0
+    while i < len(items):
+        it = items[i]
+        validate_fence_item(it)
+        if it.command in (NAV_FENCE_POLYGON_VERTEX_INCLUSION, NAV_FENCE_POLYGON_VERTEX_EXCLUSION):
+            n = int(it.param1)
+            group = items[i:i + n]
+            if len(group) < n or any(g.command != it.command or g.param1 != it.param1 for g in group):
+                raise _fence_error(it, f"polygon of {n} vertices is incomplete (the next {n} items must be its "
+                                   "vertices, with the same count)")
+            for g in group:
+                validate_fence_item(g)
+            polygons.append(Polygon(it.command == NAV_FENCE_POLYGON_VERTEX_INCLUSION,
+                                    tuple((g.lat_deg, g.lon_deg) for g in group)))
+            i += n
+            continue
+        if it.command == NAV_FENCE_RETURN_POINT:
+            ret = (it.lat_deg, it.lon_deg)
+        else:
+            circles.append(Circle(it.command == NAV_FENCE_CIRCLE_INCLUSION, (it.lat_deg, it.lon_deg), it.param1))
+        i += 1
+    return FenceZones(tuple(polygons), tuple(circles), ret, tuple(items))
+
+
+# -- plane geometry (NE metres) ---------------------------------------------------------------
+def point_in_polygon(p: tuple[float, float], poly: Sequence[tuple[float, float]]) -> bool:
+    """Even-odd rule (a point on an edge may land either way)."""
+    x, y = p
+    inside = False
+    n = len(poly)
+    for k in range(n):
+        x1, y1 = poly[k]
+        x2, y2 = poly[(k + 1) % n]
+        if (y1 > y) != (y2 > y):
+            xc = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
+            if x < xc:
+                inside = not inside
+    return inside
+
+
+def distance_to_segment(p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+    ax, ay = a
+    dx, dy = b[0] - ax, b[1] - ay
+    L2 = dx * dx + dy * dy
+    t = 0.0 if L2 == 0.0 else max(0.0, min(1.0, ((p[0] - ax) * dx + (p[1] - ay) * dy) / L2))
+    return math.hypot(p[0] - (ax + t * dx), p[1] - (ay + t * dy))
+
+
+def distance_to_polygon_edge(p: tuple[float, float], poly: Sequence[tuple[float, float]]) -> float:
+    return min(distance_to_segment(p, poly[k], poly[(k + 1) % len(poly)]) for k in range(len(poly)))
+
+
+@dataclass(frozen=True)
+class _NeZones:
+    polygons: tuple[tuple[bool, tuple[tuple[float, float], ...]], ...]
+    circles: tuple[tuple[bool, tuple[float, float], float], ...]
+
+
+def _to_ne(zones: FenceZones, origin: tuple[float, float]) -> _NeZones:
+    o = origin
+    polys = tuple((p.inclusion, tuple(geodetic_to_ne(o[0], o[1], la, lo) for la, lo in p.vertices))
+                  for p in zones.polygons)
+    circles = tuple((c.inclusion, geodetic_to_ne(o[0], o[1], *c.center), c.radius_m) for c in zones.circles)
+    return _NeZones(polys, circles)
+
+
+def zones_breached(ne: _NeZones, p: tuple[float, float], union: bool = False) -> tuple[bool, float]:
+    """(outside the allowed area, signed distance: > 0 metres outside, < 0 metres inside),
+    with AC_PolyFence_loader's rules: inside every inclusion zone (or any, with `union`) and
+    outside every exclusion zone."""
+    n_incl = n_outside = 0
+    dist = -math.inf
+    nearest_outside = math.inf
+    for inclusion, poly in ne.polygons:
+        d = distance_to_polygon_edge(p, poly)
+        inside = point_in_polygon(p, poly)
+        if inclusion:
+            n_incl += 1
+            if inside:
+                dist = max(dist, -d)
+            else:
+                n_outside += 1
+                nearest_outside = min(nearest_outside, d)
+        else:
+            if inside:
+                return True, d
+            dist = max(dist, -d)
+    for inclusion, c, r in ne.circles:
+        d = math.hypot(p[0] - c[0], p[1] - c[1])
+        if inclusion:
+            n_incl += 1
+            if d > r:
+                n_outside += 1
+                nearest_outside = min(nearest_outside, d - r)
+            else:
+                dist = max(dist, d - r)
+        else:
+            if d < r:
+                return True, r - d
+            dist = max(dist, r - d)
+    outside = (n_incl > 0 and n_outside == n_incl) if union else n_outside > 0
+    if outside:
+        return True, nearest_outside
+    return False, (0.0 if dist == -math.inf else dist)
+
+
+# -- the fence ----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class FenceStatus:
+    """What FENCE_STATUS carries."""
+    breach_status: int
+    breach_count: int
+    breach_type: int
+    breach_time_ms: int
+    breach_mitigation: int = MITIGATE_UNKNOWN
+
+
+@dataclass(frozen=True)
+class Position:
+    """Where the vehicle is, as the fence needs it: NE metres from the origin the zones are
+    bound to, NE of home, altitude above home (m)."""
+    ne_m: tuple[float, float]
+    home_ne_m: tuple[float, float]
+    alt_m: float
+
+
+class Fence:
+    """Fence state for one vehicle; reads the FENCE_* parameters at every check."""
+
+    def __init__(self, params) -> None:
+        self.params = params
+        self.zones = FenceZones()
+        self._origin: tuple[float, float] | None = None
+        self._ne = _NeZones((), ())
+        self._enabled = 0                  # bitmask of enabled fence types
+        self._last_enable_param: float | None = None
+        self.breaches = 0
+        self.margin_breaches = 0
+        self.breach_count = 0
+        self.breach_time_ms = 0
+        self.distances: dict[int, float] = {}
+        self._alt_max_backup = 0.0
+        self._alt_min_backup = 0.0
+        self._circle_backup = 0.0
+        self._floor_manual: bool | None = None
+        self.messages: list[str] = []      # NOTICE texts since the last `take_messages`
+        self._sync_enable()
+
+    # -- configuration --------------------------------------------------------------------------
+    def set_zones(self, zones: FenceZones) -> None:
+        self.zones = zones
+        self._origin = None
+
+    def bind(self, origin_lat_lon: tuple[float, float]) -> None:
+        """Express the zones in NE metres from the vehicle's origin (cached)."""
+        if self._origin != origin_lat_lon:
+            self._origin = origin_lat_lon
+            self._ne = _to_ne(self.zones, origin_lat_lon)
+
+    def configured(self) -> int:
+        return int(self.params["FENCE_TYPE"])
+
+    def present(self) -> int:
+        mask = CIRCLE | ALT_MIN | ALT_MAX
+        if self.zones.count > 0:
+            mask |= POLYGON
+        return self.configured() & mask
+
+    def _sync_enable(self) -> None:
+        en = self.params["FENCE_ENABLE"]
+        if en != self._last_enable_param:
+            self._last_enable_param = en
+            self._enabled = (self.configured() & ~ALT_MIN) if en else 0
+            if not en:
+                self.breaches = 0
+
+    def enabled(self) -> int:
+        """Bitmask of the fences that are enabled and present."""
+        self._sync_enable()
+        return self._enabled & self.present()
+
+    def is_enabled(self) -> bool:
+        self._sync_enable()
+        return self._enabled != 0
+
+    def enable(self, value: bool, types: int = ALL_FENCES, manual_floor: bool = True) -> int:
+        """Enable or disable the configured fences in `types`; returns the bits changed
+        (MAV_CMD_DO_FENCE_ENABLE and the FENCE_ENABLE parameter land here)."""
+        self._sync_enable()
+        fences = self.configured() & types
+        new = (self._enabled | fences) if value else (self._enabled & ~fences)
+        if manual_floor and fences & ALT_MIN:
+            self._floor_manual = value
+        changed = self._enabled ^ new
+        self._enabled = new
+        if not value:
+            self.breaches &= ~changed
+            self.margin_breaches &= ~changed
+        return changed
+
+    # -- checks -----------------------------------------------------------------------------------
+    def take_messages(self) -> list[str]:
+        out, self.messages = self.messages, []
+        return out
+
+    def _record(self, bit: int, now_ms: int) -> None:
+        if not self.breaches:
+            self.breach_time_ms = now_ms
+        self.breach_count = min(self.breach_count + 1, 65500)
+        self.breaches |= bit
+
+    def _check_alt_max(self, alt: float, now_ms: int) -> bool:
+        top = self.params["FENCE_ALT_MAX"]
+        self.distances[ALT_MAX] = alt - top
+        if alt >= top:
+            if not self.breaches & ALT_MAX or (self._alt_max_backup and alt >= self._alt_max_backup):
+                self._record(ALT_MAX, now_ms)
+                self._alt_max_backup = alt + BACKUP_DISTANCE_M
+                return True
+            return False
+        self._margin(ALT_MAX, alt >= top - self.params["FENCE_MARGIN"])
+        if self.breaches & ALT_MAX:
+            self.breaches &= ~ALT_MAX
+            self._alt_max_backup = 0.0
+        return False
+
+    def _check_alt_min(self, alt: float, now_ms: int) -> bool:
+        floor = self.params["FENCE_ALT_MIN"]
+        self.distances[ALT_MIN] = floor - alt
+        if alt <= floor:
+            if not self.breaches & ALT_MIN or (self._alt_min_backup and alt <= self._alt_min_backup):
+                self._record(ALT_MIN, now_ms)
+                self._alt_min_backup = alt - BACKUP_DISTANCE_M
+                return True
+            return False
+        self._margin(ALT_MIN, alt <= floor + self.params["FENCE_MARGIN"])
+        if self.breaches & ALT_MIN:
+            self.breaches &= ~ALT_MIN
+            self._alt_min_backup = 0.0
+        return False
+
+    def _check_circle(self, pos: Position, now_ms: int) -> bool:
+        r = self.params["FENCE_RADIUS"]
+        d = math.hypot(pos.ne_m[0] - pos.home_ne_m[0], pos.ne_m[1] - pos.home_ne_m[1])
+        self.distances[CIRCLE] = d - r
+        if d >= r:
+            if not self.breaches & CIRCLE or (self._circle_backup and d >= self._circle_backup):
+                self._record(CIRCLE, now_ms)
+                self._circle_backup = d + BACKUP_DISTANCE_M
+                return True
+            return False
+        self._margin(CIRCLE, d >= r - self.params["FENCE_MARGIN"])
+        if self.breaches & CIRCLE:
+            self.breaches &= ~CIRCLE
+            self._circle_backup = 0.0
+        return False
+
+    def _check_polygon(self, pos: Position, now_ms: int) -> bool:
+        union = bool(int(self.params["FENCE_OPTIONS"]) & OPTION_INCLUSION_UNION)
+        out, dist = zones_breached(self._ne, pos.ne_m, union)
+        self.distances[POLYGON] = dist if out else -abs(dist) if dist else 0.0
+        if out:
+            if not self.breaches & POLYGON:
+                self._record(POLYGON, now_ms)
+                return True
+            return False
+        self._margin(POLYGON, dist < 0 and abs(dist) < self.params["FENCE_MARGIN"])
+        self.breaches &= ~POLYGON
+        return False
+
+    def _margin(self, bit: int, inside_margin: bool) -> None:
+        if inside_margin:
+            self.margin_breaches |= bit
+        else:
+            self.margin_breaches &= ~bit
+
+    def check(self, pos: Position, now_ms: int, landing_or_landed: bool = False) -> int:
+        """One AC_Fence::check: returns the bitmask of fresh breaches. Adds "... fence
+        breached" / "Fence breach cleared" / floor auto-enable texts to `messages`."""
+        had = self.breaches
+        self.breaches &= self.configured()
+        if landing_or_landed and self._floor_manual is not True:
+            if self._enabled & ALT_MIN:
+                self._enabled &= ~ALT_MIN
+                self.breaches &= ~ALT_MIN
+        en = self.enabled()
+        new = 0
+        if en & ALT_MAX and self._check_alt_max(pos.alt_m, now_ms):
+            new |= ALT_MAX
+        if en & ALT_MIN and self._check_alt_min(pos.alt_m, now_ms):
+            new |= ALT_MIN
+        if (self.configured() & ALT_MIN and not en & ALT_MIN and not landing_or_landed
+                and (self.params["FENCE_ENABLE"] or self._enabled)
+                and self._floor_manual is not False
+                and pos.alt_m >= self.params["FENCE_ALT_MIN"] + self.params["FENCE_MARGIN"]):
+            self._enabled |= ALT_MIN
+            self.messages.append("Min Alt fence enabled (auto enable)")
+        if en & CIRCLE and self._check_circle(pos, now_ms):
+            new |= CIRCLE
+        if en & POLYGON and self._check_polygon(pos, now_ms):
+            new |= POLYGON
+        self.breaches &= self.enabled() | new
+        if new:
+            self.messages.append(f"{fence_names(new)} breached")
+        elif had and not self.breaches:
+            self.messages.append("Fence breach cleared")
+        return new
+
+    def breach_distance(self, mask: int) -> float:
+        """Largest distance outside (m) over the fences in `mask`; negative inside."""
+        vals = [self.distances[b] for b in (ALT_MAX, ALT_MIN, CIRCLE, POLYGON) if mask & b and b in self.distances]
+        return max(vals) if vals else 0.0
+
+    def prearm_failure(self, pos: Position | None) -> str | None:
+        """The ArduPilot pre-arm failures of a fence that is enabled, or None."""
+        p = self.params
+        if not self.is_enabled() or not self.configured():
+            return None
+        if not self.present():
+            return "PreArm: Fences enabled, but none selected"
+        if self.configured() & (CIRCLE | POLYGON) and pos is None:
+            return "PreArm: Fence requires position"
+        if self.configured() & CIRCLE and p["FENCE_RADIUS"] < p["FENCE_MARGIN"]:
+            return "PreArm: Circle FENCE_MARGIN is greater than FENCE_RADIUS"
+        for c in self.zones.circles:
+            if c.inclusion and c.radius_m < p["FENCE_MARGIN"]:
+                return "PreArm: Polygon fence margin is greater than inclusion circle radius"
+        if p["FENCE_ALT_MAX"] < p["FENCE_ALT_MIN"]:
+            return "PreArm: FENCE_ALT_MAX < FENCE_ALT_MIN"
+        if p["FENCE_ALT_MAX"] - p["FENCE_ALT_MIN"] <= 2.0 * p["FENCE_MARGIN"]:
+            return "PreArm: FENCE_MARGIN too big"
+        if pos is not None and self.outside(pos, self.enabled() & ARMING_FENCES):
+            return "PreArm: vehicle outside fence"
+        return None
+
+    def outside(self, pos: Position, mask: int) -> int:
+        """Which of the fences in `mask` the position is outside (no state change)."""
+        p = self.params
+        out = 0
+        if mask & ALT_MAX and pos.alt_m >= p["FENCE_ALT_MAX"]:
+            out |= ALT_MAX
+        if mask & ALT_MIN and pos.alt_m <= p["FENCE_ALT_MIN"]:
+            out |= ALT_MIN
+        if mask & CIRCLE and math.hypot(pos.ne_m[0] - pos.home_ne_m[0],
+                                        pos.ne_m[1] - pos.home_ne_m[1]) >= p["FENCE_RADIUS"]:
+            out |= CIRCLE
+        if mask & POLYGON and self.zones.count:
+            union = bool(int(p["FENCE_OPTIONS"]) & OPTION_INCLUSION_UNION)
+            if zones_breached(self._ne, pos.ne_m, union)[0]:
+                out |= POLYGON
+        return out
+
+    def destination_ok(self, pos: Position) -> bool:
+        """AC_Fence::check_destination_within_fence: is a point inside every enabled fence?"""
+        return self.outside(pos, self.enabled()) == 0
+
+    def status(self) -> FenceStatus:
+        b = self.breaches
+        kind = BREACH_NONE
+        if b & ALT_MIN:
+            kind = BREACH_MINALT
+        if b & ALT_MAX:
+            kind = BREACH_MAXALT
+        if b & (CIRCLE | POLYGON):
+            kind = BREACH_BOUNDARY
+        return FenceStatus(int(b != 0), self.breach_count, kind, self.breach_time_ms)
+
+
+def breach_response(action: int, breach_distance_m: float, landed: bool,
+                    manual_throttle_zero: bool = False, alt_max_breached: bool = False) -> tuple[str, ...]:
+    """What ArduCopter's fence_check does with a fresh breach: () to only report, ("DISARM",)
+    on the ground, else mode role names to try in order ("RTL", "LAND", "SMART_RTL", "BRAKE")."""
+    if action == REPORT_ONLY:
+        return ()
+    if landed or (manual_throttle_zero and not alt_max_breached):
+        return ("DISARM",)
+    if breach_distance_m > GIVE_UP_DISTANCE_M:
+        return ("LAND",)
+    return {ALWAYS_LAND: ("LAND",), SMART_RTL: ("SMART_RTL", "RTL", "LAND"), BRAKE: ("BRAKE", "LAND"),
+            SMART_RTL_OR_LAND: ("SMART_RTL", "LAND")}.get(action, ("RTL", "LAND"))
