@@ -1,8 +1,25 @@
 """Mission microservice: upload (MISSION_COUNT -> MISSION_REQUEST per item, as ArduPilot
-asks, answered by MISSION_ITEM_INT or MISSION_ITEM -> MISSION_ACK), download (answering
-both MISSION_REQUEST_INT and MISSION_REQUEST), clear, set current, and the progress
-messages MISSION_CURRENT and MISSION_ITEM_REACHED. Item 0 is home. An upload is committed
-only when complete and valid; a refused item leaves the stored mission as it was."""
+asks, answered by MISSION_ITEM_INT or MISSION_ITEM -> MISSION_ACK), download (any requested
+seq, random access, answering both MISSION_REQUEST_INT and MISSION_REQUEST), clear, set
+current, and the progress messages MISSION_CURRENT and MISSION_ITEM_REACHED. Item 0 is home.
+
+The upload follows ArduPilot's MissionItemProtocol, timed in simulated time so that a flight's
+telemetry does not depend on the speedup:
+
+- the expected item is asked for again after RETRY_S without it; the upload is cancelled
+  (MISSION_ACK MAV_MISSION_OPERATION_CANCELLED) after TIMEOUT_S without any item;
+- a duplicate of an item already received is ignored; an item from the future is answered by
+  asking for the expected one at once;
+- the store changes only when the last item arrives and every item was valid: a refused,
+  cancelled or abandoned upload leaves the previous contents intact;
+- a new MISSION_COUNT from the uploading GCS restarts the transfer, MISSION_CLEAR_ALL or a
+  non-ACCEPTED MISSION_ACK from it ends the transfer at once; another GCS is refused
+  (MAV_MISSION_DENIED) while a transfer is open;
+- the final ACCEPTED ack can be lost: the last item sent again by the same GCS after the
+  commit is answered with the ACCEPTED ack again (QGroundControl and MAVSDK resend it).
+
+Each mission type (0 mission; 1 fence and 2 rally can be added) is a `MissionStore`; the
+upload state machine is the same for all of them."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -13,33 +30,115 @@ from autopilot import mission as mi
 from autopilot.mavlink.services import Service
 
 m = mavlink2
-RETRY_WALL_S = 1.0
-TIMEOUT_WALL_S = 8.0
+RETRY_S = 1.0          # MissionItemProtocol: re-request after 1000 ms without the item
+TIMEOUT_S = 8.0        # MissionItemProtocol: upload_timeout_ms = 8000
 MAX_ITEMS = 700
+
+
+class MissionStore:
+    """What one mission type stores. Subclass for fence and rally; `validate` raises
+    mission.MissionItemError, `clear` returns (MAV_MISSION_RESULT, text or None)."""
+    mission_type = m.MAV_MISSION_TYPE_MISSION
+    max_items = MAX_ITEMS
+
+    def items(self) -> list[mi.MissionItem]:
+        raise NotImplementedError
+
+    def current(self) -> int:
+        return -1
+
+    def validate(self, item: mi.MissionItem) -> None:
+        mi.validate_item(item)
+
+    def commit(self, items: list[mi.MissionItem]) -> str:
+        """Store a complete, validated upload; returns the STATUSTEXT to report it."""
+        raise NotImplementedError
+
+    def clear(self) -> tuple[int, str | None]:
+        raise NotImplementedError
+
+
+class VehicleMission(MissionStore):
+    """Mission type 0: the vehicle's flight plan; item 0 is always the current home."""
+
+    def __init__(self, vehicle) -> None:
+        self.vehicle = vehicle
+
+    def home_item(self) -> mi.MissionItem:
+        h = self.vehicle.home or (0.0, 0.0, 0.0)
+        return mi.MissionItem(0, mi.NAV_WAYPOINT, mi.FRAME_GLOBAL_INT, lat_deg=h[0], lon_deg=h[1], alt_m=h[2])
+
+    def items(self) -> list[mi.MissionItem]:
+        items = list(self.vehicle.mission_items) or [self.home_item()]
+        items[0] = self.home_item()
+        return items
+
+    def current(self) -> int:
+        return self.vehicle.mission_current
+
+    def validate(self, item: mi.MissionItem) -> None:
+        if item.seq > 0:                    # item 0 is replaced by home
+            self.vehicle.validate_item(item)
+
+    def commit(self, items: list[mi.MissionItem]) -> str:
+        items = list(items)
+        items[0] = self.home_item()
+        self.vehicle.set_mission(items)
+        return f"Flight plan received: {len(items) - 1} items"
+
+    def clear(self) -> tuple[int, str | None]:
+        v = self.vehicle
+        if v.in_auto() and v.armed and v.auto.started and not v.auto.done:
+            return m.MAV_MISSION_DENIED, "Mission clear refused: AUTO is flying it"
+        v.set_mission([self.home_item()])
+        return m.MAV_MISSION_ACCEPTED, None
 
 
 @dataclass
 class Upload:
+    """One open transfer (ArduPilot's `receiving` state) from one GCS (sysid, compid)."""
     link: object
     sysid: int
     compid: int
+    mission_type: int
     count: int
     items: list = field(default_factory=list)
-    last_wall_s: float = 0.0        # last request sent
-    progress_wall_s: float = 0.0    # last item received (or the count)
+    last_request_us: int = 0        # last MISSION_REQUEST sent
+    last_receive_us: int = 0        # last item received (or the count)
+    requests: int = 0               # MISSION_REQUESTs sent, re-requests included
+
+
+@dataclass(frozen=True)
+class Committed:
+    """The last upload that completed, to answer a resent last item (lost final ack)."""
+    sysid: int
+    compid: int
+    count: int
 
 
 class MissionService(Service):
     def __init__(self, server, vehicle) -> None:
         super().__init__(server, vehicle)
-        self.upload: Upload | None = None
+        self.stores: dict[int, MissionStore] = {}
+        self.uploads: dict[int, Upload] = {}
+        self.committed: dict[int, Committed] = {}
+        self.add_store(VehicleMission(vehicle))
+
+    def add_store(self, store: MissionStore) -> None:
+        """Serve `store.mission_type` (0 mission, 1 fence, 2 rally) with the same protocol."""
+        self.stores[store.mission_type] = store
+
+    @property
+    def upload(self) -> Upload | None:
+        """The open mission (type 0) upload, if any."""
+        return self.uploads.get(m.MAV_MISSION_TYPE_MISSION)
 
     def handlers(self) -> dict:
         return {"MISSION_COUNT": self._on_count, "MISSION_ITEM_INT": self._on_item,
                 "MISSION_ITEM": self._on_item, "MISSION_REQUEST_LIST": self._on_request_list,
                 "MISSION_REQUEST_INT": self._on_request, "MISSION_REQUEST": self._on_request,
                 "MISSION_CLEAR_ALL": self._on_clear, "MISSION_SET_CURRENT": self._on_set_current,
-                "MISSION_ACK": lambda link, msg: None}
+                "MISSION_ACK": self._on_ack}
 
     def _ack(self, link, msg, result: int, mission_type: int = 0) -> None:
         link.send(m.MAVLink_mission_ack_message(msg.get_srcSystem(), msg.get_srcComponent(), result,
@@ -49,62 +148,80 @@ class MissionService(Service):
     def _mtype(msg) -> int:
         return getattr(msg, "mission_type", 0) or 0
 
+    @staticmethod
+    def _same_gcs(up, msg) -> bool:
+        return (up.sysid, up.compid) == (msg.get_srcSystem(), msg.get_srcComponent())
+
     # -- upload ------------------------------------------------------------------------------
     def _on_count(self, link, msg) -> None:
-        if self._mtype(msg) != m.MAV_MISSION_TYPE_MISSION:
-            self._ack(link, msg, m.MAV_MISSION_UNSUPPORTED, self._mtype(msg))
+        mt = self._mtype(msg)
+        store = self.stores.get(mt)
+        if store is None:
+            self._ack(link, msg, m.MAV_MISSION_UNSUPPORTED, mt)
             return
-        up = self.upload
-        if up is not None and (up.sysid, up.compid) != (msg.get_srcSystem(), msg.get_srcComponent()):
-            self._ack(link, msg, m.MAV_MISSION_DENIED)
+        up = self.uploads.get(mt)
+        if up is not None and not self._same_gcs(up, msg):
+            self._ack(link, msg, m.MAV_MISSION_DENIED, mt)
             self.statustext(m.MAV_SEVERITY_WARNING, "Mission upload in progress from another GCS", link)
             return
-        if msg.count > MAX_ITEMS:
-            self._ack(link, msg, m.MAV_MISSION_NO_SPACE)
+        self.uploads.pop(mt, None)              # the same GCS starting again restarts it
+        if msg.count > store.max_items:
+            self._ack(link, msg, m.MAV_MISSION_NO_SPACE, mt)
             return
         if msg.count == 0:
-            self._clear(link, msg)
+            self._clear(link, msg, store)
             return
-        w = self.server.wall_s
-        self.upload = Upload(link, msg.get_srcSystem(), msg.get_srcComponent(), msg.count,
-                             last_wall_s=w, progress_wall_s=w)
-        self._request_next()
+        now = self.server.now_us
+        self.committed.pop(mt, None)
+        self.uploads[mt] = Upload(link, msg.get_srcSystem(), msg.get_srcComponent(), mt, msg.count,
+                                  last_receive_us=now)
+        self._request_next(self.uploads[mt])
 
-    def _request_next(self) -> None:
-        up = self.upload
-        up.last_wall_s = self.server.wall_s
-        up.link.send(m.MAVLink_mission_request_message(up.sysid, up.compid, len(up.items), 0))
+    def _request_next(self, up: Upload) -> None:
+        up.last_request_us = self.server.now_us
+        up.requests += 1
+        up.link.send(m.MAVLink_mission_request_message(up.sysid, up.compid, len(up.items), up.mission_type))
 
     def _on_item(self, link, msg) -> None:
-        up = self.upload
-        if up is None or (up.sysid, up.compid) != (msg.get_srcSystem(), msg.get_srcComponent()):
+        mt = self._mtype(msg)
+        up = self.uploads.get(mt)
+        if up is None or not self._same_gcs(up, msg):
+            done = self.committed.get(mt)
+            if (up is None and done is not None and (done.sysid, done.compid) ==
+                    (msg.get_srcSystem(), msg.get_srcComponent()) and msg.seq == done.count - 1):
+                self._ack(link, msg, m.MAV_MISSION_ACCEPTED, mt)      # our final ack was lost
             return                                    # stray item: nothing is being uploaded
-        if self._mtype(msg) != 0:
-            return
-        if msg.seq != len(up.items):
-            self._ack(link, msg, m.MAV_MISSION_INVALID_SEQUENCE)
+        if msg.seq < len(up.items):
+            return                                    # a duplicate of an item already stored
+        if msg.seq > len(up.items):
+            self._request_next(up)                    # from the future: ask for the expected one
             return
         item = self._to_item(msg)
-        if msg.seq > 0:
-            try:
-                self.vehicle.validate_item(item)
-            except mi.MissionItemError as exc:
-                self.upload = None
-                self.statustext(m.MAV_SEVERITY_WARNING, f"Mission rejected: {exc}", link)
-                self._ack(link, msg, exc.result)
-                return
-        up.items.append(item)
-        up.progress_wall_s = self.server.wall_s
-        if len(up.items) < up.count:
-            self._request_next()
+        store = self.stores[mt]
+        try:
+            store.validate(item)
+        except mi.MissionItemError as exc:
+            del self.uploads[mt]
+            self.statustext(m.MAV_SEVERITY_WARNING, f"Mission rejected: {exc}", link)
+            self._ack(link, msg, exc.result, mt)
             return
-        self.upload = None
-        v = self.vehicle
-        items = up.items
-        items[0] = self._home_item()
-        v.set_mission(items)
-        self._ack(link, msg, m.MAV_MISSION_ACCEPTED)
-        self.statustext(m.MAV_SEVERITY_INFO, f"Flight plan received: {len(items) - 1} items", link)
+        up.items.append(item)
+        up.last_receive_us = self.server.now_us
+        if len(up.items) < up.count:
+            self._request_next(up)
+            return
+        del self.uploads[mt]
+        text = store.commit(up.items)
+        self.committed[mt] = Committed(up.sysid, up.compid, up.count)
+        self._ack(link, msg, m.MAV_MISSION_ACCEPTED, mt)
+        self.statustext(m.MAV_SEVERITY_INFO, text, link)
+
+    def _on_ack(self, link, msg) -> None:
+        """A GCS ends its own upload with a non-ACCEPTED MISSION_ACK (e.g. it gave up)."""
+        mt = self._mtype(msg)
+        up = self.uploads.get(mt)
+        if up is not None and self._same_gcs(up, msg) and msg.type != m.MAV_MISSION_ACCEPTED:
+            del self.uploads[mt]
 
     @staticmethod
     def _to_item(msg) -> mi.MissionItem:
@@ -117,58 +234,57 @@ class MissionService(Service):
         return mi.MissionItem(msg.seq, msg.command, frame, msg.param1, msg.param2, msg.param3, msg.param4,
                               lat, lon, float(msg.z), msg.current, msg.autocontinue)
 
-    def _home_item(self) -> mi.MissionItem:
-        h = self.vehicle.home or (0.0, 0.0, 0.0)
-        return mi.MissionItem(0, mi.NAV_WAYPOINT, mi.FRAME_GLOBAL_INT, lat_deg=h[0], lon_deg=h[1], alt_m=h[2])
-
     # -- download ----------------------------------------------------------------------------
     def _on_request_list(self, link, msg) -> None:
-        if self._mtype(msg) != 0:
-            link.send(m.MAVLink_mission_count_message(msg.get_srcSystem(), msg.get_srcComponent(), 0,
-                                                      self._mtype(msg)))
-            return
-        n = len(self.vehicle.mission_items) or 1          # there is always a home item
-        link.send(m.MAVLink_mission_count_message(msg.get_srcSystem(), msg.get_srcComponent(), n, 0))
+        mt = self._mtype(msg)
+        store = self.stores.get(mt)
+        n = 0 if store is None else len(store.items())
+        link.send(m.MAVLink_mission_count_message(msg.get_srcSystem(), msg.get_srcComponent(), n, mt))
 
     def _on_request(self, link, msg) -> None:
-        if self._mtype(msg) != 0:
-            self._ack(link, msg, m.MAV_MISSION_UNSUPPORTED, self._mtype(msg))
+        mt = self._mtype(msg)
+        store = self.stores.get(mt)
+        if store is None:
+            self._ack(link, msg, m.MAV_MISSION_UNSUPPORTED, mt)
             return
-        items = self.vehicle.mission_items or [self._home_item()]
+        items = store.items()
         if not 0 <= msg.seq < len(items):
-            self._ack(link, msg, m.MAV_MISSION_INVALID_SEQUENCE)
+            self._ack(link, msg, m.MAV_MISSION_INVALID_SEQUENCE, mt)
             return
-        it = self._home_item() if msg.seq == 0 else items[msg.seq]
-        current = 1 if msg.seq == self.vehicle.mission_current else 0
+        it = items[msg.seq]
+        current = 1 if msg.seq == store.current() else 0
         args = (msg.get_srcSystem(), msg.get_srcComponent(), it.seq, it.frame, it.command, current,
                 it.autocontinue, it.param1, it.param2, it.param3, it.param4)
         if msg.get_type() == "MISSION_REQUEST_INT":
             link.send(m.MAVLink_mission_item_int_message(*args, int(round(it.lat_deg * 1e7)),
-                                                         int(round(it.lon_deg * 1e7)), it.alt_m, 0))
+                                                         int(round(it.lon_deg * 1e7)), it.alt_m, mt))
         else:
             frame = {mi.FRAME_GLOBAL_INT: mi.FRAME_GLOBAL,
                      mi.FRAME_GLOBAL_RELATIVE_ALT_INT: mi.FRAME_GLOBAL_RELATIVE_ALT}.get(it.frame, it.frame)
             args = args[:3] + (frame,) + args[4:]
-            link.send(m.MAVLink_mission_item_message(*args, it.lat_deg, it.lon_deg, it.alt_m, 0))
+            link.send(m.MAVLink_mission_item_message(*args, it.lat_deg, it.lon_deg, it.alt_m, mt))
 
     # -- clear and current -------------------------------------------------------------------
     def _on_clear(self, link, msg) -> None:
-        if self._mtype(msg) != 0:
-            self._ack(link, msg, m.MAV_MISSION_ACCEPTED, self._mtype(msg))
+        mt = self._mtype(msg)
+        store = self.stores.get(mt)
+        if store is None:
+            self._ack(link, msg, m.MAV_MISSION_ACCEPTED, mt)      # nothing stored: already clear
             return
-        self._clear(link, msg)
+        up = self.uploads.get(mt)
+        if up is not None:
+            if not self._same_gcs(up, msg):
+                self._ack(link, msg, m.MAV_MISSION_DENIED, mt)
+                return
+            del self.uploads[mt]                  # the uploading GCS ends its transfer
+        self._clear(link, msg, store)
 
-    def _clear(self, link, msg) -> None:
-        v = self.vehicle
-        if self.upload is not None:
-            self._ack(link, msg, m.MAV_MISSION_DENIED)
-            return
-        if v.in_auto() and v.armed and v.auto.started and not v.auto.done:
-            self.statustext(m.MAV_SEVERITY_WARNING, "Mission clear refused: AUTO is flying it", link)
-            self._ack(link, msg, m.MAV_MISSION_DENIED)
-            return
-        v.set_mission([self._home_item()])
-        self._ack(link, msg, m.MAV_MISSION_ACCEPTED)
+    def _clear(self, link, msg, store: MissionStore) -> None:
+        result, text = store.clear()
+        if text:
+            self.statustext(m.MAV_SEVERITY_WARNING, text, link)
+        self.committed.pop(store.mission_type, None)
+        self._ack(link, msg, result, store.mission_type)
 
     def _on_set_current(self, link, msg) -> None:
         res, text = self.vehicle.set_current_item(msg.seq)
@@ -188,13 +304,11 @@ class MissionService(Service):
                     break
 
     def tick(self, now_us: int) -> None:
-        up = self.upload
-        if up is None:
-            return
-        w = self.server.wall_s
-        if w - up.progress_wall_s > TIMEOUT_WALL_S:
-            self.upload = None
-            up.link.send(m.MAVLink_mission_ack_message(up.sysid, up.compid, m.MAV_MISSION_OPERATION_CANCELLED, 0))
-            self.statustext(m.MAV_SEVERITY_WARNING, "Mission upload timed out", up.link)
-        elif w - up.last_wall_s > RETRY_WALL_S:
-            self._request_next()
+        for mt, up in list(self.uploads.items()):
+            if now_us - up.last_receive_us > TIMEOUT_S * 1e6:
+                del self.uploads[mt]
+                up.link.send(m.MAVLink_mission_ack_message(up.sysid, up.compid,
+                                                           m.MAV_MISSION_OPERATION_CANCELLED, mt))
+                self.statustext(m.MAV_SEVERITY_WARNING, "Mission upload timed out", up.link)
+            elif now_us - up.last_request_us > RETRY_S * 1e6:
+                self._request_next(up)
