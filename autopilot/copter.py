@@ -485,6 +485,7 @@ class Copter(EstimatorFeeds, FlightStack):
             self.say(INFO, "Home set at first position fix")
         if self._nav_count == 0:
             self._failsafes()
+            self.housekeeping(now_us)
             self._z_mode = "idle"
             self.mode.run(self, dt * NAV_DIVIDER)
         self._nav_count = (self._nav_count + 1) % NAV_DIVIDER

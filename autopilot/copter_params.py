@@ -3,6 +3,7 @@ ArduCopter 4.x (cm, cm/s, centidegrees where ArduPilot uses them) so that a user
 and parameter files carry over; gains were tuned for the seed 002 airframe (docs/tuning)."""
 from __future__ import annotations
 
+from autopilot.fence_rally import FENCE_RALLY_PARAMS
 from autopilot.params import ParamSpec, pid_specs
 from autopilot.stack import gcs_params, identity_params
 
@@ -86,4 +87,8 @@ COPTER_PARAMS += [
     *(ParamSpec(n, q, 0.0, 1e6, "", "LQR state weight") for n, q in zip(LQR_Q_NAMES, DEFAULT_Q)),
     *(ParamSpec(n, r, 1e-6, 1e10, "", "LQR input weight") for n, r in zip(LQR_R_NAMES, DEFAULT_R)),
     ParamSpec("LQR_PRESET", 0, 0, 3, "", "load Q/R: 1 seed manual, 2 seed GA(1), 3 seed GA(2)", integer=True),
+    # mission commands, fence, rally (appended so that the indices above stay where they were)
+    ParamSpec("CIRCLE_RADIUS", 1000, 0, 200000, "cm", "NAV_LOITER_TURNS radius when the item gives 0"),
+    ParamSpec("CIRCLE_RATE", 20, -90, 90, "deg/s", "NAV_LOITER_TURNS angular rate limit"),
+    *FENCE_RALLY_PARAMS,
 ]

@@ -123,7 +123,8 @@ MODES: dict[int, type[Mode]] = {m.number: m for m in (Stabilize, AltHold, Auto, 
 
 
 class RtlController:
-    """Climb to RTL_ALT, fly home, loiter RTL_LOIT_TIME, then land (or hold RTL_ALT_FINAL)."""
+    """Climb to RTL_ALT, fly home (or to the nearest rally point), loiter RTL_LOIT_TIME, then
+    land there (or hold RTL_ALT_FINAL)."""
 
     def __init__(self) -> None:
         self.stage = "climb"
@@ -134,13 +135,22 @@ class RtlController:
         self.stage = "climb"
         self.timer_s = 0.0
         alt = max(p["RTL_ALT"] / 100.0, c.alt_above_home_m())
+        home = c.home_ned()
+        self.target_ned = home
+        g = c.geofencing
+        if g is not None:                      # the nearest rally point or home (AP_Rally)
+            t = g.return_target()
+            self.target_ned = (t.ne_m[0], t.ne_m[1], home[2])
+            if t.rally_index is not None:
+                alt = max(alt, t.alt_m)
+                c.say(6, f"RTL to rally point {t.rally_index + 1}")
         self.return_alt_m = alt
         c.hold_current_position()
-        c.pos_target_ned[2] = c.home_ned()[2] - alt
+        c.pos_target_ned[2] = home[2] - alt
 
     def run(self, c: Copter, dt_s: float) -> None:
         p = c.params
-        home = c.home_ned()
+        home = self.target_ned
         if self.stage == "climb":
             c.fly_to_target(dt_s)
             c.climb_to(c.pos_target_ned[2], dt_s)

@@ -40,6 +40,7 @@ class ServoRelay:
         self.reserved = set(reserved_channels)
         self.pwm = [0] * (CHANNELS + 1)          # index = channel number; 0 unused
         self.relay = [False] * RELAYS
+        self.relays_used: set[int] = set()       # relays commanded at least once (shown from then on)
         self._repeat: _Repeat | None = None
 
     def _free(self, channel: int) -> str | None:
@@ -78,12 +79,14 @@ class ServoRelay:
         r = self._repeat
         if r is not None and r.kind == "relay" and r.channel == relay:
             self._repeat = None
+        self.relays_used.add(relay)
         self.relay[relay] = (not self.relay[relay]) if setting == 2 else bool(setting)
         return None
 
     def repeat_relay(self, relay: int, count: int, cycle_s: float, now_us: int) -> str | None:
         if not 0 <= relay < RELAYS:
             return f"Relay {relay} does not exist (0..{RELAYS - 1})"
+        self.relays_used.add(relay)
         self._repeat = _Repeat("relay", relay, 0, 2 * count if count > 0 else -2,
                                max(1, int(round(cycle_s * 1e6 / 2))), now_us)
         self.update(now_us)
@@ -111,8 +114,9 @@ class ServoRelay:
                 r.remaining = -1 if r.remaining == -2 else -2      # flip the low bit, for ever
 
     def outputs_us(self) -> dict[int, int]:
-        """Every channel this module drives: servo channels set so far and the relay mirrors."""
+        """Every channel this module drives: servo channels set so far and the mirrors of the
+        relays commanded so far."""
         out = {ch: us for ch, us in enumerate(self.pwm) if ch and us}
-        for i, on in enumerate(self.relay):
-            out[RELAY_SERVO_BASE + i] = RELAY_ON_US if on else RELAY_OFF_US
+        for i in sorted(self.relays_used):
+            out[RELAY_SERVO_BASE + i] = RELAY_ON_US if self.relay[i] else RELAY_OFF_US
         return out

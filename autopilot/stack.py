@@ -13,9 +13,11 @@ from dataclasses import dataclass
 
 from autopilot import mission as mi
 from autopilot.estimation import Estimate
+from autopilot.fence_rally import Geofencing
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
 from autopilot.hal import BaroSample, BatterySample, GpsSample, ImuSample, MagSample
 from autopilot.params import ParamSpec, ParamStore
+from autopilot.servo_relay import ServoRelay
 
 # MAV_RESULT
 ACCEPTED, DENIED, UNSUPPORTED, FAILED = 0, 2, 3, 4
@@ -141,6 +143,10 @@ class FlightStack:
         self.last_mag: MagSample | None = None
         self.battery = BatterySample(0, 12.6, 0.0)
         self.consumed_mah = 0.0
+        # fence and rally points (if the vehicle's table has the FENCE_/RALLY_ parameters),
+        # servo and relay outputs of DO_SET_SERVO & co. on the channels the vehicle leaves free
+        self.geofencing = Geofencing(self) if "FENCE_ENABLE" in params else None
+        self.servo_relay = ServoRelay()
 
     # -- inputs ------------------------------------------------------------------------------
     def feed_battery(self, s: BatterySample, dt_s: float) -> None:
@@ -244,6 +250,8 @@ class FlightStack:
                 return "PreArm: Need 3D Fix"
             if not self.est.position_ok:
                 return "PreArm: Need Position Estimate"
+        if self.geofencing is not None:
+            return self.geofencing.prearm_failure()
         return None
 
     def arm(self, force: bool = False) -> tuple[int, str | None]:
@@ -374,8 +382,53 @@ class FlightStack:
         return math.hypot(v[0], v[1])
 
     def servo_pwm(self) -> list[int]:
-        """SERVO_OUTPUT_RAW: outputs in [0, 1] as 1000..2000 us."""
+        """SERVO_OUTPUT_RAW: outputs in [0, 1] as 1000..2000 us, then the channels set by
+        DO_SET_SERVO / DO_SET_RELAY & co. (0 = not driven)."""
+        out = self.motor_pwm()
+        extra = self.servo_relay.outputs_us()
+        if extra:
+            out += [0] * (max(extra) - len(out))
+            for ch, us in extra.items():
+                if ch > len(self.outputs):
+                    out[ch - 1] = us
+        return out
+
+    def motor_pwm(self) -> list[int]:
         return [int(round(1000 + 1000 * min(max(o, 0.0), 1.0))) for o in self.outputs]
+
+    # -- servo, relay and fence commands (COMMAND_LONG and mission items) ----------------------
+    def _servo_result(self, why: str | None) -> tuple[int, str | None]:
+        return (FAILED, why) if why else (ACCEPTED, None)
+
+    def do_set_servo(self, channel: int, pwm: int) -> tuple[int, str | None]:
+        """MAV_CMD_DO_SET_SERVO; the vehicle's own actuator channels are refused."""
+        self.servo_relay.reserved = set(range(1, len(self.outputs) + 1))
+        return self._servo_result(self.servo_relay.set_servo(channel, pwm))
+
+    def do_repeat_servo(self, channel: int, pwm: int, count: int, cycle_s: float) -> tuple[int, str | None]:
+        self.servo_relay.reserved = set(range(1, len(self.outputs) + 1))
+        return self._servo_result(self.servo_relay.repeat_servo(channel, pwm, count, cycle_s, self.now_us))
+
+    def do_set_relay(self, relay: int, setting: int) -> tuple[int, str | None]:
+        return self._servo_result(self.servo_relay.set_relay(relay, setting))
+
+    def do_repeat_relay(self, relay: int, count: int, cycle_s: float) -> tuple[int, str | None]:
+        return self._servo_result(self.servo_relay.repeat_relay(relay, count, cycle_s, self.now_us))
+
+    def fence_enable(self, p1: int) -> tuple[int, str | None]:
+        """MAV_CMD_DO_FENCE_ENABLE: 0 disable, 1 enable, 2 disable the floor."""
+        if self.geofencing is None:
+            return UNSUPPORTED, f"Fence: not supported by the {self.VEHICLE_NAME}"
+        if p1 not in (0, 1, 2):
+            return DENIED, "Fence: param1 must be 0, 1 or 2"
+        return ACCEPTED, self.geofencing.enable(p1)
+
+    def housekeeping(self, now_us: int) -> None:
+        """Servo/relay repeats and the fence check; every vehicle's `update` calls it once per tick."""
+        self.servo_relay.update(now_us)
+        if self.geofencing is not None:
+            landing = self.landed or self.mode.number == self.ROLES.get("LAND")
+            self.geofencing.update(now_us, landing)
 
     @property
     def failsafe_active(self) -> bool:

@@ -25,6 +25,7 @@ CAPABILITIES = (m.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | m.MAV_PROTOCOL_CAPABIL
                 | m.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
                 | m.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
                 | m.MAV_PROTOCOL_CAPABILITY_MAVLINK2 | m.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST)
+FENCE_RALLY_CAPABILITIES = m.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE | m.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY
 FIRMWARE_VERSION = (4, 5, 0)     # the ArduCopter behaviour this emulates
 
 
@@ -56,7 +57,29 @@ class VehicleMessages:
             "VFR_HUD": self.vfr_hud, "BATTERY_STATUS": self.battery_status,
             "SYSTEM_TIME": self.system_time, "HOME_POSITION": self.home_position,
             "AUTOPILOT_VERSION": self.autopilot_version, "NAMED_VALUE_INT": self.control_law,
+            "FENCE_STATUS": self.fence_status,
         }
+
+    def fence_status(self):
+        """FENCE_STATUS while a fence is enabled (ArduPilot's send_fence_status)."""
+        g = getattr(self.v, "geofencing", None)
+        if g is None or not g.fence.is_enabled():
+            return None
+        st = g.fence.status()
+        return m.MAVLink_fence_status_message(st.breach_status, st.breach_count, st.breach_type,
+                                              st.breach_time_ms & 0xFFFFFFFF, st.breach_mitigation)
+
+    def _fence_bits(self, present: int, enabled: int, health: int) -> tuple[int, int, int]:
+        g = getattr(self.v, "geofencing", None)
+        if g is None or not g.fence.present():
+            return present, enabled, health
+        bit = m.MAV_SYS_STATUS_GEOFENCE
+        present |= bit
+        if g.fence.is_enabled() and self.v.params["FENCE_ACTION"] != 0:
+            enabled |= bit
+        if not g.fence.breaches:
+            health |= bit
+        return present, enabled, health
 
     def control_law(self):
         """NAMED_VALUE_INT "CTRL_LAW": the law flying now (LAW_NUMBERS, -1 for any other)."""
@@ -77,8 +100,9 @@ class VehicleMessages:
         if v.prearm_failure() is not None:
             health &= ~m.MAV_SYS_STATUS_PREARM_CHECK
         b = v.battery
+        present, enabled, health = self._fence_bits(SENSORS, SENSORS, health)
         return m.MAVLink_sys_status_message(
-            SENSORS, SENSORS, health, 300, int(b.voltage_v * 1000), int(b.current_a * 100),
+            present, enabled, health, 300, int(b.voltage_v * 1000), int(b.current_a * 100),
             self._remaining_pct(), 0, self.server.bad_packets & 0xFFFF, 0, 0, 0, 0)
 
     def gps_raw_int(self):
@@ -199,6 +223,7 @@ class VehicleMessages:
     def autopilot_version(self):
         major, minor, patch = FIRMWARE_VERSION
         sw = (major << 24) | (minor << 16) | (patch << 8) | m.FIRMWARE_VERSION_TYPE_DEV
+        caps = CAPABILITIES | (FENCE_RALLY_CAPABILITIES if getattr(self.v, "geofencing", None) else 0)
         return m.MAVLink_autopilot_version_message(
-            CAPABILITIES, sw, 0, 0, 0, list(b"mavsitl\x00"), [0] * 8, [0] * 8, 0, 0,
+            caps, sw, 0, 0, 0, list(b"mavsitl\x00"), [0] * 8, [0] * 8, 0, 0,
             0x4D53 << 16 | self.server.sysid)

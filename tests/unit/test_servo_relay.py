@@ -36,11 +36,13 @@ def test_repeat_forever_and_set_servo_cancels():
 
 def test_relays_show_on_their_servo_channels():
     s = sr.ServoRelay()
-    assert s.outputs_us()[sr.RELAY_SERVO_BASE] == sr.RELAY_OFF_US
+    assert sr.RELAY_SERVO_BASE not in s.outputs_us()          # a relay never commanded is not shown
     s.set_relay(0, 1)
     s.set_relay(2, 2)
     out = s.outputs_us()
-    assert out[13] == 2000 and out[14] == 1000 and out[15] == 2000
+    assert out[13] == 2000 and 14 not in out and out[15] == 2000
+    s.set_relay(1, 0)
+    assert s.outputs_us()[14] == 1000
     s.repeat_relay(1, count=2, cycle_s=1.0, now_us=0)
     states = []
     for t_ms in range(0, 3000, 250):

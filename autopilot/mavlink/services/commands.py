@@ -30,6 +30,13 @@ class CommandService(Service):
             m.MAV_CMD_DO_SET_MISSION_CURRENT: self._set_current,
             m.MAV_CMD_DO_REPOSITION: self._reposition,
             m.MAV_CMD_CONDITION_YAW: self._condition_yaw,
+            m.MAV_CMD_DO_SET_SERVO: lambda link, p, is_int: self._int_args(p, 2, self.vehicle.do_set_servo),
+            m.MAV_CMD_DO_REPEAT_SERVO: lambda link, p, is_int: self._int_args(
+                p, 3, lambda ch, pwm, n: self.vehicle.do_repeat_servo(ch, pwm, n, p[3]), positive=3),
+            m.MAV_CMD_DO_SET_RELAY: lambda link, p, is_int: self._int_args(p, 2, self.vehicle.do_set_relay),
+            m.MAV_CMD_DO_REPEAT_RELAY: lambda link, p, is_int: self._int_args(
+                p, 2, lambda r, n: self.vehicle.do_repeat_relay(r, n, p[2]), positive=2),
+            m.MAV_CMD_DO_FENCE_ENABLE: lambda link, p, is_int: self._int_args(p, 1, self.vehicle.fence_enable),
             m.MAV_CMD_SET_MESSAGE_INTERVAL: self._set_interval,
             m.MAV_CMD_GET_MESSAGE_INTERVAL: self._get_interval,
             m.MAV_CMD_REQUEST_MESSAGE: self._request_message,
@@ -84,6 +91,15 @@ class CommandService(Service):
     @staticmethod
     def _finite(*vals: float) -> bool:
         return all(math.isfinite(v) for v in vals)
+
+    def _int_args(self, p, n: int, fn, positive: int | None = None):
+        """Call fn with the first n params as integers (DENIED if they are not), param[positive]
+        a positive duration."""
+        if not self._finite(*p[:n]) or any(v != int(v) for v in p[:n]):
+            return m.MAV_RESULT_DENIED, f"Command: param1..{n} must be integers"
+        if positive is not None and not (self._finite(p[positive]) and p[positive] > 0):
+            return m.MAV_RESULT_DENIED, f"Command: param{positive + 1} must be a positive time"
+        return fn(*(int(v) for v in p[:n]))
 
     def _arm_disarm(self, link, p, is_int):
         if not self._finite(p[0], p[1]) or p[0] not in (0.0, 1.0):

@@ -123,6 +123,9 @@ class MissionService(Service):
         self.uploads: dict[int, Upload] = {}
         self.committed: dict[int, Committed] = {}
         self.add_store(VehicleMission(vehicle))
+        from autopilot.mavlink.services.fence_rally import stores_for
+        for store in stores_for(vehicle):
+            self.add_store(store)
 
     def add_store(self, store: MissionStore) -> None:
         """Serve `store.mission_type` (0 mission, 1 fence, 2 rally) with the same protocol."""
@@ -211,7 +214,12 @@ class MissionService(Service):
             self._request_next(up)
             return
         del self.uploads[mt]
-        text = store.commit(up.items)
+        try:
+            text = store.commit(up.items)
+        except mi.MissionItemError as exc:          # the items are fine alone, not together
+            self.statustext(m.MAV_SEVERITY_WARNING, f"Mission rejected: {exc}", link)
+            self._ack(link, msg, exc.result, mt)
+            return
         self.committed[mt] = Committed(up.sysid, up.compid, up.count)
         self._ack(link, msg, m.MAV_MISSION_ACCEPTED, mt)
         self.statustext(m.MAV_SEVERITY_INFO, text, link)
