@@ -109,7 +109,7 @@ class FenceZones:
 
 
 def _fence_error(item: mi.MissionItem, text: str, result: int = mi.MISSION_INVALID) -> mi.MissionItemError:
-    return mi.MissionItemError(f"fence item {item.seq}: {text}", result)
+    return mi.MissionItemError(f"fence {item.seq}: {text}", result)
 
 
 def validate_fence_item(item: mi.MissionItem) -> None:
@@ -145,8 +145,7 @@ def parse_fence(items: Sequence[mi.MissionItem]) -> FenceZones:
             n = int(it.param1)
             group = items[i:i + n]
             if len(group) < n or any(g.command != it.command or g.param1 != it.param1 for g in group):
-                raise _fence_error(it, f"polygon of {n} vertices is incomplete (the next {n} items must be its "
-                                   "vertices, with the same count)")
+                raise _fence_error(it, f"polygon needs {n} points")      # the next n items, same count
             for g in group:
                 validate_fence_item(g)
             polygons.append(Polygon(it.command == NAV_FENCE_POLYGON_VERTEX_INCLUSION,

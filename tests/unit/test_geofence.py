@@ -142,7 +142,7 @@ def test_prearm_messages():
 
 def test_parse_refuses_short_polygons_and_bad_circles():
     items = poly_items(gf.NAV_FENCE_POLYGON_VERTEX_INCLUSION, SQUARE)[:3]
-    with pytest.raises(mi.MissionItemError, match="incomplete"):
+    with pytest.raises(mi.MissionItemError, match="polygon needs 4 points"):
         gf.parse_fence(items)
     bad = [mi.MissionItem(0, gf.NAV_FENCE_CIRCLE_INCLUSION, 0, -5.0, lat_deg=O[0], lon_deg=O[1])]
     with pytest.raises(mi.MissionItemError, match="radius") as e:

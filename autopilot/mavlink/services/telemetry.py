@@ -40,6 +40,13 @@ class TelemetryService(Service):
         self.builders = builders
         self.by_id = {msg_id(n): n for n in builders}
 
+    def on_vehicle_event(self, ev) -> None:
+        """A "send_message" event (e.g. FENCE_STATUS on a fresh fence breach) goes out at once."""
+        if ev.kind == "send_message" and ev.text in self.builders:
+            msg = self.builders[ev.text]()
+            if msg is not None:
+                self.server.broadcast(msg)
+
     # -- per-link schedule -------------------------------------------------------------------
     def _schedule(self, link) -> dict:
         sch = link.state.get("streams")
