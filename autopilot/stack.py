@@ -423,6 +423,12 @@ class FlightStack:
             return DENIED, "Fence: param1 must be 0, 1 or 2"
         return ACCEPTED, self.geofencing.enable(p1)
 
+    def pause_continue(self, pause: bool) -> tuple[int, str | None]:
+        return UNSUPPORTED, f"Pause/continue: not supported by the {self.VEHICLE_NAME}"
+
+    def start_landing_sequence(self) -> tuple[int, str | None]:
+        return UNSUPPORTED, f"Land start: not supported by the {self.VEHICLE_NAME}"
+
     def housekeeping(self, now_us: int) -> None:
         """Servo/relay repeats and the fence check; every vehicle's `update` calls it once per tick."""
         self.servo_relay.update(now_us)

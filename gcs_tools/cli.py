@@ -141,18 +141,22 @@ def build_parser() -> argparse.ArgumentParser:
 
     mission = commands.add_parser("mission", help="upload, download or clear the mission")
     mission_sub = mission.add_subparsers(dest="action", metavar="ACTION", required=True)
-    p = leaf(mission_sub, "upload", "mission upload", "upload a QGC WPL 110 file")
+    p = leaf(mission_sub, "upload", "mission upload",
+             "upload a QGC WPL 110 file, or a QGroundControl .plan (mission, geofence and rally points)")
     p.add_argument("file", metavar="FILE")
     p.set_defaults(func=cmd_mission_upload)
     p = leaf(mission_sub, "download", "mission download",
-             "download the vehicle's mission into a QGC WPL 110 file")
+             "download the vehicle's mission into a QGC WPL 110 file, or mission, geofence and rally "
+             "points into FILE.plan")
     p.add_argument("file", metavar="FILE")
     p.set_defaults(func=cmd_mission_download)
     p = leaf(mission_sub, "clear", "mission clear", "clear the vehicle's mission")
+    p.add_argument("--all", action="store_true", help="also clear the geofence and the rally points")
     p.set_defaults(func=cmd_mission_clear)
 
     p = leaf(commands, "fly-mission", "fly-mission",
-             "upload FILE, arm in GUIDED, take off, fly it in AUTO until landed and disarmed")
+             "upload FILE (QGC WPL, or a .plan with its fence and rally points), arm in GUIDED, take off, "
+             "fly it in AUTO until landed and disarmed")
     p.add_argument("file", metavar="FILE")
     p.add_argument("--takeoff-alt", metavar="M", type=positive_float, default=None,
                    help="takeoff altitude (default: first NAV_TAKEOFF in FILE, else 10)")
@@ -374,9 +378,17 @@ def connect(args: argparse.Namespace) -> VehicleLink:
 
 
 def cmd_mission_upload(args: argparse.Namespace) -> int:
-    from gcs_tools.mission import upload_mission
+    from gcs_tools.mission import upload_mission, upload_plan
+    from gcs_tools.plan import is_plan_file, load_plan
     from gcs_tools.waypoints import load_wpl
 
+    if is_plan_file(args.file):
+        plan = load_plan(args.file)
+        with connect(args) as link:
+            upload_plan(link, plan, timeout=link.remaining() or 30.0)
+        out(f"uploaded {len(plan.mission)} mission items, {len(plan.fence)} fence items and "
+            f"{len(plan.rally)} rally points from {args.file}")
+        return EXIT_OK
     items = load_wpl(args.file)
     with connect(args) as link:
         upload_mission(link, items, timeout=link.remaining() or 30.0)
@@ -385,9 +397,17 @@ def cmd_mission_upload(args: argparse.Namespace) -> int:
 
 
 def cmd_mission_download(args: argparse.Namespace) -> int:
-    from gcs_tools.mission import download_mission
+    from gcs_tools.mission import download_mission, download_plan
+    from gcs_tools.plan import save_plan
     from gcs_tools.waypoints import save_wpl
 
+    if str(args.file).lower().endswith(".plan"):
+        with connect(args) as link:
+            plan = download_plan(link, timeout=link.remaining() or 30.0)
+        save_plan(args.file, plan)
+        out(f"downloaded {len(plan.mission)} mission items, {len(plan.fence)} fence items and "
+            f"{len(plan.rally)} rally points to {args.file}")
+        return EXIT_OK
     with connect(args) as link:
         items = download_mission(link, timeout=link.remaining() or 30.0)
     save_wpl(args.file, items)
@@ -396,20 +416,28 @@ def cmd_mission_download(args: argparse.Namespace) -> int:
 
 
 def cmd_mission_clear(args: argparse.Namespace) -> int:
-    from gcs_tools.mission import clear_mission
+    from gcs_tools.mission import FENCE_TYPE, MISSION_TYPE, RALLY_TYPE, clear_mission
 
     with connect(args) as link:
-        clear_mission(link)
-    out("mission cleared")
+        for mtype in (MISSION_TYPE, FENCE_TYPE, RALLY_TYPE) if args.all else (MISSION_TYPE,):
+            clear_mission(link, mission_type=mtype)
+    out("mission, fence and rally points cleared" if args.all else "mission cleared")
     return EXIT_OK
 
 
 def cmd_fly_mission(args: argparse.Namespace) -> int:
     from gcs_tools.fly import fly_mission
+    from gcs_tools.mission import FENCE_TYPE, RALLY_TYPE, upload_mission
+    from gcs_tools.plan import is_plan_file, load_plan
     from gcs_tools.waypoints import load_wpl
 
-    items = load_wpl(args.file)
+    plan = load_plan(args.file) if is_plan_file(args.file) else None
+    items = plan.mission if plan else load_wpl(args.file)
     with connect(args) as link:
+        if plan is not None:                 # the plan's fence and rally points go up first
+            upload_mission(link, plan.fence, mission_type=FENCE_TYPE)
+            upload_mission(link, plan.rally, mission_type=RALLY_TYPE)
+            out(f"uploaded {len(plan.fence)} fence items and {len(plan.rally)} rally points")
         result = fly_mission(
             link, items, takeoff_alt=args.takeoff_alt, track_csv=args.track_csv, out=out
         )

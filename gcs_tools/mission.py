@@ -1,4 +1,5 @@
-"""Mission upload/download over the MAVLink mission protocol (mission_type 0)."""
+"""Mission upload/download over the MAVLink mission protocol: the flight plan (mission_type
+0), the geofence (1) and the rally points (2), and a whole QGroundControl .plan (all three)."""
 
 from __future__ import annotations
 
@@ -27,7 +28,7 @@ def _degrees_to_e7(value: float) -> int:
     return int(round(value * 1e7))
 
 
-def item_int_fields(item: MissionItem) -> dict:
+def item_int_fields(item: MissionItem, mission_type: int = MISSION_TYPE) -> dict:
     """Keyword arguments for ``mission_item_int_send`` (without target ids)."""
     return dict(
         seq=item.seq,
@@ -42,7 +43,7 @@ def item_int_fields(item: MissionItem) -> dict:
         x=_degrees_to_e7(item.x),
         y=_degrees_to_e7(item.y),
         z=item.z,
-        mission_type=MISSION_TYPE,
+        mission_type=mission_type,
     )
 
 
@@ -70,9 +71,9 @@ def item_from_message(msg: Message) -> MissionItem:
     )
 
 
-def _ours(link: VehicleLink) -> Callable[[Message], bool]:
+def _ours(link: VehicleLink, mission_type: int = MISSION_TYPE) -> Callable[[Message], bool]:
     def check(msg: Message) -> bool:
-        return getattr(msg, "mission_type", MISSION_TYPE) == MISSION_TYPE and link.addressed_to_us(msg)
+        return getattr(msg, "mission_type", MISSION_TYPE) == mission_type and link.addressed_to_us(msg)
 
     return check
 
@@ -90,6 +91,7 @@ def upload_mission(
     request_timeout: float = 1.5,
     count_tries: int = 3,
     progress: Progress = None,
+    mission_type: int = MISSION_TYPE,
 ) -> None:
     """Upload ``items`` (item 0 = home); returns when the vehicle ACKs ACCEPTED.
 
@@ -101,11 +103,11 @@ def upload_mission(
     items = list(items)
     check_sequence(items)
     count = len(items)
-    ours = _ours(link)
+    ours = _ours(link, mission_type)
     types = ("MISSION_REQUEST", "MISSION_REQUEST_INT", "MISSION_ACK")
     link.drain()
     link.mav.mission_count_send(
-        link.target_system, link.target_component, count, MISSION_TYPE
+        link.target_system, link.target_component, count, mission_type
     )
     tries = 1
     started = time.monotonic()
@@ -124,7 +126,7 @@ def upload_mission(
                     )
                 tries += 1
                 link.mav.mission_count_send(
-                    link.target_system, link.target_component, count, MISSION_TYPE
+                    link.target_system, link.target_component, count, mission_type
                 )
             elif now - last_activity > stall_limit:
                 raise MissionError(
@@ -145,7 +147,7 @@ def upload_mission(
                     f"mission upload: vehicle requested item {seq} of a {count}-item mission"
                 )
             link.mav.mission_item_int_send(
-                link.target_system, link.target_component, **item_int_fields(items[seq])
+                link.target_system, link.target_component, **item_int_fields(items[seq], mission_type)
             )
             if seq not in sent:
                 sent.add(seq)
@@ -162,13 +164,14 @@ def download_mission(
     item_timeout: float = 1.0,
     tries: int = 5,
     progress: Progress = None,
+    mission_type: int = MISSION_TYPE,
 ) -> list[MissionItem]:
     """Download the vehicle's mission (item 0 = home) and ACK it.
 
     Each MISSION_REQUEST_LIST / MISSION_REQUEST_INT is retried after
     ``item_timeout`` wall seconds without an answer, up to ``tries`` times.
     """
-    ours = _ours(link)
+    ours = _ours(link, mission_type)
     started = time.monotonic()
 
     def refusal_or(seq: Optional[int]) -> Callable[[Message], bool]:
@@ -190,7 +193,7 @@ def download_mission(
     count_msg = None
     for _ in range(max(1, tries)):
         link.mav.mission_request_list_send(
-            link.target_system, link.target_component, MISSION_TYPE
+            link.target_system, link.target_component, mission_type
         )
         count_msg = link.recv(
             ("MISSION_COUNT", "MISSION_ACK"), timeout=item_timeout, condition=refusal_or(None)
@@ -209,7 +212,7 @@ def download_mission(
         msg = None
         for _ in range(max(1, tries)):
             link.mav.mission_request_int_send(
-                link.target_system, link.target_component, seq, MISSION_TYPE
+                link.target_system, link.target_component, seq, mission_type
             )
             msg = link.recv(
                 ("MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK"),
@@ -228,17 +231,18 @@ def download_mission(
             progress(seq, count)
         check_time()
     link.mav.mission_ack_send(
-        link.target_system, link.target_component, mavlink.MAV_MISSION_ACCEPTED, MISSION_TYPE
+        link.target_system, link.target_component, mavlink.MAV_MISSION_ACCEPTED, mission_type
     )
     return items
 
 
-def clear_mission(link: VehicleLink, *, timeout: float = 1.0, tries: int = 3) -> None:
+def clear_mission(link: VehicleLink, *, timeout: float = 1.0, tries: int = 3,
+                  mission_type: int = MISSION_TYPE) -> None:
     """MISSION_CLEAR_ALL; returns on an ACCEPTED MISSION_ACK."""
-    ours = _ours(link)
+    ours = _ours(link, mission_type)
     link.drain()
     for _ in range(max(1, tries)):
-        link.mav.mission_clear_all_send(link.target_system, link.target_component, MISSION_TYPE)
+        link.mav.mission_clear_all_send(link.target_system, link.target_component, mission_type)
         ack = link.recv("MISSION_ACK", timeout=timeout, condition=ours)
         if ack is None:
             continue
@@ -246,3 +250,35 @@ def clear_mission(link: VehicleLink, *, timeout: float = 1.0, tries: int = 3) ->
             raise _rejected(ack, "clear")
         return
     raise MissionError(f"mission clear: no MISSION_ACK after {tries} tries")
+
+
+FENCE_TYPE = mavlink.MAV_MISSION_TYPE_FENCE
+RALLY_TYPE = mavlink.MAV_MISSION_TYPE_RALLY
+
+
+def upload_plan(link: VehicleLink, plan, *, timeout: float = 30.0) -> None:
+    """Upload a gcs_tools.plan.Plan as QGroundControl does: mission, then fence, then rally
+    (an empty fence or rally list clears that type on the vehicle)."""
+    started = time.monotonic()
+
+    def left() -> float:
+        return max(1.0, timeout - (time.monotonic() - started))
+
+    upload_mission(link, plan.mission, timeout=left())
+    upload_mission(link, plan.fence, timeout=left(), mission_type=FENCE_TYPE)
+    upload_mission(link, plan.rally, timeout=left(), mission_type=RALLY_TYPE)
+
+
+def download_plan(link: VehicleLink, *, timeout: float = 30.0):
+    """The vehicle's mission, fence and rally points as a gcs_tools.plan.Plan."""
+    from gcs_tools.plan import Plan
+
+    started = time.monotonic()
+
+    def left() -> float:
+        return max(1.0, timeout - (time.monotonic() - started))
+
+    mission = download_mission(link, timeout=left())
+    fence = download_mission(link, timeout=left(), mission_type=FENCE_TYPE)
+    rally = download_mission(link, timeout=left(), mission_type=RALLY_TYPE)
+    return Plan(mission, fence, rally)

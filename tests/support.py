@@ -119,3 +119,18 @@ class Harness:
         assert self.command(m.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == 0
         assert self.command(m.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, alt).result == 0
         assert self.until(lambda: self.c.alt_above_home_m() > alt - 0.3 and self.c.landed_state == 2, 40)
+
+
+def joined_statustexts(msgs) -> list[str]:
+    """STATUSTEXT texts with MAVLink 2 chunks (same non-zero id) joined again."""
+    out: list[str] = []
+    open_ids: dict[int, int] = {}
+    for s in msgs:
+        ident = getattr(s, "id", 0)
+        if ident and ident in open_ids and getattr(s, "chunk_seq", 0) > 0:
+            out[open_ids[ident]] += s.text
+        else:
+            if ident:
+                open_ids[ident] = len(out)
+            out.append(s.text)
+    return out

@@ -156,6 +156,19 @@ def array_commands(values: Sequence[float], first_actuator_id: int = 1) -> list:
     return [ARRAY_COMMAND(commands=commands[i:i + step]) for i in range(0, len(commands), step)]
 
 
+def sparse_array_commands(values: dict[int, float]) -> list:
+    """ArrayCommand messages for actuators with the given ids (id -> command -1..1), 15 per
+    message: the mission's servo and relay outputs, which are not a contiguous block."""
+    commands = []
+    for aid in sorted(values):
+        if not 0 <= aid <= MAX_ACTUATOR_ID:
+            raise EncodingError(f"actuator id {aid} does not fit 0..{MAX_ACTUATOR_ID}")
+        value = min(max(_finite(values[aid], f"actuator {aid} command"), -1.0), 1.0)
+        commands.append(ACTUATOR_COMMAND(actuator_id=aid, command_type=COMMAND_TYPE_UNITLESS, command_value=value))
+    step = MAX_ACTUATORS_PER_MESSAGE
+    return [ARRAY_COMMAND(commands=commands[i:i + step]) for i in range(0, len(commands), step)]
+
+
 def node_status(uptime_sec: int, health: int = HEALTH_OK, mode: int = MODE_OPERATIONAL,
                 vendor_specific_status_code: int = 0):
     """uavcan.protocol.NodeStatus."""

@@ -193,6 +193,20 @@ class CanMirror:
             self._error(f"cannot encode outputs at t={now_us} us: {exc}")
         return sent
 
+    def publish_actuators(self, now_us: int, values: dict[int, float]) -> bool:
+        """Mirror extra actuators (DroneCAN actuator id -> -1..1), e.g. the servo and relay
+        outputs a mission sets; the caller paces it (50 Hz, ArduPilot's servo-event rate).
+        Returns True if anything was handed to the bus. Never raises for bus failures."""
+        if not values:
+            return False
+        sent = False
+        try:
+            for m in enc.sparse_array_commands(values):
+                sent |= self._send(m, enc.PRIORITY_ACTUATOR, now_us)
+        except enc.EncodingError as exc:
+            self._error(f"cannot encode actuators at t={now_us} us: {exc}")
+        return sent
+
     def tick(self, now_us: int) -> bool:
         """Drain received frames (:meth:`poll`) and send NodeStatus if one is due: uptime in
         whole simulated seconds, health WARNING if ``health_warning`` is set or a bus error

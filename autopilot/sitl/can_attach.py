@@ -16,6 +16,16 @@ def can_params(rate_hz: int = 400) -> list[ParamSpec]:
     ]
 
 
+AUX_RATE_HZ = 50
+
+
+def aux_actuators(stack) -> dict[int, float]:
+    """The servo/relay outputs a mission or command set (channels past the vehicle's own
+    outputs) as DroneCAN actuator id = SERVO channel, command (PWM - 1500) / 500."""
+    own = len(stack.outputs)
+    return {ch: (us - 1500) / 500.0 for ch, us in stack.servo_relay.outputs_us().items() if ch > own}
+
+
 def attach_can_mirror(vehicle, bus, rate_hz: int, motors: Callable[[], Sequence[float]] | None = None,
                       servos: Callable[[], Sequence[float]] | None = None):
     """Mirror `motors()` (thrust fractions 0..1) and `servos()` (-1..1) on `bus` from a
@@ -29,5 +39,8 @@ def attach_can_mirror(vehicle, bus, rate_hz: int, motors: Callable[[], Sequence[
     vehicle.add_task("can", rate_hz, lambda now_us: mirror.publish(now_us, motors() if motors else None,
                                                                    servos() if servos else None))
     vehicle.add_task("can_status", 50, mirror.tick)
+    stack = getattr(vehicle, "stack", None)
+    if stack is not None and hasattr(stack, "servo_relay"):
+        vehicle.add_task("can_aux", AUX_RATE_HZ, lambda now_us: mirror.publish_actuators(now_us, aux_actuators(stack)))
     vehicle.can_mirror = mirror
     return mirror

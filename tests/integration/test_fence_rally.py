@@ -11,7 +11,7 @@ from support import Harness, m
 from test_mavlink_services import upload
 
 from autopilot import geofence as gf
-from autopilot import modes as md
+from autopilot.vehicles.copter import modes as md
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
 
 

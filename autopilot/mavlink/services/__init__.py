@@ -18,11 +18,20 @@ class Service:
 
     # helpers shared by services
     def statustext(self, severity: int, text: str, link=None) -> None:
-        msg = mavlink2.MAVLink_statustext_message(severity, text[:50].encode("ascii", "replace"))
-        if link is None:
-            self.server.broadcast(msg)
-        else:
-            link.send(msg)
+        """STATUSTEXT; a text longer than 50 characters goes out in 50-character chunks with a
+        shared non-zero `id` and counting `chunk_seq` (MAVLink 2), which GCSs join again."""
+        raw = text.encode("ascii", "replace")[:200]
+        chunks = [raw[i:i + 50] for i in range(0, len(raw), 50)] or [b""]
+        ident = 0
+        if len(chunks) > 1:
+            ident = getattr(self.server, "_statustext_id", 0) % 65535 + 1
+            self.server._statustext_id = ident
+        for k, chunk in enumerate(chunks):
+            msg = mavlink2.MAVLink_statustext_message(severity, chunk, ident, k)
+            if link is None:
+                self.server.broadcast(msg)
+            else:
+                link.send(msg)
 
     def time_boot_ms(self) -> int:
         return self.server.now_us // 1000

@@ -36,6 +36,10 @@ class CommandService(Service):
             m.MAV_CMD_DO_SET_RELAY: lambda link, p, is_int: self._int_args(p, 2, self.vehicle.do_set_relay),
             m.MAV_CMD_DO_REPEAT_RELAY: lambda link, p, is_int: self._int_args(
                 p, 2, lambda r, n: self.vehicle.do_repeat_relay(r, n, p[2]), positive=2),
+            m.MAV_CMD_DO_PAUSE_CONTINUE: lambda link, p, is_int: self._int_args(
+                p, 1, lambda v: self.vehicle.pause_continue(v == 0) if v in (0, 1) else
+                (m.MAV_RESULT_DENIED, "Pause/continue: param1 must be 0 or 1")),
+            m.MAV_CMD_DO_LAND_START: lambda link, p, is_int: self.vehicle.start_landing_sequence(),
             m.MAV_CMD_DO_FENCE_ENABLE: lambda link, p, is_int: self._int_args(p, 1, self.vehicle.fence_enable),
             m.MAV_CMD_SET_MESSAGE_INTERVAL: self._set_interval,
             m.MAV_CMD_GET_MESSAGE_INTERVAL: self._get_interval,

@@ -10,6 +10,7 @@ import math
 import numpy as np
 
 from autopilot import mission as mi
+from autopilot import mission_commands as mc
 from autopilot.vehicles.copter import modes as md
 from autopilot.airframe import RotorLayout
 from autopilot.control.attitude import AttitudeController, AttitudeGains, sqrt_controller
@@ -167,6 +168,25 @@ class Copter(EstimatorFeeds, FlightStack):
             return FAILED, "Takeoff: already flying"
         self.takeoff_start(alt_m)
         return ACCEPTED, None
+
+    def validate_item(self, item: mi.MissionItem) -> None:
+        """ArduCopter's mission command set (autopilot.mission_commands.COPTER)."""
+        mc.COPTER.validate(item)
+
+    def pause_continue(self, pause: bool) -> tuple[int, str | None]:
+        if not (self.in_auto() and self.auto.started and not self.auto.done):
+            return FAILED, "Pause/continue: no mission running in AUTO"
+        res, text = self.auto.pause(self, pause)
+        return res, text or None
+
+    def start_landing_sequence(self) -> tuple[int, str | None]:
+        if not self.armed or self.landed:
+            return FAILED, "Land start: not flying"
+        if not self.in_auto():
+            res, text = self.set_role("AUTO")
+            if res != ACCEPTED:
+                return res, text
+        return self.auto.jump_to_landing(self)
 
     def set_speed_override(self, speed_mps: float) -> tuple[int, str | None]:
         if not math.isfinite(speed_mps) or not 0.2 <= speed_mps <= 20.0:
