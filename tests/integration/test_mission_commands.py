@@ -108,7 +108,7 @@ def test_spline_flies_a_smooth_curve_through_its_control_points(h):
 def test_loiter_turns_radius_count_and_direction(h):
     assert mission(h, (mc.NAV_LOITER_TURNS, 30, 0, 2, 0, -12, 0), (mc.NAV_WAYPOINT, 0, 0)).type == 0
     start_auto(h)
-    assert h.until(lambda: h.c.auto.stage == "circle", 60)
+    assert h.until(lambda: h.c.auto.commands.stage == "circle", 60)
     track = fly(h, 200, until=lambda: 1 in reached(h))
     assert 1 in reached(h)
     radii = [math.hypot(t[1] - 30, t[2]) for t in track]
