@@ -175,6 +175,33 @@ class MissionCommands:
         handler = getattr(self, "do_" + COMMAND_NAMES.get(item.command, ""), None)
         if handler is not None:
             handler(item)
+        elif 200 <= item.command <= 211 or 530 <= item.command <= 2501:
+            self._report_payload(item)
+
+    # DO items every vehicle runs the same way (AP_Mission's shared handlers): servo and relay
+    # outputs through the stack, camera/mount/gripper items reported without moving anything
+    def _say(self, result: tuple[int, str | None]) -> None:
+        if result[1]:
+            self.stack.say(6, result[1])
+
+    def do_set_servo(self, item: MissionItem) -> None:
+        self._say(self.stack.do_set_servo(int(item.param1), int(item.param2)))
+
+    def do_repeat_servo(self, item: MissionItem) -> None:
+        self._say(self.stack.do_repeat_servo(int(item.param1), int(item.param2), int(item.param3), item.param4))
+
+    def do_set_relay(self, item: MissionItem) -> None:
+        self._say(self.stack.do_set_relay(int(item.param1), int(item.param2)))
+
+    def do_repeat_relay(self, item: MissionItem) -> None:
+        self._say(self.stack.do_repeat_relay(int(item.param1), int(item.param2), item.param3))
+
+    def _report_payload(self, item: MissionItem) -> None:
+        from autopilot import mission_commands as mc
+        cmd = item.command
+        if cmd in mc.PAYLOAD_COMMANDS:
+            what = "camera" if cmd in mc.CAMERA_COMMANDS else "mount" if cmd in mc.MOUNT_COMMANDS else "gripper"
+            self.stack.say(6, f"{mc.NAMES[cmd].removeprefix('MAV_CMD_')}: no {what} fitted")
 
     def complete(self, last: MissionItem | None, announce: bool) -> None:
         """The mission ended: after `last` (a FINISHED item) or past the end (last None);

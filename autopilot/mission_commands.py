@@ -270,10 +270,11 @@ _COMMON_DO = {
 }
 
 COPTER = CommandSet("copter", {
-    NAV_WAYPOINT: "flies to the location (0,0 = here), holds param1 s; param2 acceptance radius (0 = WPNAV_RADIUS); "
-                  "without a hold it passes through towards the next waypoint",
+    NAV_WAYPOINT: "flies a straight leg to the location (0,0 = here) and holds param1 s; param2 acceptance "
+                  "radius (0 = WPNAV_RADIUS). The leg planner stops at every waypoint (no pass-through: "
+                  "NAV_SPLINE_WAYPOINT flies through its points)",
     NAV_LOITER_UNLIM: "flies to the location and holds it until the mode or current item changes",
-    NAV_LOITER_TURNS: "circles the location param1 turns at radius |param3| m (0 = CIRCLE_RADIUS), "
+    NAV_LOITER_TURNS: "circles the location param1 turns at radius abs(param3) m (0 = CIRCLE_RADIUS), "
                       "clockwise, counter-clockwise if param3 < 0",
     NAV_LOITER_TIME: "flies to the location and holds it param1 s",
     NAV_RETURN_TO_LAUNCH: "RTL: to the nearest rally point or home (RALLY_LIMIT_KM), then lands",
@@ -310,3 +311,62 @@ COPTER = CommandSet("copter", {
     NAV_ATTITUDE_TIME: "not implemented",
     DO_SET_PARAMETER: "ArduCopter does not run it from a mission",
 })
+
+_PAYLOAD_AND_OUTPUTS = {**_SERVO_RELAY, **{c: _PAYLOAD_NOTE for c in PAYLOAD_COMMANDS}}
+_NO_COPTER_EXTRAS = {
+    NAV_SPLINE_WAYPOINT: "{v} flies straight legs only",
+    NAV_LOITER_TURNS: "{v} does not circle a point in AUTO",
+    NAV_DELAY: "{v} cannot hold in place for a delay",
+    CONDITION_DELAY: "{v} runs no CONDITION items",
+    CONDITION_DISTANCE: "{v} runs no CONDITION items",
+    CONDITION_YAW: "{v} does not yaw to a heading in AUTO",
+    DO_SET_ROI: "{v} has no ROI yaw", DO_SET_ROI_LOCATION: "{v} has no ROI yaw", DO_SET_ROI_NONE: "{v} has no ROI yaw",
+    DO_FENCE_ENABLE: "{v} has no geofence here", DO_PAUSE_CONTINUE: "{v} cannot pause in AUTO",
+    DO_GUIDED_LIMITS: "{v} has no GUIDED mission items",
+}
+
+
+def _refusals(vehicle: str, extra: dict[int, str]) -> dict[int, str]:
+    out = {c: r.format(v=vehicle) for c, r in _NO_COPTER_EXTRAS.items()}
+    out.update({c: r for c, r in COPTER.refused.items()})
+    out.update(extra)
+    return out
+
+
+# Blimp (airship and DORA): ArduPilot's Blimp AUTO flies NAV_WAYPOINT legs (Blimp/mode_auto.cpp);
+# here each airship flies what its model allows (its own checks follow: the seed 000 airship
+# flies one straight track, DORA hover points), plus AP_Mission's shared DO items.
+BLIMP = CommandSet("airship", {
+    NAV_WAYPOINT: "flies to the point (airship: an along-track point and altitude; DORA: a hover point)",
+    NAV_LOITER_TIME: "holds the point param1 s",
+    NAV_LOITER_UNLIM: "holds the point",
+    NAV_TAKEOFF: "climbs to the altitude",
+    NAV_LAND: "descends and lands",
+    NAV_RETURN_TO_LAUNCH: "DORA: returns and lands (the seed 000 airship cannot turn back and refuses it)",
+    DO_JUMP: "DORA: jumps (the seed 000 airship's track never comes back and refuses it)",
+    DO_CHANGE_SPEED: "sets the cruise speed (param2 m/s)",
+    DO_SET_HOME: "home at the current position or the location",
+    **_PAYLOAD_AND_OUTPUTS,
+}, _refusals("a Blimp", {}))
+
+# ArduPlane's set, as far as the seed 003 747 (lateral-directional, in cruise) can fly it
+PLANE = CommandSet("b747", {
+    NAV_WAYPOINT: "flies to the point at the cruise altitude (relative altitude 0)",
+    NAV_LOITER_UNLIM: "circles the point at WP_LOITER_RAD",
+    NAV_RETURN_TO_LAUNCH: "turns back and circles home",
+    DO_SET_HOME: "home at the current position or the location",
+    DO_LAND_START: "accepted as a marker; the 747 model cannot land",
+    **_PAYLOAD_AND_OUTPUTS,
+}, _refusals("the 747 model", {
+    NAV_TAKEOFF: "the 747 model starts airborne in cruise and cannot take off",
+    NAV_LAND: "the 747 model is a cruise model and cannot land",
+    NAV_LOITER_TIME: "the 747 model's loiter is NAV_LOITER_UNLIM only",
+    NAV_LOITER_TURNS: "the 747 model's loiter is NAV_LOITER_UNLIM only",
+    NAV_LOITER_TO_ALT: "the 747 model holds its cruise altitude (lateral model)",
+    NAV_CONTINUE_AND_CHANGE_ALT: "the 747 model holds its cruise altitude (lateral model)",
+    NAV_SPLINE_WAYPOINT: "ArduPlane has no spline waypoints",
+    DO_CHANGE_SPEED: "the 747 model flies at its trim airspeed (one linear model)",
+    DO_JUMP: "not flown by the 747 model",
+}))
+
+BY_VEHICLE = {"copter": COPTER, "airship": BLIMP, "dora": BLIMP, "b747": PLANE}

@@ -212,3 +212,49 @@ def test_unsupported_and_bad_items_are_refused_at_upload(h):
     assert any("MAV_CMD_DO_WINCH (42600): no winch" in t for t in joined_statustexts(h.gcs.of_type("STATUSTEXT")))
     ack = mission(h, (mc.NAV_LOITER_TURNS, 10, 0, 0, 0, 5))
     assert ack.type == m.MAV_MISSION_INVALID_PARAM1
+
+
+def wpl_items(path):
+    from gcs_tools.waypoints import load_wpl
+    out = []
+    for w in load_wpl(path):
+        frame = {0: m.MAV_FRAME_GLOBAL_INT, 3: m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT}.get(w.frame, w.frame)
+        out.append(m.MAVLink_mission_item_int_message(1, 1, w.seq, frame, w.command, 0, 1, w.param1, w.param2,
+                                                      w.param3, w.param4, int(round(w.x * 1e7)),
+                                                      int(round(w.y * 1e7)), w.z, 0))
+    return out
+
+
+@pytest.mark.parametrize("name,last", [("quad_spline_turns_delay.waypoints", 9),
+                                       ("quad_roi_servo_conditions.waypoints", 15)])
+def test_the_example_missions_fly_to_the_end(h, name, last):
+    import os
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(__file__))), "missions", name)
+    assert upload(h, wpl_items(path)).type == 0
+    h.takeoff(12)
+    assert h.c.set_mode(cm.AUTO)[0] == 0
+    assert h.until(lambda: not h.c.armed, 400)
+    h.run(0.5)                                                           # the last events reach the GCS
+    assert reached(h)[-1] == last
+    texts = joined_statustexts(h.gcs.of_type("STATUSTEXT"))
+    assert "Mission complete" in texts
+    if "servo" in name:
+        assert "IMAGE_START_CAPTURE: no camera fitted" in texts
+        assert h.c.servo_pwm()[5] == 1900 and h.c.servo_relay.relay[0]
+        assert reached(h).count(3) == 2                                   # DO_JUMP back once
+
+
+@pytest.mark.parametrize("plant,cmd,words", [
+    ("airship", mc.NAV_SPLINE_WAYPOINT, "a Blimp flies straight legs only"),
+    ("dora", mc.CONDITION_YAW, "a Blimp does not yaw to a heading"),
+    ("b747", mc.NAV_TAKEOFF, "cannot take off"),
+    ("b747", mc.NAV_LOITER_TURNS, "NAV_LOITER_UNLIM only"),
+])
+def test_other_vehicles_refuse_with_the_reason(plant, cmd, words):
+    h = Harness(seed=3, plant=plant)
+    h.wait_position()
+    assert h.until(lambda: h.c.home is not None, 20)
+    items = [it(h, 0, 16, 0, 0, 0), it(h, 1, cmd, 100, 0, alt=0)]
+    ack = upload(h, items)
+    assert ack.type == m.MAV_MISSION_UNSUPPORTED
+    assert any(words in t for t in joined_statustexts(h.gcs.of_type("STATUSTEXT")))

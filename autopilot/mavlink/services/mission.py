@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from autopilot import mission as mi
+from autopilot import mission_commands as mc
 from autopilot.mavlink.services import Service
 
 m = mavlink2
@@ -77,8 +78,14 @@ class VehicleMission(MissionStore):
         return self.vehicle.mission_current
 
     def validate(self, item: mi.MissionItem) -> None:
-        if item.seq > 0:                    # item 0 is replaced by home
-            self.vehicle.validate_item(item)
+        if item.seq == 0:                   # item 0 is replaced by home
+            return
+        cs = getattr(self.vehicle, "COMMANDS", None)     # the vehicle's command set (mission_commands)
+        if cs is not None and (item.command not in cs.supported or item.command not in mi.SUPPORTED_COMMANDS):
+            cs.validate(item)               # a named refusal, or a command the shared engine runs
+            if item.command not in mi.SUPPORTED_COMMANDS and cs is not mc.COPTER:
+                return
+        self.vehicle.validate_item(item)
 
     def commit(self, items: list[mi.MissionItem]) -> str:
         items = list(items)

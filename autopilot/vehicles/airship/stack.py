@@ -14,6 +14,7 @@ import math
 from collections.abc import Callable
 
 from autopilot import mission as mi
+from autopilot import mission_commands as mc
 from autopilot.vehicles.airship import modes as am
 from autopilot.vehicles.airship.laws import (ActuatorLimits, LongState, LongTarget, SeedLqrLaw, SeedPidLaw,
                                        TrimPoint)
@@ -51,6 +52,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
     ROLES = {"AUTO": am.AUTO, "GUIDED": am.LOITER, "LOITER": am.LOITER, "LAND": am.LAND}
     INITIAL_MODE = am.MANUAL
     VEHICLE_NAME = "airship"
+    COMMANDS = mc.BLIMP                 # the mission commands it flies (autopilot.mission_commands)
 
     def __init__(self, params: ParamStore, estimator: TrackEstimator, control_rate_hz: int,
                  track: Track, model_fn: ModelFn) -> None:

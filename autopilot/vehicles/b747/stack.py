@@ -14,6 +14,7 @@ import math
 from dataclasses import replace
 
 from autopilot import mission as mi
+from autopilot import mission_commands as mc
 from autopilot.vehicles.b747 import guidance
 from autopilot.vehicles.b747.controller import LateralController
 from autopilot.vehicles.b747.estimation import B747Estimator
@@ -37,6 +38,7 @@ class B747Stack(FlightStack):
     ROLES = {"AUTO": Auto.number, "GUIDED": Guided.number, "LOITER": Loiter.number, "RTL": Rtl.number}
     INITIAL_MODE = Cruise.number
     VEHICLE_NAME = "b747"
+    COMMANDS = mc.PLANE                 # the mission commands it flies (autopilot.mission_commands)
 
     def __init__(self, params: ParamStore, control_rate_hz: int, A, B, u_max, home_lat_deg: float,
                  home_lon_deg: float, alt_msl_m: float, u0_mps: float, heading_rad: float = 0.0) -> None:

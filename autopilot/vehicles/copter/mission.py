@@ -66,14 +66,6 @@ class CopterMission(mi.MissionCommands):
             self.stack.yaw_rate_ff = 0.0
         return result
 
-    def do(self, item: mi.MissionItem) -> None:
-        cmd = item.command
-        if cmd in mc.PAYLOAD_COMMANDS:
-            what = "camera" if cmd in mc.CAMERA_COMMANDS else "mount" if cmd in mc.MOUNT_COMMANDS else "gripper"
-            self.stack.say(INFO, f"{mc.NAMES[cmd].removeprefix('MAV_CMD_')}: no {what} fitted")
-            return
-        super().do(item)
-
     def _steer_yaw(self, dt_s: float) -> None:
         c = self.stack
         if self.fixed_yaw is not None:
@@ -300,22 +292,6 @@ class CopterMission(mi.MissionCommands):
 
     def do_set_roi_none(self, item: mi.MissionItem) -> None:
         self.roi_ne = None
-
-    def _say(self, result: tuple[int, str | None]) -> None:
-        if result[1]:
-            self.stack.say(INFO, result[1])
-
-    def do_set_servo(self, item: mi.MissionItem) -> None:
-        self._say(self.stack.do_set_servo(int(item.param1), int(item.param2)))
-
-    def do_repeat_servo(self, item: mi.MissionItem) -> None:
-        self._say(self.stack.do_repeat_servo(int(item.param1), int(item.param2), int(item.param3), item.param4))
-
-    def do_set_relay(self, item: mi.MissionItem) -> None:
-        self._say(self.stack.do_set_relay(int(item.param1), int(item.param2)))
-
-    def do_repeat_relay(self, item: mi.MissionItem) -> None:
-        self._say(self.stack.do_repeat_relay(int(item.param1), int(item.param2), item.param3))
 
     def do_fence_enable(self, item: mi.MissionItem) -> None:
         self._say(self.stack.fence_enable(int(item.param1)))

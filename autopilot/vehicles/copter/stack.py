@@ -41,6 +41,7 @@ class Copter(EstimatorFeeds, FlightStack):
     ROLES = {"AUTO": md.AUTO, "GUIDED": md.GUIDED, "LOITER": md.LOITER, "RTL": md.RTL, "LAND": md.LAND}
     INITIAL_MODE = md.STABILIZE
     VEHICLE_NAME = "copter"
+    COMMANDS = mc.COPTER                 # the mission commands it flies (autopilot.mission_commands)
 
     def __init__(self, params: ParamStore, layout: RotorLayout, estimator: Estimator,
                  control_rate_hz: int = 400, lqr=None) -> None:

@@ -15,6 +15,7 @@ import math
 from collections.abc import Callable
 
 from autopilot import mission as mi
+from autopilot import mission_commands as mc
 from autopilot.vehicles.dora.laws import (AltitudeHold, CascadeGains, LqrLaw, PidCascade, Reference,
                                     Weathervane)
 from autopilot.vehicles.dora.design import DesignError, DoraGains, design
@@ -39,6 +40,7 @@ class DoraStack(FlightStack):
     ROLES = {"AUTO": AUTO, "GUIDED": LOITER, "LOITER": LOITER, "RTL": RTL, "LAND": LAND}
     INITIAL_MODE = MANUAL
     VEHICLE_NAME = "DORA airship"
+    COMMANDS = mc.BLIMP                 # the mission commands it flies (autopilot.mission_commands)
 
     def __init__(self, params: ParamStore, control_rate_hz: int, model_for: Callable,
                  thrust_limits_n: tuple[float, float], t3_max_n: float, arm_m: float) -> None:
