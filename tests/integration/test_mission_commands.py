@@ -212,6 +212,10 @@ def test_unsupported_and_bad_items_are_refused_at_upload(h):
     assert any("MAV_CMD_DO_WINCH (42600): no winch" in t for t in joined_statustexts(h.gcs.of_type("STATUSTEXT")))
     ack = mission(h, (mc.NAV_LOITER_TURNS, 10, 0, 0, 0, 5))
     assert ack.type == m.MAV_MISSION_INVALID_PARAM1
+    ack = mission(h, (m.MAV_CMD_NAV_FOLLOW, 10, 0))                     # unknown to the core: pymavlink's name
+    assert ack.type == m.MAV_MISSION_UNSUPPORTED
+    assert any("MAV_CMD_NAV_FOLLOW (25): not supported by the copter" in t
+               for t in joined_statustexts(h.gcs.of_type("STATUSTEXT")))
 
 
 def wpl_items(path):

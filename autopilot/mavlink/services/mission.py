@@ -212,7 +212,7 @@ class MissionService(Service):
             store.validate(item)
         except mi.MissionItemError as exc:
             del self.uploads[mt]
-            self.statustext(m.MAV_SEVERITY_WARNING, f"Mission rejected: {exc}", link)
+            self.statustext(m.MAV_SEVERITY_WARNING, f"Mission rejected: {self._named(exc, item.command)}", link)
             self._ack(link, msg, exc.result, mt)
             return
         up.items.append(item)
@@ -237,6 +237,16 @@ class MissionService(Service):
         up = self.uploads.get(mt)
         if up is not None and self._same_gcs(up, msg) and msg.type != m.MAV_MISSION_ACCEPTED:
             del self.uploads[mt]
+
+    @staticmethod
+    def _named(exc: Exception, command: int) -> str:
+        """The refusal text, with pymavlink's name for a command the vehicle core does not know."""
+        text = str(exc)
+        entry = m.enums["MAV_CMD"].get(command)
+        plain = f"command {command}"
+        if plain in text and entry is not None and not entry.name.endswith("ENUM_END"):
+            text = text.replace(plain, f"{entry.name} ({command})")
+        return text
 
     @staticmethod
     def _to_item(msg) -> mi.MissionItem:
