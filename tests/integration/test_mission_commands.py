@@ -195,9 +195,14 @@ def test_do_jump_repeats_and_nav_delay_waits(h):
                    (mc.NAV_DELAY, None, None, 4),
                    (mc.NAV_LAND, None, None)).type == 0
     start_auto(h)
-    assert h.until(lambda: 4 in reached(h), 120)
-    assert reached(h)[:6] == [1, 2, 1, 2, 1, 2]
-    times = [r for r in h.gcs.of_type("MISSION_ITEM_REACHED")]
+    events: list[tuple[int, float]] = []
+    end = h.v.time_s + 150
+    while not any(seq == 4 for seq, _t in events) and h.v.time_s < end:
+        h.run(0.02)
+        n = len(events)
+        events += [(r.seq, h.v.time_s) for r in h.gcs.of_type("MISSION_ITEM_REACHED")[n:]]
+    assert [seq for seq, _t in events] == [1, 2, 1, 2, 1, 2, 4]        # DO_JUMP: 2 more times, then on
+    assert events[-1][1] - events[-2][1] == pytest.approx(4.0, abs=0.1)   # NAV_DELAY 4 s
     assert h.until(lambda: not h.c.armed, 90)
 
 
@@ -256,9 +261,11 @@ def test_the_example_missions_fly_to_the_end(h, name, last):
 ])
 def test_other_vehicles_refuse_with_the_reason(plant, cmd, words):
     h = Harness(seed=3, plant=plant)
-    h.wait_position()
-    assert h.until(lambda: h.c.home is not None, 20)
-    items = [it(h, 0, 16, 0, 0, 0), it(h, 1, cmd, 100, 0, alt=0)]
+    assert h.until(lambda: h.c.position_geodetic() is not None, 30)
+    lat, lon, _alt = h.c.position_geodetic()
+    items = [m.MAVLink_mission_item_int_message(1, 1, seq, m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, c, 0, 1, 0, 0, 0, 0,
+                                                int(lat * 1e7) + 900 * seq, int(lon * 1e7), 0, 0)
+             for seq, c in ((0, 16), (1, cmd))]
     ack = upload(h, items)
     assert ack.type == m.MAV_MISSION_UNSUPPORTED
     assert any(words in t for t in joined_statustexts(h.gcs.of_type("STATUSTEXT")))
