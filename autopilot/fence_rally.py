@@ -119,8 +119,7 @@ class Geofencing:
         if not new or not s.armed:
             return
         self.last_breach_us = now_us
-        from autopilot.stack import Event          # (autopilot.stack imports this module)
-        s.events.append(Event("send_message", text="FENCE_STATUS"))     # as AC_Fence::record_breach
+        s.request_message("FENCE_STATUS")          # at once, as AC_Fence::record_breach
         alt_max = bool(self.fence.breaches & gf.ALT_MAX)
         response = gf.breach_response(int(self.params["FENCE_ACTION"]), self.fence.breach_distance(new),
                                       s.landed, alt_max_breached=alt_max)

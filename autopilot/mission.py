@@ -175,8 +175,8 @@ class MissionCommands:
         handler = getattr(self, "do_" + COMMAND_NAMES.get(item.command, ""), None)
         if handler is not None:
             handler(item)
-        elif 200 <= item.command <= 211 or 530 <= item.command <= 2501:
-            self._report_payload(item)
+        elif hasattr(self.stack, "report_payload"):
+            self.stack.report_payload(item)           # camera, mount, gripper: reported only
 
     # DO items every vehicle runs the same way (AP_Mission's shared handlers): servo and relay
     # outputs through the stack, camera/mount/gripper items reported without moving anything
@@ -196,12 +196,6 @@ class MissionCommands:
     def do_repeat_relay(self, item: MissionItem) -> None:
         self._say(self.stack.do_repeat_relay(int(item.param1), int(item.param2), item.param3))
 
-    def _report_payload(self, item: MissionItem) -> None:
-        from autopilot import mission_commands as mc
-        cmd = item.command
-        if cmd in mc.PAYLOAD_COMMANDS:
-            what = "camera" if cmd in mc.CAMERA_COMMANDS else "mount" if cmd in mc.MOUNT_COMMANDS else "gripper"
-            self.stack.say(6, f"{mc.NAMES[cmd].removeprefix('MAV_CMD_')}: no {what} fitted")
 
     def do_change_speed(self, item: MissionItem) -> None:
         """DO_CHANGE_SPEED: param2 m/s (if > 0) becomes the leg speed."""

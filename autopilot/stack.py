@@ -12,6 +12,7 @@ from collections import deque
 from dataclasses import dataclass
 
 from autopilot import mission as mi
+from autopilot import mission_commands as mc
 from autopilot.estimation import Estimate
 from autopilot.fence_rally import Geofencing
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
@@ -428,6 +429,17 @@ class FlightStack:
 
     def start_landing_sequence(self) -> tuple[int, str | None]:
         return UNSUPPORTED, f"Land start: not supported by the {self.VEHICLE_NAME}"
+
+    def report_payload(self, item: mi.MissionItem) -> None:
+        """A camera, mount or gripper item: reported with a STATUSTEXT; nothing is fitted."""
+        cmd = item.command
+        if cmd in mc.PAYLOAD_COMMANDS:
+            what = "camera" if cmd in mc.CAMERA_COMMANDS else "mount" if cmd in mc.MOUNT_COMMANDS else "gripper"
+            self.say(INFO, f"{mc.NAMES[cmd].removeprefix('MAV_CMD_')}: no {what} fitted")
+
+    def request_message(self, name: str) -> None:
+        """Ask the MAVLink side to send message `name` now (e.g. FENCE_STATUS on a breach)."""
+        self.events.append(Event("send_message", text=name))
 
     def housekeeping(self, now_us: int) -> None:
         """Servo/relay repeats and the fence check; every vehicle's `update` calls it once per tick."""

@@ -9,17 +9,21 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 from autopilot import geofence as gf
 from autopilot import mission as mi
 from autopilot import rally as ry
-from autopilot.mavlink.services.mission import MissionStore
 
 m = mavlink2
 
 
-class FenceStore(MissionStore):
+class FenceStore:
+    """The MissionStore interface of autopilot.mavlink.services.mission (duck-typed, so that
+    the mission service may import this module)."""
     mission_type = m.MAV_MISSION_TYPE_FENCE
     max_items = gf.MAX_FENCE_ITEMS
 
     def __init__(self, geofencing) -> None:
         self.g = geofencing
+
+    def current(self) -> int:
+        return -1
 
     def items(self) -> list[mi.MissionItem]:
         return list(self.g.fence_items)
@@ -35,12 +39,15 @@ class FenceStore(MissionStore):
         return m.MAV_MISSION_ACCEPTED, None
 
 
-class RallyStore(MissionStore):
+class RallyStore:
     mission_type = m.MAV_MISSION_TYPE_RALLY
     max_items = ry.MAX_RALLY_POINTS
 
     def __init__(self, geofencing) -> None:
         self.g = geofencing
+
+    def current(self) -> int:
+        return -1
 
     def items(self) -> list[mi.MissionItem]:
         return list(self.g.rally_items)
@@ -56,7 +63,7 @@ class RallyStore(MissionStore):
         return m.MAV_MISSION_ACCEPTED, None
 
 
-def stores_for(vehicle) -> list[MissionStore]:
+def stores_for(vehicle) -> list:
     """The fence and rally stores of a vehicle that has a Geofencing (`vehicle.geofencing`)."""
     g = getattr(vehicle, "geofencing", None)
     return [] if g is None else [FenceStore(g), RallyStore(g)]

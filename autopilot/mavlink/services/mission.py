@@ -29,6 +29,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 from autopilot import mission as mi
 from autopilot import mission_commands as mc
 from autopilot.mavlink.services import Service
+from autopilot.mavlink.services.fence_rally import stores_for
 
 m = mavlink2
 RETRY_S = 1.0          # MissionItemProtocol: re-request after 1000 ms without the item
@@ -129,8 +130,7 @@ class MissionService(Service):
         self.stores: dict[int, MissionStore] = {}
         self.uploads: dict[int, Upload] = {}
         self.committed: dict[int, Committed] = {}
-        self.add_store(VehicleMission(vehicle))
-        from autopilot.mavlink.services.fence_rally import stores_for
+        self.add_store(VehicleMission(vehicle))         # then the fence and rally stores, if any
         for store in stores_for(vehicle):
             self.add_store(store)
 
