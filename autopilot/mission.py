@@ -181,7 +181,23 @@ COMMAND_NAMES = {
     NAV_TAKEOFF: "takeoff",
     DO_CHANGE_SPEED: "change_speed",
     DO_SET_HOME: "set_home",
+    # the rest of ArduCopter's set (autopilot.mission_commands says which vehicle flies which)
+    82: "spline_waypoint", 18: "loiter_turns", 93: "delay",
+    112: "condition_delay", 114: "condition_distance", 115: "condition_yaw",
+    181: "set_relay", 182: "repeat_relay", 183: "set_servo", 184: "repeat_servo", 189: "land_start",
+    193: "pause_continue", 195: "set_roi_location", 197: "set_roi_none", 201: "set_roi", 207: "fence_enable",
+    222: "guided_limits",
 }
+NAV_LAST = 95          # AP_Mission: ids up to MAV_CMD_NAV_LAST are NAV commands
+CONDITION_LAST = 159   # ... then CONDITION commands up to MAV_CMD_CONDITION_LAST, then DO commands
+
+
+def is_nav(command: int) -> bool:
+    return command <= NAV_LAST
+
+
+def is_condition(command: int) -> bool:
+    return NAV_LAST < command <= CONDITION_LAST
 
 # what verify_X returns
 RUNNING = 0       # the NAV item is still being flown
@@ -215,6 +231,27 @@ class MissionCommands:
         handler = getattr(self, "do_" + COMMAND_NAMES.get(item.command, ""), None)
         if handler is not None:
             handler(item)
+        elif hasattr(self.stack, "report_payload"):
+            self.stack.report_payload(item)           # camera, mount, gripper: reported only
+
+    # DO items every vehicle runs the same way (AP_Mission's shared handlers): servo and relay
+    # outputs through the stack, camera/mount/gripper items reported without moving anything
+    def _say(self, result: tuple[int, str | None]) -> None:
+        if result[1]:
+            self.stack.say(6, result[1])
+
+    def do_set_servo(self, item: MissionItem) -> None:
+        self._say(self.stack.do_set_servo(int(item.param1), int(item.param2)))
+
+    def do_repeat_servo(self, item: MissionItem) -> None:
+        self._say(self.stack.do_repeat_servo(int(item.param1), int(item.param2), int(item.param3), item.param4))
+
+    def do_set_relay(self, item: MissionItem) -> None:
+        self._say(self.stack.do_set_relay(int(item.param1), int(item.param2)))
+
+    def do_repeat_relay(self, item: MissionItem) -> None:
+        self._say(self.stack.do_repeat_relay(int(item.param1), int(item.param2), item.param3))
+
 
     def do_change_speed(self, item: MissionItem) -> None:
         """DO_CHANGE_SPEED: param2 m/s (if > 0) becomes the leg speed."""
@@ -244,7 +281,12 @@ class MissionEngine:
     MISSION_ITEM_REACHED carry NAV items only, on every vehicle (ArduPilot's AP_Mission never
     verifies a DO_JUMP; this emulator also leaves the other DO items out of
     MISSION_ITEM_REACHED, which ArduPilot reports once executed: the recorded reference flights
-    hold the NAV-only behaviour). Past the last item the mission is complete."""
+    hold the NAV-only behaviour). Past the last item the mission is complete.
+
+    A CONDITION item among those DO items (CONDITION_DELAY, _DISTANCE, _YAW) holds back the DO
+    items after it: they run once its `verify_<name>` says REACHED, while the NAV item flies;
+    if the NAV item is done first, they are dropped (AP_Mission's do-command slot). A DO_JUMP
+    after a CONDITION is followed at once (it ends the held-back part)."""
 
     def __init__(self, stack, commands: MissionCommands) -> None:
         self.stack = stack
@@ -255,6 +297,8 @@ class MissionEngine:
         self.index = 0
         self.jump_counts: dict[int, int] = {}
         self.prev_nav: MissionItem | None = None     # the NAV item reached just before this one
+        self.condition: MissionItem | None = None    # the CONDITION item holding back `held`
+        self.held: list[MissionItem] = []
 
     @property
     def items(self) -> list[MissionItem]:
@@ -282,11 +326,22 @@ class MissionEngine:
     def _advance(self, index: int) -> None:
         items = self.items
         chain = 0
-        while 1 <= index < len(items) and items[index].command not in NAV_COMMANDS and chain < MAX_DO_CHAIN:
-            index = self._run_do(items[index])
+        self.condition = None
+        self.held = []
+        while 1 <= index < len(items) and not is_nav(items[index].command) and chain < MAX_DO_CHAIN:
+            it = items[index]
             chain += 1
+            if it.command != DO_JUMP and (self.condition is not None or is_condition(it.command)):
+                if self.condition is None:
+                    self.condition = it
+                    self.commands.start(it)
+                else:
+                    self.held.append(it)
+                index += 1
+                continue
+            index = self._run_do(it)
         self.index = index
-        if not 1 <= index < len(items) or items[index].command not in NAV_COMMANDS:
+        if not 1 <= index < len(items) or not is_nav(items[index].command):
             self._complete(None)
             return
         self.stack.set_mission_current(index)
@@ -310,12 +365,26 @@ class MissionEngine:
             self.commands.idle(dt_s)
             return
         result = self.commands.verify(item, dt_s)
+        if result == RUNNING and self.condition is not None:
+            if self.commands.verify(self.condition, dt_s) != RUNNING:
+                self._release()
         if result == REACHED:
             self.stack.mission_item_reached(item.seq)
             self.prev_nav = item
             self._advance(item.seq + 1)
         elif result == FINISHED:
             self.finish_current()
+
+    def _release(self) -> None:
+        """The condition is true: run the held-back items up to the next CONDITION."""
+        held, self.held, self.condition = self.held, [], None
+        for k, it in enumerate(held):
+            if is_condition(it.command):
+                self.condition = it
+                self.held = held[k + 1:]
+                self.commands.start(it)
+                return
+            self.commands.do(it)
 
     def finish_current(self) -> None:
         """The current NAV item ended the flight (a touchdown): report it and end the mission."""

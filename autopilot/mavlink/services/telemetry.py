@@ -16,7 +16,7 @@ GROUPS = {
     "RAW_SENS": (m.MAV_DATA_STREAM_RAW_SENSORS, 2, ("RAW_IMU", "SCALED_PRESSURE")),
     "EXT_STAT": (m.MAV_DATA_STREAM_EXTENDED_STATUS, 2,
                  ("SYS_STATUS", "MISSION_CURRENT", "GPS_RAW_INT", "NAV_CONTROLLER_OUTPUT",
-                  "EXTENDED_SYS_STATE")),
+                  "EXTENDED_SYS_STATE", "FENCE_STATUS")),
     "RC_CHAN": (m.MAV_DATA_STREAM_RC_CHANNELS, 2, ("SERVO_OUTPUT_RAW", "RC_CHANNELS")),
     "POSITION": (m.MAV_DATA_STREAM_POSITION, 4, ("GLOBAL_POSITION_INT", "LOCAL_POSITION_NED")),
     "EXTRA1": (m.MAV_DATA_STREAM_EXTRA1, 10, ("ATTITUDE",)),
@@ -39,6 +39,13 @@ class TelemetryService(Service):
         super().__init__(server, vehicle)
         self.builders = builders
         self.by_id = {msg_id(n): n for n in builders}
+
+    def on_vehicle_event(self, ev) -> None:
+        """A "send_message" event (e.g. FENCE_STATUS on a fresh fence breach) goes out at once."""
+        if ev.kind == "send_message" and ev.text in self.builders:
+            msg = self.builders[ev.text]()
+            if msg is not None:
+                self.server.broadcast(msg)
 
     # -- per-link schedule -------------------------------------------------------------------
     def _schedule(self, link) -> dict:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 from autopilot import mission as mi
+from autopilot import mission_commands as mc
 from autopilot.airframe import RotorLayout
 from autopilot.control.attitude import AttitudeController
 from autopilot.control.position import PositionController
@@ -39,6 +40,7 @@ class Copter(EstimatorFeeds, FlightStack):
     ROLES = {"AUTO": md.AUTO, "GUIDED": md.GUIDED, "LOITER": md.LOITER, "RTL": md.RTL, "LAND": md.LAND}
     INITIAL_MODE = md.STABILIZE
     VEHICLE_NAME = "copter"
+    COMMANDS = mc.COPTER                 # the mission commands it flies (autopilot.mission_commands)
 
     def __init__(self, params: ParamStore, layout: RotorLayout, estimator: Estimator,
                  control_rate_hz: int = 400, lqr=None) -> None:
@@ -135,6 +137,31 @@ class Copter(EstimatorFeeds, FlightStack):
             return FAILED, "Takeoff: already flying"
         self.takeoff_start(alt_m)
         return ACCEPTED, None
+
+    def validate_item(self, item: mi.MissionItem) -> None:
+        """ArduCopter's mission command set (autopilot.mission_commands.COPTER)."""
+        mc.COPTER.validate(item)
+
+    def pause_continue(self, pause: bool) -> tuple[int, str | None]:
+        if not (self.in_auto() and self.auto.started and not self.auto.done):
+            return FAILED, "Pause/continue: no mission running in AUTO"
+        return self.auto.commands.pause(pause)
+
+    def start_landing_sequence(self) -> tuple[int, str | None]:
+        if not self.armed or self.landed:
+            return FAILED, "Land start: not flying"
+        if not self.in_auto():
+            res, text = self.set_role("AUTO")
+            if res != ACCEPTED:
+                return res, text
+        index = self.auto.commands.land_start_index()
+        if index is None:
+            return FAILED, "Land start: no DO_LAND_START in the mission"
+        self.auto.started = True
+        self.auto.done = False
+        self.auto.commands.paused = False
+        self.auto.begin(index)
+        return ACCEPTED, "Landing sequence start"
 
     def set_speed_override(self, speed_mps: float) -> tuple[int, str | None]:
         if not math.isfinite(speed_mps) or not 0.2 <= speed_mps <= 20.0:
@@ -356,6 +383,7 @@ class Copter(EstimatorFeeds, FlightStack):
             self.say(INFO, "Home set at first position fix")
         if self._nav_count == 0:
             self.failsafes.check()
+            self.housekeeping(now_us)
             self.z_mode = "idle"
             self.mode.run(self, dt * NAV_DIVIDER)
         self._nav_count = (self._nav_count + 1) % NAV_DIVIDER
