@@ -390,7 +390,7 @@ def connect(args: argparse.Namespace) -> VehicleLink:
 
 def cmd_mission_upload(args: argparse.Namespace) -> int:
     from gcs_tools.mission import upload_mission, upload_plan
-    from gcs_tools.plan import is_plan_file, load_plan
+    from formats.plan import is_plan_file, load_plan
     from formats.wpl import load_wpl
 
     if is_plan_file(args.file):
@@ -409,7 +409,7 @@ def cmd_mission_upload(args: argparse.Namespace) -> int:
 
 def cmd_mission_download(args: argparse.Namespace) -> int:
     from gcs_tools.mission import download_mission, download_plan
-    from gcs_tools.plan import save_plan
+    from formats.plan import save_plan
     from formats.wpl import save_wpl
 
     if str(args.file).lower().endswith(".plan"):
@@ -440,7 +440,7 @@ def cmd_fly_mission(args: argparse.Namespace) -> int:
     from formats.wpl import load_wpl
     from gcs_tools.fly import fly_mission
     from gcs_tools.mission import FENCE_TYPE, RALLY_TYPE, upload_mission
-    from gcs_tools.plan import is_plan_file, load_plan
+    from formats.plan import is_plan_file, load_plan
 
     plan = load_plan(args.file) if is_plan_file(args.file) else None
     items = plan.mission if plan else load_wpl(args.file)

@@ -257,7 +257,7 @@ RALLY_TYPE = mavlink.MAV_MISSION_TYPE_RALLY
 
 
 def upload_plan(link: VehicleLink, plan, *, timeout: float = 30.0) -> None:
-    """Upload a gcs_tools.plan.Plan as QGroundControl does: mission, then fence, then rally
+    """Upload a formats.plan.Plan as QGroundControl does: mission, then fence, then rally
     (an empty fence or rally list clears that type on the vehicle)."""
     started = time.monotonic()
 
@@ -270,8 +270,8 @@ def upload_plan(link: VehicleLink, plan, *, timeout: float = 30.0) -> None:
 
 
 def download_plan(link: VehicleLink, *, timeout: float = 30.0):
-    """The vehicle's mission, fence and rally points as a gcs_tools.plan.Plan."""
-    from gcs_tools.plan import Plan
+    """The vehicle's mission, fence and rally points as a formats.plan.Plan."""
+    from formats.plan import Plan
 
     started = time.monotonic()
 

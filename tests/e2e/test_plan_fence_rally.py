@@ -12,7 +12,7 @@ from pymavlink import mavutil
 
 from autopilot.frames import geodetic_to_ne
 from autopilot.sitl.pytest_plugin import free_udp_port
-from gcs_tools.plan import load_plan
+from formats.plan import load_plan
 from test_udp_flights import MISSIONS, gcs, read_track, start_vehicle, stop
 
 pytestmark = pytest.mark.e2e

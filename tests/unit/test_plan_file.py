@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from gcs_tools import plan as pf
+from formats import plan as pf
 from gcs_tools.waypoints import MissionItem
 
 QGC_PLAN = {

@@ -28,8 +28,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from gcs_tools.errors import WaypointFileError
-from gcs_tools.waypoints import MissionItem
+from formats.errors import WaypointFileError
+from formats.wpl import MissionItem
 
 MAV_CMD_DO_JUMP = 177
 MAV_CMD_NAV_FENCE_RETURN_POINT = 5000
