@@ -8,11 +8,11 @@ import math
 
 from support import FakeClock, Harness, MemoryGcs, m
 
-from autopilot import modes as md
 from autopilot.mavlink.signing import SigningPolicy, key_from_passphrase, sim_timestamp
 from autopilot.mavlink.transport import MemoryTransport
 from autopilot.sitl.runner import attach_mavlink
 from autopilot.sitl.vehicles import vehicle_class
+from autopilot.vehicles.copter import modes as md
 
 KEY = key_from_passphrase("correct horse battery staple")
 
