@@ -1,8 +1,15 @@
 #!/usr/bin/env python3
 """Speed of every registered vehicle: the whole stack (plant, sensors, estimator, control,
 default telemetry to a loopback UDP sink) run as fast as possible, flying: armed in its GUIDED
-role (a Blimp's LOITER) with a takeoff to 10 m (the 747 is airborne already and circles). Prints the real-time factor per plant and, with
---peer PYTHON, the ratio to ../shared/bench/rotorpy_peer.py timed in the same run.
+role (a Blimp's LOITER) with a takeoff to 10 m (the 747 is airborne already and circles).
+
+Prints per plant the real-time factor (median of --repeat runs) and, from one more run with
+every scheduler task timed, the microseconds of wall time spent per simulated second in each
+task (physics, each sensor, control, mavlink, ...). Where the stack flies on the shared
+estimator (`stack.estimator`), its time is taken out of the sensor tasks that feed it and
+shown as `estimator`; `sched` is the scheduler's own overhead (wall time not inside a task).
+With --peer PYTHON it times ../shared/bench/rotorpy_peer.py in the same run and prints the
+ratio of each plant's real-time factor to RotorPy's.
 
 Usage: python bench/bench_vehicles.py [--plant NAME|all] [--seconds 30] [--repeat 3] [--peer PY]
 """
@@ -24,13 +31,56 @@ from autopilot.sitl.pacer import Pacer                 # noqa: E402
 from autopilot.sitl.runner import attach_mavlink       # noqa: E402
 from autopilot.sitl.vehicles import PLANTS, vehicle_class  # noqa: E402
 
+ESTIMATOR_INPUTS = ("imu", "gps", "baro", "mag")
 
-def one_run(plant: str, seconds: float) -> tuple[float, str]:
+
+class TaskTimer:
+    """Wraps every scheduler task (and the shared estimator's inputs) with a wall-clock
+    accumulator. The wrappers cost a little, so rates come from untimed runs."""
+
+    def __init__(self, vehicle) -> None:
+        self.spent: dict[str, float] = {}
+        clock = time.perf_counter
+        for task in vehicle.sched.tasks:
+            task.fn = self._wrap(task.name, task.fn, clock)
+        vehicle.sched._table = None
+        est = getattr(vehicle.stack, "estimator", None)
+        self.in_estimator = 0.0
+        if est is not None:
+            for name in ESTIMATOR_INPUTS:
+                setattr(est, name, self._wrap_est(getattr(est, name), clock))
+
+    def _wrap(self, name, fn, clock):
+        spent = self.spent
+        spent.setdefault(name, 0.0)
+
+        def timed(now_us):
+            t0 = clock()
+            fn(now_us)
+            spent[name] += clock() - t0
+        return timed
+
+    def _wrap_est(self, fn, clock):
+        def timed(sample):
+            t0 = clock()
+            fn(sample)
+            self.in_estimator += clock() - t0
+        return timed
+
+    def reset(self) -> None:
+        for k in self.spent:
+            self.spent[k] = 0.0
+        self.in_estimator = 0.0
+
+
+def one_run(plant: str, seconds: float, timed: bool = False) -> tuple[float, str, dict[str, float]]:
+    """Real-time factor, flight state and (if timed) microseconds per simulated second per task."""
     sink = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sink.bind(("127.0.0.1", 0))
     sink.setblocking(False)
     v = vehicle_class(plant)(seed=7)
     server = attach_mavlink(v, [open_transport(f"udpout:127.0.0.1:{sink.getsockname()[1]}")], Pacer(0))
+    timer = TaskTimer(v) if timed else None
     s = v.stack
     v.run_until(lambda: s.est.position_ok, 60)
     state = "disarmed"
@@ -38,6 +88,8 @@ def one_run(plant: str, seconds: float) -> tuple[float, str]:
         s.takeoff(10.0)
         v.run_for(5.0)
         state = f"{'on the ground' if s.landed else 'flying'} in {s.mode.name}"
+    if timer:
+        timer.reset()
     t0 = time.perf_counter()
     end = v.sched.time_us + int(seconds * 1e6)
     while v.sched.time_us < end:
@@ -50,7 +102,23 @@ def one_run(plant: str, seconds: float) -> tuple[float, str]:
     wall = time.perf_counter() - t0
     server.close()
     sink.close()
-    return seconds / wall, state
+    breakdown: dict[str, float] = {}
+    if timer:
+        per = 1e6 / seconds
+        est = timer.in_estimator
+        inputs = {n for n in ESTIMATOR_INPUTS if n in timer.spent}
+        for name, sec in timer.spent.items():
+            breakdown[name] = sec * per
+        if est:
+            # the estimator's time is inside the sensor tasks that fed it
+            owners = [n for n in inputs] or ["control"]
+            total_owned = sum(timer.spent[n] for n in owners)
+            for n in owners:
+                breakdown[n] -= est * per * (timer.spent[n] / total_owned if total_owned else 0.0)
+            breakdown["estimator"] = est * per
+        breakdown["sched"] = (wall - sum(timer.spent.values())) * per
+        breakdown["total"] = wall * per
+    return seconds / wall, state, breakdown
 
 
 def main() -> None:
@@ -58,6 +126,7 @@ def main() -> None:
     ap.add_argument("--plant", default="all", choices=("all", *PLANTS))
     ap.add_argument("--seconds", type=float, default=30.0)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--no-breakdown", action="store_true", help="skip the timed run")
     ap.add_argument("--peer", metavar="PYTHON", help="interpreter with rotorpy installed")
     a = ap.parse_args()
     plants = list(PLANTS) if a.plant == "all" else [a.plant]
@@ -65,11 +134,14 @@ def main() -> None:
     for plant in plants:
         rtfs, state = [], ""
         for _ in range(a.repeat):
-            rtf, state = one_run(plant, a.seconds)
+            rtf, state, _ = one_run(plant, a.seconds)
             rtfs.append(rtf)
         results[plant] = statistics.median(rtfs)
         print(f"{plant:12s} {state:22s} sim_s={a.seconds:g} rtf_median={results[plant]:.1f} "
               f"rtf_min={min(rtfs):.1f} rtf_max={max(rtfs):.1f}", flush=True)
+        if not a.no_breakdown:
+            _, _, bd = one_run(plant, a.seconds, timed=True)
+            print(f"{'':12s} us per sim s: " + " ".join(f"{k}={v:.0f}" for k, v in bd.items()), flush=True)
     if a.peer:
         from bench_sitl import peer
         p = peer(a.peer, 10.0)
