@@ -45,10 +45,10 @@ class TaskTimer:
             task.fn = self._wrap(task.name, task.fn, clock)
         vehicle.sched._table = None
         est = getattr(vehicle.stack, "estimator", None)
-        self.in_estimator = 0.0
+        self.in_estimator: dict[str, float] = {}
         if est is not None:
             for name in ESTIMATOR_INPUTS:
-                setattr(est, name, self._wrap_est(getattr(est, name), clock))
+                setattr(est, name, self._wrap_est(name, getattr(est, name), clock))
 
     def _wrap(self, name, fn, clock):
         spent = self.spent
@@ -60,17 +60,21 @@ class TaskTimer:
             spent[name] += clock() - t0
         return timed
 
-    def _wrap_est(self, fn, clock):
+    def _wrap_est(self, name, fn, clock):
+        spent = self.in_estimator
+        spent[name] = 0.0
+
         def timed(sample):
             t0 = clock()
             fn(sample)
-            self.in_estimator += clock() - t0
+            spent[name] += clock() - t0
         return timed
 
     def reset(self) -> None:
         for k in self.spent:
             self.spent[k] = 0.0
-        self.in_estimator = 0.0
+        for k in self.in_estimator:
+            self.in_estimator[k] = 0.0
 
 
 def one_run(plant: str, seconds: float, timed: bool = False) -> tuple[float, str, dict[str, float]]:
@@ -105,17 +109,14 @@ def one_run(plant: str, seconds: float, timed: bool = False) -> tuple[float, str
     breakdown: dict[str, float] = {}
     if timer:
         per = 1e6 / seconds
-        est = timer.in_estimator
-        inputs = {n for n in ESTIMATOR_INPUTS if n in timer.spent}
         for name, sec in timer.spent.items():
             breakdown[name] = sec * per
-        if est:
-            # the estimator's time is inside the sensor tasks that fed it
-            owners = [n for n in inputs] or ["control"]
-            total_owned = sum(timer.spent[n] for n in owners)
-            for n in owners:
-                breakdown[n] -= est * per * (timer.spent[n] / total_owned if total_owned else 0.0)
-            breakdown["estimator"] = est * per
+        # the estimator's time is inside the sensor task of the same name (else in control)
+        for name, sec in timer.in_estimator.items():
+            owner = name if name in breakdown else "control"
+            breakdown[owner] -= sec * per
+        if timer.in_estimator:
+            breakdown["estimator"] = sum(timer.in_estimator.values()) * per
         breakdown["sched"] = (wall - sum(timer.spent.values())) * per
         breakdown["total"] = wall * per
     return seconds / wall, state, breakdown

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from types import FunctionType
 
 from autopilot.airframe import RotorLayout, plus_layout
 from plants.data.quadcopter_seed002 import SEED_002, QuadcopterParams
@@ -38,7 +39,7 @@ class Quadcopter:
         self._lag_dt = -1.0
         self._lag = (1.0, 1.0)
         self._wc = (0.0, 0.0, 0.0, 0.0)
-        self._rigid, self._rk4, self._rigid_sq = _make_rigid(p, self.layout, self._km_eff)
+        self._rigid, self._rk4, self._rigid_sq, self._step_lag, self._specific_force = _make_rigid(p, self.layout, self._km_eff)
 
     # -- model ------------------------------------------------------------------------------
     def initial_state(self, yaw_rad: float = 0.0) -> list[float]:
@@ -60,14 +61,9 @@ class Quadcopter:
 
     def specific_force_frd(self, x: Sequence[float], u: Sequence[float]) -> tuple[float, float, float]:
         """What an ideal accelerometer at the centre of mass reads (m/s^2, FRD): the
-        non-gravitational acceleration (thrust, drag, ground reaction) in the body frame."""
-        d = self._deriv(0.0, x, (*u, *self._speed_commands(u)))
-        g = self.params.gravity_mps2
-        qw, qx, qy, qz = x[6], x[7], x[8], x[9]
-        fn, fe, fd = d[3], d[4], d[5] - g
-        return ((1 - 2 * (qy * qy + qz * qz)) * fn + 2 * (qx * qy + qw * qz) * fe + 2 * (qx * qz - qw * qy) * fd,
-                2 * (qx * qy - qw * qz) * fn + (1 - 2 * (qx * qx + qz * qz)) * fe + 2 * (qy * qz + qw * qx) * fd,
-                2 * (qx * qz + qw * qy) * fn + 2 * (qy * qz - qw * qx) * fe + (1 - 2 * (qx * qx + qy * qy)) * fd)
+        non-gravitational acceleration (thrust, drag, ground reaction) in the body frame.
+        The same arithmetic as derivatives() (rotor speeds are states, so u[:4] do not enter)."""
+        return self._specific_force(x, u[4], u[5], u[6])
 
     def paper_derivatives(self, t_s: float, x: Sequence[float], u: Sequence[float]) -> list[float]:
         """The seed's idealised model (digest §10 "paper mode"): 13 rigid-body states, inputs
@@ -107,20 +103,21 @@ class Quadcopter:
             if dt_s != self._lag_dt:
                 self._lag_dt = dt_s
                 self._lag = (math.exp(-0.5 * dt_s / tau), math.exp(-dt_s / tau))
-            ah, a1 = self._lag
-            w0 = x[13:17]
-            wh = [c + (w - c) * ah for w, c in zip(w0, wc)]
-            w1 = [c + (w - c) * a1 for w, c in zip(w0, wc)]
-        else:
-            w0 = wh = w1 = list(wc)
+            xn = self._step_lag(x, wc[0], wc[1], wc[2], wc[3], self._lag[0], self._lag[1], u[4], u[5], u[6], dt_s)
+            if xn[2] >= 0.0:                 # on the ground: the rest of constrain()
+                return self.constrain(xn, normalised=True)
+            return xn
+        w0 = wh = w1 = list(wc)
         xn = self._rk4(x, w0, wh, w1, u, dt_s)
         xn.extend(w1)
         return self.constrain(xn)
 
-    def constrain(self, x: list[float]) -> list[float]:
-        """Renormalise the quaternion; keep the body on or above the ground."""
-        n = math.sqrt(x[6] * x[6] + x[7] * x[7] + x[8] * x[8] + x[9] * x[9])
-        x[6] /= n; x[7] /= n; x[8] /= n; x[9] /= n
+    def constrain(self, x: list[float], normalised: bool = False) -> list[float]:
+        """Renormalise the quaternion (unless `normalised`); keep the body on or above the
+        ground; no negative rotor speed."""
+        if not normalised:
+            n = math.sqrt(x[6] * x[6] + x[7] * x[7] + x[8] * x[8] + x[9] * x[9])
+            x[6] /= n; x[7] /= n; x[8] /= n; x[9] /= n
         if x[2] >= 0.0:
             x[2] = 0.0
             if x[5] > 0.0:
@@ -166,23 +163,12 @@ def _make_rigid(p: QuadcopterParams, layout: RotorLayout, km: float):
         return (kf * (s1 + s2 + s3 + s4) / m, -kf * (ry1 * s1 + ry2 * s2 + ry3 * s3 + ry4 * s4),
                 kf * (rx1 * s1 + rx2 * s2 + rx3 * s3 + rx4 * s4), km * (rz1 * s1 + rz2 * s2 + rz3 * s3 + rz4 * s4))
 
-    def deriv(pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr, f, un, ue, ud):
-        tm, tx, ty, tz = f
-        an, ae, ad = vn - un, ve - ue, vd - ud
-        kd = kdrag * sqrt(an * an + ae * ae + ad * ad)
-        acc_n = -2 * (qx * qz + qw * qy) * tm - kd * an
-        acc_e = -2 * (qy * qz - qw * qx) * tm - kd * ae
-        acc_d = -(1 - 2 * (qx * qx + qy * qy)) * tm - kd * ad + g
-        if pd >= 0.0 and acc_d >= 0.0 and vd >= 0.0:
-            # resting on the ground: the normal force cancels the push, friction stops sliding
-            acc_d = 0.0
-            acc_n -= fric * vn
-            acc_e -= fric * ve
-        return (acc_n, acc_e, acc_d,
-                0.5 * (-qx * wp - qy * wq - qz * wr), 0.5 * (qw * wp + qy * wr - qz * wq),
-                0.5 * (qw * wq - qx * wr + qz * wp), 0.5 * (qw * wr + qx * wq - qy * wp),
-                (tx - c * wp - kyz * wq * wr) / ixx, (ty - c * wq - kzx * wp * wr) / iyy,
-                (tz - c * wr - kxy * wp * wq) / izz)
+    ns = dict(kf=kf, m=m, g=g, kdrag=kdrag, ixx=ixx, iyy=iyy, izz=izz, c=c, fric=fric, sqrt=sqrt,
+              kyz=kyz, kzx=kzx, kxy=kxy, km=km, ry1=ry1, ry2=ry2, ry3=ry3, ry4=ry4, rx1=rx1, rx2=rx2,
+              rx3=rx3, rx4=rx4, rz1=rz1, rz2=rz2, rz3=rz3, rz4=rz4)
+    deriv = FunctionType(_DERIV_CODE, ns)
+    step_lag = FunctionType(_STEP_LAG_CODE, ns)
+    specific_force = FunctionType(_SPECIFIC_FORCE_CODE, ns)
 
     def rk4(x, w0, wh, w1, u, dt):
         pn, pe, pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr = x[:13]
@@ -218,4 +204,126 @@ def _make_rigid(p: QuadcopterParams, layout: RotorLayout, km: float):
         return [x[3], x[4], x[5], *deriv(x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], x[12],
                                          forces_sq(*s), u[4], u[5], u[6])]
 
-    return rigid, rk4, rigid_sq
+    return rigid, rk4, rigid_sq, step_lag, specific_force
+
+
+# -- the equations, written once as source text ------------------------------------------------
+# The derivative of the 13 rigid-body states (velocity, quaternion, body rates) is one template,
+# expanded into `deriv` (a function) and four times into `step_lag` (classic RK4 with the motor
+# lag's exact solution and the quaternion renormalisation, in one function without calls:
+# the simulator's hot path). Substituted names are always plain variables, so every
+# expansion does the same floating-point operations in the same order.
+_FORCES = """\
+{o}s1, {o}s2, {o}s3, {o}s4 = {w1} * {w1}, {w2} * {w2}, {w3} * {w3}, {w4} * {w4}
+{o}tm = kf * ({o}s1 + {o}s2 + {o}s3 + {o}s4) / m
+{o}tx = -kf * (ry1 * {o}s1 + ry2 * {o}s2 + ry3 * {o}s3 + ry4 * {o}s4)
+{o}ty = kf * (rx1 * {o}s1 + rx2 * {o}s2 + rx3 * {o}s3 + rx4 * {o}s4)
+{o}tz = km * (rz1 * {o}s1 + rz2 * {o}s2 + rz3 * {o}s3 + rz4 * {o}s4)
+"""
+
+_DERIV_TRANS = """\
+{o}an, {o}ae, {o}ad = {vn} - un, {ve} - ue, {vd} - ud
+{o}kd = kdrag * sqrt({o}an * {o}an + {o}ae * {o}ae + {o}ad * {o}ad)
+{o}0 = -2 * ({qx} * {qz} + {qw} * {qy}) * {f}tm - {o}kd * {o}an
+{o}1 = -2 * ({qy} * {qz} - {qw} * {qx}) * {f}tm - {o}kd * {o}ae
+{o}2 = -(1 - 2 * ({qx} * {qx} + {qy} * {qy})) * {f}tm - {o}kd * {o}ad + g
+if {pd} >= 0.0 and {o}2 >= 0.0 and {vd} >= 0.0:
+    # resting on the ground: the normal force cancels the push, friction stops sliding
+    {o}2 = 0.0
+    {o}0 -= fric * {vn}
+    {o}1 -= fric * {ve}
+"""
+
+_DERIV_ROT = """\
+{o}3 = 0.5 * (-{qx} * {wp} - {qy} * {wq} - {qz} * {wr})
+{o}4 = 0.5 * ({qw} * {wp} + {qy} * {wr} - {qz} * {wq})
+{o}5 = 0.5 * ({qw} * {wq} - {qx} * {wr} + {qz} * {wp})
+{o}6 = 0.5 * ({qw} * {wr} + {qx} * {wq} - {qy} * {wp})
+{o}7 = ({f}tx - c * {wp} - kyz * {wq} * {wr}) / ixx
+{o}8 = ({f}ty - c * {wq} - kzx * {wp} * {wr}) / iyy
+{o}9 = ({f}tz - c * {wr} - kxy * {wp} * {wq}) / izz
+"""
+
+_DERIV = _DERIV_TRANS + _DERIV_ROT
+
+_STATE = ("pd", "vn", "ve", "vd", "qw", "qx", "qy", "qz", "wp", "wq", "wr")
+
+
+def _indent(text: str) -> str:
+    return "".join("    " + line + "\n" for line in text.splitlines())
+
+
+def _deriv_source() -> str:
+    body = _DERIV.format(o="d", f="f", **{k: k for k in _STATE})
+    return ("def deriv(pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr, f, un, ue, ud):\n"
+            "    ftm, ftx, fty, ftz = f\n" + _indent(body) +
+            "    return (d0, d1, d2, d3, d4, d5, d6, d7, d8, d9)\n")
+
+
+def _stage(o: str, f: str, base: str, k: str | None, h: str) -> str:
+    """Source of one RK4 stage: the stage state x + h * k (the position derivative is the
+    velocity), then the derivative into o0..o9 with the rotor forces named by f."""
+    if k is None:
+        names = dict(pd="pd", vn="vn", ve="ve", vd="vd", qw="qw", qx="qx", qy="qy", qz="qz",
+                     wp="wp", wq="wq", wr="wr")
+        return _DERIV.format(o=o, f=f, **names)
+    v = {"vn": 0, "ve": 1, "vd": 2, "qw": 3, "qx": 4, "qy": 5, "qz": 6, "wp": 7, "wq": 8, "wr": 9}
+    lines = [f"{o}pd = pd + {h} * {base}"]
+    for name, i in v.items():
+        lines.append(f"{o}{name} = {name} + {h} * {k}{i}")
+    names = {n: f"{o}{n}" for n in _STATE}
+    return "\n".join(lines) + "\n" + _DERIV.format(o=o, f=f, **names)
+
+
+def _step_lag_source() -> str:
+    src = ["def step_lag(x, c1, c2, c3, c4, lh, l1, un, ue, ud, dt):",
+           "    pn, pe, pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr, r1, r2, r3, r4 = x",
+           "    # the motor lag solved exactly over the step: speeds at t, t + dt/2, t + dt",
+           "    h1, h2, h3, h4 = c1 + (r1 - c1) * lh, c2 + (r2 - c2) * lh, c3 + (r3 - c3) * lh, c4 + (r4 - c4) * lh",
+           "    e1, e2, e3, e4 = c1 + (r1 - c1) * l1, c2 + (r2 - c2) * l1, c3 + (r3 - c3) * l1, c4 + (r4 - c4) * l1",
+           "    h = 0.5 * dt"]
+    body = (_FORCES.format(o="f0", w1="r1", w2="r2", w3="r3", w4="r4")
+            + _FORCES.format(o="fh", w1="h1", w2="h2", w3="h3", w4="h4")
+            + _FORCES.format(o="f1", w1="e1", w2="e2", w3="e3", w4="e4")
+            + _stage("a", "f0", "", None, "h")
+            + _stage("b", "fh", "vd", "a", "h")
+            + _stage("k", "fh", "bvd", "b", "h")
+            + _stage("d", "f1", "kvd", "k", "dt"))
+    src.append(_indent(body).rstrip("\n"))
+    src += ["    s = dt / 6.0",
+            "    qw = qw + s * (a3 + 2.0 * (b3 + k3) + d3)",
+            "    qx = qx + s * (a4 + 2.0 * (b4 + k4) + d4)",
+            "    qy = qy + s * (a5 + 2.0 * (b5 + k5) + d5)",
+            "    qz = qz + s * (a6 + 2.0 * (b6 + k6) + d6)",
+            "    n = sqrt(qw * qw + qx * qx + qy * qy + qz * qz)",
+            "    out = [pn + s * (vn + 2.0 * (bvn + kvn) + dvn), pe + s * (ve + 2.0 * (bve + kve) + dve),",
+            "           pd + s * (vd + 2.0 * (bvd + kvd) + dvd),",
+            "           vn + s * (a0 + 2.0 * (b0 + k0) + d0), ve + s * (a1 + 2.0 * (b1 + k1) + d1),",
+            "           vd + s * (a2 + 2.0 * (b2 + k2) + d2),",
+            "           qw / n, qx / n, qy / n, qz / n,",
+            "           wp + s * (a7 + 2.0 * (b7 + k7) + d7), wq + s * (a8 + 2.0 * (b8 + k8) + d8),",
+            "           wr + s * (a9 + 2.0 * (b9 + k9) + d9), e1, e2, e3, e4]",
+            "    if out[2] >= 0.0:",
+            "        return out       # the caller applies the ground constraint",
+            "    for i in range(13, 17):",
+            "        if out[i] < 0.0:",
+            "            out[i] = 0.0",
+            "    return out"]
+    return "\n".join(src) + "\n"
+
+
+def _specific_force_source() -> str:
+    body = (_FORCES.format(o="f", w1="r1", w2="r2", w3="r3", w4="r4")
+            + _DERIV_TRANS.format(o="d", f="f", **{k: k for k in _STATE}))
+    return ("def specific_force(x, un, ue, ud):\n"
+            "    pd, vn, ve, vd, qw, qx, qy, qz = x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9]\n"
+            "    r1, r2, r3, r4 = x[13], x[14], x[15], x[16]\n" + _indent(body) +
+            "    fn, fe, fd = d0, d1, d2 - g\n"
+            "    return ((1 - 2 * (qy * qy + qz * qz)) * fn + 2 * (qx * qy + qw * qz) * fe + 2 * (qx * qz - qw * qy) * fd,\n"
+            "            2 * (qx * qy - qw * qz) * fn + (1 - 2 * (qx * qx + qz * qz)) * fe + 2 * (qy * qz + qw * qx) * fd,\n"
+            "            2 * (qx * qz + qw * qy) * fn + 2 * (qy * qz - qw * qx) * fe + (1 - 2 * (qx * qx + qy * qy)) * fd)\n")
+
+
+_SPECIFIC_FORCE_CODE = compile(_specific_force_source(), "<plants.quadcopter specific_force>", "exec").co_consts[0]
+_DERIV_CODE = compile(_deriv_source(), "<plants.quadcopter deriv>", "exec").co_consts[0]
+_STEP_LAG_CODE = compile(_step_lag_source(), "<plants.quadcopter step_lag>", "exec").co_consts[0]
