@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from filterpy.kalman import KalmanFilter
@@ -25,9 +26,9 @@ def _baro_alt_m(pressure_pa: float) -> float:
     return 44330.77 * (1.0 - (pressure_pa / _SEA_LEVEL_PA) ** 0.190263)
 
 
-@dataclass(frozen=True)
-class Estimate:
-    """What the controllers fly on. Position is NED from the estimator origin."""
+class Estimate(NamedTuple):
+    """What the controllers fly on. Position is NED from the estimator origin. (A NamedTuple:
+    one is built at every control tick.)"""
     time_us: int
     q_ned_frd: tuple[float, float, float, float]
     euler_rad: tuple[float, float, float]

@@ -1,28 +1,26 @@
 """Boundary types between the simulated hardware and the autopilot: sensor samples and
-actuator outputs. Frozen dataclasses; units and frames are in the field names."""
+actuator outputs. Immutable records (NamedTuples: built at sensor rate, and a NamedTuple is
+built several times faster than a frozen dataclass); units and frames are in the field names."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 Vec3 = tuple[float, float, float]
 
 
-@dataclass(frozen=True)
-class ImuSample:
+class ImuSample(NamedTuple):
     time_us: int
     gyro_frd_rads: Vec3
     accel_frd_mps2: Vec3
 
 
-@dataclass(frozen=True)
-class BaroSample:
+class BaroSample(NamedTuple):
     time_us: int
     pressure_pa: float
     temperature_c: float
 
 
-@dataclass(frozen=True)
-class GpsSample:
+class GpsSample(NamedTuple):
     """A GNSS solution as a u-blox receiver reports it (quantised to its output units)."""
     time_us: int
     lat_e7: int
@@ -35,37 +33,32 @@ class GpsSample:
     epv_m: float
 
 
-@dataclass(frozen=True)
-class MagSample:
+class MagSample(NamedTuple):
     time_us: int
     field_frd_gauss: Vec3
 
 
-@dataclass(frozen=True)
-class ActuatorOutputs:
+class ActuatorOutputs(NamedTuple):
     """Motor (0..1 thrust fraction) or servo (-1..1) commands, in output-channel order."""
     time_us: int
     values: tuple[float, ...]
     armed: bool
 
 
-@dataclass(frozen=True)
-class BatterySample:
+class BatterySample(NamedTuple):
     time_us: int
     voltage_v: float
     current_a: float
 
 
-@dataclass(frozen=True)
-class AttitudeSample:
+class AttitudeSample(NamedTuple):
     """An attitude and heading reference (IRS/AHRS) output: roll and true heading."""
     time_us: int
     roll_rad: float
     heading_rad: float        # 0 north, clockwise, in [-pi, pi)
 
 
-@dataclass(frozen=True)
-class AirDataSample:
+class AirDataSample(NamedTuple):
     """Air data: true airspeed and the sideslip angle of a vane (positive wind from the right)."""
     time_us: int
     airspeed_mps: float

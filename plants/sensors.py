@@ -91,18 +91,44 @@ class Imu:
         self.gyro_bias = tuple(float(b) for b in rng.normal(0.0, gyro_bias_sigma_rads, 3))
         self.accel_bias = tuple(float(b) for b in rng.normal(0.0, accel_bias_sigma_mps2, 3))
         self._delay = _DelayLine(delay_us)
+        self._buf: list[float] = []
+        self._buf_i = 0
+        self._buf_rng = rng
+
+    NOISE_BLOCK = 64          # samples' worth of normal draws taken from the RNG at once
+
+    def _noise(self) -> list[float]:
+        """The next six standard normal draws. Drawn in blocks: the generator yields the
+        same numbers in the same order either way, and only this sensor draws from it."""
+        buf, i = self._buf, self._buf_i
+        if i >= len(buf) or self._buf_rng is not self.rng:
+            self._buf_rng = self.rng
+            buf = self._buf = self.rng.standard_normal(6 * self.NOISE_BLOCK).tolist()
+            i = 0
+        self._buf_i = i + 6
+        return buf[i:i + 6]
 
     def sample(self, now_us: int, truth: Truth) -> ImuSample | None:
-        n = self.rng.standard_normal(6).tolist()
-        gq, aq = self.GYRO_Q, self.ACCEL_Q
+        n0, n1, n2, n3, n4, n5 = self._noise()
         gs, as_ = self.gyro_noise_rads, self.accel_noise_mps2
         w, f, gb, ab = truth.rates_frd_rads, truth.specific_force_frd, self.gyro_bias, self.accel_bias
         s = ImuSample(now_us,
-                      (gq(w[0] + gb[0] + gs * n[0]), gq(w[1] + gb[1] + gs * n[1]), gq(w[2] + gb[2] + gs * n[2])),
-                      (aq(f[0] + ab[0] + as_ * n[3]), aq(f[1] + ab[1] + as_ * n[4]), aq(f[2] + ab[2] + as_ * n[5])))
+                      _quantise3(self.GYRO_Q, w[0] + gb[0] + gs * n0, w[1] + gb[1] + gs * n1, w[2] + gb[2] + gs * n2),
+                      _quantise3(self.ACCEL_Q, f[0] + ab[0] + as_ * n3, f[1] + ab[1] + as_ * n4, f[2] + ab[2] + as_ * n5))
         if self._delay.delay_us == 0:
             return s
         return self._delay.push_pop(now_us, s)
+
+
+def _quantise3(q: Quantizer, a: float, b: float, c: float) -> tuple[float, float, float]:
+    """(q(a), q(b), q(c)) with the quantiser's arithmetic written out (the IMU's hot path)."""
+    lo, inv, lsb, top = q.lo, q._inv_lsb, q.lsb, q._max_level
+    if a != a or b != b or c != c:          # NaN stays NaN so a fault is visible downstream
+        return (q(a), q(b), q(c))
+    la, lb, lc = round((a - lo) * inv), round((b - lo) * inv), round((c - lo) * inv)
+    if not (0 <= la <= top and 0 <= lb <= top and 0 <= lc <= top):
+        return (q(a), q(b), q(c))           # clipped: the quantiser's own path
+    return (lo + la * lsb, lo + lb * lsb, lo + lc * lsb)
 
 
 class Barometer:

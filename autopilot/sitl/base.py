@@ -77,9 +77,4 @@ class SimVehicleBase:
 
     def run_until(self, cond, timeout_s: float) -> bool:
         """Step until cond() is true (checked every tick); False on timeout."""
-        end = self.sched.time_us + int(timeout_s * 1e6)
-        while self.sched.time_us < end:
-            self.sched.step()
-            if cond():
-                return True
-        return False
+        return self.sched.run_until(self.sched.time_us + int(timeout_s * 1e6), cond)

@@ -62,8 +62,7 @@ class Runner:
         self.pacer.reset(sched.time_us)
         try:
             while not self.stop_event.is_set():
-                for _ in range(pace_every):
-                    sched.step()
+                sched.run_ticks(pace_every)
                 self.pacer.pace(sched.time_us)
                 if end_us is not None and sched.time_us >= end_us:
                     break

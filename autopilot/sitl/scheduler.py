@@ -6,20 +6,34 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 
 
 class SchedulerError(ValueError):
     pass
 
 
-@dataclass
 class Task:
-    name: str
-    rate_hz: int
-    divider: int
-    fn: Callable[[int], None]
-    runs: int = 0
+    """A scheduled function. `runs` counts its calls (derived from the tick count, so the
+    scheduler's loop does no bookkeeping per call)."""
+
+    __slots__ = ("name", "rate_hz", "divider", "fn", "_sched", "_first_tick")
+
+    def __init__(self, name: str, rate_hz: int, divider: int, fn: Callable[[int], None],
+                 sched: Scheduler | None = None) -> None:
+        self.name, self.rate_hz, self.divider, self.fn = name, rate_hz, divider, fn
+        self._sched = sched
+        self._first_tick = sched.tick if sched is not None else 0
+
+    @property
+    def runs(self) -> int:
+        """Ticks since it was added at which it was due: multiples of `divider`."""
+        if self._sched is None:
+            return 0
+        d, now = self.divider, self._sched.tick
+        return max(0, -(-now // d) - -(-self._first_tick // d))
+
+    def __repr__(self) -> str:
+        return f"Task({self.name!r}, {self.rate_hz} Hz)"
 
 
 class Scheduler:
@@ -28,7 +42,7 @@ class Scheduler:
             raise SchedulerError(f"base rate {base_rate_hz} Hz must be in 1..1e6")
         self.base_rate_hz = base_rate_hz
         self.tasks: list[Task] = []
-        self._table: list[list[Task]] | None = None
+        self._table: list[tuple[Callable[[int], None], ...]] | None = None
         self.tick = 0
         self.time_us = 0
 
@@ -38,7 +52,7 @@ class Scheduler:
         if rate_hz <= 0 or self.base_rate_hz % rate_hz:
             raise SchedulerError(f"task {name}: rate {rate_hz} Hz does not divide the base rate "
                                  f"{self.base_rate_hz} Hz")
-        t = Task(name, rate_hz, self.base_rate_hz // rate_hz, fn)
+        t = Task(name, rate_hz, self.base_rate_hz // rate_hz, fn, self)
         if before is None:
             self.tasks.append(t)
         else:
@@ -49,28 +63,49 @@ class Scheduler:
         self._table = None
         return t
 
-    def _build_table(self) -> list[list[Task]]:
-        """Which tasks are due at each tick of one hyper-period (LCM of the dividers)."""
+    def _build_table(self) -> list[tuple[Callable[[int], None], ...]]:
+        """The functions due at each tick of one hyper-period (LCM of the dividers). Build
+        it again (set `_table` to None) after changing a task's `fn`."""
         period = 1
         for t in self.tasks:
             period = period * t.divider // math.gcd(period, t.divider)
-        return [[t for t in self.tasks if k % t.divider == 0] for k in range(period)]
+        self._table = [tuple(t.fn for t in self.tasks if k % t.divider == 0) for k in range(period)]
+        return self._table
 
     def step(self) -> None:
         """Run every task due at the current time, then advance time by one base period."""
-        k, now = self.tick, self.time_us
-        table = self._table
-        if table is None:
-            table = self._table = self._build_table()
-        for t in table[k % len(table)]:
-            t.fn(now)
-            t.runs += 1
+        k = self.tick
+        table = self._table or self._build_table()
+        now = self.time_us
+        for fn in table[k % len(table)]:
+            fn(now)
         self.tick = k + 1
         self.time_us = (k + 1) * 1_000_000 // self.base_rate_hz
 
-    def run_until(self, time_us: int, stop: Callable[[], bool] | None = None) -> None:
-        """Step while time is before time_us, or until stop() returns True."""
+    def run_ticks(self, n: int) -> None:
+        """step() n times."""
+        rate = self.base_rate_hz
+        for _ in range(n):
+            k = self.tick
+            table = self._table or self._build_table()
+            now = self.time_us
+            for fn in table[k % len(table)]:
+                fn(now)
+            self.tick = k + 1
+            self.time_us = (k + 1) * 1_000_000 // rate
+
+    def run_until(self, time_us: int, stop: Callable[[], bool] | None = None) -> bool:
+        """Step while time is before time_us, or until stop() (checked after every tick)
+        returns True; returns whether stop() ended it."""
+        rate = self.base_rate_hz
         while self.time_us < time_us:
-            self.step()
+            k = self.tick
+            table = self._table or self._build_table()
+            now = self.time_us
+            for fn in table[k % len(table)]:
+                fn(now)
+            self.tick = k + 1
+            self.time_us = (k + 1) * 1_000_000 // rate
             if stop is not None and stop():
-                return
+                return True
+        return False

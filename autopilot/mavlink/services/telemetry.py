@@ -46,7 +46,7 @@ class TelemetryService(Service):
         if sch is None:
             params = self.vehicle.params
             sch = {"group_hz": {g: float(params[f"SR0_{g}"]) for g in GROUPS},
-                   "interval_us": {}, "next_us": {}}
+                   "interval_us": {}, "next_us": {}, "plan": None}
             link.state["streams"] = sch
         return sch
 
@@ -63,6 +63,7 @@ class TelemetryService(Service):
     def set_group_rate(self, link, stream_id: int, hz: float, start: bool) -> None:
         sch = self._schedule(link)
         hz = min(max(hz, 0.0), MAX_RATE_HZ) if start else 0.0
+        sch["plan"] = None
         for g, (sid, _rate, _msgs) in GROUPS.items():
             if stream_id in (m.MAV_DATA_STREAM_ALL, sid):
                 sch["group_hz"][g] = hz
@@ -77,6 +78,7 @@ class TelemetryService(Service):
         if not math.isfinite(interval_us) or interval_us < -1:
             return m.MAV_RESULT_DENIED, "Interval must be -1, 0 or positive"
         sch = self._schedule(link)
+        sch["plan"] = None
         if interval_us == 0:
             sch["interval_us"].pop(name, None)
         elif interval_us < 0:
@@ -108,14 +110,24 @@ class TelemetryService(Service):
     def _on_request_data_stream(self, link, msg) -> None:
         self.set_group_rate(link, msg.req_stream_id, float(msg.req_message_rate), bool(msg.start_stop))
 
-    def tick(self, now_us: int) -> None:
-        for link in self.server.links:
-            sch = self._schedule(link)
-            nxt = sch["next_us"]
+    def _plan(self, sch) -> list:
+        """(name, builder, interval) of every message this link streams, in builder order;
+        kept until a rate changes."""
+        plan = sch.get("plan")
+        if plan is None:
+            plan = []
             for name, build in self.builders.items():
                 iv = self._interval_us(sch, name)
-                if iv is None:
-                    continue
+                if iv is not None:
+                    plan.append((name, build, iv))
+            sch["plan"] = plan
+        return plan
+
+    def tick(self, now_us: int) -> None:
+        for link in self.server.links:
+            sch = link.state.get("streams") or self._schedule(link)
+            nxt = sch["next_us"]
+            for name, build, iv in sch.get("plan") or self._plan(sch):
                 due = nxt.get(name, 0)
                 if now_us >= due:
                     # keep the phase without bursting after a rate change
