@@ -7,14 +7,16 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
-from filterpy.kalman import KalmanFilter
 
 from autopilot.frames import (euler_to_quat, geodetic_to_ne, quat_to_euler, rotate_frd_to_ned,
                               rotate_ned_to_frd, wrap_pi)
 from autopilot.hal import BaroSample, GpsSample, ImuSample, MagSample
+
+if TYPE_CHECKING:
+    from filterpy.kalman import KalmanFilter
 
 GRAVITY_MPS2 = 9.80665
 _SEA_LEVEL_PA = 101325.0
@@ -77,13 +79,30 @@ class Estimator:
         self.time_us = 0
         self._acc_sum = [0.0, 0.0, 0.0]
         self._acc_n = 0
-        self.kf = self._make_kf()
+        self._kf: KalmanFilter | None = None      # built when the origin is set (see kf)
+        self._x0 = np.zeros(6)                     # the navigation state until then
+        self._h_gps = np.zeros((5, 6))
+        self._h_gps[0, 0] = self._h_gps[1, 1] = 1.0
+        self._h_gps[2, 3] = self._h_gps[3, 4] = self._h_gps[4, 5] = 1.0
+        self._r_gps = np.diag([self.cfg.gps_pos_noise_m ** 2] * 2 + [self.cfg.gps_vel_noise_mps ** 2] * 3)
+        self._h_baro = np.zeros((1, 6))
+        self._h_baro[0, 2] = 1.0
+        self._r_baro = np.array([[self.cfg.baro_noise_m ** 2]])
         self._history: deque = deque(maxlen=int(self.HISTORY_S * imu_rate_hz / NAV_DIVIDER) + 2)
         self.gps_updates = 0
         self._last_gps_fuse_us = 0
         self.baro_updates = 0
 
+    @property
+    def kf(self) -> KalmanFilter:
+        """The filterpy navigation filter, built at its first use, when the origin is set:
+        filterpy takes seconds to import, and nothing before the first fix needs it."""
+        if self._kf is None:
+            self._kf = self._make_kf()
+        return self._kf
+
     def _make_kf(self) -> KalmanFilter:
+        from filterpy.kalman import KalmanFilter
         kf = KalmanFilter(dim_x=6, dim_z=5, dim_u=3)
         dt = self.dt * NAV_DIVIDER
         kf.F = np.eye(6)
@@ -92,15 +111,8 @@ class Estimator:
         qa = self.cfg.accel_noise_mps2 ** 2
         g = kf.B
         kf.Q = g @ g.T * qa
-        kf.x = np.zeros(6)
+        kf.x = self._x0
         kf.P = np.diag([100.0, 100.0, 100.0, 10.0, 10.0, 10.0])
-        self._h_gps = np.zeros((5, 6))
-        self._h_gps[0, 0] = self._h_gps[1, 1] = 1.0
-        self._h_gps[2, 3] = self._h_gps[3, 4] = self._h_gps[4, 5] = 1.0
-        self._r_gps = np.diag([self.cfg.gps_pos_noise_m ** 2] * 2 + [self.cfg.gps_vel_noise_mps ** 2] * 3)
-        self._h_baro = np.zeros((1, 6))
-        self._h_baro[0, 2] = 1.0
-        self._r_baro = np.array([[self.cfg.baro_noise_m ** 2]])
         return kf
 
     # -- samples ----------------------------------------------------------------------------
@@ -209,7 +221,7 @@ class Estimator:
             self._baro_ground.append(alt)
             if len(self._baro_ground) >= 25:
                 self._baro_ref_m = sum(self._baro_ground) / len(self._baro_ground)
-                self.kf.x[2] = 0.0
+                (self._kf.x if self._kf is not None else self._x0)[2] = 0.0
             return
         if self.origin is None:
             return
@@ -236,7 +248,7 @@ class Estimator:
                 and self.time_us - self._last_gps_fuse_us < GPS_TIMEOUT_US)
 
     def estimate(self) -> Estimate:
-        x = self.kf.x
+        x = self._kf.x if self._kf is not None else self._x0
         return Estimate(
             time_us=self.time_us, q_ned_frd=self.q, euler_rad=quat_to_euler(self.q),
             rates_frd_rads=self.rates,

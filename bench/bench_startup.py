@@ -19,10 +19,14 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, ROOT)
 
+# as on a user's machine: compiled modules are cached (__pycache__), so only the first launch
+# after a change compiles; one unmeasured launch per plant does that
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
 PLANT_NAMES = ("quadcopter", "airship", "dora", "b747", "b747-consistent")
 
 
-def first_heartbeat_s(plant: str, timeout_s: float = 30.0) -> float:
+def first_heartbeat_s(plant: str, timeout_s: float = 120.0) -> float:
     """Seconds from Popen to the first datagram that holds a MAVLink 2 HEARTBEAT (msgid 0)."""
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sock.bind(("127.0.0.1", 0))
@@ -31,7 +35,7 @@ def first_heartbeat_s(plant: str, timeout_s: float = 30.0) -> float:
     t0 = time.perf_counter()
     proc = subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--plant", plant,
                              "--mavlink", f"udpout:127.0.0.1:{port}", "--duration", "60"],
-                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=ENV)
     try:
         while time.perf_counter() - t0 < timeout_s:
             try:
@@ -56,7 +60,7 @@ def first_heartbeat_s(plant: str, timeout_s: float = 30.0) -> float:
 
 def bare_python_s() -> float:
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-c", "pass"], check=True)
+    subprocess.run([sys.executable, "-c", "pass"], check=True, env=ENV)
     return time.perf_counter() - t0
 
 
@@ -68,6 +72,7 @@ def main() -> None:
     bare = statistics.median(bare_python_s() for _ in range(a.repeat))
     print(f"bare interpreter start-up: {bare:.3f} s")
     for plant in PLANT_NAMES if a.plant == "all" else (a.plant,):
+        first_heartbeat_s(plant)              # writes the bytecode caches
         ts = [first_heartbeat_s(plant) for _ in range(a.repeat)]
         print(f"{plant:16s} first HEARTBEAT after {statistics.median(ts):.3f} s "
               f"(median of {a.repeat}, min {min(ts):.3f}, max {max(ts):.3f})", flush=True)

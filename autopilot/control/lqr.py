@@ -8,9 +8,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import control as ct
 import numpy as np
+
+if TYPE_CHECKING:
+    import control as ct
 
 
 class LqrDesignError(ValueError):
@@ -31,6 +34,7 @@ class LqrDesign:
 def design(sys: ct.StateSpace, Q: Sequence[float], R: Sequence[float], dt: float,
            integrate: Sequence[int] = ()) -> LqrDesign:
     """Q: weights of the states then of the integrators; R: weights of the inputs (diagonals)."""
+    import control as ct          # here, not at import: python-control takes seconds to import
     n, m = sys.nstates, sys.ninputs
     ni = len(integrate)
     Q = np.asarray(Q, dtype=float)

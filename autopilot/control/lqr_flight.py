@@ -5,12 +5,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
-import control as ct
 import numpy as np
 
 from autopilot.control.lqr import LqrController, LqrDesign, design
 from autopilot.frames import wrap_pi
+
+if TYPE_CHECKING:
+    import control as ct
 
 INTEGRATED = (0, 1, 2)              # n, e, d position errors
 # the position error the law sees is limited, as the PID cascade limits speed: a far target

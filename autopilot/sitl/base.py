@@ -68,6 +68,10 @@ class SimVehicleBase:
         return n, ea, alt
 
     # -- running -------------------------------------------------------------------------------
+    def warm_up(self) -> None:
+        """Work a vehicle may do in a background thread after its first HEARTBEAT (imports
+        and designs deferred from start-up). Nothing by default."""
+
     @property
     def time_s(self) -> float:
         return self.sched.time_us * 1e-6

@@ -153,7 +153,7 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr, flush=True)
     pacer = Pacer(args.speedup)
     server = attach_mavlink(vehicle, transports, pacer, mirror)
-    runner = Runner(vehicle, server, pacer, RunOptions(args.speedup, args.duration), stop_event=stop)
+    runner = Runner(vehicle, server, pacer, RunOptions(args.speedup, args.duration, warm_up=True), stop_event=stop)
     if mirror is not None:
         runner.closers.append(mirror.close)
     try:

@@ -22,6 +22,7 @@ PACE_HZ = 100
 class RunOptions:
     speedup: float = 1.0
     duration_s: float | None = None        # stop after this much simulated time
+    warm_up: bool = False                  # run vehicle.warm_up() in a thread after the first tick
 
 
 def attach_mavlink(vehicle, transports: list[Transport], pacer: Pacer, can_mirror=None) -> MavlinkServer:
@@ -60,9 +61,13 @@ class Runner:
         pace_every = sched.base_rate_hz // PACE_HZ
         end_us = None if self.options.duration_s is None else int(self.options.duration_s * 1e6)
         self.pacer.reset(sched.time_us)
+        warm_up = self.options.warm_up
         try:
             while not self.stop_event.is_set():
                 sched.run_ticks(pace_every)
+                if warm_up:                 # the first HEARTBEAT went out at tick 0
+                    warm_up = False
+                    threading.Thread(target=self.vehicle.warm_up, name="warm-up", daemon=True).start()
                 self.pacer.pace(sched.time_us)
                 if end_us is not None and sched.time_us >= end_us:
                     break

@@ -5,10 +5,12 @@ physics integrates t -> t + 1/1200 s with the new motor commands."""
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from autopilot.control.deferred import Deferred
 from autopilot.copter import Copter
 from autopilot.copter_params import COPTER_PARAMS
 from autopilot.estimation import Estimator
@@ -87,7 +89,7 @@ class SimVehicle(SimVehicleBase):
         self.battery = Battery(full_v=p["SIM_BATT_VOLTAGE"])
         p.subscribe("SIM_", self.apply_sim_param)
         self.copter = Copter(p, self.plant.layout, Estimator(imu_rate_hz=IMU_HZ), CONTROL_HZ,
-                             lqr=self._build_lqr())
+                             lqr=Deferred(self._build_lqr))
         self.est_error = EstimationErrorLog()
         self.sched = Scheduler(PHYSICS_HZ)
         s = self.sched
@@ -108,8 +110,19 @@ class SimVehicle(SimVehicleBase):
         return ["ArduCopter V4.5.0 (mavsitl emulator)", f"Frame: {self.copter.layout.name}",
                 f"Seed 002 quadcopter, sim seed {self.seed}"]
 
+    def warm_up(self) -> None:
+        """What the first GPS fix and a first CTRL_TYPE 1 would otherwise wait for: the
+        navigation filter's library and the LQR design. The CLI runs this in a background
+        thread once the first HEARTBEAT is out; the results do not depend on when it runs."""
+        import filterpy.kalman  # noqa: F401
+        try:
+            self.copter.lqr.get()
+        except Exception as exc:  # reported again when CTRL_TYPE 1 asks for the LQR
+            print(f"warning: LQR design failed: {exc}", file=sys.stderr)
+
     def _build_lqr(self):
-        """The hover LQR, designed from this plant's own trim and linearisation."""
+        """The hover LQR, designed from this plant's own trim and linearisation (on first
+        use, see Deferred)."""
         from autopilot.control.lqr_flight import HoverLqr
         from autopilot.copter_params import LQR_Q_NAMES, LQR_R_NAMES
         from autopilot.sitl.lqr_models import quad_hover_model

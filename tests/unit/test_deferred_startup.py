@@ -1,0 +1,76 @@
+"""Start-up defers what the first HEARTBEAT does not need (filterpy, python-control and the
+LQR design) without changing what the vehicle does."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from autopilot.control.deferred import Deferred
+from autopilot.sitl.vehicle import SimVehicle
+
+
+def test_deferred_builds_once_on_first_attribute_and_reset_before_is_a_no_op():
+    built = []
+
+    class Thing:
+        value = 3
+
+        def reset(self):
+            built.append("reset")
+
+    d = Deferred(lambda: built.append("build") or Thing())
+    d.reset()
+    assert built == [] and not d.built
+    assert d.value == 3 and d.value == 3
+    d.reset()
+    assert built == ["build", "reset"]
+
+
+def test_deferred_build_error_propagates_and_a_later_call_tries_again():
+    calls = []
+
+    def build():
+        calls.append(1)
+        if len(calls) == 1:
+            raise ValueError("refused")
+        return 7
+
+    d = Deferred(build)
+    with pytest.raises(ValueError, match="refused"):
+        d.get()
+    assert not d.built
+    assert d.get() == 7 and len(calls) == 2
+
+
+def test_building_a_quadcopter_imports_neither_filterpy_nor_python_control():
+    code = ("import sys\nfrom autopilot.sitl.vehicle import SimVehicle\nv = SimVehicle(seed=1)\n"
+            "v.run_for(0.5)\nprint(sorted(m for m in ('filterpy', 'control', 'scipy', 'matplotlib') "
+            "if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"
+
+
+def _lqr_flight(eager: bool) -> list:
+    v = SimVehicle(seed=4, extra_params={"CTRL_TYPE": 1})
+    if eager:
+        v.copter.lqr.get()
+        v.warm_up()
+    c = v.copter
+    assert v.run_until(lambda: c.est.position_ok, 60)
+    assert c.set_role("GUIDED")[0] == 0 and c.arm()[0] == 0
+    assert c.takeoff(5.0)[0] == 0
+    track = []
+    for _ in range(40):
+        v.run_for(0.25)
+        track.append((tuple(v.x), c.law))
+    return track
+
+
+def test_lqr_designed_at_start_or_on_first_use_flies_bit_identically():
+    eager, lazy = _lqr_flight(True), _lqr_flight(False)
+    assert eager == lazy
+    assert "lqr" in {law for _, law in lazy}        # the LQR did fly
+    assert lazy[-1][0][2] < -3.0                      # and climbed towards 5 m
