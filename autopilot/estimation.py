@@ -248,11 +248,6 @@ class Estimator:
                 and self.time_us - self._last_gps_fuse_us < GPS_TIMEOUT_US)
 
     def estimate(self) -> Estimate:
-        x = self._kf.x if self._kf is not None else self._x0
-        return Estimate(
-            time_us=self.time_us, q_ned_frd=self.q, euler_rad=quat_to_euler(self.q),
-            rates_frd_rads=self.rates,
-            pos_ned_m=(float(x[0]), float(x[1]), float(x[2])),
-            vel_ned_mps=(float(x[3]), float(x[4]), float(x[5])),
-            accel_ned_mps2=self.accel_ned, origin=self.origin,
-            attitude_ok=self._att_init, position_ok=self.position_ok)
+        pn, pe, pd, vn, ve, vd = (self._kf.x if self._kf is not None else self._x0).tolist()
+        return Estimate(self.time_us, self.q, quat_to_euler(self.q), self.rates, (pn, pe, pd),
+                        (vn, ve, vd), self.accel_ned, self.origin, self._att_init, self.position_ok)

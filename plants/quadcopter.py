@@ -212,7 +212,8 @@ def _make_rigid(p: QuadcopterParams, layout: RotorLayout, km: float):
 # expanded into `deriv` (a function) and four times into `step_lag` (classic RK4 with the motor
 # lag's exact solution and the quaternion renormalisation, in one function without calls:
 # the simulator's hot path). Substituted names are always plain variables, so every
-# expansion does the same floating-point operations in the same order.
+# expansion does the same floating-point operations in the same order (float literals where
+# the closure form had integers: the same values, without an int-to-float conversion).
 _FORCES = """\
 {o}s1, {o}s2, {o}s3, {o}s4 = {w1} * {w1}, {w2} * {w2}, {w3} * {w3}, {w4} * {w4}
 {o}tm = kf * ({o}s1 + {o}s2 + {o}s3 + {o}s4) / m
@@ -224,9 +225,9 @@ _FORCES = """\
 _DERIV_TRANS = """\
 {o}an, {o}ae, {o}ad = {vn} - un, {ve} - ue, {vd} - ud
 {o}kd = kdrag * sqrt({o}an * {o}an + {o}ae * {o}ae + {o}ad * {o}ad)
-{o}0 = -2 * ({qx} * {qz} + {qw} * {qy}) * {f}tm - {o}kd * {o}an
-{o}1 = -2 * ({qy} * {qz} - {qw} * {qx}) * {f}tm - {o}kd * {o}ae
-{o}2 = -(1 - 2 * ({qx} * {qx} + {qy} * {qy})) * {f}tm - {o}kd * {o}ad + g
+{o}0 = -2.0 * ({qx} * {qz} + {qw} * {qy}) * {f}tm - {o}kd * {o}an
+{o}1 = -2.0 * ({qy} * {qz} - {qw} * {qx}) * {f}tm - {o}kd * {o}ae
+{o}2 = -(1.0 - 2.0 * ({qx} * {qx} + {qy} * {qy})) * {f}tm - {o}kd * {o}ad + g
 if {pd} >= 0.0 and {o}2 >= 0.0 and {vd} >= 0.0:
     # resting on the ground: the normal force cancels the push, friction stops sliding
     {o}2 = 0.0
@@ -319,9 +320,9 @@ def _specific_force_source() -> str:
             "    pd, vn, ve, vd, qw, qx, qy, qz = x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9]\n"
             "    r1, r2, r3, r4 = x[13], x[14], x[15], x[16]\n" + _indent(body) +
             "    fn, fe, fd = d0, d1, d2 - g\n"
-            "    return ((1 - 2 * (qy * qy + qz * qz)) * fn + 2 * (qx * qy + qw * qz) * fe + 2 * (qx * qz - qw * qy) * fd,\n"
-            "            2 * (qx * qy - qw * qz) * fn + (1 - 2 * (qx * qx + qz * qz)) * fe + 2 * (qy * qz + qw * qx) * fd,\n"
-            "            2 * (qx * qz + qw * qy) * fn + 2 * (qy * qz - qw * qx) * fe + (1 - 2 * (qx * qx + qy * qy)) * fd)\n")
+            "    return ((1.0 - 2.0 * (qy * qy + qz * qz)) * fn + 2.0 * (qx * qy + qw * qz) * fe + 2.0 * (qx * qz - qw * qy) * fd,\n"
+            "            2.0 * (qx * qy - qw * qz) * fn + (1.0 - 2.0 * (qx * qx + qz * qz)) * fe + 2.0 * (qy * qz + qw * qx) * fd,\n"
+            "            2.0 * (qx * qz + qw * qy) * fn + 2.0 * (qy * qz - qw * qx) * fe + (1.0 - 2.0 * (qx * qx + qy * qy)) * fd)\n")
 
 
 _SPECIFIC_FORCE_CODE = compile(_specific_force_source(), "<plants.quadcopter specific_force>", "exec").co_consts[0]

@@ -35,6 +35,8 @@ class AttitudeController:
         self.gains = gains
         self.rate_pids = [Pid(g) for g in gains.rate]
         self.rate_target = [0.0, 0.0, 0.0]
+        self._qt_key: tuple[float, float, float] | None = None
+        self._qt = (1.0, 0.0, 0.0, 0.0)
 
     def set_gains(self, gains: AttitudeGains) -> None:
         self.gains = gains
@@ -48,7 +50,10 @@ class AttitudeController:
     def angle_to_rate(self, q_est, roll_t: float, pitch_t: float, yaw_t: float,
                       yaw_rate_ff: float = 0.0) -> list[float]:
         """Body-rate targets from the rotation that takes the estimate to the target."""
-        qt = euler_to_quat(roll_t, pitch_t, yaw_t)
+        key = (roll_t, pitch_t, yaw_t)
+        if key != self._qt_key:             # targets change at the navigation rate only
+            self._qt_key, self._qt = key, euler_to_quat(roll_t, pitch_t, yaw_t)
+        qt = self._qt
         w, x, y, z = q_est
         e = quat_mul((w, -x, -y, -z), qt)
         if e[0] < 0.0:
@@ -61,15 +66,20 @@ class AttitudeController:
         else:
             err = (2.0 * e[1], 2.0 * e[2], 2.0 * e[3])
         g = self.gains
-        out = []
-        for i in range(3):
-            r = sqrt_controller(err[i], g.ang_p[i], g.accel_max_rads2[i])
-            if i == 2:
-                r += yaw_rate_ff
-            lim = g.rate_max_rads[i]
-            if lim > 0.0:
-                r = max(-lim, min(lim, r))
-            out.append(r)
+        ap, am, rm = g.ang_p, g.accel_max_rads2, g.rate_max_rads
+        r0 = sqrt_controller(err[0], ap[0], am[0])
+        r1 = sqrt_controller(err[1], ap[1], am[1])
+        r2 = sqrt_controller(err[2], ap[2], am[2]) + yaw_rate_ff
+        lim = rm[0]
+        if lim > 0.0:
+            r0 = max(-lim, min(lim, r0))
+        lim = rm[1]
+        if lim > 0.0:
+            r1 = max(-lim, min(lim, r1))
+        lim = rm[2]
+        if lim > 0.0:
+            r2 = max(-lim, min(lim, r2))
+        out = [r0, r1, r2]
         self.rate_target = out
         return out
 
