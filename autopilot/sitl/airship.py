@@ -4,7 +4,7 @@ sensors sample truth at t -> estimator -> control (modes, law) -> sinks -> actua
 physics integrate t -> t + 1/100 s.
 
 The plant is planar: truth is mapped to NED along the home heading for the sensors, which are
-the shared 3D models (plants/sensors.py). Gusts are the seed's (§3.3): a rectangular air
+the shared 3D models (plants/common/sensors.py). Gusts are the seed's (§3.3): a rectangular air
 velocity along body X and/or body Z, SIM_GUST_X / SIM_GUST_Z m/s for SIM_GUST_DUR s, started
 in flight by writing SIM_GUST_START = 1 (it returns to 0 when the gust ends). Steady wind:
 SIM_WIND_SPD / SIM_WIND_DIR (its along-track part acts), SIM_WIND_DN (vertical, + down),
@@ -13,28 +13,26 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
-from autopilot.airship.control import TrimPoint
-from autopilot.airship.estimation import TrackEstimator
-from autopilot.airship.guidance import Track
-from autopilot.airship.params import AIRSHIP_PARAMS
-from autopilot.airship.stack import AirshipStack, outputs_to_commands
+from autopilot.vehicles.airship.laws import TrimPoint
+from autopilot.vehicles.airship.estimation import TrackEstimator
+from autopilot.vehicles.airship.guidance import Track
+from autopilot.vehicles.airship.params import AIRSHIP_PARAMS
+from autopilot.vehicles.airship.stack import AirshipStack, outputs_to_commands
 from autopilot.estimation import Estimator, EstimatorConfig
 from autopilot.frames import euler_to_quat, wrap_pi
 from autopilot.hal import BatterySample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
-from autopilot.params import ParamSpec, ParamStore
 from autopilot.sitl.airship_model import seed_trim
 from autopilot.sitl.base import SimVehicleBase
+from autopilot.sitl.sim_params import sim_specs
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
 from autopilot.stack import gcs_params, identity_params
-from plants.airship import Airship, AirshipActuators
-from plants.battery import Battery
-from plants.data.airship_seed000 import SEED_000
-from plants.environment import Wind
-from plants.sensors import Barometer, Gps, Imu, Magnetometer, Truth
+from plants.airship.model import Airship, AirshipActuators
+from plants.common.battery import Battery
+from plants.airship.seed import SEED_000
+from plants.common.sensors import Truth
 
 PHYSICS_HZ = 100
 CONTROL_HZ = 50
@@ -42,6 +40,7 @@ IMU_HZ = 100
 BARO_HZ = 50
 MAG_HZ = 50
 GPS_HZ = 10
+SENSOR_HZ = (IMU_HZ, BARO_HZ, GPS_HZ, MAG_HZ)
 SLOW_HZ = 10
 
 # The shared estimator with airship tuning: an airship accelerates gently, so a lower
@@ -50,30 +49,14 @@ SLOW_HZ = 10
 # holding 10 m under the default sensor noise (seed 1, measured on this vehicle).
 ESTIMATOR = EstimatorConfig(accel_noise_mps2=0.2, att_kp=0.1)
 
-SIM_PARAMS = [
-    ParamSpec("SIM_GYR_RND", 0.1, 0.0, 10.0, "deg/s", "gyro white noise, 1-sigma"),
-    ParamSpec("SIM_ACC_RND", 0.05, 0.0, 5.0, "m/s/s", "accelerometer white noise, 1-sigma"),
-    ParamSpec("SIM_BARO_RND", 0.1, 0.0, 10.0, "m", "barometer noise as altitude, 1-sigma"),
-    ParamSpec("SIM_GPS_NOISE", 0.3, 0.0, 20.0, "m", "GPS position error, 1-sigma (5 s correlated)"),
-    ParamSpec("SIM_GPS_VNOISE", 0.05, 0.0, 5.0, "m/s", "GPS velocity noise, 1-sigma"),
-    ParamSpec("SIM_GPS_DISABLE", 0, 0, 1, "", "1 = GPS reports no fix", integer=True),
-    ParamSpec("SIM_MAG_RND", 3.0, 0.0, 200.0, "mGauss", "magnetometer noise, 1-sigma"),
-    ParamSpec("SIM_WIND_SPD", 0.0, 0.0, 10.0, "m/s", "steady wind speed (its along-track part acts)"),
-    ParamSpec("SIM_WIND_DIR", 180.0, 0.0, 360.0, "deg", "direction the wind blows from"),
-    ParamSpec("SIM_WIND_DN", 0.0, -3.0, 3.0, "m/s", "steady vertical wind, positive down"),
-    ParamSpec("SIM_WIND_TURB", 0.0, 0.0, 3.0, "m/s", "turbulence, 1-sigma"),
-    ParamSpec("SIM_GUST_X", 2.0, -5.0, 5.0, "m/s", "gust air velocity along body X (+ tailwind; seed 2)"),
-    ParamSpec("SIM_GUST_Z", 0.0, -5.0, 5.0, "m/s", "gust air velocity along body Z (+ down)"),
-    ParamSpec("SIM_GUST_DUR", 5.0, 0.1, 60.0, "s", "gust duration (seed 5 s)"),
-    ParamSpec("SIM_GUST_START", 0, 0, 1, "", "write 1: a gust starts now; back to 0 at its end", integer=True),
-    ParamSpec("SIM_BATT_VOLTAGE", 12.6, 6.0, 60.0, "V", "full battery voltage"),
-    *can_params(CONTROL_HZ),
-]
+SIM_PARAMS = [*sim_specs("airship"), *can_params(CONTROL_HZ)]
 
 
 class AirshipVehicle(SimVehicleBase):
     """A seed 000 airship SITL in one process: `run_for(seconds)` or attach a MAVLink server.
     It starts at rest on the ground at home, disarmed, pointing along the home heading."""
+
+    SIM_VEHICLE = "airship"
 
     MAV_TYPE = 7            # MAV_TYPE_AIRSHIP
 
@@ -82,26 +65,16 @@ class AirshipVehicle(SimVehicleBase):
         self.home = home
         self.seed = seed
         self.heading_rad = math.radians(home[3])
-        self.params = ParamStore([*identity_params(), *gcs_params(), *AIRSHIP_PARAMS, *STREAM_PARAMS,
-                                  *SIM_PARAMS])
-        if params_file:
-            self.params.load_file(params_file)
-        for k, v in (extra_params or {}).items():
-            self.params.set(k, v, save=False)
-        ss = np.random.SeedSequence(seed)
-        rng_imu, rng_baro, rng_gps, rng_mag, rng_wind = (np.random.default_rng(s) for s in ss.spawn(5))
+        self.params = self.load_params([*identity_params(), *gcs_params(), *AIRSHIP_PARAMS, *STREAM_PARAMS,
+                                        *SIM_PARAMS], params_file, extra_params)
+        rngs = self.rngs(seed, 5)
         self.plant = Airship(SEED_000)
         self.actuators = AirshipActuators(SEED_000, (0.0, seed_trim().mu_deg, 0.0))
         self.x = self.plant.initial_state()
         self.u = [*self.actuators.value, 0.0, 0.0, 0.0, 0.0]
         self.truth = Truth()
         p = self.params
-        self.imu = Imu(rng_imu, IMU_HZ, gyro_noise_rads=math.radians(p["SIM_GYR_RND"]),
-                       accel_noise_mps2=p["SIM_ACC_RND"])
-        self.baro = Barometer(rng_baro, home[2], BARO_HZ, noise_m=p["SIM_BARO_RND"])
-        self.gps = Gps(rng_gps, home[:3], GPS_HZ, noise_m=p["SIM_GPS_NOISE"], vel_noise_mps=p["SIM_GPS_VNOISE"])
-        self.mag = Magnetometer(rng_mag, rate_hz=MAG_HZ, noise_gauss=p["SIM_MAG_RND"] / 1000.0)
-        self.wind = Wind(rng_wind, p["SIM_WIND_SPD"], p["SIM_WIND_DIR"], p["SIM_WIND_TURB"])
+        self.build_3d_sensors(rngs, SENSOR_HZ)
         self.battery = Battery(full_v=p["SIM_BATT_VOLTAGE"], capacity_mah=p["BATT_CAPACITY"])
         self.gust_until_us: int | None = None
         p.subscribe("SIM_", self._on_sim_param)
@@ -110,10 +83,7 @@ class AirshipVehicle(SimVehicleBase):
         self.airship = AirshipStack(p, est, CONTROL_HZ, Track(home[:2], self.heading_rad), self._model)
         self.sched = Scheduler(PHYSICS_HZ)
         s = self.sched
-        s.add("imu", IMU_HZ, self._imu)
-        s.add("baro", BARO_HZ, self.sensor_task(self.baro, self.truth, self.airship.feed_baro))
-        s.add("mag", MAG_HZ, self.sensor_task(self.mag, self.truth, self.airship.feed_mag))
-        s.add("gps", GPS_HZ, self.sensor_task(self.gps, self.truth, self.airship.feed_gps))
+        self.add_3d_sensor_tasks(self._imu, SENSOR_HZ)
         s.add("control", CONTROL_HZ, self._control)
         s.add("slow", SLOW_HZ, self._slow)
         s.add("physics", PHYSICS_HZ, self._physics)

@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from autopilot.control.deferred import Deferred
-from autopilot.sitl.vehicle import SimVehicle
+from autopilot.sitl.copter import SimVehicle
 
 
 def test_deferred_builds_once_on_first_attribute_and_reset_before_is_a_no_op():
@@ -45,7 +45,7 @@ def test_deferred_build_error_propagates_and_a_later_call_tries_again():
 
 
 def test_building_a_quadcopter_imports_neither_filterpy_nor_python_control():
-    code = ("import sys\nfrom autopilot.sitl.vehicle import SimVehicle\nv = SimVehicle(seed=1)\n"
+    code = ("import sys\nfrom autopilot.sitl.copter import SimVehicle\nv = SimVehicle(seed=1)\n"
             "v.run_for(0.5)\nprint(sorted(m for m in ('filterpy', 'control', 'scipy', 'matplotlib') "
             "if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)

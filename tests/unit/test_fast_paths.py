@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import random
 
-from plants.quadcopter import Quadcopter
+from plants.copter.model import Quadcopter
 
 
 def _random_state(rng: random.Random) -> list[float]:

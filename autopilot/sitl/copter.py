@@ -1,0 +1,165 @@
+"""SimVehicle: wires the seed 002 plant, its sensors, wind and battery to the Copter flight
+stack on one Scheduler. Tick order at each time t (all tasks that are due):
+sensors sample truth at t -> estimator -> control (modes, cascade, mixer) -> sinks ->
+physics integrates t -> t + 1/1200 s with the new motor commands."""
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field
+
+from autopilot.control.deferred import Deferred
+from autopilot.vehicles.copter.params import COPTER_PARAMS
+from autopilot.vehicles.copter.stack import Copter
+from autopilot.estimation import Estimator
+from autopilot.frames import quat_to_euler, wrap_pi
+from autopilot.hal import BatterySample
+from autopilot.mavlink.services.telemetry import STREAM_PARAMS
+from autopilot.sitl.base import SimVehicleBase
+from autopilot.sitl.sim_params import sim_specs
+from autopilot.sitl.can_attach import attach_can_mirror, can_params
+from autopilot.sitl.scheduler import Scheduler
+from plants.common.battery import Battery
+from plants.copter.model import Quadcopter
+from plants.common.sensors import Truth
+
+PHYSICS_HZ = 1200
+CONTROL_HZ = 400
+IMU_HZ = 400
+BARO_HZ = 50
+MAG_HZ = 50
+GPS_HZ = 10
+SENSOR_HZ = (IMU_HZ, BARO_HZ, GPS_HZ, MAG_HZ)
+SLOW_HZ = 10
+
+SIM_PARAMS = [*sim_specs("copter"), *can_params()]
+
+
+@dataclass
+class EstimationErrorLog:
+    """Truth minus estimate, sampled at SLOW_HZ once the estimator has a position."""
+    rows: list[tuple[float, float, float, float]] = field(default_factory=list)  # t, horiz, vert, att
+
+    def max(self, col: int) -> float:
+        return max((r[col] for r in self.rows), default=0.0)
+
+
+class SimVehicle(SimVehicleBase):
+    """A quadcopter SITL in one process: call `run_for(seconds)` or attach a MAVLink server."""
+
+    SIM_VEHICLE = "copter"
+
+    MAV_TYPE = 2            # MAV_TYPE_QUADROTOR
+
+    def __init__(self, home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
+                 seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
+        self.home = home
+        self.seed = seed
+        self.params = self.load_params([*COPTER_PARAMS, *STREAM_PARAMS, *SIM_PARAMS], params_file, extra_params)
+        rngs = self.rngs(seed, 5)
+        self.plant = Quadcopter()
+        self.x = self.plant.initial_state(math.radians(home[3]))
+        self.u = [0.0] * 7
+        self.truth = Truth()
+        p = self.params
+        self.build_3d_sensors(rngs, SENSOR_HZ)
+        self.battery = Battery(full_v=p["SIM_BATT_VOLTAGE"])
+        p.subscribe("SIM_", self.apply_sim_param)
+        self.copter = Copter(p, self.plant.layout, Estimator(imu_rate_hz=IMU_HZ), CONTROL_HZ,
+                             lqr=Deferred(self._build_lqr))
+        self.est_error = EstimationErrorLog()
+        self.sched = Scheduler(PHYSICS_HZ)
+        s = self.sched
+        self.add_3d_sensor_tasks(self._imu, SENSOR_HZ)
+        s.add("control", CONTROL_HZ, self._control)
+        s.add("slow", SLOW_HZ, self._slow)
+        s.add("physics", PHYSICS_HZ, self._physics)
+
+    @property
+    def stack(self) -> Copter:
+        """The flight stack the MAVLink services talk to."""
+        return self.copter
+
+    def banner(self) -> list[str]:
+        return ["ArduCopter V4.5.0 (mavsitl emulator)", f"Frame: {self.copter.layout.name}",
+                f"Seed 002 quadcopter, sim seed {self.seed}"]
+
+    def warm_up(self) -> None:
+        """What the first GPS fix and a first CTRL_TYPE 1 would otherwise wait for: the
+        navigation filter's library and the LQR design. The CLI runs this in a background
+        thread once the first HEARTBEAT is out; the results do not depend on when it runs."""
+        import filterpy.kalman  # noqa: F401
+        try:
+            self.copter.lqr.get()
+        except Exception as exc:  # reported again when CTRL_TYPE 1 asks for the LQR
+            print(f"warning: LQR design failed: {exc}", file=sys.stderr)
+
+    def _build_lqr(self):
+        """The hover LQR, designed from this plant's own trim and linearisation (on first
+        use, see Deferred)."""
+        from autopilot.control.lqr_flight import HoverLqr
+        from autopilot.vehicles.copter.params import LQR_Q_NAMES, LQR_R_NAMES
+        from autopilot.sitl.lqr_models import quad_hover_model
+        model = quad_hover_model(self.plant.params)
+        p = self.params
+        return HoverLqr(model.sys, model.u_trim, p["MOT_SPIN_MIN"], 1.0, 1.0 / CONTROL_HZ,
+                        [p[n] for n in LQR_Q_NAMES], [p[n] for n in LQR_R_NAMES])
+
+    def attach_can(self, bus):
+        """Mirror the motor outputs on a python-can bus as DroneCAN (a sink: it never steers)."""
+        return attach_can_mirror(self, bus, CONTROL_HZ, motors=lambda: self.copter.outputs)
+
+    # -- tasks -------------------------------------------------------------------------------
+    def _refresh_truth(self) -> None:
+        x, t = self.x, self.truth
+        t.pos_ned_m = (x[0], x[1], x[2])
+        t.vel_ned_mps = (x[3], x[4], x[5])
+        t.q_ned_frd = (x[6], x[7], x[8], x[9])
+        t.rates_frd_rads = (x[10], x[11], x[12])
+        t.specific_force_frd = self.plant.specific_force_frd(x, self.u)
+
+    def _imu(self, now_us: int) -> None:
+        self._refresh_truth()
+        s = self.imu.sample(now_us, self.truth)
+        if s is not None:
+            self.copter.feed_imu(s)
+
+    def _control(self, now_us: int) -> None:
+        out = self.copter.update(now_us)
+        self.u[0:4] = out
+
+    def _slow(self, now_us: int) -> None:
+        dt = 1.0 / SLOW_HZ
+        w = self.wind.update(dt)
+        self.u[4:7] = w
+        cur = self.battery.current_a(self.u[0:4])
+        volts = self.battery.step(cur, dt)
+        self.copter.feed_battery(BatterySample(now_us, volts, cur), dt)
+        self._log_estimation_error(now_us)
+
+    def _physics(self, now_us: int) -> None:
+        self.x = self.plant.step(now_us * 1e-6, self.x, self.u, 1.0 / PHYSICS_HZ)
+
+    # -- truth vs estimate -------------------------------------------------------------------
+    def truth_pose(self) -> tuple[float, float, float, float, float, float]:
+        """Truth for logs: (north m, east m, up m) from home and (roll, pitch, yaw) rad."""
+        x = self.x
+        return (x[0], x[1], -x[2], *quat_to_euler(x[6:10]))
+
+    def estimation_error(self) -> tuple[float, float, float] | None:
+        """(horizontal m, vertical m, attitude rad) of the estimate against truth."""
+        est = self.estimate_from_home()
+        if est is None:
+            return None
+        n, ea, alt = est
+        horiz = math.hypot(n - self.x[0], ea - self.x[1])
+        vert = abs((self.home[2] - self.x[2]) - alt)
+        tr = quat_to_euler(self.x[6:10])
+        att = max(abs(wrap_pi(a - b)) for a, b in zip(tr, self.copter.est.euler_rad))
+        return horiz, vert, att
+
+    def _log_estimation_error(self, now_us: int) -> None:
+        if self.copter.est.position_ok:
+            err = self.estimation_error()
+            if err is not None:
+                self.est_error.rows.append((now_us * 1e-6, *err))
