@@ -85,12 +85,18 @@ def _open_sinks(args, vehicle, server, runner) -> None:
         runner.closers.append(log.close)
 
 
+def _preload() -> None:
+    import filterpy.kalman  # noqa: F401
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if args.cmd == "compare":
         return _compare(args)
     # handle SIGINT/SIGTERM from the first moment, so a stop during start-up is clean too
     import threading
+    # filterpy (seconds to import) is first needed at the first GPS fix: import it alongside
+    threading.Thread(target=_preload, name="preload", daemon=True).start()
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())

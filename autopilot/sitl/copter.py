@@ -85,9 +85,10 @@ class SimVehicle(SimVehicleBase):
                 f"Seed 002 quadcopter, sim seed {self.seed}"]
 
     def warm_up(self) -> None:
-        """What the first GPS fix and a first CTRL_TYPE 1 would otherwise wait for: the
-        navigation filter's library and the LQR design. The CLI runs this in a background
-        thread once the first HEARTBEAT is out; the results do not depend on when it runs."""
+        """What a first CTRL_TYPE 1 would otherwise wait for: the LQR design (and the
+        navigation filter's library, which the CLI also preloads from its start). The CLI runs
+        this in a background thread once the first HEARTBEAT is out; the results do not
+        depend on when it runs."""
         import filterpy.kalman  # noqa: F401
         try:
             self.copter.lqr.get()
