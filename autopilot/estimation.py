@@ -7,7 +7,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -28,9 +28,11 @@ def _baro_alt_m(pressure_pa: float) -> float:
     return 44330.77 * (1.0 - (pressure_pa / _SEA_LEVEL_PA) ** 0.190263)
 
 
-class Estimate(NamedTuple):
-    """What the controllers fly on. Position is NED from the estimator origin. (A NamedTuple:
-    one is built at every control tick.)"""
+@dataclass(slots=True)
+class Estimate:
+    """What the controllers fly on. Position is NED from the estimator origin. Treat it as
+    immutable (nothing writes to one); it is not frozen because one is built at every control
+    tick and read dozens of times, and a slots dataclass is the fastest at both."""
     time_us: int
     q_ned_frd: tuple[float, float, float, float]
     euler_rad: tuple[float, float, float]

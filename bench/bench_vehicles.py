@@ -94,7 +94,7 @@ def one_run(plant: str, seconds: float, timed: bool = False) -> tuple[float, str
         state = f"{'on the ground' if s.landed else 'flying'} in {s.mode.name}"
     if timer:
         timer.reset()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     end = v.sched.time_us + int(seconds * 1e6)
     while v.sched.time_us < end:
         v.run_for(1.0)
@@ -104,6 +104,7 @@ def one_run(plant: str, seconds: float, timed: bool = False) -> tuple[float, str
             except BlockingIOError:
                 break
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     server.close()
     sink.close()
     breakdown: dict[str, float] = {}
@@ -119,6 +120,7 @@ def one_run(plant: str, seconds: float, timed: bool = False) -> tuple[float, str
             breakdown["estimator"] = sum(timer.in_estimator.values()) * per
         breakdown["sched"] = (wall - sum(timer.spent.values())) * per
         breakdown["total"] = wall * per
+    one_run.last_cpu_rtf = seconds / cpu if cpu > 0 else float("inf")
     return seconds / wall, state, breakdown
 
 
@@ -133,13 +135,17 @@ def main() -> None:
     plants = list(PLANTS) if a.plant == "all" else [a.plant]
     results = {}
     for plant in plants:
-        rtfs, state = [], ""
+        rtfs, cpus, state = [], [], ""
         for _ in range(a.repeat):
             rtf, state, _ = one_run(plant, a.seconds)
             rtfs.append(rtf)
+            cpus.append(one_run.last_cpu_rtf)
         results[plant] = statistics.median(rtfs)
+        # rtf_cpu: simulated seconds per CPU second of this process (less sensitive than the
+        # wall-clock figure to other processes on a shared machine)
         print(f"{plant:12s} {state:22s} sim_s={a.seconds:g} rtf_median={results[plant]:.1f} "
-              f"rtf_min={min(rtfs):.1f} rtf_max={max(rtfs):.1f}", flush=True)
+              f"rtf_min={min(rtfs):.1f} rtf_max={max(rtfs):.1f} rtf_cpu_median={statistics.median(cpus):.1f}",
+              flush=True)
         if not a.no_breakdown:
             _, _, bd = one_run(plant, a.seconds, timed=True)
             print(f"{'':12s} us per sim s: " + " ".join(f"{k}={v:.0f}" for k, v in bd.items()), flush=True)
