@@ -168,6 +168,9 @@ def _make_rigid(p: QuadcopterParams, layout: RotorLayout, km: float):
               rx3=rx3, rx4=rx4, rz1=rz1, rz2=rz2, rz3=rz3, rz4=rz4)
     deriv = FunctionType(_DERIV_CODE, ns)
     step_lag = FunctionType(_STEP_LAG_CODE, ns)
+    from plants.copter import jit
+    if jit.enabled():                       # MAVSITL_JIT=1: the same step compiled (numba)
+        step_lag = _clamped(jit.load(ns, step_lag)) or step_lag
     specific_force = FunctionType(_SPECIFIC_FORCE_CODE, ns)
 
     def rk4(x, w0, wh, w1, u, dt):
@@ -248,6 +251,21 @@ _DERIV_ROT = """\
 _DERIV = _DERIV_TRANS + _DERIV_ROT
 
 _STATE = ("pd", "vn", "ve", "vd", "qw", "qx", "qy", "qz", "wp", "wq", "wr")
+
+
+def _clamped(step):
+    """`step` (returning the state without the rotor clamp) with step_lag's rotor clamp."""
+    if step is None:
+        return None
+
+    def clamped(*args):
+        out = step(*args)
+        if out[2] < 0.0:
+            for i in range(13, 17):
+                if out[i] < 0.0:
+                    out[i] = 0.0
+        return out
+    return clamped
 
 
 def _indent(text: str) -> str:

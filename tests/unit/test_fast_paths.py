@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 import random
 
+import pytest
+
 from plants.copter.model import Quadcopter
 
 
@@ -69,3 +71,19 @@ def test_specific_force_is_the_derivative_rotated_into_the_body():
                 2 * (qx * qy - qw * qz) * fn + (1 - 2 * (qx * qx + qz * qz)) * fe + 2 * (qy * qz + qw * qx) * fd,
                 2 * (qx * qz + qw * qy) * fn + 2 * (qy * qz - qw * qx) * fe + (1 - 2 * (qx * qx + qy * qy)) * fd)
         assert q.specific_force_frd(x, u) == want
+
+
+def test_compiled_step_when_asked_for_is_bit_identical(monkeypatch, tmp_path):
+    """MAVSITL_JIT=1 (only where numba is installed; it is not a dependency)."""
+    pytest.importorskip("numba")
+    monkeypatch.setenv("MAVSITL_JIT", "1")
+    monkeypatch.setenv("MAVSITL_JIT_DIR", str(tmp_path))
+    q = Quadcopter()
+    monkeypatch.delenv("MAVSITL_JIT")
+    plain = Quadcopter()
+    assert q._step_lag is not plain._step_lag and q._step_lag.__name__ == "clamped"
+    rng = random.Random(3)
+    for _ in range(2000):
+        x = _random_state(rng)
+        u = [rng.uniform(0.0, 1.0) for _ in range(4)] + [rng.uniform(-5.0, 5.0) for _ in range(3)]
+        assert q.step(0.0, list(x), u, 1 / 1200) == plain.step(0.0, list(x), u, 1 / 1200)
