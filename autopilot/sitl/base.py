@@ -93,6 +93,9 @@ class SimVehicleBase:
         return n, ea, alt
 
     # -- running -------------------------------------------------------------------------------
+    def prepare(self) -> None:
+        """Deferred work the run needs at once, done just before its first tick (nothing by default)."""
+
     def warm_up(self) -> None:
         """Work a vehicle may do in a background thread after its first HEARTBEAT (imports
         and designs deferred from start-up). Nothing by default."""

@@ -84,6 +84,13 @@ class SimVehicle(SimVehicleBase):
         return ["ArduCopter V4.5.0 (mavsitl emulator)", f"Frame: {self.copter.layout.name}",
                 f"Seed 002 quadcopter, sim seed {self.seed}"]
 
+    def prepare(self) -> None:
+        """Before the first tick: with CTRL_TYPE 1 at start the LQR flies from the first
+        takeoff, so it is designed now rather than in the warm-up thread (the run's timing
+        against a GCS stays as it was with the design at construction)."""
+        if self.params["CTRL_TYPE"] == 1:
+            self.copter.lqr.get()
+
     def warm_up(self) -> None:
         """What a first CTRL_TYPE 1 would otherwise wait for: the LQR design (and the
         navigation filter's library, which the CLI also preloads from its start). The CLI runs

@@ -60,8 +60,10 @@ class Runner:
         sched = self.vehicle.sched
         pace_every = sched.base_rate_hz // PACE_HZ
         end_us = None if self.options.duration_s is None else int(self.options.duration_s * 1e6)
-        self.pacer.reset(sched.time_us)
         warm_up = self.options.warm_up
+        if warm_up:
+            self.vehicle.prepare()
+        self.pacer.reset(sched.time_us)
         try:
             while not self.stop_event.is_set():
                 sched.run_ticks(pace_every)
