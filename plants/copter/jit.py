@@ -26,11 +26,10 @@ def enabled() -> bool:
     return os.environ.get("MAVSITL_JIT", "") not in ("", "0")
 
 
-def kernel_source() -> str:
-    """The numba module: `step_lag(k, x, c1..c4, lh, l1, un, ue, ud, dt)` -> 17-tuple, with
-    the constants in the tuple k (CONSTANTS order) and without the rotor clamp (the caller's)."""
-    from plants.copter.model import _step_lag_source
-    src = _step_lag_source()
+def kernel_source(src: str) -> str:
+    """The numba module made from the Python `step_lag` source `src`:
+    `step_lag(k, x, c1..c4, lh, l1, un, ue, ud, dt)` -> 17-tuple, with the constants in the
+    tuple k (CONSTANTS order) and without the rotor clamp (the caller's)."""
     head, body = src.split("\n", 1)
     assert head == "def step_lag(x, c1, c2, c3, c4, lh, l1, un, ue, ud, dt):"
     body = body.replace("    out = [", "    out = (").replace("e1, e2, e3, e4]", "e1, e2, e3, e4)")
@@ -40,15 +39,15 @@ def kernel_source() -> str:
             f"    {', '.join(CONSTANTS)} = k\n" + body)
 
 
-def load(ns: dict, python_step):
+def load(ns: dict, python_step, python_source: str):
     """The compiled step bound to the constants in `ns`, or None (numba missing, or the
-    check against `python_step` failed)."""
+    check against `python_step`, whose source is `python_source`, failed)."""
     try:
         import numba  # noqa: F401
     except ImportError:
         print("warning: MAVSITL_JIT=1 but numba is not installed; pure-Python physics", file=sys.stderr)
         return None
-    src = kernel_source()
+    src = kernel_source(python_source)
     folder = os.environ.get("MAVSITL_JIT_DIR") or os.path.join(os.path.expanduser("~"), ".cache", "mavsitl", "jit")
     os.makedirs(folder, exist_ok=True)
     path = os.path.join(folder, f"copter_step_{hashlib.sha256(src.encode()).hexdigest()[:16]}.py")

@@ -170,7 +170,7 @@ def _make_rigid(p: QuadcopterParams, layout: RotorLayout, km: float):
     step_lag = FunctionType(_STEP_LAG_CODE, ns)
     from plants.copter import jit
     if jit.enabled():                       # MAVSITL_JIT=1: the same step compiled (numba)
-        step_lag = _clamped(jit.load(ns, step_lag)) or step_lag
+        step_lag = _clamped(jit.load(ns, step_lag, _step_lag_source())) or step_lag
     specific_force = FunctionType(_SPECIFIC_FORCE_CODE, ns)
 
     def rk4(x, w0, wh, w1, u, dt):
