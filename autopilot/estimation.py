@@ -7,13 +7,16 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from filterpy.kalman import KalmanFilter
 
 from autopilot.frames import (euler_to_quat, geodetic_to_ne, quat_to_euler, rotate_frd_to_ned,
                               rotate_ned_to_frd, wrap_pi)
 from autopilot.hal import BaroSample, GpsSample, ImuSample, MagSample
+
+if TYPE_CHECKING:
+    from filterpy.kalman import KalmanFilter
 
 GRAVITY_MPS2 = 9.80665
 _SEA_LEVEL_PA = 101325.0
@@ -25,9 +28,11 @@ def _baro_alt_m(pressure_pa: float) -> float:
     return 44330.77 * (1.0 - (pressure_pa / _SEA_LEVEL_PA) ** 0.190263)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Estimate:
-    """What the controllers fly on. Position is NED from the estimator origin."""
+    """What the controllers fly on. Position is NED from the estimator origin. Treat it as
+    immutable (nothing writes to one); it is not frozen because one is built at every control
+    tick and read dozens of times, and a slots dataclass is the fastest at both."""
     time_us: int
     q_ned_frd: tuple[float, float, float, float]
     euler_rad: tuple[float, float, float]
@@ -76,13 +81,30 @@ class Estimator:
         self.time_us = 0
         self._acc_sum = [0.0, 0.0, 0.0]
         self._acc_n = 0
-        self.kf = self._make_kf()
+        self._kf: KalmanFilter | None = None      # built when the origin is set (see kf)
+        self._x0 = np.zeros(6)                     # the navigation state until then
+        self._h_gps = np.zeros((5, 6))
+        self._h_gps[0, 0] = self._h_gps[1, 1] = 1.0
+        self._h_gps[2, 3] = self._h_gps[3, 4] = self._h_gps[4, 5] = 1.0
+        self._r_gps = np.diag([self.cfg.gps_pos_noise_m ** 2] * 2 + [self.cfg.gps_vel_noise_mps ** 2] * 3)
+        self._h_baro = np.zeros((1, 6))
+        self._h_baro[0, 2] = 1.0
+        self._r_baro = np.array([[self.cfg.baro_noise_m ** 2]])
         self._history: deque = deque(maxlen=int(self.HISTORY_S * imu_rate_hz / NAV_DIVIDER) + 2)
         self.gps_updates = 0
         self._last_gps_fuse_us = 0
         self.baro_updates = 0
 
+    @property
+    def kf(self) -> KalmanFilter:
+        """The filterpy navigation filter, built at its first use, when the origin is set:
+        filterpy takes seconds to import, and nothing before the first fix needs it."""
+        if self._kf is None:
+            self._kf = self._make_kf()
+        return self._kf
+
     def _make_kf(self) -> KalmanFilter:
+        from filterpy.kalman import KalmanFilter
         kf = KalmanFilter(dim_x=6, dim_z=5, dim_u=3)
         dt = self.dt * NAV_DIVIDER
         kf.F = np.eye(6)
@@ -91,15 +113,8 @@ class Estimator:
         qa = self.cfg.accel_noise_mps2 ** 2
         g = kf.B
         kf.Q = g @ g.T * qa
-        kf.x = np.zeros(6)
+        kf.x = self._x0
         kf.P = np.diag([100.0, 100.0, 100.0, 10.0, 10.0, 10.0])
-        self._h_gps = np.zeros((5, 6))
-        self._h_gps[0, 0] = self._h_gps[1, 1] = 1.0
-        self._h_gps[2, 3] = self._h_gps[3, 4] = self._h_gps[4, 5] = 1.0
-        self._r_gps = np.diag([self.cfg.gps_pos_noise_m ** 2] * 2 + [self.cfg.gps_vel_noise_mps ** 2] * 3)
-        self._h_baro = np.zeros((1, 6))
-        self._h_baro[0, 2] = 1.0
-        self._r_baro = np.array([[self.cfg.baro_noise_m ** 2]])
         return kf
 
     # -- samples ----------------------------------------------------------------------------
@@ -208,7 +223,7 @@ class Estimator:
             self._baro_ground.append(alt)
             if len(self._baro_ground) >= 25:
                 self._baro_ref_m = sum(self._baro_ground) / len(self._baro_ground)
-                self.kf.x[2] = 0.0
+                (self._kf.x if self._kf is not None else self._x0)[2] = 0.0
             return
         if self.origin is None:
             return
@@ -235,11 +250,6 @@ class Estimator:
                 and self.time_us - self._last_gps_fuse_us < GPS_TIMEOUT_US)
 
     def estimate(self) -> Estimate:
-        x = self.kf.x
-        return Estimate(
-            time_us=self.time_us, q_ned_frd=self.q, euler_rad=quat_to_euler(self.q),
-            rates_frd_rads=self.rates,
-            pos_ned_m=(float(x[0]), float(x[1]), float(x[2])),
-            vel_ned_mps=(float(x[3]), float(x[4]), float(x[5])),
-            accel_ned_mps2=self.accel_ned, origin=self.origin,
-            attitude_ok=self._att_init, position_ok=self.position_ok)
+        pn, pe, pd, vn, ve, vd = (self._kf.x if self._kf is not None else self._x0).tolist()
+        return Estimate(self.time_us, self.q, quat_to_euler(self.q), self.rates, (pn, pe, pd),
+                        (vn, ve, vd), self.accel_ned, self.origin, self._att_init, self.position_ok)

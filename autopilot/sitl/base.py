@@ -107,6 +107,13 @@ class SimVehicleBase:
         return n, ea, alt
 
     # -- running -------------------------------------------------------------------------------
+    def prepare(self) -> None:
+        """Deferred work the run needs at once, done just before its first tick (nothing by default)."""
+
+    def warm_up(self) -> None:
+        """Work a vehicle may do in a background thread after its first HEARTBEAT (imports
+        and designs deferred from start-up). Nothing by default."""
+
     @property
     def time_s(self) -> float:
         return self.sched.time_us * 1e-6
@@ -116,9 +123,4 @@ class SimVehicleBase:
 
     def run_until(self, cond, timeout_s: float) -> bool:
         """Step until cond() is true (checked every tick); False on timeout."""
-        end = self.sched.time_us + int(timeout_s * 1e6)
-        while self.sched.time_us < end:
-            self.sched.step()
-            if cond():
-                return True
-        return False
+        return self.sched.run_until(self.sched.time_us + int(timeout_s * 1e6), cond)

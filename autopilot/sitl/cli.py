@@ -167,6 +167,10 @@ def _join_values(argv: list[str]) -> list[str]:
     return out
 
 
+def _preload() -> None:
+    import filterpy.kalman  # noqa: F401
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(_join_values(argv))
@@ -177,6 +181,8 @@ def main(argv: list[str] | None = None) -> int:
         return campaign_main(args)
     # handle SIGINT/SIGTERM from the first moment, so a stop during start-up is clean too
     import threading
+    # filterpy (seconds to import) is first needed at the first GPS fix: import it alongside
+    threading.Thread(target=_preload, name="preload", daemon=True).start()
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
@@ -248,7 +254,7 @@ def main(argv: list[str] | None = None) -> int:
     pacer = Pacer(args.speedup)
     trusted = tuple(i for i, u in enumerate(urls) if u in args.signing_trust)
     server = attach_mavlink(vehicle, transports, pacer, mirror, signing=signing, trusted=trusted)
-    runner = Runner(vehicle, server, pacer, RunOptions(args.speedup, args.duration), stop_event=stop)
+    runner = Runner(vehicle, server, pacer, RunOptions(args.speedup, args.duration, warm_up=True), stop_event=stop)
     if signing.store_path:
         runner.closers.append(signing.save)          # the last timestamps, so a restart cannot be replayed into
     if mirror is not None:
