@@ -68,13 +68,21 @@ def test_lqr_rides_the_horizontal_gust_with_less_altitude_and_elevator_motion(ro
 
 
 def test_lqr_reaches_the_equilibrium_about_40_s_after_the_pid_first_reaches_the_top(rows):
-    """The seed's one timing (§4, gentle ramp): the LQR reaches the new equilibrium about 40 s
-    after the PID first reaches 10 m. Ours: 36.8 s (altitude alone settles 21.7 s after)."""
+    """The seed's one timing (§4, gentle ramp; digest R18, "order of magnitude only"): the LQR
+    reaches the new equilibrium about 40 s after the PID first reaches 10 m. Tolerance: the
+    seed's "about" read as +-25 %, 30-50 s."""
+    pid, lqr = rows[("ramp-gentle", "PID")][1], rows[("ramp-gentle", "LQR")][1]
+    assert lqr["equil_s"] - pid["reach_s"] == pytest.approx(40.0, rel=0.25)
+    assert lqr["equil_s"] > pid["equil_s"] + 15.0
+
+
+def test_regression_gentle_ramp_timings(rows):
+    """The project's own figures (docs/airship.md), not the seed's: the PID reaches 10 m at
+    20.1 s, the LQR's equilibrium comes 36.8 s later, its altitude alone settles 21.7 s later."""
     pid, lqr = rows[("ramp-gentle", "PID")][1], rows[("ramp-gentle", "LQR")][1]
     assert pid["reach_s"] == pytest.approx(20.1, abs=0.5)
-    assert 30.0 < lqr["equil_s"] - pid["reach_s"] < 45.0
-    assert 15.0 < lqr["settle_s"] - pid["reach_s"] < 30.0
-    assert lqr["equil_s"] > pid["equil_s"] + 15.0
+    assert lqr["equil_s"] - pid["reach_s"] == pytest.approx(36.8, abs=0.5)
+    assert lqr["settle_s"] - pid["reach_s"] == pytest.approx(21.7, abs=0.5)
 
 
 def test_the_slowness_comes_from_the_along_track_station_keeping(rows):
@@ -131,16 +139,33 @@ def test_run_prints_the_table_and_writes_one_png_per_scenario(tmp_path, capsys):
     assert st.run("gust-x", 0, prefix) == 0
     out = capsys.readouterr().out
     assert "gust-x" in out and "PID" in out and "LQRs" in out
-    assert "gust-x finding" in out and "entry kinematic     LQR : max|dh| 0.075 m" in out
+    assert "gust-x finding" in out
     assert (tmp_path / "air-gust-x.png").stat().st_size > 10_000
+
+
+def test_regression_gust_x_finding_prints_the_kinematic_entrys_figure(capsys, tmp_path):
+    """The project's own number for the kinematic gust entry under the LQR (no seed figure)."""
+    assert st.run("gust-x", 0, str(tmp_path / "air")) == 0
+    assert "entry kinematic     LQR : max|dh| 0.075 m" in capsys.readouterr().out
 
 
 def test_vehicle_scenario_flies_the_ramp_on_the_whole_stack():
     """The same gentle ramp on sensors, estimator and flight stack (LOITER, streamed targets)."""
     r = st.simulate_vehicle("vehicle-ramp-gentle", "PID", seed=2, duration_s=45.0)
     m = st.metrics(r)
+    ideal = st.metrics(st.simulate("ramp-gentle", "PID"))
+    # the whole stack flies the same ramp as the ideal-sensor study: same arrival, overshoot of
+    # the same size, settled within the run
+    assert m["reach_s"] == pytest.approx(ideal["reach_s"], abs=1.0)
+    assert m["over_m"] == pytest.approx(ideal["over_m"], rel=0.6)
+    assert m["settle_s"] < 35.0
+
+
+def test_regression_vehicle_ramp_figures():
+    """The project's own figures for the whole-stack ramp (seed 2), docs/airship.md."""
+    m = st.metrics(st.simulate_vehicle("vehicle-ramp-gentle", "PID", seed=2, duration_s=45.0))
     assert m["reach_s"] == pytest.approx(20.1, abs=1.0)
-    assert 0.4 < m["over_m"] < 1.3 and m["settle_s"] < 35.0
+    assert 0.4 < m["over_m"] < 1.3
 
 
 def test_run_refuses_an_unknown_scenario(tmp_path, capsys):

@@ -39,7 +39,7 @@ def test_c15_ga2_settles_faster_than_the_manual_lqr():
         assert ga2[ax].overshoot_pct < manual[ax].overshoot_pct
 
 
-def test_c15_manual_lqr_overshoot_is_not_the_seeds_zero():
+def test_regression_c15_manual_lqr_overshoot_is_not_the_seeds_zero():
     """The seed reports 0 % x/y overshoot for its manual LQR (Table 4.9). With its printed
     weights on this model, reading (b) of the 13-entry Q gives 9.2 % on x and y; reading (a)
     gives 0 % on x but 9.2 % on y (digest §4.4). Recorded so that a change is noticed."""

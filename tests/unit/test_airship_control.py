@@ -44,8 +44,9 @@ def test_lqr_closed_loop_poles_match_the_digest(tr):
         assert min(abs(s - w)) < 2e-3
 
 
-def test_lqr_without_the_along_track_feedback_is_still_stable(tr):
-    """We feed x_e back with zero error (the airship flies a speed, not a point)."""
+def test_regression_lqr_without_the_along_track_feedback_is_still_stable(tr):
+    """We feed x_e back with zero error (the airship flies a speed, not a point). The seed
+    gives no figure for this: -0.4528 is the project's own slowest pole, pinned."""
     law = SeedLqrLaw(tr.sys, _point(tr), LIMITS, 0.02)
     m = law.model
     K = law.design.Kx.copy()

@@ -33,13 +33,23 @@ def test_turn_trim_is_an_equilibrium_with_zero_sideslip():
     # the published row 1 is -r + (g/u0) phi + Fy_dr/m dr = 0: the hybrid rudder side force
     # (u0 times the beta-form value) makes the bank 41 % steeper than u0/g for the same turn
     assert tr.phi_per_r / (85.75 / 9.81) == pytest.approx(1.0 - B[0, 1] * tr.u_per_r[1], rel=1e-9)
+
+
+def test_regression_turn_trim_bank_ratio():
+    """The project's own figure (the seed has no turn trim): 1.41 x u0/g."""
+    tr = design.turn_trim(A, B)
     assert tr.phi_per_r / (85.75 / 9.81) == pytest.approx(1.41, abs=0.01)
+
+
+def test_regression_roll_reference_zero_dynamics():
+    """The project's own figure: the yaw-rate zero dynamics of the roll reference, -0.2267."""
+    assert design.roll_reference(A, B).r_coef[1] == pytest.approx(-0.2267, abs=1e-4)
 
 
 def test_roll_reference_is_feasible_and_ends_in_the_turn_trim():
     rr = design.roll_reference(A, B)
     tr = design.turn_trim(A, B)
-    assert rr.r_coef[1] == pytest.approx(-0.2267, abs=1e-4)          # stable yaw-rate zero dynamics
+    assert rr.r_coef[1] < 0.0                                          # stable yaw-rate zero dynamics
     # any (p, r, phi, p') with v = 0: the surfaces make v' = 0 and p' as asked, r' = r_coef . s
     s = np.array([0.02, 0.01, 0.1, -0.003])
     x = np.array([0.0, s[0], s[1], s[2]])

@@ -173,16 +173,19 @@ def test_table2_overshoots(table2_metrics, state):
 
 @pytest.mark.parametrize("state", ["v", "p", "r", "phi"])
 def test_table2_settling_times(table2_metrics, state):
-    """Read off plots by the seed (no criterion stated): within 15 %. The pole-placement r
-    entry is the exception: 50 s printed, 38.4 s on the 2 % criterion (digest §8 #19); we hold
-    it only to be shorter than the seed's value."""
+    """The seed prints every settling time as a multiple of 5 s, read off its plots with no
+    criterion stated: on the 2 % criterion ours are within half that grid, 2.5 s. Two entries
+    are not (docs/b747.md): pole-placement r, 50 s printed, 38.4 s here (digest §8 #19), held
+    only to be shorter; LQR p, 60 s printed, 53.9 s here (its last 2 % crossing is a slow
+    small tail the plot reading rounds up), held within 6.5 s."""
     _, _, pp, lqr = seed.SEED_TABLE2[state]
     got_pp = table2_metrics["PP seed Eq.44"][state].settling_s
     if state == "r":
         assert 30.0 < got_pp < pp
     else:
-        assert got_pp == pytest.approx(pp, rel=0.15)
-    assert table2_metrics["LQR"][state].settling_s == pytest.approx(lqr, rel=0.15)
+        assert got_pp == pytest.approx(pp, abs=2.5)
+    tol = 6.5 if state == "p" else 2.5
+    assert table2_metrics["LQR"][state].settling_s == pytest.approx(lqr, abs=tol)
 
 
 def test_seed_gain_asks_for_about_2_7_rad_of_rudder_at_t0():

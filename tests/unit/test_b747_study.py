@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import os
 
+import pytest
+
 from autopilot.analysis import b747_study as study
 
 
@@ -11,14 +13,43 @@ def test_unknown_scenario_returns_2_with_a_message(capsys):
     assert "unknown b747 scenario 'no-such'" in capsys.readouterr().err
 
 
+def _table2_rows(out: str) -> dict[str, list[float]]:
+    rows = {}
+    for line in out.splitlines():
+        parts = line.split()
+        if parts and parts[0] in ("v", "p", "r", "phi") and parts.count("/") == 4:
+            nums = [float(t) for t in parts[1:] if t != "/"]
+            rows[parts[0]] = nums
+    return rows
+
+
 def test_table2_prints_seed_and_ours_side_by_side_and_writes_the_png(tmp_path, capsys):
+    """The printed table carries the seed's Table 2 beside ours, and ours is within the seed's
+    printed digit (overshoot) and its 5 s plot grid (settling) except the two entries that
+    test_b747_seed003 explains."""
+    from plants.data import b747_seed003 as seed
     prefix = str(tmp_path / "cmp")
     assert study.DEFAULT_SCENARIO in study.SCENARIOS
     assert study.run("table2", 0, prefix) == 0
-    out = capsys.readouterr().out
-    assert "0.460 / 0.4602" in out and "115 / 113.5" in out       # v PP overshoot, phi PP settling
-    assert "dr = -2.731 rad" in out
+    rows = _table2_rows(capsys.readouterr().out)
+    assert set(rows) == {"v", "p", "r", "phi"}
+    for state, (os_pp_s, os_pp, os_lqr_s, os_lqr, ts_pp_s, ts_pp, ts_lqr_s, ts_lqr) in rows.items():
+        want = seed.SEED_TABLE2[state]
+        assert (os_pp_s, os_lqr_s, ts_pp_s, ts_lqr_s) == pytest.approx(want, abs=1e-9)
+        assert os_pp == pytest.approx(os_pp_s, abs=5e-4 if os_pp_s < 0.1 else 5e-3)
+        assert os_lqr == pytest.approx(os_lqr_s, abs=0.05 * os_lqr_s if state == "r" else 5e-4)
+        if state != "r":
+            assert ts_pp == pytest.approx(ts_pp_s, abs=2.5)
+        assert ts_lqr == pytest.approx(ts_lqr_s, abs=6.5 if state == "p" else 2.5)
     assert os.path.getsize(prefix + "-table2.png") > 10000
+
+
+def test_regression_table2_prints_the_projects_digits(tmp_path, capsys):
+    """The project's own digits in the print (v PP overshoot, phi PP settling, the rudder)."""
+    assert study.run("table2", 0, str(tmp_path / "cmp")) == 0
+    out = capsys.readouterr().out
+    assert "0.460 / 0.4602" in out and "115 / 113.5" in out
+    assert "dr = -2.731 rad" in out
 
 
 def test_with_surface_limits_the_seed_gain_sits_on_the_rudder_stop_and_still_recovers():

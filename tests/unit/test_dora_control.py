@@ -106,8 +106,14 @@ def test_lqr_law_pushes_back_towards_the_target(d):
     t1, t2 = law.update((5.0, 0.0, 0.0, 0.0, 0.0, 0.0), Reference(0.0, 0.0, 0.0))
     assert t1 + t2 < 0.0                                      # north of target: thrust back
     # the same error seen with the reference heading turned 90 deg is a sideways error
+    # (5 m north of the target, facing east = 5 m to the ship's left = 5 m west at heading 0)
     t1, t2 = law.update((5.0, 0.0, math.pi / 2, 0.0, 0.0, 0.0), Reference(0.0, 0.0, math.pi / 2))
-    assert t1 - t2 > 0.0 or t1 - t2 < 0.0
+    assert (t1, t2) == pytest.approx(law.update((0.0, -5.0, 0.0, 0.0, 0.0, 0.0), Reference(0.0, 0.0, 0.0)), abs=1e-9)
+    assert abs(t1 - t2) == pytest.approx(20.0, abs=1e-6)         # the full differential, +-10 N
+    # a small sideways error stays inside the limits: the differential is K's sway column
+    s1, s2 = law.update((0.1, 0.0, math.pi / 2, 0.0, 0.0, 0.0), Reference(0.0, 0.0, math.pi / 2))
+    assert s1 - s2 == pytest.approx(0.1 * (d.K[0, 1] - d.K[1, 1]), rel=1e-6)
+    assert (t1 - t2) * (s1 - s2) > 0.0 and abs(s1 - s2) > 0.5
     assert abs(t1 + t2) < 1e-9
     assert law.update((500.0, 0, 0, 0, 0, 0), Reference(0, 0, 0)) == law.update((20.0, 0, 0, 0, 0, 0), Reference(0, 0, 0))
 

@@ -24,7 +24,15 @@ def rank_ctrb(sys) -> int:
 
 def test_geometry_and_scaling_numbers():
     # seed 001 §2.1 and §2.3.4; digest §9 check 7 (V^(2/3) = 6.4812 m^2, V^(1/3) = 2.5458 m)
-    assert D.LENGTH_M == 7.6 and D.VOLUME_M3 == 16.5 and D.D12_M == 1.0
+    # the seed's geometry reaches the plant's equations: a spheroid of the seed's length and
+    # equivalent diameter has the seed's volume; 1 N of differential thrust on the seed's
+    # 1000 mm thruster spacing gives 2 x 0.5 m x 1 N of yaw moment at rest
+    plant = Dora()
+    assert math.pi / 6.0 * plant.params.length_m * D.D_EQ_M ** 2 == pytest.approx(16.5, abs=1e-9)
+    x0 = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 100.0, 0.0]
+    rdot = plant.derivatives(0.0, x0, [1.0, -1.0, 0.0, 0.0, 0.0])[5]
+    assert rdot * plant.params.m33_kgm2 == pytest.approx(1.0 * 1.0, abs=1e-12)
+    assert plant.params.volume_m3 == 16.5 and plant.params.length_m == 7.6
     assert D.VOLUME_M3 ** (2 / 3) == pytest.approx(6.4812, abs=1e-4)
     assert D.VOLUME_M3 ** (1 / 3) == pytest.approx(2.5458, abs=1e-4)
     # seed 000 volume (digest R12) and the ratios written in the parameter file
@@ -43,12 +51,17 @@ def test_lamb_factors_reproduce_seed_000_values():
     assert (k1, k2, k3) == pytest.approx((0.0833471895, 0.8571224975, 0.6010294923), abs=1e-9)
 
 
-def test_gps_error_budget_sums():
-    # digest §9 check 1: Tab.1 linear sum 14.0 m, RSS 8.13 m; check 2: 4 m/s = 14.4 km/h
-    rows = (7.0, 0.7, 3.6, 1.5, 1.2)
-    assert sum(rows) == pytest.approx(14.0)
-    assert math.sqrt(sum(r * r for r in rows)) == pytest.approx(8.13, abs=0.005)
-    assert 4.0 * 3.6 == pytest.approx(14.4)
+def test_gps_error_budget_is_table_1_without_the_clock():
+    # digest §9 check 1: Tab.1's terms sum to 14.0 m with the 1.2 m clock, RSS 8.13 m; the
+    # sensor model keeps every term but the clock (Eq.34), so its terms must sum to 12.8 m and
+    # their RSS must be 8.13 m less the clock in quadrature
+    from plants.dora_sensors import GPS_SIGMA_M, GPS_TERMS
+    clock = 1.2
+    terms = [t[1] for t in GPS_TERMS]
+    assert sorted(terms) == sorted((7.0, 0.7, 3.6, 1.5))
+    assert sum(terms) + clock == pytest.approx(14.0, abs=1e-9)
+    assert math.sqrt(sum(r * r for r in terms) + clock ** 2) == pytest.approx(8.13, abs=0.005)
+    assert GPS_SIGMA_M * math.sqrt(2.0) == pytest.approx(math.sqrt(8.13 ** 2 - clock ** 2), abs=0.01)
 
 
 def test_linearisation_at_the_seeds_operating_point_is_controllable():

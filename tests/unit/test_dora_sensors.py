@@ -44,19 +44,33 @@ def _static_windows(n_windows: int, seconds: int):
     return np.array(means), np.array(sds)
 
 
-def test_static_gps_statistics_are_of_the_order_of_table_2():
-    """40 static 10-minute runs (the seed's validation used runs of that kind). Pooled sigma
-    per axis within a factor 3 of the Tab.2 model sigma; the run means are of the size of
-    Tab.2's (the slow terms act as a bias); within one run the fix wanders less than Tab.2's
-    sigma but within an order of magnitude."""
+def test_static_gps_statistics_against_the_model_and_table_2():
+    """40 static 10-minute runs (the seed's validation used runs of that kind).
+
+    Against the model's own construction (tight): the pooled sigma per axis is the budget's
+    5.69 m, and the within-run sigma is the multipath term's 1.5 / sqrt(2) = 1.06 m (the other
+    terms have correlation times of hours, a bias over 10 min). 15 %: 40 runs of an error that
+    is nearly a constant per run estimate a sigma to about 1 / sqrt(2 * 40) = 11 %.
+
+    Against Tab.2 (the documented residual, docs/dora.md): the pooled sigma is 1.0-1.3 x the
+    Tab.2 model sigma on latitude and 1.6-2.0 x on longitude (our error is split equally over
+    north and east); the within-run sigma is 0.18-0.27 x (north) and 0.30-0.46 x (east) of it."""
     means, sds = _static_windows(40, 600)
     pooled = np.sqrt((means ** 2).mean(axis=0) + (sds ** 2).mean(axis=0))   # (north, east)
-    for axis, tab in ((1, 0), (0, 1)):          # east <-> longitude, north <-> latitude
-        assert 1 / 3 < pooled[axis] / TAB2_MODEL_SIGMA[tab] < 3
-        assert 1 / 5 < math.sqrt((means[:, axis] ** 2).mean()) / abs(TAB2_MODEL_MEAN[tab]) < 6
-        within = float(np.median(sds[:, axis]))
-        assert 0.1 < within / TAB2_MODEL_SIGMA[tab] < 1.0
-        assert all(0.1 < within / f < 1.0 for f in TAB2_FIELD_SIGMA[tab])
+    within = np.median(sds, axis=0)
+    for axis in (0, 1):
+        assert pooled[axis] == pytest.approx(GPS_SIGMA_M, rel=0.15)
+        assert within[axis] == pytest.approx(1.5 / math.sqrt(2.0), rel=0.15)
+    # north <-> latitude (Tab.2 index 1), east <-> longitude (index 0)
+    assert 1.0 < pooled[0] / TAB2_MODEL_SIGMA[1] < 1.3
+    assert 1.6 < pooled[1] / TAB2_MODEL_SIGMA[0] < 2.0
+    assert 0.18 < within[0] / TAB2_MODEL_SIGMA[1] < 0.27
+    assert 0.30 < within[1] / TAB2_MODEL_SIGMA[0] < 0.46
+    # the run means carry the slow terms: RMS of the same size as the pooled sigma
+    rms_mean = np.sqrt((means ** 2).mean(axis=0))
+    assert np.all(rms_mean / pooled > 0.9)
+    for axis, tab in ((0, 1), (1, 0)):
+        assert all(within[axis] < f for f in TAB2_FIELD_SIGMA[tab])
 
 
 def test_white_gps_has_independent_fixes_of_the_same_sigma():
