@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from autopilot import mission as mi
-from autopilot.stack import Mode, ModeRefused  # noqa: F401  (re-exported for the modes below)
+from autopilot.stack import CTRL_ALL, CTRL_ATTITUDE, CTRL_RATE, CTRL_YAW, CTRL_Z, Mode, ModeRefused  # noqa: F401
 
 if TYPE_CHECKING:
     from autopilot.copter import Copter
@@ -25,6 +25,7 @@ class Stabilize(Mode):
 
 class AltHold(Mode):
     number, name, pilot_mode = ALT_HOLD, "ALT_HOLD", True
+    control_bits = CTRL_RATE | CTRL_ATTITUDE | CTRL_YAW | CTRL_Z     # ArduCopter: altitude, no XY
 
     def enter(self, c: Copter) -> None:
         c.hold_current_altitude()
@@ -111,6 +112,7 @@ class Rtl(Mode):
 
 class Land(Mode):
     number, name, armable = LAND, "LAND", False
+    control_bits = CTRL_ALL              # ArduCopter lists LAND with the position modes
 
     def enter(self, c: Copter) -> None:
         c.land_start()

@@ -61,6 +61,21 @@ class ModeRefused(Exception):
     """Entering a mode is not possible now; the message is sent to the GCS."""
 
 
+# MAV_SYS_STATUS_SENSOR controller bits (MAVLink common.xml), without importing pymavlink here
+CTRL_RATE, CTRL_ATTITUDE, CTRL_YAW = 0x400, 0x800, 0x1000
+CTRL_Z, CTRL_XY = 0x2000, 0x4000
+CTRL_ALL = CTRL_RATE | CTRL_ATTITUDE | CTRL_YAW | CTRL_Z | CTRL_XY
+
+
+def mode_control_bits(mode) -> int:
+    """The SYS_STATUS controller bits a mode enables (ArduCopter's rule unless it says)."""
+    bits = getattr(mode, "control_bits", None)
+    if bits is not None:
+        return bits
+    base = CTRL_RATE | CTRL_ATTITUDE | CTRL_YAW
+    return base | (CTRL_Z | CTRL_XY if mode.needs_position else 0)
+
+
 class Mode:
     """One flight mode: `enter` may refuse, `run` sets the stack's targets each nav step."""
     number = -1
@@ -69,6 +84,9 @@ class Mode:
     pilot_mode = False     # flies on RC sticks
     armable = True
     guided_flag = False    # MAV_MODE_FLAG_GUIDED_ENABLED in HEARTBEAT.base_mode
+    # SYS_STATUS controllers enabled in this mode (CTRL_* bits below); None: rate, attitude
+    # and yaw, plus altitude and horizontal position when the mode needs a position
+    control_bits: int | None = None
 
     def enter(self, stack) -> None:
         """Raise ModeRefused to stay in the old mode."""

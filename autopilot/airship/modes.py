@@ -64,7 +64,7 @@ class Velocity(Mode):
 class Loiter(Mode):
     number, name = LOITER, "LOITER"
     needs_position = True
-    guided_flag = True
+    guided_flag = False            # ArduPilot Blimp never sets GUIDED_ENABLED in base_mode
 
     def enter(self, stack) -> None:
         stack.hold_altitude_here()

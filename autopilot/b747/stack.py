@@ -22,7 +22,8 @@ from autopilot.estimation import Estimate
 from autopilot.frames import euler_to_quat, geodetic_to_ne, wrap_pi
 from autopilot.hal import AirDataSample, AttitudeSample, GpsSample, ImuSample
 from autopilot.params import ParamStore
-from autopilot.stack import ACCEPTED, DENIED, FAILED, IN_AIR, INFO, UNSUPPORTED, FlightStack, Mode, ModeRefused
+from autopilot.stack import (ACCEPTED, CTRL_ATTITUDE, CTRL_RATE, DENIED, FAILED, IN_AIR, INFO, UNSUPPORTED,
+                             FlightStack, Mode, ModeRefused)
 
 ALT_TOL_M = 1.0            # a target within this of the held altitude is "the same altitude"
 LAW_NAMES = {CTRL_PID: "pid", CTRL_LQR: "lqr", CTRL_PP: "pp"}
@@ -38,6 +39,7 @@ def _stick(pwm: int) -> float:
 
 class Manual(Mode):
     number, name, pilot_mode = 0, "MANUAL", True
+    control_bits = 0                     # ArduPlane MANUAL: no controller enabled
 
     def run(self, s: B747Stack, dt: float) -> None:
         # roll stick right -> positive aileron (rolls right); right pedal -> negative rudder
@@ -48,6 +50,7 @@ class Manual(Mode):
 class Fbwa(Mode):
     """Roll hold: bank = roll stick x ROLL_LIMIT_DEG, wings level with the stick centred or no RC."""
     number, name = 5, "FBWA"
+    control_bits = CTRL_RATE | CTRL_ATTITUDE          # ArduPlane FBWA/FBWB/CRUISE
 
     def run(self, s: B747Stack, dt: float) -> None:
         stick = _stick(s.rc[0]) if s.rc_fresh() else 0.0
@@ -59,6 +62,7 @@ class Cruise(Mode):
     """Heading hold on `yaw_t` (set at entry to the current heading; MAV_CMD_CONDITION_YAW or
     the roll stick, at 3 deg/s per full stick, move it)."""
     number, name = 7, "CRUISE"
+    control_bits = CTRL_RATE | CTRL_ATTITUDE
 
     def enter(self, s: B747Stack) -> None:
         s.yaw_t = s.nav.heading_rad
@@ -71,7 +75,7 @@ class Cruise(Mode):
 
 class Loiter(Mode):
     """Circle (WP_LOITER_RAD, clockwise) around the position where the mode was entered."""
-    number, name, needs_position = 12, "LOITER", True
+    number, name, needs_position, guided_flag = 12, "LOITER", True, True   # ArduPlane sets GUIDED_ENABLED
 
     def enter(self, s: B747Stack) -> None:
         s.loiter_centre = s.nav.pos_ne_m
@@ -82,7 +86,7 @@ class Loiter(Mode):
 
 class Rtl(Mode):
     """Fly home and circle there."""
-    number, name, needs_position = 11, "RTL", True
+    number, name, needs_position, guided_flag = 11, "RTL", True, True
 
     def run(self, s: B747Stack, dt: float) -> None:
         s.fly_circle(s.home_ne())
@@ -101,7 +105,7 @@ class Guided(Mode):
 
 
 class Auto(Mode):
-    number, name, needs_position = 10, "AUTO", True
+    number, name, needs_position, guided_flag = 10, "AUTO", True, True
 
     def enter(self, s: B747Stack) -> None:
         if not any(it.command in NAV_ITEMS for it in s.mission_items[1:]):

@@ -45,7 +45,7 @@ class Manual(Mode):
 
 
 class Loiter(Mode):
-    number, name, needs_position, guided_flag = LOITER, "LOITER", True, True
+    number, name, needs_position = LOITER, "LOITER", True   # Blimp: no GUIDED_ENABLED in base_mode
 
     def enter(self, s: DoraStack) -> None:
         s.hold_here()

@@ -7,6 +7,8 @@ import math
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
+from autopilot.stack import CTRL_ALL, mode_control_bits
+
 m = mavlink2
 INT16_MAX = 32767
 UINT16_MAX = 65535
@@ -19,6 +21,11 @@ SENSORS = (m.MAV_SYS_STATUS_SENSOR_3D_GYRO | m.MAV_SYS_STATUS_SENSOR_3D_ACCEL
            | m.MAV_SYS_STATUS_SENSOR_Z_ALTITUDE_CONTROL | m.MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL
            | m.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS | m.MAV_SYS_STATUS_AHRS | m.MAV_SYS_STATUS_SENSOR_BATTERY
            | m.MAV_SYS_STATUS_PREARM_CHECK)
+
+CONTROLLERS = (m.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL | m.MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION
+               | m.MAV_SYS_STATUS_SENSOR_YAW_POSITION | m.MAV_SYS_STATUS_SENSOR_Z_ALTITUDE_CONTROL
+               | m.MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL)
+assert CONTROLLERS == CTRL_ALL
 
 CAPABILITIES = (m.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | m.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
                 | m.MAV_PROTOCOL_CAPABILITY_MISSION_INT | m.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
@@ -68,8 +75,13 @@ class VehicleMessages:
         return max(0, min(100, int(round(100.0 * (1.0 - self.v.consumed_mah / cap)))))
 
     def sys_status(self):
+        """present: every sensor and controller; enabled: the sensors and the controllers the
+        mode runs (mode_control_bits, ArduPilot's per-mode rule); health: enabled ones that are
+        healthy."""
         v = self.v
-        health = SENSORS
+        off = CONTROLLERS & ~mode_control_bits(v.mode)
+        enabled = SENSORS & ~off
+        health = enabled
         if v.last_gps is None or v.last_gps.fix_type < 3:
             health &= ~m.MAV_SYS_STATUS_SENSOR_GPS
         if not v.est.attitude_ok:
@@ -78,7 +90,7 @@ class VehicleMessages:
             health &= ~m.MAV_SYS_STATUS_PREARM_CHECK
         b = v.battery
         return m.MAVLink_sys_status_message(
-            SENSORS, SENSORS, health, 300, int(b.voltage_v * 1000), int(b.current_a * 100),
+            SENSORS, enabled, health, 300, int(b.voltage_v * 1000), int(b.current_a * 100),
             self._remaining_pct(), 0, self.server.bad_packets & 0xFFFF, 0, 0, 0, 0)
 
     def gps_raw_int(self):

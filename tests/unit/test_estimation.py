@@ -27,15 +27,23 @@ class Feed:
     """Drives an Estimator with samples of a level vehicle moving at constant velocity."""
 
     def __init__(self, yaw=0.0, gyro=(0.0, 0.0, 0.0), vel=(0.0, 0.0, 0.0), gps_delay_us=0,
-                 gps_fix=3, baro=True, mag=True):
+                 gps_fix=3, baro=True, mag=True, baro_delay_us=0, climb_after_us=0):
         self.e = Estimator()
         self.k = 0
         self.mag = _mag_for(0.0, 0.0, yaw)
         self.gyro, self.vel, self.gps_delay_us = gyro, vel, gps_delay_us
+        self.baro_delay_us, self.climb_after_us = baro_delay_us, climb_after_us
         self.gps_fix, self.use_baro, self.use_mag = gps_fix, baro, mag
 
     def truth_ned(self, t_us):
-        return tuple(v * t_us * 1e-6 for v in self.vel)
+        return tuple(v * t_us * 1e-6 for v in self.vel[:2]) + (self.down_m(t_us),)
+
+    def down_m(self, t_us):
+        """Vertical motion (vel[2]) starts at climb_after_us, so the baro reference is taken still."""
+        return self.vel[2] * max(0, t_us - self.climb_after_us) * 1e-6
+
+    def vel_at(self, t_us):
+        return (self.vel[0], self.vel[1], self.vel[2] if t_us >= self.climb_after_us else 0.0)
 
     def run(self, seconds):
         e = self.e
@@ -43,14 +51,15 @@ class Feed:
             k, t = self.k, self.k * IMU_US
             if self.use_mag and k % 8 == 0:                          # 50 Hz
                 e.mag(MagSample(t, self.mag))
-            if self.use_baro and k % 8 == 4:                         # 50 Hz
-                e.baro(BaroSample(t, isa_pressure_pa(HOME[2]), 25.0))
+            if self.use_baro and k % 8 == 4 and t >= self.baro_delay_us:   # 50 Hz
+                taken = t - self.baro_delay_us
+                e.baro(BaroSample(taken, isa_pressure_pa(HOME[2] - self.down_m(taken)), 25.0))
             if self.gps_fix is not None and k % 40 == 0 and t >= self.gps_delay_us:   # 10 Hz
                 taken = t - self.gps_delay_us
                 lat, lon, alt = ned_to_geodetic(*HOME, *self.truth_ned(taken))
                 locked = self.gps_fix >= 3
                 e.gps(GpsSample(taken, round(lat * 1e7) if locked else 0, round(lon * 1e7) if locked else 0,
-                                round(alt * 1000) if locked else 0, self.vel, self.gps_fix,
+                                round(alt * 1000) if locked else 0, self.vel_at(taken), self.gps_fix,
                                 12 if locked else 0, 0.6, 0.9))
             e.imu(ImuSample(t, self.gyro, (0.0, 0.0, -G)))
             self.k += 1
@@ -126,6 +135,24 @@ def _position_error(feed: Feed) -> float:
     tn, te, _ = feed.truth_ned(e.time_us)
     pn, pe, _ = e.estimate().pos_ned_m
     return math.hypot(pn - (tn - on), pe - (te - oe))
+
+
+def test_delayed_baro_does_not_make_the_altitude_lag_by_climb_rate_times_delay():
+    """A steady 2 m/s climb with the baro 0.2 s late: the baro is the only height measurement
+    (GPS gives the vertical velocity), so without bringing the late sample forward the height
+    would lag the climb by 0.4 m. The estimate must match the same climb with a prompt baro."""
+    vel = (0.0, 0.0, -2.0)
+    delay_s = 0.2
+    kw = dict(vel=vel, climb_after_us=3_000_000)
+    late = Feed(baro_delay_us=round(delay_s * 1e6), **kw)
+    prompt = Feed(**kw)
+    late.run(15.0)
+    prompt.run(15.0)
+    lag_if_uncompensated = abs(vel[2]) * delay_s                  # 0.4 m
+    z_late, z_prompt = late.e.estimate().pos_ned_m[2], prompt.e.estimate().pos_ned_m[2]
+    assert z_prompt == pytest.approx(-2.0 * 12.0, abs=0.3)       # it did climb 24 m
+    assert abs(z_late - z_prompt) < 0.2 * lag_if_uncompensated
+    assert late.e.estimate().vel_ned_mps[2] == pytest.approx(vel[2], abs=0.02)
 
 
 def test_delayed_gps_does_not_make_the_estimate_lag_by_velocity_times_delay():
