@@ -18,8 +18,15 @@ from plants.quadcopter import Quadcopter
 
 # Table 4.1 / 4.2 (seed L1621, L1628): parallel PID on the error, D on the error
 ROLL_PID = PidGains(p=58218931.9739, i=59218560.6453, d=13990620.429, imax=1e12)
+YAW_PID = PidGains(p=2722530410.3522, i=1588973666.7748, d=1078493934.9564, imax=1e12)
 Z_PID = PidGains(p=-150.8644, i=-176.5671, d=-31.6524, imax=1e12)
-PAPER = replace(SEED_002, motor_tau_s=0.0, yaw_moment_uses_arm=True)
+XY_PID = PidGains(p=-0.029375, i=-0.01519, d=-0.013587, imax=1e12)
+# The seed's plant exactly: no motor lag, its tau_z = km*L*sum form, and none of the project's
+# assumed translational drag or rotational damping (the seed's equations have neither)
+PAPER = replace(SEED_002, motor_tau_s=0.0, yaw_moment_uses_arm=True, drag_cda_m2=0.0,
+                rot_damping_nms=0.0)
+# the project's earlier paper mode, which kept its assumed drag and damping (for comparison)
+PAPER_DAMPED = replace(SEED_002, motor_tau_s=0.0, yaw_moment_uses_arm=True)
 HOVER_ALT_M = 50.0
 
 
@@ -41,8 +48,9 @@ def _metrics(t, y, final) -> SeedStep:
     return SeedStep(rise, over, settle)
 
 
-def _simulate(pid: Pid, measure, mix, target: float, seconds: float, dt: float) -> SeedStep:
-    plant = Quadcopter(PAPER)
+def _simulate(pid: Pid, measure, mix, target: float, seconds: float, dt: float,
+              params=None) -> SeedStep:
+    plant = Quadcopter(params or PAPER)
     x = [0.0, 0.0, -HOVER_ALT_M, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     pid.update(0.0, measure(x), dt)       # running before the step, so D sees the step (on error)
     t, y = [], []
@@ -54,11 +62,20 @@ def _simulate(pid: Pid, measure, mix, target: float, seconds: float, dt: float) 
     return _metrics(t, y, target)
 
 
-def roll_pid_step(step_rad: float = 0.1, seconds: float = 3.0, dt: float = 1e-4) -> SeedStep:
+def roll_pid_step(step_rad: float = 0.1, seconds: float = 3.0, dt: float = 1e-4,
+                  params=None) -> SeedStep:
     """Check C-5: the Table 4.1 roll PID on a 0.1 rad step (u = w4^2 - w2^2 combination)."""
     s_eq = PAPER.mass_kg * PAPER.gravity_mps2 / (4 * PAPER.kf_n_s2)
     return _simulate(Pid(ROLL_PID), lambda x: quat_to_euler(x[6:10])[0],
-                     lambda u: (s_eq, s_eq - u / 2, s_eq, s_eq + u / 2), step_rad, seconds, dt)
+                     lambda u: (s_eq, s_eq - u / 2, s_eq, s_eq + u / 2), step_rad, seconds, dt, params)
+
+
+def yaw_pid_step(step_rad: float = 0.1, seconds: float = 3.0, dt: float = 1e-4) -> SeedStep:
+    """Check C-6: the Table 4.1 yaw PID on a 0.1 rad step, u = w1^2 - w2^2 + w3^2 - w4^2 into
+    the seed's psi'' = km L u / Izz (rotors 1..4 front, right, back, left as the seed's)."""
+    s_eq = PAPER.mass_kg * PAPER.gravity_mps2 / (4 * PAPER.kf_n_s2)
+    return _simulate(Pid(YAW_PID), lambda x: quat_to_euler(x[6:10])[2],
+                     lambda u: (s_eq + u / 4, s_eq - u / 4, s_eq + u / 4, s_eq - u / 4), step_rad, seconds, dt)
 
 
 def z_pid_step(step_m: float = 0.4, seconds: float = 4.0, dt: float = 1e-4) -> SeedStep:
@@ -104,3 +121,89 @@ def lqr_xyz_step(name: str, step_m: float = 0.4, seconds: float = 20.0) -> dict[
     t = np.linspace(0.0, seconds, int(seconds * 2000) + 1)
     y = ct.forced_response(cl, t, np.ones_like(t)).outputs
     return {ax: _metrics(t[1:], y[i][1:], step_m) for i, ax in enumerate("xyz")}
+
+
+def attitude_step_linear(axis: str = "roll", step_rad: float = 0.1) -> SeedStep:
+    """C-5 / C-6 on the seed's own design model G = kf L / (Ixx s^2) (roll) or km L / (Izz s^2)
+    (yaw) with the Table 4.1 gains as a parallel PID on the error, closed loop
+    T = (a s^2 + b s + c)/(s^3 + a s^2 + b s + c) ((3-55)-(3-57)): the figures these gains give
+    on the seed's design model, whatever the simulator."""
+    if axis == "roll":
+        g, gains = PAPER.kf_n_s2 * PAPER.arm_m / PAPER.ixx_kgm2, ROLL_PID
+    else:
+        g, gains = PAPER.km_nm_s2 * PAPER.arm_m / PAPER.izz_kgm2, YAW_PID
+    a, b, c = gains.d * g, gains.p * g, gains.i * g
+    cl = ct.tf([a, b, c], [1.0, a, b, c])
+    t = np.linspace(0.0, 3.0, 30001)
+    y = ct.step_response(cl, t).outputs.reshape(-1) * step_rad
+    return _metrics(t[1:], y[1:], step_rad)
+
+
+@dataclass(frozen=True)
+class XyzRun:
+    t: np.ndarray
+    pos: np.ndarray              # (n, 3) x, y, z (z down, m) from the start point
+    att: np.ndarray              # (n, 3) roll, pitch, yaw (rad)
+    steps: dict                  # axis -> SeedStep
+
+
+def pid_xyz_step(step_m: float = 0.4, seconds: float = 8.0, dt: float = 1e-4,
+                 xy_error_scale: float = 100.0, xy_d_on_measurement: bool = True) -> XyzRun:
+    """The seed's test for its six PIDs (§4.1): a simultaneous 0.4 m step in x, y and z.
+
+    Wiring (the seed describes it only as six independent PIDs with x and y through the attitude,
+    digest §4.2; ours, stated): theta_d = PID_x(e_x), phi_d = -PID_y(e_y) (with x'' = -g theta and
+    y'' = +g phi the same-signed gains need the sign flip on y), the x/y error in centimetres
+    (`xy_error_scale`; the digest's reading of the gains' scale); z: dU1 = PID_z(e_z) in N with
+    e in m, z down; roll, pitch and yaw PIDs (Table 4.1) give the w^2 combinations, the four
+    squared speeds solved from (U1/kf, roll, pitch, yaw combinations). The x/y derivative acts on
+    the measured velocity (`xy_d_on_measurement`): on the error, the 0.4 m step's derivative
+    kick asks for thousands of radians of tilt for one step and the run diverges. The tilt the x/y loops ask
+    for takes vertical thrust away, which is how the seed's z differs from the z-only run."""
+    p = PAPER
+    plant = Quadcopter(p)
+    s_eq = p.mass_kg * p.gravity_mps2 / (4 * p.kf_n_s2)
+    # rows: sum of w^2; roll w4^2 - w2^2; pitch w1^2 - w3^2; yaw w1^2 - w2^2 + w3^2 - w4^2
+    M = np.array([[1, 1, 1, 1], [0, -1, 0, 1], [1, 0, -1, 0], [1, -1, 1, -1]], dtype=float)
+    Minv = np.linalg.inv(M)
+    pid_x, pid_y, pid_z = Pid(XY_PID), Pid(XY_PID), Pid(Z_PID)
+    pid_r, pid_p, pid_w = Pid(ROLL_PID), Pid(ROLL_PID), Pid(YAW_PID)
+    x = [0.0, 0.0, -HOVER_ALT_M, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    target = (step_m, step_m, step_m)
+
+    def control(x, tgt):
+        px, py, pz = x[0], x[1], x[2] + HOVER_ALT_M
+        roll, pitch, yaw = quat_to_euler(x[6:10])
+        if xy_d_on_measurement:
+            theta_d = xy_pid(0, tgt[0] - px, -x[3])
+            phi_d = -xy_pid(1, tgt[1] - py, -x[4])
+        else:
+            theta_d = pid_x.update(tgt[0] * xy_error_scale, px * xy_error_scale, dt)
+            phi_d = -pid_y.update(tgt[1] * xy_error_scale, py * xy_error_scale, dt)
+        du1 = pid_z.update(tgt[2], pz, dt)
+        ur = pid_r.update(phi_d, roll, dt)
+        up = pid_p.update(theta_d, pitch, dt)
+        uy = pid_w.update(0.0, yaw, dt)
+        sq = Minv @ np.array([4 * s_eq + du1 / p.kf_n_s2, ur, up, uy])
+        return [*sq, 0.0, 0.0, 0.0], (roll, pitch, yaw)
+
+    integ = [0.0, 0.0]
+
+    def xy_pid(i, e_m, de_mps):
+        e, de = e_m * xy_error_scale, de_mps * xy_error_scale
+        integ[i] += e * dt
+        return XY_PID.p * e + XY_PID.i * integ[i] + XY_PID.d * de
+
+    control(x, (0.0, 0.0, 0.0))          # the loops run before the step, as in _simulate
+    n = int(seconds / dt)
+    t = np.empty(n)
+    pos = np.empty((n, 3))
+    att = np.empty((n, 3))
+    for k in range(n):
+        u, _ = control(x, target)
+        x = rk4_step(plant.paper_derivatives, k * dt, x, u, dt)
+        t[k] = (k + 1) * dt
+        pos[k] = (x[0], x[1], x[2] + HOVER_ALT_M)
+        att[k] = quat_to_euler(x[6:10])
+    steps = {ax: _metrics(t, pos[:, i], step_m) for i, ax in enumerate("xyz")}
+    return XyzRun(t, pos, att, steps)

@@ -3,26 +3,101 @@ from the plant's own equations. Printed numbers: Tables 4.5, 4.11, 5.1 of the se
 digest's checks C-5, C-7, C-14, C-15."""
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from autopilot.analysis import seed002 as s2
 
 
-def test_roll_pid_step_reproduces_c5_within_5_percent():
-    r = s2.roll_pid_step()
-    assert r.rise90_s == pytest.approx(0.069, rel=0.05)         # seed Table 4.5: 0.069 s
-    assert r.overshoot_pct == pytest.approx(11.62, rel=0.05)    # seed: 11.62 %; ours 11.15 %
-    # settling: the seed prints 0.3851 s, which C-5 could not reproduce either (0.437 s)
-    assert r.settling_s == pytest.approx(0.437, rel=0.05)
+@pytest.fixture(scope="module")
+def roll():
+    return s2.roll_pid_step()
 
 
-def test_z_pid_step_is_within_the_digest_band_of_c7():
-    r = s2.z_pid_step()
-    assert r.rise90_s == pytest.approx(0.0619, rel=0.25)        # seed 0.0619 s; ours 0.0678 s
-    assert r.settling_s == pytest.approx(0.4482, rel=0.25)      # seed 0.4482 s; ours 0.422 s
-    # overshoot: seed 17.34 %; the digest's linear model gets 13.1 %, ours 12.8 % (26 % below
-    # the seed: no reading of the units reproduces 17 %, see docs/lqr.md)
-    assert r.overshoot_pct == pytest.approx(13.1, rel=0.05)
+@pytest.fixture(scope="module")
+def xyz():
+    """The seed's simultaneous 0.4 m x/y/z step with its six PIDs (C-7, C-8)."""
+    return s2.pid_xyz_step(seconds=5.0)
+
+
+def test_paper_mode_is_exactly_the_seeds_plant():
+    p = s2.PAPER
+    assert p.motor_tau_s == 0.0 and p.yaw_moment_uses_arm
+    assert p.drag_cda_m2 == 0.0 and p.rot_damping_nms == 0.0
+
+
+def test_c5_roll_pid_rise_and_overshoot_are_the_seeds(roll):
+    # seed Table 4.5: rise 0.069 s, overshoot 11.62 %; 2 % on the rise (0.0014 s, 1.4 ms), 0.05
+    # percentage points on the overshoot
+    assert roll.rise90_s == pytest.approx(0.069, rel=0.02)
+    assert roll.overshoot_pct == pytest.approx(11.62, abs=0.05)
+
+
+def test_c5_roll_settling_0_3851_s_cannot_come_from_the_printed_gains(roll):
+    """Seed: 0.3851 s. The seed's own design model (G1 = kf L/(Ixx s^2), Table 4.1 gains,
+    (3-55)-(3-57)) settles at 0.437 s on the +-5 % band, as our full paper-mode simulation
+    does: whatever simulated the seed's 0.3851 s was not these gains on this plant. The same
+    0.3851 s is printed for roll, pitch, yaw and the manual LQR's x, a sign of a copied cell."""
+    lin = s2.attitude_step_linear("roll")
+    assert roll.settling_s == pytest.approx(lin.settling_s, abs=0.002)
+    assert lin.settling_s > 1.1 * 0.3851
+
+
+def test_regression_c5_roll_figures(roll):
+    assert (roll.rise90_s, roll.overshoot_pct, roll.settling_s) == pytest.approx((0.0683, 11.609, 0.4365), rel=1e-3)
+    # the project's earlier paper mode with its assumed drag and damping: 11.15 %
+    assert s2.roll_pid_step(params=s2.PAPER_DAMPED).overshoot_pct == pytest.approx(11.15, abs=0.02)
+
+
+def test_c6_yaw_pid_cannot_give_the_seeds_figures():
+    """Seed Table 4.5 yaw: rise 0.1449 s, overshoot 19.05 %, settling 0.3851 s. The printed yaw
+    gains on the seed's own design model (G3 = km L/(Izz s^2)) give 0.160 s / 16.3 % / 0.94 s,
+    and so does our simulation: the figures are not those of the printed gains."""
+    r, lin = s2.yaw_pid_step(), s2.attitude_step_linear("yaw")
+    assert (r.rise90_s, r.overshoot_pct, r.settling_s) == pytest.approx(
+        (lin.rise90_s, lin.overshoot_pct, lin.settling_s), rel=0.01)
+    assert r.rise90_s > 1.05 * 0.1449 and r.overshoot_pct < 19.05 - 2.0 and r.settling_s > 2 * 0.3851
+
+
+def test_regression_c6_yaw_figures():
+    r = s2.yaw_pid_step()
+    assert (r.rise90_s, r.overshoot_pct, r.settling_s) == pytest.approx((0.1598, 16.294, 0.9442), rel=1e-3)
+
+
+def test_c7_z_in_the_simultaneous_run_is_the_seeds(xyz):
+    """Seed Table 4.5 z: rise 0.0619 s, overshoot 17.34 %, settling 0.4482 s, from the
+    simultaneous 40 cm x/y/z run. Tolerances: 5 % on the times, 1 percentage point on the
+    overshoot (ours 0.0639 s, 16.4 %, 0.435 s)."""
+    z = xyz.steps["z"]
+    assert z.rise90_s == pytest.approx(0.0619, rel=0.05)
+    assert z.overshoot_pct == pytest.approx(17.34, abs=1.0)
+    assert z.settling_s == pytest.approx(0.4482, rel=0.05)
+
+
+def test_c7_the_tilt_coupling_is_what_lifts_the_z_overshoot(xyz):
+    """The z loop alone overshoots 13.1 % (the digest's linear model too); the tilt of up to
+    about 19 deg the x/y loops ask for takes vertical thrust and gives the rest."""
+    alone = s2.z_pid_step()
+    assert alone.overshoot_pct == pytest.approx(13.1, abs=0.1)
+    assert xyz.steps["z"].overshoot_pct > alone.overshoot_pct + 2.5
+    assert 15.0 < np.degrees(np.abs(xyz.att[:, :2]).max()) < 25.0
+
+
+def test_c8_xy_pid_rise_and_settling_are_within_15_percent_of_the_seed(xyz):
+    """Seed: x rise 0.7690 s, settling 4.1315 s, overshoot 19.06 % (y 0.7659 / 4.1176 / 18.90).
+    With our stated wiring (error in cm, D on the measured velocity, y sign flipped) the times
+    come within 15 %; the overshoot (13.3 %) does not reach 19 %: the wiring is not the seed's,
+    which it never describes (digest C-8)."""
+    for ax, rise, settle in (("x", 0.7690, 4.1315), ("y", 0.7659, 4.1176)):
+        st = xyz.steps[ax]
+        assert st.rise90_s == pytest.approx(rise, rel=0.15)
+        assert st.settling_s == pytest.approx(settle, rel=0.15)
+        assert st.overshoot_pct < 19.06 - 3.0
+
+
+def test_regression_c8_xy_figures(xyz):
+    x = xyz.steps["x"]
+    assert (x.rise90_s, x.overshoot_pct, x.settling_s) == pytest.approx((0.6647, 13.26, 3.556), abs=5e-3)
 
 
 def test_lqr_ga1_overshoots_match_the_seed():
