@@ -207,3 +207,59 @@ def pid_xyz_step(step_m: float = 0.4, seconds: float = 8.0, dt: float = 1e-4,
         att[k] = quat_to_euler(x[6:10])
     steps = {ax: _metrics(t, pos[:, i], step_m) for i, ax in enumerate("xyz")}
     return XyzRun(t, pos, att, steps)
+
+
+# Table 4.11 / Table 4.13 (GA(1), GA(2)) and Table 4.9 (manual): (rise, settling, overshoot %)
+SEED_LQR_TABLES = {
+    "manual": {"x": (0.3147, 0.3851, 0.0), "y": (0.3293, 0.4037, 0.0), "z": (0.3479, 0.4037, 0.18)},
+    "GA1": {"x": (0.4711, 0.7433, 10.65), "y": (0.4711, 0.7433, 10.70), "z": (1.6673, 1.8642, 4.30)},
+    "GA2": {"x": (0.0821, 0.0871, 3.11), "y": (0.0821, 0.0921, 0.34), "z": (0.0671, 0.0821, 1.02)},
+}
+
+
+def _stepinfo(t, y, final) -> SeedStep:
+    """MATLAB stepinfo's defaults: rise 10 % -> 90 %, settling into +-2 %."""
+    frac = np.asarray(y) / final
+    t = np.asarray(t)
+    rise = float(t[np.argmax(frac >= 0.9)] - t[np.argmax(frac >= 0.1)])
+    over = max(0.0, (float(frac.max()) - 1.0) * 100.0)
+    outside = np.where(np.abs(frac - 1.0) > 0.02)[0]
+    settle = float(t[outside[-1] + 1]) if outside.size and outside[-1] + 1 < len(t) else float(t[0])
+    return SeedStep(rise, over, settle)
+
+
+def lqr_readings(name: str, step_m: float = 0.4, seconds: float = 30.0) -> dict:
+    """The seed's LQR `name` under every reading its text leaves open (§4.4 of the digest):
+    inputs rotor speeds w (rad/s), squared speeds w^2, or (U1 N, tau_x, tau_y, tau_z N m);
+    Q diagonal, or "all elements 1 except the diagonal" read literally; metrics ours (first
+    time at 90 %, +-5 %) or MATLAB stepinfo's (10-90 %, +-2 %). Returns
+    {(inputs, q_form, metric): {axis: SeedStep}} for the closed loops that are stable."""
+    p = PAPER
+    sys = paper_linear_model()
+    A, Bw = np.asarray(sys.A), np.asarray(sys.B)
+    w_eq = p.hover_rotor_speed_rads
+    Bw2 = Bw / (2.0 * w_eq)
+    kf, L, km = p.kf_n_s2, p.arm_m, p.km_nm_s2
+    mix = np.array([[kf] * 4, [0, -kf * L, 0, kf * L], [kf * L, 0, -kf * L, 0],
+                    [km * L, -km * L, km * L, -km * L]])
+    inputs = {"w": Bw, "w2": Bw2, "U": Bw2 @ np.linalg.inv(mix)}
+    q, r = SEED_LQR[name]
+    t = np.linspace(0.0, seconds, int(seconds * 2000) + 1)
+    xd = np.zeros(12)
+    xd[:3] = step_m
+    out = {}
+    for bname, B in inputs.items():
+        for qform in ("diag", "ones"):
+            Q = np.diag(q) if qform == "diag" else np.ones((12, 12)) + np.diag(np.asarray(q) - 1.0)
+            try:
+                K, _S, _E = ct.lqr(A, B, Q, r * np.eye(4))
+            except Exception:          # noqa: BLE001  (a reading the Riccati solver rejects)
+                continue
+            Acl = A - B @ K
+            if np.max(np.linalg.eigvals(Acl).real) >= 0.0:
+                continue
+            cl = ct.ss(Acl, (B @ K @ xd).reshape(-1, 1), np.eye(12), np.zeros((12, 1)))
+            y = ct.forced_response(cl, t, np.ones_like(t)).outputs
+            for metric, fn in (("ours", _metrics), ("stepinfo", _stepinfo)):
+                out[(bname, qform, metric)] = {ax: fn(t[1:], y[i][1:], step_m) for i, ax in enumerate("xyz")}
+    return out

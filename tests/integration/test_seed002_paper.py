@@ -120,3 +120,29 @@ def test_regression_c15_manual_lqr_overshoot_is_not_the_seeds_zero():
     gives 0 % on x but 9.2 % on y (digest §4.4). Recorded so that a change is noticed."""
     r = s2.lqr_xyz_step("manual")
     assert r["x"].overshoot_pct == pytest.approx(9.19, abs=0.1)
+
+
+@pytest.mark.parametrize("name", ["GA1", "GA2"])
+def test_no_reading_of_the_seeds_lqr_gives_its_ga_times(name):
+    """GA(1)'s overshoots match on the rotor-speed reading but its times do not (x rise 4.29 s
+    against 0.4711 s). Every reading the seed leaves open (inputs w, w^2 or (U1, tau); Q
+    diagonal or with the text's off-diagonal ones; our metric or MATLAB stepinfo's) was tried:
+    none brings x and z within 30 % of the printed rise time with the overshoot within 2 points."""
+    seed = s2.SEED_LQR_TABLES[name]
+    readings = s2.lqr_readings(name)
+    assert len(readings) >= 8                         # the readings really were flown
+    for key, r in readings.items():
+        ok = all(r[ax].rise90_s == pytest.approx(seed[ax][0], rel=0.3)
+                 and abs(r[ax].overshoot_pct - seed[ax][2]) < 2.0 for ax in "xz")
+        assert not ok, f"{name} reading {key} reproduces the seed: update docs/lqr.md"
+
+
+def test_manual_lqr_on_force_inputs_with_the_texts_off_diagonal_ones_is_nearest_the_seed():
+    """Table 4.9 (manual LQR): x rise 0.3147 s, settling 0.3851 s, 0 % overshoot. With (U1, tau)
+    as inputs and Q read literally (ones off the diagonal) x comes within 15 % on both times
+    and overshoots 0 %, the seed's claim the rotor-speed reading misses (9.2 %)."""
+    r = s2.lqr_readings("manual")[("U", "ones", "ours")]
+    assert r["x"].rise90_s == pytest.approx(0.3147, rel=0.15)
+    assert r["x"].settling_s == pytest.approx(0.3851, rel=0.15)
+    assert r["x"].overshoot_pct == pytest.approx(0.0, abs=0.05)
+    assert r["z"].overshoot_pct < 0.18 + 0.1
