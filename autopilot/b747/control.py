@@ -61,7 +61,10 @@ class LateralController:
         kind = int(p["CTRL_TYPE"])
         C = design.C_VR
         if kind == CTRL_PP:
-            K = design.place_gain(self.A, self.B, self.poles())
+            if int(p["B7_PP_GAIN"]) == 1:
+                K = np.array(design.SEED_EQ44_K_PP, dtype=float)
+            else:
+                K = design.place_gain(self.A, self.B, self.poles())
             L = design.observer_place_gain(self.A, C, [p["B7_PP_OBS_MUL"] * z for z in self.poles()])
         else:
             K = design.lqr_gain(self.A, self.B, np.diag([p["B7_LQR_QV"], p["B7_LQR_QP"], p["B7_LQR_QR"],

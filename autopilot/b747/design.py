@@ -38,6 +38,13 @@ def _checked(M: np.ndarray, what: str) -> np.ndarray:
     return M
 
 
+# Seed 003 Eq.44 (L571), the Scilab `ppol` gain printed for the seed's poles (roll -0.8, Dutch
+# roll wn 0.5 zeta 0.7, spiral -0.0346); columns [v, p, r, phi], rows [da, dr]. The same numbers
+# as plants/data/b747_seed003.SEED_K_PP (a unit test holds them equal; the core reads no plants).
+SEED_EQ44_K_PP = ((0.4801967, 7.1693373, 3.8188348, 0.4540873),
+                  (2.73062155, 1.1818542, 7.8766759, 1.339517))
+
+
 def place_gain(A, B, poles: Sequence[complex]) -> np.ndarray:
     """K with eig(A - B K) = poles (python-control `place`)."""
     try:
