@@ -37,7 +37,8 @@ from plants.b747 import B747Lateral
 from plants.data import b747_seed003 as seed
 from plants.integrators import rk4_step
 
-SCENARIOS: tuple[str, ...] = ("table2", "surface-limits", "observers", "consistent", "heading-step", "mission")
+SCENARIOS: tuple[str, ...] = ("table2", "surface-limits", "observers", "consistent", "open-loop-step", "follower",
+                              "heading-step", "mission")
 LAWS = ((0, "PID cascade"), (1, "LQR + observer"), (2, "PP + observer"))
 # the same laws as flown before the turn-entry reference model (docs/b747.md): trim only
 TRIM_ONLY = {"B7_REF_WN": 0.0, "B7_HDG_GAIN_SF": 0.03}
@@ -212,19 +213,32 @@ def _run_limits(png_prefix: str) -> None:
     print(f"wrote {path}")
 
 
+def observer_gains(A: np.ndarray) -> dict[str, np.ndarray]:
+    """The seed's two observers on y = [v, r]: Eq.50 as printed, and the LQR dual of Eq.51-53."""
+    C = design.C_VR
+    return {"observer PP Eq.50": np.array(seed.SEED_KO_PP),
+            "observer LQR Eq.53": design.observer_lqr_gain(A, C, np.diag(seed.SEED_OBS_Q), seed.SEED_OBS_R * np.eye(2))}
+
+
+def observer_error_responses(x0=seed.SEED_TABLE2_X0) -> dict[str, Response]:
+    """Observation error e' = (A - L C) e from e(0) = x0 for both observers (seed §5.7, Fig.16)."""
+    A, _B = matrices()
+    C = design.C_VR
+    return {lab: linear_free_response(A - L @ C, np.zeros((4, 2)), np.zeros((2, 4)), x0=np.array(x0), label=lab)
+            for lab, L in observer_gains(A).items()}
+
+
 def _run_observers(png_prefix: str) -> None:
     A, B = matrices()
     C = design.C_VR
-    Lpp = np.array(seed.SEED_KO_PP)
-    Llqr = design.observer_lqr_gain(A, C, np.diag(seed.SEED_OBS_Q), seed.SEED_OBS_R * np.eye(2))
+    obs = observer_gains(A)
+    Lpp, Llqr = obs["observer PP Eq.50"], obs["observer LQR Eq.53"]
     x0 = np.array(seed.SEED_TABLE2_X0)
-    resp = {}
-    for lab, L in (("observer PP Eq.50", Lpp), ("observer LQR Eq.53", Llqr)):
+    for lab, L in obs.items():
         eig = np.linalg.eigvals(A - L @ C)
         print(f"{lab:20} poles " + ", ".join(f"{e.real:.5f}{e.imag:+.5f}i" if abs(e.imag) > 1e-9 else f"{e.real:.5f}"
                                                for e in sorted(eig, key=lambda z: (z.real, z.imag))))
-        Z = np.zeros((4, 2))
-        resp[lab] = linear_free_response(A - L @ C, Z, np.zeros((2, 4)), x0=x0, label=lab)
+    resp = observer_error_responses()
     m = table2(resp)
     print("Observation error from e(0) = [1, 0, 0, 0] (overshoot / settling s):")
     print(_fmt_all(m, resp))
@@ -387,8 +401,11 @@ def _run_mission(png_prefix: str, seed: int) -> None:
 def run(scenario: str, seed: int = 0, png_prefix: str = "compare") -> int:
     """Print the scenario's metrics and write its PNG ("all" runs every scenario). The linear
     scenarios are noise-free; `seed` seeds the sensors of the whole-vehicle ones."""
+    from autopilot.analysis import b747_follower as fol
     runners = {"table2": _run_table2, "surface-limits": _run_limits, "observers": _run_observers,
-               "consistent": _run_consistent}
+               "consistent": _run_consistent,
+               "open-loop-step": lambda prefix: print(fol.run_open_loop(prefix)),
+               "follower": lambda prefix: print(fol.run_follower(prefix))}
     vehicle_runners = {"heading-step": _run_heading, "mission": _run_mission}
     names = SCENARIOS if scenario == "all" else (scenario,)
     for name in names:
