@@ -77,10 +77,11 @@ def gust_at(scenario: str, t_s: float) -> tuple[float, float]:
     return g if g is not None and GUST_START_S <= t_s < GUST_END_S else (0.0, 0.0)
 
 
-def make_law(law: str, params: AirshipParams = SEED_000, R=SEED_LQR_R_TEXT, pid_sign: float = 1.0):
+def make_law(law: str, params: AirshipParams = SEED_000, R=SEED_LQR_R_TEXT, pid_sign: float = 1.0,
+             thrust_min_n: float = 0.0):
     tr = seed_trim(params)
     point = TrimPoint(tr.x, tr.thrust_n, tr.mu_deg, tr.elevator_deg)
-    limits = ActuatorLimits(0.0, params.thrust_max_n, params.elevator_max_deg)
+    limits = ActuatorLimits(thrust_min_n, params.thrust_max_n, params.elevator_max_deg)
     if law == "PID":
         return SeedPidLaw(point, limits, elevator_sign=pid_sign), tr
     if law in ("LQR", "LQRs"):
@@ -97,6 +98,8 @@ GUST_ENTRIES = {
     "aero-headwind": "the same with the opposite sign (headwind/updraft)",
     "kinematic": "the air carries the body: added to x_e_dot and h_dot, aerodynamics unchanged",
     "state": "added to u, w before the whole model (aerodynamics, inertial terms, kinematics)",
+    "force": "the gust's value read as a force in N along body X/Z (a step into the force sum), "
+             "through the mass matrix with added masses",
 }
 
 
@@ -115,6 +118,12 @@ def gust_derivatives(plant: Airship, entry: str):
         if entry == "state":
             return plant.derivatives(t_s, [x[0] + gu, x[1] + gw, *x[2:]], calm)
         d = plant.derivatives(t_s, x, calm)
+        if entry == "force":
+            mi = plant._minv
+            d[0] += mi[0][0] * gu + mi[0][1] * gw
+            d[1] += mi[1][0] * gu + mi[1][1] * gw
+            d[3] += mi[2][0] * gu + mi[2][1] * gw
+            return d
         sth, cth = math.sin(x[2]), math.cos(x[2])
         d[4] += gu * cth + gw * sth
         d[5] += gu * sth - gw * cth
@@ -123,14 +132,17 @@ def gust_derivatives(plant: Airship, entry: str):
 
 
 def simulate(scenario: str, law: str, params: AirshipParams = SEED_000, duration_s: float = DURATION_S,
-             R=SEED_LQR_R_TEXT, pid_sign: float = 1.0, gust_entry: str = "aero") -> Run:
-    """One closed-loop run in simulated time; deterministic (no noise in the seed's setting)."""
+             R=SEED_LQR_R_TEXT, pid_sign: float = 1.0, gust_entry: str = "aero",
+             thrust_min_n: float = 0.0) -> Run:
+    """One closed-loop run in simulated time; deterministic (no noise in the seed's setting).
+    `thrust_min_n` below 0 lets the propeller push backwards (the seed has no limits at all)."""
     if scenario not in RAMPS and scenario not in GUSTS:
         raise ValueError(f"unknown scenario {scenario!r}; choose from {', '.join(SEED_SCENARIOS)}")
-    ctrl, tr = make_law(law, params, R, pid_sign)
+    ctrl, tr = make_law(law, params, R, pid_sign, thrust_min_n)
     plant = Airship(params)
     deriv = gust_derivatives(plant, gust_entry)
     act = AirshipActuators(params, tr.u)
+    act.lo = (thrust_min_n, *act.lo[1:])
     x = list(tr.x)
     u = [*tr.u, 0.0, 0.0, 0.0, 0.0]
     cmd = tr.u
@@ -238,8 +250,7 @@ def gust_x_finding(params: AirshipParams = SEED_000, entries=tuple(GUST_ENTRIES)
         dn[i] -= eps
         return [(a - b) / (2 * eps) for a, b in zip(plant.derivatives(0.0, x0, up), plant.derivatives(0.0, x0, dn))]
     cx, cz = column(5), column(6)
-    unlimited = dataclasses.replace(params, thrust_max_n=1e6, thrust_rate_nps=1e9, elevator_max_deg=1e3,
-                                    elevator_rate_dps=1e9)
+    unlimited = unlimited_params(params)
     z_run = simulate("gust-z", "LQR", unlimited)
     z_free, z_h = metrics(z_run, unlimited), [s[5] for s in z_run.x]
     z_peak = max(z_h, key=abs)
@@ -252,6 +263,27 @@ def gust_x_finding(params: AirshipParams = SEED_000, entries=tuple(GUST_ENTRIES)
             "open_x": open_loop_gust(GUSTS["gust-x"], params), "open_mx": open_loop_gust((-2.0, 0.0), params),
             "open_z": open_loop_gust(GUSTS["gust-z"], params), "closed": closed,
             "z_free_lqr": (z_peak, z_free["settle_s"])}
+
+
+def unlimited_params(params: AirshipParams = SEED_000) -> AirshipParams:
+    """The seed's setting: none of the project's thrust and elevator limits or rates."""
+    return dataclasses.replace(params, thrust_max_n=1e6, thrust_rate_nps=1e9, elevator_max_deg=1e3,
+                               elevator_rate_dps=1e9)
+
+
+def forty_second_figure(params: AirshipParams = SEED_000) -> dict[str, dict[str, float]]:
+    """The seed's one timing (gentle ramp: the LQR reaches the new equilibrium about 40 s after
+    the PID first reaches 10 m), with the project's actuator limits and without them (the seed
+    has none). Per case: PID reach, LQR equilibrium and altitude-settling delays after it, and
+    the LQR's seconds on a limit."""
+    out = {}
+    for case, p, tmin in (("limited", params, 0.0), ("unlimited", unlimited_params(params), -1e6)):
+        pid = metrics(simulate("ramp-gentle", "PID", p, thrust_min_n=tmin), p)
+        lqr = metrics(simulate("ramp-gentle", "LQR", p, thrust_min_n=tmin), p)
+        out[case] = {"pid_reach_s": pid["reach_s"], "lqr_equil_after_s": lqr["equil_s"] - pid["reach_s"],
+                     "lqr_settle_after_s": lqr["settle_s"] - pid["reach_s"], "lqr_sat_s": lqr["sat_s"],
+                     "lqr_T_max": lqr["T_max"], "lqr_T_min": lqr["T_min"]}
+    return out
 
 
 def finding_lines(f: dict) -> list[str]:

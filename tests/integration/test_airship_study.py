@@ -171,3 +171,32 @@ def test_regression_vehicle_ramp_figures():
 def test_run_refuses_an_unknown_scenario(tmp_path, capsys):
     assert st.run("loop-the-loop", 0, str(tmp_path / "x")) == 2
     assert "unknown airship scenario" in capsys.readouterr().err
+
+
+def test_the_40_s_figure_with_and_without_the_actuator_limits():
+    """The seed has no actuator limits. Without ours (thrust 0..12 N with its rate, elevator
+    +-limits) the LQR reaches the equilibrium 40.9 s after the PID first reaches 10 m, the
+    seed's "about 40 s" within 2.5 %; with them 36.8 s, and it spends 20.6 s on a limit."""
+    f = st.forty_second_figure()
+    free, lim = f["unlimited"], f["limited"]
+    assert free["lqr_equil_after_s"] == pytest.approx(40.0, rel=0.05)
+    assert free["lqr_sat_s"] == 0.0 and free["lqr_T_min"] < 0.0 and free["lqr_T_max"] > 12.0
+    assert lim["lqr_sat_s"] > 15.0
+    assert lim["lqr_equil_after_s"] < free["lqr_equil_after_s"]
+
+
+def test_regression_the_40_s_figures():
+    f = st.forty_second_figure()
+    assert f["limited"]["lqr_equil_after_s"] == pytest.approx(36.82, abs=0.05)
+    assert f["unlimited"]["lqr_equil_after_s"] == pytest.approx(40.92, abs=0.05)
+    assert f["limited"]["lqr_sat_s"] == pytest.approx(20.64, abs=0.05)
+
+
+def test_the_force_injection_gust_entry_leaves_the_body_x_finding_standing():
+    """The gust value read as a force (N) on body X/Z: still centimetres along X, decimetres
+    along Z under both laws (the X gust never leaves the band)."""
+    for law in ("PID", "LQR"):
+        mx = st.metrics(st.simulate("gust-x", law, duration_s=60.0, gust_entry="force"))
+        mz = st.metrics(st.simulate("gust-z", law, duration_s=60.0, gust_entry="force"))
+        assert 0.005 < mx["dh_max_m"] < st.BAND_M and mx["settle_s"] == 0.0
+        assert mz["dh_max_m"] > 5 * mx["dh_max_m"]
