@@ -40,26 +40,43 @@ class AltitudeReference:
         self.climb_rate = 0.0
         self._ff = 0.0
         self._ff_left_s = 0.0
+        self.shaper: KinematicShaper | None = None    # set: streamed targets are shaped
+        self._shaping = False
+        self._stream = value_m
 
     def reset(self, value_m: float) -> None:
         self.value = self.target = value_m
         self.climb_rate = self._ff = self._ff_left_s = 0.0
+        self._shaping = False
 
     def go(self, target_m: float, rate_mps: float) -> None:
         self.target = target_m
         self.rate = rate_mps
         self._ff = self._ff_left_s = 0.0
+        self._shaping = False
 
     def follow(self, target_m: float, climb_mps: float, max_rate_mps: float) -> None:
         climb = max(-max_rate_mps, min(max_rate_mps, climb_mps))
-        self.target = target_m
         self.rate = max_rate_mps
-        if abs(target_m - self.value) <= max_rate_mps * self.FOLLOW_HOLD_S:
-            self.value = target_m           # in step with the stream: take it
         self._ff = climb
         self._ff_left_s = self.FOLLOW_HOLD_S
+        if self.shaper is not None:
+            if not getattr(self, "_shaping", False):
+                self.shaper.start(self.value, self.climb_rate)
+                self._shaping = True
+            self._stream = target_m
+            self.target = target_m
+            return
+        self.target = target_m
+        if abs(target_m - self.value) <= max_rate_mps * self.FOLLOW_HOLD_S:
+            self.value = target_m           # in step with the stream: take it
 
-    def step(self, dt_s: float) -> float:
+    def step(self, dt_s: float, h_now_m: float | None = None) -> float:
+        """Advance the reference by dt_s; h_now_m (the vehicle's altitude) keeps a shaped
+        reference within the shaper's leash of the vehicle, as ArduPilot limits its position
+        error, so a vehicle that lags is not asked to catch up the whole way at once."""
+        if getattr(self, "_shaping", False):
+            return self._step_shaped(dt_s, h_now_m)
         if self._ff_left_s > 0.0 and self.value == self.target:
             self._ff_left_s -= dt_s
             self.value += self._ff * dt_s
@@ -73,9 +90,64 @@ class AltitudeReference:
         self.climb_rate = step / dt_s if dt_s > 0 else 0.0
         return self.value
 
+    def _step_shaped(self, dt_s: float, h_now_m: float | None = None) -> float:
+        """The streamed (target, climb) is the destination state; the reference reaches it
+        with limited acceleration and jerk (KinematicShaper), never faster than self.rate."""
+        ff = 0.0
+        if self._ff_left_s > 0.0:
+            self._ff_left_s -= dt_s
+            self._stream += self._ff * dt_s       # the stream runs on between messages
+            ff = self._ff
+        self.target = self._stream
+        self.value, self.climb_rate = self.shaper.step(self._stream, ff, self.rate, dt_s, h_now_m)
+        if self._ff_left_s <= 0.0 and self.shaper.settled(self._stream):
+            self.value, self.climb_rate = self._stream, 0.0
+            self.shaper.start(self.value, 0.0)
+            self._shaping = False
+        return self.value
+
     @property
     def arrived(self) -> bool:
-        return self.value == self.target and self._ff_left_s <= 0.0
+        return self.value == self.target and self._ff_left_s <= 0.0 and not getattr(self, "_shaping", False)
+
+
+class KinematicShaper:
+    """A reference (position, velocity, acceleration) driven towards a moving target
+    (position p_t, velocity v_t) with |acceleration| <= accel_max and |jerk| <= jerk_max, as
+    ArduPilot's position controller shapes its targets: the velocity asked for is the target's
+    plus a square-root controller on the position error (braking at accel_max / 2 from any
+    distance), and the acceleration moves towards what reaches that velocity."""
+
+    def __init__(self, accel_max: float, jerk_max: float, kp: float = 1.0, kv: float = 2.0,
+                 leash_m: float = math.inf) -> None:
+        self.accel_max, self.jerk_max, self.kp, self.kv = accel_max, jerk_max, kp, kv
+        self.leash_m = leash_m
+        self.pos = self.vel = self.acc = 0.0
+
+    def start(self, pos: float, vel: float) -> None:
+        self.pos, self.vel, self.acc = pos, vel, 0.0
+
+    def _sqrt_controller(self, err: float) -> float:
+        a = 0.5 * self.accel_max
+        lin = a / (self.kp * self.kp)
+        if abs(err) <= lin:
+            return self.kp * err
+        return math.copysign(math.sqrt(2.0 * a * (abs(err) - 0.5 * lin)), err)
+
+    def step(self, p_t: float, v_t: float, v_max: float, dt: float,
+             follower_pos: float | None = None) -> tuple[float, float]:
+        v_des = max(-v_max, min(v_max, v_t + self._sqrt_controller(p_t - self.pos)))
+        a_des = max(-self.accel_max, min(self.accel_max, self.kv * (v_des - self.vel)))
+        dj = self.jerk_max * dt
+        self.acc += max(-dj, min(dj, a_des - self.acc))
+        self.vel += self.acc * dt
+        self.pos += self.vel * dt
+        if follower_pos is not None and abs(self.pos - follower_pos) > self.leash_m:
+            self.pos = follower_pos + math.copysign(self.leash_m, self.pos - follower_pos)
+        return self.pos, self.vel
+
+    def settled(self, p_t: float) -> bool:
+        return abs(p_t - self.pos) < 1e-3 and abs(self.vel) < 1e-3 and abs(self.acc) < 1e-3
 
 
 @dataclass(frozen=True)

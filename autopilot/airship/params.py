@@ -32,6 +32,11 @@ AIRSHIP_PARAMS = [
     ParamSpec("ASHIP_SPEED", 6.0, 3.0, 9.0, "m/s", "cruise speed along body X (seed trim V = 6)"),
     ParamSpec("ASHIP_CLIMB", 0.5, 0.1, 2.0, "m/s", "climb/sink rate of AUTO legs and TAKEOFF (seed gentle ramp 0.5)"),
     ParamSpec("ASHIP_CLIMB_MAX", 1.0, 0.1, 3.0, "m/s", "fastest LOITER altitude-target change (seed steep ramp 1)"),
+    ParamSpec("ASHIP_ALT_ACC", 0.1, 0.0, 5.0, "m/s/s", "LOITER streamed altitude targets: acceleration limit of the "
+              "shaped reference (0: the raw stream, as the seed's ramps)"),
+    ParamSpec("ASHIP_ALT_JERK", 1.0, 0.01, 20.0, "m/s/s/s", "LOITER streamed altitude targets: jerk limit"),
+    ParamSpec("ASHIP_ALT_LEASH", 0.5, 0.05, 100.0, "m", "LOITER streamed altitude targets: the shaped "
+              "reference stays within this of the airship"),
     ParamSpec("ASHIP_ALT_MAX", 120.0, 5.0, 1000.0, "m", "highest altitude target above home accepted"),
     ParamSpec("ASHIP_THR_MAX", 12.0, 1.0, 12.0, "N", "thrust per motor the laws may ask (plant limit 12 N)"),
     ParamSpec("ASHIP_ELEV_MAX", 25.0, 1.0, 25.0, "deg", "elevator travel the laws may ask (plant 25 deg)"),

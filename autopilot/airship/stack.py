@@ -18,7 +18,7 @@ from autopilot.airship import modes as am
 from autopilot.airship.control import (ActuatorLimits, LongState, LongTarget, SeedLqrLaw, SeedPidLaw,
                                        TrimPoint)
 from autopilot.airship.estimation import TrackEstimator, longitudinal
-from autopilot.airship.guidance import AltitudeReference, Track, item_alt_above_home
+from autopilot.airship.guidance import AltitudeReference, KinematicShaper, Track, item_alt_above_home
 from autopilot.airship.params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
 from autopilot.control.lqr import LqrDesignError
 from autopilot.control.pid import PidGains
@@ -60,6 +60,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         self.auto = am.AutoRunner()
         self.outputs = [0.0, 0.0, (0.0 + OUT_MU_DEG) / (2 * OUT_MU_DEG), 0.5]
         self.alt_ref = AltitudeReference(0.0)
+        self._set_alt_shaper()
         self.speed_target = params["ASHIP_SPEED"]
         self.speed_override: float | None = None
         self.long = LongState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -75,6 +76,14 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         params.subscribe("ASHIP_THR_MAX", lambda n, v: self._build_laws(self.cruise_speed()))
         params.subscribe("ASHIP_ELEV_MAX", lambda n, v: self._build_laws(self.cruise_speed()))
         params.subscribe("CTRL_TYPE", lambda n, v: self._reset_laws())
+        params.subscribe("ASHIP_ALT_", lambda n, v: self._set_alt_shaper())
+
+    def _set_alt_shaper(self) -> None:
+        """Streamed LOITER altitude targets are shaped (acceleration and jerk limited, as
+        ArduPilot's position controller shapes its targets) unless ASHIP_ALT_ACC is 0."""
+        acc = self.params["ASHIP_ALT_ACC"]
+        self.alt_ref.shaper = (KinematicShaper(acc, self.params["ASHIP_ALT_JERK"], leash_m=self.params["ASHIP_ALT_LEASH"])
+                               if acc > 0.0 else None)
 
     # -- laws ----------------------------------------------------------------------------------
     def _limits(self) -> ActuatorLimits:
@@ -285,7 +294,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
             cmd = (self.direct[0], mu, self.direct[1])
             self.law = "manual"
         else:
-            h_ref = self.alt_ref.step(self.dt)
+            h_ref = self.alt_ref.step(self.dt, self.long.h_m)
             law = self.active_law
             c = law.update(self.long, LongTarget(self.speed_target, h_ref, self.alt_ref.climb_rate), mu, self.dt)
             cmd = (c.thrust_n, c.mu_deg, c.elevator_deg)

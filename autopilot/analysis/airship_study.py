@@ -177,7 +177,8 @@ def simulate_vehicle(scenario: str, law: str, seed: int = 0, duration_s: float =
     base = scenario[len(VEHICLE_PREFIX):]
     if base not in RAMPS and base not in GUSTS:
         raise ValueError(f"unknown scenario {scenario!r}")
-    extra = {"CTRL_TYPE": 0 if law == "PID" else 1, "LQR_XE_MODE": 0 if law == "LQRs" else 1}
+    # ASHIP_ALT_ACC 0: the streamed ramp reaches the laws raw, as in the seed's test
+    extra = {"CTRL_TYPE": 0 if law == "PID" else 1, "LQR_XE_MODE": 0 if law == "LQRs" else 1, "ASHIP_ALT_ACC": 0.0}
     v = AirshipVehicle(seed=seed, extra_params=extra)
     c = v.stack
     if not v.run_until(lambda: c.est.position_ok, 30.0):

@@ -84,8 +84,9 @@ def test_loiter_flies_the_track_at_cruise_speed_and_global_position_follows_it()
 @pytest.mark.parametrize("ctrl", [0, 1], ids=["pid", "lqr"])
 def test_streamed_position_targets_ramp_the_altitude_in_loiter(ctrl):
     """What gcs_tools altitude-ramp sends: SET_POSITION_TARGET_GLOBAL_INT at 10 Hz, altitude
-    plus a climb-rate feed-forward; the lat/lon part is ignored (documented)."""
-    h = _h(ctrl=ctrl)
+    plus a climb-rate feed-forward; the lat/lon part is ignored (documented). The raw stream
+    (ASHIP_ALT_ACC 0); the shaped default is tested in test_airship_alt_shaping.py."""
+    h = _h(ctrl=ctrl, ASHIP_ALT_ACC=0.0)
     _airborne(h, 5.0)
     lat, lon = _on_track(-500.0)                 # far off the current position: ignored
     start = h.v.time_s
