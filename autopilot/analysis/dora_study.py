@@ -185,7 +185,7 @@ _SCENARIO_DOC = {
     "seed-point": "600 s wind; LQR and observers designed at the seed's still-air point u = v = 3 m/s",
     "still-air": "600 s without wind",
 }
-DEFAULT_SCENARIO = "wind-hover"
+DEFAULT_SCENARIO = "seed-observers"     # the seed's own six-state observers (issue 17)
 CASES = ((1, "lqr"), (2, "lqr"), (3, "lqr"), (3, "pid"))
 
 
