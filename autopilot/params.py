@@ -8,6 +8,8 @@ import tempfile
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
+from formats.paramfile import iter_pairs
+
 MAX_NAME_LEN = 16  # MAVLink param_id
 
 
@@ -17,6 +19,7 @@ class ParamError(ValueError):
 
 @dataclass(frozen=True)
 class ParamSpec:
+    """One declared parameter: name (<= 16 characters), default, allowed range, units, doc."""
     name: str
     default: float
     min: float
@@ -77,19 +80,23 @@ class ParamStore:
         return len(self._names)
 
     def get(self, name: str, default: float | None = None) -> float | None:
+        """The value, or `default` for a name this store does not declare."""
         return self._values.get(name, default)
 
     def spec(self, name: str) -> ParamSpec:
+        """The declaration of `name`; ParamError if unknown."""
         try:
             return self._specs[name]
         except KeyError:
             raise ParamError(f"unknown parameter {name!r}") from None
 
     def index(self, name: str) -> int:
+        """The MAVLink param_index of `name` (its declaration order); ParamError if unknown."""
         self.spec(name)
         return self._names.index(name)
 
     def name_at(self, index: int) -> str:
+        """The name at MAVLink param_index `index`; ParamError outside the table."""
         if not 0 <= index < len(self._names):
             raise ParamError(f"parameter index {index} outside 0..{len(self._names) - 1}")
         return self._names[index]
@@ -141,15 +148,9 @@ class ParamStore:
         """Apply `NAME VALUE` (or `NAME,VALUE`) lines; '#' starts a comment. Returns the count."""
         n = 0
         with open(path, encoding="utf-8") as fh:
-            for lineno, raw in enumerate(fh, 1):
-                line = raw.split("#", 1)[0].strip()
-                if not line:
-                    continue
-                parts = line.replace(",", " ").split()
-                if len(parts) != 2:
-                    raise ParamError(f"{path}:{lineno}: expected 'NAME VALUE', got {raw.strip()!r}")
+            for lineno, name, value in iter_pairs(fh, path=path, error=ParamError):
                 try:
-                    self.set(parts[0], float(parts[1]), save=False)
+                    self.set(name, float(value), save=False)
                 except (ParamError, ValueError) as exc:
                     raise ParamError(f"{path}:{lineno}: {exc}") from None
                 n += 1

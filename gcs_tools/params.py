@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable, Mapping, Optional
 
+from formats.numbers import to_float32
+from formats.paramfile import format_params, iter_pairs
 from gcs_tools.connect import Message, VehicleLink, mavlink
 from gcs_tools.errors import ParamError, ParamFileError, ParamNotFoundError, ParamRefusedError
-from gcs_tools.fmt import format_param_value, to_float32
 
 PARAM_ID_LEN = 16
 NO_INDEX = 65535  # param_index of a PARAM_VALUE sent in answer to a by-name read
@@ -96,7 +97,7 @@ def set_param(
     name: str,
     value: float,
     *,
-    param_type: Optional[int] = None,
+    param_type: int | None = None,
     timeout: float = 1.0,
     tries: int = 3,
 ) -> float:
@@ -110,7 +111,7 @@ def set_param(
     if param_type is None:
         param_type = read_param(link, name, timeout=timeout, tries=tries).type
     link.drain()
-    mismatch: Optional[float] = None
+    mismatch: float | None = None
     for _ in range(max(1, tries)):
         link.mav.param_set_send(
             link.target_system, link.target_component, name.encode("ascii"), value, param_type
@@ -138,7 +139,7 @@ def fetch_all_params(
     timeout: float = 60.0,
     idle: float = 1.0,
     batch: int = 20,
-    progress: Optional[Callable[[int, int], None]] = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, float]:
     """PARAM_REQUEST_LIST, then PARAM_REQUEST_READ by index for any gaps.
 
@@ -146,7 +147,7 @@ def fetch_all_params(
     """
     started = time.monotonic()
     by_index: dict[int, ParamValue] = {}
-    count: Optional[int] = None
+    count: int | None = None
     list_requests = 1
     link.drain()
     link.mav.param_request_list_send(link.target_system, link.target_component)
@@ -186,32 +187,26 @@ def fetch_all_params(
 
 def format_param_file(params: Mapping[str, float]) -> str:
     """``NAME VALUE`` lines sorted by name."""
-    return "".join(f"{name} {format_param_value(params[name])}\n" for name in sorted(params))
+    return format_params(params)
 
 
 def save_param_file(path: str | Path, params: Mapping[str, float]) -> None:
+    """Write ``params`` as a ``NAME VALUE`` file sorted by name."""
     Path(path).write_text(format_param_file(params), encoding="utf-8")
 
 
 def parse_param_file(text: str, *, path: str = "<string>") -> dict[str, float]:
     """Parse ``NAME VALUE`` (or ``NAME,VALUE``) lines; ``#`` starts a comment."""
     params: dict[str, float] = {}
-    for lineno, raw in enumerate(text.splitlines(), start=1):
-        line = raw.split("#", 1)[0].strip()
-        if not line:
-            continue
-        fields = line.replace(",", " ").split()
-        if len(fields) != 2:
-            raise ParamFileError(f"{path}:{lineno}: expected 'NAME VALUE', got {raw.strip()!r}")
+    for lineno, name, value in iter_pairs(text.splitlines(), path=path):
         try:
-            name = normalize_name(fields[0])
-            value = float(fields[1])
+            params[normalize_name(name)] = float(value)
         except ValueError as exc:
             raise ParamFileError(f"{path}:{lineno}: {exc}") from None
-        params[name] = value
     return params
 
 
 def load_param_file(path: str | Path) -> dict[str, float]:
+    """Read a ``NAME VALUE`` parameter file into ``{NAME: value}``."""
     path = Path(path)
     return parse_param_file(path.read_text(encoding="utf-8"), path=str(path))

@@ -12,7 +12,8 @@ import math
 import time
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import Optional
+
+from pymavlink import mavextra
 
 from gcs_tools.tlog import (
     MAV_MODE_FLAG_SAFETY_ARMED,
@@ -23,17 +24,13 @@ from gcs_tools.tlog import (
     load_tlog,
 )
 
-EARTH_RADIUS_M = 6371008.8
 TOP_TYPES = 15
 
 
 def haversine_m(lat1: float, lon1: float, lat2: float, lon2: float) -> float:
-    """Great-circle distance in metres between two points given in degrees."""
-    p1, p2 = math.radians(lat1), math.radians(lat2)
-    dp = p2 - p1
-    dl = math.radians(lon2 - lon1)
-    a = math.sin(dp / 2) ** 2 + math.cos(p1) * math.cos(p2) * math.sin(dl / 2) ** 2
-    return 2 * EARTH_RADIUS_M * math.asin(min(1.0, math.sqrt(a)))
+    """Great-circle distance in metres between two points given in degrees (pymavlink's
+    mavextra.distance_lat_lon: haversine on the mean Earth radius, 6371 km)."""
+    return mavextra.distance_lat_lon(lat1, lon1, lat2, lon2)
 
 
 @dataclass
@@ -54,16 +51,16 @@ class FlightSummary:
     end_us: int
     messages: int
     bad_bytes: int
-    vehicle: Optional[VehicleInfo]
+    vehicle: VehicleInfo | None
     other_systems: dict[int, int] = field(default_factory=dict)  # sysid -> HEARTBEAT type
     modes: list[ModeSpan] = field(default_factory=list)
     arming: list[tuple[float, bool]] = field(default_factory=list)  # (t, armed)
     reached: list[tuple[float, int]] = field(default_factory=list)  # (t, seq)
-    max_rel_alt_m: Optional[float] = None
+    max_rel_alt_m: float | None = None
     alt_source: str = ""
-    max_groundspeed_mps: Optional[float] = None
+    max_groundspeed_mps: float | None = None
     speed_source: str = ""
-    distance_m: Optional[float] = None
+    distance_m: float | None = None
     statustexts: list[tuple[float, int, str]] = field(default_factory=list)  # (t, severity, text)
     counts: Counter = field(default_factory=Counter)
 
@@ -104,10 +101,10 @@ def summarize(log: PathLike | Tlog) -> FlightSummary:
     def t_of(timestamp_us: int) -> float:
         return (timestamp_us - start_us) * 1e-6
 
-    mode_name: Optional[str] = None
+    mode_name: str | None = None
     mode_start = 0.0
-    armed: Optional[bool] = None
-    last_fix: Optional[tuple[float, float]] = None
+    armed: bool | None = None
+    last_fix: tuple[float, float] | None = None
     distance = 0.0
     max_gpi_alt = max_hud_alt = max_hud_speed = max_gpi_speed = None
     for ts, msg in records:

@@ -183,7 +183,8 @@ class VehicleMessages:
         gs = math.hypot(e.vel_ned_mps[0], e.vel_ned_mps[1])
         pos = v.position_geodetic()
         hdg = int(math.degrees(e.euler_rad[2])) % 360
-        return m.MAVLink_vfr_hud_message(v.airspeed_mps(), gs, hdg, int(round(100 * min(max(v.throttle_out, 0.0), 1.0))),
+        throttle_pct = int(round(100 * min(max(v.throttle_out, 0.0), 1.0)))
+        return m.MAVLink_vfr_hud_message(v.airspeed_mps(), gs, hdg, throttle_pct,
                                          pos[2] if pos else 0.0, -e.vel_ned_mps[2])
 
     def battery_status(self):

@@ -13,22 +13,22 @@ import math
 
 import numpy as np
 
-from autopilot.b747.params import CTRL_DOC, b747_specs, ctrl_type_spec
-from autopilot.b747.stack import B747Stack
+from autopilot.vehicles.b747.params import CTRL_DOC, b747_specs, ctrl_type_spec
+from autopilot.vehicles.b747.stack import B747Stack
 from autopilot.control.linearize import linearize
 from autopilot.frames import geodetic_to_ne, wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
-from autopilot.params import ParamSpec, ParamStore
 from autopilot.sitl.base import SimVehicleBase
+from autopilot.sitl.sim_params import sim_specs
 from autopilot.sitl.can_attach import can_params
 from autopilot.sitl.scheduler import Scheduler
 from autopilot.stack import gcs_params, identity_params
-from plants.b747 import B747Lateral
-from plants.b747_sensors import Ahrs, RateGyro, SideslipVane
-from plants.data.b747_seed003 import SEED_003, SEED_003_CONSISTENT
-from plants.environment import Wind
-from plants.integrators import rk4_step
-from plants.sensors import Gps, Truth
+from plants.b747.model import B747Lateral
+from plants.b747.sensors import Ahrs, RateGyro, SideslipVane
+from plants.b747.seed import SEED_003, SEED_003_CONSISTENT
+from plants.common.environment import Wind
+from plants.common.integrators import rk4_step
+from plants.common.sensors import Gps, Truth
 
 PHYSICS_HZ = 100
 CONTROL_HZ = 50
@@ -36,17 +36,7 @@ SENSOR_HZ = 50
 GPS_HZ = 5
 SLOW_HZ = 10
 
-SIM_PARAMS = [
-    ParamSpec("SIM_GYR_RND", 0.02, 0.0, 5.0, "deg/s", "rate gyro white noise, 1-sigma"),
-    ParamSpec("SIM_AHRS_RND", 0.05, 0.0, 5.0, "deg", "AHRS roll noise, 1-sigma (heading 2x)"),
-    ParamSpec("SIM_BETA_RND", 0.05, 0.0, 5.0, "deg", "sideslip vane noise, 1-sigma"),
-    ParamSpec("SIM_GPS_NOISE", 0.3, 0.0, 20.0, "m", "GPS position error, 1-sigma (5 s correlated)"),
-    ParamSpec("SIM_GPS_VNOISE", 0.05, 0.0, 5.0, "m/s", "GPS velocity noise, 1-sigma"),
-    ParamSpec("SIM_GPS_DISABLE", 0, 0, 1, "", "1 = GPS reports no fix", integer=True),
-    ParamSpec("SIM_WIND_SPD", 0.0, 0.0, 60.0, "m/s", "steady wind speed (drifts the ground track)"),
-    ParamSpec("SIM_WIND_DIR", 180.0, 0.0, 360.0, "deg", "direction the wind blows from"),
-    ParamSpec("SIM_WIND_TURB", 0.0, 0.0, 10.0, "m/s", "turbulence, 1-sigma (its lateral part is the seed's v_g)"),
-]
+SIM_PARAMS = [*sim_specs("b747")]
 
 
 def lateral_design_model(plant: B747Lateral):
@@ -65,6 +55,8 @@ def lateral_design_model(plant: B747Lateral):
 class B747Vehicle(SimVehicleBase):
     """A 747 SITL in one process: `run_for(seconds)`, or attach a MAVLink server."""
 
+    SIM_VEHICLE = "b747"
+
     MAV_TYPE = 1            # MAV_TYPE_FIXED_WING
     FORM = "published"
 
@@ -74,14 +66,9 @@ class B747Vehicle(SimVehicleBase):
         pset = SEED_003 if self.FORM == "published" else SEED_003_CONSISTENT
         self.home = (home[0], home[1], pset.alt_msl_m, home[3])
         ident = [ctrl_type_spec() if s.name == "CTRL_TYPE" else s for s in identity_params(CTRL_DOC, 2)]
-        self.params = ParamStore([*ident, *gcs_params(), *b747_specs(), *STREAM_PARAMS, *SIM_PARAMS,
-                                  *can_params(CONTROL_HZ)])
-        if params_file:
-            self.params.load_file(params_file)
-        for k, v in (extra_params or {}).items():
-            self.params.set(k, v, save=False)
-        ss = np.random.SeedSequence(seed)
-        rg, ra, rv, rgps, rw = (np.random.default_rng(s) for s in ss.spawn(5))
+        self.params = self.load_params([*ident, *gcs_params(), *b747_specs(), *STREAM_PARAMS, *SIM_PARAMS,
+                                        *can_params(CONTROL_HZ)], params_file, extra_params)
+        rg, ra, rv, rgps, rw = self.rngs(seed, 5)
         p = self.params
         self.plant = B747Lateral(pset)
         self.x = self.plant.initial_state(math.radians(home[3]))
@@ -93,7 +80,7 @@ class B747Vehicle(SimVehicleBase):
                        lock_time_s=0.0)
         self.wind = Wind(rw, p["SIM_WIND_SPD"], p["SIM_WIND_DIR"], p["SIM_WIND_TURB"])
         self.truth = Truth()
-        p.subscribe("SIM_", self._on_sim_param)
+        p.subscribe("SIM_", self.apply_sim_param)
         A, B = lateral_design_model(self.plant)
         self.stack = B747Stack(p, CONTROL_HZ, A, B, (pset.aileron_max_rad, pset.rudder_max_rad),
                                self.home[0], self.home[1], self.home[2], pset.u0_mps, math.radians(home[3]))
@@ -115,16 +102,6 @@ class B747Vehicle(SimVehicleBase):
         class B747Messages(VehicleMessages):
             LAW_NUMBERS = {"pid": 0, "lqr": 1, "pp": 2, "manual": 3}   # CTRL_TYPE 2 is pole placement
         return B747Messages(self.stack, server)
-
-    def _on_sim_param(self, name: str, v: float) -> None:
-        if name == "SIM_GYR_RND":
-            self.gyro.noise_rads = math.radians(v)
-        elif name == "SIM_AHRS_RND":
-            self.ahrs.roll_noise_rad, self.ahrs.heading_noise_rad = math.radians(v), math.radians(2 * v)
-        elif name == "SIM_BETA_RND":
-            self.vane.noise_rad = math.radians(v)
-        else:
-            self.apply_sim_param(name, v)
 
     def attach_can(self, bus):
         """Mirror aileron and rudder (-1..1 of travel) as DroneCAN actuator commands."""

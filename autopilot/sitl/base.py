@@ -4,26 +4,18 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
-
-# SIM_ parameters of the shared sensor and wind models (plants/sensors.py, plants/environment.py):
-# name -> (vehicle attribute, model attribute, parameter value to model value)
-SHARED_SIM_PARAMS = {
-    "SIM_GYR_RND": ("imu", "gyro_noise_rads", math.radians),
-    "SIM_ACC_RND": ("imu", "accel_noise_mps2", float),
-    "SIM_BARO_RND": ("baro", "noise_m", float),
-    "SIM_GPS_NOISE": ("gps", "noise_m", float),
-    "SIM_GPS_VNOISE": ("gps", "vel_noise_mps", float),
-    "SIM_GPS_DISABLE": ("gps", "enabled", lambda v: v == 0),
-    "SIM_MAG_RND": ("mag", "noise_gauss", lambda v: v / 1000.0),
-    "SIM_WIND_SPD": ("wind", "speed_mps", float),
-    "SIM_WIND_DIR": ("wind", "from_deg", float),
-    "SIM_WIND_TURB": ("wind", "turbulence_mps", float),
-}
-
+from autopilot.hal import BatterySample
+from autopilot.params import ParamSpec, ParamStore
+from autopilot.sitl.sim_params import apply_sim_target, sim_target
 
 class SimVehicleBase:
-    """Subclasses set `sched`, `home`, `stack` and implement `truth_pose()`."""
+    """Subclasses set `sched`, `home`, `stack`, SIM_VEHICLE (their column in sim_params) and
+    implement `truth_pose()`."""
+
+    SIM_VEHICLE = ""              # the vehicle's column in sim_params.ROWS
 
     SINKS_BEFORE = "physics"      # added tasks run after control, before this one
 
@@ -36,13 +28,60 @@ class SimVehicleBase:
         return VehicleMessages(self.stack, server)
 
     def apply_sim_param(self, name: str, v: float) -> bool:
-        """Set a SHARED_SIM_PARAMS parameter on this vehicle's model; False if not one."""
-        entry = SHARED_SIM_PARAMS.get(name)
-        if entry is None:
-            return False
-        owner, attr, convert = entry
-        setattr(getattr(self, owner), attr, convert(v))
-        return True
+        """Set the model attribute a SIM_ parameter drives (sim_params.ROWS); False if none."""
+        return apply_sim_target(self, sim_target(self.SIM_VEHICLE, name), v)
+
+    @staticmethod
+    def load_params(specs: list[ParamSpec], params_file: str | None, extra_params: dict | None) -> ParamStore:
+        """The parameter store: the specs' defaults, then the file (if any), then the extras."""
+        params = ParamStore(specs)
+        if params_file:
+            params.load_file(params_file)
+        for k, v in (extra_params or {}).items():
+            params.set(k, v, save=False)
+        return params
+
+    @staticmethod
+    def rngs(seed: int, n: int) -> list:
+        """n independent generators from one seed (numpy SeedSequence.spawn), one per model."""
+        return [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(n)]
+
+    def build_3d_sensors(self, rngs, rates_hz: tuple[int, int, int, int]) -> None:
+        """The shared IMU, barometer, GPS, magnetometer and wind (plants/common) from the SIM_
+        parameters: rngs and rates in the order imu, baro, gps, mag (+ the wind's rng)."""
+        from plants.common.environment import Wind
+        from plants.common.sensors import Barometer, Gps, Imu, Magnetometer
+        p, home = self.params, self.home
+        rng_imu, rng_baro, rng_gps, rng_mag, rng_wind = rngs
+        imu_hz, baro_hz, gps_hz, mag_hz = rates_hz
+        self.imu = Imu(rng_imu, imu_hz, gyro_noise_rads=math.radians(p["SIM_GYR_RND"]),
+                       accel_noise_mps2=p["SIM_ACC_RND"])
+        self.baro = Barometer(rng_baro, home[2], baro_hz, noise_m=p["SIM_BARO_RND"])
+        self.gps = Gps(rng_gps, home[:3], gps_hz, noise_m=p["SIM_GPS_NOISE"], vel_noise_mps=p["SIM_GPS_VNOISE"])
+        self.mag = Magnetometer(rng_mag, rate_hz=mag_hz, noise_gauss=p["SIM_MAG_RND"] / 1000.0)
+        self.wind = Wind(rng_wind, p["SIM_WIND_SPD"], p["SIM_WIND_DIR"], p["SIM_WIND_TURB"])
+
+    def imu_task(self, now_us: int) -> None:
+        """Refresh truth (the subclass's `_refresh_truth`), sample the IMU, feed the stack."""
+        self._refresh_truth()
+        s = self.imu.sample(now_us, self.truth)
+        if s is not None:
+            self.stack.feed_imu(s)
+
+    def step_battery(self, now_us: int, thrust_fractions, dt_s: float) -> None:
+        """Step the battery model at this load and give the stack its sample."""
+        cur = self.battery.current_a(thrust_fractions)
+        volts = self.battery.step(cur, dt_s)
+        self.stack.feed_battery(BatterySample(now_us, volts, cur), dt_s)
+
+    def add_3d_sensor_tasks(self, rates_hz: tuple[int, int, int, int]) -> None:
+        """Scheduler tasks imu, baro, mag, gps (in that order) feeding self.stack."""
+        imu_hz, baro_hz, gps_hz, mag_hz = rates_hz
+        s, st = self.sched, self.stack
+        s.add("imu", imu_hz, self.imu_task)
+        s.add("baro", baro_hz, self.sensor_task(self.baro, self.truth, st.feed_baro))
+        s.add("mag", mag_hz, self.sensor_task(self.mag, self.truth, st.feed_mag))
+        s.add("gps", gps_hz, self.sensor_task(self.gps, self.truth, st.feed_gps))
 
     @staticmethod
     def sensor_task(sensor, truth, feed):

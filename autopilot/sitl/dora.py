@@ -12,22 +12,21 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
-from autopilot.dora.design import linear_model
-from autopilot.dora.params import DORA_PARAMS
-from autopilot.dora.stack import DoraStack
+from autopilot.vehicles.dora.design import linear_model
+from autopilot.vehicles.dora.params import DORA_PARAMS
+from autopilot.vehicles.dora.stack import DoraStack
 from autopilot.frames import ned_to_geodetic, wrap_pi
-from autopilot.hal import BatterySample, GpsSample
+from autopilot.hal import GpsSample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
-from autopilot.params import ParamSpec, ParamStore
 from autopilot.sitl.base import SimVehicleBase
+from autopilot.sitl.sim_params import sim_specs
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
-from plants.battery import Battery
-from plants.dora import HOVER_POINT, Dora, SeedWind
-from plants.environment import one_minus_cos
-from plants.dora_sensors import DoraAltimeter, DoraCompass, DoraGps
+from plants.common.battery import Battery
+from plants.dora.model import HOVER_POINT, Dora, SeedWind
+from plants.common.environment import one_minus_cos
+from plants.dora.sensors import DoraAltimeter, DoraCompass, DoraGps
 
 BASE_HZ = 100
 CONTROL_HZ = 100
@@ -38,23 +37,13 @@ SLOW_HZ = 10
 SEED_NUM_SATS = 6
 SEED_WIND = SeedWind()      # SIM_SEED_WIND: the seed's timeline, from the moment it is set
 
-SIM_PARAMS = [
-    ParamSpec("SIM_WIND_SPD", 0.0, 0.0, 15.0, "m/s", "steady wind speed"),
-    ParamSpec("SIM_WIND_DIR", 180.0, 0.0, 360.0, "deg", "direction the wind blows from"),
-    ParamSpec("SIM_GUST_SPD", 0.0, 0.0, 10.0, "m/s", "1-cosine gust (seed Eq.35) amplitude; setting it starts one"),
-    ParamSpec("SIM_GUST_DIR", 0.0, 0.0, 360.0, "deg", "direction the gust blows from"),
-    ParamSpec("SIM_GUST_LEN", 5.0, 0.5, 120.0, "s", "gust rise time dm (Eq.35) and hold"),
-    ParamSpec("SIM_SEED_WIND", 0, 0, 1, "", "1 = the seed's wind (4 m/s from 15 deg at 3 s, 5 deg at 30 s) from now",
-              integer=True),
-    ParamSpec("SIM_GPS_DISABLE", 0, 0, 1, "", "1 = GPS reports no fix", integer=True),
-    ParamSpec("SIM_GPS_SCALE", 1.0, 0.0, 5.0, "", "GPS error as a multiple of the seed's budget"),
-    ParamSpec("SIM_MAG_RND", 0.1, 0.0, 1.0, "rad", "compass noise, 1-sigma (seed: 0.1)"),
-    ParamSpec("SIM_BATT_VOLTAGE", 12.6, 6.0, 60.0, "V", "full battery voltage"),
-]
+SIM_PARAMS = [*sim_specs("dora")]
 
 
 class DoraVehicle(SimVehicleBase):
     """The DORA airship SITL in one process (MAV_TYPE_AIRSHIP, Blimp modes)."""
+
+    SIM_VEHICLE = "dora"
 
     MAV_TYPE = 7            # MAV_TYPE_AIRSHIP
     SINKS_BEFORE = "slow"   # added tasks run after control, before the battery and wind task
@@ -63,14 +52,10 @@ class DoraVehicle(SimVehicleBase):
                  seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
         self.home = home
         self.seed = seed
-        self.params = ParamStore([*DORA_PARAMS, *STREAM_PARAMS, *SIM_PARAMS, *can_params(CONTROL_HZ)])
-        if params_file:
-            self.params.load_file(params_file)
-        for k, v in (extra_params or {}).items():
-            self.params.set(k, v, save=False)
+        self.params = self.load_params([*DORA_PARAMS, *STREAM_PARAMS, *SIM_PARAMS, *can_params(CONTROL_HZ)],
+                                       params_file, extra_params)
         p = self.params
-        ss = np.random.SeedSequence(seed)
-        r_gps, r_cmp, r_alt = (np.random.default_rng(s) for s in ss.spawn(3))
+        r_gps, r_cmp, r_alt = self.rngs(seed, 3)
         self.plant = Dora()
         pp = self.plant.params
         self.x = self.plant.initial_state(0.0, math.radians(home[3]))
@@ -115,13 +100,9 @@ class DoraVehicle(SimVehicleBase):
 
     # -- parameters ------------------------------------------------------------------------
     def _on_sim_param(self, name: str, v: float) -> None:
-        if name == "SIM_GPS_DISABLE":
-            self.gps.enabled = v == 0
-        elif name == "SIM_GPS_SCALE":
-            self.gps.scale = v
-        elif name == "SIM_MAG_RND":
-            self.compass.sigma_rad = v
-        elif name == "SIM_GUST_SPD":
+        if self.apply_sim_param(name, v):
+            return
+        if name == "SIM_GUST_SPD":
             self._gust_t0 = self.time_s if v > 0 else None
         elif name == "SIM_SEED_WIND":
             self._seed_t0 = self.time_s if v else None
@@ -172,12 +153,10 @@ class DoraVehicle(SimVehicleBase):
     def _slow(self, now_us: int) -> None:
         dt = 1.0 / SLOW_HZ
         self.u[3:5] = list(self.wind_ned(now_us * 1e-6))
-        cur = self.battery.current_a([abs(o) for o in self.dora.outputs])
-        volts = self.battery.step(cur, dt)
-        self.dora.feed_battery(BatterySample(now_us, volts, cur), dt)
+        self.step_battery(now_us, [abs(o) for o in self.dora.outputs], dt)
 
     def _physics(self, now_us: int) -> None:
-        from plants.integrators import rk4_step
+        from plants.common.integrators import rk4_step
         self.x = rk4_step(self.plant.derivatives, now_us * 1e-6, self.x, self.u, 1.0 / BASE_HZ)
 
     # -- truth -----------------------------------------------------------------------------

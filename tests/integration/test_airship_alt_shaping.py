@@ -8,8 +8,8 @@ import math
 import pytest
 from support import Harness, m
 
-from autopilot.airship import modes as am
-from autopilot.airship.guidance import KinematicShaper
+from autopilot.vehicles.airship import modes as am
+from autopilot.vehicles.airship.guidance import KinematicShaper
 from gcs_tools.ramp import TYPE_MASK
 
 

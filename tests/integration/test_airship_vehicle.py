@@ -11,8 +11,8 @@ import pytest
 from support import Harness, m
 from test_mavlink_services import MISSIONS, item, upload
 
-from autopilot.airship import modes as am
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
+from autopilot.vehicles.airship import modes as am
 
 HOME = (-35.363262, 149.165237, 584.0, 90.0)      # heading east: the track runs east
 # what gcs_tools altitude-ramp sends: position and vz used, vx/vy, accelerations and yaw ignored
@@ -149,7 +149,7 @@ def test_altitude_profile_mission_is_flown_and_lands(ctrl):
     targets = {2: (250.0, 10.0), 3: (500.0, 20.0), 5: (750.0, 8.0)}
 
     def watch():
-        for seq, (n, alt) in targets.items():
+        for seq, (n, _alt) in targets.items():
             if seq not in alt_at and h.v.x[4] >= n:
                 alt_at[seq] = h.v.x[5]
         return not h.c.armed
@@ -184,7 +184,7 @@ def test_a_waypoint_near_the_track_is_projected_onto_it():
     lat, lon, _ = ned_to_geodetic(-35.363262, 149.165237, 584.0, 500.0, 20.0, 0.0)      # 20 m off: kept
     items[3] = item(3, m.MAV_CMD_NAV_WAYPOINT, lat, lon, 20.0)
     assert upload(h, items).type == m.MAV_MISSION_ACCEPTED
-    from autopilot.airship.guidance import project
+    from autopilot.vehicles.airship.guidance import project
     it = project(h.c.mission_items[3], h.c.track, h.c.home_alt_msl())
     assert it.along_m == pytest.approx(500.0, abs=0.01) and it.alt_m == 20.0
 

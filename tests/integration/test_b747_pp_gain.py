@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from support import Harness, m
 
-from autopilot.b747 import design
 from autopilot.frames import wrap_pi
-from plants.data import b747_seed003 as seed
+from autopilot.vehicles.b747 import design
+from plants.b747 import seed as seed
 
 
 def _fly_heading_step(gain: int):

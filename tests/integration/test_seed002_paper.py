@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from autopilot.analysis import seed002 as s2
+from autopilot.vehicles.copter import study as s2
 
 
 @pytest.fixture(scope="module")

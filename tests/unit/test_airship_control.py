@@ -8,10 +8,20 @@ import math
 import numpy as np
 import pytest
 
-from autopilot.airship.control import (SEED_LQR_Q, SEED_LQR_R_CODE, SEED_LQR_R_TEXT, ActuatorLimits, LongState,
-                                       LongTarget, SeedLqrLaw, SeedPidLaw, TrimPoint, lqr_model)
 from autopilot.control.lqr import LqrDesignError, design
 from autopilot.sitl.airship_model import seed_trim
+from autopilot.vehicles.airship.laws import (
+    SEED_LQR_Q,
+    SEED_LQR_R_CODE,
+    SEED_LQR_R_TEXT,
+    ActuatorLimits,
+    LongState,
+    LongTarget,
+    SeedLqrLaw,
+    SeedPidLaw,
+    TrimPoint,
+    lqr_model,
+)
 
 # digest §6.2, elevator x2 (our decided factor), rows [T (N); de (deg)], columns [u, w, theta, q, x_e, h]
 K_TEXT = np.array([[3.5081, -127.7901, 528.8161, 60.0192, 1.4326, 89.1503],

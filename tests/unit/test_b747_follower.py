@@ -1,4 +1,4 @@
-"""Seed 003's open-loop step, reference follower and gust case (autopilot/analysis/b747_follower.py)
+"""Seed 003's open-loop step, reference follower and gust case (autopilot/vehicles/b747/follower_study.py)
 against the seed's figures: what is reproduced, and why the rest cannot be."""
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import os
 import numpy as np
 import pytest
 
-from autopilot.analysis import b747_follower as fol
-from autopilot.analysis import b747_study as study
-from plants.data import b747_seed003 as seed
+from autopilot.vehicles.b747 import follower_study as fol
+from autopilot.vehicles.b747 import study as study
+from plants.b747 import seed as seed
 
 K44 = np.array(seed.SEED_K_PP)
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from autopilot.analysis import b747_study as study
+from autopilot.vehicles.b747 import study as study
 
 STATES = ("v", "p", "r", "phi")
 

@@ -7,11 +7,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from autopilot.analysis.dora_study import build_design
-from autopilot.dora.control import LqrLaw, Reference, Weathervane, mix_surge_first
-from autopilot.dora.design import DesignError, DoraGains, design, linear_model
-from autopilot.dora.observers import DoraEstimator
-from plants.dora import SEED_OPERATING_POINT, Dora
+from autopilot.vehicles.dora.design import DesignError, DoraGains, design, linear_model
+from autopilot.vehicles.dora.estimation import DoraEstimator
+from autopilot.vehicles.dora.laws import LqrLaw, Reference, Weathervane, mix_surge_first
+from autopilot.vehicles.dora.study import build_design
+from plants.dora.model import SEED_OPERATING_POINT, Dora
 
 
 @pytest.fixture(scope="module")
@@ -75,7 +75,7 @@ def test_observers_converge_on_noise_free_measurements(d, config):
     """The plant coasting from 1 m/s at heading 30 deg in still air, exact fixes held for 1 s;
     the estimator starts at rest 3 m off. After 300 s it has the position (within the 1 s hold
     and half a metre), the heading and the surge speed."""
-    from plants.integrators import rk4_step
+    from plants.common.integrators import rk4_step
     plant = Dora()
     psi = math.radians(30.0)
     x = [0.0, 0.0, psi, 1.0, 0.0, 0.0, 10.0, 0.0]
@@ -115,7 +115,8 @@ def test_lqr_law_pushes_back_towards_the_target(d):
     assert s1 - s2 == pytest.approx(0.1 * (d.K[0, 1] - d.K[1, 1]), rel=1e-6)
     assert (t1 - t2) * (s1 - s2) > 0.0 and abs(s1 - s2) > 0.5
     assert abs(t1 + t2) < 1e-9
-    assert law.update((500.0, 0, 0, 0, 0, 0), Reference(0, 0, 0)) == law.update((20.0, 0, 0, 0, 0, 0), Reference(0, 0, 0))
+    ref = Reference(0, 0, 0)
+    assert law.update((500.0, 0, 0, 0, 0, 0), ref) == law.update((20.0, 0, 0, 0, 0, 0), ref)
 
 
 def test_mixer_keeps_the_common_thrust_and_gives_up_yaw():

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from autopilot.control.linearize import linearize
-from plants.data import dora_seed001 as D
-from plants.dora import HORIZONTAL_INPUTS, HORIZONTAL_STATES, SEED_OPERATING_POINT, Dora
+from plants.dora import seed as D
+from plants.dora.model import HORIZONTAL_INPUTS, HORIZONTAL_STATES, SEED_OPERATING_POINT, Dora
 
 
 def lin(plant, op=SEED_OPERATING_POINT):
@@ -55,7 +55,7 @@ def test_gps_error_budget_is_table_1_without_the_clock():
     # digest §9 check 1: Tab.1's terms sum to 14.0 m with the 1.2 m clock, RSS 8.13 m; the
     # sensor model keeps every term but the clock (Eq.34), so its terms must sum to 12.8 m and
     # their RSS must be 8.13 m less the clock in quadrature
-    from plants.dora_sensors import GPS_SIGMA_M, GPS_TERMS
+    from plants.dora.sensors import GPS_SIGMA_M, GPS_TERMS
     clock = 1.2
     terms = [t[1] for t in GPS_TERMS]
     assert sorted(terms) == sorted((7.0, 0.7, 3.6, 1.5))

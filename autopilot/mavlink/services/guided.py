@@ -11,13 +11,17 @@ from autopilot.frames import geodetic_to_ne
 from autopilot.mavlink.services import Service
 
 m = mavlink2
-IGNORE_POS = 0b111
-IGNORE_VEL = 0b111000
-IGNORE_YAW = 1024
+IGNORE_POS = (mavlink2.POSITION_TARGET_TYPEMASK_X_IGNORE | mavlink2.POSITION_TARGET_TYPEMASK_Y_IGNORE
+              | mavlink2.POSITION_TARGET_TYPEMASK_Z_IGNORE)
+IGNORE_VEL = (mavlink2.POSITION_TARGET_TYPEMASK_VX_IGNORE | mavlink2.POSITION_TARGET_TYPEMASK_VY_IGNORE
+              | mavlink2.POSITION_TARGET_TYPEMASK_VZ_IGNORE)
+IGNORE_YAW = mavlink2.POSITION_TARGET_TYPEMASK_YAW_IGNORE
 UINT16_MAX = 65535
 
 
 class GuidedService(Service):
+    """Position/velocity targets (SET_POSITION_TARGET_*) and pilot input (RC override, MANUAL_CONTROL)."""
+
     def __init__(self, server, vehicle) -> None:
         super().__init__(server, vehicle)
         self._last_refusal_us = -10**12
@@ -105,7 +109,9 @@ class GuidedService(Service):
         v.set_rc(ch, self.server.now_us)
 
     def _on_manual(self, link, msg) -> None:
-        clip = lambda x, lo, hi: max(lo, min(hi, x))
+        def clip(x, lo, hi):
+            return max(lo, min(hi, x))
+
         pitch = 1500 - clip(msg.x, -1000, 1000) // 2          # forward stick = low PWM
         roll = 1500 + clip(msg.y, -1000, 1000) // 2
         thr = 1000 + clip(msg.z, 0, 1000)

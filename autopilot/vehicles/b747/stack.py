@@ -1,0 +1,224 @@
+"""The 747 flight stack (ArduPlane modes) on the FlightStack base.
+
+Arming and flight state: the model is airborne from the first tick (cruise at u0, the flight
+condition's altitude) and cannot land, so the stack starts armed and flying; ARM is
+acknowledged (already armed), DISARM is refused in the air, forced or not, and TAKEOFF and
+LAND are refused. Altitude and airspeed are the flight condition's: a command or mission item
+asking for another altitude or speed is refused with the reason. Modes set a yaw-rate demand
+for the lateral law (autopilot/vehicles/b747/controller.py), except MANUAL, which passes the sticks to the
+surfaces.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+from autopilot import mission as mi
+from autopilot.vehicles.b747 import guidance
+from autopilot.vehicles.b747.controller import LateralController
+from autopilot.vehicles.b747.estimation import B747Estimator
+from autopilot.vehicles.b747.mission import B747Mission
+from autopilot.vehicles.b747.modes import MODES, NAV_ITEMS, Auto, Cruise, Fbwa, Guided, Loiter, Manual, Rtl
+from autopilot.vehicles.b747.params import CTRL_LQR, CTRL_PID, CTRL_PP
+from autopilot.estimation import Estimate
+from autopilot.frames import euler_to_quat, geodetic_to_ne
+from autopilot.hal import AirDataSample, AttitudeSample, GpsSample, ImuSample
+from autopilot.params import ParamStore
+from autopilot.stack import ACCEPTED, DENIED, FAILED, IN_AIR, INFO, UNSUPPORTED, FlightStack, Mode
+
+ALT_TOL_M = 1.0            # a target within this of the held altitude is "the same altitude"
+LAW_NAMES = {CTRL_PID: "pid", CTRL_LQR: "lqr", CTRL_PP: "pp"}
+
+
+class B747Stack(FlightStack):
+    """ArduPlane-numbered modes over the seed 003 lateral laws (module docstring)."""
+
+    MODES = MODES
+    ROLES = {"AUTO": Auto.number, "GUIDED": Guided.number, "LOITER": Loiter.number, "RTL": Rtl.number}
+    INITIAL_MODE = Cruise.number
+    VEHICLE_NAME = "b747"
+
+    def __init__(self, params: ParamStore, control_rate_hz: int, A, B, u_max, home_lat_deg: float,
+                 home_lon_deg: float, alt_msl_m: float, u0_mps: float, heading_rad: float = 0.0) -> None:
+        super().__init__(params, control_rate_hz)
+        self.u_max = tuple(u_max)
+        self.u0_mps = u0_mps
+        self.alt_msl_m = alt_msl_m
+        self.nav = B747Estimator(home_lat_deg, home_lon_deg, alt_msl_m)
+        self.nav.heading_rad = heading_rad
+        self.ctl = LateralController(params, A, B, u_max, self.dt)
+        self.origin = (home_lat_deg, home_lon_deg, alt_msl_m)
+        self.home = (home_lat_deg, home_lon_deg, alt_msl_m)
+        self.armed = True                      # airborne from the start (module docstring)
+        self.landed = False
+        self.auto = mi.MissionEngine(self, B747Mission(self))
+        self.r_ref = 0.0
+        self.manual_surfaces = (0.0, 0.0)
+        self.loiter_centre = (0.0, 0.0)
+        self.guided_target = (0.0, 0.0)
+        self.outputs = [0.0, 0.0]
+        self.yaw_t = heading_rad
+        self._law_kind = self.ctl.kind
+        self._refresh_est()
+
+    # -- sensor inputs ------------------------------------------------------------------------
+    def feed_gyro(self, s: ImuSample) -> None:
+        self.last_imu = s
+        self.nav.on_gyro(s)
+
+    def feed_attitude(self, s: AttitudeSample) -> None:
+        self.nav.on_attitude(s)
+
+    def feed_air(self, s: AirDataSample) -> None:
+        self.nav.on_air(s)
+
+    def feed_gps(self, s: GpsSample) -> None:
+        self.last_gps = s
+        self.nav.on_gps(s)
+
+    # -- geometry and guidance helpers ------------------------------------------------------
+    def heading_gain(self) -> float:
+        return self.params["B7_HDG_GAIN" if self.ctl.kind == CTRL_PID else "B7_HDG_GAIN_SF"]
+
+    def r_max(self) -> float:
+        """The turn rate whose coordinated-turn bank is ROLL_LIMIT_DEG."""
+        return math.radians(self.params["ROLL_LIMIT_DEG"]) / abs(self.ctl.trim.phi_per_r)
+
+    def home_ne(self) -> tuple[float, float]:
+        if self.home is None:
+            return (0.0, 0.0)
+        return geodetic_to_ne(self.origin[0], self.origin[1], self.home[0], self.home[1])
+
+    def item_ne(self, item: mi.MissionItem) -> tuple[float, float]:
+        if not item.has_position:
+            return self.nav.pos_ne_m
+        return geodetic_to_ne(self.origin[0], self.origin[1], item.lat_deg, item.lon_deg)
+
+    def fly_circle(self, centre: tuple[float, float]) -> None:
+        self.pos_target_ned = [centre[0], centre[1], 0.0]
+        self.r_ref, _ = guidance.loiter(self.nav.pos_ne_m, self.nav.vel_ne_mps, centre, self.params["WP_LOITER_RAD"],
+                                        True, self.heading_gain(), self.r_max())
+
+    def fly_leg(self, a: tuple[float, float], b: tuple[float, float]) -> guidance.L1Result:
+        self.pos_target_ned = [b[0], b[1], 0.0]
+        g = guidance.L1Gains(self.params["NAVL1_PERIOD"], self.params["NAVL1_DAMPING"])
+        res = guidance.l1_waypoint(g, self.nav.pos_ne_m, self.nav.vel_ne_mps, a, b, self.r_max())
+        self.r_ref = res.r_ref
+        return res
+
+    # -- the control step ---------------------------------------------------------------------
+    def _refresh_est(self) -> None:
+        n = self.nav
+        lat = n.lateral()
+        pn, pe = n.pos_ne_m
+        vn, ve = n.vel_ne_mps
+        self.est = Estimate(self.now_us, euler_to_quat(lat.phi_rad, 0.0, n.heading_rad),
+                            (lat.phi_rad, 0.0, n.heading_rad), (lat.p_rads, 0.0, lat.r_rads),
+                            (pn, pe, 0.0), (vn, ve, 0.0), (0.0, 0.0, 0.0), self.origin,
+                            n.attitude_ok, n.position_ok)
+
+    def update(self, now_us: int) -> list[float]:
+        self.now_us = now_us
+        self.nav.tick(now_us)
+        self._refresh_est()
+        if not self.nav.attitude_ok:
+            self.outputs = [0.0, 0.0]
+            self.law = "idle"
+            return self.outputs
+        meas = self.nav.lateral()
+        if self.ctl.kind != self._law_kind:
+            self._law_kind = self.ctl.kind
+            self.ctl.cascade.reset()
+            self.say(INFO, f"Lateral law: {LAW_NAMES[self._law_kind]}")
+        self.mode.run(self, self.dt)
+        if self.mode.number == Manual.number:
+            da, dr = self.manual_surfaces
+            self.ctl.observe_only(meas, (da, dr))
+            self.law = "manual"
+        else:
+            self.r_ref = guidance.clip(self.r_ref, self.r_max())
+            da, dr = self.ctl.update(meas, self.r_ref, self.dt)
+            self.law = LAW_NAMES[self.ctl.kind]
+        self.roll_t = self.ctl.phi_for_rate(self.r_ref) if self.mode.number != Manual.number else meas.phi_rad
+        if self.mode.number != Cruise.number:
+            self.yaw_t = self.nav.course_rad if self.mode.number == Fbwa.number else self._bearing_to_target()
+        self.outputs = [da / self.u_max[0], dr / self.u_max[1]]
+        return self.outputs
+
+    def _bearing_to_target(self) -> float:
+        p, t = self.nav.pos_ne_m, self.pos_target_ned
+        return math.atan2(t[1] - p[1], t[0] - p[0])
+
+    def on_mode_changed(self, old: Mode, new: Mode) -> None:
+        self.say(INFO, f"Mode {new.name}")
+        if old.number == Manual.number:
+            self.ctl.reset(self.nav.lateral())
+
+    # -- arming, commands -----------------------------------------------------------------------
+    def disarm(self, force: bool = False, reason: str = "") -> tuple[int, str | None]:
+        return FAILED, "Disarm refused: the 747 is airborne and cannot land"
+
+    def takeoff(self, alt_m: float) -> tuple[int, str | None]:
+        return UNSUPPORTED, "Takeoff refused: the 747 starts airborne in cruise"
+
+    def set_speed_override(self, speed_mps: float) -> tuple[int, str | None]:
+        return DENIED, f"Change speed refused: airspeed is held at {self.u0_mps:g} m/s"
+
+    def altitude_refusal(self, d_m: float) -> str | None:
+        """A target at NED down d_m (from the origin at the held altitude) differs from it?"""
+        if not math.isfinite(d_m):
+            return "altitude is not finite"
+        if abs(d_m) > ALT_TOL_M:
+            return f"alt {self.alt_msl_m - d_m:.0f} m, held {self.alt_msl_m:.0f}"   # fits STATUSTEXT
+        return None
+
+    def guided_position(self, n: float, e: float, d: float, yaw: float | None = None,
+                        vel_ff_ned=None) -> tuple[int, str | None]:
+        if self.mode.number != Guided.number:
+            return FAILED, "Guided target ignored: not in GUIDED"
+        if not (math.isfinite(n) and math.isfinite(e)):
+            return DENIED, "Guided: position is not finite"
+        why = self.altitude_refusal(d)
+        if why:
+            return DENIED, f"Guided refused: {why}"
+        if math.hypot(n - self.nav.pos_ne_m[0], e - self.nav.pos_ne_m[1]) > 100000.0:
+            return DENIED, "Guided target: more than 100 km away"
+        self.guided_target = (n, e)
+        return ACCEPTED, None
+
+    # -- mission ---------------------------------------------------------------------------------
+    def validate_item(self, item: mi.MissionItem) -> None:
+        if item.seq == 0:                       # home: its altitude is the field's, not a target
+            mi.validate_item(mi.MissionItem(0, mi.NAV_WAYPOINT, mi.FRAME_GLOBAL_RELATIVE_ALT, lat_deg=item.lat_deg,
+                                            lon_deg=item.lon_deg))
+            return
+        if item.command in (mi.NAV_TAKEOFF, mi.NAV_LAND):
+            raise mi.MissionItemError(f"item {item.seq}: the 747 model cannot take off or land", mi.MISSION_UNSUPPORTED)
+        if item.command in (mi.DO_CHANGE_SPEED, mi.DO_JUMP, mi.NAV_LOITER_TIME):
+            raise mi.MissionItemError(f"item {item.seq}: command {item.command} not supported by the b747",
+                                      mi.MISSION_UNSUPPORTED)
+        if item.command in NAV_ITEMS and item.command != mi.NAV_RETURN_TO_LAUNCH:
+            if item.frame in mi.ABSOLUTE_FRAMES:
+                d = self.alt_msl_m - item.alt_m
+            elif item.frame in mi.RELATIVE_FRAMES:
+                d = -item.alt_m                  # home is at the held altitude
+            else:
+                d = 0.0                          # MAV_FRAME_MISSION: no altitude
+            why = self.altitude_refusal(d) if math.isfinite(item.alt_m) else None
+            if why:
+                raise mi.MissionItemError(f"item {item.seq}: {why}", mi.MISSION_INVALID_PARAM7)
+            mi.validate_item(replace(item, alt_m=0.0) if math.isfinite(item.alt_m) else item)
+            return
+        mi.validate_item(item)
+
+    # -- telemetry ---------------------------------------------------------------------------------
+    def airspeed_mps(self) -> float:
+        return self.nav.airspeed_mps
+
+    def servo_pwm(self) -> list[int]:
+        """Aileron and rudder, -1..1 of travel as 1000..2000 us."""
+        return [int(round(1500 + 500 * max(-1.0, min(1.0, o)))) for o in self.outputs]
+
+    @property
+    def landed_state(self) -> int:
+        return IN_AIR
