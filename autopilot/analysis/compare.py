@@ -1,4 +1,4 @@
-"""`python -m autopilot compare`: one scenario under the PID cascade and under LQR, on the
+"""`python -m autopilot compare`: one scenario under the PID cascade, LQR and seed 002's SFB-Fuzzy, on the
 full stack (sensors, estimator, controllers, plant), in simulated time. Prints a metrics
 table and writes a PNG of the responses and motor commands. Responses are truth (what the
 vehicle did); "effort" is the integral of sum_i (motor_i - hover)^2, "sat_s" the time with a
@@ -9,12 +9,12 @@ import math
 import sys
 from dataclasses import dataclass, field
 
-from autopilot.vehicles.copter import modes as md
 from autopilot.analysis.metrics import step_metrics
 from autopilot.frames import quat_to_euler
+from autopilot.vehicles.copter import modes as md
 
 SCENARIOS = ("step-xyz", "attitude", "altitude-ramp")
-LAWS = ((0, "PID"), (1, "LQR"))
+LAWS = ((0, "PID"), (1, "LQR"), (2, "SFB"))     # SFB: seed 002's SFB-Fuzzy (CTRL_TYPE 2)
 
 
 @dataclass
@@ -74,8 +74,8 @@ def run_scenario(name: str, ctrl: int, law: str, seed: int = 3) -> Run:
         c.guided_position(p[0] + 0.4, p[1] + 0.4, p[2] - 0.4)
         _record(v, c, run, {"x": lambda: v.x[0], "y": lambda: v.x[1], "z": lambda: -v.x[2]}, 15.0)
     elif name == "attitude":
-        if ctrl == 1:
-            run.note = "n/a: the LQR is a full-state position law; it takes no attitude setpoint"
+        if ctrl != 0:
+            run.note = "n/a: a full-state position law; it takes no attitude setpoint"
             return run
         c.set_rc([1500, 1500, 1500, 1500], v.sched.time_us)
         c.set_mode(md.ALT_HOLD)
@@ -157,7 +157,7 @@ def plot(scenario: str, results: list[tuple[Run, dict]], path: str) -> None:
     ax[-1].set_ylabel("motor (thrust frac)")
     ax[-1].set_xlabel("time after the step (s)")
     ax[-1].legend(loc="upper right")
-    fig.suptitle(f"quadcopter, scenario {scenario}: PID cascade vs LQR")
+    fig.suptitle(f"quadcopter, scenario {scenario}: PID cascade, LQR, SFB-Fuzzy")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)

@@ -7,19 +7,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-
-from autopilot.vehicles.copter.stack import Copter
-from autopilot.vehicles.copter.params import COPTER_PARAMS
 from autopilot.estimation import Estimator
 from autopilot.frames import quat_to_euler, wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.sitl.base import SimVehicleBase
-from autopilot.sitl.sim_params import sim_specs
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
+from autopilot.sitl.sim_params import sim_specs
+from autopilot.vehicles.copter.params import COPTER_PARAMS
+from autopilot.vehicles.copter.stack import Copter
 from plants.common.battery import Battery
-from plants.copter.model import Quadcopter
 from plants.common.sensors import Truth
+from plants.copter.model import Quadcopter
 
 PHYSICS_HZ = 1200
 CONTROL_HZ = 400
@@ -64,7 +63,7 @@ class SimVehicle(SimVehicleBase):
         self.battery = Battery(full_v=p["SIM_BATT_VOLTAGE"])
         p.subscribe("SIM_", self.apply_sim_param)
         self.copter = Copter(p, self.plant.layout, Estimator(imu_rate_hz=IMU_HZ), CONTROL_HZ,
-                             lqr=self._build_lqr())
+                             lqr=self._build_lqr(), sfb=self._build_sfb())
         self.est_error = EstimationErrorLog()
         self.sched = Scheduler(PHYSICS_HZ)
         s = self.sched
@@ -85,12 +84,21 @@ class SimVehicle(SimVehicleBase):
     def _build_lqr(self):
         """The hover LQR, designed from this plant's own trim and linearisation."""
         from autopilot.control.lqr_flight import HoverLqr
-        from autopilot.vehicles.copter.params import LQR_Q_NAMES, LQR_R_NAMES
         from autopilot.sitl.lqr_models import quad_hover_model
+        from autopilot.vehicles.copter.params import LQR_Q_NAMES, LQR_R_NAMES
         model = quad_hover_model(self.plant.params)
         p = self.params
         return HoverLqr(model.sys, model.u_trim, p["MOT_SPIN_MIN"], 1.0, 1.0 / CONTROL_HZ,
                         [p[n] for n in LQR_Q_NAMES], [p[n] for n in LQR_R_NAMES])
+
+    def _build_sfb(self):
+        """Seed 002's SFB-Fuzzy law, K designed on the same trim and linearisation."""
+        from autopilot.control.sfb_fuzzy import SfbFuzzy
+        from autopilot.sitl.lqr_models import quad_hover_model
+        q = self.plant.params
+        model = quad_hover_model(q)
+        return SfbFuzzy(model.sys, model.u_trim, self.params["MOT_SPIN_MIN"], 1.0, 1.0 / CONTROL_HZ,
+                        q.mass_kg, q.arm_m, q.ixx_kgm2, q.iyy_kgm2, q.gravity_mps2)
 
     def attach_can(self, bus):
         """Mirror the motor outputs on a python-can bus as DroneCAN (a sink: it never steers)."""

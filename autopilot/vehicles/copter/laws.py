@@ -4,6 +4,7 @@ transfer each way. The laws themselves are autopilot.control's."""
 from __future__ import annotations
 
 import math
+
 import numpy as np
 
 from autopilot.control.attitude import AttitudeGains, sqrt_controller
@@ -14,7 +15,6 @@ from autopilot.mixer import ROLL_PITCH_SCALE, YAW_SCALE
 from autopilot.params import ParamError, ParamStore
 from autopilot.stack import INFO, NOTICE
 from autopilot.vehicles.copter.params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
-
 
 GRAVITY = 9.80665
 
@@ -46,8 +46,8 @@ def position_gains(p: ParamStore) -> PositionGains:
 
 
 class LawSwitch:
-    """Which law flies (CTRL_TYPE 1 = LQR where it may, else the PID cascade), the LQR's
-    redesign on an LQR_* change, and the bumpless hand-over between the two."""
+    """Which law flies (CTRL_TYPE 1 = LQR, 2 = seed 002's SFB-Fuzzy where they may, else the
+    PID cascade), the LQR's redesign on an LQR_* change, and the hand-over between them."""
 
     def __init__(self, copter) -> None:
         self.c = copter
@@ -61,16 +61,26 @@ class LawSwitch:
         p.subscribe("LQR_", self._on_lqr_param)
 
     def lqr_wanted(self) -> bool:
-        """LQR flies the position-controlled modes when CTRL_TYPE = 1; pilot-throttle
-        flight (STABILIZE) and flight without a position stay on the PID cascade."""
+        """A state-feedback law (LQR, CTRL_TYPE 1, or SFB-Fuzzy, 2) flies the position-controlled
+        modes; pilot-throttle flight (STABILIZE) and flight without a position stay on the PID cascade."""
         c = self.c
-        return (c.lqr is not None and c.params["CTRL_TYPE"] == 1 and c.z_mode == "vel"
-                and c.est.position_ok and not c.landed)
+        return (self.state_law() is not None and c.z_mode == "vel" and c.est.position_ok and not c.landed)
+
+    def state_law(self):
+        """The state-feedback law CTRL_TYPE names (HoverLqr for 1, SfbFuzzy for 2), or None."""
+        t = self.c.params["CTRL_TYPE"]
+        return self.c.lqr if t == 1 else self.c.sfb if t == 2 else None
+
+    def state_law_name(self) -> str:
+        return "sfb" if self.c.params["CTRL_TYPE"] == 2 else "lqr"
 
     def _on_ctrl_type(self, name: str, value: float) -> None:
         if value == 1 and self.c.lqr is None:
             raise ParamError("CTRL_TYPE 1 (LQR) is not available: no LQR design for this vehicle")
-        self.c.say(NOTICE, "Control law: LQR" if value == 1 else "Control law: PID cascade")
+        if value == 2 and self.c.sfb is None:
+            raise ParamError("CTRL_TYPE 2 (SFB-Fuzzy) is not available: no design for this vehicle")
+        names = {1: "LQR", 2: "SFB-Fuzzy (seed 002)"}
+        self.c.say(NOTICE, f"Control law: {names.get(int(value), 'PID cascade')}")
 
     def _on_lqr_param(self, name: str, value: float) -> None:
         if self.c.lqr is None or self._bulk:
@@ -117,8 +127,12 @@ class LawSwitch:
             raise
 
     def enter_lqr(self) -> None:
-        """Bumpless PID -> LQR: the LQR integrators take over what the cascade was giving."""
+        """Bumpless PID -> LQR: the LQR integrators take over what the cascade was giving.
+        The SFB-Fuzzy law has no integrators to seed: it starts from its own output."""
         c = self.c
+        if self.state_law_name() == "sfb":
+            c.law = "sfb"
+            return
         if c.law == "pid":
             c.lqr.seed(c.est, c.pos_target_ned, c.vel_ref, c.yaw_t, c.outputs, c.acc_ref)
         else:
@@ -131,7 +145,7 @@ class LawSwitch:
         c = self.c
         came_from, c.law = c.law, "pid"
         out = c.outputs
-        if came_from != "lqr":
+        if came_from not in ("lqr", "sfb"):
             return
         mixer = c.mixer
         M = np.column_stack([np.ones(len(out)), ROLL_PITCH_SCALE * np.array(mixer.rf),

@@ -7,7 +7,7 @@ from autopilot.params import ParamSpec, pid_specs
 from autopilot.stack import gcs_params, identity_params
 
 COPTER_PARAMS: list[ParamSpec] = [
-    *identity_params(),
+    *identity_params("control law: 0 cascaded PID, 1 LQR, 2 seed 002 SFB-Fuzzy", ctrl_max=2),
     # rate loop: rad/s error -> normalised torque (1 = full differential thrust)
     *pid_specs("ATC_RAT_RLL_", 1.5, 0.5, 0.03, 0.5, fltt=20.0, fltd=20.0, p_max=10.0),
     *pid_specs("ATC_RAT_PIT_", 1.5, 0.5, 0.03, 0.5, fltt=20.0, fltd=20.0, p_max=10.0),

@@ -19,8 +19,18 @@ from autopilot.estimation import NAV_DIVIDER, Estimate, Estimator
 from autopilot.frames import geodetic_to_ne, wrap_pi
 from autopilot.mixer import Mixer
 from autopilot.params import ParamStore
-from autopilot.stack import (ACCEPTED, DENIED, FAILED, IN_AIR, INFO, LANDING, ON_GROUND, TAKEOFF,
-                             EstimatorFeeds, FlightStack)
+from autopilot.stack import (
+    ACCEPTED,
+    DENIED,
+    FAILED,
+    IN_AIR,
+    INFO,
+    LANDING,
+    ON_GROUND,
+    TAKEOFF,
+    EstimatorFeeds,
+    FlightStack,
+)
 from autopilot.vehicles.copter import modes as md
 from autopilot.vehicles.copter.failsafe import Failsafes
 from autopilot.vehicles.copter.guidance import WaypointNav
@@ -41,9 +51,10 @@ class Copter(EstimatorFeeds, FlightStack):
     VEHICLE_NAME = "copter"
 
     def __init__(self, params: ParamStore, layout: RotorLayout, estimator: Estimator,
-                 control_rate_hz: int = 400, lqr=None) -> None:
+                 control_rate_hz: int = 400, lqr=None, sfb=None) -> None:
         super().__init__(params, control_rate_hz)
         self.lqr = lqr                  # HoverLqr or None (then CTRL_TYPE 1 is refused)
+        self.sfb = sfb                  # SfbFuzzy or None (then CTRL_TYPE 2 is refused)
         self.vel_ref = [0.0, 0.0, 0.0]
         self.acc_ref = (0.0, 0.0)
         self.layout = layout
@@ -374,13 +385,14 @@ class Copter(EstimatorFeeds, FlightStack):
             return self.outputs
         e = self.est
         if self.laws.lqr_wanted():
-            if self.law != "lqr":
+            law = self.laws.state_law()
+            if self.law != self.laws.state_law_name():
                 self.laws.enter_lqr()
-            out = self.lqr.update(e, self.pos_target_ned, self.vel_ref, self.yaw_t, self.acc_ref)
+            out = law.update(e, self.pos_target_ned, self.vel_ref, self.yaw_t, self.acc_ref)
             spin_min = self.params["MOT_SPIN_MIN"]
             self.outputs = [max(v, spin_min) for v in out]
             self.throttle_out = sum(self.outputs) / len(self.outputs)
-            self.land_detector.update(dt, saturated_low=bool(self.lqr.ctrl.saturated.all() and
+            self.land_detector.update(dt, saturated_low=bool(law.ctrl.saturated.all() and
                                                        max(self.outputs) <= spin_min + 1e-9))
             return self.outputs
         if self.law != "pid":
