@@ -11,8 +11,8 @@ import pytest
 from support import Harness, m
 from test_mavlink_services import MISSIONS, item, upload
 
-from autopilot.vehicles.airship import modes as am
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
+from autopilot.vehicles.airship import modes as am
 
 HOME = (-35.363262, 149.165237, 584.0, 90.0)      # heading east: the track runs east
 # what gcs_tools altitude-ramp sends: position and vz used, vx/vy, accelerations and yaw ignored
@@ -84,8 +84,9 @@ def test_loiter_flies_the_track_at_cruise_speed_and_global_position_follows_it()
 @pytest.mark.parametrize("ctrl", [0, 1], ids=["pid", "lqr"])
 def test_streamed_position_targets_ramp_the_altitude_in_loiter(ctrl):
     """What gcs_tools altitude-ramp sends: SET_POSITION_TARGET_GLOBAL_INT at 10 Hz, altitude
-    plus a climb-rate feed-forward; the lat/lon part is ignored (documented)."""
-    h = _h(ctrl=ctrl)
+    plus a climb-rate feed-forward; the lat/lon part is ignored (documented). The raw stream
+    (ASHIP_ALT_ACC 0); the shaped default is tested in test_airship_alt_shaping.py."""
+    h = _h(ctrl=ctrl, ASHIP_ALT_ACC=0.0)
     _airborne(h, 5.0)
     lat, lon = _on_track(-500.0)                 # far off the current position: ignored
     start = h.v.time_s
@@ -148,7 +149,7 @@ def test_altitude_profile_mission_is_flown_and_lands(ctrl):
     targets = {2: (250.0, 10.0), 3: (500.0, 20.0), 5: (750.0, 8.0)}
 
     def watch():
-        for seq, (n, alt) in targets.items():
+        for seq, (n, _alt) in targets.items():
             if seq not in alt_at and h.v.x[4] >= n:
                 alt_at[seq] = h.v.x[5]
         return not h.c.armed

@@ -8,10 +8,20 @@ import math
 import numpy as np
 import pytest
 
-from autopilot.vehicles.airship.laws import (SEED_LQR_Q, SEED_LQR_R_CODE, SEED_LQR_R_TEXT, ActuatorLimits, LongState,
-                                       LongTarget, SeedLqrLaw, SeedPidLaw, TrimPoint, lqr_model)
 from autopilot.control.lqr import LqrDesignError, design
 from autopilot.sitl.airship_model import seed_trim
+from autopilot.vehicles.airship.laws import (
+    SEED_LQR_Q,
+    SEED_LQR_R_CODE,
+    SEED_LQR_R_TEXT,
+    ActuatorLimits,
+    LongState,
+    LongTarget,
+    SeedLqrLaw,
+    SeedPidLaw,
+    TrimPoint,
+    lqr_model,
+)
 
 # digest §6.2, elevator x2 (our decided factor), rows [T (N); de (deg)], columns [u, w, theta, q, x_e, h]
 K_TEXT = np.array([[3.5081, -127.7901, 528.8161, 60.0192, 1.4326, 89.1503],
@@ -44,8 +54,9 @@ def test_lqr_closed_loop_poles_match_the_digest(tr):
         assert min(abs(s - w)) < 2e-3
 
 
-def test_lqr_without_the_along_track_feedback_is_still_stable(tr):
-    """We feed x_e back with zero error (the airship flies a speed, not a point)."""
+def test_regression_lqr_without_the_along_track_feedback_is_still_stable(tr):
+    """We feed x_e back with zero error (the airship flies a speed, not a point). The seed
+    gives no figure for this: -0.4528 is the project's own slowest pole, pinned."""
     law = SeedLqrLaw(tr.sys, _point(tr), LIMITS, 0.02)
     m = law.model
     K = law.design.Kx.copy()

@@ -11,7 +11,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 BOUNDARY = {"autopilot.hal", "autopilot.airframe", "autopilot.frames"}
 EDGE_PACKAGES = ("autopilot/sitl/", "autopilot/mavlink/", "autopilot/analysis/", "autopilot/can_mirror/",
                  "autopilot/campaign/")
-STUDY_MODULE = "/study.py"  # autopilot/vehicles/<v>/study.py runs the seed study on the plant: an edge module
+# autopilot/vehicles/<v>/study.py (and its <v>/*_study.py helpers) runs the seed study on the plant: an edge module
+STUDY_MODULE = "study.py"
 
 
 def imports_of(path: str) -> set[str]:

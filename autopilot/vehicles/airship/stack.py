@@ -15,18 +15,28 @@ from collections.abc import Callable
 
 from autopilot import mission as mi
 from autopilot import mission_commands as mc
-from autopilot.vehicles.airship import modes as am
-from autopilot.vehicles.airship.laws import (ActuatorLimits, LongState, LongTarget, SeedLqrLaw, SeedPidLaw,
-                                       TrimPoint)
-from autopilot.vehicles.airship.estimation import TrackEstimator, longitudinal
-from autopilot.vehicles.airship.guidance import AltitudeReference, Track, item_alt_above_home
-from autopilot.vehicles.airship.mission import AirshipMission
-from autopilot.vehicles.airship.params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
 from autopilot.control.lqr import LqrDesignError
 from autopilot.control.pid import PidGains
 from autopilot.params import ParamError, ParamStore
-from autopilot.stack import (ACCEPTED, DENIED, FAILED, LANDING, NOTICE, ON_GROUND, TAKEOFF, WARNING,
-                             IN_AIR, EstimatorFeeds, FlightStack)
+from autopilot.stack import (
+    ACCEPTED,
+    DENIED,
+    FAILED,
+    IN_AIR,
+    LANDING,
+    NOTICE,
+    ON_GROUND,
+    TAKEOFF,
+    WARNING,
+    EstimatorFeeds,
+    FlightStack,
+)
+from autopilot.vehicles.airship import modes as am
+from autopilot.vehicles.airship.estimation import TrackEstimator, longitudinal
+from autopilot.vehicles.airship.guidance import AltitudeReference, KinematicShaper, Track, item_alt_above_home
+from autopilot.vehicles.airship.laws import ActuatorLimits, LongState, LongTarget, SeedLqrLaw, SeedPidLaw, TrimPoint
+from autopilot.vehicles.airship.mission import AirshipMission
+from autopilot.vehicles.airship.params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
 
 # the output stage's full scale (the airframe's servos and motors, plants/airship/seed.py)
 OUT_THRUST_N = 12.0
@@ -63,6 +73,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         self.auto = mi.MissionEngine(self, AirshipMission(self))
         self.outputs = [0.0, 0.0, (0.0 + OUT_MU_DEG) / (2 * OUT_MU_DEG), 0.5]
         self.alt_ref = AltitudeReference(0.0)
+        self._set_alt_shaper()
         self.speed_target = params["ASHIP_SPEED"]
         self.speed_override: float | None = None
         self.long = LongState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -78,6 +89,15 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         params.subscribe("ASHIP_THR_MAX", lambda n, v: self._build_laws(self.cruise_speed()))
         params.subscribe("ASHIP_ELEV_MAX", lambda n, v: self._build_laws(self.cruise_speed()))
         params.subscribe("CTRL_TYPE", lambda n, v: self._reset_laws())
+        params.subscribe("ASHIP_ALT_", lambda n, v: self._set_alt_shaper())
+
+    def _set_alt_shaper(self) -> None:
+        """Streamed LOITER altitude targets are shaped (acceleration and jerk limited, as
+        ArduPilot's position controller shapes its targets) unless ASHIP_ALT_ACC is 0."""
+        acc = self.params["ASHIP_ALT_ACC"]
+        p = self.params
+        self.alt_ref.shaper = (KinematicShaper(acc, p["ASHIP_ALT_JERK"], leash_m=p["ASHIP_ALT_LEASH"])
+                               if acc > 0.0 else None)
 
     # -- laws ----------------------------------------------------------------------------------
     def _limits(self) -> ActuatorLimits:
@@ -288,7 +308,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
             cmd = (self.direct[0], mu, self.direct[1])
             self.law = "manual"
         else:
-            h_ref = self.alt_ref.step(self.dt)
+            h_ref = self.alt_ref.step(self.dt, self.long.h_m)
             law = self.active_law
             c = law.update(self.long, LongTarget(self.speed_target, h_ref, self.alt_ref.climb_rate), mu, self.dt)
             cmd = (c.thrust_n, c.mu_deg, c.elevator_deg)

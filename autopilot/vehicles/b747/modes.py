@@ -3,11 +3,11 @@ set a yaw-rate demand for the lateral law. The AUTO mission's callbacks are in m
 from __future__ import annotations
 
 import math
+
 from autopilot import mission as mi
 from autopilot.frames import wrap_pi
+from autopilot.stack import CTRL_ATTITUDE, CTRL_RATE, Mode, ModeRefused
 from autopilot.vehicles.b747 import guidance
-from autopilot.stack import Mode, ModeRefused
-
 
 NAV_ITEMS = {mi.NAV_WAYPOINT, mi.NAV_LOITER_UNLIM, mi.NAV_RETURN_TO_LAUNCH}
 
@@ -22,6 +22,7 @@ def _stick(pwm: int) -> float:
 
 class Manual(Mode):
     number, name, pilot_mode = 0, "MANUAL", True
+    control_bits = 0                     # ArduPlane MANUAL: no controller enabled
 
     def run(self, s, dt: float) -> None:
         # roll stick right -> positive aileron (rolls right); right pedal -> negative rudder
@@ -32,6 +33,7 @@ class Manual(Mode):
 class Fbwa(Mode):
     """Roll hold: bank = roll stick x ROLL_LIMIT_DEG, wings level with the stick centred or no RC."""
     number, name = 5, "FBWA"
+    control_bits = CTRL_RATE | CTRL_ATTITUDE          # ArduPlane FBWA/FBWB/CRUISE
 
     def run(self, s, dt: float) -> None:
         stick = _stick(s.rc[0]) if s.rc_fresh() else 0.0
@@ -43,6 +45,7 @@ class Cruise(Mode):
     """Heading hold on `yaw_t` (set at entry to the current heading; MAV_CMD_CONDITION_YAW or
     the roll stick, at 3 deg/s per full stick, move it)."""
     number, name = 7, "CRUISE"
+    control_bits = CTRL_RATE | CTRL_ATTITUDE
 
     def enter(self, s) -> None:
         s.yaw_t = s.nav.heading_rad
@@ -55,7 +58,7 @@ class Cruise(Mode):
 
 class Loiter(Mode):
     """Circle (WP_LOITER_RAD, clockwise) around the position where the mode was entered."""
-    number, name, needs_position = 12, "LOITER", True
+    number, name, needs_position, guided_flag = 12, "LOITER", True, True   # ArduPlane sets GUIDED_ENABLED
 
     def enter(self, s) -> None:
         s.loiter_centre = s.nav.pos_ne_m
@@ -66,7 +69,7 @@ class Loiter(Mode):
 
 class Rtl(Mode):
     """Fly home and circle there."""
-    number, name, needs_position = 11, "RTL", True
+    number, name, needs_position, guided_flag = 11, "RTL", True, True
 
     def run(self, s, dt: float) -> None:
         s.fly_circle(s.home_ne())
@@ -85,7 +88,7 @@ class Guided(Mode):
 
 
 class Auto(Mode):
-    number, name, needs_position = 10, "AUTO", True
+    number, name, needs_position, guided_flag = 10, "AUTO", True, True
 
     def enter(self, s) -> None:
         if not any(it.command in NAV_ITEMS for it in s.mission_items[1:]):

@@ -2,8 +2,7 @@
 mission into position/attitude targets on the Copter; the Copter runs the controllers."""
 from __future__ import annotations
 
-from autopilot.stack import Mode, ModeRefused  # noqa: F401  (re-exported for the modes below)
-
+from autopilot.stack import CTRL_ALL, CTRL_ATTITUDE, CTRL_RATE, CTRL_YAW, CTRL_Z, Mode, ModeRefused  # noqa: F401
 
 STABILIZE, ALT_HOLD, AUTO, GUIDED, LOITER, RTL, LAND = 0, 2, 3, 4, 5, 6, 9
 
@@ -20,6 +19,7 @@ class Stabilize(Mode):
 
 class AltHold(Mode):
     number, name, pilot_mode = ALT_HOLD, "ALT_HOLD", True
+    control_bits = CTRL_RATE | CTRL_ATTITUDE | CTRL_YAW | CTRL_Z     # ArduCopter: altitude, no XY
 
     def enter(self, c) -> None:
         c.hold_current_altitude()
@@ -106,6 +106,7 @@ class Rtl(Mode):
 
 class Land(Mode):
     number, name, armable = LAND, "LAND", False
+    control_bits = CTRL_ALL              # ArduCopter lists LAND with the position modes
 
     def enter(self, c) -> None:
         c.land_start()

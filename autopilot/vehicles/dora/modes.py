@@ -7,7 +7,6 @@ from __future__ import annotations
 
 from autopilot.stack import Mode, ModeRefused
 
-
 LAND, MANUAL, VELOCITY, LOITER, RTL, AUTO = 0, 1, 2, 3, 4, 5
 
 
@@ -20,7 +19,7 @@ class Manual(Mode):
 
 
 class Loiter(Mode):
-    number, name, needs_position, guided_flag = LOITER, "LOITER", True, True
+    number, name, needs_position = LOITER, "LOITER", True   # Blimp: no GUIDED_ENABLED in base_mode
 
     def enter(self, s) -> None:
         s.hold_here()

@@ -20,13 +20,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from autopilot.vehicles.dora.laws import AltitudeHold, CascadeGains, LqrLaw, PidCascade, Reference, Weathervane
 from autopilot.vehicles.dora.design import DoraDesign, DoraGains, design, linear_model
 from autopilot.vehicles.dora.estimation import DoraEstimator
-from plants.dora.seed import HOVER_ALT_M, SEED_001, DoraParams
-from plants.dora.model import HOVER_POINT, SEED_OPERATING_POINT, Dora, SeedWind
-from plants.dora.sensors import DoraAltimeter, DoraCompass, DoraGps
+from autopilot.vehicles.dora.laws import AltitudeHold, CascadeGains, LqrLaw, PidCascade, Reference, Weathervane
 from plants.common.integrators import rk4_step
+from plants.dora.model import HOVER_POINT, SEED_OPERATING_POINT, Dora, SeedWind
+from plants.dora.seed import HOVER_ALT_M, SEED_001, DoraParams
+from plants.dora.sensors import DoraAltimeter, DoraCompass, DoraGps
 
 DT_S = 0.01
 SETTLED_S = 90.0          # "after the initial wind condition": both wind changes are over by 35 s
@@ -185,7 +185,7 @@ _SCENARIO_DOC = {
     "seed-point": "600 s wind; LQR and observers designed at the seed's still-air point u = v = 3 m/s",
     "still-air": "600 s without wind",
 }
-DEFAULT_SCENARIO = "wind-hover"
+DEFAULT_SCENARIO = "seed-observers"     # the seed's own six-state observers (issue 17)
 CASES = ((1, "lqr"), (2, "lqr"), (3, "lqr"), (3, "pid"))
 
 
