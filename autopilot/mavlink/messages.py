@@ -79,7 +79,7 @@ class VehicleMessages:
         b = v.battery
         return m.MAVLink_sys_status_message(
             SENSORS, SENSORS, health, 300, int(b.voltage_v * 1000), int(b.current_a * 100),
-            self._remaining_pct(), 0, self.server.bad_packets & 0xFFFF, 0, 0, 0, 0)
+            self._remaining_pct(), *self.server.comm_status(), 0, 0, 0, 0)
 
     def gps_raw_int(self):
         g = self.v.last_gps

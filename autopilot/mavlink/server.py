@@ -95,6 +95,7 @@ class MavlinkServer:
     wall_s: float = 0.0
     handler_errors: int = 0
     current_msg: object = None        # the message being dispatched (who asked, for services)
+    _comm_last: tuple = (0, 0)
 
     def add_link(self, transport: Transport) -> Link:
         link = Link(self, len(self.links), transport)
@@ -114,9 +115,11 @@ class MavlinkServer:
         return tc in (None, 0, self.compid)
 
     def poll(self, now_us: int, wall_s: float) -> None:
-        """Receive and dispatch everything waiting, then let each service do its periodic work."""
+        """Receive and dispatch what is waiting (each transport reads a bounded amount per
+        poll), then let each service do its periodic work."""
         self.now_us, self.wall_s = now_us, wall_s
         for link in self.links:
+            link.transport.advance(now_us)
             for msg in link.receive(wall_s):
                 fns = self.handlers.get(msg.get_type())
                 if not fns or not self.addressed_to_us(msg):
@@ -141,6 +144,21 @@ class MavlinkServer:
     @property
     def bad_packets(self) -> int:
         return sum(link.stats.bad for link in self.links)
+
+    @property
+    def dropped_packets(self) -> int:
+        """Lost before parsing: junk datagrams, kernel overflow, simulated loss on the way in."""
+        return sum(link.transport.dropped for link in self.links)
+
+    def comm_status(self) -> tuple[int, int]:
+        """SYS_STATUS (drop_rate_comm in c%, errors_comm): the share of incoming packets lost
+        since the last call, and the running count of bad and dropped packets (uint16)."""
+        dropped, received = self.dropped_packets, sum(link.stats.received for link in self.links)
+        d0, r0 = self._comm_last
+        self._comm_last = (dropped, received)
+        lost, total = dropped - d0, (dropped - d0) + (received - r0)
+        rate = int(round(10000 * lost / total)) if total > 0 else 0
+        return min(rate, 10000), (self.bad_packets + dropped) & 0xFFFF
 
     def close(self) -> None:
         for link in self.links:

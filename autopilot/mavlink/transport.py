@@ -1,7 +1,14 @@
 """Byte transports for MAVLink links, named in pymavlink's connection-string notation:
 `udpout:HOST:PORT` (send to a fixed address, hear replies on the same socket),
 `udpin:HOST:PORT` (bind, learn peers from what arrives), `tcpin:HOST:PORT` (listen, accept
-clients), `tcp:HOST:PORT` (connect out). All are non-blocking and polled by the server."""
+clients), `tcp:HOST:PORT` (connect out). All are non-blocking and polled by the server.
+
+A flood must not take the loop down: each `recv()` reads at most MAX_DATAGRAMS_PER_POLL
+datagrams (or MAX_BYTES_PER_POLL bytes per TCP client) and leaves the rest to the kernel,
+which drops what its buffer cannot hold. `dropped` counts what was lost before parsing:
+datagrams that do not start with a MAVLink magic byte and, on Linux, the socket's own
+overflow counter (SO_RXQ_OVFL). A query string on the URL (`?loss=0.3&seed=7`) asks for
+link faults (autopilot/mavlink/linkfault.py)."""
 from __future__ import annotations
 
 import errno
@@ -15,6 +22,12 @@ class TransportError(OSError):
 
 DEFAULT_PORTS = {"udpout": 14550, "udpin": 14550, "tcpin": 5760, "tcp": 5760}
 PEER_TIMEOUT_S = 30.0
+MAX_DATAGRAMS_PER_POLL = 256      # per endpoint and poll (50 Hz of sim time)
+MAX_BYTES_PER_POLL = 65536        # per TCP client and poll
+MAX_UDP_PEERS = 16                # udpin: further senders are not answered until one times out
+MAX_TCP_CLIENTS = 8
+MAVLINK_MAGIC = (0xFD, 0xFE)      # v2, v1: the first byte of every MAVLink datagram
+SO_RXQ_OVFL = getattr(socket, "SO_RXQ_OVFL", 40)     # Linux: kernel drop counter per datagram
 
 
 @dataclass(frozen=True)
@@ -56,10 +69,14 @@ class Transport:
     endpoint: Endpoint
     send_errors: int = 0
     stream: bool = False
+    dropped: int = 0           # datagrams (or TCP chunks) lost before parsing: junk, overflow
     _peers: dict = field(default_factory=dict)
 
     def recv(self, now_s: float) -> list[Datagram]:
         raise NotImplementedError
+
+    def advance(self, now_us: int) -> None:
+        """Simulated time, set by the server before every poll (used by link faults)."""
 
     def send(self, data: bytes) -> None:
         raise NotImplementedError
@@ -74,10 +91,44 @@ class Transport:
 def _udp_socket() -> socket.socket:
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     s.setblocking(False)
+    try:
+        s.setsockopt(socket.SOL_SOCKET, SO_RXQ_OVFL, 1)
+    except OSError:
+        pass                    # not Linux: kernel drops are not counted
     return s
 
 
-class UdpOut(Transport):
+class _UdpReader:
+    """Bounded reads with the kernel's drop counter: at most MAX_DATAGRAMS_PER_POLL
+    MAVLink-looking datagrams per call; junk is counted and skipped at the cost of a recv."""
+    _ovfl = 0
+
+    def _read(self, sock: socket.socket) -> list[tuple[bytes, object]]:
+        out = []
+        budget = MAX_DATAGRAMS_PER_POLL
+        for _ in range(4 * MAX_DATAGRAMS_PER_POLL):
+            try:
+                data, anc, _flags, addr = sock.recvmsg(65535, 64)
+            except ConnectionRefusedError:      # udpout with nobody listening yet: ICMP bounce
+                continue
+            except OSError:                     # BlockingIOError: nothing more waiting
+                break
+            for level, kind, value in anc:
+                if level == socket.SOL_SOCKET and kind == SO_RXQ_OVFL and len(value) >= 4:
+                    total = int.from_bytes(value[:4], "little")
+                    self.dropped += (total - self._ovfl) & 0xFFFFFFFF
+                    self._ovfl = total
+            if not data or data[0] not in MAVLINK_MAGIC:
+                self.dropped += 1
+                continue
+            out.append((data, addr))
+            budget -= 1
+            if budget == 0:
+                break
+        return out
+
+
+class UdpOut(_UdpReader, Transport):
     def __init__(self, ep: Endpoint) -> None:
         super().__init__(ep)
         self.sock = _udp_socket()
@@ -89,17 +140,7 @@ class UdpOut(Transport):
         self._peers[self.addr] = 0.0
 
     def recv(self, now_s: float) -> list[Datagram]:
-        out = []
-        while True:
-            try:
-                data = self.sock.recv(65535)
-            except BlockingIOError:
-                return out
-            except ConnectionRefusedError:      # nobody listening yet: ICMP bounce
-                continue
-            except OSError:
-                return out
-            out.append(Datagram(data, self.addr))
+        return [Datagram(data, self.addr) for data, _ in self._read(self.sock)]
 
     def send(self, data: bytes) -> None:
         try:
@@ -111,7 +152,7 @@ class UdpOut(Transport):
         self.sock.close()
 
 
-class UdpIn(Transport):
+class UdpIn(_UdpReader, Transport):
     def __init__(self, ep: Endpoint) -> None:
         super().__init__(ep)
         self.sock = _udp_socket()
@@ -124,12 +165,9 @@ class UdpIn(Transport):
 
     def recv(self, now_s: float) -> list[Datagram]:
         out = []
-        while True:
-            try:
-                data, addr = self.sock.recvfrom(65535)
-            except OSError:             # BlockingIOError: nothing more waiting
-                break
-            self._peers[addr] = now_s
+        for data, addr in self._read(self.sock):
+            if addr in self._peers or len(self._peers) < MAX_UDP_PEERS:
+                self._peers[addr] = now_s
             out.append(Datagram(data, addr))
         for addr, seen in list(self._peers.items()):
             if now_s - seen > PEER_TIMEOUT_S:
@@ -161,19 +199,24 @@ class TcpIn(Transport):
         self.listener.setblocking(False)
 
     def recv(self, now_s: float) -> list[Datagram]:
-        while True:
+        for _ in range(MAX_TCP_CLIENTS):
             try:
                 c, addr = self.listener.accept()
             except (BlockingIOError, OSError):
                 break
+            if len(self._peers) >= MAX_TCP_CLIENTS:
+                c.close()                       # full: refuse rather than starve the others
+                self.dropped += 1
+                continue
             c.setblocking(False)
             c.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
             self._peers[c] = addr
         out = []
         for c in list(self._peers):
-            while True:
+            budget = MAX_BYTES_PER_POLL         # a fast sender waits for the next poll
+            while budget > 0:
                 try:
-                    data = c.recv(65535)
+                    data = c.recv(min(budget, 65535))
                 except BlockingIOError:
                     break
                 except OSError:
@@ -181,6 +224,7 @@ class TcpIn(Transport):
                 if not data:
                     self._drop(c)
                     break
+                budget -= len(data)
                 out.append(Datagram(data, c))
         return out
 
@@ -213,16 +257,17 @@ class TcpOut(Transport):
 
     def recv(self, now_s: float) -> list[Datagram]:
         out = []
-        while True:
+        budget = MAX_BYTES_PER_POLL
+        while budget > 0:
             try:
-                data = self.sock.recv(65535)
-            except BlockingIOError:
-                return out
-            except OSError:
+                data = self.sock.recv(min(budget, 65535))
+            except OSError:                 # BlockingIOError: nothing more now
                 return out
             if not data:
                 return out
+            budget -= len(data)
             out.append(Datagram(data, self.sock))
+        return out
 
     def send(self, data: bytes) -> None:
         try:
@@ -255,10 +300,24 @@ class MemoryTransport(Transport):
 
 
 def open_transport(url: str, instance: int = 0) -> Transport:
-    ep = parse_endpoint(url, instance)
+    """Open `kind:host:port[?faults]`; faults (loss, dup, reorder, delay_ms, seed...) wrap the
+    transport in linkfault.ImpairedTransport."""
+    base, _, query = url.partition("?")
+    ep = parse_endpoint(base, instance)
+    faults = None
+    if query:
+        from autopilot.mavlink.linkfault import parse_faults
+        faults = parse_faults(query)
+        if ep.kind in ("tcpin", "tcp"):
+            raise TransportError(f"{url!r}: link faults apply to udpin/udpout endpoints only "
+                                 "(a TCP stream cannot lose or reorder packets)")
     try:
-        return {"udpout": UdpOut, "udpin": UdpIn, "tcpin": TcpIn, "tcp": TcpOut}[ep.kind](ep)
+        t = {"udpout": UdpOut, "udpin": UdpIn, "tcpin": TcpIn, "tcp": TcpOut}[ep.kind](ep)
     except TransportError:
         raise
     except OSError as exc:
         raise TransportError(f"{ep}: {exc.strerror or exc}") from None
+    if faults is not None and faults.active:
+        from autopilot.mavlink.linkfault import ImpairedTransport
+        return ImpairedTransport(t, faults)
+    return t

@@ -85,7 +85,7 @@ def test_udpin_learns_its_peer_from_a_datagram_and_replies_to_it(udpin, client):
 
 def test_udpin_forgets_a_silent_peer_after_the_timeout(udpin, client):
     port = udpin.sock.getsockname()[1]
-    client.sendto(b"x", ("127.0.0.1", port))
+    client.sendto(b"\xfdx", ("127.0.0.1", port))
     _wait_readable(udpin.sock)
     udpin.recv(now_s=100.0)
     udpin.recv(now_s=100.0 + PEER_TIMEOUT_S)            # exactly the timeout: kept
