@@ -665,7 +665,7 @@ class Copter(EstimatorFeeds, FlightStack):
             self.disarm(reason="auto disarm")
 
     def _failsafes(self) -> None:
-        if not self.armed or self.landed:
+        if self.failsafes.run(self) or not self.armed or self.landed:     # GCS, battery: failsafe.py
             return
         if self.mode.needs_position and not self.est.position_ok:
             self.say(CRITICAL, "EKF failsafe: lost position, LAND")
@@ -675,18 +675,12 @@ class Copter(EstimatorFeeds, FlightStack):
             self.say(CRITICAL, "Radio Failsafe: LAND")
             self.mode = md.Land()
             self.mode.enter(self)
-        elif self.gcs_lost and self.params["FS_GCS_ENABLE"] and self.mode.number not in (md.LAND, md.RTL):
-            action = md.RTL if self.params["FS_GCS_ENABLE"] == 1 else md.LAND
-            self.say(CRITICAL, "GCS Failsafe")
-            if self.set_mode(action)[0] != ACCEPTED:
-                self.mode = md.Land()
-                self.mode.enter(self)
 
     # -- state for telemetry ------------------------------------------------------------------
     @property
     def failsafe_active(self) -> bool:
         return self.armed and not self.landed and (not self.est.position_ok or
-            (self.mode.pilot_mode and not self.rc_fresh()) or (self.gcs_lost and bool(self.params["FS_GCS_ENABLE"])))
+            (self.mode.pilot_mode and not self.rc_fresh()) or self.failsafes.active)
 
     @property
     def landed_state(self) -> int:

@@ -12,6 +12,7 @@ from collections import deque
 from dataclasses import dataclass
 
 from autopilot import mission as mi
+from autopilot.failsafe import CopterPolicy, Failsafes, battery_specs, subscribe_checks
 from autopilot.estimation import Estimate
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
 from autopilot.hal import BaroSample, BatterySample, GpsSample, ImuSample, MagSample
@@ -36,15 +37,15 @@ def identity_params(ctrl_doc: str = "control law: 0 cascaded PID, 1 LQR", ctrl_m
     ]
 
 
-def gcs_params(battery_mah: float = 5000) -> list[ParamSpec]:
-    """Arming checks, RC override and GCS failsafe, battery capacity: read by the base class
-    and the MAVLink services."""
+def gcs_params(battery_mah: float = 5000, failsafe=CopterPolicy) -> list[ParamSpec]:
+    """Arming checks, RC override, the GCS failsafe of the vehicle family (failsafe.py), battery
+    capacity and battery failsafe: read by the base class and the MAVLink services."""
     return [
         ParamSpec("ARMING_CHECK", 1, 0, 1, "", "1 run pre-arm checks, 0 skip them", integer=True),
         ParamSpec("RC_OVERRIDE_TIME", 3.0, -1.0, 120.0, "s", "RC override timeout (sim s), -1 never"),
-        ParamSpec("FS_GCS_ENABLE", 0, 0, 2, "", "GCS heartbeat loss: 0 off, 1 RTL, 2 LAND", integer=True),
-        ParamSpec("FS_GCS_TIMEOUT", 5, 2, 120, "s", "GCS heartbeat timeout (wall s)"),
+        *failsafe.specs(),
         ParamSpec("BATT_CAPACITY", battery_mah, 100, 1e7, "mAh", "battery capacity"),
+        *battery_specs(),
     ]
 
 
@@ -113,9 +114,12 @@ class FlightStack:
     ROLES: dict[str, int] = {}
     INITIAL_MODE = 0
     VEHICLE_NAME = "vehicle"
+    FAILSAFE_POLICY = CopterPolicy        # failsafe.py: CopterPolicy, BlimpPolicy, PlanePolicy
 
     def __init__(self, params: ParamStore, control_rate_hz: int) -> None:
         self.params = params
+        self.failsafes = Failsafes(self.FAILSAFE_POLICY())
+        subscribe_checks(params, self.failsafes.policy)
         self.dt = 1.0 / control_rate_hz
         self.now_us = 0
         self.est: Estimate = blank_estimate()
@@ -379,7 +383,7 @@ class FlightStack:
 
     @property
     def failsafe_active(self) -> bool:
-        return False
+        return self.failsafes.active
 
     @property
     def landed_state(self) -> int:

@@ -23,6 +23,7 @@ from autopilot.airship.params import LQR_PRESETS, LQR_Q_NAMES, LQR_R_NAMES
 from autopilot.control.lqr import LqrDesignError
 from autopilot.control.pid import PidGains
 from autopilot.params import ParamError, ParamStore
+from autopilot.failsafe import BlimpPolicy
 from autopilot.stack import (ACCEPTED, DENIED, FAILED, LANDING, NOTICE, ON_GROUND, TAKEOFF, WARNING,
                              IN_AIR, EstimatorFeeds, FlightStack)
 
@@ -50,6 +51,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
     ROLES = {"AUTO": am.AUTO, "GUIDED": am.LOITER, "LOITER": am.LOITER, "LAND": am.LAND}
     INITIAL_MODE = am.MANUAL
     VEHICLE_NAME = "airship"
+    FAILSAFE_POLICY = BlimpPolicy
 
     def __init__(self, params: ParamStore, estimator: TrackEstimator, control_rate_hz: int,
                  track: Track, model_fn: ModelFn) -> None:
@@ -313,11 +315,9 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         self.landed = (not self.armed and low) or (low and slow)
 
     def _failsafes(self) -> None:
+        self.failsafes.run(self)                  # GCS and battery: failsafe.py (Blimp: LAND)
         if not self.armed or self.landed:
             return
-        if self.gcs_lost and self.params["FS_GCS_ENABLE"] != 0 and self.mode.number not in (am.LAND, am.HOLD):
-            self.say(WARNING, "GCS lost: LAND (the airship has no RTL)")
-            self.set_mode(am.LAND)
         if not self.est.position_ok and self.mode.needs_position:
             self.say(WARNING, "Position lost: LAND")
             self.set_mode(am.LAND)

@@ -22,6 +22,7 @@ from autopilot.estimation import Estimate
 from autopilot.frames import euler_to_quat, geodetic_to_ne, wrap_pi
 from autopilot.hal import AirDataSample, AttitudeSample, GpsSample, ImuSample
 from autopilot.params import ParamStore
+from autopilot.failsafe import PlanePolicy
 from autopilot.stack import ACCEPTED, DENIED, FAILED, IN_AIR, INFO, UNSUPPORTED, FlightStack, Mode, ModeRefused
 
 ALT_TOL_M = 1.0            # a target within this of the held altitude is "the same altitude"
@@ -187,6 +188,7 @@ class B747Stack(FlightStack):
     ROLES = {"AUTO": Auto.number, "GUIDED": Guided.number, "LOITER": Loiter.number, "RTL": Rtl.number}
     INITIAL_MODE = Cruise.number
     VEHICLE_NAME = "b747"
+    FAILSAFE_POLICY = PlanePolicy
 
     def __init__(self, params: ParamStore, control_rate_hz: int, A, B, u_max, home_lat_deg: float,
                  home_lon_deg: float, alt_msl_m: float, u0_mps: float, heading_rad: float = 0.0) -> None:
@@ -269,6 +271,7 @@ class B747Stack(FlightStack):
 
     def update(self, now_us: int) -> list[float]:
         self.now_us = now_us
+        self.failsafes.run(self)                  # FS_GCS_ENABL / FS_LONG_ACTN: failsafe.py
         self.nav.tick(now_us)
         self._refresh_est()
         if not self.nav.attitude_ok:

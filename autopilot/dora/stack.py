@@ -27,6 +27,7 @@ from autopilot.estimation import Estimate
 from autopilot.frames import euler_to_quat, geodetic_to_ne, wrap_pi
 from autopilot.hal import GpsSample
 from autopilot.params import ParamStore
+from autopilot.failsafe import BlimpPolicy
 from autopilot.stack import (ACCEPTED, DENIED, FAILED, INFO, IN_AIR, ON_GROUND, WARNING,
                              FlightStack, Mode, ModeRefused)
 
@@ -209,6 +210,7 @@ class DoraStack(FlightStack):
     ROLES = {"AUTO": AUTO, "GUIDED": LOITER, "LOITER": LOITER, "RTL": RTL, "LAND": LAND}
     INITIAL_MODE = MANUAL
     VEHICLE_NAME = "DORA airship"
+    FAILSAFE_POLICY = BlimpPolicy
 
     def __init__(self, params: ParamStore, control_rate_hz: int, model_for: Callable,
                  thrust_limits_n: tuple[float, float], t3_max_n: float, arm_m: float) -> None:
@@ -477,6 +479,7 @@ class DoraStack(FlightStack):
     # -- the control step ------------------------------------------------------------------
     def update(self, now_us: int) -> list[float]:
         self.now_us = now_us
+        self.failsafes.run(self)                  # GCS and battery: failsafe.py (Blimp: LAND)
         if self.gps_ne is None or self.psi_meas is None:
             self._publish(None)
             self.outputs = [0.0, 0.0, 0.0]

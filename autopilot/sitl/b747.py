@@ -22,6 +22,7 @@ from autopilot.params import ParamSpec, ParamStore
 from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.can_attach import can_params
 from autopilot.sitl.scheduler import Scheduler
+from autopilot.failsafe import PlanePolicy
 from autopilot.stack import gcs_params, identity_params
 from plants.b747 import B747Lateral
 from plants.b747_sensors import Ahrs, RateGyro, SideslipVane
@@ -74,7 +75,7 @@ class B747Vehicle(SimVehicleBase):
         pset = SEED_003 if self.FORM == "published" else SEED_003_CONSISTENT
         self.home = (home[0], home[1], pset.alt_msl_m, home[3])
         ident = [ctrl_type_spec() if s.name == "CTRL_TYPE" else s for s in identity_params(CTRL_DOC, 2)]
-        self.params = ParamStore([*ident, *gcs_params(), *b747_specs(), *STREAM_PARAMS, *SIM_PARAMS,
+        self.params = ParamStore([*ident, *gcs_params(failsafe=PlanePolicy), *b747_specs(), *STREAM_PARAMS, *SIM_PARAMS,
                                   *can_params(CONTROL_HZ)])
         if params_file:
             self.params.load_file(params_file)

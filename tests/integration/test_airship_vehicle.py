@@ -285,7 +285,7 @@ def test_param_names_fit_mavlink_and_are_unique():
 
 
 def test_gcs_heartbeat_loss_lands_the_airship_when_the_failsafe_is_on():
-    h = _h(FS_GCS_ENABLE=1, FS_GCS_TIMEOUT=3)
+    h = _h(FS_GCS_ENABLE=5, FS_GCS_TIMEOUT=3)             # Blimp: 0 off or 5 LAND
     hb = m.MAVLink_heartbeat_message(m.MAV_TYPE_GCS, m.MAV_AUTOPILOT_INVALID, 0, 0, 0, 3)
     h.gcs.send(hb)
     h.wait_position()
@@ -294,8 +294,8 @@ def test_gcs_heartbeat_loss_lands_the_airship_when_the_failsafe_is_on():
         h.gcs.send(hb)
         h.run(1.0)
     assert h.c.mode.number == am.LOITER and h.v.x[5] > 5.5
-    assert h.until(lambda: h.c.mode.number == am.LAND, 5.0)   # FS_GCS_ENABLE 1 asks for RTL: none here
-    assert any("GCS lost" in t for t in h.statustexts())
+    assert h.until(lambda: h.c.mode.number == am.LAND, 5.0)
+    assert "GCS Failsafe: LAND" in h.statustexts()
     assert h.until(lambda: not h.c.armed, 60.0) and h.v.x[5] < 0.5
 
 

@@ -1,6 +1,11 @@
 """HEARTBEAT out at 1 Hz of sim time, banner STATUSTEXTs to each new GCS, GCS heartbeat
-tracking (wall seconds, so a healthy GCS is not declared lost at high speedups) and the
-vehicle's STATUSTEXT events."""
+tracking and the vehicle's STATUSTEXT events.
+
+Only HEARTBEATs whose sysid is SYSID_MYGCS feed the GCS failsafe, stamped with the simulated
+time of the poll that received them (autopilot/failsafe.py): another GCS neither feeds nor
+masks it, and the timeout is in simulated seconds, as in ArduPilot SITL. A GCS that sends its
+heartbeats by wall clock at speedup S arrives every S simulated seconds: above speedup
+FS_GCS_TIMEOUT it trips the failsafe, so send them at 1 Hz of vehicle time (gcs_tools does)."""
 from __future__ import annotations
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
@@ -16,14 +21,15 @@ class HeartbeatService(Service):
         self.mav_type = mav_type
         self.banner = banner
         self._next_us = 0
-        self.last_gcs_wall_s: float | None = None
 
     def handlers(self) -> dict:
         return {"HEARTBEAT": self._on_heartbeat}
 
     def _on_heartbeat(self, link, msg) -> None:
-        if msg.type == m.MAV_TYPE_GCS or msg.get_srcSystem() == self.vehicle.params["SYSID_MYGCS"]:
-            self.last_gcs_wall_s = self.server.wall_s
+        mine = msg.get_srcSystem() == self.vehicle.params["SYSID_MYGCS"]
+        if mine:
+            self.vehicle.failsafes.heartbeat(self.server.now_us)
+        if msg.type == m.MAV_TYPE_GCS or mine:
             if not link.state.get("greeted"):
                 link.state["greeted"] = True
                 for line in self.banner:
@@ -51,8 +57,7 @@ class HeartbeatService(Service):
         if now_us >= self._next_us:
             self._next_us = now_us + 1_000_000
             self.server.broadcast(self.heartbeat())
-        if self.last_gcs_wall_s is not None:
-            v.gcs_lost = self.server.wall_s - self.last_gcs_wall_s > v.params["FS_GCS_TIMEOUT"]
+        v.gcs_lost = v.failsafes.gcs_lost(now_us, v.params)
         while v.events:
             ev = v.events.popleft()
             if ev.kind == "statustext":
