@@ -1,8 +1,16 @@
 """MAVLink link to one ArduPilot vehicle: connect, GCS heartbeat, watchdog, commands.
 
 No threads: every wait loop goes through :meth:`VehicleLink.recv`, which calls
-:meth:`VehicleLink.tick` to send the once-per-wall-second GCS HEARTBEAT, detect a
-lost link and enforce the command's overall deadline.
+:meth:`VehicleLink.tick` to send the GCS HEARTBEAT once per second of *vehicle* time (from
+the time_boot_ms the vehicle sends; wall time until it has), detect a lost link and enforce
+the command's overall deadline.
+
+Off the happy path: every request is retried with back-off (``Backoff``), COMMAND_LONG with
+``confirmation`` incremented per retry; answers that do not match what is awaited (stale,
+duplicated, for another GCS) are ignored by the waits' conditions. The link counts as lost
+after ``link_timeout`` wall seconds without a vehicle HEARTBEAT (MAVLink's connection rule):
+on a very lossy link at speedup 1 raise ``--link-timeout``, since 5 HEARTBEATs in a row are
+lost 3 % of the time at 50 % loss.
 """
 
 from __future__ import annotations
@@ -31,7 +39,8 @@ DEFAULT_SOURCE_COMPONENT = mavlink.MAV_COMP_ID_MISSIONPLANNER
 DEFAULT_TARGET_SYSTEM = 1
 DEFAULT_TARGET_COMPONENT = 1
 DEFAULT_LINK_TIMEOUT_S = 5.0
-GCS_HEARTBEAT_PERIOD_S = 1.0
+GCS_HEARTBEAT_PERIOD_S = 1.0        # of vehicle time (FS_GCS_TIMEOUT counts simulated seconds)
+COMMAND_ATTEMPTS = 8                # at 50 % loss both ways a try succeeds 1 in 4: 0.75^8 = 10 %
 
 COPTER_MODES = dict(mavutil.mode_mapping_acm)
 COPTER_MODE_NUMBERS = {name: number for number, name in COPTER_MODES.items()}
@@ -72,6 +81,32 @@ def command_name(command: int) -> str:
 def mode_name(heartbeat: Message) -> str:
     """Flight mode name from a HEARTBEAT (copter names for ArduPilot vehicles)."""
     return mavutil.mode_string_v10(heartbeat)
+
+
+class Backoff:
+    """Timeouts for one request: ``first`` wall seconds, times ``factor`` per retry, at most
+    ``cap``; ``attempts`` tries in all (None: until the overall deadline)."""
+
+    def __init__(self, first: float = 0.4, factor: float = 1.5, cap: float = 2.0,
+                 attempts: Optional[int] = None):
+        if first <= 0 or factor < 1 or cap < first:
+            raise ValueError("back-off needs first > 0, factor >= 1, cap >= first")
+        self.first, self.factor, self.cap, self.attempts = first, factor, cap, attempts
+        self.tries = 0
+        self.wait = first
+
+    def next(self) -> Optional[float]:
+        """The timeout for the next try, or None when the tries are used up."""
+        if self.attempts is not None and self.tries >= self.attempts:
+            return None
+        wait = self.first if self.tries == 0 else min(self.wait * self.factor, self.cap)
+        self.tries += 1
+        self.wait = wait
+        return wait
+
+    def reset(self) -> None:
+        self.tries = 0
+        self.wait = self.first
 
 
 class VehicleClock:
@@ -176,8 +211,9 @@ class VehicleLink:
         self.deadline: Optional[float] = None
         self.deadline_what = "command"
         self._deadline_seconds = 0.0
-        self._last_gcs_heartbeat: Optional[float] = None
-        self._last_vehicle_heartbeat: Optional[float] = None
+        self._last_gcs_heartbeat: Optional[float] = None       # wall s of the last one sent
+        self._last_gcs_heartbeat_vehicle_s: Optional[float] = None  # vehicle s of the last one
+        self._last_vehicle_heartbeat: Optional[float] = None   # wall s of the last vehicle HEARTBEAT
 
     # -- lifecycle -----------------------------------------------------------------
 
@@ -300,14 +336,26 @@ class VehicleLink:
             mavlink.MAV_STATE_ACTIVE,
         )
         self._last_gcs_heartbeat = time.monotonic()
+        self._last_gcs_heartbeat_vehicle_s = self.clock.now()
+
+    def heartbeat_due(self, now: Optional[float] = None) -> bool:
+        """One GCS HEARTBEAT per second of vehicle time; per wall second before the vehicle's
+        clock is known. A vehicle at speedup 20 gets 20 per wall second, not one per 20 of
+        its seconds (which would trip a 5 s FS_GCS_TIMEOUT)."""
+        now = time.monotonic() if now is None else now
+        if self._last_gcs_heartbeat is None:
+            return True
+        vnow, vlast = self.clock.now(now), self._last_gcs_heartbeat_vehicle_s
+        if vnow is not None and vlast is not None:
+            if vnow < vlast - 1.0:
+                return True                       # the vehicle rebooted
+            return vnow - vlast >= GCS_HEARTBEAT_PERIOD_S
+        return now - self._last_gcs_heartbeat >= GCS_HEARTBEAT_PERIOD_S
 
     def tick(self) -> None:
         """Heartbeat, link watchdog and deadline; call from every wait loop."""
         now = time.monotonic()
-        if (
-            self._last_gcs_heartbeat is None
-            or now - self._last_gcs_heartbeat >= GCS_HEARTBEAT_PERIOD_S
-        ):
+        if self.heartbeat_due(now):
             self.send_heartbeat()
         if (
             self._last_vehicle_heartbeat is not None
@@ -415,13 +463,15 @@ class VehicleLink:
         command: int,
         params: Iterable[float] = (),
         *,
-        ack_timeout: float = 1.0,
-        attempts: int = 3,
+        ack_timeout: float = 0.4,
+        attempts: int = COMMAND_ATTEMPTS,
     ) -> Optional[int]:
         """Send COMMAND_LONG and return the final MAV_RESULT, or None if never acked.
 
-        Resends (confirmation incremented) when no COMMAND_ACK arrives within
-        ``ack_timeout``; an IN_PROGRESS ack extends the wait.
+        Resends (confirmation incremented) when no COMMAND_ACK arrives, waiting
+        ``ack_timeout`` wall s first and 1.5 times longer per retry (at most 2 s or
+        ``ack_timeout``); an IN_PROGRESS ack extends the wait. Acks queued before the send
+        are drained first, so a stale ack of an earlier command is not taken for this one.
         """
         values = [float(p) for p in params]
         if len(values) > 7:
@@ -431,11 +481,13 @@ class VehicleLink:
         def is_ack(m: Message) -> bool:
             return m.command == command and self.addressed_to_us(m)
 
+        self.drain()
+        backoff = Backoff(ack_timeout, 1.5, max(2.0, ack_timeout), max(1, attempts))
         for confirmation in range(max(1, attempts)):
             self.mav.command_long_send(
-                self.target_system, self.target_component, command, confirmation, *values
+                self.target_system, self.target_component, command, min(confirmation, 255), *values
             )
-            wait = ack_timeout
+            wait = backoff.next()
             while True:
                 ack = self.recv("COMMAND_ACK", timeout=wait, condition=is_ack)
                 if ack is None:
@@ -471,8 +523,7 @@ class VehicleLink:
         result = self.command_long(
             mavlink.MAV_CMD_SET_MESSAGE_INTERVAL,
             (message_id, interval_us),
-            ack_timeout=1.0,
-            attempts=2,
+            attempts=4,
         )
         return result == mavlink.MAV_RESULT_ACCEPTED
 

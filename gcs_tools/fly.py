@@ -1,6 +1,12 @@
 """fly-mission: upload, arm in GUIDED, take off, run AUTO until landed and disarmed. A vehicle
 that is not a multirotor (airship, plane) is armed where it is and flown in AUTO without a
-takeoff, until it has landed and disarmed or reports the mission complete."""
+takeoff, until it has landed and disarmed or reports the mission complete.
+
+The mission is uploaded completely (the vehicle commits it only then) before anything is
+armed, so a failed upload leaves the vehicle on the ground with its previous mission. If the
+flight fails after arming (link lost, deadline, a command never acknowledged), the vehicle is
+made safe before the error is raised: disarmed if still on the ground, else RTL (LAND where
+there is no RTL); the error's exit code is then the command's (3 link, 4 deadline, 1 other)."""
 
 from __future__ import annotations
 
@@ -17,7 +23,7 @@ from gcs_tools.connect import (
     mavlink,
     mode_name,
 )
-from gcs_tools.errors import FlightError
+from gcs_tools.errors import FlightError, GcsError
 from gcs_tools.guided import arm_when_ready, on_ground, set_mode, takeoff, wait_altitude
 from gcs_tools.mission import upload_mission
 from gcs_tools.track import TRACK_CSV_COLUMNS, TrackRecorder, load_track_csv, recording_track
@@ -129,9 +135,51 @@ def fly_mission(
     link.add_hook(progress)
     try:
         with recording_track(link, track_csv) as recorder:
-            return _fly(link, items, alt, progress, recorder, started)
+            try:
+                return _fly(link, items, alt, progress, recorder, started)
+            except GcsError as exc:
+                make_safe(link, progress.say, exc)
+                raise
     finally:
         link.remove_hook(progress)
+
+
+SAFE_DEADLINE_S = 20.0
+
+
+def make_safe(link: VehicleLink, say: Callable[[str], None], why: Exception) -> str:
+    """After a failed flight: disarm on the ground, else RTL (or LAND); returns what was done.
+    Runs under its own SAFE_DEADLINE_S, since the flight's deadline may be what ran out."""
+    if not link.armed:
+        return "nothing to do (disarmed)"
+    link.set_deadline(SAFE_DEADLINE_S, what="making the vehicle safe")
+    try:
+        if on_ground(link):
+            done = "disarmed" if link.command_long(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (0,)) == 0 \
+                else "disarm not acknowledged"
+        else:
+            table = link.mode_table_name()
+            name = next((n for n in ("RTL", "LAND") if _has_mode(link, n)), None)
+            if name is None:
+                done = f"no RTL or LAND mode on {table}"
+            elif link.set_mode_command(link.mode_number(name)) == mavlink.MAV_RESULT_ACCEPTED:
+                done = f"switched to {name}"
+            else:
+                done = f"{name} not acknowledged"
+    except GcsError as exc:
+        done = f"could not reach the vehicle ({exc}); its own failsafe must act"
+    finally:
+        link.set_deadline(None)
+    say(f"flight failed ({why}); vehicle made safe: {done}")
+    return done
+
+
+def _has_mode(link: VehicleLink, name: str) -> bool:
+    try:
+        link.mode_number(name)
+        return True
+    except GcsError:
+        return False
 
 
 def _fly(

@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from typing import Callable, Optional, Sequence
 
-from gcs_tools.connect import Message, VehicleLink, enum_name, mavlink
+from gcs_tools.connect import Backoff, Message, VehicleLink, enum_name, mavlink
 from gcs_tools.errors import MissionError, MissionRejectedError
 from gcs_tools.fmt import shortest_float32
 from gcs_tools.waypoints import MissionItem, check_sequence
@@ -82,164 +82,222 @@ def _rejected(msg: Message, action: str) -> MissionRejectedError:
     return MissionRejectedError(msg.type, name, f"mission {action} rejected by vehicle: {name}")
 
 
+UPLOAD_RESTARTS = 3           # MISSION_COUNT sent again after the vehicle cancelled the upload
+VEHICLE_CANCEL_S = 8.0        # ArduPilot ends an upload after 8 s of its time without an item
+
+
 def upload_mission(
     link: VehicleLink,
     items: Sequence[MissionItem],
     *,
-    timeout: float = 30.0,
-    request_timeout: float = 1.5,
-    count_tries: int = 3,
+    timeout: float = 60.0,
+    request_timeout: float = 0.4,
+    count_tries: Optional[int] = None,
     progress: Progress = None,
 ) -> None:
     """Upload ``items`` (item 0 = home); returns when the vehicle ACKs ACCEPTED.
 
-    MISSION_COUNT is re-sent if no MISSION_REQUEST(_INT) arrives within
-    ``request_timeout`` (``count_tries`` tries). Raises MissionRejectedError on
-    a non-ACCEPTED ack, MissionError on silence or protocol errors.
-    ``progress(seq, count)`` is called for every item sent.
+    The vehicle drives the transfer with MISSION_REQUEST(_INT); on silence this side
+    resends what moves it on: MISSION_COUNT until the first request, else the last
+    requested item (which also brings back a lost final ACK), waiting ``request_timeout``
+    wall s and 1.5 times longer per retry (at most 2 s). Requests for items already passed
+    (stale, duplicated or reordered) and MAV_MISSION_INVALID_SEQUENCE acks (ArduPilot's answer
+    to an out-of-order item, which does not end the upload) are ignored. If the vehicle
+    cancels (MAV_MISSION_OPERATION_CANCELLED, or no request for 8 s of vehicle time) the
+    upload starts again, up to UPLOAD_RESTARTS times. Raises MissionRejectedError on another
+    non-ACCEPTED ack, MissionError when ``timeout`` wall s (or ``count_tries`` MISSION_COUNTs
+    without an answer) run out. ``progress(seq, count)`` is called for every new item sent.
     """
     items = list(items)
     check_sequence(items)
     count = len(items)
     ours = _ours(link)
     types = ("MISSION_REQUEST", "MISSION_REQUEST_INT", "MISSION_ACK")
-    link.drain()
-    link.mav.mission_count_send(
-        link.target_system, link.target_component, count, MISSION_TYPE
-    )
-    tries = 1
     started = time.monotonic()
-    last_activity = started
-    stall_limit = max(5.0, 3 * request_timeout)
+    restarts = 0
+    counts_sent = 0
+    expected: Optional[int] = None        # the item the vehicle asked for last
     sent: set[int] = set()
-    while True:
-        msg = link.recv(types, timeout=request_timeout, condition=ours)
-        now = time.monotonic()
-        if msg is None:
-            if not sent:
-                if tries >= count_tries:
-                    raise MissionError(
-                        f"mission upload: no MISSION_REQUEST after sending MISSION_COUNT "
-                        f"{tries} times"
-                    )
-                tries += 1
-                link.mav.mission_count_send(
-                    link.target_system, link.target_component, count, MISSION_TYPE
-                )
-            elif now - last_activity > stall_limit:
-                raise MissionError(
-                    f"mission upload stalled: no request for {now - last_activity:.1f} s "
-                    f"after {len(sent)}/{count} items"
-                )
-        elif msg.get_type() == "MISSION_ACK":
-            if msg.type != mavlink.MAV_MISSION_ACCEPTED:
-                raise _rejected(msg, "upload")
-            if count == 0 or len(sent) == count:
-                return
-            # An ACCEPTED ack before every item was requested is stale; ignore it.
-        else:
-            last_activity = now
-            seq = msg.seq
-            if not 0 <= seq < count:
-                raise MissionError(
-                    f"mission upload: vehicle requested item {seq} of a {count}-item mission"
-                )
-            link.mav.mission_item_int_send(
-                link.target_system, link.target_component, **item_int_fields(items[seq])
+    backoff = Backoff(request_timeout, 1.5, max(2.0, request_timeout))
+    last_request = (started, link.vehicle_time_s())
+
+    def send_count() -> None:
+        nonlocal counts_sent
+        if count_tries is not None and counts_sent >= count_tries:
+            raise MissionError(
+                f"mission upload: no MISSION_REQUEST after sending MISSION_COUNT {counts_sent} times"
             )
-            if seq not in sent:
-                sent.add(seq)
-                if progress:
-                    progress(seq, count)
-        if now - started > timeout:
-            raise MissionError(f"mission upload did not finish within {timeout:g} s")
+        counts_sent += 1
+        link.mav.mission_count_send(link.target_system, link.target_component, count, MISSION_TYPE)
+
+    def send_item(seq: int) -> None:
+        link.mav.mission_item_int_send(
+            link.target_system, link.target_component, **item_int_fields(items[seq])
+        )
+
+    def restart(why: str) -> None:
+        nonlocal restarts, expected, last_request
+        if restarts >= UPLOAD_RESTARTS:
+            raise MissionError(f"mission upload: {why}, {restarts} restarts used up "
+                               f"({len(sent)}/{count} items sent)")
+        restarts += 1
+        expected = None
+        sent.clear()
+        backoff.reset()
+        last_request = (time.monotonic(), link.vehicle_time_s())
+        send_count()
+
+    def vehicle_gave_up() -> bool:
+        wall0, veh0 = last_request
+        veh = link.vehicle_time_s()
+        if veh is not None and veh0 is not None:
+            return veh - veh0 > VEHICLE_CANCEL_S + 1.0
+        return time.monotonic() - wall0 > VEHICLE_CANCEL_S + 1.0
+
+    link.drain()
+    send_count()
+    wait = backoff.next()
+    while True:
+        left = timeout - (time.monotonic() - started)
+        if left <= 0:
+            raise MissionError(
+                f"mission upload did not finish within {timeout:g} s "
+                f"({len(sent)}/{count} items requested, {restarts} restarts)"
+            )
+        msg = link.recv(types, timeout=min(wait, left), condition=ours)
+        if msg is None:
+            if expected is None:
+                send_count()
+            elif vehicle_gave_up():
+                restart("the vehicle stopped asking for items")
+            else:
+                send_item(expected)
+            wait = backoff.next()
+            continue
+        if msg.get_type() == "MISSION_ACK":
+            if msg.type == mavlink.MAV_MISSION_ACCEPTED:
+                if expected == count - 1 and len(sent) == count:
+                    return
+                continue                  # stale: an ack of an earlier transfer
+            if msg.type == mavlink.MAV_MISSION_INVALID_SEQUENCE:
+                continue
+            if msg.type == mavlink.MAV_MISSION_OPERATION_CANCELLED:
+                restart("the vehicle cancelled the upload")
+                wait = backoff.next()
+                continue
+            raise _rejected(msg, "upload")
+        seq = msg.seq
+        if not 0 <= seq < count:
+            raise MissionError(
+                f"mission upload: vehicle requested item {seq} of a {count}-item mission"
+            )
+        if expected is not None and seq < expected:
+            continue                      # stale or duplicated request
+        expected = seq
+        last_request = (time.monotonic(), link.vehicle_time_s())
+        send_item(seq)
+        backoff.reset()
+        wait = backoff.next()
+        if seq not in sent:
+            sent.add(seq)
+            if progress:
+                progress(seq, count)
 
 
 def download_mission(
     link: VehicleLink,
     *,
-    timeout: float = 30.0,
-    item_timeout: float = 1.0,
-    tries: int = 5,
+    timeout: float = 60.0,
+    item_timeout: float = 0.4,
+    tries: Optional[int] = None,
+    window: int = 8,
     progress: Progress = None,
 ) -> list[MissionItem]:
     """Download the vehicle's mission (item 0 = home) and ACK it.
 
-    Each MISSION_REQUEST_LIST / MISSION_REQUEST_INT is retried after
-    ``item_timeout`` wall seconds without an answer, up to ``tries`` times.
+    MISSION_REQUEST_LIST is retried until MISSION_COUNT arrives; then the missing items
+    are asked for ``window`` at a time (the vehicle answers any seq), each round waiting
+    ``item_timeout`` wall s, 1.5 times longer after a round that brought nothing (at most
+    2 s). Duplicated and stale items are ignored. Raises MissionRejectedError on a refusal,
+    MissionError after ``timeout`` wall s or ``tries`` fruitless rounds in a row.
     """
     ours = _ours(link)
     started = time.monotonic()
 
-    def refusal_or(seq: Optional[int]) -> Callable[[Message], bool]:
+    def refusal_or_item(m: Message) -> bool:
         # A non-ACCEPTED ack aborts; an ACCEPTED one is stale and ignored.
-        def check(m: Message) -> bool:
-            if not ours(m):
-                return False
-            if m.get_type() == "MISSION_ACK":
-                return m.type != mavlink.MAV_MISSION_ACCEPTED
-            return seq is None or m.seq == seq
+        if not ours(m):
+            return False
+        if m.get_type() == "MISSION_ACK":
+            return m.type != mavlink.MAV_MISSION_ACCEPTED
+        return True
 
-        return check
-
-    def check_time() -> None:
-        if time.monotonic() - started > timeout:
-            raise MissionError(f"mission download did not finish within {timeout:g} s")
+    def left(what: str) -> float:
+        remaining = timeout - (time.monotonic() - started)
+        if remaining <= 0:
+            raise MissionError(f"mission download did not finish within {timeout:g} s ({what})")
+        return remaining
 
     link.drain()
+    backoff = Backoff(item_timeout, 1.5, max(2.0, item_timeout), tries)
     count_msg = None
-    for _ in range(max(1, tries)):
+    while count_msg is None:
+        wait = backoff.next()
+        if wait is None:
+            raise MissionError(f"mission download: no MISSION_COUNT after {tries} requests")
         link.mav.mission_request_list_send(
             link.target_system, link.target_component, MISSION_TYPE
         )
-        count_msg = link.recv(
-            ("MISSION_COUNT", "MISSION_ACK"), timeout=item_timeout, condition=refusal_or(None)
-        )
-        if count_msg is not None:
-            break
-        check_time()
-    if count_msg is None:
-        raise MissionError(f"mission download: no MISSION_COUNT after {tries} requests")
+        count_msg = link.recv(("MISSION_COUNT", "MISSION_ACK"), timeout=min(wait, left("no count")),
+                              condition=refusal_or_item)
     if count_msg.get_type() == "MISSION_ACK":
         raise _rejected(count_msg, "download")
     count = count_msg.count
 
-    items: list[MissionItem] = []
-    for seq in range(count):
-        msg = None
-        for _ in range(max(1, tries)):
+    got: dict[int, MissionItem] = {}
+    backoff = Backoff(item_timeout, 1.5, max(2.0, item_timeout), tries)
+    while len(got) < count:
+        batch = [seq for seq in range(count) if seq not in got][:max(1, window)]
+        wait = backoff.next()
+        if wait is None:
+            raise MissionError(f"mission download: no answer for item {batch[0]} after {tries} rounds")
+        for seq in batch:
             link.mav.mission_request_int_send(
                 link.target_system, link.target_component, seq, MISSION_TYPE
             )
-            msg = link.recv(
-                ("MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK"),
-                timeout=item_timeout,
-                condition=refusal_or(seq),
-            )
-            if msg is not None:
+        end = time.monotonic() + min(wait, left(f"{len(got)}/{count} items"))
+        new = 0
+        while any(seq not in got for seq in batch):
+            remaining = end - time.monotonic()
+            if remaining <= 0:
                 break
-            check_time()
-        if msg is None:
-            raise MissionError(f"mission download: no answer for item {seq} after {tries} requests")
-        if msg.get_type() == "MISSION_ACK":
-            raise _rejected(msg, "download")
-        items.append(item_from_message(msg))
-        if progress:
-            progress(seq, count)
-        check_time()
+            msg = link.recv(("MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK"),
+                            timeout=remaining, condition=refusal_or_item)
+            if msg is None:
+                break
+            if msg.get_type() == "MISSION_ACK":
+                raise _rejected(msg, "download")
+            if 0 <= msg.seq < count and msg.seq not in got:
+                got[msg.seq] = item_from_message(msg)
+                new += 1
+                if progress:
+                    progress(msg.seq, count)
+        if new:
+            backoff.reset()
     link.mav.mission_ack_send(
         link.target_system, link.target_component, mavlink.MAV_MISSION_ACCEPTED, MISSION_TYPE
     )
-    return items
+    return [got[seq] for seq in range(count)]
 
 
-def clear_mission(link: VehicleLink, *, timeout: float = 1.0, tries: int = 3) -> None:
-    """MISSION_CLEAR_ALL; returns on an ACCEPTED MISSION_ACK."""
+def clear_mission(link: VehicleLink, *, timeout: float = 0.4, tries: int = 8) -> None:
+    """MISSION_CLEAR_ALL, retried with back-off; returns on an ACCEPTED MISSION_ACK."""
     ours = _ours(link)
     link.drain()
+    backoff = Backoff(timeout, 1.5, max(2.0, timeout), tries)
     for _ in range(max(1, tries)):
         link.mav.mission_clear_all_send(link.target_system, link.target_component, MISSION_TYPE)
-        ack = link.recv("MISSION_ACK", timeout=timeout, condition=ours)
+        ack = link.recv("MISSION_ACK", timeout=backoff.next(), condition=ours)
         if ack is None:
             continue
         if ack.type != mavlink.MAV_MISSION_ACCEPTED:

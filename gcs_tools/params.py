@@ -7,12 +7,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Optional
 
-from gcs_tools.connect import Message, VehicleLink, mavlink
+from gcs_tools.connect import Backoff, Message, VehicleLink, mavlink
 from gcs_tools.errors import ParamError, ParamFileError, ParamNotFoundError, ParamRefusedError
 from gcs_tools.fmt import format_param_value, to_float32
 
 PARAM_ID_LEN = 16
 NO_INDEX = 65535  # param_index of a PARAM_VALUE sent in answer to a by-name read
+LIST_REQUESTS = 8  # PARAM_REQUEST_LIST tries before giving up (one PARAM_VALUE is enough)
 INTEGER_TYPES = frozenset(
     {
         mavlink.MAV_PARAM_TYPE_UINT8,
@@ -64,14 +65,16 @@ def _value_named(name: str) -> Callable[[Message], bool]:
     return lambda m: _decode_id(m.param_id) == name
 
 
-def read_param(link: VehicleLink, name: str, *, timeout: float = 1.0, tries: int = 3) -> ParamValue:
-    """PARAM_REQUEST_READ by name; raises ParamNotFoundError without an answer."""
+def read_param(link: VehicleLink, name: str, *, timeout: float = 0.4, tries: int = 6) -> ParamValue:
+    """PARAM_REQUEST_READ by name, retried with back-off (``timeout`` wall s, 1.5 times
+    longer per retry, at most 2 s); raises ParamNotFoundError without an answer."""
     name = normalize_name(name)
+    backoff = Backoff(timeout, 1.5, max(2.0, timeout), max(1, tries))
     for _ in range(max(1, tries)):
         link.mav.param_request_read_send(
             link.target_system, link.target_component, name.encode("ascii"), -1
         )
-        msg = link.recv("PARAM_VALUE", timeout=timeout, condition=_value_named(name))
+        msg = link.recv("PARAM_VALUE", timeout=backoff.next(), condition=_value_named(name))
         if msg is not None:
             return param_from_message(msg)
     raise ParamNotFoundError(
@@ -97,8 +100,8 @@ def set_param(
     value: float,
     *,
     param_type: Optional[int] = None,
-    timeout: float = 1.0,
-    tries: int = 3,
+    timeout: float = 0.4,
+    tries: int = 6,
 ) -> float:
     """PARAM_SET and wait for the PARAM_VALUE echo; returns the echoed value.
 
@@ -111,11 +114,12 @@ def set_param(
         param_type = read_param(link, name, timeout=timeout, tries=tries).type
     link.drain()
     mismatch: Optional[float] = None
+    backoff = Backoff(timeout, 1.5, max(2.0, timeout), max(1, tries))
     for _ in range(max(1, tries)):
         link.mav.param_set_send(
             link.target_system, link.target_component, name.encode("ascii"), value, param_type
         )
-        end = time.monotonic() + timeout
+        end = time.monotonic() + backoff.next()
         while True:
             remaining = end - time.monotonic()
             if remaining <= 0:
@@ -136,13 +140,16 @@ def fetch_all_params(
     link: VehicleLink,
     *,
     timeout: float = 60.0,
-    idle: float = 1.0,
-    batch: int = 20,
+    idle: float = 0.4,
+    batch: int = 64,
     progress: Optional[Callable[[int, int], None]] = None,
 ) -> dict[str, float]:
-    """PARAM_REQUEST_LIST, then PARAM_REQUEST_READ by index for any gaps.
+    """PARAM_REQUEST_LIST, then PARAM_REQUEST_READ by index for the gaps.
 
-    Returns {NAME: value} sorted by name once param_count values are in.
+    After ``idle`` wall s without a PARAM_VALUE, up to ``batch`` missing indices are asked
+    for at once; a round that brought nothing makes the next wait 1.5 times longer (at most
+    2 s). Duplicates and by-name answers do not count. Returns {NAME: value} sorted by name
+    once param_count values are in; ParamError after ``timeout`` wall s.
     """
     started = time.monotonic()
     by_index: dict[int, ParamValue] = {}
@@ -151,6 +158,8 @@ def fetch_all_params(
     link.drain()
     link.mav.param_request_list_send(link.target_system, link.target_component)
     last_rx = time.monotonic()
+    wait = idle
+    got_at_last_round = 0
     while count is None or len(by_index) < count:
         now = time.monotonic()
         if now - started > timeout:
@@ -167,12 +176,14 @@ def fetch_all_params(
                 by_index[param.index] = param
             last_rx = time.monotonic()
             continue
-        if time.monotonic() - last_rx < idle:
+        if time.monotonic() - last_rx < wait:
             continue
         last_rx = time.monotonic()
+        wait = idle if len(by_index) > got_at_last_round else min(wait * 1.5, max(2.0, idle))
+        got_at_last_round = len(by_index)
         if count is None:
-            if list_requests >= 3:
-                raise ParamError("vehicle sent no PARAM_VALUE after 3 PARAM_REQUEST_LIST")
+            if list_requests >= LIST_REQUESTS:
+                raise ParamError(f"vehicle sent no PARAM_VALUE after {LIST_REQUESTS} PARAM_REQUEST_LIST")
             list_requests += 1
             link.mav.param_request_list_send(link.target_system, link.target_component)
             continue

@@ -539,13 +539,13 @@ def test_upload_resends_count_when_ignored(tmp_path):
     assert_wire_matches(fake.mission, items)
 
 
-def test_upload_gives_up_after_three_counts():
+def test_upload_gives_up_after_count_tries_counts():
     items = parse_wpl(TAKEOFF_SQUARE)
     with FakeVehicle(ignore_counts=10) as fake:
         link = open_link(fake)
         try:
             with pytest.raises(MissionError, match="MISSION_COUNT 3 times"):
-                upload_mission(link, items, request_timeout=0.2)
+                upload_mission(link, items, request_timeout=0.2, count_tries=3)
         finally:
             link.close()
     assert fake.counts_seen == 3
@@ -571,12 +571,15 @@ def test_upload_then_download_round_trip(tmp_path):
         try:
             upload_mission(link, items)
             got = download_mission(link, item_timeout=0.3)
+            end = time.monotonic() + 2.0          # the final ack is the last datagram sent
+            while not fake.download_acked and time.monotonic() < end:
+                time.sleep(0.01)
         finally:
             link.close()
     assert got == items  # frames 5/6/11 back to 0/3/10, floats shortest
     assert fake.download_acked
     requests = [m.seq for m in fake.received if m.get_type() == "MISSION_REQUEST_INT"]
-    assert requests == [0, 1, 2, 2, 3, 4]  # item 2 retried once
+    assert requests == [0, 1, 2, 3, 4, 2]  # asked for together, the dropped item 2 once more
 
 
 def test_download_cli_writes_wpl(tmp_path):
