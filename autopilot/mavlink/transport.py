@@ -3,10 +3,12 @@
 `udpin:HOST:PORT` (bind, learn peers from what arrives), `tcpin:HOST:PORT` (listen, accept
 clients), `tcp:HOST:PORT` (connect out). All are non-blocking and polled by the server.
 
-A flood must not take the loop down: each `recv()` reads at most MAX_DATAGRAMS_PER_POLL
-datagrams (or MAX_BYTES_PER_POLL bytes per TCP client) and leaves the rest to the kernel,
-which drops what its buffer cannot hold. `dropped` counts what was lost before parsing:
-datagrams that do not start with a MAVLink magic byte and, on Linux, the socket's own
+A flood must not take the loop down: each UDP `recv()` takes at most MAX_READS_PER_POLL
+datagrams off the socket (the kernel drops what its buffer cannot hold beyond that) and
+passes on at most MAX_DATAGRAMS_PER_POLL of them, MAX_DATAGRAMS_PER_PEER per sender, so a
+flooder uses up its own share and the GCS's requests still get through; TCP reads at most
+MAX_BYTES_PER_POLL per client. `dropped` counts what was lost before parsing: datagrams that
+do not start with a MAVLink magic byte, those over the shares, and on Linux the socket's own
 overflow counter (SO_RXQ_OVFL). A query string on the URL (`?loss=0.3&seed=7`) asks for
 link faults (autopilot/mavlink/linkfault.py)."""
 from __future__ import annotations
@@ -22,7 +24,9 @@ class TransportError(OSError):
 
 DEFAULT_PORTS = {"udpout": 14550, "udpin": 14550, "tcpin": 5760, "tcp": 5760}
 PEER_TIMEOUT_S = 30.0
-MAX_DATAGRAMS_PER_POLL = 256      # per endpoint and poll (50 Hz of sim time)
+MAX_DATAGRAMS_PER_POLL = 64       # parsed per endpoint and poll (50 Hz of sim time)
+MAX_DATAGRAMS_PER_PEER = 16       # parsed per sender and poll: a flooder cannot crowd out the GCS
+MAX_READS_PER_POLL = 1024         # datagrams taken off the socket per poll; the kernel drops the rest
 MAX_BYTES_PER_POLL = 65536        # per TCP client and poll
 MAX_UDP_PEERS = 16                # udpin: further senders are not answered until one times out
 MAX_TCP_CLIENTS = 8
@@ -99,14 +103,14 @@ def _udp_socket() -> socket.socket:
 
 
 class _UdpReader:
-    """Bounded reads with the kernel's drop counter: at most MAX_DATAGRAMS_PER_POLL
-    MAVLink-looking datagrams per call; junk is counted and skipped at the cost of a recv."""
+    """Bounded reads with per-sender shares and the kernel's drop counter (module docstring);
+    junk costs one recv and a byte test."""
     _ovfl = 0
 
     def _read(self, sock: socket.socket) -> list[tuple[bytes, object]]:
         out = []
-        budget = MAX_DATAGRAMS_PER_POLL
-        for _ in range(4 * MAX_DATAGRAMS_PER_POLL):
+        shares: dict[object, int] = {}
+        for _ in range(MAX_READS_PER_POLL):
             try:
                 data, anc, _flags, addr = sock.recvmsg(65535, 64)
             except ConnectionRefusedError:      # udpout with nobody listening yet: ICMP bounce
@@ -121,10 +125,12 @@ class _UdpReader:
             if not data or data[0] not in MAVLINK_MAGIC:
                 self.dropped += 1
                 continue
+            n = shares.get(addr, 0)
+            if n >= MAX_DATAGRAMS_PER_PEER or len(out) >= MAX_DATAGRAMS_PER_POLL:
+                self.dropped += 1
+                continue
+            shares[addr] = n + 1
             out.append((data, addr))
-            budget -= 1
-            if budget == 0:
-                break
         return out
 
 

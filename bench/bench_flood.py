@@ -1,0 +1,179 @@
+"""Flood benchmark (issue 13, point 5): does a flood take the vehicle's loop down?
+
+Runs a quadcopter process on udpin:127.0.0.1:PORT at --speedup, a pymavlink GCS that asks
+PARAM_REQUEST_READ every 0.6 s wall (no retries: the first answer's latency is measured), and
+one flooder process that sends as fast as it can for --seconds (bounded by --max-datagrams),
+first raw junk datagrams (not MAVLink), then valid MAVLink HEARTBEATs from sysid 200. For a
+quiet baseline and each flood it prints: the flood rate reached, the pacing ratio (vehicle
+seconds per wall second over the asked speedup, from the time_boot_ms the GCS receives),
+PARAM_REQUEST_READ answered within 2 s and the latencies, the vehicle's RSS growth, and
+SYS_STATUS drop_rate_comm / errors_comm. Loopback only, bounded in count and time.
+
+    .venv/bin/python bench/bench_flood.py --seconds 20 --speedup 5
+"""
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import os
+import socket
+import statistics
+import subprocess
+import sys
+import time
+
+os.environ.setdefault("MAVLINK20", "1")
+from pymavlink import mavutil  # noqa: E402
+from pymavlink.dialects.v20 import ardupilotmega as mavlink2  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def free_port() -> int:
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def rss_kb(pid: int) -> int:
+    with open(f"/proc/{pid}/status") as fh:
+        for line in fh:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1])
+    return 0
+
+
+def cpu_s(pid: int) -> float:
+    """utime + stime of the process, in seconds."""
+    with open(f"/proc/{pid}/stat") as fh:
+        f = fh.read().rsplit(")", 1)[1].split()
+    return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def flooder(port: int, kind: str, seconds: float, max_datagrams: int, out) -> None:
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    if kind == "raw":
+        payloads = [bytes([0x55]) + os.urandom(60) for _ in range(64)]
+    else:
+        enc = mavlink2.MAVLink(None, srcSystem=200, srcComponent=1)
+        payloads = [mavlink2.MAVLink_heartbeat_message(6, 8, 0, 0, 4, 3).pack(enc) for _ in range(64)]
+    addr = ("127.0.0.1", port)
+    n = 0
+    end = time.monotonic() + seconds
+    while n < max_datagrams and time.monotonic() < end:
+        for p in payloads:
+            try:
+                s.sendto(p, addr)
+            except OSError:
+                pass
+        n += len(payloads)
+    out.put(n)
+
+
+def phase(label: str, gcs, pid: int, port: int, speedup: float, seconds: float, kind: str | None,
+          max_datagrams: int) -> dict:
+    q = mp.Queue()
+    proc = None
+    if kind is not None:
+        proc = mp.Process(target=flooder, args=(port, kind, seconds, max_datagrams, q), daemon=True)
+        proc.start()
+    rss0 = rss_kb(pid)
+    cpu0 = cpu_s(pid)
+    t0 = time.monotonic()
+    tb0 = None
+    tb1 = None
+    latencies, asked = [], 0
+    pending: dict[int, float] = {}
+    next_ask = t0
+    status = None
+    while time.monotonic() - t0 < seconds:
+        now = time.monotonic()
+        if now >= next_ask:
+            gcs.mav.param_request_read_send(1, 1, b"SYSID_MYGCS", -1)
+            pending[asked] = now
+            asked += 1
+            next_ask = now + 0.6
+        m = gcs.recv_match(blocking=True, timeout=0.05)
+        while m is not None:
+            t = m.get_type()
+            if t == "PARAM_VALUE" and m.param_id == "SYSID_MYGCS" and pending:
+                first = min(pending)
+                latencies.append(time.monotonic() - pending.pop(first))
+            elif t in ("ATTITUDE", "SYSTEM_TIME") and m.get_srcSystem() == 1:
+                if tb0 is None:
+                    tb0 = (time.monotonic(), m.time_boot_ms)
+                tb1 = (time.monotonic(), m.time_boot_ms)
+            elif t == "SYS_STATUS":
+                status = m
+            elif t == "HEARTBEAT" and m.get_srcSystem() == 1:
+                gcs.mav.heartbeat_send(6, 8, 0, 0, 4)
+            m = gcs.recv_match(blocking=False)
+    rate = 0.0
+    if proc is not None:
+        proc.join(timeout=5)
+        rate = q.get(timeout=5) / seconds if not q.empty() else 0.0
+    pacing = None
+    cpu_per_sim = None
+    if tb0 and tb1 and tb1[0] > tb0[0]:
+        pacing = (tb1[1] - tb0[1]) / 1000.0 / (tb1[0] - tb0[0]) / speedup
+        cpu_per_sim = (cpu_s(pid) - cpu0) / max((tb1[1] - tb0[1]) / 1000.0, 1e-3)
+    within = sum(1 for x in latencies if x <= 2.0)
+    res = dict(label=label, rate=rate, pacing=pacing, cpu_per_sim=cpu_per_sim, asked=asked, answered=within,
+               lat_med=statistics.median(latencies) if latencies else None,
+               lat_max=max(latencies) if latencies else None, rss_mb=(rss_kb(pid) - rss0) / 1024,
+               drop=None if status is None else status.drop_rate_comm / 100,
+               errors=None if status is None else status.errors_comm)
+    pace = "n/a" if pacing is None else f"{pacing:.2f}"
+    lat = "n/a" if not latencies else f"median {res['lat_med'] * 1000:.0f} ms, max {res['lat_max'] * 1000:.0f} ms"
+    cpu = "n/a" if cpu_per_sim is None else f"{cpu_per_sim * 1000:.0f}"
+    print(f"{label:>10}: {rate / 1000:7.1f} k datagrams/s | pacing {pace} of {speedup:g}x | "
+          f"vehicle CPU {cpu} ms per sim s | "
+          f"PARAM_REQUEST_READ {within}/{asked} within 2 s ({lat}) | RSS {res['rss_mb']:+.1f} MB | "
+          f"SYS_STATUS drop {res['drop']} %, errors_comm {res['errors']}", flush=True)
+    return res
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seconds", type=float, default=20.0, help="length of each phase (wall s)")
+    ap.add_argument("--speedup", type=float, default=5.0)
+    ap.add_argument("--max-datagrams", type=int, default=10_000_000, help="bound per flood")
+    a = ap.parse_args()
+    if not 1 <= a.seconds <= 120:
+        ap.error("--seconds must be 1..120")
+    port = free_port()
+    total = 3 * a.seconds + 15
+    veh = subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--mavlink", f"udpin:127.0.0.1:{port}",
+                            "--speedup", str(a.speedup), "--duration", str(total * a.speedup)],
+                           cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    gcs = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=255, source_component=190,
+                                     dialect="ardupilotmega")
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            gcs.mav.heartbeat_send(6, 8, 0, 0, 4)
+            if gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5) is not None:
+                break
+        else:
+            print("no vehicle", file=sys.stderr)
+            return 1
+        gcs.mav.request_data_stream_send(1, 1, 0, 10, 1)
+        print(f"vehicle pid {veh.pid}, udpin:127.0.0.1:{port}, speedup {a.speedup:g}, "
+              f"{a.seconds:g} s per phase, {os.cpu_count()} CPUs (load {os.getloadavg()[0]:.1f})")
+        phase("quiet", gcs, veh.pid, port, a.speedup, a.seconds, None, 0)
+        phase("raw junk", gcs, veh.pid, port, a.speedup, a.seconds, "raw", a.max_datagrams)
+        phase("valid", gcs, veh.pid, port, a.speedup, a.seconds, "valid", a.max_datagrams)
+    finally:
+        gcs.close()
+        veh.terminate()
+        try:
+            veh.communicate(timeout=10)
+        except subprocess.TimeoutExpired:
+            veh.kill()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
