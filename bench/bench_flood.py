@@ -1,7 +1,8 @@
 """Flood benchmark (issue 13, point 5): does a flood take the vehicle's loop down?
 
 Runs a quadcopter process on udpin:127.0.0.1:PORT at --speedup, a pymavlink GCS that asks
-PARAM_REQUEST_READ every 0.6 s wall (no retries: the first answer's latency is measured), and
+PARAM_REQUEST_READ (a new index each time, so answers match requests) every 0.6 s wall, with
+no retries, and
 one flooder process that sends as fast as it can for --seconds (bounded by --max-datagrams),
 first raw junk datagrams (not MAVLink), then valid MAVLink HEARTBEATs from sysid 200. For a
 quiet baseline and each flood it prints: the flood rate reached, the pacing ratio (vehicle
@@ -91,16 +92,15 @@ def phase(label: str, gcs, pid: int, port: int, speedup: float, seconds: float, 
     while time.monotonic() - t0 < seconds:
         now = time.monotonic()
         if now >= next_ask:
-            gcs.mav.param_request_read_send(1, 1, b"SYSID_MYGCS", -1)
+            gcs.mav.param_request_read_send(1, 1, b"", asked)       # by index: answers are matched
             pending[asked] = now
             asked += 1
             next_ask = now + 0.6
         m = gcs.recv_match(blocking=True, timeout=0.05)
         while m is not None:
             t = m.get_type()
-            if t == "PARAM_VALUE" and m.param_id == "SYSID_MYGCS" and pending:
-                first = min(pending)
-                latencies.append(time.monotonic() - pending.pop(first))
+            if t == "PARAM_VALUE" and m.param_index in pending:
+                latencies.append(time.monotonic() - pending.pop(m.param_index))
             elif t in ("ATTITUDE", "SYSTEM_TIME") and m.get_srcSystem() == 1:
                 if tb0 is None:
                     tb0 = (time.monotonic(), m.time_boot_ms)

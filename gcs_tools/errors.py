@@ -67,6 +67,17 @@ class MissionError(GcsError):
     """A mission transfer failed (no answer or protocol violation)."""
 
 
+class TransferTimeoutError(GcsError, TimeoutError):
+    """A mission or parameter transfer ran out of its overall time (exit 4, like --timeout);
+    the message says how far it got."""
+
+    exit_code = EXIT_TIMEOUT
+
+
+class MissionTimeoutError(TransferTimeoutError, MissionError):
+    """A mission transfer did not finish in time."""
+
+
 class MissionRejectedError(MissionError):
     """The vehicle ended a mission transfer with a non-ACCEPTED MISSION_ACK."""
 
@@ -78,6 +89,10 @@ class MissionRejectedError(MissionError):
 
 class ParamError(GcsError):
     """A parameter transfer failed."""
+
+
+class ParamTimeoutError(TransferTimeoutError, ParamError):
+    """A parameter download did not finish in time."""
 
 
 class ParamNotFoundError(ParamError):

@@ -6,7 +6,7 @@ import time
 from typing import Callable, Optional, Sequence
 
 from gcs_tools.connect import Backoff, Message, VehicleLink, enum_name, mavlink
-from gcs_tools.errors import MissionError, MissionRejectedError
+from gcs_tools.errors import MissionError, MissionRejectedError, MissionTimeoutError
 from gcs_tools.fmt import shortest_float32
 from gcs_tools.waypoints import MissionItem, check_sequence
 
@@ -160,7 +160,7 @@ def upload_mission(
     while True:
         left = timeout - (time.monotonic() - started)
         if left <= 0:
-            raise MissionError(
+            raise MissionTimeoutError(
                 f"mission upload did not finish within {timeout:g} s "
                 f"({len(sent)}/{count} items requested, {restarts} restarts)"
             )
@@ -235,7 +235,7 @@ def download_mission(
     def left(what: str) -> float:
         remaining = timeout - (time.monotonic() - started)
         if remaining <= 0:
-            raise MissionError(f"mission download did not finish within {timeout:g} s ({what})")
+            raise MissionTimeoutError(f"mission download did not finish within {timeout:g} s ({what})")
         return remaining
 
     link.drain()

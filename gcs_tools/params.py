@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Callable, Iterable, Mapping, Optional
 
 from gcs_tools.connect import Backoff, Message, VehicleLink, mavlink
-from gcs_tools.errors import ParamError, ParamFileError, ParamNotFoundError, ParamRefusedError
+from gcs_tools.errors import ParamError, ParamFileError, ParamNotFoundError, ParamRefusedError, ParamTimeoutError
 from gcs_tools.fmt import format_param_value, to_float32
 
 PARAM_ID_LEN = 16
@@ -164,7 +164,7 @@ def fetch_all_params(
         now = time.monotonic()
         if now - started > timeout:
             got = f"{len(by_index)}/{count}" if count is not None else "0"
-            raise ParamError(f"parameter download incomplete after {timeout:g} s ({got})")
+            raise ParamTimeoutError(f"parameter download incomplete after {timeout:g} s ({got})")
         msg = link.recv("PARAM_VALUE", timeout=min(0.2, idle))
         if msg is not None:
             param = param_from_message(msg)
