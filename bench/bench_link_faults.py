@@ -64,12 +64,15 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--speedup", type=float, default=10.0)
     ap.add_argument("--seeds", type=int, default=3, help="runs per case (seeds 1..N)")
+    ap.add_argument("--case", default="", help="run only the cases whose label contains this")
     a = ap.parse_args()
     if not 1 <= a.seeds <= 10:
         ap.error("--seeds must be 1..10")
     print(f"speedup {a.speedup:g}, seeds 1..{a.seeds}, load {os.getloadavg()[0]:.1f}")
     with tempfile.TemporaryDirectory() as tmp:
         for label, faults, kind in CASES:
+            if a.case not in label:
+                continue
             runs = [run_case(faults, kind, seed, a.speedup, tmp) for seed in range(1, a.seeds + 1)]
             for step in range(len(runs[0])):
                 codes = [r[step][0] for r in runs]

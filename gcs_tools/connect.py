@@ -242,6 +242,15 @@ class VehicleLink:
         self.deadline = time.monotonic() + seconds
         self.deadline_what = what
 
+    def backoff(self, first: float = 0.4, cap: float = 2.0,
+                attempts: Optional[int] = None) -> Backoff:
+        """A Backoff in *vehicle* time: ``first`` and ``cap`` are vehicle seconds at speedup 1
+        and shrink with the vehicle's speedup (up to 20x, never below 50 ms of wall time), so
+        a vehicle at speedup 10 is not left 4 of its seconds without a retry."""
+        k = min(max(self.clock.speedup(), 1.0), 20.0)
+        f = max(first / k, 0.05)
+        return Backoff(f, 1.5, max(cap / k, f), attempts)
+
     def remaining(self) -> Optional[float]:
         """Wall seconds left before the deadline, or None without one."""
         if self.deadline is None:
@@ -469,8 +478,8 @@ class VehicleLink:
         """Send COMMAND_LONG and return the final MAV_RESULT, or None if never acked.
 
         Resends (confirmation incremented) when no COMMAND_ACK arrives, waiting
-        ``ack_timeout`` wall s first and 1.5 times longer per retry (at most 2 s or
-        ``ack_timeout``); an IN_PROGRESS ack extends the wait. Acks queued before the send
+        ``ack_timeout`` s first and 1.5 times longer per retry (at most 2 s or
+        ``ack_timeout``), in vehicle time (:meth:`backoff`); an IN_PROGRESS ack extends the wait. Acks queued before the send
         are drained first, so a stale ack of an earlier command is not taken for this one.
         """
         values = [float(p) for p in params]
@@ -482,7 +491,7 @@ class VehicleLink:
             return m.command == command and self.addressed_to_us(m)
 
         self.drain()
-        backoff = Backoff(ack_timeout, 1.5, max(2.0, ack_timeout), max(1, attempts))
+        backoff = self.backoff(ack_timeout, max(2.0, ack_timeout), max(1, attempts))
         for confirmation in range(max(1, attempts)):
             self.mav.command_long_send(
                 self.target_system, self.target_component, command, min(confirmation, 255), *values

@@ -102,7 +102,23 @@ def takeoff(link: VehicleLink, altitude: float, *, out: Output = None) -> None:
     if altitude <= 0:
         raise ValueError(f"takeoff altitude must be positive, got {altitude:g}")
     _say(out, f"taking off to {altitude:.1f} m")
-    link.command(mavlink.MAV_CMD_NAV_TAKEOFF, (0, 0, 0, 0, 0, 0, altitude), what="takeoff")
+    try:
+        link.command(mavlink.MAV_CMD_NAV_TAKEOFF, (0, 0, 0, 0, 0, 0, altitude), what="takeoff")
+    except CommandRefusedError as exc:
+        # On a lossy link an earlier try may have been carried out and its ack lost; the retry
+        # is then refused because the vehicle is already climbing, which is what was asked.
+        if exc.result != mavlink.MAV_RESULT_FAILED or not _left_the_ground(link):
+            raise
+        _say(out, "takeoff: an earlier try was carried out (its COMMAND_ACK was lost)")
+
+
+def _left_the_ground(link: VehicleLink, wait_s: float = 2.0) -> bool:
+    end = time.monotonic() + wait_s
+    while time.monotonic() < end:
+        if link.armed and not on_ground(link):
+            return True
+        link.recv(("EXTENDED_SYS_STATE", "GLOBAL_POSITION_INT"), timeout=0.2)
+    return link.armed and not on_ground(link)
 
 
 def wait_altitude(link: VehicleLink, altitude: float, *, out: Output = None) -> float:

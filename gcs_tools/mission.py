@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from typing import Callable, Optional, Sequence
 
-from gcs_tools.connect import Backoff, Message, VehicleLink, enum_name, mavlink
+from gcs_tools.connect import Message, VehicleLink, enum_name, mavlink
 from gcs_tools.errors import MissionError, MissionRejectedError, MissionTimeoutError
 from gcs_tools.fmt import shortest_float32
 from gcs_tools.waypoints import MissionItem, check_sequence
@@ -100,7 +100,7 @@ def upload_mission(
     The vehicle drives the transfer with MISSION_REQUEST(_INT); on silence this side
     resends what moves it on: MISSION_COUNT until the first request, else the last
     requested item (which also brings back a lost final ACK), waiting ``request_timeout``
-    wall s and 1.5 times longer per retry (at most 2 s). Requests for items already passed
+    s and 1.5 times longer per retry (at most 2 s), in vehicle time (VehicleLink.backoff). Requests for items already passed
     (stale, duplicated or reordered) and MAV_MISSION_INVALID_SEQUENCE acks (ArduPilot's answer
     to an out-of-order item, which does not end the upload) are ignored. If the vehicle
     cancels (MAV_MISSION_OPERATION_CANCELLED, or no request for 8 s of vehicle time) the
@@ -118,7 +118,7 @@ def upload_mission(
     counts_sent = 0
     expected: Optional[int] = None        # the item the vehicle asked for last
     sent: set[int] = set()
-    backoff = Backoff(request_timeout, 1.5, max(2.0, request_timeout))
+    backoff = link.backoff(request_timeout, max(2.0, request_timeout))
     last_request = (started, link.vehicle_time_s())
 
     def send_count() -> None:
@@ -217,8 +217,8 @@ def download_mission(
 
     MISSION_REQUEST_LIST is retried until MISSION_COUNT arrives; then the missing items
     are asked for ``window`` at a time (the vehicle answers any seq), each round waiting
-    ``item_timeout`` wall s, 1.5 times longer after a round that brought nothing (at most
-    2 s). Duplicated and stale items are ignored. Raises MissionRejectedError on a refusal,
+    ``item_timeout`` s, 1.5 times longer after a round that brought nothing (at most
+    2 s), in vehicle time (VehicleLink.backoff). Duplicated and stale items are ignored. Raises MissionRejectedError on a refusal,
     MissionError after ``timeout`` wall s or ``tries`` fruitless rounds in a row.
     """
     ours = _ours(link)
@@ -239,7 +239,7 @@ def download_mission(
         return remaining
 
     link.drain()
-    backoff = Backoff(item_timeout, 1.5, max(2.0, item_timeout), tries)
+    backoff = link.backoff(item_timeout, max(2.0, item_timeout), tries)
     count_msg = None
     while count_msg is None:
         wait = backoff.next()
@@ -255,7 +255,7 @@ def download_mission(
     count = count_msg.count
 
     got: dict[int, MissionItem] = {}
-    backoff = Backoff(item_timeout, 1.5, max(2.0, item_timeout), tries)
+    backoff = link.backoff(item_timeout, max(2.0, item_timeout), tries)
     while len(got) < count:
         batch = [seq for seq in range(count) if seq not in got][:max(1, window)]
         wait = backoff.next()
@@ -294,7 +294,7 @@ def clear_mission(link: VehicleLink, *, timeout: float = 0.4, tries: int = 8) ->
     """MISSION_CLEAR_ALL, retried with back-off; returns on an ACCEPTED MISSION_ACK."""
     ours = _ours(link)
     link.drain()
-    backoff = Backoff(timeout, 1.5, max(2.0, timeout), tries)
+    backoff = link.backoff(timeout, max(2.0, timeout), tries)
     for _ in range(max(1, tries)):
         link.mav.mission_clear_all_send(link.target_system, link.target_component, MISSION_TYPE)
         ack = link.recv("MISSION_ACK", timeout=backoff.next(), condition=ours)

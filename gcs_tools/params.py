@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Optional
 
-from gcs_tools.connect import Backoff, Message, VehicleLink, mavlink
+from gcs_tools.connect import Message, VehicleLink, mavlink
 from gcs_tools.errors import ParamError, ParamFileError, ParamNotFoundError, ParamRefusedError, ParamTimeoutError
 from gcs_tools.fmt import format_param_value, to_float32
 
@@ -66,10 +66,10 @@ def _value_named(name: str) -> Callable[[Message], bool]:
 
 
 def read_param(link: VehicleLink, name: str, *, timeout: float = 0.4, tries: int = 6) -> ParamValue:
-    """PARAM_REQUEST_READ by name, retried with back-off (``timeout`` wall s, 1.5 times
-    longer per retry, at most 2 s); raises ParamNotFoundError without an answer."""
+    """PARAM_REQUEST_READ by name, retried with back-off (``timeout`` s, 1.5 times longer
+    per retry, at most 2 s, in vehicle time); raises ParamNotFoundError without an answer."""
     name = normalize_name(name)
-    backoff = Backoff(timeout, 1.5, max(2.0, timeout), max(1, tries))
+    backoff = link.backoff(timeout, max(2.0, timeout), max(1, tries))
     for _ in range(max(1, tries)):
         link.mav.param_request_read_send(
             link.target_system, link.target_component, name.encode("ascii"), -1
@@ -114,7 +114,7 @@ def set_param(
         param_type = read_param(link, name, timeout=timeout, tries=tries).type
     link.drain()
     mismatch: Optional[float] = None
-    backoff = Backoff(timeout, 1.5, max(2.0, timeout), max(1, tries))
+    backoff = link.backoff(timeout, max(2.0, timeout), max(1, tries))
     for _ in range(max(1, tries)):
         link.mav.param_set_send(
             link.target_system, link.target_component, name.encode("ascii"), value, param_type
@@ -158,6 +158,7 @@ def fetch_all_params(
     link.drain()
     link.mav.param_request_list_send(link.target_system, link.target_component)
     last_rx = time.monotonic()
+    idle = link.backoff(idle, 2.0).first           # in vehicle time, like every retry
     wait = idle
     got_at_last_round = 0
     while count is None or len(by_index) < count:
