@@ -6,7 +6,8 @@ import math
 import signal
 import sys
 
-from autopilot.mavlink.transport import TransportError, open_transport
+from autopilot.mavlink.endpoints import open_transport
+from autopilot.mavlink.transport import TransportError
 from autopilot.params import ParamError
 from autopilot.sitl import locations
 from autopilot.sitl.vehicles import PLANTS

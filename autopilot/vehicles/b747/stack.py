@@ -15,17 +15,18 @@ from dataclasses import replace
 
 from autopilot import mission as mi
 from autopilot import mission_commands as mc
+from autopilot.estimation import Estimate
+from autopilot.failsafe import PlanePolicy
+from autopilot.frames import euler_to_quat, geodetic_to_ne
+from autopilot.hal import AirDataSample, AttitudeSample, GpsSample, ImuSample
+from autopilot.params import ParamStore
+from autopilot.stack import ACCEPTED, DENIED, FAILED, IN_AIR, INFO, UNSUPPORTED, FlightStack, Mode
 from autopilot.vehicles.b747 import guidance
 from autopilot.vehicles.b747.controller import LateralController
 from autopilot.vehicles.b747.estimation import B747Estimator
 from autopilot.vehicles.b747.mission import B747Mission
 from autopilot.vehicles.b747.modes import MODES, NAV_ITEMS, Auto, Cruise, Fbwa, Guided, Loiter, Manual, Rtl
 from autopilot.vehicles.b747.params import CTRL_LQR, CTRL_PID, CTRL_PP
-from autopilot.estimation import Estimate
-from autopilot.frames import euler_to_quat, geodetic_to_ne
-from autopilot.hal import AirDataSample, AttitudeSample, GpsSample, ImuSample
-from autopilot.params import ParamStore
-from autopilot.stack import ACCEPTED, DENIED, FAILED, IN_AIR, INFO, UNSUPPORTED, FlightStack, Mode
 
 ALT_TOL_M = 1.0            # a target within this of the held altitude is "the same altitude"
 LAW_NAMES = {CTRL_PID: "pid", CTRL_LQR: "lqr", CTRL_PP: "pp"}
@@ -39,6 +40,7 @@ class B747Stack(FlightStack):
     INITIAL_MODE = Cruise.number
     VEHICLE_NAME = "b747"
     COMMANDS = mc.PLANE                 # the mission commands it flies (autopilot.mission_commands)
+    FAILSAFE_POLICY = PlanePolicy
 
     def __init__(self, params: ParamStore, control_rate_hz: int, A, B, u_max, home_lat_deg: float,
                  home_lon_deg: float, alt_msl_m: float, u0_mps: float, heading_rad: float = 0.0) -> None:
@@ -121,6 +123,7 @@ class B747Stack(FlightStack):
 
     def update(self, now_us: int) -> list[float]:
         self.now_us = now_us
+        self.failsafes.run(self)                  # FS_GCS_ENABL / FS_LONG_ACTN: failsafe.py
         self.nav.tick(now_us)
         self._refresh_est()
         if not self.nav.attitude_ok:

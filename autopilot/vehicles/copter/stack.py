@@ -20,10 +20,20 @@ from autopilot.estimation import NAV_DIVIDER, Estimate, Estimator
 from autopilot.frames import geodetic_to_ne, wrap_pi
 from autopilot.mixer import Mixer
 from autopilot.params import ParamStore
-from autopilot.stack import (ACCEPTED, DENIED, FAILED, IN_AIR, INFO, LANDING, ON_GROUND, TAKEOFF,
-                             EstimatorFeeds, FlightStack)
+from autopilot.stack import (
+    ACCEPTED,
+    DENIED,
+    FAILED,
+    IN_AIR,
+    INFO,
+    LANDING,
+    ON_GROUND,
+    TAKEOFF,
+    EstimatorFeeds,
+    FlightStack,
+)
 from autopilot.vehicles.copter import modes as md
-from autopilot.vehicles.copter.failsafe import Failsafes
+from autopilot.vehicles.copter.failsafe import CopterFailsafes
 from autopilot.vehicles.copter.guidance import WaypointNav
 from autopilot.vehicles.copter.land_detector import LandDetector
 from autopilot.vehicles.copter.laws import LawSwitch, attitude_gains, position_gains
@@ -71,7 +81,7 @@ class Copter(EstimatorFeeds, FlightStack):
         self.wpnav = WaypointNav(self)
         self.pilot = PilotInput(self)
         self.land_detector = LandDetector(self)
-        self.failsafes = Failsafes(self)
+        self.copter_failsafes = CopterFailsafes(self)   # EKF and RC; self.failsafes (GCS, battery) is FlightStack's
         self._takeoff_alt_d: float | None = None
         self.landing = False
         self._nav_count = 0
@@ -382,7 +392,7 @@ class Copter(EstimatorFeeds, FlightStack):
             self.home = self.position_geodetic()       # as ArduPilot: home at the first good fix
             self.say(INFO, "Home set at first position fix")
         if self._nav_count == 0:
-            self.failsafes.check()
+            self.copter_failsafes.check()
             self.housekeeping(now_us)
             self.z_mode = "idle"
             self.mode.run(self, dt * NAV_DIVIDER)
@@ -433,7 +443,11 @@ class Copter(EstimatorFeeds, FlightStack):
     # -- state for telemetry ------------------------------------------------------------------
     @property
     def failsafe_active(self) -> bool:
-        return self.failsafes.active
+        return self.copter_failsafes.active
+
+    def force_land(self) -> None:
+        """LAND even if the mode change is refused (failsafe.py's fallback)."""
+        self.copter_failsafes.land()
 
     @property
     def landed_state(self) -> int:
