@@ -198,7 +198,7 @@ class UdpIn(_UdpReader, Transport):
         self.sock.close()
 
 
-MAX_BACKLOG_BYTES = 256 * 1024     # per TCP peer; beyond it whole frames are dropped
+MAX_BACKLOG_BYTES = 64 * 1024      # per TCP peer; beyond it whole frames are dropped (a stalled client within 6 sim s, test_tcp_stall)
 
 
 class _StreamWriter:
