@@ -26,9 +26,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 
-from autopilot.mavlink.transport import open_transport  # noqa: E402
-from autopilot.sitl.pacer import Pacer                 # noqa: E402
-from autopilot.sitl.runner import attach_mavlink       # noqa: E402
+from autopilot.mavlink.endpoints import open_transport  # noqa: E402
+from autopilot.sitl.pacer import Pacer  # noqa: E402
+from autopilot.sitl.runner import attach_mavlink  # noqa: E402
 from autopilot.sitl.vehicles import PLANTS, vehicle_class  # noqa: E402
 
 ESTIMATOR_INPUTS = ("imu", "gps", "baro", "mag")

@@ -1,7 +1,16 @@
 """Byte transports for MAVLink links, named in pymavlink's connection-string notation:
 `udpout:HOST:PORT` (send to a fixed address, hear replies on the same socket),
 `udpin:HOST:PORT` (bind, learn peers from what arrives), `tcpin:HOST:PORT` (listen, accept
-clients), `tcp:HOST:PORT` (connect out). All are non-blocking and polled by the server."""
+clients), `tcp:HOST:PORT` (connect out). All are non-blocking and polled by the server.
+
+A flood must not take the loop down: each UDP `recv()` takes at most MAX_READS_PER_POLL
+datagrams off the socket (the kernel drops what its buffer cannot hold beyond that) and
+passes on at most MAX_DATAGRAMS_PER_POLL of them, MAX_DATAGRAMS_PER_PEER per sender, so a
+flooder uses up its own share and the GCS's requests still get through; TCP reads at most
+MAX_BYTES_PER_POLL per client. `dropped` counts what was lost before parsing: datagrams that
+do not start with a MAVLink magic byte, those over the shares, and on Linux the socket's own
+overflow counter (SO_RXQ_OVFL). A query string on the URL (`?loss=0.3&seed=7`) asks for
+link faults (autopilot/mavlink/linkfault.py); `endpoints.open_transport` opens either."""
 from __future__ import annotations
 
 import errno
@@ -15,6 +24,14 @@ class TransportError(OSError):
 
 DEFAULT_PORTS = {"udpout": 14550, "udpin": 14550, "tcpin": 5760, "tcp": 5760}
 PEER_TIMEOUT_S = 30.0
+MAX_DATAGRAMS_PER_POLL = 64       # parsed per endpoint and poll (50 Hz of sim time)
+MAX_DATAGRAMS_PER_PEER = 16       # parsed per sender and poll: a flooder cannot crowd out the GCS
+MAX_READS_PER_POLL = 1024         # datagrams taken off the socket per poll; the kernel drops the rest
+MAX_BYTES_PER_POLL = 65536        # per TCP client and poll
+MAX_UDP_PEERS = 16                # udpin: further senders are not answered until one times out
+MAX_TCP_CLIENTS = 8
+MAVLINK_MAGIC = (0xFD, 0xFE)      # v2, v1: the first byte of every MAVLink datagram
+SO_RXQ_OVFL = getattr(socket, "SO_RXQ_OVFL", 40)     # Linux: kernel drop counter per datagram
 
 
 @dataclass(frozen=True)
@@ -58,10 +75,14 @@ class Transport:
     endpoint: Endpoint
     send_errors: int = 0
     stream: bool = False
+    dropped: int = 0           # datagrams (or TCP chunks) lost before parsing: junk, overflow
     _peers: dict = field(default_factory=dict)
 
     def recv(self, now_s: float) -> list[Datagram]:
         raise NotImplementedError
+
+    def advance(self, now_us: int) -> None:
+        """Simulated time, set by the server before every poll (used by link faults)."""
 
     def send(self, data: bytes) -> None:
         raise NotImplementedError
@@ -76,10 +97,46 @@ class Transport:
 def _udp_socket() -> socket.socket:
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     s.setblocking(False)
+    try:
+        s.setsockopt(socket.SOL_SOCKET, SO_RXQ_OVFL, 1)
+    except OSError:
+        pass                    # not Linux: kernel drops are not counted
     return s
 
 
-class UdpOut(Transport):
+class _UdpReader:
+    """Bounded reads with per-sender shares and the kernel's drop counter (module docstring);
+    junk costs one recv and a byte test."""
+    _ovfl = 0
+
+    def _read(self, sock: socket.socket) -> list[tuple[bytes, object]]:
+        out = []
+        shares: dict[object, int] = {}
+        for _ in range(MAX_READS_PER_POLL):
+            try:
+                data, anc, _flags, addr = sock.recvmsg(65535, 64)
+            except ConnectionRefusedError:      # udpout with nobody listening yet: ICMP bounce
+                continue
+            except OSError:                     # BlockingIOError: nothing more waiting
+                break
+            for level, kind, value in anc:
+                if level == socket.SOL_SOCKET and kind == SO_RXQ_OVFL and len(value) >= 4:
+                    total = int.from_bytes(value[:4], "little")
+                    self.dropped += (total - self._ovfl) & 0xFFFFFFFF
+                    self._ovfl = total
+            if not data or data[0] not in MAVLINK_MAGIC:
+                self.dropped += 1
+                continue
+            n = shares.get(addr, 0)
+            if n >= MAX_DATAGRAMS_PER_PEER or len(out) >= MAX_DATAGRAMS_PER_POLL:
+                self.dropped += 1
+                continue
+            shares[addr] = n + 1
+            out.append((data, addr))
+        return out
+
+
+class UdpOut(_UdpReader, Transport):
     def __init__(self, ep: Endpoint) -> None:
         super().__init__(ep)
         self.sock = _udp_socket()
@@ -91,17 +148,7 @@ class UdpOut(Transport):
         self._peers[self.addr] = 0.0
 
     def recv(self, now_s: float) -> list[Datagram]:
-        out = []
-        while True:
-            try:
-                data = self.sock.recv(65535)
-            except BlockingIOError:
-                return out
-            except ConnectionRefusedError:      # nobody listening yet: ICMP bounce
-                continue
-            except OSError:
-                return out
-            out.append(Datagram(data, self.addr))
+        return [Datagram(data, self.addr) for data, _ in self._read(self.sock)]
 
     def send(self, data: bytes) -> None:
         try:
@@ -113,7 +160,7 @@ class UdpOut(Transport):
         self.sock.close()
 
 
-class UdpIn(Transport):
+class UdpIn(_UdpReader, Transport):
     """Bound without SO_REUSEADDR: a port another socket holds (even one that set
     SO_REUSEADDR, as pymavlink's udpin does) is refused instead of silently shared."""
 
@@ -131,12 +178,9 @@ class UdpIn(Transport):
 
     def recv(self, now_s: float) -> list[Datagram]:
         out = []
-        while True:
-            try:
-                data, addr = self.sock.recvfrom(65535)
-            except OSError:             # BlockingIOError: nothing more waiting
-                break
-            self._peers[addr] = now_s
+        for data, addr in self._read(self.sock):
+            if addr in self._peers or len(self._peers) < MAX_UDP_PEERS:
+                self._peers[addr] = now_s
             out.append(Datagram(data, addr))
         for addr, seen in list(self._peers.items()):
             if now_s - seen > PEER_TIMEOUT_S:
@@ -154,7 +198,7 @@ class UdpIn(Transport):
         self.sock.close()
 
 
-MAX_BACKLOG_BYTES = 256 * 1024     # per TCP peer; beyond it whole frames are dropped
+MAX_BACKLOG_BYTES = 64 * 1024      # per TCP peer; beyond it whole frames are dropped (a stalled client within 6 sim s, test_tcp_stall)
 
 
 class _StreamWriter:
@@ -214,11 +258,15 @@ class TcpIn(Transport):
         self.listener.setblocking(False)
 
     def recv(self, now_s: float) -> list[Datagram]:
-        while True:
+        for _ in range(MAX_TCP_CLIENTS):
             try:
                 c, addr = self.listener.accept()
             except (BlockingIOError, OSError):
                 break
+            if len(self._peers) >= MAX_TCP_CLIENTS:
+                c.close()                       # full: refuse rather than starve the others
+                self.dropped += 1
+                continue
             c.setblocking(False)
             c.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
             self._peers[c] = addr
@@ -229,9 +277,10 @@ class TcpIn(Transport):
             except OSError:
                 self._drop(c)
                 continue
-            while True:
+            budget = MAX_BYTES_PER_POLL         # a fast sender waits for the next poll
+            while budget > 0:
                 try:
-                    data = c.recv(65535)
+                    data = c.recv(min(budget, 65535))
                 except BlockingIOError:
                     break
                 except OSError:
@@ -239,6 +288,7 @@ class TcpIn(Transport):
                 if not data:
                     self._drop(c)
                     break
+                budget -= len(data)
                 out.append(Datagram(data, c))
         return out
 
@@ -273,16 +323,17 @@ class TcpOut(Transport):
 
     def recv(self, now_s: float) -> list[Datagram]:
         out = []
-        while True:
+        budget = MAX_BYTES_PER_POLL
+        while budget > 0:
             try:
-                data = self.sock.recv(65535)
-            except BlockingIOError:
-                return out
-            except OSError:
+                data = self.sock.recv(min(budget, 65535))
+            except OSError:                 # BlockingIOError: nothing more now
                 return out
             if not data:
                 return out
+            budget -= len(data)
             out.append(Datagram(data, self.sock))
+        return out
 
     def send(self, data: bytes) -> None:
         before = self.writer.dropped
@@ -315,12 +366,3 @@ class MemoryTransport(Transport):
     def send(self, data: bytes) -> None:
         self.sent.append(data)
 
-
-def open_transport(url: str, instance: int = 0) -> Transport:
-    ep = parse_endpoint(url, instance)
-    try:
-        return {"udpout": UdpOut, "udpin": UdpIn, "tcpin": TcpIn, "tcp": TcpOut}[ep.kind](ep)
-    except TransportError:
-        raise
-    except OSError as exc:
-        raise TransportError(f"{ep}: {exc.strerror or exc}") from None

@@ -13,19 +13,20 @@ import math
 
 import numpy as np
 
-from autopilot.vehicles.b747.params import CTRL_DOC, b747_specs, ctrl_type_spec
-from autopilot.vehicles.b747.stack import B747Stack
 from autopilot.control.linearize import linearize
+from autopilot.failsafe import PlanePolicy
 from autopilot.frames import geodetic_to_ne, wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.sitl.base import SimVehicleBase
-from autopilot.sitl.sim_params import sim_specs
 from autopilot.sitl.can_attach import can_params
 from autopilot.sitl.scheduler import Scheduler
+from autopilot.sitl.sim_params import sim_specs
 from autopilot.stack import gcs_params, identity_params
+from autopilot.vehicles.b747.params import CTRL_DOC, b747_specs, ctrl_type_spec
+from autopilot.vehicles.b747.stack import B747Stack
 from plants.b747.model import B747Lateral
-from plants.b747.sensors import Ahrs, RateGyro, SideslipVane
 from plants.b747.seed import SEED_003, SEED_003_CONSISTENT
+from plants.b747.sensors import Ahrs, RateGyro, SideslipVane
 from plants.common.environment import Wind
 from plants.common.integrators import rk4_step
 from plants.common.sensors import Gps, Truth
@@ -66,8 +67,8 @@ class B747Vehicle(SimVehicleBase):
         pset = SEED_003 if self.FORM == "published" else SEED_003_CONSISTENT
         self.home = (home[0], home[1], pset.alt_msl_m, home[3])
         ident = [ctrl_type_spec() if s.name == "CTRL_TYPE" else s for s in identity_params(CTRL_DOC, 2)]
-        self.params = self.load_params([*ident, *gcs_params(), *b747_specs(), *STREAM_PARAMS, *SIM_PARAMS,
-                                        *can_params(CONTROL_HZ)], params_file, extra_params)
+        self.params = self.load_params([*ident, *gcs_params(failsafe=PlanePolicy), *b747_specs(), *STREAM_PARAMS,
+                                        *SIM_PARAMS, *can_params(CONTROL_HZ)], params_file, extra_params)
         rg, ra, rv, rgps, rw = self.rngs(seed, 5)
         p = self.params
         self.plant = B747Lateral(pset)

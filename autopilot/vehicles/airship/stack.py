@@ -17,6 +17,7 @@ from autopilot import mission as mi
 from autopilot import mission_commands as mc
 from autopilot.control.lqr import LqrDesignError
 from autopilot.control.pid import PidGains
+from autopilot.failsafe import BlimpPolicy
 from autopilot.params import ParamError, ParamStore
 from autopilot.stack import (
     ACCEPTED,
@@ -63,6 +64,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
     INITIAL_MODE = am.MANUAL
     VEHICLE_NAME = "airship"
     COMMANDS = mc.BLIMP                 # the mission commands it flies (autopilot.mission_commands)
+    FAILSAFE_POLICY = BlimpPolicy
 
     def __init__(self, params: ParamStore, estimator: TrackEstimator, control_rate_hz: int,
                  track: Track, model_fn: ModelFn) -> None:
@@ -336,11 +338,9 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         self.landed = (not self.armed and low) or (low and slow)
 
     def _failsafes(self) -> None:
+        self.failsafes.run(self)                  # GCS and battery: failsafe.py (Blimp: LAND)
         if not self.armed or self.landed:
             return
-        if self.gcs_lost and self.params["FS_GCS_ENABLE"] != 0 and self.mode.number not in (am.LAND, am.HOLD):
-            self.say(WARNING, "GCS lost: LAND (the airship has no RTL)")
-            self.set_mode(am.LAND)
         if not self.est.position_ok and self.mode.needs_position:
             self.say(WARNING, "Position lost: LAND")
             self.set_mode(am.LAND)

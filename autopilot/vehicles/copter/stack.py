@@ -33,7 +33,7 @@ from autopilot.stack import (
     FlightStack,
 )
 from autopilot.vehicles.copter import modes as md
-from autopilot.vehicles.copter.failsafe import Failsafes
+from autopilot.vehicles.copter.failsafe import CopterFailsafes
 from autopilot.vehicles.copter.guidance import WaypointNav
 from autopilot.vehicles.copter.land_detector import LandDetector
 from autopilot.vehicles.copter.laws import LawSwitch, attitude_gains, position_gains
@@ -82,7 +82,7 @@ class Copter(EstimatorFeeds, FlightStack):
         self.wpnav = WaypointNav(self)
         self.pilot = PilotInput(self)
         self.land_detector = LandDetector(self)
-        self.failsafes = Failsafes(self)
+        self.copter_failsafes = CopterFailsafes(self)   # EKF and RC; self.failsafes (GCS, battery) is FlightStack's
         self._takeoff_alt_d: float | None = None
         self.landing = False
         self._nav_count = 0
@@ -393,7 +393,7 @@ class Copter(EstimatorFeeds, FlightStack):
             self.home = self.position_geodetic()       # as ArduPilot: home at the first good fix
             self.say(INFO, "Home set at first position fix")
         if self._nav_count == 0:
-            self.failsafes.check()
+            self.copter_failsafes.check()
             self.housekeeping(now_us)
             self.z_mode = "idle"
             self.mode.run(self, dt * NAV_DIVIDER)
@@ -445,7 +445,11 @@ class Copter(EstimatorFeeds, FlightStack):
     # -- state for telemetry ------------------------------------------------------------------
     @property
     def failsafe_active(self) -> bool:
-        return self.failsafes.active
+        return self.copter_failsafes.active
+
+    def force_land(self) -> None:
+        """LAND even if the mode change is refused (failsafe.py's fallback)."""
+        self.copter_failsafes.land()
 
     @property
     def landed_state(self) -> int:

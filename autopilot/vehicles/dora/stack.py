@@ -16,19 +16,18 @@ from collections.abc import Callable
 
 from autopilot import mission as mi
 from autopilot import mission_commands as mc
-from autopilot.vehicles.dora.laws import (AltitudeHold, CascadeGains, LqrLaw, PidCascade, Reference,
-                                    Weathervane)
-from autopilot.vehicles.dora.design import DesignError, DoraGains, design
-from autopilot.vehicles.dora.estimation import DoraEstimator
-from autopilot.vehicles.dora.mission import DoraMission
-from autopilot.vehicles.dora.modes import AUTO, LAND, LOITER, MANUAL, MODES, RTL, VELOCITY  # noqa: F401
 from autopilot.control.pid import PidGains
 from autopilot.estimation import Estimate
+from autopilot.failsafe import BlimpPolicy
 from autopilot.frames import euler_to_quat, geodetic_to_ne, wrap_pi
 from autopilot.hal import GpsSample
 from autopilot.params import ParamStore
-from autopilot.stack import (ACCEPTED, DENIED, FAILED, INFO, IN_AIR, ON_GROUND, WARNING,
-                             FlightStack, Mode)
+from autopilot.stack import ACCEPTED, DENIED, FAILED, IN_AIR, INFO, ON_GROUND, WARNING, FlightStack, Mode
+from autopilot.vehicles.dora.design import DesignError, DoraGains, design
+from autopilot.vehicles.dora.estimation import DoraEstimator
+from autopilot.vehicles.dora.laws import AltitudeHold, CascadeGains, LqrLaw, PidCascade, Reference, Weathervane
+from autopilot.vehicles.dora.mission import DoraMission
+from autopilot.vehicles.dora.modes import AUTO, LAND, LOITER, MANUAL, MODES, RTL, VELOCITY  # noqa: F401
 
 MAX_RANGE_M = 1000.0        # the GPS quantiser spans +-1024 m about home
 MAX_ALT_M = 500.0
@@ -41,6 +40,7 @@ class DoraStack(FlightStack):
     INITIAL_MODE = MANUAL
     VEHICLE_NAME = "DORA airship"
     COMMANDS = mc.BLIMP                 # the mission commands it flies (autopilot.mission_commands)
+    FAILSAFE_POLICY = BlimpPolicy
 
     def __init__(self, params: ParamStore, control_rate_hz: int, model_for: Callable,
                  thrust_limits_n: tuple[float, float], t3_max_n: float, arm_m: float) -> None:
@@ -309,6 +309,7 @@ class DoraStack(FlightStack):
     # -- the control step ------------------------------------------------------------------
     def update(self, now_us: int) -> list[float]:
         self.now_us = now_us
+        self.failsafes.run(self)                  # GCS and battery: failsafe.py (Blimp: LAND)
         if self.gps_ne is None or self.psi_meas is None:
             self._publish(None)
             self.outputs = [0.0, 0.0, 0.0]
