@@ -112,7 +112,7 @@ class VehicleMessages:
         if v.prearm_failure() is not None:
             health &= ~m.MAV_SYS_STATUS_PREARM_CHECK
         b = v.battery
-        present, enabled, health = self._fence_bits(SENSORS, SENSORS, health)
+        present, enabled, health = self._fence_bits(SENSORS, enabled, health)
         return m.MAVLink_sys_status_message(
             present, enabled, health, 300, int(b.voltage_v * 1000), int(b.current_a * 100),
             self._remaining_pct(), *self.server.comm_status(), 0, 0, 0, 0)

@@ -114,7 +114,9 @@ def check_sys_status(h: Harness, mav_type: int, name: str) -> None:
     present, enabled, health = (s.onboard_control_sensors_present, s.onboard_control_sensors_enabled,
                                 s.onboard_control_sensors_health)
     assert present & CONTROLLERS == CONTROLLERS
-    assert enabled & ~present == 0 and health & ~enabled == 0
+    # ArduPilot reports a present but disabled fence as healthy (AC_Fence::sys_status_failed is
+    # false while the fence is off), so GEOFENCE may stand in health without enabled
+    assert enabled & ~present == 0 and health & ~enabled & ~m.MAV_SYS_STATUS_GEOFENCE == 0
     want = expected_controllers(mav_type, name)
     if want is not None:
         assert enabled & CONTROLLERS == want, f"{name}: controllers {enabled & CONTROLLERS:#x}, want {want:#x}"
