@@ -26,9 +26,9 @@ import tempfile
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from autopilot.mavlink.services import Service
+from formats.signing_key import KEY_LEN, SigningKeyError, key_from_passphrase, load_key_file
 
 m = mavlink2
-KEY_LEN = 32
 # What a GCS (or its radio) may send unsigned when a key is set: the radio's own link
 # statistics, which a SiK radio injects without a key (ArduPilot accepts the same two).
 # Nothing else: a HEARTBEAT would keep the GCS failsafe quiet, so it must be signed too.
@@ -40,32 +40,8 @@ STORE_EVERY_US = 2_000_000
 REPORT_EVERY_US = 10_000_000
 
 
-class SigningError(ValueError):
-    """A key file that cannot be used; the message says why and what is allowed."""
-
-
-def key_from_passphrase(passphrase: str) -> bytes:
-    """MAVProxy's `signing setup PASSPHRASE`: the key is SHA-256 of the passphrase."""
-    return hashlib.sha256(passphrase.encode("utf-8")).digest()
-
-
-def load_key_file(path: str) -> bytes:
-    """A 32-byte file is the key; any other file holds a passphrase (one line, UTF-8)."""
-    try:
-        with open(path, "rb") as fh:
-            data = fh.read(4097)
-    except OSError as exc:
-        raise SigningError(f"--signing-key {path}: {exc.strerror or exc}") from None
-    if len(data) == KEY_LEN:
-        return data
-    try:
-        text = data.decode("utf-8").strip()
-    except UnicodeDecodeError:
-        raise SigningError(f"--signing-key {path}: not a 32-byte key and not a UTF-8 passphrase") from None
-    if not text or len(data) > 4096 or "\n" in text:
-        raise SigningError(f"--signing-key {path}: want exactly 32 bytes (a key) or one line of text "
-                           "(a passphrase, hashed with SHA-256 as MAVProxy does)")
-    return key_from_passphrase(text)
+class SigningError(SigningKeyError):
+    """A key file or signing store that cannot be used; the message says why."""
 
 
 def sim_timestamp(now_us: int) -> int:

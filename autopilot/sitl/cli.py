@@ -197,7 +197,7 @@ def main(argv: list[str] | None = None) -> int:
         extra["SYSID_THISMAV"] = args.sysid
     if args.controller is not None:
         extra["CTRL_TYPE"] = 1 if args.controller == "lqr" else 0
-    from autopilot.mavlink.signing import SigningError, SigningPolicy, load_key_file
+    from autopilot.mavlink.signing import SigningKeyError, SigningPolicy, load_key_file
     from autopilot.params import clean_stale_temp_files
     try:
         vehicle = vehicle_class(args.plant)(home=args.home, seed=args.seed, params_file=args.params)
@@ -210,7 +210,7 @@ def main(argv: list[str] | None = None) -> int:
             vehicle.params.set(name, value, save=False)
         key = load_key_file(args.signing_key) if args.signing_key else None
         signing = SigningPolicy(key, args.param_save + ".signing" if args.param_save else None)
-    except (ParamError, OSError, SigningError) as exc:
+    except (ParamError, OSError, SigningKeyError) as exc:  # SigningError is one
         print(f"error: {exc}", file=sys.stderr)
         return 2
 
