@@ -26,7 +26,7 @@ import tempfile
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from autopilot.mavlink.services import Service
-from formats.signing_key import KEY_LEN, SigningKeyError, key_from_passphrase, load_key_file
+from formats.signing_key import KEY_LEN, SigningKeyError, key_from_passphrase, load_key_file  # noqa: F401 (re-exported)
 
 m = mavlink2
 # What a GCS (or its radio) may send unsigned when a key is set: the radio's own link
