@@ -8,7 +8,16 @@ import os
 import time
 
 import pytest
-from test_udp_flights import free_udp_port, gcs, read_track, start_vehicle, stop
+from test_udp_flights import (
+    altitude_ramp_and_stop,
+    climb_rate,
+    fly_mission_and_stop,
+    free_udp_port,
+    gcs,
+    read_track,
+    start_vehicle,
+    stop,
+)
 
 from autopilot.frames import geodetic_to_ne
 from gcs_tools.waypoints import load_wpl
@@ -25,11 +34,7 @@ def test_altitude_profile_mission_over_udp(tmp_path, controller):
     port = free_udp_port()
     veh = start_vehicle(port, "--seed", "3", "--controller", controller, plant="airship", speedup=SPEEDUP)
     track_csv = str(tmp_path / "track.csv")
-    try:
-        res = gcs(port, "fly-mission", MISSION, "--track-csv", track_csv, "--timeout", "35", timeout=40)
-    finally:
-        rc, err = stop(veh)
-    assert res.returncode == 0, f"fly-mission failed:\n{res.stdout}\n{res.stderr}\nvehicle:\n{err[-2000:]}"
+    res, rc, err = fly_mission_and_stop(veh, port, MISSION, track_csv)
     assert rc == 0, err
     assert "reached items 1,2,3,5,6" in res.stdout
     items = load_wpl(MISSION)
@@ -49,17 +54,10 @@ def test_altitude_profile_mission_over_udp(tmp_path, controller):
 def test_altitude_ramp_drives_the_seeds_gentle_climb(tmp_path):
     port = free_udp_port()
     veh = start_vehicle(port, "--seed", "4", plant="airship", speedup=SPEEDUP)
-    track_csv = str(tmp_path / "ramp.csv")
-    try:
-        res = gcs(port, "altitude-ramp", "--to", "10", "--rate", "0.5", "--track-csv", track_csv,
-                  "--timeout", "35", timeout=40)
-    finally:
-        stop(veh)
-    assert res.returncode == 0, res.stdout + res.stderr
-    rows = read_track(track_csv)
-    mid = [(r["time_boot_ms"] / 1000.0, r["relative_alt_m"]) for r in rows if 2.0 < r["relative_alt_m"] < 8.0]
-    assert len(mid) > 20
-    rate = (mid[-1][1] - mid[0][1]) / (mid[-1][0] - mid[0][0])
+    rows = altitude_ramp_and_stop(veh, port, str(tmp_path / "ramp.csv"), "--to", "10", "--rate", "0.5",
+                                  timeout_s=35, wall_s=40)
+    n, rate = climb_rate(rows, 2.0, 8.0)
+    assert n > 20
     assert rate == pytest.approx(0.5, rel=0.15)
     assert max(r["relative_alt_m"] for r in rows) < 11.5
 

@@ -6,11 +6,9 @@ from __future__ import annotations
 
 import math
 import os
-import subprocess
-import sys
 
 import pytest
-from test_udp_flights import free_udp_port, start_vehicle, stop
+from test_udp_flights import fly_mission_and_stop, free_udp_port, start_vehicle
 
 from autopilot.frames import geodetic_to_ne
 from gcs_tools.track import load_track_csv
@@ -37,13 +35,7 @@ def test_fly_mission_over_udp_passes_every_waypoint(tmp_path, controller):   # t
     veh = start_vehicle(port, "--seed", "1", "--controller", controller, plant="b747", speedup=SPEEDUP,
                         duration_s=1500)
     track_csv = str(tmp_path / "track.csv")
-    try:
-        res = subprocess.run([sys.executable, "-m", "gcs_tools", "fly-mission", MISSION, "--track-csv", track_csv,
-                              "--timeout", "35", "--connect", f"udpin:127.0.0.1:{port}"],
-                             cwd=ROOT, capture_output=True, text=True, timeout=40)
-    finally:
-        rc, err = stop(veh)
-    assert res.returncode == 0, f"fly-mission failed:\n{res.stdout}\n{res.stderr}\nvehicle:\n{err[-2000:]}"
+    res, rc, err = fly_mission_and_stop(veh, port, MISSION, track_csv)
     assert "no takeoff" in res.stdout and "mission complete" in res.stdout
     items = load_wpl(MISSION)
     home = (items[0].lat, items[0].lon)

@@ -7,12 +7,10 @@ from __future__ import annotations
 import csv
 import math
 import os
-import subprocess
-import sys
 import time
 
 import pytest
-from test_udp_flights import free_udp_port, start_vehicle, stop
+from test_udp_flights import fly_mission_and_stop, free_udp_port, start_vehicle, stop
 
 from autopilot.frames import geodetic_to_ne
 from gcs_tools.waypoints import load_wpl
@@ -33,13 +31,7 @@ def test_dora_flies_three_hover_points_over_udp(tmp_path):
     port = free_udp_port()
     veh = start_vehicle(port, "--seed", "1", plant="dora")
     track_csv = str(tmp_path / "track.csv")
-    try:
-        res = subprocess.run([sys.executable, "-m", "gcs_tools", "fly-mission", MISSION, "--track-csv", track_csv,
-                              "--timeout", "35", "--connect", f"udpin:127.0.0.1:{port}"],
-                             cwd=ROOT, capture_output=True, text=True, timeout=40)
-    finally:
-        rc, err = stop(veh)
-    assert res.returncode == 0, f"fly-mission failed:\n{res.stdout}\n{res.stderr}\nvehicle:\n{err[-2000:]}"
+    res, rc, err = fly_mission_and_stop(veh, port, MISSION, track_csv)
     assert rc == 0, err
     assert "MAV_TYPE_AIRSHIP" in res.stdout
     for seq in (1, 2, 3):

@@ -13,9 +13,8 @@ import time
 
 import pytest
 
-from autopilot.sitl.pytest_plugin import free_udp_port  # noqa: F401  (shared with the other e2e tests)
-
 from autopilot.frames import geodetic_to_ne
+from autopilot.sitl.pytest_plugin import free_udp_port  # noqa: F401  (shared with the other e2e tests)
 from gcs_tools.waypoints import load_wpl
 
 pytestmark = pytest.mark.e2e
@@ -60,6 +59,39 @@ def read_track(path: str) -> list[dict]:
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
 
 
+def fly_mission_and_stop(veh: subprocess.Popen, port: int, mission: str, track_csv: str,
+                         timeout_s: int = 35, wall_s: float = 40) -> tuple[subprocess.CompletedProcess, int, str]:
+    """`gcs_tools fly-mission --timeout TIMEOUT_S` against a started vehicle (killed after
+    WALL_S), then stop it; checks that the mission flew (exit 0) and returns (gcs result,
+    vehicle exit code, vehicle stderr)."""
+    try:
+        res = gcs(port, "fly-mission", mission, "--track-csv", track_csv, "--timeout", str(timeout_s),
+                  timeout=wall_s)
+    finally:
+        rc, err = stop(veh)
+    assert res.returncode == 0, f"fly-mission failed:\n{res.stdout}\n{res.stderr}\nvehicle:\n{err[-2000:]}"
+    return res, rc, err
+
+
+def altitude_ramp_and_stop(veh: subprocess.Popen, port: int, track_csv: str, *args: str,
+                           timeout_s: int, wall_s: float) -> list[dict]:
+    """`gcs_tools altitude-ramp ARGS --timeout TIMEOUT_S` against a started vehicle (killed
+    after WALL_S), then stop it; checks exit 0 and returns the GCS-recorded track."""
+    try:
+        res = gcs(port, "altitude-ramp", *args, "--track-csv", track_csv, "--timeout", str(timeout_s),
+                  timeout=wall_s)
+    finally:
+        stop(veh)
+    assert res.returncode == 0, res.stdout + res.stderr
+    return read_track(track_csv)
+
+
+def climb_rate(rows: list[dict], low_m: float, high_m: float) -> tuple[int, float]:
+    """(samples, m/s) of the climb between two relative altitudes of a recorded track."""
+    mid = [(r["time_boot_ms"] / 1000.0, r["relative_alt_m"]) for r in rows if low_m < r["relative_alt_m"] < high_m]
+    return len(mid), (mid[-1][1] - mid[0][1]) / (mid[-1][0] - mid[0][0])
+
+
 def seg_distance(p, a, b) -> float:
     ax, ay = b[0] - a[0], b[1] - a[1]
     L2 = ax * ax + ay * ay
@@ -92,12 +124,8 @@ def test_fly_mission_over_udp_follows_the_waypoints(tmp_path, mission, seed, con
     port = free_udp_port()
     veh = start_vehicle(port, "--seed", str(seed), "--controller", controller)
     track_csv = str(tmp_path / "track.csv")
-    try:
-        res = gcs(port, "fly-mission", os.path.join(MISSIONS, mission), "--track-csv", track_csv,
-                  "--timeout", "100", timeout=130)
-    finally:
-        rc, err = stop(veh)
-    assert res.returncode == 0, f"fly-mission failed:\n{res.stdout}\n{res.stderr}\nvehicle:\n{err[-2000:]}"
+    res, rc, err = fly_mission_and_stop(veh, port, os.path.join(MISSIONS, mission), track_csv,
+                                        timeout_s=100, wall_s=130)
     assert rc == 0, err
     items = load_wpl(os.path.join(MISSIONS, mission))
     home = (items[0].lat, items[0].lon)
@@ -150,18 +178,10 @@ def test_params_set_get_and_refusal_over_udp(tmp_path):
 def test_altitude_ramp_climbs_at_the_requested_rate(tmp_path):
     port = free_udp_port()
     veh = start_vehicle(port, "--seed", "5")
-    track_csv = str(tmp_path / "ramp.csv")
-    try:
-        res = gcs(port, "altitude-ramp", "--to", "15", "--rate", "1.0", "--track-csv", track_csv,
-                  "--timeout", "90", timeout=120)
-    finally:
-        stop(veh)
-    assert res.returncode == 0, res.stdout + res.stderr
-    rows = read_track(track_csv)
-    # fit the climb rate between 5 m and 13 m
-    mid = [(r["time_boot_ms"] / 1000.0, r["relative_alt_m"]) for r in rows if 5.0 < r["relative_alt_m"] < 13.0]
-    assert len(mid) > 20
-    rate = (mid[-1][1] - mid[0][1]) / (mid[-1][0] - mid[0][0])
+    rows = altitude_ramp_and_stop(veh, port, str(tmp_path / "ramp.csv"), "--to", "15", "--rate", "1.0",
+                                  timeout_s=90, wall_s=120)
+    n, rate = climb_rate(rows, 5.0, 13.0)             # fit the climb rate between 5 m and 13 m
+    assert n > 20
     assert rate == pytest.approx(1.0, rel=0.15)
     assert max(r["relative_alt_m"] for r in rows) < 15.8
 
