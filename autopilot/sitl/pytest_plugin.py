@@ -40,13 +40,22 @@ def rerecording() -> bool:
     return _rerecord or os.environ.get(RERECORD_ENV) == "1"
 
 
-def free_udp_port() -> int:
-    """A UDP port on 127.0.0.1 that is free now (the vehicle binds it next)."""
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+def _free_port(kind: int) -> int:
+    s = socket.socket(socket.AF_INET, kind)
     s.bind(("127.0.0.1", 0))
     port = s.getsockname()[1]
     s.close()
     return port
+
+
+def free_udp_port() -> int:
+    """A UDP port on 127.0.0.1 that is free now (the vehicle binds it next)."""
+    return _free_port(socket.SOCK_DGRAM)
+
+
+def free_tcp_port() -> int:
+    """A TCP port on 127.0.0.1 that is free now (a server binds it next)."""
+    return _free_port(socket.SOCK_STREAM)
 
 
 @dataclass

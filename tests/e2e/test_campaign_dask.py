@@ -9,7 +9,6 @@ from __future__ import annotations
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -19,6 +18,7 @@ import pytest
 from autopilot.campaign.driver import run_campaign
 from autopilot.campaign.runner import run_case
 from autopilot.campaign.spec import parse_spec
+from autopilot.sitl.pytest_plugin import free_tcp_port
 
 pytestmark = pytest.mark.e2e
 
@@ -33,14 +33,6 @@ scenario = ["wind-hover-20s"]
 seed = "1..2"
 """
 REV = "test-rev"
-
-
-def _free_tcp_port() -> int:
-    s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
 
 
 def _dask_cli() -> list[str]:
@@ -66,7 +58,7 @@ def cluster(tmp_path_factory):
     """A real scheduler and two single-threaded workers, as a user with a cluster runs them.
     The scheduler does not retry a task by itself (allowed-failures 0): the driver's own single
     retry is what is tested."""
-    port = _free_tcp_port()
+    port = free_tcp_port()
     addr = f"tcp://127.0.0.1:{port}"
     env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"}
     logs = tmp_path_factory.mktemp("dask")
