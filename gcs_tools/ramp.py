@@ -88,6 +88,8 @@ class _Setpoints:
     def send(self, t: float, alt: float, climb: float) -> None:
         link = self.link
         time_boot_ms = int(round(t * 1000)) & 0xFFFFFFFF
+        # velocity north/east/down, acceleration x/y/z, yaw, yaw rate: only the climb is used
+        rest = (0.0, 0.0, -climb, 0.0, 0.0, 0.0, 0.0, 0.0)
         if self.frame == "global":
             link.mav.set_position_target_global_int_send(
                 time_boot_ms,
@@ -98,14 +100,7 @@ class _Setpoints:
                 self.lat,
                 self.lon,
                 alt,
-                0.0,
-                0.0,
-                -climb,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
+                *rest,
             )
         else:
             z = self.local.z - (alt - self.alt0)
@@ -118,14 +113,7 @@ class _Setpoints:
                 self.local.x,
                 self.local.y,
                 z,
-                0.0,
-                0.0,
-                -climb,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
+                *rest,
             )
         self.sent += 1
 
