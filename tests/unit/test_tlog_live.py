@@ -46,18 +46,38 @@ def small_flight(path, seconds=6.0, rate_hz=30):
     return str(path), vehicle_packets
 
 
-class UdpSink:
+class _LoopbackUdpThread:
+    """A UDP socket on 127.0.0.1 served by `_run` in a thread while the `with` block runs."""
+
+    def __init__(self, rcvbuf: int | None = None):
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        if rcvbuf is not None:
+            self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, rcvbuf)
+        self.sock.bind(("127.0.0.1", 0))
+        self.port = self.sock.getsockname()[1]
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def _run(self):
+        raise NotImplementedError
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join(timeout=5)
+        self.sock.close()
+
+
+class UdpSink(_LoopbackUdpThread):
     """A loopback UDP socket collecting datagrams in a thread."""
 
     def __init__(self):
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4 << 20)
-        self.sock.bind(("127.0.0.1", 0))
-        self.port = self.sock.getsockname()[1]
+        super().__init__(rcvbuf=4 << 20)
         self.datagrams: list[bytes] = []
         self.times: list[float] = []
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, daemon=True)
 
     def _run(self):
         while not self._stop.is_set():
@@ -72,15 +92,6 @@ class UdpSink:
         while len(self.datagrams) < count and time.monotonic() < end:
             time.sleep(0.01)
         time.sleep(0.1)  # anything extra would show up now
-
-    def __enter__(self):
-        self._thread.start()
-        return self
-
-    def __exit__(self, *exc):
-        self._stop.set()
-        self._thread.join(timeout=5)
-        self.sock.close()
 
 
 def test_replay_sends_only_the_vehicle_packets_as_recorded(tmp_path, capsys):
@@ -116,20 +127,16 @@ def test_replay_loops_until_stopped(tmp_path):
     assert result.sent > 2 * len(vehicle_packets)
 
 
-class FakeVehicle:
+class FakeVehicle(_LoopbackUdpThread):
     """Answers the first datagram's sender with HEARTBEAT (5 Hz) and ATTITUDE (20 Hz)."""
 
     def __init__(self):
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind(("127.0.0.1", 0))
-        self.port = self.sock.getsockname()[1]
+        super().__init__()
         self.mav = M.MAVLink(self, srcSystem=1, srcComponent=1)
         self.parser = M.MAVLink(None)
         self.peer = None
         self.received = []
         self.sent = 0
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, daemon=True)
 
     def write(self, buf):
         self.sock.sendto(buf, self.peer)
@@ -152,15 +159,6 @@ class FakeVehicle:
             if now >= next_att:
                 self.mav.attitude_send(int(now * 1000) & 0xFFFFFFFF, 0.1, 0.2, 0.3, 0, 0, 0)
                 next_att = now + 0.05
-
-    def __enter__(self):
-        self._thread.start()
-        return self
-
-    def __exit__(self, *exc):
-        self._stop.set()
-        self._thread.join(timeout=5)
-        self.sock.close()
 
 
 def test_record_captures_a_fake_vehicle(tmp_path, capsys):
