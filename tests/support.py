@@ -8,11 +8,11 @@ os.environ.setdefault("MAVLINK20", "1")
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
-from autopilot.vehicles.copter import modes as md
 from autopilot.mavlink.transport import MemoryTransport
-from autopilot.sitl.pacer import Pacer
+from autopilot.sitl.pacer import SimClock
 from autopilot.sitl.runner import attach_mavlink
 from autopilot.sitl.vehicles import vehicle_class
+from autopilot.vehicles.copter import modes as md
 
 m = mavlink2
 
@@ -25,15 +25,7 @@ class _Sink:
         self.data.append(bytes(b))
 
 
-class FakeClock(Pacer):
-    """A pacer whose wall clock is the sim clock (deterministic protocol timeouts in tests)."""
-
-    def __init__(self, vehicle) -> None:
-        super().__init__(0)
-        self.vehicle = vehicle
-
-    def wall_s(self) -> float:
-        return self.vehicle.sched.time_us * 1e-6
+FakeClock = SimClock      # the sim clock as the server's wall clock (deterministic timeouts)
 
 
 class MemoryGcs:

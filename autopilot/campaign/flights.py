@@ -20,7 +20,7 @@ from pymavlink import mavutil  # noqa: E402
 from pymavlink.dialects.v20 import ardupilotmega as mav2  # noqa: E402
 
 from autopilot.mavlink.transport import MemoryTransport  # noqa: E402
-from autopilot.sitl.pacer import Pacer  # noqa: E402
+from autopilot.sitl.pacer import SimClock  # noqa: E402
 from autopilot.sitl.runner import attach_mavlink  # noqa: E402
 from autopilot.sitl.vehicles import study_module, vehicle_class  # noqa: E402
 
@@ -34,17 +34,6 @@ MISSION_TIMEOUT_S = 1800.0
 
 class FlightError(RuntimeError):
     """The vehicle refused a step of the flight or never got there (a failed row)."""
-
-
-class SimClock(Pacer):
-    """The MAVLink server's 'wall' clock is the simulated clock (deterministic timeouts)."""
-
-    def __init__(self, vehicle) -> None:
-        super().__init__(0)
-        self.vehicle = vehicle
-
-    def wall_s(self) -> float:
-        return self.vehicle.sched.time_us * 1e-6
 
 
 class _Sink:

@@ -36,3 +36,15 @@ class Pacer:
             self.overruns += 1
             if -ahead > 0.5:                      # do not try to catch up a long stall
                 self.reset(sim_us)
+
+
+class SimClock(Pacer):
+    """A pacer whose 'wall' clock is the simulated clock of `vehicle`, for MAVLink servers run
+    in simulated time (deterministic protocol timeouts: campaigns, in-memory tests)."""
+
+    def __init__(self, vehicle) -> None:
+        super().__init__(0)
+        self.vehicle = vehicle
+
+    def wall_s(self) -> float:
+        return self.vehicle.sched.time_us * 1e-6
