@@ -126,3 +126,28 @@ def joined_statustexts(msgs) -> list[str]:
                 open_ids[ident] = len(out)
             out.append(s.text)
     return out
+
+
+def record_scripted_flight(v, path: str, script: dict, script_hz: int, duration_s: float,
+                           speedup: float = 0.0) -> None:
+    """Fly `v` for duration_s with its tlog recorded to `path`, a MemoryGcs sending
+    script[t_us] at simulated time t_us from a scheduler task at script_hz (so every command
+    lands on the same tick whatever the speedup)."""
+    from autopilot.sitl.pacer import Pacer
+    from autopilot.sitl.runner import Runner, RunOptions
+    from autopilot.sitl.tlog_recorder import TlogRecorder
+    t = MemoryTransport()
+    pacer = Pacer(speedup)
+    server = attach_mavlink(v, [t], pacer)
+    gcs = MemoryGcs(t)
+
+    def gcs_script(now_us: int) -> None:
+        msg = script.get(now_us)
+        if msg is not None:
+            gcs.send(msg)
+
+    v.add_task("script", script_hz, gcs_script)
+    rec = TlogRecorder(server, path)
+    runner = Runner(v, server, pacer, RunOptions(speedup, duration_s=duration_s))
+    runner.closers.append(rec.close)
+    runner.run()

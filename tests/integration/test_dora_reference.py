@@ -9,13 +9,9 @@ from __future__ import annotations
 
 import os
 
-from support import MemoryGcs, m
+from support import m, record_scripted_flight
 
-from autopilot.mavlink.transport import MemoryTransport
-from autopilot.sitl.pacer import Pacer
 from autopilot.sitl.pytest_plugin import assert_matches_reference
-from autopilot.sitl.runner import Runner, RunOptions, attach_mavlink
-from autopilot.sitl.tlog_recorder import TlogRecorder
 from autopilot.sitl.vehicles import vehicle_class
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -24,9 +20,6 @@ REFERENCE = os.path.join(ROOT, "tests", "data", "dora_hover.tlog")
 
 def hover_flight(path: str, extra_params: dict | None = None) -> None:
     v = vehicle_class("dora")(seed=1, extra_params=extra_params)
-    t = MemoryTransport()
-    server = attach_mavlink(v, [t], Pacer(0))
-    gcs = MemoryGcs(t)
     loiter = v.stack.role("LOITER")
     script = {
         2_000_000: m.MAVLink_command_long_message(1, 1, m.MAV_CMD_DO_SET_MODE, 0, 1, loiter, 0, 0, 0, 0, 0),
@@ -34,17 +27,7 @@ def hover_flight(path: str, extra_params: dict | None = None) -> None:
         3_000_000: m.MAVLink_command_long_message(1, 1, m.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 0, 10),
         3_500_000: m.MAVLink_param_set_message(1, 1, b"SIM_SEED_WIND", 1, m.MAV_PARAM_TYPE_INT8),
     }
-
-    def gcs_script(now_us: int) -> None:
-        msg = script.get(now_us)
-        if msg is not None:
-            gcs.send(msg)
-
-    v.add_task("script", 10, gcs_script)
-    rec = TlogRecorder(server, path)
-    runner = Runner(v, server, Pacer(0), RunOptions(0, duration_s=60.0))
-    runner.closers.append(rec.close)
-    runner.run()
+    record_scripted_flight(v, path, script, 10, duration_s=60.0)
 
 
 def test_dora_hover_matches_its_reference_flight(tmp_path):

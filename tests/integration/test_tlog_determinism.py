@@ -3,12 +3,9 @@ commands give the same file byte for byte whatever the speedup, for every vehicl
 from __future__ import annotations
 
 import pytest
-from support import MemoryGcs, m
+from support import m, record_scripted_flight
 
-from autopilot.mavlink.transport import MemoryTransport
-from autopilot.sitl.pacer import Pacer
-from autopilot.sitl.runner import Runner, RunOptions, attach_mavlink
-from autopilot.sitl.tlog_recorder import TLOG_EPOCH_US, TlogRecorder
+from autopilot.sitl.tlog_recorder import TLOG_EPOCH_US
 from autopilot.sitl.vehicles import PLANTS, vehicle_class
 
 
@@ -17,10 +14,6 @@ def scripted_flight(path: str, speedup: float, ctrl: int = 0, plant: str = "quad
     arm, take off to 5 m, a position target; a vehicle that refuses one answers the same way
     every time)."""
     v = vehicle_class(plant)(seed=9, extra_params={"CTRL_TYPE": ctrl})
-    t = MemoryTransport()
-    pacer = Pacer(speedup)
-    server = attach_mavlink(v, [t], pacer)
-    gcs = MemoryGcs(t)
     guided = v.stack.role("GUIDED")
     script = {
         4_000_000: m.MAVLink_command_long_message(1, 1, m.MAV_CMD_DO_SET_MODE, 0, 1, guided, 0, 0, 0, 0, 0),
@@ -29,17 +22,7 @@ def scripted_flight(path: str, speedup: float, ctrl: int = 0, plant: str = "quad
         9_000_000: m.MAVLink_set_position_target_local_ned_message(
             0, 1, 1, m.MAV_FRAME_LOCAL_NED, 0b110111111000, 6.0, 2.0, -5.0, 0, 0, 0, 0, 0, 0, 0, 0),
     }
-
-    def gcs_script(now_us: int) -> None:
-        msg = script.get(now_us)
-        if msg is not None:
-            gcs.send(msg)
-
-    v.add_task("script", 50, gcs_script)
-    rec = TlogRecorder(server, path)
-    runner = Runner(v, server, pacer, RunOptions(speedup, duration_s=14.0))
-    runner.closers.append(rec.close)
-    runner.run()
+    record_scripted_flight(v, path, script, 50, duration_s=14.0, speedup=speedup)
 
 
 @pytest.mark.parametrize("ctrl", [0, 1], ids=["pid", "lqr"])
