@@ -105,6 +105,12 @@ class Harness:
     def wait_position(self) -> None:
         assert self.until(lambda: self.c.est.position_ok, 30), "estimator never got a position"
 
+    def wait_home(self) -> Harness:
+        """Wait for a position estimate and the home it sets; returns self (for fixtures)."""
+        self.wait_position()
+        assert self.until(lambda: self.c.home is not None, 10)
+        return self
+
     def takeoff(self, alt: float = 10.0) -> None:
         self.wait_position()
         assert self.c.set_mode(md.GUIDED)[0] == 0

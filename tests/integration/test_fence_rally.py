@@ -67,10 +67,7 @@ def download_typed(h, mtype):
 
 @pytest.fixture()
 def h():
-    h = Harness(seed=31)
-    h.wait_position()
-    assert h.until(lambda: h.c.home is not None, 10)
-    return h
+    return Harness(seed=31).wait_home()
 
 
 def test_fence_and_rally_upload_download_and_capabilities(h):

@@ -60,10 +60,7 @@ def fly(h, seconds, until=None, every=0.05):
 
 @pytest.fixture()
 def h():
-    h = Harness(seed=41)
-    h.wait_position()
-    assert h.until(lambda: h.c.home is not None, 10)
-    return h
+    return Harness(seed=41).wait_home()
 
 
 def start_auto(h, alt=ALT):
