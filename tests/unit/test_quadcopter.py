@@ -91,20 +91,25 @@ def test_motor_lag_reaches_63_percent_after_one_time_constant():
     assert x[13] == x[14] == x[15] == x[16]
 
 
-def test_rotor_4_faster_than_rotor_2_gives_positive_roll_acceleration():
+def _one_rotor_pair_differential(faster: int, slower: int, inertia_kgm2: float):
+    """Derivatives with rotor `faster` (1-based) 50 rad/s above hover and `slower` 50 below,
+    and the angular acceleration one arm's thrust difference gives about that inertia."""
     wh = P.hover_rotor_speed_rads
-    q, x = _airborne((wh, wh - 50.0, wh, wh + 50.0))
+    speeds = [wh] * 4
+    speeds[faster - 1], speeds[slower - 1] = wh + 50.0, wh - 50.0
+    q, x = _airborne(tuple(speeds))
     d = q.derivatives(0.0, x, [P.hover_thrust_frac] * 4 + NO_WIND)
-    expected = P.kf_n_s2 * P.arm_m * ((wh + 50.0) ** 2 - (wh - 50.0) ** 2) / P.ixx_kgm2
+    return d, P.kf_n_s2 * P.arm_m * ((wh + 50.0) ** 2 - (wh - 50.0) ** 2) / inertia_kgm2
+
+
+def test_rotor_4_faster_than_rotor_2_gives_positive_roll_acceleration():
+    d, expected = _one_rotor_pair_differential(4, 2, P.ixx_kgm2)
     assert d[10] == pytest.approx(expected, rel=1e-12)
     assert d[10] > 0.0 and abs(d[11]) < 1e-12
 
 
 def test_rotor_1_faster_than_rotor_3_gives_positive_pitch_acceleration():
-    wh = P.hover_rotor_speed_rads
-    q, x = _airborne((wh + 50.0, wh, wh - 50.0, wh))
-    d = q.derivatives(0.0, x, [P.hover_thrust_frac] * 4 + NO_WIND)
-    expected = P.kf_n_s2 * P.arm_m * ((wh + 50.0) ** 2 - (wh - 50.0) ** 2) / P.iyy_kgm2
+    d, expected = _one_rotor_pair_differential(1, 3, P.iyy_kgm2)
     assert d[11] == pytest.approx(expected, rel=1e-12)
     assert d[11] > 0.0 and abs(d[10]) < 1e-12
 
