@@ -8,11 +8,11 @@ os.environ.setdefault("MAVLINK20", "1")
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
-from autopilot.vehicles.copter import modes as md
 from autopilot.mavlink.transport import MemoryTransport
-from autopilot.sitl.pacer import Pacer
+from autopilot.sitl.pacer import SimClock
 from autopilot.sitl.runner import attach_mavlink
 from autopilot.sitl.vehicles import vehicle_class
+from autopilot.vehicles.copter import modes as md
 
 m = mavlink2
 
@@ -25,15 +25,7 @@ class _Sink:
         self.data.append(bytes(b))
 
 
-class FakeClock(Pacer):
-    """A pacer whose wall clock is the sim clock (deterministic protocol timeouts in tests)."""
-
-    def __init__(self, vehicle) -> None:
-        super().__init__(0)
-        self.vehicle = vehicle
-
-    def wall_s(self) -> float:
-        return self.vehicle.sched.time_us * 1e-6
+FakeClock = SimClock      # the sim clock as the server's wall clock (deterministic timeouts)
 
 
 class MemoryGcs:
@@ -113,6 +105,12 @@ class Harness:
     def wait_position(self) -> None:
         assert self.until(lambda: self.c.est.position_ok, 30), "estimator never got a position"
 
+    def wait_home(self) -> Harness:
+        """Wait for a position estimate and the home it sets; returns self (for fixtures)."""
+        self.wait_position()
+        assert self.until(lambda: self.c.home is not None, 10)
+        return self
+
     def takeoff(self, alt: float = 10.0) -> None:
         self.wait_position()
         assert self.c.set_mode(md.GUIDED)[0] == 0
@@ -134,3 +132,28 @@ def joined_statustexts(msgs) -> list[str]:
                 open_ids[ident] = len(out)
             out.append(s.text)
     return out
+
+
+def record_scripted_flight(v, path: str, script: dict, script_hz: int, duration_s: float,
+                           speedup: float = 0.0) -> None:
+    """Fly `v` for duration_s with its tlog recorded to `path`, a MemoryGcs sending
+    script[t_us] at simulated time t_us from a scheduler task at script_hz (so every command
+    lands on the same tick whatever the speedup)."""
+    from autopilot.sitl.pacer import Pacer
+    from autopilot.sitl.runner import Runner, RunOptions
+    from autopilot.sitl.tlog_recorder import TlogRecorder
+    t = MemoryTransport()
+    pacer = Pacer(speedup)
+    server = attach_mavlink(v, [t], pacer)
+    gcs = MemoryGcs(t)
+
+    def gcs_script(now_us: int) -> None:
+        msg = script.get(now_us)
+        if msg is not None:
+            gcs.send(msg)
+
+    v.add_task("script", script_hz, gcs_script)
+    rec = TlogRecorder(server, path)
+    runner = Runner(v, server, pacer, RunOptions(speedup, duration_s=duration_s))
+    runner.closers.append(rec.close)
+    runner.run()
