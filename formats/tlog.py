@@ -76,9 +76,17 @@ class TlogWriter:
 
     Data reaches the operating system (visible to other readers, kept if the
     process is killed) whenever the timestamps advance ``flush_every_s`` past the
-    previous flush, and on :meth:`flush`; :meth:`close` also fsyncs. Timestamps
-    are whatever clock the caller uses (wall or simulated). Thread safe.
+    previous flush, when ``MAX_PENDING_BYTES`` are waiting, and on :meth:`flush`;
+    :meth:`close` also fsyncs. Timestamps are whatever clock the caller uses (wall
+    or simulated). Thread safe.
+
+    Records wait in the writer's own buffer and go to an unbuffered file in one
+    ``write`` call per flush, so what the OS holds always ends on a record
+    boundary and a ``kill -9`` leaves only whole records (a buffered file would
+    hand over fixed-size chunks and could cut the last one).
     """
+
+    MAX_PENDING_BYTES = 1 << 20
 
     def __init__(self, path: PathLike, flush_every_s: float = 1.0, *, append: bool = False):
         if not isinstance(flush_every_s, (int, float)) or not math.isfinite(flush_every_s) \
@@ -87,7 +95,8 @@ class TlogWriter:
         self.path = os.fspath(path)
         self.flush_every_s = float(flush_every_s)
         self._flush_every_us = int(round(flush_every_s * 1e6))
-        self._file = open(self.path, "ab" if append else "wb")
+        self._file = open(self.path, "ab" if append else "wb", buffering=0)
+        self._pending = bytearray()
         self._lock = threading.Lock()
         self._last_flush_us: int | None = None
         self.records = 0
@@ -121,7 +130,8 @@ class TlogWriter:
         with self._lock:
             if self._file.closed:
                 raise ValueError(f"TlogWriter for {self.path} is closed")
-            self._file.write(STAMP.pack(timestamp_us) + packet)
+            self._pending += STAMP.pack(timestamp_us)
+            self._pending += packet
             self.records += 1
             self.last_timestamp_us = timestamp_us
             last = self._last_flush_us
@@ -129,14 +139,26 @@ class TlogWriter:
                 # First record, or the clock went back: count the interval from here.
                 self._last_flush_us = last = timestamp_us
             if timestamp_us - last >= self._flush_every_us:
-                self._file.flush()
+                self._write_pending()
                 self._last_flush_us = timestamp_us
+            elif len(self._pending) >= self.MAX_PENDING_BYTES:
+                self._write_pending()
+
+    def _write_pending(self) -> None:
+        """Write the buffered whole records in one call (looping only on a short write)."""
+        pending = self._pending
+        done = 0
+        try:
+            while done < len(pending):
+                done += self._file.write(pending if done == 0 else bytes(pending[done:]))
+        finally:
+            del pending[:done]  # on an error, keep what did not reach the file
 
     def flush(self) -> None:
         """Hand buffered records to the operating system now."""
         with self._lock:
             if not self._file.closed:
-                self._file.flush()
+                self._write_pending()
 
     def close(self) -> None:
         """Flush, fsync and close (a second call does nothing)."""
@@ -144,7 +166,7 @@ class TlogWriter:
             if self._file.closed:
                 return
             try:
-                self._file.flush()
+                self._write_pending()
                 os.fsync(self._file.fileno())
             finally:
                 self._file.close()

@@ -1,9 +1,8 @@
 """kill -9 of a vehicle process, during a burst of PARAM_SETs and during a flight: the
 --param-save file is whole (every parameter, one valid line each), no temp file is left
-once the vehicle starts again, and the tlog holds whole records (except possibly the very
-last one: gcs_tools' TlogWriter hands its 8 KB buffer to the OS in chunks; making it write
-whole records only changed the LQR reference flight, so it is left for the tlog owner), is
-readable by pymavlink and `gcs_tools summary`, and lost at most one simulated second."""
+once the vehicle starts again, and the tlog holds whole records only (formats.tlog's
+TlogWriter hands the OS whole records), is readable by pymavlink and `gcs_tools summary`,
+and lost at most one simulated second."""
 from __future__ import annotations
 
 import os
@@ -47,24 +46,18 @@ def check_param_file(path: str) -> None:
 
 
 def tlog_records(path: str) -> tuple[int, int]:
-    """(records, last stamp in sim us) read record by record; raises on a cut record before
-    the end. The last record may be cut: the writer's 8 KB buffer reaches the OS in chunks
-    (a known gap, see the test's docstring)."""
+    """(records, last stamp in sim us) read record by record; raises on a cut record."""
     data = open(path, "rb").read()
     i = n = 0
     last = 0
     while i < len(data):
-        if i + 11 > len(data):
-            break                                   # a cut last record
-        assert i + 9 <= len(data), f"cut record at byte {i} of {len(data)}"
+        assert i + 11 <= len(data), f"cut record at byte {i} of {len(data)}"
         last = int.from_bytes(data[i:i + 8], "big") - TLOG_EPOCH_US
         magic = data[i + 8]
         assert magic in (0xFD, 0xFE), f"byte {i + 8} is 0x{magic:02x}, not a frame start"
         ln = data[i + 9]
         size = (12 + ln + (13 if data[i + 10] & 1 else 0)) if magic == 0xFD else 8 + ln
-        if i + 8 + size > len(data):
-            assert len(data) - i < 8 + 280, "more than one record cut at the end"
-            break
+        assert i + 8 + size <= len(data), f"cut record at byte {i} of {len(data)}"
         i += 8 + size
         n += 1
     return n, last

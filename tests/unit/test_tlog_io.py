@@ -112,6 +112,69 @@ def test_writer_flushes_once_timestamps_pass_one_second(tmp_path):
     w.close()  # a second close is harmless
 
 
+def test_the_file_only_ever_holds_whole_records(tmp_path):
+    """What the OS holds (all a kill -9 leaves) ends on a record boundary after every write.
+
+    3000 records of mixed sizes over 3 s of timestamps: a buffered file would hand over
+    8 KB chunks between the once-a-second flushes and cut a record at each."""
+    path = tmp_path / "whole.tlog"
+    mav = packer()
+    raws = [bytes(m.pack(mav, force_mavlink1=(k == 2))) for k, m in enumerate(sample_messages())]
+    w = TlogWriter(path, flush_every_s=1.0)
+    boundaries = {0}
+    end = 0
+    sizes_seen = set()
+    for i in range(3000):
+        raw = raws[i % len(raws)]
+        w.write(T0 + i * 1000, raw)
+        end += 8 + len(raw)
+        boundaries.add(end)
+        size = os.path.getsize(path)
+        assert size in boundaries, f"after record {i}: {size} bytes is inside a record"
+        sizes_seen.add(size)
+    assert len(sizes_seen) >= 3  # it did flush (at 1 s and 2 s), not only at close
+    w.close()
+    assert os.path.getsize(path) == end
+
+
+def test_pending_records_are_written_once_the_buffer_limit_is_reached(tmp_path):
+    path = tmp_path / "limit.tlog"
+    raw = bytes(sample_messages()[1].pack(packer()))
+    w = TlogWriter(path, flush_every_s=1.0)
+    w.MAX_PENDING_BYTES = 10 * (8 + len(raw))
+    for _ in range(25):
+        w.write(T0, raw)  # the clock stands still: only the size limit flushes
+    assert os.path.getsize(path) == 20 * (8 + len(raw))
+    w.close()
+    assert len(list(iter_tlog(path))) == 25
+
+
+def test_a_short_write_is_completed_without_loss(tmp_path):
+    """A file that takes at most 7 bytes a call (as on a full disk or a signal)."""
+    path = tmp_path / "short.tlog"
+    raw = bytes(sample_messages()[3].pack(packer()))
+    w = TlogWriter(path, flush_every_s=0)
+    real = w._file
+
+    class Short:
+        closed = property(lambda self: real.closed)
+
+        def write(self, data):
+            return real.write(bytes(data[:7]))
+
+        def fileno(self):
+            return real.fileno()
+
+        def close(self):
+            real.close()
+
+    w._file = Short()
+    for i in range(3):
+        w.write(T0 + i, raw)
+    w.close()
+    assert [r.raw for r in iter_tlog(path)] == [raw] * 3
+
+
 def test_flush_every_zero_flushes_each_record(tmp_path):
     path = tmp_path / "zero.tlog"
     raw = sample_messages()[0].pack(packer())
