@@ -70,10 +70,15 @@ def test_kill9_during_a_param_set_burst_leaves_the_param_file_whole(tmp_path, at
     v = start(port, "--param-save", psave)
     try:
         c = gcs_conn(port)
-        for i in range(300 + 37 * attempt):
+        i = 0
+        deadline = time.monotonic() + 30
+        # the burst goes on until the vehicle has saved at least once (a loaded machine may
+        # not have read any of the first 300 yet), so the kill lands mid-burst, not before it
+        while i < 300 + 37 * attempt or (not os.path.exists(psave) and time.monotonic() < deadline):
             c.mav.param_set_send(1, 1, b"WPNAV_SPEED", 500.0 + i % 50, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
             if i % 20 == 0:
                 time.sleep(0.001)
+            i += 1
         time.sleep(0.02 * attempt)
         os.kill(v.pid, signal.SIGKILL)
         v.wait(10)
