@@ -3,6 +3,7 @@
 Body frame is FRD (x forward, y right, z down). A rotor at (x, y) pushing along -z makes
 roll torque -y*T and pitch torque +x*T; `yaw_sign` is the sign of its reaction torque.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -40,9 +41,12 @@ def _normalise(f: list[float]) -> tuple[float, ...]:
 
 def plus_layout(arm_m: float) -> RotorLayout:
     """Seed 002 "+" frame (digest §2.4): 1 front, 2 right, 3 rear, 4 left; 1 and 3 give +yaw."""
-    return RotorLayout("QUAD/PLUS", (
-        Rotor(arm_m, 0.0, 1.0),
-        Rotor(0.0, arm_m, -1.0),
-        Rotor(-arm_m, 0.0, 1.0),
-        Rotor(0.0, -arm_m, -1.0),
-    ))
+    return RotorLayout(
+        "QUAD/PLUS",
+        (
+            Rotor(arm_m, 0.0, 1.0),
+            Rotor(0.0, arm_m, -1.0),
+            Rotor(-arm_m, 0.0, 1.0),
+            Rotor(0.0, -arm_m, -1.0),
+        ),
+    )

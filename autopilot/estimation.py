@@ -2,6 +2,7 @@
 (Mahony-style, with gyro-bias integral) and a filterpy Kalman filter for NED position and
 velocity driven by the rotated accelerometer, with delayed GPS and baro measurements
 compensated from a short state history."""
+
 from __future__ import annotations
 
 import math
@@ -11,8 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from autopilot.frames import (euler_to_quat, geodetic_to_ne, quat_to_euler, rotate_frd_to_ned,
-                              rotate_ned_to_frd, wrap_pi)
+from autopilot.frames import euler_to_quat, geodetic_to_ne, quat_to_euler, rotate_frd_to_ned, rotate_ned_to_frd, wrap_pi
 from autopilot.hal import BaroSample, GpsSample, ImuSample, MagSample
 
 if TYPE_CHECKING:
@@ -33,6 +33,7 @@ class Estimate:
     """What the controllers fly on. Position is NED from the estimator origin. Treat it as
     immutable (nothing writes to one); it is not frozen because one is built at every control
     tick and read dozens of times, and a slots dataclass is the fastest at both."""
+
     time_us: int
     q_ned_frd: tuple[float, float, float, float]
     euler_rad: tuple[float, float, float]
@@ -40,16 +41,16 @@ class Estimate:
     pos_ned_m: tuple[float, float, float]
     vel_ned_mps: tuple[float, float, float]
     accel_ned_mps2: tuple[float, float, float]
-    origin: tuple[float, float, float] | None      # lat deg, lon deg, alt MSL m
+    origin: tuple[float, float, float] | None  # lat deg, lon deg, alt MSL m
     attitude_ok: bool
     position_ok: bool
 
 
 @dataclass
 class EstimatorConfig:
-    att_kp: float = 0.3             # accel/mag correction gain (rad/s per rad)
-    att_ki: float = 0.02            # gyro bias integral gain
-    accel_noise_mps2: float = 0.6   # KF process noise on the acceleration input
+    att_kp: float = 0.3  # accel/mag correction gain (rad/s per rad)
+    att_ki: float = 0.02  # gyro bias integral gain
+    accel_noise_mps2: float = 0.6  # KF process noise on the acceleration input
     gps_pos_noise_m: float = 0.5
     gps_vel_noise_mps: float = 0.15
     baro_noise_m: float = 0.4
@@ -81,15 +82,15 @@ class Estimator:
         self.time_us = 0
         self._acc_sum = [0.0, 0.0, 0.0]
         self._acc_n = 0
-        self._kf: KalmanFilter | None = None      # built when the origin is set (see kf)
-        self._x0 = np.zeros(6)                     # the navigation state until then
+        self._kf: KalmanFilter | None = None  # built when the origin is set (see kf)
+        self._x0 = np.zeros(6)  # the navigation state until then
         self._h_gps = np.zeros((5, 6))
         self._h_gps[0, 0] = self._h_gps[1, 1] = 1.0
         self._h_gps[2, 3] = self._h_gps[3, 4] = self._h_gps[4, 5] = 1.0
-        self._r_gps = np.diag([self.cfg.gps_pos_noise_m ** 2] * 2 + [self.cfg.gps_vel_noise_mps ** 2] * 3)
+        self._r_gps = np.diag([self.cfg.gps_pos_noise_m**2] * 2 + [self.cfg.gps_vel_noise_mps**2] * 3)
         self._h_baro = np.zeros((1, 6))
         self._h_baro[0, 2] = 1.0
-        self._r_baro = np.array([[self.cfg.baro_noise_m ** 2]])
+        self._r_baro = np.array([[self.cfg.baro_noise_m**2]])
         self._history: deque = deque(maxlen=int(self.HISTORY_S * imu_rate_hz / NAV_DIVIDER) + 2)
         self.gps_updates = 0
         self._last_gps_fuse_us = 0
@@ -105,12 +106,13 @@ class Estimator:
 
     def _make_kf(self) -> KalmanFilter:
         from filterpy.kalman import KalmanFilter
+
         kf = KalmanFilter(dim_x=6, dim_z=5, dim_u=3)
         dt = self.dt * NAV_DIVIDER
         kf.F = np.eye(6)
         kf.F[0:3, 3:6] = np.eye(3) * dt
         kf.B = np.vstack([np.eye(3) * 0.5 * dt * dt, np.eye(3) * dt])
-        qa = self.cfg.accel_noise_mps2 ** 2
+        qa = self.cfg.accel_noise_mps2**2
         g = kf.B
         kf.Q = g @ g.T * qa
         kf.x = self._x0
@@ -131,9 +133,15 @@ class Estimator:
         gx, gy, gz = w[0] - b[0], w[1] - b[1], w[2] - b[2]
         qw, qx, qy, qz = self.q
         # body->NED rotation matrix, used for every rotation below
-        r00 = 1 - 2 * (qy * qy + qz * qz); r01 = 2 * (qx * qy - qw * qz); r02 = 2 * (qx * qz + qw * qy)
-        r10 = 2 * (qx * qy + qw * qz); r11 = 1 - 2 * (qx * qx + qz * qz); r12 = 2 * (qy * qz - qw * qx)
-        r20 = 2 * (qx * qz - qw * qy); r21 = 2 * (qy * qz + qw * qx); r22 = 1 - 2 * (qx * qx + qy * qy)
+        r00 = 1 - 2 * (qy * qy + qz * qz)
+        r01 = 2 * (qx * qy - qw * qz)
+        r02 = 2 * (qx * qz + qw * qy)
+        r10 = 2 * (qx * qy + qw * qz)
+        r11 = 1 - 2 * (qx * qx + qz * qz)
+        r12 = 2 * (qy * qz - qw * qx)
+        r20 = 2 * (qx * qz - qw * qy)
+        r21 = 2 * (qy * qz + qw * qx)
+        r22 = 1 - 2 * (qx * qx + qy * qy)
         # tilt error: measured specific-force direction vs. the one predicted from the
         # GPS-derived acceleration, both in the body frame
         fx, fy, fz = f
@@ -141,8 +149,11 @@ class Estimator:
         ex, ey, ez = self._mag_err
         if 0.5 * GRAVITY_MPS2 < fn < 1.5 * GRAVITY_MPS2:
             an, ae, ad = self._acc_ref[0], self._acc_ref[1], self._acc_ref[2] - GRAVITY_MPS2
-            px, py, pz = (r00 * an + r10 * ae + r20 * ad, r01 * an + r11 * ae + r21 * ad,
-                          r02 * an + r12 * ae + r22 * ad)
+            px, py, pz = (
+                r00 * an + r10 * ae + r20 * ad,
+                r01 * an + r11 * ae + r21 * ad,
+                r02 * an + r12 * ae + r22 * ad,
+            )
             k = 1.0 / (fn * math.sqrt(px * px + py * py + pz * pz))
             ex += (fy * pz - fz * py) * k
             ey += (fz * px - fx * pz) * k
@@ -153,18 +164,27 @@ class Estimator:
         b[2] -= kidt * ez
         wx, wy, wz = gx + kp * ex, gy + kp * ey, gz + kp * ez
         h = 0.5 * dt
-        qw, qx, qy, qz = (qw + h * (-qx * wx - qy * wy - qz * wz), qx + h * (qw * wx + qy * wz - qz * wy),
-                          qy + h * (qw * wy - qx * wz + qz * wx), qz + h * (qw * wz + qx * wy - qy * wx))
+        qw, qx, qy, qz = (
+            qw + h * (-qx * wx - qy * wy - qz * wz),
+            qx + h * (qw * wx + qy * wz - qz * wy),
+            qy + h * (qw * wy - qx * wz + qz * wx),
+            qz + h * (qw * wz + qx * wy - qy * wx),
+        )
         n = 1.0 / math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
         self.q = (qw * n, qx * n, qy * n, qz * n)
         self.rates = (gx, gy, gz)
-        self.accel_ned = (r00 * fx + r01 * fy + r02 * fz, r10 * fx + r11 * fy + r12 * fz,
-                          r20 * fx + r21 * fy + r22 * fz + GRAVITY_MPS2)
+        self.accel_ned = (
+            r00 * fx + r01 * fy + r02 * fz,
+            r10 * fx + r11 * fy + r12 * fz,
+            r20 * fx + r21 * fy + r22 * fz + GRAVITY_MPS2,
+        )
         if self.origin is not None:
             # the navigation filter runs at imu_rate / NAV_DIVIDER on the mean acceleration,
             # as ArduPilot's EKF down-samples its IMU
             acc = self._acc_sum
-            acc[0] += self.accel_ned[0]; acc[1] += self.accel_ned[1]; acc[2] += self.accel_ned[2]
+            acc[0] += self.accel_ned[0]
+            acc[1] += self.accel_ned[1]
+            acc[2] += self.accel_ned[2]
             self._acc_n += 1
             if self._acc_n == NAV_DIVIDER:
                 self.kf.predict(u=np.array(acc) / NAV_DIVIDER)
@@ -246,10 +266,24 @@ class Estimator:
     @property
     def position_ok(self) -> bool:
         """A horizontal position worth flying on: GPS fused in the last GPS_TIMEOUT_US."""
-        return (self.origin is not None and self.gps_updates >= 5 and self.baro_updates >= 5
-                and self.time_us - self._last_gps_fuse_us < GPS_TIMEOUT_US)
+        return (
+            self.origin is not None
+            and self.gps_updates >= 5
+            and self.baro_updates >= 5
+            and self.time_us - self._last_gps_fuse_us < GPS_TIMEOUT_US
+        )
 
     def estimate(self) -> Estimate:
         pn, pe, pd, vn, ve, vd = (self._kf.x if self._kf is not None else self._x0).tolist()
-        return Estimate(self.time_us, self.q, quat_to_euler(self.q), self.rates, (pn, pe, pd),
-                        (vn, ve, vd), self.accel_ned, self.origin, self._att_init, self.position_ok)
+        return Estimate(
+            self.time_us,
+            self.q,
+            quat_to_euler(self.q),
+            self.rates,
+            (pn, pe, pd),
+            (vn, ve, vd),
+            self.accel_ned,
+            self.origin,
+            self._att_init,
+            self.position_ok,
+        )

@@ -21,6 +21,7 @@ Battery (BATT_LOW_VOLT, BATT_LOW_TIMER, BATT_FS_LOW_ACT 0 none, 1 LAND, 2 RTL, 3
 RTL, 4 SmartRTL or LAND): the voltage must stay below BATT_LOW_VOLT for BATT_LOW_TIMER
 simulated seconds, once per flight. BATT_LOW_VOLT defaults to 0 (off) here, not ArduPilot's
 10.5 V, so the existing long flights are not cut short by the battery model."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -66,19 +67,28 @@ class GcsMonitor:
 @dataclass(frozen=True)
 class Action:
     """What a failsafe asks for: a mode role (RTL, LAND), or None to carry on; the text."""
+
     role: str | None
     text: str
 
 
 class CopterPolicy:
     """ArduCopter FS_GCS_ENABLE 1..5 and FS_GCS_TIMEOUT."""
+
     enable_param, timeout_param = "FS_GCS_ENABLE", "FS_GCS_TIMEOUT"
 
     @staticmethod
     def specs() -> list[ParamSpec]:
         return [
-            ParamSpec("FS_GCS_ENABLE", 0, 0, 5, "", "GCS heartbeat loss: 0 off, 1 RTL, 2 RTL or continue in "
-                      "AUTO, 3 SmartRTL/RTL, 4 SmartRTL/LAND, 5 LAND", integer=True),
+            ParamSpec(
+                "FS_GCS_ENABLE",
+                0,
+                0,
+                5,
+                "",
+                "GCS heartbeat loss: 0 off, 1 RTL, 2 RTL or continue in AUTO, 3 SmartRTL/RTL, 4 SmartRTL/LAND, 5 LAND",
+                integer=True,
+            ),
             ParamSpec("FS_GCS_TIMEOUT", 5, 2, 120, "s", "GCS heartbeat timeout (simulated s)"),
         ]
 
@@ -106,7 +116,7 @@ class BlimpPolicy(CopterPolicy):
 
     def check(self, name: str, value: float) -> None:
         if name == "FS_GCS_ENABLE" and int(value) not in (0, 5):
-            raise ParamError("Blimp FS_GCS_ENABLE: 0 or 5 (LAND)")     # fits a STATUSTEXT
+            raise ParamError("Blimp FS_GCS_ENABLE: 0 or 5 (LAND)")  # fits a STATUSTEXT
 
     def action(self, params, in_auto: bool) -> Action:
         return Action("LAND", "GCS Failsafe: LAND")
@@ -114,21 +124,36 @@ class BlimpPolicy(CopterPolicy):
 
 class PlanePolicy:
     """ArduPlane FS_GCS_ENABL with FS_LONG_ACTN after FS_LONG_TIMEOUT."""
+
     enable_param, timeout_param = "FS_GCS_ENABL", "FS_LONG_TIMEOUT"
 
     @staticmethod
     def specs() -> list[ParamSpec]:
         return [
-            ParamSpec("FS_GCS_ENABL", 0, 0, 3, "", "GCS heartbeat loss: 0 off, 1 on, 3 only in AUTO "
-                      "(2, remrssi, refused)", integer=True),
-            ParamSpec("FS_LONG_ACTN", 0, 0, 3, "", "long failsafe: 0 RTL unless AUTO, 1 RTL "
-                      "(2 glide, 3 parachute refused)", integer=True),
+            ParamSpec(
+                "FS_GCS_ENABL",
+                0,
+                0,
+                3,
+                "",
+                "GCS heartbeat loss: 0 off, 1 on, 3 only in AUTO (2, remrssi, refused)",
+                integer=True,
+            ),
+            ParamSpec(
+                "FS_LONG_ACTN",
+                0,
+                0,
+                3,
+                "",
+                "long failsafe: 0 RTL unless AUTO, 1 RTL (2 glide, 3 parachute refused)",
+                integer=True,
+            ),
             ParamSpec("FS_LONG_TIMEOUT", 5, 1, 300, "s", "long failsafe timeout (simulated s)"),
         ]
 
     def check(self, name: str, value: float) -> None:
         if name == "FS_GCS_ENABL" and int(value) == 2:
-            raise ParamError("FS_GCS_ENABL 2: no remrssi here")          # no telemetry radio
+            raise ParamError("FS_GCS_ENABL 2: no remrssi here")  # no telemetry radio
         if name == "FS_LONG_ACTN" and int(value) in (2, 3):
             raise ParamError(f"FS_LONG_ACTN {int(value)}: no {'glide mode' if int(value) == 2 else 'parachute'}")
 
@@ -146,8 +171,15 @@ def battery_specs() -> list[ParamSpec]:
     return [
         ParamSpec("BATT_LOW_VOLT", 0.0, 0.0, 60.0, "V", "low battery voltage, 0 off"),
         ParamSpec("BATT_LOW_TIMER", 10, 0, 120, "s", "time below BATT_LOW_VOLT before the failsafe (sim s)"),
-        ParamSpec("BATT_FS_LOW_ACT", 0, 0, 4, "", "low battery: 0 none, 1 LAND, 2 RTL, 3 SmartRTL/RTL, "
-                  "4 SmartRTL/LAND", integer=True),
+        ParamSpec(
+            "BATT_FS_LOW_ACT",
+            0,
+            0,
+            4,
+            "",
+            "low battery: 0 none, 1 LAND, 2 RTL, 3 SmartRTL/RTL, 4 SmartRTL/LAND",
+            integer=True,
+        ),
     ]
 
 

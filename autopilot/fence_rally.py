@@ -9,6 +9,7 @@ has; "Fence: no RTL or LAND mode on this vehicle" otherwise). `return_target` is
 (autopilot.rally). The MAVLink mission service reaches both stores through `fence_items`,
 `set_fence_items`, `rally_items` and `set_rally_items`.
 """
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -88,8 +89,14 @@ class Geofencing:
         def inside_fence(p: tuple[float, float, float]) -> bool:
             return self.fence.destination_ok(gf.Position((p[0], p[1]), (hn, he), p[2]))
 
-        return ry.best_return(pos.ne_m, (hn, he), self.rally_points_ne(), self.params["RALLY_LIMIT_KM"],
-                              bool(self.params["RALLY_INCL_HOME"]), inside_fence)
+        return ry.best_return(
+            pos.ne_m,
+            (hn, he),
+            self.rally_points_ne(),
+            self.params["RALLY_LIMIT_KM"],
+            bool(self.params["RALLY_INCL_HOME"]),
+            inside_fence,
+        )
 
     # -- checks -------------------------------------------------------------------------------------
     def prearm_failure(self) -> str | None:
@@ -119,10 +126,11 @@ class Geofencing:
         if not new or not s.armed:
             return
         self.last_breach_us = now_us
-        s.request_message("FENCE_STATUS")          # at once, as AC_Fence::record_breach
+        s.request_message("FENCE_STATUS")  # at once, as AC_Fence::record_breach
         alt_max = bool(self.fence.breaches & gf.ALT_MAX)
-        response = gf.breach_response(int(self.params["FENCE_ACTION"]), self.fence.breach_distance(new),
-                                      s.landed, alt_max_breached=alt_max)
+        response = gf.breach_response(
+            int(self.params["FENCE_ACTION"]), self.fence.breach_distance(new), s.landed, alt_max_breached=alt_max
+        )
         self.last_response = response
         for name in response:
             if name == "DISARM":

@@ -1,6 +1,7 @@
 """Fence zones (mission type 1) and their plane geometry, for autopilot.geofence: the
 MAV_CMD_NAV_FENCE_* items, their checks, the zones they make, and the point-in-zone and
 distance-to-edge tests of AC_PolyFence_loader's rules (read, not copied)."""
+
 from __future__ import annotations
 
 import math
@@ -16,8 +17,13 @@ NAV_FENCE_POLYGON_VERTEX_INCLUSION = 5001
 NAV_FENCE_POLYGON_VERTEX_EXCLUSION = 5002
 NAV_FENCE_CIRCLE_INCLUSION = 5003
 NAV_FENCE_CIRCLE_EXCLUSION = 5004
-FENCE_COMMANDS = {NAV_FENCE_RETURN_POINT, NAV_FENCE_POLYGON_VERTEX_INCLUSION, NAV_FENCE_POLYGON_VERTEX_EXCLUSION,
-                  NAV_FENCE_CIRCLE_INCLUSION, NAV_FENCE_CIRCLE_EXCLUSION}
+FENCE_COMMANDS = {
+    NAV_FENCE_RETURN_POINT,
+    NAV_FENCE_POLYGON_VERTEX_INCLUSION,
+    NAV_FENCE_POLYGON_VERTEX_EXCLUSION,
+    NAV_FENCE_CIRCLE_INCLUSION,
+    NAV_FENCE_CIRCLE_EXCLUSION,
+}
 MAX_FENCE_ITEMS = 200
 
 
@@ -25,19 +31,20 @@ MAX_FENCE_ITEMS = 200
 @dataclass(frozen=True)
 class Polygon:
     inclusion: bool
-    vertices: tuple[tuple[float, float], ...]      # (lat, lon) degrees
+    vertices: tuple[tuple[float, float], ...]  # (lat, lon) degrees
 
 
 @dataclass(frozen=True)
 class Circle:
     inclusion: bool
-    center: tuple[float, float]                    # (lat, lon) degrees
+    center: tuple[float, float]  # (lat, lon) degrees
     radius_m: float
 
 
 @dataclass(frozen=True)
 class FenceZones:
     """The uploaded fence, in the order it came, plus the optional return point."""
+
     polygons: tuple[Polygon, ...] = ()
     circles: tuple[Circle, ...] = ()
     return_point: tuple[float, float] | None = None
@@ -58,16 +65,20 @@ def validate_fence_item(item: mi.MissionItem) -> None:
         raise _fence_error(item, f"{mc.command_name(item.command)} is not a fence item", mi.MISSION_UNSUPPORTED)
     for i, v in enumerate((item.param1, item.lat_deg, item.lon_deg)):
         if not math.isfinite(v):
-            raise _fence_error(item, "value is not finite", (mi.MISSION_INVALID_PARAM1, mi.MISSION_INVALID_PARAM5_X,
-                                                             mi.MISSION_INVALID_PARAM6_Y)[i])
+            raise _fence_error(
+                item,
+                "value is not finite",
+                (mi.MISSION_INVALID_PARAM1, mi.MISSION_INVALID_PARAM5_X, mi.MISSION_INVALID_PARAM6_Y)[i],
+            )
     if not -90.0 <= item.lat_deg <= 90.0 or (item.lat_deg == 0.0 and item.lon_deg == 0.0):
         raise _fence_error(item, f"latitude {item.lat_deg} invalid", mi.MISSION_INVALID_PARAM5_X)
     if not -180.0 <= item.lon_deg <= 180.0:
         raise _fence_error(item, f"longitude {item.lon_deg} invalid", mi.MISSION_INVALID_PARAM6_Y)
     if item.command in (NAV_FENCE_POLYGON_VERTEX_INCLUSION, NAV_FENCE_POLYGON_VERTEX_EXCLUSION):
         if item.param1 < 3 or item.param1 != int(item.param1) or item.param1 > MAX_FENCE_ITEMS:
-            raise _fence_error(item, f"polygon vertex count {item.param1:g} must be an integer >= 3",
-                               mi.MISSION_INVALID_PARAM1)
+            raise _fence_error(
+                item, f"polygon vertex count {item.param1:g} must be an integer >= 3", mi.MISSION_INVALID_PARAM1
+            )
     if item.command in (NAV_FENCE_CIRCLE_INCLUSION, NAV_FENCE_CIRCLE_EXCLUSION) and not item.param1 > 0:
         raise _fence_error(item, f"circle radius {item.param1:g} m must be positive", mi.MISSION_INVALID_PARAM1)
 
@@ -83,13 +94,14 @@ def parse_fence(items: Sequence[mi.MissionItem]) -> FenceZones:
         validate_fence_item(it)
         if it.command in (NAV_FENCE_POLYGON_VERTEX_INCLUSION, NAV_FENCE_POLYGON_VERTEX_EXCLUSION):
             n = int(it.param1)
-            group = items[i:i + n]
+            group = items[i : i + n]
             if len(group) < n or any(g.command != it.command or g.param1 != it.param1 for g in group):
-                raise _fence_error(it, f"polygon needs {n} points")      # the next n items, same count
+                raise _fence_error(it, f"polygon needs {n} points")  # the next n items, same count
             for g in group:
                 validate_fence_item(g)
-            polygons.append(Polygon(it.command == NAV_FENCE_POLYGON_VERTEX_INCLUSION,
-                                    tuple((g.lat_deg, g.lon_deg) for g in group)))
+            polygons.append(
+                Polygon(it.command == NAV_FENCE_POLYGON_VERTEX_INCLUSION, tuple((g.lat_deg, g.lon_deg) for g in group))
+            )
             i += n
             continue
         if it.command == NAV_FENCE_RETURN_POINT:
@@ -136,8 +148,9 @@ class _NeZones:
 
 def _to_ne(zones: FenceZones, origin: tuple[float, float]) -> _NeZones:
     o = origin
-    polys = tuple((p.inclusion, tuple(geodetic_to_ne(o[0], o[1], la, lo) for la, lo in p.vertices))
-                  for p in zones.polygons)
+    polys = tuple(
+        (p.inclusion, tuple(geodetic_to_ne(o[0], o[1], la, lo) for la, lo in p.vertices)) for p in zones.polygons
+    )
     circles = tuple((c.inclusion, geodetic_to_ne(o[0], o[1], *c.center), c.radius_m) for c in zones.circles)
     return _NeZones(polys, circles)
 

@@ -1,5 +1,6 @@
 """Frame conventions in one place: NED world, FRD body, scalar-first quaternions (w, x, y, z)
 that rotate FRD vectors into NED, Z-Y-X Euler angles, and a flat-earth geodetic mapping."""
+
 from __future__ import annotations
 
 import math
@@ -22,23 +23,33 @@ def euler_to_quat(roll: float, pitch: float, yaw: float) -> tuple[float, float, 
     cr, sr = math.cos(roll / 2), math.sin(roll / 2)
     cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
     cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-    return (cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy)
+    return (
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    )
 
 
 def quat_mul(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float, float]:
     aw, ax, ay, az = a
     bw, bx, by, bz = b
-    return (aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw)
+    return (
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    )
 
 
 def rotate_frd_to_ned(q: Sequence[float], v: Sequence[float]) -> tuple[float, float, float]:
     w, x, y, z = q
     vx, vy, vz = v
-    return ((1 - 2 * (y * y + z * z)) * vx + 2 * (x * y - w * z) * vy + 2 * (x * z + w * y) * vz,
-            2 * (x * y + w * z) * vx + (1 - 2 * (x * x + z * z)) * vy + 2 * (y * z - w * x) * vz,
-            2 * (x * z - w * y) * vx + 2 * (y * z + w * x) * vy + (1 - 2 * (x * x + y * y)) * vz)
+    return (
+        (1 - 2 * (y * y + z * z)) * vx + 2 * (x * y - w * z) * vy + 2 * (x * z + w * y) * vz,
+        2 * (x * y + w * z) * vx + (1 - 2 * (x * x + z * z)) * vy + 2 * (y * z - w * x) * vz,
+        2 * (x * z - w * y) * vx + 2 * (y * z + w * x) * vy + (1 - 2 * (x * x + y * y)) * vz,
+    )
 
 
 def rotate_ned_to_frd(q: Sequence[float], v: Sequence[float]) -> tuple[float, float, float]:
@@ -51,16 +62,16 @@ def wrap_pi(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def ned_to_geodetic(origin_lat_deg: float, origin_lon_deg: float, origin_alt_m: float,
-                    n_m: float, e_m: float, d_m: float) -> tuple[float, float, float]:
+def ned_to_geodetic(
+    origin_lat_deg: float, origin_lon_deg: float, origin_alt_m: float, n_m: float, e_m: float, d_m: float
+) -> tuple[float, float, float]:
     """Flat-earth offset from an origin (good to centimetres over a few km)."""
     lat = origin_lat_deg + math.degrees(n_m / EARTH_RADIUS_M)
     lon = origin_lon_deg + math.degrees(e_m / (EARTH_RADIUS_M * math.cos(math.radians(origin_lat_deg))))
     return lat, lon, origin_alt_m - d_m
 
 
-def geodetic_to_ne(origin_lat_deg: float, origin_lon_deg: float,
-                   lat_deg: float, lon_deg: float) -> tuple[float, float]:
+def geodetic_to_ne(origin_lat_deg: float, origin_lon_deg: float, lat_deg: float, lon_deg: float) -> tuple[float, float]:
     """North/east metres of a point from an origin (inverse of `ned_to_geodetic`)."""
     n = math.radians(lat_deg - origin_lat_deg) * EARTH_RADIUS_M
     e = math.radians(lon_deg - origin_lon_deg) * EARTH_RADIUS_M * math.cos(math.radians(origin_lat_deg))

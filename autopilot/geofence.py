@@ -18,19 +18,32 @@ Behaviour follows ArduPilot's `libraries/AC_Fence/AC_Fence.cpp`, `AC_PolyFence_l
   on the ground (or with manual throttle at zero) it disarms. `breach_response` returns the
   modes to try in order; the vehicle takes the first one it has.
 """
+
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 
-from autopilot.fence_zones import (FENCE_COMMANDS, MAX_FENCE_ITEMS, NAV_FENCE_CIRCLE_EXCLUSION,  # noqa: F401
-                                   NAV_FENCE_CIRCLE_INCLUSION, NAV_FENCE_POLYGON_VERTEX_EXCLUSION,
-                                   NAV_FENCE_POLYGON_VERTEX_INCLUSION, NAV_FENCE_RETURN_POINT, Circle,
-                                   FenceZones, Polygon, _NeZones, distance_to_polygon_edge,
-                                   distance_to_segment, parse_fence, point_in_polygon, validate_fence_item,
-                                   zones_breached)
-from autopilot.fence_zones import _to_ne
+from autopilot.fence_zones import (  # noqa: F401
+    FENCE_COMMANDS,
+    MAX_FENCE_ITEMS,
+    NAV_FENCE_CIRCLE_EXCLUSION,
+    NAV_FENCE_CIRCLE_INCLUSION,
+    NAV_FENCE_POLYGON_VERTEX_EXCLUSION,
+    NAV_FENCE_POLYGON_VERTEX_INCLUSION,
+    NAV_FENCE_RETURN_POINT,
+    Circle,
+    FenceZones,
+    Polygon,
+    _NeZones,
+    _to_ne,
+    distance_to_polygon_edge,
+    distance_to_segment,
+    parse_fence,
+    point_in_polygon,
+    validate_fence_item,
+    zones_breached,
+)
 from autopilot.params import ParamSpec
 
 # FENCE_TYPE bits (AC_Fence.h)
@@ -41,10 +54,10 @@ _NAMES = ((ALT_MAX, "Max Alt"), (CIRCLE, "Circle"), (POLYGON, "Polygon"), (ALT_M
 
 # FENCE_ACTION, ArduCopter's numbers
 REPORT_ONLY, RTL_AND_LAND, ALWAYS_LAND, SMART_RTL, BRAKE, SMART_RTL_OR_LAND = range(6)
-GIVE_UP_DISTANCE_M = 100.0           # AC_FENCE_GIVE_UP_DISTANCE: further out than this, land
-BACKUP_DISTANCE_M = 20.0             # AC_FENCE_*_BACKUP_DISTANCE for a copter
-OPTION_INCLUSION_UNION = 2           # FENCE_OPTIONS bit 1
-CHECK_PERIOD_US = 40_000             # ArduCopter checks the fence at 25 Hz
+GIVE_UP_DISTANCE_M = 100.0  # AC_FENCE_GIVE_UP_DISTANCE: further out than this, land
+BACKUP_DISTANCE_M = 20.0  # AC_FENCE_*_BACKUP_DISTANCE for a copter
+OPTION_INCLUSION_UNION = 2  # FENCE_OPTIONS bit 1
+CHECK_PERIOD_US = 40_000  # ArduCopter checks the fence at 25 Hz
 
 # FENCE_BREACH (MAVLink) for FENCE_STATUS.breach_type
 BREACH_NONE, BREACH_MINALT, BREACH_MAXALT, BREACH_BOUNDARY = 0, 1, 2, 3
@@ -54,16 +67,23 @@ MITIGATE_UNKNOWN = 0
 
 FENCE_PARAMS: list[ParamSpec] = [
     ParamSpec("FENCE_ENABLE", 0, 0, 1, "", "1 enables the configured fences (the floor once above it)", integer=True),
-    ParamSpec("FENCE_TYPE", 7, 0, 15, "", "bits: 1 max alt, 2 circle on home, 4 polygons/circles, 8 min alt",
-              integer=True),
-    ParamSpec("FENCE_ACTION", 1, 0, 5, "", "0 report, 1 RTL or land, 2 land, 3 SmartRTL/RTL/land, 4 brake/land, "
-              "5 SmartRTL/land", integer=True),
+    ParamSpec(
+        "FENCE_TYPE", 7, 0, 15, "", "bits: 1 max alt, 2 circle on home, 4 polygons/circles, 8 min alt", integer=True
+    ),
+    ParamSpec(
+        "FENCE_ACTION",
+        1,
+        0,
+        5,
+        "",
+        "0 report, 1 RTL or land, 2 land, 3 SmartRTL/RTL/land, 4 brake/land, 5 SmartRTL/land",
+        integer=True,
+    ),
     ParamSpec("FENCE_ALT_MAX", 100.0, 10.0, 1000.0, "m", "maximum altitude above home"),
     ParamSpec("FENCE_ALT_MIN", -10.0, -100.0, 100.0, "m", "minimum altitude above home"),
     ParamSpec("FENCE_RADIUS", 300.0, 30.0, 10000.0, "m", "radius of the circle fence around home"),
     ParamSpec("FENCE_MARGIN", 2.0, 0.0, 10.0, "m", "distance to keep from the fence"),
-    ParamSpec("FENCE_OPTIONS", 0, 0, 7, "", "bit 1: allowed area is the union of the inclusion zones",
-              integer=True),
+    ParamSpec("FENCE_OPTIONS", 0, 0, 7, "", "bit 1: allowed area is the union of the inclusion zones", integer=True),
     ParamSpec("FENCE_TOTAL", 0, 0, MAX_FENCE_ITEMS, "", "number of fence items stored (read only)", integer=True),
 ]
 
@@ -77,11 +97,11 @@ def fence_names(mask: int) -> str:
     return text + (" fences" if len(names) > 1 else " fence")
 
 
-
 # -- the fence ----------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class FenceStatus:
     """What FENCE_STATUS carries."""
+
     breach_status: int
     breach_count: int
     breach_type: int
@@ -93,6 +113,7 @@ class FenceStatus:
 class Position:
     """Where the vehicle is, as the fence needs it: NE metres from the origin the zones are
     bound to, NE of home, altitude above home (m)."""
+
     ne_m: tuple[float, float]
     home_ne_m: tuple[float, float]
     alt_m: float
@@ -106,7 +127,7 @@ class Fence:
         self.zones = FenceZones()
         self._origin: tuple[float, float] | None = None
         self._ne = _NeZones((), ())
-        self._enabled = 0                  # bitmask of enabled fence types
+        self._enabled = 0  # bitmask of enabled fence types
         self._last_enable_param: float | None = None
         self.breaches = 0
         self.margin_breaches = 0
@@ -117,7 +138,7 @@ class Fence:
         self._alt_min_backup = 0.0
         self._circle_backup = 0.0
         self._floor_manual: bool | None = None
-        self.messages: list[str] = []      # NOTICE texts since the last `take_messages`
+        self.messages: list[str] = []  # NOTICE texts since the last `take_messages`
         self._sync_enable()
 
     # -- configuration --------------------------------------------------------------------------
@@ -263,10 +284,14 @@ class Fence:
             new |= ALT_MAX
         if en & ALT_MIN and self._check_alt_min(pos.alt_m, now_ms):
             new |= ALT_MIN
-        if (self.configured() & ALT_MIN and not en & ALT_MIN and not landing_or_landed
-                and (self.params["FENCE_ENABLE"] or self._enabled)
-                and self._floor_manual is not False
-                and pos.alt_m >= self.params["FENCE_ALT_MIN"] + self.params["FENCE_MARGIN"]):
+        if (
+            self.configured() & ALT_MIN
+            and not en & ALT_MIN
+            and not landing_or_landed
+            and (self.params["FENCE_ENABLE"] or self._enabled)
+            and self._floor_manual is not False
+            and pos.alt_m >= self.params["FENCE_ALT_MIN"] + self.params["FENCE_MARGIN"]
+        ):
             self._enabled |= ALT_MIN
             self.messages.append("Min Alt fence enabled (auto enable)")
         if en & CIRCLE and self._check_circle(pos, now_ms):
@@ -315,8 +340,10 @@ class Fence:
             out |= ALT_MAX
         if mask & ALT_MIN and pos.alt_m <= p["FENCE_ALT_MIN"]:
             out |= ALT_MIN
-        if mask & CIRCLE and math.hypot(pos.ne_m[0] - pos.home_ne_m[0],
-                                        pos.ne_m[1] - pos.home_ne_m[1]) >= p["FENCE_RADIUS"]:
+        if (
+            mask & CIRCLE
+            and math.hypot(pos.ne_m[0] - pos.home_ne_m[0], pos.ne_m[1] - pos.home_ne_m[1]) >= p["FENCE_RADIUS"]
+        ):
             out |= CIRCLE
         if mask & POLYGON and self.zones.count:
             union = bool(int(p["FENCE_OPTIONS"]) & OPTION_INCLUSION_UNION)
@@ -340,8 +367,13 @@ class Fence:
         return FenceStatus(int(b != 0), self.breach_count, kind, self.breach_time_ms)
 
 
-def breach_response(action: int, breach_distance_m: float, landed: bool,
-                    manual_throttle_zero: bool = False, alt_max_breached: bool = False) -> tuple[str, ...]:
+def breach_response(
+    action: int,
+    breach_distance_m: float,
+    landed: bool,
+    manual_throttle_zero: bool = False,
+    alt_max_breached: bool = False,
+) -> tuple[str, ...]:
     """What ArduCopter's fence_check does with a fresh breach: () to only report, ("DISARM",)
     on the ground, else mode role names to try in order ("RTL", "LAND", "SMART_RTL", "BRAKE")."""
     if action == REPORT_ONLY:
@@ -350,5 +382,9 @@ def breach_response(action: int, breach_distance_m: float, landed: bool,
         return ("DISARM",)
     if breach_distance_m > GIVE_UP_DISTANCE_M:
         return ("LAND",)
-    return {ALWAYS_LAND: ("LAND",), SMART_RTL: ("SMART_RTL", "RTL", "LAND"), BRAKE: ("BRAKE", "LAND"),
-            SMART_RTL_OR_LAND: ("SMART_RTL", "LAND")}.get(action, ("RTL", "LAND"))
+    return {
+        ALWAYS_LAND: ("LAND",),
+        SMART_RTL: ("SMART_RTL", "RTL", "LAND"),
+        BRAKE: ("BRAKE", "LAND"),
+        SMART_RTL_OR_LAND: ("SMART_RTL", "LAND"),
+    }.get(action, ("RTL", "LAND"))

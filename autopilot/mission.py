@@ -1,4 +1,5 @@
 """Mission items and their validation (pure; the MAVLink mission service converts to them)."""
+
 from __future__ import annotations
 
 import math
@@ -16,8 +17,7 @@ DO_JUMP = 177
 DO_CHANGE_SPEED = 178
 DO_SET_HOME = 179
 
-NAV_COMMANDS = {NAV_WAYPOINT, NAV_LOITER_UNLIM, NAV_LOITER_TIME, NAV_RETURN_TO_LAUNCH, NAV_LAND,
-                NAV_TAKEOFF}
+NAV_COMMANDS = {NAV_WAYPOINT, NAV_LOITER_UNLIM, NAV_LOITER_TIME, NAV_RETURN_TO_LAUNCH, NAV_LAND, NAV_TAKEOFF}
 SUPPORTED_COMMANDS = NAV_COMMANDS | {DO_JUMP, DO_CHANGE_SPEED, DO_SET_HOME}
 
 # MAV_FRAME numbers accepted for positions
@@ -62,6 +62,7 @@ MISSION_OPERATION_CANCELLED = 15
 @dataclass(frozen=True)
 class MissionItem:
     """One item in MISSION_ITEM_INT terms: lat/lon in degrees, altitude in metres."""
+
     seq: int
     command: int
     frame: int = FRAME_GLOBAL_RELATIVE_ALT_INT
@@ -86,22 +87,34 @@ class MissionItem:
 
 def from_wpl(row) -> MissionItem:
     """The vehicle's item for one row of a QGC WPL file (a ``formats.wpl.MissionItem``)."""
-    return MissionItem(row.seq, row.command, row.frame, row.param1, row.param2, row.param3, row.param4,
-                       row.x, row.y, row.z, row.current, row.autocontinue)
+    return MissionItem(
+        row.seq,
+        row.command,
+        row.frame,
+        row.param1,
+        row.param2,
+        row.param3,
+        row.param4,
+        row.x,
+        row.y,
+        row.z,
+        row.current,
+        row.autocontinue,
+    )
 
 
 # The fields (0-3 param1..4, 4 x/lat, 5 y/lon, 6 z/alt) each command reads. The others are
 # unused: MAVLink lets a GCS put anything there (MAVSDK sends NaN, QGroundControl 0), and
 # ArduPilot ignores them, so validation does too and `normalise_item` sets them to 0.
 USED_FIELDS: dict[int, tuple[int, ...]] = {
-    NAV_WAYPOINT: (0, 1, 3, 4, 5, 6),          # hold s, acceptance radius m, yaw, position
+    NAV_WAYPOINT: (0, 1, 3, 4, 5, 6),  # hold s, acceptance radius m, yaw, position
     NAV_LOITER_UNLIM: (3, 4, 5, 6),
     NAV_LOITER_TIME: (0, 3, 4, 5, 6),
     NAV_RETURN_TO_LAUNCH: (),
     NAV_LAND: (3, 4, 5, 6),
     NAV_TAKEOFF: (3, 4, 5, 6),
-    DO_JUMP: (0, 1),                          # target seq, repeat count
-    DO_CHANGE_SPEED: (0, 1),                  # speed type, speed (param3 throttle is not used)
+    DO_JUMP: (0, 1),  # target seq, repeat count
+    DO_CHANGE_SPEED: (0, 1),  # speed type, speed (param3 throttle is not used)
     DO_SET_HOME: (0, 4, 5, 6),
 }
 YAW_COMMANDS = {NAV_WAYPOINT, NAV_LOITER_UNLIM, NAV_LOITER_TIME, NAV_LAND, NAV_TAKEOFF}
@@ -141,31 +154,39 @@ def validate_item(item: MissionItem) -> None:
     for i, name in enumerate(_FIELDS):
         v = getattr(item, name)
         if i in used and not math.isfinite(v) and not (math.isnan(v) and _nan_means_default(item.command, i)):
-            raise MissionItemError(f"item {item.seq}: param{i + 1} is not finite", MISSION_INVALID_PARAM1 + i
-                                   if i < 4 else MISSION_INVALID_PARAM5_X + (i - 4))
+            raise MissionItemError(
+                f"item {item.seq}: param{i + 1} is not finite",
+                MISSION_INVALID_PARAM1 + i if i < 4 else MISSION_INVALID_PARAM5_X + (i - 4),
+            )
     item = normalise_item(item)
     if (item.command in NAV_COMMANDS or item.command == DO_SET_HOME) and 4 in used:
         if item.frame not in ABSOLUTE_FRAMES | RELATIVE_FRAMES | {FRAME_MISSION}:
             raise MissionItemError(f"item {item.seq}: frame {item.frame} not supported", MISSION_UNSUPPORTED_FRAME)
         if not -90.0 <= item.lat_deg <= 90.0:
-            raise MissionItemError(f"item {item.seq}: latitude {item.lat_deg} outside [-90, 90]",
-                                   MISSION_INVALID_PARAM5_X)
+            raise MissionItemError(
+                f"item {item.seq}: latitude {item.lat_deg} outside [-90, 90]", MISSION_INVALID_PARAM5_X
+            )
         if not -180.0 <= item.lon_deg <= 180.0:
-            raise MissionItemError(f"item {item.seq}: longitude {item.lon_deg} outside [-180, 180]",
-                                   MISSION_INVALID_PARAM6_Y)
+            raise MissionItemError(
+                f"item {item.seq}: longitude {item.lon_deg} outside [-180, 180]", MISSION_INVALID_PARAM6_Y
+            )
         if abs(item.alt_m) > MAX_ALT_M:
-            raise MissionItemError(f"item {item.seq}: altitude {item.alt_m} m beyond +-{MAX_ALT_M:g} m",
-                                   MISSION_INVALID_PARAM7)
+            raise MissionItemError(
+                f"item {item.seq}: altitude {item.alt_m} m beyond +-{MAX_ALT_M:g} m", MISSION_INVALID_PARAM7
+            )
     if item.command in (NAV_WAYPOINT, NAV_LOITER_TIME) and item.param1 < 0:
         raise MissionItemError(f"item {item.seq}: hold time {item.param1} s is negative", MISSION_INVALID_PARAM1)
     if item.command == NAV_WAYPOINT and item.param2 < 0:
-        raise MissionItemError(f"item {item.seq}: acceptance radius {item.param2} m is negative",
-                               MISSION_INVALID_PARAM2)
+        raise MissionItemError(
+            f"item {item.seq}: acceptance radius {item.param2} m is negative", MISSION_INVALID_PARAM2
+        )
     if item.command == DO_JUMP and not (item.param1 >= 0 and item.param1 == int(item.param1)):
         raise MissionItemError(f"item {item.seq}: jump target {item.param1} is not an index", MISSION_INVALID_PARAM1)
     if item.command == DO_CHANGE_SPEED and item.param2 < 0 and item.param2 not in (-1.0, -2.0):
-        raise MissionItemError(f"item {item.seq}: speed {item.param2:g} must be >= 0, -1 (no change) or -2 "
-                               "(default)", MISSION_INVALID_PARAM2)
+        raise MissionItemError(
+            f"item {item.seq}: speed {item.param2:g} must be >= 0, -1 (no change) or -2 (default)",
+            MISSION_INVALID_PARAM2,
+        )
 
 
 # -- the mission engine ---------------------------------------------------------------------
@@ -182,14 +203,26 @@ COMMAND_NAMES = {
     DO_CHANGE_SPEED: "change_speed",
     DO_SET_HOME: "set_home",
     # the rest of ArduCopter's set (autopilot.mission_commands says which vehicle flies which)
-    82: "spline_waypoint", 18: "loiter_turns", 93: "delay",
-    112: "condition_delay", 114: "condition_distance", 115: "condition_yaw",
-    181: "set_relay", 182: "repeat_relay", 183: "set_servo", 184: "repeat_servo", 189: "land_start",
-    193: "pause_continue", 195: "set_roi_location", 197: "set_roi_none", 201: "set_roi", 207: "fence_enable",
+    82: "spline_waypoint",
+    18: "loiter_turns",
+    93: "delay",
+    112: "condition_delay",
+    114: "condition_distance",
+    115: "condition_yaw",
+    181: "set_relay",
+    182: "repeat_relay",
+    183: "set_servo",
+    184: "repeat_servo",
+    189: "land_start",
+    193: "pause_continue",
+    195: "set_roi_location",
+    197: "set_roi_none",
+    201: "set_roi",
+    207: "fence_enable",
     222: "guided_limits",
 }
-NAV_LAST = 95          # AP_Mission: ids up to MAV_CMD_NAV_LAST are NAV commands
-CONDITION_LAST = 159   # ... then CONDITION commands up to MAV_CMD_CONDITION_LAST, then DO commands
+NAV_LAST = 95  # AP_Mission: ids up to MAV_CMD_NAV_LAST are NAV commands
+CONDITION_LAST = 159  # ... then CONDITION commands up to MAV_CMD_CONDITION_LAST, then DO commands
 
 
 def is_nav(command: int) -> bool:
@@ -199,19 +232,21 @@ def is_nav(command: int) -> bool:
 def is_condition(command: int) -> bool:
     return NAV_LAST < command <= CONDITION_LAST
 
-# what verify_X returns
-RUNNING = 0       # the NAV item is still being flown
-REACHED = 1       # done: report it reached, go on with the next item
-FINISHED = 2      # done and the mission ends here (a landing, a return to launch)
 
-MAX_DO_CHAIN = 1000   # DO items run in one go before giving up (a DO_JUMP loop without NAV items)
+# what verify_X returns
+RUNNING = 0  # the NAV item is still being flown
+REACHED = 1  # done: report it reached, go on with the next item
+FINISHED = 2  # done and the mission ends here (a landing, a return to launch)
+
+MAX_DO_CHAIN = 1000  # DO items run in one go before giving up (a DO_JUMP loop without NAV items)
 
 
 class MissionCommands:
     """A vehicle's half of the mission: how it starts and verifies each NAV command and runs each
     DO command it supports. Subclasses define `start_<name>` / `verify_<name>` (NAV) and
     `do_<name>` (DO) for the names in COMMAND_NAMES; a command without a handler is skipped
-    (a NAV one counts as reached at once), as ArduPilot skips commands the vehicle does not know. `complete` and `idle` are hooks."""
+    (a NAV one counts as reached at once), as ArduPilot skips commands the vehicle does not know.
+    `complete` and `idle` are hooks."""
 
     def __init__(self, stack) -> None:
         self.stack = stack
@@ -232,7 +267,7 @@ class MissionCommands:
         if handler is not None:
             handler(item)
         elif hasattr(self.stack, "report_payload"):
-            self.stack.report_payload(item)           # camera, mount, gripper: reported only
+            self.stack.report_payload(item)  # camera, mount, gripper: reported only
 
     # DO items every vehicle runs the same way (AP_Mission's shared handlers): servo and relay
     # outputs through the stack, camera/mount/gripper items reported without moving anything
@@ -251,7 +286,6 @@ class MissionCommands:
 
     def do_repeat_relay(self, item: MissionItem) -> None:
         self._say(self.stack.do_repeat_relay(int(item.param1), int(item.param2), item.param3))
-
 
     def do_change_speed(self, item: MissionItem) -> None:
         """DO_CHANGE_SPEED: param2 m/s (if > 0) becomes the leg speed."""
@@ -296,8 +330,8 @@ class MissionEngine:
         self.done = False
         self.index = 0
         self.jump_counts: dict[int, int] = {}
-        self.prev_nav: MissionItem | None = None     # the NAV item reached just before this one
-        self.condition: MissionItem | None = None    # the CONDITION item holding back `held`
+        self.prev_nav: MissionItem | None = None  # the NAV item reached just before this one
+        self.condition: MissionItem | None = None  # the CONDITION item holding back `held`
         self.held: list[MissionItem] = []
 
     @property
@@ -381,7 +415,7 @@ class MissionEngine:
         for k, it in enumerate(held):
             if is_condition(it.command):
                 self.condition = it
-                self.held = held[k + 1:]
+                self.held = held[k + 1 :]
                 self.commands.start(it)
                 return
             self.commands.do(it)

@@ -7,6 +7,7 @@ Semantics are ArduCopter's (its wiki's mission-command list, `AP_Mission.cpp`,
 `ArduCopter/mode_auto.cpp`); ArduPlane's and Blimp's subsets come from `ArduPlane/commands_logic.cpp`
 and `Blimp/mode_auto.cpp`. Numbers are MAVLink common.xml (pinned to pymavlink's by a test).
 """
+
 from __future__ import annotations
 
 import math
@@ -91,32 +92,60 @@ DO_WINCH = 42600
 NAV_SCRIPT_TIME = 42702
 NAV_ATTITUDE_TIME = 42703
 
-NAMES: dict[int, str] = {v: "MAV_CMD_" + k for k, v in dict(globals()).items()
-                         if k.isupper() and isinstance(v, int) and k not in ("NAV_LAST", "CONDITION_LAST")}
+NAMES: dict[int, str] = {
+    v: "MAV_CMD_" + k
+    for k, v in dict(globals()).items()
+    if k.isupper() and isinstance(v, int) and k not in ("NAV_LAST", "CONDITION_LAST")
+}
 
 # MAV_ROI modes (DO_SET_ROI param1)
 ROI_NONE, ROI_WPNEXT, ROI_WPINDEX, ROI_LOCATION, ROI_TARGET = range(5)
 
 NAV, CONDITION, DO = "NAV", "CONDITION", "DO"
 
-CAMERA_COMMANDS = {DO_CONTROL_VIDEO, DO_DIGICAM_CONFIGURE, DO_DIGICAM_CONTROL, DO_SET_CAM_TRIGG_DIST,
-                   DO_SET_CAM_TRIGG_INTERVAL, SET_CAMERA_ZOOM, SET_CAMERA_FOCUS, IMAGE_START_CAPTURE,
-                   IMAGE_STOP_CAPTURE, DO_TRIGGER_CONTROL, VIDEO_START_CAPTURE, VIDEO_STOP_CAPTURE}
+CAMERA_COMMANDS = {
+    DO_CONTROL_VIDEO,
+    DO_DIGICAM_CONFIGURE,
+    DO_DIGICAM_CONTROL,
+    DO_SET_CAM_TRIGG_DIST,
+    DO_SET_CAM_TRIGG_INTERVAL,
+    SET_CAMERA_ZOOM,
+    SET_CAMERA_FOCUS,
+    IMAGE_START_CAPTURE,
+    IMAGE_STOP_CAPTURE,
+    DO_TRIGGER_CONTROL,
+    VIDEO_START_CAPTURE,
+    VIDEO_STOP_CAPTURE,
+}
 MOUNT_COMMANDS = {DO_MOUNT_CONFIGURE, DO_MOUNT_CONTROL, DO_GIMBAL_MANAGER_PITCHYAW, DO_GIMBAL_MANAGER_CONFIGURE}
 GRIPPER_COMMANDS = {DO_GRIPPER}
 PAYLOAD_COMMANDS = CAMERA_COMMANDS | MOUNT_COMMANDS | GRIPPER_COMMANDS
 # commands that carry a location in x/y/z (checked for latitude/longitude/altitude)
-POSITION_COMMANDS = {NAV_WAYPOINT, NAV_LOITER_UNLIM, NAV_LOITER_TURNS, NAV_LOITER_TIME, NAV_RETURN_TO_LAUNCH,
-                     NAV_LAND, NAV_TAKEOFF, NAV_SPLINE_WAYPOINT, NAV_LOITER_TO_ALT, NAV_CONTINUE_AND_CHANGE_ALT,
-                     NAV_PAYLOAD_PLACE, DO_SET_HOME, DO_SET_ROI, DO_SET_ROI_LOCATION, DO_LAND_START}
+POSITION_COMMANDS = {
+    NAV_WAYPOINT,
+    NAV_LOITER_UNLIM,
+    NAV_LOITER_TURNS,
+    NAV_LOITER_TIME,
+    NAV_RETURN_TO_LAUNCH,
+    NAV_LAND,
+    NAV_TAKEOFF,
+    NAV_SPLINE_WAYPOINT,
+    NAV_LOITER_TO_ALT,
+    NAV_CONTINUE_AND_CHANGE_ALT,
+    NAV_PAYLOAD_PLACE,
+    DO_SET_HOME,
+    DO_SET_ROI,
+    DO_SET_ROI_LOCATION,
+    DO_LAND_START,
+}
 
 SERVO_CHANNELS = 16
-RELAYS = 6                 # RELAY1..RELAY6 (ArduPilot numbers relay instances 0..5 in MAVLink)
+RELAYS = 6  # RELAY1..RELAY6 (ArduPilot numbers relay instances 0..5 in MAVLink)
 PWM_MAX = 3000
 
 
 def command_name(cmd: int) -> str:
-    """"MAV_CMD_NAV_SPLINE_WAYPOINT (82)", or "command 12345" for a number this module does not know."""
+    """ "MAV_CMD_NAV_SPLINE_WAYPOINT (82)", or "command 12345" for a number this module does not know."""
     name = NAMES.get(cmd)
     return f"{name} ({cmd})" if name else f"command {cmd}"
 
@@ -144,8 +173,12 @@ def check_params(item: mi.MissionItem) -> None:
     """Per-command parameter checks (ranges ArduPilot's AP_Mission conversion or the
     MAVLink definition imposes). Raises MissionItemError naming the parameter."""
     c, p1, p2, p3, p4 = item.command, item.param1, item.param2, item.param3, item.param4
-    P1, P2, P3, P4 = mi.MISSION_INVALID_PARAM1, mi.MISSION_INVALID_PARAM2, mi.MISSION_INVALID_PARAM3, \
-        mi.MISSION_INVALID_PARAM4
+    P1, P2, P3, P4 = (
+        mi.MISSION_INVALID_PARAM1,
+        mi.MISSION_INVALID_PARAM2,
+        mi.MISSION_INVALID_PARAM3,
+        mi.MISSION_INVALID_PARAM4,
+    )
     if c in (NAV_WAYPOINT, NAV_SPLINE_WAYPOINT, NAV_LOITER_TIME) and p1 < 0:
         raise _err(item, f"hold time {p1:g} s is negative", P1)
     if c == NAV_WAYPOINT and p2 < 0:
@@ -223,6 +256,7 @@ def check_params(item: mi.MissionItem) -> None:
 class CommandSet:
     """What one vehicle does with each command: `supported` maps a command to a one-line
     description of what the vehicle does with it, `refused` to the reason it cannot."""
+
     vehicle: str
     supported: dict[int, str]
     refused: dict[int, str] = field(default_factory=dict)
@@ -235,7 +269,7 @@ class CommandSet:
             raise _err(item, reason, mi.MISSION_UNSUPPORTED)
         values = (item.param1, item.param2, item.param3, item.param4, item.lat_deg, item.lon_deg, item.alt_m)
         for i, v in enumerate(values):
-            if not math.isfinite(v) and not (i == 3 and math.isnan(v)):   # NaN yaw = "unchanged"
+            if not math.isfinite(v) and not (i == 3 and math.isnan(v)):  # NaN yaw = "unchanged"
                 res = mi.MISSION_INVALID_PARAM1 + i if i < 4 else mi.MISSION_INVALID_PARAM5_X + (i - 4)
                 raise _err(item, f"param{i + 1} is not finite", res)
         if item.command in POSITION_COMMANDS:
@@ -269,48 +303,52 @@ _COMMON_DO = {
     **{c: _PAYLOAD_NOTE for c in PAYLOAD_COMMANDS},
 }
 
-COPTER = CommandSet("copter", {
-    NAV_WAYPOINT: "flies a straight leg to the location (0,0 = here) and holds param1 s; param2 acceptance "
-                  "radius (0 = WPNAV_RADIUS). The leg planner stops at every waypoint (no pass-through: "
-                  "NAV_SPLINE_WAYPOINT flies through its points)",
-    NAV_LOITER_UNLIM: "flies to the location and holds it until the mode or current item changes",
-    NAV_LOITER_TURNS: "circles the location param1 turns at radius abs(param3) m (0 = CIRCLE_RADIUS), "
-                      "clockwise, counter-clockwise if param3 < 0",
-    NAV_LOITER_TIME: "flies to the location and holds it param1 s",
-    NAV_RETURN_TO_LAUNCH: "RTL: to the nearest rally point or home (RALLY_LIMIT_KM), then lands",
-    NAV_LAND: "lands at the location, or here if lat/lon are 0",
-    NAV_TAKEOFF: "climbs vertically to the altitude",
-    NAV_SPLINE_WAYPOINT: "flies a smooth curve (cubic Hermite through the points) to the location; holds param1 s",
-    NAV_DELAY: "holds position param1 s, or (param1 -1) until the UTC time of day param2:param3:param4",
-    CONDITION_DELAY: "holds back the DO items after it for param1 s",
-    CONDITION_DISTANCE: "holds back the DO items after it until within param1 m of the waypoint",
-    CONDITION_YAW: "turns the nose to param1 deg (absolute, or relative if param4 1) at param2 deg/s, "
-                   "param3 -1 ccw / 1 cw / 0 shortest",
-    DO_SET_ROI: "points the nose at the location (0,0,0 = ROI off)",
-    DO_SET_ROI_LOCATION: "points the nose at the location until ROI_NONE",
-    DO_SET_ROI_NONE: "stops pointing at the ROI; yaw goes back to WP_YAW_BEHAVIOR",
-    DO_LAND_START: "marks the start of a landing sequence (MAV_CMD_DO_LAND_START jumps here)",
-    DO_PAUSE_CONTINUE: "param1 0 pauses the mission (holds position) until DO_PAUSE_CONTINUE 1 is sent",
-    DO_FENCE_ENABLE: "param1 1 enables the fence, 0 disables it, 2 disables the floor only",
-    DO_GUIDED_LIMITS: "stored, reported; used by NAV_GUIDED_ENABLE, which this vehicle does not fly",
-    **_COMMON_DO,
-}, {
-    NAV_PAYLOAD_PLACE: "no payload or gripper is modelled, so there is nothing to place",
-    NAV_GUIDED_ENABLE: "no companion computer takes over here",
-    NAV_LOITER_TO_ALT: "an ArduPlane command (ArduCopter refuses it too)",
-    NAV_CONTINUE_AND_CHANGE_ALT: "an ArduPlane command",
-    NAV_VTOL_TAKEOFF: "a QuadPlane command",
-    NAV_VTOL_LAND: "a QuadPlane command",
-    DO_PARACHUTE: "no parachute is modelled",
-    DO_WINCH: "no winch is modelled",
-    DO_SPRAYER: "no sprayer is modelled",
-    DO_SET_RESUME_REPEAT_DIST: "mission resume with rewind is not implemented",
-    DO_AUX_FUNCTION: "no auxiliary functions are implemented",
-    DO_SEND_SCRIPT_MESSAGE: "no scripting",
-    NAV_SCRIPT_TIME: "no scripting",
-    NAV_ATTITUDE_TIME: "not implemented",
-    DO_SET_PARAMETER: "ArduCopter does not run it from a mission",
-})
+COPTER = CommandSet(
+    "copter",
+    {
+        NAV_WAYPOINT: "flies a straight leg to the location (0,0 = here) and holds param1 s; param2 acceptance "
+        "radius (0 = WPNAV_RADIUS). The leg planner stops at every waypoint (no pass-through: "
+        "NAV_SPLINE_WAYPOINT flies through its points)",
+        NAV_LOITER_UNLIM: "flies to the location and holds it until the mode or current item changes",
+        NAV_LOITER_TURNS: "circles the location param1 turns at radius abs(param3) m (0 = CIRCLE_RADIUS), "
+        "clockwise, counter-clockwise if param3 < 0",
+        NAV_LOITER_TIME: "flies to the location and holds it param1 s",
+        NAV_RETURN_TO_LAUNCH: "RTL: to the nearest rally point or home (RALLY_LIMIT_KM), then lands",
+        NAV_LAND: "lands at the location, or here if lat/lon are 0",
+        NAV_TAKEOFF: "climbs vertically to the altitude",
+        NAV_SPLINE_WAYPOINT: "flies a smooth curve (cubic Hermite through the points) to the location; holds param1 s",
+        NAV_DELAY: "holds position param1 s, or (param1 -1) until the UTC time of day param2:param3:param4",
+        CONDITION_DELAY: "holds back the DO items after it for param1 s",
+        CONDITION_DISTANCE: "holds back the DO items after it until within param1 m of the waypoint",
+        CONDITION_YAW: "turns the nose to param1 deg (absolute, or relative if param4 1) at param2 deg/s, "
+        "param3 -1 ccw / 1 cw / 0 shortest",
+        DO_SET_ROI: "points the nose at the location (0,0,0 = ROI off)",
+        DO_SET_ROI_LOCATION: "points the nose at the location until ROI_NONE",
+        DO_SET_ROI_NONE: "stops pointing at the ROI; yaw goes back to WP_YAW_BEHAVIOR",
+        DO_LAND_START: "marks the start of a landing sequence (MAV_CMD_DO_LAND_START jumps here)",
+        DO_PAUSE_CONTINUE: "param1 0 pauses the mission (holds position) until DO_PAUSE_CONTINUE 1 is sent",
+        DO_FENCE_ENABLE: "param1 1 enables the fence, 0 disables it, 2 disables the floor only",
+        DO_GUIDED_LIMITS: "stored, reported; used by NAV_GUIDED_ENABLE, which this vehicle does not fly",
+        **_COMMON_DO,
+    },
+    {
+        NAV_PAYLOAD_PLACE: "no payload or gripper is modelled, so there is nothing to place",
+        NAV_GUIDED_ENABLE: "no companion computer takes over here",
+        NAV_LOITER_TO_ALT: "an ArduPlane command (ArduCopter refuses it too)",
+        NAV_CONTINUE_AND_CHANGE_ALT: "an ArduPlane command",
+        NAV_VTOL_TAKEOFF: "a QuadPlane command",
+        NAV_VTOL_LAND: "a QuadPlane command",
+        DO_PARACHUTE: "no parachute is modelled",
+        DO_WINCH: "no winch is modelled",
+        DO_SPRAYER: "no sprayer is modelled",
+        DO_SET_RESUME_REPEAT_DIST: "mission resume with rewind is not implemented",
+        DO_AUX_FUNCTION: "no auxiliary functions are implemented",
+        DO_SEND_SCRIPT_MESSAGE: "no scripting",
+        NAV_SCRIPT_TIME: "no scripting",
+        NAV_ATTITUDE_TIME: "not implemented",
+        DO_SET_PARAMETER: "ArduCopter does not run it from a mission",
+    },
+)
 
 _PAYLOAD_AND_OUTPUTS = {**_SERVO_RELAY, **{c: _PAYLOAD_NOTE for c in PAYLOAD_COMMANDS}}
 _NO_COPTER_EXTRAS = {
@@ -320,8 +358,11 @@ _NO_COPTER_EXTRAS = {
     CONDITION_DELAY: "{v} runs no CONDITION items",
     CONDITION_DISTANCE: "{v} runs no CONDITION items",
     CONDITION_YAW: "{v} does not yaw to a heading in AUTO",
-    DO_SET_ROI: "{v} has no ROI yaw", DO_SET_ROI_LOCATION: "{v} has no ROI yaw", DO_SET_ROI_NONE: "{v} has no ROI yaw",
-    DO_FENCE_ENABLE: "{v} has no geofence here", DO_PAUSE_CONTINUE: "{v} cannot pause in AUTO",
+    DO_SET_ROI: "{v} has no ROI yaw",
+    DO_SET_ROI_LOCATION: "{v} has no ROI yaw",
+    DO_SET_ROI_NONE: "{v} has no ROI yaw",
+    DO_FENCE_ENABLE: "{v} has no geofence here",
+    DO_PAUSE_CONTINUE: "{v} cannot pause in AUTO",
     DO_GUIDED_LIMITS: "{v} has no GUIDED mission items",
 }
 
@@ -336,37 +377,48 @@ def _refusals(vehicle: str, extra: dict[int, str]) -> dict[int, str]:
 # Blimp (airship and DORA): ArduPilot's Blimp AUTO flies NAV_WAYPOINT legs (Blimp/mode_auto.cpp);
 # here each airship flies what its model allows (its own checks follow: the seed 000 airship
 # flies one straight track, DORA hover points), plus AP_Mission's shared DO items.
-BLIMP = CommandSet("airship", {
-    NAV_WAYPOINT: "flies to the point (airship: an along-track point and altitude; DORA: a hover point)",
-    NAV_LOITER_TIME: "holds the point param1 s",
-    NAV_LOITER_UNLIM: "holds the point",
-    NAV_TAKEOFF: "climbs to the altitude",
-    NAV_LAND: "descends and lands",
-    NAV_RETURN_TO_LAUNCH: "DORA: returns and lands (the seed 000 airship cannot turn back and refuses it)",
-    DO_JUMP: "DORA: jumps (the seed 000 airship's track never comes back and refuses it)",
-    DO_CHANGE_SPEED: "sets the cruise speed (param2 m/s)",
-    DO_SET_HOME: "home at the current position or the location",
-    **_PAYLOAD_AND_OUTPUTS,
-}, _refusals("a Blimp", {}))
+BLIMP = CommandSet(
+    "airship",
+    {
+        NAV_WAYPOINT: "flies to the point (airship: an along-track point and altitude; DORA: a hover point)",
+        NAV_LOITER_TIME: "holds the point param1 s",
+        NAV_LOITER_UNLIM: "holds the point",
+        NAV_TAKEOFF: "climbs to the altitude",
+        NAV_LAND: "descends and lands",
+        NAV_RETURN_TO_LAUNCH: "DORA: returns and lands (the seed 000 airship cannot turn back and refuses it)",
+        DO_JUMP: "DORA: jumps (the seed 000 airship's track never comes back and refuses it)",
+        DO_CHANGE_SPEED: "sets the cruise speed (param2 m/s)",
+        DO_SET_HOME: "home at the current position or the location",
+        **_PAYLOAD_AND_OUTPUTS,
+    },
+    _refusals("a Blimp", {}),
+)
 
 # ArduPlane's set, as far as the seed 003 747 (lateral-directional, in cruise) can fly it
-PLANE = CommandSet("b747", {
-    NAV_WAYPOINT: "flies to the point at the cruise altitude (relative altitude 0)",
-    NAV_LOITER_UNLIM: "circles the point at WP_LOITER_RAD",
-    NAV_RETURN_TO_LAUNCH: "turns back and circles home",
-    DO_SET_HOME: "home at the current position or the location",
-    DO_LAND_START: "accepted as a marker; the 747 model cannot land",
-    **_PAYLOAD_AND_OUTPUTS,
-}, _refusals("the 747 model", {
-    NAV_TAKEOFF: "the 747 model starts airborne in cruise and cannot take off",
-    NAV_LAND: "the 747 model is a cruise model and cannot land",
-    NAV_LOITER_TIME: "the 747 model's loiter is NAV_LOITER_UNLIM only",
-    NAV_LOITER_TURNS: "the 747 model's loiter is NAV_LOITER_UNLIM only",
-    NAV_LOITER_TO_ALT: "the 747 model holds its cruise altitude (lateral model)",
-    NAV_CONTINUE_AND_CHANGE_ALT: "the 747 model holds its cruise altitude (lateral model)",
-    NAV_SPLINE_WAYPOINT: "ArduPlane has no spline waypoints",
-    DO_CHANGE_SPEED: "the 747 model flies at its trim airspeed (one linear model)",
-    DO_JUMP: "not flown by the 747 model",
-}))
+PLANE = CommandSet(
+    "b747",
+    {
+        NAV_WAYPOINT: "flies to the point at the cruise altitude (relative altitude 0)",
+        NAV_LOITER_UNLIM: "circles the point at WP_LOITER_RAD",
+        NAV_RETURN_TO_LAUNCH: "turns back and circles home",
+        DO_SET_HOME: "home at the current position or the location",
+        DO_LAND_START: "accepted as a marker; the 747 model cannot land",
+        **_PAYLOAD_AND_OUTPUTS,
+    },
+    _refusals(
+        "the 747 model",
+        {
+            NAV_TAKEOFF: "the 747 model starts airborne in cruise and cannot take off",
+            NAV_LAND: "the 747 model is a cruise model and cannot land",
+            NAV_LOITER_TIME: "the 747 model's loiter is NAV_LOITER_UNLIM only",
+            NAV_LOITER_TURNS: "the 747 model's loiter is NAV_LOITER_UNLIM only",
+            NAV_LOITER_TO_ALT: "the 747 model holds its cruise altitude (lateral model)",
+            NAV_CONTINUE_AND_CHANGE_ALT: "the 747 model holds its cruise altitude (lateral model)",
+            NAV_SPLINE_WAYPOINT: "ArduPlane has no spline waypoints",
+            DO_CHANGE_SPEED: "the 747 model flies at its trim airspeed (one linear model)",
+            DO_JUMP: "not flown by the 747 model",
+        },
+    ),
+)
 
 BY_VEHICLE = {"copter": COPTER, "airship": BLIMP, "dora": BLIMP, "b747": PLANE}

@@ -1,6 +1,7 @@
 """Multicopter mixer: normalised roll, pitch, yaw and collective throttle to per-motor thrust
 fractions, with ArduPilot's priorities (attitude over yaw over throttle) and limit flags
 that the controllers use for anti-windup."""
+
 from __future__ import annotations
 
 import math
@@ -8,7 +9,7 @@ from dataclasses import dataclass
 
 from autopilot.airframe import RotorLayout
 
-ROLL_PITCH_SCALE = 0.5   # roll = 1 moves opposite motors by +-0.5 of full thrust
+ROLL_PITCH_SCALE = 0.5  # roll = 1 moves opposite motors by +-0.5 of full thrust
 YAW_SCALE = 0.25
 
 
@@ -51,7 +52,7 @@ class Mixer:
         rp = [r * a + p * b for a, b in zip(self.rf, self.pf)]
         hi, lo = max(rp), min(rp)
         span = hi - lo
-        if span > 1.0:                       # attitude alone exceeds the motor range
+        if span > 1.0:  # attitude alone exceeds the motor range
             k = 1.0 / span
             rp = [v * k for v in rp]
             lim.roll_pitch = True

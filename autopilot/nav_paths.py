@@ -14,6 +14,7 @@
   clockwise for a positive radius, nose towards the centre, done after `turns` full turns.
 - `bearing` (ROI yaw), `YawSlew` (CONDITION_YAW), `seconds_until_utc` (NAV_DELAY).
 """
+
 from __future__ import annotations
 
 import math
@@ -24,7 +25,7 @@ from dataclasses import dataclass
 from autopilot.frames import wrap_pi
 
 Vec = tuple[float, float, float]
-TANGENT_CHORD_LIMIT = 4.0     # |v0| + |v1| <= 4 x chord (AC_WPNav SplineCurve keeps the same bound)
+TANGENT_CHORD_LIMIT = 4.0  # |v0| + |v1| <= 4 x chord (AC_WPNav SplineCurve keeps the same bound)
 SAMPLES = 64
 
 
@@ -40,8 +41,15 @@ def _scale(a: Sequence[float], k: float) -> Vec:
     return (a[0] * k, a[1] * k, a[2] * k)
 
 
-def spline_tangents(prev: Vec | None, origin: Vec, dest: Vec, nxt: Vec | None, prev_is_spline: bool,
-                    next_is_spline: bool, prev_dest_tangent: Vec | None = None) -> tuple[Vec, Vec]:
+def spline_tangents(
+    prev: Vec | None,
+    origin: Vec,
+    dest: Vec,
+    nxt: Vec | None,
+    prev_is_spline: bool,
+    next_is_spline: bool,
+    prev_dest_tangent: Vec | None = None,
+) -> tuple[Vec, Vec]:
     """End tangents of the spline leg origin -> dest, by AC_WPNav's rules. `prev` is None when
     the vehicle starts the leg stopped, `nxt` None when it stops at `dest`."""
     if prev is None:
@@ -62,8 +70,9 @@ def spline_tangents(prev: Vec | None, origin: Vec, dest: Vec, nxt: Vec | None, p
 class SplineLeg:
     """p(t) = h00 p0 + h10 v0 + h01 p1 + h11 v1, t in [0, 1]."""
 
-    def __init__(self, origin: Sequence[float], dest: Sequence[float], v0: Sequence[float],
-                 v1: Sequence[float]) -> None:
+    def __init__(
+        self, origin: Sequence[float], dest: Sequence[float], v0: Sequence[float], v1: Sequence[float]
+    ) -> None:
         self.p0: Vec = tuple(origin)
         self.p1: Vec = tuple(dest)
         chord = _norm(_sub(dest, origin))
@@ -116,13 +125,13 @@ class SplineLeg:
         t = self.t_at(s)
         d = self.derivative_t(t)
         n = _norm(d)
-        if n < 1e-9:                                  # a stopped end: use the chord direction
+        if n < 1e-9:  # a stopped end: use the chord direction
             d = _sub(self.p1, self.p0)
             n = _norm(d) or 1.0
             return self.position_t(t), _scale(d, 1.0 / n), 0.0
         dd = self.second_derivative_t(t)
         cx = (d[1] * dd[2] - d[2] * dd[1], d[2] * dd[0] - d[0] * dd[2], d[0] * dd[1] - d[1] * dd[0])
-        return self.position_t(t), _scale(d, 1.0 / n), _norm(cx) / n ** 3
+        return self.position_t(t), _scale(d, 1.0 / n), _norm(cx) / n**3
 
 
 class StraightLeg:
@@ -151,7 +160,7 @@ class TrackLimits:
     speed_mps: float
     accel_mps2: float
     lat_accel_mps2: float
-    end_speed_mps: float = 0.0       # speed to arrive with (0 = stop; > 0 passing through)
+    end_speed_mps: float = 0.0  # speed to arrive with (0 = stop; > 0 passing through)
 
 
 class PathTracker:
@@ -170,7 +179,7 @@ class PathTracker:
     def _curve_speed(self, s: float) -> float:
         lim = self.lim
         v = lim.speed_mps
-        for ahead in (0.0, 0.5 * v, v):               # look a little ahead for the tightest curvature
+        for ahead in (0.0, 0.5 * v, v):  # look a little ahead for the tightest curvature
             _p, _u, k = self.leg.sample(min(self.leg.length, s + ahead))
             if k > 1e-6:
                 v = min(v, math.sqrt(lim.lat_accel_mps2 / k))
@@ -179,7 +188,7 @@ class PathTracker:
     def step(self, dt_s: float) -> tuple[Vec, Vec]:
         lim = self.lim
         remaining = max(0.0, self.leg.length - self.s)
-        v_stop = math.sqrt(lim.end_speed_mps ** 2 + 2.0 * lim.accel_mps2 * remaining)
+        v_stop = math.sqrt(lim.end_speed_mps**2 + 2.0 * lim.accel_mps2 * remaining)
         v_target = min(self._curve_speed(self.s), v_stop)
         if self.v < v_target:
             self.v = min(v_target, self.v + lim.accel_mps2 * dt_s)
@@ -194,24 +203,34 @@ class PathTracker:
 class LoiterCircle:
     """A circle of `radius_m` round `center_ne`; `step` gives (target NE, velocity NE, yaw)."""
 
-    def __init__(self, center_ne: Sequence[float], radius_m: float, turns: float, ccw: bool,
-                 vehicle_ne: Sequence[float], rate_max_rads: float, speed_max_mps: float,
-                 accel_max_mps2: float) -> None:
+    def __init__(
+        self,
+        center_ne: Sequence[float],
+        radius_m: float,
+        turns: float,
+        ccw: bool,
+        vehicle_ne: Sequence[float],
+        rate_max_rads: float,
+        speed_max_mps: float,
+        accel_max_mps2: float,
+    ) -> None:
         self.center = (float(center_ne[0]), float(center_ne[1]))
         self.radius = max(0.0, float(radius_m))
         self.turns = turns
-        self.dir = -1.0 if ccw else 1.0                  # +1 clockwise seen from above (N->E)
+        self.dir = -1.0 if ccw else 1.0  # +1 clockwise seen from above (N->E)
         dn, de = vehicle_ne[0] - self.center[0], vehicle_ne[1] - self.center[1]
         self.angle = math.atan2(de, dn) if math.hypot(dn, de) > 1e-3 else 0.0
         self.angle_total = 0.0
         r = max(self.radius, 1e-3)
         self.omega_max = min(rate_max_rads, speed_max_mps / r, math.sqrt(accel_max_mps2 / r))
-        self.ang_accel = min(accel_max_mps2 / r, self.omega_max)      # reach full rate in >= 1 s
+        self.ang_accel = min(accel_max_mps2 / r, self.omega_max)  # reach full rate in >= 1 s
         self.omega = 0.0
 
     def start_point(self) -> tuple[float, float]:
-        return (self.center[0] + self.radius * math.cos(self.angle),
-                self.center[1] + self.radius * math.sin(self.angle))
+        return (
+            self.center[0] + self.radius * math.cos(self.angle),
+            self.center[1] + self.radius * math.sin(self.angle),
+        )
 
     @property
     def done(self) -> bool:
@@ -242,8 +261,15 @@ class YawSlew:
 
     TOLERANCE_RAD = math.radians(2.0)
 
-    def __init__(self, current_yaw: float, angle_deg: float, rate_dps: float, direction: int,
-                 relative: bool, default_rate_dps: float) -> None:
+    def __init__(
+        self,
+        current_yaw: float,
+        angle_deg: float,
+        rate_dps: float,
+        direction: int,
+        relative: bool,
+        default_rate_dps: float,
+    ) -> None:
         a = math.radians(angle_deg)
         if relative:
             direction = direction or 1

@@ -1,5 +1,6 @@
 """Parameter tables in the AP_Param spirit: declared once per component, validated on set,
 indexed in declaration order (the stable MAVLink param_index), saved atomically."""
+
 from __future__ import annotations
 
 import math
@@ -20,6 +21,7 @@ class ParamError(ValueError):
 @dataclass(frozen=True)
 class ParamSpec:
     """One declared parameter: name (<= 16 characters), default, allowed range, units, doc."""
+
     name: str
     default: float
     min: float
@@ -35,9 +37,21 @@ class ParamSpec:
             raise ParamError(f"{self.name}: default {self.default} outside [{self.min}, {self.max}]")
 
 
-def pid_specs(prefix: str, p: float, i: float, d: float, imax: float, *, ff: float = 0.0,
-              fltt: float = 0.0, flte: float = 0.0, fltd: float = 0.0,
-              p_max: float = 100.0, imax_max: float = 100.0, units: str = "") -> list[ParamSpec]:
+def pid_specs(
+    prefix: str,
+    p: float,
+    i: float,
+    d: float,
+    imax: float,
+    *,
+    ff: float = 0.0,
+    fltt: float = 0.0,
+    flte: float = 0.0,
+    fltd: float = 0.0,
+    p_max: float = 100.0,
+    imax_max: float = 100.0,
+    units: str = "",
+) -> list[ParamSpec]:
     """The AC_PID parameter block (P, I, D, FF, IMAX, FLTT, FLTE, FLTD) for one loop."""
     return [
         ParamSpec(prefix + "P", p, 0.0, p_max, units, "proportional gain"),
@@ -129,7 +143,7 @@ class ParamStore:
 
     def group(self, prefix: str) -> dict[str, float]:
         """Values whose names start with `prefix`, keyed by the rest of the name."""
-        return {n[len(prefix):]: v for n, v in self._values.items() if n.startswith(prefix)}
+        return {n[len(prefix) :]: v for n, v in self._values.items() if n.startswith(prefix)}
 
     # -- writing ---------------------------------------------------------------------------
     def subscribe(self, prefix: str, fn: Listener) -> None:
@@ -194,7 +208,7 @@ class ParamStore:
             mode = 0o666 & ~umask
         fd, tmp = tempfile.mkstemp(prefix=_temp_prefix(path), dir=folder)
         try:
-            os.fchmod(fd, mode)     # mkstemp makes 0600; keep the file's usual permissions
+            os.fchmod(fd, mode)  # mkstemp makes 0600; keep the file's usual permissions
             with os.fdopen(fd, "w", encoding="utf-8") as fh:
                 for name in self._names:
                     fh.write(f"{name} {self._values[name]:.9g}\n")

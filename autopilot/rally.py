@@ -8,6 +8,7 @@
 Rally items are MAV_CMD_NAV_RALLY_POINT (5100) with a location; their altitude is above home
 unless the frame is absolute. Pure: positions in NE metres from one origin, altitudes above home.
 """
+
 from __future__ import annotations
 
 import math
@@ -31,38 +32,52 @@ RALLY_PARAMS: list[ParamSpec] = [
 def validate_rally_item(item: mi.MissionItem) -> None:
     """MissionItemError unless the item is a usable rally point."""
     if item.command != NAV_RALLY_POINT:
-        raise mi.MissionItemError(f"rally item {item.seq}: {mc.command_name(item.command)} is not a rally point",
-                                  mi.MISSION_UNSUPPORTED)
+        raise mi.MissionItemError(
+            f"rally item {item.seq}: {mc.command_name(item.command)} is not a rally point", mi.MISSION_UNSUPPORTED
+        )
     if item.frame not in mi.ABSOLUTE_FRAMES | mi.RELATIVE_FRAMES:
-        raise mi.MissionItemError(f"rally item {item.seq}: frame {item.frame} not supported",
-                                  mi.MISSION_UNSUPPORTED_FRAME)
-    for v, res in ((item.lat_deg, mi.MISSION_INVALID_PARAM5_X), (item.lon_deg, mi.MISSION_INVALID_PARAM6_Y),
-                   (item.alt_m, mi.MISSION_INVALID_PARAM7)):
+        raise mi.MissionItemError(
+            f"rally item {item.seq}: frame {item.frame} not supported", mi.MISSION_UNSUPPORTED_FRAME
+        )
+    for v, res in (
+        (item.lat_deg, mi.MISSION_INVALID_PARAM5_X),
+        (item.lon_deg, mi.MISSION_INVALID_PARAM6_Y),
+        (item.alt_m, mi.MISSION_INVALID_PARAM7),
+    ):
         if not math.isfinite(v):
             raise mi.MissionItemError(f"rally item {item.seq}: position is not finite", res)
     if not -90.0 <= item.lat_deg <= 90.0 or (item.lat_deg == 0.0 and item.lon_deg == 0.0):
-        raise mi.MissionItemError(f"rally item {item.seq}: latitude {item.lat_deg} invalid",
-                                  mi.MISSION_INVALID_PARAM5_X)
+        raise mi.MissionItemError(
+            f"rally item {item.seq}: latitude {item.lat_deg} invalid", mi.MISSION_INVALID_PARAM5_X
+        )
     if not -180.0 <= item.lon_deg <= 180.0:
-        raise mi.MissionItemError(f"rally item {item.seq}: longitude {item.lon_deg} invalid",
-                                  mi.MISSION_INVALID_PARAM6_Y)
+        raise mi.MissionItemError(
+            f"rally item {item.seq}: longitude {item.lon_deg} invalid", mi.MISSION_INVALID_PARAM6_Y
+        )
     if abs(item.alt_m) > mi.MAX_ALT_M:
-        raise mi.MissionItemError(f"rally item {item.seq}: altitude {item.alt_m} m out of range",
-                                  mi.MISSION_INVALID_PARAM7)
+        raise mi.MissionItemError(
+            f"rally item {item.seq}: altitude {item.alt_m} m out of range", mi.MISSION_INVALID_PARAM7
+        )
 
 
 @dataclass(frozen=True)
 class ReturnTarget:
     """Where RTL goes: NE metres, altitude above home (m; None = home's own RTL_ALT rules),
     and which rally point (index) or None for home."""
+
     ne_m: tuple[float, float]
     alt_m: float | None
     rally_index: int | None
 
 
-def best_return(current_ne: tuple[float, float], home_ne: tuple[float, float],
-                points: Sequence[tuple[float, float, float]], limit_km: float, include_home: bool,
-                is_valid: Callable[[tuple[float, float, float]], bool] = lambda p: True) -> ReturnTarget:
+def best_return(
+    current_ne: tuple[float, float],
+    home_ne: tuple[float, float],
+    points: Sequence[tuple[float, float, float]],
+    limit_km: float,
+    include_home: bool,
+    is_valid: Callable[[tuple[float, float, float]], bool] = lambda p: True,
+) -> ReturnTarget:
     """The RTL destination from `points` (NE m, altitude above home m)."""
     best, best_d = None, -1.0
     for i, p in enumerate(points):

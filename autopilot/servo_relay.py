@@ -11,24 +11,25 @@ already in use"). Relays are GPIO pins on ArduPilot; here relay n is also shown 
 channel RELAY_SERVO_BASE + n at 2000 us (on) / 1000 us (off) so that it appears in
 SERVO_OUTPUT_RAW and on the DroneCAN mirror (a documented deviation).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 CHANNELS = 16
 RELAYS = 4
-RELAY_SERVO_BASE = 13               # relay 0 -> SERVO13 ... relay 3 -> SERVO16
+RELAY_SERVO_BASE = 13  # relay 0 -> SERVO13 ... relay 3 -> SERVO16
 RELAY_ON_US, RELAY_OFF_US = 2000, 1000
-TRIM_US = 1500                      # SERVOn_TRIM default
-UPDATE_PERIOD_US = 20_000           # ArduCopter runs update_events at 50 Hz
+TRIM_US = 1500  # SERVOn_TRIM default
+UPDATE_PERIOD_US = 20_000  # ArduCopter runs update_events at 50 Hz
 
 
 @dataclass
 class _Repeat:
-    kind: str                        # "servo" or "relay"
-    channel: int                     # servo 1..16, relay 0..3
+    kind: str  # "servo" or "relay"
+    channel: int  # servo 1..16, relay 0..3
     pwm: int
-    remaining: int                   # half cycles left (negative: for ever)
+    remaining: int  # half cycles left (negative: for ever)
     half_us: int
     next_us: int
 
@@ -38,9 +39,9 @@ class ServoRelay:
 
     def __init__(self, reserved_channels: set[int] | frozenset[int] = frozenset()) -> None:
         self.reserved = set(reserved_channels)
-        self.pwm = [0] * (CHANNELS + 1)          # index = channel number; 0 unused
+        self.pwm = [0] * (CHANNELS + 1)  # index = channel number; 0 unused
         self.relay = [False] * RELAYS
-        self.relays_used: set[int] = set()       # relays commanded at least once (shown from then on)
+        self.relays_used: set[int] = set()  # relays commanded at least once (shown from then on)
         self._repeat: _Repeat | None = None
 
     def _free(self, channel: int) -> str | None:
@@ -67,8 +68,9 @@ class ServoRelay:
         why = self._free(channel)
         if why:
             return why
-        self._repeat = _Repeat("servo", channel, int(pwm), 2 * count if count > 0 else -2,
-                               max(1, int(round(cycle_s * 1e6 / 2))), now_us)
+        self._repeat = _Repeat(
+            "servo", channel, int(pwm), 2 * count if count > 0 else -2, max(1, int(round(cycle_s * 1e6 / 2))), now_us
+        )
         self.update(now_us)
         return None
 
@@ -87,8 +89,9 @@ class ServoRelay:
         if not 0 <= relay < RELAYS:
             return f"Relay {relay} does not exist (0..{RELAYS - 1})"
         self.relays_used.add(relay)
-        self._repeat = _Repeat("relay", relay, 0, 2 * count if count > 0 else -2,
-                               max(1, int(round(cycle_s * 1e6 / 2))), now_us)
+        self._repeat = _Repeat(
+            "relay", relay, 0, 2 * count if count > 0 else -2, max(1, int(round(cycle_s * 1e6 / 2))), now_us
+        )
         self.update(now_us)
         return None
 
@@ -111,7 +114,7 @@ class ServoRelay:
                     self._repeat = None
                     return
             else:
-                r.remaining = -1 if r.remaining == -2 else -2      # flip the low bit, for ever
+                r.remaining = -1 if r.remaining == -2 else -2  # flip the low bit, for ever
 
     def outputs_us(self) -> dict[int, int]:
         """Every channel this module drives: servo channels set so far and the mirrors of the

@@ -5,6 +5,7 @@ the GCS-facing state (events for STATUSTEXT, arming, mode changes with refusals,
 mission, home, RC override, battery) and answers the commands a vehicle cannot fly with a
 clear refusal. Command methods return (MAV_RESULT, text): the command service sends the
 result in COMMAND_ACK and the text (if any) as a STATUSTEXT."""
+
 from __future__ import annotations
 
 import math
@@ -49,14 +50,22 @@ def gcs_params(battery_mah: float = 5000, failsafe=CopterPolicy) -> list[ParamSp
         *failsafe.specs(),
         ParamSpec("BATT_CAPACITY", battery_mah, 100, 1e7, "mAh", "battery capacity"),
         *battery_specs(),
-        ParamSpec("SYSID_ENFORCE", 0, 0, 1, "", "1: only SYSID_MYGCS may send commands and writes "
-                  "(mavlink/access.py)", integer=True),
+        ParamSpec(
+            "SYSID_ENFORCE",
+            0,
+            0,
+            1,
+            "",
+            "1: only SYSID_MYGCS may send commands and writes (mavlink/access.py)",
+            integer=True,
+        ),
     ]
 
 
 @dataclass(frozen=True)
 class Event:
     """Something the GCS should hear about: STATUSTEXT, MISSION_ITEM_REACHED, MISSION_CURRENT."""
+
     kind: str
     severity: int = INFO
     text: str = ""
@@ -84,12 +93,13 @@ def mode_control_bits(mode) -> int:
 
 class Mode:
     """One flight mode: `enter` may refuse, `run` sets the stack's targets each nav step."""
+
     number = -1
     name = "?"
     needs_position = False
-    pilot_mode = False     # flies on RC sticks
+    pilot_mode = False  # flies on RC sticks
     armable = True
-    guided_flag = False    # MAV_MODE_FLAG_GUIDED_ENABLED in HEARTBEAT.base_mode
+    guided_flag = False  # MAV_MODE_FLAG_GUIDED_ENABLED in HEARTBEAT.base_mode
     # SYS_STATUS controllers enabled in this mode (CTRL_* bits below); None: rate, attitude
     # and yaw, plus altitude and horizontal position when the mode needs a position
     control_bits: int | None = None
@@ -137,7 +147,7 @@ class FlightStack:
     ROLES: dict[str, int] = {}
     INITIAL_MODE = 0
     VEHICLE_NAME = "vehicle"
-    FAILSAFE_POLICY = CopterPolicy        # failsafe.py: CopterPolicy, BlimpPolicy, PlanePolicy
+    FAILSAFE_POLICY = CopterPolicy  # failsafe.py: CopterPolicy, BlimpPolicy, PlanePolicy
 
     def __init__(self, params: ParamStore, control_rate_hz: int) -> None:
         self.params = params
@@ -151,12 +161,12 @@ class FlightStack:
         self.landed = True
         self.home: tuple[float, float, float] | None = None
         self.mode: Mode = self.MODES[self.INITIAL_MODE]()
-        self.auto: mi.MissionEngine | None = None   # the mission engine, with the vehicle's MissionCommands
+        self.auto: mi.MissionEngine | None = None  # the mission engine, with the vehicle's MissionCommands
         self.mission_items: list[mi.MissionItem] = []
         self.mission_current = 0
         self.outputs: list[float] = []
         self.throttle_out = 0.0
-        self.law = "idle"                     # the control law that produced the last outputs
+        self.law = "idle"  # the control law that produced the last outputs
         self.roll_t = self.pitch_t = self.yaw_t = 0.0
         self.pos_target_ned = [0.0, 0.0, 0.0]
         self.rc = [1500, 1500, 1000, 1500]
@@ -317,8 +327,14 @@ class FlightStack:
     def takeoff(self, alt_m: float) -> tuple[int, str | None]:
         return UNSUPPORTED, f"Takeoff: not supported by the {self.VEHICLE_NAME}"
 
-    def guided_position(self, n: float, e: float, d: float, yaw: float | None = None,
-                        vel_ff_ned: tuple[float, float, float] | None = None) -> tuple[int, str | None]:
+    def guided_position(
+        self,
+        n: float,
+        e: float,
+        d: float,
+        yaw: float | None = None,
+        vel_ff_ned: tuple[float, float, float] | None = None,
+    ) -> tuple[int, str | None]:
         return UNSUPPORTED, f"Position targets: not supported by the {self.VEHICLE_NAME}"
 
     def guided_velocity_ned(self, vn: float, ve: float, vd: float) -> tuple[int, str | None]:
@@ -329,8 +345,12 @@ class FlightStack:
 
     # -- home and mission ----------------------------------------------------------------------
     def set_home(self, lat: float, lon: float, alt: float) -> tuple[int, str | None]:
-        if not (math.isfinite(lat) and math.isfinite(lon) and math.isfinite(alt)) \
-                or abs(lat) > 90 or abs(lon) > 180 or (lat == 0 and lon == 0):
+        if (
+            not (math.isfinite(lat) and math.isfinite(lon) and math.isfinite(alt))
+            or abs(lat) > 90
+            or abs(lon) > 180
+            or (lat == 0 and lon == 0)
+        ):
             return DENIED, "Set home: invalid location"
         if self.est.origin is not None:
             n, e = geodetic_to_ne(self.est.origin[0], self.est.origin[1], lat, lon)
@@ -384,7 +404,7 @@ class FlightStack:
             if res != ACCEPTED:
                 return res, text
         if self.auto.started and not self.auto.done:
-            return ACCEPTED, None           # already flying it (entering AUTO in the air starts it)
+            return ACCEPTED, None  # already flying it (entering AUTO in the air starts it)
         if self.mission_current < 1 or self.auto.done:
             self.set_mission_current(1)
         self.auto.start()
@@ -398,8 +418,14 @@ class FlightStack:
         dn, de = t[0] - p[0], t[1] - p[1]
         dist = math.hypot(dn, de)
         bearing = math.degrees(math.atan2(de, dn)) if dist > 0.1 else 0.0
-        return (math.degrees(self.roll_t), math.degrees(self.pitch_t), math.degrees(self.yaw_t),
-                bearing, dist, p[2] - t[2])
+        return (
+            math.degrees(self.roll_t),
+            math.degrees(self.pitch_t),
+            math.degrees(self.yaw_t),
+            bearing,
+            dist,
+            p[2] - t[2],
+        )
 
     def airspeed_mps(self) -> float:
         """VFR_HUD airspeed; the ground speed unless the vehicle knows better."""

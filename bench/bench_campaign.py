@@ -9,6 +9,7 @@ Usage: python bench/bench_campaign.py [--workers 1,2] [--seeds 4] [--scenario wi
 The machine's load is printed too: on a shared machine the ratio says more about the other
 processes than about Dask.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -22,7 +23,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
 from autopilot.campaign.driver import run_campaign  # noqa: E402
-from autopilot.campaign.spec import parse_spec      # noqa: E402
+from autopilot.campaign.spec import parse_spec  # noqa: E402
 
 SPEC = """\
 [campaign]
@@ -44,9 +45,14 @@ def scheduler_overhead_s(workers: int, n: int = 400) -> float:
     import logging
 
     from distributed import Client, LocalCluster
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                      silence_logs=logging.ERROR) as cl, Client(cl) as c:
-        c.gather(c.map(_noop, range(20), pure=False))            # warm
+
+    with (
+        LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
+        ) as cl,
+        Client(cl) as c,
+    ):
+        c.gather(c.map(_noop, range(20), pure=False))  # warm
         t = time.perf_counter()
         c.gather(c.map(_noop, range(n), pure=False))
         return (time.perf_counter() - t) / n
@@ -60,8 +66,9 @@ def main() -> int:
     args = ap.parse_args()
     spec = parse_spec(SPEC.format(scenario=args.scenario, seeds=args.seeds), "bench.toml")
     n = len(spec.cases())
-    print(f"campaign: {n} runs of dora {args.scenario}; load average {os.getloadavg()[0]:.1f} "
-          f"on {os.cpu_count()} cores")
+    print(
+        f"campaign: {n} runs of dora {args.scenario}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+    )
     results = {}
     for w in (int(x) for x in args.workers.split(",")):
         with tempfile.TemporaryDirectory() as d:
@@ -73,16 +80,25 @@ def main() -> int:
             per_run = sum(r["wall_s"] for r in rows) / n
             row_bytes = os.path.getsize(os.path.join(d, "runs.jsonl")) / n
         results[w] = (n / total, per_run)
-        print(f"{w} worker(s): {n / total:.3f} runs/s ({total:.1f} s, cluster start included), "
-              f"mean run {per_run:.2f} s, row {row_bytes:.0f} bytes as JSON; load {os.getloadavg()[0]:.1f}")
+        print(
+            f"{w} worker(s): {n / total:.3f} runs/s ({total:.1f} s, cluster start included), "
+            f"mean run {per_run:.2f} s, row {row_bytes:.0f} bytes as JSON; load {os.getloadavg()[0]:.1f}"
+        )
     ws = sorted(results)
     if len(ws) >= 2:
         a, b = ws[0], ws[-1]
         print(f"ratio {b} vs {a} workers: {results[b][0] / results[a][0]:.2f}x (goal on 2 idle cores: >= 1.8x)")
     ov = scheduler_overhead_s(ws[-1])
     print(f"scheduler overhead: {1e3 * ov:.2f} ms per task ({ws[-1]} workers, empty tasks)")
-    print(json.dumps({"runs_per_s": {str(k): v[0] for k, v in results.items()},
-                      "mean_run_s": {str(k): v[1] for k, v in results.items()}, "overhead_s_per_task": ov}))
+    print(
+        json.dumps(
+            {
+                "runs_per_s": {str(k): v[0] for k, v in results.items()},
+                "mean_run_s": {str(k): v[1] for k, v in results.items()},
+                "overhead_s_per_task": ov,
+            }
+        )
+    )
     return 0
 
 

@@ -12,6 +12,7 @@ SYS_STATUS drop_rate_comm / errors_comm. Loopback only, bounded in count and tim
 
     .venv/bin/python bench/bench_flood.py --seconds 20 --speedup 5
 """
+
 from __future__ import annotations
 
 import argparse
@@ -73,8 +74,9 @@ def flooder(port: int, kind: str, seconds: float, max_datagrams: int, out) -> No
     out.put(n)
 
 
-def phase(label: str, gcs, pid: int, port: int, speedup: float, seconds: float, kind: str | None,
-          max_datagrams: int) -> dict:
+def phase(
+    label: str, gcs, pid: int, port: int, speedup: float, seconds: float, kind: str | None, max_datagrams: int
+) -> dict:
     q = mp.Queue()
     proc = None
     if kind is not None:
@@ -92,7 +94,7 @@ def phase(label: str, gcs, pid: int, port: int, speedup: float, seconds: float, 
     while time.monotonic() - t0 < seconds:
         now = time.monotonic()
         if now >= next_ask:
-            gcs.mav.param_request_read_send(1, 1, b"", asked)       # by index: answers are matched
+            gcs.mav.param_request_read_send(1, 1, b"", asked)  # by index: answers are matched
             pending[asked] = now
             asked += 1
             next_ask = now + 0.6
@@ -120,18 +122,29 @@ def phase(label: str, gcs, pid: int, port: int, speedup: float, seconds: float, 
         pacing = (tb1[1] - tb0[1]) / 1000.0 / (tb1[0] - tb0[0]) / speedup
         cpu_per_sim = (cpu_s(pid) - cpu0) / max((tb1[1] - tb0[1]) / 1000.0, 1e-3)
     within = sum(1 for x in latencies if x <= 2.0)
-    res = dict(label=label, rate=rate, pacing=pacing, cpu_per_sim=cpu_per_sim, asked=asked, answered=within,
-               lat_med=statistics.median(latencies) if latencies else None,
-               lat_max=max(latencies) if latencies else None, rss_mb=(rss_kb(pid) - rss0) / 1024,
-               drop=None if status is None else status.drop_rate_comm / 100,
-               errors=None if status is None else status.errors_comm)
+    res = dict(
+        label=label,
+        rate=rate,
+        pacing=pacing,
+        cpu_per_sim=cpu_per_sim,
+        asked=asked,
+        answered=within,
+        lat_med=statistics.median(latencies) if latencies else None,
+        lat_max=max(latencies) if latencies else None,
+        rss_mb=(rss_kb(pid) - rss0) / 1024,
+        drop=None if status is None else status.drop_rate_comm / 100,
+        errors=None if status is None else status.errors_comm,
+    )
     pace = "n/a" if pacing is None else f"{pacing:.2f}"
     lat = "n/a" if not latencies else f"median {res['lat_med'] * 1000:.0f} ms, max {res['lat_max'] * 1000:.0f} ms"
     cpu = "n/a" if cpu_per_sim is None else f"{cpu_per_sim * 1000:.0f}"
-    print(f"{label:>10}: {rate / 1000:7.1f} k datagrams/s | pacing {pace} of {speedup:g}x | "
-          f"vehicle CPU {cpu} ms per sim s | "
-          f"PARAM_REQUEST_READ {within}/{asked} within 2 s ({lat}) | RSS {res['rss_mb']:+.1f} MB | "
-          f"SYS_STATUS drop {res['drop']} %, errors_comm {res['errors']}", flush=True)
+    print(
+        f"{label:>10}: {rate / 1000:7.1f} k datagrams/s | pacing {pace} of {speedup:g}x | "
+        f"vehicle CPU {cpu} ms per sim s | "
+        f"PARAM_REQUEST_READ {within}/{asked} within 2 s ({lat}) | RSS {res['rss_mb']:+.1f} MB | "
+        f"SYS_STATUS drop {res['drop']} %, errors_comm {res['errors']}",
+        flush=True,
+    )
     return res
 
 
@@ -145,11 +158,27 @@ def main() -> int:
         ap.error("--seconds must be 1..120")
     port = free_port()
     total = 3 * a.seconds + 15
-    veh = subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--mavlink", f"udpin:127.0.0.1:{port}",
-                            "--speedup", str(a.speedup), "--duration", str(total * a.speedup)],
-                           cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    gcs = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=255, source_component=190,
-                                     dialect="ardupilotmega")
+    veh = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "autopilot",
+            "run",
+            "--mavlink",
+            f"udpin:127.0.0.1:{port}",
+            "--speedup",
+            str(a.speedup),
+            "--duration",
+            str(total * a.speedup),
+        ],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    gcs = mavutil.mavlink_connection(
+        f"udpout:127.0.0.1:{port}", source_system=255, source_component=190, dialect="ardupilotmega"
+    )
     try:
         deadline = time.monotonic() + 30
         while time.monotonic() < deadline:
@@ -160,8 +189,10 @@ def main() -> int:
             print("no vehicle", file=sys.stderr)
             return 1
         gcs.mav.request_data_stream_send(1, 1, 0, 10, 1)
-        print(f"vehicle pid {veh.pid}, udpin:127.0.0.1:{port}, speedup {a.speedup:g}, "
-              f"{a.seconds:g} s per phase, {os.cpu_count()} CPUs (load {os.getloadavg()[0]:.1f})")
+        print(
+            f"vehicle pid {veh.pid}, udpin:127.0.0.1:{port}, speedup {a.speedup:g}, "
+            f"{a.seconds:g} s per phase, {os.cpu_count()} CPUs (load {os.getloadavg()[0]:.1f})"
+        )
         phase("quiet", gcs, veh.pid, port, a.speedup, a.seconds, None, 0)
         phase("raw junk", gcs, veh.pid, port, a.speedup, a.seconds, "raw", a.max_datagrams)
         phase("valid", gcs, veh.pid, port, a.speedup, a.seconds, "valid", a.max_datagrams)

@@ -4,6 +4,7 @@ gcs_tools CLI. Prints, per case, the exit code, the wall seconds and what came b
 
     .venv/bin/python bench/bench_link_faults.py --speedup 10 --seeds 3
 """
+
 from __future__ import annotations
 
 import argparse
@@ -36,22 +37,42 @@ def port() -> int:
 
 def gcs(p: int, *args: str, timeout: float = 300) -> tuple[int, float, str]:
     t0 = time.monotonic()
-    r = subprocess.run([sys.executable, "-m", "gcs_tools", *args, "--connect", f"udpin:127.0.0.1:{p}"],
-                       cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+    r = subprocess.run(
+        [sys.executable, "-m", "gcs_tools", *args, "--connect", f"udpin:127.0.0.1:{p}"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
     return r.returncode, time.monotonic() - t0, (r.stdout + r.stderr).strip().splitlines()[-1:]
 
 
 def run_case(faults: str, kind: str, seed: int, speedup: float, tmp: str) -> list[tuple[int, float, str]]:
     p = port()
-    veh = subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--mavlink",
-                            f"udpout:127.0.0.1:{p}?{faults}&seed={seed}", "--speedup", str(speedup),
-                            "--duration", "3000"], cwd=ROOT, stdout=subprocess.DEVNULL,
-                           stderr=subprocess.DEVNULL)
+    veh = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "autopilot",
+            "run",
+            "--mavlink",
+            f"udpout:127.0.0.1:{p}?{faults}&seed={seed}",
+            "--speedup",
+            str(speedup),
+            "--duration",
+            "3000",
+        ],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     try:
         if kind == "mission":
             out = os.path.join(tmp, f"down{seed}.waypoints")
-            return [gcs(p, "mission", "upload", BOX, "--timeout", "120"),
-                    gcs(p, "mission", "download", out, "--timeout", "120")]
+            return [
+                gcs(p, "mission", "upload", BOX, "--timeout", "120"),
+                gcs(p, "mission", "download", out, "--timeout", "120"),
+            ]
         if kind == "params":
             return [gcs(p, "params", "dump", os.path.join(tmp, f"p{seed}.parm"), "--timeout", "120")]
         return [gcs(p, "fly-mission", BOX, "--timeout", "240")]
@@ -78,8 +99,11 @@ def main() -> int:
                 codes = [r[step][0] for r in runs]
                 walls = [r[step][1] for r in runs]
                 name = label if len(runs[0]) == 1 else f"{label} [{('upload', 'download')[step]}]"
-                print(f"{name:55s} exit codes {codes}, wall s median {statistics.median(walls):.1f} "
-                      f"max {max(walls):.1f}; last line: {runs[-1][step][2]}", flush=True)
+                print(
+                    f"{name:55s} exit codes {codes}, wall s median {statistics.median(walls):.1f} "
+                    f"max {max(walls):.1f}; last line: {runs[-1][step][2]}",
+                    flush=True,
+                )
     return 0
 
 

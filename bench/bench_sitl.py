@@ -6,6 +6,7 @@ also times ../shared/bench/rotorpy_peer.py under that interpreter and prints the
 
 Usage: python bench/bench_sitl.py [--seconds 60] [--repeat 3] [--peer /path/to/python]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -45,6 +46,7 @@ def one_run(seconds: float, can_mirror: bool = False) -> tuple[float, int]:
         import can
 
         from autopilot.can_mirror.buses import open_bus
+
         channel = f"bench-{time.monotonic_ns()}"
         v.attach_can(open_bus(f"virtual:{channel}"))
         listener = can.Bus(interface="virtual", channel=channel)
@@ -61,7 +63,7 @@ def one_run(seconds: float, can_mirror: bool = False) -> tuple[float, int]:
     end = v.sched.time_us + int(seconds * 1e6)
     while v.sched.time_us < end:
         v.run_for(1.0)
-        while True:                       # drain the sink like a GCS would
+        while True:  # drain the sink like a GCS would
             try:
                 received += len(sink.recv(65535))
             except BlockingIOError:
@@ -79,8 +81,12 @@ def one_run(seconds: float, can_mirror: bool = False) -> tuple[float, int]:
 
 def peer(python: str, seconds: float) -> float | None:
     script = os.path.join(os.path.dirname(os.path.dirname(HERE)), "shared", "bench", "rotorpy_peer.py")
-    out = subprocess.run([python, script, "--rate", "400", "--seconds", str(seconds), "--repeat", "3"],
-                         capture_output=True, text=True, timeout=600)
+    out = subprocess.run(
+        [python, script, "--rate", "400", "--seconds", str(seconds), "--repeat", "3"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     print(out.stdout.strip() or out.stderr.strip()[-500:])
     m = re.search(r"rtf_median=([0-9.]+)", out.stdout)
     return float(m.group(1)) if m else None
@@ -97,15 +103,19 @@ def main() -> None:
     for _ in range(a.repeat):
         rtf, nbytes = one_run(a.seconds, a.can)
         rtfs.append(rtf)
-    print(f"mavsitl quadcopter physics_hz=1200 control_hz=400 sim_s={a.seconds:g} AUTO box mission, "
-          f"{'DroneCAN mirror 400 Hz, ' if a.can else ''}"
-          f"telemetry {nbytes / a.seconds / 1000:.1f} kB/s to loopback: rtf_median={statistics.median(rtfs):.1f} "
-          f"rtf_min={min(rtfs):.1f} rtf_max={max(rtfs):.1f}")
+    print(
+        f"mavsitl quadcopter physics_hz=1200 control_hz=400 sim_s={a.seconds:g} AUTO box mission, "
+        f"{'DroneCAN mirror 400 Hz, ' if a.can else ''}"
+        f"telemetry {nbytes / a.seconds / 1000:.1f} kB/s to loopback: rtf_median={statistics.median(rtfs):.1f} "
+        f"rtf_min={min(rtfs):.1f} rtf_max={max(rtfs):.1f}"
+    )
     if a.peer:
         p = peer(a.peer, 10.0)
         if p:
-            print(f"ratio mavsitl/rotorpy (full stack at 1200 Hz vs rotorpy plant+SE3 at 400 Hz) = "
-                  f"{statistics.median(rtfs) / p:.1f}")
+            print(
+                f"ratio mavsitl/rotorpy (full stack at 1200 Hz vs rotorpy plant+SE3 at 400 Hz) = "
+                f"{statistics.median(rtfs) / p:.1f}"
+            )
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@ it sends (a UDP socket on 127.0.0.1 listens where the vehicle's udpout points). 
 
 Usage: python bench/bench_startup.py [--plant NAME|all] [--repeat 5]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -33,16 +34,31 @@ def first_heartbeat_s(plant: str, timeout_s: float = 120.0) -> float:
     sock.settimeout(0.05)
     port = sock.getsockname()[1]
     t0 = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--plant", plant,
-                             "--mavlink", f"udpout:127.0.0.1:{port}", "--duration", "60"],
-                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=ENV)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "autopilot",
+            "run",
+            "--plant",
+            plant,
+            "--mavlink",
+            f"udpout:127.0.0.1:{port}",
+            "--duration",
+            "60",
+        ],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=ENV,
+    )
     try:
         while time.perf_counter() - t0 < timeout_s:
             try:
                 data = sock.recv(65535)
-            except socket.timeout:
+            except TimeoutError:
                 if proc.poll() is not None:
-                    raise RuntimeError(f"{plant}: vehicle exited with {proc.returncode} before a HEARTBEAT")
+                    raise RuntimeError(f"{plant}: vehicle exited with {proc.returncode} before a HEARTBEAT") from None
                 continue
             # MAVLink 2 frame: 0xFD, len, incompat, compat, seq, sysid, compid, msgid (3 bytes LE)
             if len(data) >= 10 and data[0] == 0xFD and data[7:10] == b"\x00\x00\x00":
@@ -72,10 +88,13 @@ def main() -> None:
     bare = statistics.median(bare_python_s() for _ in range(a.repeat))
     print(f"bare interpreter start-up: {bare:.3f} s")
     for plant in PLANT_NAMES if a.plant == "all" else (a.plant,):
-        first_heartbeat_s(plant)              # writes the bytecode caches
+        first_heartbeat_s(plant)  # writes the bytecode caches
         ts = [first_heartbeat_s(plant) for _ in range(a.repeat)]
-        print(f"{plant:16s} first HEARTBEAT after {statistics.median(ts):.3f} s "
-              f"(median of {a.repeat}, min {min(ts):.3f}, max {max(ts):.3f})", flush=True)
+        print(
+            f"{plant:16s} first HEARTBEAT after {statistics.median(ts):.3f} s "
+            f"(median of {a.repeat}, min {min(ts):.3f}, max {max(ts):.3f})",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ ratio of each plant's real-time factor to RotorPy's.
 
 Usage: python bench/bench_vehicles.py [--plant NAME|all] [--seconds 30] [--repeat 3] [--peer PY]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -58,6 +59,7 @@ class TaskTimer:
             t0 = clock()
             fn(now_us)
             spent[name] += clock() - t0
+
         return timed
 
     def _wrap_est(self, name, fn, clock):
@@ -68,6 +70,7 @@ class TaskTimer:
             t0 = clock()
             fn(sample)
             spent[name] += clock() - t0
+
         return timed
 
     def reset(self) -> None:
@@ -143,14 +146,17 @@ def main() -> None:
         results[plant] = statistics.median(rtfs)
         # rtf_cpu: simulated seconds per CPU second of this process (less sensitive than the
         # wall-clock figure to other processes on a shared machine)
-        print(f"{plant:12s} {state:22s} sim_s={a.seconds:g} rtf_median={results[plant]:.1f} "
-              f"rtf_min={min(rtfs):.1f} rtf_max={max(rtfs):.1f} rtf_cpu_median={statistics.median(cpus):.1f}",
-              flush=True)
+        print(
+            f"{plant:12s} {state:22s} sim_s={a.seconds:g} rtf_median={results[plant]:.1f} "
+            f"rtf_min={min(rtfs):.1f} rtf_max={max(rtfs):.1f} rtf_cpu_median={statistics.median(cpus):.1f}",
+            flush=True,
+        )
         if not a.no_breakdown:
             _, _, bd = one_run(plant, a.seconds, timed=True)
             print(f"{'':12s} us per sim s: " + " ".join(f"{k}={v:.0f}" for k, v in bd.items()), flush=True)
     if a.peer:
         from bench_sitl import peer
+
         p = peer(a.peer, 10.0)
         if p:
             for plant, rtf in results.items():

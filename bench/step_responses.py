@@ -2,6 +2,7 @@
 """Prints the tuning step responses quoted in docs/quadcopter.md and the PID<->LQR switching
 bumps quoted in docs/lqr.md: full stack (sensors, estimator, controllers, plant), seed 3 (7 for
 the switches), hovering at 10 m, responses measured on truth."""
+
 from __future__ import annotations
 
 import math
@@ -10,10 +11,10 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from autopilot.vehicles.copter import modes as md                      # noqa: E402
-from autopilot.analysis.metrics import step_metrics    # noqa: E402
-from autopilot.frames import quat_to_euler             # noqa: E402
-from autopilot.sitl.copter import SimVehicle          # noqa: E402
+from autopilot.analysis.metrics import step_metrics  # noqa: E402
+from autopilot.frames import quat_to_euler  # noqa: E402
+from autopilot.sitl.copter import SimVehicle  # noqa: E402
+from autopilot.vehicles.copter import modes as md  # noqa: E402
 
 
 def hover(seed: int = 3, ctrl: int = 0):
@@ -75,6 +76,7 @@ def main() -> None:
             steps.append(max(abs(a - b) for a, b in zip(c.outputs, prev)))
             prev = list(c.outputs)
             return False
+
         v.run_until(rec, 1.0)
         before = max(steps[1:])
         c.params.set("CTRL_TYPE", to)

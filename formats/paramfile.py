@@ -14,9 +14,14 @@ from formats.errors import ParamFileError
 from formats.numbers import format_param_value
 
 
-def iter_pairs(lines: Iterable[str], *, path: str = "<string>", separators: str = ",",
-               expected: str = "NAME VALUE",
-               error: type[Exception] = ParamFileError) -> Iterator[tuple[int, str, str]]:
+def iter_pairs(
+    lines: Iterable[str],
+    *,
+    path: str = "<string>",
+    separators: str = ",",
+    expected: str = "NAME VALUE",
+    error: type[Exception] = ParamFileError,
+) -> Iterator[tuple[int, str, str]]:
     """Yield ``(lineno, name, value_text)`` for each pair (lineno 1-based); a line that is
     not one pair raises ``error("PATH:LINENO: expected 'NAME VALUE', got 'LINE'")``."""
     for lineno, raw in enumerate(lines, 1):

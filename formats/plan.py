@@ -20,6 +20,7 @@ uploads to ArduPilot:
   param1 = radius; breachReturn a NAV_FENCE_RETURN_POINT;
 - rally: one NAV_RALLY_POINT per point, altitude relative to home.
 """
+
 from __future__ import annotations
 
 import json
@@ -54,6 +55,7 @@ class PlanFileError(WaypointFileError):
 @dataclass
 class Plan:
     """Mission (item 0 = home), fence and rally items, in mission-protocol terms."""
+
     mission: list[MissionItem] = field(default_factory=list)
     fence: list[MissionItem] = field(default_factory=list)
     rally: list[MissionItem] = field(default_factory=list)
@@ -95,8 +97,11 @@ def _simple_items(items: Any, path: str, where: str = "mission.items") -> list[d
         elif kind == "ComplexItem":
             inner = (it.get("TransectStyleComplexItem") or {}).get("Items", it.get("Items"))
             if inner is None:
-                raise PlanFileError(f"{where}[{k}]: ComplexItem {it.get('complexItemType')!r} has no saved "
-                                    "Items to fly (re-save it in QGroundControl)", path=path)
+                raise PlanFileError(
+                    f"{where}[{k}]: ComplexItem {it.get('complexItemType')!r} has no saved "
+                    "Items to fly (re-save it in QGroundControl)",
+                    path=path,
+                )
             out.extend(_simple_items(inner, path, f"{where}[{k}].Items"))
         else:
             raise PlanFileError(f"{where}[{k}]: unknown item type {kind!r}", path=path)
@@ -119,9 +124,22 @@ def _mission(m: dict, path: str) -> tuple[list[MissionItem], dict]:
                 raise PlanFileError(f"mission item {seq}: {name} must be an integer", path=path)
         if "doJumpId" in it:
             jump_ids[int(it["doJumpId"])] = seq
-        items.append(MissionItem(seq, 0, it["frame"], it["command"], p[0], p[1], p[2], p[3],
-                                 0.0 if math.isnan(p[4]) else p[4], 0.0 if math.isnan(p[5]) else p[5],
-                                 0.0 if math.isnan(p[6]) else p[6], 1 if it.get("autoContinue", True) else 0))
+        items.append(
+            MissionItem(
+                seq,
+                0,
+                it["frame"],
+                it["command"],
+                p[0],
+                p[1],
+                p[2],
+                p[3],
+                0.0 if math.isnan(p[4]) else p[4],
+                0.0 if math.isnan(p[5]) else p[5],
+                0.0 if math.isnan(p[6]) else p[6],
+                1 if it.get("autoContinue", True) else 0,
+            )
+        )
     for k, item in enumerate(items):
         if item.command == MAV_CMD_DO_JUMP:
             target = int(item.param1)
@@ -134,7 +152,7 @@ def _mission(m: dict, path: str) -> tuple[list[MissionItem], dict]:
 def _fence(g: dict, path: str) -> list[MissionItem]:
     out: list[MissionItem] = []
     polygons = g.get("polygons")
-    if polygons is None and "polygon" in g:                      # version 1: one inclusion polygon
+    if polygons is None and "polygon" in g:  # version 1: one inclusion polygon
         polygons = [{"inclusion": True, "polygon": g["polygon"]}] if g["polygon"] else []
     for k, poly in enumerate(polygons or []):
         pts = poly.get("polygon") if isinstance(poly, dict) else None
@@ -158,8 +176,9 @@ def _fence(g: dict, path: str) -> list[MissionItem]:
     if isinstance(ret, list) and len(ret) >= 2 and not (ret[0] == 0 and ret[1] == 0):
         lat, lon = _latlon(ret, "geoFence.breachReturn", path)
         alt = _num(ret[2], "geoFence.breachReturn altitude", path) if len(ret) > 2 else 0.0
-        out.append(MissionItem(len(out), 0, FRAME_GLOBAL_RELATIVE_ALT, MAV_CMD_NAV_FENCE_RETURN_POINT,
-                               x=lat, y=lon, z=alt))
+        out.append(
+            MissionItem(len(out), 0, FRAME_GLOBAL_RELATIVE_ALT, MAV_CMD_NAV_FENCE_RETURN_POINT, x=lat, y=lon, z=alt)
+        )
     return out
 
 
@@ -189,10 +208,15 @@ def parse_plan(text: str, *, path: str = "<string>") -> Plan:
     r = doc.get("rallyPoints") or {}
     if not isinstance(g, dict) or not isinstance(r, dict):
         raise PlanFileError("geoFence and rallyPoints must be objects", path=path)
-    return Plan(mission, _fence(g, path), _rally(r, path),
-                cruise_speed=float(meta.get("cruiseSpeed", 15.0)), hover_speed=float(meta.get("hoverSpeed", 5.0)),
-                firmware_type=int(meta.get("firmwareType", FIRMWARE_ARDUPILOT)),
-                vehicle_type=int(meta.get("vehicleType", VEHICLE_MULTIROTOR)))
+    return Plan(
+        mission,
+        _fence(g, path),
+        _rally(r, path),
+        cruise_speed=float(meta.get("cruiseSpeed", 15.0)),
+        hover_speed=float(meta.get("hoverSpeed", 5.0)),
+        firmware_type=int(meta.get("firmwareType", FIRMWARE_ARDUPILOT)),
+        vehicle_type=int(meta.get("vehicleType", VEHICLE_MULTIROTOR)),
+    )
 
 
 def load_plan(path: str | Path) -> Plan:
@@ -212,13 +236,18 @@ def _json_num(v: float) -> float | int | None:
 
 
 def _simple(item: MissionItem) -> dict:
-    d: dict[str, Any] = {"autoContinue": bool(item.autocontinue), "command": item.command, "doJumpId": item.seq,
-                         "frame": item.frame,
-                         "params": [_json_num(v) for v in (item.param1, item.param2, item.param3, item.param4,
-                                                           item.x, item.y, item.z)],
-                         "type": "SimpleItem"}
+    d: dict[str, Any] = {
+        "autoContinue": bool(item.autocontinue),
+        "command": item.command,
+        "doJumpId": item.seq,
+        "frame": item.frame,
+        "params": [_json_num(v) for v in (item.param1, item.param2, item.param3, item.param4, item.x, item.y, item.z)],
+        "type": "SimpleItem",
+    }
     if item.frame in ALTITUDE_MODE and not (item.x == 0.0 and item.y == 0.0):
-        d.update({"AMSLAltAboveTerrain": None, "Altitude": _json_num(item.z), "AltitudeMode": ALTITUDE_MODE[item.frame]})
+        d.update(
+            {"AMSLAltAboveTerrain": None, "Altitude": _json_num(item.z), "AltitudeMode": ALTITUDE_MODE[item.frame]}
+        )
     return d
 
 
@@ -229,16 +258,22 @@ def _fence_json(items: list[MissionItem]) -> dict:
         it = items[i]
         if it.command in FENCE_POLYGON:
             n = int(it.param1)
-            group = items[i:i + n]
+            group = items[i : i + n]
             if n < 3 or len(group) < n or any(g.command != it.command for g in group):
                 raise ValueError(f"fence item {i}: polygon of {n} vertices is incomplete")
-            polygons.append({"inclusion": it.command == FENCE_POLYGON[0],
-                             "polygon": [[g.x, g.y] for g in group], "version": 1})
+            polygons.append(
+                {"inclusion": it.command == FENCE_POLYGON[0], "polygon": [[g.x, g.y] for g in group], "version": 1}
+            )
             i += n
             continue
         if it.command in FENCE_CIRCLE:
-            circles.append({"circle": {"center": [it.x, it.y], "radius": _json_num(it.param1)},
-                            "inclusion": it.command == FENCE_CIRCLE[0], "version": 1})
+            circles.append(
+                {
+                    "circle": {"center": [it.x, it.y], "radius": _json_num(it.param1)},
+                    "inclusion": it.command == FENCE_CIRCLE[0],
+                    "version": 1,
+                }
+            )
         elif it.command == MAV_CMD_NAV_FENCE_RETURN_POINT:
             ret = [it.x, it.y, it.z]
         else:
@@ -259,11 +294,16 @@ def format_plan(plan: Plan) -> str:
         "fileType": "Plan",
         "geoFence": _fence_json(plan.fence),
         "groundStation": "mavsitl gcs_tools",
-        "mission": {"cruiseSpeed": _json_num(plan.cruise_speed), "firmwareType": plan.firmware_type,
-                    "globalPlanAltitudeMode": 1, "hoverSpeed": _json_num(plan.hover_speed),
-                    "items": [_simple(it) for it in plan.mission[1:]],
-                    "plannedHomePosition": [home.x, home.y, home.z], "vehicleType": plan.vehicle_type,
-                    "version": 2},
+        "mission": {
+            "cruiseSpeed": _json_num(plan.cruise_speed),
+            "firmwareType": plan.firmware_type,
+            "globalPlanAltitudeMode": 1,
+            "hoverSpeed": _json_num(plan.hover_speed),
+            "items": [_simple(it) for it in plan.mission[1:]],
+            "plannedHomePosition": [home.x, home.y, home.z],
+            "vehicleType": plan.vehicle_type,
+            "version": 2,
+        },
         "rallyPoints": {"points": [[it.x, it.y, it.z] for it in plan.rally], "version": 2},
         "version": 1,
     }

@@ -1,6 +1,7 @@
 """The `--signing-key FILE` format, read the same way by the vehicle and the ground tools:
 a file of exactly 32 bytes is the key itself; any other file holds one line of UTF-8 text,
 a passphrase hashed with SHA-256 as MAVProxy's `signing setup PASSPHRASE` does."""
+
 from __future__ import annotations
 
 import hashlib
@@ -33,6 +34,8 @@ def load_key_file(path: str) -> bytes:
     except UnicodeDecodeError:
         raise SigningKeyError(f"--signing-key {path}: not a 32-byte key and not a UTF-8 passphrase") from None
     if not text or len(data) > MAX_PASSPHRASE_BYTES or "\n" in text:
-        raise SigningKeyError(f"--signing-key {path}: want exactly 32 bytes (a key) or one line of text "
-                              "(a passphrase, hashed with SHA-256 as MAVProxy does)")
+        raise SigningKeyError(
+            f"--signing-key {path}: want exactly 32 bytes (a key) or one line of text "
+            "(a passphrase, hashed with SHA-256 as MAVProxy does)"
+        )
     return key_from_passphrase(text)

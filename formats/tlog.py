@@ -89,8 +89,7 @@ class TlogWriter:
     MAX_PENDING_BYTES = 1 << 20
 
     def __init__(self, path: PathLike, flush_every_s: float = 1.0, *, append: bool = False):
-        if not isinstance(flush_every_s, (int, float)) or not math.isfinite(flush_every_s) \
-                or flush_every_s < 0:
+        if not isinstance(flush_every_s, (int, float)) or not math.isfinite(flush_every_s) or flush_every_s < 0:
             raise ValueError(f"flush_every_s must be a non-negative number, got {flush_every_s!r}")
         self.path = os.fspath(path)
         self.flush_every_s = float(flush_every_s)
@@ -119,13 +118,11 @@ class TlogWriter:
         if expected is None or expected == -1:
             start = f"0x{packet[0]:02x}" if packet else "nothing"
             raise TlogFormatError(
-                f"raw_bytes is not a MAVLink packet: starts with {start}, "
-                f"expected 0x{MAGIC_V1:02x} or 0x{MAGIC_V2:02x}"
+                f"raw_bytes is not a MAVLink packet: starts with {start}, expected 0x{MAGIC_V1:02x} or 0x{MAGIC_V2:02x}"
             )
         if expected != len(packet):
             raise TlogFormatError(
-                f"raw_bytes is not one MAVLink packet: its header gives {expected} bytes, "
-                f"got {len(packet)}"
+                f"raw_bytes is not one MAVLink packet: its header gives {expected} bytes, got {len(packet)}"
             )
         with self._lock:
             if self._file.closed:
@@ -248,7 +245,7 @@ class TlogReader:
                 length = packet_length(buf, start)
                 msg = None
                 if length is not None and length > 0 and start + length <= len(buf):
-                    packet = bytearray(buf[start:start + length])
+                    packet = bytearray(buf[start : start + length])
                     try:
                         msg = decoder.decode(packet)
                     except decode_errors:

@@ -112,9 +112,7 @@ def _parse_int(text: str, name: str, path: str, lineno: int) -> int:
         value = int(as_float)
     low, high = _INT_LIMITS[name]
     if not low <= value <= high:
-        raise WaypointFileError(
-            f"field {name} must be in {low}..{high}, got {value}", path=path, lineno=lineno
-        )
+        raise WaypointFileError(f"field {name} must be in {low}..{high}, got {value}", path=path, lineno=lineno)
     return value
 
 
@@ -122,13 +120,9 @@ def _parse_float(text: str, name: str, path: str, lineno: int) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise WaypointFileError(
-            f"field {name} must be a number, got {text!r}", path=path, lineno=lineno
-        ) from None
+        raise WaypointFileError(f"field {name} must be a number, got {text!r}", path=path, lineno=lineno) from None
     if not math.isfinite(value):
-        raise WaypointFileError(
-            f"field {name} must be finite, got {text!r}", path=path, lineno=lineno
-        )
+        raise WaypointFileError(f"field {name} must be finite, got {text!r}", path=path, lineno=lineno)
     return value
 
 
@@ -136,9 +130,7 @@ def parse_line(line: str, *, path: str = "<string>", lineno: int = 0) -> Mission
     """Parse one item line (tabs or other whitespace between the 12 fields)."""
     fields = line.split()
     if len(fields) != len(FIELD_NAMES):
-        raise WaypointFileError(
-            f"expected {len(FIELD_NAMES)} fields, got {len(fields)}", path=path, lineno=lineno
-        )
+        raise WaypointFileError(f"expected {len(FIELD_NAMES)} fields, got {len(fields)}", path=path, lineno=lineno)
     values = {}
     for name, text in zip(FIELD_NAMES, fields):
         if name in _INT_FIELDS:
@@ -153,18 +145,14 @@ def parse_wpl(text: str, *, path: str = "<string>") -> list[MissionItem]:
     lines = text.splitlines()
     if not lines or lines[0].lstrip("\ufeff").strip() != HEADER:
         got = lines[0].strip() if lines else ""
-        raise WaypointFileError(
-            f"expected header {HEADER!r}, got {got!r}", path=path, lineno=1
-        )
+        raise WaypointFileError(f"expected header {HEADER!r}, got {got!r}", path=path, lineno=1)
     items: list[MissionItem] = []
     for lineno, line in enumerate(lines[1:], start=2):
         if not line.strip():
             continue
         item = parse_line(line, path=path, lineno=lineno)
         if item.seq != len(items):
-            raise WaypointFileError(
-                f"expected seq {len(items)}, got {item.seq}", path=path, lineno=lineno
-            )
+            raise WaypointFileError(f"expected seq {len(items)}, got {item.seq}", path=path, lineno=lineno)
         items.append(item)
     return items
 

@@ -11,6 +11,7 @@ second, a "no DroneCAN frames" line. ``--csv FILE`` adds one row per channel val
 transfer: ``time_s,type,node,transfer_id,channel,raw,value`` (``-`` writes the CSV to
 standard output instead of the lines).
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -42,6 +43,7 @@ CAN_FRAME_EXTENDED_FLAG = 1 << 31
 
 # -- CAN over MAVLink ---------------------------------------------------------------------------
 
+
 class MavCanBus(can.BusABC):
     """CAN frames of a vehicle's CAN bus forwarded over MAVLink, as ArduPilot does it.
 
@@ -55,15 +57,25 @@ class MavCanBus(can.BusABC):
 
     FORWARD_PERIOD_S = 1.0
 
-    def __init__(self, url: str, *, bus_number: int = 1, target_system: int = 1, target_component: int = 1,
-                 source_system: int = 255, source_component: int = MAV_COMP_ID_MAVCAN, **kwargs) -> None:
+    def __init__(
+        self,
+        url: str,
+        *,
+        bus_number: int = 1,
+        target_system: int = 1,
+        target_component: int = 1,
+        source_system: int = 255,
+        source_component: int = MAV_COMP_ID_MAVCAN,
+        **kwargs,
+    ) -> None:
         from pymavlink import mavutil
 
         if not 1 <= bus_number <= 255:
             raise UnknownBusSpecError(f"mavcan bus number must be 1..255, got {bus_number!r}")
         try:
-            self._conn = mavutil.mavlink_connection(url, source_system=source_system,
-                                                    source_component=source_component, dialect="ardupilotmega")
+            self._conn = mavutil.mavlink_connection(
+                url, source_system=source_system, source_component=source_component, dialect="ardupilotmega"
+            )
         except (OSError, ValueError) as exc:
             raise BusUnavailableError(f"CAN bus 'mavcan:{url}': cannot open the MAVLink connection: {exc}") from exc
         self.url = url
@@ -72,7 +84,7 @@ class MavCanBus(can.BusABC):
         self.target_component = target_component
         self.source_system = source_system
         self.source_component = source_component
-        self.ignored = 0              # CAN_FRAMEs of other vehicles, buses or receivers
+        self.ignored = 0  # CAN_FRAMEs of other vehicles, buses or receivers
         self.forward_requests = 0
         self._last_forward = -math.inf
         self._heard = False
@@ -83,8 +95,9 @@ class MavCanBus(can.BusABC):
         """Ask the vehicle (again) to forward its CAN bus to us."""
         self._last_forward = time.monotonic()
         self.forward_requests += 1
-        self._conn.mav.command_long_send(self.target_system, self.target_component, MAV_CMD_CAN_FORWARD, 0,
-                                         self.bus_number, 0, 0, 0, 0, 0, 0)
+        self._conn.mav.command_long_send(
+            self.target_system, self.target_component, MAV_CMD_CAN_FORWARD, 0, self.bus_number, 0, 0, 0, 0, 0, 0
+        )
 
     def _recv_internal(self, timeout: float | None):
         deadline = None if timeout is None else time.monotonic() + timeout
@@ -96,7 +109,7 @@ class MavCanBus(can.BusABC):
             m = self._conn.recv_match(type=["CAN_FRAME", "HEARTBEAT"], blocking=wait > 0, timeout=wait)
             if m is not None and m.get_type() == "HEARTBEAT":
                 if not self._heard and m.get_srcSystem() == self.target_system:
-                    self._heard = True        # the link now has a return address: ask at once
+                    self._heard = True  # the link now has a return address: ask at once
                     self.request_forwarding()
             elif m is not None:
                 self._heard = True
@@ -107,23 +120,30 @@ class MavCanBus(can.BusABC):
                 return None, False
 
     def _message(self, m) -> can.Message | None:
-        if (m.get_srcSystem() != self.target_system or m.bus != self.bus_number - 1
-                or m.target_system not in (0, self.source_system)
-                or m.target_component not in (0, self.source_component)):
+        if (
+            m.get_srcSystem() != self.target_system
+            or m.bus != self.bus_number - 1
+            or m.target_system not in (0, self.source_system)
+            or m.target_component not in (0, self.source_component)
+        ):
             self.ignored += 1
             return None
         length = min(int(m.len), 8)
-        return can.Message(arbitration_id=m.id & enc.CAN_EXT_ID_MASK,
-                           is_extended_id=bool(m.id & CAN_FRAME_EXTENDED_FLAG),
-                           data=bytes(m.data[:length]), timestamp=getattr(m, "_timestamp", time.time()))
+        return can.Message(
+            arbitration_id=m.id & enc.CAN_EXT_ID_MASK,
+            is_extended_id=bool(m.id & CAN_FRAME_EXTENDED_FLAG),
+            data=bytes(m.data[:length]),
+            timestamp=getattr(m, "_timestamp", time.time()),
+        )
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
         """Transmit ``msg`` on the vehicle's bus with CAN_FRAME."""
         can_id = msg.arbitration_id | (CAN_FRAME_EXTENDED_FLAG if msg.is_extended_id else 0)
         data = bytes(msg.data).ljust(8, b"\0")
         try:
-            self._conn.mav.can_frame_send(self.target_system, self.target_component, self.bus_number - 1,
-                                          len(msg.data), can_id, data)
+            self._conn.mav.can_frame_send(
+                self.target_system, self.target_component, self.bus_number - 1, len(msg.data), can_id, data
+            )
         except OSError as exc:
             raise can.CanOperationError(f"{self.channel_info}: send failed: {exc}") from exc
 
@@ -134,15 +154,28 @@ class MavCanBus(can.BusABC):
         self._conn.close()
 
 
-def open_monitor_bus(spec: str, *, mavcan_bus: int = 1, target_system: int = 1, target_component: int = 1,
-                     source_system: int = 255, source_component: int = MAV_COMP_ID_MAVCAN) -> can.BusABC:
+def open_monitor_bus(
+    spec: str,
+    *,
+    mavcan_bus: int = 1,
+    target_system: int = 1,
+    target_component: int = 1,
+    source_system: int = 255,
+    source_component: int = MAV_COMP_ID_MAVCAN,
+) -> can.BusABC:
     """Open a bus for the monitor; raises autopilot.can_mirror.CanBusError."""
     kind, _, arg = spec.partition(":")
     if kind == "mavcan":
         if not arg:
             raise UnknownBusSpecError(f"CAN bus spec {spec!r} needs a pymavlink URL: mavcan:URL")
-        return MavCanBus(arg, bus_number=mavcan_bus, target_system=target_system, target_component=target_component,
-                         source_system=source_system, source_component=source_component)
+        return MavCanBus(
+            arg,
+            bus_number=mavcan_bus,
+            target_system=target_system,
+            target_component=target_component,
+            source_system=source_system,
+            source_component=source_component,
+        )
     if kind in ("virtual", "slcan", "socketcan"):
         return open_bus(spec)
     raise UnknownBusSpecError(f"can-monitor cannot use CAN bus spec {spec!r}: use {MONITOR_SPECS}")
@@ -150,19 +183,21 @@ def open_monitor_bus(spec: str, *, mavcan_bus: int = 1, target_system: int = 1, 
 
 # -- decoding and reporting ---------------------------------------------------------------------
 
+
 @dataclass
 class _Stream:
     """The transfers of one (data type, node) in the current window."""
+
     count: int = 0
     last: enc.DecodedTransfer | None = None
-    actuators: dict = field(default_factory=dict)   # ArrayCommand: id -> latest value
+    actuators: dict = field(default_factory=dict)  # ArrayCommand: id -> latest value
 
 
 @dataclass
 class CanMonitorResult:
     lines: int = 0
     transfers: int = 0
-    by_type: dict = field(default_factory=dict)     # full type name -> transfers
+    by_type: dict = field(default_factory=dict)  # full type name -> transfers
     csv_rows: int = 0
     malformed: int = 0
     unknown_type: int = 0
@@ -193,12 +228,14 @@ def _describe(t: enc.DecodedTransfer, stream: _Stream, rate: str) -> str:
         return f"{head} act {acts}"
     if t.data_type_id == enc.NODE_STATUS_DTID:
         v = t.values
-        return (f"{head} up {v['uptime_sec']}s {enc.HEALTH_NAMES.get(v['health'], v['health'])} "
-                f"{enc.MODE_NAMES.get(v['mode'], v['mode'])} vendor {v['vendor_specific_status_code']}")
+        return (
+            f"{head} up {v['uptime_sec']}s {enc.HEALTH_NAMES.get(v['health'], v['health'])} "
+            f"{enc.MODE_NAMES.get(v['mode'], v['mode'])} vendor {v['vendor_specific_status_code']}"
+        )
     return head
 
 
-WALL_CLOCK_EPOCH_S = 1e9   # frame timestamps past this are wall-clock time, not simulated time
+WALL_CLOCK_EPOCH_S = 1e9  # frame timestamps past this are wall-clock time, not simulated time
 
 
 def _stamp(ts: float) -> str:
@@ -242,8 +279,10 @@ class _Report:
         d = self.decoder
         problems = d.malformed + d.unknown_type + d.orphans
         if problems != self._problems:
-            parts.append(f"bad frames: {d.malformed} malformed, {d.unknown_type} unknown type, "
-                         f"{d.orphans} orphan ({d.last_problem})")
+            parts.append(
+                f"bad frames: {d.malformed} malformed, {d.unknown_type} unknown type, "
+                f"{d.orphans} orphan ({d.last_problem})"
+            )
             self._problems = problems
         self.emit(f"{_stamp(self.window_start)}  " + (" | ".join(parts) or "no transfers"))
 
@@ -253,9 +292,16 @@ class _Report:
             self.out(text)
 
 
-def run_can_monitor(bus: can.BusABC, out: Output, *, csv_file: TextIO | None = None,
-                    count: int | None = None, duration: float | None = None,
-                    quiet: bool = False, idle_s: float = 1.0) -> CanMonitorResult:
+def run_can_monitor(
+    bus: can.BusABC,
+    out: Output,
+    *,
+    csv_file: TextIO | None = None,
+    count: int | None = None,
+    duration: float | None = None,
+    quiet: bool = False,
+    idle_s: float = 1.0,
+) -> CanMonitorResult:
     """Decode the DroneCAN transfers on ``bus`` and report them with ``out``, one line per
     second of bus time, until ``count`` lines or ``duration`` wall seconds (both None:
     until interrupted). ``csv_file`` gets one row per channel value; ``quiet`` prints no
@@ -283,16 +329,22 @@ def run_can_monitor(bus: can.BusABC, out: Output, *, csv_file: TextIO | None = N
         if msg is None:
             if time.monotonic() - last_frame >= idle_s:
                 if report.window_start is not None and last_ts is not None:
-                    report.line(span=last_ts - report.window_start)   # flush what the window has
+                    report.line(span=last_ts - report.window_start)  # flush what the window has
                     report.window_start = None
                 else:
                     report.emit(f"no DroneCAN frames for {time.monotonic() - last_frame:.0f} s")
                 last_frame = time.monotonic()
             continue
         last_frame = time.monotonic()
-        t = decoder.feed(msg.arbitration_id, bytes(msg.data), extended=msg.is_extended_id,
-                         timestamp=msg.timestamp, remote=msg.is_remote_frame, error=msg.is_error_frame,
-                         fd=msg.is_fd)
+        t = decoder.feed(
+            msg.arbitration_id,
+            bytes(msg.data),
+            extended=msg.is_extended_id,
+            timestamp=msg.timestamp,
+            remote=msg.is_remote_frame,
+            error=msg.is_error_frame,
+            fd=msg.is_fd,
+        )
         if t is None:
             continue
         ts = msg.timestamp if t.timestamp is None else t.timestamp
@@ -311,16 +363,27 @@ def run_can_monitor(bus: can.BusABC, out: Output, *, csv_file: TextIO | None = N
             for channel, raw, value in channel_rows(t):
                 writer.writerow((f"{ts:.6f}", t.short_type, t.source_node, t.transfer_id, channel, raw, value))
                 result.csv_rows += 1
-    if not done() and report.window_start is not None and last_ts is not None and any(
-            s.count for s in report.streams.values()):
+    if (
+        not done()
+        and report.window_start is not None
+        and last_ts is not None
+        and any(s.count for s in report.streams.values())
+    ):
         report.line(span=max(last_ts - report.window_start, 0.0))
     result.lines = report.lines
     result.malformed, result.unknown_type, result.orphans = decoder.malformed, decoder.unknown_type, decoder.orphans
     return result
 
 
-def monitor_spec(spec: str, out: Output, *, csv_path: str | None = None, count: int | None = None,
-                 duration: float | None = None, **bus_options) -> CanMonitorResult:
+def monitor_spec(
+    spec: str,
+    out: Output,
+    *,
+    csv_path: str | None = None,
+    count: int | None = None,
+    duration: float | None = None,
+    **bus_options,
+) -> CanMonitorResult:
     """Open ``spec`` (see :func:`open_monitor_bus`), run :func:`run_can_monitor`, close the bus."""
     bus = open_monitor_bus(spec, **bus_options)
     try:
@@ -330,7 +393,6 @@ def monitor_spec(spec: str, out: Output, *, csv_path: str | None = None, count: 
                 csv_file = sys.stdout
             elif csv_path:
                 csv_file = stack.enter_context(open(csv_path, "w", newline="", encoding="utf-8"))
-            return run_can_monitor(bus, out, csv_file=csv_file, count=count, duration=duration,
-                                   quiet=csv_path == "-")
+            return run_can_monitor(bus, out, csv_file=csv_file, count=count, duration=duration, quiet=csv_path == "-")
     finally:
         bus.shutdown()

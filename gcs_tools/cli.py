@@ -13,7 +13,6 @@ import sys
 from collections.abc import Callable, Sequence
 
 from formats.numbers import format_param_value
-from gcs_tools.signing import load_key_file
 from gcs_tools import __version__
 from gcs_tools.connect import (
     DEFAULT_LINK_TIMEOUT_S,
@@ -35,6 +34,7 @@ from gcs_tools.errors import (
     ParamRefusedError,
     WaypointFileError,
 )
+from gcs_tools.signing import load_key_file
 
 PROG = "python -m gcs_tools"
 
@@ -111,24 +111,58 @@ def _common_options(parser: argparse.ArgumentParser) -> None:
     # SUPPRESS keeps values given before the subcommand from being overwritten.
     group = parser.add_argument_group("connection")
     s = argparse.SUPPRESS
-    group.add_argument("--connect", metavar="URL", default=s,
-                       help=f"pymavlink connection string (default {DEFAULT_URL})")
-    group.add_argument("--source-system", metavar="N", type=system_id, default=s,
-                       help=f"our MAVLink system id (default {DEFAULT_SOURCE_SYSTEM})")
-    group.add_argument("--source-component", metavar="N", type=component_id, default=s,
-                       help=f"our MAVLink component id (default {DEFAULT_SOURCE_COMPONENT})")
-    group.add_argument("--target-system", metavar="N", type=system_id, default=s,
-                       help=f"vehicle system id (default {DEFAULT_TARGET_SYSTEM})")
-    group.add_argument("--target-component", metavar="N", type=component_id, default=s,
-                       help=f"vehicle component id (default {DEFAULT_TARGET_COMPONENT})")
-    group.add_argument("--timeout", metavar="S", type=positive_float, default=s,
-                       help="overall limit in wall seconds (default depends on the command)")
-    group.add_argument("--signing-key", metavar="FILE", default=s,
-                       help="sign every frame with this MAVLink 2 key and accept only signed replies "
-                            "(32-byte file, or one line of text: a passphrase, as MAVProxy's signing setup)")
-    group.add_argument("--link-timeout", metavar="S", type=positive_float, default=s,
-                       help="link lost after this many wall seconds without a vehicle "
-                       f"HEARTBEAT (default {DEFAULT_LINK_TIMEOUT_S:g})")
+    group.add_argument(
+        "--connect", metavar="URL", default=s, help=f"pymavlink connection string (default {DEFAULT_URL})"
+    )
+    group.add_argument(
+        "--source-system",
+        metavar="N",
+        type=system_id,
+        default=s,
+        help=f"our MAVLink system id (default {DEFAULT_SOURCE_SYSTEM})",
+    )
+    group.add_argument(
+        "--source-component",
+        metavar="N",
+        type=component_id,
+        default=s,
+        help=f"our MAVLink component id (default {DEFAULT_SOURCE_COMPONENT})",
+    )
+    group.add_argument(
+        "--target-system",
+        metavar="N",
+        type=system_id,
+        default=s,
+        help=f"vehicle system id (default {DEFAULT_TARGET_SYSTEM})",
+    )
+    group.add_argument(
+        "--target-component",
+        metavar="N",
+        type=component_id,
+        default=s,
+        help=f"vehicle component id (default {DEFAULT_TARGET_COMPONENT})",
+    )
+    group.add_argument(
+        "--timeout",
+        metavar="S",
+        type=positive_float,
+        default=s,
+        help="overall limit in wall seconds (default depends on the command)",
+    )
+    group.add_argument(
+        "--signing-key",
+        metavar="FILE",
+        default=s,
+        help="sign every frame with this MAVLink 2 key and accept only signed replies "
+        "(32-byte file, or one line of text: a passphrase, as MAVProxy's signing setup)",
+    )
+    group.add_argument(
+        "--link-timeout",
+        metavar="S",
+        type=positive_float,
+        default=s,
+        help=f"link lost after this many wall seconds without a vehicle HEARTBEAT (default {DEFAULT_LINK_TIMEOUT_S:g})",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -149,41 +183,66 @@ def build_parser() -> argparse.ArgumentParser:
 
     mission = commands.add_parser("mission", help="upload, download or clear the mission")
     mission_sub = mission.add_subparsers(dest="action", metavar="ACTION", required=True)
-    p = leaf(mission_sub, "upload", "mission upload",
-             "upload a QGC WPL 110 file, or a QGroundControl .plan (mission, geofence and rally points)")
+    p = leaf(
+        mission_sub,
+        "upload",
+        "mission upload",
+        "upload a QGC WPL 110 file, or a QGroundControl .plan (mission, geofence and rally points)",
+    )
     p.add_argument("file", metavar="FILE")
     p.set_defaults(func=cmd_mission_upload)
-    p = leaf(mission_sub, "download", "mission download",
-             "download the vehicle's mission into a QGC WPL 110 file, or mission, geofence and rally "
-             "points into FILE.plan")
+    p = leaf(
+        mission_sub,
+        "download",
+        "mission download",
+        "download the vehicle's mission into a QGC WPL 110 file, or mission, geofence and rally points into FILE.plan",
+    )
     p.add_argument("file", metavar="FILE")
     p.set_defaults(func=cmd_mission_download)
     p = leaf(mission_sub, "clear", "mission clear", "clear the vehicle's mission")
     p.add_argument("--all", action="store_true", help="also clear the geofence and the rally points")
     p.set_defaults(func=cmd_mission_clear)
 
-    p = leaf(commands, "fly-mission", "fly-mission",
-             "upload FILE (QGC WPL, or a .plan with its fence and rally points), arm in GUIDED, take off, "
-             "fly it in AUTO until landed and disarmed")
+    p = leaf(
+        commands,
+        "fly-mission",
+        "fly-mission",
+        "upload FILE (QGC WPL, or a .plan with its fence and rally points), arm in GUIDED, take off, "
+        "fly it in AUTO until landed and disarmed",
+    )
     p.add_argument("file", metavar="FILE")
-    p.add_argument("--takeoff-alt", metavar="M", type=positive_float, default=None,
-                   help="takeoff altitude (default: first NAV_TAKEOFF in FILE, else 10)")
-    p.add_argument("--track-csv", metavar="PATH", default=None,
-                   help="write every GLOBAL_POSITION_INT as a CSV row")
+    p.add_argument(
+        "--takeoff-alt",
+        metavar="M",
+        type=positive_float,
+        default=None,
+        help="takeoff altitude (default: first NAV_TAKEOFF in FILE, else 10)",
+    )
+    p.add_argument("--track-csv", metavar="PATH", default=None, help="write every GLOBAL_POSITION_INT as a CSV row")
     p.set_defaults(func=cmd_fly_mission)
 
-    p = leaf(commands, "altitude-ramp", "altitude-ramp",
-             "climb or descend at a fixed rate in GUIDED (taking off first if needed)")
-    p.add_argument("--to", metavar="M", type=finite_float, required=True,
-                   help="final altitude above home")
-    p.add_argument("--rate", metavar="MPS", type=positive_float, required=True,
-                   help="vertical speed of the target")
-    p.add_argument("--hold", metavar="S", type=nonneg_float, default=2.0,
-                   help="vehicle seconds within 0.5 m of --to before success (default 2)")
-    p.add_argument("--frame", choices=("global", "local"), default="global",
-                   help="SET_POSITION_TARGET_GLOBAL_INT (default) or _LOCAL_NED")
-    p.add_argument("--track-csv", metavar="PATH", default=None,
-                   help="write every GLOBAL_POSITION_INT as a CSV row")
+    p = leaf(
+        commands,
+        "altitude-ramp",
+        "altitude-ramp",
+        "climb or descend at a fixed rate in GUIDED (taking off first if needed)",
+    )
+    p.add_argument("--to", metavar="M", type=finite_float, required=True, help="final altitude above home")
+    p.add_argument("--rate", metavar="MPS", type=positive_float, required=True, help="vertical speed of the target")
+    p.add_argument(
+        "--hold",
+        metavar="S",
+        type=nonneg_float,
+        default=2.0,
+        help="vehicle seconds within 0.5 m of --to before success (default 2)",
+    )
+    p.add_argument(
+        "--frame",
+        choices=("global", "local"),
+        default="global",
+        help="SET_POSITION_TARGET_GLOBAL_INT (default) or _LOCAL_NED",
+    )
+    p.add_argument("--track-csv", metavar="PATH", default=None, help="write every GLOBAL_POSITION_INT as a CSV row")
     p.set_defaults(func=cmd_altitude_ramp)
 
     params = commands.add_parser("params", help="read and write parameters")
@@ -202,11 +261,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("file", metavar="FILE")
     p.set_defaults(func=cmd_params_load)
 
-    p = leaf(commands, "monitor", "monitor",
-             "print a status line every second and STATUSTEXTs as they arrive "
-             "(without --count, --timeout S watches for S seconds and exits 0)")
-    p.add_argument("--count", metavar="N", type=positive_int, default=None,
-                   help="stop after N status lines")
+    p = leaf(
+        commands,
+        "monitor",
+        "monitor",
+        "print a status line every second and STATUSTEXTs as they arrive "
+        "(without --count, --timeout S watches for S seconds and exits 0)",
+    )
+    p.add_argument("--count", metavar="N", type=positive_int, default=None, help="stop after N status lines")
     p.set_defaults(func=cmd_monitor)
     _tlog_commands(commands)
     _can_monitor_command(commands)
@@ -216,7 +278,8 @@ def build_parser() -> argparse.ArgumentParser:
 def _can_monitor_command(commands) -> None:
     """can-monitor (the vehicle's DroneCAN actuator mirror)."""
     p = commands.add_parser(
-        "can-monitor", help="decode the vehicle's DroneCAN actuator mirror",
+        "can-monitor",
+        help="decode the vehicle's DroneCAN actuator mirror",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description=(
             "Decode the DroneCAN transfers on --bus and print one line per second of bus time:\n"
@@ -229,26 +292,57 @@ def _can_monitor_command(commands) -> None:
             "                   --target-system/--target-component (default 1/1)\n"
             "--csv FILE writes time_s,type,node,transfer_id,channel,raw,value rows ('-':\n"
             "standard output, no lines). Exit 0 at the end, 2 for a bad --bus, 3 if the bus\n"
-            "cannot be opened."),
+            "cannot be opened."
+        ),
     )
     p.set_defaults(key="can-monitor")
     p.add_argument("--bus", metavar="SPEC", required=True, help="the CAN bus (see above)")
     p.add_argument("--csv", metavar="FILE", default=None, help="also write every channel value as a CSV row")
     stop = p.add_mutually_exclusive_group()
     stop.add_argument("--count", metavar="N", type=positive_int, default=None, help="stop after N lines")
-    stop.add_argument("--duration", metavar="S", type=positive_float, default=None,
-                      help="stop after S wall seconds (default: until interrupted)")
-    p.add_argument("--mavcan-bus", metavar="N", type=_number(int, lambda v: 1 <= v <= 255, "a bus number 1..255"),
-                   default=1, help="vehicle CAN bus for mavcan: (1-based, default 1)")
+    stop.add_argument(
+        "--duration",
+        metavar="S",
+        type=positive_float,
+        default=None,
+        help="stop after S wall seconds (default: until interrupted)",
+    )
+    p.add_argument(
+        "--mavcan-bus",
+        metavar="N",
+        type=_number(int, lambda v: 1 <= v <= 255, "a bus number 1..255"),
+        default=1,
+        help="vehicle CAN bus for mavcan: (1-based, default 1)",
+    )
     s = argparse.SUPPRESS
-    p.add_argument("--source-system", metavar="N", type=system_id, default=s,
-                   help=f"our MAVLink system id for mavcan: (default {DEFAULT_SOURCE_SYSTEM})")
-    p.add_argument("--source-component", metavar="N", type=component_id, default=s,
-                   help=f"our MAVLink component id for mavcan: (default {DEFAULT_SOURCE_COMPONENT})")
-    p.add_argument("--target-system", metavar="N", type=system_id, default=s,
-                   help=f"vehicle system id for mavcan: (default {DEFAULT_TARGET_SYSTEM})")
-    p.add_argument("--target-component", metavar="N", type=component_id, default=s,
-                   help=f"vehicle component id for mavcan: (default {DEFAULT_TARGET_COMPONENT})")
+    p.add_argument(
+        "--source-system",
+        metavar="N",
+        type=system_id,
+        default=s,
+        help=f"our MAVLink system id for mavcan: (default {DEFAULT_SOURCE_SYSTEM})",
+    )
+    p.add_argument(
+        "--source-component",
+        metavar="N",
+        type=component_id,
+        default=s,
+        help=f"our MAVLink component id for mavcan: (default {DEFAULT_SOURCE_COMPONENT})",
+    )
+    p.add_argument(
+        "--target-system",
+        metavar="N",
+        type=system_id,
+        default=s,
+        help=f"vehicle system id for mavcan: (default {DEFAULT_TARGET_SYSTEM})",
+    )
+    p.add_argument(
+        "--target-component",
+        metavar="N",
+        type=component_id,
+        default=s,
+        help=f"vehicle component id for mavcan: (default {DEFAULT_TARGET_COMPONENT})",
+    )
     p.set_defaults(func=cmd_can_monitor)
 
 
@@ -257,13 +351,15 @@ def _tlog_commands(commands) -> None:
     from gcs_tools.tlogcompare import ALIGNMENTS, DEFAULT_TOLERANCES
 
     def offline(name: str, help_text: str, description: str) -> argparse.ArgumentParser:
-        p = commands.add_parser(name, help=help_text, description=description,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+        p = commands.add_parser(
+            name, help=help_text, description=description, formatter_class=argparse.RawDescriptionHelpFormatter
+        )
         p.set_defaults(key=name)
         return p
 
     p = offline(
-        "record", "record the link to a tlog as a GCS (like MAVProxy)",
+        "record",
+        "record the link to a tlog as a GCS (like MAVProxy)",
         "Connect as a GCS, send a HEARTBEAT every second, ask each vehicle for all its\n"
         "streams (REQUEST_DATA_STREAM MAV_DATA_STREAM_ALL) and write every message\n"
         "received, and every one sent, to FILE with wall-clock timestamps. The file is\n"
@@ -271,20 +367,40 @@ def _tlog_commands(commands) -> None:
     )
     p.add_argument("file", metavar="FILE", help="tlog to write (overwritten)")
     s = argparse.SUPPRESS
-    p.add_argument("--connect", metavar="URL", default=s,
-                   help=f"pymavlink connection string (default {DEFAULT_URL})")
-    p.add_argument("--duration", metavar="S", type=positive_float, default=None,
-                   help="stop after S wall seconds (default: until SIGINT/SIGTERM)")
-    p.add_argument("--rate", metavar="HZ", type=_number(int, lambda v: 1 <= v <= 65535, "an integer 1..65535"),
-                   default=4, help="stream rate requested from the vehicle (default 4)")
-    p.add_argument("--source-system", metavar="N", type=system_id, default=s,
-                   help=f"our MAVLink system id (default {DEFAULT_SOURCE_SYSTEM})")
-    p.add_argument("--source-component", metavar="N", type=component_id, default=s,
-                   help=f"our MAVLink component id (default {DEFAULT_SOURCE_COMPONENT})")
+    p.add_argument("--connect", metavar="URL", default=s, help=f"pymavlink connection string (default {DEFAULT_URL})")
+    p.add_argument(
+        "--duration",
+        metavar="S",
+        type=positive_float,
+        default=None,
+        help="stop after S wall seconds (default: until SIGINT/SIGTERM)",
+    )
+    p.add_argument(
+        "--rate",
+        metavar="HZ",
+        type=_number(int, lambda v: 1 <= v <= 65535, "an integer 1..65535"),
+        default=4,
+        help="stream rate requested from the vehicle (default 4)",
+    )
+    p.add_argument(
+        "--source-system",
+        metavar="N",
+        type=system_id,
+        default=s,
+        help=f"our MAVLink system id (default {DEFAULT_SOURCE_SYSTEM})",
+    )
+    p.add_argument(
+        "--source-component",
+        metavar="N",
+        type=component_id,
+        default=s,
+        help=f"our MAVLink component id (default {DEFAULT_SOURCE_COMPONENT})",
+    )
     p.set_defaults(func=cmd_record)
 
     p = offline(
-        "summary", "print what a recorded flight did",
+        "summary",
+        "print what a recorded flight did",
         "Duration, vehicle, modes flown and time in each, arming, mission items\n"
         "reached, max relative altitude and ground speed, distance flown, STATUSTEXTs\n"
         "and message counts/rates per type (top 15). Exit 1 if FILE is unreadable.",
@@ -294,7 +410,8 @@ def _tlog_commands(commands) -> None:
 
     defaults = "\n".join(f"  {name} {tol:g}" for name, tol in DEFAULT_TOLERANCES.items())
     p = offline(
-        "compare", "compare a flight with a reference flight, field by field",
+        "compare",
+        "compare a flight with a reference flight, field by field",
         "Align RUN and REFERENCE, interpolate RUN's vehicle telemetry at REFERENCE's\n"
         "sample times and report each field's max and RMS deviation and the first time\n"
         "it left its tolerance. Exit 0 if every field is within tolerance, 1 if any\n"
@@ -313,32 +430,57 @@ def _tlog_commands(commands) -> None:
     )
     p.add_argument("run", metavar="RUN.tlog", help="the flight to check")
     p.add_argument("reference", metavar="REFERENCE.tlog", help="the expected flight")
-    p.add_argument("--align", choices=ALIGNMENTS, default="time",
-                   help="t=0 at the first vehicle message (time, default), the first arming "
-                   "(arm) or the first MISSION_ITEM_REACHED (first-reached)")
-    p.add_argument("--from", dest="start_s", metavar="S", type=float, default=None,
-                   help="compare series only from aligned time S on (e.g. 0: from the alignment event)")
-    p.add_argument("--fields", metavar="F", nargs="+", default=None,
-                   help="fields to compare (default: the list above)")
-    p.add_argument("--tol", metavar="FIELD=VALUE", nargs="+", action="extend", default=[],
-                   help="absolute tolerance of FIELD (repeatable)")
-    p.add_argument("--config", metavar="FILE", default=None,
-                   help="tolerance file of 'FIELD TOLERANCE' lines")
-    p.add_argument("--plot", metavar="PNG", default=None,
-                   help="write an overlay of run and reference, one subplot per field")
+    p.add_argument(
+        "--align",
+        choices=ALIGNMENTS,
+        default="time",
+        help="t=0 at the first vehicle message (time, default), the first arming "
+        "(arm) or the first MISSION_ITEM_REACHED (first-reached)",
+    )
+    p.add_argument(
+        "--from",
+        dest="start_s",
+        metavar="S",
+        type=float,
+        default=None,
+        help="compare series only from aligned time S on (e.g. 0: from the alignment event)",
+    )
+    p.add_argument("--fields", metavar="F", nargs="+", default=None, help="fields to compare (default: the list above)")
+    p.add_argument(
+        "--tol",
+        metavar="FIELD=VALUE",
+        nargs="+",
+        action="extend",
+        default=[],
+        help="absolute tolerance of FIELD (repeatable)",
+    )
+    p.add_argument("--config", metavar="FILE", default=None, help="tolerance file of 'FIELD TOLERANCE' lines")
+    p.add_argument(
+        "--plot", metavar="PNG", default=None, help="write an overlay of run and reference, one subplot per field"
+    )
     p.set_defaults(func=cmd_compare)
 
     p = offline(
-        "replay", "play a recorded flight's vehicle packets to a GCS",
+        "replay",
+        "play a recorded flight's vehicle packets to a GCS",
         "Send the vehicle's packets of FILE (raw, as recorded; not the GCS's) to\n"
         "--mavlink at the recorded pace scaled by --speed, so QGroundControl or MAVProxy\n"
         "can watch the flight. Exit 0 at the end (or on SIGINT/SIGTERM).",
     )
     p.add_argument("file", metavar="FILE", help="tlog to play")
-    p.add_argument("--mavlink", metavar="URL", default="udpout:127.0.0.1:14550",
-                   help="pymavlink connection string to send to (default udpout:127.0.0.1:14550)")
-    p.add_argument("--speed", metavar="X", type=nonneg_float, default=1.0,
-                   help="pace factor: 2 = twice as fast, 0 = as fast as possible (default 1)")
+    p.add_argument(
+        "--mavlink",
+        metavar="URL",
+        default="udpout:127.0.0.1:14550",
+        help="pymavlink connection string to send to (default udpout:127.0.0.1:14550)",
+    )
+    p.add_argument(
+        "--speed",
+        metavar="X",
+        type=nonneg_float,
+        default=1.0,
+        help="pace factor: 2 = twice as fast, 0 = as fast as possible (default 1)",
+    )
     p.add_argument("--loop", action="store_true", help="start over at the end until interrupted")
     p.set_defaults(func=cmd_replay)
 
@@ -389,16 +531,18 @@ def connect(args: argparse.Namespace) -> VehicleLink:
 
 
 def cmd_mission_upload(args: argparse.Namespace) -> int:
-    from gcs_tools.mission import upload_mission, upload_plan
     from formats.plan import is_plan_file, load_plan
     from formats.wpl import load_wpl
+    from gcs_tools.mission import upload_mission, upload_plan
 
     if is_plan_file(args.file):
         plan = load_plan(args.file)
         with connect(args) as link:
             upload_plan(link, plan, timeout=link.remaining() or 30.0)
-        out(f"uploaded {len(plan.mission)} mission items, {len(plan.fence)} fence items and "
-            f"{len(plan.rally)} rally points from {args.file}")
+        out(
+            f"uploaded {len(plan.mission)} mission items, {len(plan.fence)} fence items and "
+            f"{len(plan.rally)} rally points from {args.file}"
+        )
         return EXIT_OK
     items = load_wpl(args.file)
     with connect(args) as link:
@@ -408,16 +552,18 @@ def cmd_mission_upload(args: argparse.Namespace) -> int:
 
 
 def cmd_mission_download(args: argparse.Namespace) -> int:
-    from gcs_tools.mission import download_mission, download_plan
     from formats.plan import save_plan
     from formats.wpl import save_wpl
+    from gcs_tools.mission import download_mission, download_plan
 
     if str(args.file).lower().endswith(".plan"):
         with connect(args) as link:
             plan = download_plan(link, timeout=link.remaining() or 30.0)
         save_plan(args.file, plan)
-        out(f"downloaded {len(plan.mission)} mission items, {len(plan.fence)} fence items and "
-            f"{len(plan.rally)} rally points to {args.file}")
+        out(
+            f"downloaded {len(plan.mission)} mission items, {len(plan.fence)} fence items and "
+            f"{len(plan.rally)} rally points to {args.file}"
+        )
         return EXIT_OK
     with connect(args) as link:
         items = download_mission(link, timeout=link.remaining() or 30.0)
@@ -437,26 +583,23 @@ def cmd_mission_clear(args: argparse.Namespace) -> int:
 
 
 def cmd_fly_mission(args: argparse.Namespace) -> int:
+    from formats.plan import is_plan_file, load_plan
     from formats.wpl import load_wpl
     from gcs_tools.fly import fly_mission
     from gcs_tools.mission import FENCE_TYPE, RALLY_TYPE, upload_mission
-    from formats.plan import is_plan_file, load_plan
 
     plan = load_plan(args.file) if is_plan_file(args.file) else None
     items = plan.mission if plan else load_wpl(args.file)
     with connect(args) as link:
-        if plan is not None:                 # the plan's fence and rally points go up first
+        if plan is not None:  # the plan's fence and rally points go up first
             upload_mission(link, plan.fence, mission_type=FENCE_TYPE)
             upload_mission(link, plan.rally, mission_type=RALLY_TYPE)
             out(f"uploaded {len(plan.fence)} fence items and {len(plan.rally)} rally points")
-        result = fly_mission(
-            link, items, takeoff_alt=args.takeoff_alt, track_csv=args.track_csv, out=out
-        )
+        result = fly_mission(link, items, takeoff_alt=args.takeoff_alt, track_csv=args.track_csv, out=out)
     reached = ",".join(str(s) for s in result.reached) or "none"
     out(
         f"mission complete: reached items {reached}; max alt {result.max_alt_m:.1f} m; "
-        f"{result.wall_s:.1f} s"
-        + (f"; {result.track_rows} track rows in {args.track_csv}" if args.track_csv else "")
+        f"{result.wall_s:.1f} s" + (f"; {result.track_rows} track rows in {args.track_csv}" if args.track_csv else "")
     )
     return EXIT_OK
 
@@ -466,9 +609,7 @@ def cmd_altitude_ramp(args: argparse.Namespace) -> int:
     from gcs_tools.track import recording_track
 
     with connect(args) as link, recording_track(link, args.track_csv):
-        result = altitude_ramp(
-            link, args.to, args.rate, hold=args.hold, frame=args.frame, out=out
-        )
+        result = altitude_ramp(link, args.to, args.rate, hold=args.hold, frame=args.frame, out=out)
     out(
         f"reached {result.final_alt_m:.2f} m (target {result.target_alt_m:g} m) after "
         f"{result.ramp_vehicle_s:.1f} vehicle s, {result.setpoints_sent} setpoints"
@@ -549,15 +690,21 @@ def cmd_record(args: argparse.Namespace) -> int:
     stop = threading.Event()
     with stop_on_signals(stop):
         result = record(
-            args.connect, args.file, duration=args.duration,
-            source_system=args.source_system, source_component=args.source_component,
-            stream_rate_hz=args.rate, stop=stop, out=out,
+            args.connect,
+            args.file,
+            duration=args.duration,
+            source_system=args.source_system,
+            source_component=args.source_component,
+            stream_rate_hz=args.rate,
+            stop=stop,
+            out=out,
         )
     vehicles = ", ".join(str(v) for v in result.vehicles) or "none"
     out(
         f"recorded {result.received} messages received and {result.sent} sent in "
         f"{result.wall_s:.1f} s to {result.path} (vehicles: {vehicles}"
-        + (f"; {result.bad_data} bad data" if result.bad_data else "") + ")"
+        + (f"; {result.bad_data} bad data" if result.bad_data else "")
+        + ")"
     )
     return EXIT_OK
 
@@ -585,10 +732,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
         if args.fields is not None:
             # Fields given explicitly: the config file may hold tolerances for others.
             from_config = set(tolerances) - {t.partition("=")[0].strip() for t in args.tol}
-            tolerances = {k: v for k, v in tolerances.items()
-                          if k in args.fields or k not in from_config}
-        result = compare_tlogs(args.run, args.reference, fields=args.fields,
-                               tolerances=tolerances, align=args.align, start_s=args.start_s)
+            tolerances = {k: v for k, v in tolerances.items() if k in args.fields or k not in from_config}
+        result = compare_tlogs(
+            args.run, args.reference, fields=args.fields, tolerances=tolerances, align=args.align, start_s=args.start_s
+        )
     except (ToleranceError, TlogError, ValueError) as exc:
         err(str(exc))
         return EXIT_USAGE
@@ -614,12 +761,13 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
     stop = threading.Event()
     with stop_on_signals(stop):
-        result = replay(args.file, args.mavlink, speed=args.speed, loop=args.loop,
-                        stop=stop, out=out)
+        result = replay(args.file, args.mavlink, speed=args.speed, loop=args.loop, stop=stop, out=out)
     out(
         f"sent {result.sent} packets of vehicle sysid {result.vehicle_sysid} in "
         f"{result.wall_s:.1f} s ({result.passes} complete pass"
-        + ("es" if result.passes != 1 else "") + ("; interrupted" if result.stopped else "") + ")"
+        + ("es" if result.passes != 1 else "")
+        + ("; interrupted" if result.stopped else "")
+        + ")"
     )
     return EXIT_OK
 
@@ -633,9 +781,15 @@ def cmd_can_monitor(args: argparse.Namespace) -> int:
 
     try:
         result = monitor_spec(
-            args.bus, out, csv_path=args.csv, count=args.count, duration=args.duration,
-            mavcan_bus=args.mavcan_bus, target_system=args.target_system,
-            target_component=args.target_component, source_system=args.source_system,
+            args.bus,
+            out,
+            csv_path=args.csv,
+            count=args.count,
+            duration=args.duration,
+            mavcan_bus=args.mavcan_bus,
+            target_system=args.target_system,
+            target_component=args.target_component,
+            source_system=args.source_system,
             source_component=args.source_component,
         )
     except UnknownBusSpecError as exc:
@@ -649,8 +803,10 @@ def cmd_can_monitor(args: argparse.Namespace) -> int:
         return EXIT_LINK
     if args.csv != "-":
         types = ", ".join(f"{name.rpartition('.')[2]} {n}" for name, n in sorted(result.by_type.items()))
-        out(f"{result.transfers} transfers ({types or 'none'}), {result.malformed} malformed"
-            + (f"; {result.csv_rows} CSV rows in {args.csv}" if args.csv else ""))
+        out(
+            f"{result.transfers} transfers ({types or 'none'}), {result.malformed} malformed"
+            + (f"; {result.csv_rows} CSV rows in {args.csv}" if args.csv else "")
+        )
     return EXIT_OK
 
 
@@ -675,7 +831,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         err(str(exc))
         return EXIT_USAGE
     except (FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError) as exc:
-        err(f"{exc.filename}: {exc.strerror}" if exc.filename else str(exc))     # a bad path given
+        err(f"{exc.filename}: {exc.strerror}" if exc.filename else str(exc))  # a bad path given
         return EXIT_USAGE
     except OSError as exc:
         err(str(exc))

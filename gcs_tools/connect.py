@@ -39,15 +39,16 @@ DEFAULT_SOURCE_COMPONENT = mavlink.MAV_COMP_ID_MISSIONPLANNER
 DEFAULT_TARGET_SYSTEM = 1
 DEFAULT_TARGET_COMPONENT = 1
 DEFAULT_LINK_TIMEOUT_S = 5.0
-GCS_HEARTBEAT_PERIOD_S = 1.0        # of vehicle time (FS_GCS_TIMEOUT counts simulated seconds)
-COMMAND_ATTEMPTS = 8                # at 50 % loss both ways a try succeeds 1 in 4: 0.75^8 = 10 %
+GCS_HEARTBEAT_PERIOD_S = 1.0  # of vehicle time (FS_GCS_TIMEOUT counts simulated seconds)
+COMMAND_ATTEMPTS = 8  # at 50 % loss both ways a try succeeds 1 in 4: 0.75^8 = 10 %
 
 COPTER_MODES = dict(mavutil.mode_mapping_acm)
 COPTER_MODE_NUMBERS = {name: number for number, name in COPTER_MODES.items()}
 MODE_AUTO = COPTER_MODE_NUMBERS["AUTO"]
 MODE_GUIDED = COPTER_MODE_NUMBERS["GUIDED"]
-COPTER_TYPES = frozenset(t for t, table in mavutil.AP_MAV_TYPE_MODE_MAP_DEFAULT.items()
-                         if table is mavutil.mode_mapping_acm)
+COPTER_TYPES = frozenset(
+    t for t, table in mavutil.AP_MAV_TYPE_MODE_MAP_DEFAULT.items() if table is mavutil.mode_mapping_acm
+)
 
 
 def mode_numbers(mav_type: int | None) -> dict[str, int]:
@@ -55,13 +56,12 @@ def mode_numbers(mav_type: int | None) -> dict[str, int]:
     table = mavutil.AP_MAV_TYPE_MODE_MAP_DEFAULT.get(mav_type, mavutil.mode_mapping_acm)
     return {name: number for number, name in table.items()}
 
+
 Message = mavlink.MAVLink_message
 Hook = Callable[[Message], None]
 
 # Results after which repeating the same command later may succeed.
-RETRYABLE_RESULTS = frozenset(
-    {mavlink.MAV_RESULT_TEMPORARILY_REJECTED, mavlink.MAV_RESULT_FAILED}
-)
+RETRYABLE_RESULTS = frozenset({mavlink.MAV_RESULT_TEMPORARILY_REJECTED, mavlink.MAV_RESULT_FAILED})
 
 
 def enum_name(enum: str, value: int) -> str:
@@ -75,7 +75,7 @@ def enum_name(enum: str, value: int) -> str:
 def command_name(command: int) -> str:
     """Short MAV_CMD name without the prefix, e.g. NAV_TAKEOFF."""
     name = enum_name("MAV_CMD", command)
-    return name[len("MAV_CMD_"):] if name.startswith("MAV_CMD_") else name
+    return name[len("MAV_CMD_") :] if name.startswith("MAV_CMD_") else name
 
 
 def mode_name(heartbeat: Message) -> str:
@@ -87,8 +87,7 @@ class Backoff:
     """Timeouts for one request: ``first`` wall seconds, times ``factor`` per retry, at most
     ``cap``; ``attempts`` tries in all (None: until the overall deadline)."""
 
-    def __init__(self, first: float = 0.4, factor: float = 1.5, cap: float = 2.0,
-                 attempts: int | None = None):
+    def __init__(self, first: float = 0.4, factor: float = 1.5, cap: float = 2.0, attempts: int | None = None):
         if first <= 0 or factor < 1 or cap < first:
             raise ValueError("back-off needs first > 0, factor >= 1, cap >= first")
         self.first, self.factor, self.cap, self.attempts = first, factor, cap, attempts
@@ -211,9 +210,9 @@ class VehicleLink:
         self.deadline: float | None = None
         self.deadline_what = "command"
         self._deadline_seconds = 0.0
-        self._last_gcs_heartbeat: float | None = None       # wall s of the last one sent
+        self._last_gcs_heartbeat: float | None = None  # wall s of the last one sent
         self._last_gcs_heartbeat_vehicle_s: float | None = None  # vehicle s of the last one
-        self._last_vehicle_heartbeat: float | None = None   # wall s of the last vehicle HEARTBEAT
+        self._last_vehicle_heartbeat: float | None = None  # wall s of the last vehicle HEARTBEAT
 
     # -- lifecycle -----------------------------------------------------------------
 
@@ -242,8 +241,7 @@ class VehicleLink:
         self.deadline = time.monotonic() + seconds
         self.deadline_what = what
 
-    def backoff(self, first: float = 0.4, cap: float = 2.0,
-                attempts: int | None = None) -> Backoff:
+    def backoff(self, first: float = 0.4, cap: float = 2.0, attempts: int | None = None) -> Backoff:
         """A Backoff in *vehicle* time: ``first`` and ``cap`` are vehicle seconds at speedup 1
         and shrink with the vehicle's speedup (up to 20x, never below 50 ms of wall time), so
         a vehicle at speedup 10 is not left 4 of its seconds without a retry."""
@@ -357,7 +355,7 @@ class VehicleLink:
         vnow, vlast = self.clock.now(now), self._last_gcs_heartbeat_vehicle_s
         if vnow is not None and vlast is not None:
             if vnow < vlast - 1.0:
-                return True                       # the vehicle rebooted
+                return True  # the vehicle rebooted
             return vnow - vlast >= GCS_HEARTBEAT_PERIOD_S
         return now - self._last_gcs_heartbeat >= GCS_HEARTBEAT_PERIOD_S
 
@@ -366,18 +364,13 @@ class VehicleLink:
         now = time.monotonic()
         if self.heartbeat_due(now):
             self.send_heartbeat()
-        if (
-            self._last_vehicle_heartbeat is not None
-            and now - self._last_vehicle_heartbeat > self.link_timeout
-        ):
+        if self._last_vehicle_heartbeat is not None and now - self._last_vehicle_heartbeat > self.link_timeout:
             raise LinkLostError(
                 f"link lost: no HEARTBEAT from vehicle {self.target_system} "
                 f"for {now - self._last_vehicle_heartbeat:.1f} s"
             )
         if self.deadline is not None and now > self.deadline:
-            raise OverallTimeoutError(
-                f"{self.deadline_what} timed out after {self._deadline_seconds:g} s"
-            )
+            raise OverallTimeoutError(f"{self.deadline_what} timed out after {self._deadline_seconds:g} s")
 
     # -- receiving ---------------------------------------------------------------
 
@@ -479,7 +472,8 @@ class VehicleLink:
 
         Resends (confirmation incremented) when no COMMAND_ACK arrives, waiting
         ``ack_timeout`` s first and 1.5 times longer per retry (at most 2 s or
-        ``ack_timeout``), in vehicle time (:meth:`backoff`); an IN_PROGRESS ack extends the wait. Acks queued before the send
+        ``ack_timeout``), in vehicle time (:meth:`backoff`); an IN_PROGRESS ack extends the wait.
+        Acks queued before the send
         are drained first, so a stale ack of an earlier command is not taken for this one.
         """
         values = [float(p) for p in params]
@@ -514,9 +508,7 @@ class VehicleLink:
         if result is None:
             raise CommandNoAckError(f"{label}: no COMMAND_ACK from the vehicle")
         if result != mavlink.MAV_RESULT_ACCEPTED:
-            raise CommandRefusedError(
-                command, result, f"{label} refused: {enum_name('MAV_RESULT', result)}"
-            )
+            raise CommandRefusedError(command, result, f"{label} refused: {enum_name('MAV_RESULT', result)}")
 
     def set_mode_command(self, custom_mode: int, **kw) -> int | None:
         """MAV_CMD_DO_SET_MODE with a copter custom mode; returns the MAV_RESULT."""
@@ -536,9 +528,7 @@ class VehicleLink:
         )
         return result == mavlink.MAV_RESULT_ACCEPTED
 
-    def request_streams(
-        self, all_rate_hz: int = 4, intervals: dict[int, float] | None = None
-    ) -> dict[int, bool]:
+    def request_streams(self, all_rate_hz: int = 4, intervals: dict[int, float] | None = None) -> dict[int, bool]:
         """REQUEST_DATA_STREAM(ALL) plus per-message intervals {msgid: Hz}.
 
         Defaults to GLOBAL_POSITION_INT at 10 Hz and EXTENDED_SYS_STATE at 2 Hz;

@@ -95,9 +95,7 @@ class ParamRefusedError(ParamError):
         self.name = name
         self.requested = requested
         self.actual = actual
-        super().__init__(
-            f"vehicle refused {name}={requested:g}: it kept {name}={actual:g}"
-        )
+        super().__init__(f"vehicle refused {name}={requested:g}: it kept {name}={actual:g}")
 
 
 class FlightError(GcsError):

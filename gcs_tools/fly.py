@@ -155,8 +155,11 @@ def make_safe(link: VehicleLink, say: Callable[[str], None], why: Exception) -> 
     link.set_deadline(SAFE_DEADLINE_S, what="making the vehicle safe")
     try:
         if on_ground(link):
-            done = "disarmed" if link.command_long(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (0,)) == 0 \
+            done = (
+                "disarmed"
+                if link.command_long(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (0,)) == 0
                 else "disarm not acknowledged"
+            )
         else:
             table = link.mode_table_name()
             name = next((n for n in ("RTL", "LAND") if _has_mode(link, n)), None)
@@ -239,12 +242,14 @@ def _wait_complete_or_landed(link: VehicleLink, progress: _Progress, last_seq: i
     """Non-multirotors: return once the mission is complete (MISSION_CURRENT says so, or the
     last item was reached) or the vehicle has landed and disarmed."""
     while True:
-        msg = link.recv(("HEARTBEAT", "MISSION_CURRENT", "MISSION_ITEM_REACHED", "EXTENDED_SYS_STATE"),
-                        timeout=0.5)
+        msg = link.recv(("HEARTBEAT", "MISSION_CURRENT", "MISSION_ITEM_REACHED", "EXTENDED_SYS_STATE"), timeout=0.5)
         if progress.reached and progress.reached[-1] >= last_seq:
             return f"mission complete (item {last_seq} reached)"
-        if (msg is not None and msg.get_type() == "MISSION_CURRENT"
-                and getattr(msg, "mission_state", 0) == mavlink.MISSION_STATE_COMPLETE):
+        if (
+            msg is not None
+            and msg.get_type() == "MISSION_CURRENT"
+            and getattr(msg, "mission_state", 0) == mavlink.MISSION_STATE_COMPLETE
+        ):
             return "mission complete"
         if not link.armed and on_ground(link):
             return "landed and disarmed"
@@ -265,7 +270,4 @@ def _wait_landed_disarmed(link: VehicleLink, progress: _Progress) -> None:
         if link.armed:
             progress.say("vehicle re-armed")
             return _wait_landed_disarmed(link, progress)
-    raise FlightError(
-        "vehicle disarmed while not landed "
-        f"({enum_name('MAV_LANDED_STATE', link.landed_state)})"
-    )
+    raise FlightError(f"vehicle disarmed while not landed ({enum_name('MAV_LANDED_STATE', link.landed_state)})")

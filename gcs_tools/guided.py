@@ -14,7 +14,7 @@ from gcs_tools.connect import (
 from gcs_tools.errors import CommandRefusedError, FlightError, OverallTimeoutError
 
 Output = Callable[[str], None] | None
-ARM_RETRY_PERIOD_S = 0.5   # wall seconds; short, since at speedup N every wall second is N sim seconds
+ARM_RETRY_PERIOD_S = 0.5  # wall seconds; short, since at speedup N every wall second is N sim seconds
 FINAL_REFUSAL = "final refusal"
 
 
@@ -53,8 +53,9 @@ def _retryable(result: int | None, command: int, what: str) -> str:
     raise CommandRefusedError(command, result, f"{what} refused ({FINAL_REFUSAL}): {name}")
 
 
-def arm_when_ready(link: VehicleLink, *, out: Output = None, period: float = ARM_RETRY_PERIOD_S,
-                   mode: str | None = None) -> int:
+def arm_when_ready(
+    link: VehicleLink, *, out: Output = None, period: float = ARM_RETRY_PERIOD_S, mode: str | None = None
+) -> int:
     """Set ``mode`` (default: the vehicle's guided mode, GUIDED or a Blimp's LOITER) and arm,
     retrying every ``period`` s until the vehicle accepts.
 
@@ -73,9 +74,7 @@ def arm_when_ready(link: VehicleLink, *, out: Output = None, period: float = ARM
             if result != mavlink.MAV_RESULT_ACCEPTED:
                 why = _retryable(result, mavlink.MAV_CMD_DO_SET_MODE, f"mode change to {name}")
             else:
-                result = link.command_long(
-                    mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1,), ack_timeout=1.0, attempts=1
-                )
+                result = link.command_long(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, (1,), ack_timeout=1.0, attempts=1)
                 if result != mavlink.MAV_RESULT_ACCEPTED:
                     why = _retryable(result, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, "arming")
                 elif wait_armed_state(link, True, timeout=period):

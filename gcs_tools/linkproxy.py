@@ -10,6 +10,7 @@ from --seed. Unlike the vehicle's built-in `?loss=` faults (simulated time, repr
 tlogs), delays here are in wall time, as a radio's are; the packet fates are the same for
 the same seed and packet order. Loopback only; stops after --duration s or on SIGTERM, and
 prints its counts to stderr."""
+
 from __future__ import annotations
 
 import argparse
@@ -38,8 +39,11 @@ class Lane:
 
     def fates(self, now: float) -> list[float]:
         """Wall times at which the copies of one datagram leave ([] = lost)."""
-        lost, dup, late = (self.rng.random() < self.loss, self.rng.random() < self.dup,
-                           self.rng.random() < self.reorder)
+        lost, dup, late = (
+            self.rng.random() < self.loss,
+            self.rng.random() < self.dup,
+            self.rng.random() < self.reorder,
+        )
         if lost:
             self.dropped += 1
             return []
@@ -50,9 +54,8 @@ class Lane:
         return [due, due] if dup else [due]
 
 
-def run(listen_port: int, gcs_port: int, lanes: tuple[Lane, Lane], duration_s: float,
-        stop=lambda: False) -> None:
-    up, down = lanes                               # vehicle -> GCS, GCS -> vehicle
+def run(listen_port: int, gcs_port: int, lanes: tuple[Lane, Lane], duration_s: float, stop=lambda: False) -> None:
+    up, down = lanes  # vehicle -> GCS, GCS -> vehicle
     vsock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     vsock.bind(("127.0.0.1", listen_port))
     gsock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -71,7 +74,7 @@ def run(listen_port: int, gcs_port: int, lanes: tuple[Lane, Lane], duration_s: f
             ready, _, _ = select.select([vsock, gsock], [], [], timeout)
             now = time.monotonic()
             for s in ready:
-                for _ in range(256):              # bounded per wake-up
+                for _ in range(256):  # bounded per wake-up
                     try:
                         data, addr = s.recvfrom(65535)
                     except BlockingIOError:
@@ -91,7 +94,7 @@ def run(listen_port: int, gcs_port: int, lanes: tuple[Lane, Lane], duration_s: f
                 try:
                     out.sendto(data, target)
                 except OSError:
-                    pass                          # nobody listening yet: a radio would lose it too
+                    pass  # nobody listening yet: a radio would lose it too
     finally:
         vsock.close()
         gsock.close()
@@ -113,8 +116,10 @@ def main(argv: list[str] | None = None) -> int:
             p.error(f"--{name} must be in 0..1")
     if not 0 < a.duration <= 3600:
         p.error("--duration must be in (0, 3600] s")
-    lanes = tuple(Lane(a.loss, a.dup, a.reorder, a.delay_ms / 1000, a.reorder_ms / 1000,
-                       random.Random(a.seed * 2 + k)) for k in (1, 2))
+    lanes = tuple(
+        Lane(a.loss, a.dup, a.reorder, a.delay_ms / 1000, a.reorder_ms / 1000, random.Random(a.seed * 2 + k))
+        for k in (1, 2)
+    )
     stopping = []
     signal.signal(signal.SIGTERM, lambda *_: stopping.append(1))
     try:
@@ -122,8 +127,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         pass
     for label, lane in zip(("vehicle->gcs", "gcs->vehicle"), lanes):
-        print(f"linkproxy {label}: passed {lane.passed}, dropped {lane.dropped}, "
-              f"duplicated {lane.duplicated}, reordered {lane.reordered}", file=sys.stderr)
+        print(
+            f"linkproxy {label}: passed {lane.passed}, dropped {lane.dropped}, "
+            f"duplicated {lane.duplicated}, reordered {lane.reordered}",
+            file=sys.stderr,
+        )
     return 0
 
 

@@ -83,8 +83,8 @@ def _rejected(msg: Message, action: str) -> MissionRejectedError:
     return MissionRejectedError(msg.type, name, f"mission {action} rejected by vehicle: {name}")
 
 
-UPLOAD_RESTARTS = 3           # MISSION_COUNT sent again after the vehicle cancelled the upload
-VEHICLE_CANCEL_S = 8.0        # ArduPilot ends an upload after 8 s of its time without an item
+UPLOAD_RESTARTS = 3  # MISSION_COUNT sent again after the vehicle cancelled the upload
+VEHICLE_CANCEL_S = 8.0  # ArduPilot ends an upload after 8 s of its time without an item
 
 
 def upload_mission(
@@ -102,7 +102,8 @@ def upload_mission(
     The vehicle drives the transfer with MISSION_REQUEST(_INT); on silence this side
     resends what moves it on: MISSION_COUNT until the first request, else the last
     requested item (which also brings back a lost final ACK), waiting ``request_timeout``
-    s and 1.5 times longer per retry (at most 2 s), in vehicle time (VehicleLink.backoff). Requests for items already passed
+    s and 1.5 times longer per retry (at most 2 s), in vehicle time (VehicleLink.backoff). Requests
+    for items already passed
     (stale, duplicated or reordered) and MAV_MISSION_INVALID_SEQUENCE acks (ArduPilot's answer
     to an out-of-order item, which does not end the upload) are ignored. If the vehicle
     cancels (MAV_MISSION_OPERATION_CANCELLED, or no request for 8 s of vehicle time) the
@@ -119,7 +120,7 @@ def upload_mission(
     started = time.monotonic()
     restarts = 0
     counts_sent = 0
-    expected: int | None = None        # the item the vehicle asked for last
+    expected: int | None = None  # the item the vehicle asked for last
     sent: set[int] = set()
     backoff = link.backoff(request_timeout, max(2.0, request_timeout))
     last_request = (started, link.vehicle_time_s())
@@ -127,9 +128,7 @@ def upload_mission(
     def send_count() -> None:
         nonlocal counts_sent
         if count_tries is not None and counts_sent >= count_tries:
-            raise MissionError(
-                f"mission upload: no MISSION_REQUEST after sending MISSION_COUNT {counts_sent} times"
-            )
+            raise MissionError(f"mission upload: no MISSION_REQUEST after sending MISSION_COUNT {counts_sent} times")
         counts_sent += 1
         link.mav.mission_count_send(link.target_system, link.target_component, count, mission_type)
 
@@ -141,8 +140,7 @@ def upload_mission(
     def restart(why: str) -> None:
         nonlocal restarts, expected, last_request
         if restarts >= UPLOAD_RESTARTS:
-            raise MissionError(f"mission upload: {why}, {restarts} restarts used up "
-                               f"({len(sent)}/{count} items sent)")
+            raise MissionError(f"mission upload: {why}, {restarts} restarts used up ({len(sent)}/{count} items sent)")
         restarts += 1
         expected = None
         sent.clear()
@@ -181,7 +179,7 @@ def upload_mission(
             if msg.type == mavlink.MAV_MISSION_ACCEPTED:
                 if expected == count - 1 and len(sent) == count:
                     return
-                continue                  # stale: an ack of an earlier transfer
+                continue  # stale: an ack of an earlier transfer
             if msg.type == mavlink.MAV_MISSION_INVALID_SEQUENCE:
                 continue
             if msg.type == mavlink.MAV_MISSION_OPERATION_CANCELLED:
@@ -191,11 +189,9 @@ def upload_mission(
             raise _rejected(msg, "upload")
         seq = msg.seq
         if not 0 <= seq < count:
-            raise MissionError(
-                f"mission upload: vehicle requested item {seq} of a {count}-item mission"
-            )
+            raise MissionError(f"mission upload: vehicle requested item {seq} of a {count}-item mission")
         if expected is not None and seq < expected:
-            continue                      # stale or duplicated request
+            continue  # stale or duplicated request
         expected = seq
         last_request = (time.monotonic(), link.vehicle_time_s())
         send_item(seq)
@@ -222,7 +218,8 @@ def download_mission(
     MISSION_REQUEST_LIST is retried until MISSION_COUNT arrives; then the missing items
     are asked for ``window`` at a time (the vehicle answers any seq), each round waiting
     ``item_timeout`` s, 1.5 times longer after a round that brought nothing (at most
-    2 s), in vehicle time (VehicleLink.backoff). Duplicated and stale items are ignored. Raises MissionRejectedError on a refusal,
+    2 s), in vehicle time (VehicleLink.backoff). Duplicated and stale items are ignored. Raises
+    MissionRejectedError on a refusal,
     MissionError after ``timeout`` wall s or ``tries`` fruitless rounds in a row.
     ``mission_type`` picks the list: MISSION_TYPE, FENCE_TYPE or RALLY_TYPE.
     """
@@ -250,11 +247,10 @@ def download_mission(
         wait = backoff.next()
         if wait is None:
             raise MissionError(f"mission download: no MISSION_COUNT after {tries} requests")
-        link.mav.mission_request_list_send(
-            link.target_system, link.target_component, mission_type
+        link.mav.mission_request_list_send(link.target_system, link.target_component, mission_type)
+        count_msg = link.recv(
+            ("MISSION_COUNT", "MISSION_ACK"), timeout=min(wait, left("no count")), condition=refusal_or_item
         )
-        count_msg = link.recv(("MISSION_COUNT", "MISSION_ACK"), timeout=min(wait, left("no count")),
-                              condition=refusal_or_item)
     if count_msg.get_type() == "MISSION_ACK":
         raise _rejected(count_msg, "download")
     count = count_msg.count
@@ -262,22 +258,21 @@ def download_mission(
     got: dict[int, MissionItem] = {}
     backoff = link.backoff(item_timeout, max(2.0, item_timeout), tries)
     while len(got) < count:
-        batch = [seq for seq in range(count) if seq not in got][:max(1, window)]
+        batch = [seq for seq in range(count) if seq not in got][: max(1, window)]
         wait = backoff.next()
         if wait is None:
             raise MissionError(f"mission download: no answer for item {batch[0]} after {tries} rounds")
         for seq in batch:
-            link.mav.mission_request_int_send(
-                link.target_system, link.target_component, seq, mission_type
-            )
+            link.mav.mission_request_int_send(link.target_system, link.target_component, seq, mission_type)
         end = time.monotonic() + min(wait, left(f"{len(got)}/{count} items"))
         new = 0
         while any(seq not in got for seq in batch):
             remaining = end - time.monotonic()
             if remaining <= 0:
                 break
-            msg = link.recv(("MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK"),
-                            timeout=remaining, condition=refusal_or_item)
+            msg = link.recv(
+                ("MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK"), timeout=remaining, condition=refusal_or_item
+            )
             if msg is None:
                 break
             if msg.get_type() == "MISSION_ACK":
@@ -289,14 +284,11 @@ def download_mission(
                     progress(msg.seq, count)
         if new:
             backoff.reset()
-    link.mav.mission_ack_send(
-        link.target_system, link.target_component, mavlink.MAV_MISSION_ACCEPTED, mission_type
-    )
+    link.mav.mission_ack_send(link.target_system, link.target_component, mavlink.MAV_MISSION_ACCEPTED, mission_type)
     return [got[seq] for seq in range(count)]
 
 
-def clear_mission(link: VehicleLink, *, timeout: float = 0.4, tries: int = 8,
-                  mission_type: int = MISSION_TYPE) -> None:
+def clear_mission(link: VehicleLink, *, timeout: float = 0.4, tries: int = 8, mission_type: int = MISSION_TYPE) -> None:
     """MISSION_CLEAR_ALL, retried with back-off; returns on an ACCEPTED MISSION_ACK."""
     ours = _ours(link, mission_type)
     link.drain()

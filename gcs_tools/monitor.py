@@ -63,10 +63,7 @@ def status_line(last: Mapping[str, Message]) -> str:
     else:
         battery = "-"
     seq = str(current.seq) if current is not None else "-"
-    return (
-        f"{mode} {armed} alt {alt} gs {speed} hdg {heading} "
-        f"gps {gps_text} batt {battery} wp {seq}"
-    )
+    return f"{mode} {armed} alt {alt} gs {speed} hdg {heading} gps {gps_text} batt {battery} wp {seq}"
 
 
 def statustext_line(msg: Message) -> str:

@@ -72,15 +72,11 @@ def read_param(link: VehicleLink, name: str, *, timeout: float = 0.4, tries: int
     name = normalize_name(name)
     backoff = link.backoff(timeout, max(2.0, timeout), max(1, tries))
     for _ in range(max(1, tries)):
-        link.mav.param_request_read_send(
-            link.target_system, link.target_component, name.encode("ascii"), -1
-        )
+        link.mav.param_request_read_send(link.target_system, link.target_component, name.encode("ascii"), -1)
         msg = link.recv("PARAM_VALUE", timeout=backoff.next(), condition=_value_named(name))
         if msg is not None:
             return param_from_message(msg)
-    raise ParamNotFoundError(
-        f"vehicle did not return parameter {name} (unknown name?) after {tries} requests"
-    )
+    raise ParamNotFoundError(f"vehicle did not return parameter {name} (unknown name?) after {tries} requests")
 
 
 def get_params(link: VehicleLink, names: Iterable[str], **kw) -> dict[str, float]:
@@ -117,9 +113,7 @@ def set_param(
     mismatch: float | None = None
     backoff = link.backoff(timeout, max(2.0, timeout), max(1, tries))
     for _ in range(max(1, tries)):
-        link.mav.param_set_send(
-            link.target_system, link.target_component, name.encode("ascii"), value, param_type
-        )
+        link.mav.param_set_send(link.target_system, link.target_component, name.encode("ascii"), value, param_type)
         end = time.monotonic() + backoff.next()
         while True:
             remaining = end - time.monotonic()
@@ -159,7 +153,7 @@ def fetch_all_params(
     link.drain()
     link.mav.param_request_list_send(link.target_system, link.target_component)
     last_rx = time.monotonic()
-    idle = link.backoff(idle, 2.0).first           # in vehicle time, like every retry
+    idle = link.backoff(idle, 2.0).first  # in vehicle time, like every retry
     wait = idle
     got_at_last_round = 0
     while count is None or len(by_index) < count:

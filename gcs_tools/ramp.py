@@ -67,9 +67,7 @@ class RampResult:
 def ramp_takeoff_alt(to_alt: float) -> float:
     """Takeoff altitude when starting on the ground: --to if small, else 3 m."""
     if to_alt < MIN_TAKEOFF_ALT_M:
-        raise GcsError(
-            f"--to {to_alt:g} m is below {MIN_TAKEOFF_ALT_M:g} m; cannot start a ramp from the ground"
-        )
+        raise GcsError(f"--to {to_alt:g} m is below {MIN_TAKEOFF_ALT_M:g} m; cannot start a ramp from the ground")
     return min(to_alt, RAMP_TAKEOFF_ALT_M)
 
 
@@ -168,7 +166,7 @@ def altitude_ramp(
         link.request_streams(intervals=intervals)
         _latest(link, "GLOBAL_POSITION_INT")
 
-        guided = link.guided_mode                  # GUIDED, or LOITER on a Blimp
+        guided = link.guided_mode  # GUIDED, or LOITER on a Blimp
         if link.is_copter and (not link.armed or on_ground(link)):
             start = ramp_takeoff_alt(to_alt)
             if not link.armed:
@@ -178,7 +176,7 @@ def altitude_ramp(
                 set_mode(link, link.mode_number(guided), guided)
             takeoff(link, start, out=say)
             wait_altitude(link, 0.9 * start)
-        elif not link.armed:                        # airships and planes fly from where they are
+        elif not link.armed:  # airships and planes fly from where they are
             say(f"arming in {guided}")
             arm_when_ready(link, out=say)
         elif link.custom_mode != link.mode_number(guided):
@@ -188,10 +186,7 @@ def altitude_ramp(
         local = _latest(link, "LOCAL_POSITION_NED") if frame == "local" else None
         ramp = Ramp(gpi.relative_alt / 1000.0, float(to_alt), float(rate), gpi.time_boot_ms / 1000.0)
         setpoints = _Setpoints(link, frame, gpi, local)
-        say(
-            f"ramp {ramp.start_alt:.2f} m -> {ramp.to_alt:.2f} m at {rate:g} m/s "
-            f"({ramp.duration:.1f} vehicle s)"
-        )
+        say(f"ramp {ramp.start_alt:.2f} m -> {ramp.to_alt:.2f} m at {rate:g} m/s ({ramp.duration:.1f} vehicle s)")
         setpoints.send(ramp.t0, ramp.target(ramp.t0), ramp.climb_rate(ramp.t0))
         next_send = ramp.t0 + SETPOINT_PERIOD_S
         say(f"t=   0.0 s  alt {ramp.start_alt:7.2f} m  target {ramp.start_alt:7.2f} m  err  +0.00 m")

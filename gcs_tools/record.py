@@ -85,7 +85,9 @@ def record(
     say = out or (lambda _text: None)
     try:
         conn = mavutil.mavlink_connection(
-            url, source_system=source_system, source_component=source_component,
+            url,
+            source_system=source_system,
+            source_component=source_component,
             dialect="ardupilotmega",
         )
     except (OSError, ValueError, ImportError) as exc:
@@ -101,13 +103,18 @@ def record(
         result.sent += 1
 
     def heartbeat() -> None:
-        send(mavlink.MAVLink_heartbeat_message(
-            mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, mavlink.MAV_STATE_ACTIVE, 3),
-            force_v1=bool(speaks_v1) and all(speaks_v1.values()))
+        send(
+            mavlink.MAVLink_heartbeat_message(
+                mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, mavlink.MAV_STATE_ACTIVE, 3
+            ),
+            force_v1=bool(speaks_v1) and all(speaks_v1.values()),
+        )
 
     def request_streams(sysid: int, compid: int, v1: bool) -> None:
-        send(mavlink.MAVLink_request_data_stream_message(
-            sysid, compid, mavlink.MAV_DATA_STREAM_ALL, stream_rate_hz, 1), force_v1=v1)
+        send(
+            mavlink.MAVLink_request_data_stream_message(sysid, compid, mavlink.MAV_DATA_STREAM_ALL, stream_rate_hz, 1),
+            force_v1=v1,
+        )
 
     start = time.monotonic()
     next_heartbeat = start

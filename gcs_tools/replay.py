@@ -55,21 +55,16 @@ def replay(
     tlog = load_tlog(path, include_unknown=True)
     vehicle = tlog.vehicle()
     if vehicle is None:
-        raise TlogFormatError(
-            f"{tlog.path}: nothing to replay: no vehicle HEARTBEAT (autopilot other than INVALID)"
-        )
-    packets = [(ts, bytes(msg.get_msgbuf())) for ts, msg in tlog.records
-               if msg.get_srcSystem() == vehicle.sysid]
-    result = ReplayResult(path=tlog.path, vehicle_sysid=vehicle.sysid,
-                          log_s=(packets[-1][0] - packets[0][0]) * 1e-6)
+        raise TlogFormatError(f"{tlog.path}: nothing to replay: no vehicle HEARTBEAT (autopilot other than INVALID)")
+    packets = [(ts, bytes(msg.get_msgbuf())) for ts, msg in tlog.records if msg.get_srcSystem() == vehicle.sysid]
+    result = ReplayResult(path=tlog.path, vehicle_sysid=vehicle.sysid, log_s=(packets[-1][0] - packets[0][0]) * 1e-6)
     try:
         conn = mavutil.mavlink_connection(url, dialect="ardupilotmega", input=False)
     except (OSError, ValueError, ImportError) as exc:
         raise ValueError(f"cannot open connection {url!r}: {exc}") from exc
     say(
         f"replaying {len(packets)} packets of vehicle sysid {vehicle.sysid} "
-        f"({result.log_s:.1f} s) to {url} at "
-        + ("full speed" if speed == 0 else f"{speed:g}x")
+        f"({result.log_s:.1f} s) to {url} at " + ("full speed" if speed == 0 else f"{speed:g}x")
     )
     started = time.monotonic()
     try:

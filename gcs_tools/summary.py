@@ -168,7 +168,7 @@ def _enum_name(enum: str, value: int, prefix: str) -> str:
     if entry is None or entry.name.endswith("_ENUM_END"):
         return str(value)
     name = entry.name
-    return name[len(prefix):] if name.startswith(prefix) else name
+    return name[len(prefix) :] if name.startswith(prefix) else name
 
 
 def _utc(timestamp_us: int) -> str:
@@ -193,8 +193,7 @@ def format_summary(s: FlightSummary, *, max_statustexts: int = 10) -> str:
         )
     if s.other_systems:
         others = ", ".join(
-            f"{sysid} ({_enum_name('MAV_TYPE', kind, 'MAV_TYPE_')})"
-            for sysid, kind in sorted(s.other_systems.items())
+            f"{sysid} ({_enum_name('MAV_TYPE', kind, 'MAV_TYPE_')})" for sysid, kind in sorted(s.other_systems.items())
         )
         lines.append(f"other systems: {others}")
     if s.modes:
@@ -204,8 +203,9 @@ def format_summary(s: FlightSummary, *, max_statustexts: int = 10) -> str:
     else:
         lines.append("modes: none (no vehicle HEARTBEAT)")
     if s.arming:
-        lines.append("arming: " + ", ".join(
-            f"{'armed' if armed else 'disarmed'} at t={t:.2f} s" for t, armed in s.arming))
+        lines.append(
+            "arming: " + ", ".join(f"{'armed' if armed else 'disarmed'} at t={t:.2f} s" for t, armed in s.arming)
+        )
     else:
         lines.append("arming: never armed")
     if s.reached:

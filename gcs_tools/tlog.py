@@ -28,11 +28,28 @@ from formats.tlog import (
 )
 
 __all__ = [
-    "MAGIC_V1", "MAGIC_V2", "MAX_PACKET_BYTES", "MAX_RECORD_BYTES", "STAMP", "STAMP_BYTES",
-    "PathLike", "TlogError", "TlogFormatError", "TlogReader", "TlogRecord", "TlogWriter",
-    "iter_tlog", "packet_length", "MAV_AUTOPILOT_INVALID", "MAV_TYPE_GCS",
-    "MAV_MODE_FLAG_SAFETY_ARMED", "VehicleInfo", "Tlog", "is_vehicle_heartbeat",
-    "find_vehicle", "load_tlog",
+    "MAGIC_V1",
+    "MAGIC_V2",
+    "MAX_PACKET_BYTES",
+    "MAX_RECORD_BYTES",
+    "STAMP",
+    "STAMP_BYTES",
+    "PathLike",
+    "TlogError",
+    "TlogFormatError",
+    "TlogReader",
+    "TlogRecord",
+    "TlogWriter",
+    "iter_tlog",
+    "packet_length",
+    "MAV_AUTOPILOT_INVALID",
+    "MAV_TYPE_GCS",
+    "MAV_MODE_FLAG_SAFETY_ARMED",
+    "VehicleInfo",
+    "Tlog",
+    "is_vehicle_heartbeat",
+    "find_vehicle",
+    "load_tlog",
 ]
 
 MAV_AUTOPILOT_INVALID = mavlink.MAV_AUTOPILOT_INVALID
@@ -88,11 +105,7 @@ class Tlog:
 
 def is_vehicle_heartbeat(msg: Any) -> bool:
     """True for a HEARTBEAT from an autopilot (autopilot != INVALID, type != GCS)."""
-    return (
-        msg.get_type() == "HEARTBEAT"
-        and msg.autopilot != MAV_AUTOPILOT_INVALID
-        and msg.type != MAV_TYPE_GCS
-    )
+    return msg.get_type() == "HEARTBEAT" and msg.autopilot != MAV_AUTOPILOT_INVALID and msg.type != MAV_TYPE_GCS
 
 
 def find_vehicle(records) -> VehicleInfo | None:
@@ -110,9 +123,6 @@ def load_tlog(path: PathLike, *, include_unknown: bool = False) -> Tlog:
     records = list(reader)
     if not records:
         if reader.bad_bytes:
-            raise TlogFormatError(
-                f"{os.fspath(path)}: not a tlog: no valid MAVLink record in "
-                f"{reader.bad_bytes} bytes"
-            )
+            raise TlogFormatError(f"{os.fspath(path)}: not a tlog: no valid MAVLink record in {reader.bad_bytes} bytes")
         raise TlogFormatError(f"{os.fspath(path)}: empty tlog (no records)")
     return Tlog(reader.path, records, reader.bad_bytes, reader.bad_chunks, reader.unknown)

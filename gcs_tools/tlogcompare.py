@@ -111,9 +111,7 @@ def _message_fields() -> dict[str, list[str]]:
     if _MESSAGE_FIELDS is None:
         from pymavlink.dialects.v20 import ardupilotmega
 
-        _MESSAGE_FIELDS = {
-            cls.msgname: list(cls.fieldnames) for cls in ardupilotmega.mavlink_map.values()
-        }
+        _MESSAGE_FIELDS = {cls.msgname: list(cls.fieldnames) for cls in ardupilotmega.mavlink_map.values()}
     return _MESSAGE_FIELDS
 
 
@@ -123,17 +121,13 @@ def field_spec(name: str) -> FieldSpec:
         return FieldSpec(name, "MISSION_ITEM_REACHED", "seq", "events", unit="seq")
     match = re.fullmatch(r"([A-Z0-9_]+)\.([a-z0-9_]+)", name)
     if not match:
-        raise ToleranceError(
-            f"invalid field {name!r}: expected MESSAGE.field (e.g. ATTITUDE.roll) or {MISSION_EVENTS}"
-        )
+        raise ToleranceError(f"invalid field {name!r}: expected MESSAGE.field (e.g. ATTITUDE.roll) or {MISSION_EVENTS}")
     msg_type, attr = match.groups()
     fields = _message_fields().get(msg_type)
     if fields is None:
         raise ToleranceError(f"invalid field {name!r}: no message {msg_type} in the ardupilotmega dialect")
     if attr not in fields:
-        raise ToleranceError(
-            f"invalid field {name!r}: {msg_type} has fields {', '.join(fields)}"
-        )
+        raise ToleranceError(f"invalid field {name!r}: {msg_type} has fields {', '.join(fields)}")
     known = _KNOWN.get((msg_type, attr))
     if known is None:
         return FieldSpec(name, msg_type, attr, "value")
@@ -168,8 +162,7 @@ def load_tolerance_file(path: PathLike) -> dict[str, float]:
     accepted); blank lines and text after ``#`` are ignored."""
     tolerances: dict[str, float] = {}
     with open(path, encoding="utf-8") as fh:
-        pairs = iter_pairs(fh, path=path, separators="=", expected="FIELD TOLERANCE",
-                           error=ToleranceError)
+        pairs = iter_pairs(fh, path=path, separators="=", expected="FIELD TOLERANCE", error=ToleranceError)
         for lineno, name, value in pairs:
             try:
                 field_spec(name)
@@ -201,8 +194,7 @@ def resolve_fields(
         extra = [n for n in tolerances if n not in names]
         if extra:
             raise ToleranceError(
-                f"tolerance given for {', '.join(extra)}, not among the compared fields "
-                f"({', '.join(names)})"
+                f"tolerance given for {', '.join(extra)}, not among the compared fields ({', '.join(names)})"
             )
     resolved = []
     for name in names:
@@ -321,9 +313,8 @@ class ComparisonResult:
         failed = self.failed
         if not failed:
             return f"PASSED: {_all_within(len(self.fields))}"
-        return (
-            f"FAILED: {len(failed)} of {len(self.fields)} fields out of tolerance: "
-            + ", ".join(f.name for f in failed)
+        return f"FAILED: {len(failed)} of {len(self.fields)} fields out of tolerance: " + ", ".join(
+            f.name for f in failed
         )
 
     def format_report(self) -> str:
@@ -342,8 +333,9 @@ class ComparisonResult:
         )
         for f in self.fields:
             d = _decimals(f.tolerance)
-            max_dev = "-" if f.max_dev is None else (
-                f"{f.max_dev:.0f}" if f.name == MISSION_EVENTS else f"{f.max_dev:.{d}f}")
+            max_dev = (
+                "-" if f.max_dev is None else (f"{f.max_dev:.0f}" if f.name == MISSION_EVENTS else f"{f.max_dev:.{d}f}")
+            )
             rms_dev = "-" if f.rms_dev is None else f"{f.rms_dev:.{d}f}"
             first = "-" if f.first_fail_s is None else f"{f.first_fail_s:.2f} s"
             verdict = "ok" if f.passed else "FAIL"
@@ -363,9 +355,7 @@ class ComparisonResult:
 def _vehicle_of(tlog: Tlog) -> VehicleInfo:
     vehicle = tlog.vehicle()
     if vehicle is None:
-        raise TlogFormatError(
-            f"{tlog.path}: no vehicle in the log (no HEARTBEAT with autopilot other than INVALID)"
-        )
+        raise TlogFormatError(f"{tlog.path}: no vehicle in the log (no HEARTBEAT with autopilot other than INVALID)")
     return vehicle
 
 
@@ -463,19 +453,31 @@ def _compare_series(spec: FieldSpec, tol: float, ref, run, start_s: float | None
     run_t, run_v = run
     base = dict(name=spec.name, tolerance=tol, unit=spec.unit, ref_series=ref, run_series=run)
     if len(ref_t) == 0:
-        return FieldResult(max_dev=None, rms_dev=None, first_fail_s=None, passed=True,
-                           note="no samples in the reference: not compared", **base)
+        return FieldResult(
+            max_dev=None,
+            rms_dev=None,
+            first_fail_s=None,
+            passed=True,
+            note="no samples in the reference: not compared",
+            **base,
+        )
     if len(run_t) == 0:
-        return FieldResult(max_dev=None, rms_dev=None, first_fail_s=None, passed=False,
-                           note="no samples in the run", **base)
+        return FieldResult(
+            max_dev=None, rms_dev=None, first_fail_s=None, passed=False, note="no samples in the run", **base
+        )
     mask = (ref_t >= run_t[0]) & (ref_t <= run_t[-1])
     if start_s is not None:
         mask &= ref_t >= start_s
     if not mask.any():
         return FieldResult(
-            max_dev=None, rms_dev=None, first_fail_s=None, passed=False,
+            max_dev=None,
+            rms_dev=None,
+            first_fail_s=None,
+            passed=False,
             note=f"the run's samples (t={run_t[0]:.2f}..{run_t[-1]:.2f} s) do not overlap the "
-                 f"reference's (t={ref_t[0]:.2f}..{ref_t[-1]:.2f} s)", **base)
+            f"reference's (t={ref_t[0]:.2f}..{ref_t[-1]:.2f} s)",
+            **base,
+        )
     t = ref_t[mask]
     reference = ref_v[mask]
     if spec.wrap:
@@ -520,9 +522,17 @@ def _compare_events(spec: FieldSpec, ref: list[tuple[float, int]], run: list[tup
     ref_series = (np.array([t for t, _ in ref], dtype=float), np.array(ref_seqs, dtype=float))
     run_series = (np.array([t for t, _ in run], dtype=float), np.array(run_seqs, dtype=float))
     result = FieldResult(
-        name=spec.name, max_dev=float(len(mismatched)), rms_dev=None, tolerance=0.0,
-        first_fail_s=None, passed=not mismatched, unit=spec.unit, samples=len(ref_seqs),
-        note=note, ref_series=ref_series, run_series=run_series,
+        name=spec.name,
+        max_dev=float(len(mismatched)),
+        rms_dev=None,
+        tolerance=0.0,
+        first_fail_s=None,
+        passed=not mismatched,
+        unit=spec.unit,
+        samples=len(ref_seqs),
+        note=note,
+        ref_series=ref_series,
+        run_series=run_series,
     )
     if mismatched:
         i = mismatched[0]
@@ -563,12 +573,17 @@ def compare_tlogs(
         if spec.kind == "events":
             results.append(_compare_events(spec, ref_flight.events(), run_flight.events()))
         else:
-            results.append(_compare_series(
-                spec, tol, ref_flight.series(spec, origin), run_flight.series(spec, origin), start_s))
+            results.append(
+                _compare_series(spec, tol, ref_flight.series(spec, origin), run_flight.series(spec, origin), start_s)
+            )
     return ComparisonResult(
-        run_path=run_log.path, ref_path=ref_log.path, align=align,
-        run_vehicle=run_flight.vehicle, ref_vehicle=ref_flight.vehicle,
-        run_t0_s=run_flight.t0_in_log_s, ref_t0_s=ref_flight.t0_in_log_s,
+        run_path=run_log.path,
+        ref_path=ref_log.path,
+        align=align,
+        run_vehicle=run_flight.vehicle,
+        ref_vehicle=ref_flight.vehicle,
+        run_t0_s=run_flight.t0_in_log_s,
+        ref_t0_s=ref_flight.t0_in_log_s,
         fields=results,
     )
 
@@ -587,8 +602,10 @@ def plot_comparison(result: ComparisonResult, path: PathLike) -> None:
     axes = fig.subplots(count, 1, sharex=True, squeeze=False)[:, 0]
     for ax, f in zip(axes, result.fields):
         style = dict(drawstyle="steps-post", marker="o") if f.name == MISSION_EVENTS else {}
-        for label, series, color, width in (("reference", f.ref_series, "tab:blue", 2.4),
-                                            ("run", f.run_series, "tab:orange", 1.2)):
+        for label, series, color, width in (
+            ("reference", f.ref_series, "tab:blue", 2.4),
+            ("run", f.run_series, "tab:orange", 1.2),
+        ):
             if series is not None and len(series[0]):
                 ax.plot(series[0], series[1], label=label, color=color, linewidth=width, **style)
         if f.first_fail_s is not None:

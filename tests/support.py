@@ -1,5 +1,6 @@
 """Test helpers: an in-process vehicle with its MAVLink server on a MemoryTransport, and a
 tiny GCS that speaks to it with pymavlink's generated codec (no sockets, sim time only)."""
+
 from __future__ import annotations
 
 import os
@@ -25,7 +26,7 @@ class _Sink:
         self.data.append(bytes(b))
 
 
-FakeClock = SimClock      # the sim clock as the server's wall clock (deterministic timeouts)
+FakeClock = SimClock  # the sim clock as the server's wall clock (deterministic timeouts)
 
 
 class MemoryGcs:
@@ -50,7 +51,7 @@ class MemoryGcs:
         self.t.inject(data)
 
     def pump(self) -> list:
-        new = self.t.sent[self._seen:]
+        new = self.t.sent[self._seen :]
         self._seen = len(self.t.sent)
         out = []
         for b in new:
@@ -134,14 +135,14 @@ def joined_statustexts(msgs) -> list[str]:
     return out
 
 
-def record_scripted_flight(v, path: str, script: dict, script_hz: int, duration_s: float,
-                           speedup: float = 0.0) -> None:
+def record_scripted_flight(v, path: str, script: dict, script_hz: int, duration_s: float, speedup: float = 0.0) -> None:
     """Fly `v` for duration_s with its tlog recorded to `path`, a MemoryGcs sending
     script[t_us] at simulated time t_us from a scheduler task at script_hz (so every command
     lands on the same tick whatever the speedup)."""
     from autopilot.sitl.pacer import Pacer
     from autopilot.sitl.runner import Runner, RunOptions
     from autopilot.sitl.tlog_recorder import TlogRecorder
+
     t = MemoryTransport()
     pacer = Pacer(speedup)
     server = attach_mavlink(v, [t], pacer)

@@ -3,6 +3,7 @@ full stack (sensors, estimator, controllers, plant), in simulated time. Prints a
 table and writes a PNG of the responses and motor commands. Responses are truth (what the
 vehicle did); "effort" is the integral of sum_i (motor_i - hover)^2, "sat_s" the time with a
 motor at a limit; "ss_err" the mean error over the last second."""
+
 from __future__ import annotations
 
 import math
@@ -14,16 +15,16 @@ from autopilot.frames import quat_to_euler
 from autopilot.vehicles.copter import modes as md
 
 SCENARIOS = ("step-xyz", "attitude", "altitude-ramp")
-LAWS = ((0, "PID"), (1, "LQR"), (2, "SFB"))     # SFB: seed 002's SFB-Fuzzy (CTRL_TYPE 2)
+LAWS = ((0, "PID"), (1, "LQR"), (2, "SFB"))  # SFB: seed 002's SFB-Fuzzy (CTRL_TYPE 2)
 
 
 @dataclass
 class Run:
     law: str
     t: list = field(default_factory=list)
-    y: dict = field(default_factory=dict)          # axis -> response
-    u: list = field(default_factory=list)          # motor outputs per sample
-    refs: dict = field(default_factory=dict)       # axis -> (start, final)
+    y: dict = field(default_factory=dict)  # axis -> response
+    u: list = field(default_factory=list)  # motor outputs per sample
+    refs: dict = field(default_factory=dict)  # axis -> (start, final)
     note: str = ""
 
 
@@ -34,6 +35,7 @@ COMPARE_PARAMS = {"SIM_GPS_NOISE": 0.05}
 
 def _hovering(ctrl: int, seed: int, params: dict | None = None):
     from autopilot.sitl.copter import SimVehicle
+
     v = SimVehicle(seed=seed, extra_params={**COMPARE_PARAMS, **(params or {}), "CTRL_TYPE": ctrl})
     c = v.copter
     if not v.run_until(lambda: c.est.position_ok, 30):
@@ -54,7 +56,7 @@ def _record(v, c, run: Run, axes: dict, seconds: float, each=None) -> None:
     def rec():
         if each is not None:
             each(v.time_s - t0)
-        if v.sched.tick % 12 == 0:                 # 100 Hz
+        if v.sched.tick % 12 == 0:  # 100 Hz
             run.t.append(v.time_s - t0)
             for ax, fn in axes.items():
                 run.y[ax].append(fn())
@@ -86,8 +88,14 @@ def run_scenario(name: str, ctrl: int, law: str, seed: int = 3, params: dict | N
         c.set_rc([int(round(1500 + step)), 1500, 1500, 1500], v.sched.time_us)
         target = (int(round(1500 + step)) - 1500) / 500.0 * math.radians(c.params["ANGLE_MAX"] / 100.0)
         run.refs = {"roll": (quat_to_euler(v.x[6:10])[0], target)}
-        _record(v, c, run, {"roll": lambda: quat_to_euler(v.x[6:10])[0]}, 1.5,
-                each=lambda t: c.set_rc([int(round(1500 + step)), 1500, 1500, 1500], v.sched.time_us))
+        _record(
+            v,
+            c,
+            run,
+            {"roll": lambda: quat_to_euler(v.x[6:10])[0]},
+            1.5,
+            each=lambda t: c.set_rc([int(round(1500 + step)), 1500, 1500, 1500], v.sched.time_us),
+        )
     elif name == "altitude-ramp":
         p = c.est.pos_ned_m
         a0 = -v.x[2]
@@ -95,7 +103,7 @@ def run_scenario(name: str, ctrl: int, law: str, seed: int = 3, params: dict | N
         run.refs = {"alt": (a0, a0 + climb)}
 
         def push(t):
-            if v.sched.tick % 120 == 0:            # a GCS streaming targets at 10 Hz
+            if v.sched.tick % 120 == 0:  # a GCS streaming targets at 10 Hz
                 h = min(climb, rate * t)
                 c.guided_position(p[0], p[1], p[2] - h, vel_ff_ned=(0.0, 0.0, -rate if h < climb else 0.0))
 
@@ -121,10 +129,16 @@ def metrics(run: Run, scenario: str) -> dict[str, dict[str, float]]:
             ref = [yf] * len(y)
         err = [a - b for a, b in zip(y, ref)]
         sm = step_metrics(run.t, y, y0, yf)
-        out[ax] = {"rise_s": sm.rise_s, "settle_s": sm.settling_s, "overshoot_pct": sm.overshoot_pct,
-                   "ss_err": abs(sum(err[-100:]) / max(1, len(err[-100:]))),
-                   "IAE": sum(abs(e) for e in err) * dt, "ISE": sum(e * e for e in err) * dt,
-                   "effort": effort, "sat_s": sat}
+        out[ax] = {
+            "rise_s": sm.rise_s,
+            "settle_s": sm.settling_s,
+            "overshoot_pct": sm.overshoot_pct,
+            "ss_err": abs(sum(err[-100:]) / max(1, len(err[-100:]))),
+            "IAE": sum(abs(e) for e in err) * dt,
+            "ISE": sum(e * e for e in err) * dt,
+            "effort": effort,
+            "sat_s": sat,
+        }
     return out
 
 
@@ -143,14 +157,16 @@ def table(scenario: str, results: list[tuple[Run, dict]]) -> str:
 
 def plot(scenario: str, results: list[tuple[Run, dict]], path: str) -> None:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     runs = [r for r, _ in results if not r.note]
     axes = list(runs[0].y) if runs else []
     fig, ax = plt.subplots(len(axes) + 1, 1, figsize=(8, 2.4 * (len(axes) + 1)), sharex=True)
     for i, a in enumerate(axes):
         for r in runs:
-            line, = ax[i].plot(r.t, [y - r.refs[a][0] for y in r.y[a]], label=r.law)
+            (line,) = ax[i].plot(r.t, [y - r.refs[a][0] for y in r.y[a]], label=r.law)
             ax[i].axhline(r.refs[a][1] - r.refs[a][0], color=line.get_color(), lw=0.6, ls="--")
         ax[i].set_ylabel(f"{a} from start")
         ax[i].legend(loc="lower right")

@@ -1,8 +1,8 @@
 """`python -m autopilot campaign run SPEC.toml [--out DIR] [--workers N | --scheduler URL]`,
 `campaign show DIR`, `campaign compare DIR_A DIR_B`."""
+
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 
@@ -29,9 +29,11 @@ def add_parser(sub) -> None:
 
 def main(args) -> int:
     from autopilot.campaign import report
+
     if args.campaign_cmd == "run":
         return _run(args)
     from autopilot.campaign.store import read_rows
+
     try:
         if args.campaign_cmd == "show":
             rows = read_rows(args.dir)
@@ -57,6 +59,7 @@ def _run(args) -> int:
     from autopilot.campaign import report
     from autopilot.campaign.driver import run_campaign
     from autopilot.campaign.spec import SpecError, load_spec
+
     if args.workers is not None and args.workers < 1:
         print("error: --workers must be at least 1", file=sys.stderr)
         return 2
@@ -68,14 +71,19 @@ def _run(args) -> int:
     out = args.out or os.path.join("campaigns", spec.name)
     n = len(spec.cases())
     where = args.scheduler or f"LocalCluster, {args.workers or os.cpu_count()} worker process(es)"
-    print(f"campaign {spec.name}: {n} runs ({' x '.join(f'{len(v)} {k}' for k, v in spec.axes.items())}) "
-          f"on {where}; results in {out}", file=sys.stderr, flush=True)
+    print(
+        f"campaign {spec.name}: {n} runs ({' x '.join(f'{len(v)} {k}' for k, v in spec.axes.items())}) "
+        f"on {where}; results in {out}",
+        file=sys.stderr,
+        flush=True,
+    )
     try:
         res = run_campaign(spec, out, args.workers, args.scheduler, args.retry_failed)
     except OSError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     from autopilot.campaign.store import ResultStore
+
     store = ResultStore(out)
     if res.rows:
         store.write_parquet(res.rows)
@@ -87,9 +95,12 @@ def _run(args) -> int:
             print(text)
         if not args.no_plots and not res.interrupted:
             report.plot_metrics(res.rows, os.path.join(out, "plots"))
-    print(f"{res.ran} runs now, {res.skipped} already stored, {len(res.rows)}/{n} stored for revision "
-          f"{res.git_rev}, {res.wall_s:.1f} s; {out}/runs.parquet, summary.csv"
-          + ("" if args.no_plots or res.interrupted else ", plots/"), file=sys.stderr)
+    print(
+        f"{res.ran} runs now, {res.skipped} already stored, {len(res.rows)}/{n} stored for revision "
+        f"{res.git_rev}, {res.wall_s:.1f} s; {out}/runs.parquet, summary.csv"
+        + ("" if args.no_plots or res.interrupted else ", plots/"),
+        file=sys.stderr,
+    )
     if res.interrupted:
         print("interrupted: every finished run is stored; run the same command again to resume", file=sys.stderr)
         return 130

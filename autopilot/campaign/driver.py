@@ -11,6 +11,7 @@ it finishes.
   own setting applies before ours.
 - Ctrl-C and SIGTERM stop the campaign: finished runs are already stored (fsynced per run),
   futures are cancelled, the cluster is closed, and the next `campaign run` resumes."""
+
 from __future__ import annotations
 
 import os
@@ -23,7 +24,7 @@ from autopilot.campaign.runner import run_case
 from autopilot.campaign.spec import Case, Spec
 from autopilot.campaign.store import ResultStore, git_revision
 
-MAX_ATTEMPTS = 2          # the first try and one retry after a worker died
+MAX_ATTEMPTS = 2  # the first try and one retry after a worker died
 
 
 class Progress:
@@ -48,8 +49,10 @@ class Progress:
         left = (self.total - self.done) / rate if rate > 0 else float("nan")
         width = 24
         fill = int(width * self.done / max(1, self.total))
-        self.stream.write(f"\r[{'#' * fill}{'.' * (width - fill)}] {self.done}/{self.total} runs, "
-                          f"{self.failed} failed, {rate:.2f} runs/s, {left:.0f} s left   ")
+        self.stream.write(
+            f"\r[{'#' * fill}{'.' * (width - fill)}] {self.done}/{self.total} runs, "
+            f"{self.failed} failed, {rate:.2f} runs/s, {left:.0f} s left   "
+        )
         self.stream.flush()
 
     def close(self) -> None:
@@ -60,20 +63,33 @@ class Progress:
 
 @dataclass
 class Outcome:
-    rows: list[dict]          # every row of the spec's cases at this revision
-    ran: int                  # runs finished in this call
-    skipped: int              # already stored
+    rows: list[dict]  # every row of the spec's cases at this revision
+    ran: int  # runs finished in this call
+    skipped: int  # already stored
     interrupted: bool
     git_rev: str
     wall_s: float
 
 
 def make_row(spec: Spec, case: Case, rev: str, result: dict, attempts: int) -> dict:
-    row = {"campaign": spec.name, "spec_hash": spec.text_hash, "case_hash": case.key, "git_rev": rev,
-           "plant": case.plant, "controller": case.controller, "scenario": case.scenario, "seed": case.seed}
+    row = {
+        "campaign": spec.name,
+        "spec_hash": spec.text_hash,
+        "case_hash": case.key,
+        "git_rev": rev,
+        "plant": case.plant,
+        "controller": case.controller,
+        "scenario": case.scenario,
+        "seed": case.seed,
+    }
     row.update(dict(case.params))
-    row.update(status=result["status"], error=result["error"], attempts=attempts, worker=result.get("worker", ""),
-               wall_s=result.get("wall_s"))
+    row.update(
+        status=result["status"],
+        error=result["error"],
+        attempts=attempts,
+        worker=result.get("worker", ""),
+        wall_s=result.get("wall_s"),
+    )
     row.update(result.get("metrics", {}))
     return row
 
@@ -86,9 +102,16 @@ def _raise_stop(signum, frame):
     raise KeyboardInterrupt(f"signal {signum}")
 
 
-def run_campaign(spec: Spec, out_dir: str, workers: int | None = None, scheduler: str | None = None,
-                 retry_failed: bool = False, progress: bool | None = None, rev: str | None = None,
-                 run_fn=run_case) -> Outcome:
+def run_campaign(
+    spec: Spec,
+    out_dir: str,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    retry_failed: bool = False,
+    progress: bool | None = None,
+    rev: str | None = None,
+    run_fn=run_case,
+) -> Outcome:
     """Run the spec's cases not yet in `out_dir` for this code revision. Returns every row of the
     spec at this revision (stored earlier or now). `run_fn` is what a worker calls on the case
     dict (run_case; tests pass one that kills its worker)."""
@@ -120,36 +143,48 @@ def run_campaign(spec: Spec, out_dir: str, workers: int | None = None, scheduler
 
 def _main_thread() -> bool:
     import threading
+
     return threading.current_thread() is threading.main_thread()
 
 
-def _run_on_dask(spec: Spec, todo: list[Case], rev: str, store: ResultStore, bar: Progress,
-                 workers: int | None, scheduler: str | None, run_fn) -> int:
+def _run_on_dask(
+    spec: Spec,
+    todo: list[Case],
+    rev: str,
+    store: ResultStore,
+    bar: Progress,
+    workers: int | None,
+    scheduler: str | None,
+    run_fn,
+) -> int:
     import logging
 
     import dask
     from distributed import Client, LocalCluster, as_completed
+
     cluster = None
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0,
-                          "distributed.worker.daemon": False}):
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0, "distributed.worker.daemon": False}):
         if scheduler:
             client = Client(scheduler, timeout=30)
         else:
             n = workers or os.cpu_count() or 1
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                                   silence_logs=logging.ERROR)
+            cluster = LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
+            )
             client = Client(cluster)
     ran = 0
     try:
         import uuid
-        session = uuid.uuid4().hex[:8]         # task keys unique to this driver, on a shared scheduler too
+
+        session = uuid.uuid4().hex[:8]  # task keys unique to this driver, on a shared scheduler too
         attempts: dict[str, int] = {}
         by_future = {}
 
         def submit(case: Case):
             attempts[case.key] = attempts.get(case.key, 0) + 1
-            fut = client.submit(run_fn, case.as_dict(), key=f"case-{case.key}-{session}-try{attempts[case.key]}",
-                                pure=False)
+            fut = client.submit(
+                run_fn, case.as_dict(), key=f"case-{case.key}-{session}-try{attempts[case.key]}", pure=False
+            )
             by_future[fut.key] = case
             return fut
 
@@ -158,12 +193,17 @@ def _run_on_dask(spec: Spec, todo: list[Case], rev: str, store: ResultStore, bar
             case = by_future.pop(fut.key)
             try:
                 result = fut.result()
-            except Exception as exc:            # the worker died (KilledWorker) or the link broke
+            except Exception as exc:  # the worker died (KilledWorker) or the link broke
                 if attempts[case.key] < MAX_ATTEMPTS:
                     ac.add(submit(case))
                     continue
-                result = {"status": "failed", "error": f"worker lost twice: {type(exc).__name__}: {exc}",
-                          "wall_s": None, "worker": "", "metrics": {}}
+                result = {
+                    "status": "failed",
+                    "error": f"worker lost twice: {type(exc).__name__}: {exc}",
+                    "wall_s": None,
+                    "worker": "",
+                    "metrics": {},
+                }
             store.append(make_row(spec, case, rev, result, attempts[case.key]))
             ran += 1
             bar.update(result["status"] == "ok")

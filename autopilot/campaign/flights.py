@@ -9,6 +9,7 @@ mission, command and parameter services are the ones a ground station meets over
   wind (SIM_SEED_WIND 1) for the run; the wander diameter as the study measures it.
 
 Every protocol timeout runs on the simulated clock, so a flight is a pure function of its case."""
+
 from __future__ import annotations
 
 import math
@@ -26,8 +27,13 @@ from autopilot.sitl.vehicles import study_module, vehicle_class  # noqa: E402
 
 TRACK_HZ = 10
 COPTER_TYPES = (mav2.MAV_TYPE_QUADROTOR, mav2.MAV_TYPE_HEXAROTOR, mav2.MAV_TYPE_OCTOROTOR, mav2.MAV_TYPE_TRICOPTER)
-NAV_POSITION_CMDS = (mav2.MAV_CMD_NAV_WAYPOINT, mav2.MAV_CMD_NAV_LOITER_TIME, mav2.MAV_CMD_NAV_LOITER_UNLIM,
-                     mav2.MAV_CMD_NAV_LOITER_TURNS, mav2.MAV_CMD_NAV_LAND)
+NAV_POSITION_CMDS = (
+    mav2.MAV_CMD_NAV_WAYPOINT,
+    mav2.MAV_CMD_NAV_LOITER_TIME,
+    mav2.MAV_CMD_NAV_LOITER_UNLIM,
+    mav2.MAV_CMD_NAV_LOITER_TURNS,
+    mav2.MAV_CMD_NAV_LAND,
+)
 CRASH_TILT_DEG = 75.0
 MISSION_TIMEOUT_S = 1800.0
 
@@ -137,8 +143,10 @@ class InProcessGcs:
         attempts = 0
         while self.v.time_s < end:
             attempts += 1
-            if self.set_mode(mode) == mav2.MAV_RESULT_ACCEPTED and \
-                    self.command(mav2.MAV_CMD_COMPONENT_ARM_DISARM, 1) == mav2.MAV_RESULT_ACCEPTED:
+            if (
+                self.set_mode(mode) == mav2.MAV_RESULT_ACCEPTED
+                and self.command(mav2.MAV_CMD_COMPONENT_ARM_DISARM, 1) == mav2.MAV_RESULT_ACCEPTED
+            ):
                 self.step(1.0)
                 if self.armed:
                     return attempts
@@ -165,6 +173,7 @@ class InProcessGcs:
 def read_mission(path: str) -> list:
     """The items of a QGC WPL 110 file (the shared formats reader); ValueError if it is not one."""
     from formats.wpl import load_wpl
+
     items = load_wpl(path)
     if len(items) < 2:
         raise ValueError("a mission needs home (item 0) and at least one item")
@@ -172,13 +181,32 @@ def read_mission(path: str) -> list:
 
 
 def _mission_items(wpl: list) -> list:
-    frames = {0: mav2.MAV_FRAME_GLOBAL_INT, 3: mav2.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-              10: mav2.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT}
+    frames = {
+        0: mav2.MAV_FRAME_GLOBAL_INT,
+        3: mav2.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+        10: mav2.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT,
+    }
     out = []
     for w in wpl:
-        out.append(mav2.MAVLink_mission_item_int_message(
-            1, 1, w.seq, frames.get(w.frame, w.frame), w.command, 0, w.autocontinue, w.param1, w.param2,
-            w.param3, w.param4, int(round(w.x * 1e7)), int(round(w.y * 1e7)), w.z, 0))
+        out.append(
+            mav2.MAVLink_mission_item_int_message(
+                1,
+                1,
+                w.seq,
+                frames.get(w.frame, w.frame),
+                w.command,
+                0,
+                w.autocontinue,
+                w.param1,
+                w.param2,
+                w.param3,
+                w.param4,
+                int(round(w.x * 1e7)),
+                int(round(w.y * 1e7)),
+                w.z,
+                0,
+            )
+        )
     return out
 
 
@@ -186,6 +214,7 @@ def _track_task(v, rows: list, current: list):
     def task(now_us: int) -> None:
         n, e, up, roll, pitch, _yaw = v.truth_pose()[:6]
         rows.append((now_us * 1e-6, n, e, up, roll, pitch, current[0]))
+
     return task
 
 
@@ -216,6 +245,7 @@ def fly_mission(plant: str, params: dict, seed: int, path: str) -> dict:
     closest approach to each position item (truth), cross-track max and RMS on the legs between
     waypoints, largest altitude, crashed (tilt beyond CRASH_TILT_DEG)."""
     from autopilot.frames import geodetic_to_ne
+
     wpl = read_mission(path)
     items = _mission_items(wpl)
     v = _vehicle(plant, params, seed)
@@ -226,7 +256,7 @@ def fly_mission(plant: str, params: dict, seed: int, path: str) -> dict:
     guided = "GUIDED" if copter else ("LOITER" if g.heartbeat.type == mav2.MAV_TYPE_AIRSHIP else None)
     if guided:
         g.arm_when_ready(guided)
-    else:                                   # a plane: armed where it is, in its current mode
+    else:  # a plane: armed where it is, in its current mode
         g.arm_when_ready(mavutil.mode_string_v10(g.heartbeat))
     rows: list = []
     current = [-1]
@@ -261,8 +291,11 @@ def fly_mission(plant: str, params: dict, seed: int, path: str) -> dict:
             break
     g.inbox.clear()
     home = v.home
-    m = {"items_total": float(last), "items_reached": float(len(reached & set(range(1, last + 1)))),
-         "mission_time_s": v.time_s - t0}
+    m = {
+        "items_total": float(last),
+        "items_reached": float(len(reached & set(range(1, last + 1)))),
+        "mission_time_s": v.time_s - t0,
+    }
     m["success"] = float(complete and m["items_reached"] == last)
     flight = [r for r in rows if r[0] >= t0]
     prev = None
@@ -310,8 +343,11 @@ def dora_hover(plant: str, params: dict, seed: int, seconds: float, seed_wind: b
     xs = [r[1] for r in rows]
     ys = [r[2] for r in rows]
     late = [(r[1], r[2]) for r in rows if r[0] - t0 >= study.SETTLED_S]
-    return {"diameter_m": study.track_diameter(xs, ys),
-            "settled_diameter_m": study.track_diameter([p[0] for p in late], [p[1] for p in late])
-            if len(late) > 1 else math.nan,
-            "max_dist_m": max(math.hypot(r[1] - n0, r[2] - e0) for r in rows),
-            "h_err_max_m": max(abs(r[3] - 10.0) for r in rows)}
+    return {
+        "diameter_m": study.track_diameter(xs, ys),
+        "settled_diameter_m": study.track_diameter([p[0] for p in late], [p[1] for p in late])
+        if len(late) > 1
+        else math.nan,
+        "max_dist_m": max(math.hypot(r[1] - n0, r[2] - e0) for r in rows),
+        "h_err_max_m": max(abs(r[3] - 10.0) for r in rows),
+    }

@@ -1,5 +1,6 @@
 """Reports of a campaign: the summary per cell (every axis but the seed), the printed table,
 summary.csv, one PNG per metric, and the comparison of two campaign directories."""
+
 from __future__ import annotations
 
 import csv
@@ -67,17 +68,29 @@ def summarise(rows: list[dict]) -> tuple[list[str], list[dict]]:
                 continue
             n = len(vals)
             row = dict(zip(axes, cell))
-            row.update(metric=m, count=n, failures=failures,
-                       mean=float(vals.mean()) if n else math.nan,
-                       std=float(vals.std(ddof=1)) if n > 1 else (0.0 if n else math.nan),
-                       median=float(np.median(vals)) if n else math.nan,
-                       p5=float(np.percentile(vals, 5)) if n else math.nan,
-                       p95=float(np.percentile(vals, 95)) if n else math.nan)
+            row.update(
+                metric=m,
+                count=n,
+                failures=failures,
+                mean=float(vals.mean()) if n else math.nan,
+                std=float(vals.std(ddof=1)) if n > 1 else (0.0 if n else math.nan),
+                median=float(np.median(vals)) if n else math.nan,
+                p5=float(np.percentile(vals, 5)) if n else math.nan,
+                p95=float(np.percentile(vals, 95)) if n else math.nan,
+            )
             out.append(row)
         if not ok:
             row = dict(zip(axes, cell))
-            row.update(metric="-", count=0, failures=failures, mean=math.nan, std=math.nan, median=math.nan,
-                       p5=math.nan, p95=math.nan)
+            row.update(
+                metric="-",
+                count=0,
+                failures=failures,
+                mean=math.nan,
+                std=math.nan,
+                median=math.nan,
+                p5=math.nan,
+                p95=math.nan,
+            )
             out.append(row)
     return axes, out
 
@@ -88,8 +101,13 @@ def write_summary_csv(path: str, axes: list[str], summary: list[dict]) -> None:
         w = csv.writer(f)
         w.writerow([*axes, "metric", *STAT_COLUMNS])
         for s in summary:
-            w.writerow([*("" if s[a] is None else s[a] for a in axes), s["metric"],
-                        *(f"{s[c]:.6g}" if isinstance(s[c], float) else s[c] for c in STAT_COLUMNS)])
+            w.writerow(
+                [
+                    *("" if s[a] is None else s[a] for a in axes),
+                    s["metric"],
+                    *(f"{s[c]:.6g}" if isinstance(s[c], float) else s[c] for c in STAT_COLUMNS),
+                ]
+            )
     os.replace(tmp, path)
 
 
@@ -109,8 +127,10 @@ def table(axes: list[str], summary: list[dict], metrics: list[str] | None = None
         if s["metric"] == "-":
             lines.append("  (every run failed)")
             continue
-        lines.append(f"  {s['metric']:22} {s['count']:>4} " + " ".join(f"{s[c]:>10.4g}" for c in
-                                                                         ("mean", "std", "median", "p5", "p95")))
+        lines.append(
+            f"  {s['metric']:22} {s['count']:>4} "
+            + " ".join(f"{s[c]:>10.4g}" for c in ("mean", "std", "median", "p5", "p95"))
+        )
     return "\n".join(lines)
 
 
@@ -129,8 +149,10 @@ def failures_text(rows: list[dict], limit: int = 10) -> str:
 def plot_metrics(rows: list[dict], out_dir: str) -> list[str]:
     """One PNG per metric: a box per cell with the runs drawn over it (a strip)."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     axes = cell_axes(rows)
     cells: dict[tuple, list[dict]] = {}
     for r in rows:
@@ -180,23 +202,36 @@ def compare(rows_a: list[dict], rows_b: list[dict], factor: float = 2.0) -> tupl
         d = o["mean"] - s["mean"]
         se = math.sqrt(s["std"] ** 2 / s["count"] + o["std"] ** 2 / o["count"])
         tol = factor * se if se > 0 else 1e-9 * max(1.0, abs(s["mean"]))
-        out.append({**{a: s[a] for a in axes}, "metric": s["metric"], "mean_a": s["mean"], "mean_b": o["mean"],
-                    "delta": d, "se": se, "moved": abs(d) > tol, "failures_a": s["failures"],
-                    "failures_b": o["failures"]})
+        out.append(
+            {
+                **{a: s[a] for a in axes},
+                "metric": s["metric"],
+                "mean_a": s["mean"],
+                "mean_b": o["mean"],
+                "delta": d,
+                "se": se,
+                "moved": abs(d) > tol,
+                "failures_a": s["failures"],
+                "failures_b": o["failures"],
+            }
+        )
     return axes, out
 
 
 def compare_text(axes: list[str], rows: list[dict], only_moved: bool = True) -> str:
     moved = [r for r in rows if r["moved"]]
-    lines = [f"{len(moved)} of {len(rows)} cell metrics moved beyond their spread "
-             "(|mean B - mean A| > 2 standard errors)"]
+    lines = [
+        f"{len(moved)} of {len(rows)} cell metrics moved beyond their spread (|mean B - mean A| > 2 standard errors)"
+    ]
     shown = moved if only_moved else rows
     if shown:
         lines.append(f"  {'cell':44} {'metric':20} {'mean A':>10} {'mean B':>10} {'delta':>10} {'2 se':>9}")
     for r in shown:
         label = cell_label(tuple(r[a] for a in axes), axes)
-        lines.append(f"  {label[:44]:44} {r['metric'][:20]:20} {r['mean_a']:>10.4g} {r['mean_b']:>10.4g} "
-                     f"{r['delta']:>+10.3g} {2 * r['se']:>9.3g}" + ("  moved" if r["moved"] else ""))
+        lines.append(
+            f"  {label[:44]:44} {r['metric'][:20]:20} {r['mean_a']:>10.4g} {r['mean_b']:>10.4g} "
+            f"{r['delta']:>+10.3g} {2 * r['se']:>9.3g}" + ("  moved" if r["moved"] else "")
+        )
     fa = {tuple(r[a] for a in axes): (r["failures_a"], r["failures_b"]) for r in rows}
     for cell, (x, y) in fa.items():
         if x != y:

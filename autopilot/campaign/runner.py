@@ -8,6 +8,7 @@ import Dask, so a case can be run (and tested) alone:
     run_case({"plant": "quadcopter", "controller": "lqr", "scenario": "step-xyz", "seed": 1,
               "params": {"SIM_WIND_SPD": 3.0}})
 """
+
 from __future__ import annotations
 
 import math
@@ -18,8 +19,21 @@ import traceback
 from autopilot.campaign import scenarios as sc
 
 # a column name a metric may not take (they are the row's own)
-RESERVED = ("campaign", "spec_hash", "case_hash", "git_rev", "plant", "controller", "scenario", "seed",
-            "status", "error", "wall_s", "attempts", "worker")
+RESERVED = (
+    "campaign",
+    "spec_hash",
+    "case_hash",
+    "git_rev",
+    "plant",
+    "controller",
+    "scenario",
+    "seed",
+    "status",
+    "error",
+    "wall_s",
+    "attempts",
+    "worker",
+)
 
 
 def run_case(case: dict) -> dict:
@@ -27,8 +41,9 @@ def run_case(case: dict) -> dict:
     metrics}. The metrics depend only on the case (same numbers on any worker, in any order)."""
     start = time.perf_counter()
     try:
-        metrics = sc.run_scenario(case["plant"], case["controller"], case["scenario"], int(case["seed"]),
-                                  dict(case.get("params", {})))
+        metrics = sc.run_scenario(
+            case["plant"], case["controller"], case["scenario"], int(case["seed"]), dict(case.get("params", {}))
+        )
         status, error = "ok", ""
         clean = {}
         for k, v in metrics.items():
@@ -36,9 +51,14 @@ def run_case(case: dict) -> dict:
                 raise ValueError(f"metric name {k!r} is reserved")
             clean[k] = float(v) if v is not None else math.nan
         metrics = clean
-    except Exception as exc:            # a raising run is a failed row, not a lost campaign
+    except Exception as exc:  # a raising run is a failed row, not a lost campaign
         tb = traceback.extract_tb(exc.__traceback__)
         where = f" at {os.path.basename(tb[-1].filename)}:{tb[-1].lineno}" if tb else ""
         status, error, metrics = "failed", f"{type(exc).__name__}: {exc}{where}", {}
-    return {"status": status, "error": error, "wall_s": time.perf_counter() - start,
-            "worker": f"{os.uname().nodename}:{os.getpid()}", "metrics": metrics}
+    return {
+        "status": status,
+        "error": error,
+        "wall_s": time.perf_counter() - start,
+        "worker": f"{os.uname().nodename}:{os.getpid()}",
+        "metrics": metrics,
+    }

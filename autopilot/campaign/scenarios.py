@@ -6,6 +6,7 @@ The scenarios are the seed studies' own (`python -m autopilot compare`), called 
 registry's study module with the campaign's parameters, plus two flown through the in-process
 MAVLink link (`autopilot.campaign.flights`): DORA's hover in the seed's wind, and any QGC WPL
 mission file, flown as `gcs_tools fly-mission` flies it. No Dask here."""
+
 from __future__ import annotations
 
 import functools
@@ -18,10 +19,17 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 
 # name -> the parameters that select it. "default" is the vehicle's own default law.
 _QUAD = {"pid": {"CTRL_TYPE": 0}, "lqr": {"CTRL_TYPE": 1}}
-_AIRSHIP = {"pid": {"CTRL_TYPE": 0}, "lqr": {"CTRL_TYPE": 1, "LQR_XE_MODE": 1},
-            "lqrs": {"CTRL_TYPE": 1, "LQR_XE_MODE": 0}}
-_DORA = {"obs1": {"CTRL_TYPE": 1, "EST_TYPE": 1}, "obs2": {"CTRL_TYPE": 1, "EST_TYPE": 2},
-         "obs3": {"CTRL_TYPE": 1, "EST_TYPE": 3}, "pid": {"CTRL_TYPE": 0}}
+_AIRSHIP = {
+    "pid": {"CTRL_TYPE": 0},
+    "lqr": {"CTRL_TYPE": 1, "LQR_XE_MODE": 1},
+    "lqrs": {"CTRL_TYPE": 1, "LQR_XE_MODE": 0},
+}
+_DORA = {
+    "obs1": {"CTRL_TYPE": 1, "EST_TYPE": 1},
+    "obs2": {"CTRL_TYPE": 1, "EST_TYPE": 2},
+    "obs3": {"CTRL_TYPE": 1, "EST_TYPE": 3},
+    "pid": {"CTRL_TYPE": 0},
+}
 _B747 = {"pid": {"CTRL_TYPE": 0}, "lqr": {"CTRL_TYPE": 1}, "pp": {"CTRL_TYPE": 2}}
 CONTROLLERS = {"quadcopter": _QUAD, "airship": _AIRSHIP, "dora": _DORA, "b747": _B747, "b747-consistent": _B747}
 _AIRSHIP_LAW = {"pid": "PID", "lqr": "LQR", "lqrs": "LQRs", "default": "LQR"}
@@ -39,7 +47,7 @@ def controller_params(plant: str, controller: str) -> dict:
     return dict(CONTROLLERS.get(plant, {}).get(controller, {}))
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _param_table(plant: str):
     return vehicle_class(plant)().params
 
@@ -77,6 +85,7 @@ def _quad(scenario: str):
         if r.note:
             raise ScenarioNotApplicable(r.note)
         return _flat(study.metrics(r, scenario))
+
     return run
 
 
@@ -85,6 +94,7 @@ def _airship(scenario: str):
         study = study_module(plant)
         law = params.pop("_law")
         return study.metrics(study.simulate_vehicle(scenario, law, seed, params=params))
+
     return run
 
 
@@ -94,13 +104,16 @@ def _b747(which: str):
         ctrl = int(params.pop("CTRL_TYPE", 1))
         fn = study.heading_step if which == "heading-step" else study.circuit
         return fn(ctrl, seed, params)[2]
+
     return run
 
 
 def _dora_hover(seconds: float, seed_wind: bool):
     def run(plant: str, params: dict, seed: int) -> dict:
         from autopilot.campaign.flights import dora_hover
+
         return dora_hover(plant, params, seed, seconds, seed_wind)
+
     return run
 
 
@@ -110,11 +123,16 @@ class ScenarioNotApplicable(RuntimeError):
 
 SCENARIOS = {
     "quadcopter": {n: _quad(n) for n in ("step-xyz", "attitude", "altitude-ramp")},
-    "airship": {n: _airship(n) for n in ("vehicle-ramp-gentle", "vehicle-ramp-steep", "vehicle-gust-x",
-                                         "vehicle-gust-z", "vehicle-gust-xz")},
-    "dora": {"wind-hover": _dora_hover(600.0, True), "wind-hover-60s": _dora_hover(60.0, True),
-             "wind-hover-20s": _dora_hover(20.0, True),      # a short smoke run of the same flight
-             "still-air": _dora_hover(600.0, False)},
+    "airship": {
+        n: _airship(n)
+        for n in ("vehicle-ramp-gentle", "vehicle-ramp-steep", "vehicle-gust-x", "vehicle-gust-z", "vehicle-gust-xz")
+    },
+    "dora": {
+        "wind-hover": _dora_hover(600.0, True),
+        "wind-hover-60s": _dora_hover(60.0, True),
+        "wind-hover-20s": _dora_hover(20.0, True),  # a short smoke run of the same flight
+        "still-air": _dora_hover(600.0, False),
+    },
     "b747": {"heading-step": _b747("heading-step"), "mission": _b747("mission")},
     "b747-consistent": {},
 }
@@ -133,6 +151,7 @@ def check_scenario(plant: str, scenario) -> str | None:
         if not os.path.isfile(path):
             return f"mission file {scenario!r} not found"
         from autopilot.campaign.flights import read_mission
+
         try:
             read_mission(path)
         except ValueError as exc:
@@ -152,6 +171,7 @@ def run_scenario(plant: str, controller: str, scenario: str, seed: int, params: 
     if is_mission(scenario):
         p.pop("_law", None)
         from autopilot.campaign.flights import fly_mission
+
         return fly_mission(plant, p, seed, mission_path(scenario))
     out = SCENARIOS[plant][scenario](plant, p, seed)
     return {k: float(v) if v is not None else math.nan for k, v in out.items()}

@@ -16,6 +16,7 @@ SIM_WIND_SPD = [0, 3]    # any parameter of the plant is an axis
 Everything is checked before anything runs: an unknown plant, controller, scenario, axis or
 parameter, a value outside its parameter's range or an empty product raises SpecError with the
 line of the offending key and the reason."""
+
 from __future__ import annotations
 
 import hashlib
@@ -45,6 +46,7 @@ class SpecError(ValueError):
 @dataclass(frozen=True)
 class Case:
     """One run: a point of the product. `params` are (NAME, value) pairs, sorted."""
+
     plant: str
     controller: str
     scenario: str
@@ -52,8 +54,13 @@ class Case:
     params: tuple[tuple[str, float], ...] = ()
 
     def as_dict(self) -> dict:
-        return {"plant": self.plant, "controller": self.controller, "scenario": self.scenario,
-                "seed": self.seed, "params": dict(self.params)}
+        return {
+            "plant": self.plant,
+            "controller": self.controller,
+            "scenario": self.scenario,
+            "seed": self.seed,
+            "params": dict(self.params),
+        }
 
     @property
     def key(self) -> str:
@@ -62,8 +69,11 @@ class Case:
 
 
 def case_hash(case: dict) -> str:
-    canon = json.dumps({**case, "params": {k: float(v) for k, v in sorted(case["params"].items())}},
-                       sort_keys=True, separators=(",", ":"))
+    canon = json.dumps(
+        {**case, "params": {k: float(v) for k, v in sorted(case["params"].items())}},
+        sort_keys=True,
+        separators=(",", ":"),
+    )
     return hashlib.sha256(canon.encode()).hexdigest()[:16]
 
 
@@ -72,7 +82,7 @@ class Spec:
     path: str
     name: str
     text_hash: str
-    axes: dict[str, list]                       # axis -> values, in the file's order
+    axes: dict[str, list]  # axis -> values, in the file's order
     constants: dict[str, float] = field(default_factory=dict)
     description: str = ""
 
@@ -91,8 +101,7 @@ class Spec:
         for combo in itertools.product(*(self.axes[n] for n in names)):
             d = dict(zip(names, combo))
             params = {**self.constants, **{a: float(d[a]) for a in self.param_axes}}
-            out.append(Case(d["plant"], d["controller"], d["scenario"], int(d["seed"]),
-                            tuple(sorted(params.items()))))
+            out.append(Case(d["plant"], d["controller"], d["scenario"], int(d["seed"]), tuple(sorted(params.items()))))
         return out
 
 
@@ -121,7 +130,7 @@ def _seeds(value, err) -> list[int]:
     if isinstance(value, str):
         m = _SEED_RANGE.match(value)
         if not m:
-            err("seed: a range is written \"A..B\" (inclusive), e.g. \"1..40\"")
+            err('seed: a range is written "A..B" (inclusive), e.g. "1..40"')
         a, b = int(m.group(1)), int(m.group(2))
         if b < a:
             err(f"seed: empty range {value!r} (the end is before the start)")
@@ -130,7 +139,7 @@ def _seeds(value, err) -> list[int]:
     for s in _as_list(value):
         if isinstance(s, bool) or not isinstance(s, int):
             err(f"seed: values must be integers, got {s!r}")
-        if not 0 <= s < 2 ** 32:
+        if not 0 <= s < 2**32:
             err(f"seed: {s} outside 0..2^32-1")
         out.append(s)
     return out
@@ -157,8 +166,11 @@ def parse_spec(text: str, path: str = "<spec>") -> Spec:
 
     for top in doc:
         if top not in ("campaign", "axes", "params"):
-            raise SpecError(path, _line_of(text, "", top), f"unknown table [{top}]; a spec has [campaign], "
-                                                           "[axes] and optionally [params]")
+            raise SpecError(
+                path,
+                _line_of(text, "", top),
+                f"unknown table [{top}]; a spec has [campaign], [axes] and optionally [params]",
+            )
     camp = doc.get("campaign", {})
     for k in camp:
         if k not in ("name", "description"):
@@ -171,8 +183,11 @@ def parse_spec(text: str, path: str = "<spec>") -> Spec:
         raise SpecError(path, 0, "no [axes] table: a campaign needs at least plant and scenario")
     for k in axes_in:
         if k not in CORE_AXES and not _PARAM_NAME.match(k):
-            err(f"unknown axis {k!r}: the axes are {', '.join(CORE_AXES)} and parameter names "
-                "(upper case, e.g. SIM_WIND_SPD)", k)
+            err(
+                f"unknown axis {k!r}: the axes are {', '.join(CORE_AXES)} and parameter names "
+                "(upper case, e.g. SIM_WIND_SPD)",
+                k,
+            )
     for need in ("plant", "scenario"):
         if need not in axes_in:
             raise SpecError(path, _line_of(text, "", "axes"), f"[axes] needs {need}")
@@ -212,13 +227,20 @@ def parse_spec(text: str, path: str = "<spec>") -> Spec:
                     if isinstance(v, bool) or not isinstance(v, (int, float)):
                         err(f"{pname}: values must be numbers, got {v!r}", pname, where)
                     if not spec.min <= v <= spec.max:
-                        err(f"{pname}: {v:g} outside its range [{spec.min:g}, {spec.max:g}] {spec.units}".rstrip(),
-                            pname, where)
+                        err(
+                            f"{pname}: {v:g} outside its range [{spec.min:g}, {spec.max:g}] {spec.units}".rstrip(),
+                            pname,
+                            where,
+                        )
             for p in plants:
                 for c in ctrls:
                     if pname in sc.controller_params(p, c):
-                        err(f"{pname}: set by the controller axis ({p} {c}); give it as a controller or "
-                            "drop the controller axis", pname, where)
+                        err(
+                            f"{pname}: set by the controller axis ({p} {c}); give it as a controller or "
+                            "drop the controller axis",
+                            pname,
+                            where,
+                        )
             if where == "params":
                 if len(values) != 1:
                     err(f"{pname}: [params] takes one value; put a list under [axes] to vary it", pname, where)
@@ -235,6 +257,7 @@ def parse_spec(text: str, path: str = "<spec>") -> Spec:
         n *= len(vals)
     if n > MAX_CASES:
         raise SpecError(path, 0, f"{n} runs is more than {MAX_CASES}; split the campaign")
-    text_hash = hashlib.sha256(json.dumps({"axes": axes, "constants": constants}, sort_keys=True).encode()
-                               ).hexdigest()[:16]
+    text_hash = hashlib.sha256(json.dumps({"axes": axes, "constants": constants}, sort_keys=True).encode()).hexdigest()[
+        :16
+    ]
     return Spec(path, name, text_hash, axes, constants, camp.get("description", ""))

@@ -7,6 +7,7 @@
 - `runs.parquet`: the same rows as a table (one column per axis and metric), written at the end
   of every `campaign run`, for pandas, polars, DuckDB or Arrow users.
 """
+
 from __future__ import annotations
 
 import json
@@ -24,15 +25,25 @@ def git_revision(root: str = ROOT) -> str:
     tree differs from it (so edited code is never taken for the committed one); 'unknown'
     outside a git checkout."""
     try:
-        head = subprocess.run(["git", "-C", root, "rev-parse", "--short=12", "HEAD"], capture_output=True,
-                              text=True, timeout=10, check=True).stdout.strip()
-        diff = subprocess.run(["git", "-C", root, "diff", "HEAD", "--", "autopilot", "plants"],
-                              capture_output=True, timeout=20, check=True).stdout
+        head = subprocess.run(
+            ["git", "-C", root, "rev-parse", "--short=12", "HEAD"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
+        ).stdout.strip()
+        diff = subprocess.run(
+            ["git", "-C", root, "diff", "HEAD", "--", "autopilot", "plants"],
+            capture_output=True,
+            timeout=20,
+            check=True,
+        ).stdout
     except (OSError, subprocess.SubprocessError):
         return "unknown"
     if not diff:
         return head
     import hashlib
+
     return f"{head}+{hashlib.sha256(diff).hexdigest()[:8]}"
 
 
@@ -59,13 +70,12 @@ class ResultStore:
                 try:
                     row = json.loads(line)
                 except json.JSONDecodeError:
-                    continue                   # a torn last line
+                    continue  # a torn last line
                 out[(row["case_hash"], row["git_rev"])] = row
         return list(out.values())
 
     def done(self, rev: str, include_failed: bool = True) -> set[str]:
-        return {r["case_hash"] for r in self.rows()
-                if r["git_rev"] == rev and (include_failed or r["status"] == "ok")}
+        return {r["case_hash"] for r in self.rows() if r["git_rev"] == rev and (include_failed or r["status"] == "ok")}
 
     def append(self, row: dict) -> None:
         line = json.dumps({k: _clean(v) for k, v in row.items()}, allow_nan=False) + "\n"
@@ -73,7 +83,7 @@ class ResultStore:
         try:
             size = os.fstat(fd).st_size
             if size and os.pread(fd, 1, size - 1) != b"\n":
-                line = "\n" + line            # end a torn line first, so this row stays whole
+                line = "\n" + line  # end a torn line first, so this row stays whole
             os.write(fd, line.encode())
             os.fsync(fd)
         finally:
@@ -83,6 +93,7 @@ class ResultStore:
         """runs.parquet from `rows`, atomically (temp file, rename)."""
         import pyarrow as pa
         import pyarrow.parquet as pq
+
         cols = list(FIRST_COLUMNS)
         for r in rows:
             for k in r:
@@ -92,8 +103,18 @@ class ResultStore:
         data = {}
         for c in order:
             vals = [r.get(c) for r in rows]
-            if c in ("campaign", "spec_hash", "case_hash", "git_rev", "plant", "controller", "scenario", "status",
-                     "error", "worker"):
+            if c in (
+                "campaign",
+                "spec_hash",
+                "case_hash",
+                "git_rev",
+                "plant",
+                "controller",
+                "scenario",
+                "status",
+                "error",
+                "worker",
+            ):
                 data[c] = pa.array([None if v is None else str(v) for v in vals], pa.string())
             elif c in ("seed", "attempts"):
                 data[c] = pa.array(vals, pa.int64())
@@ -110,6 +131,7 @@ def read_rows(path: str) -> list[dict]:
     pq_path = path if path.endswith(".parquet") else os.path.join(path, "runs.parquet")
     if os.path.exists(pq_path):
         import pyarrow.parquet as pq
+
         return pq.read_table(pq_path).to_pylist()
     rows = ResultStore(path).rows() if os.path.isdir(path) else []
     if not rows:

@@ -4,6 +4,7 @@ Only this package (with the composition root) imports python-can and dronecan; t
 stack's core does not. ``CanMirror`` publishes, ``open_bus`` opens a bus from a spec string,
 ``encoding`` holds the DSDL encoding and the decoding helpers.
 """
+
 from autopilot.can_mirror.buses import (
     BusUnavailableError,
     CanBusError,
@@ -13,5 +14,4 @@ from autopilot.can_mirror.buses import (
 )
 from autopilot.can_mirror.mirror import CanMirror
 
-__all__ = ["CanMirror", "open_bus", "CanBusError", "UnknownBusSpecError", "BusUnavailableError",
-           "PtySlcanBus"]
+__all__ = ["CanMirror", "open_bus", "CanBusError", "UnknownBusSpecError", "BusUnavailableError", "PtySlcanBus"]

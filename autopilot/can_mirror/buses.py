@@ -17,6 +17,7 @@ spec                          bus
 
 The pty route needs neither the vcan kernel module nor multicast.
 """
+
 from __future__ import annotations
 
 import errno
@@ -27,7 +28,6 @@ import select
 import threading
 import time
 import tty
-from typing import Optional
 
 import can
 
@@ -57,8 +57,7 @@ def open_bus(spec: str, *, bitrate: int = DEFAULT_BITRATE) -> can.BusABC:
     if kind == "virtual":
         if not arg:
             raise UnknownBusSpecError(f"CAN bus spec {spec!r} needs a channel name: virtual:NAME")
-        return can.Bus(interface="virtual", channel=arg, preserve_timestamps=True,
-                       receive_own_messages=False)
+        return can.Bus(interface="virtual", channel=arg, preserve_timestamps=True, receive_own_messages=False)
     if kind == "socketcan":
         return _open_socketcan(spec, arg)
     if kind == "slcan":
@@ -76,7 +75,8 @@ def _open_socketcan(spec: str, iface: str) -> can.BusABC:
     if "/" in iface or not os.path.exists(os.path.join("/sys/class/net", iface)):
         raise BusUnavailableError(
             f"CAN bus {spec!r}: no network interface {iface!r} on this machine (for a virtual "
-            f"one: modprobe vcan; ip link add dev {iface} type vcan; ip link set up {iface})")
+            f"one: modprobe vcan; ip link add dev {iface} type vcan; ip link set up {iface})"
+        )
     try:
         return can.Bus(interface="socketcan", channel=iface)
     except (can.CanError, OSError) as exc:
@@ -92,8 +92,9 @@ def _open_slcan(spec: str, device: str, bitrate: int) -> can.BusABC:
         # A pty or USB adapter needs no settle time; python-can's default waits 2 s.
         return can.Bus(interface="slcan", channel=device, bitrate=bitrate, sleep_after_open=0)
     except can.CanInterfaceNotImplementedError as exc:
-        raise BusUnavailableError(f"CAN bus {spec!r}: python-can's slcan interface needs pyserial "
-                                  f"(pip install pyserial): {exc}") from exc
+        raise BusUnavailableError(
+            f"CAN bus {spec!r}: python-can's slcan interface needs pyserial (pip install pyserial): {exc}"
+        ) from exc
     except (can.CanError, OSError, ValueError) as exc:
         raise BusUnavailableError(f"CAN bus {spec!r}: cannot open SLCAN device {device!r}: {exc}") from exc
 
@@ -121,16 +122,22 @@ def parse_slcan_frame(line: str) -> can.Message:
     id_len = {"t": 3, "r": 3, "T": 8, "R": 8}.get(kind)
     if id_len is None:
         raise ValueError(f"not an SLCAN frame line: {line!r}")
-    can_id = int(line[1:1 + id_len], 16)
-    dlc = int(line[1 + id_len:2 + id_len], 10)
+    can_id = int(line[1 : 1 + id_len], 16)
+    dlc = int(line[1 + id_len : 2 + id_len], 10)
     if dlc > 8:
         raise ValueError(f"SLCAN DLC {dlc} > 8 in {line!r}")
     remote = kind in "rR"
-    data = b"" if remote else bytes.fromhex(line[2 + id_len:2 + id_len + 2 * dlc])
+    data = b"" if remote else bytes.fromhex(line[2 + id_len : 2 + id_len + 2 * dlc])
     if not remote and len(data) != dlc:
         raise ValueError(f"SLCAN line {line!r} has fewer data bytes than its DLC {dlc}")
-    return can.Message(arbitration_id=can_id, is_extended_id=id_len == 8, is_remote_frame=remote,
-                       dlc=dlc, data=data, timestamp=time.time())
+    return can.Message(
+        arbitration_id=can_id,
+        is_extended_id=id_len == 8,
+        is_remote_frame=remote,
+        dlc=dlc,
+        data=data,
+        timestamp=time.time(),
+    )
 
 
 class PtySlcanBus(can.BusABC):
@@ -151,12 +158,12 @@ class PtySlcanBus(can.BusABC):
     RX_QUEUE_LIMIT = 10_000
     PENDING_LIMIT = 4096
 
-    def __init__(self, link: Optional[str] = None, **kwargs) -> None:
+    def __init__(self, link: str | None = None, **kwargs) -> None:
         self._master, self._slave = os.openpty()
         self.device_path = os.ttyname(self._slave)
         self.link = link
         try:
-            tty.setraw(self._slave)       # no echo, no CR/LF translation before the client opens it
+            tty.setraw(self._slave)  # no echo, no CR/LF translation before the client opens it
             os.set_blocking(self._master, False)
             if link:
                 self._make_link(link)
@@ -165,14 +172,14 @@ class PtySlcanBus(can.BusABC):
             os.close(self._slave)
             raise
         self.channel_info = f"SLCAN adapter on {self.device_path}"
-        self.is_open = False              # the client sent O (or L) and no C since
+        self.is_open = False  # the client sent O (or L) and no C since
         self.dropped_closed = 0
         self.rx_overflow = 0
         self.client_commands = 0
         self._rx: queue.SimpleQueue[can.Message] = queue.SimpleQueue()
         self.frames_dropped_full = 0
         self._wlock = threading.Lock()
-        self._pending = b""               # the unwritten tail of a partly written line
+        self._pending = b""  # the unwritten tail of a partly written line
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._serve, name=f"slcan-pty {self.device_path}", daemon=True)
         self._thread.start()
@@ -186,7 +193,7 @@ class PtySlcanBus(can.BusABC):
         os.symlink(self.device_path, link)
 
     # -- transmit (owner -> client) --------------------------------------------------------------
-    def send(self, msg: can.Message, timeout: Optional[float] = None) -> None:
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
         """Write ``msg`` to the client as an SLCAN line (dropped while the channel is closed)."""
         if self._stop.is_set():
             raise can.CanOperationError(f"{self.channel_info} is shut down")
@@ -203,7 +210,7 @@ class PtySlcanBus(can.BusABC):
         with self._wlock:
             try:
                 if self._pending:
-                    self._pending = self._pending[self._try_write(self._pending):]
+                    self._pending = self._pending[self._try_write(self._pending) :]
                 if self._pending:
                     n = 0
                 else:
@@ -213,7 +220,8 @@ class PtySlcanBus(can.BusABC):
             if n == 0 and frame:
                 self.frames_dropped_full += 1
                 raise can.CanOperationError(
-                    f"{self.channel_info}: pty buffer full (the client is not reading); frame dropped")
+                    f"{self.channel_info}: pty buffer full (the client is not reading); frame dropped"
+                )
             if n < len(data) and len(self._pending) < self.PENDING_LIMIT:
                 self._pending += data[n:]
 
@@ -224,7 +232,7 @@ class PtySlcanBus(can.BusABC):
             return 0
 
     # -- receive (client -> owner) ---------------------------------------------------------------
-    def _recv_internal(self, timeout: Optional[float]):
+    def _recv_internal(self, timeout: float | None):
         try:
             msg = self._rx.get(block=timeout is None or timeout > 0, timeout=timeout if timeout else None)
         except queue.Empty:
@@ -247,11 +255,11 @@ class PtySlcanBus(can.BusABC):
                 logger.warning("%s: read failed: %s", self.channel_info, exc)
                 time.sleep(0.05)
                 continue
-            except ValueError:        # fd closed under select by shutdown
+            except ValueError:  # fd closed under select by shutdown
                 return
             buf += chunk
             *lines, buf = buf.split(_ACK)
-            if len(buf) > 256:       # no CR in sight: not SLCAN
+            if len(buf) > 256:  # no CR in sight: not SLCAN
                 buf = b""
             for raw in lines:
                 self._command(raw.strip(b"\n\a").decode("ascii", errors="replace"))
@@ -261,7 +269,7 @@ class PtySlcanBus(can.BusABC):
         reply = _ACK
         head = line[:1]
         if not line:
-            pass                                  # empty line: resync, ACK
+            pass  # empty line: resync, ACK
         elif head in "OL":
             self.is_open = True
         elif head == "C":
@@ -294,7 +302,7 @@ class PtySlcanBus(can.BusABC):
             logger.debug("%s: %s", self.channel_info, exc)
             return _NACK
         if self._rx.qsize() >= self.RX_QUEUE_LIMIT:
-            self.rx_overflow += 1       # the owner does not poll: drop the newest
+            self.rx_overflow += 1  # the owner does not poll: drop the newest
         else:
             self._rx.put(msg)
         return (b"Z" if msg.is_extended_id else b"z") + _ACK

@@ -18,12 +18,14 @@ Priorities are ArduPilot's (AP_DroneCAN): ESC commands at CANARD_TRANSFER_PRIORI
 actuator commands at HIGH, NodeStatus at LOWEST. Actuator ids are 1-based (servo index + 1),
 as ArduPilot numbers them.
 """
+
 from __future__ import annotations
 
 import math
 import time
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Iterable, NamedTuple, Optional, Sequence
+from typing import Any, NamedTuple
 
 import dronecan
 from dronecan import transport
@@ -33,16 +35,16 @@ ARRAY_COMMAND = dronecan.uavcan.equipment.actuator.ArrayCommand
 ACTUATOR_COMMAND = dronecan.uavcan.equipment.actuator.Command
 NODE_STATUS = dronecan.uavcan.protocol.NodeStatus
 
-RAW_COMMAND_DTID = RAW_COMMAND.default_dtid          # 1030
-ARRAY_COMMAND_DTID = ARRAY_COMMAND.default_dtid      # 1010
-NODE_STATUS_DTID = NODE_STATUS.default_dtid          # 341
+RAW_COMMAND_DTID = RAW_COMMAND.default_dtid  # 1030
+ARRAY_COMMAND_DTID = ARRAY_COMMAND.default_dtid  # 1010
+NODE_STATUS_DTID = NODE_STATUS.default_dtid  # 341
 
-PRIORITY_ESC = 7            # CANARD_TRANSFER_PRIORITY_HIGH - 1
-PRIORITY_ACTUATOR = 8       # CANARD_TRANSFER_PRIORITY_HIGH
-PRIORITY_NODE_STATUS = 31   # CANARD_TRANSFER_PRIORITY_LOWEST
+PRIORITY_ESC = 7  # CANARD_TRANSFER_PRIORITY_HIGH - 1
+PRIORITY_ACTUATOR = 8  # CANARD_TRANSFER_PRIORITY_HIGH
+PRIORITY_NODE_STATUS = 31  # CANARD_TRANSFER_PRIORITY_LOWEST
 
 ESC_CMD_MAX = (1 << 13) - 1  # 8191: full thrust of a non-reversible ESC
-MAX_ESCS = 20                # int14[<=20] cmd
+MAX_ESCS = 20  # int14[<=20] cmd
 MAX_ACTUATORS_PER_MESSAGE = 15  # Command[<=15] commands
 MAX_ACTUATOR_ID = 255
 
@@ -56,10 +58,8 @@ MODE_INITIALIZATION = _NS.MODE_INITIALIZATION
 COMMAND_TYPE_UNITLESS = ACTUATOR_COMMAND().COMMAND_TYPE_UNITLESS
 del _NS
 
-HEALTH_NAMES = {HEALTH_OK: "OK", HEALTH_WARNING: "WARNING", HEALTH_ERROR: "ERROR",
-                HEALTH_CRITICAL: "CRITICAL"}
-MODE_NAMES = {0: "OPERATIONAL", 1: "INITIALIZATION", 2: "MAINTENANCE", 3: "SOFTWARE_UPDATE",
-              7: "OFFLINE"}
+HEALTH_NAMES = {HEALTH_OK: "OK", HEALTH_WARNING: "WARNING", HEALTH_ERROR: "ERROR", HEALTH_CRITICAL: "CRITICAL"}
+MODE_NAMES = {0: "OPERATIONAL", 1: "INITIALIZATION", 2: "MAINTENANCE", 3: "SOFTWARE_UPDATE", 7: "OFFLINE"}
 
 CAN_FRAME_MAX_DATA = 8
 CAN_EXT_ID_MASK = 0x1FFFFFFF
@@ -83,12 +83,14 @@ class UnknownDataTypeError(DecodeError):
 
 class Frame(NamedTuple):
     """One classic CAN frame of a DroneCAN transfer: 29-bit id and up to 8 data bytes."""
+
     can_id: int
     data: bytes
 
 
 class TailByte(NamedTuple):
     """The fields of a DroneCAN tail byte (the last data byte of every frame)."""
+
     start_of_transfer: bool
     end_of_transfer: bool
     toggle: bool
@@ -112,6 +114,7 @@ def validate_node_id(node_id: int) -> int:
 
 # -- scaling ----------------------------------------------------------------------------------
 
+
 def _finite(value: float, what: str) -> float:
     v = float(value)
     if not math.isfinite(v):
@@ -133,6 +136,7 @@ def thrust_from_esc_raw(raw: int) -> float:
 
 # -- messages ---------------------------------------------------------------------------------
 
+
 def raw_command(thrusts: Sequence[float]):
     """uavcan.equipment.esc.RawCommand for motor thrust fractions (output-channel order)."""
     if len(thrusts) > MAX_ESCS:
@@ -150,10 +154,11 @@ def array_commands(values: Sequence[float], first_actuator_id: int = 1) -> list:
     commands = []
     for i, v in enumerate(values):
         value = min(max(_finite(v, f"servo {i + 1} command"), -1.0), 1.0)
-        commands.append(ACTUATOR_COMMAND(actuator_id=first_actuator_id + i,
-                                         command_type=COMMAND_TYPE_UNITLESS, command_value=value))
+        commands.append(
+            ACTUATOR_COMMAND(actuator_id=first_actuator_id + i, command_type=COMMAND_TYPE_UNITLESS, command_value=value)
+        )
     step = MAX_ACTUATORS_PER_MESSAGE
-    return [ARRAY_COMMAND(commands=commands[i:i + step]) for i in range(0, len(commands), step)]
+    return [ARRAY_COMMAND(commands=commands[i : i + step]) for i in range(0, len(commands), step)]
 
 
 def sparse_array_commands(values: dict[int, float]) -> list:
@@ -166,21 +171,28 @@ def sparse_array_commands(values: dict[int, float]) -> list:
         value = min(max(_finite(values[aid], f"actuator {aid} command"), -1.0), 1.0)
         commands.append(ACTUATOR_COMMAND(actuator_id=aid, command_type=COMMAND_TYPE_UNITLESS, command_value=value))
     step = MAX_ACTUATORS_PER_MESSAGE
-    return [ARRAY_COMMAND(commands=commands[i:i + step]) for i in range(0, len(commands), step)]
+    return [ARRAY_COMMAND(commands=commands[i : i + step]) for i in range(0, len(commands), step)]
 
 
-def node_status(uptime_sec: int, health: int = HEALTH_OK, mode: int = MODE_OPERATIONAL,
-                vendor_specific_status_code: int = 0):
+def node_status(
+    uptime_sec: int, health: int = HEALTH_OK, mode: int = MODE_OPERATIONAL, vendor_specific_status_code: int = 0
+):
     """uavcan.protocol.NodeStatus."""
     if health not in HEALTH_NAMES:
         raise EncodingError(f"NodeStatus health must be 0..3, got {health!r}")
     if not 0 <= vendor_specific_status_code <= 0xFFFF:
         raise EncodingError(f"vendor_specific_status_code must be 0..65535, got {vendor_specific_status_code!r}")
-    return NODE_STATUS(uptime_sec=max(0, int(uptime_sec)), health=health, mode=mode, sub_mode=0,
-                       vendor_specific_status_code=int(vendor_specific_status_code))
+    return NODE_STATUS(
+        uptime_sec=max(0, int(uptime_sec)),
+        health=health,
+        mode=mode,
+        sub_mode=0,
+        vendor_specific_status_code=int(vendor_specific_status_code),
+    )
 
 
 # -- framing ----------------------------------------------------------------------------------
+
 
 class TransferEncoder:
     """Broadcast transfers from one node: DSDL message -> CAN frames, with a transfer id per
@@ -216,8 +228,13 @@ class TransferEncoder:
 def frames_of(message, node_id: int, transfer_id: int, priority: int) -> list[Frame]:
     """Frames of a broadcast transfer (dronecan's Transfer.to_frames: tail bytes, toggle and,
     for multi-frame transfers, the transfer CRC seeded with the data type signature)."""
-    t = transport.Transfer(payload=message, source_node_id=node_id, transfer_id=transfer_id & 0x1F,
-                           transfer_priority=priority, service_not_message=False)
+    t = transport.Transfer(
+        payload=message,
+        source_node_id=node_id,
+        transfer_id=transfer_id & 0x1F,
+        transfer_priority=priority,
+        service_not_message=False,
+    )
     return [Frame(f.message_id, bytes(f.bytes)) for f in t.to_frames()]
 
 
@@ -242,6 +259,7 @@ def transfer_bits(frames: Iterable[Frame]) -> int:
 
 # -- decoding ---------------------------------------------------------------------------------
 
+
 def to_python(value: Any) -> Any:
     """A decoded DSDL value as plain Python: dicts for compounds, lists for arrays (str for
     string-like uint8 arrays), numbers for primitives."""
@@ -264,15 +282,16 @@ def to_python(value: Any) -> Any:
 @dataclass(frozen=True)
 class DecodedTransfer:
     """A reassembled, CRC-checked DroneCAN transfer and its decoded message."""
-    data_type: str                  # full DSDL name, e.g. uavcan.equipment.esc.RawCommand
+
+    data_type: str  # full DSDL name, e.g. uavcan.equipment.esc.RawCommand
     data_type_id: int
-    source_node: int                # 0 for anonymous transfers
+    source_node: int  # 0 for anonymous transfers
     transfer_id: int
     priority: int
-    timestamp: Optional[float]      # of the first frame (bus time, seconds)
+    timestamp: float | None  # of the first frame (bus time, seconds)
     frame_count: int
     service: bool
-    dest_node: Optional[int]
+    dest_node: int | None
     values: dict = field(repr=False, hash=False)  # the message as plain Python (see to_python)
     message: Any = field(repr=False, compare=False)  # the dronecan CompoundValue
 
@@ -305,7 +324,7 @@ def _kind(service: bool) -> int:
 
 def _header(can_id: int) -> transport.Transfer:
     t = transport.Transfer()
-    t.message_id = can_id          # the setter splits priority, service flag, ids
+    t.message_id = can_id  # the setter splits priority, service flag, ids
     return t
 
 
@@ -322,28 +341,39 @@ def decode_transfer(frames: Sequence[transport.Frame]) -> DecodedTransfer:
     key = (head.data_type_id, _kind(head.service_not_message))
     if key not in dronecan.DATATYPES:
         what = "service" if head.service_not_message else "message"
-        raise UnknownDataTypeError(f"unknown DroneCAN {what} type id {head.data_type_id} "
-                                   f"from node {head.source_node_id}")
+        raise UnknownDataTypeError(
+            f"unknown DroneCAN {what} type id {head.data_type_id} from node {head.source_node_id}"
+        )
     t = transport.Transfer()
     try:
         t.from_frames(list(frames))
     except transport.TransferError as exc:
-        raise MalformedTransferError(f"bad {dronecan.DATATYPES[key].full_name} transfer from node "
-                                     f"{head.source_node_id}: {exc}") from None
+        raise MalformedTransferError(
+            f"bad {dronecan.DATATYPES[key].full_name} transfer from node {head.source_node_id}: {exc}"
+        ) from None
     except (ValueError, IndexError) as exc:
-        raise MalformedTransferError(f"bad {dronecan.DATATYPES[key].full_name} payload from node "
-                                     f"{head.source_node_id}: {exc}") from None
+        raise MalformedTransferError(
+            f"bad {dronecan.DATATYPES[key].full_name} payload from node {head.source_node_id}: {exc}"
+        ) from None
     dtype = dronecan.DATATYPES[key]
     return DecodedTransfer(
-        data_type=dtype.full_name, data_type_id=t.data_type_id, source_node=t.source_node_id,
-        transfer_id=t.transfer_id, priority=t.transfer_priority, timestamp=frames[0].ts_monotonic,
-        frame_count=len(frames), service=t.service_not_message,
+        data_type=dtype.full_name,
+        data_type_id=t.data_type_id,
+        source_node=t.source_node_id,
+        transfer_id=t.transfer_id,
+        priority=t.transfer_priority,
+        timestamp=frames[0].ts_monotonic,
+        frame_count=len(frames),
+        service=t.service_not_message,
         dest_node=t.dest_node_id if t.service_not_message else None,
-        values=to_python(t.payload), message=t.payload)
+        values=to_python(t.payload),
+        message=t.payload,
+    )
 
 
-def check_frame(can_id: int, data: bytes, *, extended: bool = True, remote: bool = False,
-                error: bool = False, fd: bool = False) -> Optional[str]:
+def check_frame(
+    can_id: int, data: bytes, *, extended: bool = True, remote: bool = False, error: bool = False, fd: bool = False
+) -> str | None:
     """Why a received CAN frame cannot be part of a DroneCAN (classic CAN) transfer, or None."""
     if error:
         return "CAN error frame"
@@ -381,8 +411,17 @@ class TransferDecoder:
         self.orphans = 0
         self.last_problem = ""
 
-    def feed(self, can_id: int, data: bytes, *, extended: bool = True, timestamp: Optional[float] = None,
-             remote: bool = False, error: bool = False, fd: bool = False) -> Optional[DecodedTransfer]:
+    def feed(
+        self,
+        can_id: int,
+        data: bytes,
+        *,
+        extended: bool = True,
+        timestamp: float | None = None,
+        remote: bool = False,
+        error: bool = False,
+        fd: bool = False,
+    ) -> DecodedTransfer | None:
         """Add one received frame; returns the transfer it completes, else None."""
         self.frames += 1
         problem = check_frame(can_id, data, extended=extended, remote=remote, error=error, fd=fd)
@@ -394,8 +433,7 @@ class TransferDecoder:
         frame = transport.Frame(can_id, data, ts_monotonic=timestamp, ts_real=timestamp)
         if not frame.start_of_transfer and frame.transfer_key not in self._tm.active_transfers:
             self.orphans += 1
-            self.last_problem = (f"frame 0x{can_id:08X} continues a transfer whose start was not "
-                                 "received")
+            self.last_problem = f"frame 0x{can_id:08X} continues a transfer whose start was not received"
             return None
         frames = self._tm.receive_frame(frame)
         if not frames:
@@ -425,7 +463,7 @@ class TransferDecoder:
             stamps.pop(key, None)
 
 
-def decode_frames(frames: Iterable[Frame], timestamp: Optional[float] = None) -> list[DecodedTransfer]:
+def decode_frames(frames: Iterable[Frame], timestamp: float | None = None) -> list[DecodedTransfer]:
     """Decode a sequence of frames (e.g. from :meth:`TransferEncoder.encode`); raises the
     DecodeError of the first bad transfer, or MalformedTransferError for a frame that cannot
     be DroneCAN or leftover frames of an unfinished transfer."""

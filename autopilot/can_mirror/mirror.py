@@ -5,11 +5,12 @@ raised into the flight loop (failures are counted in ``errors``; ``last_error`` 
 happened). The bus is injected, so the mirror is built without a network; see
 :func:`autopilot.can_mirror.buses.open_bus`.
 """
+
 from __future__ import annotations
 
 import math
 import queue
-from typing import Optional, Sequence
+from collections.abc import Sequence
 
 import can
 
@@ -30,7 +31,7 @@ class _RateGate:
 
     def set_rate(self, rate_hz: float) -> None:
         self.period_us = 1e6 / rate_hz
-        self._t0: Optional[int] = None
+        self._t0: int | None = None
         self._n = 0
         self._last = 0
 
@@ -67,19 +68,32 @@ class CanMirror:
 
     MAX_BUS_LOAD = 0.5
 
-    def __init__(self, bus: can.BusABC, node_id: int = 10, esc_rate_hz: float = 400,
-                 status_rate_hz: float = 1, *, motors: int = 4, servos: int = 0,
-                 first_servo_id: int = 1, bitrate: int = 1_000_000, send_timeout_s: float = 0.0) -> None:
-        for name, value in (("esc_rate_hz", esc_rate_hz), ("status_rate_hz", status_rate_hz),
-                            ("bitrate", bitrate)):
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
-                    math.isfinite(value) and value > 0):
+    def __init__(
+        self,
+        bus: can.BusABC,
+        node_id: int = 10,
+        esc_rate_hz: float = 400,
+        status_rate_hz: float = 1,
+        *,
+        motors: int = 4,
+        servos: int = 0,
+        first_servo_id: int = 1,
+        bitrate: int = 1_000_000,
+        send_timeout_s: float = 0.0,
+    ) -> None:
+        for name, value in (("esc_rate_hz", esc_rate_hz), ("status_rate_hz", status_rate_hz), ("bitrate", bitrate)):
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not (math.isfinite(value) and value > 0)
+            ):
                 raise ValueError(f"CanMirror {name} must be a positive number, got {value!r}")
         if not 0 <= motors <= enc.MAX_ESCS:
             raise ValueError(f"CanMirror motors must be 0..{enc.MAX_ESCS}, got {motors!r}")
         if servos < 0 or first_servo_id < 0 or first_servo_id + servos - 1 > enc.MAX_ACTUATOR_ID:
-            raise ValueError(f"CanMirror servos {servos} from actuator id {first_servo_id} do not fit ids "
-                             f"0..{enc.MAX_ACTUATOR_ID}")
+            raise ValueError(
+                f"CanMirror servos {servos} from actuator id {first_servo_id} do not fit ids 0..{enc.MAX_ACTUATOR_ID}"
+            )
         self._bus = bus
         self._encoder = enc.TransferEncoder(node_id)
         self._decoder = enc.TransferDecoder()
@@ -97,11 +111,11 @@ class CanMirror:
         self.max_esc_rate_hz = math.inf
         self._set_layout(motors, servos)
         # state the owner may set
-        self.health_warning = False       # report HEALTH_WARNING in NodeStatus
-        self.vendor_status_code = 0       # NodeStatus vendor_specific_status_code (uint16)
+        self.health_warning = False  # report HEALTH_WARNING in NodeStatus
+        self.vendor_status_code = 0  # NodeStatus vendor_specific_status_code (uint16)
         # counters
         self.frames_sent = 0
-        self.listeners: list = []          # fn(can.Message) for every frame sent or received (MAVCAN)
+        self.listeners: list = []  # fn(can.Message) for every frame sent or received (MAVCAN)
         self.transfers_sent: dict[str, int] = {}
         self.errors = 0
         self.last_error = ""
@@ -147,26 +161,27 @@ class CanMirror:
             self.max_esc_rate_hz = math.inf
         else:
             top = math.floor(budget / bits)
-            if top * bits >= budget:          # strictly under the cap
+            if top * bits >= budget:  # strictly under the cap
                 top -= 1
             if top < 1:
-                raise ValueError(f"{motors} ESCs and {servos} servos need {bits} bits per cycle: not even "
-                                 f"1 Hz fits under {self.MAX_BUS_LOAD:.0%} of {self.bitrate} bit/s")
+                raise ValueError(
+                    f"{motors} ESCs and {servos} servos need {bits} bits per cycle: not even "
+                    f"1 Hz fits under {self.MAX_BUS_LOAD:.0%} of {self.bitrate} bit/s"
+                )
             self.max_esc_rate_hz = float(top)
         rate = min(self.requested_esc_rate_hz, self.max_esc_rate_hz)
         if rate != self.esc_rate_hz:
             self.esc_rate_hz = rate
             self._esc_gate.set_rate(rate)
 
-    def bus_load(self, esc_rate_hz: Optional[float] = None) -> float:
+    def bus_load(self, esc_rate_hz: float | None = None) -> float:
         """Worst-case fraction of the bus used at ``esc_rate_hz`` (default: the capped rate)
         for the current layout, NodeStatus included."""
         rate = self.esc_rate_hz if esc_rate_hz is None else esc_rate_hz
         return (rate * self._cycle_bits + self.status_rate_hz * self._status_bits) / self.bitrate
 
     # -- publishing -----------------------------------------------------------------------------
-    def publish(self, now_us: int, motors: Optional[Sequence[float]],
-                servos: Optional[Sequence[float]] = None) -> bool:
+    def publish(self, now_us: int, motors: Sequence[float] | None, servos: Sequence[float] | None = None) -> bool:
         """Mirror the outputs at ``now_us`` (simulated microseconds) if a cycle is due:
         motors as thrust fractions 0..1, servos as -1..1 (None or empty: not sent).
         Returns True if anything was handed to the bus. Never raises for bus failures."""
@@ -218,8 +233,12 @@ class CanMirror:
         warn = self.health_warning or self.errors > self._errors_at_last_status
         self._errors_at_last_status = self.errors
         try:
-            msg = enc.node_status(now_us // 1_000_000, enc.HEALTH_WARNING if warn else enc.HEALTH_OK,
-                                  enc.MODE_OPERATIONAL, self.vendor_status_code)
+            msg = enc.node_status(
+                now_us // 1_000_000,
+                enc.HEALTH_WARNING if warn else enc.HEALTH_OK,
+                enc.MODE_OPERATIONAL,
+                self.vendor_status_code,
+            )
         except enc.EncodingError as exc:
             self._error(f"cannot encode NodeStatus: {exc}")
             return False
@@ -234,9 +253,10 @@ class CanMirror:
             try:
                 self._bus.send(msg, timeout=self.send_timeout_s)
             except SEND_ERRORS as exc:
-                self._error(f"sending {name} frame {i + 1}/{len(frames)} at t={now_us} us failed: "
-                            f"{type(exc).__name__}: {exc}")
-                return False          # the rest of this transfer is useless without this frame
+                self._error(
+                    f"sending {name} frame {i + 1}/{len(frames)} at t={now_us} us failed: {type(exc).__name__}: {exc}"
+                )
+                return False  # the rest of this transfer is useless without this frame
             self.frames_sent += 1
             for fn in self.listeners:
                 fn(msg)
@@ -267,9 +287,15 @@ class CanMirror:
             for fn in self.listeners:
                 fn(msg)
             before = self._decoder.malformed
-            self._decoder.feed(msg.arbitration_id, bytes(msg.data), extended=msg.is_extended_id,
-                               timestamp=msg.timestamp, remote=msg.is_remote_frame,
-                               error=msg.is_error_frame, fd=msg.is_fd)
+            self._decoder.feed(
+                msg.arbitration_id,
+                bytes(msg.data),
+                extended=msg.is_extended_id,
+                timestamp=msg.timestamp,
+                remote=msg.is_remote_frame,
+                error=msg.is_error_frame,
+                fd=msg.is_fd,
+            )
             if self._decoder.malformed > before:
                 self.malformed_frames += 1
                 self.last_rx_problem = self._decoder.last_problem

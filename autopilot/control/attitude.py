@@ -1,5 +1,6 @@
 """Attitude controller after AC_AttitudeControl: quaternion attitude error -> angle P with a
 square-root (acceleration-limited) shaper -> body-rate PIDs -> normalised torques."""
+
 from __future__ import annotations
 
 import math
@@ -21,7 +22,7 @@ def sqrt_controller(error: float, p: float, accel_max: float) -> float:
 
 @dataclass(frozen=True)
 class AttitudeGains:
-    ang_p: tuple[float, float, float]          # roll, pitch, yaw angle P (1/s)
+    ang_p: tuple[float, float, float]  # roll, pitch, yaw angle P (1/s)
     accel_max_rads2: tuple[float, float, float]
     rate_max_rads: tuple[float, float, float]
     rate: tuple[PidGains, PidGains, PidGains]
@@ -47,11 +48,12 @@ class AttitudeController:
         for pid in self.rate_pids:
             pid.reset()
 
-    def angle_to_rate(self, q_est, roll_t: float, pitch_t: float, yaw_t: float,
-                      yaw_rate_ff: float = 0.0) -> list[float]:
+    def angle_to_rate(
+        self, q_est, roll_t: float, pitch_t: float, yaw_t: float, yaw_rate_ff: float = 0.0
+    ) -> list[float]:
         """Body-rate targets from the rotation that takes the estimate to the target."""
         key = (roll_t, pitch_t, yaw_t)
-        if key != self._qt_key:             # targets change at the navigation rate only
+        if key != self._qt_key:  # targets change at the navigation rate only
             self._qt_key, self._qt = key, euler_to_quat(roll_t, pitch_t, yaw_t)
         qt = self._qt
         w, x, y, z = q_est
@@ -86,6 +88,8 @@ class AttitudeController:
     def rate_to_torque(self, rates_meas, dt_s: float, limit_rp: bool, limit_yaw: bool) -> list[float]:
         t = self.rate_target
         pids = self.rate_pids
-        return [pids[0].update(t[0], rates_meas[0], dt_s, limit_rp) + pids[0].ff(),
-                pids[1].update(t[1], rates_meas[1], dt_s, limit_rp) + pids[1].ff(),
-                pids[2].update(t[2], rates_meas[2], dt_s, limit_yaw) + pids[2].ff()]
+        return [
+            pids[0].update(t[0], rates_meas[0], dt_s, limit_rp) + pids[0].ff(),
+            pids[1].update(t[1], rates_meas[1], dt_s, limit_rp) + pids[1].ff(),
+            pids[2].update(t[2], rates_meas[2], dt_s, limit_yaw) + pids[2].ff(),
+        ]

@@ -7,6 +7,7 @@ warm-up thread may build it too) and then forwards. `reset()` before the build d
 because a fresh design is in its reset state. The result does not depend on when the build
 happens: it reads the parameters current at that moment, and any later change redesigns
 from the parameters as they then are, as an eager design would have."""
+
 from __future__ import annotations
 
 import threading

@@ -1,5 +1,6 @@
 """Plant-agnostic trim and linearisation. Works on any `f(t, x, u) -> dx/dt` with named
 states and inputs; returns python-control StateSpace models. No plant is imported here."""
+
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
@@ -28,9 +29,17 @@ class TrimResult:
     residual: float
 
 
-def trim(f: Deriv, x0: Sequence[float], u0: Sequence[float], *, free_x: Sequence[int] = (),
-         free_u: Sequence[int] = (), zero_derivs: Sequence[int] | None = None,
-         bounds_u: tuple[Sequence[float], Sequence[float]] | None = None, tol: float = 1e-8) -> TrimResult:
+def trim(
+    f: Deriv,
+    x0: Sequence[float],
+    u0: Sequence[float],
+    *,
+    free_x: Sequence[int] = (),
+    free_u: Sequence[int] = (),
+    zero_derivs: Sequence[int] | None = None,
+    bounds_u: tuple[Sequence[float], Sequence[float]] | None = None,
+    tol: float = 1e-8,
+) -> TrimResult:
     """Find x, u with the chosen derivatives zero, moving only the free states and inputs.
 
     zero_derivs defaults to every state. Raises TrimError if the best residual (max abs
@@ -44,8 +53,8 @@ def trim(f: Deriv, x0: Sequence[float], u0: Sequence[float], *, free_x: Sequence
 
     def unpack(z):
         x, u = x0.copy(), u0.copy()
-        x[fx] = z[:len(fx)]
-        u[fu] = z[len(fx):]
+        x[fx] = z[: len(fx)]
+        u[fu] = z[len(fx) :]
         return x, u
 
     def resid(z):
@@ -56,20 +65,23 @@ def trim(f: Deriv, x0: Sequence[float], u0: Sequence[float], *, free_x: Sequence
     lo = np.full(len(z0), -np.inf)
     hi = np.full(len(z0), np.inf)
     if bounds_u is not None:
-        lo[len(fx):] = np.asarray(bounds_u[0], dtype=float)[fu]
-        hi[len(fx):] = np.asarray(bounds_u[1], dtype=float)[fu]
+        lo[len(fx) :] = np.asarray(bounds_u[0], dtype=float)[fu]
+        hi[len(fx) :] = np.asarray(bounds_u[1], dtype=float)[fu]
     z0 = np.clip(z0, np.where(np.isfinite(lo), lo, z0), np.where(np.isfinite(hi), hi, z0))
     sol = least_squares(resid, z0, bounds=(lo, hi), xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=2000)
     x, u = unpack(sol.x)
     r = float(np.max(np.abs(resid(sol.x)))) if rows else 0.0
     if not np.isfinite(r) or r > tol:
-        raise TrimError(f"no trim: residual {r:.3g} > {tol:g} with free states {fx} and free inputs {fu}"
-                        " (the condition may be outside what the actuators can hold)")
+        raise TrimError(
+            f"no trim: residual {r:.3g} > {tol:g} with free states {fx} and free inputs {fu}"
+            " (the condition may be outside what the actuators can hold)"
+        )
     return TrimResult(x, u, r)
 
 
-def jacobians(f: Deriv, x: Sequence[float], u: Sequence[float], rel_step: float = REL_STEP
-              ) -> tuple[np.ndarray, np.ndarray]:
+def jacobians(
+    f: Deriv, x: Sequence[float], u: Sequence[float], rel_step: float = REL_STEP
+) -> tuple[np.ndarray, np.ndarray]:
     """(A, B) = (df/dx, df/du) at (x, u) by central differences."""
     x = np.asarray(x, dtype=float)
     u = np.asarray(u, dtype=float)
@@ -91,10 +103,25 @@ def jacobians(f: Deriv, x: Sequence[float], u: Sequence[float], rel_step: float 
     return A, B
 
 
-def linearize(f: Deriv, x: Sequence[float], u: Sequence[float], state_names: Sequence[str],
-              input_names: Sequence[str], rel_step: float = REL_STEP, name: str = "linear") -> ct.StateSpace:
+def linearize(
+    f: Deriv,
+    x: Sequence[float],
+    u: Sequence[float],
+    state_names: Sequence[str],
+    input_names: Sequence[str],
+    rel_step: float = REL_STEP,
+    name: str = "linear",
+) -> ct.StateSpace:
     """A python-control StateSpace (full-state output) of f about (x, u)."""
     A, B = jacobians(f, x, u, rel_step)
     n = len(state_names)
-    return ct.ss(A, B, np.eye(n), np.zeros((n, len(input_names))), states=list(state_names),
-                 inputs=list(input_names), outputs=list(state_names), name=name)
+    return ct.ss(
+        A,
+        B,
+        np.eye(n),
+        np.zeros((n, len(input_names))),
+        states=list(state_names),
+        inputs=list(input_names),
+        outputs=list(state_names),
+        name=name,
+    )

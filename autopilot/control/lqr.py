@@ -4,6 +4,7 @@ Model: x_{k+1} = Ad x_k + Bd u_k (zero-order hold of the continuous plant at dt)
 with integrators z_{k+1} = z_k + dt (Ci x_k - r) of chosen outputs. Law:
 u = u_trim - Kx (x - x_ref) - Kz z, saturated to [u_min, u_max]; the integrators stop
 growing while an actuator is saturated in the direction they push (anti-windup)."""
+
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -22,19 +23,21 @@ class LqrDesignError(ValueError):
 
 @dataclass(frozen=True)
 class LqrDesign:
-    Kx: np.ndarray               # (m, n)
-    Kz: np.ndarray               # (m, ni)
-    Ci: np.ndarray               # (ni, n) outputs that are integrated
+    Kx: np.ndarray  # (m, n)
+    Kz: np.ndarray  # (m, ni)
+    Ci: np.ndarray  # (ni, n) outputs that are integrated
     dt: float
-    poles: np.ndarray            # closed-loop eigenvalues (discrete)
+    poles: np.ndarray  # closed-loop eigenvalues (discrete)
     state_names: tuple[str, ...]
     input_names: tuple[str, ...]
 
 
-def design(sys: ct.StateSpace, Q: Sequence[float], R: Sequence[float], dt: float,
-           integrate: Sequence[int] = ()) -> LqrDesign:
+def design(
+    sys: ct.StateSpace, Q: Sequence[float], R: Sequence[float], dt: float, integrate: Sequence[int] = ()
+) -> LqrDesign:
     """Q: weights of the states then of the integrators; R: weights of the inputs (diagonals)."""
-    import control as ct          # here, not at import: python-control takes seconds to import
+    import control as ct  # here, not at import: python-control takes seconds to import
+
     n, m = sys.nstates, sys.ninputs
     ni = len(integrate)
     Q = np.asarray(Q, dtype=float)
@@ -50,17 +53,19 @@ def design(sys: ct.StateSpace, Q: Sequence[float], R: Sequence[float], dt: float
         Ci[k, i] = 1.0
     Aa = np.block([[Ad, np.zeros((n, ni))], [dt * Ci, np.eye(ni)]])
     Ba = np.vstack([Bd, np.zeros((ni, m))])
-    _check_controllable(np.block([[np.asarray(sys.A), np.zeros((n, ni))], [Ci, np.zeros((ni, ni))]]),
-                        np.vstack([np.asarray(sys.B), np.zeros((ni, m))]))
+    _check_controllable(
+        np.block([[np.asarray(sys.A), np.zeros((n, ni))], [Ci, np.zeros((ni, ni))]]),
+        np.vstack([np.asarray(sys.B), np.zeros((ni, m))]),
+    )
     try:
         K, _S, E = ct.dlqr(Aa, Ba, np.diag(Q), np.diag(R))
-    except Exception as exc:      # python-control raises several types from the Riccati solver
+    except Exception as exc:  # python-control raises several types from the Riccati solver
         raise LqrDesignError(f"Riccati solution failed: {exc}") from None
     K = np.asarray(K)
     E = np.asarray(E)
     if not np.all(np.isfinite(K)):
         raise LqrDesignError("gain is not finite")
-    if np.max(np.abs(E)) >= 1.0 - 1e-9:        # a pole on the unit circle holds an error forever
+    if np.max(np.abs(E)) >= 1.0 - 1e-9:  # a pole on the unit circle holds an error forever
         raise LqrDesignError(f"closed loop not stable: |pole| max {np.max(np.abs(E)):.6f} >= 1")
     return LqrDesign(K[:, :n], K[:, n:], Ci, dt, E, tuple(sys.state_labels), tuple(sys.input_labels))
 
@@ -81,8 +86,7 @@ def _check_controllable(A: np.ndarray, B: np.ndarray) -> None:
 class LqrController:
     """Runs a design: `update(x, x_ref, r_int)` returns the saturated input vector."""
 
-    def __init__(self, d: LqrDesign, u_trim: Sequence[float], u_min: Sequence[float],
-                 u_max: Sequence[float]) -> None:
+    def __init__(self, d: LqrDesign, u_trim: Sequence[float], u_min: Sequence[float], u_max: Sequence[float]) -> None:
         self.d = d
         self.u_trim = np.asarray(u_trim, dtype=float)
         self.u_min = np.asarray(u_min, dtype=float)

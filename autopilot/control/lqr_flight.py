@@ -1,6 +1,7 @@
 """Full-state LQR flight about hover: the estimate's 12 states (NED position and velocity,
 Euler angles, body rates) and three position integrators to four motor thrust fractions.
 Designed from a StateSpace of the plant's own linearisation (built by the composition root)."""
+
 from __future__ import annotations
 
 import math
@@ -15,7 +16,7 @@ from autopilot.frames import wrap_pi
 if TYPE_CHECKING:
     import control as ct
 
-INTEGRATED = (0, 1, 2)              # n, e, d position errors
+INTEGRATED = (0, 1, 2)  # n, e, d position errors
 # the position error the law sees is limited, as the PID cascade limits speed: a far target
 # must not ask for a lean beyond what the linear model describes
 MAX_HORIZ_ERR_M = 3.0
@@ -29,8 +30,16 @@ DEFAULT_R = (10.0, 10.0, 10.0, 10.0)
 
 
 class HoverLqr:
-    def __init__(self, sys: ct.StateSpace, u_trim: Sequence[float], u_min: float, u_max: float,
-                 dt: float, Q: Sequence[float] = DEFAULT_Q, R: Sequence[float] = DEFAULT_R) -> None:
+    def __init__(
+        self,
+        sys: ct.StateSpace,
+        u_trim: Sequence[float],
+        u_min: float,
+        u_max: float,
+        dt: float,
+        Q: Sequence[float] = DEFAULT_Q,
+        R: Sequence[float] = DEFAULT_R,
+    ) -> None:
         self.sys = sys
         self.dt = dt
         self.design: LqrDesign = design(sys, Q, R, dt, INTEGRATED)
@@ -61,8 +70,22 @@ class HoverLqr:
         a_right = -acc_ref[0] * sy + acc_ref[1] * cy
         pitch_ref = math.atan(-a_fwd / GRAVITY)
         roll_ref = math.atan(a_right * math.cos(pitch_ref) / GRAVITY)
-        return np.array([en, ee, ed, v[0] - vel_ref[0], v[1] - vel_ref[1], v[2] - vel_ref[2],
-                         r - roll_ref, pt - pitch_ref, wrap_pi(y - yaw_ref), w[0], w[1], w[2]])
+        return np.array(
+            [
+                en,
+                ee,
+                ed,
+                v[0] - vel_ref[0],
+                v[1] - vel_ref[1],
+                v[2] - vel_ref[2],
+                r - roll_ref,
+                pt - pitch_ref,
+                wrap_pi(y - yaw_ref),
+                w[0],
+                w[1],
+                w[2],
+            ]
+        )
 
     def update(self, est, pos_ref, vel_ref, yaw_ref: float, acc_ref=(0.0, 0.0)) -> list[float]:
         e = self.error(est, pos_ref, vel_ref, yaw_ref, acc_ref)

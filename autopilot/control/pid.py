@@ -1,6 +1,7 @@
 """A PID that behaves like ArduPilot's AC_PID: target, error and derivative low-pass filters,
 an integrator clamped to IMAX that may only shrink while the output stage is saturated, a
 NaN guard and a reset that re-seeds the filters on the next call."""
+
 from __future__ import annotations
 
 import math
@@ -21,9 +22,16 @@ class PidGains:
     @classmethod
     def from_params(cls, values: dict[str, float]) -> PidGains:
         """From a ParamStore.group(prefix) of an AC_PID block (P, I, D, FF, IMAX, FLT*)."""
-        return cls(p=values["P"], i=values["I"], d=values["D"], ff=values.get("FF", 0.0),
-                   imax=values["IMAX"], fltt_hz=values.get("FLTT", 0.0),
-                   flte_hz=values.get("FLTE", 0.0), fltd_hz=values.get("FLTD", 0.0))
+        return cls(
+            p=values["P"],
+            i=values["I"],
+            d=values["D"],
+            ff=values.get("FF", 0.0),
+            imax=values["IMAX"],
+            fltt_hz=values.get("FLTT", 0.0),
+            flte_hz=values.get("FLTE", 0.0),
+            fltd_hz=values.get("FLTD", 0.0),
+        )
 
 
 def lowpass_alpha(cutoff_hz: float, dt_s: float) -> float:
@@ -83,8 +91,11 @@ class Pid:
         else:
             if dt_s != self._alpha_dt:
                 self._alpha_dt = dt_s
-                self._alphas = (lowpass_alpha(g.fltt_hz, dt_s), lowpass_alpha(g.flte_hz, dt_s),
-                                lowpass_alpha(g.fltd_hz, dt_s))
+                self._alphas = (
+                    lowpass_alpha(g.fltt_hz, dt_s),
+                    lowpass_alpha(g.flte_hz, dt_s),
+                    lowpass_alpha(g.fltd_hz, dt_s),
+                )
             at, ae, ad = self._alphas
             self.target += at * (target - self.target)
             prev = self.error

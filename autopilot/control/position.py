@@ -1,5 +1,6 @@
 """Position controller after AC_PosControl: position P (sqrt shaper) -> velocity PID ->
 acceleration -> lean angles (XY) or throttle through an acceleration PID (Z)."""
+
 from __future__ import annotations
 
 import math
@@ -14,10 +15,10 @@ GRAVITY_MPS2 = 9.80665
 @dataclass(frozen=True)
 class PositionGains:
     pos_xy_p: float
-    vel_xy: PidGains            # per axis, m/s error -> m/s^2
+    vel_xy: PidGains  # per axis, m/s error -> m/s^2
     pos_z_p: float
     vel_z_p: float
-    accel_z: PidGains           # m/s^2 error -> throttle fraction
+    accel_z: PidGains  # m/s^2 error -> throttle fraction
     accel_xy_max_mps2: float
     accel_z_max_mps2: float
     angle_max_rad: float
@@ -50,8 +51,17 @@ class PositionController:
             self.accel_pid_z.set_integrator(throttle_now - self.gains.hover_throttle)
 
     # -- XY ---------------------------------------------------------------------------------
-    def update_xy(self, pos_ne, vel_ne, yaw: float, pos_target_ne, vel_ff_ne, dt_s: float,
-                  speed_max_mps: float = 0.0, accel_ff_ne=(0.0, 0.0)) -> tuple[float, float]:
+    def update_xy(
+        self,
+        pos_ne,
+        vel_ne,
+        yaw: float,
+        pos_target_ne,
+        vel_ff_ne,
+        dt_s: float,
+        speed_max_mps: float = 0.0,
+        accel_ff_ne=(0.0, 0.0),
+    ) -> tuple[float, float]:
         """Lean-angle targets (roll, pitch in rad) to track a position (and velocity) target."""
         g = self.gains
         en, ee = pos_target_ne[0] - pos_ne[0], pos_target_ne[1] - pos_ne[1]
@@ -66,8 +76,9 @@ class PositionController:
         ve += vel_ff_ne[1]
         return self.update_vel_xy(vel_ne, yaw, (vn, ve), dt_s, accel_ff_ne)
 
-    def update_vel_xy(self, vel_ne, yaw: float, vel_target_ne, dt_s: float,
-                      accel_ff_ne=(0.0, 0.0)) -> tuple[float, float]:
+    def update_vel_xy(
+        self, vel_ne, yaw: float, vel_target_ne, dt_s: float, accel_ff_ne=(0.0, 0.0)
+    ) -> tuple[float, float]:
         g = self.gains
         self.vel_target_ned[0], self.vel_target_ned[1] = vel_target_ne
         an = self.vel_pid_n.update(vel_target_ne[0], vel_ne[0], dt_s, self.limit_xy) + accel_ff_ne[0]
@@ -86,13 +97,22 @@ class PositionController:
         return roll, pitch
 
     # -- Z ----------------------------------------------------------------------------------
-    def z_velocity_for(self, pd: float, pd_target: float, vel_ff_d: float,
-                       climb_max_mps: float, descent_max_mps: float) -> float:
+    def z_velocity_for(
+        self, pd: float, pd_target: float, vel_ff_d: float, climb_max_mps: float, descent_max_mps: float
+    ) -> float:
         v = sqrt_controller(pd_target - pd, self.gains.pos_z_p, self.gains.accel_z_max_mps2) + vel_ff_d
         return max(-climb_max_mps, min(descent_max_mps, v))
 
-    def update_z_vel(self, vd: float, accel_d_meas: float, vd_target: float, tilt_cos: float,
-                     dt_s: float, limit_lower: bool, limit_upper: bool) -> float:
+    def update_z_vel(
+        self,
+        vd: float,
+        accel_d_meas: float,
+        vd_target: float,
+        tilt_cos: float,
+        dt_s: float,
+        limit_lower: bool,
+        limit_upper: bool,
+    ) -> float:
         """Throttle (collective thrust fraction) to track a down-velocity target."""
         g = self.gains
         self.vel_target_ned[2] = vd_target

@@ -18,6 +18,7 @@ Our choices, where the seed gives nothing:
 - The x/y errors are turned into the heading frame (forward, right) first; the seed flies at
   yaw 0, where the two agree.
 """
+
 from __future__ import annotations
 
 import math
@@ -32,9 +33,9 @@ from autopilot.control.lqr_flight import DEFAULT_Q, HoverLqr
 # membership centres and widths [cm], order ML-, L-, P-, MP, P+, L+, ML+ ((3-149)-(3-163))
 XY_SETS = ((-150.0, 15.0), (-80.0, 10.0), (-40.0, 10.0), (0.0, 10.0), (40.0, 10.0), (80.0, 10.0), (150.0, 15.0))
 Z_SETS = ((-90.0, 15.0), (-50.0, 10.0), (-20.0, 10.0), (0.0, 10.0), (20.0, 10.0), (50.0, 10.0), (90.0, 15.0))
-TILT_DEG = (15.0, 10.0, 5.0, 0.0, 5.0, 10.0, 15.0)           # Table 3.4/3.5 singleton columns
+TILT_DEG = (15.0, 10.0, 5.0, 0.0, 5.0, 10.0, 15.0)  # Table 3.4/3.5 singleton columns
 TILT_SIGN = (-1.0, -1.0, -1.0, 0.0, 1.0, 1.0, 1.0)
-Z_LEVELS = (0.6, 0.8, 0.9, 1.0, 1.1, 1.2, 1.4)                # Table 3.6, times H per rotor
+Z_LEVELS = (0.6, 0.8, 0.9, 1.0, 1.1, 1.2, 1.4)  # Table 3.6, times H per rotor
 
 SFB_Q = DEFAULT_Q[:12]
 SFB_R = (10.0, 10.0, 10.0, 10.0)
@@ -75,9 +76,21 @@ class SfbFuzzy:
     """u = r(e) - K x in thrust fractions; `update` has HoverLqr's signature so the copter's law
     switch can fly either. `ctrl.saturated` tells the land detector about the motor limits."""
 
-    def __init__(self, sys: ct.StateSpace, u_trim: Sequence[float], u_min: float, u_max: float, dt: float,
-                 mass_kg: float, arm_m: float, ixx: float, iyy: float, gravity: float = 9.80665,
-                 Q: Sequence[float] = SFB_Q, R: Sequence[float] = SFB_R) -> None:
+    def __init__(
+        self,
+        sys: ct.StateSpace,
+        u_trim: Sequence[float],
+        u_min: float,
+        u_max: float,
+        dt: float,
+        mass_kg: float,
+        arm_m: float,
+        ixx: float,
+        iyy: float,
+        gravity: float = 9.80665,
+        Q: Sequence[float] = SFB_Q,
+        R: Sequence[float] = SFB_R,
+    ) -> None:
         self.design = design(sys, Q, R, dt, ())
         self.ctrl = LqrController(self.design, u_trim, [u_min] * 4, [u_max] * 4)
         self.hover_n = mass_kg * gravity / 4.0
@@ -101,7 +114,7 @@ class SfbFuzzy:
         e_fwd = x[0] * math.cos(y) + x[1] * math.sin(y)
         e_right = -x[0] * math.sin(y) + x[1] * math.cos(y)
         c = self.ctrl
-        u = c.unsaturated(x) + self.reference(e_fwd, e_right, x[2])      # trim + r - K x
+        u = c.unsaturated(x) + self.reference(e_fwd, e_right, x[2])  # trim + r - K x
         c.saturated = (u < c.u_min) | (u > c.u_max)
         u = np.minimum(np.maximum(u, c.u_min), c.u_max)
         c.last_u = u

@@ -6,23 +6,48 @@ and today's MAV_OPTIONS bit 0 drop every message from other systems; here reads 
 a second tool can watch.) A refused write is answered as its protocol refuses: COMMAND_ACK
 DENIED, PARAM_VALUE with the unchanged value, MISSION_ACK DENIED, plus a STATUSTEXT at most
 once every 5 simulated seconds."""
+
 from __future__ import annotations
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 m = mavlink2
-WRITE_MESSAGES = frozenset({
-    "COMMAND_LONG", "COMMAND_INT", "SET_MODE", "PARAM_SET", "MISSION_COUNT", "MISSION_ITEM",
-    "MISSION_ITEM_INT", "MISSION_CLEAR_ALL", "MISSION_SET_CURRENT", "MISSION_WRITE_PARTIAL_LIST",
-    "SET_POSITION_TARGET_LOCAL_NED", "SET_POSITION_TARGET_GLOBAL_INT", "SET_ATTITUDE_TARGET",
-    "RC_CHANNELS_OVERRIDE", "MANUAL_CONTROL", "SETUP_SIGNING", "SET_HOME_POSITION",
-    "SET_GPS_GLOBAL_ORIGIN", "FILE_TRANSFER_PROTOCOL", "CAN_FRAME", "CANFD_FRAME", "CAN_FILTER_MODIFY",
-})
+WRITE_MESSAGES = frozenset(
+    {
+        "COMMAND_LONG",
+        "COMMAND_INT",
+        "SET_MODE",
+        "PARAM_SET",
+        "MISSION_COUNT",
+        "MISSION_ITEM",
+        "MISSION_ITEM_INT",
+        "MISSION_CLEAR_ALL",
+        "MISSION_SET_CURRENT",
+        "MISSION_WRITE_PARTIAL_LIST",
+        "SET_POSITION_TARGET_LOCAL_NED",
+        "SET_POSITION_TARGET_GLOBAL_INT",
+        "SET_ATTITUDE_TARGET",
+        "RC_CHANNELS_OVERRIDE",
+        "MANUAL_CONTROL",
+        "SETUP_SIGNING",
+        "SET_HOME_POSITION",
+        "SET_GPS_GLOBAL_ORIGIN",
+        "FILE_TRANSFER_PROTOCOL",
+        "CAN_FRAME",
+        "CANFD_FRAME",
+        "CAN_FILTER_MODIFY",
+    }
+)
 # commands that only ask for telemetry: open to every system
-READ_COMMANDS = frozenset({
-    m.MAV_CMD_SET_MESSAGE_INTERVAL, m.MAV_CMD_GET_MESSAGE_INTERVAL, m.MAV_CMD_REQUEST_MESSAGE,
-    m.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES, m.MAV_CMD_REQUEST_PROTOCOL_VERSION,
-})
+READ_COMMANDS = frozenset(
+    {
+        m.MAV_CMD_SET_MESSAGE_INTERVAL,
+        m.MAV_CMD_GET_MESSAGE_INTERVAL,
+        m.MAV_CMD_REQUEST_MESSAGE,
+        m.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES,
+        m.MAV_CMD_REQUEST_PROTOCOL_VERSION,
+    }
+)
 REPORT_EVERY_US = 5_000_000
 
 
@@ -63,8 +88,9 @@ class WriteGate:
             if svc is not None and pid in self.params:
                 link.send(svc.value_msg(pid))
         elif name.startswith("MISSION_") and name != "MISSION_SET_CURRENT":
-            link.send(m.MAVLink_mission_ack_message(sysid, compid, m.MAV_MISSION_DENIED,
-                                                    getattr(msg, "mission_type", 0) or 0))
+            link.send(
+                m.MAVLink_mission_ack_message(sysid, compid, m.MAV_MISSION_DENIED, getattr(msg, "mission_type", 0) or 0)
+            )
         now = self.server.now_us
         if now - self._last_report_us >= REPORT_EVERY_US:
             self._last_report_us = now

@@ -1,6 +1,7 @@
 """Opening a MAVLink endpoint from its URL: `kind:host:port` (transport.py) with an optional
 query string of link faults (linkfault.py). Kept apart so that neither of those imports the
 other."""
+
 from __future__ import annotations
 
 from autopilot.mavlink.linkfault import ImpairedTransport, parse_faults
@@ -16,8 +17,10 @@ def open_transport(url: str, instance: int = 0) -> Transport:
     if query:
         faults = parse_faults(query)
         if ep.kind in ("tcpin", "tcp"):
-            raise TransportError(f"{url!r}: link faults apply to udpin/udpout endpoints only "
-                                 "(a TCP stream cannot lose or reorder packets)")
+            raise TransportError(
+                f"{url!r}: link faults apply to udpin/udpout endpoints only "
+                "(a TCP stream cannot lose or reorder packets)"
+            )
     try:
         t = {"udpout": UdpOut, "udpin": UdpIn, "tcpin": TcpIn, "tcp": TcpOut}[ep.kind](ep)
     except TransportError:

@@ -15,6 +15,7 @@ a delayed packet is released at the first MAVLink poll whose simulated time has 
 due time. So the vehicle's outgoing stream, and with it the tlog, is the same at any speedup
 for the same seed and inputs. Only datagram endpoints (udpin, udpout) take impairments: a TCP
 stream cannot lose or reorder packets, and dropping bytes of it would corrupt framing instead."""
+
 from __future__ import annotations
 
 import heapq
@@ -57,8 +58,11 @@ class LinkFaults:
         return self.dir in ("both", direction)
 
     def __str__(self) -> str:
-        return "&".join(f"{f.name}={getattr(self, f.name):g}" if f.name != "dir" else f"dir={self.dir}"
-                        for f in fields(self) if getattr(self, f.name) != f.default)
+        return "&".join(
+            f"{f.name}={getattr(self, f.name):g}" if f.name != "dir" else f"dir={self.dir}"
+            for f in fields(self)
+            if getattr(self, f.name) != f.default
+        )
 
 
 def parse_faults(query: str) -> LinkFaults:
@@ -146,7 +150,7 @@ class ImpairedTransport(Transport):
         return self.inner.dropped + self.rx.stats.dropped if hasattr(self, "rx") else 0
 
     @dropped.setter
-    def dropped(self, value: int) -> None:       # the base class's field; counted by the parts
+    def dropped(self, value: int) -> None:  # the base class's field; counted by the parts
         pass
 
     def has_peer(self) -> bool:

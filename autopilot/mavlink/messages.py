@@ -1,6 +1,7 @@
 """Telemetry message builders for any FlightStack: each reads the stack's estimate and
 outputs (never truth) and returns a pymavlink message, or None if not ready. A vehicle whose
 telemetry differs subclasses VehicleMessages and overrides the builders it needs."""
+
 from __future__ import annotations
 
 import math
@@ -14,26 +15,44 @@ INT16_MAX = 32767
 UINT16_MAX = 65535
 
 # SYS_STATUS sensor bits
-SENSORS = (m.MAV_SYS_STATUS_SENSOR_3D_GYRO | m.MAV_SYS_STATUS_SENSOR_3D_ACCEL
-           | m.MAV_SYS_STATUS_SENSOR_3D_MAG | m.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
-           | m.MAV_SYS_STATUS_SENSOR_GPS | m.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL
-           | m.MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION | m.MAV_SYS_STATUS_SENSOR_YAW_POSITION
-           | m.MAV_SYS_STATUS_SENSOR_Z_ALTITUDE_CONTROL | m.MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL
-           | m.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS | m.MAV_SYS_STATUS_AHRS | m.MAV_SYS_STATUS_SENSOR_BATTERY
-           | m.MAV_SYS_STATUS_PREARM_CHECK)
+SENSORS = (
+    m.MAV_SYS_STATUS_SENSOR_3D_GYRO
+    | m.MAV_SYS_STATUS_SENSOR_3D_ACCEL
+    | m.MAV_SYS_STATUS_SENSOR_3D_MAG
+    | m.MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
+    | m.MAV_SYS_STATUS_SENSOR_GPS
+    | m.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL
+    | m.MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION
+    | m.MAV_SYS_STATUS_SENSOR_YAW_POSITION
+    | m.MAV_SYS_STATUS_SENSOR_Z_ALTITUDE_CONTROL
+    | m.MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL
+    | m.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
+    | m.MAV_SYS_STATUS_AHRS
+    | m.MAV_SYS_STATUS_SENSOR_BATTERY
+    | m.MAV_SYS_STATUS_PREARM_CHECK
+)
 
-CONTROLLERS = (m.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL | m.MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION
-               | m.MAV_SYS_STATUS_SENSOR_YAW_POSITION | m.MAV_SYS_STATUS_SENSOR_Z_ALTITUDE_CONTROL
-               | m.MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL)
+CONTROLLERS = (
+    m.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL
+    | m.MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION
+    | m.MAV_SYS_STATUS_SENSOR_YAW_POSITION
+    | m.MAV_SYS_STATUS_SENSOR_Z_ALTITUDE_CONTROL
+    | m.MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL
+)
 assert CONTROLLERS == CTRL_ALL
 
-CAPABILITIES = (m.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | m.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
-                | m.MAV_PROTOCOL_CAPABILITY_MISSION_INT | m.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
-                | m.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
-                | m.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
-                | m.MAV_PROTOCOL_CAPABILITY_MAVLINK2 | m.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST)
+CAPABILITIES = (
+    m.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT
+    | m.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
+    | m.MAV_PROTOCOL_CAPABILITY_MISSION_INT
+    | m.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
+    | m.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
+    | m.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
+    | m.MAV_PROTOCOL_CAPABILITY_MAVLINK2
+    | m.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
+)
 FENCE_RALLY_CAPABILITIES = m.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE | m.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY
-FIRMWARE_VERSION = (4, 5, 0)     # the ArduCopter behaviour this emulates
+FIRMWARE_VERSION = (4, 5, 0)  # the ArduCopter behaviour this emulates
 
 
 def _hdg_cdeg(yaw: float) -> int:
@@ -43,7 +62,7 @@ def _hdg_cdeg(yaw: float) -> int:
 class VehicleMessages:
     """Builders bound to one vehicle; `builders()` is what TelemetryService streams."""
 
-    LAW_NUMBERS = {"pid": 0, "lqr": 1}      # stack.law -> CTRL_LAW value (CTRL_TYPE numbering)
+    LAW_NUMBERS = {"pid": 0, "lqr": 1}  # stack.law -> CTRL_LAW value (CTRL_TYPE numbering)
 
     def __init__(self, vehicle, server, battery_capacity_mah_param: str = "BATT_CAPACITY") -> None:
         self.v = vehicle
@@ -55,15 +74,24 @@ class VehicleMessages:
 
     def builders(self) -> dict:
         return {
-            "SYS_STATUS": self.sys_status, "GPS_RAW_INT": self.gps_raw_int,
-            "MISSION_CURRENT": self.mission_current, "NAV_CONTROLLER_OUTPUT": self.nav_controller_output,
-            "EXTENDED_SYS_STATE": self.extended_sys_state, "RAW_IMU": self.raw_imu,
-            "SCALED_PRESSURE": self.scaled_pressure, "SERVO_OUTPUT_RAW": self.servo_output_raw,
-            "RC_CHANNELS": self.rc_channels, "GLOBAL_POSITION_INT": self.global_position_int,
-            "LOCAL_POSITION_NED": self.local_position_ned, "ATTITUDE": self.attitude,
-            "VFR_HUD": self.vfr_hud, "BATTERY_STATUS": self.battery_status,
-            "SYSTEM_TIME": self.system_time, "HOME_POSITION": self.home_position,
-            "AUTOPILOT_VERSION": self.autopilot_version, "NAMED_VALUE_INT": self.control_law,
+            "SYS_STATUS": self.sys_status,
+            "GPS_RAW_INT": self.gps_raw_int,
+            "MISSION_CURRENT": self.mission_current,
+            "NAV_CONTROLLER_OUTPUT": self.nav_controller_output,
+            "EXTENDED_SYS_STATE": self.extended_sys_state,
+            "RAW_IMU": self.raw_imu,
+            "SCALED_PRESSURE": self.scaled_pressure,
+            "SERVO_OUTPUT_RAW": self.servo_output_raw,
+            "RC_CHANNELS": self.rc_channels,
+            "GLOBAL_POSITION_INT": self.global_position_int,
+            "LOCAL_POSITION_NED": self.local_position_ned,
+            "ATTITUDE": self.attitude,
+            "VFR_HUD": self.vfr_hud,
+            "BATTERY_STATUS": self.battery_status,
+            "SYSTEM_TIME": self.system_time,
+            "HOME_POSITION": self.home_position,
+            "AUTOPILOT_VERSION": self.autopilot_version,
+            "NAMED_VALUE_INT": self.control_law,
             "FENCE_STATUS": self.fence_status,
         }
 
@@ -73,8 +101,9 @@ class VehicleMessages:
         if g is None or not g.fence.is_enabled():
             return None
         st = g.fence.status()
-        return m.MAVLink_fence_status_message(st.breach_status, st.breach_count, st.breach_type,
-                                              st.breach_time_ms & 0xFFFFFFFF, st.breach_mitigation)
+        return m.MAVLink_fence_status_message(
+            st.breach_status, st.breach_count, st.breach_type, st.breach_time_ms & 0xFFFFFFFF, st.breach_mitigation
+        )
 
     def _fence_bits(self, present: int, enabled: int, health: int) -> tuple[int, int, int]:
         g = getattr(self.v, "geofencing", None)
@@ -114,8 +143,19 @@ class VehicleMessages:
         b = v.battery
         present, enabled, health = self._fence_bits(SENSORS, enabled, health)
         return m.MAVLink_sys_status_message(
-            present, enabled, health, 300, int(b.voltage_v * 1000), int(b.current_a * 100),
-            self._remaining_pct(), *self.server.comm_status(), 0, 0, 0, 0)
+            present,
+            enabled,
+            health,
+            300,
+            int(b.voltage_v * 1000),
+            int(b.current_a * 100),
+            self._remaining_pct(),
+            *self.server.comm_status(),
+            0,
+            0,
+            0,
+            0,
+        )
 
     def gps_raw_int(self):
         g = self.v.last_gps
@@ -125,9 +165,17 @@ class VehicleMessages:
         spd = math.hypot(vn, ve)
         cog = int(round(math.degrees(math.atan2(ve, vn)) * 100)) % 36000 if spd > 0.1 else UINT16_MAX
         return m.MAVLink_gps_raw_int_message(
-            g.time_us, g.fix_type, g.lat_e7, g.lon_e7, g.alt_msl_mm,
-            min(int(g.eph_m * 100), UINT16_MAX), min(int(g.epv_m * 100), UINT16_MAX),
-            int(round(spd * 100)), cog, g.num_sats)
+            g.time_us,
+            g.fix_type,
+            g.lat_e7,
+            g.lon_e7,
+            g.alt_msl_mm,
+            min(int(g.eph_m * 100), UINT16_MAX),
+            min(int(g.epv_m * 100), UINT16_MAX),
+            int(round(spd * 100)),
+            cog,
+            g.num_sats,
+        )
 
     def mission_current(self):
         v = self.v
@@ -140,14 +188,13 @@ class VehicleMessages:
             state = m.MISSION_STATE_COMPLETE
         else:
             state = m.MISSION_STATE_NOT_STARTED
-        return m.MAVLink_mission_current_message(v.mission_current, total, state,
-                                                 1 if v.in_auto() else 0)
+        return m.MAVLink_mission_current_message(v.mission_current, total, state, 1 if v.in_auto() else 0)
 
     def nav_controller_output(self):
         roll, pitch, nav_bearing, target_bearing, dist, alt_err = self.v.nav_output()
         return m.MAVLink_nav_controller_output_message(
-            roll, pitch, int(nav_bearing) % 360, int(round(target_bearing)), int(min(dist, 65535)),
-            alt_err, 0.0, 0.0)
+            roll, pitch, int(nav_bearing) % 360, int(round(target_bearing)), int(min(dist, 65535)), alt_err, 0.0, 0.0
+        )
 
     def extended_sys_state(self):
         return m.MAVLink_extended_sys_state_message(m.MAV_VTOL_STATE_UNDEFINED, self.v.landed_state)
@@ -165,8 +212,9 @@ class VehicleMessages:
         b = self.v.last_baro
         if b is None:
             return None
-        return m.MAVLink_scaled_pressure_message(self.boot_ms(), b.pressure_pa / 100.0, 0.0,
-                                                 int(round(b.temperature_c * 100)))
+        return m.MAVLink_scaled_pressure_message(
+            self.boot_ms(), b.pressure_pa / 100.0, 0.0, int(round(b.temperature_c * 100))
+        )
 
     def servo_output_raw(self):
         pwm = (self.v.servo_pwm() + [0] * 16)[:16]
@@ -176,8 +224,9 @@ class VehicleMessages:
         v = self.v
         rc = list(v.rc) if v.rc_fresh() else [0, 0, 0, 0]
         chans = (rc + [0] * 18)[:18]
-        return m.MAVLink_rc_channels_message(self.boot_ms(), 4 if v.rc_fresh() else 0, *chans,
-                                             255 if v.rc_fresh() else 0)
+        return m.MAVLink_rc_channels_message(
+            self.boot_ms(), 4 if v.rc_fresh() else 0, *chans, 255 if v.rc_fresh() else 0
+        )
 
     def global_position_int(self):
         v = self.v
@@ -187,9 +236,16 @@ class VehicleMessages:
         e = v.est
         vn, ve, vd = e.vel_ned_mps
         return m.MAVLink_global_position_int_message(
-            self.boot_ms(), int(round(pos[0] * 1e7)), int(round(pos[1] * 1e7)), int(round(pos[2] * 1000)),
-            int(round(v.alt_above_home_m() * 1000)), int(round(vn * 100)), int(round(ve * 100)),
-            int(round(vd * 100)), _hdg_cdeg(e.euler_rad[2]))
+            self.boot_ms(),
+            int(round(pos[0] * 1e7)),
+            int(round(pos[1] * 1e7)),
+            int(round(pos[2] * 1000)),
+            int(round(v.alt_above_home_m() * 1000)),
+            int(round(vn * 100)),
+            int(round(ve * 100)),
+            int(round(vd * 100)),
+            _hdg_cdeg(e.euler_rad[2]),
+        )
 
     def local_position_ned(self):
         e = self.v.est
@@ -208,8 +264,9 @@ class VehicleMessages:
         pos = v.position_geodetic()
         hdg = int(math.degrees(e.euler_rad[2])) % 360
         throttle_pct = int(round(100 * min(max(v.throttle_out, 0.0), 1.0)))
-        return m.MAVLink_vfr_hud_message(v.airspeed_mps(), gs, hdg, throttle_pct,
-                                         pos[2] if pos else 0.0, -e.vel_ned_mps[2])
+        return m.MAVLink_vfr_hud_message(
+            v.airspeed_mps(), gs, hdg, throttle_pct, pos[2] if pos else 0.0, -e.vel_ned_mps[2]
+        )
 
     def battery_status(self):
         v = self.v
@@ -217,8 +274,16 @@ class VehicleMessages:
         mv = int(b.voltage_v * 1000)
         cells = [min(mv, UINT16_MAX - 1)] + [UINT16_MAX] * 9
         return m.MAVLink_battery_status_message(
-            0, m.MAV_BATTERY_FUNCTION_ALL, m.MAV_BATTERY_TYPE_LIPO, INT16_MAX, cells,
-            int(b.current_a * 100), int(v.consumed_mah), -1, self._remaining_pct())
+            0,
+            m.MAV_BATTERY_FUNCTION_ALL,
+            m.MAV_BATTERY_TYPE_LIPO,
+            INT16_MAX,
+            cells,
+            int(b.current_a * 100),
+            int(v.consumed_mah),
+            -1,
+            self._remaining_pct(),
+        )
 
     def system_time(self):
         return m.MAVLink_system_time_message(0, self.boot_ms())
@@ -229,14 +294,23 @@ class VehicleMessages:
             return None
         lat, lon, alt = v.home
         n, e, d = v.home_ned()
-        return m.MAVLink_home_position_message(int(round(lat * 1e7)), int(round(lon * 1e7)),
-                                               int(round(alt * 1000)), n, e, d, [1.0, 0.0, 0.0, 0.0],
-                                               0.0, 0.0, 0.0)
+        return m.MAVLink_home_position_message(
+            int(round(lat * 1e7)),
+            int(round(lon * 1e7)),
+            int(round(alt * 1000)),
+            n,
+            e,
+            d,
+            [1.0, 0.0, 0.0, 0.0],
+            0.0,
+            0.0,
+            0.0,
+        )
 
     def autopilot_version(self):
         major, minor, patch = FIRMWARE_VERSION
         sw = (major << 24) | (minor << 16) | (patch << 8) | m.FIRMWARE_VERSION_TYPE_DEV
         caps = CAPABILITIES | (FENCE_RALLY_CAPABILITIES if getattr(self.v, "geofencing", None) else 0)
         return m.MAVLink_autopilot_version_message(
-            caps, sw, 0, 0, 0, list(b"mavsitl\x00"), [0] * 8, [0] * 8, 0, 0,
-            0x4D53 << 16 | self.server.sysid)
+            caps, sw, 0, 0, 0, list(b"mavsitl\x00"), [0] * 8, [0] * 8, 0, 0, 0x4D53 << 16 | self.server.sysid
+        )

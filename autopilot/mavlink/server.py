@@ -1,5 +1,6 @@
 """The MAVLink router: links (a transport plus pymavlink's generated codec each) and the
 services that handle message types. The router holds no protocol logic of its own."""
+
 from __future__ import annotations
 
 import logging
@@ -49,8 +50,8 @@ class Link:
         self.mav = mavlink2.MAVLink(_Writer(self), srcSystem=server.sysid, srcComponent=server.compid)
         self._parsers: dict[object, mavlink2.MAVLink] = {}
         self.stats = LinkStats()
-        self.state: dict[str, object] = {}       # per-link state owned by services
-        self.trusted = False                      # unsigned frames accepted here (signing.py)
+        self.state: dict[str, object] = {}  # per-link state owned by services
+        self.trusted = False  # unsigned frames accepted here (signing.py)
         if server.signing is not None:
             server.signing.attach(self)
 
@@ -72,10 +73,10 @@ class Link:
             refused = sig.refused if sig is not None else 0
             try:
                 parsed = self._parser(dg.peer).parse_buffer(dg.data) or []
-            except Exception:         # pymavlink raises on some malformed frames even when robust
+            except Exception:  # pymavlink raises on some malformed frames even when robust
                 self.stats.bad += 1
                 continue
-            unsigned = sig.refused - refused if sig is not None else 0   # dropped by the signing policy
+            unsigned = sig.refused - refused if sig is not None else 0  # dropped by the signing policy
             for m in parsed:
                 if m.get_type() == "BAD_DATA":
                     if unsigned > 0:
@@ -100,15 +101,17 @@ class MavlinkServer:
     sysid: int = 1
     compid: int = 1
     links: list[Link] = field(default_factory=list)
-    taps: list[Callable[[str, Link, bytes], None]] = field(default_factory=list)   # sinks: every packet sent and every valid one received
+    taps: list[Callable[[str, Link, bytes], None]] = field(
+        default_factory=list
+    )  # sinks: every packet sent and every valid one received
     services: list = field(default_factory=list)
     handlers: dict[str, list[Handler]] = field(default_factory=dict)
     now_us: int = 0
     wall_s: float = 0.0
     handler_errors: int = 0
-    current_msg: object = None        # the message being dispatched (who asked, for services)
-    signing: object = None            # a signing.SigningPolicy: checks incoming, signs outgoing
-    gate: Callable[[Link, object], bool] | None = None   # access.WriteGate: who may steer
+    current_msg: object = None  # the message being dispatched (who asked, for services)
+    signing: object = None  # a signing.SigningPolicy: checks incoming, signs outgoing
+    gate: Callable[[Link, object], bool] | None = None  # access.WriteGate: who may steer
     _comm_last: tuple = (0, 0)
 
     def add_link(self, transport: Transport) -> Link:
@@ -143,7 +146,7 @@ class MavlinkServer:
                 for fn in fns:
                     try:
                         fn(link, msg)
-                    except Exception as exc:     # a bug in one handler must not stop the flight
+                    except Exception as exc:  # a bug in one handler must not stop the flight
                         self.handler_errors += 1
                         log.exception("MAVLink handler for %s failed", msg.get_type())
                         text = f"Error handling {msg.get_type()}: {type(exc).__name__}"[:50]

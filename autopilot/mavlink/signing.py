@@ -16,6 +16,7 @@ SHA-256; this module decides what is accepted, signs what goes out and keeps the
 - Refused frames are counted (NAMED_VALUE_INT "SIG_BAD", 1 Hz while it changes) and reported
   by a STATUSTEXT at most every REPORT_EVERY_US.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -33,9 +34,9 @@ m = mavlink2
 # statistics, which a SiK radio injects without a key (ArduPilot accepts the same two).
 # Nothing else: a HEARTBEAT would keep the GCS failsafe quiet, so it must be signed too.
 UNSIGNED_ALLOWED = frozenset({m.MAVLINK_MSG_ID_RADIO_STATUS, m.MAVLINK_MSG_ID_RADIO})
-SIGNING_EPOCH_UNIX_S = 1420070400          # 2015-01-01T00:00Z, MAVLink's signing epoch
-SIM_EPOCH_UNIX_S = 1767225600              # 2026-01-01T00:00Z, simulated time 0 (as the tlogs)
-NEW_STREAM_WINDOW = 6_000_000              # one minute in 10 us units
+SIGNING_EPOCH_UNIX_S = 1420070400  # 2015-01-01T00:00Z, MAVLink's signing epoch
+SIM_EPOCH_UNIX_S = 1767225600  # 2026-01-01T00:00Z, simulated time 0 (as the tlogs)
+NEW_STREAM_WINDOW = 6_000_000  # one minute in 10 us units
 STORE_EVERY_US = 2_000_000
 REPORT_EVERY_US = 10_000_000
 
@@ -57,8 +58,8 @@ class SigningPolicy:
         self.store_path = store_path
         self.timestamp = 0
         self.streams: dict[tuple[int, int, int], int] = {}
-        self.refused = 0                 # frames dropped: bad signature, replay, or unsigned
-        self.refused_replay = 0          # of which good signatures with an old timestamp
+        self.refused = 0  # frames dropped: bad signature, replay, or unsigned
+        self.refused_replay = 0  # of which good signatures with an old timestamp
         self._states: list = []
         self._dirty = False
         self._last_store_us = 0
@@ -93,20 +94,24 @@ class SigningPolicy:
         except FileNotFoundError:
             return
         except (OSError, ValueError, KeyError, TypeError) as exc:
-            raise SigningError(f"signing store {self.store_path}: unreadable ({exc}); delete it to start "
-                               "without a key") from None
+            raise SigningError(
+                f"signing store {self.store_path}: unreadable ({exc}); delete it to start without a key"
+            ) from None
         self.key = key if key and len(key) == KEY_LEN else None
 
     def save(self) -> None:
         """Write key, timestamp and stream timestamps atomically (temp file, fsync, rename)."""
         if not self.store_path or (self.key is None and not os.path.exists(self.store_path)):
-            return                      # never signed: nothing to keep
-        data = {"key": self.key.hex() if self.key else None, "timestamp": self.current_timestamp(),
-                "streams": [[*k, t] for k, t in sorted(self.streams.items())]}
+            return  # never signed: nothing to keep
+        data = {
+            "key": self.key.hex() if self.key else None,
+            "timestamp": self.current_timestamp(),
+            "streams": [[*k, t] for k, t in sorted(self.streams.items())],
+        }
         folder = os.path.dirname(os.path.abspath(self.store_path))
         fd, tmp = tempfile.mkstemp(prefix=".signing-", suffix=".tmp", dir=folder)
         try:
-            os.fchmod(fd, 0o600)                       # it holds a secret
+            os.fchmod(fd, 0o600)  # it holds a secret
             with os.fdopen(fd, "w", encoding="utf-8") as fh:
                 json.dump(data, fh)
                 fh.flush()
@@ -126,7 +131,7 @@ class SigningPolicy:
         """Give a link's encoder its signing state (one per link: its own link id)."""
         st = mavlink2.MAVLinkSigning()
         st.link_id = link.index & 0xFF
-        st.stream_timestamps = self.streams          # one table for every link, as ArduPilot
+        st.stream_timestamps = self.streams  # one table for every link, as ArduPilot
         st.allow_unsigned_callback = lambda mav, msg_id, _link=link: self._allow_unsigned(_link, msg_id)
         self._states.append(st)
         self._configure(st)
@@ -156,7 +161,7 @@ class SigningPolicy:
         h.update(st.secret_key)
         h.update(msgbuf[:-6])
         if h.digest()[:6] != bytes(msgbuf[-6:]):
-            return False            # counted by _allow_unsigned, which pymavlink asks next
+            return False  # counted by _allow_unsigned, which pymavlink asks next
         link_id = msgbuf[-13]
         ts = int.from_bytes(bytes(msgbuf[-12:-6]), "little")
         key = (link_id, sysid, compid)
@@ -185,7 +190,7 @@ class SigningPolicy:
             try:
                 self.save()
             except OSError:
-                pass                       # a full disk must not stop the flight; retried later
+                pass  # a full disk must not stop the flight; retried later
 
 
 class SigningService(Service):

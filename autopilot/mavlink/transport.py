@@ -11,6 +11,7 @@ MAX_BYTES_PER_POLL per client. `dropped` counts what was lost before parsing: da
 do not start with a MAVLink magic byte, those over the shares, and on Linux the socket's own
 overflow counter (SO_RXQ_OVFL). A query string on the URL (`?loss=0.3&seed=7`) asks for
 link faults (autopilot/mavlink/linkfault.py); `endpoints.open_transport` opens either."""
+
 from __future__ import annotations
 
 import errno
@@ -24,14 +25,14 @@ class TransportError(OSError):
 
 DEFAULT_PORTS = {"udpout": 14550, "udpin": 14550, "tcpin": 5760, "tcp": 5760}
 PEER_TIMEOUT_S = 30.0
-MAX_DATAGRAMS_PER_POLL = 64       # parsed per endpoint and poll (50 Hz of sim time)
-MAX_DATAGRAMS_PER_PEER = 16       # parsed per sender and poll: a flooder cannot crowd out the GCS
-MAX_READS_PER_POLL = 1024         # datagrams taken off the socket per poll; the kernel drops the rest
-MAX_BYTES_PER_POLL = 65536        # per TCP client and poll
-MAX_UDP_PEERS = 16                # udpin: further senders are not answered until one times out
+MAX_DATAGRAMS_PER_POLL = 64  # parsed per endpoint and poll (50 Hz of sim time)
+MAX_DATAGRAMS_PER_PEER = 16  # parsed per sender and poll: a flooder cannot crowd out the GCS
+MAX_READS_PER_POLL = 1024  # datagrams taken off the socket per poll; the kernel drops the rest
+MAX_BYTES_PER_POLL = 65536  # per TCP client and poll
+MAX_UDP_PEERS = 16  # udpin: further senders are not answered until one times out
 MAX_TCP_CLIENTS = 8
-MAVLINK_MAGIC = (0xFD, 0xFE)      # v2, v1: the first byte of every MAVLink datagram
-SO_RXQ_OVFL = getattr(socket, "SO_RXQ_OVFL", 40)     # Linux: kernel drop counter per datagram
+MAVLINK_MAGIC = (0xFD, 0xFE)  # v2, v1: the first byte of every MAVLink datagram
+SO_RXQ_OVFL = getattr(socket, "SO_RXQ_OVFL", 40)  # Linux: kernel drop counter per datagram
 
 
 @dataclass(frozen=True)
@@ -48,10 +49,11 @@ def parse_endpoint(url: str, instance: int = 0) -> Endpoint:
     """Parse `kind:host:port`; `instance` adds 10*N to the port, as ArduPilot SITL's -I."""
     parts = url.split(":")
     if len(parts) not in (2, 3) or parts[0] not in DEFAULT_PORTS:
-        raise TransportError(f"bad MAVLink endpoint {url!r}: expected one of "
-                             f"{', '.join(k + ':HOST:PORT' for k in DEFAULT_PORTS)}")
-    kind, host = parts[0], parts[1] or "127.0.0.1"     # no host: loopback only, never the network
-    if len(parts) == 2 and parts[1].isdigit():          # `udpin:14551`: a port on loopback
+        raise TransportError(
+            f"bad MAVLink endpoint {url!r}: expected one of {', '.join(k + ':HOST:PORT' for k in DEFAULT_PORTS)}"
+        )
+    kind, host = parts[0], parts[1] or "127.0.0.1"  # no host: loopback only, never the network
+    if len(parts) == 2 and parts[1].isdigit():  # `udpin:14551`: a port on loopback
         parts, host = [kind, "127.0.0.1", parts[1]], "127.0.0.1"
     try:
         port = int(parts[2]) if len(parts) == 3 else DEFAULT_PORTS[kind]
@@ -66,16 +68,17 @@ def parse_endpoint(url: str, instance: int = 0) -> Endpoint:
 @dataclass
 class Datagram:
     data: bytes
-    peer: object           # opaque id of the sender (address or client socket)
+    peer: object  # opaque id of the sender (address or client socket)
 
 
 @dataclass
 class Transport:
     """Base: `recv()` returns what arrived since the last call, `send()` goes to every peer."""
+
     endpoint: Endpoint
     send_errors: int = 0
     stream: bool = False
-    dropped: int = 0           # datagrams (or TCP chunks) lost before parsing: junk, overflow
+    dropped: int = 0  # datagrams (or TCP chunks) lost before parsing: junk, overflow
     _peers: dict = field(default_factory=dict)
 
     def recv(self, now_s: float) -> list[Datagram]:
@@ -100,13 +103,14 @@ def _udp_socket() -> socket.socket:
     try:
         s.setsockopt(socket.SOL_SOCKET, SO_RXQ_OVFL, 1)
     except OSError:
-        pass                    # not Linux: kernel drops are not counted
+        pass  # not Linux: kernel drops are not counted
     return s
 
 
 class _UdpReader:
     """Bounded reads with per-sender shares and the kernel's drop counter (module docstring);
     junk costs one recv and a byte test."""
+
     _ovfl = 0
 
     def _read(self, sock: socket.socket) -> list[tuple[bytes, object]]:
@@ -115,9 +119,9 @@ class _UdpReader:
         for _ in range(MAX_READS_PER_POLL):
             try:
                 data, anc, _flags, addr = sock.recvmsg(65535, 64)
-            except ConnectionRefusedError:      # udpout with nobody listening yet: ICMP bounce
+            except ConnectionRefusedError:  # udpout with nobody listening yet: ICMP bounce
                 continue
-            except OSError:                     # BlockingIOError: nothing more waiting
+            except OSError:  # BlockingIOError: nothing more waiting
                 break
             for level, kind, value in anc:
                 if level == socket.SOL_SOCKET and kind == SO_RXQ_OVFL and len(value) >= 4:
@@ -153,7 +157,7 @@ class UdpOut(_UdpReader, Transport):
     def send(self, data: bytes) -> None:
         try:
             self.sock.send(data)
-        except OSError:                 # nobody listening (ICMP refused) or a full buffer: drop
+        except OSError:  # nobody listening (ICMP refused) or a full buffer: drop
             self.send_errors += 1
 
     def close(self) -> None:
@@ -198,7 +202,9 @@ class UdpIn(_UdpReader, Transport):
         self.sock.close()
 
 
-MAX_BACKLOG_BYTES = 64 * 1024      # per TCP peer; beyond it whole frames are dropped (a stalled client within 6 sim s, test_tcp_stall)
+MAX_BACKLOG_BYTES = (
+    64 * 1024
+)  # per TCP peer; beyond it whole frames are dropped (a stalled client within 6 sim s, test_tcp_stall)
 
 
 class _StreamWriter:
@@ -264,7 +270,7 @@ class TcpIn(Transport):
             except (BlockingIOError, OSError):
                 break
             if len(self._peers) >= MAX_TCP_CLIENTS:
-                c.close()                       # full: refuse rather than starve the others
+                c.close()  # full: refuse rather than starve the others
                 self.dropped += 1
                 continue
             c.setblocking(False)
@@ -273,11 +279,11 @@ class TcpIn(Transport):
         out = []
         for c in list(self._peers):
             try:
-                self.writer.flush(c)          # what a short send left, before anything new
+                self.writer.flush(c)  # what a short send left, before anything new
             except OSError:
                 self._drop(c)
                 continue
-            budget = MAX_BYTES_PER_POLL         # a fast sender waits for the next poll
+            budget = MAX_BYTES_PER_POLL  # a fast sender waits for the next poll
             while budget > 0:
                 try:
                     data = c.recv(min(budget, 65535))
@@ -305,7 +311,7 @@ class TcpIn(Transport):
             except OSError:
                 self._drop(c)
                 continue
-            self.send_errors += self.writer.dropped - before      # slow client: whole frames dropped
+            self.send_errors += self.writer.dropped - before  # slow client: whole frames dropped
 
     def close(self) -> None:
         for c in list(self._peers):
@@ -327,7 +333,7 @@ class TcpOut(Transport):
         while budget > 0:
             try:
                 data = self.sock.recv(min(budget, 65535))
-            except OSError:                 # BlockingIOError: nothing more now
+            except OSError:  # BlockingIOError: nothing more now
                 return out
             if not data:
                 return out
@@ -365,4 +371,3 @@ class MemoryTransport(Transport):
 
     def send(self, data: bytes) -> None:
         self.sent.append(data)
-

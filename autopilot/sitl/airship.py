@@ -9,28 +9,28 @@ velocity along body X and/or body Z, SIM_GUST_X / SIM_GUST_Z m/s for SIM_GUST_DU
 in flight by writing SIM_GUST_START = 1 (it returns to 0 when the gust ends). Steady wind:
 SIM_WIND_SPD / SIM_WIND_DIR (its along-track part acts), SIM_WIND_DN (vertical, + down),
 SIM_WIND_TURB (Gauss-Markov turbulence, its own RNG)."""
+
 from __future__ import annotations
 
 import math
 
-
-from autopilot.vehicles.airship.laws import TrimPoint
-from autopilot.vehicles.airship.estimation import TrackEstimator
-from autopilot.vehicles.airship.guidance import Track
-from autopilot.vehicles.airship.params import AIRSHIP_PARAMS
-from autopilot.vehicles.airship.stack import AirshipStack, outputs_to_commands
 from autopilot.estimation import Estimator, EstimatorConfig
 from autopilot.frames import euler_to_quat, wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.sitl.airship_model import seed_trim
 from autopilot.sitl.base import SimVehicleBase
-from autopilot.sitl.sim_params import sim_specs
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
+from autopilot.sitl.sim_params import sim_specs
 from autopilot.stack import gcs_params, identity_params
+from autopilot.vehicles.airship.estimation import TrackEstimator
+from autopilot.vehicles.airship.guidance import Track
+from autopilot.vehicles.airship.laws import TrimPoint
+from autopilot.vehicles.airship.params import AIRSHIP_PARAMS
+from autopilot.vehicles.airship.stack import AirshipStack, outputs_to_commands
 from plants.airship.model import Airship, AirshipActuators
-from plants.common.battery import Battery
 from plants.airship.seed import SEED_000
+from plants.common.battery import Battery
 from plants.common.sensors import Truth
 
 PHYSICS_HZ = 100
@@ -57,15 +57,21 @@ class AirshipVehicle(SimVehicleBase):
 
     SIM_VEHICLE = "airship"
 
-    MAV_TYPE = 7            # MAV_TYPE_AIRSHIP
+    MAV_TYPE = 7  # MAV_TYPE_AIRSHIP
 
-    def __init__(self, home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
-                 seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
+    def __init__(
+        self,
+        home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
+        seed: int = 0,
+        params_file: str | None = None,
+        extra_params: dict | None = None,
+    ) -> None:
         self.home = home
         self.seed = seed
         self.heading_rad = math.radians(home[3])
-        self.params = self.load_params([*identity_params(), *gcs_params(), *AIRSHIP_PARAMS, *STREAM_PARAMS,
-                                        *SIM_PARAMS], params_file, extra_params)
+        self.params = self.load_params(
+            [*identity_params(), *gcs_params(), *AIRSHIP_PARAMS, *STREAM_PARAMS, *SIM_PARAMS], params_file, extra_params
+        )
         rngs = self.rngs(seed, 5)
         self.plant = Airship(SEED_000)
         self.actuators = AirshipActuators(SEED_000, (0.0, seed_trim().mu_deg, 0.0))
@@ -101,15 +107,23 @@ class AirshipVehicle(SimVehicleBase):
         return self.airship
 
     def banner(self) -> list[str]:
-        return ["Blimp V4.6.0 (mavsitl emulator)", "Frame: seed 000 airship, longitudinal",
-                f"Seed 000 airship, sim seed {self.seed}"]
+        return [
+            "Blimp V4.6.0 (mavsitl emulator)",
+            "Frame: seed 000 airship, longitudinal",
+            f"Seed 000 airship, sim seed {self.seed}",
+        ]
 
     def attach_can(self, bus):
         """Mirror the actuators on a python-can bus as DroneCAN (a sink): the two motors as
         RawCommand (thrust fractions), vectoring and elevator as ArrayCommand (-1..1 of
         +-90 deg and +-25 deg)."""
-        return attach_can_mirror(self, bus, CONTROL_HZ, motors=lambda: self.airship.outputs[:2],
-                                 servos=lambda: [2.0 * v - 1.0 for v in self.airship.outputs[2:4]])
+        return attach_can_mirror(
+            self,
+            bus,
+            CONTROL_HZ,
+            motors=lambda: self.airship.outputs[:2],
+            servos=lambda: [2.0 * v - 1.0 for v in self.airship.outputs[2:4]],
+        )
 
     def _on_sim_param(self, name: str, v: float) -> None:
         if self.apply_sim_param(name, v):
@@ -146,9 +160,8 @@ class AirshipVehicle(SimVehicleBase):
         self.u[3] = wn * c + we * s
         self.u[4] = wd + self.params["SIM_WIND_DN"]
         if self.gust_until_us is not None and now_us >= self.gust_until_us:
-            self.params.set("SIM_GUST_START", 0, save=False)      # the gust is over
-        self.u[5:7] = ((self.params["SIM_GUST_X"], self.params["SIM_GUST_Z"]) if self.gust_active()
-                       else (0.0, 0.0))
+            self.params.set("SIM_GUST_START", 0, save=False)  # the gust is over
+        self.u[5:7] = (self.params["SIM_GUST_X"], self.params["SIM_GUST_Z"]) if self.gust_active() else (0.0, 0.0)
         thrust_frac = self.u[0] / SEED_000.thrust_max_n
         self.step_battery(now_us, [thrust_frac, thrust_frac], dt)
 
@@ -162,8 +175,7 @@ class AirshipVehicle(SimVehicleBase):
     def truth_pose(self) -> tuple[float, float, float, float, float, float]:
         """(north m, east m, up m) from home and (roll, pitch, yaw) rad."""
         x = self.x
-        return (x[4] * math.cos(self.heading_rad), x[4] * math.sin(self.heading_rad), x[5],
-                0.0, x[2], self.heading_rad)
+        return (x[4] * math.cos(self.heading_rad), x[4] * math.sin(self.heading_rad), x[5], 0.0, x[2], self.heading_rad)
 
     def estimation_error(self) -> tuple[float, float, float] | None:
         """(horizontal m, vertical m, attitude rad) of the estimate against truth."""
@@ -172,5 +184,8 @@ class AirshipVehicle(SimVehicleBase):
             return None
         n, ea, alt = est
         tn, te, tu = self.truth_pose()[:3]
-        return (math.hypot(n - tn, ea - te), abs((self.home[2] + tu) - alt),
-                abs(wrap_pi(self.airship.est.euler_rad[1] - self.x[2])))
+        return (
+            math.hypot(n - tn, ea - te),
+            abs((self.home[2] + tu) - alt),
+            abs(wrap_pi(self.airship.est.euler_rad[1] - self.x[2])),
+        )

@@ -7,6 +7,7 @@ The vehicle starts in cruise: airborne at u0 = 85.75 m/s and 11 000 m MSL (the a
 which the seed's rho = 0.3639 kg/m^3 is the ISA density), on the `home` heading, at the `home`
 position; the `home` altitude argument is ignored (the flight condition fixes it) and home is
 that point at the cruise altitude."""
+
 from __future__ import annotations
 
 import math
@@ -43,13 +44,16 @@ SIM_PARAMS = [*sim_specs("b747")]
 def lateral_design_model(plant: B747Lateral):
     """The plant linearised about wings-level cruise with the surface positions as inputs:
     (A, B) for the controller design, from the plant's own derivatives."""
+
     def f(t, x4, u2):
         x = plant.initial_state()
         x[0:4] = list(x4)
         x[7], x[8] = u2[0], u2[1]
         return plant.derivatives(t, x, [0.0] * 7)[0:4]
-    sys = linearize(f, [0.0] * 4, [0.0, 0.0], ("v_mps", "p_rads", "r_rads", "phi_rad"),
-                    ("da_rad", "dr_rad"), name="b747_lateral")
+
+    sys = linearize(
+        f, [0.0] * 4, [0.0, 0.0], ("v_mps", "p_rads", "r_rads", "phi_rad"), ("da_rad", "dr_rad"), name="b747_lateral"
+    )
     return np.asarray(sys.A), np.asarray(sys.B)
 
 
@@ -58,17 +62,32 @@ class B747Vehicle(SimVehicleBase):
 
     SIM_VEHICLE = "b747"
 
-    MAV_TYPE = 1            # MAV_TYPE_FIXED_WING
+    MAV_TYPE = 1  # MAV_TYPE_FIXED_WING
     FORM = "published"
 
-    def __init__(self, home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
-                 seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
+    def __init__(
+        self,
+        home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
+        seed: int = 0,
+        params_file: str | None = None,
+        extra_params: dict | None = None,
+    ) -> None:
         self.seed = seed
         pset = SEED_003 if self.FORM == "published" else SEED_003_CONSISTENT
         self.home = (home[0], home[1], pset.alt_msl_m, home[3])
         ident = [ctrl_type_spec() if s.name == "CTRL_TYPE" else s for s in identity_params(CTRL_DOC, 2)]
-        self.params = self.load_params([*ident, *gcs_params(failsafe=PlanePolicy), *b747_specs(), *STREAM_PARAMS,
-                                        *SIM_PARAMS, *can_params(CONTROL_HZ)], params_file, extra_params)
+        self.params = self.load_params(
+            [
+                *ident,
+                *gcs_params(failsafe=PlanePolicy),
+                *b747_specs(),
+                *STREAM_PARAMS,
+                *SIM_PARAMS,
+                *can_params(CONTROL_HZ),
+            ],
+            params_file,
+            extra_params,
+        )
         rg, ra, rv, rgps, rw = self.rngs(seed, 5)
         p = self.params
         self.plant = B747Lateral(pset)
@@ -77,14 +96,25 @@ class B747Vehicle(SimVehicleBase):
         self.gyro = RateGyro(rg, SENSOR_HZ, noise_rads=math.radians(p["SIM_GYR_RND"]))
         self.ahrs = Ahrs(ra, SENSOR_HZ, math.radians(p["SIM_AHRS_RND"]), math.radians(2 * p["SIM_AHRS_RND"]))
         self.vane = SideslipVane(rv, SENSOR_HZ, math.radians(p["SIM_BETA_RND"]))
-        self.gps = Gps(rgps, self.home[:3], GPS_HZ, noise_m=p["SIM_GPS_NOISE"], vel_noise_mps=p["SIM_GPS_VNOISE"],
-                       lock_time_s=0.0)
+        self.gps = Gps(
+            rgps, self.home[:3], GPS_HZ, noise_m=p["SIM_GPS_NOISE"], vel_noise_mps=p["SIM_GPS_VNOISE"], lock_time_s=0.0
+        )
         self.wind = Wind(rw, p["SIM_WIND_SPD"], p["SIM_WIND_DIR"], p["SIM_WIND_TURB"])
         self.truth = Truth()
         p.subscribe("SIM_", self.apply_sim_param)
         A, B = lateral_design_model(self.plant)
-        self.stack = B747Stack(p, CONTROL_HZ, A, B, (pset.aileron_max_rad, pset.rudder_max_rad),
-                               self.home[0], self.home[1], self.home[2], pset.u0_mps, math.radians(home[3]))
+        self.stack = B747Stack(
+            p,
+            CONTROL_HZ,
+            A,
+            B,
+            (pset.aileron_max_rad, pset.rudder_max_rad),
+            self.home[0],
+            self.home[1],
+            self.home[2],
+            pset.u0_mps,
+            math.radians(home[3]),
+        )
         self.sched = Scheduler(PHYSICS_HZ)
         s = self.sched
         s.add("sensors", SENSOR_HZ, self._sensors)
@@ -94,19 +124,24 @@ class B747Vehicle(SimVehicleBase):
         s.add("physics", PHYSICS_HZ, self._physics)
 
     def banner(self) -> list[str]:
-        return ["ArduPlane V4.5.0 (mavsitl emulator)", f"Seed 003 Boeing 747 lateral model ({self.FORM})",
-                f"Cruise {self.plant.params.u0_mps:g} m/s at {self.home[2]:.0f} m MSL, sim seed {self.seed}"]
+        return [
+            "ArduPlane V4.5.0 (mavsitl emulator)",
+            f"Seed 003 Boeing 747 lateral model ({self.FORM})",
+            f"Cruise {self.plant.params.u0_mps:g} m/s at {self.home[2]:.0f} m MSL, sim seed {self.seed}",
+        ]
 
     def messages(self, server):
         from autopilot.mavlink.messages import VehicleMessages
 
         class B747Messages(VehicleMessages):
-            LAW_NUMBERS = {"pid": 0, "lqr": 1, "pp": 2, "manual": 3}   # CTRL_TYPE 2 is pole placement
+            LAW_NUMBERS = {"pid": 0, "lqr": 1, "pp": 2, "manual": 3}  # CTRL_TYPE 2 is pole placement
+
         return B747Messages(self.stack, server)
 
     def attach_can(self, bus):
         """Mirror aileron and rudder (-1..1 of travel) as DroneCAN actuator commands."""
         from autopilot.sitl.can_attach import attach_can_mirror
+
         return attach_can_mirror(self, bus, CONTROL_HZ, servos=lambda: self.stack.outputs)
 
     # -- tasks -------------------------------------------------------------------------------
@@ -135,12 +170,11 @@ class B747Vehicle(SimVehicleBase):
         to = math.radians(self.wind.from_deg + 180.0)
         sn, se = self.wind.speed_mps * math.cos(to), self.wind.speed_mps * math.sin(to)
         psi = self.x[4]
-        self.u[2] = (wn - sn) * -math.sin(psi) + (we - se) * math.cos(psi)   # lateral gust v_g
+        self.u[2] = (wn - sn) * -math.sin(psi) + (we - se) * math.cos(psi)  # lateral gust v_g
         self.u[5], self.u[6] = wn, we
 
     def _physics(self, now_us: int) -> None:
-        self.x = self.plant.constrain(rk4_step(self.plant.derivatives, now_us * 1e-6, self.x, self.u,
-                                               1.0 / PHYSICS_HZ))
+        self.x = self.plant.constrain(rk4_step(self.plant.derivatives, now_us * 1e-6, self.x, self.u, 1.0 / PHYSICS_HZ))
 
     # -- truth vs estimate -------------------------------------------------------------------
     def truth_pose(self) -> tuple[float, float, float, float, float, float]:

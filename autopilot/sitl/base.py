@@ -1,5 +1,6 @@
 """SimVehicleBase: what every vehicle's composition root shares (simulated time, the sink
 task hook, the telemetry builders, truth and estimate in home coordinates)."""
+
 from __future__ import annotations
 
 import math
@@ -11,13 +12,14 @@ from autopilot.hal import BatterySample
 from autopilot.params import ParamSpec, ParamStore
 from autopilot.sitl.sim_params import apply_sim_target, sim_target
 
+
 class SimVehicleBase:
     """Subclasses set `sched`, `home`, `stack`, SIM_VEHICLE (their column in sim_params) and
     implement `truth_pose()`."""
 
-    SIM_VEHICLE = ""              # the vehicle's column in sim_params.ROWS
+    SIM_VEHICLE = ""  # the vehicle's column in sim_params.ROWS
 
-    SINKS_BEFORE = "physics"      # added tasks run after control, before this one
+    SINKS_BEFORE = "physics"  # added tasks run after control, before this one
 
     def add_task(self, name: str, rate_hz: int, fn) -> None:
         """Add a sink or service task; it runs after control, before SINKS_BEFORE."""
@@ -25,6 +27,7 @@ class SimVehicleBase:
 
     def messages(self, server):
         from autopilot.mavlink.messages import VehicleMessages
+
         return VehicleMessages(self.stack, server)
 
     def apply_sim_param(self, name: str, v: float) -> bool:
@@ -51,11 +54,13 @@ class SimVehicleBase:
         parameters: rngs and rates in the order imu, baro, gps, mag (+ the wind's rng)."""
         from plants.common.environment import Wind
         from plants.common.sensors import Barometer, Gps, Imu, Magnetometer
+
         p, home = self.params, self.home
         rng_imu, rng_baro, rng_gps, rng_mag, rng_wind = rngs
         imu_hz, baro_hz, gps_hz, mag_hz = rates_hz
-        self.imu = Imu(rng_imu, imu_hz, gyro_noise_rads=math.radians(p["SIM_GYR_RND"]),
-                       accel_noise_mps2=p["SIM_ACC_RND"])
+        self.imu = Imu(
+            rng_imu, imu_hz, gyro_noise_rads=math.radians(p["SIM_GYR_RND"]), accel_noise_mps2=p["SIM_ACC_RND"]
+        )
         self.baro = Barometer(rng_baro, home[2], baro_hz, noise_m=p["SIM_BARO_RND"])
         self.gps = Gps(rng_gps, home[:3], gps_hz, noise_m=p["SIM_GPS_NOISE"], vel_noise_mps=p["SIM_GPS_VNOISE"])
         self.mag = Magnetometer(rng_mag, rate_hz=mag_hz, noise_gauss=p["SIM_MAG_RND"] / 1000.0)
@@ -86,10 +91,12 @@ class SimVehicleBase:
     @staticmethod
     def sensor_task(sensor, truth, feed):
         """A scheduler task: sample `sensor` from `truth` and feed the sample, if one is due."""
+
         def task(now_us: int) -> None:
             s = sensor.sample(now_us, truth)
             if s is not None:
                 feed(s)
+
         return task
 
     # -- truth and estimate in home coordinates -----------------------------------------------

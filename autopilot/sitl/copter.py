@@ -2,6 +2,7 @@
 stack on one Scheduler. Tick order at each time t (all tasks that are due):
 sensors sample truth at t -> estimator -> control (modes, cascade, mixer) -> sinks ->
 physics integrates t -> t + 1/1200 s with the new motor commands."""
+
 from __future__ import annotations
 
 import math
@@ -9,8 +10,6 @@ import sys
 from dataclasses import dataclass, field
 
 from autopilot.control.deferred import Deferred
-from autopilot.vehicles.copter.params import COPTER_PARAMS
-from autopilot.vehicles.copter.stack import Copter
 from autopilot.estimation import Estimator
 from autopilot.frames import quat_to_euler, wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
@@ -39,6 +38,7 @@ SIM_PARAMS = [*sim_specs("copter"), *can_params()]
 @dataclass
 class EstimationErrorLog:
     """Truth minus estimate, sampled at SLOW_HZ once the estimator has a position."""
+
     rows: list[tuple[float, float, float, float]] = field(default_factory=list)  # t, horiz, vert, att
 
     def max(self, col: int) -> float:
@@ -50,10 +50,15 @@ class SimVehicle(SimVehicleBase):
 
     SIM_VEHICLE = "copter"
 
-    MAV_TYPE = 2            # MAV_TYPE_QUADROTOR
+    MAV_TYPE = 2  # MAV_TYPE_QUADROTOR
 
-    def __init__(self, home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
-                 seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
+    def __init__(
+        self,
+        home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
+        seed: int = 0,
+        params_file: str | None = None,
+        extra_params: dict | None = None,
+    ) -> None:
         self.home = home
         self.seed = seed
         self.params = self.load_params([*COPTER_PARAMS, *STREAM_PARAMS, *SIM_PARAMS], params_file, extra_params)
@@ -66,8 +71,14 @@ class SimVehicle(SimVehicleBase):
         self.build_3d_sensors(rngs, SENSOR_HZ)
         self.battery = Battery(full_v=p["SIM_BATT_VOLTAGE"])
         p.subscribe("SIM_", self.apply_sim_param)
-        self.copter = Copter(p, self.plant.layout, Estimator(imu_rate_hz=IMU_HZ), CONTROL_HZ,
-                             lqr=Deferred(self._build_lqr), sfb=Deferred(self._build_sfb))
+        self.copter = Copter(
+            p,
+            self.plant.layout,
+            Estimator(imu_rate_hz=IMU_HZ),
+            CONTROL_HZ,
+            lqr=Deferred(self._build_lqr),
+            sfb=Deferred(self._build_sfb),
+        )
         self.est_error = EstimationErrorLog()
         self.sched = Scheduler(PHYSICS_HZ)
         s = self.sched
@@ -82,8 +93,11 @@ class SimVehicle(SimVehicleBase):
         return self.copter
 
     def banner(self) -> list[str]:
-        return ["ArduCopter V4.5.0 (mavsitl emulator)", f"Frame: {self.copter.layout.name}",
-                f"Seed 002 quadcopter, sim seed {self.seed}"]
+        return [
+            "ArduCopter V4.5.0 (mavsitl emulator)",
+            f"Frame: {self.copter.layout.name}",
+            f"Seed 002 quadcopter, sim seed {self.seed}",
+        ]
 
     def prepare(self) -> None:
         """Before the first tick: with CTRL_TYPE 1 (2) at start the LQR (SFB) flies from the first
@@ -100,6 +114,7 @@ class SimVehicle(SimVehicleBase):
         this in a background thread once the first HEARTBEAT is out; the results do not
         depend on when it runs."""
         import filterpy.kalman  # noqa: F401
+
         try:
             self.copter.lqr.get()
         except Exception as exc:  # reported again when CTRL_TYPE 1 asks for the LQR
@@ -111,19 +126,38 @@ class SimVehicle(SimVehicleBase):
         from autopilot.control.lqr_flight import HoverLqr
         from autopilot.sitl.lqr_models import quad_hover_model
         from autopilot.vehicles.copter.params import LQR_Q_NAMES, LQR_R_NAMES
+
         model = quad_hover_model(self.plant.params)
         p = self.params
-        return HoverLqr(model.sys, model.u_trim, p["MOT_SPIN_MIN"], 1.0, 1.0 / CONTROL_HZ,
-                        [p[n] for n in LQR_Q_NAMES], [p[n] for n in LQR_R_NAMES])
+        return HoverLqr(
+            model.sys,
+            model.u_trim,
+            p["MOT_SPIN_MIN"],
+            1.0,
+            1.0 / CONTROL_HZ,
+            [p[n] for n in LQR_Q_NAMES],
+            [p[n] for n in LQR_R_NAMES],
+        )
 
     def _build_sfb(self):
         """Seed 002's SFB-Fuzzy law, K designed on the same trim and linearisation."""
         from autopilot.control.sfb_fuzzy import SfbFuzzy
         from autopilot.sitl.lqr_models import quad_hover_model
+
         q = self.plant.params
         model = quad_hover_model(q)
-        return SfbFuzzy(model.sys, model.u_trim, self.params["MOT_SPIN_MIN"], 1.0, 1.0 / CONTROL_HZ,
-                        q.mass_kg, q.arm_m, q.ixx_kgm2, q.iyy_kgm2, q.gravity_mps2)
+        return SfbFuzzy(
+            model.sys,
+            model.u_trim,
+            self.params["MOT_SPIN_MIN"],
+            1.0,
+            1.0 / CONTROL_HZ,
+            q.mass_kg,
+            q.arm_m,
+            q.ixx_kgm2,
+            q.iyy_kgm2,
+            q.gravity_mps2,
+        )
 
     def attach_can(self, bus):
         """Mirror the motor outputs on a python-can bus as DroneCAN (a sink: it never steers)."""

@@ -8,24 +8,24 @@ GPS_RAW_INT carries the seed's quantised fix: the 12-bit north/east (0.5 m steps
 converted to latitude/longitude; the Garmin model gives no velocity (0 in the message), its
 altitude field is home plus the altimeter's height (the seed's GPS model has no altitude),
 eph is the 5.69 m per-axis sigma, 6 satellites as in the seed's validation run (§5 L282)."""
+
 from __future__ import annotations
 
 import math
 
-
-from autopilot.vehicles.dora.design import linear_model
-from autopilot.vehicles.dora.params import DORA_PARAMS
-from autopilot.vehicles.dora.stack import DoraStack
 from autopilot.frames import ned_to_geodetic, wrap_pi
 from autopilot.hal import GpsSample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.sitl.base import SimVehicleBase
-from autopilot.sitl.sim_params import sim_specs
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
+from autopilot.sitl.sim_params import sim_specs
+from autopilot.vehicles.dora.design import linear_model
+from autopilot.vehicles.dora.params import DORA_PARAMS
+from autopilot.vehicles.dora.stack import DoraStack
 from plants.common.battery import Battery
-from plants.dora.model import HOVER_POINT, Dora, SeedWind
 from plants.common.environment import one_minus_cos
+from plants.dora.model import HOVER_POINT, Dora, SeedWind
 from plants.dora.sensors import DoraAltimeter, DoraCompass, DoraGps
 
 BASE_HZ = 100
@@ -35,7 +35,7 @@ GPS_HZ = 1
 ALT_HZ = 10
 SLOW_HZ = 10
 SEED_NUM_SATS = 6
-SEED_WIND = SeedWind()      # SIM_SEED_WIND: the seed's timeline, from the moment it is set
+SEED_WIND = SeedWind()  # SIM_SEED_WIND: the seed's timeline, from the moment it is set
 
 SIM_PARAMS = [*sim_specs("dora")]
 
@@ -45,15 +45,21 @@ class DoraVehicle(SimVehicleBase):
 
     SIM_VEHICLE = "dora"
 
-    MAV_TYPE = 7            # MAV_TYPE_AIRSHIP
-    SINKS_BEFORE = "slow"   # added tasks run after control, before the battery and wind task
+    MAV_TYPE = 7  # MAV_TYPE_AIRSHIP
+    SINKS_BEFORE = "slow"  # added tasks run after control, before the battery and wind task
 
-    def __init__(self, home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
-                 seed: int = 0, params_file: str | None = None, extra_params: dict | None = None) -> None:
+    def __init__(
+        self,
+        home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
+        seed: int = 0,
+        params_file: str | None = None,
+        extra_params: dict | None = None,
+    ) -> None:
         self.home = home
         self.seed = seed
-        self.params = self.load_params([*DORA_PARAMS, *STREAM_PARAMS, *SIM_PARAMS, *can_params(CONTROL_HZ)],
-                                       params_file, extra_params)
+        self.params = self.load_params(
+            [*DORA_PARAMS, *STREAM_PARAMS, *SIM_PARAMS, *can_params(CONTROL_HZ)], params_file, extra_params
+        )
         p = self.params
         r_gps, r_cmp, r_alt = self.rngs(seed, 3)
         self.plant = Dora()
@@ -68,8 +74,9 @@ class DoraVehicle(SimVehicleBase):
         self._seed_t0: float | None = None
         self._h_meas = 0.0
         p.subscribe("SIM_", self._on_sim_param)
-        self.dora = DoraStack(p, CONTROL_HZ, self._model_for, (pp.thrust_min_n, pp.thrust_max_n),
-                              pp.t3_max_n, pp.d12_m / 2.0)
+        self.dora = DoraStack(
+            p, CONTROL_HZ, self._model_for, (pp.thrust_min_n, pp.thrust_max_n), pp.t3_max_n, pp.d12_m / 2.0
+        )
         self.sched = Scheduler(BASE_HZ)
         s = self.sched
         s.add("gps", GPS_HZ, self._gps)
@@ -88,8 +95,11 @@ class DoraVehicle(SimVehicleBase):
         return self.dora
 
     def banner(self) -> list[str]:
-        return ["Blimp V4.5.0 (mavsitl emulator)", "Frame: DORA airship, 2 forward + 1 vertical thruster",
-                f"Seed 001 DORA, sim seed {self.seed}"]
+        return [
+            "Blimp V4.5.0 (mavsitl emulator)",
+            "Frame: DORA airship, 2 forward + 1 vertical thruster",
+            f"Seed 001 DORA, sim seed {self.seed}",
+        ]
 
     def attach_can(self, bus):
         """Mirror the three thrusters on a python-can bus as DroneCAN (a sink). They are
@@ -133,9 +143,17 @@ class DoraVehicle(SimVehicleBase):
             s = GpsSample(now_us, 0, 0, 0, (0.0, 0.0, 0.0), 1, 0, 99.99, 99.99)
         else:
             lat, lon, _alt = ned_to_geodetic(h0[0], h0[1], h0[2], n, e, 0.0)
-            s = GpsSample(now_us, int(round(lat * 1e7)), int(round(lon * 1e7)),
-                          int(round((h0[2] + self._h_meas) * 1000)), (0.0, 0.0, 0.0), 3, SEED_NUM_SATS,
-                          self.gps.sigma_m, 99.99)
+            s = GpsSample(
+                now_us,
+                int(round(lat * 1e7)),
+                int(round(lon * 1e7)),
+                int(round((h0[2] + self._h_meas) * 1000)),
+                (0.0, 0.0, 0.0),
+                3,
+                SEED_NUM_SATS,
+                self.gps.sigma_m,
+                99.99,
+            )
         self.dora.feed_gps(s)
 
     def _compass(self, now_us: int) -> None:
@@ -157,6 +175,7 @@ class DoraVehicle(SimVehicleBase):
 
     def _physics(self, now_us: int) -> None:
         from plants.common.integrators import rk4_step
+
         self.x = rk4_step(self.plant.derivatives, now_us * 1e-6, self.x, self.u, 1.0 / BASE_HZ)
 
     # -- truth -----------------------------------------------------------------------------
@@ -169,5 +188,8 @@ class DoraVehicle(SimVehicleBase):
         if est is None:
             return None
         n, ea, alt = est
-        return (math.hypot(n - self.x[0], ea - self.x[1]), abs((self.home[2] + self.x[6]) - alt),
-                abs(wrap_pi(self.dora.est.euler_rad[2] - self.x[2])))
+        return (
+            math.hypot(n - self.x[0], ea - self.x[1]),
+            abs((self.home[2] + self.x[6]) - alt),
+            abs(wrap_pi(self.dora.est.euler_rad[2] - self.x[2])),
+        )

@@ -1,6 +1,7 @@
 """Named homes for `--home NAME`, read from locations files in ArduPilot's format
 (`NAME=LAT,LON,ALT_M,HEADING_DEG`, '#' comments): the one shipped here, then
 ~/.config/ardupilot/locations.txt, then $MAVSITL_LOCATIONS (later files override)."""
+
 from __future__ import annotations
 
 import math

@@ -1,6 +1,7 @@
 """Linear models for LQR design, built from each plant's own equations through the shared
 trim and linearisation (`autopilot.control.linearize`). This module is part of the
 composition root: it may import plants; the autopilot core receives only StateSpace models."""
+
 from __future__ import annotations
 
 import math
@@ -11,18 +12,30 @@ import numpy as np
 
 from autopilot.control.linearize import linearize, trim
 from autopilot.frames import euler_to_quat
-from plants.copter.seed import QuadcopterParams
 from plants.copter.model import Quadcopter
+from plants.copter.seed import QuadcopterParams
 
-QUAD_STATES = ("n_m", "e_m", "d_m", "vn_mps", "ve_mps", "vd_mps", "roll_rad", "pitch_rad", "yaw_rad",
-               "p_rads", "q_rads", "r_rads")
+QUAD_STATES = (
+    "n_m",
+    "e_m",
+    "d_m",
+    "vn_mps",
+    "ve_mps",
+    "vd_mps",
+    "roll_rad",
+    "pitch_rad",
+    "yaw_rad",
+    "p_rads",
+    "q_rads",
+    "r_rads",
+)
 QUAD_INPUTS = ("m1_norm", "m2_norm", "m3_norm", "m4_norm")
-HOVER_ALT_M = 10.0            # linearise in the air, away from the ground-contact branch
+HOVER_ALT_M = 10.0  # linearise in the air, away from the ground-contact branch
 
 
 @dataclass(frozen=True)
 class HoverModel:
-    sys: ct.StateSpace         # 12 states (QUAD_STATES), 4 motor thrust-fraction inputs
+    sys: ct.StateSpace  # 12 states (QUAD_STATES), 4 motor thrust-fraction inputs
     u_trim: np.ndarray
     trim_residual: float
 

@@ -1,4 +1,5 @@
 """Wall-clock pacing for --speedup: the only place that reads the wall clock."""
+
 from __future__ import annotations
 
 import time
@@ -34,7 +35,7 @@ class Pacer:
             time.sleep(ahead)
         elif -ahead > self.overrun_s:
             self.overruns += 1
-            if -ahead > 0.5:                      # do not try to catch up a long stall
+            if -ahead > 0.5:  # do not try to catch up a long stall
                 self.reset(sim_us)
 
 

@@ -10,6 +10,7 @@ check the flight against a recorded reference tlog.
 Re-record the references with `pytest --mavsitl-rerecord` (or MAVSITL_RERECORD=1): the run's
 tlog is copied over the reference and the check passes. Enabled by the `pytest11` entry point
 of this package, so any project that installs it gets the `sitl` fixture."""
+
 from __future__ import annotations
 
 import os
@@ -27,8 +28,12 @@ _rerecord = False
 
 
 def pytest_addoption(parser) -> None:
-    parser.addoption("--mavsitl-rerecord", action="store_true", default=False,
-                     help="overwrite reference tlogs with this run's flights")
+    parser.addoption(
+        "--mavsitl-rerecord",
+        action="store_true",
+        default=False,
+        help="overwrite reference tlogs with this run's flights",
+    )
 
 
 def pytest_configure(config) -> None:
@@ -61,6 +66,7 @@ def free_tcp_port() -> int:
 @dataclass
 class SitlProcess:
     """A running vehicle: connect a GCS to `connect_url`; `tlog` is its recording."""
+
     proc: subprocess.Popen
     port: int
     tlog: str
@@ -81,11 +87,33 @@ class SitlProcess:
         return self.proc.returncode
 
 
-def start_sitl(tlog: str, plant: str = "quadcopter", seed: int = 0, speedup: float = 10.0,
-               params: str | None = None, controller: str | None = None, extra: tuple = ()) -> SitlProcess:
+def start_sitl(
+    tlog: str,
+    plant: str = "quadcopter",
+    seed: int = 0,
+    speedup: float = 10.0,
+    params: str | None = None,
+    controller: str | None = None,
+    extra: tuple = (),
+) -> SitlProcess:
     port = free_udp_port()
-    cmd = [sys.executable, "-m", "autopilot", "run", "--plant", plant, "--seed", str(seed),
-           "--speedup", str(speedup), "--mavlink", f"udpout:127.0.0.1:{port}", "--tlog", tlog, *extra]
+    cmd = [
+        sys.executable,
+        "-m",
+        "autopilot",
+        "run",
+        "--plant",
+        plant,
+        "--seed",
+        str(seed),
+        "--speedup",
+        str(speedup),
+        "--mavlink",
+        f"udpout:127.0.0.1:{port}",
+        "--tlog",
+        tlog,
+        *extra,
+    ]
     if params:
         cmd += ["--params", params]
     if controller:
@@ -110,19 +138,25 @@ def sitl(tmp_path):
         v.stop()
 
 
-def assert_matches_reference(run_tlog: str, reference: str, tolerances: dict | None = None,
-                             align: str = "arm", fields=None, start_s: float | None = None) -> None:
+def assert_matches_reference(
+    run_tlog: str,
+    reference: str,
+    tolerances: dict | None = None,
+    align: str = "arm",
+    fields=None,
+    start_s: float | None = None,
+) -> None:
     """Fail with 'FIELD at t=...: value ..., reference ..., tolerance ...' unless the run
     matches the reference (from aligned time `start_s` on, if given); with re-recording on,
     replace the reference instead."""
     from gcs_tools.tlogcompare import compare_tlogs
+
     if rerecording():
         os.makedirs(os.path.dirname(os.path.abspath(reference)), exist_ok=True)
         shutil.copyfile(run_tlog, reference)
         return
     if not os.path.exists(reference):
         raise AssertionError(f"no reference {reference}: record it with pytest --mavsitl-rerecord")
-    result = compare_tlogs(run_tlog, reference, fields=fields, tolerances=tolerances, align=align,
-                           start_s=start_s)
+    result = compare_tlogs(run_tlog, reference, fields=fields, tolerances=tolerances, align=align, start_s=start_s)
     if not result.passed:
         raise AssertionError(result.failure_message())

@@ -1,4 +1,5 @@
 """Builds a vehicle with its MAVLink server and runs it, paced to wall clock x speedup."""
+
 from __future__ import annotations
 
 import threading
@@ -23,18 +24,25 @@ PACE_HZ = 100
 @dataclass
 class RunOptions:
     speedup: float = 1.0
-    duration_s: float | None = None        # stop after this much simulated time
-    warm_up: bool = False                  # run vehicle.warm_up() in a thread after the first tick
+    duration_s: float | None = None  # stop after this much simulated time
+    warm_up: bool = False  # run vehicle.warm_up() in a thread after the first tick
 
 
-def attach_mavlink(vehicle, transports: list[Transport], pacer: Pacer, can_mirror=None,
-                   signing: SigningPolicy | None = None, trusted: tuple[int, ...] = ()) -> MavlinkServer:
+def attach_mavlink(
+    vehicle,
+    transports: list[Transport],
+    pacer: Pacer,
+    can_mirror=None,
+    signing: SigningPolicy | None = None,
+    trusted: tuple[int, ...] = (),
+) -> MavlinkServer:
     """Create the MAVLink server for a registered vehicle and schedule it at MAVLINK_HZ.
     `signing` holds the key (none: signing off until a SETUP_SIGNING); links whose index is
     in `trusted` accept unsigned frames."""
     c = vehicle.stack
-    server = MavlinkServer(sysid=int(c.params["SYSID_THISMAV"]), compid=1,
-                           signing=signing if signing is not None else SigningPolicy())
+    server = MavlinkServer(
+        sysid=int(c.params["SYSID_THISMAV"]), compid=1, signing=signing if signing is not None else SigningPolicy()
+    )
     server.gate = WriteGate(server, c.params)
     for t in transports:
         link = server.add_link(t)
@@ -47,6 +55,7 @@ def attach_mavlink(vehicle, transports: list[Transport], pacer: Pacer, can_mirro
     server.add_service(commands)
     if can_mirror is not None:
         from autopilot.mavlink.services.can_forward import CanForwardService
+
         server.add_service(CanForwardService(server, c, can_mirror, commands))
     server.add_service(MissionService(server, c))
     server.add_service(GuidedService(server, c))
@@ -63,7 +72,7 @@ class Runner:
     pacer: Pacer
     options: RunOptions
     stop_event: threading.Event = field(default_factory=threading.Event)
-    closers: list = field(default_factory=list)       # sinks to flush and close on exit
+    closers: list = field(default_factory=list)  # sinks to flush and close on exit
 
     def run(self) -> None:
         sched = self.vehicle.sched
@@ -76,7 +85,7 @@ class Runner:
         try:
             while not self.stop_event.is_set():
                 sched.run_ticks(pace_every)
-                if warm_up:                 # the first HEARTBEAT went out at tick 0
+                if warm_up:  # the first HEARTBEAT went out at tick 0
                     warm_up = False
                     threading.Thread(target=self.vehicle.warm_up, name="warm-up", daemon=True).start()
                 self.pacer.pace(sched.time_us)

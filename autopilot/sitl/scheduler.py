@@ -2,6 +2,7 @@
 integer microseconds (floor(tick * 1e6 / rate), exact and drift-free even when the period is
 not a whole number of microseconds, as at 1200 Hz). Tasks run at rates that divide the base
 rate, in the order they were added, at every tick where they are due."""
+
 from __future__ import annotations
 
 import math
@@ -18,8 +19,9 @@ class Task:
 
     __slots__ = ("name", "rate_hz", "divider", "fn", "_sched", "_first_tick")
 
-    def __init__(self, name: str, rate_hz: int, divider: int, fn: Callable[[int], None],
-                 sched: Scheduler | None = None) -> None:
+    def __init__(
+        self, name: str, rate_hz: int, divider: int, fn: Callable[[int], None], sched: Scheduler | None = None
+    ) -> None:
         self.name, self.rate_hz, self.divider, self.fn = name, rate_hz, divider, fn
         self._sched = sched
         self._first_tick = sched.tick if sched is not None else 0
@@ -50,8 +52,7 @@ class Scheduler:
         """Add a task (at the end, or just before the task named `before`); rate_hz must
         divide the base rate."""
         if rate_hz <= 0 or self.base_rate_hz % rate_hz:
-            raise SchedulerError(f"task {name}: rate {rate_hz} Hz does not divide the base rate "
-                                 f"{self.base_rate_hz} Hz")
+            raise SchedulerError(f"task {name}: rate {rate_hz} Hz does not divide the base rate {self.base_rate_hz} Hz")
         t = Task(name, rate_hz, self.base_rate_hz // rate_hz, fn, self)
         if before is None:
             self.tasks.append(t)

@@ -2,6 +2,7 @@
 receives, in pymavlink's tlog format, stamped with *simulated* time so that two identical runs
 give identical files. Sim time 0 is mapped to TLOG_EPOCH_US (2026-01-01T00:00:00Z), so tools
 that read the stamp as a date (MAVExplorer, mavlogdump) show a sensible one."""
+
 from __future__ import annotations
 
 TLOG_EPOCH_US = 1_767_225_600_000_000
@@ -12,6 +13,7 @@ class TlogRecorder:
 
     def __init__(self, server, path: str) -> None:
         from formats.tlog import TlogWriter
+
         self.server = server
         self.writer = TlogWriter(path)
         server.taps.append(self)

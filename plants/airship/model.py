@@ -9,6 +9,7 @@ body Z (m/s, the air's velocity, so +gust_u is a tailwind). The aerodynamics see
 velocity; the inertial and kinematic terms the ground-relative one. Pure: no RNG, clock or I/O.
 The first three inputs must already be inside the actuator envelope (`AirshipActuators`).
 """
+
 from __future__ import annotations
 
 import math
@@ -58,10 +59,14 @@ class Airship:
             a = math.atan2(wa, ua)
             ca, sa, s2a, ch = math.cos(a), math.sin(a), math.sin(2.0 * a), math.cos(0.5 * a)
             xa = qbar * (p.cx1 * ca * abs(ca) + p.cx2 * s2a * math.sin(0.5 * a))
-            za = qbar * (p.cz1 * ch * s2a + p.cz2 * s2a + p.cz3 * sa * abs(sa)
-                         + p.elevator_surfaces * p.cz4 * de)
-            ma = qbar * (p.cm1 * ch * s2a + p.cm2 * s2a + p.cm3 * sa * abs(sa)
-                         + p.elevator_surfaces * p.cm4 * de + p.length_m * p.cmq * q)
+            za = qbar * (p.cz1 * ch * s2a + p.cz2 * s2a + p.cz3 * sa * abs(sa) + p.elevator_surfaces * p.cz4 * de)
+            ma = qbar * (
+                p.cm1 * ch * s2a
+                + p.cm2 * s2a
+                + p.cm3 * sa * abs(sa)
+                + p.elevator_surfaces * p.cm4 * de
+                + p.length_m * p.cmq * q
+            )
         else:
             xa = za = ma = 0.0
         m, ax, az = self.m, p.cg_forward_m, p.cg_below_cv_m
@@ -73,8 +78,8 @@ class Airship:
         px = 2.0 * thrust * cmu
         pz = -2.0 * thrust * smu
         pm = 2.0 * thrust * (p.motors_below_cv_m * cmu + p.motors_forward_m * smu)
-        fx = -self.mz * wb * q + m * ax * q * q                         # (2.37)
-        fz = self.mx * q * ub + m * az * q * q                          # (2.39)
+        fx = -self.mz * wb * q + m * ax * q * q  # (2.37)
+        fz = self.mx * q * ub + m * az * q * q  # (2.39)
         fm = -(ax * q * ub + az * wb * q) * (m if p.pitch_inertial_uses_mass else 1.0)  # App. D / (2.41)
         return xa + gx + px + fx, za + gz + pz + fz, ma + gm + pm + fm
 
@@ -84,12 +89,14 @@ class Airship:
         mi = self._minv
         ub, wb, th, q = x[0], x[1], x[2], x[3]
         sth, cth = math.sin(th), math.cos(th)
-        return [mi[0][0] * fx + mi[0][1] * fz + mi[0][2] * fm,
-                mi[1][0] * fx + mi[1][1] * fz + mi[1][2] * fm,
-                q,
-                mi[2][0] * fx + mi[2][1] * fz + mi[2][2] * fm,
-                ub * cth + wb * sth,                      # = V cos(gamma), App. D
-                ub * sth - wb * cth]                      # = V sin(gamma), App. D
+        return [
+            mi[0][0] * fx + mi[0][1] * fz + mi[0][2] * fm,
+            mi[1][0] * fx + mi[1][1] * fz + mi[1][2] * fm,
+            q,
+            mi[2][0] * fx + mi[2][1] * fz + mi[2][2] * fm,
+            ub * cth + wb * sth,  # = V cos(gamma), App. D
+            ub * sth - wb * cth,
+        ]  # = V sin(gamma), App. D
 
     def specific_force_frd(self, x: Sequence[float], u: Sequence[float]) -> tuple[float, float, float]:
         """What an ideal accelerometer at the centre of volume reads (m/s^2, FRD)."""
@@ -161,6 +168,8 @@ def _inv3(a: list[list[float]]) -> list[list[float]]:
     det = a00 * c00 + a01 * c01 + a02 * c02
     if det == 0.0:
         raise ValueError("singular mass matrix")
-    return [[c00 / det, (a02 * a21 - a01 * a22) / det, (a01 * a12 - a02 * a11) / det],
-            [c01 / det, (a00 * a22 - a02 * a20) / det, (a02 * a10 - a00 * a12) / det],
-            [c02 / det, (a01 * a20 - a00 * a21) / det, (a00 * a11 - a01 * a10) / det]]
+    return [
+        [c00 / det, (a02 * a21 - a01 * a22) / det, (a01 * a12 - a02 * a11) / det],
+        [c01 / det, (a00 * a22 - a02 * a20) / det, (a02 * a10 - a00 * a12) / det],
+        [c02 / det, (a01 * a20 - a00 * a21) / det, (a00 * a11 - a01 * a10) / det],
+    ]

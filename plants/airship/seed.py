@@ -35,6 +35,7 @@ What the seed omits and we choose (digest §2.5 last point, §11 (c)): actuator 
 - elevator -25..+25 deg at 60 deg/s (a hobby servo on a tail surface);
 - vectoring mu -90..+90 deg at 30 deg/s; held at trim unless a parameter frees it.
 """
+
 from __future__ import annotations
 
 import math
@@ -45,16 +46,16 @@ from dataclasses import dataclass
 class AirshipParams:
     """Airframe constants; the module docstring says where each comes from."""
 
-    gravity_mps2: float = 9.81                 # App. D
-    air_density_kgpm3: float = 1.225           # App. D
-    fore_semi_length_m: float = 3.13           # App. A.1 a1 ("semi-eixo menor")
-    aft_semi_length_m: float = 3.37            # App. A.1 a2 ("semi-eixo maior")
-    diameter_m: float = 1.65                   # App. A.1 D
-    iyy_kgm2: float = 50.29                    # App. A.1 (from VALLE 2014)
-    cg_below_cv_m: float = 1.65 / 4            # App. D az = D/4 (table: 0.413)
-    cg_forward_m: float = 0.0                  # App. A.1 a_x
-    motors_below_cv_m: float = 1.65 / 2        # App. A.1 / App. D dz = D/2
-    motors_forward_m: float = 0.0              # App. A.1 d_x
+    gravity_mps2: float = 9.81  # App. D
+    air_density_kgpm3: float = 1.225  # App. D
+    fore_semi_length_m: float = 3.13  # App. A.1 a1 ("semi-eixo menor")
+    aft_semi_length_m: float = 3.37  # App. A.1 a2 ("semi-eixo maior")
+    diameter_m: float = 1.65  # App. A.1 D
+    iyy_kgm2: float = 50.29  # App. A.1 (from VALLE 2014)
+    cg_below_cv_m: float = 1.65 / 4  # App. D az = D/4 (table: 0.413)
+    cg_forward_m: float = 0.0  # App. A.1 a_x
+    motors_below_cv_m: float = 1.65 / 2  # App. A.1 / App. D dz = D/2
+    motors_forward_m: float = 0.0  # App. A.1 d_x
     # App. A.2 (from SANTOS 2018); dimensional, they multiply 0.5 rho V^2 directly (digest §3.2)
     cx1: float = -0.4054
     cx2: float = 1.0624
@@ -67,8 +68,8 @@ class AirshipParams:
     cm3: float = -21.4411
     cm4: float = -1.5549
     cmq: float = -0.259
-    elevator_surfaces: int = 2                 # decided, see module docstring
-    pitch_inertial_uses_mass: bool = False     # False = App. D as printed
+    elevator_surfaces: int = 2  # decided, see module docstring
+    pitch_inertial_uses_mass: bool = False  # False = App. D as printed
     # assumed actuator envelope (the seed has none)
     thrust_max_n: float = 12.0
     thrust_rate_nps: float = 20.0
@@ -99,18 +100,18 @@ class AirshipParams:
         b = self.diameter_m / 2.0
         e = math.sqrt(1.0 - (b / a) ** 2)
         ln = math.log((1.0 + e) / (1.0 - e))
-        a0 = 2.0 * ((1.0 - e * e) / e ** 3) * (0.5 * ln - e)
-        b0 = 1.0 / e ** 2 - ((1.0 - e * e) / (2.0 * e ** 3)) * ln
+        a0 = 2.0 * ((1.0 - e * e) / e**3) * (0.5 * ln - e)
+        b0 = 1.0 / e**2 - ((1.0 - e * e) / (2.0 * e**3)) * ln
         k1 = a0 / (2.0 - a0)
         k2 = b0 / (2.0 - b0)
-        k3 = (e ** 4 * (b0 - a0)) / ((2.0 - e * e) * (2.0 * e * e - (2.0 - e * e) * (b0 - a0)))
+        k3 = (e**4 * (b0 - a0)) / ((2.0 - e * e) * (2.0 * e * e - (2.0 - e * e) * (b0 - a0)))
         return k1, k2, k3
 
     def virtual_masses(self) -> tuple[float, float, float]:
         """(m_x, m_z, J_y), eqs. (A.8)-(A.12)."""
         k1, k2, k3 = self.lamb_factors()
         m_air = self.air_density_kgpm3 * self.volume_m3
-        iy_air = m_air * (self.length_m ** 2 + self.diameter_m ** 2) / 20.0
+        iy_air = m_air * (self.length_m**2 + self.diameter_m**2) / 20.0
         return self.mass_kg + k1 * m_air, self.mass_kg + k2 * m_air, self.iyy_kgm2 + k3 * iy_air
 
 

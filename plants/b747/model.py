@@ -18,6 +18,7 @@ deflections (rad). Inputs u (7): aileron and rudder commands (rad), the gust of 
 
 Pure: no RNG, clock or I/O.
 """
+
 from __future__ import annotations
 
 import math
@@ -27,8 +28,7 @@ from autopilot.frames import wrap_pi
 from plants.b747.seed import SEED_003, B747Params, lateral_matrices
 
 STATE_NAMES = ("v_mps", "p_rads", "r_rads", "phi_rad", "psi_rad", "pn_m", "pe_m", "da_rad", "dr_rad")
-INPUT_NAMES = ("da_cmd_rad", "dr_cmd_rad", "gust_v_mps", "gust_p_rads", "gust_r_rads",
-               "wind_n_mps", "wind_e_mps")
+INPUT_NAMES = ("da_cmd_rad", "dr_cmd_rad", "gust_v_mps", "gust_p_rads", "gust_r_rads", "wind_n_mps", "wind_e_mps")
 
 
 def _clip(v: float, lim: float) -> float:
@@ -63,16 +63,22 @@ class B747Lateral:
         lat = []
         for i in range(4):
             a, b, g = A[i], B[i], Bg[i]
-            lat.append(a[0] * v + a[1] * pr + a[2] * r + a[3] * phi + b[0] * da + b[1] * dr
-                       + g[0] * gv + g[1] * gp + g[2] * gr)
+            lat.append(
+                a[0] * v + a[1] * pr + a[2] * r + a[3] * phi + b[0] * da + b[1] * dr + g[0] * gv + g[1] * gp + g[2] * gr
+            )
         u0 = p.u0_mps
         c, s = math.cos(psi), math.sin(psi)
         tau = p.servo_tau_s
         dda = (_clip(u[0], p.aileron_max_rad) - da) / tau
         ddr = (_clip(u[1], p.rudder_max_rad) - dr) / tau
-        return [*lat, r,
-                u0 * c - v * s + u[5], u0 * s + v * c + u[6],
-                _clip(dda, p.aileron_rate_rads), _clip(ddr, p.rudder_rate_rads)]
+        return [
+            *lat,
+            r,
+            u0 * c - v * s + u[5],
+            u0 * s + v * c + u[6],
+            _clip(dda, p.aileron_rate_rads),
+            _clip(ddr, p.rudder_rate_rads),
+        ]
 
     def constrain(self, x: list[float]) -> list[float]:
         """Keep the surfaces inside their travel (RK4 may step a hair past) and psi in [-pi, pi)."""

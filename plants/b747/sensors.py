@@ -10,6 +10,7 @@ no noise. We fly on these instead (a Pitot tube cannot see lateral velocity, dig
 | sideslip vane | beta (-> v = u0 tan beta) | 12-bit resolver over +-30 deg: 0.0146 deg | 0.05 deg | 50 Hz |
 | GPS | position, ground velocity | u-blox M8N model of plants/common/sensors.py | 0.3 m (5 s Gauss-Markov) | 5 Hz, 100 ms lag |
 """
+
 from __future__ import annotations
 
 import math
@@ -27,8 +28,13 @@ class RateGyro:
 
     GYRO_Q = Quantizer(-math.radians(250.0), math.radians(250.0), 16)
 
-    def __init__(self, rng: np.random.Generator, rate_hz: int = 50,
-                 noise_rads: float = math.radians(0.02), bias_sigma_rads: float = math.radians(0.01)) -> None:
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        rate_hz: int = 50,
+        noise_rads: float = math.radians(0.02),
+        bias_sigma_rads: float = math.radians(0.01),
+    ) -> None:
         self.rng = rng
         self.rate_hz = rate_hz
         self.noise_rads = noise_rads
@@ -38,8 +44,11 @@ class RateGyro:
         n = self.rng.standard_normal(2)
         q = self.GYRO_Q
         s = self.noise_rads
-        return ImuSample(now_us, (q(p_rads + self.bias[0] + s * float(n[0])), 0.0,
-                                  q(r_rads + self.bias[1] + s * float(n[1]))), (0.0, 0.0, -9.80665))
+        return ImuSample(
+            now_us,
+            (q(p_rads + self.bias[0] + s * float(n[0])), 0.0, q(r_rads + self.bias[1] + s * float(n[1]))),
+            (0.0, 0.0, -9.80665),
+        )
 
 
 class Ahrs:
@@ -47,8 +56,13 @@ class Ahrs:
 
     ANGLE_Q = Quantizer(-math.pi, math.pi, 16)
 
-    def __init__(self, rng: np.random.Generator, rate_hz: int = 50, roll_noise_rad: float = math.radians(0.05),
-                 heading_noise_rad: float = math.radians(0.1)) -> None:
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        rate_hz: int = 50,
+        roll_noise_rad: float = math.radians(0.05),
+        heading_noise_rad: float = math.radians(0.1),
+    ) -> None:
         self.rng = rng
         self.rate_hz = rate_hz
         self.roll_noise_rad = roll_noise_rad

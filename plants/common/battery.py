@@ -1,11 +1,19 @@
 """A 3S LiPo pack: open-circuit voltage falls linearly with charge used, sag from internal
 resistance; current from motor thrust. Assumed values (no seed gives a battery)."""
+
 from __future__ import annotations
 
 
 class Battery:
-    def __init__(self, full_v: float = 12.6, empty_v: float = 10.5, capacity_mah: float = 5000.0,
-                 resistance_ohm: float = 0.02, idle_a: float = 0.4, thrust_a: float = 8.5) -> None:
+    def __init__(
+        self,
+        full_v: float = 12.6,
+        empty_v: float = 10.5,
+        capacity_mah: float = 5000.0,
+        resistance_ohm: float = 0.02,
+        idle_a: float = 0.4,
+        thrust_a: float = 8.5,
+    ) -> None:
         self.full_v, self.empty_v = full_v, empty_v
         self.capacity_mah = capacity_mah
         self.resistance_ohm = resistance_ohm

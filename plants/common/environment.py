@@ -1,4 +1,5 @@
 """Atmosphere (ISA troposphere) and steady wind with optional turbulence (RNG injected)."""
+
 from __future__ import annotations
 
 import math
@@ -44,8 +45,14 @@ class Wind:
     blows *from*); turbulence_mps is the 1-sigma gust level with time constant tc_s.
     """
 
-    def __init__(self, rng: np.random.Generator, speed_mps: float = 0.0, from_deg: float = 180.0,
-                 turbulence_mps: float = 0.0, tc_s: float = 5.0) -> None:
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        speed_mps: float = 0.0,
+        from_deg: float = 180.0,
+        turbulence_mps: float = 0.0,
+        tc_s: float = 5.0,
+    ) -> None:
         self.rng = rng
         self.speed_mps = speed_mps
         self.from_deg = from_deg

@@ -9,6 +9,7 @@ noise, bias, rate, delay and the resolution of a named real part.
 | GPS | u-blox M8N (UBX-NAV-PVT) | lat/lon 1e-7 deg, height 1 mm, velocity 1 mm/s | | |
 | mag | Honeywell HMC5883L, gain 1090 LSB/G | +-1.88 G (+-2048 counts) | 12 | 0.917 mG |
 """
+
 from __future__ import annotations
 
 import math
@@ -31,8 +32,8 @@ class Quantizer:
         if not hi > lo or bits < 1:
             raise ValueError(f"quantiser needs hi > lo and bits >= 1, got [{lo}, {hi}] with {bits}")
         self.lo, self.hi, self.bits = lo, hi, bits
-        self.lsb = (hi - lo) / (2 ** bits)
-        self._max_level = 2 ** bits - 1
+        self.lsb = (hi - lo) / (2**bits)
+        self._max_level = 2**bits - 1
         self._inv_lsb = 1.0 / self.lsb
 
     def __call__(self, v: float) -> float:
@@ -80,10 +81,16 @@ class Imu:
     GYRO_Q = Quantizer(-math.radians(2000.0), math.radians(2000.0), 16)
     ACCEL_Q = Quantizer(-16 * G0, 16 * G0, 16)
 
-    def __init__(self, rng: np.random.Generator, rate_hz: int = 400, delay_us: int = 0,
-                 gyro_noise_rads: float = math.radians(0.1), accel_noise_mps2: float = 0.05,
-                 gyro_bias_sigma_rads: float = math.radians(0.1),
-                 accel_bias_sigma_mps2: float = 0.03) -> None:
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        rate_hz: int = 400,
+        delay_us: int = 0,
+        gyro_noise_rads: float = math.radians(0.1),
+        accel_noise_mps2: float = 0.05,
+        gyro_bias_sigma_rads: float = math.radians(0.1),
+        accel_bias_sigma_mps2: float = 0.03,
+    ) -> None:
         self.rng = rng
         self.rate_hz = rate_hz
         self.gyro_noise_rads = gyro_noise_rads
@@ -95,7 +102,7 @@ class Imu:
         self._buf_i = 0
         self._buf_rng = rng
 
-    NOISE_BLOCK = 64          # samples' worth of normal draws taken from the RNG at once
+    NOISE_BLOCK = 64  # samples' worth of normal draws taken from the RNG at once
 
     def _noise(self) -> list[float]:
         """The next six standard normal draws. Drawn in blocks: the generator yields the
@@ -106,15 +113,17 @@ class Imu:
             buf = self._buf = self.rng.standard_normal(6 * self.NOISE_BLOCK).tolist()
             i = 0
         self._buf_i = i + 6
-        return buf[i:i + 6]
+        return buf[i : i + 6]
 
     def sample(self, now_us: int, truth: Truth) -> ImuSample | None:
         n0, n1, n2, n3, n4, n5 = self._noise()
         gs, as_ = self.gyro_noise_rads, self.accel_noise_mps2
         w, f, gb, ab = truth.rates_frd_rads, truth.specific_force_frd, self.gyro_bias, self.accel_bias
-        s = ImuSample(now_us,
-                      _quantise3(self.GYRO_Q, w[0] + gb[0] + gs * n0, w[1] + gb[1] + gs * n1, w[2] + gb[2] + gs * n2),
-                      _quantise3(self.ACCEL_Q, f[0] + ab[0] + as_ * n3, f[1] + ab[1] + as_ * n4, f[2] + ab[2] + as_ * n5))
+        s = ImuSample(
+            now_us,
+            _quantise3(self.GYRO_Q, w[0] + gb[0] + gs * n0, w[1] + gb[1] + gs * n1, w[2] + gb[2] + gs * n2),
+            _quantise3(self.ACCEL_Q, f[0] + ab[0] + as_ * n3, f[1] + ab[1] + as_ * n4, f[2] + ab[2] + as_ * n5),
+        )
         if self._delay.delay_us == 0:
             return s
         return self._delay.push_pop(now_us, s)
@@ -123,11 +132,11 @@ class Imu:
 def _quantise3(q: Quantizer, a: float, b: float, c: float) -> tuple[float, float, float]:
     """(q(a), q(b), q(c)) with the quantiser's arithmetic written out (the IMU's hot path)."""
     lo, inv, lsb, top = q.lo, q._inv_lsb, q.lsb, q._max_level
-    if a != a or b != b or c != c:          # NaN stays NaN so a fault is visible downstream
+    if a != a or b != b or c != c:  # NaN stays NaN so a fault is visible downstream
         return (q(a), q(b), q(c))
     la, lb, lc = round((a - lo) * inv), round((b - lo) * inv), round((c - lo) * inv)
     if not (0 <= la <= top and 0 <= lb <= top and 0 <= lc <= top):
-        return (q(a), q(b), q(c))           # clipped: the quantiser's own path
+        return (q(a), q(b), q(c))  # clipped: the quantiser's own path
     return (lo + la * lsb, lo + lb * lsb, lo + lc * lsb)
 
 
@@ -137,8 +146,15 @@ class Barometer:
     PRESSURE_Q = Quantizer(30000.0, 110000.0, 20)
     TEMP_Q = Quantizer(-40.0, 85.0, 16)
 
-    def __init__(self, rng: np.random.Generator, home_alt_msl_m: float, rate_hz: int = 50,
-                 delay_us: int = 20000, noise_m: float = 0.2, drift_mps: float = 0.0) -> None:
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        home_alt_msl_m: float,
+        rate_hz: int = 50,
+        delay_us: int = 20000,
+        noise_m: float = 0.2,
+        drift_mps: float = 0.0,
+    ) -> None:
         self.rng = rng
         self.rate_hz = rate_hz
         self.home_alt_msl_m = home_alt_msl_m
@@ -150,8 +166,9 @@ class Barometer:
     def sample(self, now_us: int, truth: Truth) -> BaroSample | None:
         alt = self.home_alt_msl_m - truth.pos_ned_m[2] + self.offset_m
         alt += self.drift_mps * now_us * 1e-6 + self.noise_m * float(self.rng.standard_normal())
-        s = BaroSample(now_us, self.PRESSURE_Q(isa_pressure_pa(alt)),
-                       self.TEMP_Q(isa_temperature_c(self.home_alt_msl_m) + 10.0))
+        s = BaroSample(
+            now_us, self.PRESSURE_Q(isa_pressure_pa(alt)), self.TEMP_Q(isa_temperature_c(self.home_alt_msl_m) + 10.0)
+        )
         return self._delay.push_pop(now_us, s)
 
 
@@ -159,9 +176,17 @@ class Gps:
     """GNSS receiver: Gauss-Markov position error (noise_m 1-sigma, 5 s correlation), white
     velocity error, fixed lag, output quantised to UBX units. No fix for `lock_time_s`."""
 
-    def __init__(self, rng: np.random.Generator, home: Sequence[float], rate_hz: int = 10,
-                 delay_us: int = 100000, noise_m: float = 0.3, vel_noise_mps: float = 0.05,
-                 num_sats: int = 12, lock_time_s: float = 2.0) -> None:
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        home: Sequence[float],
+        rate_hz: int = 10,
+        delay_us: int = 100000,
+        noise_m: float = 0.3,
+        vel_noise_mps: float = 0.05,
+        num_sats: int = 12,
+        lock_time_s: float = 2.0,
+    ) -> None:
         self.rng = rng
         self.home = (float(home[0]), float(home[1]), float(home[2]))
         self.rate_hz = rate_hz
@@ -178,11 +203,11 @@ class Gps:
         n = self.rng.standard_normal(6)
         a = self._corr
         s = self.noise_m * math.sqrt(1.0 - a * a)
-        self._err = [a * self._err[0] + s * n[0], a * self._err[1] + s * n[1],
-                     a * self._err[2] + 1.5 * s * n[2]]
+        self._err = [a * self._err[0] + s * n[0], a * self._err[1] + s * n[1], a * self._err[2] + 1.5 * s * n[2]]
         pn, pe, pd = truth.pos_ned_m
-        lat, lon, alt = ned_to_geodetic(self.home[0], self.home[1], self.home[2],
-                                        pn + self._err[0], pe + self._err[1], pd + self._err[2])
+        lat, lon, alt = ned_to_geodetic(
+            self.home[0], self.home[1], self.home[2], pn + self._err[0], pe + self._err[1], pd + self._err[2]
+        )
         v = truth.vel_ned_mps
         vs = self.vel_noise_mps
         locked = self.enabled and now_us >= self.lock_time_s * 1e6
@@ -206,9 +231,15 @@ class Magnetometer:
     COUNTS_PER_GAUSS = 1090.0
     FIELD_Q = Quantizer(-2048 / 1090.0, 2048 / 1090.0, 12)
 
-    def __init__(self, rng: np.random.Generator, field_ned_gauss: Sequence[float] = (0.22, 0.0, 0.42),
-                 rate_hz: int = 50, delay_us: int = 0, noise_gauss: float = 0.003,
-                 offset_sigma_gauss: float = 0.005) -> None:
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        field_ned_gauss: Sequence[float] = (0.22, 0.0, 0.42),
+        rate_hz: int = 50,
+        delay_us: int = 0,
+        noise_gauss: float = 0.003,
+        offset_sigma_gauss: float = 0.005,
+    ) -> None:
         self.rng = rng
         self.rate_hz = rate_hz
         self.field_ned_gauss = tuple(field_ned_gauss)

@@ -7,6 +7,7 @@ at load it is checked bit for bit against the Python step on a set of states, an
 numba not installed, nothing here is imported. The source is written once to a cache folder
 (MAVSITL_JIT_DIR, default ~/.cache/mavsitl/jit) so numba's cache=True can keep the machine code.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -15,8 +16,33 @@ import os
 import random
 import sys
 
-CONSTANTS = ("kf", "m", "g", "kdrag", "ixx", "iyy", "izz", "c", "fric", "kyz", "kzx", "kxy", "km",
-             "ry1", "ry2", "ry3", "ry4", "rx1", "rx2", "rx3", "rx4", "rz1", "rz2", "rz3", "rz4")
+CONSTANTS = (
+    "kf",
+    "m",
+    "g",
+    "kdrag",
+    "ixx",
+    "iyy",
+    "izz",
+    "c",
+    "fric",
+    "kyz",
+    "kzx",
+    "kxy",
+    "km",
+    "ry1",
+    "ry2",
+    "ry3",
+    "ry4",
+    "rx1",
+    "rx2",
+    "rx3",
+    "rx4",
+    "rz1",
+    "rz2",
+    "rz3",
+    "rz4",
+)
 
 
 _LOADED: dict = {}
@@ -33,10 +59,12 @@ def kernel_source(src: str) -> str:
     head, body = src.split("\n", 1)
     assert head == "def step_lag(x, c1, c2, c3, c4, lh, l1, un, ue, ud, dt):"
     body = body.replace("    out = [", "    out = (").replace("e1, e2, e3, e4]", "e1, e2, e3, e4)")
-    body = body[:body.index("    if out[2] >= 0.0:")] + "    return out\n"
-    return ("from math import sqrt\n\nfrom numba import njit\n\n\n@njit(cache=True)\n"
-            "def step_lag(k, x, c1, c2, c3, c4, lh, l1, un, ue, ud, dt):\n"
-            f"    {', '.join(CONSTANTS)} = k\n" + body)
+    body = body[: body.index("    if out[2] >= 0.0:")] + "    return out\n"
+    return (
+        "from math import sqrt\n\nfrom numba import njit\n\n\n@njit(cache=True)\n"
+        "def step_lag(k, x, c1, c2, c3, c4, lh, l1, un, ue, ud, dt):\n"
+        f"    {', '.join(CONSTANTS)} = k\n" + body
+    )
 
 
 def load(ns: dict, python_step, python_source: str):
@@ -58,7 +86,7 @@ def load(ns: dict, python_step, python_source: str):
         os.replace(tmp, path)
     fn = _LOADED.get(path)
     if fn is None:
-        if folder not in sys.path:          # numba's cache re-imports the module by name
+        if folder not in sys.path:  # numba's cache re-imports the module by name
             sys.path.append(folder)
         mod = importlib.import_module(os.path.basename(path)[:-3])
         fn = _LOADED[path] = mod.step_lag
@@ -68,7 +96,7 @@ def load(ns: dict, python_step, python_source: str):
         return list(fn(k, tuple(x), c1, c2, c3, c4, lh, l1, un, ue, ud, dt))
 
     rng = random.Random(1)
-    for _ in range(200):                   # bit-for-bit against the Python step, else refuse
+    for _ in range(200):  # bit-for-bit against the Python step, else refuse
         x = [rng.uniform(-3.0, 3.0) for _ in range(17)]
         x[2] = -abs(x[2]) - 0.5
         x[13:17] = [rng.uniform(0.0, 2600.0) for _ in range(4)]

@@ -4,6 +4,7 @@ State x (17): position NED (m), velocity NED (m/s), attitude quaternion body->NE
 body rates FRD (rad/s), rotor speeds (rad/s). Inputs u (7): four motor commands in 0..1
 (fraction of full thrust) and the wind velocity NED (m/s). Pure: no RNG, clock or I/O.
 """
+
 from __future__ import annotations
 
 import math
@@ -13,13 +14,28 @@ from types import FunctionType
 from autopilot.airframe import RotorLayout, plus_layout
 from plants.copter.seed import SEED_002, QuadcopterParams
 
-STATE_NAMES = ("pn_m", "pe_m", "pd_m", "vn_mps", "ve_mps", "vd_mps",
-               "qw", "qx", "qy", "qz", "p_rads", "q_rads", "r_rads",
-               "w1_rads", "w2_rads", "w3_rads", "w4_rads")
-INPUT_NAMES = ("m1_norm", "m2_norm", "m3_norm", "m4_norm",
-               "wind_n_mps", "wind_e_mps", "wind_d_mps")
+STATE_NAMES = (
+    "pn_m",
+    "pe_m",
+    "pd_m",
+    "vn_mps",
+    "ve_mps",
+    "vd_mps",
+    "qw",
+    "qx",
+    "qy",
+    "qz",
+    "p_rads",
+    "q_rads",
+    "r_rads",
+    "w1_rads",
+    "w2_rads",
+    "w3_rads",
+    "w4_rads",
+)
+INPUT_NAMES = ("m1_norm", "m2_norm", "m3_norm", "m4_norm", "wind_n_mps", "wind_e_mps", "wind_d_mps")
 
-GROUND_FRICTION_PER_S = 20.0   # horizontal velocity decay while resting on the ground
+GROUND_FRICTION_PER_S = 20.0  # horizontal velocity decay while resting on the ground
 
 
 class Quadcopter:
@@ -28,8 +44,7 @@ class Quadcopter:
     state_names = STATE_NAMES
     input_names = INPUT_NAMES
 
-    def __init__(self, params: QuadcopterParams = SEED_002,
-                 layout: RotorLayout | None = None) -> None:
+    def __init__(self, params: QuadcopterParams = SEED_002, layout: RotorLayout | None = None) -> None:
         self.params = params
         self.layout = layout or plus_layout(params.arm_m)
         p = params
@@ -39,7 +54,9 @@ class Quadcopter:
         self._lag_dt = -1.0
         self._lag = (1.0, 1.0)
         self._wc = (0.0, 0.0, 0.0, 0.0)
-        self._rigid, self._rk4, self._rigid_sq, self._step_lag, self._specific_force = _make_rigid(p, self.layout, self._km_eff)
+        self._rigid, self._rk4, self._rigid_sq, self._step_lag, self._specific_force = _make_rigid(
+            p, self.layout, self._km_eff
+        )
 
     # -- model ------------------------------------------------------------------------------
     def initial_state(self, yaw_rad: float = 0.0) -> list[float]:
@@ -49,7 +66,7 @@ class Quadcopter:
 
     def rotor_speed_command(self, cmd: float) -> float:
         """Commanded rotor speed for a thrust-fraction command (thrust-linearised ESC)."""
-        if not cmd > 0.0:          # also catches NaN
+        if not cmd > 0.0:  # also catches NaN
             return 0.0
         if cmd >= 1.0:
             return self._wmax
@@ -72,7 +89,7 @@ class Quadcopter:
 
     def _speed_commands(self, u: Sequence[float]) -> tuple[float, float, float, float]:
         key = (u[0], u[1], u[2], u[3])
-        if key != self._wc_key:             # commands change at the control rate only
+        if key != self._wc_key:  # commands change at the control rate only
             c = self.rotor_speed_command
             self._wc_key, self._wc = key, (c(u[0]), c(u[1]), c(u[2]), c(u[3]))
         return self._wc
@@ -104,7 +121,7 @@ class Quadcopter:
                 self._lag_dt = dt_s
                 self._lag = (math.exp(-0.5 * dt_s / tau), math.exp(-dt_s / tau))
             xn = self._step_lag(x, wc[0], wc[1], wc[2], wc[3], self._lag[0], self._lag[1], u[4], u[5], u[6], dt_s)
-            if xn[2] >= 0.0:                 # on the ground: the rest of constrain()
+            if xn[2] >= 0.0:  # on the ground: the rest of constrain()
                 return self.constrain(xn, normalised=True)
             return xn
         w0 = wh = w1 = list(wc)
@@ -117,7 +134,10 @@ class Quadcopter:
         ground; no negative rotor speed."""
         if not normalised:
             n = math.sqrt(x[6] * x[6] + x[7] * x[7] + x[8] * x[8] + x[9] * x[9])
-            x[6] /= n; x[7] /= n; x[8] /= n; x[9] /= n
+            x[6] /= n
+            x[7] /= n
+            x[8] /= n
+            x[9] /= n
         if x[2] >= 0.0:
             x[2] = 0.0
             if x[5] > 0.0:
@@ -154,22 +174,56 @@ def _make_rigid(p: QuadcopterParams, layout: RotorLayout, km: float):
 
     def forces_sq(s1, s2, s3, s4):
         """Thrust acceleration and torques from squared rotor speeds (any sign in paper mode)."""
-        return (kf * (s1 + s2 + s3 + s4) / m, -kf * (ry1 * s1 + ry2 * s2 + ry3 * s3 + ry4 * s4),
-                kf * (rx1 * s1 + rx2 * s2 + rx3 * s3 + rx4 * s4), km * (rz1 * s1 + rz2 * s2 + rz3 * s3 + rz4 * s4))
+        return (
+            kf * (s1 + s2 + s3 + s4) / m,
+            -kf * (ry1 * s1 + ry2 * s2 + ry3 * s3 + ry4 * s4),
+            kf * (rx1 * s1 + rx2 * s2 + rx3 * s3 + rx4 * s4),
+            km * (rz1 * s1 + rz2 * s2 + rz3 * s3 + rz4 * s4),
+        )
 
     def forces(w):
         w1, w2, w3, w4 = w
-        s1, s2, s3, s4 = w1 * w1, w2 * w2, w3 * w3, w4 * w4     # forces_sq inlined: hot path
-        return (kf * (s1 + s2 + s3 + s4) / m, -kf * (ry1 * s1 + ry2 * s2 + ry3 * s3 + ry4 * s4),
-                kf * (rx1 * s1 + rx2 * s2 + rx3 * s3 + rx4 * s4), km * (rz1 * s1 + rz2 * s2 + rz3 * s3 + rz4 * s4))
+        s1, s2, s3, s4 = w1 * w1, w2 * w2, w3 * w3, w4 * w4  # forces_sq inlined: hot path
+        return (
+            kf * (s1 + s2 + s3 + s4) / m,
+            -kf * (ry1 * s1 + ry2 * s2 + ry3 * s3 + ry4 * s4),
+            kf * (rx1 * s1 + rx2 * s2 + rx3 * s3 + rx4 * s4),
+            km * (rz1 * s1 + rz2 * s2 + rz3 * s3 + rz4 * s4),
+        )
 
-    ns = dict(kf=kf, m=m, g=g, kdrag=kdrag, ixx=ixx, iyy=iyy, izz=izz, c=c, fric=fric, sqrt=sqrt,
-              kyz=kyz, kzx=kzx, kxy=kxy, km=km, ry1=ry1, ry2=ry2, ry3=ry3, ry4=ry4, rx1=rx1, rx2=rx2,
-              rx3=rx3, rx4=rx4, rz1=rz1, rz2=rz2, rz3=rz3, rz4=rz4)
+    ns = dict(
+        kf=kf,
+        m=m,
+        g=g,
+        kdrag=kdrag,
+        ixx=ixx,
+        iyy=iyy,
+        izz=izz,
+        c=c,
+        fric=fric,
+        sqrt=sqrt,
+        kyz=kyz,
+        kzx=kzx,
+        kxy=kxy,
+        km=km,
+        ry1=ry1,
+        ry2=ry2,
+        ry3=ry3,
+        ry4=ry4,
+        rx1=rx1,
+        rx2=rx2,
+        rx3=rx3,
+        rx4=rx4,
+        rz1=rz1,
+        rz2=rz2,
+        rz3=rz3,
+        rz4=rz4,
+    )
     deriv = FunctionType(_DERIV_CODE, ns)
     step_lag = FunctionType(_STEP_LAG_CODE, ns)
     from plants.copter import jit
-    if jit.enabled():                       # MAVSITL_JIT=1: the same step compiled (numba)
+
+    if jit.enabled():  # MAVSITL_JIT=1: the same step compiled (numba)
         step_lag = _clamped(jit.load(ns, step_lag, _step_lag_source())) or step_lag
     specific_force = FunctionType(_SPECIFIC_FORCE_CODE, ns)
 
@@ -181,31 +235,93 @@ def _make_rigid(p: QuadcopterParams, layout: RotorLayout, km: float):
         a = deriv(pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr, f0, un, ue, ud)
         # stage 2 state = x + h * k1 (the position derivative is the velocity)
         vn2, ve2, vd2 = vn + h * a[0], ve + h * a[1], vd + h * a[2]
-        b = deriv(pd + h * vd, vn2, ve2, vd2, qw + h * a[3], qx + h * a[4], qy + h * a[5], qz + h * a[6],
-                  wp + h * a[7], wq + h * a[8], wr + h * a[9], fh, un, ue, ud)
+        b = deriv(
+            pd + h * vd,
+            vn2,
+            ve2,
+            vd2,
+            qw + h * a[3],
+            qx + h * a[4],
+            qy + h * a[5],
+            qz + h * a[6],
+            wp + h * a[7],
+            wq + h * a[8],
+            wr + h * a[9],
+            fh,
+            un,
+            ue,
+            ud,
+        )
         vn3, ve3, vd3 = vn + h * b[0], ve + h * b[1], vd + h * b[2]
-        cc = deriv(pd + h * vd2, vn3, ve3, vd3, qw + h * b[3], qx + h * b[4], qy + h * b[5], qz + h * b[6],
-                   wp + h * b[7], wq + h * b[8], wr + h * b[9], fh, un, ue, ud)
+        cc = deriv(
+            pd + h * vd2,
+            vn3,
+            ve3,
+            vd3,
+            qw + h * b[3],
+            qx + h * b[4],
+            qy + h * b[5],
+            qz + h * b[6],
+            wp + h * b[7],
+            wq + h * b[8],
+            wr + h * b[9],
+            fh,
+            un,
+            ue,
+            ud,
+        )
         vn4, ve4, vd4 = vn + dt * cc[0], ve + dt * cc[1], vd + dt * cc[2]
-        d = deriv(pd + dt * vd3, vn4, ve4, vd4, qw + dt * cc[3], qx + dt * cc[4], qy + dt * cc[5],
-                  qz + dt * cc[6], wp + dt * cc[7], wq + dt * cc[8], wr + dt * cc[9], f1, un, ue, ud)
+        d = deriv(
+            pd + dt * vd3,
+            vn4,
+            ve4,
+            vd4,
+            qw + dt * cc[3],
+            qx + dt * cc[4],
+            qy + dt * cc[5],
+            qz + dt * cc[6],
+            wp + dt * cc[7],
+            wq + dt * cc[8],
+            wr + dt * cc[9],
+            f1,
+            un,
+            ue,
+            ud,
+        )
         s = dt / 6.0
-        return [pn + s * (vn + 2.0 * (vn2 + vn3) + vn4), pe + s * (ve + 2.0 * (ve2 + ve3) + ve4),
-                pd + s * (vd + 2.0 * (vd2 + vd3) + vd4),
-                vn + s * (a[0] + 2.0 * (b[0] + cc[0]) + d[0]), ve + s * (a[1] + 2.0 * (b[1] + cc[1]) + d[1]),
-                vd + s * (a[2] + 2.0 * (b[2] + cc[2]) + d[2]),
-                qw + s * (a[3] + 2.0 * (b[3] + cc[3]) + d[3]), qx + s * (a[4] + 2.0 * (b[4] + cc[4]) + d[4]),
-                qy + s * (a[5] + 2.0 * (b[5] + cc[5]) + d[5]), qz + s * (a[6] + 2.0 * (b[6] + cc[6]) + d[6]),
-                wp + s * (a[7] + 2.0 * (b[7] + cc[7]) + d[7]), wq + s * (a[8] + 2.0 * (b[8] + cc[8]) + d[8]),
-                wr + s * (a[9] + 2.0 * (b[9] + cc[9]) + d[9])]
+        return [
+            pn + s * (vn + 2.0 * (vn2 + vn3) + vn4),
+            pe + s * (ve + 2.0 * (ve2 + ve3) + ve4),
+            pd + s * (vd + 2.0 * (vd2 + vd3) + vd4),
+            vn + s * (a[0] + 2.0 * (b[0] + cc[0]) + d[0]),
+            ve + s * (a[1] + 2.0 * (b[1] + cc[1]) + d[1]),
+            vd + s * (a[2] + 2.0 * (b[2] + cc[2]) + d[2]),
+            qw + s * (a[3] + 2.0 * (b[3] + cc[3]) + d[3]),
+            qx + s * (a[4] + 2.0 * (b[4] + cc[4]) + d[4]),
+            qy + s * (a[5] + 2.0 * (b[5] + cc[5]) + d[5]),
+            qz + s * (a[6] + 2.0 * (b[6] + cc[6]) + d[6]),
+            wp + s * (a[7] + 2.0 * (b[7] + cc[7]) + d[7]),
+            wq + s * (a[8] + 2.0 * (b[8] + cc[8]) + d[8]),
+            wr + s * (a[9] + 2.0 * (b[9] + cc[9]) + d[9]),
+        ]
 
     def rigid(x, w, u):
-        return [x[3], x[4], x[5], *deriv(x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], x[12],
-                                         forces(w), u[4], u[5], u[6])]
+        return [
+            x[3],
+            x[4],
+            x[5],
+            *deriv(x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], x[12], forces(w), u[4], u[5], u[6]),
+        ]
 
     def rigid_sq(x, s, u):
-        return [x[3], x[4], x[5], *deriv(x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], x[12],
-                                         forces_sq(*s), u[4], u[5], u[6])]
+        return [
+            x[3],
+            x[4],
+            x[5],
+            *deriv(
+                x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], x[12], forces_sq(*s), u[4], u[5], u[6]
+            ),
+        ]
 
     return rigid, rk4, rigid_sq, step_lag, specific_force
 
@@ -265,6 +381,7 @@ def _clamped(step):
                 if out[i] < 0.0:
                     out[i] = 0.0
         return out
+
     return clamped
 
 
@@ -274,17 +391,17 @@ def _indent(text: str) -> str:
 
 def _deriv_source() -> str:
     body = _DERIV.format(o="d", f="f", **{k: k for k in _STATE})
-    return ("def deriv(pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr, f, un, ue, ud):\n"
-            "    ftm, ftx, fty, ftz = f\n" + _indent(body) +
-            "    return (d0, d1, d2, d3, d4, d5, d6, d7, d8, d9)\n")
+    return (
+        "def deriv(pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr, f, un, ue, ud):\n"
+        "    ftm, ftx, fty, ftz = f\n" + _indent(body) + "    return (d0, d1, d2, d3, d4, d5, d6, d7, d8, d9)\n"
+    )
 
 
 def _stage(o: str, f: str, base: str, k: str | None, h: str) -> str:
     """Source of one RK4 stage: the stage state x + h * k (the position derivative is the
     velocity), then the derivative into o0..o9 with the rotor forces named by f."""
     if k is None:
-        names = dict(pd="pd", vn="vn", ve="ve", vd="vd", qw="qw", qx="qx", qy="qy", qz="qz",
-                     wp="wp", wq="wq", wr="wr")
+        names = dict(pd="pd", vn="vn", ve="ve", vd="vd", qw="qw", qx="qx", qy="qy", qz="qz", wp="wp", wq="wq", wr="wr")
         return _DERIV.format(o=o, f=f, **names)
     v = {"vn": 0, "ve": 1, "vd": 2, "qw": 3, "qx": 4, "qy": 5, "qz": 6, "wp": 7, "wq": 8, "wr": 9}
     lines = [f"{o}pd = pd + {h} * {base}"]
@@ -295,52 +412,60 @@ def _stage(o: str, f: str, base: str, k: str | None, h: str) -> str:
 
 
 def _step_lag_source() -> str:
-    src = ["def step_lag(x, c1, c2, c3, c4, lh, l1, un, ue, ud, dt):",
-           "    pn, pe, pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr, r1, r2, r3, r4 = x",
-           "    # the motor lag solved exactly over the step: speeds at t, t + dt/2, t + dt",
-           "    h1, h2, h3, h4 = c1 + (r1 - c1) * lh, c2 + (r2 - c2) * lh, c3 + (r3 - c3) * lh, c4 + (r4 - c4) * lh",
-           "    e1, e2, e3, e4 = c1 + (r1 - c1) * l1, c2 + (r2 - c2) * l1, c3 + (r3 - c3) * l1, c4 + (r4 - c4) * l1",
-           "    h = 0.5 * dt"]
-    body = (_FORCES.format(o="f0", w1="r1", w2="r2", w3="r3", w4="r4")
-            + _FORCES.format(o="fh", w1="h1", w2="h2", w3="h3", w4="h4")
-            + _FORCES.format(o="f1", w1="e1", w2="e2", w3="e3", w4="e4")
-            + _stage("a", "f0", "", None, "h")
-            + _stage("b", "fh", "vd", "a", "h")
-            + _stage("k", "fh", "bvd", "b", "h")
-            + _stage("d", "f1", "kvd", "k", "dt"))
+    src = [
+        "def step_lag(x, c1, c2, c3, c4, lh, l1, un, ue, ud, dt):",
+        "    pn, pe, pd, vn, ve, vd, qw, qx, qy, qz, wp, wq, wr, r1, r2, r3, r4 = x",
+        "    # the motor lag solved exactly over the step: speeds at t, t + dt/2, t + dt",
+        "    h1, h2, h3, h4 = c1 + (r1 - c1) * lh, c2 + (r2 - c2) * lh, c3 + (r3 - c3) * lh, c4 + (r4 - c4) * lh",
+        "    e1, e2, e3, e4 = c1 + (r1 - c1) * l1, c2 + (r2 - c2) * l1, c3 + (r3 - c3) * l1, c4 + (r4 - c4) * l1",
+        "    h = 0.5 * dt",
+    ]
+    body = (
+        _FORCES.format(o="f0", w1="r1", w2="r2", w3="r3", w4="r4")
+        + _FORCES.format(o="fh", w1="h1", w2="h2", w3="h3", w4="h4")
+        + _FORCES.format(o="f1", w1="e1", w2="e2", w3="e3", w4="e4")
+        + _stage("a", "f0", "", None, "h")
+        + _stage("b", "fh", "vd", "a", "h")
+        + _stage("k", "fh", "bvd", "b", "h")
+        + _stage("d", "f1", "kvd", "k", "dt")
+    )
     src.append(_indent(body).rstrip("\n"))
-    src += ["    s = dt / 6.0",
-            "    qw = qw + s * (a3 + 2.0 * (b3 + k3) + d3)",
-            "    qx = qx + s * (a4 + 2.0 * (b4 + k4) + d4)",
-            "    qy = qy + s * (a5 + 2.0 * (b5 + k5) + d5)",
-            "    qz = qz + s * (a6 + 2.0 * (b6 + k6) + d6)",
-            "    n = sqrt(qw * qw + qx * qx + qy * qy + qz * qz)",
-            "    out = [pn + s * (vn + 2.0 * (bvn + kvn) + dvn), pe + s * (ve + 2.0 * (bve + kve) + dve),",
-            "           pd + s * (vd + 2.0 * (bvd + kvd) + dvd),",
-            "           vn + s * (a0 + 2.0 * (b0 + k0) + d0), ve + s * (a1 + 2.0 * (b1 + k1) + d1),",
-            "           vd + s * (a2 + 2.0 * (b2 + k2) + d2),",
-            "           qw / n, qx / n, qy / n, qz / n,",
-            "           wp + s * (a7 + 2.0 * (b7 + k7) + d7), wq + s * (a8 + 2.0 * (b8 + k8) + d8),",
-            "           wr + s * (a9 + 2.0 * (b9 + k9) + d9), e1, e2, e3, e4]",
-            "    if out[2] >= 0.0:",
-            "        return out       # the caller applies the ground constraint",
-            "    for i in range(13, 17):",
-            "        if out[i] < 0.0:",
-            "            out[i] = 0.0",
-            "    return out"]
+    src += [
+        "    s = dt / 6.0",
+        "    qw = qw + s * (a3 + 2.0 * (b3 + k3) + d3)",
+        "    qx = qx + s * (a4 + 2.0 * (b4 + k4) + d4)",
+        "    qy = qy + s * (a5 + 2.0 * (b5 + k5) + d5)",
+        "    qz = qz + s * (a6 + 2.0 * (b6 + k6) + d6)",
+        "    n = sqrt(qw * qw + qx * qx + qy * qy + qz * qz)",
+        "    out = [pn + s * (vn + 2.0 * (bvn + kvn) + dvn), pe + s * (ve + 2.0 * (bve + kve) + dve),",
+        "           pd + s * (vd + 2.0 * (bvd + kvd) + dvd),",
+        "           vn + s * (a0 + 2.0 * (b0 + k0) + d0), ve + s * (a1 + 2.0 * (b1 + k1) + d1),",
+        "           vd + s * (a2 + 2.0 * (b2 + k2) + d2),",
+        "           qw / n, qx / n, qy / n, qz / n,",
+        "           wp + s * (a7 + 2.0 * (b7 + k7) + d7), wq + s * (a8 + 2.0 * (b8 + k8) + d8),",
+        "           wr + s * (a9 + 2.0 * (b9 + k9) + d9), e1, e2, e3, e4]",
+        "    if out[2] >= 0.0:",
+        "        return out       # the caller applies the ground constraint",
+        "    for i in range(13, 17):",
+        "        if out[i] < 0.0:",
+        "            out[i] = 0.0",
+        "    return out",
+    ]
     return "\n".join(src) + "\n"
 
 
 def _specific_force_source() -> str:
-    body = (_FORCES.format(o="f", w1="r1", w2="r2", w3="r3", w4="r4")
-            + _DERIV_TRANS.format(o="d", f="f", **{k: k for k in _STATE}))
-    return ("def specific_force(x, un, ue, ud):\n"
-            "    pd, vn, ve, vd, qw, qx, qy, qz = x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9]\n"
-            "    r1, r2, r3, r4 = x[13], x[14], x[15], x[16]\n" + _indent(body) +
-            "    fn, fe, fd = d0, d1, d2 - g\n"
-            "    return ((1.0 - 2.0 * (qy * qy + qz * qz)) * fn + 2.0 * (qx * qy + qw * qz) * fe + 2.0 * (qx * qz - qw * qy) * fd,\n"
-            "            2.0 * (qx * qy - qw * qz) * fn + (1.0 - 2.0 * (qx * qx + qz * qz)) * fe + 2.0 * (qy * qz + qw * qx) * fd,\n"
-            "            2.0 * (qx * qz + qw * qy) * fn + 2.0 * (qy * qz - qw * qx) * fe + (1.0 - 2.0 * (qx * qx + qy * qy)) * fd)\n")
+    body = _FORCES.format(o="f", w1="r1", w2="r2", w3="r3", w4="r4") + _DERIV_TRANS.format(
+        o="d", f="f", **{k: k for k in _STATE}
+    )
+    return (
+        "def specific_force(x, un, ue, ud):\n"
+        "    pd, vn, ve, vd, qw, qx, qy, qz = x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9]\n"
+        "    r1, r2, r3, r4 = x[13], x[14], x[15], x[16]\n" + _indent(body) + "    fn, fe, fd = d0, d1, d2 - g\n"
+        "    return ((1.0 - 2.0 * (qy * qy + qz * qz)) * fn + 2.0 * (qx * qy + qw * qz) * fe + 2.0 * (qx * qz - qw * qy) * fd,\n"
+        "            2.0 * (qx * qy - qw * qz) * fn + (1.0 - 2.0 * (qx * qx + qz * qz)) * fe + 2.0 * (qy * qz + qw * qx) * fd,\n"
+        "            2.0 * (qx * qz + qw * qy) * fn + 2.0 * (qy * qz - qw * qx) * fe + (1.0 - 2.0 * (qx * qx + qy * qy)) * fd)\n"
+    )
 
 
 _SPECIFIC_FORCE_CODE = compile(_specific_force_source(), "<plants.copter.model specific_force>", "exec").co_consts[0]

@@ -25,6 +25,7 @@ What the seed omits and we choose (digest §3.1 "not given anywhere"):
 - rotational damping 0.02 N*m*s/rad per axis (keeps free rates bounded; small vs. control).
 - ground contact: flat ground at the home altitude; the vehicle rests on it with friction.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -34,21 +35,21 @@ from dataclasses import dataclass
 class QuadcopterParams:
     """Airframe constants; see the module docstring for where each comes from."""
 
-    mass_kg: float = 1.3                     # Table 2.1
-    arm_m: float = 0.21                      # Table 2.1, L
-    ixx_kgm2: float = 0.128                  # Table 2.1
-    iyy_kgm2: float = 0.128                  # Table 2.1
-    izz_kgm2: float = 0.256                  # Table 2.1
-    kf_n_s2: float = 1.08e-6                 # Table 2.1, thrust = kf * w^2
-    km_nm_s2: float = 1.08e-8                # Table 2.1, reaction torque = km * w^2
-    gravity_mps2: float = 9.8                # Table 2.1
-    yaw_moment_uses_arm: bool = False        # True: seed's tau_z = km*L*sum (paper form)
-    rotor_speed_max_rads: float = 2600.0     # assumed
-    spin_min_thrust_frac: float = 0.15       # assumed, ArduPilot MOT_SPIN_MIN
-    motor_tau_s: float = 0.03                # assumed; 0 means instantaneous (paper mode)
-    drag_cda_m2: float = 0.05                # assumed
-    rot_damping_nms: float = 0.02            # assumed
-    air_density_kgpm3: float = 1.225         # ISA sea level
+    mass_kg: float = 1.3  # Table 2.1
+    arm_m: float = 0.21  # Table 2.1, L
+    ixx_kgm2: float = 0.128  # Table 2.1
+    iyy_kgm2: float = 0.128  # Table 2.1
+    izz_kgm2: float = 0.256  # Table 2.1
+    kf_n_s2: float = 1.08e-6  # Table 2.1, thrust = kf * w^2
+    km_nm_s2: float = 1.08e-8  # Table 2.1, reaction torque = km * w^2
+    gravity_mps2: float = 9.8  # Table 2.1
+    yaw_moment_uses_arm: bool = False  # True: seed's tau_z = km*L*sum (paper form)
+    rotor_speed_max_rads: float = 2600.0  # assumed
+    spin_min_thrust_frac: float = 0.15  # assumed, ArduPilot MOT_SPIN_MIN
+    motor_tau_s: float = 0.03  # assumed; 0 means instantaneous (paper mode)
+    drag_cda_m2: float = 0.05  # assumed
+    rot_damping_nms: float = 0.02  # assumed
+    air_density_kgpm3: float = 1.225  # ISA sea level
 
     @property
     def hover_rotor_speed_rads(self) -> float:
@@ -57,7 +58,7 @@ class QuadcopterParams:
 
     @property
     def max_thrust_per_rotor_n(self) -> float:
-        return self.kf_n_s2 * self.rotor_speed_max_rads ** 2
+        return self.kf_n_s2 * self.rotor_speed_max_rads**2
 
     @property
     def hover_thrust_frac(self) -> float:

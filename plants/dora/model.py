@@ -23,14 +23,15 @@ arcsin(v/V) is undefined at hover, digest §10 item 5); s = sign(u_a): in revers
 taken as fore-aft symmetric (an approximation of ours, the seed flies nose into the wind).
 Yaw from thrust is differential (the seed's (T1 + T2) d12 cannot yaw; digest §2.6).
 """
+
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from plants.dora.seed import SEED_001, DoraParams
 from plants.common.environment import one_minus_cos
+from plants.dora.seed import SEED_001, DoraParams
 
 STATE_NAMES = ("pn_m", "pe_m", "psi_rad", "u_mps", "v_mps", "r_rads", "h_m", "w_up_mps")
 INPUT_NAMES = ("t1_n", "t2_n", "t3_n", "wind_n_mps", "wind_e_mps")
@@ -42,7 +43,7 @@ SEED_OPERATING_POINT = (0.0, 0.0, 0.0, 3.0, 3.0, 0.0)
 # Our flying design point: at rest over the ground, nose into a 3 m/s wind (design.py explains)
 HOVER_POINT = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
-GROUND_FRICTION_PER_S = 5.0      # horizontal velocity decay while resting on the ground
+GROUND_FRICTION_PER_S = 5.0  # horizontal velocity decay while resting on the ground
 
 
 @dataclass(frozen=True)
@@ -78,7 +79,7 @@ class Dora:
         self._m = p.mass_kg
         self._m11, self._m22, self._m33 = p.m11_kg, p.m22_kg, p.m33_kgm2
         self._ma1, self._ma2 = self._m11 - self._m, self._m22 - self._m
-        self._mh = p.m22_kg          # heave added mass = sway added mass (axisymmetric hull)
+        self._mh = p.m22_kg  # heave added mass = sway added mass (axisymmetric hull)
         self._half_rho = 0.5 * p.rho_kgpm3
         self._arm = 0.5 * p.d12_m
 
@@ -107,8 +108,7 @@ class Dora:
         sabs = sb * abs(sb)
         X = s * qbar * (p.cx1_m2 * cb * cb + p.cx2_m2 * s2b * math.sin(0.5 * b))
         Y = qbar * (p.cy1_m2 * ch * s2b + p.cy2_m2 * s2b + p.cy3_m2 * sabs)
-        N = s * qbar * (p.cn1_m3 * ch * s2b + p.cn2_m3 * s2b + p.cn3_m3 * sabs) \
-            + qbar * p.length_m * p.cnr_m2s * r
+        N = s * qbar * (p.cn1_m3 * ch * s2b + p.cn2_m3 * s2b + p.cn3_m3 * sabs) + qbar * p.length_m * p.cnr_m2s * r
         return X, Y, N
 
     def derivatives(self, t_s: float, x: Sequence[float], u: Sequence[float]) -> list[float]:
@@ -127,8 +127,9 @@ class Dora:
         munk = -(self._ma2 - self._ma1) * ua * va if p.munk_moment else 0.0
         yaw = (t1 + t2) * p.d12_m if p.seed_yaw_sum else (t1 - t2) * self._arm
         dr = (Na + munk - p.lin_damp_r_nmsprad * r + yaw) / self._m33
-        fz = t3 - p.heaviness_kg * p.gravity_mps2 - self._half_rho * p.heave_cda_m2 * abs(w) * w \
-            - p.lin_damp_uv_nspm * w
+        fz = (
+            t3 - p.heaviness_kg * p.gravity_mps2 - self._half_rho * p.heave_cda_m2 * abs(w) * w - p.lin_damp_uv_nspm * w
+        )
         dw = fz / self._mh
         dh = w
         dpn = uu * c - vv * s
@@ -137,12 +138,12 @@ class Dora:
             # resting on the ground: no sinking, horizontal motion dies out
             dh, dw = 0.0, -w * GROUND_FRICTION_PER_S
             if fz <= 0.0:
-                du, dv, dr = (-uu * GROUND_FRICTION_PER_S, -vv * GROUND_FRICTION_PER_S,
-                              -r * GROUND_FRICTION_PER_S)
+                du, dv, dr = (-uu * GROUND_FRICTION_PER_S, -vv * GROUND_FRICTION_PER_S, -r * GROUND_FRICTION_PER_S)
         return [dpn, dpe, r, du, dv, dr, dh, dw]
 
-    def horizontal_derivatives(self, t_s: float, x6: Sequence[float], u2: Sequence[float],
-                               wind_n_mps: float = 0.0, wind_e_mps: float = 0.0) -> list[float]:
+    def horizontal_derivatives(
+        self, t_s: float, x6: Sequence[float], u2: Sequence[float], wind_n_mps: float = 0.0, wind_e_mps: float = 0.0
+    ) -> list[float]:
         """The seed's 6-state model (x, y, psi, u, v, r) with inputs (T1, T2), airborne, in a
         steady wind (still air by default): the function the seed linearises (§3.1)."""
         return self.derivatives(t_s, [*x6, 100.0, 0.0], [u2[0], u2[1], 0.0, wind_n_mps, wind_e_mps])[:6]

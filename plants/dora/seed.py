@@ -51,16 +51,17 @@ Scaling rules (each an assumption of ours, not seed data):
   yaw or sway. We add small linear terms (assumed): 0.5 N s/m on u and v and 2 N m s/rad on r,
   a few percent of the aerodynamic damping at 4 m/s.
 """
+
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
-RHO_KGPM3 = 1.225                                # ISA, seed 000 App. D
-V000_M3 = (2.0 / 3.0) * math.pi * 6.5 * 0.825 ** 2   # seed 000 code volume, 9.265735 m^3
-M000_KG = RHO_KGPM3 * V000_M3                    # seed 000 m = rho*Vol, 11.35053 kg
-IY000_KGM2 = 50.29                               # seed 000 App. A.1 (from Valle 2014)
-IYAR000_KGM2 = M000_KG * (6.5 ** 2 + 1.65 ** 2) / 20.0   # seed 000 (A.9), 25.523 kg m^2
+RHO_KGPM3 = 1.225  # ISA, seed 000 App. D
+V000_M3 = (2.0 / 3.0) * math.pi * 6.5 * 0.825**2  # seed 000 code volume, 9.265735 m^3
+M000_KG = RHO_KGPM3 * V000_M3  # seed 000 m = rho*Vol, 11.35053 kg
+IY000_KGM2 = 50.29  # seed 000 App. A.1 (from Valle 2014)
+IYAR000_KGM2 = M000_KG * (6.5**2 + 1.65**2) / 20.0  # seed 000 (A.9), 25.523 kg m^2
 
 # Seed 000 App. A.2 (from Santos 2018), copied exactly
 CX1, CX2 = -0.4054, 1.0624
@@ -68,11 +69,11 @@ CZ1, CZ2, CZ3 = 1.0624, -1.3380, -5.5606
 CM1, CM2, CM3 = -4.6638, -7.1851, -21.4411
 CMQ = -0.259
 
-LENGTH_M = 7.6        # seed 001 §2.1 L36 (also abstract L18)
-VOLUME_M3 = 16.5      # seed 001 §2.1 L36
-ENVELOPE_KG = 10.0    # seed 001 §2.1 L36, "peso de 10 kg" (without helium)
-D12_M = 1.0           # seed 001 §2.3.4 L127, 1000 mm between T1 and T2
-HOVER_ALT_M = 10.0    # seed 001 §6 L297
+LENGTH_M = 7.6  # seed 001 §2.1 L36 (also abstract L18)
+VOLUME_M3 = 16.5  # seed 001 §2.1 L36
+ENVELOPE_KG = 10.0  # seed 001 §2.1 L36, "peso de 10 kg" (without helium)
+D12_M = 1.0  # seed 001 §2.3.4 L127, 1000 mm between T1 and T2
+HOVER_ALT_M = 10.0  # seed 001 §6 L297
 
 K_V = VOLUME_M3 / V000_M3
 K_F = K_V ** (2.0 / 3.0)
@@ -84,18 +85,18 @@ def lamb_factors(length_m: float, diameter_m: float) -> tuple[float, float, floa
     a, b = length_m / 2.0, diameter_m / 2.0
     e = math.sqrt(1.0 - (b / a) ** 2)
     lg = math.log((1 + e) / (1 - e))
-    a0 = 2.0 * ((1 - e ** 2) / e ** 3) * (0.5 * lg - e)
-    b0 = 1.0 / e ** 2 - ((1 - e ** 2) / (2 * e ** 3)) * lg
+    a0 = 2.0 * ((1 - e**2) / e**3) * (0.5 * lg - e)
+    b0 = 1.0 / e**2 - ((1 - e**2) / (2 * e**3)) * lg
     k1 = a0 / (2 - a0)
     k2 = b0 / (2 - b0)
-    k3 = (e ** 4 * (b0 - a0)) / ((2 - e ** 2) * (2 * e ** 2 - (2 - e ** 2) * (b0 - a0)))
+    k3 = (e**4 * (b0 - a0)) / ((2 - e**2) * (2 * e**2 - (2 - e**2) * (b0 - a0)))
     return k1, k2, k3
 
 
-D_EQ_M = math.sqrt(6.0 * VOLUME_M3 / (math.pi * LENGTH_M))   # spheroid of 7.6 m and 16.5 m^3
-MASS_KG = RHO_KGPM3 * VOLUME_M3                              # neutral buoyancy, 20.2125 kg
-_IAR = MASS_KG * (LENGTH_M ** 2 + D_EQ_M ** 2) / 20.0        # solid-spheroid yaw inertia
-IZ_KGM2 = IY000_KGM2 / IYAR000_KGM2 * _IAR                   # 123.27 kg m^2
+D_EQ_M = math.sqrt(6.0 * VOLUME_M3 / (math.pi * LENGTH_M))  # spheroid of 7.6 m and 16.5 m^3
+MASS_KG = RHO_KGPM3 * VOLUME_M3  # neutral buoyancy, 20.2125 kg
+_IAR = MASS_KG * (LENGTH_M**2 + D_EQ_M**2) / 20.0  # solid-spheroid yaw inertia
+IZ_KGM2 = IY000_KGM2 / IYAR000_KGM2 * _IAR  # 123.27 kg m^2
 _K1, _K2, _K3 = lamb_factors(LENGTH_M, D_EQ_M)
 
 
@@ -110,8 +111,8 @@ class DoraParams:
     rho_kgpm3: float = RHO_KGPM3
     d12_m: float = D12_M
     added_mass: bool = True
-    munk_moment: bool = True                  # added-mass yaw moment -(m22 - m11) u_a v_a
-    seed_yaw_sum: bool = False                # True: the seed's printed (T1 + T2) d12 (Eq.13)
+    munk_moment: bool = True  # added-mass yaw moment -(m22 - m11) u_a v_a
+    seed_yaw_sum: bool = False  # True: the seed's printed (T1 + T2) d12 (Eq.13)
     # Lamb factors of the equivalent spheroid: surge, sway/heave, yaw/pitch
     k1: float = _K1
     k2: float = _K2
@@ -133,9 +134,9 @@ class DoraParams:
     thrust_max_n: float = 10.0
     thrust_min_n: float = -10.0
     t3_max_n: float = 15.0
-    heave_cda_m2: float = abs(CZ3) * K_F      # broadside drag area for the altitude axis
-    gravity_mps2: float = 9.81                # seed 000 App. D
-    heaviness_kg: float = 0.0                 # weight minus buoyancy (neutral, seed 000 App. A.1)
+    heave_cda_m2: float = abs(CZ3) * K_F  # broadside drag area for the altitude axis
+    gravity_mps2: float = 9.81  # seed 000 App. D
+    heaviness_kg: float = 0.0  # weight minus buoyancy (neutral, seed 000 App. A.1)
 
     @property
     def m11_kg(self) -> float:
@@ -149,7 +150,7 @@ class DoraParams:
     def m33_kgm2(self) -> float:
         if not self.added_mass:
             return self.iz_kgm2
-        return self.iz_kgm2 + self.k3 * self.mass_kg * (self.length_m ** 2 + D_EQ_M ** 2) / 20.0
+        return self.iz_kgm2 + self.k3 * self.mass_kg * (self.length_m**2 + D_EQ_M**2) / 20.0
 
 
 SEED_001 = DoraParams()

@@ -23,6 +23,7 @@ Choices the seed leaves open (digest §10 item 19), ours:
 - Compass sigma 0.1 taken in radians (the seed gives no unit; MATLAB angles are radians);
   the quantiser spans one turn, so the reading wraps instead of clipping.
 """
+
 from __future__ import annotations
 
 import math
@@ -33,9 +34,13 @@ from autopilot.frames import wrap_pi
 from plants.common.sensors import Quantizer
 
 # Tab.1 terms without the clock (Eq.34), metres 1-sigma, with our correlation times (s)
-GPS_TERMS = (("ephemeris", 7.0, 21600.0), ("troposphere", 3.6, 10800.0),
-             ("ionosphere", 0.7, 10800.0), ("multipath", 1.5, 60.0))
-GPS_SIGMA_M = math.sqrt(sum(t[1] ** 2 for t in GPS_TERMS)) / math.sqrt(2.0)   # 5.69 m per axis
+GPS_TERMS = (
+    ("ephemeris", 7.0, 21600.0),
+    ("troposphere", 3.6, 10800.0),
+    ("ionosphere", 0.7, 10800.0),
+    ("multipath", 1.5, 60.0),
+)
+GPS_SIGMA_M = math.sqrt(sum(t[1] ** 2 for t in GPS_TERMS)) / math.sqrt(2.0)  # 5.69 m per axis
 GPS_SPAN_M = 1024.0
 GPS_BITS = 12
 GPS_PERIOD_S = 1.0
@@ -48,9 +53,16 @@ class DoraGps:
     """Position fix (north, east) in metres from home: error, then 12-bit quantiser, then 1 Hz.
     The error terms start from their stationary distribution, so a run starts with a bias."""
 
-    def __init__(self, rng: np.random.Generator, scale: float = 1.0, tau_scale: float = 1.0,
-                 white: bool = False, span_m: float = GPS_SPAN_M, bits: int = GPS_BITS,
-                 period_s: float = GPS_PERIOD_S) -> None:
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        scale: float = 1.0,
+        tau_scale: float = 1.0,
+        white: bool = False,
+        span_m: float = GPS_SPAN_M,
+        bits: int = GPS_BITS,
+        period_s: float = GPS_PERIOD_S,
+    ) -> None:
         self.rng = rng
         self.period_s = period_s
         self.quant = Quantizer(-span_m, span_m, bits)
@@ -58,8 +70,9 @@ class DoraGps:
         self.white = white
         self._sig = [t[1] / math.sqrt(2.0) for t in GPS_TERMS]
         self._a = [math.exp(-period_s / (t[2] * tau_scale)) for t in GPS_TERMS]
-        self._err = [[s * float(z) for s, z in zip(self._sig, rng.standard_normal(len(GPS_TERMS)))]
-                     for _axis in range(2)]
+        self._err = [
+            [s * float(z) for s, z in zip(self._sig, rng.standard_normal(len(GPS_TERMS)))] for _axis in range(2)
+        ]
         self.enabled = True
 
     @property
@@ -88,8 +101,13 @@ class DoraGps:
 class DoraCompass:
     """Heading: psi + N(0, sigma^2), wrapped, quantised to 8 bits over one turn, 100 Hz."""
 
-    def __init__(self, rng: np.random.Generator, sigma_rad: float = COMPASS_SIGMA_RAD,
-                 bits: int = COMPASS_BITS, period_s: float = COMPASS_PERIOD_S) -> None:
+    def __init__(
+        self,
+        rng: np.random.Generator,
+        sigma_rad: float = COMPASS_SIGMA_RAD,
+        bits: int = COMPASS_BITS,
+        period_s: float = COMPASS_PERIOD_S,
+    ) -> None:
         self.rng = rng
         self.sigma_rad = sigma_rad
         self.period_s = period_s
@@ -97,7 +115,7 @@ class DoraCompass:
 
     def sample(self, psi_rad: float) -> float:
         v = wrap_pi(psi_rad + self.sigma_rad * float(self.rng.standard_normal()))
-        if v >= math.pi - 0.5 * self.quant.lsb:      # would round to +pi: that level is -pi
+        if v >= math.pi - 0.5 * self.quant.lsb:  # would round to +pi: that level is -pi
             v -= 2.0 * math.pi
         return self.quant(v)
 

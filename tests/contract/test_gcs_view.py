@@ -14,30 +14,47 @@ The expected bits are ArduPilot's rules, written here from its sources (not from
   Copter rate, attitude and yaw always, + altitude in ALT_HOLD, + altitude and XY in the
   position modes and LAND; Plane none in MANUAL, rate and attitude in FBWA/CRUISE, all five in
   AUTO/RTL/LOITER/GUIDED. Blimp's rule is not checked here (we give it Copter's)."""
+
 from __future__ import annotations
 
 import pytest
 from pymavlink import mavutil
 from support import Harness, m
 
-CUSTOM, STAB, GUIDED = (m.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, m.MAV_MODE_FLAG_STABILIZE_ENABLED,
-                        m.MAV_MODE_FLAG_GUIDED_ENABLED)
+CUSTOM, STAB, GUIDED = (
+    m.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+    m.MAV_MODE_FLAG_STABILIZE_ENABLED,
+    m.MAV_MODE_FLAG_GUIDED_ENABLED,
+)
 MANUAL_IN, ARMED = m.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED, m.MAV_MODE_FLAG_SAFETY_ARMED
-RATE, ATT, YAW = (m.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL,
-                  m.MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION, m.MAV_SYS_STATUS_SENSOR_YAW_POSITION)
+RATE, ATT, YAW = (
+    m.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL,
+    m.MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION,
+    m.MAV_SYS_STATUS_SENSOR_YAW_POSITION,
+)
 Z, XY = m.MAV_SYS_STATUS_SENSOR_Z_ALTITUDE_CONTROL, m.MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL
 CONTROLLERS = RATE | ATT | YAW | Z | XY
 GPS_BIT = m.MAV_SYS_STATUS_SENSOR_GPS
 
-COPTER_GUIDED = {"AUTO", "RTL", "LOITER", "GUIDED", "CIRCLE", "POSHOLD", "BRAKE", "SMART_RTL",
-                 "AVOID_ADSB", "FOLLOW", "AUTO_RTL"}
-PLANE_GUIDED = {"AUTO", "RTL", "LOITER", "GUIDED", "CIRCLE", "TAKEOFF", "THERMAL", "AVOID_ADSB",
-                "AUTOLAND"}
+COPTER_GUIDED = {
+    "AUTO",
+    "RTL",
+    "LOITER",
+    "GUIDED",
+    "CIRCLE",
+    "POSHOLD",
+    "BRAKE",
+    "SMART_RTL",
+    "AVOID_ADSB",
+    "FOLLOW",
+    "AUTO_RTL",
+}
+PLANE_GUIDED = {"AUTO", "RTL", "LOITER", "GUIDED", "CIRCLE", "TAKEOFF", "THERMAL", "AVOID_ADSB", "AUTOLAND"}
 COPTER_CONTROLLERS = {"STABILIZE": RATE | ATT | YAW, "ALT_HOLD": RATE | ATT | YAW | Z}
 PLANE_CONTROLLERS = {"MANUAL": 0, "FBWA": RATE | ATT, "CRUISE": RATE | ATT}
 
 PLANTS = ("quadcopter", "airship", "dora", "b747")
-GROUND_PLANTS = ("quadcopter", "airship", "dora")        # the 747 boots armed in the air
+GROUND_PLANTS = ("quadcopter", "airship", "dora")  # the 747 boots armed in the air
 
 
 def expected_base_mode(mav_type: int, mode: str, armed: bool) -> int:
@@ -104,15 +121,19 @@ def check_heartbeat(h: Harness, armed: bool) -> str:
     name = mavutil.mode_string_v10(hb)
     assert hb.custom_mode == h.c.mode.number
     want = expected_base_mode(hb.type, name, armed)
-    assert hb.base_mode == want, (f"{name} armed={armed}: base_mode {hb.base_mode:#010b}, "
-                                  f"ArduPilot's rule gives {want:#010b}")
+    assert hb.base_mode == want, (
+        f"{name} armed={armed}: base_mode {hb.base_mode:#010b}, ArduPilot's rule gives {want:#010b}"
+    )
     return name
 
 
 def check_sys_status(h: Harness, mav_type: int, name: str) -> None:
     s = last(h, "SYS_STATUS", 0.6)
-    present, enabled, health = (s.onboard_control_sensors_present, s.onboard_control_sensors_enabled,
-                                s.onboard_control_sensors_health)
+    present, enabled, health = (
+        s.onboard_control_sensors_present,
+        s.onboard_control_sensors_enabled,
+        s.onboard_control_sensors_health,
+    )
     assert present & CONTROLLERS == CONTROLLERS
     # ArduPilot reports a present but disabled fence as healthy (AC_Fence::sys_status_failed is
     # false while the fence is off), so GEOFENCE may stand in health without enabled
@@ -174,25 +195,27 @@ def test_base_mode_sys_status_and_landed_state_flying_in_every_mode(plant):
         if name == "LAND":
             h.run(0.5)
             assert last(h, "EXTENDED_SYS_STATE", 0.6).landed_state in (
-                m.MAV_LANDED_STATE_LANDING, m.MAV_LANDED_STATE_IN_AIR)
+                m.MAV_LANDED_STATE_LANDING,
+                m.MAV_LANDED_STATE_IN_AIR,
+            )
         else:
             assert last(h, "EXTENDED_SYS_STATE", 0.6).landed_state == m.MAV_LANDED_STATE_IN_AIR
         seen.append(check_heartbeat(h, armed=True))
         check_sys_status(h, mav_type, name)
         assert last(h, "HEARTBEAT").system_status in (m.MAV_STATE_ACTIVE, m.MAV_STATE_CRITICAL)
-    assert len(seen) >= 3, seen      # pilot modes without RC and AUTO without a mission refuse
+    assert len(seen) >= 3, seen  # pilot modes without RC and AUTO without a mission refuse
 
 
 def test_copter_landing_and_takeoff_states_are_reported():
     h = Harness(plant="quadcopter")
     h.wait_position()
-    assert set_mode(h, 4)                                   # GUIDED
+    assert set_mode(h, 4)  # GUIDED
     arm(h)
     assert h.command(m.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 10.0).result == 0
     assert last(h, "EXTENDED_SYS_STATE", 1.0).landed_state == m.MAV_LANDED_STATE_TAKEOFF
     assert h.until(lambda: h.c.alt_above_home_m() > 9.7 and h.c.landed_state == 2, 40)
     assert last(h, "EXTENDED_SYS_STATE", 0.6).landed_state == m.MAV_LANDED_STATE_IN_AIR
-    assert set_mode(h, 9)                                   # LAND
+    assert set_mode(h, 9)  # LAND
     assert last(h, "EXTENDED_SYS_STATE", 1.0).landed_state == m.MAV_LANDED_STATE_LANDING
     assert h.until(lambda: h.c.landed, 60)
     assert last(h, "EXTENDED_SYS_STATE", 3.0).landed_state == m.MAV_LANDED_STATE_ON_GROUND

@@ -1,6 +1,7 @@
 """What every registered vehicle owes a GCS, whatever its physics: an ArduPilot HEARTBEAT with
 mode numbers pymavlink names correctly, the standard streams, clear refusals of unknown modes,
 bad parameters and bad mission items, and bit-for-bit determinism."""
+
 from __future__ import annotations
 
 import math
@@ -102,4 +103,5 @@ def test_same_seed_same_packets(plant):
         h = Harness(plant=plant, seed=4)
         h.run(4.0)
         return list(h.transport.sent)
+
     assert run() == run()

@@ -2,6 +2,7 @@
 process, the real gcs_tools client (pymavlink) in another, at speedup 40. The altitude-profile
 mission under both laws, the seed's gentle climb through `gcs_tools altitude-ramp`, and a gust
 triggered in flight through SIM_ parameters."""
+
 from __future__ import annotations
 
 import os
@@ -41,7 +42,7 @@ def test_altitude_profile_mission_over_udp(tmp_path, controller):
     home = (items[0].lat, items[0].lon)
     rows = read_track(track_csv)
     pts = [(geodetic_to_ne(home[0], home[1], r["lat_deg"], r["lon_deg"]), r["relative_alt_m"]) for r in rows]
-    assert max(abs(p[0][1]) for p in pts) < 1.0                   # it never leaves the track (north)
+    assert max(abs(p[0][1]) for p in pts) < 1.0  # it never leaves the track (north)
     for it in items:
         if it.command == 16 and it.seq > 0:
             n = geodetic_to_ne(home[0], home[1], it.lat, it.lon)[0]
@@ -54,8 +55,9 @@ def test_altitude_profile_mission_over_udp(tmp_path, controller):
 def test_altitude_ramp_drives_the_seeds_gentle_climb(tmp_path):
     port = free_udp_port()
     veh = start_vehicle(port, "--seed", "4", plant="airship", speedup=SPEEDUP)
-    rows = altitude_ramp_and_stop(veh, port, str(tmp_path / "ramp.csv"), "--to", "10", "--rate", "0.5",
-                                  timeout_s=35, wall_s=40)
+    rows = altitude_ramp_and_stop(
+        veh, port, str(tmp_path / "ramp.csv"), "--to", "10", "--rate", "0.5", timeout_s=35, wall_s=40
+    )
     n, rate = climb_rate(rows, 2.0, 8.0)
     assert n > 20
     assert rate == pytest.approx(0.5, rel=0.15)
@@ -64,11 +66,11 @@ def test_altitude_ramp_drives_the_seeds_gentle_climb(tmp_path):
 
 def test_a_gust_triggered_over_udp_lifts_and_releases_the_airship(tmp_path):
     from pymavlink import mavutil
+
     port = free_udp_port()
     veh = start_vehicle(port, "--seed", "5", plant="airship", speedup=SPEEDUP)
     try:
-        res = gcs(port, "altitude-ramp", "--to", "10", "--rate", "1.0", "--hold", "10", "--timeout", "30",
-                  timeout=35)
+        res = gcs(port, "altitude-ramp", "--to", "10", "--rate", "1.0", "--hold", "10", "--timeout", "30", timeout=35)
         assert res.returncode == 0, res.stdout + res.stderr
         link = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255)
         assert link.wait_heartbeat(timeout=10) is not None
@@ -88,9 +90,9 @@ def test_a_gust_triggered_over_udp_lifts_and_releases_the_airship(tmp_path):
     finally:
         rc, err = stop(veh)
     assert rc == 0, err
-    assert 1.0 in start_vals                               # the trigger was accepted
-    assert alts[-1][0] - alts[0][0] > 60.0                  # 60 s of vehicle time watched
-    assert abs(alts[0][1] - 10.0) < 0.5                     # settled (10 s held) when the gust starts
+    assert 1.0 in start_vals  # the trigger was accepted
+    assert alts[-1][0] - alts[0][0] > 60.0  # 60 s of vehicle time watched
+    assert abs(alts[0][1] - 10.0) < 0.5  # settled (10 s held) when the gust starts
     dev = max(abs(a - 10.0) for _t, a in alts)
-    assert dev > 3.0                                        # the 2 m/s vertical gust moved it (PID: ~8 m)
-    assert abs(alts[-1][1] - 10.0) < 0.5                    # and it came back
+    assert dev > 3.0  # the 2 m/s vertical gust moved it (PID: ~8 m)
+    assert abs(alts[-1][1] - 10.0) < 0.5  # and it came back

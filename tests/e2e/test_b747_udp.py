@@ -2,6 +2,7 @@
 client (pymavlink) in separate processes. fly-mission uploads missions/b747_cruise_circuit,
 switches the airborne 747 to AUTO (no takeoff) and returns when the last item is reached; the
 flown path (GLOBAL_POSITION_INT as the GCS records it) is checked against the waypoints."""
+
 from __future__ import annotations
 
 import math
@@ -18,22 +19,21 @@ pytestmark = pytest.mark.e2e
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 MISSION = os.path.join(ROOT, "missions", "b747_cruise_circuit.waypoints")
-SPEEDUP = 60          # the circuit is 450-600 s of flight; ~10 s of wall time
+SPEEDUP = 60  # the circuit is 450-600 s of flight; ~10 s of wall time
 # Each waypoint is reached inside WP_RADIUS (1000 m) or past its finish line; the last one is
 # left as soon as it is reached (the mission ends, RTL turns for home), so its closest approach
 # is close to WP_RADIUS itself. The intermediate corners, where L1 cuts inside the turn, were
 # passed at 24 / 40 / 52 m by LQR here (the GCS-recorded track, seed 1); in-process (seed 3)
 # LQR 24 / 37 / 56 m, pole placement 28 / 37 / 59 m, the PID cascade 138 / 148 / 178 m. Before
 # the turn-entry reference model (B7_REF_WN = 0) LQR passed at up to 401 m and this bound was 600 m.
-LAST_PASS_RADIUS_M = 1100.0   # WP_RADIUS plus the flight between two GLOBAL_POSITION_INT samples
+LAST_PASS_RADIUS_M = 1100.0  # WP_RADIUS plus the flight between two GLOBAL_POSITION_INT samples
 CORNER_PASS_RADIUS_M = 150.0
 
 
-@pytest.mark.parametrize("controller", ["lqr"])        # the PID cascade flies it too (same bounds); one run keeps
-def test_fly_mission_over_udp_passes_every_waypoint(tmp_path, controller):   # the suite fast
+@pytest.mark.parametrize("controller", ["lqr"])  # the PID cascade flies it too (same bounds); one run keeps
+def test_fly_mission_over_udp_passes_every_waypoint(tmp_path, controller):  # the suite fast
     port = free_udp_port()
-    veh = start_vehicle(port, "--seed", "1", "--controller", controller, plant="b747", speedup=SPEEDUP,
-                        duration_s=1500)
+    veh = start_vehicle(port, "--seed", "1", "--controller", controller, plant="b747", speedup=SPEEDUP, duration_s=1500)
     track_csv = str(tmp_path / "track.csv")
     res, rc, err = fly_mission_and_stop(veh, port, MISSION, track_csv)
     assert "no takeoff" in res.stdout and "mission complete" in res.stdout

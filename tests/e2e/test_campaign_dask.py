@@ -4,6 +4,7 @@ that dies under a run is retried once, then the run is a failed row; SIGTERM to 
 loses no finished run and the next `campaign run` resumes where it stopped.
 
 The campaign is tiny (DORA's 20 s hover in the seed's wind, a few seeds) to stay cheap."""
+
 from __future__ import annotations
 
 import json
@@ -62,16 +63,41 @@ def cluster(tmp_path_factory):
     addr = f"tcp://127.0.0.1:{port}"
     env = {**os.environ, "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"}
     logs = tmp_path_factory.mktemp("dask")
-    procs = [subprocess.Popen([*_dask_cli(), "scheduler", "--host", "127.0.0.1", "--port", str(port),
-                               "--no-dashboard"], env=env, stdout=subprocess.DEVNULL,
-                              stderr=open(logs / "scheduler.log", "w"), cwd=str(logs))]
+    procs = [
+        subprocess.Popen(
+            [*_dask_cli(), "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=open(logs / "scheduler.log", "w"),
+            cwd=str(logs),
+        )
+    ]
     try:
         for i in range(2):
-            procs.append(subprocess.Popen([*_dask_cli(), "worker", addr, "--nthreads", "1", "--nworkers", "1",
-                                           "--host", "127.0.0.1", "--no-dashboard", "--name", f"w{i}"],
-                                          env=env, stdout=subprocess.DEVNULL,
-                                          stderr=open(logs / f"worker{i}.log", "w"), cwd=str(logs)))
+            procs.append(
+                subprocess.Popen(
+                    [
+                        *_dask_cli(),
+                        "worker",
+                        addr,
+                        "--nthreads",
+                        "1",
+                        "--nworkers",
+                        "1",
+                        "--host",
+                        "127.0.0.1",
+                        "--no-dashboard",
+                        "--name",
+                        f"w{i}",
+                    ],
+                    env=env,
+                    stdout=subprocess.DEVNULL,
+                    stderr=open(logs / f"worker{i}.log", "w"),
+                    cwd=str(logs),
+                )
+            )
         from distributed import Client
+
         with Client(addr, timeout=60) as c:
             c.wait_for_workers(2, timeout=90)
         yield addr
@@ -91,9 +117,9 @@ def test_an_external_cluster_a_local_cluster_and_one_worker_give_the_same_rows(c
     one = run_campaign(spec, str(tmp_path / "one"), workers=1, progress=False, rev=REV)
     for res in (ext, local, one):
         assert len(res.rows) == 4 and all(r["status"] == "ok" for r in res.rows), res.rows
-    assert len({r["worker"] for r in ext.rows}) == 2           # both external workers flew
+    assert len({r["worker"] for r in ext.rows}) == 2  # both external workers flew
     a, b, c = (_metrics_by_case(x.rows) for x in (ext, local, one))
-    assert a == b == c                                          # row for row, every metric
+    assert a == b == c  # row for row, every metric
     d = [r["diameter_m"] for r in ext.rows]
     assert len(set(d)) == 4 and all(0 < x < 40 for x in d)
 
@@ -105,14 +131,16 @@ def _kill_own_worker_on_seed_2():
 
 def test_a_worker_that_dies_is_retried_once_then_the_run_is_a_failed_row(cluster, tmp_path):
     spec = parse_spec(TINY.replace('controller = ["obs1", "obs3"]', 'controller = ["obs3"]'), "tiny.toml")
-    res = run_campaign(spec, str(tmp_path / "kill"), scheduler=cluster, progress=False, rev=REV,
-                       run_fn=_kill_own_worker_on_seed_2())
+    res = run_campaign(
+        spec, str(tmp_path / "kill"), scheduler=cluster, progress=False, rev=REV, run_fn=_kill_own_worker_on_seed_2()
+    )
     by_seed = {r["seed"]: r for r in res.rows}
     assert by_seed[1]["status"] == "ok" and by_seed[1]["attempts"] == 1
     assert by_seed[2]["status"] == "failed" and by_seed[2]["attempts"] == 2
     assert "worker lost twice" in by_seed[2]["error"]
     # the cluster is still usable: its nannies restarted the workers
     from distributed import Client
+
     with Client(cluster, timeout=30) as c:
         c.wait_for_workers(2, timeout=90)
 
@@ -121,11 +149,22 @@ def test_sigterm_loses_no_finished_run_and_the_next_run_resumes(tmp_path):
     spec_path = tmp_path / "tiny.toml"
     spec_path.write_text(TINY.replace('seed = "1..2"', 'seed = "1..3"'))
     out = tmp_path / "res"
-    cmd = [sys.executable, "-m", "autopilot", "campaign", "run", str(spec_path), "--out", str(out), "--workers", "1",
-           "--no-plots"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "autopilot",
+        "campaign",
+        "run",
+        str(spec_path),
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--no-plots",
+    ]
     p = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     jsonl = out / "runs.jsonl"
-    deadline = time.monotonic() + 600          # a cluster start and a 20 s hover, on a loaded machine too
+    deadline = time.monotonic() + 600  # a cluster start and a 20 s hover, on a loaded machine too
     try:
         while time.monotonic() < deadline and (not jsonl.exists() or not jsonl.read_text().count("\n")):
             time.sleep(0.2)
@@ -145,6 +184,6 @@ def test_sigterm_loses_no_finished_run_and_the_next_run_resumes(tmp_path):
     assert f"{6 - len(first)} runs now, {len(first)} already stored, 6/6 stored" in again.stderr
     rows = [json.loads(ln) for ln in jsonl.read_text().splitlines()]
     assert len(rows) == 6 and len({r["case_hash"] for r in rows}) == 6
-    assert rows[:len(first)] == first                           # the stored runs were not redone
+    assert rows[: len(first)] == first  # the stored runs were not redone
     assert (out / "runs.parquet").exists() and (out / "summary.csv").exists()
-    assert "diameter_m" in again.stdout                         # the printed table
+    assert "diameter_m" in again.stdout  # the printed table

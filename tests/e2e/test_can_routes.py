@@ -1,5 +1,6 @@
 """The vehicle's DroneCAN mirror seen from another process: over MAVLink (MAVCAN, loopback
 UDP, the route a GCS link gives) and over SLCAN on a pseudo-terminal (no vcan needed)."""
+
 from __future__ import annotations
 
 import os
@@ -8,28 +9,49 @@ import subprocess
 import sys
 
 import pytest
-
 from test_udp_flights import ROOT, free_udp_port, stop
 
 pytestmark = pytest.mark.e2e
 
 
 def vehicle(port: int, can_spec: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--mavlink", f"udpout:127.0.0.1:{port}",
-                             "--speedup", "2", "--duration", "120", "--can", can_spec],
-                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "autopilot",
+            "run",
+            "--mavlink",
+            f"udpout:127.0.0.1:{port}",
+            "--speedup",
+            "2",
+            "--duration",
+            "120",
+            "--can",
+            can_spec,
+        ],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def monitor(bus: str, count: int = 2, timeout: float = 40.0) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "gcs_tools", "can-monitor", "--bus", bus, "--count", str(count)],
-                          cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "gcs_tools", "can-monitor", "--bus", bus, "--count", str(count)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 def test_mavcan_forwards_the_bus_over_the_gcs_udp_link():
     port = free_udp_port()
     veh = vehicle(port, "virtual:e2e-mavcan")
     try:
-        assert "CAN: DroneCAN node 10" in veh.stderr.readline()     # up before the monitor starts
+        assert "CAN: DroneCAN node 10" in veh.stderr.readline()  # up before the monitor starts
         res = monitor(f"mavcan:udpin:127.0.0.1:{port}", count=3)
     finally:
         stop(veh)
@@ -53,7 +75,12 @@ def test_slcan_pty_route_reaches_another_process(tmp_path):
 
 
 def test_unknown_can_interface_fails_at_start():
-    res = subprocess.run([sys.executable, "-m", "autopilot", "run", "--can", "carrier-pigeon:1", "--duration", "1"],
-                         cwd=ROOT, capture_output=True, text=True, timeout=30)
+    res = subprocess.run(
+        [sys.executable, "-m", "autopilot", "run", "--can", "carrier-pigeon:1", "--duration", "1"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
     assert res.returncode == 2
     assert "carrier-pigeon:1" in res.stderr

@@ -3,6 +3,7 @@
 once the vehicle starts again, and the tlog holds whole records only (formats.tlog's
 TlogWriter hands the OS whole records), is readable by pymavlink and `gcs_tools summary`,
 and lost at most one simulated second."""
+
 from __future__ import annotations
 
 import os
@@ -23,14 +24,31 @@ pytestmark = pytest.mark.e2e
 
 
 def start(port: int, *extra: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--mavlink", f"udpout:127.0.0.1:{port}",
-                             "--speedup", "10", "--duration", "600", *extra], cwd=ROOT,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "autopilot",
+            "run",
+            "--mavlink",
+            f"udpout:127.0.0.1:{port}",
+            "--speedup",
+            "10",
+            "--duration",
+            "600",
+            *extra,
+        ],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def gcs_conn(port: int):
-    c = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255, source_component=190,
-                                   dialect="ardupilotmega")
+    c = mavutil.mavlink_connection(
+        f"udpin:127.0.0.1:{port}", source_system=255, source_component=190, dialect="ardupilotmega"
+    )
     assert c.wait_heartbeat(timeout=30) is not None
     return c
 
@@ -52,7 +70,7 @@ def tlog_records(path: str) -> tuple[int, int]:
     last = 0
     while i < len(data):
         assert i + 11 <= len(data), f"cut record at byte {i} of {len(data)}"
-        last = int.from_bytes(data[i:i + 8], "big") - TLOG_EPOCH_US
+        last = int.from_bytes(data[i : i + 8], "big") - TLOG_EPOCH_US
         magic = data[i + 8]
         assert magic in (0xFD, 0xFE), f"byte {i + 8} is 0x{magic:02x}, not a frame start"
         ln = data[i + 9]
@@ -100,9 +118,23 @@ def test_kill9_during_a_flight_leaves_a_readable_tlog_losing_at_most_a_second(tm
     port = free_udp_port()
     tlog = str(tmp_path / "flight.tlog")
     v = start(port, "--tlog", tlog, "--param-save", str(tmp_path / "p.parm"))
-    fly = subprocess.Popen([sys.executable, "-m", "gcs_tools", "fly-mission",
-                            os.path.join(MISSIONS, "quad_box_30m.waypoints"), "--connect", f"udpin:127.0.0.1:{port}",
-                            "--timeout", "120"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    fly = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "gcs_tools",
+            "fly-mission",
+            os.path.join(MISSIONS, "quad_box_30m.waypoints"),
+            "--connect",
+            f"udpin:127.0.0.1:{port}",
+            "--timeout",
+            "120",
+        ],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and (not os.path.exists(tlog) or os.path.getsize(tlog) < 200_000):
@@ -127,14 +159,17 @@ def test_kill9_during_a_flight_leaves_a_readable_tlog_losing_at_most_a_second(tm
     records, last_us = tlog_records(tlog)
     assert records > 1000 and last_ms > 0
     lost_s = last_ms / 1000 - last_us / 1e6
-    print(f"tlog: {records} records, last at {last_us / 1e6:.2f} sim-s; vehicle was at >= {last_ms / 1000:.2f} s; "
-          f"lost {lost_s:.2f} s")
+    print(
+        f"tlog: {records} records, last at {last_us / 1e6:.2f} sim-s; vehicle was at >= {last_ms / 1000:.2f} s; "
+        f"lost {lost_s:.2f} s"
+    )
     assert lost_s <= 1.0
     log = mavutil.mavlink_connection(tlog, dialect="ardupilotmega")
     n = 0
     while log.recv_match() is not None:
         n += 1
     assert n >= records - 1
-    r = subprocess.run([sys.executable, "-m", "gcs_tools", "summary", tlog], cwd=ROOT, capture_output=True,
-                       text=True, timeout=60)
+    r = subprocess.run(
+        [sys.executable, "-m", "gcs_tools", "summary", tlog], cwd=ROOT, capture_output=True, text=True, timeout=60
+    )
     assert r.returncode == 0, r.stderr

@@ -2,6 +2,7 @@
 flown by the real gcs_tools client (pymavlink) against the vehicle process. The mission's
 second waypoint lies 30 m past the fence on purpose: the vehicle breaches it, FENCE_ACTION 1
 sends it to RTL, RTL goes to the rally point (nearer than home) and lands there."""
+
 from __future__ import annotations
 
 import math
@@ -9,11 +10,11 @@ import os
 
 import pytest
 from pymavlink import mavutil
+from test_udp_flights import MISSIONS, gcs, read_track, start_vehicle, stop
 
 from autopilot.frames import geodetic_to_ne
 from autopilot.sitl.pytest_plugin import free_udp_port
 from formats.plan import load_plan
-from test_udp_flights import MISSIONS, gcs, read_track, start_vehicle, stop
 
 pytestmark = pytest.mark.e2e
 PLAN = os.path.join(MISSIONS, "quad_fence_rally.plan")
@@ -59,7 +60,7 @@ def test_plan_with_fence_breach_returns_to_the_rally_point(tmp_path):
     assert statuses and statuses[0].breach_status == 0
     assert any(s.breach_status == 1 and s.breach_type == mavutil.mavlink.FENCE_BREACH_BOUNDARY for s in statuses)
     modes = [m.custom_mode for m in msgs if m.get_type() == "HEARTBEAT" and m.get_srcSystem() == 1]
-    assert 3 in modes and 6 in modes and modes.index(6) > modes.index(3)     # AUTO, then RTL
+    assert 3 in modes and 6 in modes and modes.index(6) > modes.index(3)  # AUTO, then RTL
     # the plan comes back: mission, fence and rally point
     assert down.returncode == 0, down.stderr
     back = load_plan(tmp_path / "back.plan")

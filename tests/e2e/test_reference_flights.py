@@ -3,6 +3,7 @@ tlogs in tests/data, through the pytest plugin (autopilot/sitl/pytest_plugin.py)
 vehicle (quadcopter box mission under both laws, airship ramp, DORA hover, 747 waypoints).
 
 Re-record with:  ./run-tests tests/e2e/test_reference_flights.py --mavsitl-rerecord"""
+
 from __future__ import annotations
 
 import os
@@ -23,9 +24,13 @@ AIRSHIP_PROFILE = os.path.join(ROOT, "missions", "airship_altitude_profile.waypo
 
 
 def gcs(v, *args: str, timeout_s: float = 100) -> None:
-    res = subprocess.run([sys.executable, "-m", "gcs_tools", *args, "--connect", v.connect_url,
-                          "--timeout", str(timeout_s)], cwd=ROOT, capture_output=True, text=True,
-                         timeout=timeout_s + 30)
+    res = subprocess.run(
+        [sys.executable, "-m", "gcs_tools", *args, "--connect", v.connect_url, "--timeout", str(timeout_s)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout_s + 30,
+    )
     assert res.returncode == 0, res.stdout + res.stderr
 
 
@@ -47,7 +52,7 @@ def test_the_comparison_fails_when_a_gain_is_changed(sitl, tmp_path):
     if rerecording():
         pytest.skip("re-recording references")
     params = tmp_path / "soft.parm"
-    params.write_text("PSC_VELXY_P 0.6\nPSC_POSXY_P 0.4\n")       # a much softer horizontal loop
+    params.write_text("PSC_VELXY_P 0.6\nPSC_POSXY_P 0.4\n")  # a much softer horizontal loop
     v = sitl(seed=1, speedup=10, params=str(params))
     fly(v, BOX)
     v.stop()
@@ -68,8 +73,13 @@ def test_airship_profile_matches_its_reference_flight(sitl):
     v = sitl(plant="airship", seed=1, speedup=10)
     gcs(v, "fly-mission", AIRSHIP_PROFILE, timeout_s=60)
     assert v.stop() == 0
-    assert_matches_reference(v.tlog, os.path.join(DATA, "airship_profile.tlog"), align="first-reached",
-                             start_s=0.0, tolerances={"GLOBAL_POSITION_INT.lat": 8.0, "ATTITUDE.pitch": 0.15})
+    assert_matches_reference(
+        v.tlog,
+        os.path.join(DATA, "airship_profile.tlog"),
+        align="first-reached",
+        start_s=0.0,
+        tolerances={"GLOBAL_POSITION_INT.lat": 8.0, "ATTITUDE.pitch": 0.15},
+    )
 
 
 def test_b747_waypoints_match_their_reference_flight(sitl):
@@ -78,5 +88,9 @@ def test_b747_waypoints_match_their_reference_flight(sitl):
     v = sitl(plant="b747", seed=1, speedup=60)
     gcs(v, "fly-mission", B747_LEGS, timeout_s=60)
     assert v.stop() == 0
-    assert_matches_reference(v.tlog, os.path.join(DATA, "b747_two_legs.tlog"), align="first-reached",
-                             tolerances={"GLOBAL_POSITION_INT.lat": 30.0, "GLOBAL_POSITION_INT.lon": 30.0})
+    assert_matches_reference(
+        v.tlog,
+        os.path.join(DATA, "b747_two_legs.tlog"),
+        align="first-reached",
+        tolerances={"GLOBAL_POSITION_INT.lat": 30.0, "GLOBAL_POSITION_INT.lon": 30.0},
+    )

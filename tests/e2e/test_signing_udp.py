@@ -2,6 +2,7 @@
 --signing-key, pymavlink's setup_signing) flies the box mission while an unsigned peer on
 the same port tries to steer and is ignored; a replayed signed frame is refused, also after
 a restart (the stream timestamps are stored beside --param-save)."""
+
 from __future__ import annotations
 
 import json
@@ -23,15 +24,37 @@ KEY = bytes(range(100, 132))
 
 
 def start(port: int, tmp_path, *extra: str, speedup: float = 10) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--mavlink", f"udpin:127.0.0.1:{port}",
-                             "--speedup", str(speedup), "--duration", "600", "--seed", "1",
-                             "--signing-key", str(tmp_path / "key"), "--param-save", str(tmp_path / "p.parm"),
-                             *extra], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "autopilot",
+            "run",
+            "--mavlink",
+            f"udpin:127.0.0.1:{port}",
+            "--speedup",
+            str(speedup),
+            "--duration",
+            "600",
+            "--seed",
+            "1",
+            "--signing-key",
+            str(tmp_path / "key"),
+            "--param-save",
+            str(tmp_path / "p.parm"),
+            *extra,
+        ],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def signed_conn(port: int, sysid: int = 255):
-    c = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=sysid, source_component=190,
-                                   dialect="ardupilotmega")
+    c = mavutil.mavlink_connection(
+        f"udpout:127.0.0.1:{port}", source_system=sysid, source_component=190, dialect="ardupilotmega"
+    )
     c.setup_signing(KEY, sign_outgoing=True)
     return c
 
@@ -65,11 +88,12 @@ class UnsignedPeer(threading.Thread):
 
     def __init__(self, port: int) -> None:
         super().__init__(daemon=True)
-        self.c = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=250, source_component=190,
-                                            dialect="ardupilotmega")
+        self.c = mavutil.mavlink_connection(
+            f"udpout:127.0.0.1:{port}", source_system=250, source_component=190, dialect="ardupilotmega"
+        )
         self.stop_event = threading.Event()
         self.sent = 0
-        self.replies: list[str] = []          # COMMAND_ACK / PARAM_VALUE / MISSION_ACK addressed to it
+        self.replies: list[str] = []  # COMMAND_ACK / PARAM_VALUE / MISSION_ACK addressed to it
         self.telemetry = 0
 
     def run(self) -> None:
@@ -104,10 +128,25 @@ def test_signed_gcs_flies_the_box_while_an_unsigned_peer_is_ignored(tmp_path):
     try:
         time.sleep(1.0)
         peer.start()
-        r = subprocess.run([sys.executable, "-m", "gcs_tools", "fly-mission",
-                            os.path.join(MISSIONS, "quad_box_30m.waypoints"), "--signing-key", str(tmp_path / "key"),
-                            "--connect", f"udpout:127.0.0.1:{port}", "--timeout", "150"],
-                           cwd=ROOT, capture_output=True, text=True, timeout=170)
+        r = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "gcs_tools",
+                "fly-mission",
+                os.path.join(MISSIONS, "quad_box_30m.waypoints"),
+                "--signing-key",
+                str(tmp_path / "key"),
+                "--connect",
+                f"udpout:127.0.0.1:{port}",
+                "--timeout",
+                "150",
+            ],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            timeout=170,
+        )
         r_connect = r
         peer.close()
         c = signed_conn(port)
@@ -120,7 +159,7 @@ def test_signed_gcs_flies_the_box_while_an_unsigned_peer_is_ignored(tmp_path):
         rc, err = stop(v)
     assert r_connect.returncode == 0, r_connect.stdout + r_connect.stderr
     assert "reached" in r_connect.stdout
-    assert peer.sent >= 20 and peer.telemetry > 0       # it heard the vehicle: reads stay open
+    assert peer.sent >= 20 and peer.telemetry > 0  # it heard the vehicle: reads stay open
     assert peer.replies == [], f"the unsigned peer was answered: {peer.replies[:3]}"
     assert speed != 100.0, "the unsigned PARAM_SET was applied"
     assert rc == 0, err
@@ -145,7 +184,7 @@ def test_a_replayed_signed_frame_is_refused_before_and_after_a_restart(tmp_path)
         assert read_param(c, "WPNAV_SPEED") == 700.0
         c.mav.param_set_send(1, 1, b"WPNAV_SPEED", 800.0, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
         time.sleep(0.5)
-        c.write(first)                                    # replay: same timestamp
+        c.write(first)  # replay: same timestamp
         time.sleep(0.5)
         assert read_param(c, "WPNAV_SPEED") == 800.0
         c.close()
@@ -156,12 +195,13 @@ def test_a_replayed_signed_frame_is_refused_before_and_after_a_restart(tmp_path)
     assert store["key"] == KEY.hex() and store["streams"], store
     v = start(port, tmp_path, speedup=5)
     try:
-        c2 = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=254, source_component=190,
-                                        dialect="ardupilotmega")
+        c2 = mavutil.mavlink_connection(
+            f"udpout:127.0.0.1:{port}", source_system=254, source_component=190, dialect="ardupilotmega"
+        )
         c2.setup_signing(KEY, sign_outgoing=True, link_id=200)
         wait_hb(c2)
-        assert read_param(c2, "WPNAV_SPEED") == 800.0           # kept by --param-save
-        c2.write(first)                                          # the old capture, into the new process
+        assert read_param(c2, "WPNAV_SPEED") == 800.0  # kept by --param-save
+        c2.write(first)  # the old capture, into the new process
         time.sleep(0.8)
         assert read_param(c2, "WPNAV_SPEED") == 800.0
         c2.close()

@@ -1,6 +1,7 @@
 """End to end on loopback UDP: the vehicle process and the real gcs_tools client (pymavlink)
 in separate processes, at speedup 10. The flown path (GLOBAL_POSITION_INT as the GCS records
 it) is checked against the mission's waypoints."""
+
 from __future__ import annotations
 
 import csv
@@ -29,13 +30,31 @@ CROSS_TRACK_BOUND_M = 0.75
 PASS_RADIUS_M = 2.5
 
 
-def start_vehicle(port: int, *extra: str, plant: str = "quadcopter", speedup: float = SPEEDUP,
-                  duration_s: float = 900) -> subprocess.Popen:
+def start_vehicle(
+    port: int, *extra: str, plant: str = "quadcopter", speedup: float = SPEEDUP, duration_s: float = 900
+) -> subprocess.Popen:
     """A vehicle process sending to the GCS port (also used by the other vehicles' e2e tests)."""
-    return subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--plant", plant,
-                             "--mavlink", f"udpout:127.0.0.1:{port}", "--speedup", str(speedup),
-                             "--duration", str(duration_s), *extra],
-                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "autopilot",
+            "run",
+            "--plant",
+            plant,
+            "--mavlink",
+            f"udpout:127.0.0.1:{port}",
+            "--speedup",
+            str(speedup),
+            "--duration",
+            str(duration_s),
+            *extra,
+        ],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def stop(proc: subprocess.Popen) -> tuple[int, str]:
@@ -50,8 +69,13 @@ def stop(proc: subprocess.Popen) -> tuple[int, str]:
 
 
 def gcs(port: int, *args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "gcs_tools", *args, "--connect", f"udpin:127.0.0.1:{port}"],
-                          cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "gcs_tools", *args, "--connect", f"udpin:127.0.0.1:{port}"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 def read_track(path: str) -> list[dict]:
@@ -59,27 +83,27 @@ def read_track(path: str) -> list[dict]:
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
 
 
-def fly_mission_and_stop(veh: subprocess.Popen, port: int, mission: str, track_csv: str,
-                         timeout_s: int = 35, wall_s: float = 40) -> tuple[subprocess.CompletedProcess, int, str]:
+def fly_mission_and_stop(
+    veh: subprocess.Popen, port: int, mission: str, track_csv: str, timeout_s: int = 35, wall_s: float = 40
+) -> tuple[subprocess.CompletedProcess, int, str]:
     """`gcs_tools fly-mission --timeout TIMEOUT_S` against a started vehicle (killed after
     WALL_S), then stop it; checks that the mission flew (exit 0) and returns (gcs result,
     vehicle exit code, vehicle stderr)."""
     try:
-        res = gcs(port, "fly-mission", mission, "--track-csv", track_csv, "--timeout", str(timeout_s),
-                  timeout=wall_s)
+        res = gcs(port, "fly-mission", mission, "--track-csv", track_csv, "--timeout", str(timeout_s), timeout=wall_s)
     finally:
         rc, err = stop(veh)
     assert res.returncode == 0, f"fly-mission failed:\n{res.stdout}\n{res.stderr}\nvehicle:\n{err[-2000:]}"
     return res, rc, err
 
 
-def altitude_ramp_and_stop(veh: subprocess.Popen, port: int, track_csv: str, *args: str,
-                           timeout_s: int, wall_s: float) -> list[dict]:
+def altitude_ramp_and_stop(
+    veh: subprocess.Popen, port: int, track_csv: str, *args: str, timeout_s: int, wall_s: float
+) -> list[dict]:
     """`gcs_tools altitude-ramp ARGS --timeout TIMEOUT_S` against a started vehicle (killed
     after WALL_S), then stop it; checks exit 0 and returns the GCS-recorded track."""
     try:
-        res = gcs(port, "altitude-ramp", *args, "--track-csv", track_csv, "--timeout", str(timeout_s),
-                  timeout=wall_s)
+        res = gcs(port, "altitude-ramp", *args, "--track-csv", track_csv, "--timeout", str(timeout_s), timeout=wall_s)
     finally:
         stop(veh)
     assert res.returncode == 0, res.stdout + res.stderr
@@ -117,22 +141,23 @@ def legs(items):
 
 
 @pytest.mark.parametrize("controller", ["pid", "lqr"])
-@pytest.mark.parametrize("mission,seed", [("quad_box_30m.waypoints", 1),
-                                          ("quad_survey_lawnmower.waypoints", 2),
-                                          ("quad_loiter_speed.waypoints", 3)])
+@pytest.mark.parametrize(
+    "mission,seed",
+    [("quad_box_30m.waypoints", 1), ("quad_survey_lawnmower.waypoints", 2), ("quad_loiter_speed.waypoints", 3)],
+)
 def test_fly_mission_over_udp_follows_the_waypoints(tmp_path, mission, seed, controller):
     port = free_udp_port()
     veh = start_vehicle(port, "--seed", str(seed), "--controller", controller)
     track_csv = str(tmp_path / "track.csv")
-    res, rc, err = fly_mission_and_stop(veh, port, os.path.join(MISSIONS, mission), track_csv,
-                                        timeout_s=100, wall_s=130)
+    res, rc, err = fly_mission_and_stop(
+        veh, port, os.path.join(MISSIONS, mission), track_csv, timeout_s=100, wall_s=130
+    )
     assert rc == 0, err
     items = load_wpl(os.path.join(MISSIONS, mission))
     home = (items[0].lat, items[0].lon)
     track = read_track(track_csv)
     assert len(track) > 100
-    pts = [(geodetic_to_ne(home[0], home[1], r["lat_deg"], r["lon_deg"]), int(r["mission_seq"]), r)
-           for r in track]
+    pts = [(geodetic_to_ne(home[0], home[1], r["lat_deg"], r["lon_deg"]), int(r["mission_seq"]), r) for r in track]
     # every positioned waypoint was passed within PASS_RADIUS_M
     for seq, _a, b in legs(items):
         closest = min(math.hypot(p[0] - b[0], p[1] - b[1]) for p, _s, _r in pts)
@@ -150,7 +175,7 @@ def test_fly_mission_over_udp_follows_the_waypoints(tmp_path, mission, seed, con
     assert worst < CROSS_TRACK_BOUND_M, f"{mission}: cross-track {worst:.2f} m"
     assert "Reached" in res.stdout or "reached" in res.stdout
     final = track[-1]
-    assert final["relative_alt_m"] < 0.5                         # it landed
+    assert final["relative_alt_m"] < 0.5  # it landed
 
 
 def test_params_set_get_and_refusal_over_udp(tmp_path):
@@ -171,16 +196,17 @@ def test_params_set_get_and_refusal_over_udp(tmp_path):
     lines = open(tmp_path / "dump.parm").read().splitlines()
     assert "WPNAV_SPEED 750" in lines and len(lines) > 90
     saved = dict(line.split() for line in open(save).read().splitlines())
-    assert float(saved["WPNAV_SPEED"]) == 750.0                  # persisted atomically on set
+    assert float(saved["WPNAV_SPEED"]) == 750.0  # persisted atomically on set
     assert rc == 0
 
 
 def test_altitude_ramp_climbs_at_the_requested_rate(tmp_path):
     port = free_udp_port()
     veh = start_vehicle(port, "--seed", "5")
-    rows = altitude_ramp_and_stop(veh, port, str(tmp_path / "ramp.csv"), "--to", "15", "--rate", "1.0",
-                                  timeout_s=90, wall_s=120)
-    n, rate = climb_rate(rows, 5.0, 13.0)             # fit the climb rate between 5 m and 13 m
+    rows = altitude_ramp_and_stop(
+        veh, port, str(tmp_path / "ramp.csv"), "--to", "15", "--rate", "1.0", timeout_s=90, wall_s=120
+    )
+    n, rate = climb_rate(rows, 5.0, 13.0)  # fit the climb rate between 5 m and 13 m
     assert n > 20
     assert rate == pytest.approx(1.0, rel=0.15)
     assert max(r["relative_alt_m"] for r in rows) < 15.8
@@ -189,7 +215,7 @@ def test_altitude_ramp_climbs_at_the_requested_rate(tmp_path):
 def test_sigterm_stops_the_vehicle_cleanly():
     port = free_udp_port()
     veh = start_vehicle(port)
-    assert "MAVLink on" in veh.stderr.readline()      # the vehicle is up and serving
+    assert "MAVLink on" in veh.stderr.readline()  # the vehicle is up and serving
     time.sleep(0.5)
     rc, err = stop(veh)
     assert rc == 0
@@ -197,18 +223,41 @@ def test_sigterm_stops_the_vehicle_cleanly():
 
 
 def test_bad_endpoint_fails_at_start_with_a_clear_message():
-    res = subprocess.run([sys.executable, "-m", "autopilot", "run", "--mavlink", "serial:/dev/nothing"],
-                         cwd=ROOT, capture_output=True, text=True, timeout=30)
+    res = subprocess.run(
+        [sys.executable, "-m", "autopilot", "run", "--mavlink", "serial:/dev/nothing"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
     assert res.returncode == 2
     assert "bad MAVLink endpoint 'serial:/dev/nothing'" in res.stderr
 
 
 def test_two_ground_stations_on_two_links_both_see_the_vehicle():
     from pymavlink import mavutil
+
     p1, p2 = free_udp_port(), free_udp_port()
-    veh = subprocess.Popen([sys.executable, "-m", "autopilot", "run", "--mavlink", f"udpout:127.0.0.1:{p1}",
-                            "--mavlink", f"udpin:127.0.0.1:{p2}", "--speedup", "1", "--duration", "60"],
-                           cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    veh = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "autopilot",
+            "run",
+            "--mavlink",
+            f"udpout:127.0.0.1:{p1}",
+            "--mavlink",
+            f"udpin:127.0.0.1:{p2}",
+            "--speedup",
+            "1",
+            "--duration",
+            "60",
+        ],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     a = mavutil.mavlink_connection(f"udpin:127.0.0.1:{p1}", source_system=255)
     b = mavutil.mavlink_connection(f"udpout:127.0.0.1:{p2}", source_system=254)
     try:
@@ -226,7 +275,7 @@ def test_two_ground_stations_on_two_links_both_see_the_vehicle():
             msg = a.recv_match(type="PARAM_VALUE", blocking=True, timeout=1.0)
             if msg is not None and msg.param_id == "LAND_SPEED":
                 seen = msg
-        assert seen is not None and seen.param_value == 70.0     # the other GCS hears the change
+        assert seen is not None and seen.param_value == 70.0  # the other GCS hears the change
     finally:
         a.close()
         b.close()

@@ -7,6 +7,7 @@ saved corpus through it without atheris.
 
     .venv/bin/python tests/fuzz/protocols_target.py -runs=1000000 tests/fuzz/corpus/protocols
 """
+
 from __future__ import annotations
 
 import os
@@ -34,6 +35,7 @@ def _harness():
         from support import Harness
 
         from autopilot import mission
+
         mi = mission
         _h = Harness(seed=1)
         _h.run(1.0)
@@ -80,7 +82,8 @@ def one_input(data: bytes) -> None:
 
 def main() -> None:
     import atheris
-    with atheris.instrument_imports(include=["autopilot"]):     # coverage of the vehicle's own code
+
+    with atheris.instrument_imports(include=["autopilot"]):  # coverage of the vehicle's own code
         _harness()
     atheris.Setup(sys.argv, one_input)
     atheris.Fuzz()

@@ -1,6 +1,7 @@
 """Replays the coverage-guided fuzzer's kept corpus (tests/fuzz/corpus/protocols, grown by
 `protocols_target.py` under atheris) through the same target, without atheris: every input
 that once found new code must still run without a finding."""
+
 from __future__ import annotations
 
 import os

@@ -3,6 +3,7 @@ boundary values in every field) to every vehicle in flight, in simulated time. T
 must refuse all of it without an exception, answer every COMMAND_LONG/COMMAND_INT exactly
 once, keep every parameter as it was (and in range), keep a valid mission store, and fly as
 its twin flies without the fuzz (same seed, same start), within 1 m."""
+
 from __future__ import annotations
 
 import collections
@@ -16,7 +17,7 @@ from autopilot import mission as mi
 from autopilot.frames import geodetic_to_ne
 
 MESSAGES = 20_000
-PER_STEP = 25                      # messages injected before each 20 ms step: 16 s of flight
+PER_STEP = 25  # messages injected before each 20 ms step: 16 s of flight
 STEP_S = 0.02
 PLANTS = ("quadcopter", "airship", "dora", "b747")
 
@@ -71,7 +72,7 @@ def test_fuzzed_messages_are_refused_and_the_vehicle_flies_as_its_twin(plant):
     types_sent: set[str] = set()
     worst = 0.0
     h.gcs.clear()
-    for step in range(MESSAGES // PER_STEP):
+    for _step in range(MESSAGES // PER_STEP):
         for _ in range(PER_STEP):
             msg = draw_message(src, sysid=h.server.sysid)
             types_sent.add(msg.get_type())
@@ -101,6 +102,8 @@ def test_fuzzed_messages_are_refused_and_the_vehicle_flies_as_its_twin(plant):
         assert s.min <= h.c.params[n] <= s.max
     assert _mission_valid(h.c) is None, _mission_valid(h.c)
     assert h.c.armed and h.c.mode.number == twin.c.mode.number
-    print(f"{plant}: {MESSAGES} messages, {sum(sent_cmds.values())} commands acked once each, "
-          f"worst distance from the twin {worst:.3f} m")
+    print(
+        f"{plant}: {MESSAGES} messages, {sum(sent_cmds.values())} commands acked once each, "
+        f"worst distance from the twin {worst:.3f} m"
+    )
     assert worst < 1.0

@@ -1,6 +1,7 @@
 """LOITER altitude targets streamed by a GCS are shaped (acceleration and jerk limited, kept
 within a leash of the airship), so `gcs_tools altitude-ramp --to 10 --rate 1` ends without
 the 2-3 m overshoot of the raw stream; missions and the seed scenarios keep the raw ramp."""
+
 from __future__ import annotations
 
 import math
@@ -30,9 +31,26 @@ def _ramp(ctrl: int, **params) -> dict:
         t = h.v.time_s - t0
         alt = min(10.0, alt0 + t)
         climb = 1.0 if alt < 10.0 else 0.0
-        h.gcs.send(m.MAVLink_set_position_target_global_int_message(
-            int(h.v.time_s * 1000), 1, 1, m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, TYPE_MASK,
-            gpi.lat, gpi.lon, alt, 0, 0, -climb, 0, 0, 0, 0, 0))
+        h.gcs.send(
+            m.MAVLink_set_position_target_global_int_message(
+                int(h.v.time_s * 1000),
+                1,
+                1,
+                m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+                TYPE_MASK,
+                gpi.lat,
+                gpi.lon,
+                alt,
+                0,
+                0,
+                -climb,
+                0,
+                0,
+                0,
+                0,
+                0,
+            )
+        )
         for _ in range(5):
             h.run(0.02)
             refs.append(h.c.alt_ref.climb_rate)
@@ -46,7 +64,7 @@ def test_altitude_ramp_to_10_at_1_mps_overshoots_less_than_half_a_metre(ctrl):
     r = _ramp(ctrl)
     assert r["over_m"] < 0.5
     assert r["final_m"] == pytest.approx(10.0, abs=0.3)
-    assert r["climb_max"] <= 1.0 + 1e-9                     # never faster than the stream
+    assert r["climb_max"] <= 1.0 + 1e-9  # never faster than the stream
 
 
 def test_the_raw_stream_overshoots_by_metres():

@@ -1,6 +1,7 @@
 """The seed 000 study (seed §4, digest §8): its qualitative findings on our re-run, closed loop
 in simulated time, ideal sensors as in the seed. Figures asserted are our own measurements
 (docs/airship.md); the seed gives no numbers except "about 40 s" (gentle ramp)."""
+
 from __future__ import annotations
 
 import math
@@ -23,11 +24,14 @@ def rows():
     return out
 
 
-@pytest.mark.parametrize("sc,law", [(sc, law) for sc in ("ramp-gentle", "ramp-steep", "gust-x", "gust-z", "gust-xz")
-                                    for law in ("PID", "LQR")] + [("ramp-gentle", "LQRs")])
+@pytest.mark.parametrize(
+    "sc,law",
+    [(sc, law) for sc in ("ramp-gentle", "ramp-steep", "gust-x", "gust-z", "gust-xz") for law in ("PID", "LQR")]
+    + [("ramp-gentle", "LQRs")],
+)
 def test_both_laws_reach_the_new_equilibrium(rows, sc, law):
     run, m = rows[(sc, law)]
-    x = np.asarray(run.x[-250:])                       # the last 5 s
+    x = np.asarray(run.x[-250:])  # the last 5 s
     final = st.CLIMB_M if sc in st.RAMPS else 0.0
     assert np.max(np.abs(x[:, 5] - final)) < 0.05
     assert np.max(np.abs(x[:, 0] - TRIM_U)) < 0.05
@@ -50,10 +54,12 @@ def test_steep_ramp_overshoots_more_than_the_gentle_one_under_pid(rows):
 def test_lqr_climbs_more_smoothly_than_pid(rows, sc):
     """Seed §4: PID oscillates in the climb and around the final altitude, LQR does not.
     Measured as the peak pitch rate and the count of pitch-rate reversals above 0.5 deg/s."""
+
     def peak_and_reversals(run):
         q = np.degrees([s[3] for s in run.x])
         big = q[np.abs(q) > 0.5]
         return np.max(np.abs(q)), int(np.sum(np.diff(np.sign(big)) != 0))
+
     pq, pn = peak_and_reversals(rows[(sc, "PID")][0])
     lq, ln = peak_and_reversals(rows[(sc, "LQR")][0])
     assert lq < 0.5 * pq and ln < pn
@@ -63,8 +69,8 @@ def test_lqr_rides_the_horizontal_gust_with_less_altitude_and_elevator_motion(ro
     pid, lqr = rows[("gust-x", "PID")][1], rows[("gust-x", "LQR")][1]
     assert lqr["dh_max_m"] < 0.6 * pid["dh_max_m"]
     assert lqr["de_pk"] < 0.5 * pid["de_pk"]
-    assert pid["dh_max_m"] < 0.1                     # centimetres: the seed's "significant" rise is not seen
-    assert pid["sat_s"] == 0.0 and lqr["sat_s"] == 0.0   # our actuator limits play no part here
+    assert pid["dh_max_m"] < 0.1  # centimetres: the seed's "significant" rise is not seen
+    assert pid["sat_s"] == 0.0 and lqr["sat_s"] == 0.0  # our actuator limits play no part here
 
 
 def test_lqr_reaches_the_equilibrium_about_40_s_after_the_pid_first_reaches_the_top(rows):

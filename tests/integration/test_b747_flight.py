@@ -1,6 +1,7 @@
 """The 747 vehicle in one process over the in-memory MAVLink link, in simulated time: it starts
 flying, holds and changes heading under each lateral law, circles, returns home, flies a
 mission, and refuses what it cannot do with a reason while it keeps flying."""
+
 from __future__ import annotations
 
 import math
@@ -53,11 +54,12 @@ def test_arm_is_acknowledged_and_disarm_takeoff_speed_are_refused_with_reasons()
     ack = h.command(m.MAV_CMD_CONDITION_YAW, float("nan"), 0, 1, 0)
     assert ack.result == m.MAV_RESULT_DENIED
     h.run(5.0)
-    assert abs(h.v.x[3]) < 0.01 and h.c.mode.number == CRUISE          # still flying level
+    assert abs(h.v.x[3]) < 0.01 and h.c.mode.number == CRUISE  # still flying level
 
 
-@pytest.mark.parametrize("ctrl,observer,settle_s", [(0, 0, 90.0), (1, 1, 120.0), (2, 0, 120.0)],
-                         ids=["pid", "lqr-observer", "pp-full-state"])
+@pytest.mark.parametrize(
+    "ctrl,observer,settle_s", [(0, 0, 90.0), (1, 1, 120.0), (2, 0, 120.0)], ids=["pid", "lqr-observer", "pp-full-state"]
+)
 def test_cruise_turns_to_a_commanded_heading_and_holds_it(ctrl, observer, settle_s):
     """A 90 deg heading change by MAV_CMD_CONDITION_YAW in CRUISE. The PP and LQR loops are the
     seed's slow regulators (spiral poles -0.0346 and -0.078) flown on the turn-entry reference
@@ -70,14 +72,15 @@ def test_cruise_turns_to_a_commanded_heading_and_holds_it(ctrl, observer, settle
         peak_bank[0] = max(peak_bank[0], abs(h.v.x[3]))
         peak_hdg[0] = max(peak_hdg[0], wrap_pi(h.v.x[4]))
         return False
+
     h.until(track, settle_s)
     assert abs(wrap_pi(h.v.x[4] - math.radians(90.0))) < math.radians(3.0), heading_deg(h)
     # overshoot: 0.0 / 0.6 / 0.5 deg measured (seed 3, docs/b747.md); 6.8 deg for LQR without
     # the turn-entry reference model
     assert peak_hdg[0] < math.radians(92.0), math.degrees(peak_hdg[0])
     assert peak_bank[0] <= math.radians(h.v.params["ROLL_LIMIT_DEG"]) * 1.05
-    assert peak_bank[0] > math.radians(10.0)                                 # it banked to turn
-    assert abs(h.v.x[0]) < 0.5                                               # small sideslip
+    assert peak_bank[0] > math.radians(10.0)  # it banked to turn
+    assert abs(h.v.x[0]) < 0.5  # small sideslip
     law = h.gcs.of_type("NAMED_VALUE_INT")[-1]
     assert law.name == "CTRL_LAW" and law.value == ctrl
 
@@ -99,7 +102,7 @@ def test_law_switch_in_flight_by_param_set_keeps_flying():
 def test_fbwa_banks_to_the_stick_times_the_roll_limit():
     h = b747(CTRL_TYPE=0)
     assert h.command(m.MAV_CMD_DO_SET_MODE, 1, FBWA).result == 0
-    for _ in range(40):                                   # half right stick for 40 s
+    for _ in range(40):  # half right stick for 40 s
         h.gcs.send(m.MAVLink_rc_channels_override_message(1, 1, 1750, 1500, 1500, 1500, 0, 0, 0, 0))
         h.run(1.0)
     assert math.degrees(h.v.x[3]) == pytest.approx(0.5 * h.v.params["ROLL_LIMIT_DEG"], abs=1.5)
@@ -146,8 +149,8 @@ def test_reposition_at_another_altitude_is_refused_and_at_cruise_altitude_it_goe
     ack = h.command(m.MAV_CMD_DO_REPOSITION, -1, 1, 0, 0, lat, lon, 500.0)
     assert ack.result == m.MAV_RESULT_DENIED
     assert any("Guided refused: alt 11500 m, held 11000" in t for t in h.statustexts())
-    assert h.c.guided_target == pytest.approx((h.v.x[5], h.v.x[6]), abs=2000.0)   # no new target taken
-    ack = h.command(m.MAV_CMD_DO_REPOSITION, -1, 1, 0, 0, lat, lon, 0.0)     # relative 0 = cruise altitude
+    assert h.c.guided_target == pytest.approx((h.v.x[5], h.v.x[6]), abs=2000.0)  # no new target taken
+    ack = h.command(m.MAV_CMD_DO_REPOSITION, -1, 1, 0, 0, lat, lon, 0.0)  # relative 0 = cruise altitude
     assert ack.result == m.MAV_RESULT_ACCEPTED and h.c.mode.number == GUIDED
     h.run(300.0)
     d = math.hypot(h.v.x[5] - 0.0, h.v.x[6] - 15000.0)
@@ -160,11 +163,29 @@ def test_position_targets_outside_guided_or_at_another_altitude_are_refused():
 
     def target(alt):
         h.gcs.clear()
-        h.gcs.send(m.MAVLink_set_position_target_global_int_message(
-            0, 1, 1, m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, 0b110111111000, int(lat * 1e7), int(lon * 1e7), alt,
-            0, 0, 0, 0, 0, 0, 0, 0))
+        h.gcs.send(
+            m.MAVLink_set_position_target_global_int_message(
+                0,
+                1,
+                1,
+                m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+                0b110111111000,
+                int(lat * 1e7),
+                int(lon * 1e7),
+                alt,
+                0,
+                0,
+                0,
+                0,
+                0,
+                0,
+                0,
+                0,
+            )
+        )
         h.run(1.2)
         return h.statustexts()
+
     assert any("not in GUIDED" in t for t in target(0.0))
     assert h.command(m.MAV_CMD_DO_SET_MODE, 1, GUIDED).result == 0
     assert any("Guided refused: alt 11200 m, held 11000" in t for t in target(200.0))
@@ -178,7 +199,7 @@ def test_position_targets_outside_guided_or_at_another_altitude_are_refused():
 def test_rtl_flies_home_and_circles_it():
     h = b747(CTRL_TYPE=0)
     h.command(m.MAV_CMD_CONDITION_YAW, 90.0, 0, 1, 0)
-    h.run(120.0)                                                   # some 9 km out
+    h.run(120.0)  # some 9 km out
     assert math.hypot(h.v.x[5], h.v.x[6]) > 7000.0
     assert h.command(m.MAV_CMD_NAV_RETURN_TO_LAUNCH).result == 0 and h.c.mode.number == RTL
     h.run(280.0)
@@ -193,10 +214,10 @@ def test_mission_items_at_another_altitude_or_needing_a_runway_are_refused():
     ack = upload(h, [base, item(1, 16, lat, lon, 300.0)])
     assert ack.type == m.MAV_MISSION_INVALID_PARAM7
     assert any("item 1: alt 11300 m, held 11000" in t for t in h.statustexts())
-    ack = upload(h, [base, item(1, 22, 0, 0, 0.0)])                 # NAV_TAKEOFF
+    ack = upload(h, [base, item(1, 22, 0, 0, 0.0)])  # NAV_TAKEOFF
     assert ack.type == m.MAV_MISSION_UNSUPPORTED
     ack = upload(h, [base, item(1, 16, lat, lon, 11000.0, frame=m.MAV_FRAME_GLOBAL_INT)])
-    assert ack.type == m.MAV_MISSION_ACCEPTED                         # absolute 11000 m is the cruise altitude
+    assert ack.type == m.MAV_MISSION_ACCEPTED  # absolute 11000 m is the cruise altitude
     assert h.c.mode.number == CRUISE and h.c.armed
 
 
@@ -205,14 +226,16 @@ def test_auto_flies_to_a_waypoint_then_loiters_at_the_next_item():
     home = h.v.home
     wp = ned_to_geodetic(home[0], home[1], 0.0, 5000.0, 0.0, 0.0)
     lo = ned_to_geodetic(home[0], home[1], 0.0, 5000.0, 8000.0, 0.0)
-    items = [item(0, 16, home[0], home[1], 11000.0, frame=m.MAV_FRAME_GLOBAL_INT),
-             item(1, 16, wp[0], wp[1], 0.0), item(2, 17, lo[0], lo[1], 0.0)]
+    items = [
+        item(0, 16, home[0], home[1], 11000.0, frame=m.MAV_FRAME_GLOBAL_INT),
+        item(1, 16, wp[0], wp[1], 0.0),
+        item(2, 17, lo[0], lo[1], 0.0),
+    ]
     assert upload(h, items).type == m.MAV_MISSION_ACCEPTED
     assert h.command(m.MAV_CMD_DO_SET_MODE, 1, AUTO).result == 0
     h.gcs.clear()
     closest = [1e9]
-    h.until(lambda: closest.__setitem__(0, min(closest[0], math.hypot(h.v.x[5] - 5000.0, h.v.x[6]))) and False,
-            400.0)
+    h.until(lambda: closest.__setitem__(0, min(closest[0], math.hypot(h.v.x[5] - 5000.0, h.v.x[6]))) and False, 400.0)
     assert [r.seq for r in h.gcs.of_type("MISSION_ITEM_REACHED")] == [1]
     assert closest[0] < h.v.params["WP_RADIUS"]
     n, e = geodetic_to_ne(home[0], home[1], lo[0], lo[1])

@@ -1,6 +1,7 @@
 """CTRL_TYPE 2 with the seed's printed pole-placement gain (Eq.44, B7_PP_GAIN 1) against
 python-control's `place` gain (B7_PP_GAIN 0, the default): the same poles, different gains,
 and the flights differ the way the gains do."""
+
 from __future__ import annotations
 
 import math
@@ -28,6 +29,7 @@ def _fly_heading_step(gain: int):
         if dr >= 0.999 * rudder_max:
             peak["dr_stop_s"] += h.c.ctl.dt
         return False
+
     h.until(track, 150.0)
     return h, peak, rudder_max
 

@@ -1,5 +1,6 @@
 """Malformed and hostile input while hovering: each gets a MAVLink-level answer (or is
 dropped and counted) and the vehicle keeps flying."""
+
 from __future__ import annotations
 
 import random
@@ -39,14 +40,14 @@ def test_truncated_and_corrupted_frames_do_not_swallow_the_next_request(flying):
     good = m.MAVLink(None, srcSystem=255, srcComponent=190)
     frame = m.MAVLink_param_request_read_message(1, 1, b"RTL_ALT", -1).pack(good)
     corrupt = bytearray(frame)
-    corrupt[-1] ^= 0xFF                                   # bad CRC
-    h.gcs.send_raw(frame[:7])                             # truncated
+    corrupt[-1] ^= 0xFF  # bad CRC
+    h.gcs.send_raw(frame[:7])  # truncated
     h.gcs.send_raw(bytes(corrupt))
     h.gcs.clear()
     h.gcs.send(m.MAVLink_param_request_read_message(1, 1, b"RTL_ALT", -1))
     h.run(0.1)
     vals = [v for v in h.gcs.of_type("PARAM_VALUE") if v.param_id == "RTL_ALT"]
-    assert len(vals) == 1                                 # only the valid request was answered
+    assert len(vals) == 1  # only the valid request was answered
     assert still_hovering(h)
 
 
@@ -69,15 +70,18 @@ def test_unhandled_message_types_are_ignored(flying):
     assert still_hovering(h)
 
 
-@pytest.mark.parametrize("command,params", [
-    (m.MAV_CMD_NAV_TAKEOFF, [0, 0, 0, 0, 0, 0, float("nan")]),
-    (m.MAV_CMD_DO_CHANGE_SPEED, [1, float("inf"), -1, 0, 0, 0, 0]),
-    (m.MAV_CMD_DO_SET_MODE, [1, float("nan"), 0, 0, 0, 0, 0]),
-    (m.MAV_CMD_COMPONENT_ARM_DISARM, [float("nan"), 0, 0, 0, 0, 0, 0]),
-    (m.MAV_CMD_DO_SET_HOME, [0, 0, 0, 0, 95.0, 400.0, 0]),
-    (m.MAV_CMD_DO_REPOSITION, [-1, 0, 0, 0, float("nan"), 149.0, 10.0]),
-    (m.MAV_CMD_DO_CHANGE_SPEED, [1, 1000.0, -1, 0, 0, 0, 0]),
-])
+@pytest.mark.parametrize(
+    "command,params",
+    [
+        (m.MAV_CMD_NAV_TAKEOFF, [0, 0, 0, 0, 0, 0, float("nan")]),
+        (m.MAV_CMD_DO_CHANGE_SPEED, [1, float("inf"), -1, 0, 0, 0, 0]),
+        (m.MAV_CMD_DO_SET_MODE, [1, float("nan"), 0, 0, 0, 0, 0]),
+        (m.MAV_CMD_COMPONENT_ARM_DISARM, [float("nan"), 0, 0, 0, 0, 0, 0]),
+        (m.MAV_CMD_DO_SET_HOME, [0, 0, 0, 0, 95.0, 400.0, 0]),
+        (m.MAV_CMD_DO_REPOSITION, [-1, 0, 0, 0, float("nan"), 149.0, 10.0]),
+        (m.MAV_CMD_DO_CHANGE_SPEED, [1, 1000.0, -1, 0, 0, 0, 0]),
+    ],
+)
 def test_out_of_range_or_nan_commands_are_denied(flying, command, params):
     h = flying
     ack = h.command(command, *params)
@@ -112,5 +116,5 @@ def test_param_flood_with_nan_keeps_flying(flying):
 
 def test_lost_gcs_link_keeps_the_vehicle_flying_by_default(flying):
     h = flying
-    h.run(10.0)                      # nothing received for 10 s (FS_GCS_ENABLE = 0, as ArduPilot)
+    h.run(10.0)  # nothing received for 10 s (FS_GCS_ENABLE = 0, as ArduPilot)
     assert still_hovering(h)

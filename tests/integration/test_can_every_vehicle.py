@@ -2,6 +2,7 @@
 test_can_vehicle.py): motors decode as RawCommand and servos as ArrayCommand with the values
 SERVO_OUTPUT_RAW reports on the same tick (motors first, then servos, in channel order), no
 transfer is lost or reordered, and NodeStatus comes from CAN_NODE_ID."""
+
 from __future__ import annotations
 
 import itertools
@@ -36,7 +37,7 @@ def vehicle_on_can(request):
     h.until(lambda: h.c.est.position_ok, 30)
     h.c.set_role("GUIDED")
     h.c.arm()
-    h.c.takeoff(5.0)                 # airships climb; the 747 is airborne and refuses it
+    h.c.takeoff(5.0)  # airships climb; the 747 is airborne and refuses it
     yield h, mirror, listener
     listener.shutdown()
     mirror.close()
@@ -47,15 +48,15 @@ def test_decoded_actuators_equal_servo_output_raw_on_the_same_tick(vehicle_on_ca
     dec = TransferDecoder()
     _drain(listener, dec)
     h.gcs.clear()
-    h.run(6.0)                               # SERVO_OUTPUT_RAW streams at 2 Hz by default
+    h.run(6.0)  # SERVO_OUTPUT_RAW streams at 2 Hz by default
     transfers = _drain(listener, dec)
     raw = [t for t in transfers if t.short_type == "RawCommand"]
     n_motors = len(raw[0].esc_raw) if raw else 0
     by_tick: dict[float, list[float]] = {}
-    for t in transfers:                      # channel values per tick: motors, then servos by id
+    for t in transfers:  # channel values per tick: motors, then servos by id
         row = by_tick.setdefault(round(t.timestamp, 6), [None] * 16)
         if t.short_type == "RawCommand":
-            row[:len(t.esc_thrust)] = t.esc_thrust
+            row[: len(t.esc_thrust)] = t.esc_thrust
         elif t.short_type == "ArrayCommand":
             for actuator_id, _kind, value in t.actuators:
                 row[n_motors + actuator_id - 1] = value

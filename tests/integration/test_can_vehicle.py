@@ -1,6 +1,7 @@
 """The vehicle's DroneCAN mirror on a python-can virtual bus: what a bus monitor decodes is
 what the mixer commanded and what SERVO_OUTPUT_RAW reports, nothing is lost in a minute of
 flight, and foreign or malformed frames do not disturb the vehicle."""
+
 from __future__ import annotations
 
 import itertools
@@ -42,9 +43,8 @@ def drain(listener, decoder):
 def test_decoded_esc_commands_equal_the_mixer_outputs_and_servo_output_raw(flying_with_can):
     h, mirror, listener = flying_with_can
     h.takeoff(6.0)
-    outputs = {}                                   # sim time (s) -> motor outputs of that tick
-    h.v.add_task("record_outputs", 400, lambda now_us: outputs.__setitem__(round(now_us / 1e6, 6),
-                                                                            list(h.c.outputs)))
+    outputs = {}  # sim time (s) -> motor outputs of that tick
+    h.v.add_task("record_outputs", 400, lambda now_us: outputs.__setitem__(round(now_us / 1e6, 6), list(h.c.outputs)))
     dec = TransferDecoder()
     drain(listener, dec)
     h.gcs.clear()

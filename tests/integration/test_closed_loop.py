@@ -1,4 +1,5 @@
 """Closed loop in one process, simulated time: hover hold, steps, the estimator's error, landing."""
+
 from __future__ import annotations
 
 import math
@@ -6,9 +7,9 @@ import math
 import pytest
 from support import Harness, m
 
-from autopilot.vehicles.copter import modes as md
 from autopilot.analysis.metrics import step_metrics
 from autopilot.frames import quat_to_euler
+from autopilot.vehicles.copter import modes as md
 
 
 @pytest.fixture(scope="module")
@@ -29,16 +30,16 @@ def test_hover_holds_altitude_and_position_for_30_s(hovering):
         return False
 
     h.until(rec, 30.0)
-    assert max(abs(a - 10.0) for a in alts) < 0.6       # truth altitude within 0.6 m of 10 m
-    assert max(horiz) < 1.0                             # truth drift under 1 m
+    assert max(abs(a - 10.0) for a in alts) < 0.6  # truth altitude within 0.6 m of 10 m
+    assert max(horiz) < 1.0  # truth drift under 1 m
     assert h.c.armed and h.c.landed_state == 2
 
 
 def test_estimation_error_stays_bounded_in_flight(hovering):
     err = hovering.v.est_error
     assert len(err.rows) > 200
-    assert err.max(1) < 1.2            # horizontal, m (GPS error 0.3 m 1-sigma, correlated)
-    assert err.max(2) < 0.8            # vertical, m (baro 0.2 m noise plus a pressure offset)
+    assert err.max(1) < 1.2  # horizontal, m (GPS error 0.3 m 1-sigma, correlated)
+    assert err.max(2) < 0.8  # vertical, m (baro 0.2 m noise plus a pressure offset)
     assert err.max(3) < math.radians(3.0)
 
 
@@ -61,7 +62,7 @@ def test_roll_step_in_alt_hold_rises_in_under_0_4_s():
     sm = step_metrics(t, y, y[0], target)
     assert 0.15 < sm.rise_s < 0.4
     assert sm.overshoot_pct < 25.0
-    assert abs(h.c.est.euler_rad[0] - target) < 0.01     # the loop holds the estimated angle
+    assert abs(h.c.est.euler_rad[0] - target) < 0.01  # the loop holds the estimated angle
 
 
 @pytest.mark.parametrize("dist_m", [5.0, 20.0])
@@ -94,9 +95,9 @@ def test_land_touches_down_gently_and_disarms():
     assert h.command(m.MAV_CMD_NAV_LAND).result == m.MAV_RESULT_ACCEPTED
     assert h.c.mode.number == md.LAND
     assert h.until(lambda: (vd_max.append(h.v.x[5]), not h.c.armed)[1], 60.0)
-    assert h.v.x[2] == 0.0                        # on the ground, not below it
-    assert max(vd_max) < 2.0                      # descent never faster than 2 m/s
-    h.run(0.1)                                    # let the MAVLink task send the events
+    assert h.v.x[2] == 0.0  # on the ground, not below it
+    assert max(vd_max) < 2.0  # descent never faster than 2 m/s
+    h.run(0.1)  # let the MAVLink task send the events
     texts = h.statustexts()
     assert "Landed" in texts and "Disarming motors: landed" in texts
 
@@ -120,7 +121,7 @@ def test_armed_on_the_ground_disarms_after_disarm_delay():
     assert h.c.arm() == (0, None)
     t_arm = h.v.time_s
     assert h.until(lambda: not h.c.armed, 15.0)
-    assert 9.95 < h.v.time_s - t_arm < 10.05          # DISARM_DELAY = 10 s
+    assert 9.95 < h.v.time_s - t_arm < 10.05  # DISARM_DELAY = 10 s
 
 
 def test_motors_stopped_and_ground_holds_vehicle_before_arming():

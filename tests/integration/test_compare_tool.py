@@ -1,4 +1,5 @@
 """`python -m autopilot compare`: both laws on one scenario, a metrics table and a PNG."""
+
 from __future__ import annotations
 
 import os
@@ -14,7 +15,7 @@ def test_compare_altitude_ramp_prints_both_laws_and_writes_the_plot(tmp_path, ca
     assert [r[0] for r in rows] == ["PID", "LQR"]
     for r in rows:
         rise, settle, over, ss = (float(v) for v in r[2:6])
-        assert 7.0 < rise < 9.0                 # a 10 m climb at 1 m/s: 10-90 % takes 8 s
+        assert 7.0 < rise < 9.0  # a 10 m climb at 1 m/s: 10-90 % takes 8 s
         assert over < 5.0 and ss < 0.05
     png = prefix + "-altitude-ramp.png"
     assert os.path.getsize(png) > 10_000

@@ -2,6 +2,7 @@
 time: it holds a hover and flies `compare`'s 0.4 m x/y/z step. The seed's Table 4.7 figures
 (z rise 0.0356 s) need about 58 g of thrust (digest C-12) and an unprinted K, so the bounds
 here are what the realistic vehicle does with our LQR-designed K (docs/lqr.md)."""
+
 from __future__ import annotations
 
 import math
@@ -23,16 +24,16 @@ def test_sfb_fuzzy_holds_a_hover(hovering):
     dev = []
     v.run_until(lambda: dev.append(math.dist(v.x[:3], x0)) and False, 20.0)
     assert c.law == "sfb"
-    assert max(dev) < 0.25                      # measured 0.11 m with the 5 cm GPS of compare
+    assert max(dev) < 0.25  # measured 0.11 m with the 5 cm GPS of compare
 
 
 def test_sfb_fuzzy_flies_the_step_scenario():
     run = cp.run_scenario("step-xyz", 2, "SFB")
     m = cp.metrics(run, "step-xyz")
     z = m["z"]
-    assert 0.5 < z["rise_s"] < 1.2 and z["overshoot_pct"] < 10.0      # measured 0.81 s, 5.5 %
+    assert 0.5 < z["rise_s"] < 1.2 and z["overshoot_pct"] < 10.0  # measured 0.81 s, 5.5 %
     for ax in ("x", "y"):
-        assert 1.5 < m[ax]["rise_s"] < 4.0 and m[ax]["overshoot_pct"] < 30.0   # 3.05 / 2.30 s, 22 / 23 %
+        assert 1.5 < m[ax]["rise_s"] < 4.0 and m[ax]["overshoot_pct"] < 30.0  # 3.05 / 2.30 s, 22 / 23 %
     for ax in ("x", "y", "z"):
         assert m[ax]["ss_err"] < 0.15 and m[ax]["sat_s"] == 0
     assert "SFB" in cp.table("step-xyz", [(run, m)])

@@ -1,4 +1,5 @@
 """Same seed and inputs -> the same telemetry, byte for byte; another seed -> different."""
+
 from __future__ import annotations
 
 from support import Harness

@@ -5,6 +5,7 @@ arrive (1 Hz GPS, weathervaning in wind: two UDP runs of one seed differed by 25
 reference is taken in simulated time and compared with the plugin's assert_matches_reference.
 
 Re-record with:  ./run-tests tests/integration/test_dora_reference.py --mavsitl-rerecord"""
+
 from __future__ import annotations
 
 import os
@@ -38,6 +39,7 @@ def test_dora_hover_matches_its_reference_flight(tmp_path):
 
 def test_the_dora_comparison_fails_when_the_lqr_weight_changes(tmp_path):
     from autopilot.sitl.pytest_plugin import rerecording
+
     if rerecording():
         return
     run = str(tmp_path / "hover.tlog")

@@ -2,6 +2,7 @@
 30 s) for the seed's full 600 s (§6 L303), RNG seed 1 (about 5 s of wall time per run). The seed
 reports 145 m, 7.7 m and 5.4 m; we check its ordering, config 1 >> config 2 > config 3, with 2
 and 3 inside its 10 m circle (seed 1 gives about 1600 / 9.0 / 8.0 m, docs/dora.md)."""
+
 from __future__ import annotations
 
 import pytest
@@ -17,8 +18,8 @@ def results():
 
 def test_seed_ordering_of_the_three_observer_configurations(results):
     d1, d2, d3 = (results[c].diameter_m for c in (1, 2, 3))
-    assert d1 > 5 * d2                         # pole placement alone fails (seed: 145 m)
-    assert d2 > d3                             # the second observer helps (seed: 7.7 > 5.4 m)
+    assert d1 > 5 * d2  # pole placement alone fails (seed: 145 m)
+    assert d2 > d3  # the second observer helps (seed: 7.7 > 5.4 m)
     assert d2 < st.ACCEPT_M and d3 < st.ACCEPT_M
 
 
@@ -38,10 +39,10 @@ def test_seed_wind_timeline():
     assert w(2.9) == (0.0, 0.0)
     n, e = w(10.0)
     assert (n * n + e * e) ** 0.5 == pytest.approx(4.0)
-    assert n < 0 and e < 0                      # blows from the north-north-east
+    assert n < 0 and e < 0  # blows from the north-north-east
     n2, e2 = w(40.0)
-    assert e2 / n2 == pytest.approx(0.0874887, rel=1e-4)   # tan(5 deg)
-    assert e / n == pytest.approx(0.2679492, rel=1e-4)     # tan(15 deg)
+    assert e2 / n2 == pytest.approx(0.0874887, rel=1e-4)  # tan(5 deg)
+    assert e / n == pytest.approx(0.2679492, rel=1e-4)  # tan(15 deg)
 
 
 def test_unknown_scenario_is_refused(capsys, tmp_path):
@@ -71,4 +72,4 @@ def test_the_wander_splits_into_estimation_and_control_error(results):
         m = results[c]
         assert m.diameter_m <= m.est_err_diameter_m + m.ctrl_diameter_m + 1e-9
         assert 3.0 < m.gps_err_diameter_m < st.ACCEPT_M
-        assert m.est_err_diameter_m > 0.5 * m.gps_err_diameter_m   # the observer cannot average it away
+        assert m.est_err_diameter_m > 0.5 * m.gps_err_diameter_m  # the observer cannot average it away

@@ -2,6 +2,7 @@
 the trigger lands FS_GCS_TIMEOUT simulated seconds after the last SYSID_MYGCS heartbeat,
 whatever the wall clock does; a second GCS does not mask the loss; values a family cannot
 honour are refused with the old value kept."""
+
 from __future__ import annotations
 
 import pytest
@@ -30,7 +31,7 @@ class Rig:
         self.c = self.v.stack
         self.t = MemoryTransport()
         self.server = attach_mavlink(self.v, [self.t], ScaledWall(self.v, speedup))
-        self.gcs = MemoryGcs(self.t)                       # sysid 255 = SYSID_MYGCS
+        self.gcs = MemoryGcs(self.t)  # sysid 255 = SYSID_MYGCS
         self.other = MemoryGcs(self.t, sysid=77)
         self.fs_text_t = None
         self.mode_t = {}
@@ -68,14 +69,14 @@ def test_copter_gcs_failsafe_fires_timeout_sim_seconds_after_the_last_heartbeat(
     r.copter_airborne()
     r.step(3.0, r.gcs)
     last = r.c.failsafes.gcs.last_heartbeat_us * 1e-6
-    r.step(8.0)                                           # silence
+    r.step(8.0)  # silence
     t, text = r.fs_text_t
     assert text == "GCS Failsafe: RTL"
-    assert last + 5.0 < t <= last + 5.0 + 0.03            # first poll past the timeout
+    assert last + 5.0 < t <= last + 5.0 + 0.03  # first poll past the timeout
     assert r.mode_t[md.RTL] == pytest.approx(t, abs=0.021)
     assert r.c.failsafe_active
     r.step(1.0, r.gcs)
-    assert not r.c.failsafe_active and r.c.mode.number == md.RTL    # cleared, mode kept
+    assert not r.c.failsafe_active and r.c.mode.number == md.RTL  # cleared, mode kept
 
 
 def test_failsafe_time_is_the_same_at_two_speedups():
@@ -92,7 +93,7 @@ def test_failsafe_time_is_the_same_at_two_speedups():
 def test_second_gcs_heartbeats_neither_feed_nor_mask_the_loss():
     r = Rig(FS_GCS_ENABLE=1)
     r.copter_airborne()
-    r.step(9.0, r.other)                                  # sysid 77 alone keeps talking
+    r.step(9.0, r.other)  # sysid 77 alone keeps talking
     assert r.fs_text_t is not None and r.c.mode.number == md.RTL
     # and 77 alone never arms the monitor on a vehicle whose own GCS was never seen
     r2 = Rig(FS_GCS_ENABLE=1)
@@ -102,6 +103,7 @@ def test_second_gcs_heartbeats_neither_feed_nor_mask_the_loss():
 
 def test_copter_enable_2_continues_the_mission_in_auto():
     from test_mavlink_services import box_items
+
     r = Rig(FS_GCS_ENABLE=2)
     assert r.v.run_until(lambda: r.c.home is not None, 30)
     r.c.set_mission([_item(x) for x in box_items()])
@@ -114,12 +116,13 @@ def test_copter_enable_2_continues_the_mission_in_auto():
 
 def _item(msg):
     from autopilot.mavlink.services.mission import MissionService
+
     return MissionService._to_item(msg)
 
 
 def test_battery_failsafe_after_the_low_timer():
     r = Rig(BATT_LOW_VOLT=12.4, BATT_LOW_TIMER=2, BATT_FS_LOW_ACT=2)
-    r.copter_airborne()                                   # hover current (10 A x 0.02 ohm sag) pulls it below 12.4 V
+    r.copter_airborne()  # hover current (10 A x 0.02 ohm sag) pulls it below 12.4 V
     assert r.c.battery.voltage_v < 12.4
     assert r.fs_text_t is not None and r.fs_text_t[1].startswith("Battery failsafe")
     assert r.c.mode.number == md.RTL
@@ -145,6 +148,6 @@ def test_plane_gcs_failsafe_is_fs_gcs_enabl_with_fs_long_actn():
         r.c.params.set("FS_GCS_ENABL", 2)
     assert "FS_GCS_ENABLE" not in r.c.params
     r.step(4.0, r.gcs)
-    assert r.c.mode.number != 11                          # ArduPlane RTL = 11
+    assert r.c.mode.number != 11  # ArduPlane RTL = 11
     r.step(7.0)
     assert r.fs_text_t[1] == "GCS Failsafe: RTL" and r.c.mode.number == 11

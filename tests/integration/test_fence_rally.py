@@ -2,22 +2,37 @@
 services: mission types 1 and 2 uploaded and downloaded, the fence pre-arm check, a breach on
 purpose answered by FENCE_ACTION (RTL to the rally point, where it lands), FENCE_STATUS,
 the STATUSTEXTs, the capability bits; servo and relay commands in SERVO_OUTPUT_RAW."""
+
 from __future__ import annotations
 
 import math
 
 import pytest
 from support import Harness, m
-from test_mavlink_services import upload
 
 from autopilot import geofence as gf
-from autopilot.vehicles.copter import modes as md
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
+from autopilot.vehicles.copter import modes as md
 
 
 def fence_item(seq, cmd, lat, lon, p1, mtype=1):
-    return m.MAVLink_mission_item_int_message(1, 1, seq, m.MAV_FRAME_GLOBAL_INT, cmd, 0, 1, p1, 0, 0, 0,
-                                              int(round(lat * 1e7)), int(round(lon * 1e7)), 0, mtype)
+    return m.MAVLink_mission_item_int_message(
+        1,
+        1,
+        seq,
+        m.MAV_FRAME_GLOBAL_INT,
+        cmd,
+        0,
+        1,
+        p1,
+        0,
+        0,
+        0,
+        int(round(lat * 1e7)),
+        int(round(lon * 1e7)),
+        0,
+        mtype,
+    )
 
 
 def square(h, half_m, center=(0.0, 0.0), mtype=1, cmd=gf.NAV_FENCE_POLYGON_VERTEX_INCLUSION):
@@ -32,8 +47,23 @@ def square(h, half_m, center=(0.0, 0.0), mtype=1, cmd=gf.NAV_FENCE_POLYGON_VERTE
 def rally_item(h, seq, n, e, alt):
     lat0, lon0, _ = h.c.home
     lat, lon, _ = ned_to_geodetic(lat0, lon0, 0, n, e, 0)
-    return m.MAVLink_mission_item_int_message(1, 1, seq, m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, 5100, 0, 1,
-                                              0, 0, 0, 0, int(round(lat * 1e7)), int(round(lon * 1e7)), alt, 2)
+    return m.MAVLink_mission_item_int_message(
+        1,
+        1,
+        seq,
+        m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+        5100,
+        0,
+        1,
+        0,
+        0,
+        0,
+        0,
+        int(round(lat * 1e7)),
+        int(round(lon * 1e7)),
+        alt,
+        2,
+    )
 
 
 def upload_typed(h, items, mtype):
@@ -93,7 +123,7 @@ def test_fence_and_rally_upload_download_and_capabilities(h):
 
 def test_incomplete_polygon_is_refused_and_old_fence_kept(h):
     assert upload_typed(h, square(h, 60), 1).type == m.MAV_MISSION_ACCEPTED
-    bad = square(h, 30)[:3]                       # vertex count 4, only 3 sent
+    bad = square(h, 30)[:3]  # vertex count 4, only 3 sent
     assert upload_typed(h, bad, 1).type == m.MAV_MISSION_INVALID
     assert any("polygon needs 4 points" in t for t in h.statustexts())
     assert len(download_typed(h, 1)) == 4
@@ -118,7 +148,7 @@ def test_breach_on_purpose_returns_to_the_rally_point_and_lands_there(h):
     assert h.command(m.MAV_CMD_DO_FENCE_ENABLE, 1).result == m.MAV_RESULT_ACCEPTED
     h.takeoff(10)
     assert h.gcs.of_type("FENCE_STATUS")[-1].breach_status == 0
-    h.c.guided_position(80.0, 0.0, h.c.home_ned()[2] - 10.0)          # straight out through the north edge
+    h.c.guided_position(80.0, 0.0, h.c.home_ned()[2] - 10.0)  # straight out through the north edge
     crossed_s = None
     while h.c.mode.number == md.GUIDED and h.v.time_s < 120:
         h.run(0.01)
@@ -126,7 +156,7 @@ def test_breach_on_purpose_returns_to_the_rally_point_and_lands_there(h):
             crossed_s = h.v.time_s
     assert h.c.mode.number == md.RTL
     detect_s = h.c.geofencing.last_breach_us * 1e-6
-    assert crossed_s is not None and 0.0 <= detect_s - crossed_s <= 0.05       # 25 Hz check
+    assert crossed_s is not None and 0.0 <= detect_s - crossed_s <= 0.05  # 25 Hz check
     texts = h.statustexts()
     assert "Polygon fence breached" in texts and "RTL to rally point 1" in texts
     st = h.gcs.of_type("FENCE_STATUS")[-1]
@@ -136,7 +166,7 @@ def test_breach_on_purpose_returns_to_the_rally_point_and_lands_there(h):
     lat0, lon0, _ = h.c.home
     lat, lon, _ = h.c.position_geodetic()
     n, e = geodetic_to_ne(lat0, lon0, lat, lon)
-    assert math.hypot(n - 25.0, e + 20.0) < 2.0                     # landed at the rally point
+    assert math.hypot(n - 25.0, e + 20.0) < 2.0  # landed at the rally point
     assert "Fence breach cleared" in h.statustexts() or h.c.geofencing.fence.breaches == 0
 
 
@@ -148,7 +178,7 @@ def test_fence_action_land_and_report_only(h):
     h.c.guided_position(50.0, 0.0, h.c.home_ned()[2] - 8.0)
     assert h.until(lambda: h.c.geofencing.fence.breaches, 40)
     h.run(1.0)
-    assert h.c.mode.number == md.GUIDED                     # report only
+    assert h.c.mode.number == md.GUIDED  # report only
     h.c.params.set("FENCE_ACTION", gf.ALWAYS_LAND, save=False)
     h.c.guided_position(0.0, 0.0, h.c.home_ned()[2] - 8.0)
     assert h.until(lambda: not h.c.geofencing.fence.breaches, 40)
@@ -171,7 +201,7 @@ def test_servo_and_relay_commands_show_in_servo_output_raw(h):
         h.run(0.01)
         seen.append((h.v.time_s, h.c.servo_pwm()[6]))
     flips = [(t, v) for (t, v), (_t0, v0) in zip(seen[1:], seen) if v != v0]
-    assert seen[0][1] == 1100 and [v for _t, v in flips] == [1500, 1100, 1500]   # 2 cycles, ends at trim
+    assert seen[0][1] == 1100 and [v for _t, v in flips] == [1500, 1100, 1500]  # 2 cycles, ends at trim
     gaps = [b[0] - a[0] for a, b in zip(flips, flips[1:])]
-    assert gaps == pytest.approx([0.5, 0.5], abs=0.011)                         # half the 1 s cycle
+    assert gaps == pytest.approx([0.5, 0.5], abs=0.011)  # half the 1 s cycle
     assert h.command(m.MAV_CMD_DO_REPEAT_SERVO, 7, 1100, 2, 0).result == m.MAV_RESULT_DENIED

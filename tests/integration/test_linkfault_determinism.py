@@ -1,6 +1,7 @@
 """Link faults are scheduled on the simulated clock: with loss, duplication, reordering and
 latency on the endpoint, the same seed and GCS script give the same tlog byte for byte at
 any speedup, and another seed gives another one."""
+
 from __future__ import annotations
 
 from support import MemoryGcs, m
@@ -20,9 +21,11 @@ def impaired_flight(path: str, speedup: float, seed: int) -> ImpairedTransport:
     pacer = Pacer(speedup)
     server = attach_mavlink(v, [t], pacer)
     gcs = MemoryGcs(inner)
-    cmds = [m.MAVLink_command_long_message(1, 1, m.MAV_CMD_DO_SET_MODE, 0, 1, 4, 0, 0, 0, 0, 0),
-            m.MAVLink_command_long_message(1, 1, m.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0),
-            m.MAVLink_command_long_message(1, 1, m.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 0, 5)]
+    cmds = [
+        m.MAVLink_command_long_message(1, 1, m.MAV_CMD_DO_SET_MODE, 0, 1, 4, 0, 0, 0, 0, 0),
+        m.MAVLink_command_long_message(1, 1, m.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0),
+        m.MAVLink_command_long_message(1, 1, m.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 0, 5),
+    ]
     # each command three times, 100 ms apart, so that the loss does not decide the flight
     script = {4_000_000 + 300_000 * i + 100_000 * k: c for i, c in enumerate(cmds) for k in range(3)}
     script.update({1_000_000 * s: m.MAVLink_heartbeat_message(6, 8, 0, 0, 4, 3) for s in range(14)})
@@ -37,7 +40,7 @@ def impaired_flight(path: str, speedup: float, seed: int) -> ImpairedTransport:
     runner = Runner(v, server, pacer, RunOptions(speedup, duration_s=12.0))
     runner.closers.append(rec.close)
     runner.run()
-    assert v.stack.armed                       # the script got through the faults
+    assert v.stack.armed  # the script got through the faults
     return t
 
 

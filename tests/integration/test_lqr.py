@@ -1,5 +1,6 @@
 """LQR in the closed loop: hover, steps, in-flight switching with PID (bumpless), weights
 changed from a GCS, refused designs and the seed's presets."""
+
 from __future__ import annotations
 
 import math
@@ -85,13 +86,13 @@ def test_weight_change_redesigns_and_a_refused_design_keeps_the_old_gains():
     h.gcs.send(m.MAVLink_param_set_message(1, 1, b"LQR_Q_IN", 0.0, m.MAV_PARAM_TYPE_REAL32))
     h.run(0.1)
     echo = [v for v in h.gcs.of_type("PARAM_VALUE") if v.param_id == "LQR_Q_IN"]
-    assert echo and echo[-1].param_value == pytest.approx(0.2)        # the old value, refused
+    assert echo and echo[-1].param_value == pytest.approx(0.2)  # the old value, refused
     assert any(t.startswith("Param refused: LQR design refused") for t in h.statustexts())
     assert (h.c.lqr.design.Kx == k0).all()
     h.gcs.send(m.MAVLink_param_set_message(1, 1, b"LQR_Q_N", 4.0, m.MAV_PARAM_TYPE_REAL32))
     h.run(0.1)
     assert h.c.params["LQR_Q_N"] == 4.0
-    assert abs(h.c.lqr.design.Kx[0, 0]) > abs(k0[0, 0])       # heavier position weight, stiffer gain
+    assert abs(h.c.lqr.design.Kx[0, 0]) > abs(k0[0, 0])  # heavier position weight, stiffer gain
     h.run(2.0)
     assert abs(-h.v.x[2] - 10.0) < 0.6
 
@@ -99,6 +100,7 @@ def test_weight_change_redesigns_and_a_refused_design_keeps_the_old_gains():
 @pytest.mark.parametrize("preset", [1, 2, 3])
 def test_seed_presets_load_and_design(preset):
     from autopilot.vehicles.copter.params import LQR_PRESETS
+
     h = Harness(seed=1)
     h.gcs.send(m.MAVLink_param_set_message(1, 1, b"LQR_PRESET", preset, m.MAV_PARAM_TYPE_INT32))
     h.run(0.1)
@@ -110,6 +112,7 @@ def test_seed_presets_load_and_design(preset):
 
 def test_lqr_refused_when_no_design_exists():
     from autopilot.params import ParamError
+
     h = Harness(seed=1)
     h.c.lqr = None
     with pytest.raises(ParamError, match="not available"):

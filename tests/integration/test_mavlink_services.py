@@ -1,5 +1,6 @@
 """The MAVLink services over an in-memory link with pymavlink's codec: parameters, commands,
 streams, missions and MAVFTP refusal, as a GCS sees them."""
+
 from __future__ import annotations
 
 import math
@@ -34,12 +35,14 @@ def upload(h: Harness, items: list, use_int: bool = True, timeout_s: float = 5.0
 
 
 def item(seq, cmd, lat=0.0, lon=0.0, alt=0.0, p1=0.0, p2=0.0, frame=m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT):
-    return m.MAVLink_mission_item_int_message(1, 1, seq, frame, cmd, 0, 1, p1, p2, 0, 0,
-                                              int(round(lat * 1e7)), int(round(lon * 1e7)), alt, 0)
+    return m.MAVLink_mission_item_int_message(
+        1, 1, seq, frame, cmd, 0, 1, p1, p2, 0, 0, int(round(lat * 1e7)), int(round(lon * 1e7)), alt, 0
+    )
 
 
 def box_items():
     from gcs_tools.waypoints import load_wpl
+
     out = []
     for w in load_wpl(os.path.join(MISSIONS, "quad_box_30m.waypoints")):
         frame = {0: m.MAV_FRAME_GLOBAL_INT, 3: m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT}[w.frame]
@@ -55,7 +58,7 @@ def h():
 def test_heartbeat_presents_an_arducopter_quadrotor(h):
     h.run(2.1)
     hbs = h.gcs.of_type("HEARTBEAT")
-    assert len(hbs) == 3                                  # 1 Hz of sim time, t = 0, 1, 2
+    assert len(hbs) == 3  # 1 Hz of sim time, t = 0, 1, 2
     hb = hbs[-1]
     assert (hb.type, hb.autopilot, hb.custom_mode) == (m.MAV_TYPE_QUADROTOR, m.MAV_AUTOPILOT_ARDUPILOTMEGA, 0)
     assert hb.base_mode & m.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
@@ -81,7 +84,7 @@ def test_param_set_accepted_is_echoed_and_applied(h):
     h.run(0.1)
     echo = [v for v in h.gcs.of_type("PARAM_VALUE") if v.param_id == "ATC_RAT_RLL_P"]
     assert echo and abs(echo[-1].param_value - 1.25) < 1e-6
-    assert h.c.att.rate_pids[0].gains.p == 1.25          # the controller got the new gain
+    assert h.c.att.rate_pids[0].gains.p == 1.25  # the controller got the new gain
 
 
 @pytest.mark.parametrize("value", [99.0, -1.0, float("nan"), float("inf")])
@@ -135,7 +138,13 @@ def test_mavftp_gets_an_immediate_well_formed_nak(h):
     naks = h.gcs.of_type("FILE_TRANSFER_PROTOCOL")
     assert len(naks) == 1
     p = bytes(naks[0].payload)
-    assert (p[0] | p[1] << 8, p[3], p[4], p[5], p[12]) == (8, 129, 1, 4, 10)  # seq+1, NAK, size 1, OpenFileRO, FileNotFound
+    assert (p[0] | p[1] << 8, p[3], p[4], p[5], p[12]) == (
+        8,
+        129,
+        1,
+        4,
+        10,
+    )  # seq+1, NAK, size 1, OpenFileRO, FileNotFound
     assert (naks[0].target_system, naks[0].target_component) == (255, 190)
 
 
@@ -145,12 +154,12 @@ def test_request_message_autopilot_version_gets_ack_and_message(h):
     av = h.gcs.of_type("AUTOPILOT_VERSION")
     assert av and av[-1].capabilities & m.MAV_PROTOCOL_CAPABILITY_MISSION_INT
     assert av[-1].capabilities & m.MAV_PROTOCOL_CAPABILITY_MAVLINK2
-    assert not av[-1].capabilities & m.MAV_PROTOCOL_CAPABILITY_FTP          # honest: no MAVFTP
+    assert not av[-1].capabilities & m.MAV_PROTOCOL_CAPABILITY_FTP  # honest: no MAVFTP
 
 
 def test_set_message_interval_changes_the_stream_rate(h):
     h.run(1.0)
-    ack = h.command(m.MAV_CMD_SET_MESSAGE_INTERVAL, m.MAVLINK_MSG_ID_ATTITUDE, 20000)   # 50 Hz
+    ack = h.command(m.MAV_CMD_SET_MESSAGE_INTERVAL, m.MAVLINK_MSG_ID_ATTITUDE, 20000)  # 50 Hz
     assert ack.result == 0
     h.gcs.clear()
     h.run(2.0)
@@ -173,9 +182,21 @@ def test_request_data_stream_sets_a_group_rate(h):
 
 def test_streams_carry_the_telemetry_a_gcs_needs(h):
     h.run(5.0)
-    for name in ("SYS_STATUS", "ATTITUDE", "GLOBAL_POSITION_INT", "LOCAL_POSITION_NED", "VFR_HUD", "GPS_RAW_INT",
-                 "RAW_IMU", "SCALED_PRESSURE", "SERVO_OUTPUT_RAW", "HOME_POSITION", "EXTENDED_SYS_STATE",
-                 "BATTERY_STATUS", "MISSION_CURRENT"):
+    for name in (
+        "SYS_STATUS",
+        "ATTITUDE",
+        "GLOBAL_POSITION_INT",
+        "LOCAL_POSITION_NED",
+        "VFR_HUD",
+        "GPS_RAW_INT",
+        "RAW_IMU",
+        "SCALED_PRESSURE",
+        "SERVO_OUTPUT_RAW",
+        "HOME_POSITION",
+        "EXTENDED_SYS_STATE",
+        "BATTERY_STATUS",
+        "MISSION_CURRENT",
+    ):
         assert h.gcs.of_type(name), f"no {name}"
     gps = h.gcs.of_type("GPS_RAW_INT")[-1]
     assert gps.fix_type == 3 and abs(gps.lat * 1e-7 - -35.363262) < 1e-4
@@ -274,15 +295,18 @@ def test_mission_upload_and_download_round_trip(h):
             got = floats[seq]
             assert got.command == sent.command and got.x == pytest.approx(sent.x * 1e-7, abs=4e-6)  # float32 degrees
     home = floats[0]
-    assert h.c.home is not None                      # set at the first position fix
-    assert home.x == pytest.approx(h.c.home[0], abs=4e-6)   # MISSION_ITEM carries float32 degrees
+    assert h.c.home is not None  # set at the first position fix
+    assert home.x == pytest.approx(h.c.home[0], abs=4e-6)  # MISSION_ITEM carries float32 degrees
 
 
-@pytest.mark.parametrize("lat,lon,alt,result", [
-    (91.0, 149.0, 10.0, m.MAV_MISSION_INVALID_PARAM5_X),
-    (-35.0, 181.0, 10.0, m.MAV_MISSION_INVALID_PARAM6_Y),
-    (-35.0, 149.0, 1e6, m.MAV_MISSION_INVALID_PARAM7),
-])
+@pytest.mark.parametrize(
+    "lat,lon,alt,result",
+    [
+        (91.0, 149.0, 10.0, m.MAV_MISSION_INVALID_PARAM5_X),
+        (-35.0, 181.0, 10.0, m.MAV_MISSION_INVALID_PARAM6_Y),
+        (-35.0, 149.0, 1e6, m.MAV_MISSION_INVALID_PARAM7),
+    ],
+)
 def test_impossible_mission_item_is_refused_and_old_mission_kept(h, lat, lon, alt, result):
     h.wait_position()
     assert upload(h, box_items()).type == m.MAV_MISSION_ACCEPTED
@@ -307,15 +331,18 @@ def test_mission_clear_and_count_zero(h):
     h.gcs.send(m.MAVLink_mission_clear_all_message(1, 1, 0))
     h.run(0.05)
     assert h.gcs.of_type("MISSION_ACK")[-1].type == m.MAV_MISSION_ACCEPTED
-    assert len(h.c.mission_items) == 1                          # home only
+    assert len(h.c.mission_items) == 1  # home only
     assert h.command(m.MAV_CMD_DO_SET_MODE, 1, md.AUTO).result == m.MAV_RESULT_FAILED
 
 
 def test_guided_target_with_nan_is_refused_by_statustext(h):
     h.takeoff(5.0)
     before = list(h.c.pos_target_ned)
-    h.gcs.send(m.MAVLink_set_position_target_local_ned_message(
-        0, 1, 1, m.MAV_FRAME_LOCAL_NED, 0b110111111000, float("nan"), 0, -5, 0, 0, 0, 0, 0, 0, 0, 0))
+    h.gcs.send(
+        m.MAVLink_set_position_target_local_ned_message(
+            0, 1, 1, m.MAV_FRAME_LOCAL_NED, 0b110111111000, float("nan"), 0, -5, 0, 0, 0, 0, 0, 0, 0, 0
+        )
+    )
     h.run(0.2)
     assert "Guided target: non-finite position" in h.statustexts()
     assert h.c.pos_target_ned == pytest.approx(before, abs=0.05)
@@ -324,11 +351,29 @@ def test_guided_target_with_nan_is_refused_by_statustext(h):
 def test_guided_global_target_is_flown_to(h):
     h.takeoff(5.0)
     from autopilot.frames import ned_to_geodetic
+
     o = h.c.est.origin
     lat, lon, _ = ned_to_geodetic(o[0], o[1], o[2], 15.0, -10.0, 0.0)
-    h.gcs.send(m.MAVLink_set_position_target_global_int_message(
-        0, 1, 1, m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, 0b110111111000, int(lat * 1e7), int(lon * 1e7), 8.0,
-        0, 0, 0, 0, 0, 0, 0, 0))
+    h.gcs.send(
+        m.MAVLink_set_position_target_global_int_message(
+            0,
+            1,
+            1,
+            m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+            0b110111111000,
+            int(lat * 1e7),
+            int(lon * 1e7),
+            8.0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+        )
+    )
     h.run(15.0)
     p = h.c.est.pos_ned_m
     assert math.hypot(p[0] - 15.0, p[1] + 10.0) < 0.5

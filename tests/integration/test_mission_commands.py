@@ -2,6 +2,7 @@
 asserting the flown path or the output: spline smoothness against its control points,
 loiter-turn radius and count, ROI and CONDITION_YAW headings, CONDITION_DELAY/DISTANCE gating,
 servo PWM on SERVO_OUTPUT_RAW and the CAN mirror, DO_JUMP, NAV_DELAY, refusals at upload."""
+
 from __future__ import annotations
 
 import math
@@ -13,7 +14,6 @@ from test_mavlink_services import upload
 
 from autopilot import mission_commands as mc
 from autopilot.can_mirror.encoding import TransferDecoder
-
 from autopilot.frames import ned_to_geodetic, wrap_pi
 from autopilot.sitl.can_attach import attach_can_mirror
 from autopilot.vehicles.copter import modes as cm
@@ -75,9 +75,12 @@ def reached(h):
 
 def test_spline_flies_a_smooth_curve_through_its_control_points(h):
     pts = [(0, 40), (40, 40), (40, 0)]
-    assert mission(h, (mc.NAV_WAYPOINT, 0, 0),
-                   *[(mc.NAV_SPLINE_WAYPOINT, n, e) for n, e in pts],
-                   (mc.NAV_WAYPOINT, 0, 0)).type == 0
+    assert (
+        mission(
+            h, (mc.NAV_WAYPOINT, 0, 0), *[(mc.NAV_SPLINE_WAYPOINT, n, e) for n, e in pts], (mc.NAV_WAYPOINT, 0, 0)
+        ).type
+        == 0
+    )
     start_auto(h)
     fly(h, 60, until=lambda: 1 in reached(h))
     track = fly(h, 120, until=lambda: 4 in reached(h))
@@ -97,8 +100,11 @@ def test_spline_flies_a_smooth_curve_through_its_control_points(h):
     jumps = [abs(wrap_pi(y - x)) for x, y in zip(courses, courses[1:])]
     assert max(jumps) < math.radians(10.0)
     # through the middle control point without stopping (a polyline stops and turns 90 degrees)
-    near = [math.hypot(b[1] - a[1], b[2] - a[2]) / (b[0] - a[0]) for a, b in zip(track, track[1:])
-            if math.hypot(a[1] - 40, a[2] - 40) < 3]
+    near = [
+        math.hypot(b[1] - a[1], b[2] - a[2]) / (b[0] - a[0])
+        for a, b in zip(track, track[1:])
+        if math.hypot(a[1] - 40, a[2] - 40) < 3
+    ]
     assert near and min(near) > 2.5
 
 
@@ -112,50 +118,61 @@ def test_loiter_turns_radius_count_and_direction(h):
     assert sum(radii) / len(radii) == pytest.approx(12.0, abs=0.6)
     angles = [math.atan2(t[2], t[1] - 30) for t in track]
     total = sum(wrap_pi(b - a) for a, b in zip(angles, angles[1:]))
-    assert total == pytest.approx(-2 * 2 * math.pi, abs=0.5)          # two turns counter-clockwise
+    assert total == pytest.approx(-2 * 2 * math.pi, abs=0.5)  # two turns counter-clockwise
     # nose towards the centre while circling
-    yaw_err = [abs(wrap_pi(t[4] - math.atan2(-t[2], 30 - t[1]))) for t in track[len(track) // 4:]]
+    yaw_err = [abs(wrap_pi(t[4] - math.atan2(-t[2], 30 - t[1]))) for t in track[len(track) // 4 :]]
     assert sum(yaw_err) / len(yaw_err) < math.radians(10)
 
 
 def test_roi_points_the_nose_and_condition_yaw_turns_it(h):
-    assert mission(h, (mc.DO_SET_ROI_LOCATION, 0, 60, 0, 0, 0, 0, 0),
-                   (mc.NAV_WAYPOINT, 40, 0),
-                   (mc.DO_SET_ROI_NONE, None, None),
-                   (mc.CONDITION_YAW, None, None, 180, 45, 1, 0),
-                   (mc.NAV_LOITER_TIME, 40, 0, 10)).type == 0
+    assert (
+        mission(
+            h,
+            (mc.DO_SET_ROI_LOCATION, 0, 60, 0, 0, 0, 0, 0),
+            (mc.NAV_WAYPOINT, 40, 0),
+            (mc.DO_SET_ROI_NONE, None, None),
+            (mc.CONDITION_YAW, None, None, 180, 45, 1, 0),
+            (mc.NAV_LOITER_TIME, 40, 0, 10),
+        ).type
+        == 0
+    )
     start_auto(h)
     track = fly(h, 60, until=lambda: 2 in reached(h))
-    late = [t for t in track if t[0] > track[-1][0] - 3.0]                # the last 3 s to the waypoint
+    late = [t for t in track if t[0] > track[-1][0] - 3.0]  # the last 3 s to the waypoint
     err = [abs(wrap_pi(t[4] - math.atan2(60 - t[2], 0 - t[1]))) for t in late]
-    assert max(err) < math.radians(8)                                   # nose at the ROI (0, 60)
+    assert max(err) < math.radians(8)  # nose at the ROI (0, 60)
     cmd = []
     for _ in range(300):
         h.run(0.05)
         cmd.append((h.v.time_s, h.c.yaw_t))
         if abs(wrap_pi(h.c.est.euler_rad[2] - math.pi)) < math.radians(2):
             break
-    assert abs(wrap_pi(h.c.est.euler_rad[2] - math.pi)) < math.radians(2)       # CONDITION_YAW 180 absolute
+    assert abs(wrap_pi(h.c.est.euler_rad[2] - math.pi)) < math.radians(2)  # CONDITION_YAW 180 absolute
     moving = [(t, y) for (t, y), (_t0, y0) in zip(cmd[1:], cmd) if abs(wrap_pi(y - y0)) > 1e-6]
     (ta, ya), (tb, yb) = moving[0], moving[-1]
     rate = abs(wrap_pi(yb - ya)) / (tb - ta)
-    assert math.degrees(rate) == pytest.approx(45.0, rel=0.1)             # slewed at param2 = 45 deg/s
+    assert math.degrees(rate) == pytest.approx(45.0, rel=0.1)  # slewed at param2 = 45 deg/s
     assert [r.seq for r in h.gcs.of_type("MISSION_ITEM_REACHED")][:1] == [2]
 
 
 def test_servo_relay_items_and_condition_gating(h):
     bus = can.Bus(interface="virtual", channel="m18-servo", receive_own_messages=False)
     listen = can.Bus(interface="virtual", channel="m18-servo")
-    attach_can_mirror(h.v, bus, 100, motors=lambda: h.c.outputs,
-                      servos=None)
-    assert mission(h, (mc.NAV_WAYPOINT, 40, 0),
-                   (mc.DO_SET_SERVO, None, None, 6, 1900),
-                   (mc.CONDITION_DISTANCE, None, None, 15),
-                   (mc.DO_SET_RELAY, None, None, 0, 1),
-                   (mc.NAV_WAYPOINT, 80, 0),
-                   (mc.CONDITION_DELAY, None, None, 3),
-                   (mc.DO_REPEAT_SERVO, None, None, 7, 1100, 2, 2),
-                   (mc.NAV_LOITER_TIME, 80, 0, 10)).type == 0
+    attach_can_mirror(h.v, bus, 100, motors=lambda: h.c.outputs, servos=None)
+    assert (
+        mission(
+            h,
+            (mc.NAV_WAYPOINT, 40, 0),
+            (mc.DO_SET_SERVO, None, None, 6, 1900),
+            (mc.CONDITION_DISTANCE, None, None, 15),
+            (mc.DO_SET_RELAY, None, None, 0, 1),
+            (mc.NAV_WAYPOINT, 80, 0),
+            (mc.CONDITION_DELAY, None, None, 3),
+            (mc.DO_REPEAT_SERVO, None, None, 7, 1100, 2, 2),
+            (mc.NAV_LOITER_TIME, 80, 0, 10),
+        ).type
+        == 0
+    )
     start_auto(h)
     assert h.until(lambda: 1 in reached(h), 60)
     h.run(0.2)
@@ -179,18 +196,24 @@ def test_servo_relay_items_and_condition_gating(h):
         if t is not None and t.short_type == "ArrayCommand":
             seen.update({aid: v for aid, _kind, v in t.actuators})
     assert seen[6] == pytest.approx(0.8, abs=0.002) and seen[13] == 1.0
-    assert seen[7] in (pytest.approx(-0.8, abs=0.002), 0.0)           # 1100 us, or trim while toggling
-    assert not set(seen) & {1, 2, 3, 4}                                  # the motors stay RawCommand
+    assert seen[7] in (pytest.approx(-0.8, abs=0.002), 0.0)  # 1100 us, or trim while toggling
+    assert not set(seen) & {1, 2, 3, 4}  # the motors stay RawCommand
     listen.shutdown()
     bus.shutdown()
 
 
 def test_do_jump_repeats_and_nav_delay_waits(h):
-    assert mission(h, (mc.NAV_WAYPOINT, 10, 0),
-                   (mc.NAV_WAYPOINT, 0, 0),
-                   (mc.DO_JUMP, None, None, 1, 2),
-                   (mc.NAV_DELAY, None, None, 4),
-                   (mc.NAV_LAND, None, None)).type == 0
+    assert (
+        mission(
+            h,
+            (mc.NAV_WAYPOINT, 10, 0),
+            (mc.NAV_WAYPOINT, 0, 0),
+            (mc.DO_JUMP, None, None, 1, 2),
+            (mc.NAV_DELAY, None, None, 4),
+            (mc.NAV_LAND, None, None),
+        ).type
+        == 0
+    )
     start_auto(h)
     events: list[tuple[int, float]] = []
     end = h.v.time_s + 150
@@ -198,8 +221,8 @@ def test_do_jump_repeats_and_nav_delay_waits(h):
         h.run(0.02)
         n = len(events)
         events += [(r.seq, h.v.time_s) for r in h.gcs.of_type("MISSION_ITEM_REACHED")[n:]]
-    assert [seq for seq, _t in events] == [1, 2, 1, 2, 1, 2, 4]        # DO_JUMP: 2 more times, then on
-    assert events[-1][1] - events[-2][1] == pytest.approx(4.0, abs=0.1)   # NAV_DELAY 4 s
+    assert [seq for seq, _t in events] == [1, 2, 1, 2, 1, 2, 4]  # DO_JUMP: 2 more times, then on
+    assert events[-1][1] - events[-2][1] == pytest.approx(4.0, abs=0.1)  # NAV_DELAY 4 s
     assert h.until(lambda: not h.c.armed, 90)
 
 
@@ -207,62 +230,105 @@ def test_unsupported_and_bad_items_are_refused_at_upload(h):
     ack = mission(h, (mc.NAV_WAYPOINT, 10, 0), (mc.NAV_PAYLOAD_PLACE, 10, 0))
     assert ack.type == m.MAV_MISSION_UNSUPPORTED
     texts = joined_statustexts(h.gcs.of_type("STATUSTEXT"))
-    assert "Mission rejected: item 2: MAV_CMD_NAV_PAYLOAD_PLACE (94): no payload or gripper is modelled, " \
-           "so there is nothing to place" in texts
+    assert (
+        "Mission rejected: item 2: MAV_CMD_NAV_PAYLOAD_PLACE (94): no payload or gripper is modelled, "
+        "so there is nothing to place" in texts
+    )
     ack = mission(h, (mc.DO_WINCH, None, None))
     assert ack.type == m.MAV_MISSION_UNSUPPORTED
     assert any("MAV_CMD_DO_WINCH (42600): no winch" in t for t in joined_statustexts(h.gcs.of_type("STATUSTEXT")))
     ack = mission(h, (mc.NAV_LOITER_TURNS, 10, 0, 0, 0, 5))
     assert ack.type == m.MAV_MISSION_INVALID_PARAM1
-    ack = mission(h, (m.MAV_CMD_NAV_FOLLOW, 10, 0))                     # unknown to the core: pymavlink's name
+    ack = mission(h, (m.MAV_CMD_NAV_FOLLOW, 10, 0))  # unknown to the core: pymavlink's name
     assert ack.type == m.MAV_MISSION_UNSUPPORTED
-    assert any("MAV_CMD_NAV_FOLLOW (25): not supported by the copter" in t
-               for t in joined_statustexts(h.gcs.of_type("STATUSTEXT")))
+    assert any(
+        "MAV_CMD_NAV_FOLLOW (25): not supported by the copter" in t
+        for t in joined_statustexts(h.gcs.of_type("STATUSTEXT"))
+    )
 
 
 def wpl_items(path):
     from gcs_tools.waypoints import load_wpl
+
     out = []
     for w in load_wpl(path):
         frame = {0: m.MAV_FRAME_GLOBAL_INT, 3: m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT}.get(w.frame, w.frame)
-        out.append(m.MAVLink_mission_item_int_message(1, 1, w.seq, frame, w.command, 0, 1, w.param1, w.param2,
-                                                      w.param3, w.param4, int(round(w.x * 1e7)),
-                                                      int(round(w.y * 1e7)), w.z, 0))
+        out.append(
+            m.MAVLink_mission_item_int_message(
+                1,
+                1,
+                w.seq,
+                frame,
+                w.command,
+                0,
+                1,
+                w.param1,
+                w.param2,
+                w.param3,
+                w.param4,
+                int(round(w.x * 1e7)),
+                int(round(w.y * 1e7)),
+                w.z,
+                0,
+            )
+        )
     return out
 
 
-@pytest.mark.parametrize("name,last", [("quad_spline_turns_delay.waypoints", 9),
-                                       ("quad_roi_servo_conditions.waypoints", 15)])
+@pytest.mark.parametrize(
+    "name,last", [("quad_spline_turns_delay.waypoints", 9), ("quad_roi_servo_conditions.waypoints", 15)]
+)
 def test_the_example_missions_fly_to_the_end(h, name, last):
     import os
+
     path = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(__file__))), "missions", name)
     assert upload(h, wpl_items(path)).type == 0
     h.takeoff(12)
     assert h.c.set_mode(cm.AUTO)[0] == 0
     assert h.until(lambda: not h.c.armed, 400)
-    h.run(0.5)                                                           # the last events reach the GCS
+    h.run(0.5)  # the last events reach the GCS
     assert reached(h)[-1] == last
     texts = joined_statustexts(h.gcs.of_type("STATUSTEXT"))
     assert "Mission complete" in texts
     if "servo" in name:
         assert "IMAGE_START_CAPTURE: no camera fitted" in texts
         assert h.c.servo_pwm()[5] == 1900 and h.c.servo_relay.relay[0]
-        assert reached(h).count(3) == 2                                   # DO_JUMP back once
+        assert reached(h).count(3) == 2  # DO_JUMP back once
 
 
-@pytest.mark.parametrize("plant,cmd,words", [
-    ("airship", mc.NAV_SPLINE_WAYPOINT, "a Blimp flies straight legs only"),
-    ("dora", mc.CONDITION_YAW, "a Blimp does not yaw to a heading"),
-    ("b747", mc.NAV_TAKEOFF, "cannot take off"),
-    ("b747", mc.NAV_LOITER_TURNS, "NAV_LOITER_UNLIM only"),
-])
+@pytest.mark.parametrize(
+    "plant,cmd,words",
+    [
+        ("airship", mc.NAV_SPLINE_WAYPOINT, "a Blimp flies straight legs only"),
+        ("dora", mc.CONDITION_YAW, "a Blimp does not yaw to a heading"),
+        ("b747", mc.NAV_TAKEOFF, "cannot take off"),
+        ("b747", mc.NAV_LOITER_TURNS, "NAV_LOITER_UNLIM only"),
+    ],
+)
 def test_other_vehicles_refuse_with_the_reason(plant, cmd, words):
     h = Harness(seed=3, plant=plant)
     assert h.until(lambda: h.c.position_geodetic() is not None, 30)
     lat, lon, _alt = h.c.position_geodetic()
-    items = [m.MAVLink_mission_item_int_message(1, 1, seq, m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, c, 0, 1, 0, 0, 0, 0,
-                                                int(lat * 1e7) + 900 * seq, int(lon * 1e7), 0, 0)
-             for seq, c in ((0, 16), (1, cmd))]
+    items = [
+        m.MAVLink_mission_item_int_message(
+            1,
+            1,
+            seq,
+            m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+            c,
+            0,
+            1,
+            0,
+            0,
+            0,
+            0,
+            int(lat * 1e7) + 900 * seq,
+            int(lon * 1e7),
+            0,
+            0,
+        )
+        for seq, c in ((0, 16), (1, cmd))
+    ]
     ack = upload(h, items)
     assert ack.type == m.MAV_MISSION_UNSUPPORTED
     assert any(words in t for t in joined_statustexts(h.gcs.of_type("STATUSTEXT")))

@@ -1,17 +1,16 @@
 """A whole AUTO mission in one process over the in-memory MAVLink link: every item is
 reported reached, in order, and the vehicle lands and disarms."""
+
 from __future__ import annotations
 
 import math
 
+import pytest
 from support import Harness, m
 from test_mavlink_services import box_items, upload
 
-from autopilot.vehicles.copter import modes as md
 from autopilot.frames import geodetic_to_ne
-
-
-import pytest
+from autopilot.vehicles.copter import modes as md
 
 
 @pytest.mark.parametrize("ctrl", [0, 1], ids=["pid", "lqr"])
@@ -36,8 +35,8 @@ def test_box_mission_reaches_every_item_in_order_and_lands(ctrl):
         n, e = geodetic_to_ne(home[0], home[1], it.x * 1e-7, it.y * 1e-7)
         closest = min(math.hypot(p[0] - n, p[1] - e) for p in track)
         assert closest < 2.5, f"item {it.seq} missed by {closest:.2f} m"
-    assert max(p[2] for p in track) < 16.0                  # RTL climbs to RTL_ALT = 15 m
-    assert math.hypot(h.v.x[0], h.v.x[1]) < 2.0             # landed at home
+    assert max(p[2] for p in track) < 16.0  # RTL climbs to RTL_ALT = 15 m
+    assert math.hypot(h.v.x[0], h.v.x[1]) < 2.0  # landed at home
     texts = h.statustexts()
     assert "Mission complete" in texts
     cur = h.gcs.of_type("MISSION_CURRENT")
@@ -48,13 +47,26 @@ def test_box_mission_reaches_every_item_in_order_and_lands(ctrl):
 def test_loiter_time_and_speed_change_items_are_obeyed(ctrl):
     import os
 
-    from gcs_tools.waypoints import load_wpl
     from test_mavlink_services import MISSIONS, item
+
+    from gcs_tools.waypoints import load_wpl
+
     h = Harness(seed=42, extra_params={"CTRL_TYPE": ctrl})
     h.wait_position()
     ws = load_wpl(os.path.join(MISSIONS, "quad_loiter_speed.waypoints"))
-    items = [item(w.seq, w.command, w.lat, w.lon, w.alt, w.param1, w.param2,
-                  {0: m.MAV_FRAME_GLOBAL_INT, 3: m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT}[w.frame]) for w in ws]
+    items = [
+        item(
+            w.seq,
+            w.command,
+            w.lat,
+            w.lon,
+            w.alt,
+            w.param1,
+            w.param2,
+            {0: m.MAV_FRAME_GLOBAL_INT, 3: m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT}[w.frame],
+        )
+        for w in ws
+    ]
     assert upload(h, items).type == m.MAV_MISSION_ACCEPTED
     h.c.set_mode(md.GUIDED)
     h.c.arm()
@@ -68,10 +80,11 @@ def test_loiter_time_and_speed_change_items_are_obeyed(ctrl):
         if h.c.mission_current == 4 and math.hypot(h.v.x[0] - n4, h.v.x[1] - e4) < 2.0:
             at_item4.append(h.v.time_s)
         return not h.c.armed
+
     assert h.until(rec, 300.0)
-    leg3 = max(s for cur, s in speeds if cur == 3)          # after DO_CHANGE_SPEED 3 m/s
-    leg6 = max(s for cur, s in speeds if cur == 6)          # after DO_CHANGE_SPEED 8 m/s
+    leg3 = max(s for cur, s in speeds if cur == 3)  # after DO_CHANGE_SPEED 3 m/s
+    leg6 = max(s for cur, s in speeds if cur == 6)  # after DO_CHANGE_SPEED 8 m/s
     assert 2.6 < leg3 < 3.6
     assert 6.5 < leg6 < 8.8
-    loiter_s = at_item4[-1] - at_item4[0]                   # item 4 is NAV_LOITER_TIME 5 s
-    assert 4.5 <= loiter_s < 8.0     # the hold starts when the estimate is within WPNAV_RADIUS
+    loiter_s = at_item4[-1] - at_item4[0]  # item 4 is NAV_LOITER_TIME 5 s
+    assert 4.5 <= loiter_s < 8.0  # the hold starts when the estimate is within WPNAV_RADIUS

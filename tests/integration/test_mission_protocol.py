@@ -2,6 +2,7 @@
 re-requests after 1 s, cancel after 8 s, duplicates and items from the future, restart and
 clear by the uploading GCS, a second GCS refused, the lost final ack, random-access download.
 The pacer's wall clock is frozen, so every timing here can only come from simulated time."""
+
 from __future__ import annotations
 
 import pytest
@@ -35,8 +36,11 @@ class H:
 
     def requests(self, gcs=None) -> list[int]:
         g = gcs or self.gcs
-        return [r.seq for r in g.of_type("MISSION_REQUEST") + g.of_type("MISSION_REQUEST_INT")
-                if r.target_system == (77 if g is self.other else 255)]
+        return [
+            r.seq
+            for r in g.of_type("MISSION_REQUEST") + g.of_type("MISSION_REQUEST_INT")
+            if r.target_system == (77 if g is self.other else 255)
+        ]
 
     def acks(self, gcs=None) -> list[int]:
         g = gcs or self.gcs
@@ -63,7 +67,7 @@ def test_missing_item_is_requested_again_every_simulated_second(h):
     count(3, h.gcs)
     h.run(0.5)
     assert h.requests() == [0]
-    h.run(2.1)                        # t = 2.6 s: re-requests just after 1 s and 2 s
+    h.run(2.1)  # t = 2.6 s: re-requests just after 1 s and 2 s
     assert h.requests() == [0, 0, 0]
     assert h.mission.upload.requests == 3
 
@@ -75,7 +79,7 @@ def test_upload_cancelled_after_8_simulated_seconds_and_old_mission_kept(h):
     h.run(0.1)
     h.gcs.send(items[0])
     h.gcs.send(items[1])
-    h.run(7.8)                        # 7.9 s after the count, 7.8 s after the last item
+    h.run(7.8)  # 7.9 s after the count, 7.8 s after the last item
     assert m.MAV_MISSION_OPERATION_CANCELLED not in h.acks()
     h.run(0.3)
     assert h.acks() == [m.MAV_MISSION_OPERATION_CANCELLED]
@@ -90,18 +94,18 @@ def test_duplicate_item_is_ignored_and_item_from_the_future_re_requests(h):
     h.run(0.05)
     h.gcs.send(items[0])
     h.run(0.05)
-    h.gcs.send(items[0])              # duplicate
+    h.gcs.send(items[0])  # duplicate
     h.run(0.05)
-    assert h.acks() == []             # no INVALID_SEQUENCE, nothing fatal
+    assert h.acks() == []  # no INVALID_SEQUENCE, nothing fatal
     assert len(h.mission.upload.items) == 1
     h.gcs.clear()
-    h.gcs.send(items[3])              # from the future while 1 is expected
+    h.gcs.send(items[3])  # from the future while 1 is expected
     h.run(0.05)
     assert h.requests() == [1]
     assert h.acks() == []
     for it in items[1:]:
         h.gcs.send(it)
-        h.gcs.send(it)                # every item twice
+        h.gcs.send(it)  # every item twice
     h.run(0.05)
     # committed once; the duplicate of the last item gets the ACCEPTED ack again
     assert h.acks() == [m.MAV_MISSION_ACCEPTED, m.MAV_MISSION_ACCEPTED]
@@ -118,7 +122,7 @@ def test_new_count_from_the_uploading_gcs_restarts_and_clear_ends_at_once(h):
     h.gcs.send(items[1])
     h.run(0.05)
     h.gcs.clear()
-    count(2, h.gcs)                   # start again, shorter
+    count(2, h.gcs)  # start again, shorter
     h.run(0.05)
     assert h.requests() == [0]
     assert h.mission.upload.count == 2 and h.mission.upload.items == []
@@ -150,7 +154,7 @@ def test_gcs_cancelling_with_an_ack_ends_the_upload(h):
     assert h.mission.upload is None
     h.gcs.clear()
     h.run(1.5)
-    assert h.requests() == []         # no more re-requests
+    assert h.requests() == []  # no more re-requests
 
 
 def test_lost_final_ack_is_repeated_when_the_last_item_comes_again(h):
@@ -161,8 +165,8 @@ def test_lost_final_ack_is_repeated_when_the_last_item_comes_again(h):
     h.run(0.05)
     assert h.acks() == [m.MAV_MISSION_ACCEPTED]
     h.gcs.clear()
-    h.gcs.send(items[2])              # not the last item: a stray, ignored
-    h.other.send(items[-1])           # another GCS: ignored
+    h.gcs.send(items[2])  # not the last item: a stray, ignored
+    h.other.send(items[-1])  # another GCS: ignored
     h.run(0.05)
     assert h.acks() == [] and h.acks(h.other) == []
 
@@ -170,8 +174,9 @@ def test_lost_final_ack_is_repeated_when_the_last_item_comes_again(h):
 def test_refused_item_keeps_old_mission_and_ends_upload(h):
     before = list(h.c.mission_items)
     items = box_items()
-    bad = items[:2] + [m.MAVLink_mission_item_int_message(1, 1, 2, 6, m.MAV_CMD_DO_PARACHUTE, 0, 1,
-                                                          0, 0, 0, 0, 0, 0, 0, 0)]
+    bad = items[:2] + [
+        m.MAVLink_mission_item_int_message(1, 1, 2, 6, m.MAV_CMD_DO_PARACHUTE, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0)
+    ]
     assert upload(h, bad).type == m.MAV_MISSION_UNSUPPORTED
     assert h.mission.upload is None and h.c.mission_items == before
 

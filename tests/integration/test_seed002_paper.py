@@ -1,6 +1,7 @@
 """Seed 002 reproductions in paper mode (instantaneous motors, no saturation, signed w^2),
 from the plant's own equations. Printed numbers: Tables 4.5, 4.11, 5.1 of the seed; the
 digest's checks C-5, C-7, C-14, C-15."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -55,7 +56,8 @@ def test_c6_yaw_pid_cannot_give_the_seeds_figures():
     and so does our simulation: the figures are not those of the printed gains."""
     r, lin = s2.yaw_pid_step(), s2.attitude_step_linear("yaw")
     assert (r.rise90_s, r.overshoot_pct, r.settling_s) == pytest.approx(
-        (lin.rise90_s, lin.overshoot_pct, lin.settling_s), rel=0.01)
+        (lin.rise90_s, lin.overshoot_pct, lin.settling_s), rel=0.01
+    )
     assert r.rise90_s > 1.05 * 0.1449 and r.overshoot_pct < 19.05 - 2.0 and r.settling_s > 2 * 0.3851
 
 
@@ -102,7 +104,7 @@ def test_regression_c8_xy_figures(xyz):
 
 def test_lqr_ga1_overshoots_match_the_seed():
     r = s2.lqr_xyz_step("GA1")
-    assert r["x"].overshoot_pct == pytest.approx(10.65, rel=0.05)   # Table 4.11
+    assert r["x"].overshoot_pct == pytest.approx(10.65, rel=0.05)  # Table 4.11
     assert r["y"].overshoot_pct == pytest.approx(10.70, rel=0.05)
     assert r["z"].overshoot_pct == pytest.approx(4.30, rel=0.05)
 
@@ -130,10 +132,12 @@ def test_no_reading_of_the_seeds_lqr_gives_its_ga_times(name):
     none brings x and z within 30 % of the printed rise time with the overshoot within 2 points."""
     seed = s2.SEED_LQR_TABLES[name]
     readings = s2.lqr_readings(name)
-    assert len(readings) >= 8                         # the readings really were flown
+    assert len(readings) >= 8  # the readings really were flown
     for key, r in readings.items():
-        ok = all(r[ax].rise90_s == pytest.approx(seed[ax][0], rel=0.3)
-                 and abs(r[ax].overshoot_pct - seed[ax][2]) < 2.0 for ax in "xz")
+        ok = all(
+            r[ax].rise90_s == pytest.approx(seed[ax][0], rel=0.3) and abs(r[ax].overshoot_pct - seed[ax][2]) < 2.0
+            for ax in "xz"
+        )
         assert not ok, f"{name} reading {key} reproduces the seed: update docs/lqr.md"
 
 

@@ -1,5 +1,6 @@
 """The vehicle's own tlog (--tlog): simulated-time stamps, so the same seed, parameters and
 commands give the same file byte for byte whatever the speedup, for every vehicle."""
+
 from __future__ import annotations
 
 import pytest
@@ -20,7 +21,8 @@ def scripted_flight(path: str, speedup: float, ctrl: int = 0, plant: str = "quad
         4_200_000: m.MAVLink_command_long_message(1, 1, m.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0),
         4_400_000: m.MAVLink_command_long_message(1, 1, m.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 0, 5),
         9_000_000: m.MAVLink_set_position_target_local_ned_message(
-            0, 1, 1, m.MAV_FRAME_LOCAL_NED, 0b110111111000, 6.0, 2.0, -5.0, 0, 0, 0, 0, 0, 0, 0, 0),
+            0, 1, 1, m.MAV_FRAME_LOCAL_NED, 0b110111111000, 6.0, 2.0, -5.0, 0, 0, 0, 0, 0, 0, 0, 0
+        ),
     }
     record_scripted_flight(v, path, script, 50, duration_s=14.0, speedup=speedup)
 
@@ -28,8 +30,8 @@ def scripted_flight(path: str, speedup: float, ctrl: int = 0, plant: str = "quad
 @pytest.mark.parametrize("ctrl", [0, 1], ids=["pid", "lqr"])
 def test_same_flight_gives_the_same_tlog_at_any_speedup(tmp_path, ctrl):
     fast, paced = str(tmp_path / "fast.tlog"), str(tmp_path / "paced.tlog")
-    scripted_flight(fast, 0, ctrl)              # as fast as possible
-    scripted_flight(paced, 20.0, ctrl)          # paced at 20x wall clock (0.7 s)
+    scripted_flight(fast, 0, ctrl)  # as fast as possible
+    scripted_flight(paced, 20.0, ctrl)  # paced at 20x wall clock (0.7 s)
     a, b = open(fast, "rb").read(), open(paced, "rb").read()
     assert len(a) > 20_000
     assert a == b
@@ -49,6 +51,7 @@ def test_every_vehicle_gives_the_same_tlog_at_any_speedup(tmp_path, plant):
 
 def test_tlog_has_the_commands_received_and_reads_with_pymavlink(tmp_path):
     from pymavlink import mavutil
+
     path = str(tmp_path / "f.tlog")
     scripted_flight(path, 0)
     log = mavutil.mavlink_connection(path)

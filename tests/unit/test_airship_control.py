@@ -1,6 +1,7 @@
 """The seed 000 control laws as pure objects: the LQR designed by the shared
 `autopilot.control.lqr.design` against the gains the digest derived (§6.2, continuous MATLAB
 `lqr` convention), and the PID pair's units, signs, saturation and anti-windup."""
+
 from __future__ import annotations
 
 import math
@@ -24,10 +25,12 @@ from autopilot.vehicles.airship.laws import (
 )
 
 # digest §6.2, elevator x2 (our decided factor), rows [T (N); de (deg)], columns [u, w, theta, q, x_e, h]
-K_TEXT = np.array([[3.5081, -127.7901, 528.8161, 60.0192, 1.4326, 89.1503],
-                   [-1.1331, -42.3490, 151.2936, 4.8169, -0.2819, 4.5301]])
-K_CODE = np.array([[8.4801, -213.0449, 1082.5581, 136.6826, 4.4521, 283.1592],
-                   [-1.1400, -41.8326, 149.5639, 4.7954, -0.2832, 4.4521]])
+K_TEXT = np.array(
+    [[3.5081, -127.7901, 528.8161, 60.0192, 1.4326, 89.1503], [-1.1331, -42.3490, 151.2936, 4.8169, -0.2819, 4.5301]]
+)
+K_CODE = np.array(
+    [[8.4801, -213.0449, 1082.5581, 136.6826, 4.4521, 283.1592], [-1.1400, -41.8326, 149.5639, 4.7954, -0.2832, 4.4521]]
+)
 LIMITS = ActuatorLimits(0.0, 12.0, 25.0)
 
 
@@ -42,7 +45,7 @@ def _point(tr):
 
 @pytest.mark.parametrize("R,K", [(SEED_LQR_R_TEXT, K_TEXT), (SEED_LQR_R_CODE, K_CODE)])
 def test_lqr_gain_from_the_shared_design_matches_the_continuous_gain(tr, R, K):
-    d = design(lqr_model(tr.sys), SEED_LQR_Q, R, 0.001)       # discrete at 1 kHz ~ continuous
+    d = design(lqr_model(tr.sys), SEED_LQR_Q, R, 0.001)  # discrete at 1 kHz ~ continuous
     assert np.max(np.abs(d.Kx - K) / np.maximum(np.abs(K), 1.0)) < 2e-3
 
 
@@ -62,7 +65,7 @@ def test_regression_lqr_without_the_along_track_feedback_is_still_stable(tr):
     K = law.design.Kx.copy()
     K[:, 4] = 0.0
     ev = np.linalg.eigvals(np.asarray(m.A) - np.asarray(m.B) @ K)
-    assert sum(1 for e in ev if abs(e) < 1e-9) == 1                      # x_e itself, unobserved
+    assert sum(1 for e in ev if abs(e) < 1e-9) == 1  # x_e itself, unobserved
     assert max(e.real for e in ev if abs(e) > 1e-9) == pytest.approx(-0.4528, abs=2e-3)
 
 
@@ -77,7 +80,7 @@ def test_lqr_at_trim_commands_trim_and_speed_hold_ignores_along_track_position(t
 def test_lqr_station_keeping_point_moves_at_the_trim_ground_speed(tr):
     law = SeedLqrLaw(tr.sys, _point(tr), LIMITS, 0.02, xe_mode=1, xe_err_max_m=5.0)
     c0 = law.update(LongState(*tr.x[:4], 100.0, 10.0), LongTarget(tr.x[0], 10.0), tr.mu_deg, 0.02)
-    assert c0.thrust_n == pytest.approx(tr.thrust_n, abs=1e-9)           # starts where the airship is
+    assert c0.thrust_n == pytest.approx(tr.thrust_n, abs=1e-9)  # starts where the airship is
     # the airship stays put for 1 s: the point is 6 m ahead, clamped to 5 m, so thrust rises by K_xe * 5
     for _ in range(50):
         c = law.update(LongState(*tr.x[:4], 100.0, 10.0), LongTarget(tr.x[0], 10.0), tr.mu_deg, 0.02)
@@ -101,7 +104,7 @@ def test_lqr_refuses_negative_weights(tr):
     before = law.design.Kx.copy()
     with pytest.raises(LqrDesignError):
         law.redesign((1, 1, 10, 10, 1, -5), SEED_LQR_R_TEXT)
-    assert np.array_equal(law.design.Kx, before)                           # the old gain flies on
+    assert np.array_equal(law.design.Kx, before)  # the old gain flies on
 
 
 def test_pid_at_trim_commands_trim(tr):

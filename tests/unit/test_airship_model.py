@@ -1,6 +1,7 @@
 """Seed 000 reproductions from the airship plant's own derivatives through the shared trim and
 linearisation (digest §9 R1-R15). Printed values: seed §3.1.1 (trim), eq. (3.1) (A), §3.1.2
 (eigenvalues); tolerance +-1 in the last printed digit unless a line says otherwise."""
+
 from __future__ import annotations
 
 import math
@@ -16,13 +17,16 @@ from plants.airship.seed import SEED_000
 DIGIT4 = 1e-4 + 1e-12
 
 # eq. (3.1) as printed, except A(4,4): the seed prints -0.5989, a digit swap (digest §5.3)
-A_PRINTED = np.array([
-    [-0.2453, 0.5470, 0.2739, 0.0371, 0, 0],
-    [0.0063, -0.1298, 0, 3.4996, 0, 0],
-    [0, 0, 0, 1.0000, 0, 0],
-    [0.0080, -1.4074, -0.7193, -0.5689, 0, 0],
-    [0.9998, 0.0175, 0, 0, 0, 0],
-    [0.0175, -0.9998, 6, 0, 0, 0]])
+A_PRINTED = np.array(
+    [
+        [-0.2453, 0.5470, 0.2739, 0.0371, 0, 0],
+        [0.0063, -0.1298, 0, 3.4996, 0, 0],
+        [0, 0, 0, 1.0000, 0, 0],
+        [0.0080, -1.4074, -0.7193, -0.5689, 0, 0],
+        [0.9998, 0.0175, 0, 0, 0, 0],
+        [0.0175, -0.9998, 6, 0, 0, 0],
+    ]
+)
 
 
 @pytest.fixture(scope="module")
@@ -32,29 +36,29 @@ def tr():
 
 def test_mass_volume_and_virtual_masses_are_the_codes_values():
     p = SEED_000
-    assert p.volume_m3 == pytest.approx(9.265734832681394, rel=1e-12)     # R12: not the table's 9.27
-    assert p.mass_kg == pytest.approx(11.35052517003471, rel=1e-12)       # R12: not the table's 11.356
+    assert p.volume_m3 == pytest.approx(9.265734832681394, rel=1e-12)  # R12: not the table's 9.27
+    assert p.mass_kg == pytest.approx(11.35052517003471, rel=1e-12)  # R12: not the table's 11.356
     k1, k2, k3 = p.lamb_factors()
-    assert (k1, k2, k3) == pytest.approx((0.0833471895, 0.8571224975, 0.6010294923), abs=1e-9)   # R14
+    assert (k1, k2, k3) == pytest.approx((0.0833471895, 0.8571224975, 0.6010294923), abs=1e-9)  # R14
     mx, mz, jy = p.virtual_masses()
     assert (mx, mz, jy) == pytest.approx((12.29655954, 21.07931565, 65.63012060), abs=1e-7)
 
 
 def test_weight_equals_buoyancy_so_pitch_alone_never_moves_it(tr):
     a = Airship()
-    assert a.weight_n == pytest.approx(a.buoyancy_n, rel=1e-15)            # R15
+    assert a.weight_n == pytest.approx(a.buoyancy_n, rel=1e-15)  # R15
     x = [0.0, 0.0, 0.3, 0.0, 0.0, 5.0]
     fx, fz, fm = a.forces(x, [0.0] * 7)
-    assert fx == 0.0 and fz == 0.0                                          # G1 = G2 = 0 at any theta
+    assert fx == 0.0 and fz == 0.0  # G1 = G2 = 0 at any theta
     assert fm == pytest.approx(-SEED_000.cg_below_cv_m * a.weight_n * math.sin(0.3), rel=1e-12)
-    assert a.derivatives(0.0, x, [0.0] * 7)[3] < 0.0     # the CG below the CV pulls the nose down
+    assert a.derivatives(0.0, x, [0.0] * 7)[3] < 0.0  # the CG below the CV pulls the nose down
 
 
 def test_trim_at_6_mps_gives_the_printed_mu_and_the_corrected_thrust(tr):
-    assert tr.x[:4] == pytest.approx((5.99908617, 0.10471444, math.radians(1.0), 0.0), abs=1e-8)   # R1
-    assert abs(tr.mu_deg - 1.6221) <= DIGIT4                               # R2
-    assert abs(tr.thrust_n - 4.4664) <= DIGIT4                             # R3, corrected
-    assert abs(tr.thrust_n - 4.4464) > 0.019                               # the printed 4.4464 is a typo
+    assert tr.x[:4] == pytest.approx((5.99908617, 0.10471444, math.radians(1.0), 0.0), abs=1e-8)  # R1
+    assert abs(tr.mu_deg - 1.6221) <= DIGIT4  # R2
+    assert abs(tr.thrust_n - 4.4664) <= DIGIT4  # R3, corrected
+    assert abs(tr.thrust_n - 4.4464) > 0.019  # the printed 4.4464 is a typo
 
 
 def test_printed_thrust_cannot_balance_the_x_equation(tr):
@@ -63,13 +67,13 @@ def test_printed_thrust_cannot_balance_the_x_equation(tr):
     fx_ok = a.forces(x, [*tr.u, 0, 0, 0, 0])[0]
     fx_printed = a.forces(x, [4.4464, tr.mu_deg, tr.elevator_deg, 0, 0, 0, 0])[0]
     assert abs(fx_ok) < 1e-9
-    assert fx_printed == pytest.approx(-0.040, abs=1e-3)                   # digest §5.2
+    assert fx_printed == pytest.approx(-0.040, abs=1e-3)  # digest §5.2
 
 
 def test_trim_elevator_reproduces_the_print_only_with_two_elevator_surfaces(tr):
-    assert abs(tr.elevator_deg - (-2.2535)) <= DIGIT4                      # R4 with the decided factor 2
+    assert abs(tr.elevator_deg - (-2.2535)) <= DIGIT4  # R4 with the decided factor 2
     literal = seed_trim(replace(SEED_000, elevator_surfaces=1))
-    assert abs(literal.elevator_deg - (-4.5071)) <= DIGIT4                 # App. D as printed
+    assert abs(literal.elevator_deg - (-4.5071)) <= DIGIT4  # App. D as printed
     assert literal.mu_deg == pytest.approx(tr.mu_deg, abs=1e-9)
     assert literal.thrust_n == pytest.approx(tr.thrust_n, abs=1e-9)
 
@@ -81,22 +85,24 @@ def test_trim_force_balance_rows_hold_separately(tr):
     a = Airship()
     x = list(tr.x)
     assert max(abs(f) for f in a.forces(x, [*tr.u, 0, 0, 0, 0])) < 1e-9
-    xa, za, _ = a.forces(x, [0.0, tr.mu_deg, tr.elevator_deg, 0, 0, 0, 0])    # thrust off: aerodynamics alone
+    xa, za, _ = a.forces(x, [0.0, tr.mu_deg, tr.elevator_deg, 0, 0, 0, 0])  # thrust off: aerodynamics alone
     al = math.radians(1.0)
-    assert xa == pytest.approx(22.05 * (-0.4054 * math.cos(al) ** 2 + 1.0624 * math.sin(2 * al) * math.sin(al / 2)),
-                               rel=1e-6)
+    assert xa == pytest.approx(
+        22.05 * (-0.4054 * math.cos(al) ** 2 + 1.0624 * math.sin(2 * al) * math.sin(al / 2)), rel=1e-6
+    )
     mu = math.radians(tr.mu_deg)
     assert xa == pytest.approx(-2 * tr.thrust_n * math.cos(mu), rel=1e-9)
     assert za == pytest.approx(2 * tr.thrust_n * math.sin(mu), rel=1e-9)
-    assert za > 0.1                                   # the tilted thrust really carries some of Z
+    assert za > 0.1  # the tilted thrust really carries some of Z
 
 
 def test_a_matrix_matches_equation_3_1_to_its_digits(tr):
     A = np.asarray(tr.sys.A)
-    assert np.max(np.abs(A - A_PRINTED)) <= 0.5e-4 + 1e-9                  # rounding of 4 decimals
-    assert abs(A[3, 3] - (-0.5989)) > 0.029                                # the printed A(4,4) is a typo
-    assert A[1, 3] == pytest.approx(SEED_000.virtual_masses()[0] / SEED_000.virtual_masses()[1] * tr.x[0],
-                                    rel=1e-6)                              # digest §9: (m_x/m_z) u0
+    assert np.max(np.abs(A - A_PRINTED)) <= 0.5e-4 + 1e-9  # rounding of 4 decimals
+    assert abs(A[3, 3] - (-0.5989)) > 0.029  # the printed A(4,4) is a typo
+    assert A[1, 3] == pytest.approx(
+        SEED_000.virtual_masses()[0] / SEED_000.virtual_masses()[1] * tr.x[0], rel=1e-6
+    )  # digest §9: (m_x/m_z) u0
 
 
 def test_eigenvalues_match_the_printed_modes(tr):
@@ -107,7 +113,7 @@ def test_eigenvalues_match_the_printed_modes(tr):
     real = sorted(e.real for e in nonzero if abs(e.imag) < 1e-9)
     assert abs(pend.real - (-0.3428)) <= DIGIT4 and abs(pend.imag - 2.3638) <= DIGIT4
     assert abs(real[0] - (-0.2421)) <= DIGIT4 and abs(real[1] - (-0.0163)) <= DIGIT4
-    assert sum(1 for e in ev if abs(e) < 1e-9) == 2                       # x_e and h integrators
+    assert sum(1 for e in ev if abs(e) < 1e-9) == 2  # x_e and h integrators
 
 
 def test_printed_a44_would_move_the_pendulum_pair(tr):
@@ -116,7 +122,7 @@ def test_printed_a44_would_move_the_pendulum_pair(tr):
     A = np.asarray(tr.sys.A).copy()
     A[3, 3] = -0.5989
     pend = max(np.linalg.eigvals(A), key=lambda e: e.imag)
-    assert pend.real == pytest.approx(-0.3578, abs=2e-4)                   # digest §5.3
+    assert pend.real == pytest.approx(-0.3578, abs=2e-4)  # digest §5.3
     assert abs(pend.real - (-0.3428)) > 100 * DIGIT4
 
 
@@ -125,9 +131,9 @@ def test_mode_labels_the_eigenvectors_show(tr):
     A = np.asarray(tr.sys.A)[:4, :4]
     ev, vec = np.linalg.eig(A)
     shape = {round(lam.real, 4): np.abs(v) / np.max(np.abs(v)) for lam, v in zip(ev, vec.T) if abs(lam.imag) < 1e-9}
-    assert set(shape) == {-0.2421, -0.0163}                                # both real modes are there
-    assert np.argmax(shape[-0.2421]) == 0                                  # u: surge, not "pitch subsidence"
-    assert np.argmax(shape[-0.0163]) == 2 and shape[-0.0163][1] > 0.4      # theta with w
+    assert set(shape) == {-0.2421, -0.0163}  # both real modes are there
+    assert np.argmax(shape[-0.2421]) == 0  # u: surge, not "pitch subsidence"
+    assert np.argmax(shape[-0.0163]) == 2 and shape[-0.0163][1] > 0.4  # theta with w
 
 
 def test_elevator_factor_leaves_a_and_doubles_the_elevator_column(tr):
@@ -135,7 +141,7 @@ def test_elevator_factor_leaves_a_and_doubles_the_elevator_column(tr):
     assert np.allclose(lit.sys.A, tr.sys.A, atol=1e-7)
     b2, b1 = np.asarray(tr.sys.B)[:, 2], np.asarray(lit.sys.B)[:, 2]
     assert np.allclose(b2, 2 * b1, atol=1e-7)
-    assert b1[[0, 1, 3]] == pytest.approx([0.003569, -0.005287, -0.009372], abs=1e-6)   # digest §5.3
+    assert b1[[0, 1, 3]] == pytest.approx([0.003569, -0.005287, -0.009372], abs=1e-6)  # digest §5.3
     assert np.asarray(tr.sys.B)[:, 0][[0, 1, 3]] == pytest.approx([0.157286, -0.002686, 0.01391], abs=1e-5)
 
 
@@ -149,7 +155,7 @@ def test_eq_2_41_with_the_mass_gives_the_digests_other_pendulum():
 def test_kinematics_are_the_codes_not_equations_2_61_2_62():
     a = Airship()
     x = trim_state()
-    x[2] = math.radians(5.0)                       # theta 5 deg, alpha 1 deg: climbing at 4 deg
+    x[2] = math.radians(5.0)  # theta 5 deg, alpha 1 deg: climbing at 4 deg
     d = a.derivatives(0.0, x, [0.0] * 7)
     assert d[4] == pytest.approx(6.0 * math.cos(math.radians(4.0)), rel=1e-12)
     assert d[5] == pytest.approx(6.0 * math.sin(math.radians(4.0)), rel=1e-12)
@@ -160,8 +166,9 @@ def test_wind_moving_with_the_airship_removes_the_aerodynamic_forces(tr):
     x = list(tr.x)
     # the air moves at the ground velocity (x_e_dot, h_dot) = (6, 0): no airspeed
     still = a.forces(x, [0.0, 0.0, 0.0, 6.0, 0.0, 0.0, 0.0])
-    assert still == pytest.approx((-a.mz * x[1] * x[3], a.mx * x[3] * x[0], -SEED_000.cg_below_cv_m * a.weight_n
-                                   * math.sin(x[2])), abs=1e-9)
+    assert still == pytest.approx(
+        (-a.mz * x[1] * x[3], a.mx * x[3] * x[0], -SEED_000.cg_below_cv_m * a.weight_n * math.sin(x[2])), abs=1e-9
+    )
     # a body-X gust equal to u and body-Z gust equal to w does the same
     assert a.forces(x, [0.0, 0.0, 0.0, 0.0, 0.0, x[0], x[1]]) == pytest.approx(still, abs=1e-9)
 
@@ -191,11 +198,11 @@ def test_accelerometer_reads_gravity_rotated_at_trim_and_at_rest(tr):
 
 def test_ground_stops_a_descent_but_not_the_along_track_motion():
     a = Airship()
-    x = [5.0, 1.0, 0.0, 0.0, 0.0, 0.001]          # sinking at 1 m/s just above the ground
+    x = [5.0, 1.0, 0.0, 0.0, 0.0, 0.001]  # sinking at 1 m/s just above the ground
     for k in range(50):
         x = a.step(k * 0.01, x, [0.0] * 7, 0.01)
         assert x[5] >= 0.0
-    assert x[5] < 1e-3 and x[0] > 3.0 and abs(x[1]) < 0.05     # sinking stopped, still moving on
+    assert x[5] < 1e-3 and x[0] > 3.0 and abs(x[1]) < 0.05  # sinking stopped, still moving on
 
 
 def test_rk4_step_matches_a_fine_integration():

@@ -2,6 +2,7 @@
 autopilot; the autopilot core imports neither plants, pymavlink nor python-can; the vehicle
 and the ground tools share formats/ and import nothing of each other but named public types;
 no modules import each other; parameter names fit MAVLink's 16 characters and are unique."""
+
 from __future__ import annotations
 
 import ast
@@ -9,8 +10,13 @@ import os
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BOUNDARY = {"autopilot.hal", "autopilot.airframe", "autopilot.frames"}
-EDGE_PACKAGES = ("autopilot/sitl/", "autopilot/mavlink/", "autopilot/analysis/", "autopilot/can_mirror/",
-                 "autopilot/campaign/")
+EDGE_PACKAGES = (
+    "autopilot/sitl/",
+    "autopilot/mavlink/",
+    "autopilot/analysis/",
+    "autopilot/can_mirror/",
+    "autopilot/campaign/",
+)
 # autopilot/vehicles/<v>/study.py (and its <v>/*_study.py helpers) runs the seed study on the plant: an edge module
 STUDY_MODULE = "study.py"
 
@@ -58,6 +64,7 @@ def test_the_can_mirror_imports_no_plants_pymavlink_or_sockets():
 
 def test_parameter_names_are_unique_and_fit_mavlink():
     from autopilot.sitl.vehicles import PLANTS, vehicle_class
+
     for plant in PLANTS:
         names = vehicle_class(plant)().params.names()
         assert len(names) == len(set(names)), plant
@@ -99,8 +106,7 @@ def test_public_autopilot_types_import_no_other_autopilot_module():
 def test_formats_import_neither_the_vehicle_nor_the_ground_tools():
     for rel, full in py_files("formats"):
         for mod in imports_of(full):
-            assert mod.split(".")[0] not in ("autopilot", "gcs_tools", "plants", "numpy", "can"), \
-                f"{rel} imports {mod}"
+            assert mod.split(".")[0] not in ("autopilot", "gcs_tools", "plants", "numpy", "can"), f"{rel} imports {mod}"
             if mod.split(".")[0] == "pymavlink":
                 assert rel == "formats/tlog.py", f"{rel} imports {mod} (only the tlog reader may, lazily)"
 
@@ -197,4 +203,5 @@ def test_no_modules_import_each_other():
     graph = {name: module_imports(name, full, modules) for name, full in modules.items()}
     cycles = import_cycles(graph)
     assert not cycles, "import cycles (each list imports itself round the loop): " + "; ".join(
-        " <-> ".join(c) for c in cycles)
+        " <-> ".join(c) for c in cycles
+    )

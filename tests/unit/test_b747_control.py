@@ -1,4 +1,5 @@
 """The 747's control laws, observer and guidance as pure objects."""
+
 from __future__ import annotations
 
 import math
@@ -49,7 +50,7 @@ def test_regression_roll_reference_zero_dynamics():
 def test_roll_reference_is_feasible_and_ends_in_the_turn_trim():
     rr = design.roll_reference(A, B)
     tr = design.turn_trim(A, B)
-    assert rr.r_coef[1] < 0.0                                          # stable yaw-rate zero dynamics
+    assert rr.r_coef[1] < 0.0  # stable yaw-rate zero dynamics
     # any (p, r, phi, p') with v = 0: the surfaces make v' = 0 and p' as asked, r' = r_coef . s
     s = np.array([0.02, 0.01, 0.1, -0.003])
     x = np.array([0.0, s[0], s[1], s[2]])
@@ -65,12 +66,12 @@ def test_roll_reference_is_feasible_and_ends_in_the_turn_trim():
         p_peak = max(p_peak, abs(x_ref[1]))
     assert x_ref == pytest.approx(r_ref * tr.x_per_r, abs=1e-6)
     assert u_ref == pytest.approx(r_ref * tr.u_per_r, abs=1e-6)
-    assert p_peak == pytest.approx(math.radians(2.0), abs=1e-12)     # the roll-rate limit binds
+    assert p_peak == pytest.approx(math.radians(2.0), abs=1e-12)  # the roll-rate limit binds
 
 
 def test_roll_reference_refuses_unstable_zero_dynamics():
     A2 = A.copy()
-    A2[2, 2] = 1.0                      # a yaw-rate row that diverges with v held at 0
+    A2[2, 2] = 1.0  # a yaw-rate row that diverges with v held at 0
     with pytest.raises(design.DesignError, match="zero dynamics"):
         design.roll_reference(A2, B)
 
@@ -92,6 +93,7 @@ def test_observer_converges_to_the_linear_plant_from_a_wrong_start():
     F, G = design.discrete_observer(A, B, C, L, dt)
     obs = Observer(F, G)
     import control as ct
+
     plant_d = ct.c2d(ct.ss(A, B, np.eye(4), 0), dt)
     Ad, Bd = np.asarray(plant_d.A), np.asarray(plant_d.B)
     x = np.array([1.0, 0.02, -0.01, 0.1])
@@ -100,7 +102,7 @@ def test_observer_converges_to_the_linear_plant_from_a_wrong_start():
         obs.update(u, C @ x)
         x = Ad @ x + Bd @ u
     assert np.max(np.abs(obs.xhat - x)) < 1e-3
-    obs.update([math.nan, 0.0], [0.0, 0.0])          # a bad sample is skipped
+    obs.update([math.nan, 0.0], [0.0, 0.0])  # a bad sample is skipped
     assert np.all(np.isfinite(obs.xhat))
 
 
@@ -112,25 +114,26 @@ def test_controller_designs_each_law_and_refuses_an_unplaceable_request():
     ps.set("CTRL_TYPE", 1)
     assert np.allclose(c.K, design.lqr_gain(A, B, np.eye(4), 10 * np.eye(2)))
     with pytest.raises(design.DesignError):
-        design.place_gain(A, B, [-0.5, -0.5, -0.5, -0.1])   # multiplicity 3 > rank B = 2
+        design.place_gain(A, B, [-0.5, -0.5, -0.5, -0.1])  # multiplicity 3 > rank B = 2
     with pytest.raises(design.DesignError):
-        design.handling_poles(-0.8, 0.5, 1.2, -0.03)       # zeta >= 1 is not a Dutch-roll pair
+        design.handling_poles(-0.8, 0.5, 1.2, -0.03)  # zeta >= 1 is not a Dutch-roll pair
     with pytest.raises(ParamError):
-        ps.set("B7_PP_ROLL", 0.1)                          # an unstable roll pole is out of range
+        ps.set("B7_PP_ROLL", 0.1)  # an unstable roll pole is out of range
     assert ps["B7_PP_ROLL"] == -0.8
 
 
 def test_pid_cascade_rolls_right_for_a_right_bank_demand_and_rudder_yaws_right_for_a_right_rate():
     c = LateralController(store(CTRL_TYPE=0), A, B, UMAX, 0.02)
     level = LateralState(0.0, 0.0, 0.0, 0.0)
-    da, dr = c.update(level, 0.02, 0.02)          # right turn: phi_ref > 0
-    assert da > 0.0                                # B(2,1) > 0: positive aileron rolls right
-    assert dr < 0.0                                # B(3,2) < 0: negative rudder yaws right
+    da, dr = c.update(level, 0.02, 0.02)  # right turn: phi_ref > 0
+    assert da > 0.0  # B(2,1) > 0: positive aileron rolls right
+    assert dr < 0.0  # B(3,2) < 0: negative rudder yaws right
 
 
 def test_heading_hold_takes_the_short_way_and_respects_the_rate_limit():
     assert guidance.heading_hold(math.radians(350), math.radians(10), 0.1, 1.0) == pytest.approx(
-        0.1 * math.radians(-20))
+        0.1 * math.radians(-20)
+    )
     assert guidance.heading_hold(math.radians(170), 0.0, 1.0, 0.05) == pytest.approx(0.05)
 
 
@@ -142,11 +145,11 @@ def test_l1_turns_back_towards_the_leg_and_is_quiet_on_it():
     right = guidance.l1_waypoint(g, (5000.0, 500.0), (85.75, 0.0), *leg, r_max=0.05)
     assert right.r_ref < 0.0 and right.crosstrack_m == pytest.approx(500.0)
     behind = guidance.l1_waypoint(g, (-20000.0, 0.0), (-85.75, 0.0), *leg, r_max=0.05)
-    assert abs(behind.r_ref) == pytest.approx(0.05)       # turning round, at the limit
+    assert abs(behind.r_ref) == pytest.approx(0.05)  # turning round, at the limit
 
 
 def test_loiter_heads_for_the_circle_and_holds_its_turn_rate_on_it():
     r, d = guidance.loiter((40000.0, 0.0), (-85.75, 0.0), (0.0, 0.0), 4000.0, True, 0.15, 0.05)
-    assert abs(r) < 0.01 and d == pytest.approx(40000.0)        # already flying at the centre
+    assert abs(r) < 0.01 and d == pytest.approx(40000.0)  # already flying at the centre
     r, _ = guidance.loiter((0.0, -4000.0), (85.75, 0.0), (0.0, 0.0), 4000.0, True, 0.15, 0.05)
-    assert r == pytest.approx(85.75 / 4000.0, rel=1e-6)          # on the circle, clockwise, tangent
+    assert r == pytest.approx(85.75 / 4000.0, rel=1e-6)  # on the circle, clockwise, tangent

@@ -1,5 +1,6 @@
 """Seed 003's open-loop step, reference follower and gust case (autopilot/vehicles/b747/follower_study.py)
 against the seed's figures: what is reproduced, and why the rest cannot be."""
+
 from __future__ import annotations
 
 import os
@@ -66,7 +67,7 @@ def test_regression_follower_figures():
 def test_regression_open_loop_step_end_values():
     r = fol.open_loop_step()
     assert r.x[-1] == pytest.approx([0.2840, -0.0024, -0.0050, -0.0157], abs=2e-4)
-    assert np.all(r.x[r.t <= 4.0] == 0.0)                  # nothing moves before the step
+    assert np.all(r.x[r.t <= 4.0] == 0.0)  # nothing moves before the step
 
 
 @pytest.mark.parametrize("scenario", ["open-loop-step", "follower"])

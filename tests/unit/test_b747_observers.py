@@ -1,6 +1,7 @@
 """Seed 003 §5.7 (Fig.16): "the LQR observer's errors have smaller overshoot and converge
 faster than the pole-placement observer's, except for r". Both observers as the seed gives
 them (Eq.50 printed, Eq.53 from its weights), error from e(0) = [1, 0, 0, 0]."""
+
 from __future__ import annotations
 
 import numpy as np

@@ -2,6 +2,7 @@
 (plants/b747/seed.py) and compared with the seed's printed digits. Tolerance: one unit
 in the last printed digit unless a test says otherwise (the seed truncates some values and
 rounds others, digest §2.4, so half a unit is too tight for the truncated ones)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -25,16 +26,18 @@ def AB():
 
 
 def test_dynamic_pressure_is_tab3_value():
-    assert seed.SEED_003.qbar_pa == pytest.approx(1337.9, abs=0.05)          # Tab.3 "1337,9"
+    assert seed.SEED_003.qbar_pa == pytest.approx(1337.9, abs=0.05)  # Tab.3 "1337,9"
 
 
 # Eq.21 (L348) as printed. Some entries are truncated, not rounded (digest §2.4), so the
 # comparison allows one unit in the last printed digit, in the truncation direction.
-PRINTED_A = [["-0,0265", "0", "-1", "0,1144"],
-             ["-0,0043", "-0,2585", "0,0580", "0"],
-             ["0,00105", "-0,0254", "-0,0631", "0"],
-             ["0", "1", "0", "0"]]
-PRINTED_B = [["0", "0,4143"], ["0,076", "0,0115"], ["0,0038", None], ["0", "0"]]   # B32 is the misprint
+PRINTED_A = [
+    ["-0,0265", "0", "-1", "0,1144"],
+    ["-0,0043", "-0,2585", "0,0580", "0"],
+    ["0,00105", "-0,0254", "-0,0631", "0"],
+    ["0", "1", "0", "0"],
+]
+PRINTED_B = [["0", "0,4143"], ["0,076", "0,0115"], ["0,0038", None], ["0", "0"]]  # B32 is the misprint
 
 
 def test_A_and_B_from_the_parameters_match_eq21(AB):
@@ -51,13 +54,13 @@ def test_A_and_B_from_the_parameters_match_eq21(AB):
 
 def test_B32_is_the_appendix_F_value_not_the_printed_minus_0666(AB):
     _, B, _ = AB
-    assert B[2, 1] == pytest.approx(-0.0659543, abs=5e-8)                    # App. F L1061
+    assert B[2, 1] == pytest.approx(-0.0659543, abs=5e-8)  # App. F L1061
 
 
 def test_gust_matrix_is_minus_A_without_the_kinematic_term(AB):
     A, _, Bg = AB
     assert np.allclose(Bg[1:3, :], -A[1:3, :3])
-    assert Bg[0, 0] == pytest.approx(-A[0, 0]) and Bg[0, 2] == 0.0            # Eq.40/41
+    assert Bg[0, 0] == pytest.approx(-A[0, 0]) and Bg[0, 2] == 0.0  # Eq.40/41
 
 
 def test_characteristic_polynomial_eq30(AB):
@@ -71,7 +74,7 @@ def test_open_loop_poles_section_4_7(AB):
     A, _, _ = AB
     eig = sorted(np.linalg.eigvals(A), key=lambda z: (z.real, z.imag))
     want = sorted(seed.SEED_OPEN_LOOP_POLES, key=lambda z: (complex(z).real, complex(z).imag))
-    tols = [1e-5, 1e-5, 1e-6, 1e-6]        # roll, spiral to 5 decimals; Dutch roll to 6
+    tols = [1e-5, 1e-5, 1e-6, 1e-6]  # roll, spiral to 5 decimals; Dutch roll to 6
     for got, w, tol in zip(eig, want, tols):
         w = complex(w)
         assert abs(got.real - w.real) <= tol and abs(got.imag - w.imag) <= 1e-5, (got, w)
@@ -83,7 +86,7 @@ def test_routh_first_column_tab1(AB):
     c1 = (b1 * a1 - a3 * a0) / b1
     assert b1 == pytest.approx(0.023536, abs=1e-6)
     assert c1 == pytest.approx(0.000991, abs=1e-6)
-    assert min(a3, b1, c1, a0) > 0                                             # no sign change
+    assert min(a3, b1, c1, a0) > 0  # no sign change
 
 
 def test_controllability_and_observability_matrices_app_f(AB):
@@ -102,7 +105,7 @@ def test_controllability_and_observability_matrices_app_f(AB):
 def test_dutch_roll_target_poles_from_wn_and_zeta():
     poles = study.seed_design_poles()
     assert poles[1].real == pytest.approx(-0.35, abs=1e-12)
-    assert poles[1].imag == pytest.approx(0.35707, abs=5e-6)                  # §5.2 L564
+    assert poles[1].imag == pytest.approx(0.35707, abs=5e-6)  # §5.2 L564
 
 
 def test_printed_pole_placement_gain_places_the_design_poles(AB):
@@ -135,7 +138,7 @@ def test_pole_placement_observer_eq50_poles_are_twice_the_controllers(AB):
     C = design.C_VR
     want = np.sort_complex(2 * np.array(study.seed_design_poles()))
     printed = np.sort_complex(np.linalg.eigvals(A - np.array(seed.SEED_KO_PP) @ C))
-    assert np.max(np.abs(printed - want)) < 5e-6     # printed Ko (7 digits) vs poles; §5.5 L632
+    assert np.max(np.abs(printed - want)) < 5e-6  # printed Ko (7 digits) vs poles; §5.5 L632
     L = design.observer_place_gain(A, C, list(want))
     ours = np.sort_complex(np.linalg.eigvals(A - L @ C))
     assert np.max(np.abs(ours - want)) < 1e-9
@@ -145,7 +148,7 @@ def test_lqr_observer_eq53_to_the_printed_digits(AB):
     A, _, _ = AB
     L = design.observer_lqr_gain(A, design.C_VR, np.diag(seed.SEED_OBS_Q), seed.SEED_OBS_R * np.eye(2))
     printed = np.array(seed.SEED_KO_LQR)
-    tol = np.array([[1e-4, 1e-3], [1e-4, 1e-4], [1e-3, 1e-4], [1e-4, 1e-4]])   # "-0,050" has 3 decimals
+    tol = np.array([[1e-4, 1e-3], [1e-4, 1e-4], [1e-3, 1e-4], [1e-4, 1e-4]])  # "-0,050" has 3 decimals
     assert np.all(np.abs(L - printed) <= tol)
     # observer poles to the left of the LQR controller's (§5.9)
     K = design.lqr_gain(A, seed.lateral_matrices(seed.SEED_003)[1], np.eye(4), 10 * np.eye(2))

@@ -1,5 +1,6 @@
 """Campaign specs: the product of the axes, and refusals with the line and the reason before
 anything runs; the summary statistics and the comparison of two campaigns."""
+
 from __future__ import annotations
 
 import math
@@ -31,7 +32,7 @@ def test_the_issue_form_expands_to_the_product_of_its_axes():
     assert {c.controller for c in cases} == {"pid", "lqr"}
     assert sorted({c.seed for c in cases}) == [1, 2, 3, 4]
     assert {dict(c.params)["SIM_WIND_SPD"] for c in cases} == {0.0, 3.0}
-    assert len({c.key for c in cases}) == 16                 # every case its own key
+    assert len({c.key for c in cases}) == 16  # every case its own key
     assert spec.cell_axes == ["plant", "controller", "scenario", "SIM_WIND_SPD"]
 
 
@@ -48,18 +49,21 @@ def _refused(text: str) -> SpecError:
     return e.value
 
 
-@pytest.mark.parametrize("old, new, line, words", [
-    ('plant = ["quadcopter"]', 'plant = ["hovercraft"]', 4, "unknown plant 'hovercraft'"),
-    ('controller = ["pid", "lqr"]', 'controller = ["pid", "mpc"]', 5, "no controller 'mpc'"),
-    ('scenario = ["step-xyz"]', 'scenario = ["barrel-roll"]', 6, "no scenario 'barrel-roll'"),
-    ('seed = "1..4"', 'seed = "4..1"', 7, "empty range"),
-    ('SIM_WIND_SPD = [0, 3]', 'SIM_WIND_SPD = [0, 300]', 8, "300 outside its range [0, 40]"),
-    ('SIM_WIND_SPD = [0, 3]', 'SIM_WIND_SPX = [0, 3]', 8, "no such parameter"),
-    ('SIM_WIND_SPD = [0, 3]', 'wind = [0, 3]', 8, "unknown axis 'wind'"),
-    ('SIM_WIND_SPD = [0, 3]', 'SIM_WIND_SPD = []', 8, "product is empty"),
-    ('SIM_WIND_SPD = [0, 3]', 'CTRL_TYPE = [0, 1]', 8, "set by the controller axis"),
-    ('scenario = ["step-xyz"]', 'scenario = ["missions/nowhere.waypoints"]', 6, "not found"),
-])
+@pytest.mark.parametrize(
+    "old, new, line, words",
+    [
+        ('plant = ["quadcopter"]', 'plant = ["hovercraft"]', 4, "unknown plant 'hovercraft'"),
+        ('controller = ["pid", "lqr"]', 'controller = ["pid", "mpc"]', 5, "no controller 'mpc'"),
+        ('scenario = ["step-xyz"]', 'scenario = ["barrel-roll"]', 6, "no scenario 'barrel-roll'"),
+        ('seed = "1..4"', 'seed = "4..1"', 7, "empty range"),
+        ("SIM_WIND_SPD = [0, 3]", "SIM_WIND_SPD = [0, 300]", 8, "300 outside its range [0, 40]"),
+        ("SIM_WIND_SPD = [0, 3]", "SIM_WIND_SPX = [0, 3]", 8, "no such parameter"),
+        ("SIM_WIND_SPD = [0, 3]", "wind = [0, 3]", 8, "unknown axis 'wind'"),
+        ("SIM_WIND_SPD = [0, 3]", "SIM_WIND_SPD = []", 8, "product is empty"),
+        ("SIM_WIND_SPD = [0, 3]", "CTRL_TYPE = [0, 1]", 8, "set by the controller axis"),
+        ('scenario = ["step-xyz"]', 'scenario = ["missions/nowhere.waypoints"]', 6, "not found"),
+    ],
+)
 def test_a_bad_spec_is_refused_with_its_line_and_reason(old, new, line, words):
     err = _refused(ISSUE_FORM.replace(old, new))
     assert err.line == line, str(err)
@@ -68,7 +72,7 @@ def test_a_bad_spec_is_refused_with_its_line_and_reason(old, new, line, words):
 
 
 def test_broken_toml_gives_the_parser_line():
-    err = _refused(ISSUE_FORM.replace('seed = "1..4"', 'seed = [1, 2'))
+    err = _refused(ISSUE_FORM.replace('seed = "1..4"', "seed = [1, 2"))
     assert err.line in (7, 8) and "TOML" in err.reason
 
 
@@ -82,15 +86,29 @@ def test_every_shipped_campaign_is_valid():
     specs = [os.path.join(d, f) for d, _, fs in os.walk(folder) for f in fs if f.endswith(".toml")]
     assert len(specs) >= 6
     from autopilot.campaign.spec import load_spec
+
     for path in specs:
         assert load_spec(path).cases(), path
 
 
 def _row(ctrl, seed, value, status="ok"):
-    return {"campaign": "c", "spec_hash": "s", "case_hash": f"{ctrl}{seed}", "git_rev": "r", "plant": "dora",
-            "controller": ctrl, "scenario": "wind-hover", "seed": seed, "SIM_MAG_RND": 0.1, "status": status,
-            "error": "" if status == "ok" else "boom", "attempts": 1, "worker": "w", "wall_s": 1.0,
-            **({"diameter_m": value} if status == "ok" else {})}
+    return {
+        "campaign": "c",
+        "spec_hash": "s",
+        "case_hash": f"{ctrl}{seed}",
+        "git_rev": "r",
+        "plant": "dora",
+        "controller": ctrl,
+        "scenario": "wind-hover",
+        "seed": seed,
+        "SIM_MAG_RND": 0.1,
+        "status": status,
+        "error": "" if status == "ok" else "boom",
+        "attempts": 1,
+        "worker": "w",
+        "wall_s": 1.0,
+        **({"diameter_m": value} if status == "ok" else {}),
+    }
 
 
 def test_summary_statistics_per_cell():
@@ -108,11 +126,10 @@ def test_summary_statistics_per_cell():
 
 def test_compare_flags_a_cell_that_moved_beyond_its_spread_and_not_one_within():
     base = [_row("obs1", s, 10 + (s % 3)) for s in range(12)] + [_row("obs3", s, 5 + (s % 3)) for s in range(12)]
-    moved = [_row("obs1", s, 10 + (s % 3) + 0.1) for s in range(12)] + [_row("obs3", s, 8 + (s % 3))
-                                                                         for s in range(12)]
+    moved = [_row("obs1", s, 10 + (s % 3) + 0.1) for s in range(12)] + [_row("obs3", s, 8 + (s % 3)) for s in range(12)]
     axes, cmp = report.compare(base, moved)
     by = {r["controller"]: r for r in cmp}
-    assert not by["obs1"]["moved"]                 # 0.1 against a spread of about 0.85
+    assert not by["obs1"]["moved"]  # 0.1 against a spread of about 0.85
     assert by["obs3"]["moved"] and by["obs3"]["delta"] == pytest.approx(3.0)
     assert "1 of 2 cell metrics moved" in report.compare_text(axes, cmp)
 
@@ -133,6 +150,7 @@ def test_the_progress_line_is_drawn_on_a_terminal_and_quiet_otherwise():
     class Tty(io.StringIO):
         def isatty(self):
             return True
+
     tty, pipe = Tty(), io.StringIO()
     for stream in (tty, pipe):
         p = Progress(10, 2, stream=stream)

@@ -1,4 +1,5 @@
 """open_bus specs and the SLCAN pseudo-terminal route across a process boundary."""
+
 from __future__ import annotations
 
 import os
@@ -88,7 +89,7 @@ def _talk(fd, command: bytes, timeout=2.0) -> bytes:
 def test_pty_adapter_answers_commands_and_forwards_frames_only_when_open(pty_bus):
     fd = os.open(pty_bus.device_path, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
     try:
-        pty_bus.send(can.Message(arbitration_id=0x1000, data=b"\xc0"))          # closed: dropped
+        pty_bus.send(can.Message(arbitration_id=0x1000, data=b"\xc0"))  # closed: dropped
         assert pty_bus.dropped_closed == 1
         assert _talk(fd, b"S8\r") == b"\r"
         assert _talk(fd, b"V\r") == b"V1013\r"
@@ -110,7 +111,7 @@ def test_a_client_that_stops_reading_costs_errors_not_exceptions(pty_bus):
     try:
         assert _talk(fd, b"O\r") == b"\r"
         m = CanMirror(pty_bus)
-        for k in range(5000):                # about 130 kB of SLCAN text, never read
+        for k in range(5000):  # about 130 kB of SLCAN text, never read
             m.publish(k * 2500, [0.5] * 4)
         assert m.errors > 0 and "buffer full" in m.last_error
         assert pty_bus.frames_dropped_full == m.errors
@@ -170,8 +171,14 @@ def _serve_until_child_exits(pty_bus, code):
     """Run a reader child on the pty slave while the mirror publishes at ~400 Hz wall."""
     pytest.importorskip("serial", reason="SLCAN clients need pyserial")
     env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    child = subprocess.Popen([sys.executable, "-c", textwrap.dedent(code), pty_bus.device_path],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT, env=env)
+    child = subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(code), pty_bus.device_path],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=ROOT,
+        env=env,
+    )
     m = CanMirror(pty_bus, node_id=23)
     deadline = time.monotonic() + CHILD_TIMEOUT_S
     k = 0

@@ -1,4 +1,5 @@
 """DroneCAN encoding of the actuator mirror, checked by decoding with dronecan."""
+
 from __future__ import annotations
 
 import math
@@ -25,7 +26,7 @@ def test_esc_scaling_is_ardupilots_truncation_of_8191_times_thrust():
 def test_raw_command_of_four_escs_is_one_frame_and_round_trips():
     e = enc.TransferEncoder(node_id=10)
     frames = e.encode(enc.raw_command([0.5, 0.6, 0.7, 1.0]), enc.PRIORITY_ESC)
-    assert len(frames) == 1 and len(frames[0].data) == 8      # 4 x 14 bits = 7 bytes + tail byte
+    assert len(frames) == 1 and len(frames[0].data) == 8  # 4 x 14 bits = 7 bytes + tail byte
     f = frames[0]
     assert f.can_id == (7 << 24) | (1030 << 8) | 10
     assert enc.tail_byte(f.data) == enc.TailByte(True, True, False, 0)
@@ -37,7 +38,7 @@ def test_raw_command_of_four_escs_is_one_frame_and_round_trips():
 
 def test_raw_command_of_twenty_escs_is_multi_frame_with_crc():
     frames = enc.TransferEncoder().encode(enc.raw_command([i / 19 for i in range(20)]), enc.PRIORITY_ESC)
-    assert len(frames) == 6                                   # 35 bytes + 2 CRC bytes, 7 per frame
+    assert len(frames) == 6  # 35 bytes + 2 CRC bytes, 7 per frame
     (t,) = enc.decode_frames(frames)
     assert t.esc_raw == tuple(enc.esc_raw_from_thrust(i / 19) for i in range(20))
     with pytest.raises(enc.EncodingError, match="at most 20"):
@@ -93,12 +94,18 @@ def test_array_commands_split_at_15_actuators_with_1_based_ids_and_clamping():
 
 def test_node_status_round_trip():
     frames = enc.TransferEncoder(node_id=125).encode(
-        enc.node_status(3600, enc.HEALTH_WARNING, enc.MODE_OPERATIONAL, 0xBEEF), enc.PRIORITY_NODE_STATUS)
+        enc.node_status(3600, enc.HEALTH_WARNING, enc.MODE_OPERATIONAL, 0xBEEF), enc.PRIORITY_NODE_STATUS
+    )
     assert len(frames) == 1 and len(frames[0].data) == 8
     (t,) = enc.decode_frames(frames)
     assert t.data_type == "uavcan.protocol.NodeStatus" and t.source_node == 125 and t.priority == 31
-    assert t.values == {"uptime_sec": 3600, "health": 1, "mode": 0, "sub_mode": 0,
-                        "vendor_specific_status_code": 0xBEEF}
+    assert t.values == {
+        "uptime_sec": 3600,
+        "health": 1,
+        "mode": 0,
+        "sub_mode": 0,
+        "vendor_specific_status_code": 0xBEEF,
+    }
 
 
 def test_transfer_ids_increment_mod_32_per_data_type():
@@ -134,6 +141,6 @@ def test_check_frame_names_what_is_wrong():
 
 def test_unknown_data_type_is_counted_not_raised():
     d = enc.TransferDecoder()
-    can_id = (16 << 24) | (12345 << 8) | 20        # message type id 12345 is not defined
+    can_id = (16 << 24) | (12345 << 8) | 20  # message type id 12345 is not defined
     assert d.feed(can_id, b"\x01\xc0") is None
     assert d.unknown_type == 1 and "12345" in d.last_problem

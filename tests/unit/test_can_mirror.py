@@ -1,4 +1,5 @@
 """CanMirror on python-can virtual buses (loopback only, one channel name per test)."""
+
 from __future__ import annotations
 
 import os
@@ -55,12 +56,12 @@ def test_sixty_simulated_seconds_at_400_hz_arrive_complete_and_in_order(buses):
     frames = []
     while (msg := receiver.recv(timeout=0)) is not None:
         frames.append(msg)
-    assert len(frames) == 24_000                       # one frame per 4-ESC RawCommand
+    assert len(frames) == 24_000  # one frame per 4-ESC RawCommand
     assert all(f.arbitration_id == (7 << 24) | (1030 << 8) | 10 for f in frames)
     tails = [enc.tail_byte(f.data) for f in frames]
     assert all(t.start_of_transfer and t.end_of_transfer and not t.toggle for t in tails)
-    assert [t.transfer_id for t in tails] == [k % 32 for k in range(24_000)]   # no loss, no reordering
-    assert [f.timestamp for f in frames[:3]] == [0.0, 0.0025, 0.005]          # simulated time, preserved
+    assert [t.transfer_id for t in tails] == [k % 32 for k in range(24_000)]  # no loss, no reordering
+    assert [f.timestamp for f in frames[:3]] == [0.0, 0.0025, 0.005]  # simulated time, preserved
     assert frames[-1].timestamp == pytest.approx(59.9975)
     (last,) = enc.decode_frames([enc.Frame(frames[-1].arbitration_id, bytes(frames[-1].data))])
     assert last.esc_raw == tuple(enc.esc_raw_from_thrust(x) for x in (0.5, 0.55, 0.6, 0.65 + 23_999e-6))
@@ -91,7 +92,7 @@ def test_bus_load_of_400_hz_esc_and_1_hz_status(buses):
     # (400 + 1) x 160 bit/s at 1 Mbit/s
     assert m.bus_load() == pytest.approx(0.06416)
     assert m.esc_rate_hz == 400 and not m.rate_capped
-    assert m.max_esc_rate_hz == 3123               # 3124 x 160 + 160 = 500 000: not under 50 %
+    assert m.max_esc_rate_hz == 3123  # 3124 x 160 + 160 = 500 000: not under 50 %
 
 
 def test_esc_rate_is_capped_under_half_the_bus(buses):
@@ -110,18 +111,19 @@ def test_node_status_reaches_a_dronecan_node_with_node_id_and_uptime(channel, bu
     node = dronecan.make_node(channel, bustype="virtual", bitrate=1_000_000)
     try:
         seen = []
-        node.add_handler(dronecan.uavcan.protocol.NodeStatus,
-                         lambda e: seen.append((e.transfer.source_node_id, e.message.uptime_sec,
-                                                e.message.health, e.message.mode)))
+        node.add_handler(
+            dronecan.uavcan.protocol.NodeStatus,
+            lambda e: seen.append((e.transfer.source_node_id, e.message.uptime_sec, e.message.health, e.message.mode)),
+        )
         escs = []
         node.add_handler(dronecan.uavcan.equipment.esc.RawCommand, lambda e: escs.append(list(e.message.cmd)))
         m = CanMirror(buses(), node_id=42)
-        for k in range(400 * 3 + 1):                  # 3 simulated seconds of 400 Hz loop
+        for k in range(400 * 3 + 1):  # 3 simulated seconds of 400 Hz loop
             now = k * 2500
             m.publish(now, [0.25, 0.25, 0.5, 0.5])
             m.tick(now)
         for _ in range(50):
-            node.spin(0)              # non-blocking: dronecan's python-can driver scales timeouts by 1000
+            node.spin(0)  # non-blocking: dronecan's python-can driver scales timeouts by 1000
             if len(seen) >= 4 and len(escs) >= 1201:
                 break
         assert seen == [(42, 0, 0, 0), (42, 1, 0, 0), (42, 2, 0, 0), (42, 3, 0, 0)]
@@ -137,10 +139,12 @@ def test_node_status_reports_warning_and_vendor_code(buses):
     m.tick(0)
     m.health_warning = True
     m.tick(1_000_000)
-    m.tick(1_500_000)                     # not due: 1 Hz
+    m.tick(1_500_000)  # not due: 1 Hz
     status = [t.values for t in drain(receiver)]
     assert [(s["uptime_sec"], s["health"], s["vendor_specific_status_code"]) for s in status] == [
-        (0, enc.HEALTH_OK, 7), (1, enc.HEALTH_WARNING, 7)]
+        (0, enc.HEALTH_OK, 7),
+        (1, enc.HEALTH_WARNING, 7),
+    ]
 
 
 def test_foreign_and_malformed_frames_are_counted_by_poll_and_ignored(buses):
@@ -148,8 +152,8 @@ def test_foreign_and_malformed_frames_are_counted_by_poll_and_ignored(buses):
     m = CanMirror(mirror_bus)
     foreign = enc.TransferEncoder(node_id=77).encode(enc.node_status(5), enc.PRIORITY_NODE_STATUS)[0]
     other.send(can.Message(arbitration_id=foreign.can_id, data=foreign.data, is_extended_id=True))
-    other.send(can.Message(arbitration_id=0x123, data=b"\x01\x02", is_extended_id=False))   # 11-bit
-    other.send(can.Message(arbitration_id=0x1000, data=b"", is_extended_id=True))           # no tail byte
+    other.send(can.Message(arbitration_id=0x123, data=b"\x01\x02", is_extended_id=False))  # 11-bit
+    other.send(can.Message(arbitration_id=0x1000, data=b"", is_extended_id=True))  # no tail byte
     same_id = enc.TransferEncoder(node_id=10).encode(enc.raw_command([1.0]), 7)[0]
     other.send(can.Message(arbitration_id=same_id.can_id, data=same_id.data, is_extended_id=True))
     assert m.poll() == 4
@@ -174,15 +178,16 @@ class FailingBus(can.BusABC):
         raise can.CanOperationError("receive broke too")
 
 
-@pytest.mark.parametrize("exc", [can.CanOperationError("Transmit buffer full"),
-                                 OSError(105, "No buffer space available")])
+@pytest.mark.parametrize(
+    "exc", [can.CanOperationError("Transmit buffer full"), OSError(105, "No buffer space available")]
+)
 def test_send_failures_are_counted_not_raised(exc):
     bus = FailingBus(exc)
     m = CanMirror(bus)
     for k in range(10):
         assert m.publish(k * 2500, [0.5] * 4, [0.0, 0.1]) is False
     assert m.tick(0) is False
-    assert m.errors == 10 * 2 + 1 + 1          # RawCommand + ArrayCommand per cycle, status, receive
+    assert m.errors == 10 * 2 + 1 + 1  # RawCommand + ArrayCommand per cycle, status, receive
     assert "frame 1/" in m.last_error or "receive" in m.last_error
     m.close()
 
@@ -200,5 +205,3 @@ def test_constructor_needs_no_network_and_validates():
         CanMirror(FailingBus(OSError()), esc_rate_hz=0)
     with pytest.raises(enc.EncodingError, match="1..127"):
         CanMirror(FailingBus(OSError()), node_id=200)
-
-

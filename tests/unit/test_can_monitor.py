@@ -1,4 +1,5 @@
 """can-monitor: decoding the mirror on a virtual bus, over CAN-over-MAVLink, and its CLI."""
+
 from __future__ import annotations
 
 import csv
@@ -66,7 +67,7 @@ def test_run_can_monitor_writes_csv_rows(channel, tmp_path):
         mirror.close()
         monitor_bus.shutdown()
     rows = list(csv.DictReader(open(path, newline="")))
-    assert result.csv_rows == len(rows) == 400 * 4 + 4      # 400 RawCommands x 4 ESCs + NodeStatus fields
+    assert result.csv_rows == len(rows) == 400 * 4 + 4  # 400 RawCommands x 4 ESCs + NodeStatus fields
     first = rows[0]
     assert (first["type"], first["node"]) in {("NodeStatus", "12"), ("RawCommand", "12")}
     esc = [r for r in rows if r["type"] == "RawCommand"]
@@ -95,7 +96,7 @@ def _publish_in_background(spec, stop):
     bus = open_bus(spec)
     mirror = CanMirror(bus)
     k = 0
-    while not stop.is_set():           # about 20 x faster than real time
+    while not stop.is_set():  # about 20 x faster than real time
         now = k * 2500
         mirror.publish(now, [0.25] * 4)
         mirror.tick(now)
@@ -110,8 +111,9 @@ def test_cli_can_monitor_on_a_virtual_bus_with_count(channel, capsys, tmp_path):
     publisher = threading.Thread(target=_publish_in_background, args=(f"virtual:{channel}", stop), daemon=True)
     publisher.start()
     try:
-        code = cli.main(["can-monitor", "--bus", f"virtual:{channel}", "--count", "2",
-                         "--csv", str(tmp_path / "out.csv")])
+        code = cli.main(
+            ["can-monitor", "--bus", f"virtual:{channel}", "--count", "2", "--csv", str(tmp_path / "out.csv")]
+        )
     finally:
         stop.set()
         publisher.join(timeout=5)
@@ -146,8 +148,9 @@ class FakeCanForwardingVehicle(threading.Thread):
 
     def __init__(self, port):
         super().__init__(daemon=True)
-        self.conn = mavutil.mavlink_connection(f"udpout:127.0.0.1:{port}", source_system=1, source_component=1,
-                                               dialect="ardupilotmega")
+        self.conn = mavutil.mavlink_connection(
+            f"udpout:127.0.0.1:{port}", source_system=1, source_component=1, dialect="ardupilotmega"
+        )
         self.stop = threading.Event()
         self.requests = []
 
@@ -163,15 +166,16 @@ class FakeCanForwardingVehicle(threading.Thread):
                 last_hb = now
             m = self.conn.recv_match(type="COMMAND_LONG", blocking=False)
             if m is not None and m.command == MAV_CMD_CAN_FORWARD:
-                self.requests.append((m.get_srcSystem(), m.get_srcComponent(), m.target_system,
-                                      m.target_component, m.param1))
+                self.requests.append(
+                    (m.get_srcSystem(), m.get_srcComponent(), m.target_system, m.target_component, m.param1)
+                )
                 asker = (m.get_srcSystem(), m.get_srcComponent(), int(m.param1) - 1)
                 self.conn.mav.command_ack_send(MAV_CMD_CAN_FORWARD, 0)
             if asker is not None:
                 f = encoder.encode(enc.raw_command([0.1, 0.2, 0.3, 0.4]), enc.PRIORITY_ESC)[0]
                 data, can_id = f.data.ljust(8, b"\0"), f.can_id | 1 << 31
                 self.conn.mav.can_frame_send(asker[0], asker[1], asker[2], len(f.data), can_id, data)
-                if k == 5:     # another bus, another GCS
+                if k == 5:  # another bus, another GCS
                     self.conn.mav.can_frame_send(asker[0], asker[1], asker[2] + 1, len(f.data), can_id, data)
                     self.conn.mav.can_frame_send(77, asker[1], asker[2], len(f.data), can_id, data)
                 k += 1

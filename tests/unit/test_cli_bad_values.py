@@ -1,6 +1,7 @@
 """Every bad value on the command line gets one line saying what is wrong and what is
 allowed, and exit 2, never a traceback: `python -m autopilot run` and every gcs_tools
 subcommand. Also: a southern-hemisphere `--home` typed with a space, and named homes."""
+
 from __future__ import annotations
 
 import socket
@@ -58,8 +59,9 @@ BAD = [
 
 @pytest.mark.parametrize("args, says", BAD, ids=[" ".join(a) for a, _ in BAD])
 def test_a_bad_run_option_is_one_line_and_exit_2(args, says, files, capsys):
-    argv = ["run", "--speedup", "0", "--duration", "0.1", "--mavlink", "udpout:127.0.0.1:9"] + \
-        [a.format(d=files) for a in args]
+    argv = ["run", "--speedup", "0", "--duration", "0.1", "--mavlink", "udpout:127.0.0.1:9"] + [
+        a.format(d=files) for a in args
+    ]
     rc, err = _run(argv, capsys)
     assert rc == 2, err
     lines = err.strip().splitlines()
@@ -69,7 +71,7 @@ def test_a_bad_run_option_is_one_line_and_exit_2(args, says, files, capsys):
 
 def test_a_udp_port_a_gcs_holds_with_so_reuseaddr_is_refused_not_shared(capsys):
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)      # as pymavlink's udpin does
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as pymavlink's udpin does
     s.bind(("127.0.0.1", 0))
     try:
         port = s.getsockname()[1]

@@ -1,5 +1,6 @@
 """Start-up defers what the first HEARTBEAT does not need (filterpy, python-control and the
 LQR design) without changing what the vehicle does."""
+
 from __future__ import annotations
 
 import subprocess
@@ -45,9 +46,11 @@ def test_deferred_build_error_propagates_and_a_later_call_tries_again():
 
 
 def test_building_a_quadcopter_imports_neither_filterpy_nor_python_control():
-    code = ("import sys\nfrom autopilot.sitl.copter import SimVehicle\nv = SimVehicle(seed=1)\n"
-            "v.run_for(0.5)\nprint(sorted(m for m in ('filterpy', 'control', 'scipy', 'matplotlib') "
-            "if m in sys.modules))")
+    code = (
+        "import sys\nfrom autopilot.sitl.copter import SimVehicle\nv = SimVehicle(seed=1)\n"
+        "v.run_for(0.5)\nprint(sorted(m for m in ('filterpy', 'control', 'scipy', 'matplotlib') "
+        "if m in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]"
@@ -72,5 +75,5 @@ def _lqr_flight(eager: bool) -> list:
 def test_lqr_designed_at_start_or_on_first_use_flies_bit_identically():
     eager, lazy = _lqr_flight(True), _lqr_flight(False)
     assert eager == lazy
-    assert "lqr" in {law for _, law in lazy}        # the LQR did fly
-    assert lazy[-1][0][2] < -3.0                      # and climbed towards 5 m
+    assert "lqr" in {law for _, law in lazy}  # the LQR did fly
+    assert lazy[-1][0][2] < -3.0  # and climbed towards 5 m

@@ -1,4 +1,5 @@
 """DORA gains (seed 001 §3-§4) and the pure control/estimation objects."""
+
 from __future__ import annotations
 
 import math
@@ -38,9 +39,9 @@ def test_kalman_gain_is_the_limit_of_the_seeds_recursion(d):
     P1 = np.eye(n)
     K_prev = np.zeros((n, 3))
     for _ in range(200000):
-        P2 = d.Ad @ P1 @ d.Ad.T + Q                              # (30), C_d = I
-        K = P2 @ C.T @ np.linalg.inv(C @ P2 @ C.T + R)           # (31)
-        P1 = (np.eye(n) - K @ C) @ P2                            # (32)
+        P2 = d.Ad @ P1 @ d.Ad.T + Q  # (30), C_d = I
+        K = P2 @ C.T @ np.linalg.inv(C @ P2 @ C.T + R)  # (31)
+        P1 = (np.eye(n) - K @ C) @ P2  # (32)
         if np.max(np.abs(K - K_prev)) < 1e-12:
             break
         K_prev = K
@@ -76,6 +77,7 @@ def test_observers_converge_on_noise_free_measurements(d, config):
     the estimator starts at rest 3 m off. After 300 s it has the position (within the 1 s hold
     and half a metre), the heading and the surge speed."""
     from plants.common.integrators import rk4_step
+
     plant = Dora()
     psi = math.radians(30.0)
     x = [0.0, 0.0, psi, 1.0, 0.0, 0.0, 10.0, 0.0]
@@ -104,12 +106,12 @@ def test_estimator_drops_a_nan_sample(d):
 def test_lqr_law_pushes_back_towards_the_target(d):
     law = LqrLaw(d.K, -10.0, 10.0)
     t1, t2 = law.update((5.0, 0.0, 0.0, 0.0, 0.0, 0.0), Reference(0.0, 0.0, 0.0))
-    assert t1 + t2 < 0.0                                      # north of target: thrust back
+    assert t1 + t2 < 0.0  # north of target: thrust back
     # the same error seen with the reference heading turned 90 deg is a sideways error
     # (5 m north of the target, facing east = 5 m to the ship's left = 5 m west at heading 0)
     t1, t2 = law.update((5.0, 0.0, math.pi / 2, 0.0, 0.0, 0.0), Reference(0.0, 0.0, math.pi / 2))
     assert (t1, t2) == pytest.approx(law.update((0.0, -5.0, 0.0, 0.0, 0.0, 0.0), Reference(0.0, 0.0, 0.0)), abs=1e-9)
-    assert abs(t1 - t2) == pytest.approx(20.0, abs=1e-6)         # the full differential, +-10 N
+    assert abs(t1 - t2) == pytest.approx(20.0, abs=1e-6)  # the full differential, +-10 N
     # a small sideways error stays inside the limits: the differential is K's sway column
     s1, s2 = law.update((0.1, 0.0, math.pi / 2, 0.0, 0.0, 0.0), Reference(0.0, 0.0, math.pi / 2))
     assert s1 - s2 == pytest.approx(0.1 * (d.K[0, 1] - d.K[1, 1]), rel=1e-6)
@@ -124,7 +126,7 @@ def test_mixer_keeps_the_common_thrust_and_gives_up_yaw():
     # mean 10 is held to 7 (30 % yaw reserve), the differential gets the 3 N left each side
     t1, t2 = mix_surge_first(18.0, 2.0, -10, 10)
     assert (t1, t2) == pytest.approx((10.0, 4.0))
-    t1, t2 = mix_surge_first(14.0, -2.0, -10, 10)             # mean 6 kept, diff 16 -> 8
+    t1, t2 = mix_surge_first(14.0, -2.0, -10, 10)  # mean 6 kept, diff 16 -> 8
     assert (t1 + t2) / 2 == pytest.approx(6.0) and t1 - t2 == pytest.approx(8.0)
     assert mix_surge_first(float("nan"), 1.0, -10, 10) == (0.0, 0.0)
 
@@ -132,7 +134,7 @@ def test_mixer_keeps_the_common_thrust_and_gives_up_yaw():
 def test_weathervane_follows_the_heading_with_its_time_constant():
     v = Weathervane(10.0)
     v.reset(0.0)
-    for _ in range(1000):                                      # 10 s at 100 Hz
+    for _ in range(1000):  # 10 s at 100 Hz
         ref = v.update(1.0, 0.01)
     assert ref == pytest.approx(1.0 - math.exp(-1.0), abs=0.01)
     hold = Weathervane(0.0)

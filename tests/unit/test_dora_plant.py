@@ -1,5 +1,6 @@
 """Seed 001 DORA plant and parameter set: the seed's numbers, the scaling from seed 000, the
 linearisation at the seed's operating point (digest §9 checks 1, 2, 5-8)."""
+
 from __future__ import annotations
 
 import math
@@ -28,7 +29,7 @@ def test_geometry_and_scaling_numbers():
     # equivalent diameter has the seed's volume; 1 N of differential thrust on the seed's
     # 1000 mm thruster spacing gives 2 x 0.5 m x 1 N of yaw moment at rest
     plant = Dora()
-    assert math.pi / 6.0 * plant.params.length_m * D.D_EQ_M ** 2 == pytest.approx(16.5, abs=1e-9)
+    assert math.pi / 6.0 * plant.params.length_m * D.D_EQ_M**2 == pytest.approx(16.5, abs=1e-9)
     x0 = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 100.0, 0.0]
     rdot = plant.derivatives(0.0, x0, [1.0, -1.0, 0.0, 0.0, 0.0])[5]
     assert rdot * plant.params.m33_kgm2 == pytest.approx(1.0 * 1.0, abs=1e-12)
@@ -56,12 +57,13 @@ def test_gps_error_budget_is_table_1_without_the_clock():
     # sensor model keeps every term but the clock (Eq.34), so its terms must sum to 12.8 m and
     # their RSS must be 8.13 m less the clock in quadrature
     from plants.dora.sensors import GPS_SIGMA_M, GPS_TERMS
+
     clock = 1.2
     terms = [t[1] for t in GPS_TERMS]
     assert sorted(terms) == sorted((7.0, 0.7, 3.6, 1.5))
     assert sum(terms) + clock == pytest.approx(14.0, abs=1e-9)
-    assert math.sqrt(sum(r * r for r in terms) + clock ** 2) == pytest.approx(8.13, abs=0.005)
-    assert GPS_SIGMA_M * math.sqrt(2.0) == pytest.approx(math.sqrt(8.13 ** 2 - clock ** 2), abs=0.01)
+    assert math.sqrt(sum(r * r for r in terms) + clock**2) == pytest.approx(8.13, abs=0.005)
+    assert GPS_SIGMA_M * math.sqrt(2.0) == pytest.approx(math.sqrt(8.13**2 - clock**2), abs=0.01)
 
 
 def test_linearisation_at_the_seeds_operating_point_is_controllable():
@@ -86,7 +88,7 @@ def test_the_seeds_printed_yaw_moment_cannot_yaw_the_ship():
 def test_differential_thrust_yaws_right_when_the_left_motor_pushes_harder():
     p = Dora()
     d = p.derivatives(0.0, p.initial_state(10.0), [2.0, 0.0, 0.0, 0.0, 0.0])
-    assert d[5] == pytest.approx(2.0 * 0.5 / p.params.m33_kgm2)       # (T1 - T2) d12 / 2 / m33
+    assert d[5] == pytest.approx(2.0 * 0.5 / p.params.m33_kgm2)  # (T1 - T2) d12 / 2 / m33
     assert d[3] == pytest.approx(2.0 / p.params.m11_kg)
 
 
@@ -103,7 +105,7 @@ def test_a_crosswind_turns_the_nose_into_the_wind():
     wn, we = -4.0 * math.cos(math.radians(15)), -4.0 * math.sin(math.radians(15))
     d = p.derivatives(0.0, p.initial_state(10.0), [0.0, 0.0, 0.0, wn, we])
     assert d[5] > 0.0
-    assert d[3] < 0.0                      # pushed back
+    assert d[3] < 0.0  # pushed back
 
 
 def test_neutral_buoyancy_and_the_altitude_axis():

@@ -1,5 +1,6 @@
 """The seed's sensor models (seed 001 §5, digest §6 and §9 checks 3, 4, 18): 12-bit GPS fixes,
 8-bit compass with N(0, 0.1^2) noise, and the GPS statistics against Tab.2."""
+
 from __future__ import annotations
 
 import math
@@ -10,7 +11,7 @@ import pytest
 from plants.dora.sensors import GPS_SIGMA_M, DoraCompass, DoraGps
 
 # seed 001 Tab.2 (L284-291), model column; field runs for the range
-TAB2_MODEL_SIGMA = (2.7706, 4.7238)      # lon (east), lat (north)
+TAB2_MODEL_SIGMA = (2.7706, 4.7238)  # lon (east), lat (north)
 TAB2_MODEL_MEAN = (1.0273, -3.8646)
 TAB2_FIELD_SIGMA = ((2.1053, 1.9405), (6.7238, 3.1461))
 
@@ -38,7 +39,7 @@ def _static_windows(n_windows: int, seconds: int):
     means, sds = [], []
     for s in np.random.SeedSequence(7).spawn(n_windows):
         g = DoraGps(np.random.default_rng(s))
-        fix = np.array([g.sample(0.0, 0.0) for _ in range(seconds)])   # one fix per second
+        fix = np.array([g.sample(0.0, 0.0) for _ in range(seconds)])  # one fix per second
         means.append(fix.mean(axis=0))
         sds.append(fix.std(axis=0))
     return np.array(means), np.array(sds)
@@ -56,7 +57,7 @@ def test_static_gps_statistics_against_the_model_and_table_2():
     Tab.2 model sigma on latitude and 1.6-2.0 x on longitude (our error is split equally over
     north and east); the within-run sigma is 0.18-0.27 x (north) and 0.30-0.46 x (east) of it."""
     means, sds = _static_windows(40, 600)
-    pooled = np.sqrt((means ** 2).mean(axis=0) + (sds ** 2).mean(axis=0))   # (north, east)
+    pooled = np.sqrt((means**2).mean(axis=0) + (sds**2).mean(axis=0))  # (north, east)
     within = np.median(sds, axis=0)
     for axis in (0, 1):
         assert pooled[axis] == pytest.approx(GPS_SIGMA_M, rel=0.15)
@@ -67,7 +68,7 @@ def test_static_gps_statistics_against_the_model_and_table_2():
     assert 0.18 < within[0] / TAB2_MODEL_SIGMA[1] < 0.27
     assert 0.30 < within[1] / TAB2_MODEL_SIGMA[0] < 0.46
     # the run means carry the slow terms: RMS of the same size as the pooled sigma
-    rms_mean = np.sqrt((means ** 2).mean(axis=0))
+    rms_mean = np.sqrt((means**2).mean(axis=0))
     assert np.all(rms_mean / pooled > 0.9)
     for axis, tab in ((0, 1), (1, 0)):
         assert all(within[axis] < f for f in TAB2_FIELD_SIGMA[tab])
@@ -90,7 +91,7 @@ def test_compass_noise_and_8_bit_quantisation():
     levels = (s + math.pi) / lsb
     assert np.allclose(levels, np.round(levels), atol=1e-9)
     # N(0, 0.1^2) plus the quantiser's lsb^2 / 12
-    assert np.std(s - psi) == pytest.approx(math.sqrt(0.1 ** 2 + lsb ** 2 / 12), rel=0.03)
+    assert np.std(s - psi) == pytest.approx(math.sqrt(0.1**2 + lsb**2 / 12), rel=0.03)
     assert abs(np.mean(s - psi)) < 0.003
 
 

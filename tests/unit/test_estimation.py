@@ -1,6 +1,7 @@
 """Estimator on synthetic, noise-free sensor samples (simulated time, 400 Hz IMU): attitude
 from accelerometer and magnetometer, gyro-bias learning, position_ok gating and delayed-GPS
 compensation."""
+
 from __future__ import annotations
 
 import math
@@ -16,7 +17,7 @@ from plants.common.environment import isa_pressure_pa
 G = 9.80665
 FIELD_NED = (0.22, 0.0, 0.42)
 HOME = (47.3977, 8.5456, 488.0)
-IMU_US = 2500                       # 400 Hz
+IMU_US = 2500  # 400 Hz
 
 
 def _mag_for(roll, pitch, yaw):
@@ -26,8 +27,18 @@ def _mag_for(roll, pitch, yaw):
 class Feed:
     """Drives an Estimator with samples of a level vehicle moving at constant velocity."""
 
-    def __init__(self, yaw=0.0, gyro=(0.0, 0.0, 0.0), vel=(0.0, 0.0, 0.0), gps_delay_us=0,
-                 gps_fix=3, baro=True, mag=True, baro_delay_us=0, climb_after_us=0):
+    def __init__(
+        self,
+        yaw=0.0,
+        gyro=(0.0, 0.0, 0.0),
+        vel=(0.0, 0.0, 0.0),
+        gps_delay_us=0,
+        gps_fix=3,
+        baro=True,
+        mag=True,
+        baro_delay_us=0,
+        climb_after_us=0,
+    ):
         self.e = Estimator()
         self.k = 0
         self.mag = _mag_for(0.0, 0.0, yaw)
@@ -49,18 +60,28 @@ class Feed:
         e = self.e
         for _ in range(round(seconds * 400)):
             k, t = self.k, self.k * IMU_US
-            if self.use_mag and k % 8 == 0:                          # 50 Hz
+            if self.use_mag and k % 8 == 0:  # 50 Hz
                 e.mag(MagSample(t, self.mag))
-            if self.use_baro and k % 8 == 4 and t >= self.baro_delay_us:   # 50 Hz
+            if self.use_baro and k % 8 == 4 and t >= self.baro_delay_us:  # 50 Hz
                 taken = t - self.baro_delay_us
                 e.baro(BaroSample(taken, isa_pressure_pa(HOME[2] - self.down_m(taken)), 25.0))
-            if self.gps_fix is not None and k % 40 == 0 and t >= self.gps_delay_us:   # 10 Hz
+            if self.gps_fix is not None and k % 40 == 0 and t >= self.gps_delay_us:  # 10 Hz
                 taken = t - self.gps_delay_us
                 lat, lon, alt = ned_to_geodetic(*HOME, *self.truth_ned(taken))
                 locked = self.gps_fix >= 3
-                e.gps(GpsSample(taken, round(lat * 1e7) if locked else 0, round(lon * 1e7) if locked else 0,
-                                round(alt * 1000) if locked else 0, self.vel_at(taken), self.gps_fix,
-                                12 if locked else 0, 0.6, 0.9))
+                e.gps(
+                    GpsSample(
+                        taken,
+                        round(lat * 1e7) if locked else 0,
+                        round(lon * 1e7) if locked else 0,
+                        round(alt * 1000) if locked else 0,
+                        self.vel_at(taken),
+                        self.gps_fix,
+                        12 if locked else 0,
+                        0.6,
+                        0.9,
+                    )
+                )
             e.imu(ImuSample(t, self.gyro, (0.0, 0.0, -G)))
             self.k += 1
         return e
@@ -116,10 +137,10 @@ def test_position_not_ok_with_a_fix_but_no_baro():
 
 def test_position_ok_only_after_3d_fix_and_baro_samples():
     f = Feed(gps_fix=1)
-    f.run(2.0)                               # baro reference taken, GPS without fix
+    f.run(2.0)  # baro reference taken, GPS without fix
     assert not f.e.position_ok
     f.gps_fix = 3
-    f.run(0.2)                               # origin at the first fix, not enough updates yet
+    f.run(0.2)  # origin at the first fix, not enough updates yet
     assert f.e.origin is not None
     assert not f.e.position_ok
     f.run(1.0)
@@ -148,9 +169,9 @@ def test_delayed_baro_does_not_make_the_altitude_lag_by_climb_rate_times_delay()
     prompt = Feed(**kw)
     late.run(15.0)
     prompt.run(15.0)
-    lag_if_uncompensated = abs(vel[2]) * delay_s                  # 0.4 m
+    lag_if_uncompensated = abs(vel[2]) * delay_s  # 0.4 m
     z_late, z_prompt = late.e.estimate().pos_ned_m[2], prompt.e.estimate().pos_ned_m[2]
-    assert z_prompt == pytest.approx(-2.0 * 12.0, abs=0.3)       # it did climb 24 m
+    assert z_prompt == pytest.approx(-2.0 * 12.0, abs=0.3)  # it did climb 24 m
     assert abs(z_late - z_prompt) < 0.2 * lag_if_uncompensated
     assert late.e.estimate().vel_ned_mps[2] == pytest.approx(vel[2], abs=0.02)
 
@@ -160,7 +181,7 @@ def test_delayed_gps_does_not_make_the_estimate_lag_by_velocity_times_delay():
     delay_s = 0.1
     f = Feed(vel=vel, gps_delay_us=round(delay_s * 1e6))
     f.run(20.0)
-    lag_if_uncompensated = math.hypot(*vel) * delay_s          # 0.58 m
+    lag_if_uncompensated = math.hypot(*vel) * delay_s  # 0.58 m
     err = _position_error(f)
     assert err < 0.2 * lag_if_uncompensated
     np.testing.assert_allclose(f.e.estimate().vel_ned_mps, vel, atol=0.01)

@@ -1,5 +1,6 @@
 """The hot paths written for speed do the same floating-point operations in the same order
 as the plain forms they replace, so they give bit-identical results (compared with ==)."""
+
 from __future__ import annotations
 
 import math
@@ -14,7 +15,7 @@ def _random_state(rng: random.Random) -> list[float]:
     x = [rng.uniform(-5.0, 5.0) for _ in range(17)]
     x[2] = rng.choice([rng.uniform(-20.0, -1e-9), 0.0, rng.uniform(0.0, 0.01)])
     if rng.random() < 0.3:
-        x[5] = abs(x[5])                      # sinking into the ground
+        x[5] = abs(x[5])  # sinking into the ground
     n = math.sqrt(sum(v * v for v in x[6:10]))
     x[6:10] = [v / n for v in x[6:10]]
     x[13:17] = [rng.choice([0.0, rng.uniform(0.0, 2600.0)]) for _ in range(4)]
@@ -49,12 +50,12 @@ def test_fused_step_tracks_the_plain_step_over_a_long_flight_exactly():
     q = Quadcopter()
     xa = q.initial_state(0.3)
     xb = list(xa)
-    for k in range(6000):                      # 5 s: lift-off, climb and tumble back down
+    for k in range(6000):  # 5 s: lift-off, climb and tumble back down
         u = [0.5 + 0.2 * math.sin(k / 90.0 + j) for j in range(4)] + [1.0, 0.5, 0.1]
         xa = q.step(0.0, xa, u, 1 / 1200)
         xb = _plain_step(q, xb, u, 1 / 1200)
         assert xa == xb
-    assert xa[2] < -0.1 or xa[13] > 0.0        # it did fly
+    assert xa[2] < -0.1 or xa[13] > 0.0  # it did fly
 
 
 def test_specific_force_is_the_derivative_rotated_into_the_body():
@@ -67,9 +68,11 @@ def test_specific_force_is_the_derivative_rotated_into_the_body():
         d = q.derivatives(0.0, x, u)
         qw, qx, qy, qz = x[6:10]
         fn, fe, fd = d[3], d[4], d[5] - g
-        want = ((1 - 2 * (qy * qy + qz * qz)) * fn + 2 * (qx * qy + qw * qz) * fe + 2 * (qx * qz - qw * qy) * fd,
-                2 * (qx * qy - qw * qz) * fn + (1 - 2 * (qx * qx + qz * qz)) * fe + 2 * (qy * qz + qw * qx) * fd,
-                2 * (qx * qz + qw * qy) * fn + 2 * (qy * qz - qw * qx) * fe + (1 - 2 * (qx * qx + qy * qy)) * fd)
+        want = (
+            (1 - 2 * (qy * qy + qz * qz)) * fn + 2 * (qx * qy + qw * qz) * fe + 2 * (qx * qz - qw * qy) * fd,
+            2 * (qx * qy - qw * qz) * fn + (1 - 2 * (qx * qx + qz * qz)) * fe + 2 * (qy * qz + qw * qx) * fd,
+            2 * (qx * qz + qw * qy) * fn + 2 * (qy * qz - qw * qx) * fe + (1 - 2 * (qx * qx + qy * qy)) * fd,
+        )
         assert q.specific_force_frd(x, u) == want
 
 

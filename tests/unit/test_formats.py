@@ -30,6 +30,7 @@ MISSIONS = os.path.join(ROOT, "missions")
 
 # -- tlog --------------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("name", ["quad_box_pid.tlog", "dora_hover.tlog"])
 def test_reader_yields_the_records_pymavlink_reads_from_a_reference_tlog(name):
     path = os.path.join(DATA, name)
@@ -46,18 +47,26 @@ def test_reader_yields_the_records_pymavlink_reads_from_a_reference_tlog(name):
 
 # -- QGC WPL -----------------------------------------------------------------------------------
 
+
 def test_wpl_command_and_frame_numbers_are_the_dialects():
     assert (wpl.MAV_CMD_NAV_WAYPOINT, wpl.MAV_CMD_NAV_TAKEOFF) == (M.MAV_CMD_NAV_WAYPOINT, M.MAV_CMD_NAV_TAKEOFF)
-    assert (wpl.MAV_FRAME_GLOBAL, wpl.MAV_FRAME_GLOBAL_RELATIVE_ALT) == (M.MAV_FRAME_GLOBAL,
-                                                                         M.MAV_FRAME_GLOBAL_RELATIVE_ALT)
+    assert (wpl.MAV_FRAME_GLOBAL, wpl.MAV_FRAME_GLOBAL_RELATIVE_ALT) == (
+        M.MAV_FRAME_GLOBAL,
+        M.MAV_FRAME_GLOBAL_RELATIVE_ALT,
+    )
 
 
 def test_a_wpl_row_becomes_the_vehicles_item_field_for_field():
     rows = wpl.load_wpl(os.path.join(MISSIONS, "quad_loiter_speed.waypoints"))
     items = [mi.from_wpl(r) for r in rows]
     for r, it in zip(rows, items):
-        assert (it.seq, it.command, it.frame, it.current, it.autocontinue) == (r.seq, r.command, r.frame,
-                                                                               r.current, r.autocontinue)
+        assert (it.seq, it.command, it.frame, it.current, it.autocontinue) == (
+            r.seq,
+            r.command,
+            r.frame,
+            r.current,
+            r.autocontinue,
+        )
         assert (it.param1, it.param2, it.param3, it.param4) == (r.param1, r.param2, r.param3, r.param4)
         assert (it.lat_deg, it.lon_deg, it.alt_m) == (r.lat, r.lon, r.alt)
     assert {it.command for it in items} >= {mi.NAV_WAYPOINT, mi.DO_CHANGE_SPEED}
@@ -72,10 +81,14 @@ def test_malformed_wpl_is_a_format_error_with_its_line():
 
 # -- NAME VALUE --------------------------------------------------------------------------------
 
+
 def test_pairs_skip_comments_and_blanks_and_split_on_the_given_separators():
     text = "# header\n\nATC_RAT_RLL_P 0.135  # roll\nWPNAV_SPEED,500\n  A=2\n"
     assert list(iter_pairs(text.splitlines(), separators=",=")) == [
-        (3, "ATC_RAT_RLL_P", "0.135"), (4, "WPNAV_SPEED", "500"), (5, "A", "2")]
+        (3, "ATC_RAT_RLL_P", "0.135"),
+        (4, "WPNAV_SPEED", "500"),
+        (5, "A", "2"),
+    ]
     with pytest.raises(ParamFileError, match=r"f:5: expected 'NAME VALUE', got 'A=2'"):
         list(iter_pairs(text.splitlines(), path="f"))
 
@@ -87,6 +100,7 @@ def test_pairs_raise_the_callers_error_with_its_wording():
 
 def test_the_vehicle_store_and_the_ground_file_read_the_same_lines(tmp_path):
     from gcs_tools.params import parse_param_file
+
     path = tmp_path / "p.parm"
     path.write_text("# dump\nGAIN_P,0.25\nGAIN_I 2  # integrator\n", encoding="utf-8")
     store = ParamStore([ParamSpec("GAIN_P", 0.1, 0.0, 1.0, "", "p"), ParamSpec("GAIN_I", 0.0, 0.0, 5.0, "", "i")])
@@ -101,6 +115,7 @@ def test_the_vehicle_store_and_the_ground_file_read_the_same_lines(tmp_path):
 
 def test_cli_answers_a_malformed_file_with_exit_1(tmp_path, capsys):
     from gcs_tools.cli import main
+
     bad = tmp_path / "bad.tlog"
     bad.write_bytes(b"not a tlog at all" * 10)
     assert main(["summary", str(bad)]) == 1
@@ -109,18 +124,26 @@ def test_cli_answers_a_malformed_file_with_exit_1(tmp_path, capsys):
 
 # -- numbers kept beside pymavlink (the core may not import it), pinned to its dialect ----------
 
+
 def test_the_vehicles_mission_numbers_are_the_dialects():
     """autopilot/mission.py is core (no pymavlink): its MAV_CMD, MAV_FRAME and
     MAV_MISSION_RESULT numbers are written out there."""
-    for ours, name in ((mi.NAV_WAYPOINT, "MAV_CMD_NAV_WAYPOINT"), (mi.NAV_LOITER_UNLIM, "MAV_CMD_NAV_LOITER_UNLIM"),
-                       (mi.NAV_LOITER_TIME, "MAV_CMD_NAV_LOITER_TIME"),
-                       (mi.NAV_RETURN_TO_LAUNCH, "MAV_CMD_NAV_RETURN_TO_LAUNCH"), (mi.NAV_LAND, "MAV_CMD_NAV_LAND"),
-                       (mi.NAV_TAKEOFF, "MAV_CMD_NAV_TAKEOFF"), (mi.DO_JUMP, "MAV_CMD_DO_JUMP"),
-                       (mi.DO_CHANGE_SPEED, "MAV_CMD_DO_CHANGE_SPEED"), (mi.DO_SET_HOME, "MAV_CMD_DO_SET_HOME"),
-                       (mi.FRAME_GLOBAL, "MAV_FRAME_GLOBAL"), (mi.FRAME_MISSION, "MAV_FRAME_MISSION"),
-                       (mi.FRAME_GLOBAL_RELATIVE_ALT, "MAV_FRAME_GLOBAL_RELATIVE_ALT"),
-                       (mi.FRAME_GLOBAL_INT, "MAV_FRAME_GLOBAL_INT"),
-                       (mi.FRAME_GLOBAL_RELATIVE_ALT_INT, "MAV_FRAME_GLOBAL_RELATIVE_ALT_INT")):
+    for ours, name in (
+        (mi.NAV_WAYPOINT, "MAV_CMD_NAV_WAYPOINT"),
+        (mi.NAV_LOITER_UNLIM, "MAV_CMD_NAV_LOITER_UNLIM"),
+        (mi.NAV_LOITER_TIME, "MAV_CMD_NAV_LOITER_TIME"),
+        (mi.NAV_RETURN_TO_LAUNCH, "MAV_CMD_NAV_RETURN_TO_LAUNCH"),
+        (mi.NAV_LAND, "MAV_CMD_NAV_LAND"),
+        (mi.NAV_TAKEOFF, "MAV_CMD_NAV_TAKEOFF"),
+        (mi.DO_JUMP, "MAV_CMD_DO_JUMP"),
+        (mi.DO_CHANGE_SPEED, "MAV_CMD_DO_CHANGE_SPEED"),
+        (mi.DO_SET_HOME, "MAV_CMD_DO_SET_HOME"),
+        (mi.FRAME_GLOBAL, "MAV_FRAME_GLOBAL"),
+        (mi.FRAME_MISSION, "MAV_FRAME_MISSION"),
+        (mi.FRAME_GLOBAL_RELATIVE_ALT, "MAV_FRAME_GLOBAL_RELATIVE_ALT"),
+        (mi.FRAME_GLOBAL_INT, "MAV_FRAME_GLOBAL_INT"),
+        (mi.FRAME_GLOBAL_RELATIVE_ALT_INT, "MAV_FRAME_GLOBAL_RELATIVE_ALT_INT"),
+    ):
         assert ours == getattr(M, name), name
     results = [n for n in dir(mi) if n.startswith("MISSION_") and isinstance(getattr(mi, n), int)]
     assert len(results) == 16
@@ -128,10 +151,18 @@ def test_the_vehicles_mission_numbers_are_the_dialects():
         assert getattr(mi, n) == getattr(M, "MAV_" + n), n
 
 
-@pytest.mark.parametrize("plant,mav_type", [("quadcopter", "MAV_TYPE_QUADROTOR"), ("b747", "MAV_TYPE_FIXED_WING"),
-                                            ("airship", "MAV_TYPE_AIRSHIP"), ("dora", "MAV_TYPE_AIRSHIP")])
+@pytest.mark.parametrize(
+    "plant,mav_type",
+    [
+        ("quadcopter", "MAV_TYPE_QUADROTOR"),
+        ("b747", "MAV_TYPE_FIXED_WING"),
+        ("airship", "MAV_TYPE_AIRSHIP"),
+        ("dora", "MAV_TYPE_AIRSHIP"),
+    ],
+)
 def test_vehicle_types_are_the_dialects(plant, mav_type):
     from autopilot.sitl.vehicles import vehicle_class
+
     assert vehicle_class(plant).MAV_TYPE == getattr(M, mav_type)
 
 
@@ -142,6 +173,7 @@ def test_mavftp_refusal_codes_are_pymavlinks():
 
 
 # -- step metrics: ours beside python-control's step_info ---------------------------------------
+
 
 def _second_order(zeta: float, y0: float, step: float):
     t = np.linspace(0.0, 20.0, 2001)

@@ -21,12 +21,30 @@ def test_defaults_for_mission_upload():
 
 def test_common_options_before_or_after_the_subcommand():
     before = cli.parse_args(
-        ["--connect", "udpout:127.0.0.1:14551", "--source-system", "200", "--timeout", "7",
-         "mission", "download", "out.txt"]
+        [
+            "--connect",
+            "udpout:127.0.0.1:14551",
+            "--source-system",
+            "200",
+            "--timeout",
+            "7",
+            "mission",
+            "download",
+            "out.txt",
+        ]
     )
     after = cli.parse_args(
-        ["mission", "download", "out.txt", "--connect", "udpout:127.0.0.1:14551",
-         "--source-system", "200", "--timeout", "7"]
+        [
+            "mission",
+            "download",
+            "out.txt",
+            "--connect",
+            "udpout:127.0.0.1:14551",
+            "--source-system",
+            "200",
+            "--timeout",
+            "7",
+        ]
     )
     for args in (before, after):
         assert args.func is cli.cmd_mission_download
@@ -36,8 +54,9 @@ def test_common_options_before_or_after_the_subcommand():
 
 
 def test_fly_mission_options():
-    args = cli.parse_args(["fly-mission", "sq.txt", "--takeoff-alt", "12.5", "--track-csv", "t.csv",
-                           "--target-system", "3"])
+    args = cli.parse_args(
+        ["fly-mission", "sq.txt", "--takeoff-alt", "12.5", "--track-csv", "t.csv", "--target-system", "3"]
+    )
     assert args.func is cli.cmd_fly_mission
     assert (args.file, args.takeoff_alt, args.track_csv, args.target_system) == ("sq.txt", 12.5, "t.csv", 3)
     assert args.timeout == 600.0
@@ -106,14 +125,18 @@ def test_bad_parameter_name_is_usage_error(capsys):
 
 
 def test_missing_file_fails_cleanly(tmp_path, capsys):
-    assert cli.main(["mission", "upload", str(tmp_path / "none.txt"), "--timeout", "1"]) == 2        # a bad value on the command line (issue 14)
+    assert (
+        cli.main(["mission", "upload", str(tmp_path / "none.txt"), "--timeout", "1"]) == 2
+    )  # a bad value on the command line (issue 14)
     assert "No such file" in capsys.readouterr().err
 
 
 def test_python_dash_m_entry_point():
     done = subprocess.run(
         [sys.executable, "-m", "gcs_tools", "fly-mission", "--help"],
-        capture_output=True, text=True, timeout=60,
+        capture_output=True,
+        text=True,
+        timeout=60,
     )
     assert done.returncode == 0
     assert "--track-csv" in done.stdout and "--takeoff-alt" in done.stdout

@@ -211,19 +211,27 @@ class FakeVehicle:
         vt = self.boot_ms() / 1000.0
         self._fly(dt)
         if self.heartbeat_enabled and self._every("hb", 0.2, wall):
-            base = M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (
-                M.MAV_MODE_FLAG_SAFETY_ARMED if self.armed else 0
-            )
+            base = M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (M.MAV_MODE_FLAG_SAFETY_ARMED if self.armed else 0)
             self.mav.heartbeat_send(
-                M.MAV_TYPE_QUADROTOR, M.MAV_AUTOPILOT_ARDUPILOTMEGA, base, self.mode,
+                M.MAV_TYPE_QUADROTOR,
+                M.MAV_AUTOPILOT_ARDUPILOTMEGA,
+                base,
+                self.mode,
                 M.MAV_STATE_ACTIVE if self.armed else M.MAV_STATE_STANDBY,
             )
         if self.peer is None:
             return
         if self._every("gpi", 0.1, vt):
             self.mav.global_position_int_send(
-                self.boot_ms(), self.lat, self.lon, int((584.09 + self.alt) * 1000),
-                int(self.alt * 1000), 0, 0, int(-self.vz * 100), 9000,
+                self.boot_ms(),
+                self.lat,
+                self.lon,
+                int((584.09 + self.alt) * 1000),
+                int(self.alt * 1000),
+                0,
+                0,
+                int(-self.vz * 100),
+                9000,
             )
             self.mav.local_position_ned_send(self.boot_ms(), 1.0, 2.0, -self.alt, 0, 0, -self.vz)
         if self._every("ess", 0.5, vt):
@@ -364,8 +372,20 @@ class FakeVehicle:
         if up is None or msg.seq != len(up["items"]):
             return
         up["items"].append(
-            (msg.seq, msg.frame, msg.command, msg.current, msg.autocontinue,
-             msg.param1, msg.param2, msg.param3, msg.param4, msg.x, msg.y, msg.z)
+            (
+                msg.seq,
+                msg.frame,
+                msg.command,
+                msg.current,
+                msg.autocontinue,
+                msg.param1,
+                msg.param2,
+                msg.param3,
+                msg.param4,
+                msg.x,
+                msg.y,
+                msg.z,
+            )
         )
         if len(up["items"]) < up["count"]:
             self._request(len(up["items"]))
@@ -444,9 +464,20 @@ def mission_file(tmp_path, name, text):
 
 def expected_wire(item):
     frame = FILE_TO_INT.get(item.frame, item.frame)
-    return (item.seq, frame, item.command, item.current, item.autocontinue,
-            item.param1, item.param2, item.param3, item.param4,
-            int(round(item.x * 1e7)), int(round(item.y * 1e7)), item.z)
+    return (
+        item.seq,
+        frame,
+        item.command,
+        item.current,
+        item.autocontinue,
+        item.param1,
+        item.param2,
+        item.param3,
+        item.param4,
+        int(round(item.x * 1e7)),
+        int(round(item.y * 1e7)),
+        item.z,
+    )
 
 
 def assert_wire_matches(wire, items):
@@ -571,7 +602,7 @@ def test_upload_then_download_round_trip(tmp_path):
         try:
             upload_mission(link, items)
             got = download_mission(link, item_timeout=0.3)
-            end = time.monotonic() + 2.0          # the final ack is the last datagram sent
+            end = time.monotonic() + 2.0  # the final ack is the last datagram sent
             while not fake.download_acked and time.monotonic() < end:
                 time.sleep(0.01)
         finally:
@@ -594,7 +625,9 @@ def test_download_cli_writes_wpl(tmp_path):
 
 def test_upload_cli_bad_file_fails_before_connecting(tmp_path, capsys):
     bad = mission_file(tmp_path, "bad.waypoints", "QGC WPL 110\n0\t1\t0\n")
-    assert cli.main(["mission", "upload", str(bad), "--connect", "udpout:127.0.0.1:9", "--timeout", "2"]) == 2   # bad value: usage
+    assert (
+        cli.main(["mission", "upload", str(bad), "--connect", "udpout:127.0.0.1:9", "--timeout", "2"]) == 2
+    )  # bad value: usage
     assert "bad.waypoints:2: expected 12 fields, got 3" in capsys.readouterr().err
 
 
@@ -681,10 +714,18 @@ def test_fly_mission_end_to_end(tmp_path, capsys):
     path = mission_file(tmp_path, "square.waypoints", TAKEOFF_SQUARE)
     track = tmp_path / "track.csv"
     with FakeVehicle(speedup=5.0, arm_refusals=1, climb_rate=10.0, wp_time=0.3) as fake:
-        rc = cli.main([
-            "fly-mission", str(path), "--connect", fake.url, "--timeout", "30",
-            "--track-csv", str(track),
-        ])
+        rc = cli.main(
+            [
+                "fly-mission",
+                str(path),
+                "--connect",
+                fake.url,
+                "--timeout",
+                "30",
+                "--track-csv",
+                str(track),
+            ]
+        )
     captured = capsys.readouterr()
     assert rc == EXIT_OK, captured.err
     assert_wire_matches(fake.mission, parse_wpl(TAKEOFF_SQUARE))
@@ -739,10 +780,18 @@ def test_fly_mission_link_lost_exits_3(tmp_path, capsys):
         timer = threading.Timer(1.0, lambda: setattr(fake, "heartbeat_enabled", False))
         timer.start()
         try:
-            rc = cli.main([
-                "fly-mission", str(path), "--connect", fake.url, "--timeout", "20",
-                "--link-timeout", "1.5",
-            ])
+            rc = cli.main(
+                [
+                    "fly-mission",
+                    str(path),
+                    "--connect",
+                    fake.url,
+                    "--timeout",
+                    "20",
+                    "--link-timeout",
+                    "1.5",
+                ]
+            )
         finally:
             timer.cancel()
     assert rc == EXIT_LINK
@@ -754,10 +803,23 @@ def test_altitude_ramp_follows_vehicle_time(capsys, tmp_path):
     speedup = 8.0
     with FakeVehicle(speedup=speedup, climb_rate=6.0) as fake:
         t0 = time.monotonic()
-        rc = cli.main([
-            "altitude-ramp", "--to", "13", "--rate", "2", "--hold", "1",
-            "--connect", fake.url, "--timeout", "20", "--track-csv", str(track),
-        ])
+        rc = cli.main(
+            [
+                "altitude-ramp",
+                "--to",
+                "13",
+                "--rate",
+                "2",
+                "--hold",
+                "1",
+                "--connect",
+                fake.url,
+                "--timeout",
+                "20",
+                "--track-csv",
+                str(track),
+            ]
+        )
         wall = time.monotonic() - t0
     captured = capsys.readouterr()
     assert rc == 0, captured.err
@@ -784,7 +846,7 @@ def test_altitude_ramp_follows_vehicle_time(capsys, tmp_path):
     assert lines[0].startswith("t=   0.0 s")
     stamps = [float(line[2:].split()[0]) for line in lines]
     # once per vehicle second, to the granularity of the position messages (the fake runs on wall time)
-    assert all(0.85 <= b - a <= 1.6 for a, b in zip(stamps, stamps[1:])), stamps   # printed to 0.1 s
+    assert all(0.85 <= b - a <= 1.6 for a, b in zip(stamps, stamps[1:])), stamps  # printed to 0.1 s
     rows = load_track_csv(track)
     assert rows[-1]["relative_alt_m"] == pytest.approx(13.0, abs=0.5)
 

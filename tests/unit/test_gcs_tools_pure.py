@@ -8,11 +8,11 @@ os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2  # noqa: E402
 
 from gcs_tools.connect import VehicleClock, command_name, enum_name  # noqa: E402
+from gcs_tools.errors import GcsError  # noqa: E402
 from gcs_tools.fly import resolve_takeoff_alt  # noqa: E402
 from gcs_tools.mission import item_from_message, item_int_fields  # noqa: E402
 from gcs_tools.monitor import status_line  # noqa: E402
 from gcs_tools.ramp import TYPE_MASK, Ramp, ramp_takeoff_alt  # noqa: E402
-from gcs_tools.errors import GcsError  # noqa: E402
 from gcs_tools.waypoints import MissionItem  # noqa: E402
 
 
@@ -85,12 +85,13 @@ def test_mode_numbers_follow_the_heartbeat_type():
     from pymavlink.dialects.v20 import ardupilotmega as mav2
 
     from gcs_tools.connect import mode_numbers
+
     assert mode_numbers(mav2.MAV_TYPE_QUADROTOR)["GUIDED"] == 4
     assert mode_numbers(mav2.MAV_TYPE_FIXED_WING)["AUTO"] == 10
     assert mode_numbers(mav2.MAV_TYPE_FIXED_WING)["CRUISE"] == 7
     blimp = mode_numbers(mav2.MAV_TYPE_AIRSHIP)
     assert blimp["LOITER"] == 3 and blimp["AUTO"] == 5 and "GUIDED" not in blimp
-    assert mode_numbers(None)["AUTO"] == 3            # no heartbeat yet: copter names
+    assert mode_numbers(None)["AUTO"] == 3  # no heartbeat yet: copter names
 
 
 def test_a_blimp_link_uses_loiter_as_its_guided_mode_and_refuses_unknown_names():
@@ -98,7 +99,8 @@ def test_a_blimp_link_uses_loiter_as_its_guided_mode_and_refuses_unknown_names()
 
     from gcs_tools.connect import VehicleLink
     from gcs_tools.errors import GcsError
-    link = VehicleLink.__new__(VehicleLink)            # no socket: only the heartbeat matters here
+
+    link = VehicleLink.__new__(VehicleLink)  # no socket: only the heartbeat matters here
     link.heartbeat = mav2.MAVLink_heartbeat_message(mav2.MAV_TYPE_AIRSHIP, 3, 0, 3, 3, 3)
     assert not link.is_copter
     assert link.guided_mode == "LOITER"

@@ -1,5 +1,6 @@
 """gcs_tools off the happy path, pure parts: the back-off schedule, GCS heartbeats paced by
 vehicle time, and the exit code of a transfer that runs out of time."""
+
 from __future__ import annotations
 
 import pytest
@@ -32,9 +33,9 @@ def test_gcs_heartbeat_is_due_once_per_second_of_vehicle_time(link):
     link.clock.update(1000, wall=10.05)
     link._last_gcs_heartbeat, link._last_gcs_heartbeat_vehicle_s = 10.05, 1.0
     link.clock.update(1500, wall=10.075)
-    assert not link.heartbeat_due(10.075)                        # 0.5 vehicle s
+    assert not link.heartbeat_due(10.075)  # 0.5 vehicle s
     link.clock.update(2000, wall=10.1)
-    assert link.heartbeat_due(10.1)                              # 1 vehicle s, 0.05 wall s
+    assert link.heartbeat_due(10.1)  # 1 vehicle s, 0.05 wall s
 
 
 def test_before_the_vehicle_clock_is_known_the_wall_clock_paces_heartbeats(link):

@@ -1,4 +1,5 @@
 """Geofence geometry and AC_Fence breach logic (pure, no vehicle)."""
+
 from __future__ import annotations
 
 import math
@@ -19,11 +20,13 @@ def ll(n, e):
 
 
 def poly_items(cmd, corners, start=0):
-    return [mi.MissionItem(start + k, cmd, 0, float(len(corners)), lat_deg=ll(*c)[0], lon_deg=ll(*c)[1])
-            for k, c in enumerate(corners)]
+    return [
+        mi.MissionItem(start + k, cmd, 0, float(len(corners)), lat_deg=ll(*c)[0], lon_deg=ll(*c)[1])
+        for k, c in enumerate(corners)
+    ]
 
 
-SQUARE = [(-50, -50), (-50, 50), (50, 50), (50, -50)]       # 100 m square round the origin
+SQUARE = [(-50, -50), (-50, 50), (50, 50), (50, -50)]  # 100 m square round the origin
 
 
 def fence(items, **params):
@@ -47,7 +50,7 @@ def test_point_in_polygon_and_edge_distance():
     assert gf.point_in_polygon((49.0, -49.0), sq)
     assert gf.distance_to_polygon_edge((40.0, 0.0), sq) == pytest.approx(10.0)
     concave = [(0, 0), (0, 100), (100, 100), (100, 60), (20, 60), (20, 40), (100, 40), (100, 0)]
-    assert not gf.point_in_polygon((50.0, 50.0), concave)       # in the notch
+    assert not gf.point_in_polygon((50.0, 50.0), concave)  # in the notch
     assert gf.point_in_polygon((50.0, 20.0), concave)
 
 
@@ -57,7 +60,7 @@ def test_inclusion_polygon_breach_is_fresh_once_and_clears_with_text():
     assert f.check(at(55, 0), 1000) == gf.POLYGON
     assert f.take_messages() == ["Polygon fence breached"]
     assert f.breach_distance(gf.POLYGON) == pytest.approx(5.0, abs=0.05)
-    assert f.check(at(60, 0), 1040) == 0                        # same breach, not fresh
+    assert f.check(at(60, 0), 1040) == 0  # same breach, not fresh
     st = f.status()
     assert (st.breach_status, st.breach_count, st.breach_type, st.breach_time_ms) == (1, 1, gf.BREACH_BOUNDARY, 1000)
     assert f.check(at(10, 0), 2000) == 0
@@ -70,12 +73,12 @@ def test_exclusion_zones_and_circles():
     c = ll(-30, -30)
     items.append(mi.MissionItem(4, gf.NAV_FENCE_CIRCLE_EXCLUSION, 0, 5.0, lat_deg=c[0], lon_deg=c[1]))
     f = fence(items, FENCE_TYPE=gf.POLYGON)
-    assert f.check(at(0, 0), 0) == 0                             # no inclusion zone: everywhere else allowed
+    assert f.check(at(0, 0), 0) == 0  # no inclusion zone: everywhere else allowed
     assert f.check(at(15, 15), 10) == gf.POLYGON
     f.check(at(0, 0), 20)
-    assert f.check(at(-31, -29), 30) == gf.POLYGON               # inside the 5 m circle
+    assert f.check(at(-31, -29), 30) == gf.POLYGON  # inside the 5 m circle
     f.check(at(0, 0), 40)
-    assert f.check(at(-36, -30), 50) == 0                        # 6 m from its centre
+    assert f.check(at(-36, -30), 50) == 0  # 6 m from its centre
 
 
 def test_inclusion_zones_intersect_unless_union_option():
@@ -83,11 +86,11 @@ def test_inclusion_zones_intersect_unless_union_option():
     c = ll(0, 0)
     items = a + [mi.MissionItem(4, gf.NAV_FENCE_CIRCLE_INCLUSION, 0, 30.0, lat_deg=c[0], lon_deg=c[1])]
     inter = fence(items, FENCE_TYPE=gf.POLYGON)
-    assert inter.outside(at(50, 50), gf.POLYGON)                 # in the square, outside the circle
+    assert inter.outside(at(50, 50), gf.POLYGON)  # in the square, outside the circle
     assert not inter.outside(at(10, 10), gf.POLYGON)
     union = fence(items, FENCE_TYPE=gf.POLYGON, FENCE_OPTIONS=gf.OPTION_INCLUSION_UNION)
     assert not union.outside(at(50, 50), gf.POLYGON)
-    assert not union.outside(at(-20, 0), gf.POLYGON)             # in the circle only
+    assert not union.outside(at(-20, 0), gf.POLYGON)  # in the circle only
     assert union.outside(at(-50, -50), gf.POLYGON)
 
 
@@ -96,14 +99,18 @@ def test_altitude_and_home_circle_fences_with_backup_and_margin():
     assert f.check(at(0, 0, 28), 0) == 0
     assert f.margin_breaches == gf.ALT_MAX
     assert f.check(at(0, 0, 30.5), 40) == gf.ALT_MAX
-    assert f.check(at(0, 0, 45), 80) == 0                        # under the backup fence (30.5 + 20)
-    assert f.check(at(0, 0, 51), 120) == gf.ALT_MAX              # past it: fresh breach
+    assert f.check(at(0, 0, 45), 80) == 0  # under the backup fence (30.5 + 20)
+    assert f.check(at(0, 0, 51), 120) == gf.ALT_MAX  # past it: fresh breach
     assert f.breach_count == 2
     assert f.check(at(101, 0, 20), 160) == gf.CIRCLE
     assert f.status().breach_type == gf.BREACH_BOUNDARY
-    assert f.check(at(101, 0, 20, home=(50, 0)), 200) == 0       # circle is centred on home
-    assert f.take_messages() == ["Max Alt fence breached", "Max Alt fence breached", "Circle fence breached",
-                                 "Fence breach cleared"]
+    assert f.check(at(101, 0, 20, home=(50, 0)), 200) == 0  # circle is centred on home
+    assert f.take_messages() == [
+        "Max Alt fence breached",
+        "Max Alt fence breached",
+        "Circle fence breached",
+        "Fence breach cleared",
+    ]
 
 
 def test_floor_enables_itself_above_min_alt_and_off_when_landing():
@@ -151,21 +158,26 @@ def test_parse_refuses_short_polygons_and_bad_circles():
     with pytest.raises(mi.MissionItemError) as e:
         gf.parse_fence([mi.MissionItem(0, 16, 0, lat_deg=O[0], lon_deg=O[1])])
     assert e.value.result == mi.MISSION_UNSUPPORTED and "MAV_CMD_NAV_WAYPOINT" in str(e.value)
-    z = gf.parse_fence(poly_items(gf.NAV_FENCE_POLYGON_VERTEX_INCLUSION, SQUARE)
-                       + [mi.MissionItem(4, gf.NAV_FENCE_RETURN_POINT, 0, lat_deg=O[0], lon_deg=O[1])])
+    z = gf.parse_fence(
+        poly_items(gf.NAV_FENCE_POLYGON_VERTEX_INCLUSION, SQUARE)
+        + [mi.MissionItem(4, gf.NAV_FENCE_RETURN_POINT, 0, lat_deg=O[0], lon_deg=O[1])]
+    )
     assert (len(z.polygons), len(z.circles), z.return_point) == (1, 0, O)
 
 
-@pytest.mark.parametrize("action,dist,landed,expect", [
-    (gf.REPORT_ONLY, 5, False, ()),
-    (gf.RTL_AND_LAND, 5, False, ("RTL", "LAND")),
-    (gf.RTL_AND_LAND, 150, False, ("LAND",)),
-    (gf.ALWAYS_LAND, 5, False, ("LAND",)),
-    (gf.SMART_RTL, 5, False, ("SMART_RTL", "RTL", "LAND")),
-    (gf.BRAKE, 5, False, ("BRAKE", "LAND")),
-    (gf.SMART_RTL_OR_LAND, 5, False, ("SMART_RTL", "LAND")),
-    (gf.RTL_AND_LAND, 5, True, ("DISARM",)),
-])
+@pytest.mark.parametrize(
+    "action,dist,landed,expect",
+    [
+        (gf.REPORT_ONLY, 5, False, ()),
+        (gf.RTL_AND_LAND, 5, False, ("RTL", "LAND")),
+        (gf.RTL_AND_LAND, 150, False, ("LAND",)),
+        (gf.ALWAYS_LAND, 5, False, ("LAND",)),
+        (gf.SMART_RTL, 5, False, ("SMART_RTL", "RTL", "LAND")),
+        (gf.BRAKE, 5, False, ("BRAKE", "LAND")),
+        (gf.SMART_RTL_OR_LAND, 5, False, ("SMART_RTL", "LAND")),
+        (gf.RTL_AND_LAND, 5, True, ("DISARM",)),
+    ],
+)
 def test_breach_response_is_arducopter_fence_check(action, dist, landed, expect):
     assert gf.breach_response(action, dist, landed) == expect
 

@@ -1,6 +1,7 @@
 """The layout of issue 12, held by a test: no module under autopilot/ is longer than 500 lines,
 no two modules import each other (directly or round a longer loop, TYPE_CHECKING imports
 included), and every vehicle package has the same core files."""
+
 from __future__ import annotations
 
 import ast
@@ -59,7 +60,7 @@ def test_no_two_modules_import_each_other():
         state[m] = 1
         for d in sorted(graph[m]):
             if state.get(d) == 1:
-                loops.append(path[path.index(d):] + [d] if d in path else [m, d])
+                loops.append(path[path.index(d) :] + [d] if d in path else [m, d])
             elif d not in state:
                 visit(d, path + [d])
         state[m] = 2

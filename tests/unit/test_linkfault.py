@@ -1,5 +1,6 @@
 """Link impairment: parsing of the endpoint's query string, seeded loss/dup/reorder/delay
 scheduled on the simulated clock, and the same fate for the same seed whatever the wall."""
+
 from __future__ import annotations
 
 import pytest
@@ -13,8 +14,12 @@ def test_query_string_is_parsed_and_checked():
     f = parse_faults("loss=0.3&dup=0.1&reorder=0.2&delay_ms=80&seed=7&dir=in")
     assert (f.loss, f.dup, f.reorder, f.delay_ms, f.seed, f.dir) == (0.3, 0.1, 0.2, 80.0, 7, "in")
     assert f.applies("in") and not f.applies("out")
-    for bad, match in (("loss=1.5", "probability"), ("lose=0.1", "unknown link fault"),
-                       ("delay_ms=abc", "not a number"), ("dir=up", "dir")):
+    for bad, match in (
+        ("loss=1.5", "probability"),
+        ("lose=0.1", "unknown link fault"),
+        ("delay_ms=abc", "not a number"),
+        ("dir=up", "dir"),
+    ):
         with pytest.raises(TransportError, match=match):
             parse_faults(bad)
 
@@ -54,11 +59,11 @@ def test_loss_and_duplicate_rates_match_the_asked_probabilities():
 def test_delay_and_reorder_are_in_simulated_time():
     _, out = _run(LinkFaults(delay_ms=80, reorder=0.25, reorder_ms=60, seed=1))
     lat = {p: when - p * 20_000 for when, p in out}
-    assert set(lat.values()) == {80_000, 140_000}          # 4 and 7 polls of 20 ms
+    assert set(lat.values()) == {80_000, 140_000}  # 4 and 7 polls of 20 ms
     ids = [p for _, p in out]
     inversions = sum(1 for a, b in zip(ids, ids[1:]) if b < a)
-    assert inversions > 300                                # later packets overtook the late ones
-    assert sorted(ids) == list(range(2000))                # nothing lost
+    assert inversions > 300  # later packets overtook the late ones
+    assert sorted(ids) == list(range(2000))  # nothing lost
 
 
 def test_same_seed_same_fate_different_seed_different_fate():
@@ -78,4 +83,4 @@ def test_incoming_direction_is_impaired_and_counted_as_dropped():
         t.send(b"x")
     assert 430 < got < 570
     assert t.dropped == 1000 - got
-    assert len(inner.sent) == 1000                        # dir=in: the way out is clean
+    assert len(inner.sent) == 1000  # dir=in: the way out is clean

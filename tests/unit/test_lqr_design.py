@@ -1,4 +1,5 @@
 """Trim, linearisation and LQR design: analytic references, refusals, anti-windup, seeding."""
+
 from __future__ import annotations
 
 import math
@@ -41,12 +42,13 @@ def test_trim_that_the_actuator_cannot_hold_is_refused_with_the_residual():
 def test_quadcopter_hover_linearisation_matches_the_seed_model():
     from autopilot.sitl.lqr_models import quad_hover_model
     from plants.copter.seed import SEED_002 as p
+
     hm = quad_hover_model(p)
     A, B = np.asarray(hm.sys.A), np.asarray(hm.sys.B)
     assert hm.u_trim == pytest.approx([p.hover_thrust_frac] * 4, abs=1e-9)
-    assert A[3, 7] == pytest.approx(-p.gravity_mps2, abs=1e-6)     # x'' = -g theta (seed C-4)
-    assert A[4, 6] == pytest.approx(p.gravity_mps2, abs=1e-6)      # y'' = +g phi
-    tmax = p.kf_n_s2 * p.rotor_speed_max_rads ** 2
+    assert A[3, 7] == pytest.approx(-p.gravity_mps2, abs=1e-6)  # x'' = -g theta (seed C-4)
+    assert A[4, 6] == pytest.approx(p.gravity_mps2, abs=1e-6)  # y'' = +g phi
+    tmax = p.kf_n_s2 * p.rotor_speed_max_rads**2
     assert B[5, :] == pytest.approx([-tmax / p.mass_kg] * 4, rel=1e-6)
     assert B[9, 3] == pytest.approx(p.arm_m * tmax / p.ixx_kgm2, rel=1e-6)
     assert B[9, 1] == pytest.approx(-p.arm_m * tmax / p.ixx_kgm2, rel=1e-6)
@@ -75,8 +77,15 @@ def test_uncontrollable_plant_is_refused():
         design(sys, [1, 1, 1], [1], 0.01)
 
 
-@pytest.mark.parametrize("Q,R,msg", [([1, 1], [0.0], "R > 0"), ([1, float("nan")], [1], "finite"),
-                                     ([1, -1], [1], "Q >= 0"), ([1, 1, 1], [1], "Q needs 2")])
+@pytest.mark.parametrize(
+    "Q,R,msg",
+    [
+        ([1, 1], [0.0], "R > 0"),
+        ([1, float("nan")], [1], "finite"),
+        ([1, -1], [1], "Q >= 0"),
+        ([1, 1, 1], [1], "Q needs 2"),
+    ],
+)
 def test_bad_weights_are_refused(Q, R, msg):
     with pytest.raises(LqrDesignError, match=msg):
         design(double_integrator(), Q, R, 0.01)
@@ -90,12 +99,12 @@ def test_unobservable_integrator_is_refused_as_not_stabilising():
 def test_integrator_does_not_wind_up_while_saturated():
     d = design(double_integrator(), [1.0, 0.1, 0.5], [0.2], 0.01, integrate=[0])
     c = LqrController(d, [0.0], [-1.0], [1.0])
-    e = np.array([-50.0, 0.0])                       # far below the reference: wants +u, saturates
+    e = np.array([-50.0, 0.0])  # far below the reference: wants +u, saturates
     for _ in range(200):
         u = c.update(e, e[:1])
     assert u[0] == 1.0 and c.saturated[0]
-    assert np.all(c.z == 0.0)                        # it never integrated while pinned
-    e = np.array([0.01, 0.0])                        # now the error asks the other way
+    assert np.all(c.z == 0.0)  # it never integrated while pinned
+    e = np.array([0.01, 0.0])  # now the error asks the other way
     c.update(e, e[:1])
     assert c.z[0] != 0.0
 

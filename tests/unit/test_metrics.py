@@ -1,4 +1,5 @@
 """step_metrics against analytic first- and second-order step responses."""
+
 from __future__ import annotations
 
 import math
@@ -50,7 +51,7 @@ def test_downward_step_with_offset_and_late_start():
     t, y = _first_order(0.5, dt=2.5e-4, y0=10.0, y1=4.0, t0=3.0)
     m = step_metrics(t, y, 10.0, 4.0)
     assert m.rise_s == pytest.approx(0.5 * math.log(9.0), rel=0.01)
-    assert m.settling_s == pytest.approx(0.5 * math.log(20.0), rel=0.01)   # measured from t[0]
+    assert m.settling_s == pytest.approx(0.5 * math.log(20.0), rel=0.01)  # measured from t[0]
     assert m.overshoot_pct == 0.0
 
 

@@ -1,5 +1,6 @@
 """The mission command table: numbers pinned to pymavlink, kinds, per-command checks and the
 refusals that name the command and the reason."""
+
 from __future__ import annotations
 
 import math
@@ -30,9 +31,18 @@ def test_kinds_follow_ap_mission():
 
 
 def test_every_copter_command_validates_with_sensible_params():
-    good = {mc.NAV_LOITER_TURNS: (2, 0, 10), mc.CONDITION_YAW: (90, 20, 1, 0), mc.DO_SET_SERVO: (6, 1900),
-            mc.DO_REPEAT_SERVO: (6, 1900, 3, 2), mc.DO_SET_RELAY: (0, 1), mc.DO_REPEAT_RELAY: (1, 2, 1),
-            mc.DO_JUMP: (1, 2), mc.DO_CHANGE_SPEED: (0, 3), mc.NAV_DELAY: (5,), mc.DO_FENCE_ENABLE: (1,)}
+    good = {
+        mc.NAV_LOITER_TURNS: (2, 0, 10),
+        mc.CONDITION_YAW: (90, 20, 1, 0),
+        mc.DO_SET_SERVO: (6, 1900),
+        mc.DO_REPEAT_SERVO: (6, 1900, 3, 2),
+        mc.DO_SET_RELAY: (0, 1),
+        mc.DO_REPEAT_RELAY: (1, 2, 1),
+        mc.DO_JUMP: (1, 2),
+        mc.DO_CHANGE_SPEED: (0, 3),
+        mc.NAV_DELAY: (5,),
+        mc.DO_FENCE_ENABLE: (1,),
+    }
     for cmd in mc.COPTER.supported:
         mc.COPTER.validate(item(cmd, *good.get(cmd, ())))
 
@@ -47,19 +57,22 @@ def test_unsupported_commands_are_refused_naming_command_and_reason():
     assert "command 31000" in str(e.value) and e.value.command == 31000
 
 
-@pytest.mark.parametrize("cmd,params,result,words", [
-    (mc.NAV_LOITER_TURNS, (0, 0, 10), mi.MISSION_INVALID_PARAM1, "turns"),
-    (mc.CONDITION_YAW, (90, 20, 2, 0), mi.MISSION_INVALID_PARAM3, "direction"),
-    (mc.CONDITION_YAW, (90, -1, 1, 0), mi.MISSION_INVALID_PARAM2, "rate"),
-    (mc.DO_SET_SERVO, (17, 1500), mi.MISSION_INVALID_PARAM1, "servo 17"),
-    (mc.DO_SET_SERVO, (5, 1500.5), mi.MISSION_INVALID_PARAM2, "PWM"),
-    (mc.DO_REPEAT_SERVO, (5, 1500, 2, 0), mi.MISSION_INVALID_PARAM4, "cycle"),
-    (mc.DO_SET_RELAY, (0, 3), mi.MISSION_INVALID_PARAM2, "setting"),
-    (mc.DO_JUMP, (2, -2), mi.MISSION_INVALID_PARAM2, "repeat"),
-    (mc.NAV_DELAY, (-1, 25, 0, 0), mi.MISSION_INVALID_PARAM2, "hour"),
-    (mc.NAV_WAYPOINT, (-1,), mi.MISSION_INVALID_PARAM1, "hold"),
-    (mc.DO_FENCE_ENABLE, (3,), mi.MISSION_INVALID_PARAM1, "param1"),
-])
+@pytest.mark.parametrize(
+    "cmd,params,result,words",
+    [
+        (mc.NAV_LOITER_TURNS, (0, 0, 10), mi.MISSION_INVALID_PARAM1, "turns"),
+        (mc.CONDITION_YAW, (90, 20, 2, 0), mi.MISSION_INVALID_PARAM3, "direction"),
+        (mc.CONDITION_YAW, (90, -1, 1, 0), mi.MISSION_INVALID_PARAM2, "rate"),
+        (mc.DO_SET_SERVO, (17, 1500), mi.MISSION_INVALID_PARAM1, "servo 17"),
+        (mc.DO_SET_SERVO, (5, 1500.5), mi.MISSION_INVALID_PARAM2, "PWM"),
+        (mc.DO_REPEAT_SERVO, (5, 1500, 2, 0), mi.MISSION_INVALID_PARAM4, "cycle"),
+        (mc.DO_SET_RELAY, (0, 3), mi.MISSION_INVALID_PARAM2, "setting"),
+        (mc.DO_JUMP, (2, -2), mi.MISSION_INVALID_PARAM2, "repeat"),
+        (mc.NAV_DELAY, (-1, 25, 0, 0), mi.MISSION_INVALID_PARAM2, "hour"),
+        (mc.NAV_WAYPOINT, (-1,), mi.MISSION_INVALID_PARAM1, "hold"),
+        (mc.DO_FENCE_ENABLE, (3,), mi.MISSION_INVALID_PARAM1, "param1"),
+    ],
+)
 def test_bad_parameters_name_the_parameter(cmd, params, result, words):
     with pytest.raises(mi.MissionItemError) as e:
         mc.COPTER.validate(item(cmd, *params))

@@ -1,6 +1,7 @@
 """The shared mission engine (autopilot/mission.py) on a fake stack: DO items run in order before
 the next NAV item, DO_JUMP repeats param2 times (-1 for ever), MISSION_CURRENT and
 MISSION_ITEM_REACHED carry NAV items only, completion and its hook, unknown commands skipped."""
+
 from __future__ import annotations
 
 from autopilot import mission as mi
@@ -73,8 +74,16 @@ def test_do_items_run_in_order_before_the_next_nav_item_and_are_not_reported():
     eng = mi.MissionEngine(st, Commands(st))
     eng.start()
     run(eng)
-    assert st.log == [("current", 1), ("start", 1), ("reached", 1), ("speed", 4.0), ("home", 3),
-                      ("current", 4), ("start", 4), ("reached", 4)]
+    assert st.log == [
+        ("current", 1),
+        ("start", 1),
+        ("reached", 1),
+        ("speed", 4.0),
+        ("home", 3),
+        ("current", 4),
+        ("start", 4),
+        ("reached", 4),
+    ]
     assert eng.done and eng.commands.completed == [(None, True)]
 
 
@@ -84,7 +93,7 @@ def test_do_jump_repeats_param2_times_then_goes_on():
     eng.start()
     run(eng)
     reached = [s for k, s in st.log if k == "reached"]
-    assert reached == [1, 2, 1, 2, 1, 2, 4]            # the first pass and two repeats
+    assert reached == [1, 2, 1, 2, 1, 2, 4]  # the first pass and two repeats
     assert eng.jump_counts == {3: 2}
 
 
@@ -118,7 +127,7 @@ def test_a_nav_command_without_a_handler_counts_as_reached_and_restart_after_com
     eng.start()
     run(eng, 5)
     assert [s for k, s in st.log if k == "reached"] == [1, 2] and eng.done
-    eng.start()                                       # as ArduPilot's resume after completion
+    eng.start()  # as ArduPilot's resume after completion
     assert st.mission_current == 1 and not eng.done
 
 

@@ -1,6 +1,7 @@
 """What real GCSs put in fields a mission command does not use: MAVSDK's Mission plugin
 sends NaN (a waypoint's unset hold time, acceptance radius and yaw, DO_CHANGE_SPEED's z),
 QGroundControl sends 0. ArduPilot accepts both, and so must the vehicle."""
+
 import math
 
 import pytest
@@ -11,7 +12,7 @@ NAN = math.nan
 
 
 def _ok(item):
-    ms.validate_item(item)          # raises MissionItemError on refusal
+    ms.validate_item(item)  # raises MissionItemError on refusal
     return ms.normalise_item(item)
 
 
@@ -24,7 +25,7 @@ def test_mavsdk_change_speed_item_with_nan_z_is_accepted_and_stored_as_zero():
 def test_mavsdk_waypoint_with_nan_hold_radius_and_yaw_keeps_the_yaw_nan():
     it = _ok(ms.MissionItem(1, ms.NAV_WAYPOINT, 6, NAN, NAN, NAN, NAN, -35.36, 149.16, 10.0))
     assert (it.param1, it.param2, it.param3) == (0.0, 0.0, 0.0)
-    assert math.isnan(it.param4)                          # "keep the yaw mode"
+    assert math.isnan(it.param4)  # "keep the yaw mode"
     assert (it.lat_deg, it.lon_deg, it.alt_m) == (-35.36, 149.16, 10.0)
 
 

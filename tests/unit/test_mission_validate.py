@@ -1,4 +1,5 @@
 """validate_item: each refusal answers with the MAV_MISSION_RESULT that names the bad field."""
+
 from __future__ import annotations
 
 import math
@@ -10,8 +11,14 @@ from autopilot.mission import MissionItem, MissionItemError, validate_item
 
 
 def _wp(**kw) -> MissionItem:
-    base = dict(seq=1, command=ms.NAV_WAYPOINT, frame=ms.FRAME_GLOBAL_RELATIVE_ALT_INT,
-                lat_deg=47.3977, lon_deg=8.5456, alt_m=20.0)
+    base = dict(
+        seq=1,
+        command=ms.NAV_WAYPOINT,
+        frame=ms.FRAME_GLOBAL_RELATIVE_ALT_INT,
+        lat_deg=47.3977,
+        lon_deg=8.5456,
+        alt_m=20.0,
+    )
     base.update(kw)
     return MissionItem(**base)
 
@@ -24,23 +31,32 @@ def _result(item: MissionItem) -> int:
 
 
 def test_result_codes_match_mav_mission_result():
-    assert (ms.MISSION_UNSUPPORTED_FRAME, ms.MISSION_UNSUPPORTED, ms.MISSION_INVALID_PARAM1,
-            ms.MISSION_INVALID_PARAM5_X, ms.MISSION_INVALID_PARAM6_Y, ms.MISSION_INVALID_PARAM7) == (2, 3, 6, 10, 11, 12)
+    assert (
+        ms.MISSION_UNSUPPORTED_FRAME,
+        ms.MISSION_UNSUPPORTED,
+        ms.MISSION_INVALID_PARAM1,
+        ms.MISSION_INVALID_PARAM5_X,
+        ms.MISSION_INVALID_PARAM6_Y,
+        ms.MISSION_INVALID_PARAM7,
+    ) == (2, 3, 6, 10, 11, 12)
 
 
-@pytest.mark.parametrize("item", [
-    _wp(),
-    _wp(frame=ms.FRAME_GLOBAL, alt_m=500.0),
-    _wp(frame=ms.FRAME_GLOBAL_INT, lat_deg=-90.0, lon_deg=180.0),
-    _wp(lat_deg=90.0, lon_deg=-180.0, alt_m=-10000.0),
-    _wp(param1=5.0, param2=2.0, param4=math.nan),          # NaN yaw = keep heading
-    MissionItem(0, ms.NAV_TAKEOFF, alt_m=10.0),
-    MissionItem(2, ms.NAV_LOITER_TIME, param1=30.0, lat_deg=47.0, lon_deg=8.0, alt_m=15.0),
-    MissionItem(3, ms.NAV_RETURN_TO_LAUNCH),
-    MissionItem(4, ms.NAV_LAND, lat_deg=47.0, lon_deg=8.0),
-    MissionItem(5, ms.DO_JUMP, frame=ms.FRAME_MISSION, param1=1.0, param2=3.0),
-    MissionItem(6, ms.DO_CHANGE_SPEED, frame=ms.FRAME_MISSION, param2=8.0),
-])
+@pytest.mark.parametrize(
+    "item",
+    [
+        _wp(),
+        _wp(frame=ms.FRAME_GLOBAL, alt_m=500.0),
+        _wp(frame=ms.FRAME_GLOBAL_INT, lat_deg=-90.0, lon_deg=180.0),
+        _wp(lat_deg=90.0, lon_deg=-180.0, alt_m=-10000.0),
+        _wp(param1=5.0, param2=2.0, param4=math.nan),  # NaN yaw = keep heading
+        MissionItem(0, ms.NAV_TAKEOFF, alt_m=10.0),
+        MissionItem(2, ms.NAV_LOITER_TIME, param1=30.0, lat_deg=47.0, lon_deg=8.0, alt_m=15.0),
+        MissionItem(3, ms.NAV_RETURN_TO_LAUNCH),
+        MissionItem(4, ms.NAV_LAND, lat_deg=47.0, lon_deg=8.0),
+        MissionItem(5, ms.DO_JUMP, frame=ms.FRAME_MISSION, param1=1.0, param2=3.0),
+        MissionItem(6, ms.DO_CHANGE_SPEED, frame=ms.FRAME_MISSION, param2=8.0),
+    ],
+)
 def test_valid_items_pass(item):
     validate_item(item)
 
@@ -64,11 +80,16 @@ def test_altitude_beyond_10_km_is_invalid_param7(alt):
     assert _result(_wp(alt_m=alt)) == ms.MISSION_INVALID_PARAM7
 
 
-@pytest.mark.parametrize("field, value, result", [
-    ("param1", math.inf, ms.MISSION_INVALID_PARAM1), ("param2", -math.inf, ms.MISSION_INVALID_PARAM2),
-    ("lat_deg", math.nan, ms.MISSION_INVALID_PARAM5_X),
-    ("lon_deg", math.nan, ms.MISSION_INVALID_PARAM6_Y), ("alt_m", math.nan, ms.MISSION_INVALID_PARAM7),
-])
+@pytest.mark.parametrize(
+    "field, value, result",
+    [
+        ("param1", math.inf, ms.MISSION_INVALID_PARAM1),
+        ("param2", -math.inf, ms.MISSION_INVALID_PARAM2),
+        ("lat_deg", math.nan, ms.MISSION_INVALID_PARAM5_X),
+        ("lon_deg", math.nan, ms.MISSION_INVALID_PARAM6_Y),
+        ("alt_m", math.nan, ms.MISSION_INVALID_PARAM7),
+    ],
+)
 def test_non_finite_used_field_names_its_param(field, value, result):
     assert _result(_wp(**{field: value})) == result
 

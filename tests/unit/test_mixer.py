@@ -1,5 +1,6 @@
 """Mixer on the seed 002 plus layout: signs, range, limit flags and the sign of the torque
 actually produced under saturation."""
+
 from __future__ import annotations
 
 import math
@@ -61,7 +62,7 @@ def test_attitude_demand_beyond_range_sets_roll_pitch_and_is_scaled():
     m = _mixer()
     out = m.mix(0.5, 3.0, 0.0, 0.0)
     assert m.limits.roll_pitch
-    assert out == pytest.approx([0.5, 0.0, 0.5, 1.0])      # full differential, centred
+    assert out == pytest.approx([0.5, 0.0, 0.5, 1.0])  # full differential, centred
 
 
 def test_attitude_demand_within_range_does_not_set_roll_pitch():
@@ -72,10 +73,10 @@ def test_attitude_demand_within_range_does_not_set_roll_pitch():
 
 def test_yaw_beyond_headroom_is_cut_and_sets_yaw_limit():
     m = _mixer()
-    out = m.mix(0.5, 0.5, 0.0, 2.0)          # roll span 0.5 leaves yaw 0.25
+    out = m.mix(0.5, 0.5, 0.0, 2.0)  # roll span 0.5 leaves yaw 0.25
     assert m.limits.yaw and not m.limits.roll_pitch
     assert _torques(m, out)[2] == pytest.approx(4 * 0.25)
-    m.mix(0.5, 0.5, 0.0, 1.0)                # exactly the headroom: not cut
+    m.mix(0.5, 0.5, 0.0, 1.0)  # exactly the headroom: not cut
     assert not m.limits.yaw
 
 
@@ -116,9 +117,9 @@ def test_outputs_stay_in_0_1_and_torque_keeps_the_commanded_sign():
         out = m.mix(float(thr), float(roll), float(pitch), float(yaw))
         assert all(0.0 <= o <= 1.0 for o in out)
         r, p, y, _ = _torques(m, out)
-        assert r * roll >= 0.0 and p * pitch >= 0.0 and y * yaw >= -1e-12   # yaw may be cut to 0
+        assert r * roll >= 0.0 and p * pitch >= 0.0 and y * yaw >= -1e-12  # yaw may be cut to 0
         if abs(roll) > 1e-3:
-            assert r != 0.0                      # roll always gets some authority
+            assert r != 0.0  # roll always gets some authority
         if abs(pitch) > 1e-3:
             assert p != 0.0
         if not m.limits.roll_pitch:

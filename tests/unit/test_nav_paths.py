@@ -1,5 +1,6 @@
 """Spline legs, the path tracker, loiter circles, ROI bearing, CONDITION_YAW and NAV_DELAY
 times (pure geometry)."""
+
 from __future__ import annotations
 
 import math
@@ -17,8 +18,9 @@ def chain(points):
     for i in range(len(points) - 1):
         prev = points[i - 1] if i > 0 else None
         nxt = points[i + 2] if i + 2 < len(points) else None
-        v0, v1 = npth.spline_tangents(prev, points[i], points[i + 1], nxt, True, True,
-                                      legs[-1].dest_tangent if legs else None)
+        v0, v1 = npth.spline_tangents(
+            prev, points[i], points[i + 1], nxt, True, True, legs[-1].dest_tangent if legs else None
+        )
         legs.append(npth.SplineLeg(points[i], points[i + 1], v0, v1))
     return legs
 
@@ -31,11 +33,11 @@ def test_spline_passes_through_the_points_with_continuous_tangent():
     for l1, l2 in zip(legs, legs[1:]):
         d1, d2 = l1.derivative_t(1.0), l2.derivative_t(0.0)
         cos = sum(x * y for x, y in zip(d1, d2)) / (math.dist(d1, (0, 0, 0)) * math.dist(d2, (0, 0, 0)))
-        assert cos == pytest.approx(1.0, abs=1e-9)               # same direction at the waypoint: C1
+        assert cos == pytest.approx(1.0, abs=1e-9)  # same direction at the waypoint: C1
 
 
 def test_spline_is_not_the_polyline():
-    leg = chain(PTS)[1]                                          # the middle leg bulges outwards
+    leg = chain(PTS)[1]  # the middle leg bulges outwards
     mid = leg.position_t(0.5)
     # distance of the curve's midpoint from the chord (40,0)-(40,40): a polyline would give 0
     assert abs(mid[1] - 20.0) < 1.0 and mid[0] > 44.0
@@ -72,9 +74,17 @@ def test_straight_leg_samples():
 
 
 def test_loiter_circle_radius_turn_count_direction_and_yaw():
-    c = npth.LoiterCircle((100.0, 0.0), 20.0, 2, ccw=False, vehicle_ne=(100.0, -50.0),
-                          rate_max_rads=math.radians(20), speed_max_mps=5.0, accel_max_mps2=2.5)
-    assert c.start_point() == pytest.approx((100.0, -20.0))      # the edge nearest the vehicle
+    c = npth.LoiterCircle(
+        (100.0, 0.0),
+        20.0,
+        2,
+        ccw=False,
+        vehicle_ne=(100.0, -50.0),
+        rate_max_rads=math.radians(20),
+        speed_max_mps=5.0,
+        accel_max_mps2=2.5,
+    )
+    assert c.start_point() == pytest.approx((100.0, -20.0))  # the edge nearest the vehicle
     assert c.omega_max == pytest.approx(5.0 / 20.0)
     angles, t = [], 0.0
     while not c.done:
@@ -88,15 +98,24 @@ def test_loiter_circle_radius_turn_count_direction_and_yaw():
     # clockwise from above: from due west of the centre the vehicle moves north first
     assert angles[0] == pytest.approx(-math.pi / 2, abs=0.01) and angles[5] > angles[0]
     pos0 = c.start_point()
-    c2 = npth.LoiterCircle((100.0, 0.0), 20.0, 1, ccw=True, vehicle_ne=(100.0, -50.0),
-                           rate_max_rads=1, speed_max_mps=5, accel_max_mps2=2.5)
+    c2 = npth.LoiterCircle(
+        (100.0, 0.0), 20.0, 1, ccw=True, vehicle_ne=(100.0, -50.0), rate_max_rads=1, speed_max_mps=5, accel_max_mps2=2.5
+    )
     for _ in range(50):
         p2, _v, _y = c2.step(0.02)
-    p1 = npth.LoiterCircle((100.0, 0.0), 20.0, 1, ccw=False, vehicle_ne=(100.0, -50.0),
-                           rate_max_rads=1, speed_max_mps=5, accel_max_mps2=2.5)
+    p1 = npth.LoiterCircle(
+        (100.0, 0.0),
+        20.0,
+        1,
+        ccw=False,
+        vehicle_ne=(100.0, -50.0),
+        rate_max_rads=1,
+        speed_max_mps=5,
+        accel_max_mps2=2.5,
+    )
     for _ in range(50):
         q, _v, _y = p1.step(0.02)
-    assert q[0] > pos0[0] > p2[0]                                 # cw goes north from the west side, ccw south
+    assert q[0] > pos0[0] > p2[0]  # cw goes north from the west side, ccw south
 
 
 def test_bearing_for_roi():
@@ -105,10 +124,17 @@ def test_bearing_for_roi():
     assert npth.bearing((0, 0), (-10, -10)) == pytest.approx(-3 * math.pi / 4)
 
 
-@pytest.mark.parametrize("start,angle,direction,relative,turn", [
-    (0, 90, 0, False, 90), (0, 270, 0, False, -90), (0, 270, 1, False, 270), (0, 90, -1, False, -270),
-    (10, 30, 0, True, 30), (10, 30, -1, True, -30),
-])
+@pytest.mark.parametrize(
+    "start,angle,direction,relative,turn",
+    [
+        (0, 90, 0, False, 90),
+        (0, 270, 0, False, -90),
+        (0, 270, 1, False, 270),
+        (0, 90, -1, False, -270),
+        (10, 30, 0, True, 30),
+        (10, 30, -1, True, -30),
+    ],
+)
 def test_condition_yaw_directions(start, angle, direction, relative, turn):
     y = npth.YawSlew(math.radians(start), angle, 30.0, direction, relative, 60.0)
     assert math.degrees(y.turn) == pytest.approx(turn)

@@ -1,5 +1,6 @@
 """ParamStore / ParamSpec / pid_specs: declaration rules, validated set, stable index,
 listeners with rollback, parameter-file loading and atomic saving."""
+
 from __future__ import annotations
 
 import math
@@ -11,12 +12,14 @@ from autopilot.params import MAX_NAME_LEN, ParamError, ParamSpec, ParamStore, pi
 
 
 def _store() -> ParamStore:
-    return ParamStore([
-        ParamSpec("ALPHA", 1.0, 0.0, 10.0, "m"),
-        ParamSpec("BETA", 5.0, -5.0, 5.0),
-        ParamSpec("COUNT", 3, 0, 10, integer=True),
-        ParamSpec("GAMMA_X", 0.5, 0.0, 1.0),
-    ])
+    return ParamStore(
+        [
+            ParamSpec("ALPHA", 1.0, 0.0, 10.0, "m"),
+            ParamSpec("BETA", 5.0, -5.0, 5.0),
+            ParamSpec("COUNT", 3, 0, 10, integer=True),
+            ParamSpec("GAMMA_X", 0.5, 0.0, 1.0),
+        ]
+    )
 
 
 # -- declaration ---------------------------------------------------------------------------
@@ -42,8 +45,9 @@ def test_duplicate_name_is_refused_by_the_store():
 
 def test_pid_specs_declares_the_ac_pid_block_in_order_with_defaults():
     specs = pid_specs("ATC_RAT_RLL_", 1.5, 0.5, 0.03, 0.4, ff=0.1, fltt=20.0, flte=2.5, fltd=10.0)
-    assert [s.name for s in specs] == ["ATC_RAT_RLL_" + k for k in
-                                       ("P", "I", "D", "FF", "IMAX", "FLTT", "FLTE", "FLTD")]
+    assert [s.name for s in specs] == [
+        "ATC_RAT_RLL_" + k for k in ("P", "I", "D", "FF", "IMAX", "FLTT", "FLTE", "FLTD")
+    ]
     assert [s.default for s in specs] == [1.5, 0.5, 0.03, 0.1, 0.4, 20.0, 2.5, 10.0]
     assert max(len(s.name) for s in specs) == 16
     # a prefix that makes "...IMAX" 17 characters is refused
@@ -98,7 +102,7 @@ def test_index_is_declaration_order_and_name_at_inverts_it():
     assert s.names() == ["ALPHA", "BETA", "COUNT", "GAMMA_X"]
     assert [s.index(n) for n in s.names()] == [0, 1, 2, 3]
     assert [s.name_at(i) for i in range(len(s))] == s.names()
-    s.set("GAMMA_X", 0.9)            # setting values does not reorder
+    s.set("GAMMA_X", 0.9)  # setting values does not reorder
     assert s.index("GAMMA_X") == 3
 
 
@@ -125,10 +129,10 @@ def test_listener_fires_on_accepted_change_only_and_matches_prefix():
     calls = []
     s.subscribe("GAMMA", lambda n, v: calls.append((n, v)))
     s.set("GAMMA_X", 0.75)
-    s.set("GAMMA_X", 0.75)           # unchanged: no call
+    s.set("GAMMA_X", 0.75)  # unchanged: no call
     with pytest.raises(ParamError):
-        s.set("GAMMA_X", 2.0)        # refused: no call
-    s.set("ALPHA", 3.0)              # other prefix: no call
+        s.set("GAMMA_X", 2.0)  # refused: no call
+    s.set("ALPHA", 3.0)  # other prefix: no call
     assert calls == [("GAMMA_X", 0.75)]
 
 
@@ -162,19 +166,22 @@ def test_set_with_save_path_writes_the_file(tmp_path):
 # -- load_file -----------------------------------------------------------------------------
 def test_load_file_parses_space_and_comma_forms_with_comments(tmp_path):
     f = tmp_path / "in.parm"
-    f.write_text("# header comment\n"
-                 "ALPHA 2.5\n"
-                 "\n"
-                 "BETA,-1.25   # trailing comment\n"
-                 "   COUNT\t4\n")
+    f.write_text("# header comment\nALPHA 2.5\n\nBETA,-1.25   # trailing comment\n   COUNT\t4\n")
     s = _store()
     assert s.load_file(str(f)) == 3
     assert (s["ALPHA"], s["BETA"], s["COUNT"]) == (2.5, -1.25, 4.0)
 
 
-@pytest.mark.parametrize("bad_line, lineno", [
-    ("ALPHA 1 2", 3), ("ALPHA", 3), ("ALPHA abc", 3), ("NOPE 1", 3), ("ALPHA 99", 3),
-])
+@pytest.mark.parametrize(
+    "bad_line, lineno",
+    [
+        ("ALPHA 1 2", 3),
+        ("ALPHA", 3),
+        ("ALPHA abc", 3),
+        ("NOPE 1", 3),
+        ("ALPHA 99", 3),
+    ],
+)
 def test_load_file_reports_bad_line_with_its_number(tmp_path, bad_line, lineno):
     f = tmp_path / "bad.parm"
     f.write_text("# c\nBETA 1\n" + bad_line + "\nGAMMA_X 0.1\n")
@@ -182,7 +189,7 @@ def test_load_file_reports_bad_line_with_its_number(tmp_path, bad_line, lineno):
     with pytest.raises(ParamError) as ei:
         s.load_file(str(f))
     assert f"{f}:{lineno}:" in str(ei.value)
-    assert s["GAMMA_X"] == 0.5       # nothing after the bad line was applied
+    assert s["GAMMA_X"] == 0.5  # nothing after the bad line was applied
 
 
 # -- save ----------------------------------------------------------------------------------
@@ -206,7 +213,7 @@ def test_save_failing_at_rename_keeps_old_file_and_removes_temp(tmp_path, monkey
     s = _store()
 
     def boom(src, dst):
-        assert os.path.exists(src)   # the temp file was fully written before the rename
+        assert os.path.exists(src)  # the temp file was fully written before the rename
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(os, "replace", boom)
@@ -233,6 +240,7 @@ def test_save_failing_during_write_keeps_old_file_and_removes_temp(tmp_path, mon
 
 def test_save_keeps_the_permission_bits_of_the_file_it_replaces(tmp_path):
     import stat
+
     path = tmp_path / "params.parm"
     path.write_text("ALPHA 9\n")
     os.chmod(path, 0o644)

@@ -1,5 +1,6 @@
 """AC_PID-style controller: P, clamped integrator, anti-windup, NaN guard, no derivative
 kick after reset, derivative filter, lowpass_alpha."""
+
 from __future__ import annotations
 
 import math
@@ -40,12 +41,12 @@ def test_integrator_is_clamped_to_imax(sign):
 def test_limit_stops_integrator_growing_but_lets_it_shrink():
     pid = Pid(PidGains(p=0.0, i=1.0, imax=10.0))
     pid.set_integrator(0.2)
-    pid.update(0.0, 0.0, DT)                         # seed filters
+    pid.update(0.0, 0.0, DT)  # seed filters
     for _ in range(100):
-        pid.update(1.0, 0.0, DT, limit=True)         # same sign as integrator: frozen
+        pid.update(1.0, 0.0, DT, limit=True)  # same sign as integrator: frozen
     assert pid.integrator == 0.2
     for _ in range(20):
-        pid.update(-1.0, 0.0, DT, limit=True)        # opposite sign: shrinks
+        pid.update(-1.0, 0.0, DT, limit=True)  # opposite sign: shrinks
     assert pid.integrator == pytest.approx(0.2 - 20 * DT, rel=1e-12)
     # negative integrator with negative error is frozen too
     pid.set_integrator(-0.4)
@@ -61,9 +62,16 @@ def test_limit_with_zero_integrator_does_not_wind_up_either_way():
     assert pid.integrator == 0.0
 
 
-@pytest.mark.parametrize("target, meas, dt", [
-    (math.nan, 0.0, DT), (0.0, math.nan, DT), (math.inf, 0.0, DT), (1.0, -math.inf, DT), (1.0, 0.0, 0.0),
-])
+@pytest.mark.parametrize(
+    "target, meas, dt",
+    [
+        (math.nan, 0.0, DT),
+        (0.0, math.nan, DT),
+        (math.inf, 0.0, DT),
+        (1.0, -math.inf, DT),
+        (1.0, 0.0, 0.0),
+    ],
+)
 def test_non_finite_input_returns_zero_and_leaves_integrator_unchanged(target, meas, dt):
     pid = Pid(PidGains(p=1.0, i=1.0, d=0.1, imax=5.0))
     for _ in range(10):
@@ -84,7 +92,7 @@ def test_first_update_after_reset_has_no_derivative_kick():
     for _ in range(5):
         pid.update(0.0, 0.0, DT)
     pid.reset()
-    out = pid.update(10.0, 0.0, DT)                  # error jumps 0 -> 10
+    out = pid.update(10.0, 0.0, DT)  # error jumps 0 -> 10
     assert pid.d_term == 0.0
     assert out == pytest.approx(10.0)
     # without the reset, the same jump gives a derivative of 10 / dt
@@ -109,9 +117,9 @@ def test_filtered_derivative_of_a_ramp_converges_to_its_slope():
     a = lowpass_alpha(20.0, DT)
     pid.update(0.0, 0.0, DT)
     pid.update(slope * DT, 0.0, DT)
-    assert pid.derivative == pytest.approx(a * slope, rel=1e-9)   # filtered, not the raw slope
+    assert pid.derivative == pytest.approx(a * slope, rel=1e-9)  # filtered, not the raw slope
     assert pid.derivative < 0.5 * slope
-    for k in range(2, 400):                                        # 1 s
+    for k in range(2, 400):  # 1 s
         out = pid.update(slope * k * DT, 0.0, DT)
     assert out == pytest.approx(slope, rel=1e-9)
 
@@ -141,6 +149,7 @@ def test_lowpass_alpha_formula_and_zero_cutoff():
 
 
 def test_from_params_reads_an_ac_pid_group():
-    g = PidGains.from_params({"P": 1.0, "I": 2.0, "D": 3.0, "FF": 4.0, "IMAX": 5.0,
-                              "FLTT": 6.0, "FLTE": 7.0, "FLTD": 8.0})
+    g = PidGains.from_params(
+        {"P": 1.0, "I": 2.0, "D": 3.0, "FF": 4.0, "IMAX": 5.0, "FLTT": 6.0, "FLTE": 7.0, "FLTD": 8.0}
+    )
     assert g == PidGains(1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0)

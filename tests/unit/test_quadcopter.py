@@ -1,5 +1,6 @@
 """Seed 002 quadcopter plant: hover point (check C-1), ground contact, free fall, motor lag,
 torque signs, integrator order and derivatives() against step()."""
+
 from __future__ import annotations
 
 import math
@@ -7,9 +8,9 @@ import math
 import pytest
 
 from autopilot.frames import euler_to_quat
-from plants.copter.seed import SEED_002 as P
 from plants.common.integrators import euler_step, rk4_step
 from plants.copter.model import Quadcopter
+from plants.copter.seed import SEED_002 as P
 
 NO_WIND = [0.0, 0.0, 0.0]
 
@@ -47,8 +48,8 @@ def test_four_rotors_at_hover_speed_level_give_zero_vertical_acceleration():
     q, x = _airborne((wh,) * 4)
     d = q.derivatives(0.0, x, [P.hover_thrust_frac] * 4 + NO_WIND)
     assert abs(d[5]) < 1e-9
-    assert max(abs(v) for v in d[3:5] + d[10:13]) < 1e-12       # no horizontal force, no torque
-    assert max(abs(v) for v in d[13:17]) < 1e-6                    # rotors at their command
+    assert max(abs(v) for v in d[3:5] + d[10:13]) < 1e-12  # no horizontal force, no torque
+    assert max(abs(v) for v in d[13:17]) < 1e-6  # rotors at their command
 
 
 def test_at_rest_on_the_ground_with_zero_thrust_it_never_falls_through():
@@ -74,7 +75,7 @@ def test_free_fall_accelerates_at_g_and_reads_zero_specific_force():
     for k in range(100):
         x = q.step(k * dt, x, u, dt)
     t = 0.1
-    assert x[5] == pytest.approx(P.gravity_mps2 * t, rel=2e-3)     # drag only at 1 m/s
+    assert x[5] == pytest.approx(P.gravity_mps2 * t, rel=2e-3)  # drag only at 1 m/s
     assert x[2] == pytest.approx(-100.0 + 0.5 * P.gravity_mps2 * t * t, abs=1e-3)
 
 
@@ -124,13 +125,15 @@ def test_rotors_1_and_3_faster_give_positive_yaw_acceleration():
 def test_tilted_thrust_accelerates_towards_the_tilt():
     wh = P.hover_rotor_speed_rads
     q, x = _airborne((wh,) * 4)
-    x[6:10] = euler_to_quat(0.0, math.radians(-10.0), 0.0)          # nose down
+    x[6:10] = euler_to_quat(0.0, math.radians(-10.0), 0.0)  # nose down
     d = q.derivatives(0.0, x, [P.hover_thrust_frac] * 4 + NO_WIND)
     assert d[3] == pytest.approx(P.gravity_mps2 * math.sin(math.radians(10.0)), rel=1e-9)
 
 
 def _decay_error(step, dt, t_end=1.0):
-    f = lambda t, x, u: [-x[0]]
+    def f(t, x, u):
+        return [-x[0]]
+
     x = [1.0]
     n = round(t_end / dt)
     for k in range(n):
@@ -150,8 +153,11 @@ def test_euler_error_falls_2_fold_when_dt_halves():
 
 def test_derivatives_agree_with_central_difference_of_step():
     q = Quadcopter()
-    x = ([1.0, 2.0, -30.0, 3.0, -1.0, 0.5] + list(euler_to_quat(0.1, -0.2, 0.5))
-         + [0.3, -0.2, 0.1, 1500.0, 1600.0, 1700.0, 1800.0])
+    x = (
+        [1.0, 2.0, -30.0, 3.0, -1.0, 0.5]
+        + list(euler_to_quat(0.1, -0.2, 0.5))
+        + [0.3, -0.2, 0.1, 1500.0, 1600.0, 1700.0, 1800.0]
+    )
     u = [0.4, 0.5, 0.45, 0.6, 2.0, -1.0, 0.3]
     h = 1e-5
     xp = q.step(0.0, x, u, h)
@@ -167,6 +173,7 @@ def test_unrolled_rk4_equals_generic_rk4_of_the_rigid_body_derivative():
     import math as _m
 
     from plants.copter.model import Quadcopter as _Q
+
     q = _Q()
     x = q.initial_state()
     x[2], x[3], x[5] = -5.0, 1.0, -0.3

@@ -1,4 +1,5 @@
 """Rally-point selection as AP_Rally: nearest valid point, RALLY_LIMIT_KM, RALLY_INCL_HOME."""
+
 from __future__ import annotations
 
 import pytest

@@ -1,4 +1,5 @@
 """Scheduler: rate validation, run counts, order within a tick, exact integer time."""
+
 from __future__ import annotations
 
 import pytest
@@ -51,7 +52,7 @@ def test_before_inserts_just_before_the_named_task():
     s.add("estimator", 400, lambda now: calls.append("estimator"), before="control")
     assert [t.name for t in s.tasks] == ["sensors", "estimator", "control", "log"]
     s.step()
-    s.step()   # estimator (400 Hz) not due at tick 1
+    s.step()  # estimator (400 Hz) not due at tick 1
     assert calls == ["sensors", "estimator", "control", "log", "sensors", "control", "log"]
 
 
@@ -86,7 +87,7 @@ def test_task_added_later_runs_on_the_absolute_tick_grid():
     seen = []
     for _ in range(5):
         s.step()
-    s.add("late", 400, seen.append)   # divider 3: due at ticks 6, 9, ...
+    s.add("late", 400, seen.append)  # divider 3: due at ticks 6, 9, ...
     for _ in range(6):
         s.step()
     assert seen == [6 * 1_000_000 // 1200, 9 * 1_000_000 // 1200]

@@ -1,5 +1,6 @@
 """Sensor hardware models: quantiser, part resolutions, seeded determinism, GPS units,
 delay line and lock time, barometer against the ISA, magnetometer resolution."""
+
 from __future__ import annotations
 
 import math
@@ -14,8 +15,9 @@ from plants.common.sensors import G0, Barometer, Gps, Imu, Magnetometer, Quantiz
 HOME = (47.3977, 8.5456, 488.0)
 
 
-def _truth(pos=(0.0, 0.0, 0.0), vel=(0.0, 0.0, 0.0), q=(1.0, 0.0, 0.0, 0.0),
-           rates=(0.0, 0.0, 0.0), f=(0.0, 0.0, -G0)) -> Truth:
+def _truth(
+    pos=(0.0, 0.0, 0.0), vel=(0.0, 0.0, 0.0), q=(1.0, 0.0, 0.0, 0.0), rates=(0.0, 0.0, 0.0), f=(0.0, 0.0, -G0)
+) -> Truth:
     t = Truth()
     t.pos_ned_m, t.vel_ned_mps, t.q_ned_frd, t.rates_frd_rads, t.specific_force_frd = pos, vel, q, rates, f
     return t
@@ -28,18 +30,18 @@ def test_quantizer_lsb_is_span_over_two_to_the_bits():
 
 
 def test_quantizer_rounds_to_nearest_level():
-    q = Quantizer(-1.0, 1.0, 3)          # levels -1, -0.75, ..., 0.75
-    assert q(0.1) == 0.0                 # 4.4 levels up -> 4
-    assert q(0.13) == 0.25               # 4.52 -> 5
-    assert q(-0.6) == -0.5               # 1.6 -> 2
-    assert q(-0.63) == -0.75             # 1.48 -> 1
-    assert q(0.5) == 0.5                 # exact level unchanged
+    q = Quantizer(-1.0, 1.0, 3)  # levels -1, -0.75, ..., 0.75
+    assert q(0.1) == 0.0  # 4.4 levels up -> 4
+    assert q(0.13) == 0.25  # 4.52 -> 5
+    assert q(-0.6) == -0.5  # 1.6 -> 2
+    assert q(-0.63) == -0.75  # 1.48 -> 1
+    assert q(0.5) == 0.5  # exact level unchanged
 
 
 def test_quantizer_clips_at_both_ends():
     q = Quantizer(-1.0, 1.0, 3)
     assert q(-7.0) == -1.0
-    assert q(0.9) == 0.75                # top level is hi - lsb (as a signed ADC: +32767)
+    assert q(0.9) == 0.75  # top level is hi - lsb (as a signed ADC: +32767)
     assert q(1e9) == 0.75
 
 
@@ -102,8 +104,13 @@ def test_imu_samples_are_whole_lsb_multiples():
 # -- determinism ---------------------------------------------------------------------------
 def _series(make, seed, n=40, period_us=10000):
     sensor = make(np.random.default_rng(seed))
-    truth = _truth(pos=(1.0, 2.0, -3.0), vel=(0.5, 0.0, 0.0), q=euler_to_quat(0.05, 0.02, 0.3),
-                   rates=(0.01, 0.02, 0.03), f=(0.1, 0.0, -9.8))
+    truth = _truth(
+        pos=(1.0, 2.0, -3.0),
+        vel=(0.5, 0.0, 0.0),
+        q=euler_to_quat(0.05, 0.02, 0.3),
+        rates=(0.01, 0.02, 0.03),
+        f=(0.1, 0.0, -9.8),
+    )
     out = []
     for k in range(n):
         s = sensor.sample(3_000_000 + k * period_us, truth)
@@ -143,14 +150,13 @@ def test_gps_reports_lat_lon_as_integers_in_1e7_degrees():
     assert isinstance(s.lat_e7, int) and isinstance(s.lon_e7, int) and isinstance(s.alt_msl_mm, int)
     assert s.lat_e7 == round(lat * 1e7) and s.lon_e7 == round(lon * 1e7)
     assert s.alt_msl_mm == round((HOME[2] + 30.0) * 1000)
-    assert s.vel_ned_mps == (1.235, -0.5, 0.25)          # 1 mm/s resolution
+    assert s.vel_ned_mps == (1.235, -0.5, 0.25)  # 1 mm/s resolution
     assert s.fix_type == 3 and s.num_sats == 12
 
 
 def test_gps_delay_line_returns_the_sample_taken_delay_earlier():
     delay_us = 100_000
-    gps = Gps(np.random.default_rng(5), HOME, noise_m=0.0, vel_noise_mps=0.0, delay_us=delay_us,
-              lock_time_s=0.0)
+    gps = Gps(np.random.default_rng(5), HOME, noise_m=0.0, vel_noise_mps=0.0, delay_us=delay_us, lock_time_s=0.0)
     period = 100_000
     out = []
     for k in range(12):
@@ -158,7 +164,7 @@ def test_gps_delay_line_returns_the_sample_taken_delay_earlier():
         # the vehicle moves 1 m north per sample, so each position identifies its time
         s = gps.sample(t, _truth(pos=(float(k), 0.0, 0.0)))
         out.append((t, s))
-    assert out[0][1] is None                     # nothing is due at t = 0
+    assert out[0][1] is None  # nothing is due at t = 0
     for t, s in out[1:]:
         assert s.time_us == t - delay_us
         k_taken = (t - delay_us) // period
@@ -168,8 +174,7 @@ def test_gps_delay_line_returns_the_sample_taken_delay_earlier():
 
 def test_gps_delay_line_with_a_delay_of_three_periods():
     gps = Gps(np.random.default_rng(5), HOME, noise_m=0.0, delay_us=300_000, lock_time_s=0.0)
-    times = [None if s is None else s.time_us
-             for s in (gps.sample(k * 100_000, _truth()) for k in range(6))]
+    times = [None if s is None else s.time_us for s in (gps.sample(k * 100_000, _truth()) for k in range(6))]
     assert times == [None, None, None, 0, 100_000, 200_000]
 
 
@@ -196,9 +201,9 @@ def test_barometer_at_home_reads_isa_pressure_within_its_noise():
     truth = _truth()
     samples = [baro.sample(k * 20_000, truth) for k in range(401)]
     samples = [s for s in samples if s is not None]
-    assert len(samples) == 400                   # 20 ms delay at 50 Hz: one period late
+    assert len(samples) == 400  # 20 ms delay at 50 Hz: one period late
     p_isa = isa_pressure_pa(HOME[2])
-    dp_dm = isa_pressure_pa(HOME[2]) - isa_pressure_pa(HOME[2] + 1.0)   # ~11.5 Pa per metre
+    dp_dm = isa_pressure_pa(HOME[2]) - isa_pressure_pa(HOME[2] + 1.0)  # ~11.5 Pa per metre
     # every sample is within 5 sigma of noise plus the fixed part offset of ISA
     for s in samples:
         assert abs(s.pressure_pa - p_isa) < (abs(baro.offset_m) + 5 * 0.2) * dp_dm

@@ -1,4 +1,5 @@
 """Servo and relay events: ArduPilot's repeat timing and channel ownership."""
+
 from __future__ import annotations
 
 from autopilot import servo_relay as sr
@@ -36,7 +37,7 @@ def test_repeat_forever_and_set_servo_cancels():
 
 def test_relays_show_on_their_servo_channels():
     s = sr.ServoRelay()
-    assert sr.RELAY_SERVO_BASE not in s.outputs_us()          # a relay never commanded is not shown
+    assert sr.RELAY_SERVO_BASE not in s.outputs_us()  # a relay never commanded is not shown
     s.set_relay(0, 1)
     s.set_relay(2, 2)
     out = s.outputs_us()

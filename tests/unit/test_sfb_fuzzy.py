@@ -1,5 +1,6 @@
 """Seed 002's SFB-Fuzzy law (autopilot/control/sfb_fuzzy.py): the fuzzy block against the
 seed's sets, tables and tilt singletons (digest C-10, C-11), and the state-feedback K."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -22,7 +23,7 @@ def test_memberships_at_the_40_cm_step_are_the_digests():
     assert mx[4] == pytest.approx(1.0) and mx[3] == pytest.approx(3.35e-4, rel=2e-3)
     assert mx[5] == pytest.approx(3.35e-4, rel=2e-3) and mx[:3].max() < 1e-13
     mz = sf.memberships(40.0, sf.Z_SETS)
-    assert (round(mz[4], 4), round(mz[5], 4), round(mz[6], 5)) == (0.1353, 0.6065, 0.00387)   # to the printed digit
+    assert (round(mz[4], 4), round(mz[5], 4), round(mz[6], 5)) == (0.1353, 0.6065, 0.00387)  # to the printed digit
     # the outer sets hold at 1 beyond their centres (both signs, both tables)
     assert sf.memberships(-400.0)[0] == 1.0 and sf.memberships(400.0)[6] == 1.0
     assert sf.memberships(-95.0, sf.Z_SETS)[0] == 1.0 and sf.memberships(95.0, sf.Z_SETS)[6] == 1.0
@@ -45,8 +46,9 @@ def test_fuzzy_forces_follow_tables_3_4_to_3_6():
 def law():
     p = SEED_002
     m = quad_hover_model(p)
-    return sf.SfbFuzzy(m.sys, m.u_trim, 0.15, 1.0, 1.0 / 400, p.mass_kg, p.arm_m, p.ixx_kgm2, p.iyy_kgm2,
-                       p.gravity_mps2), m
+    return sf.SfbFuzzy(
+        m.sys, m.u_trim, 0.15, 1.0, 1.0 / 400, p.mass_kg, p.arm_m, p.ixx_kgm2, p.iyy_kgm2, p.gravity_mps2
+    ), m
 
 
 def test_reference_is_zero_at_zero_error_and_pushes_the_right_way(law):

@@ -1,6 +1,7 @@
 """A slow TCP reader: send() may take only part of a frame. The stream writer keeps the rest
 and sends it first, so the reader always sees whole frames; when its backlog is full, new
 frames are dropped whole."""
+
 from __future__ import annotations
 
 import socket
@@ -23,7 +24,7 @@ def test_a_full_socket_buffer_never_cuts_a_frame(monkeypatch):
     a.setblocking(False)
     w = tr._StreamWriter()
     frames = _frames(3000)
-    for f in frames:                     # the reader reads nothing meanwhile
+    for f in frames:  # the reader reads nothing meanwhile
         w.write(a, f)
     assert w.backlog.get(a), "the socket never filled: the test proves nothing"
     assert w.dropped > 0
@@ -41,6 +42,6 @@ def test_a_full_socket_buffer_never_cuts_a_frame(monkeypatch):
     assert all(x.get_type() == "STATUSTEXT" for x in msgs)
     assert len(msgs) == len(frames) - w.dropped
     texts = [x.text for x in msgs]
-    assert texts == sorted(texts)        # in order, none cut or duplicated
+    assert texts == sorted(texts)  # in order, none cut or duplicated
     a.close()
     b.close()

@@ -27,9 +27,30 @@ def test_replay_and_compare_defaults():
     args = cli.parse_args(["compare", "a.tlog", "b.tlog"])
     assert args.func is cli.cmd_compare
     assert (args.run, args.reference, args.align, args.fields, args.tol, args.config, args.plot) == (
-        "a.tlog", "b.tlog", "time", None, [], None, None)
-    args = cli.parse_args(["compare", "a", "b", "--tol", "ATTITUDE.roll=1", "VFR_HUD.alt=2",
-                           "--tol", "ATTITUDE.yaw=3", "--fields", "ATTITUDE.roll", "--align", "arm"])
+        "a.tlog",
+        "b.tlog",
+        "time",
+        None,
+        [],
+        None,
+        None,
+    )
+    args = cli.parse_args(
+        [
+            "compare",
+            "a",
+            "b",
+            "--tol",
+            "ATTITUDE.roll=1",
+            "VFR_HUD.alt=2",
+            "--tol",
+            "ATTITUDE.yaw=3",
+            "--fields",
+            "ATTITUDE.roll",
+            "--align",
+            "arm",
+        ]
+    )
     assert args.tol == ["ATTITUDE.roll=1", "VFR_HUD.alt=2", "ATTITUDE.yaw=3"]
     assert (args.fields, args.align) == (["ATTITUDE.roll"], "arm")
     assert cli.parse_args(["summary", "x.tlog"]).func is cli.cmd_summary
@@ -65,6 +86,7 @@ def test_help_lists_and_explains_the_tlog_commands(capsys):
 
 
 def test_python_dash_m_replay_help():
-    done = subprocess.run([sys.executable, "-m", "gcs_tools", "replay", "--help"],
-                          capture_output=True, text=True, timeout=60)
+    done = subprocess.run(
+        [sys.executable, "-m", "gcs_tools", "replay", "--help"], capture_output=True, text=True, timeout=60
+    )
     assert done.returncode == 0 and "--speed" in done.stdout and "--loop" in done.stdout

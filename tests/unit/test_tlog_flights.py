@@ -29,8 +29,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 REAL_TLOG = os.path.join(ROOT, "..", "shared", "data", "arducopter-3.2-bench.tlog")
 needs_real_tlog = pytest.mark.skipif(
     not os.path.exists(REAL_TLOG),
-    reason=f"real ArduPilot tlog not found at {os.path.normpath(REAL_TLOG)} "
-    "(CI keeps shared/ beside the clone)",
+    reason=f"real ArduPilot tlog not found at {os.path.normpath(REAL_TLOG)} (CI keeps shared/ beside the clone)",
 )
 
 HOME = (-35.3632620, 149.1652370)
@@ -86,23 +85,48 @@ def make_flight(
 
             if i % rate_hz == 0:
                 mode = AUTO if ft >= 5 else GUIDED
-                emit(vehicle, M.MAVLink_heartbeat_message(
-                    M.MAV_TYPE_QUADROTOR, M.MAV_AUTOPILOT_ARDUPILOTMEGA,
-                    BASE | (ARMED if armed else 0), mode,
-                    M.MAV_STATE_ACTIVE if armed else M.MAV_STATE_STANDBY, 3))
-                emit(gcs, M.MAVLink_heartbeat_message(
-                    M.MAV_TYPE_GCS, M.MAV_AUTOPILOT_INVALID, 0, 0, M.MAV_STATE_ACTIVE, 3))
+                emit(
+                    vehicle,
+                    M.MAVLink_heartbeat_message(
+                        M.MAV_TYPE_QUADROTOR,
+                        M.MAV_AUTOPILOT_ARDUPILOTMEGA,
+                        BASE | (ARMED if armed else 0),
+                        mode,
+                        M.MAV_STATE_ACTIVE if armed else M.MAV_STATE_STANDBY,
+                        3,
+                    ),
+                )
+                emit(
+                    gcs,
+                    M.MAVLink_heartbeat_message(M.MAV_TYPE_GCS, M.MAV_AUTOPILOT_INVALID, 0, 0, M.MAV_STATE_ACTIVE, 3),
+                )
             boot_ms = int(t * 1000)
-            emit(vehicle, M.MAVLink_global_position_int_message(
-                boot_ms, int(round(lat * 1e7)), int(round(lon * 1e7)), int((584.0 + alt) * 1000),
-                int(round(alt * 1000)), 500 if moving else 0, 0, 0, int(math.degrees(yaw) % 360 * 100)))
-            emit(vehicle, M.MAVLink_attitude_message(
-                boot_ms, 0.05 * math.sin(t), 0.02, yaw, 0.0, 0.0, 0.5 if ft >= 0 else 0.0))
-            emit(vehicle, M.MAVLink_vfr_hud_message(
-                0.0, 5.0 if moving else 0.0, int(math.degrees(yaw) % 360), 50 if armed else 0, alt, 0.0))
+            emit(
+                vehicle,
+                M.MAVLink_global_position_int_message(
+                    boot_ms,
+                    int(round(lat * 1e7)),
+                    int(round(lon * 1e7)),
+                    int((584.0 + alt) * 1000),
+                    int(round(alt * 1000)),
+                    500 if moving else 0,
+                    0,
+                    0,
+                    int(math.degrees(yaw) % 360 * 100),
+                ),
+            )
+            emit(
+                vehicle,
+                M.MAVLink_attitude_message(boot_ms, 0.05 * math.sin(t), 0.02, yaw, 0.0, 0.0, 0.5 if ft >= 0 else 0.0),
+            )
+            emit(
+                vehicle,
+                M.MAVLink_vfr_hud_message(
+                    0.0, 5.0 if moving else 0.0, int(math.degrees(yaw) % 360), 50 if armed else 0, alt, 0.0
+                ),
+            )
             if gcs_junk:  # nonsense from the GCS's sysid: must be ignored
-                emit(gcs, M.MAVLink_global_position_int_message(
-                    boot_ms, 0, 0, 0, 123_000, 0, 0, 0, 0))
+                emit(gcs, M.MAVLink_global_position_int_message(boot_ms, 0, 0, 0, 123_000, 0, 0, 0, 0))
             while pending and pending[0][0] + arm_at <= t:
                 emit(vehicle, M.MAVLink_mission_item_reached_message(pending.pop(0)[1]))
             if i == 3:
@@ -136,11 +160,18 @@ def test_summary_of_a_synthetic_flight(ref, capsys):
 
     assert cli.main(["summary", ref]) == 0
     text = capsys.readouterr().out
-    for expected in ("duration: 40.00 s", "vehicle: sysid 1 compid 1, type 2 (QUADROTOR), autopilot 3",
-                     "modes: GUIDED 10.0 s, AUTO 30.0 s", "armed at t=5.00 s, disarmed at t=35.00 s",
-                     "mission items reached: 1 at t=10.00 s, 2 at t=20.00 s, 3 at t=30.00 s",
-                     "max relative altitude: 10.00 m", "max ground speed: 5.00 m/s",
-                     "distance flown: 50.0 m", "STATUSTEXT: 1", "ATTITUDE"):
+    for expected in (
+        "duration: 40.00 s",
+        "vehicle: sysid 1 compid 1, type 2 (QUADROTOR), autopilot 3",
+        "modes: GUIDED 10.0 s, AUTO 30.0 s",
+        "armed at t=5.00 s, disarmed at t=35.00 s",
+        "mission items reached: 1 at t=10.00 s, 2 at t=20.00 s, 3 at t=30.00 s",
+        "max relative altitude: 10.00 m",
+        "max ground speed: 5.00 m/s",
+        "distance flown: 50.0 m",
+        "STATUSTEXT: 1",
+        "ATTITUDE",
+    ):
         assert expected in text, expected
 
 
@@ -150,7 +181,7 @@ def test_haversine():
 
 
 def test_summary_of_missing_and_bad_files(tmp_path, capsys):
-    assert cli.main(["summary", str(tmp_path / "none.tlog")]) == 2        # a bad path is a bad value (issue 14)
+    assert cli.main(["summary", str(tmp_path / "none.tlog")]) == 2  # a bad path is a bad value (issue 14)
     assert "No such file" in capsys.readouterr().err
     junk = tmp_path / "junk.tlog"
     junk.write_bytes(b"not a log" * 50)
@@ -213,7 +244,9 @@ def test_altitude_offset_after_10s_fails_on_relative_alt(ref, tmp_path, capsys):
     assert (alt.first_fail_value, alt.first_fail_reference) == (pytest.approx(13.0), pytest.approx(10.0))
     assert re.fullmatch(
         r"GLOBAL_POSITION_INT\.relative_alt at t=10\.\d\d s: value 13\.00, reference 10\.00, "
-        r"tolerance 1\.00", result.failure_message())
+        r"tolerance 1\.00",
+        result.failure_message(),
+    )
 
     assert cli.main(["compare", run, ref]) == 1
     out = capsys.readouterr().out
@@ -235,8 +268,7 @@ def test_tolerance_from_tol_and_config_file(ref, tmp_path, capsys):
     assert cli.main(["compare", run, ref, "--config", str(tight)]) == 1
     assert "tolerance 2.50" in capsys.readouterr().out
     # --tol wins over --config
-    assert cli.main(["compare", run, ref, "--config", str(tight),
-                     "--tol", "GLOBAL_POSITION_INT.relative_alt=4"]) == 0
+    assert cli.main(["compare", run, ref, "--config", str(tight), "--tol", "GLOBAL_POSITION_INT.relative_alt=4"]) == 0
     capsys.readouterr()
     # the API: tolerances override the defaults
     assert compare_tlogs(run, ref, tolerances={"GLOBAL_POSITION_INT.relative_alt": 3.5}).passed
@@ -255,8 +287,7 @@ def test_extra_fields_and_explicit_field_lists(ref, tmp_path, capsys):
 
 def test_alignment_by_arming_shifts_the_flights(tmp_path):
     ref = make_flight(tmp_path / "ref.tlog", arm_at=5.0, duration=40.0)
-    run = make_flight(tmp_path / "run.tlog", arm_at=9.0, duration=44.0,
-                      start_us=1_700_000_123_456_789)
+    run = make_flight(tmp_path / "run.tlog", arm_at=9.0, duration=44.0, start_us=1_700_000_123_456_789)
     by_time = compare_tlogs(run, ref, align="time")
     assert not by_time.passed
     assert "GLOBAL_POSITION_INT.relative_alt" in [f.name for f in by_time.failed]
@@ -355,8 +386,9 @@ def test_compare_file_errors_exit_2(ref, tmp_path, capsys):
 
 def test_api_errors_are_specific(ref):
     with pytest.raises(AlignmentError, match="no MISSION_ITEM_REACHED"):
-        compare_tlogs(ref, make_flight(os.path.join(os.path.dirname(ref), "nr.tlog"), reached=()),
-                      align="first-reached")
+        compare_tlogs(
+            ref, make_flight(os.path.join(os.path.dirname(ref), "nr.tlog"), reached=()), align="first-reached"
+        )
     with pytest.raises(ToleranceError, match="no tolerance"):
         resolve_fields(["ATTITUDE.rollspeed"], None)
     with pytest.raises(ValueError, match="unknown alignment"):

@@ -25,8 +25,7 @@ T0 = 1_700_000_000_000_000  # a wall-clock-like start, in microseconds
 
 needs_real_tlog = pytest.mark.skipif(
     not os.path.exists(REAL_TLOG),
-    reason=f"real ArduPilot tlog not found at {os.path.normpath(REAL_TLOG)} "
-    "(CI keeps shared/ beside the clone)",
+    reason=f"real ArduPilot tlog not found at {os.path.normpath(REAL_TLOG)} (CI keeps shared/ beside the clone)",
 )
 
 
@@ -37,8 +36,14 @@ def packer(sysid=1, compid=1):
 def sample_messages():
     """A few MAVLink messages of different shapes (with extensions, strings, arrays)."""
     return [
-        M.MAVLink_heartbeat_message(M.MAV_TYPE_QUADROTOR, M.MAV_AUTOPILOT_ARDUPILOTMEGA,
-                                    M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 4, M.MAV_STATE_STANDBY, 3),
+        M.MAVLink_heartbeat_message(
+            M.MAV_TYPE_QUADROTOR,
+            M.MAV_AUTOPILOT_ARDUPILOTMEGA,
+            M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+            4,
+            M.MAV_STATE_STANDBY,
+            3,
+        ),
         M.MAVLink_attitude_message(1234, 0.1, -0.2, 3.0, 0.01, 0.02, 0.03),
         M.MAVLink_global_position_int_message(1300, -353632620, 1491652370, 584090, 10250, 120, -40, 5, 9000),
         M.MAVLink_statustext_message(M.MAV_SEVERITY_INFO, b"Hello tlog", 0, 0),
@@ -193,8 +198,9 @@ def test_bad_data_is_skipped_and_counted(tmp_path):
         offsets.append(offsets[-1] + 8 + len(raw))
     garbage1 = b"\x00\x01garbage\xfe\x09"  # contains a v1 start byte that fails its CRC
     garbage2 = bytes(range(40))
-    corrupted = (data[:offsets[3]] + garbage1 + data[offsets[3]:offsets[7]] + garbage2
-                 + data[offsets[7]:] + b"\x00\x00\x00")  # and a truncated tail
+    corrupted = (
+        data[: offsets[3]] + garbage1 + data[offsets[3] : offsets[7]] + garbage2 + data[offsets[7] :] + b"\x00\x00\x00"
+    )  # and a truncated tail
     bad = tmp_path / "bad.tlog"
     bad.write_bytes(corrupted)
     reader = TlogReader(bad)
@@ -288,11 +294,12 @@ def test_writer_is_thread_safe(tmp_path):
 
 
 def test_writer_import_does_not_need_pymavlink():
-    code = ("import sys, formats.tlog as t; "
-            "assert 'pymavlink' not in sys.modules, 'pymavlink imported'; "
-            "assert 'numpy' not in sys.modules, 'numpy imported'; print(t.TlogWriter.__name__)")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60,
-                          cwd=ROOT)
+    code = (
+        "import sys, formats.tlog as t; "
+        "assert 'pymavlink' not in sys.modules, 'pymavlink imported'; "
+        "assert 'numpy' not in sys.modules, 'numpy imported'; print(t.TlogWriter.__name__)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "TlogWriter"
 

@@ -153,8 +153,13 @@ class FakeVehicle(_LoopbackUdpThread):
             if self.peer is None:
                 continue
             if now >= next_hb:
-                self.mav.heartbeat_send(M.MAV_TYPE_QUADROTOR, M.MAV_AUTOPILOT_ARDUPILOTMEGA,
-                                        M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 5, M.MAV_STATE_STANDBY)
+                self.mav.heartbeat_send(
+                    M.MAV_TYPE_QUADROTOR,
+                    M.MAV_AUTOPILOT_ARDUPILOTMEGA,
+                    M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+                    5,
+                    M.MAV_STATE_STANDBY,
+                )
                 next_hb = now + 0.2
             if now >= next_att:
                 self.mav.attitude_send(int(now * 1000) & 0xFFFFFFFF, 0.1, 0.2, 0.3, 0, 0, 0)
@@ -183,8 +188,13 @@ def test_record_captures_a_fake_vehicle(tmp_path, capsys):
     requests = [m for m in fake.received if m.get_type() == "REQUEST_DATA_STREAM"]
     assert len(requests) == 1
     req = requests[0]
-    assert (req.target_system, req.target_component, req.req_stream_id, req.req_message_rate,
-            req.start_stop) == (1, 1, M.MAV_DATA_STREAM_ALL, 4, 1)
+    assert (req.target_system, req.target_component, req.req_stream_id, req.req_message_rate, req.start_stop) == (
+        1,
+        1,
+        M.MAV_DATA_STREAM_ALL,
+        4,
+        1,
+    )
     beats = [m for m in fake.received if m.get_type() == "HEARTBEAT"]
     assert 1 <= len(beats) <= 3 and beats[0].type == M.MAV_TYPE_GCS
     # pymavlink's own reader agrees
@@ -221,7 +231,10 @@ def test_record_killed_with_sigterm_loses_at_most_the_last_second(tmp_path):
     with FakeVehicle() as fake:
         proc = subprocess.Popen(
             [sys.executable, "-m", "gcs_tools", "record", path, "--connect", f"udpout:127.0.0.1:{fake.port}"],
-            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            cwd=ROOT,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
         )
         try:
             end = time.monotonic() + 20

@@ -1,4 +1,5 @@
 """parse_endpoint, UdpIn peer learning over real loopback sockets, MemoryTransport."""
+
 from __future__ import annotations
 
 import select
@@ -6,23 +7,25 @@ import socket
 
 import pytest
 
-from autopilot.mavlink.transport import (PEER_TIMEOUT_S, Endpoint, MemoryTransport, TransportError,
-                                         UdpIn, parse_endpoint)
+from autopilot.mavlink.transport import PEER_TIMEOUT_S, Endpoint, MemoryTransport, TransportError, UdpIn, parse_endpoint
 
-WAIT_S = 2.0          # upper bound for loopback delivery; normally microseconds
+WAIT_S = 2.0  # upper bound for loopback delivery; normally microseconds
 
 
-@pytest.mark.parametrize("url, instance, expected", [
-    ("udpout:127.0.0.1:14550", 0, Endpoint("udpout", "127.0.0.1", 14550)),
-    ("udpout:10.0.0.5", 0, Endpoint("udpout", "10.0.0.5", 14550)),
-    ("udpin:0.0.0.0:14551", 0, Endpoint("udpin", "0.0.0.0", 14551)),
-    ("udpin::14560", 0, Endpoint("udpin", "127.0.0.1", 14560)),
-    ("tcpin:0.0.0.0", 0, Endpoint("tcpin", "0.0.0.0", 5760)),
-    ("tcp:localhost:5762", 0, Endpoint("tcp", "localhost", 5762)),
-    ("udpout:127.0.0.1:14550", 2, Endpoint("udpout", "127.0.0.1", 14570)),
-    ("tcpin:0.0.0.0", 3, Endpoint("tcpin", "0.0.0.0", 5790)),
-    ("udpin:127.0.0.1", 1, Endpoint("udpin", "127.0.0.1", 14560)),
-])
+@pytest.mark.parametrize(
+    "url, instance, expected",
+    [
+        ("udpout:127.0.0.1:14550", 0, Endpoint("udpout", "127.0.0.1", 14550)),
+        ("udpout:10.0.0.5", 0, Endpoint("udpout", "10.0.0.5", 14550)),
+        ("udpin:0.0.0.0:14551", 0, Endpoint("udpin", "0.0.0.0", 14551)),
+        ("udpin::14560", 0, Endpoint("udpin", "127.0.0.1", 14560)),
+        ("tcpin:0.0.0.0", 0, Endpoint("tcpin", "0.0.0.0", 5760)),
+        ("tcp:localhost:5762", 0, Endpoint("tcp", "localhost", 5762)),
+        ("udpout:127.0.0.1:14550", 2, Endpoint("udpout", "127.0.0.1", 14570)),
+        ("tcpin:0.0.0.0", 3, Endpoint("tcpin", "0.0.0.0", 5790)),
+        ("udpin:127.0.0.1", 1, Endpoint("udpin", "127.0.0.1", 14560)),
+    ],
+)
 def test_parse_endpoint_defaults_and_instance_offset(url, instance, expected):
     assert parse_endpoint(url, instance) == expected
 
@@ -31,10 +34,20 @@ def test_endpoint_prints_back_in_connection_string_form():
     assert str(parse_endpoint("udpin:0.0.0.0:14551", 1)) == "udpin:0.0.0.0:14561"
 
 
-@pytest.mark.parametrize("url", [
-    "serial:/dev/ttyUSB0:57600", "udpout", "udpout:1.2.3.4:5:6", "udpout:1.2.3.4:port",
-    "udpin:0.0.0.0:70000", "udpin:0.0.0.0:0", "udpout:1.2.3.4:-1", "", "UDPOUT:1.2.3.4:14550",
-])
+@pytest.mark.parametrize(
+    "url",
+    [
+        "serial:/dev/ttyUSB0:57600",
+        "udpout",
+        "udpout:1.2.3.4:5:6",
+        "udpout:1.2.3.4:port",
+        "udpin:0.0.0.0:70000",
+        "udpin:0.0.0.0:0",
+        "udpout:1.2.3.4:-1",
+        "",
+        "UDPOUT:1.2.3.4:14550",
+    ],
+)
 def test_bad_endpoint_raises_transport_error_naming_the_url(url):
     with pytest.raises(TransportError) as ei:
         parse_endpoint(url)
@@ -53,7 +66,7 @@ def _wait_readable(sock: socket.socket) -> None:
 
 @pytest.fixture
 def udpin():
-    t = UdpIn(Endpoint("udpin", "127.0.0.1", 0))       # ephemeral port
+    t = UdpIn(Endpoint("udpin", "127.0.0.1", 0))  # ephemeral port
     yield t
     t.close()
 
@@ -70,7 +83,7 @@ def client():
 def test_udpin_learns_its_peer_from_a_datagram_and_replies_to_it(udpin, client):
     port = udpin.sock.getsockname()[1]
     assert not udpin.has_peer()
-    udpin.send(b"nobody")                                # no peer yet: nothing sent, no error
+    udpin.send(b"nobody")  # no peer yet: nothing sent, no error
     assert udpin.send_errors == 0
     client.sendto(b"\xfd hello", ("127.0.0.1", port))
     _wait_readable(udpin.sock)
@@ -88,7 +101,7 @@ def test_udpin_forgets_a_silent_peer_after_the_timeout(udpin, client):
     client.sendto(b"\xfdx", ("127.0.0.1", port))
     _wait_readable(udpin.sock)
     udpin.recv(now_s=100.0)
-    udpin.recv(now_s=100.0 + PEER_TIMEOUT_S)            # exactly the timeout: kept
+    udpin.recv(now_s=100.0 + PEER_TIMEOUT_S)  # exactly the timeout: kept
     assert udpin.has_peer()
     udpin.recv(now_s=100.0 + PEER_TIMEOUT_S + 0.5)
     assert not udpin.has_peer()
@@ -96,7 +109,7 @@ def test_udpin_forgets_a_silent_peer_after_the_timeout(udpin, client):
 
 def test_udpin_bind_failure_is_a_transport_error_naming_the_endpoint():
     with pytest.raises(TransportError, match="udpin:203.0.113.1:14550: cannot bind"):
-        UdpIn(Endpoint("udpin", "203.0.113.1", 14550))      # TEST-NET-3: not a local address
+        UdpIn(Endpoint("udpin", "203.0.113.1", 14550))  # TEST-NET-3: not a local address
 
 
 def test_memory_transport_inject_recv_and_sent():
@@ -106,7 +119,7 @@ def test_memory_transport_inject_recv_and_sent():
     t.inject(b"b", peer="other")
     got = t.recv(0.0)
     assert [(d.data, d.peer) for d in got] == [(b"a", "gcs"), (b"b", "other")]
-    assert t.recv(0.0) == []                             # drained
+    assert t.recv(0.0) == []  # drained
     t.send(b"x")
     t.send(b"y")
     assert t.sent == [b"x", b"y"]

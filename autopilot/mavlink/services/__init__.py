@@ -1,5 +1,6 @@
 """One service per MAVLink microservice. Each has `handlers()` (message type -> callable)
 and `tick(now_us)` for periodic work."""
+
 from __future__ import annotations
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
@@ -21,7 +22,7 @@ class Service:
         """STATUSTEXT; a text longer than 50 characters goes out in 50-character chunks with a
         shared non-zero `id` and counting `chunk_seq` (MAVLink 2), which GCSs join again."""
         raw = text.encode("ascii", "replace")[:200]
-        chunks = [raw[i:i + 50] for i in range(0, len(raw), 50)] or [b""]
+        chunks = [raw[i : i + 50] for i in range(0, len(raw), 50)] or [b""]
         ident = 0
         if len(chunks) > 1:
             ident = getattr(self.server, "_statustext_id", 0) % 65535 + 1

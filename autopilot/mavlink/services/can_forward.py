@@ -3,6 +3,7 @@
 messages to the requester on that link. The request must be refreshed (the dronecan mavcan
 driver sends it every second); forwarding stops FORWARD_TIMEOUT_S wall seconds after the last.
 CAN_FRAMEs sent to the vehicle are counted and not put on the bus: the mirror is a sink."""
+
 from __future__ import annotations
 
 import math
@@ -23,7 +24,7 @@ class CanForwardService(Service):
     def __init__(self, server, vehicle, mirror, commands) -> None:
         super().__init__(server, vehicle)
         self.mirror = mirror
-        self.forwards: dict[int, tuple[int, int, float]] = {}   # link index -> (sys, comp, wall_s)
+        self.forwards: dict[int, tuple[int, int, float]] = {}  # link index -> (sys, comp, wall_s)
         self.frames_forwarded = 0
         self.frames_from_gcs = 0
         commands.register(MAV_CMD_CAN_FORWARD, self._on_forward)

@@ -1,5 +1,6 @@
 """Command microservice: COMMAND_LONG / COMMAND_INT -> the flight stack -> COMMAND_ACK, plus
 the legacy SET_MODE message (acknowledged as MAV_CMD_DO_SET_MODE, as ArduPilot does)."""
+
 from __future__ import annotations
 
 import math
@@ -11,7 +12,7 @@ from autopilot.mavlink.services import Service
 
 m = mavlink2
 FORCE_MAGIC = 21196
-MAX_TARGET_RANGE_M = 50_000.0     # as far as DO_SET_HOME may move home
+MAX_TARGET_RANGE_M = 50_000.0  # as far as DO_SET_HOME may move home
 
 
 class CommandService(Service):
@@ -33,23 +34,31 @@ class CommandService(Service):
             m.MAV_CMD_CONDITION_YAW: self._condition_yaw,
             m.MAV_CMD_DO_SET_SERVO: lambda link, p, is_int: self._int_args(p, 2, self.vehicle.do_set_servo),
             m.MAV_CMD_DO_REPEAT_SERVO: lambda link, p, is_int: self._int_args(
-                p, 3, lambda ch, pwm, n: self.vehicle.do_repeat_servo(ch, pwm, n, p[3]), positive=3),
+                p, 3, lambda ch, pwm, n: self.vehicle.do_repeat_servo(ch, pwm, n, p[3]), positive=3
+            ),
             m.MAV_CMD_DO_SET_RELAY: lambda link, p, is_int: self._int_args(p, 2, self.vehicle.do_set_relay),
             m.MAV_CMD_DO_REPEAT_RELAY: lambda link, p, is_int: self._int_args(
-                p, 2, lambda r, n: self.vehicle.do_repeat_relay(r, n, p[2]), positive=2),
+                p, 2, lambda r, n: self.vehicle.do_repeat_relay(r, n, p[2]), positive=2
+            ),
             m.MAV_CMD_DO_PAUSE_CONTINUE: lambda link, p, is_int: self._int_args(
-                p, 1, lambda v: self.vehicle.pause_continue(v == 0) if v in (0, 1) else
-                (m.MAV_RESULT_DENIED, "Pause/continue: param1 must be 0 or 1")),
+                p,
+                1,
+                lambda v: (
+                    self.vehicle.pause_continue(v == 0)
+                    if v in (0, 1)
+                    else (m.MAV_RESULT_DENIED, "Pause/continue: param1 must be 0 or 1")
+                ),
+            ),
             m.MAV_CMD_DO_LAND_START: lambda link, p, is_int: self.vehicle.start_landing_sequence(),
             m.MAV_CMD_DO_FENCE_ENABLE: lambda link, p, is_int: self._int_args(p, 1, self.vehicle.fence_enable),
             m.MAV_CMD_SET_MESSAGE_INTERVAL: self._set_interval,
             m.MAV_CMD_GET_MESSAGE_INTERVAL: self._get_interval,
             m.MAV_CMD_REQUEST_MESSAGE: self._request_message,
-            m.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES:
-                lambda link, p, is_int: self._request_message(link, [m.MAVLINK_MSG_ID_AUTOPILOT_VERSION] + p[1:],
-                                                              is_int),
+            m.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES: lambda link, p, is_int: self._request_message(
+                link, [m.MAVLINK_MSG_ID_AUTOPILOT_VERSION] + p[1:], is_int
+            ),
         }
-        self._frame: int | None = None       # frame of the COMMAND_INT being handled
+        self._frame: int | None = None  # frame of the COMMAND_INT being handled
 
     def register(self, command: int, fn) -> None:
         """Let another service (e.g. the CAN bridge) handle a command id."""
@@ -77,8 +86,7 @@ class CommandService(Service):
         if text:
             sev = m.MAV_SEVERITY_INFO if result == m.MAV_RESULT_ACCEPTED else m.MAV_SEVERITY_WARNING
             self.statustext(sev, text, link)
-        link.send(m.MAVLink_command_ack_message(command, result, 0, 0, msg.get_srcSystem(),
-                                                msg.get_srcComponent()))
+        link.send(m.MAVLink_command_ack_message(command, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent()))
 
     def _on_set_mode(self, link, msg) -> None:
         if msg.target_system not in (0, self.server.sysid):
@@ -89,8 +97,11 @@ class CommandService(Service):
             result, text = self.vehicle.set_mode(msg.custom_mode)
         if text:
             self.statustext(m.MAV_SEVERITY_WARNING, text, link)
-        link.send(m.MAVLink_command_ack_message(m.MAV_CMD_DO_SET_MODE, result, 0, 0, msg.get_srcSystem(),
-                                                msg.get_srcComponent()))
+        link.send(
+            m.MAVLink_command_ack_message(
+                m.MAV_CMD_DO_SET_MODE, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent()
+            )
+        )
 
     # -- commands ----------------------------------------------------------------------------
     @staticmethod
@@ -127,13 +138,13 @@ class CommandService(Service):
     def _change_speed(self, link, p, is_int):
         if not self._finite(p[1]):
             return m.MAV_RESULT_DENIED, "Change speed: speed is not finite"
-        if p[1] == -1:                     # -1 = no change (common.xml)
+        if p[1] == -1:  # -1 = no change (common.xml)
             return m.MAV_RESULT_ACCEPTED, None
-        if p[1] == -2:                     # -2 = back to the default speed
+        if p[1] == -2:  # -2 = back to the default speed
             if hasattr(self.vehicle, "speed_override_mps"):
-                self.vehicle.speed_override_mps = 0.0     # the copter: 0 means WPNAV_SPEED again
+                self.vehicle.speed_override_mps = 0.0  # the copter: 0 means WPNAV_SPEED again
             elif hasattr(self.vehicle, "speed_override"):
-                self.vehicle.speed_override = None        # the airships: their cruise parameter
+                self.vehicle.speed_override = None  # the airships: their cruise parameter
             return m.MAV_RESULT_ACCEPTED, None
         if p[1] < 0:
             return m.MAV_RESULT_DENIED, "Change speed: speed must be >= 0, -1 (no change) or -2 (default)"
@@ -171,7 +182,7 @@ class CommandService(Service):
     def _condition_yaw(self, link, p, is_int):
         if not self._finite(p[0], p[2], p[3]):
             return m.MAV_RESULT_DENIED, "Condition yaw: non-finite parameter"
-        if not 0.0 <= p[0] <= 360.0 or p[3] not in (0.0, 1.0):     # as ArduCopter checks it
+        if not 0.0 <= p[0] <= 360.0 or p[3] not in (0.0, 1.0):  # as ArduCopter checks it
             return m.MAV_RESULT_DENIED, "Condition yaw: angle 0..360 deg, param4 0 (absolute) or 1 (relative)"
         v = self.vehicle
         yaw = math.radians(p[0])

@@ -2,6 +2,7 @@
 the same upload/download state machine as the flight plan, kept by the vehicle's Geofencing
 (autopilot.fence_rally). A fence upload is checked item by item and again as a whole when it
 completes (a polygon cut short is refused with MAV_MISSION_INVALID and the old fence stays)."""
+
 from __future__ import annotations
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
@@ -16,6 +17,7 @@ m = mavlink2
 class FenceStore:
     """The MissionStore interface of autopilot.mavlink.services.mission (duck-typed, so that
     the mission service may import this module)."""
+
     mission_type = m.MAV_MISSION_TYPE_FENCE
     max_items = gf.MAX_FENCE_ITEMS
 

@@ -6,6 +6,7 @@ time of the poll that received them (autopilot/failsafe.py): another GCS neither
 masks it, and the timeout is in simulated seconds, as in ArduPilot SITL. A GCS that sends its
 heartbeats by wall clock at speedup S arrives every S simulated seconds: above speedup
 FS_GCS_TIMEOUT it trips the failsafe, so send them at 1 Hz of vehicle time (gcs_tools does)."""
+
 from __future__ import annotations
 
 from pymavlink import mavftp_op as ftp
@@ -41,8 +42,11 @@ class HeartbeatService(Service):
     def heartbeat(self) -> mavlink2.MAVLink_heartbeat_message:
         """The vehicle's HEARTBEAT now: ArduPilot base-mode flags, custom mode, MAV_STATE."""
         v = self.vehicle
-        base = (m.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | m.MAV_MODE_FLAG_STABILIZE_ENABLED
-                | m.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED)
+        base = (
+            m.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+            | m.MAV_MODE_FLAG_STABILIZE_ENABLED
+            | m.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
+        )
         if v.mode.guided_flag:
             base |= m.MAV_MODE_FLAG_GUIDED_ENABLED
         if v.armed:
@@ -53,8 +57,7 @@ class HeartbeatService(Service):
             status = m.MAV_STATE_STANDBY
         else:
             status = m.MAV_STATE_ACTIVE
-        return m.MAVLink_heartbeat_message(self.mav_type, m.MAV_AUTOPILOT_ARDUPILOTMEGA, base,
-                                           v.mode.number, status, 3)
+        return m.MAVLink_heartbeat_message(self.mav_type, m.MAV_AUTOPILOT_ARDUPILOTMEGA, base, v.mode.number, status, 3)
 
     def tick(self, now_us: int) -> None:
         """Send the 1 Hz HEARTBEAT, update gcs_lost, and send the queued STATUSTEXT events."""
@@ -96,5 +99,4 @@ class FtpRefusalService(Service):
         code = self.FILE_NOT_FOUND if opcode in self.OPENS else self.FAIL
         nak = ftp.FTP_OP((seq + 1) & 0xFFFF, session, self.NAK, 1, opcode, 0, 0, bytearray([code])).pack()
         payload = list(nak + bytes(251 - len(nak)))
-        link.send(m.MAVLink_file_transfer_protocol_message(0, msg.get_srcSystem(), msg.get_srcComponent(),
-                                                            payload))
+        link.send(m.MAVLink_file_transfer_protocol_message(0, msg.get_srcSystem(), msg.get_srcComponent(), payload))

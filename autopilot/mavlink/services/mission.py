@@ -20,6 +20,7 @@ telemetry does not depend on the speedup:
 
 Each mission type (0 mission; 1 fence and 2 rally can be added) is a `MissionStore`; the
 upload state machine is the same for all of them."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -32,14 +33,15 @@ from autopilot.mavlink.services import Service
 from autopilot.mavlink.services.fence_rally import stores_for
 
 m = mavlink2
-RETRY_S = 1.0          # MissionItemProtocol: re-request after 1000 ms without the item
-TIMEOUT_S = 8.0        # MissionItemProtocol: upload_timeout_ms = 8000
+RETRY_S = 1.0  # MissionItemProtocol: re-request after 1000 ms without the item
+TIMEOUT_S = 8.0  # MissionItemProtocol: upload_timeout_ms = 8000
 MAX_ITEMS = 700
 
 
 class MissionStore:
     """What one mission type stores. Subclass for fence and rally; `validate` raises
     mission.MissionItemError, `clear` returns (MAV_MISSION_RESULT, text or None)."""
+
     mission_type = m.MAV_MISSION_TYPE_MISSION
     max_items = MAX_ITEMS
 
@@ -79,11 +81,11 @@ class VehicleMission(MissionStore):
         return self.vehicle.mission_current
 
     def validate(self, item: mi.MissionItem) -> None:
-        if item.seq == 0:                   # item 0 is replaced by home
+        if item.seq == 0:  # item 0 is replaced by home
             return
-        cs = getattr(self.vehicle, "COMMANDS", None)     # the vehicle's command set (mission_commands)
+        cs = getattr(self.vehicle, "COMMANDS", None)  # the vehicle's command set (mission_commands)
         if cs is not None and (item.command not in cs.supported or item.command not in mi.SUPPORTED_COMMANDS):
-            cs.validate(item)               # a named refusal, or a command the shared engine runs
+            cs.validate(item)  # a named refusal, or a command the shared engine runs
             if item.command not in mi.SUPPORTED_COMMANDS and cs is not mc.COPTER:
                 return
         self.vehicle.validate_item(item)
@@ -105,20 +107,22 @@ class VehicleMission(MissionStore):
 @dataclass
 class Upload:
     """One open transfer (ArduPilot's `receiving` state) from one GCS (sysid, compid)."""
+
     link: object
     sysid: int
     compid: int
     mission_type: int
     count: int
     items: list = field(default_factory=list)
-    last_request_us: int = 0        # last MISSION_REQUEST sent
-    last_receive_us: int = 0        # last item received (or the count)
-    requests: int = 0               # MISSION_REQUESTs sent, re-requests included
+    last_request_us: int = 0  # last MISSION_REQUEST sent
+    last_receive_us: int = 0  # last item received (or the count)
+    requests: int = 0  # MISSION_REQUESTs sent, re-requests included
 
 
 @dataclass(frozen=True)
 class Committed:
     """The last upload that completed, to answer a resent last item (lost final ack)."""
+
     sysid: int
     compid: int
     count: int
@@ -130,7 +134,7 @@ class MissionService(Service):
         self.stores: dict[int, MissionStore] = {}
         self.uploads: dict[int, Upload] = {}
         self.committed: dict[int, Committed] = {}
-        self.add_store(VehicleMission(vehicle))         # then the fence and rally stores, if any
+        self.add_store(VehicleMission(vehicle))  # then the fence and rally stores, if any
         for store in stores_for(vehicle):
             self.add_store(store)
 
@@ -144,15 +148,20 @@ class MissionService(Service):
         return self.uploads.get(m.MAV_MISSION_TYPE_MISSION)
 
     def handlers(self) -> dict:
-        return {"MISSION_COUNT": self._on_count, "MISSION_ITEM_INT": self._on_item,
-                "MISSION_ITEM": self._on_item, "MISSION_REQUEST_LIST": self._on_request_list,
-                "MISSION_REQUEST_INT": self._on_request, "MISSION_REQUEST": self._on_request,
-                "MISSION_CLEAR_ALL": self._on_clear, "MISSION_SET_CURRENT": self._on_set_current,
-                "MISSION_ACK": self._on_ack}
+        return {
+            "MISSION_COUNT": self._on_count,
+            "MISSION_ITEM_INT": self._on_item,
+            "MISSION_ITEM": self._on_item,
+            "MISSION_REQUEST_LIST": self._on_request_list,
+            "MISSION_REQUEST_INT": self._on_request,
+            "MISSION_REQUEST": self._on_request,
+            "MISSION_CLEAR_ALL": self._on_clear,
+            "MISSION_SET_CURRENT": self._on_set_current,
+            "MISSION_ACK": self._on_ack,
+        }
 
     def _ack(self, link, msg, result: int, mission_type: int = 0) -> None:
-        link.send(m.MAVLink_mission_ack_message(msg.get_srcSystem(), msg.get_srcComponent(), result,
-                                                mission_type))
+        link.send(m.MAVLink_mission_ack_message(msg.get_srcSystem(), msg.get_srcComponent(), result, mission_type))
 
     @staticmethod
     def _mtype(msg) -> int:
@@ -174,7 +183,7 @@ class MissionService(Service):
             self._ack(link, msg, m.MAV_MISSION_DENIED, mt)
             self.statustext(m.MAV_SEVERITY_WARNING, "Mission upload in progress from another GCS", link)
             return
-        self.uploads.pop(mt, None)              # the same GCS starting again restarts it
+        self.uploads.pop(mt, None)  # the same GCS starting again restarts it
         if msg.count > store.max_items:
             self._ack(link, msg, m.MAV_MISSION_NO_SPACE, mt)
             return
@@ -183,8 +192,7 @@ class MissionService(Service):
             return
         now = self.server.now_us
         self.committed.pop(mt, None)
-        self.uploads[mt] = Upload(link, msg.get_srcSystem(), msg.get_srcComponent(), mt, msg.count,
-                                  last_receive_us=now)
+        self.uploads[mt] = Upload(link, msg.get_srcSystem(), msg.get_srcComponent(), mt, msg.count, last_receive_us=now)
         self._request_next(self.uploads[mt])
 
     def _request_next(self, up: Upload) -> None:
@@ -197,14 +205,18 @@ class MissionService(Service):
         up = self.uploads.get(mt)
         if up is None or not self._same_gcs(up, msg):
             done = self.committed.get(mt)
-            if (up is None and done is not None and (done.sysid, done.compid) ==
-                    (msg.get_srcSystem(), msg.get_srcComponent()) and msg.seq == done.count - 1):
-                self._ack(link, msg, m.MAV_MISSION_ACCEPTED, mt)      # our final ack was lost
-            return                                    # stray item: nothing is being uploaded
+            if (
+                up is None
+                and done is not None
+                and (done.sysid, done.compid) == (msg.get_srcSystem(), msg.get_srcComponent())
+                and msg.seq == done.count - 1
+            ):
+                self._ack(link, msg, m.MAV_MISSION_ACCEPTED, mt)  # our final ack was lost
+            return  # stray item: nothing is being uploaded
         if msg.seq < len(up.items):
-            return                                    # a duplicate of an item already stored
+            return  # a duplicate of an item already stored
         if msg.seq > len(up.items):
-            self._request_next(up)                    # from the future: ask for the expected one
+            self._request_next(up)  # from the future: ask for the expected one
             return
         item = self._to_item(msg)
         store = self.stores[mt]
@@ -223,7 +235,7 @@ class MissionService(Service):
         del self.uploads[mt]
         try:
             text = store.commit(up.items)
-        except mi.MissionItemError as exc:          # the items are fine alone, not together
+        except mi.MissionItemError as exc:  # the items are fine alone, not together
             self.statustext(m.MAV_SEVERITY_WARNING, f"Mission rejected: {exc}", link)
             self._ack(link, msg, exc.result, mt)
             return
@@ -254,10 +266,26 @@ class MissionService(Service):
             lat, lon = msg.x * 1e-7, msg.y * 1e-7
         else:
             lat, lon = float(msg.x), float(msg.y)
-        frame = {mi.FRAME_GLOBAL: mi.FRAME_GLOBAL_INT,
-                 mi.FRAME_GLOBAL_RELATIVE_ALT: mi.FRAME_GLOBAL_RELATIVE_ALT_INT}.get(msg.frame, msg.frame)
-        return mi.normalise_item(mi.MissionItem(msg.seq, msg.command, frame, msg.param1, msg.param2, msg.param3,
-                                                msg.param4, lat, lon, float(msg.z), msg.current, msg.autocontinue))
+        frame = {
+            mi.FRAME_GLOBAL: mi.FRAME_GLOBAL_INT,
+            mi.FRAME_GLOBAL_RELATIVE_ALT: mi.FRAME_GLOBAL_RELATIVE_ALT_INT,
+        }.get(msg.frame, msg.frame)
+        return mi.normalise_item(
+            mi.MissionItem(
+                msg.seq,
+                msg.command,
+                frame,
+                msg.param1,
+                msg.param2,
+                msg.param3,
+                msg.param4,
+                lat,
+                lon,
+                float(msg.z),
+                msg.current,
+                msg.autocontinue,
+            )
+        )
 
     # -- download ----------------------------------------------------------------------------
     def _on_request_list(self, link, msg) -> None:
@@ -278,14 +306,30 @@ class MissionService(Service):
             return
         it = items[msg.seq]
         current = 1 if msg.seq == store.current() else 0
-        args = (msg.get_srcSystem(), msg.get_srcComponent(), it.seq, it.frame, it.command, current,
-                it.autocontinue, it.param1, it.param2, it.param3, it.param4)
+        args = (
+            msg.get_srcSystem(),
+            msg.get_srcComponent(),
+            it.seq,
+            it.frame,
+            it.command,
+            current,
+            it.autocontinue,
+            it.param1,
+            it.param2,
+            it.param3,
+            it.param4,
+        )
         if msg.get_type() == "MISSION_REQUEST_INT":
-            link.send(m.MAVLink_mission_item_int_message(*args, int(round(it.lat_deg * 1e7)),
-                                                         int(round(it.lon_deg * 1e7)), it.alt_m, mt))
+            link.send(
+                m.MAVLink_mission_item_int_message(
+                    *args, int(round(it.lat_deg * 1e7)), int(round(it.lon_deg * 1e7)), it.alt_m, mt
+                )
+            )
         else:
-            frame = {mi.FRAME_GLOBAL_INT: mi.FRAME_GLOBAL,
-                     mi.FRAME_GLOBAL_RELATIVE_ALT_INT: mi.FRAME_GLOBAL_RELATIVE_ALT}.get(it.frame, it.frame)
+            frame = {
+                mi.FRAME_GLOBAL_INT: mi.FRAME_GLOBAL,
+                mi.FRAME_GLOBAL_RELATIVE_ALT_INT: mi.FRAME_GLOBAL_RELATIVE_ALT,
+            }.get(it.frame, it.frame)
             args = args[:3] + (frame,) + args[4:]
             link.send(m.MAVLink_mission_item_message(*args, it.lat_deg, it.lon_deg, it.alt_m, mt))
 
@@ -294,14 +338,14 @@ class MissionService(Service):
         mt = self._mtype(msg)
         store = self.stores.get(mt)
         if store is None:
-            self._ack(link, msg, m.MAV_MISSION_ACCEPTED, mt)      # nothing stored: already clear
+            self._ack(link, msg, m.MAV_MISSION_ACCEPTED, mt)  # nothing stored: already clear
             return
         up = self.uploads.get(mt)
         if up is not None:
             if not self._same_gcs(up, msg):
                 self._ack(link, msg, m.MAV_MISSION_DENIED, mt)
                 return
-            del self.uploads[mt]                  # the uploading GCS ends its transfer
+            del self.uploads[mt]  # the uploading GCS ends its transfer
         self._clear(link, msg, store)
 
     def _clear(self, link, msg, store: MissionStore) -> None:
@@ -332,8 +376,7 @@ class MissionService(Service):
         for mt, up in list(self.uploads.items()):
             if now_us - up.last_receive_us > TIMEOUT_S * 1e6:
                 del self.uploads[mt]
-                up.link.send(m.MAVLink_mission_ack_message(up.sysid, up.compid,
-                                                           m.MAV_MISSION_OPERATION_CANCELLED, mt))
+                up.link.send(m.MAVLink_mission_ack_message(up.sysid, up.compid, m.MAV_MISSION_OPERATION_CANCELLED, mt))
                 self.statustext(m.MAV_SEVERITY_WARNING, "Mission upload timed out", up.link)
             elif now_us - up.last_request_us > RETRY_S * 1e6:
                 self._request_next(up)

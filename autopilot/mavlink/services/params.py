@@ -1,5 +1,6 @@
 """Parameter microservice: PARAM_REQUEST_LIST (paced), PARAM_REQUEST_READ by name or index,
 PARAM_SET answered with PARAM_VALUE carrying the stored value (the old one on refusal)."""
+
 from __future__ import annotations
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
@@ -23,14 +24,14 @@ class ParamService(Service):
         self.store = store
 
     def handlers(self) -> dict:
-        return {"PARAM_REQUEST_LIST": self._on_list, "PARAM_REQUEST_READ": self._on_read,
-                "PARAM_SET": self._on_set}
+        return {"PARAM_REQUEST_LIST": self._on_list, "PARAM_REQUEST_READ": self._on_read, "PARAM_SET": self._on_set}
 
     def value_msg(self, name: str) -> mavlink2.MAVLink_param_value_message:
         spec = self.store.spec(name)
         ptype = m.MAV_PARAM_TYPE_INT32 if spec.integer else m.MAV_PARAM_TYPE_REAL32
-        return m.MAVLink_param_value_message(name.encode(), float(self.store[name]), ptype,
-                                             len(self.store), self.store.index(name))
+        return m.MAVLink_param_value_message(
+            name.encode(), float(self.store[name]), ptype, len(self.store), self.store.index(name)
+        )
 
     def _on_list(self, link, msg) -> None:
         link.state["param_queue"] = list(range(len(self.store)))
@@ -51,9 +52,9 @@ class ParamService(Service):
             self.store.set(name, msg.param_value)
         except ParamError as exc:
             self.statustext(m.MAV_SEVERITY_WARNING, f"Param refused: {exc}"[:50], link)
-            link.send(self.value_msg(name))       # tells the GCS the value did not change
+            link.send(self.value_msg(name))  # tells the GCS the value did not change
             return
-        except OSError as exc:                    # saving failed: the value is set, say so
+        except OSError as exc:  # saving failed: the value is set, say so
             self.statustext(m.MAV_SEVERITY_ERROR, f"Param save failed: {exc.strerror}"[:50], link)
         self.server.broadcast(self.value_msg(name))
 

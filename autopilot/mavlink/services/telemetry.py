@@ -1,5 +1,6 @@
 """Telemetry streams: ArduPilot's stream groups with per-link rates (REQUEST_DATA_STREAM),
 per-message intervals (MAV_CMD_SET_MESSAGE_INTERVAL) and one-shot REQUEST_MESSAGE."""
+
 from __future__ import annotations
 
 import math
@@ -14,9 +15,11 @@ m = mavlink2
 # group -> (stream id, default rate Hz, messages); ArduPilot's GCS_Mavlink grouping
 GROUPS = {
     "RAW_SENS": (m.MAV_DATA_STREAM_RAW_SENSORS, 2, ("RAW_IMU", "SCALED_PRESSURE")),
-    "EXT_STAT": (m.MAV_DATA_STREAM_EXTENDED_STATUS, 2,
-                 ("SYS_STATUS", "MISSION_CURRENT", "GPS_RAW_INT", "NAV_CONTROLLER_OUTPUT",
-                  "EXTENDED_SYS_STATE", "FENCE_STATUS")),
+    "EXT_STAT": (
+        m.MAV_DATA_STREAM_EXTENDED_STATUS,
+        2,
+        ("SYS_STATUS", "MISSION_CURRENT", "GPS_RAW_INT", "NAV_CONTROLLER_OUTPUT", "EXTENDED_SYS_STATE", "FENCE_STATUS"),
+    ),
     "RC_CHAN": (m.MAV_DATA_STREAM_RC_CHANNELS, 2, ("SERVO_OUTPUT_RAW", "RC_CHANNELS")),
     "POSITION": (m.MAV_DATA_STREAM_POSITION, 4, ("GLOBAL_POSITION_INT", "LOCAL_POSITION_NED")),
     "EXTRA1": (m.MAV_DATA_STREAM_EXTRA1, 10, ("ATTITUDE",)),
@@ -24,8 +27,9 @@ GROUPS = {
     "EXTRA3": (m.MAV_DATA_STREAM_EXTRA3, 1, ("BATTERY_STATUS", "SYSTEM_TIME", "HOME_POSITION", "NAMED_VALUE_INT")),
 }
 
-STREAM_PARAMS = [ParamSpec(f"SR0_{g}", rate, 0, 50, "Hz", f"default {g} stream rate")
-                 for g, (_sid, rate, _msgs) in GROUPS.items()]
+STREAM_PARAMS = [
+    ParamSpec(f"SR0_{g}", rate, 0, 50, "Hz", f"default {g} stream rate") for g, (_sid, rate, _msgs) in GROUPS.items()
+]
 
 MAX_RATE_HZ = 50.0
 
@@ -52,8 +56,12 @@ class TelemetryService(Service):
         sch = link.state.get("streams")
         if sch is None:
             params = self.vehicle.params
-            sch = {"group_hz": {g: float(params[f"SR0_{g}"]) for g in GROUPS},
-                   "interval_us": {}, "next_us": {}, "plan": None}
+            sch = {
+                "group_hz": {g: float(params[f"SR0_{g}"]) for g in GROUPS},
+                "interval_us": {},
+                "next_us": {},
+                "plan": None,
+            }
             link.state["streams"] = sch
         return sch
 

@@ -8,13 +8,14 @@ the along-track components written back in NED (cross-track dropped), Euler angl
     u = v_t cos(theta) + v_up sin(theta),   w = v_t sin(theta) - v_up cos(theta)
 (the inverse of App. D's x_e_dot = u cos(theta) + w sin(theta), h_dot = u sin(theta) - w cos(theta)),
 ground-relative, as the seed's controllers fly them (the seed has no wind and no airspeed sensor)."""
+
 from __future__ import annotations
 
 import math
 
-from autopilot.vehicles.airship.laws import LongState
 from autopilot.estimation import Estimate, Estimator
 from autopilot.frames import euler_to_quat, quat_to_euler
+from autopilot.vehicles.airship.laws import LongState
 
 
 class TrackEstimator:
@@ -52,11 +53,17 @@ class TrackEstimator:
         at = self.along(e.accel_ned_mps2[:2])
         pitch = quat_to_euler(e.q_ned_frd)[1]
         return Estimate(
-            time_us=e.time_us, q_ned_frd=euler_to_quat(0.0, pitch, self.heading_rad),
-            euler_rad=(0.0, pitch, self.heading_rad), rates_frd_rads=(0.0, e.rates_frd_rads[1], 0.0),
-            pos_ned_m=(xt * c, xt * s, e.pos_ned_m[2]), vel_ned_mps=(vt * c, vt * s, e.vel_ned_mps[2]),
-            accel_ned_mps2=(at * c, at * s, e.accel_ned_mps2[2]), origin=e.origin,
-            attitude_ok=e.attitude_ok, position_ok=e.position_ok)
+            time_us=e.time_us,
+            q_ned_frd=euler_to_quat(0.0, pitch, self.heading_rad),
+            euler_rad=(0.0, pitch, self.heading_rad),
+            rates_frd_rads=(0.0, e.rates_frd_rads[1], 0.0),
+            pos_ned_m=(xt * c, xt * s, e.pos_ned_m[2]),
+            vel_ned_mps=(vt * c, vt * s, e.vel_ned_mps[2]),
+            accel_ned_mps2=(at * c, at * s, e.accel_ned_mps2[2]),
+            origin=e.origin,
+            attitude_ok=e.attitude_ok,
+            position_ok=e.position_ok,
+        )
 
 
 def longitudinal(e: Estimate, heading_rad: float, home_down_m: float = 0.0) -> LongState:
@@ -68,5 +75,6 @@ def longitudinal(e: Estimate, heading_rad: float, home_down_m: float = 0.0) -> L
     vup = -e.vel_ned_mps[2]
     th = e.euler_rad[1]
     ct_, st = math.cos(th), math.sin(th)
-    return LongState(vt * ct_ + vup * st, vt * st - vup * ct_, th, e.rates_frd_rads[1], xt,
-                     home_down_m - e.pos_ned_m[2])
+    return LongState(
+        vt * ct_ + vup * st, vt * st - vup * ct_, th, e.rates_frd_rads[1], xt, home_down_m - e.pos_ned_m[2]
+    )

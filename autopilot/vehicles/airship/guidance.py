@@ -1,6 +1,7 @@
 """Guidance on the fixed track: geometry (along/cross-track of a geodetic point), the
 rate-limited altitude reference the laws fly, and the projection of mission items onto the
 track. Pure: no plant, no clock."""
+
 from __future__ import annotations
 
 import math
@@ -13,6 +14,7 @@ from autopilot.frames import geodetic_to_ne
 @dataclass(frozen=True)
 class Track:
     """A straight line through `origin` (lat, lon deg) on `heading_rad` (from north)."""
+
     origin: tuple[float, float]
     heading_rad: float
 
@@ -40,7 +42,7 @@ class AltitudeReference:
         self.climb_rate = 0.0
         self._ff = 0.0
         self._ff_left_s = 0.0
-        self.shaper: KinematicShaper | None = None    # set: streamed targets are shaped
+        self.shaper: KinematicShaper | None = None  # set: streamed targets are shaped
         self._shaping = False
         self._stream = value_m
 
@@ -69,7 +71,7 @@ class AltitudeReference:
             return
         self.target = target_m
         if abs(target_m - self.value) <= max_rate_mps * self.FOLLOW_HOLD_S:
-            self.value = target_m           # in step with the stream: take it
+            self.value = target_m  # in step with the stream: take it
 
     def step(self, dt_s: float, h_now_m: float | None = None) -> float:
         """Advance the reference by dt_s; h_now_m (the vehicle's altitude) keeps a shaped
@@ -96,7 +98,7 @@ class AltitudeReference:
         ff = 0.0
         if self._ff_left_s > 0.0:
             self._ff_left_s -= dt_s
-            self._stream += self._ff * dt_s       # the stream runs on between messages
+            self._stream += self._ff * dt_s  # the stream runs on between messages
             ff = self._ff
         self.target = self._stream
         self.value, self.climb_rate = self.shaper.step(self._stream, ff, self.rate, dt_s, h_now_m)
@@ -118,8 +120,9 @@ class KinematicShaper:
     plus a square-root controller on the position error (braking at accel_max / 2 from any
     distance), and the acceleration moves towards what reaches that velocity."""
 
-    def __init__(self, accel_max: float, jerk_max: float, kp: float = 1.0, kv: float = 2.0,
-                 leash_m: float = math.inf) -> None:
+    def __init__(
+        self, accel_max: float, jerk_max: float, kp: float = 1.0, kv: float = 2.0, leash_m: float = math.inf
+    ) -> None:
         self.accel_max, self.jerk_max, self.kp, self.kv = accel_max, jerk_max, kp, kv
         self.leash_m = leash_m
         self.pos = self.vel = self.acc = 0.0
@@ -134,8 +137,9 @@ class KinematicShaper:
             return self.kp * err
         return math.copysign(math.sqrt(2.0 * a * (abs(err) - 0.5 * lin)), err)
 
-    def step(self, p_t: float, v_t: float, v_max: float, dt: float,
-             follower_pos: float | None = None) -> tuple[float, float]:
+    def step(
+        self, p_t: float, v_t: float, v_max: float, dt: float, follower_pos: float | None = None
+    ) -> tuple[float, float]:
         v_des = max(-v_max, min(v_max, v_t + self._sqrt_controller(p_t - self.pos)))
         a_des = max(-self.accel_max, min(self.accel_max, self.kv * (v_des - self.vel)))
         dj = self.jerk_max * dt
@@ -154,6 +158,7 @@ class KinematicShaper:
 class TrackItem:
     """A mission item as the airship flies it: where along the track it applies (None: at
     once) and the altitude above home it asks for (None: keep)."""
+
     seq: int
     command: int
     along_m: float | None
@@ -171,11 +176,11 @@ def item_alt_above_home(item: mi.MissionItem, home_alt_msl_m: float) -> float:
 def project(item: mi.MissionItem, track: Track, home_alt_msl_m: float) -> TrackItem:
     """The item on the track (its cross-track offset is dropped; validation bounds it)."""
     along = None
-    if item.has_position and item.command in (mi.NAV_WAYPOINT, mi.NAV_LAND, mi.NAV_LOITER_TIME,
-                                              mi.NAV_LOITER_UNLIM):
+    if item.has_position and item.command in (mi.NAV_WAYPOINT, mi.NAV_LAND, mi.NAV_LOITER_TIME, mi.NAV_LOITER_UNLIM):
         along = track.along_cross(item.lat_deg, item.lon_deg)[0]
     alt = None
-    if item.command in (mi.NAV_WAYPOINT, mi.NAV_TAKEOFF, mi.NAV_LOITER_TIME, mi.NAV_LOITER_UNLIM) \
-            and not (item.command != mi.NAV_TAKEOFF and not item.has_position and item.alt_m == 0.0):
+    if item.command in (mi.NAV_WAYPOINT, mi.NAV_TAKEOFF, mi.NAV_LOITER_TIME, mi.NAV_LOITER_UNLIM) and not (
+        item.command != mi.NAV_TAKEOFF and not item.has_position and item.alt_m == 0.0
+    ):
         alt = item_alt_above_home(item, home_alt_msl_m)
     return TrackItem(item.seq, item.command, along, alt, item.param1, item.param2)

@@ -22,10 +22,12 @@ the seed's Q, so regulated against something) two readings, `xe_mode`:
   1 (default) x_e_ref is a virtual point on the trim trajectory, starting where the airship is
     when the law (re)starts and moving at the trim ground speed: the LQR keeps station with
     it (the vehicle limits the error to +-xe_err_max_m, the study does not). This reading
-    gives the seed's "smooth but slow" LQR (the x_e-coupled closed-loop pair -0.177 +- 0.172i settles it, docs/airship.md);
+    gives the seed's "smooth but slow" LQR (the x_e-coupled closed-loop pair -0.177 +- 0.172i
+    settles it, docs/airship.md);
   0 x_e_ref = x_e: no along-track feedback (a pure speed hold; settles in a few seconds).
 Designed by the shared `autopilot.control.lqr.design` (discrete, zero-order hold at the
 control rate)."""
+
 from __future__ import annotations
 
 import math
@@ -41,20 +43,21 @@ from autopilot.control.pid import Pid, PidGains
 R2D = 180.0 / math.pi
 
 # seed §3.2.1 (L542-556): altitude -> elevator PID, speed -> thrust PI
-SEED_ALT_PID = PidGains(p=0.1752, i=0.0001113, d=0.6897, imax=0.35)      # imax in rad of elevator
-SEED_SPD_PI = PidGains(p=1.9943, i=0.82755, d=0.0, imax=8.0)             # imax in N per motor
+SEED_ALT_PID = PidGains(p=0.1752, i=0.0001113, d=0.6897, imax=0.35)  # imax in rad of elevator
+SEED_SPD_PI = PidGains(p=1.9943, i=0.82755, d=0.0, imax=8.0)  # imax in N per motor
 # seed §3.2.2 (L558-572) and App. C (L807-844)
 SEED_LQR_Q = (1.0, 1.0, 10.0, 10.0, 1.0, 1000.0)
 SEED_LQR_R_TEXT = (0.1, 10.0)
 SEED_LQR_R_CODE = (0.01, 10.0)
 XE_INDEX = 4
-XE_ERR_MAX_M = 20.0       # the vehicle's limit on the station-keeping error (ours; the study: none)
+XE_ERR_MAX_M = 20.0  # the vehicle's limit on the station-keeping error (ours; the study: none)
 
 
 @dataclass(frozen=True)
 class LongState:
     """What the laws fly on (from the estimator): body velocities, pitch, pitch rate,
     along-track position and altitude above home."""
+
     u_mps: float
     w_mps: float
     theta_rad: float
@@ -68,8 +71,8 @@ class LongState:
 
 @dataclass(frozen=True)
 class LongTarget:
-    speed_mps: float        # along the body X axis (the seed's speed loop flies u)
-    alt_m: float            # above home
+    speed_mps: float  # along the body X axis (the seed's speed loop flies u)
+    alt_m: float  # above home
     climb_mps: float = 0.0  # the reference's rate of change (the D term's h_dot_ref)
 
 
@@ -80,8 +83,10 @@ class ActuatorLimits:
     elevator_max_deg: float
 
     def clip(self, thrust_n: float, elevator_deg: float) -> tuple[float, float]:
-        return (min(max(thrust_n, self.thrust_min_n), self.thrust_max_n),
-                min(max(elevator_deg, -self.elevator_max_deg), self.elevator_max_deg))
+        return (
+            min(max(thrust_n, self.thrust_min_n), self.thrust_max_n),
+            min(max(elevator_deg, -self.elevator_max_deg), self.elevator_max_deg),
+        )
 
 
 @dataclass(frozen=True)
@@ -94,6 +99,7 @@ class LongCommand:
 @dataclass(frozen=True)
 class TrimPoint:
     """The operating point both laws are written about (from the plant's trim)."""
+
     x: tuple[float, ...]
     thrust_n: float
     mu_deg: float
@@ -105,8 +111,14 @@ class SeedPidLaw:
 
     name = "PID"
 
-    def __init__(self, trim: TrimPoint, limits: ActuatorLimits, alt: PidGains = SEED_ALT_PID,
-                 speed: PidGains = SEED_SPD_PI, elevator_sign: float = 1.0) -> None:
+    def __init__(
+        self,
+        trim: TrimPoint,
+        limits: ActuatorLimits,
+        alt: PidGains = SEED_ALT_PID,
+        speed: PidGains = SEED_SPD_PI,
+        elevator_sign: float = 1.0,
+    ) -> None:
         self.trim = trim
         self.limits = limits
         self.kd = alt.d
@@ -145,8 +157,16 @@ def lqr_model(sys: ct.StateSpace) -> ct.StateSpace:
     """The seed's B_lqr = [B(:,1), B(:,3)]: thrust and elevator, vectoring held (App. C)."""
     B = np.asarray(sys.B)
     cols = [list(sys.input_labels).index("thrust_n"), list(sys.input_labels).index("elevator_deg")]
-    return ct.ss(sys.A, B[:, cols], sys.C, np.zeros((sys.noutputs, 2)), states=list(sys.state_labels),
-                 inputs=["thrust_n", "elevator_deg"], outputs=list(sys.output_labels), name="airship_lqr")
+    return ct.ss(
+        sys.A,
+        B[:, cols],
+        sys.C,
+        np.zeros((sys.noutputs, 2)),
+        states=list(sys.state_labels),
+        inputs=["thrust_n", "elevator_deg"],
+        outputs=list(sys.output_labels),
+        name="airship_lqr",
+    )
 
 
 class SeedLqrLaw:
@@ -155,9 +175,17 @@ class SeedLqrLaw:
 
     name = "LQR"
 
-    def __init__(self, sys: ct.StateSpace, trim: TrimPoint, limits: ActuatorLimits, dt_s: float,
-                 Q: Sequence[float] = SEED_LQR_Q, R: Sequence[float] = SEED_LQR_R_TEXT,
-                 xe_mode: int = 1, xe_err_max_m: float = XE_ERR_MAX_M) -> None:
+    def __init__(
+        self,
+        sys: ct.StateSpace,
+        trim: TrimPoint,
+        limits: ActuatorLimits,
+        dt_s: float,
+        Q: Sequence[float] = SEED_LQR_Q,
+        R: Sequence[float] = SEED_LQR_R_TEXT,
+        xe_mode: int = 1,
+        xe_err_max_m: float = XE_ERR_MAX_M,
+    ) -> None:
         self.model = lqr_model(sys)
         self.xe_mode = xe_mode
         self.xe_ref: float | None = None
@@ -166,9 +194,12 @@ class SeedLqrLaw:
         self.limits = limits
         self.dt_s = dt_s
         self.design: LqrDesign = design(self.model, Q, R, dt_s)
-        self.ctrl = LqrController(self.design, (trim.thrust_n, trim.elevator_deg),
-                                  (limits.thrust_min_n, -limits.elevator_max_deg),
-                                  (limits.thrust_max_n, limits.elevator_max_deg))
+        self.ctrl = LqrController(
+            self.design,
+            (trim.thrust_n, trim.elevator_deg),
+            (limits.thrust_min_n, -limits.elevator_max_deg),
+            (limits.thrust_max_n, limits.elevator_max_deg),
+        )
 
     def redesign(self, Q: Sequence[float], R: Sequence[float]) -> LqrDesign:
         d = design(self.model, Q, R, self.dt_s)
@@ -184,7 +215,7 @@ class SeedLqrLaw:
     def update(self, s: LongState, tgt: LongTarget, mu_deg: float, dt_s: float) -> LongCommand:
         x = s.vector()
         ref = np.array(self.trim.x, dtype=float)
-        k = tgt.speed_mps / self.trim.x[0]          # same angle of attack at another speed
+        k = tgt.speed_mps / self.trim.x[0]  # same angle of attack at another speed
         ref[0] = tgt.speed_mps
         ref[1] = self.trim.x[1] * k
         if self.xe_mode == 1:

@@ -1,5 +1,6 @@
 """The airship's mission callbacks: every NAV item is an altitude target at an along-track
 position (guidance.project); the shared MissionEngine (autopilot.mission) runs the list."""
+
 from __future__ import annotations
 
 from autopilot import mission as mi
@@ -21,7 +22,7 @@ class AirshipMission(mi.MissionCommands):
 
     def __init__(self, stack) -> None:
         super().__init__(stack)
-        self.item = None              # the current NAV item projected onto the track
+        self.item = None  # the current NAV item projected onto the track
         self.timer_s = 0.0
 
     def start(self, item: mi.MissionItem) -> None:
@@ -53,9 +54,9 @@ class AirshipMission(mi.MissionCommands):
         return FINISHED if self._at_position() else RUNNING
 
     def verify_loiter_unlim(self, item: mi.MissionItem, dt_s: float) -> int:
-        return RUNNING                # hold until the GCS changes something
+        return RUNNING  # hold until the GCS changes something
 
-    verify_return_to_launch = verify_loiter_unlim      # refused at upload (the track has no way back)
+    verify_return_to_launch = verify_loiter_unlim  # refused at upload (the track has no way back)
 
     def do_change_speed(self, item: mi.MissionItem) -> None:
         self.stack.set_speed_override(item.param2 if item.param2 > 0 else -1.0)

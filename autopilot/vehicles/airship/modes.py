@@ -7,6 +7,7 @@ sinks at LAND_SPEED at cruise speed (the elevator needs airspeed) and cuts the m
 LAND_ALT_LOW. HOLD stops the motors (Blimp's HOLD: the neutrally buoyant hull floats on).
 MANUAL maps the sticks to thrust and elevator. VELOCITY and RTL are refused: they need the
 lateral and yaw axes this longitudinal model does not have."""
+
 from __future__ import annotations
 
 from autopilot.stack import INFO, Mode, ModeRefused
@@ -27,13 +28,14 @@ class Land(Mode):
             stack.demand = "idle"
             stack.disarm(force=True, reason="landed")
             return
-        stack.climb_to(-1.0, p["LAND_SPEED"])     # below the ground: keep sinking until low
+        stack.climb_to(-1.0, p["LAND_SPEED"])  # below the ground: keep sinking until low
         stack.fly()
 
 
 class Manual(Mode):
     """Throttle stick (ch3, 1000..2000) -> thrust per motor 0..ASHIP_THR_MAX; pitch stick
     (ch2) forward -> positive elevator (nose down), centre = trim elevator."""
+
     number, name = MANUAL, "MANUAL"
     pilot_mode = True
 
@@ -54,14 +56,14 @@ class Velocity(Mode):
     def enter(self, stack) -> None:
         raise ModeRefused("VELOCITY: the airship has no lateral axes; use LOITER")
 
-    def run(self, stack, dt_s: float) -> None:       # never entered
+    def run(self, stack, dt_s: float) -> None:  # never entered
         stack.demand = "idle"
 
 
 class Loiter(Mode):
     number, name = LOITER, "LOITER"
     needs_position = True
-    guided_flag = False            # ArduPilot Blimp never sets GUIDED_ENABLED in base_mode
+    guided_flag = False  # ArduPilot Blimp never sets GUIDED_ENABLED in base_mode
 
     def enter(self, stack) -> None:
         stack.hold_altitude_here()
@@ -77,7 +79,7 @@ class Rtl(Mode):
     def enter(self, stack) -> None:
         raise ModeRefused("RTL: the airship cannot turn back; use LAND")
 
-    def run(self, stack, dt_s: float) -> None:       # never entered
+    def run(self, stack, dt_s: float) -> None:  # never entered
         stack.demand = "idle"
 
 

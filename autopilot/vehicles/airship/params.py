@@ -1,6 +1,7 @@
 """The airship's parameter table (ArduPilot-style names, declaration order = param index).
 Gains cite the seed (../shared/seeds/000_1a7fbaee8c091dd3.txt); the rest are our choices,
 written beside each value."""
+
 from __future__ import annotations
 
 from autopilot.params import ParamSpec, pid_specs
@@ -13,30 +14,53 @@ SPD_PID = pid_specs("SPD_PID_", 1.9943, 0.82755, 0.0, 8.0, p_max=50.0, imax_max=
 # seed §3.2.2 (L558-572) and App. C: Q over [u, w, theta, q, x_e, h], R over [T, de]
 LQR_Q_NAMES = ("LQR_Q_U", "LQR_Q_W", "LQR_Q_THETA", "LQR_Q_Q", "LQR_Q_XE", "LQR_Q_H")
 LQR_R_NAMES = ("LQR_R_T", "LQR_R_DE")
-LQR_PRESETS = {0: ((1.0, 1.0, 10.0, 10.0, 1.0, 1000.0), (0.1, 10.0)),    # the text, §3.2.2
-               1: ((1.0, 1.0, 10.0, 10.0, 1.0, 1000.0), (0.01, 10.0))}   # the code, App. C
+LQR_PRESETS = {
+    0: ((1.0, 1.0, 10.0, 10.0, 1.0, 1000.0), (0.1, 10.0)),  # the text, §3.2.2
+    1: ((1.0, 1.0, 10.0, 10.0, 1.0, 1000.0), (0.01, 10.0)),
+}  # the code, App. C
 _Q, _R = LQR_PRESETS[0]
 
 AIRSHIP_PARAMS = [
     *ALT_PID,
     *SPD_PID,
-    *(ParamSpec(n, q, 0.0, 1e6, "", f"LQR state weight on {n[6:].lower()} (seed §3.2.2)")
-      for n, q in zip(LQR_Q_NAMES, _Q)),
+    *(
+        ParamSpec(n, q, 0.0, 1e6, "", f"LQR state weight on {n[6:].lower()} (seed §3.2.2)")
+        for n, q in zip(LQR_Q_NAMES, _Q)
+    ),
     ParamSpec(LQR_R_NAMES[0], _R[0], 1e-4, 1e4, "1/N^2", "LQR weight on thrust per motor (text 0.1, code 0.01)"),
     ParamSpec(LQR_R_NAMES[1], _R[1], 1e-4, 1e4, "1/deg^2", "LQR weight on the elevator (seed 10)"),
-    ParamSpec("LQR_XE_MODE", 1, 0, 1, "", "LQR x_e: 1 keep station with a point at cruise speed (seed reading), 0 none",
-              integer=True),
+    ParamSpec(
+        "LQR_XE_MODE",
+        1,
+        0,
+        1,
+        "",
+        "LQR x_e: 1 keep station with a point at cruise speed (seed reading), 0 none",
+        integer=True,
+    ),
     ParamSpec("LQR_XE_MAX", 20.0, 1.0, 1000.0, "m", "largest along-track station error the LQR sees (ours)"),
-    ParamSpec("LQR_PRESET", 0, 0, 1, "", "write to load weights: 0 seed text R=0.1, 1 seed code R=0.01",
-              integer=True),
+    ParamSpec("LQR_PRESET", 0, 0, 1, "", "write to load weights: 0 seed text R=0.1, 1 seed code R=0.01", integer=True),
     ParamSpec("ASHIP_SPEED", 6.0, 3.0, 9.0, "m/s", "cruise speed along body X (seed trim V = 6)"),
     ParamSpec("ASHIP_CLIMB", 0.5, 0.1, 2.0, "m/s", "climb/sink rate of AUTO legs and TAKEOFF (seed gentle ramp 0.5)"),
     ParamSpec("ASHIP_CLIMB_MAX", 1.0, 0.1, 3.0, "m/s", "fastest LOITER altitude-target change (seed steep ramp 1)"),
-    ParamSpec("ASHIP_ALT_ACC", 0.1, 0.0, 5.0, "m/s/s", "LOITER streamed altitude targets: acceleration limit of the "
-              "shaped reference (0: the raw stream, as the seed's ramps)"),
+    ParamSpec(
+        "ASHIP_ALT_ACC",
+        0.1,
+        0.0,
+        5.0,
+        "m/s/s",
+        "LOITER streamed altitude targets: acceleration limit of the "
+        "shaped reference (0: the raw stream, as the seed's ramps)",
+    ),
     ParamSpec("ASHIP_ALT_JERK", 1.0, 0.01, 20.0, "m/s/s/s", "LOITER streamed altitude targets: jerk limit"),
-    ParamSpec("ASHIP_ALT_LEASH", 0.5, 0.05, 100.0, "m", "LOITER streamed altitude targets: the shaped "
-              "reference stays within this of the airship"),
+    ParamSpec(
+        "ASHIP_ALT_LEASH",
+        0.5,
+        0.05,
+        100.0,
+        "m",
+        "LOITER streamed altitude targets: the shaped reference stays within this of the airship",
+    ),
     ParamSpec("ASHIP_ALT_MAX", 120.0, 5.0, 1000.0, "m", "highest altitude target above home accepted"),
     ParamSpec("ASHIP_THR_MAX", 12.0, 1.0, 12.0, "N", "thrust per motor the laws may ask (plant limit 12 N)"),
     ParamSpec("ASHIP_ELEV_MAX", 25.0, 1.0, 25.0, "deg", "elevator travel the laws may ask (plant 25 deg)"),

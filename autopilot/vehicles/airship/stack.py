@@ -8,6 +8,7 @@ track (refused when farther off it than WP_XTRACK_MAX or behind the previous one
 
 Outputs (`outputs`, 0..1 each, for SERVO_OUTPUT_RAW and the composition root): left motor,
 right motor (thrust / OUT_THRUST_N), vectoring ((mu + 90) / 180), elevator ((de + 25) / 50)."""
+
 from __future__ import annotations
 
 import math
@@ -52,8 +53,11 @@ ModelFn = Callable[[float], tuple[TrimPoint, object]]
 
 def outputs_to_commands(out: list[float]) -> tuple[float, float, float]:
     """(thrust per motor N, mu deg, elevator deg) from the four outputs (the mean motor)."""
-    return (0.5 * (out[0] + out[1]) * OUT_THRUST_N, out[2] * 2 * OUT_MU_DEG - OUT_MU_DEG,
-            out[3] * 2 * OUT_ELEV_DEG - OUT_ELEV_DEG)
+    return (
+        0.5 * (out[0] + out[1]) * OUT_THRUST_N,
+        out[2] * 2 * OUT_MU_DEG - OUT_MU_DEG,
+        out[3] * 2 * OUT_ELEV_DEG - OUT_ELEV_DEG,
+    )
 
 
 class AirshipStack(EstimatorFeeds, FlightStack):
@@ -63,11 +67,12 @@ class AirshipStack(EstimatorFeeds, FlightStack):
     ROLES = {"AUTO": am.AUTO, "GUIDED": am.LOITER, "LOITER": am.LOITER, "LAND": am.LAND}
     INITIAL_MODE = am.MANUAL
     VEHICLE_NAME = "airship"
-    COMMANDS = mc.BLIMP                 # the mission commands it flies (autopilot.mission_commands)
+    COMMANDS = mc.BLIMP  # the mission commands it flies (autopilot.mission_commands)
     FAILSAFE_POLICY = BlimpPolicy
 
-    def __init__(self, params: ParamStore, estimator: TrackEstimator, control_rate_hz: int,
-                 track: Track, model_fn: ModelFn) -> None:
+    def __init__(
+        self, params: ParamStore, estimator: TrackEstimator, control_rate_hz: int, track: Track, model_fn: ModelFn
+    ) -> None:
         super().__init__(params, control_rate_hz)
         self.estimator = estimator
         self.track = track
@@ -79,9 +84,9 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         self.speed_target = params["ASHIP_SPEED"]
         self.speed_override: float | None = None
         self.long = LongState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        self.demand = "idle"                  # "fly" (laws), "direct" (manual), "idle"
-        self.direct = (0.0, 0.0)              # thrust N, elevator deg for "direct"
-        self.command = (0.0, 0.0, 0.0)        # last thrust, mu, elevator
+        self.demand = "idle"  # "fly" (laws), "direct" (manual), "idle"
+        self.direct = (0.0, 0.0)  # thrust N, elevator deg for "direct"
+        self.command = (0.0, 0.0, 0.0)  # last thrust, mu, elevator
         self._validate_last_along: float | None = None
         self._build_laws(self.speed_target)
         params.subscribe("ALT_PID_", lambda n, v: self._set_pid_gains())
@@ -98,8 +103,9 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         ArduPilot's position controller shapes its targets) unless ASHIP_ALT_ACC is 0."""
         acc = self.params["ASHIP_ALT_ACC"]
         p = self.params
-        self.alt_ref.shaper = (KinematicShaper(acc, p["ASHIP_ALT_JERK"], leash_m=p["ASHIP_ALT_LEASH"])
-                               if acc > 0.0 else None)
+        self.alt_ref.shaper = (
+            KinematicShaper(acc, p["ASHIP_ALT_JERK"], leash_m=p["ASHIP_ALT_LEASH"]) if acc > 0.0 else None
+        )
 
     # -- laws ----------------------------------------------------------------------------------
     def _limits(self) -> ActuatorLimits:
@@ -107,8 +113,10 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         return ActuatorLimits(0.0, p["ASHIP_THR_MAX"], p["ASHIP_ELEV_MAX"])
 
     def _pid_gains(self) -> tuple[PidGains, PidGains]:
-        return (PidGains.from_params(self.params.group("ALT_PID_")),
-                PidGains.from_params(self.params.group("SPD_PID_")))
+        return (
+            PidGains.from_params(self.params.group("ALT_PID_")),
+            PidGains.from_params(self.params.group("SPD_PID_")),
+        )
 
     def _set_pid_gains(self) -> None:
         self.pid.set_gains(*self._pid_gains())
@@ -120,8 +128,9 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         """Trim and linearise at the cruise speed (via the composition root), then the laws."""
         trim, sys = self.model_fn(speed_mps)
         q, r = self.lqr_weights()
-        lqr = SeedLqrLaw(sys, trim, self._limits(), self.dt, q, r, int(self.params["LQR_XE_MODE"]),
-                         self.params["LQR_XE_MAX"])                       # raises LqrDesignError
+        lqr = SeedLqrLaw(
+            sys, trim, self._limits(), self.dt, q, r, int(self.params["LQR_XE_MODE"]), self.params["LQR_XE_MAX"]
+        )  # raises LqrDesignError
         self.trim = trim
         self.sys = sys
         self.lqr = lqr
@@ -131,7 +140,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
     def _on_speed(self, name: str, v: float) -> None:
         try:
             self._build_laws(v)
-        except Exception as exc:          # TrimError or LqrDesignError: refuse the value
+        except Exception as exc:  # TrimError or LqrDesignError: refuse the value
             raise ParamError(f"ASHIP_SPEED {v:g}: no trim or LQR there ({exc})") from None
         if self.speed_override is None:
             self.speed_target = v
@@ -213,8 +222,14 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         self.climb_to(alt_m, self.params["ASHIP_CLIMB"])
         return ACCEPTED, None
 
-    def guided_position(self, n: float, e: float, d: float, yaw: float | None = None,
-                        vel_ff_ned: tuple[float, float, float] | None = None) -> tuple[int, str | None]:
+    def guided_position(
+        self,
+        n: float,
+        e: float,
+        d: float,
+        yaw: float | None = None,
+        vel_ff_ned: tuple[float, float, float] | None = None,
+    ) -> tuple[int, str | None]:
         """A LOITER altitude target (SET_POSITION_TARGET_*): only the altitude is used; the
         horizontal part is ignored (the airship flies its speed along the track). Reached at
         no more than ASHIP_CLIMB_MAX m/s; a GCS streaming a ramp with a climb-rate
@@ -265,13 +280,13 @@ class AirshipStack(EstimatorFeeds, FlightStack):
             self._validate_last_along = None
         if item.command in (mi.DO_JUMP, mi.NAV_RETURN_TO_LAUNCH):
             what = "DO_JUMP" if item.command == mi.DO_JUMP else "RTL"
-            raise mi.MissionItemError(f"item {item.seq}: {what} needs a turn",
-                                      mi.MISSION_UNSUPPORTED)
+            raise mi.MissionItemError(f"item {item.seq}: {what} needs a turn", mi.MISSION_UNSUPPORTED)
         if item.command == mi.DO_CHANGE_SPEED:
             spec = self.params.spec("ASHIP_SPEED")
             if not (item.param2 <= 0 or spec.min <= item.param2 <= spec.max):
-                raise mi.MissionItemError(f"item {item.seq}: speed {item.param2:g} out of range",
-                                          mi.MISSION_INVALID_PARAM2)
+                raise mi.MissionItemError(
+                    f"item {item.seq}: speed {item.param2:g} out of range", mi.MISSION_INVALID_PARAM2
+                )
         if item.command in (mi.NAV_WAYPOINT, mi.NAV_TAKEOFF, mi.NAV_LOITER_TIME, mi.NAV_LOITER_UNLIM):
             if item.command == mi.NAV_WAYPOINT and not item.has_position:
                 raise mi.MissionItemError(f"item {item.seq}: waypoint has no position", mi.MISSION_INVALID_PARAM5_X)
@@ -279,16 +294,22 @@ class AirshipStack(EstimatorFeeds, FlightStack):
             why = self.check_alt(alt)
             if why and not (item.command != mi.NAV_TAKEOFF and not item.has_position and item.alt_m == 0.0):
                 raise mi.MissionItemError(f"item {item.seq}: {why}", mi.MISSION_INVALID_PARAM7)
-        if item.has_position and item.command in (mi.NAV_WAYPOINT, mi.NAV_LAND, mi.NAV_LOITER_TIME,
-                                                  mi.NAV_LOITER_UNLIM):
+        if item.has_position and item.command in (
+            mi.NAV_WAYPOINT,
+            mi.NAV_LAND,
+            mi.NAV_LOITER_TIME,
+            mi.NAV_LOITER_UNLIM,
+        ):
             along, cross = self.track.along_cross(item.lat_deg, item.lon_deg)
             if abs(cross) > self.params["WP_XTRACK_MAX"]:
-                raise mi.MissionItemError(f"item {item.seq}: {abs(cross):.0f} m off the track",
-                                          mi.MISSION_INVALID_PARAM5_X)
+                raise mi.MissionItemError(
+                    f"item {item.seq}: {abs(cross):.0f} m off the track", mi.MISSION_INVALID_PARAM5_X
+                )
             last = self._validate_last_along
             if last is not None and along < last - self.params["WP_RADIUS"]:
-                raise mi.MissionItemError(f"item {item.seq}: behind {last:.0f} m, no turning",
-                                          mi.MISSION_INVALID_PARAM5_X)
+                raise mi.MissionItemError(
+                    f"item {item.seq}: behind {last:.0f} m, no turning", mi.MISSION_INVALID_PARAM5_X
+                )
             self._validate_last_along = along
 
     # -- the control step ----------------------------------------------------------------------
@@ -338,7 +359,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         self.landed = (not self.armed and low) or (low and slow)
 
     def _failsafes(self) -> None:
-        self.failsafes.run(self)                  # GCS and battery: failsafe.py (Blimp: LAND)
+        self.failsafes.run(self)  # GCS and battery: failsafe.py (Blimp: LAND)
         if not self.armed or self.landed:
             return
         if not self.est.position_ok and self.mode.needs_position:

@@ -17,6 +17,7 @@ EQ_U_MPS, EQ_ANG_DEG, EQ_ANG_DEG/s of trim: the seed's "atinge o novo equilíbri
 only) · `dh_max_m` largest |h - h_ref| after the ramp or during/after a gust · `iae_m_s` integral of
 |h - h_ref| · `T_min/T_max` thrust per motor · `de_pk` largest |elevator - trim| (deg) ·
 `sat_s` time with an actuator at a limit."""
+
 from __future__ import annotations
 
 import dataclasses
@@ -45,16 +46,16 @@ SEED_SCENARIOS = ("ramp-gentle", "ramp-steep", "gust-x", "gust-z", "gust-xz")
 VEHICLE_PREFIX = "vehicle-"
 SCENARIOS = (*SEED_SCENARIOS, *(VEHICLE_PREFIX + n for n in SEED_SCENARIOS), "all", "vehicle-all")
 DEFAULT_SCENARIO = "all"
-RAMPS = {"ramp-gentle": 0.5, "ramp-steep": 1.0}            # m/s, seed §3.3
+RAMPS = {"ramp-gentle": 0.5, "ramp-steep": 1.0}  # m/s, seed §3.3
 _G = 2.0 / math.sqrt(2.0)
-GUSTS = {"gust-x": (2.0, 0.0), "gust-z": (0.0, 2.0), "gust-xz": (_G, _G)}   # body X, Z (m/s)
-GUST_START_S, GUST_END_S = 5.0, 10.0                       # seed §3.3
+GUSTS = {"gust-x": (2.0, 0.0), "gust-z": (0.0, 2.0), "gust-xz": (_G, _G)}  # body X, Z (m/s)
+GUST_START_S, GUST_END_S = 5.0, 10.0  # seed §3.3
 CLIMB_M = 10.0
 DURATION_S = 100.0
 PHYS_DT = 0.01
 CTRL_DIV = 2
-BAND_M = 0.2                                               # 2 % of the 10 m climb
-EQ_U_MPS, EQ_ANG_DEG = 0.1, 0.5                            # "at the new equilibrium": u, theta, q bands
+BAND_M = 0.2  # 2 % of the 10 m climb
+EQ_U_MPS, EQ_ANG_DEG = 0.1, 0.5  # "at the new equilibrium": u, theta, q bands
 # PID: the seed's pair; LQR: the seed's LQR keeping station with a point moving on the trim
 # trajectory (our reading of its x_e weight); LQRs: the same gains as a pure speed hold (no x_e
 # feedback). autopilot/vehicles/airship/laws.py says why both.
@@ -66,8 +67,8 @@ class Run:
     law: str
     scenario: str
     t: list = field(default_factory=list)
-    x: list = field(default_factory=list)          # plant states
-    cmd: list = field(default_factory=list)        # applied thrust, mu, elevator
+    x: list = field(default_factory=list)  # plant states
+    cmd: list = field(default_factory=list)  # applied thrust, mu, elevator
     href: list = field(default_factory=list)
 
 
@@ -84,16 +85,18 @@ def gust_at(scenario: str, t_s: float) -> tuple[float, float]:
     return g if g is not None and GUST_START_S <= t_s < GUST_END_S else (0.0, 0.0)
 
 
-def make_law(law: str, params: AirshipParams = SEED_000, R=SEED_LQR_R_TEXT, pid_sign: float = 1.0,
-             thrust_min_n: float = 0.0):
+def make_law(
+    law: str, params: AirshipParams = SEED_000, R=SEED_LQR_R_TEXT, pid_sign: float = 1.0, thrust_min_n: float = 0.0
+):
     tr = seed_trim(params)
     point = TrimPoint(tr.x, tr.thrust_n, tr.mu_deg, tr.elevator_deg)
     limits = ActuatorLimits(thrust_min_n, params.thrust_max_n, params.elevator_max_deg)
     if law == "PID":
         return SeedPidLaw(point, limits, elevator_sign=pid_sign), tr
     if law in ("LQR", "LQRs"):
-        return SeedLqrLaw(tr.sys, point, limits, PHYS_DT * CTRL_DIV, R=R, xe_mode=1 if law == "LQR" else 0,
-                          xe_err_max_m=math.inf), tr
+        return SeedLqrLaw(
+            tr.sys, point, limits, PHYS_DT * CTRL_DIV, R=R, xe_mode=1 if law == "LQR" else 0, xe_err_max_m=math.inf
+        ), tr
     raise ValueError(f"unknown law {law!r}; one of {', '.join(LAWS)}")
 
 
@@ -106,7 +109,7 @@ GUST_ENTRIES = {
     "kinematic": "the air carries the body: added to x_e_dot and h_dot, aerodynamics unchanged",
     "state": "added to u, w before the whole model (aerodynamics, inertial terms, kinematics)",
     "force": "the gust's value read as a force in N along body X/Z (a step into the force sum), "
-             "through the mass matrix with added masses",
+    "through the mass matrix with added masses",
 }
 
 
@@ -135,12 +138,20 @@ def gust_derivatives(plant: Airship, entry: str):
         d[4] += gu * cth + gw * sth
         d[5] += gu * sth - gw * cth
         return d
+
     return f
 
 
-def simulate(scenario: str, law: str, params: AirshipParams = SEED_000, duration_s: float = DURATION_S,
-             R=SEED_LQR_R_TEXT, pid_sign: float = 1.0, gust_entry: str = "aero",
-             thrust_min_n: float = 0.0) -> Run:
+def simulate(
+    scenario: str,
+    law: str,
+    params: AirshipParams = SEED_000,
+    duration_s: float = DURATION_S,
+    R=SEED_LQR_R_TEXT,
+    pid_sign: float = 1.0,
+    gust_entry: str = "aero",
+    thrust_min_n: float = 0.0,
+) -> Run:
     """One closed-loop run in simulated time; deterministic (no noise in the seed's setting).
     `thrust_min_n` below 0 lets the propeller push backwards (the seed has no limits at all)."""
     if scenario not in RAMPS and scenario not in GUSTS:
@@ -167,15 +178,16 @@ def simulate(scenario: str, law: str, params: AirshipParams = SEED_000, duration
             run.href.append(href)
         u[0:3] = act.step(cmd, PHYS_DT)
         u[5:7] = gust_at(scenario, t)
-        x = rk4_step(deriv, t, x, u, PHYS_DT)                 # free air: no ground clamp
+        x = rk4_step(deriv, t, x, u, PHYS_DT)  # free air: no ground clamp
     return run
 
 
 VEHICLE_BASE_ALT_M = 20.0
 
 
-def simulate_vehicle(scenario: str, law: str, seed: int = 0, duration_s: float = DURATION_S,
-                     params: dict | None = None) -> Run:
+def simulate_vehicle(
+    scenario: str, law: str, seed: int = 0, duration_s: float = DURATION_S, params: dict | None = None
+) -> Run:
     """The same test on the whole vehicle (sensors with noise, estimator, flight stack, LOITER),
     in simulated time: cruising at VEHICLE_BASE_ALT_M, the ramp streamed as gcs_tools
     altitude-ramp streams it (10 Hz targets with a climb feed-forward), the gust triggered by
@@ -183,12 +195,17 @@ def simulate_vehicle(scenario: str, law: str, seed: int = 0, duration_s: float =
     `params` are set at start (what a campaign varies: SIM_WIND_SPD, a gain, ...)."""
     from autopilot.sitl.airship import AirshipVehicle
     from autopilot.vehicles.airship import modes as am
-    base = scenario[len(VEHICLE_PREFIX):]
+
+    base = scenario[len(VEHICLE_PREFIX) :]
     if base not in RAMPS and base not in GUSTS:
         raise ValueError(f"unknown scenario {scenario!r}")
     # ASHIP_ALT_ACC 0: the streamed ramp reaches the laws raw, as in the seed's test
-    extra = {"ASHIP_ALT_ACC": 0.0, **(params or {}), "CTRL_TYPE": 0 if law == "PID" else 1,
-             "LQR_XE_MODE": 0 if law == "LQRs" else 1}
+    extra = {
+        "ASHIP_ALT_ACC": 0.0,
+        **(params or {}),
+        "CTRL_TYPE": 0 if law == "PID" else 1,
+        "LQR_XE_MODE": 0 if law == "LQRs" else 1,
+    }
     v = AirshipVehicle(seed=seed, extra_params=extra)
     c = v.stack
     if not v.run_until(lambda: c.est.position_ok, 30.0):
@@ -197,13 +214,13 @@ def simulate_vehicle(scenario: str, law: str, seed: int = 0, duration_s: float =
     c.arm()
     c.takeoff(VEHICLE_BASE_ALT_M)
     v.run_for(VEHICLE_BASE_ALT_M / v.params["ASHIP_CLIMB"] + 40.0)
-    c.active_law.reset()                            # the run starts from a settled cruise, fresh law
+    c.active_law.reset()  # the run starts from a settled cruise, fresh law
     run = Run(law, scenario)
     home_d = c.home_ned()[2]
     if base in GUSTS:
         gx, gz = GUSTS[base]
         for name, val in (("SIM_GUST_X", gx), ("SIM_GUST_Z", gz), ("SIM_GUST_DUR", GUST_END_S - GUST_START_S)):
-            if name not in (params or {}):          # a campaign's own gust wins
+            if name not in (params or {}):  # a campaign's own gust wins
                 v.params.set(name, val, save=False)
     t0 = v.sched.time_us
     steps = int(round(duration_s / 0.02))
@@ -227,8 +244,9 @@ def simulate_vehicle(scenario: str, law: str, seed: int = 0, duration_s: float =
 OPEN_LOOP_S = 60.0
 
 
-def open_loop_gust(gust: tuple[float, float], params: AirshipParams = SEED_000, entry: str = "aero",
-                   duration_s: float = OPEN_LOOP_S) -> float:
+def open_loop_gust(
+    gust: tuple[float, float], params: AirshipParams = SEED_000, entry: str = "aero", duration_s: float = OPEN_LOOP_S
+) -> float:
     """Largest |h - h_trim| (m) with thrust, vectoring and elevator held at trim (no controller)
     under the seed's 5 s gust."""
     tr = seed_trim(params)
@@ -243,8 +261,9 @@ def open_loop_gust(gust: tuple[float, float], params: AirshipParams = SEED_000, 
 
 
 @functools.lru_cache(maxsize=4)
-def gust_x_finding(params: AirshipParams = SEED_000, entries=tuple(GUST_ENTRIES), laws=("PID", "LQR"),
-                   duration_s: float = 60.0) -> dict:
+def gust_x_finding(
+    params: AirshipParams = SEED_000, entries=tuple(GUST_ENTRIES), laws=("PID", "LQR"), duration_s: float = 60.0
+) -> dict:
     """Why the seed's "significant altitude increase" after the body-X gust (seed §4, L614)
     cannot come from its own equations: (1) at trim an air velocity along X enters the vertical
     and pitch equations about 20x and 175x more weakly than one along Z (the gust columns are
@@ -261,6 +280,7 @@ def gust_x_finding(params: AirshipParams = SEED_000, entries=tuple(GUST_ENTRIES)
         up[i] += eps
         dn[i] -= eps
         return [(a - b) / (2 * eps) for a, b in zip(plant.derivatives(0.0, x0, up), plant.derivatives(0.0, x0, dn))]
+
     cx, cz = column(5), column(6)
     unlimited = unlimited_params(params)
     z_run = simulate("gust-z", "LQR", unlimited)
@@ -271,16 +291,22 @@ def gust_x_finding(params: AirshipParams = SEED_000, entries=tuple(GUST_ENTRIES)
         for law in laws:
             m = metrics(simulate("gust-x", law, params, duration_s, gust_entry=entry), params)
             closed[(entry, law)] = (m["dh_max_m"], m["settle_s"])
-    return {"col_x": cx, "col_z": cz,
-            "open_x": open_loop_gust(GUSTS["gust-x"], params), "open_mx": open_loop_gust((-2.0, 0.0), params),
-            "open_z": open_loop_gust(GUSTS["gust-z"], params), "closed": closed,
-            "z_free_lqr": (z_peak, z_free["settle_s"])}
+    return {
+        "col_x": cx,
+        "col_z": cz,
+        "open_x": open_loop_gust(GUSTS["gust-x"], params),
+        "open_mx": open_loop_gust((-2.0, 0.0), params),
+        "open_z": open_loop_gust(GUSTS["gust-z"], params),
+        "closed": closed,
+        "z_free_lqr": (z_peak, z_free["settle_s"]),
+    }
 
 
 def unlimited_params(params: AirshipParams = SEED_000) -> AirshipParams:
     """The seed's setting: none of the project's thrust and elevator limits or rates."""
-    return dataclasses.replace(params, thrust_max_n=1e6, thrust_rate_nps=1e9, elevator_max_deg=1e3,
-                               elevator_rate_dps=1e9)
+    return dataclasses.replace(
+        params, thrust_max_n=1e6, thrust_rate_nps=1e9, elevator_max_deg=1e3, elevator_rate_dps=1e9
+    )
 
 
 def forty_second_figure(params: AirshipParams = SEED_000) -> dict[str, dict[str, float]]:
@@ -292,27 +318,38 @@ def forty_second_figure(params: AirshipParams = SEED_000) -> dict[str, dict[str,
     for case, p, tmin in (("limited", params, 0.0), ("unlimited", unlimited_params(params), -1e6)):
         pid = metrics(simulate("ramp-gentle", "PID", p, thrust_min_n=tmin), p)
         lqr = metrics(simulate("ramp-gentle", "LQR", p, thrust_min_n=tmin), p)
-        out[case] = {"pid_reach_s": pid["reach_s"], "lqr_equil_after_s": lqr["equil_s"] - pid["reach_s"],
-                     "lqr_settle_after_s": lqr["settle_s"] - pid["reach_s"], "lqr_sat_s": lqr["sat_s"],
-                     "lqr_T_max": lqr["T_max"], "lqr_T_min": lqr["T_min"]}
+        out[case] = {
+            "pid_reach_s": pid["reach_s"],
+            "lqr_equil_after_s": lqr["equil_s"] - pid["reach_s"],
+            "lqr_settle_after_s": lqr["settle_s"] - pid["reach_s"],
+            "lqr_sat_s": lqr["sat_s"],
+            "lqr_T_max": lqr["T_max"],
+            "lqr_T_min": lqr["T_min"],
+        }
     return out
 
 
 def finding_lines(f: dict) -> list[str]:
     cx, cz = f["col_x"], f["col_z"]
-    lines = ["gust-x finding (seed §4: 'aumento de altitude expressivo', settling in about 50 s): "
-             "not from the seed's equations",
-             f"  at trim, per m/s of air velocity: w_dot {cx[1]:+.4f} (X) vs {cz[1]:+.4f} (Z) 1/s, "
-             f"q_dot {cx[3]:+.4f} (X) vs {cz[3]:+.4f} (Z) rad/s^2 per m/s (= -A(:,1), -A(:,2) of eq. 3.1)",
-             f"  open loop (controls held at trim), 2 m/s for 5 s: max|dh| {f['open_x']:.3f} m (+X tailwind), "
-             f"{f['open_mx']:.3f} m (-X headwind), {f['open_z']:.3f} m (+Z)"]
+    lines = [
+        "gust-x finding (seed §4: 'aumento de altitude expressivo', settling in about 50 s): "
+        "not from the seed's equations",
+        f"  at trim, per m/s of air velocity: w_dot {cx[1]:+.4f} (X) vs {cz[1]:+.4f} (Z) 1/s, "
+        f"q_dot {cx[3]:+.4f} (X) vs {cz[3]:+.4f} (Z) rad/s^2 per m/s (= -A(:,1), -A(:,2) of eq. 3.1)",
+        f"  open loop (controls held at trim), 2 m/s for 5 s: max|dh| {f['open_x']:.3f} m (+X tailwind), "
+        f"{f['open_mx']:.3f} m (-X headwind), {f['open_z']:.3f} m (+Z)",
+    ]
     for (entry, law), (dh, settle) in f["closed"].items():
-        lines.append(f"  closed loop gust-x, entry {entry:13} {law:4}: max|dh| {dh:.3f} m, "
-                     f"{'never leaves' if settle == 0.0 else f'back inside at {settle:.1f} s of'} "
-                     f"the +-{BAND_M:g} m band")
+        lines.append(
+            f"  closed loop gust-x, entry {entry:13} {law:4}: max|dh| {dh:.3f} m, "
+            f"{'never leaves' if settle == 0.0 else f'back inside at {settle:.1f} s of'} "
+            f"the +-{BAND_M:g} m band"
+        )
     dz, sz = f["z_free_lqr"]
-    lines.append(f"  what the seed's sentence does fit: gust-z, LQR, no actuator limits (the seed has none): "
-                 f"peak dh {dz:+.3f} m, back inside the band at {sz:.1f} s")
+    lines.append(
+        f"  what the seed's sentence does fit: gust-z, LQR, no actuator limits (the seed has none): "
+        f"peak dh {dz:+.3f} m, back inside the band at {sz:.1f} s"
+    )
     return lines
 
 
@@ -322,7 +359,7 @@ def metrics(run: Run, params: AirshipParams = SEED_000) -> dict[str, float]:
     href = np.asarray(run.href)
     cmd = np.asarray(run.cmd)
     dt = t[1] - t[0]
-    scen = run.scenario[len(VEHICLE_PREFIX):] if run.scenario.startswith(VEHICLE_PREFIX) else run.scenario
+    scen = run.scenario[len(VEHICLE_PREFIX) :] if run.scenario.startswith(VEHICLE_PREFIX) else run.scenario
     final = CLIMB_M if scen in RAMPS else 0.0
     err = h - href
     reach = float(t[np.argmax(h >= final)]) if scen in RAMPS and np.any(h >= final) else math.nan
@@ -336,21 +373,32 @@ def metrics(run: Run, params: AirshipParams = SEED_000) -> dict[str, float]:
     tr = seed_trim(params)
     tr_de = tr.elevator_deg
     xs = np.asarray(run.x)
-    off = ((np.abs(h - final) > BAND_M) | (np.abs(xs[:, 0] - tr.x[0]) > EQ_U_MPS)
-           | (np.abs(np.degrees(xs[:, 2] - tr.x[2])) > EQ_ANG_DEG) | (np.abs(np.degrees(xs[:, 3])) > EQ_ANG_DEG))
+    off = (
+        (np.abs(h - final) > BAND_M)
+        | (np.abs(xs[:, 0] - tr.x[0]) > EQ_U_MPS)
+        | (np.abs(np.degrees(xs[:, 2] - tr.x[2])) > EQ_ANG_DEG)
+        | (np.abs(np.degrees(xs[:, 3])) > EQ_ANG_DEG)
+    )
     idx = np.where(off)[0]
     equil = 0.0 if idx.size == 0 else (math.nan if idx[-1] + 1 >= len(t) else float(t[idx[-1] + 1]))
     if run.scenario.startswith(VEHICLE_PREFIX):
-        equil = math.nan        # under sensor noise the LQR's u wanders +-0.5 m/s (no integrator)
+        equil = math.nan  # under sensor noise the LQR's u wanders +-0.5 m/s (no integrator)
     lo = (0.0, -params.elevator_max_deg)
     hi = (params.thrust_max_n, params.elevator_max_deg)
     sat = np.any(np.isclose(cmd[:, [0, 2]], lo, atol=1e-6) | np.isclose(cmd[:, [0, 2]], hi, atol=1e-6), axis=1)
     after = t >= (CLIMB_M / RAMPS[scen] if scen in RAMPS else GUST_START_S)
-    return {"reach_s": reach, "over_m": float(max(0.0, h.max() - final)) if scen in RAMPS else math.nan,
-            "settle_s": settle, "equil_s": equil, "dh_max_m": float(np.max(np.abs(err[after]))),
-            "iae_m_s": float(np.sum(np.abs(err)) * dt), "T_min": float(cmd[:, 0].min()),
-            "T_max": float(cmd[:, 0].max()), "de_pk": float(np.max(np.abs(cmd[:, 2] - tr_de))),
-            "sat_s": float(np.sum(sat) * dt)}
+    return {
+        "reach_s": reach,
+        "over_m": float(max(0.0, h.max() - final)) if scen in RAMPS else math.nan,
+        "settle_s": settle,
+        "equil_s": equil,
+        "dh_max_m": float(np.max(np.abs(err[after]))),
+        "iae_m_s": float(np.sum(np.abs(err)) * dt),
+        "T_min": float(cmd[:, 0].min()),
+        "T_max": float(cmd[:, 0].max()),
+        "de_pk": float(np.max(np.abs(cmd[:, 2] - tr_de))),
+        "sat_s": float(np.sum(sat) * dt),
+    }
 
 
 COLS = ("reach_s", "over_m", "settle_s", "equil_s", "dh_max_m", "iae_m_s", "T_min", "T_max", "de_pk", "sat_s")
@@ -367,22 +415,31 @@ def table(rows: list[tuple[Run, dict]]) -> str:
             if (sc, "PID") in by and (sc, law) in by:
                 r = by[(sc, "PID")]["reach_s"]
                 eq = by[(sc, law)]["equil_s"]
-                lines.append(f"{sc}: {law} altitude settles {by[(sc, law)]['settle_s'] - r:.1f} s"
-                             + ("" if math.isnan(eq) else f" and reaches the equilibrium {eq - r:.1f} s")
-                             + f" after the PID first reaches {CLIMB_M:g} m (seed §4, gentle ramp: about 40 s)")
+                lines.append(
+                    f"{sc}: {law} altitude settles {by[(sc, law)]['settle_s'] - r:.1f} s"
+                    + ("" if math.isnan(eq) else f" and reaches the equilibrium {eq - r:.1f} s")
+                    + f" after the PID first reaches {CLIMB_M:g} m (seed §4, gentle ramp: about 40 s)"
+                )
     return "\n".join(lines)
 
 
-COLOURS = {"PID": "tab:orange", "LQR": "tab:blue", "LQRs": "tab:green"}   # the seed's orange and blue
+COLOURS = {"PID": "tab:orange", "LQR": "tab:blue", "LQRs": "tab:green"}  # the seed's orange and blue
 
 
 def plot(scenario: str, runs: list[Run], path: str) -> None:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    names = (("h (m)", lambda r: [s[5] for s in r.x]), ("u (m/s)", lambda r: [s[0] for s in r.x]),
-             ("w (m/s)", lambda r: [s[1] for s in r.x]), ("q (deg/s)", lambda r: [math.degrees(s[3]) for s in r.x]),
-             ("thrust/motor (N)", lambda r: [c[0] for c in r.cmd]), ("elevator (deg)", lambda r: [c[2] for c in r.cmd]))
+
+    names = (
+        ("h (m)", lambda r: [s[5] for s in r.x]),
+        ("u (m/s)", lambda r: [s[0] for s in r.x]),
+        ("w (m/s)", lambda r: [s[1] for s in r.x]),
+        ("q (deg/s)", lambda r: [math.degrees(s[3]) for s in r.x]),
+        ("thrust/motor (N)", lambda r: [c[0] for c in r.cmd]),
+        ("elevator (deg)", lambda r: [c[2] for c in r.cmd]),
+    )
     fig, ax = plt.subplots(len(names), 1, figsize=(8, 12), sharex=True)
     for i, (label, fn) in enumerate(names):
         for r in runs:

@@ -1,6 +1,7 @@
 """The 747's lateral controller: the parameter store and the model (A, B) in, surface
 commands out. Gains are designed once here (python-control `place` / `lqr`), and again only
 when a design parameter changes."""
+
 from __future__ import annotations
 
 import math
@@ -32,7 +33,7 @@ class LateralController:
         self.last_u = (0.0, 0.0)
         self._observer: Observer | None = None
         self._feedback: StateFeedback | None = None
-        self._sf_active = False            # a state-feedback law flew the last tick
+        self._sf_active = False  # a state-feedback law flew the last tick
         self.cascade = PidCascade(self._cascade_gains(), self.u_max)
         self.redesign()
         params.subscribe("", self._on_param)
@@ -47,9 +48,13 @@ class LateralController:
 
     def _cascade_gains(self) -> CascadeGains:
         p = self.params
-        return CascadeGains(p["RLL2SRV_TCONST"], math.radians(p["RLL_RATE_MAX"]),
-                            PidGains.from_params(p.group("RLL_RATE_")), PidGains.from_params(p.group("YAW_RATE_")),
-                            p["YAW_SLIP_GAIN"])
+        return CascadeGains(
+            p["RLL2SRV_TCONST"],
+            math.radians(p["RLL_RATE_MAX"]),
+            PidGains.from_params(p.group("RLL_RATE_")),
+            PidGains.from_params(p.group("YAW_RATE_")),
+            p["YAW_SLIP_GAIN"],
+        )
 
     def poles(self) -> list[complex]:
         p = self.params
@@ -67,18 +72,32 @@ class LateralController:
                 K = design.place_gain(self.A, self.B, self.poles())
             L = design.observer_place_gain(self.A, C, [p["B7_PP_OBS_MUL"] * z for z in self.poles()])
         else:
-            K = design.lqr_gain(self.A, self.B, np.diag([p["B7_LQR_QV"], p["B7_LQR_QP"], p["B7_LQR_QR"],
-                                                         p["B7_LQR_QPHI"]]), p["B7_LQR_R"] * np.eye(2))
-            L = design.observer_lqr_gain(self.A, C, np.diag([p["B7_OBS_QV"], p["B7_OBS_QP"], p["B7_OBS_QR"],
-                                                             p["B7_OBS_QPHI"]]), p["B7_OBS_R"] * np.eye(2))
+            K = design.lqr_gain(
+                self.A,
+                self.B,
+                np.diag([p["B7_LQR_QV"], p["B7_LQR_QP"], p["B7_LQR_QR"], p["B7_LQR_QPHI"]]),
+                p["B7_LQR_R"] * np.eye(2),
+            )
+            L = design.observer_lqr_gain(
+                self.A,
+                C,
+                np.diag([p["B7_OBS_QV"], p["B7_OBS_QP"], p["B7_OBS_QR"], p["B7_OBS_QPHI"]]),
+                p["B7_OBS_R"] * np.eye(2),
+            )
         F, G = design.discrete_observer(self.A, self.B, C, L, self.dt)
         if np.max(np.abs(np.linalg.eigvals(F))) >= 1.0:
             raise design.DesignError("observer not stable at the control rate")
         xhat = self._observer.xhat if self._observer is not None else None
         reference = None
         if p["B7_REF_WN"] > 0.0:
-            reference = ReferenceModel(design.roll_reference(self.A, self.B), self.trim, p["B7_REF_WN"],
-                                       math.radians(p["B7_REF_PMAX"]), math.radians(p["B7_REF_ACC"]), self.dt)
+            reference = ReferenceModel(
+                design.roll_reference(self.A, self.B),
+                self.trim,
+                p["B7_REF_WN"],
+                math.radians(p["B7_REF_PMAX"]),
+                math.radians(p["B7_REF_ACC"]),
+                self.dt,
+            )
             old = self._feedback.reference if self._feedback is not None else None
             if old is not None:
                 reference.phi, reference.p, reference.r = old.phi, old.p, old.r
@@ -102,7 +121,7 @@ class LateralController:
         """Start the observer at the measured state and re-seed the PIDs (mode or law change)."""
         self._observer.reset(measured.vector())
         self.cascade.reset()
-        self._sf_active = False              # the reference model restarts from the state
+        self._sf_active = False  # the reference model restarts from the state
 
     def estimate(self) -> LateralState:
         return self._observer.estimate()

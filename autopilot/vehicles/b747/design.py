@@ -5,6 +5,7 @@ xhat' = A xhat + B u + L (y - C xhat) (error dynamics A - L C). Pole placement u
 python-control `place` (scipy's Yang-Tits algorithm): multi-input placement is not unique,
 so our K places the seed's poles exactly but differs from the seed's Scilab `ppol` gain
 (Eq.44); LQR is unique and reproduces Eq.49 and Eq.53."""
+
 from __future__ import annotations
 
 import math
@@ -14,7 +15,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-C_VR = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]])   # y = [v, r], seed Eq.20
+C_VR = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]])  # y = [v, r], seed Eq.20
 
 
 class DesignError(ValueError):
@@ -27,7 +28,7 @@ def handling_poles(roll: float, dutch_wn: float, dutch_zeta: float, spiral: floa
     if not (roll < 0 and spiral < 0 and dutch_wn > 0 and 0 < dutch_zeta < 1):
         raise DesignError("poles need roll < 0, spiral < 0, wn > 0 and 0 < zeta < 1")
     re = -dutch_zeta * dutch_wn
-    im = dutch_wn * math.sqrt(1.0 - dutch_zeta ** 2)
+    im = dutch_wn * math.sqrt(1.0 - dutch_zeta**2)
     return [complex(roll), complex(re, im), complex(re, -im), complex(spiral)]
 
 
@@ -41,15 +42,14 @@ def _checked(M: np.ndarray, what: str) -> np.ndarray:
 # Seed 003 Eq.44 (L571), the Scilab `ppol` gain printed for the seed's poles (roll -0.8, Dutch
 # roll wn 0.5 zeta 0.7, spiral -0.0346); columns [v, p, r, phi], rows [da, dr]. The same numbers
 # as plants/b747/seed.SEED_K_PP (a unit test holds them equal; the core reads no plants).
-SEED_EQ44_K_PP = ((0.4801967, 7.1693373, 3.8188348, 0.4540873),
-                  (2.73062155, 1.1818542, 7.8766759, 1.339517))
+SEED_EQ44_K_PP = ((0.4801967, 7.1693373, 3.8188348, 0.4540873), (2.73062155, 1.1818542, 7.8766759, 1.339517))
 
 
 def place_gain(A, B, poles: Sequence[complex]) -> np.ndarray:
     """K with eig(A - B K) = poles (python-control `place`)."""
     try:
         K = ct.place(np.asarray(A, float), np.asarray(B, float), list(poles))
-    except Exception as exc:      # scipy raises ValueError / LinAlgError for bad requests
+    except Exception as exc:  # scipy raises ValueError / LinAlgError for bad requests
         raise DesignError(f"pole placement failed: {exc}") from None
     return _checked(K, "pole-placement gain")
 
@@ -78,8 +78,8 @@ class TurnTrim:
     """The family of steady coordinated turns: for a yaw rate r the equilibrium is
     x = r * x_per_r (v = 0, p = 0) with u = r * u_per_r."""
 
-    x_per_r: np.ndarray     # (4,)
-    u_per_r: np.ndarray     # (2,)
+    x_per_r: np.ndarray  # (4,)
+    u_per_r: np.ndarray  # (2,)
 
     @property
     def phi_per_r(self) -> float:
@@ -116,8 +116,8 @@ class RollReference:
     surfaces and row 3 the yaw rate, r' = r_coef . [p, r, phi, p'] (the zero dynamics; stable
     when r_coef[1] < 0). u = u_coef @ [p, r, phi, p']. Its steady state is the turn trim."""
 
-    u_coef: np.ndarray      # (2, 4)
-    r_coef: np.ndarray      # (4,)
+    u_coef: np.ndarray  # (2, 4)
+    r_coef: np.ndarray  # (4,)
 
 
 def roll_reference(A, B) -> RollReference:

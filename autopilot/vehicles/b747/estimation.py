@@ -2,14 +2,14 @@
 [v, p, r, phi] from the rate gyro, AHRS roll and sideslip vane; heading from the AHRS;
 position and ground velocity from GPS, carried forward from the fix's time stamp by its
 velocity (the receiver's lag and the 5 Hz gaps)."""
+
 from __future__ import annotations
 
 import math
 
-from autopilot.vehicles.b747.laws import LateralState
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
 from autopilot.hal import AirDataSample, AttitudeSample, GpsSample, ImuSample
-
+from autopilot.vehicles.b747.laws import LateralState
 
 GPS_TIMEOUT_S = 5.0
 
@@ -22,7 +22,7 @@ class B747Estimator:
         self.roll_rad = self.heading_rad = 0.0
         self.airspeed_mps = 0.0
         self.sideslip_rad = 0.0
-        self._fix: tuple[int, float, float] | None = None      # time, north, east
+        self._fix: tuple[int, float, float] | None = None  # time, north, east
         self.vel_ne_mps = (0.0, 0.0)
         self.gps_fix_type = 0
         self.num_sats = 0
@@ -79,8 +79,7 @@ class B747Estimator:
 
     def lateral(self) -> LateralState:
         """v = TAS sin(beta) from the vane, p and r from the gyro, phi from the AHRS."""
-        return LateralState(self.airspeed_mps * math.sin(self.sideslip_rad), self.p_rads, self.r_rads,
-                            self.roll_rad)
+        return LateralState(self.airspeed_mps * math.sin(self.sideslip_rad), self.p_rads, self.r_rads, self.roll_rad)
 
     @property
     def pos_ne_m(self) -> tuple[float, float]:

@@ -11,6 +11,7 @@ The follower law is u = -K x + N y_r with y = [v, r] and N = -[C (A - B K)^-1 B]
 feedforward that makes the constant reference the steady state), our choice: the seed's own
 K_e = inv(C inv(I - A - B K) B) C (L1434-1443) does not give zero steady-state error, which
 `seed_ke_steady_state` shows."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -35,16 +36,15 @@ def _matrices():
 
 def gains() -> dict[str, np.ndarray]:
     A, B, _ = _matrices()
-    return {"PP seed Eq.44": np.array(seed.SEED_K_PP),
-            "LQR": design.lqr_gain(A, B, np.eye(4), 10.0 * np.eye(2))}
+    return {"PP seed Eq.44": np.array(seed.SEED_K_PP), "LQR": design.lqr_gain(A, B, np.eye(4), 10.0 * np.eye(2))}
 
 
 @dataclass
 class Run:
     t: np.ndarray
-    x: np.ndarray       # (n, 4) v, p, r, phi
-    u: np.ndarray       # (n, 2)
-    y_ref: np.ndarray   # (n, 2) v_ref, r_ref
+    x: np.ndarray  # (n, 4) v, p, r, phi
+    u: np.ndarray  # (n, 2)
+    y_ref: np.ndarray  # (n, 2) v_ref, r_ref
 
 
 def _simulate(A, B, f_u, f_extra, horizon_s: float, x0=None) -> Run:
@@ -52,6 +52,7 @@ def _simulate(A, B, f_u, f_extra, horizon_s: float, x0=None) -> Run:
     n = int(round(horizon_s / DT_S)) + 1
     x = np.zeros(4) if x0 is None else np.array(x0, float)
     X, U = np.empty((n, 4)), np.empty((n, 2))
+
     def f(t, z):
         return A @ z + B @ f_u(t, z) + f_extra(t)
 
@@ -69,8 +70,7 @@ def _simulate(A, B, f_u, f_extra, horizon_s: float, x0=None) -> Run:
 
 def open_loop_step(step_rad: float = 0.01, t_step_s: float = 4.0, horizon_s: float = 50.0) -> Run:
     A, B, _ = _matrices()
-    return _simulate(A, B, lambda t, x: np.full(2, step_rad if t > t_step_s else 0.0),
-                     lambda t: np.zeros(4), horizon_s)
+    return _simulate(A, B, lambda t, x: np.full(2, step_rad if t > t_step_s else 0.0), lambda t: np.zeros(4), horizon_s)
 
 
 def feedforward(K: np.ndarray) -> np.ndarray:
@@ -95,9 +95,11 @@ def follow(K: np.ndarray, case: str, horizon_s: float = 200.0) -> Run:
     A, B, Bg = _matrices()
     N = feedforward(K)
     if case == "constant":
+
         def yr(t):
             return np.array([0.2, 0.03])
     elif case in ("sine", "sine+gust"):
+
         def yr(t):
             return np.array([0.0, 0.3 * np.sin(t)])
     else:
@@ -118,9 +120,14 @@ def settling_s(t, y, final, band: float = 0.02) -> float:
 
 def constant_metrics(run: Run) -> dict[str, float]:
     v, r = run.x[:, 0], run.x[:, 2]
-    return {"v_settle_s": settling_s(run.t, v, 0.2), "r_settle_s": settling_s(run.t, r, 0.03),
-            "v_peak_x": float(np.max(np.abs(v)) / 0.2), "r_peak_x": float(np.max(np.abs(r)) / 0.03),
-            "v_final": float(v[-1]), "r_final": float(r[-1])}
+    return {
+        "v_settle_s": settling_s(run.t, v, 0.2),
+        "r_settle_s": settling_s(run.t, r, 0.03),
+        "v_peak_x": float(np.max(np.abs(v)) / 0.2),
+        "r_peak_x": float(np.max(np.abs(r)) / 0.03),
+        "v_final": float(v[-1]),
+        "r_final": float(r[-1]),
+    }
 
 
 def sine_metrics(run: Run, after_s: float = 150.0) -> dict[str, float]:
@@ -139,8 +146,10 @@ def sine_metrics(run: Run, after_s: float = 150.0) -> dict[str, float]:
 
 def run_open_loop(png_prefix: str) -> str:
     r = open_loop_step()
-    lines = ["Open-loop step (seed §4.10.1): 0.01 rad on aileron and rudder from t = 4 s, 50 s",
-             "(the seed shows Figs 6-7 only, no numbers). At t = 50 s:"]
+    lines = [
+        "Open-loop step (seed §4.10.1): 0.01 rad on aileron and rudder from t = 4 s, 50 s",
+        "(the seed shows Figs 6-7 only, no numbers). At t = 50 s:",
+    ]
     for i, (s, unit) in enumerate(zip(("v", "p", "r", "phi"), ("m/s", "rad/s", "rad/s", "rad"))):
         lines.append(f"  {s:4} {r.x[-1, i]:+.4f} {unit}   (largest |{s}| {np.max(np.abs(r.x[:, i])):.4f})")
     _plot(r, f"{png_prefix}-open-loop-step.png", "Open-loop 0.01 rad step at t = 4 s")
@@ -149,23 +158,31 @@ def run_open_loop(png_prefix: str) -> str:
 
 
 def run_follower(png_prefix: str) -> str:
-    lines = ["Reference follower (seed §5.10), u = -K x + N y_r, N = -[C (A - BK)^-1 B]^-1:",
-             f"{'gain':16} {'case':10} ours / seed"]
+    lines = [
+        "Reference follower (seed §5.10), u = -K x + N y_r, N = -[C (A - BK)^-1 B]^-1:",
+        f"{'gain':16} {'case':10} ours / seed",
+    ]
     runs = {}
     for lab, K in gains().items():
         c = follow(K, "constant")
         cm = constant_metrics(c)
-        lines.append(f"{lab:16} constant   v settles {cm['v_settle_s']:.1f} s / {SEED_CONSTANT['v_settle_s']} s, "
-                     f"r {cm['r_settle_s']:.1f} s / {SEED_CONSTANT['r_settle_s']} s, peak |v| {cm['v_peak_x']:.1f}x "
-                     f"|r| {cm['r_peak_x']:.1f}x / 'almost 10x'")
+        lines.append(
+            f"{lab:16} constant   v settles {cm['v_settle_s']:.1f} s / {SEED_CONSTANT['v_settle_s']} s, "
+            f"r {cm['r_settle_s']:.1f} s / {SEED_CONSTANT['r_settle_s']} s, peak |v| {cm['v_peak_x']:.1f}x "
+            f"|r| {cm['r_peak_x']:.1f}x / 'almost 10x'"
+        )
         for case in ("sine", "sine+gust"):
             sm = sine_metrics(follow(K, case))
-            lines.append(f"{lab:16} {case:10} lag {sm['lag_s']:.2f} s / {SEED_SINE['lag_s']} s, initial overshoot "
-                         f"{sm['overshoot_pct']:.0f} % / {SEED_SINE['overshoot_pct']:.0f} %")
+            lines.append(
+                f"{lab:16} {case:10} lag {sm['lag_s']:.2f} s / {SEED_SINE['lag_s']} s, initial overshoot "
+                f"{sm['overshoot_pct']:.0f} % / {SEED_SINE['overshoot_pct']:.0f} %"
+            )
         runs[lab] = c
     ss = seed_ke_steady_state(np.array(seed.SEED_K_PP))
-    lines.append(f"the seed's printed K_e with Eq.44: steady v = {ss[0]:.2f} m/s, r = {ss[2]:.2f} rad/s "
-                 "for refs 0.2 / 0.03 (not a follower)")
+    lines.append(
+        f"the seed's printed K_e with Eq.44: steady v = {ss[0]:.2f} m/s, r = {ss[2]:.2f} rad/s "
+        "for refs 0.2 / 0.03 (not a follower)"
+    )
     _plot(runs["PP seed Eq.44"], f"{png_prefix}-follower.png", "Follower, constant reference, Eq.44 gain")
     lines.append(f"wrote {png_prefix}-follower.png")
     return "\n".join(lines)
@@ -173,8 +190,10 @@ def run_follower(png_prefix: str) -> str:
 
 def _plot(run: Run, path: str, title: str) -> None:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     fig, axes = plt.subplots(4, 1, figsize=(8, 8), sharex=True)
     for i, (ax, s) in enumerate(zip(axes, ("v (m/s)", "p (rad/s)", "r (rad/s)", "phi (rad)"))):
         ax.plot(run.t, run.x[:, i])

@@ -12,6 +12,7 @@
   feed-forward), and a yaw damper with sideslip feedback on the rudder.
 Commands are clipped to the surface travel; angles in rad, rates in rad/s, v in m/s.
 """
+
 from __future__ import annotations
 
 import math
@@ -20,13 +21,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from autopilot.vehicles.b747.design import RollReference, TurnTrim
 from autopilot.control.pid import Pid, PidGains
+from autopilot.vehicles.b747.design import RollReference, TurnTrim
 
 
 @dataclass(frozen=True)
 class LateralState:
     """[v, p, r, phi] as the controller sees it (measured or estimated)."""
+
     v_mps: float
     p_rads: float
     r_rads: float
@@ -58,7 +60,7 @@ class Observer:
 
     def update(self, u: Sequence[float], y: Sequence[float]) -> None:
         if not all(math.isfinite(a) for a in (*u, *y)):
-            return                      # a bad sample is skipped; the estimate coasts on the model
+            return  # a bad sample is skipped; the estimate coasts on the model
         self.xhat = self.F @ self.xhat + self.G @ np.array([u[0], u[1], y[0], y[1]])
 
 
@@ -69,8 +71,7 @@ class ReferenceModel:
     bank history into the feasible [v = 0, p, r, phi] and the surfaces that fly it. Euler
     steps at the control rate (wn <= 1 rad/s, dt = 0.02 s)."""
 
-    def __init__(self, ref: RollReference, trim: TurnTrim, wn: float, p_max: float, pdot_max: float,
-                 dt: float) -> None:
+    def __init__(self, ref: RollReference, trim: TurnTrim, wn: float, p_max: float, pdot_max: float, dt: float) -> None:
         self.ref, self.trim = ref, trim
         self.wn, self.p_max, self.pdot_max, self.dt = wn, p_max, pdot_max, dt
         self.phi = self.p = self.r = 0.0
@@ -100,8 +101,9 @@ class StateFeedback:
     """Turn-rate follower around the seed's state feedback (see module docstring). With a
     ReferenceModel, x_ref and u_ref come from it instead of the steady turn at r_ref."""
 
-    def __init__(self, K: np.ndarray, trim: TurnTrim, u_max: Sequence[float],
-                 reference: ReferenceModel | None = None) -> None:
+    def __init__(
+        self, K: np.ndarray, trim: TurnTrim, u_max: Sequence[float], reference: ReferenceModel | None = None
+    ) -> None:
         self.K = np.asarray(K, float)
         self.trim = trim
         self.u_max = tuple(u_max)
@@ -118,11 +120,11 @@ class StateFeedback:
 
 @dataclass(frozen=True)
 class CascadeGains:
-    roll_tconst_s: float       # roll angle error -> rate target time constant (RLL2SRV_TCONST)
-    roll_rate_max: float       # rad/s
-    rate: PidGains             # roll-rate PID on p, output aileron rad (FF on the rate target)
-    yaw: PidGains              # yaw-rate PID on r, output rudder rad (sign handled here)
-    slip_gain: float           # rudder rad per m/s of lateral velocity
+    roll_tconst_s: float  # roll angle error -> rate target time constant (RLL2SRV_TCONST)
+    roll_rate_max: float  # rad/s
+    rate: PidGains  # roll-rate PID on p, output aileron rad (FF on the rate target)
+    yaw: PidGains  # yaw-rate PID on r, output rudder rad (sign handled here)
+    slip_gain: float  # rudder rad per m/s of lateral velocity
 
 
 class PidCascade:

@@ -1,7 +1,9 @@
 """The 747's mission callbacks; the shared MissionEngine (autopilot.mission) runs the list."""
+
 from __future__ import annotations
 
 import math
+
 from autopilot import mission as mi
 from autopilot.mission import FINISHED, REACHED, RUNNING
 from autopilot.stack import INFO

@@ -1,5 +1,6 @@
 """The 747's modes with ArduPlane numbers: MANUAL passes the sticks to the surfaces, the others
 set a yaw-rate demand for the lateral law. The AUTO mission's callbacks are in mission.py."""
+
 from __future__ import annotations
 
 import math
@@ -22,7 +23,7 @@ def _stick(pwm: int) -> float:
 
 class Manual(Mode):
     number, name, pilot_mode = 0, "MANUAL", True
-    control_bits = 0                     # ArduPlane MANUAL: no controller enabled
+    control_bits = 0  # ArduPlane MANUAL: no controller enabled
 
     def run(self, s, dt: float) -> None:
         # roll stick right -> positive aileron (rolls right); right pedal -> negative rudder
@@ -32,8 +33,9 @@ class Manual(Mode):
 
 class Fbwa(Mode):
     """Roll hold: bank = roll stick x ROLL_LIMIT_DEG, wings level with the stick centred or no RC."""
+
     number, name = 5, "FBWA"
-    control_bits = CTRL_RATE | CTRL_ATTITUDE          # ArduPlane FBWA/FBWB/CRUISE
+    control_bits = CTRL_RATE | CTRL_ATTITUDE  # ArduPlane FBWA/FBWB/CRUISE
 
     def run(self, s, dt: float) -> None:
         stick = _stick(s.rc[0]) if s.rc_fresh() else 0.0
@@ -44,6 +46,7 @@ class Fbwa(Mode):
 class Cruise(Mode):
     """Heading hold on `yaw_t` (set at entry to the current heading; MAV_CMD_CONDITION_YAW or
     the roll stick, at 3 deg/s per full stick, move it)."""
+
     number, name = 7, "CRUISE"
     control_bits = CTRL_RATE | CTRL_ATTITUDE
 
@@ -58,7 +61,8 @@ class Cruise(Mode):
 
 class Loiter(Mode):
     """Circle (WP_LOITER_RAD, clockwise) around the position where the mode was entered."""
-    number, name, needs_position, guided_flag = 12, "LOITER", True, True   # ArduPlane sets GUIDED_ENABLED
+
+    number, name, needs_position, guided_flag = 12, "LOITER", True, True  # ArduPlane sets GUIDED_ENABLED
 
     def enter(self, s) -> None:
         s.loiter_centre = s.nav.pos_ne_m
@@ -69,6 +73,7 @@ class Loiter(Mode):
 
 class Rtl(Mode):
     """Fly home and circle there."""
+
     number, name, needs_position, guided_flag = 11, "RTL", True, True
 
     def run(self, s, dt: float) -> None:
@@ -78,6 +83,7 @@ class Rtl(Mode):
 class Guided(Mode):
     """Fly to the guided target (DO_REPOSITION, SET_POSITION_TARGET_GLOBAL_INT) and circle it;
     with no target, circle where the mode was entered."""
+
     number, name, needs_position, guided_flag = 15, "GUIDED", True, True
 
     def enter(self, s) -> None:

@@ -1,6 +1,7 @@
 """Parameter table of the 747 flight stack. Design defaults are the seed's (seed 003 §5.2-5.6);
 names follow ArduPlane where ArduPlane has the idea (ROLL_LIMIT_DEG, NAVL1_*, WP_RADIUS,
 WP_LOITER_RAD, RLL_RATE_*, YAW_RATE_*), B7_ otherwise."""
+
 from __future__ import annotations
 
 from autopilot.params import ParamSpec, pid_specs
@@ -27,8 +28,16 @@ def b747_specs() -> list[ParamSpec]:
         S("B7_PP_DR_ZETA", 0.7, 0.1, 0.95, "", "Dutch-roll damping ratio (seed 0.7)"),
         S("B7_PP_SPIRAL", -0.0346, -2.0, -0.005, "1/s", "spiral pole (seed -0.0346)"),
         S("B7_PP_OBS_MUL", 2.0, 1.0, 10.0, "", "observer poles = this times the controller's (seed 2)"),
-        S("B7_PP_GAIN", 0, 0, 1, "", "pole-placement gain: 0 python-control place on B7_PP_* poles, "
-          "1 the seed's printed Eq.44 gain (places the seed's poles only)", integer=True),
+        S(
+            "B7_PP_GAIN",
+            0,
+            0,
+            1,
+            "",
+            "pole-placement gain: 0 python-control place on B7_PP_* poles, "
+            "1 the seed's printed Eq.44 gain (places the seed's poles only)",
+            integer=True,
+        ),
         # LQR, seed §5.3 Eq.46-47: Q = I4, R = 10 I2
         S("B7_LQR_QV", 1.0, 0.0, 1e4, "", "LQR state weight on v"),
         S("B7_LQR_QP", 1.0, 0.0, 1e4, "", "LQR state weight on p"),

@@ -8,6 +8,7 @@ asking for another altitude or speed is refused with the reason. Modes set a yaw
 for the lateral law (autopilot/vehicles/b747/controller.py), except MANUAL, which passes the sticks to the
 surfaces.
 """
+
 from __future__ import annotations
 
 import math
@@ -28,7 +29,7 @@ from autopilot.vehicles.b747.mission import B747Mission
 from autopilot.vehicles.b747.modes import MODES, NAV_ITEMS, Auto, Cruise, Fbwa, Guided, Loiter, Manual, Rtl
 from autopilot.vehicles.b747.params import CTRL_LQR, CTRL_PID, CTRL_PP
 
-ALT_TOL_M = 1.0            # a target within this of the held altitude is "the same altitude"
+ALT_TOL_M = 1.0  # a target within this of the held altitude is "the same altitude"
 LAW_NAMES = {CTRL_PID: "pid", CTRL_LQR: "lqr", CTRL_PP: "pp"}
 
 
@@ -39,11 +40,22 @@ class B747Stack(FlightStack):
     ROLES = {"AUTO": Auto.number, "GUIDED": Guided.number, "LOITER": Loiter.number, "RTL": Rtl.number}
     INITIAL_MODE = Cruise.number
     VEHICLE_NAME = "b747"
-    COMMANDS = mc.PLANE                 # the mission commands it flies (autopilot.mission_commands)
+    COMMANDS = mc.PLANE  # the mission commands it flies (autopilot.mission_commands)
     FAILSAFE_POLICY = PlanePolicy
 
-    def __init__(self, params: ParamStore, control_rate_hz: int, A, B, u_max, home_lat_deg: float,
-                 home_lon_deg: float, alt_msl_m: float, u0_mps: float, heading_rad: float = 0.0) -> None:
+    def __init__(
+        self,
+        params: ParamStore,
+        control_rate_hz: int,
+        A,
+        B,
+        u_max,
+        home_lat_deg: float,
+        home_lon_deg: float,
+        alt_msl_m: float,
+        u0_mps: float,
+        heading_rad: float = 0.0,
+    ) -> None:
         super().__init__(params, control_rate_hz)
         self.u_max = tuple(u_max)
         self.u0_mps = u0_mps
@@ -53,7 +65,7 @@ class B747Stack(FlightStack):
         self.ctl = LateralController(params, A, B, u_max, self.dt)
         self.origin = (home_lat_deg, home_lon_deg, alt_msl_m)
         self.home = (home_lat_deg, home_lon_deg, alt_msl_m)
-        self.armed = True                      # airborne from the start (module docstring)
+        self.armed = True  # airborne from the start (module docstring)
         self.landed = False
         self.auto = mi.MissionEngine(self, B747Mission(self))
         self.r_ref = 0.0
@@ -100,8 +112,15 @@ class B747Stack(FlightStack):
 
     def fly_circle(self, centre: tuple[float, float]) -> None:
         self.pos_target_ned = [centre[0], centre[1], 0.0]
-        self.r_ref, _ = guidance.loiter(self.nav.pos_ne_m, self.nav.vel_ne_mps, centre, self.params["WP_LOITER_RAD"],
-                                        True, self.heading_gain(), self.r_max())
+        self.r_ref, _ = guidance.loiter(
+            self.nav.pos_ne_m,
+            self.nav.vel_ne_mps,
+            centre,
+            self.params["WP_LOITER_RAD"],
+            True,
+            self.heading_gain(),
+            self.r_max(),
+        )
 
     def fly_leg(self, a: tuple[float, float], b: tuple[float, float]) -> guidance.L1Result:
         self.pos_target_ned = [b[0], b[1], 0.0]
@@ -116,14 +135,22 @@ class B747Stack(FlightStack):
         lat = n.lateral()
         pn, pe = n.pos_ne_m
         vn, ve = n.vel_ne_mps
-        self.est = Estimate(self.now_us, euler_to_quat(lat.phi_rad, 0.0, n.heading_rad),
-                            (lat.phi_rad, 0.0, n.heading_rad), (lat.p_rads, 0.0, lat.r_rads),
-                            (pn, pe, 0.0), (vn, ve, 0.0), (0.0, 0.0, 0.0), self.origin,
-                            n.attitude_ok, n.position_ok)
+        self.est = Estimate(
+            self.now_us,
+            euler_to_quat(lat.phi_rad, 0.0, n.heading_rad),
+            (lat.phi_rad, 0.0, n.heading_rad),
+            (lat.p_rads, 0.0, lat.r_rads),
+            (pn, pe, 0.0),
+            (vn, ve, 0.0),
+            (0.0, 0.0, 0.0),
+            self.origin,
+            n.attitude_ok,
+            n.position_ok,
+        )
 
     def update(self, now_us: int) -> list[float]:
         self.now_us = now_us
-        self.failsafes.run(self)                  # FS_GCS_ENABL / FS_LONG_ACTN: failsafe.py
+        self.failsafes.run(self)  # FS_GCS_ENABL / FS_LONG_ACTN: failsafe.py
         self.nav.tick(now_us)
         self._refresh_est()
         if not self.nav.attitude_ok:
@@ -174,11 +201,12 @@ class B747Stack(FlightStack):
         if not math.isfinite(d_m):
             return "altitude is not finite"
         if abs(d_m) > ALT_TOL_M:
-            return f"alt {self.alt_msl_m - d_m:.0f} m, held {self.alt_msl_m:.0f}"   # fits STATUSTEXT
+            return f"alt {self.alt_msl_m - d_m:.0f} m, held {self.alt_msl_m:.0f}"  # fits STATUSTEXT
         return None
 
-    def guided_position(self, n: float, e: float, d: float, yaw: float | None = None,
-                        vel_ff_ned=None) -> tuple[int, str | None]:
+    def guided_position(
+        self, n: float, e: float, d: float, yaw: float | None = None, vel_ff_ned=None
+    ) -> tuple[int, str | None]:
         if self.mode.number != Guided.number:
             return FAILED, "Guided target ignored: not in GUIDED"
         if not (math.isfinite(n) and math.isfinite(e)):
@@ -193,22 +221,26 @@ class B747Stack(FlightStack):
 
     # -- mission ---------------------------------------------------------------------------------
     def validate_item(self, item: mi.MissionItem) -> None:
-        if item.seq == 0:                       # home: its altitude is the field's, not a target
-            mi.validate_item(mi.MissionItem(0, mi.NAV_WAYPOINT, mi.FRAME_GLOBAL_RELATIVE_ALT, lat_deg=item.lat_deg,
-                                            lon_deg=item.lon_deg))
+        if item.seq == 0:  # home: its altitude is the field's, not a target
+            mi.validate_item(
+                mi.MissionItem(
+                    0, mi.NAV_WAYPOINT, mi.FRAME_GLOBAL_RELATIVE_ALT, lat_deg=item.lat_deg, lon_deg=item.lon_deg
+                )
+            )
             return
         if item.command in (mi.NAV_TAKEOFF, mi.NAV_LAND):
             raise mi.MissionItemError(f"item {item.seq}: the 747 model cannot take off or land", mi.MISSION_UNSUPPORTED)
         if item.command in (mi.DO_CHANGE_SPEED, mi.DO_JUMP, mi.NAV_LOITER_TIME):
-            raise mi.MissionItemError(f"item {item.seq}: command {item.command} not supported by the b747",
-                                      mi.MISSION_UNSUPPORTED)
+            raise mi.MissionItemError(
+                f"item {item.seq}: command {item.command} not supported by the b747", mi.MISSION_UNSUPPORTED
+            )
         if item.command in NAV_ITEMS and item.command != mi.NAV_RETURN_TO_LAUNCH:
             if item.frame in mi.ABSOLUTE_FRAMES:
                 d = self.alt_msl_m - item.alt_m
             elif item.frame in mi.RELATIVE_FRAMES:
-                d = -item.alt_m                  # home is at the held altitude
+                d = -item.alt_m  # home is at the held altitude
             else:
-                d = 0.0                          # MAV_FRAME_MISSION: no altitude
+                d = 0.0  # MAV_FRAME_MISSION: no altitude
             why = self.altitude_refusal(d) if math.isfinite(item.alt_m) else None
             if why:
                 raise mi.MissionItemError(f"item {item.seq}: {why}", mi.MISSION_INVALID_PARAM7)

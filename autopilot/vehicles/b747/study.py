@@ -23,6 +23,7 @@ Metrics (Table 2 has no definitions; these reproduce it, digest §8 #19): "overs
 largest negative excursion of a state, or its positive peak if it never goes negative;
 settling is the last exit from +-2 % of the state's own largest |x|.
 """
+
 from __future__ import annotations
 
 import math
@@ -37,13 +38,23 @@ from plants.b747 import seed
 from plants.b747.model import B747Lateral
 from plants.common.integrators import rk4_step
 
-SCENARIOS: tuple[str, ...] = ("table2", "surface-limits", "observers", "consistent", "open-loop-step", "follower",
-                              "heading-step", "mission")
+SCENARIOS: tuple[str, ...] = (
+    "table2",
+    "surface-limits",
+    "observers",
+    "consistent",
+    "open-loop-step",
+    "follower",
+    "heading-step",
+    "mission",
+)
 LAWS = ((0, "PID cascade"), (1, "LQR + observer"), (2, "PP + observer"))
 # the same laws as flown before the turn-entry reference model (docs/b747.md): trim only
 TRIM_ONLY = {"B7_REF_WN": 0.0, "B7_HDG_GAIN_SF": 0.03}
-VEHICLE_RUNS = tuple((c, lab, {}) for c, lab in LAWS) + ((1, "LQR, trim only", TRIM_ONLY),
-                                                        (2, "PP, trim only", TRIM_ONLY))
+VEHICLE_RUNS = tuple((c, lab, {}) for c, lab in LAWS) + (
+    (1, "LQR, trim only", TRIM_ONLY),
+    (2, "PP, trim only", TRIM_ONLY),
+)
 DEFAULT_SCENARIO = "table2"
 STATES = ("v", "p", "r", "phi")
 UNITS = ("m/s", "rad/s", "rad/s", "rad")
@@ -54,15 +65,17 @@ HORIZON_S = 200.0
 @dataclass
 class Response:
     """A free response: times, the four lateral states and the surface deflections."""
+
     label: str
     t: np.ndarray
-    x: np.ndarray          # (N, 4)
-    u: np.ndarray          # (N, 2) surface deflections (commanded for the linear model)
+    x: np.ndarray  # (N, 4)
+    u: np.ndarray  # (N, 2) surface deflections (commanded for the linear model)
 
 
 @dataclass(frozen=True)
 class StateMetrics:
     """Table 2's figures for one state (definitions in the module docstring)."""
+
     overshoot: float
     settling_s: float
     max_abs: float
@@ -77,15 +90,18 @@ def matrices(form: str = "published") -> tuple[np.ndarray, np.ndarray]:
 
 def seed_design_poles() -> list[complex]:
     """The closed-loop poles the seed places (roll, Dutch roll, spiral)."""
-    return design.handling_poles(seed.SEED_POLES_ROLL, seed.SEED_POLES_DUTCH_WN, seed.SEED_POLES_DUTCH_ZETA,
-                                 seed.SEED_POLES_SPIRAL)
+    return design.handling_poles(
+        seed.SEED_POLES_ROLL, seed.SEED_POLES_DUTCH_WN, seed.SEED_POLES_DUTCH_ZETA, seed.SEED_POLES_SPIRAL
+    )
 
 
 def gains(A: np.ndarray, B: np.ndarray) -> dict[str, np.ndarray]:
     """The three controller gains of the comparison."""
-    return {"PP seed Eq.44": np.array(seed.SEED_K_PP),
-            "PP place": design.place_gain(A, B, seed_design_poles()),
-            "LQR": design.lqr_gain(A, B, np.eye(4), 10.0 * np.eye(2))}
+    return {
+        "PP seed Eq.44": np.array(seed.SEED_K_PP),
+        "PP place": design.place_gain(A, B, seed_design_poles()),
+        "LQR": design.lqr_gain(A, B, np.eye(4), 10.0 * np.eye(2)),
+    }
 
 
 def linear_free_response(A, B, K, x0=seed.SEED_TABLE2_X0, horizon_s=HORIZON_S, dt=DT_S, label="") -> Response:
@@ -103,8 +119,9 @@ def free_response(F: np.ndarray, x0, t: np.ndarray) -> np.ndarray:
     return ct.initial_response(sys, t, X0=np.asarray(x0, float)).outputs.T
 
 
-def limited_free_response(K, x0=seed.SEED_TABLE2_X0, horizon_s=HORIZON_S, dt=DT_S, label="",
-                          params=seed.SEED_003) -> Response:
+def limited_free_response(
+    K, x0=seed.SEED_TABLE2_X0, horizon_s=HORIZON_S, dt=DT_S, label="", params=seed.SEED_003
+) -> Response:
     """u_cmd = -K x on the plant with surface travel, rate and lag; u = actual deflections."""
     plant = B747Lateral(params)
     x = plant.initial_state()
@@ -137,13 +154,17 @@ def table2(responses: dict[str, Response]) -> dict[str, dict[str, StateMetrics]]
 
 
 def _fmt_table2(m: dict[str, dict[str, StateMetrics]], pp: str, lqr: str) -> str:
-    lines = [f"{'state':6} {'overshoot PP':>22} {'overshoot LQR':>22} {'settling PP s':>20} {'settling LQR s':>20}",
-             f"{'':6} {'seed / ours':>22} {'seed / ours':>22} {'seed / ours':>20} {'seed / ours':>20}"]
+    lines = [
+        f"{'state':6} {'overshoot PP':>22} {'overshoot LQR':>22} {'settling PP s':>20} {'settling LQR s':>20}",
+        f"{'':6} {'seed / ours':>22} {'seed / ours':>22} {'seed / ours':>20} {'seed / ours':>20}",
+    ]
     for n in STATES:
         so_pp, so_lqr, ss_pp, ss_lqr = seed.SEED_TABLE2[n]
         a, b = m[pp][n], m[lqr][n]
-        lines.append(f"{n:6} {so_pp:>11.3f} / {a.overshoot:<8.4f} {so_lqr:>11.3f} / {b.overshoot:<8.4f} "
-                     f"{ss_pp:>9.0f} / {a.settling_s:<8.1f} {ss_lqr:>9.0f} / {b.settling_s:<8.1f}")
+        lines.append(
+            f"{n:6} {so_pp:>11.3f} / {a.overshoot:<8.4f} {so_lqr:>11.3f} / {b.overshoot:<8.4f} "
+            f"{ss_pp:>9.0f} / {a.settling_s:<8.1f} {ss_lqr:>9.0f} / {b.settling_s:<8.1f}"
+        )
     return "\n".join(lines)
 
 
@@ -151,15 +172,20 @@ def _fmt_all(m: dict[str, dict[str, StateMetrics]], resp: dict[str, Response]) -
     lines = [f"{'law':16} " + " ".join(f"{n + ' os/ts':>16}" for n in STATES) + f" {'|da|max':>8} {'|dr|max':>8}"]
     for lab, mm in m.items():
         r = resp[lab]
-        lines.append(f"{lab:16} " + " ".join(f"{mm[n].overshoot:>8.4f}/{mm[n].settling_s:<7.1f}" for n in STATES)
-                     + f" {np.abs(r.u[:, 0]).max():>8.3f} {np.abs(r.u[:, 1]).max():>8.3f}")
+        lines.append(
+            f"{lab:16} "
+            + " ".join(f"{mm[n].overshoot:>8.4f}/{mm[n].settling_s:<7.1f}" for n in STATES)
+            + f" {np.abs(r.u[:, 0]).max():>8.3f} {np.abs(r.u[:, 1]).max():>8.3f}"
+        )
     return "\n".join(lines)
 
 
 def _plot(resp: dict[str, Response], path: str, title: str, horizon_s: float = 130.0) -> None:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     fig, axs = plt.subplots(3, 2, figsize=(11, 9), sharex=True)
     for r in resp.values():
         k = r.t <= horizon_s
@@ -191,8 +217,10 @@ def _run_table2(png_prefix: str) -> None:
     print(_fmt_all(m, resp))
     Kpp = np.array(seed.SEED_K_PP)
     u0 = -Kpp @ np.array(seed.SEED_TABLE2_X0)
-    print(f"\nSeed PP gain at t = 0: da = {u0[0]:.3f} rad, dr = {u0[1]:.3f} rad "
-          f"({math.degrees(u0[1]):.0f} deg of rudder; the seed calls the deflections 'bem pequenas').")
+    print(
+        f"\nSeed PP gain at t = 0: da = {u0[0]:.3f} rad, dr = {u0[1]:.3f} rad "
+        f"({math.degrees(u0[1]):.0f} deg of rudder; the seed calls the deflections 'bem pequenas')."
+    )
     path = f"{png_prefix}-table2.png"
     _plot(resp, path, "Seed 003 Table 2 / Fig.15: free response from x0 = [1, 0, 0, 0] (linear, no limits)")
     print(f"wrote {path}")
@@ -206,35 +234,44 @@ def _run_limits(png_prefix: str) -> None:
         resp[lab + " lin"] = linear_free_response(A, B, K, label=lab + " (no limits)")
         resp[lab + " lim"] = limited_free_response(K, label=lab + " (limits)")
     m = table2(resp)
-    print(f"Surface limits (assumed): aileron +-{math.degrees(p.aileron_max_rad):.0f} deg at "
-          f"{math.degrees(p.aileron_rate_rads):.0f} deg/s, rudder +-{math.degrees(p.rudder_max_rad):.0f} deg at "
-          f"{math.degrees(p.rudder_rate_rads):.0f} deg/s, servo lag {p.servo_tau_s} s.")
-    print("Free response from x0 = [1, 0, 0, 0] with and without them (overshoot / settling s; "
-          "deflections are the surfaces' actual positions with limits):")
+    print(
+        f"Surface limits (assumed): aileron +-{math.degrees(p.aileron_max_rad):.0f} deg at "
+        f"{math.degrees(p.aileron_rate_rads):.0f} deg/s, rudder +-{math.degrees(p.rudder_max_rad):.0f} deg at "
+        f"{math.degrees(p.rudder_rate_rads):.0f} deg/s, servo lag {p.servo_tau_s} s."
+    )
+    print(
+        "Free response from x0 = [1, 0, 0, 0] with and without them (overshoot / settling s; "
+        "deflections are the surfaces' actual positions with limits):"
+    )
     print(_fmt_all(m, resp))
     for lab in gains(A, B):
         r = resp[lab + " lim"]
         sat = np.mean(np.abs(r.u[:, 1]) >= p.rudder_max_rad * 0.999) * HORIZON_S
         print(f"{lab:16} rudder at its stop for {sat:.1f} s")
     path = f"{png_prefix}-surface-limits.png"
-    _plot({k: v for k, v in resp.items()}, path, "Surface travel and rate limits: linear vs limited plant",
-          horizon_s=60.0)
+    _plot(
+        {k: v for k, v in resp.items()}, path, "Surface travel and rate limits: linear vs limited plant", horizon_s=60.0
+    )
     print(f"wrote {path}")
 
 
 def observer_gains(A: np.ndarray) -> dict[str, np.ndarray]:
     """The seed's two observers on y = [v, r]: Eq.50 as printed, and the LQR dual of Eq.51-53."""
     C = design.C_VR
-    return {"observer PP Eq.50": np.array(seed.SEED_KO_PP),
-            "observer LQR Eq.53": design.observer_lqr_gain(A, C, np.diag(seed.SEED_OBS_Q), seed.SEED_OBS_R * np.eye(2))}
+    return {
+        "observer PP Eq.50": np.array(seed.SEED_KO_PP),
+        "observer LQR Eq.53": design.observer_lqr_gain(A, C, np.diag(seed.SEED_OBS_Q), seed.SEED_OBS_R * np.eye(2)),
+    }
 
 
 def observer_error_responses(x0=seed.SEED_TABLE2_X0) -> dict[str, Response]:
     """Observation error e' = (A - L C) e from e(0) = x0 for both observers (seed §5.7, Fig.16)."""
     A, _B = matrices()
     C = design.C_VR
-    return {lab: linear_free_response(A - L @ C, np.zeros((4, 2)), np.zeros((2, 4)), x0=np.array(x0), label=lab)
-            for lab, L in observer_gains(A).items()}
+    return {
+        lab: linear_free_response(A - L @ C, np.zeros((4, 2)), np.zeros((2, 4)), x0=np.array(x0), label=lab)
+        for lab, L in observer_gains(A).items()
+    }
 
 
 def _run_observers(png_prefix: str) -> None:
@@ -245,8 +282,13 @@ def _run_observers(png_prefix: str) -> None:
     x0 = np.array(seed.SEED_TABLE2_X0)
     for lab, L in obs.items():
         eig = np.linalg.eigvals(A - L @ C)
-        print(f"{lab:20} poles " + ", ".join(f"{e.real:.5f}{e.imag:+.5f}i" if abs(e.imag) > 1e-9 else f"{e.real:.5f}"
-                                               for e in sorted(eig, key=lambda z: (z.real, z.imag))))
+        print(
+            f"{lab:20} poles "
+            + ", ".join(
+                f"{e.real:.5f}{e.imag:+.5f}i" if abs(e.imag) > 1e-9 else f"{e.real:.5f}"
+                for e in sorted(eig, key=lambda z: (z.real, z.imag))
+            )
+        )
     resp = observer_error_responses()
     m = table2(resp)
     print("Observation error from e(0) = [1, 0, 0, 0] (overshoot / settling s):")
@@ -273,16 +315,21 @@ def _run_consistent(png_prefix: str) -> None:
     Ac, Bc = matrices("consistent")
 
     def fmt(e):
-        return ", ".join(f"{z.real:.4f}{z.imag:+.4f}i" if abs(z.imag) > 1e-9 else f"{z.real:.4f}"
-                         for z in sorted(np.linalg.eigvals(e), key=lambda z: (z.real, z.imag)))
+        return ", ".join(
+            f"{z.real:.4f}{z.imag:+.4f}i" if abs(z.imag) > 1e-9 else f"{z.real:.4f}"
+            for z in sorted(np.linalg.eigvals(e), key=lambda z: (z.real, z.imag))
+        )
+
     print("Dimensionally consistent model (A13 = -u0, A14 = g; digest §2.6) against the published one:")
     print(f"  open loop, published : {fmt(Ap)}")
     print(f"  open loop, consistent: {fmt(Ac)}")
     resp = {}
     for lab, K in gains(Ap, Bp).items():
         print(f"  seed-model gain {lab:14} on the consistent plant: {fmt(Ac - Bc @ K)}")
-    Kc = {"PP place (redesigned)": design.place_gain(Ac, Bc, seed_design_poles()),
-          "LQR (redesigned)": design.lqr_gain(Ac, Bc, np.eye(4), 10.0 * np.eye(2))}
+    Kc = {
+        "PP place (redesigned)": design.place_gain(Ac, Bc, seed_design_poles()),
+        "LQR (redesigned)": design.lqr_gain(Ac, Bc, np.eye(4), 10.0 * np.eye(2)),
+    }
     for lab, K in Kc.items():
         print(f"  {lab:23} on the consistent plant: {fmt(Ac - Bc @ K)}")
         resp[lab] = linear_free_response(Ac, Bc, K, label=lab)
@@ -295,6 +342,7 @@ def _run_consistent(png_prefix: str) -> None:
 
 def _vehicle(ctrl: int, seed: int, extra: dict | None = None):
     from autopilot.sitl.b747 import B747Vehicle
+
     v = B747Vehicle(seed=seed, extra_params={"CTRL_TYPE": ctrl, "B7_OBSERVER": 1, **(extra or {})})
     v.run_for(1.0)
     return v
@@ -302,8 +350,10 @@ def _vehicle(ctrl: int, seed: int, extra: dict | None = None):
 
 def _plot_tracks(runs: dict, path: str, title: str, ylabels: tuple[str, ...]) -> None:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     n = len(ylabels)
     fig, axs = plt.subplots(n, 1, figsize=(10, 2.4 * n), sharex=False)
     for lab, (t, cols) in runs.items():
@@ -339,31 +389,46 @@ def heading_step(ctrl: int, seed: int, extra: dict | None = None) -> tuple[list,
             dr.append(math.degrees(v.x[8]))
             vv.append(v.x[0])
         return False
+
     v.run_until(rec, 300.0)
     h = np.array(hdg)
     tt = np.array(t)
     t90 = float(tt[np.argmax(h >= 81.0)]) if (h >= 81.0).any() else math.nan
     out = np.where(np.abs(h - 90.0) > 2.0)[0]
     settle = float(tt[out[-1] + 1]) if out.size and out[-1] + 1 < len(tt) else math.nan
-    m = {"t90_s": t90, "settle_2deg_s": settle, "overshoot_deg": max(0.0, float(h.max()) - 90.0),
-         "bank_max_deg": float(np.abs(bank).max()), "da_max_deg": float(np.abs(da).max()),
-         "dr_max_deg": float(np.abs(dr).max()), "v_max_mps": float(np.abs(vv).max())}
+    m = {
+        "t90_s": t90,
+        "settle_2deg_s": settle,
+        "overshoot_deg": max(0.0, float(h.max()) - 90.0),
+        "bank_max_deg": float(np.abs(bank).max()),
+        "da_max_deg": float(np.abs(da).max()),
+        "dr_max_deg": float(np.abs(dr).max()),
+        "v_max_mps": float(np.abs(vv).max()),
+    }
     return t, (hdg, bank, da, dr), m
 
 
 def _run_heading(png_prefix: str, seed: int) -> None:
     print("Whole vehicle, CRUISE, heading target 0 -> 90 deg (sensors, estimator, surfaces; 300 s):")
-    print(f"{'law':16} {'t90% s':>8} {'settle 2deg s':>14} {'overshoot deg':>14} {'bank max deg':>13} "
-          f"{'|da| max':>9} {'|dr| max':>9} {'|v| max':>8}")
+    print(
+        f"{'law':16} {'t90% s':>8} {'settle 2deg s':>14} {'overshoot deg':>14} {'bank max deg':>13} "
+        f"{'|da| max':>9} {'|dr| max':>9} {'|v| max':>8}"
+    )
     runs = {}
     for ctrl, lab, extra in VEHICLE_RUNS:
         t, cols, m = heading_step(ctrl, seed, extra)
-        print(f"{lab:16} {m['t90_s']:>8.1f} {m['settle_2deg_s']:>14.1f} {m['overshoot_deg']:>14.2f} "
-              f"{m['bank_max_deg']:>13.1f} {m['da_max_deg']:>9.2f} {m['dr_max_deg']:>9.2f} {m['v_max_mps']:>8.3f}")
+        print(
+            f"{lab:16} {m['t90_s']:>8.1f} {m['settle_2deg_s']:>14.1f} {m['overshoot_deg']:>14.2f} "
+            f"{m['bank_max_deg']:>13.1f} {m['da_max_deg']:>9.2f} {m['dr_max_deg']:>9.2f} {m['v_max_mps']:>8.3f}"
+        )
         runs[lab] = (t, cols)
     path = f"{png_prefix}-heading-step.png"
-    _plot_tracks(runs, path, "CRUISE: 90 deg heading change, whole vehicle",
-                 ("heading (deg)", "bank (deg)", "aileron (deg)", "rudder (deg)"))
+    _plot_tracks(
+        runs,
+        path,
+        "CRUISE: 90 deg heading change, whole vehicle",
+        ("heading (deg)", "bank (deg)", "aileron (deg)", "rudder (deg)"),
+    )
     print(f"wrote {path}")
 
 
@@ -372,6 +437,7 @@ def _circuit_items():
 
     from autopilot import mission as mi
     from formats.wpl import load_wpl
+
     path_wpl = os.path.join(os.path.dirname(__file__), "..", "..", "..", "missions", "b747_cruise_circuit.waypoints")
     return [mi.from_wpl(row) for row in load_wpl(path_wpl)]
 
@@ -381,6 +447,7 @@ def circuit(ctrl: int, seed: int, extra: dict | None = None) -> tuple[list, tupl
     (t, (north, bank, rudder, rudder, east, north)) and the metrics: time, closest approach to
     each waypoint (wpN_closest_m), largest bank and rudder, and whether the mission completed."""
     from autopilot.frames import geodetic_to_ne
+
     items = _circuit_items()
     v = _vehicle(ctrl, seed, extra)
     c = v.stack
@@ -403,9 +470,15 @@ def circuit(ctrl: int, seed: int, extra: dict | None = None) -> tuple[list, tupl
             bank.append(math.degrees(v.x[3]))
             dr.append(math.degrees(v.x[8]))
         return c.auto.done
+
     done = v.run_until(rec, 1200.0)
-    m = {"mission_time_s": v.time_s - t0, **{f"wp{j + 1}_closest_m": b for j, b in enumerate(best)},
-         "bank_max_deg": max(map(abs, bank)), "dr_max_deg": max(map(abs, dr)), "completed": float(done)}
+    m = {
+        "mission_time_s": v.time_s - t0,
+        **{f"wp{j + 1}_closest_m": b for j, b in enumerate(best)},
+        "bank_max_deg": max(map(abs, bank)),
+        "dr_max_deg": max(map(abs, dr)),
+        "completed": float(done),
+    }
     return t, (n, bank, dr, dr, e, n), m
 
 
@@ -416,12 +489,18 @@ def _run_mission(png_prefix: str, seed: int) -> None:
     for ctrl, lab, extra in VEHICLE_RUNS:
         t, cols, m = circuit(ctrl, seed, extra)
         best = [m[k] for k in m if k.endswith("_closest_m")]
-        print(f"{lab:16} {m['mission_time_s']:>7.0f} {str([round(b) for b in best]):>34} {m['bank_max_deg']:>9.1f} "
-              f"{m['dr_max_deg']:>13.2f}")
+        print(
+            f"{lab:16} {m['mission_time_s']:>7.0f} {str([round(b) for b in best]):>34} {m['bank_max_deg']:>9.1f} "
+            f"{m['dr_max_deg']:>13.2f}"
+        )
         runs[lab] = (t, cols)
     path = f"{png_prefix}-mission.png"
-    _plot_tracks(runs, path, "AUTO: cruise circuit (top: ground track, east vs north)",
-                 ("north (m) vs east", "bank (deg)", "rudder (deg)"))
+    _plot_tracks(
+        runs,
+        path,
+        "AUTO: cruise circuit (top: ground track, east vs north)",
+        ("north (m) vs east", "bank (deg)", "rudder (deg)"),
+    )
     print(f"wrote {path}")
 
 
@@ -429,16 +508,20 @@ def run(scenario: str, seed: int = 0, png_prefix: str = "compare") -> int:
     """Print the scenario's metrics and write its PNG ("all" runs every scenario). The linear
     scenarios are noise-free; `seed` seeds the sensors of the whole-vehicle ones."""
     from autopilot.vehicles.b747 import follower_study as fol
-    runners = {"table2": _run_table2, "surface-limits": _run_limits, "observers": _run_observers,
-               "consistent": _run_consistent,
-               "open-loop-step": lambda prefix: print(fol.run_open_loop(prefix)),
-               "follower": lambda prefix: print(fol.run_follower(prefix))}
+
+    runners = {
+        "table2": _run_table2,
+        "surface-limits": _run_limits,
+        "observers": _run_observers,
+        "consistent": _run_consistent,
+        "open-loop-step": lambda prefix: print(fol.run_open_loop(prefix)),
+        "follower": lambda prefix: print(fol.run_follower(prefix)),
+    }
     vehicle_runners = {"heading-step": _run_heading, "mission": _run_mission}
     names = SCENARIOS if scenario == "all" else (scenario,)
     for name in names:
         if name not in runners and name not in vehicle_runners:
-            print(f"error: unknown b747 scenario {name!r}; choose from {', '.join(SCENARIOS)} or all",
-                  file=sys.stderr)
+            print(f"error: unknown b747 scenario {name!r}; choose from {', '.join(SCENARIOS)} or all", file=sys.stderr)
             return 2
     for name in names:
         if name in runners:

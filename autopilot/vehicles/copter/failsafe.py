@@ -2,6 +2,7 @@
 navigation rate in flight: the GCS and battery failsafes of autopilot/failsafe.py first (the
 stack's `failsafes`: FS_GCS_ENABLE, BATT_FS_LOW_ACT), then lost position in a mode that needs
 it -> LAND and stale RC in a pilot mode -> LAND."""
+
 from __future__ import annotations
 
 from autopilot.stack import CRITICAL
@@ -14,7 +15,7 @@ class CopterFailsafes:
 
     def check(self) -> None:
         c = self.c
-        if c.failsafes.run(c) or not c.armed or c.landed:       # GCS, battery: autopilot/failsafe.py
+        if c.failsafes.run(c) or not c.armed or c.landed:  # GCS, battery: autopilot/failsafe.py
             return
         if c.mode.needs_position and not c.est.position_ok:
             c.say(CRITICAL, "EKF failsafe: lost position, LAND")
@@ -33,5 +34,8 @@ class CopterFailsafes:
     def active(self) -> bool:
         """A failsafe condition holds now (SYS_STATUS / HEARTBEAT report it)."""
         c = self.c
-        return c.armed and not c.landed and (not c.est.position_ok or
-            (c.mode.pilot_mode and not c.rc_fresh()) or c.failsafes.active)
+        return (
+            c.armed
+            and not c.landed
+            and (not c.est.position_ok or (c.mode.pilot_mode and not c.rc_fresh()) or c.failsafes.active)
+        )

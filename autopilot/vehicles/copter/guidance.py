@@ -1,11 +1,12 @@
 """Waypoint navigation of the quadcopter (ArduCopter's AC_WPNav): a straight leg from the
 position target to a point, flown by moving the target along it with a jerk-limited speed
 profile at WPNAV_SPEED / WPNAV_ACCEL / WPNAV_JERK."""
+
 from __future__ import annotations
 
 import math
 
-LEG_SPEED_GAIN = 2.0    # 1/s, leg speed error to acceleration
+LEG_SPEED_GAIN = 2.0  # 1/s, leg speed error to acceleration
 
 
 class WaypointNav:
@@ -100,10 +101,10 @@ def stopping_distance(v: float, a: float, a_max: float, jerk: float) -> float:
     jerk: ramp to -a_max, hold it, ramp back to zero (the classic S-curve stop)."""
     if v <= 0.0:
         return 0.0
-    t1 = max(0.0, (a + a_max) / jerk)                 # a -> -a_max
+    t1 = max(0.0, (a + a_max) / jerk)  # a -> -a_max
     v1 = v + a * t1 - 0.5 * jerk * t1 * t1
-    d1 = v * t1 + 0.5 * a * t1 * t1 - jerk * t1 ** 3 / 6.0
-    v_tail = 0.5 * a_max * a_max / jerk              # speed shed while ramping -a_max -> 0
+    d1 = v * t1 + 0.5 * a * t1 * t1 - jerk * t1**3 / 6.0
+    v_tail = 0.5 * a_max * a_max / jerk  # speed shed while ramping -a_max -> 0
     if v1 <= v_tail:
         # no room to hold full deceleration: approximate the rest as a jerk-out from v1
         return max(0.0, d1) + max(v1, 0.0) * (a_max / jerk) * 2.0 / 3.0

@@ -1,10 +1,10 @@
 """The quadcopter's land detector (ArduCopter's land_detector.cpp): low throttle while
 descending with a small vertical speed for LAND_DETECT_S means landed; then the mission's
 touchdown, the disarm after a landing, and the auto-disarm after DISARM_DELAY on the ground."""
+
 from __future__ import annotations
 
 from autopilot.stack import INFO
-
 
 LAND_DETECT_S = 1.0
 
@@ -19,8 +19,11 @@ class LandDetector:
         """Run in flight after the controllers, at the control rate."""
         c = self.c
         e = c.est
-        low = (saturated_low or (c.law == "pid" and c.mixer.limits.throttle_lower)
-               or c.throttle_out < c.params["MOT_SPIN_MIN"] + 0.02)
+        low = (
+            saturated_low
+            or (c.law == "pid" and c.mixer.limits.throttle_lower)
+            or c.throttle_out < c.params["MOT_SPIN_MIN"] + 0.02
+        )
         descending = c.landing or c.z_mode == "throttle" or c.vd_target > 0.0
         if low and descending and abs(e.vel_ned_mps[2]) < 1.0:
             self.land_timer_s += dt_s

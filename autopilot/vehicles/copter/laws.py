@@ -1,6 +1,7 @@
 """The quadcopter's control laws from its parameters: the PID cascade's gains (ATC_*, PSC_*),
 the LQR's weights and presets (LQR_*), and the switch between them (CTRL_TYPE) with a bumpless
 transfer each way. The laws themselves are autopilot.control's."""
+
 from __future__ import annotations
 
 import math
@@ -24,10 +25,14 @@ def attitude_gains(p: ParamStore) -> AttitudeGains:
     rad = math.radians
     return AttitudeGains(
         ang_p=(p["ATC_ANG_RLL_P"], p["ATC_ANG_PIT_P"], p["ATC_ANG_YAW_P"]),
-        accel_max_rads2=(rad(p["ATC_ACCEL_R_MAX"] / 100), rad(p["ATC_ACCEL_P_MAX"] / 100),
-                         rad(p["ATC_ACCEL_Y_MAX"] / 100)),
+        accel_max_rads2=(
+            rad(p["ATC_ACCEL_R_MAX"] / 100),
+            rad(p["ATC_ACCEL_P_MAX"] / 100),
+            rad(p["ATC_ACCEL_Y_MAX"] / 100),
+        ),
         rate_max_rads=(rad(p["ATC_RATE_RP_MAX"]), rad(p["ATC_RATE_RP_MAX"]), rad(p["ATC_RATE_Y_MAX"])),
-        rate=tuple(PidGains.from_params(p.group(f"ATC_RAT_{ax}_")) for ax in ("RLL", "PIT", "YAW")))
+        rate=tuple(PidGains.from_params(p.group(f"ATC_RAT_{ax}_")) for ax in ("RLL", "PIT", "YAW")),
+    )
 
 
 def position_gains(p: ParamStore) -> PositionGains:
@@ -36,13 +41,20 @@ def position_gains(p: ParamStore) -> PositionGains:
     a = p.group("PSC_ACCZ_")
     # ArduCopter 4.x units: VELXY IMAX in cm/s^2; ACCZ maps cm/s^2 to 0.1 % throttle
     vel = PidGains(v["P"], v["I"], v["D"], v["FF"], v["IMAX"] / 100.0, v["FLTT"], v["FLTE"], v["FLTD"])
-    acc = PidGains(a["P"] * 0.1, a["I"] * 0.1, a["D"] * 0.1, a["FF"] * 0.1, a["IMAX"] / 1000.0,
-                   a["FLTT"], a["FLTE"], a["FLTD"])
-    return PositionGains(pos_xy_p=p["PSC_POSXY_P"], vel_xy=vel, pos_z_p=p["PSC_POSZ_P"],
-                         vel_z_p=p["PSC_VELZ_P"], accel_z=acc,
-                         accel_xy_max_mps2=p["PSC_ACC_XY_MAX"] / 100.0, accel_z_max_mps2=5.0,
-                         angle_max_rad=math.radians(p["ANGLE_MAX"] / 100.0),
-                         hover_throttle=p["MOT_THST_HOVER"])
+    acc = PidGains(
+        a["P"] * 0.1, a["I"] * 0.1, a["D"] * 0.1, a["FF"] * 0.1, a["IMAX"] / 1000.0, a["FLTT"], a["FLTE"], a["FLTD"]
+    )
+    return PositionGains(
+        pos_xy_p=p["PSC_POSXY_P"],
+        vel_xy=vel,
+        pos_z_p=p["PSC_POSZ_P"],
+        vel_z_p=p["PSC_VELZ_P"],
+        accel_z=acc,
+        accel_xy_max_mps2=p["PSC_ACC_XY_MAX"] / 100.0,
+        accel_z_max_mps2=5.0,
+        angle_max_rad=math.radians(p["ANGLE_MAX"] / 100.0),
+        hover_throttle=p["MOT_THST_HOVER"],
+    )
 
 
 class LawSwitch:
@@ -64,7 +76,7 @@ class LawSwitch:
         """A state-feedback law (LQR, CTRL_TYPE 1, or SFB-Fuzzy, 2) flies the position-controlled
         modes; pilot-throttle flight (STABILIZE) and flight without a position stay on the PID cascade."""
         c = self.c
-        return (self.state_law() is not None and c.z_mode == "vel" and c.est.position_ok and not c.landed)
+        return self.state_law() is not None and c.z_mode == "vel" and c.est.position_ok and not c.landed
 
     def state_law(self):
         """The state-feedback law CTRL_TYPE names (HoverLqr for 1, SfbFuzzy for 2), or None."""
@@ -148,8 +160,14 @@ class LawSwitch:
         if came_from not in ("lqr", "sfb"):
             return
         mixer = c.mixer
-        M = np.column_stack([np.ones(len(out)), ROLL_PITCH_SCALE * np.array(mixer.rf),
-                             ROLL_PITCH_SCALE * np.array(mixer.pf), YAW_SCALE * np.array(mixer.yf)])
+        M = np.column_stack(
+            [
+                np.ones(len(out)),
+                ROLL_PITCH_SCALE * np.array(mixer.rf),
+                ROLL_PITCH_SCALE * np.array(mixer.pf),
+                YAW_SCALE * np.array(mixer.yf),
+            ]
+        )
         thr, roll, pitch, yaw = np.linalg.lstsq(M, np.array(out), rcond=None)[0]
         for pid, v in zip(c.att.rate_pids, (roll, pitch, yaw)):
             pid.reset_filter()
@@ -170,10 +188,14 @@ class LawSwitch:
         dn, de = t[0] - e.pos_ned_m[0], t[1] - e.pos_ned_m[1]
         dist = math.hypot(dn, de)
         v = sqrt_controller(dist, g.pos_xy_p, g.accel_xy_max_mps2) if dist > 1e-6 else 0.0
-        vt = (c.vel_ref[0] + (v * dn / dist if dist > 1e-6 else 0.0),
-              c.vel_ref[1] + (v * de / dist if dist > 1e-6 else 0.0))
-        for pid, a, vti, vi in ((c.pos.vel_pid_n, an, vt[0], e.vel_ned_mps[0]),
-                                (c.pos.vel_pid_e, ae, vt[1], e.vel_ned_mps[1])):
+        vt = (
+            c.vel_ref[0] + (v * dn / dist if dist > 1e-6 else 0.0),
+            c.vel_ref[1] + (v * de / dist if dist > 1e-6 else 0.0),
+        )
+        for pid, a, vti, vi in (
+            (c.pos.vel_pid_n, an, vt[0], e.vel_ned_mps[0]),
+            (c.pos.vel_pid_e, ae, vt[1], e.vel_ned_mps[1]),
+        ):
             pid.reset_filter()
             pid.set_integrator(a - g.vel_xy.p * (vti - vi))
         c.roll_t, c.pitch_t = r, p

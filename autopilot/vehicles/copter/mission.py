@@ -5,6 +5,7 @@ MissionEngine (autopilot.mission) runs the list, DO_JUMP, the CONDITION gating a
 What each command does is listed in `autopilot.mission_commands.COPTER` (and the README);
 geometry comes from `autopilot.nav_paths`, outputs from the stack's servo/relay and fence parts.
 """
+
 from __future__ import annotations
 
 import math
@@ -16,7 +17,7 @@ from autopilot.frames import geodetic_to_ne
 from autopilot.mission import REACHED, RUNNING
 
 INFO = 6
-SPLINE_LAT_ACCEL = 2.5      # m/s^2 allowed on spline curves
+SPLINE_LAT_ACCEL = 2.5  # m/s^2 allowed on spline curves
 DEFAULT_YAW_RATE_DPS = 30.0
 WAYPOINT_KINDS = (mc.NAV_WAYPOINT, mc.NAV_SPLINE_WAYPOINT)
 
@@ -62,7 +63,7 @@ class CopterMission(mi.MissionCommands):
         result = super().verify(item, dt_s)
         self._steer_yaw(dt_s)
         if result != RUNNING and self.fixed_yaw is not None:
-            self.fixed_yaw = None                 # the next NAV item flies with its default yaw
+            self.fixed_yaw = None  # the next NAV item flies with its default yaw
             self.stack.yaw_rate_ff = 0.0
         return result
 
@@ -81,8 +82,7 @@ class CopterMission(mi.MissionCommands):
     def start_takeoff(self, item: mi.MissionItem) -> None:
         c = self.stack
         self.stage = "takeoff"
-        c.takeoff_start(max(item.alt_m, 1.0) if item.frame in mi.RELATIVE_FRAMES
-                        else max(item.alt_m - c.home[2], 1.0))
+        c.takeoff_start(max(item.alt_m, 1.0) if item.frame in mi.RELATIVE_FRAMES else max(item.alt_m - c.home[2], 1.0))
 
     def start_return_to_launch(self, item: mi.MissionItem) -> None:
         self.stage = "rtl"
@@ -110,13 +110,14 @@ class CopterMission(mi.MissionCommands):
         c.hold_current_position()
         if item.param1 >= 0:
             self._delay_s = item.param1
-        else:                                     # a UTC time of day; sim time 0 is midnight UTC
-            self._delay_s = npth.seconds_until_utc(c.now_us * 1e-6, int(item.param2), int(item.param3),
-                                                   int(item.param4))
+        else:  # a UTC time of day; sim time 0 is midnight UTC
+            self._delay_s = npth.seconds_until_utc(
+                c.now_us * 1e-6, int(item.param2), int(item.param3), int(item.param4)
+            )
 
     def _following_nav(self, item: mi.MissionItem) -> mi.MissionItem | None:
         """The NAV item after `item`, not through a DO_JUMP (AC_WPNav looks one leg ahead)."""
-        for it in self.stack.mission_items[item.seq + 1:]:
+        for it in self.stack.mission_items[item.seq + 1 :]:
             if mi.is_nav(it.command):
                 return it
             if it.command == mc.DO_JUMP:
@@ -135,17 +136,26 @@ class CopterMission(mi.MissionCommands):
         nxt_pt = c.item_target_ned(nxt) if nxt is not None and nxt.command in WAYPOINT_KINDS else None
         prev_pt = c.item_target_ned(prev) if moving else None
         next_spline = nxt_pt is not None and nxt.command == mc.NAV_SPLINE_WAYPOINT
-        v0, v1 = npth.spline_tangents(prev_pt, origin, dest, nxt_pt,
-                                      moving and prev.command == mc.NAV_SPLINE_WAYPOINT, next_spline,
-                                      self._spline_tangent)
+        v0, v1 = npth.spline_tangents(
+            prev_pt,
+            origin,
+            dest,
+            nxt_pt,
+            moving and prev.command == mc.NAV_SPLINE_WAYPOINT,
+            next_spline,
+            self._spline_tangent,
+        )
         leg = npth.SplineLeg(origin, dest, v0, v1)
         self._spline_tangent = leg.dest_tangent
         p = c.params
         speed = c.speed_override_mps or p["WPNAV_SPEED"] / 100.0
         start_v = math.hypot(c.est.vel_ned_mps[0], c.est.vel_ned_mps[1]) if moving else 0.0
-        self._tracker = npth.PathTracker(leg, npth.TrackLimits(speed, p["WPNAV_ACCEL"] / 100.0, SPLINE_LAT_ACCEL,
-                                                               speed if next_spline else 0.0), start_v)
-        c.wpnav.clear()                            # the spline replaces the straight-leg planner
+        self._tracker = npth.PathTracker(
+            leg,
+            npth.TrackLimits(speed, p["WPNAV_ACCEL"] / 100.0, SPLINE_LAT_ACCEL, speed if next_spline else 0.0),
+            start_v,
+        )
+        c.wpnav.clear()  # the spline replaces the straight-leg planner
 
     def start_loiter_turns(self, item: mi.MissionItem) -> None:
         c = self.stack
@@ -155,10 +165,16 @@ class CopterMission(mi.MissionCommands):
         r = abs(item.param3) if item.param3 != 0 else c.params["CIRCLE_RADIUS"] / 100.0
         p = c.params
         e = c.est.pos_ned_m
-        self._circle = npth.LoiterCircle(center[:2], r, item.param1, item.param3 < 0, (e[0], e[1]),
-                                         math.radians(abs(p["CIRCLE_RATE"])),
-                                         c.speed_override_mps or p["WPNAV_SPEED"] / 100.0,
-                                         p["WPNAV_ACCEL"] / 100.0)
+        self._circle = npth.LoiterCircle(
+            center[:2],
+            r,
+            item.param1,
+            item.param3 < 0,
+            (e[0], e[1]),
+            math.radians(abs(p["CIRCLE_RATE"])),
+            c.speed_override_mps or p["WPNAV_SPEED"] / 100.0,
+            p["WPNAV_ACCEL"] / 100.0,
+        )
         sn, se = self._circle.start_point()
         self._circle_d = center[2]
         c.wpnav.start((sn, se, center[2]))
@@ -169,7 +185,7 @@ class CopterMission(mi.MissionCommands):
 
     def verify_return_to_launch(self, item: mi.MissionItem, dt_s: float) -> int:
         self.stack.rtl.run(self.stack, dt_s)
-        return RUNNING                        # ends at the touchdown (on_landed)
+        return RUNNING  # ends at the touchdown (on_landed)
 
     def verify_land(self, item: mi.MissionItem, dt_s: float) -> int:
         c = self.stack
@@ -179,14 +195,15 @@ class CopterMission(mi.MissionCommands):
                 c.land_start()
         else:
             c.land_run(dt_s)
-        return RUNNING                        # ends at the touchdown (on_landed)
+        return RUNNING  # ends at the touchdown (on_landed)
 
     def verify_waypoint(self, item: mi.MissionItem, dt_s: float) -> int:
         c = self.stack
         if self.stage == "leg":
             arrived = c.wpnav.fly(dt_s)
-            radius = item.param2 if item.command == mi.NAV_WAYPOINT and item.param2 > 0 \
-                else c.params["WPNAV_RADIUS"] / 100.0
+            radius = (
+                item.param2 if item.command == mi.NAV_WAYPOINT and item.param2 > 0 else c.params["WPNAV_RADIUS"] / 100.0
+            )
             if arrived and c.wpnav.distance_to_end() <= radius:
                 if item.command == mi.NAV_LOITER_UNLIM:
                     return RUNNING
@@ -217,7 +234,7 @@ class CopterMission(mi.MissionCommands):
         if not self._tracker.done:
             return RUNNING
         if self._tracker.lim.end_speed_mps > 0:
-            return REACHED                        # passing through towards the next spline point
+            return REACHED  # passing through towards the next spline point
         if c.distance_from_target() > c.params["WPNAV_RADIUS"] / 100.0:
             return RUNNING
         self.stage = "hold"
@@ -237,7 +254,7 @@ class CopterMission(mi.MissionCommands):
         c.fly_to_target(dt_s, vel_ff=vel)
         c.climb_to(self._circle_d, dt_s)
         if self.roi_ne is None and self.fixed_yaw is None:
-            c.yaw_t = yaw                                     # nose to the centre, as AC_Circle
+            c.yaw_t = yaw  # nose to the centre, as AC_Circle
             c.yaw_rate_ff = self._circle.dir * self._circle.omega
         if not self._circle.done:
             return RUNNING
@@ -261,8 +278,14 @@ class CopterMission(mi.MissionCommands):
         return REACHED if math.dist(t, self.stack.est.pos_ned_m) < item.param1 else RUNNING
 
     def start_condition_yaw(self, item: mi.MissionItem) -> None:
-        self.fixed_yaw = npth.YawSlew(self.stack.est.euler_rad[2], item.param1, item.param2, int(item.param3),
-                                      item.param4 == 1, DEFAULT_YAW_RATE_DPS)
+        self.fixed_yaw = npth.YawSlew(
+            self.stack.est.euler_rad[2],
+            item.param1,
+            item.param2,
+            int(item.param3),
+            item.param4 == 1,
+            DEFAULT_YAW_RATE_DPS,
+        )
         self.roi_ne = None
 
     def verify_condition_yaw(self, item: mi.MissionItem, dt_s: float) -> int:
@@ -281,8 +304,11 @@ class CopterMission(mi.MissionCommands):
 
     def do_set_roi_location(self, item: mi.MissionItem) -> None:
         o = self.stack.est.origin
-        if item.has_position and o is not None and not (item.command == mc.DO_SET_ROI
-                                                         and int(item.param1) == mc.ROI_NONE):
+        if (
+            item.has_position
+            and o is not None
+            and not (item.command == mc.DO_SET_ROI and int(item.param1) == mc.ROI_NONE)
+        ):
             self.roi_ne = geodetic_to_ne(o[0], o[1], item.lat_deg, item.lon_deg)
             self.fixed_yaw = None
         else:

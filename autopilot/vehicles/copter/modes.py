@@ -1,5 +1,6 @@
 """Flight modes with ArduCopter numbers. A mode turns pilot input, GUIDED targets or the
 mission into position/attitude targets on the Copter; the Copter runs the controllers."""
+
 from __future__ import annotations
 
 from autopilot.stack import CTRL_ALL, CTRL_ATTITUDE, CTRL_RATE, CTRL_YAW, CTRL_Z, Mode, ModeRefused  # noqa: F401
@@ -19,7 +20,7 @@ class Stabilize(Mode):
 
 class AltHold(Mode):
     number, name, pilot_mode = ALT_HOLD, "ALT_HOLD", True
-    control_bits = CTRL_RATE | CTRL_ATTITUDE | CTRL_YAW | CTRL_Z     # ArduCopter: altitude, no XY
+    control_bits = CTRL_RATE | CTRL_ATTITUDE | CTRL_YAW | CTRL_Z  # ArduCopter: altitude, no XY
 
     def enter(self, c) -> None:
         c.hold_current_altitude()
@@ -57,7 +58,7 @@ class Guided(Mode):
             return
         gv = c.guided_velocity
         if gv is not None and c.now_us - c.guided_velocity_us > 3_000_000:
-            c.guided_velocity = None           # velocity commands time out after 3 s, as ArduCopter
+            c.guided_velocity = None  # velocity commands time out after 3 s, as ArduCopter
             c.hold_current_position()
             gv = None
         if gv is not None:
@@ -69,7 +70,7 @@ class Guided(Mode):
         else:
             ff = c.guided_pos_ff
             if c.now_us - c.guided_pos_ff_us > 1_000_000:
-                ff = (0.0, 0.0, 0.0)           # a stale trajectory point: hold it, no feed-forward
+                ff = (0.0, 0.0, 0.0)  # a stale trajectory point: hold it, no feed-forward
             c.fly_to_target(dt_s, vel_ff=(ff[0], ff[1]), speed_max=c.params["WPNAV_SPEED"] / 100.0)
             c.climb_to(c.pos_target_ned[2], dt_s, vel_ff_d=ff[2])
 
@@ -106,7 +107,7 @@ class Rtl(Mode):
 
 class Land(Mode):
     number, name, armable = LAND, "LAND", False
-    control_bits = CTRL_ALL              # ArduCopter lists LAND with the position modes
+    control_bits = CTRL_ALL  # ArduCopter lists LAND with the position modes
 
     def enter(self, c) -> None:
         c.land_start()
@@ -134,7 +135,7 @@ class RtlController:
         home = c.home_ned()
         self.target_ned = home
         g = c.geofencing
-        if g is not None:                      # the nearest rally point or home (AP_Rally)
+        if g is not None:  # the nearest rally point or home (AP_Rally)
             t = g.return_target()
             self.target_ned = (t.ne_m[0], t.ne_m[1], home[2])
             if t.rally_index is not None:

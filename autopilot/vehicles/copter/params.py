@@ -1,6 +1,7 @@
 """Parameter table of the multicopter flight stack. Names, meanings and units follow
 ArduCopter 4.x (cm, cm/s, centidegrees where ArduPilot uses them) so that a user's habits
 and parameter files carry over; gains were tuned for the seed 002 airframe (docs/tuning)."""
+
 from __future__ import annotations
 
 from autopilot.fence_rally import FENCE_RALLY_PARAMS
@@ -57,8 +58,23 @@ COPTER_PARAMS: list[ParamSpec] = [
 # -- LQR weights (diagonals of Q and R, see autopilot/control/lqr_flight.py) -----------------
 from autopilot.control.lqr_flight import DEFAULT_Q, DEFAULT_R  # noqa: E402
 
-LQR_Q_NAMES = ["LQR_Q_N", "LQR_Q_E", "LQR_Q_D", "LQR_Q_VN", "LQR_Q_VE", "LQR_Q_VD", "LQR_Q_RLL",
-               "LQR_Q_PIT", "LQR_Q_YAW", "LQR_Q_P", "LQR_Q_Q", "LQR_Q_R", "LQR_Q_IN", "LQR_Q_IE", "LQR_Q_ID"]
+LQR_Q_NAMES = [
+    "LQR_Q_N",
+    "LQR_Q_E",
+    "LQR_Q_D",
+    "LQR_Q_VN",
+    "LQR_Q_VE",
+    "LQR_Q_VD",
+    "LQR_Q_RLL",
+    "LQR_Q_PIT",
+    "LQR_Q_YAW",
+    "LQR_Q_P",
+    "LQR_Q_Q",
+    "LQR_Q_R",
+    "LQR_Q_IN",
+    "LQR_Q_IE",
+    "LQR_Q_ID",
+]
 LQR_R_NAMES = ["LQR_R_M1", "LQR_R_M2", "LQR_R_M3", "LQR_R_M4"]
 
 # Seed 002 Q/R sets (digest §4.4), mapped to this controller. The seed's states are
@@ -67,7 +83,7 @@ LQR_R_NAMES = ["LQR_R_M1", "LQR_R_M2", "LQR_R_M3", "LQR_R_M4"]
 # dcmd/dw = 2 w_eq / w_max^2 = 5.081e-4 at hover (factor 3.874e6). The seed has no integrators;
 # ours keep the default integrator weights. "manual" reads the seed's 13-entry Q_d as reading
 # (b) of the digest: attitude 1, positions 1000, velocities 10.
-_DCMD_DW = 2 * 1717.2868 / 2600.0 ** 2
+_DCMD_DW = 2 * 1717.2868 / 2600.0**2
 _I = list(DEFAULT_Q[12:15])
 
 
@@ -76,11 +92,15 @@ def _seed_q(phi, dphi, th, dth, psi, dpsi, x, dx, y, dy, z, dz):
 
 
 LQR_PRESETS = {
-    1: (_seed_q(1, 1, 1, 1, 1, 1, 1000, 10, 1000, 10, 1000, 10), [1e-4 / _DCMD_DW ** 2] * 4),
-    2: (_seed_q(2624.34, 11.31, 51.96, 293.19, 4719.87, 7194.45, 9917.41, 1.03, 9917.41, 1.03, 9917.41, 1.03),
-        [128.27 / _DCMD_DW ** 2] * 4),
-    3: (_seed_q(627.40, 1.08, 8321.00, 1.06, 193.03, 6234.51, 6185.14, 266.1255, 6185.14, 266.1255,
-                6185.14, 266.1255), [6.10e-5 / _DCMD_DW ** 2] * 4),
+    1: (_seed_q(1, 1, 1, 1, 1, 1, 1000, 10, 1000, 10, 1000, 10), [1e-4 / _DCMD_DW**2] * 4),
+    2: (
+        _seed_q(2624.34, 11.31, 51.96, 293.19, 4719.87, 7194.45, 9917.41, 1.03, 9917.41, 1.03, 9917.41, 1.03),
+        [128.27 / _DCMD_DW**2] * 4,
+    ),
+    3: (
+        _seed_q(627.40, 1.08, 8321.00, 1.06, 193.03, 6234.51, 6185.14, 266.1255, 6185.14, 266.1255, 6185.14, 266.1255),
+        [6.10e-5 / _DCMD_DW**2] * 4,
+    ),
 }
 
 COPTER_PARAMS += [

@@ -1,11 +1,12 @@
 """Pilot input of the quadcopter (ArduCopter's get_pilot_desired_*): RC sticks to lean angles,
 yaw rate, climb rate, horizontal velocity and the throttle curve. Stale RC reads as centred
 sticks and zero throttle."""
+
 from __future__ import annotations
 
 import math
 
-CLIMB_DEADZONE = 0.1     # of the throttle stick's half travel
+CLIMB_DEADZONE = 0.1  # of the throttle stick's half travel
 
 
 class PilotInput:
@@ -55,5 +56,8 @@ class PilotInput:
         v = c.params["LOIT_SPEED"] / 100.0
         fwd, right = -pt * v, r * v
         yaw = c.est.euler_rad[2]
-        return (fwd * math.cos(yaw) - right * math.sin(yaw), fwd * math.sin(yaw) + right * math.cos(yaw),
-                y * math.radians(c.params["ATC_RATE_Y_MAX"]))
+        return (
+            fwd * math.cos(yaw) - right * math.sin(yaw),
+            fwd * math.sin(yaw) + right * math.cos(yaw),
+            y * math.radians(c.params["ATC_RATE_Y_MAX"]),
+        )

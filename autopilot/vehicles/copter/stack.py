@@ -7,6 +7,7 @@ sockets.
 
 Command methods return (MAV_RESULT, text): the MAVLink command service sends the result in
 COMMAND_ACK and the text (if any) as a STATUSTEXT."""
+
 from __future__ import annotations
 
 import math
@@ -40,7 +41,7 @@ from autopilot.vehicles.copter.laws import LawSwitch, attitude_gains, position_g
 from autopilot.vehicles.copter.mission import CopterMission
 from autopilot.vehicles.copter.pilot import PilotInput
 
-GUIDED_DIRECT_M = 3.0   # a GUIDED position target this close to the last one is tracked directly
+GUIDED_DIRECT_M = 3.0  # a GUIDED position target this close to the last one is tracked directly
 
 
 class Copter(EstimatorFeeds, FlightStack):
@@ -50,13 +51,20 @@ class Copter(EstimatorFeeds, FlightStack):
     ROLES = {"AUTO": md.AUTO, "GUIDED": md.GUIDED, "LOITER": md.LOITER, "RTL": md.RTL, "LAND": md.LAND}
     INITIAL_MODE = md.STABILIZE
     VEHICLE_NAME = "copter"
-    COMMANDS = mc.COPTER                 # the mission commands it flies (autopilot.mission_commands)
+    COMMANDS = mc.COPTER  # the mission commands it flies (autopilot.mission_commands)
 
-    def __init__(self, params: ParamStore, layout: RotorLayout, estimator: Estimator,
-                 control_rate_hz: int = 400, lqr=None, sfb=None) -> None:
+    def __init__(
+        self,
+        params: ParamStore,
+        layout: RotorLayout,
+        estimator: Estimator,
+        control_rate_hz: int = 400,
+        lqr=None,
+        sfb=None,
+    ) -> None:
         super().__init__(params, control_rate_hz)
-        self.lqr = lqr                  # HoverLqr or None (then CTRL_TYPE 1 is refused)
-        self.sfb = sfb                  # SfbFuzzy or None (then CTRL_TYPE 2 is refused)
+        self.lqr = lqr  # HoverLqr or None (then CTRL_TYPE 1 is refused)
+        self.sfb = sfb  # SfbFuzzy or None (then CTRL_TYPE 2 is refused)
         self.vel_ref = [0.0, 0.0, 0.0]
         self.acc_ref = (0.0, 0.0)
         self.layout = layout
@@ -64,7 +72,7 @@ class Copter(EstimatorFeeds, FlightStack):
         self.mixer = Mixer(layout)
         self.att = AttitudeController(attitude_gains(params))
         self.pos = PositionController(position_gains(params))
-        self.laws = LawSwitch(self)             # subscribes to ATC_, PSC_, CTRL_TYPE, LQR_
+        self.laws = LawSwitch(self)  # subscribes to ATC_, PSC_, CTRL_TYPE, LQR_
         self.est: Estimate = estimator.estimate()
         self.auto = mi.MissionEngine(self, CopterMission(self))
         self.rtl = md.RtlController()
@@ -82,7 +90,7 @@ class Copter(EstimatorFeeds, FlightStack):
         self.wpnav = WaypointNav(self)
         self.pilot = PilotInput(self)
         self.land_detector = LandDetector(self)
-        self.copter_failsafes = CopterFailsafes(self)   # EKF and RC; self.failsafes (GCS, battery) is FlightStack's
+        self.copter_failsafes = CopterFailsafes(self)  # EKF and RC; self.failsafes (GCS, battery) is FlightStack's
         self._takeoff_alt_d: float | None = None
         self.landing = False
         self._nav_count = 0
@@ -181,8 +189,14 @@ class Copter(EstimatorFeeds, FlightStack):
         self.say(INFO, f"Speed set to {speed_mps:.1f} m/s")
         return ACCEPTED, None
 
-    def guided_position(self, n: float, e: float, d: float, yaw: float | None = None,
-                        vel_ff_ned: tuple[float, float, float] | None = None) -> tuple[int, str | None]:
+    def guided_position(
+        self,
+        n: float,
+        e: float,
+        d: float,
+        yaw: float | None = None,
+        vel_ff_ned: tuple[float, float, float] | None = None,
+    ) -> tuple[int, str | None]:
         """Fly to a NED point. A target far from the current one is flown as a straight leg;
         a near one, or one sent with a velocity (a streamed trajectory), becomes the position
         target at once with that velocity as feed-forward, as ArduCopter's GUIDED does."""
@@ -260,8 +274,9 @@ class Copter(EstimatorFeeds, FlightStack):
             self.pos_target_ned[2] = self.est.pos_ned_m[2] + math.copysign(2.0, err)
         self.z_mode = "vel"
         self.vel_ref[2] = -rate_up_mps
-        self.vd_target = self.pos.z_velocity_for(self.est.pos_ned_m[2], self.pos_target_ned[2],
-                                                  -rate_up_mps, *self._z_speed_limits())
+        self.vd_target = self.pos.z_velocity_for(
+            self.est.pos_ned_m[2], self.pos_target_ned[2], -rate_up_mps, *self._z_speed_limits()
+        )
 
     def climb_to(self, pd_target: float, dt_s: float, vel_ff_d: float = 0.0) -> None:
         self.vel_ref[2] = vel_ff_d
@@ -269,8 +284,7 @@ class Copter(EstimatorFeeds, FlightStack):
             self.z_mode = "idle"
             return
         self.z_mode = "vel"
-        self.vd_target = self.pos.z_velocity_for(self.est.pos_ned_m[2], pd_target, vel_ff_d,
-                                                  *self._z_speed_limits())
+        self.vd_target = self.pos.z_velocity_for(self.est.pos_ned_m[2], pd_target, vel_ff_d, *self._z_speed_limits())
 
     def _z_speed_limits(self) -> tuple[float, float]:
         p = self.params
@@ -297,10 +311,17 @@ class Copter(EstimatorFeeds, FlightStack):
             self.roll_t = self.pitch_t = 0.0
             return
         if self.laws.lqr_wanted():
-            return                      # the LQR flies the position target directly
+            return  # the LQR flies the position target directly
         self.roll_t, self.pitch_t = self.pos.update_xy(
-            e.pos_ned_m, e.vel_ned_mps, e.euler_rad[2], self.pos_target_ned, vel_ff, dt_s,
-            speed_max_mps=speed_max, accel_ff_ne=accel_ff)
+            e.pos_ned_m,
+            e.vel_ned_mps,
+            e.euler_rad[2],
+            self.pos_target_ned,
+            vel_ff,
+            dt_s,
+            speed_max_mps=speed_max,
+            accel_ff_ne=accel_ff,
+        )
 
     def hold_on_ground_or_position(self, dt_s: float) -> None:
         if self.landed:
@@ -345,8 +366,11 @@ class Copter(EstimatorFeeds, FlightStack):
         target = self._takeoff_alt_d
         self.pos_target_ned[2] = max(target, self.pos_target_ned[2] - self._z_speed_limits()[0] * dt_s)
         self.fly_to_target(dt_s)
-        self.climb_to(self.pos_target_ned[2], dt_s, vel_ff_d=-self._z_speed_limits()[0]
-                      if self.pos_target_ned[2] > target else 0.0)
+        self.climb_to(
+            self.pos_target_ned[2],
+            dt_s,
+            vel_ff_d=-self._z_speed_limits()[0] if self.pos_target_ned[2] > target else 0.0,
+        )
         if self.est.pos_ned_m[2] <= target + 0.3:
             self._takeoff_alt_d = None
             self.pos_target_ned[2] = target
@@ -370,7 +394,7 @@ class Copter(EstimatorFeeds, FlightStack):
         rate = high if alt > p["LAND_ALT_LOW"] / 100.0 else p["LAND_SPEED"] / 100.0
         if self.est.position_ok:
             self.fly_to_target(dt_s)
-        else:                                   # no position: land level, drifting with the wind
+        else:  # no position: land level, drifting with the wind
             self.roll_t = self.pitch_t = 0.0
         self.z_mode = "vel"
         self.vd_target = rate
@@ -390,7 +414,7 @@ class Copter(EstimatorFeeds, FlightStack):
         self.est = self.estimator.estimate()
         dt = self.dt
         if self.home is None and self.est.position_ok:
-            self.home = self.position_geodetic()       # as ArduPilot: home at the first good fix
+            self.home = self.position_geodetic()  # as ArduPilot: home at the first good fix
             self.say(INFO, "Home set at first position fix")
         if self._nav_count == 0:
             self.copter_failsafes.check()
@@ -420,8 +444,9 @@ class Copter(EstimatorFeeds, FlightStack):
             spin_min = self.params["MOT_SPIN_MIN"]
             self.outputs = [max(v, spin_min) for v in out]
             self.throttle_out = sum(self.outputs) / len(self.outputs)
-            self.land_detector.update(dt, saturated_low=bool(law.ctrl.saturated.all() and
-                                                       max(self.outputs) <= spin_min + 1e-9))
+            self.land_detector.update(
+                dt, saturated_low=bool(law.ctrl.saturated.all() and max(self.outputs) <= spin_min + 1e-9)
+            )
             return self.outputs
         if self.law != "pid":
             self.laws.enter_pid()
@@ -431,8 +456,9 @@ class Copter(EstimatorFeeds, FlightStack):
             self.pos.reset_z(thr)
         else:
             tilt = math.cos(e.euler_rad[0]) * math.cos(e.euler_rad[1])
-            thr = self.pos.update_z_vel(e.vel_ned_mps[2], e.accel_ned_mps2[2], self.vd_target, tilt, dt,
-                                        lim.throttle_lower, lim.throttle_upper)
+            thr = self.pos.update_z_vel(
+                e.vel_ned_mps[2], e.accel_ned_mps2[2], self.vd_target, tilt, dt, lim.throttle_lower, lim.throttle_upper
+            )
         self.att.angle_to_rate(e.q_ned_frd, self.roll_t, self.pitch_t, self.yaw_t, self.yaw_rate_ff)
         roll, pitch, yaw = self.att.rate_to_torque(e.rates_frd_rads, dt, lim.roll_pitch, lim.yaw)
         out = self.mixer.mix(thr, roll, pitch, yaw)

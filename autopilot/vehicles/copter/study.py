@@ -1,6 +1,7 @@
 """Seed 002 reproductions in the seed's idealised setting ("paper mode", digest §10):
 instantaneous motors, no saturation, squared rotor speeds of any sign. Built on the plant's
 own equations (`Quadcopter.paper_derivatives`) and this project's PID and linearisation."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
@@ -23,8 +24,7 @@ Z_PID = PidGains(p=-150.8644, i=-176.5671, d=-31.6524, imax=1e12)
 XY_PID = PidGains(p=-0.029375, i=-0.01519, d=-0.013587, imax=1e12)
 # The seed's plant exactly: no motor lag, its tau_z = km*L*sum form, and none of the project's
 # assumed translational drag or rotational damping (the seed's equations have neither)
-PAPER = replace(SEED_002, motor_tau_s=0.0, yaw_moment_uses_arm=True, drag_cda_m2=0.0,
-                rot_damping_nms=0.0)
+PAPER = replace(SEED_002, motor_tau_s=0.0, yaw_moment_uses_arm=True, drag_cda_m2=0.0, rot_damping_nms=0.0)
 # the project's earlier paper mode, which kept its assumed drag and damping (for comparison)
 PAPER_DAMPED = replace(SEED_002, motor_tau_s=0.0, yaw_moment_uses_arm=True)
 HOVER_ALT_M = 50.0
@@ -32,9 +32,9 @@ HOVER_ALT_M = 50.0
 
 @dataclass(frozen=True)
 class SeedStep:
-    rise90_s: float           # the seed's rise time: first time at 90 % of the final value
+    rise90_s: float  # the seed's rise time: first time at 90 % of the final value
     overshoot_pct: float
-    settling_s: float         # +-5 %
+    settling_s: float  # +-5 %
 
 
 def _metrics(t, y, final) -> SeedStep:
@@ -48,11 +48,10 @@ def _metrics(t, y, final) -> SeedStep:
     return SeedStep(rise, over, settle)
 
 
-def _simulate(pid: Pid, measure, mix, target: float, seconds: float, dt: float,
-              params=None) -> SeedStep:
+def _simulate(pid: Pid, measure, mix, target: float, seconds: float, dt: float, params=None) -> SeedStep:
     plant = Quadcopter(params or PAPER)
     x = [0.0, 0.0, -HOVER_ALT_M, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
-    pid.update(0.0, measure(x), dt)       # running before the step, so D sees the step (on error)
+    pid.update(0.0, measure(x), dt)  # running before the step, so D sees the step (on error)
     t, y = [], []
     for k in range(int(seconds / dt)):
         u = pid.update(target, measure(x), dt)
@@ -62,28 +61,39 @@ def _simulate(pid: Pid, measure, mix, target: float, seconds: float, dt: float,
     return _metrics(t, y, target)
 
 
-def roll_pid_step(step_rad: float = 0.1, seconds: float = 3.0, dt: float = 1e-4,
-                  params=None) -> SeedStep:
+def roll_pid_step(step_rad: float = 0.1, seconds: float = 3.0, dt: float = 1e-4, params=None) -> SeedStep:
     """Check C-5: the Table 4.1 roll PID on a 0.1 rad step (u = w4^2 - w2^2 combination)."""
     s_eq = PAPER.mass_kg * PAPER.gravity_mps2 / (4 * PAPER.kf_n_s2)
-    return _simulate(Pid(ROLL_PID), lambda x: quat_to_euler(x[6:10])[0],
-                     lambda u: (s_eq, s_eq - u / 2, s_eq, s_eq + u / 2), step_rad, seconds, dt, params)
+    return _simulate(
+        Pid(ROLL_PID),
+        lambda x: quat_to_euler(x[6:10])[0],
+        lambda u: (s_eq, s_eq - u / 2, s_eq, s_eq + u / 2),
+        step_rad,
+        seconds,
+        dt,
+        params,
+    )
 
 
 def yaw_pid_step(step_rad: float = 0.1, seconds: float = 3.0, dt: float = 1e-4) -> SeedStep:
     """Check C-6: the Table 4.1 yaw PID on a 0.1 rad step, u = w1^2 - w2^2 + w3^2 - w4^2 into
     the seed's psi'' = km L u / Izz (rotors 1..4 front, right, back, left as the seed's)."""
     s_eq = PAPER.mass_kg * PAPER.gravity_mps2 / (4 * PAPER.kf_n_s2)
-    return _simulate(Pid(YAW_PID), lambda x: quat_to_euler(x[6:10])[2],
-                     lambda u: (s_eq + u / 4, s_eq - u / 4, s_eq + u / 4, s_eq - u / 4), step_rad, seconds, dt)
+    return _simulate(
+        Pid(YAW_PID),
+        lambda x: quat_to_euler(x[6:10])[2],
+        lambda u: (s_eq + u / 4, s_eq - u / 4, s_eq + u / 4, s_eq - u / 4),
+        step_rad,
+        seconds,
+        dt,
+    )
 
 
 def z_pid_step(step_m: float = 0.4, seconds: float = 4.0, dt: float = 1e-4) -> SeedStep:
     """Check C-7: the Table 4.2 z PID, output dU1 in N, error in m, z down (digest C-7)."""
     s_eq = PAPER.mass_kg * PAPER.gravity_mps2 / (4 * PAPER.kf_n_s2)
     k = 1.0 / (4 * PAPER.kf_n_s2)
-    return _simulate(Pid(Z_PID), lambda x: x[2] + HOVER_ALT_M,
-                     lambda u: (s_eq + u * k,) * 4, step_m, seconds, dt)
+    return _simulate(Pid(Z_PID), lambda x: x[2] + HOVER_ALT_M, lambda u: (s_eq + u * k,) * 4, step_m, seconds, dt)
 
 
 def paper_linear_model() -> ct.StateSpace:
@@ -91,8 +101,14 @@ def paper_linear_model() -> ct.StateSpace:
     plant = Quadcopter(PAPER)
     f = quad_controller_dynamics(plant, speed_of=lambda w: w)
     w_eq = PAPER.hover_rotor_speed_rads
-    return linearize(f, [0.0, 0.0, -HOVER_ALT_M] + [0.0] * 9, [w_eq] * 4, QUAD_STATES,
-                     ("w1_rads", "w2_rads", "w3_rads", "w4_rads"), name="paper_hover")
+    return linearize(
+        f,
+        [0.0, 0.0, -HOVER_ALT_M] + [0.0] * 9,
+        [w_eq] * 4,
+        QUAD_STATES,
+        ("w1_rads", "w2_rads", "w3_rads", "w4_rads"),
+        name="paper_hover",
+    )
 
 
 def _seed_q(phi, dphi, th, dth, psi, dpsi, x, dx, y, dy, z, dz):
@@ -102,10 +118,14 @@ def _seed_q(phi, dphi, th, dth, psi, dpsi, x, dx, y, dy, z, dz):
 # (4-1)..(4-6), digest §4.4; the manual Q_d's 13 entries read as (b): positions 1000, velocities 10
 SEED_LQR = {
     "manual": (_seed_q(1, 1, 1, 1, 1, 1, 1000, 10, 1000, 10, 1000, 10), 1e-4),
-    "GA1": (_seed_q(2624.34, 11.31, 51.96, 293.19, 4719.87, 7194.45, 9917.41, 1.03, 9917.41, 1.03,
-                    9917.41, 1.03), 128.27),
-    "GA2": (_seed_q(627.40, 1.08, 8321.00, 1.06, 193.03, 6234.51, 6185.14, 266.1255, 6185.14, 266.1255,
-                    6185.14, 266.1255), 6.10e-5),
+    "GA1": (
+        _seed_q(2624.34, 11.31, 51.96, 293.19, 4719.87, 7194.45, 9917.41, 1.03, 9917.41, 1.03, 9917.41, 1.03),
+        128.27,
+    ),
+    "GA2": (
+        _seed_q(627.40, 1.08, 8321.00, 1.06, 193.03, 6234.51, 6185.14, 266.1255, 6185.14, 266.1255, 6185.14, 266.1255),
+        6.10e-5,
+    ),
 }
 
 
@@ -142,13 +162,18 @@ def attitude_step_linear(axis: str = "roll", step_rad: float = 0.1) -> SeedStep:
 @dataclass(frozen=True)
 class XyzRun:
     t: np.ndarray
-    pos: np.ndarray              # (n, 3) x, y, z (z down, m) from the start point
-    att: np.ndarray              # (n, 3) roll, pitch, yaw (rad)
-    steps: dict                  # axis -> SeedStep
+    pos: np.ndarray  # (n, 3) x, y, z (z down, m) from the start point
+    att: np.ndarray  # (n, 3) roll, pitch, yaw (rad)
+    steps: dict  # axis -> SeedStep
 
 
-def pid_xyz_step(step_m: float = 0.4, seconds: float = 8.0, dt: float = 1e-4,
-                 xy_error_scale: float = 100.0, xy_d_on_measurement: bool = True) -> XyzRun:
+def pid_xyz_step(
+    step_m: float = 0.4,
+    seconds: float = 8.0,
+    dt: float = 1e-4,
+    xy_error_scale: float = 100.0,
+    xy_d_on_measurement: bool = True,
+) -> XyzRun:
     """The seed's test for its six PIDs (§4.1): a simultaneous 0.4 m step in x, y and z.
 
     Wiring (the seed describes it only as six independent PIDs with x and y through the attitude,
@@ -194,7 +219,7 @@ def pid_xyz_step(step_m: float = 0.4, seconds: float = 8.0, dt: float = 1e-4,
         integ[i] += e * dt
         return XY_PID.p * e + XY_PID.i * integ[i] + XY_PID.d * de
 
-    control(x, (0.0, 0.0, 0.0))          # the loops run before the step, as in _simulate
+    control(x, (0.0, 0.0, 0.0))  # the loops run before the step, as in _simulate
     n = int(seconds / dt)
     t = np.empty(n)
     pos = np.empty((n, 3))
@@ -240,8 +265,7 @@ def lqr_readings(name: str, step_m: float = 0.4, seconds: float = 30.0) -> dict:
     w_eq = p.hover_rotor_speed_rads
     Bw2 = Bw / (2.0 * w_eq)
     kf, L, km = p.kf_n_s2, p.arm_m, p.km_nm_s2
-    mix = np.array([[kf] * 4, [0, -kf * L, 0, kf * L], [kf * L, 0, -kf * L, 0],
-                    [km * L, -km * L, km * L, -km * L]])
+    mix = np.array([[kf] * 4, [0, -kf * L, 0, kf * L], [kf * L, 0, -kf * L, 0], [km * L, -km * L, km * L, -km * L]])
     inputs = {"w": Bw, "w2": Bw2, "U": Bw2 @ np.linalg.inv(mix)}
     q, r = SEED_LQR[name]
     t = np.linspace(0.0, seconds, int(seconds * 2000) + 1)
@@ -253,7 +277,7 @@ def lqr_readings(name: str, step_m: float = 0.4, seconds: float = 30.0) -> dict:
             Q = np.diag(q) if qform == "diag" else np.ones((12, 12)) + np.diag(np.asarray(q) - 1.0)
             try:
                 K, _S, _E = ct.lqr(A, B, Q, r * np.eye(4))
-            except Exception:          # noqa: BLE001  (a reading the Riccati solver rejects)
+            except Exception:  # noqa: BLE001  (a reading the Riccati solver rejects)
                 continue
             Acl = A - B @ K
             if np.max(np.linalg.eigvals(Acl).real) >= 0.0:

@@ -20,6 +20,7 @@ hold) and the GPS fix is held between its 1 s samples, as a Simulink sample-and-
 - Force states (ours, `disturbance`): the observers' model adds three constant body-axis
   accelerations for the wind force; docs/dora.md measures what they change.
 """
+
 from __future__ import annotations
 
 import warnings
@@ -53,12 +54,12 @@ class DoraGains:
     #   (17-18 m); R = 10 leaves config 2 and 3 outside 10 m on 5 and 3 of 8 seeds.
     q_lqr: tuple[float, ...] = (100.0, 1000.0, 0.0, 0.0, 0.0, 0.0)
     r_lqr: float = 3.0
-    obs_pole_rads: float = 4.0        # pole placement: poles at -w (1, 1.1, 1.2, ...)
+    obs_pole_rads: float = 4.0  # pole placement: poles at -w (1, 1.1, 1.2, ...)
     kf_q: tuple[float, ...] = (0.0, 0.0, 0.0, 1.0, 1.0, 0.1, 1e-2, 1e-2, 1e-3)
-    kf_r: tuple[float, ...] = (32.4, 32.4, 0.01)        # GPS sigma^2 (5.69 m), compass 0.1 rad
-    kf_r_extra: float = 100.0                           # configuration 3: variance of u, v, r
-    gps_hold: float = 100.0                             # estimator steps per GPS fix
-    disturbance: bool = True                            # augment with force states (ours)
+    kf_r: tuple[float, ...] = (32.4, 32.4, 0.01)  # GPS sigma^2 (5.69 m), compass 0.1 rad
+    kf_r_extra: float = 100.0  # configuration 3: variance of u, v, r
+    gps_hold: float = 100.0  # estimator steps per GPS fix
+    disturbance: bool = True  # augment with force states (ours)
     dt: float = 0.01
 
     @property
@@ -70,17 +71,17 @@ class DoraGains:
 class DoraDesign:
     A: np.ndarray
     B: np.ndarray
-    Ad: np.ndarray           # observer model (6 or 9 states), zero-order hold at dt
+    Ad: np.ndarray  # observer model (6 or 9 states), zero-order hold at dt
     Bd: np.ndarray
-    K: np.ndarray            # (2, 6) LQR, u = -K e
-    L_pp: np.ndarray         # (n, 3) pole placement
-    L_kf: np.ndarray         # (n, 3) Kalman on (x, y, psi)
-    L_kf6: np.ndarray        # (n, 6) Kalman on (x, y, psi, u, v, r)
-    lqr_poles: np.ndarray    # discrete closed-loop eigenvalues
-    obs_poles: np.ndarray    # discrete eigenvalues of Ad - L C for the three gains
+    K: np.ndarray  # (2, 6) LQR, u = -K e
+    L_pp: np.ndarray  # (n, 3) pole placement
+    L_kf: np.ndarray  # (n, 3) Kalman on (x, y, psi)
+    L_kf6: np.ndarray  # (n, 6) Kalman on (x, y, psi, u, v, r)
+    lqr_poles: np.ndarray  # discrete closed-loop eigenvalues
+    obs_poles: np.ndarray  # discrete eigenvalues of Ad - L C for the three gains
     kf_poles: np.ndarray
     kf6_poles: np.ndarray
-    B_ff: np.ndarray         # (2, 3) thrust that cancels a force estimate, pinv of B's lower rows
+    B_ff: np.ndarray  # (2, 3) thrust that cancels a force estimate, pinv of B's lower rows
     gains: DoraGains
 
     @property
@@ -131,7 +132,7 @@ def design(sys: ct.StateSpace, gains: DoraGains = DoraGains()) -> DoraDesign:
             # still exact, which is checked below
             warnings.simplefilter("ignore", UserWarning)
             L_pp = np.asarray(ct.place(Ad.T, C3.T, zd)).T
-    except Exception as exc:        # scipy's place_poles raises ValueError and others
+    except Exception as exc:  # scipy's place_poles raises ValueError and others
         raise DesignError(f"pole placement: {exc}") from None
     got = np.sort_complex(np.linalg.eigvals(Ad - L_pp @ C3))
     if np.max(np.abs(got - np.sort_complex(zd.astype(complex)))) > 1e-6:
@@ -140,11 +141,23 @@ def design(sys: ct.StateSpace, gains: DoraGains = DoraGains()) -> DoraDesign:
     r_held = [g.kf_r[0] * g.gps_hold, g.kf_r[1] * g.gps_hold, g.kf_r[2]]
     try:
         L_kf, _P, E = ct.dlqe(Ad, np.eye(n), C3, Qd, np.diag(r_held))
-        L_kf6, _P6, E6 = ct.dlqe(Ad, np.eye(n), C6, Qd,
-                                 np.diag([*r_held, g.kf_r_extra, g.kf_r_extra, g.kf_r_extra]))
+        L_kf6, _P6, E6 = ct.dlqe(Ad, np.eye(n), C6, Qd, np.diag([*r_held, g.kf_r_extra, g.kf_r_extra, g.kf_r_extra]))
     except Exception as exc:
         raise DesignError(f"Kalman: {exc}") from None
     B_ff = np.linalg.pinv(np.asarray(sys.B)[3:6])
-    return DoraDesign(np.asarray(sys.A), np.asarray(sys.B), Ad, Bd, np.asarray(lq.Kx), L_pp,
-                      np.asarray(L_kf), np.asarray(L_kf6), np.asarray(lq.poles),
-                      np.linalg.eigvals(Ad - L_pp @ C3), np.asarray(E), np.asarray(E6), B_ff, g)
+    return DoraDesign(
+        np.asarray(sys.A),
+        np.asarray(sys.B),
+        Ad,
+        Bd,
+        np.asarray(lq.Kx),
+        L_pp,
+        np.asarray(L_kf),
+        np.asarray(L_kf6),
+        np.asarray(lq.poles),
+        np.linalg.eigvals(Ad - L_pp @ C3),
+        np.asarray(E),
+        np.asarray(E6),
+        B_ff,
+        g,
+    )

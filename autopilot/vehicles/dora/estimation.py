@@ -11,6 +11,7 @@ headings it is the same observer turned with the vehicle, so missions may fly an
 Configurations (seed §6, `EST_TYPE` 1-3): 1 pole placement on (x, y, psi); 2 steady-state
 Kalman on (x, y, psi); 3 pole placement, then a Kalman fed with the measured (x, y, psi) and
 observer 1's (u, v, r) (the seed's Fig.2, digest §5.5)."""
+
 from __future__ import annotations
 
 import math
@@ -31,7 +32,7 @@ class HeadingFrameObserver:
         self.pos = [0.0, 0.0]
         self.psi = 0.0
         self.nu = np.zeros(3)
-        self.dist = np.zeros(Ad.shape[0] - 6)     # force states (empty for the seed's 6)
+        self.dist = np.zeros(Ad.shape[0] - 6)  # force states (empty for the seed's 6)
         self.initialised = False
 
     def reset(self, x_m: float, y_m: float, psi_rad: float) -> None:
@@ -45,7 +46,7 @@ class HeadingFrameObserver:
         """y = (x, y, psi[, u, v, r]) measured this step; u = the thrust applied over it;
         psi_ref = the heading the model's heading column is taken about (the design's 0)."""
         if not all(math.isfinite(v) for v in y):
-            y = [self.pos[0], self.pos[1], self.psi, *self.nu][:self.n_meas]   # drop a bad sample
+            y = [self.pos[0], self.pos[1], self.psi, *self.nu][: self.n_meas]  # drop a bad sample
         if not self.initialised:
             self.reset(y[0], y[1], y[2])
         c, s = math.cos(self.psi), math.sin(self.psi)
@@ -86,10 +87,9 @@ class DoraEstimator:
         if self.second is not None:
             self.second.reset(x_m, y_m, psi_rad)
 
-    def update(self, gps_xy: Sequence[float], psi_meas: float, u: Sequence[float],
-               psi_ref: float = 0.0) -> None:
+    def update(self, gps_xy: Sequence[float], psi_meas: float, u: Sequence[float], psi_ref: float = 0.0) -> None:
         y = (gps_xy[0], gps_xy[1], psi_meas)
-        n = self.first.nu.copy()               # observer 1's (u, v, r) for this same step
+        n = self.first.nu.copy()  # observer 1's (u, v, r) for this same step
         self.first.update(y, u, psi_ref)
         if self.second is not None:
             if not self.second.initialised:

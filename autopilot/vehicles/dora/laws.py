@@ -7,6 +7,7 @@
   it; a speed PID gives the common thrust and a heading P plus yaw-rate PID the differential.
 - `AltitudeHold`: T3 from the altimeter (height P -> climb-rate PI on an alpha-beta estimate).
 Nothing here reads truth; `est` is (x, y, psi, u, v, r) from autopilot.vehicles.dora.estimation."""
+
 from __future__ import annotations
 
 import math
@@ -34,8 +35,7 @@ def _clip(v: float, lo: float, hi: float) -> float:
     return lo if v < lo else hi if v > hi else v
 
 
-def mix_surge_first(t1: float, t2: float, lo: float, hi: float,
-                    yaw_reserve: float = 0.3) -> tuple[float, float]:
+def mix_surge_first(t1: float, t2: float, lo: float, hi: float, yaw_reserve: float = 0.3) -> tuple[float, float]:
     """Fit (T1, T2) into [lo, hi]: the common thrust may use (1 - yaw_reserve) of the range,
     the differential gets what is left. In a wind the weathercock moment outweighs what 1 m of
     thruster spacing can give, so spending the motors on yaw would leave nothing to hold
@@ -57,12 +57,13 @@ class LqrLaw:
     """T = -K e with e = (R(-psi_ref)(p - p_ref), psi - psi_ref, u - u_ref, v, r); the position error is
     limited to `err_max_m` so a far target gives a bounded (saturated) push, not a huge one."""
 
-    def __init__(self, K: np.ndarray, t_min_n: float, t_max_n: float, err_max_m: float = 8.0,
-                 B_ff: np.ndarray | None = None) -> None:
+    def __init__(
+        self, K: np.ndarray, t_min_n: float, t_max_n: float, err_max_m: float = 8.0, B_ff: np.ndarray | None = None
+    ) -> None:
         self.K = np.asarray(K, dtype=float)
         self.t_min, self.t_max = t_min_n, t_max_n
         self.err_max_m = err_max_m
-        self.B_ff = B_ff          # (2, 3): thrust that cancels an estimated force, None = off
+        self.B_ff = B_ff  # (2, 3): thrust that cancels an estimated force, None = off
 
     def error(self, est: Sequence[float], ref: Reference) -> np.ndarray:
         c, s = math.cos(ref.psi_rad), math.sin(ref.psi_rad)
@@ -73,8 +74,7 @@ class LqrLaw:
             ex, ey = ex * self.err_max_m / d, ey * self.err_max_m / d
         return np.array([ex, ey, wrap_pi(est[2] - ref.psi_rad), est[3] - ref.u_ref_mps, est[4], est[5]])
 
-    def update(self, est: Sequence[float], ref: Reference,
-               dist: Sequence[float] | None = None) -> tuple[float, float]:
+    def update(self, est: Sequence[float], ref: Reference, dist: Sequence[float] | None = None) -> tuple[float, float]:
         """dist: estimated body accelerations (d_u, d_v, d_r); cancelled when B_ff is set."""
         t = -self.K @ self.error(est, ref)
         if self.B_ff is not None and dist is not None and len(dist) == 3:
@@ -84,13 +84,13 @@ class LqrLaw:
 
 @dataclass(frozen=True)
 class CascadeGains:
-    pos_p: float = 0.3            # (m/s) per m of along-heading error
+    pos_p: float = 0.3  # (m/s) per m of along-heading error
     speed_max_mps: float = 3.0
-    speed: PidGains = PidGains(p=8.0, i=2.0, d=0.0, imax=12.0)      # N per m/s
-    yaw_p: float = 1.0            # (rad/s) per rad
+    speed: PidGains = PidGains(p=8.0, i=2.0, d=0.0, imax=12.0)  # N per m/s
+    yaw_p: float = 1.0  # (rad/s) per rad
     yaw_rate_max_rads: float = 0.3
     yaw_rate: PidGains = PidGains(p=60.0, i=10.0, d=0.0, imax=8.0)  # N m per rad/s
-    near_m: float = 15.0          # closer than this: hold the reference heading
+    near_m: float = 15.0  # closer than this: hold the reference heading
 
 
 class PidCascade:
@@ -123,7 +123,7 @@ class PidCascade:
         t_sum = self.speed.update(speed_t, est[3], dt_s, limit=self._sat)
         rate_t = _clip(g.yaw_p * wrap_pi(self.heading_target - psi), -g.yaw_rate_max_rads, g.yaw_rate_max_rads)
         moment = self.rate.update(rate_t, est[5], dt_s, limit=self._sat)
-        diff = moment / self.arm_m                   # T1 - T2
+        diff = moment / self.arm_m  # T1 - T2
         t1, t2 = 0.5 * (t_sum + diff), 0.5 * (t_sum - diff)
         c1, c2 = mix_surge_first(t1, t2, self.t_min, self.t_max)
         self._sat = (c1 != t1) or (c2 != t2)
@@ -133,9 +133,15 @@ class PidCascade:
 class AltitudeHold:
     """T3 = PI on climb rate, climb-rate target = P on height, both on an alpha-beta estimate."""
 
-    def __init__(self, t3_max_n: float, h_p: float = 0.5, climb_max_mps: float = 1.0,
-                 rate: PidGains = PidGains(p=20.0, i=2.0, d=0.0, imax=10.0),
-                 alpha: float = 0.2, beta: float = 0.02) -> None:
+    def __init__(
+        self,
+        t3_max_n: float,
+        h_p: float = 0.5,
+        climb_max_mps: float = 1.0,
+        rate: PidGains = PidGains(p=20.0, i=2.0, d=0.0, imax=10.0),
+        alpha: float = 0.2,
+        beta: float = 0.02,
+    ) -> None:
         self.t3_max = t3_max_n
         self.h_p, self.climb_max = h_p, climb_max_mps
         self.pid = Pid(rate)

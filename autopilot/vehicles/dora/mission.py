@@ -1,4 +1,5 @@
 """DORA's mission callbacks; the shared MissionEngine (autopilot.mission) runs the list."""
+
 from __future__ import annotations
 
 from autopilot import mission as mi

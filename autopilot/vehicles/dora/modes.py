@@ -3,6 +3,7 @@
 in a wind the hover heading follows the nose into the wind (DWV_TAU). Blimp has no GUIDED: LOITER
 takes its role and accepts SET_POSITION_TARGET_* / DO_REPOSITION as a new hold point. The AUTO
 mission's callbacks are in mission.py."""
+
 from __future__ import annotations
 
 from autopilot.stack import Mode, ModeRefused
@@ -12,6 +13,7 @@ LAND, MANUAL, VELOCITY, LOITER, RTL, AUTO = 0, 1, 2, 3, 4, 5
 
 class Manual(Mode):
     """Sticks straight to the thrusters: pitch = common thrust, yaw = differential, throttle = T3."""
+
     number, name, pilot_mode = MANUAL, "MANUAL", True
 
     def run(self, s, dt_s: float) -> None:
@@ -19,7 +21,7 @@ class Manual(Mode):
 
 
 class Loiter(Mode):
-    number, name, needs_position = LOITER, "LOITER", True   # Blimp: no GUIDED_ENABLED in base_mode
+    number, name, needs_position = LOITER, "LOITER", True  # Blimp: no GUIDED_ENABLED in base_mode
 
     def enter(self, s) -> None:
         s.hold_here()

@@ -3,13 +3,16 @@
 The DLQ_/DOBS_/DKF_ entries are the seed 001 design numbers (§3.2, §4; defaults explained in
 docs/dora.md); changing one redesigns the gains at once (a failed design is refused and the old
 gains kept)."""
+
 from __future__ import annotations
 
 from autopilot.params import ParamSpec
 from autopilot.stack import gcs_params, identity_params
 
 DESIGN_PARAMS = [
-    ParamSpec("EST_TYPE", 3, 1, 3, "", "observer: 1 pole placement, 2 Kalman, 3 both in series (seed §6)", integer=True),
+    ParamSpec(
+        "EST_TYPE", 3, 1, 3, "", "observer: 1 pole placement, 2 Kalman, 3 both in series (seed §6)", integer=True
+    ),
     ParamSpec("DLQ_Q_X", 100.0, 0.0, 1e6, "", "LQR weight on along-heading error (seed start 100)"),
     ParamSpec("DLQ_Q_Y", 1000.0, 0.0, 1e6, "", "LQR weight on sideways error (seed start 100)"),
     ParamSpec("DLQ_Q_PSI", 0.0, 0.0, 1e6, "", "LQR weight on heading error"),

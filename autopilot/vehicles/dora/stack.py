@@ -5,10 +5,12 @@ heading at 100 Hz, plus an altimeter for the altitude axis (ours). The observer 
 (EST_TYPE 1-3) estimates (x, y, psi, u, v, r); CTRL_TYPE 1 holds a point with the LQR on that
 estimate (the seed's law, designed for a hover), 0 with the PID cascade; waypoint legs and
 approaches to a far hold point are flown by the cascade under either (the LQR is a local hover
-law: it cannot turn DORA round to reach a point abeam). T3 holds the height. Nothing here reads truth or imports the plant: the
+law: it cannot turn DORA round to reach a point abeam). T3 holds the height. Nothing here reads
+truth or imports the plant: the
 composition root hands in `model_for(airspeed)`, the planar model's linearisation.
 
 Modes (ArduPilot Blimp numbers) are in modes.py, the mission callbacks in mission.py."""
+
 from __future__ import annotations
 
 import math
@@ -29,7 +31,7 @@ from autopilot.vehicles.dora.laws import AltitudeHold, CascadeGains, LqrLaw, Pid
 from autopilot.vehicles.dora.mission import DoraMission
 from autopilot.vehicles.dora.modes import AUTO, LAND, LOITER, MANUAL, MODES, RTL, VELOCITY  # noqa: F401
 
-MAX_RANGE_M = 1000.0        # the GPS quantiser spans +-1024 m about home
+MAX_RANGE_M = 1000.0  # the GPS quantiser spans +-1024 m about home
 MAX_ALT_M = 500.0
 LANDED_ALT_M = 0.3
 
@@ -39,11 +41,18 @@ class DoraStack(FlightStack):
     ROLES = {"AUTO": AUTO, "GUIDED": LOITER, "LOITER": LOITER, "RTL": RTL, "LAND": LAND}
     INITIAL_MODE = MANUAL
     VEHICLE_NAME = "DORA airship"
-    COMMANDS = mc.BLIMP                 # the mission commands it flies (autopilot.mission_commands)
+    COMMANDS = mc.BLIMP  # the mission commands it flies (autopilot.mission_commands)
     FAILSAFE_POLICY = BlimpPolicy
 
-    def __init__(self, params: ParamStore, control_rate_hz: int, model_for: Callable,
-                 thrust_limits_n: tuple[float, float], t3_max_n: float, arm_m: float) -> None:
+    def __init__(
+        self,
+        params: ParamStore,
+        control_rate_hz: int,
+        model_for: Callable,
+        thrust_limits_n: tuple[float, float],
+        t3_max_n: float,
+        arm_m: float,
+    ) -> None:
         super().__init__(params, control_rate_hz)
         self.model_for = model_for
         self.t_min, self.t_max = thrust_limits_n
@@ -76,10 +85,13 @@ class DoraStack(FlightStack):
         qv, qr, qd = p["DKF_Q_VEL"], p["DKF_Q_YAWR"], p["DKF_Q_DIST"]
         return DoraGains(
             q_lqr=tuple(p[n] for n in ("DLQ_Q_X", "DLQ_Q_Y", "DLQ_Q_PSI", "DLQ_Q_U", "DLQ_Q_V", "DLQ_Q_R")),
-            r_lqr=p["DLQ_R"], obs_pole_rads=p["DOBS_POLE"],
+            r_lqr=p["DLQ_R"],
+            obs_pole_rads=p["DOBS_POLE"],
             kf_q=(0.0, 0.0, 0.0, qv, qv, qr, qd, qd, qd / 10.0),
-            kf_r=(p["DKF_R_GPS"], p["DKF_R_GPS"], p["DKF_R_PSI"]), kf_r_extra=p["DKF_R_NU"],
-            dt=self.dt)
+            kf_r=(p["DKF_R_GPS"], p["DKF_R_GPS"], p["DKF_R_PSI"]),
+            kf_r_extra=p["DKF_R_NU"],
+            dt=self.dt,
+        )
 
     def redesign(self) -> None:
         """Gains from the parameters; raises DesignError (and keeps the old gains) on failure."""
@@ -91,10 +103,17 @@ class DoraStack(FlightStack):
             self.estr.reset(keep[0], keep[1], keep[2])
         self.lqr = LqrLaw(d.K, self.t_min, self.t_max, B_ff=d.B_ff if self.params["DLQ_FF"] else None)
         p = self.params
-        self.pid = PidCascade(CascadeGains(
-            pos_p=p["DPID_POS_P"], speed=PidGains(p=p["DPID_SPD_P"], i=p["DPID_SPD_I"], imax=12.0),
-            yaw_p=p["DPID_YAW_P"], yaw_rate=PidGains(p=p["DPID_RAT_P"], i=p["DPID_RAT_I"], imax=8.0)),
-            self.arm_m, self.t_min, self.t_max)
+        self.pid = PidCascade(
+            CascadeGains(
+                pos_p=p["DPID_POS_P"],
+                speed=PidGains(p=p["DPID_SPD_P"], i=p["DPID_SPD_I"], imax=12.0),
+                yaw_p=p["DPID_YAW_P"],
+                yaw_rate=PidGains(p=p["DPID_RAT_P"], i=p["DPID_RAT_I"], imax=8.0),
+            ),
+            self.arm_m,
+            self.t_min,
+            self.t_max,
+        )
 
     def _on_param(self, name: str, value: float) -> None:
         if name == "DWV_TAU":
@@ -176,10 +195,9 @@ class DoraStack(FlightStack):
                 self.target = Reference(n, e, t.psi_rad)
                 self.leg_end = None
                 self.vane.reset(t.psi_rad)
-            elif lag < 10.0:                  # do not run away from a ship that cannot keep up
+            elif lag < 10.0:  # do not run away from a ship that cannot keep up
                 k = step / rem
-                self.target = Reference(t.x_m + k * dn, t.y_m + k * de, self.leg_bearing,
-                                        self.leg_speed())
+                self.target = Reference(t.x_m + k * dn, t.y_m + k * de, self.leg_bearing, self.leg_speed())
             else:
                 self.target = Reference(t.x_m, t.y_m, self.leg_bearing)
             return False
@@ -246,8 +264,9 @@ class DoraStack(FlightStack):
         self.alt_target_m = alt_m - self.home_ned()[2]
         return ACCEPTED, None
 
-    def guided_position(self, n: float, e: float, d: float, yaw: float | None = None,
-                        vel_ff_ned=None) -> tuple[int, str | None]:
+    def guided_position(
+        self, n: float, e: float, d: float, yaw: float | None = None, vel_ff_ned=None
+    ) -> tuple[int, str | None]:
         if self.mode.number != LOITER:
             return FAILED, "Position targets: only in LOITER"
         if not all(math.isfinite(v) for v in (n, e, d)):
@@ -275,12 +294,14 @@ class DoraStack(FlightStack):
         if home is not None:
             n, e = geodetic_to_ne(home[0], home[1], item.lat_deg, item.lon_deg)
             if math.hypot(n, e) > MAX_RANGE_M:
-                raise mi.MissionItemError(f"item {item.seq}: {math.hypot(n, e):.0f} m > {MAX_RANGE_M:g} m GPS span",
-                                          mi.MISSION_INVALID_PARAM5_X)
-        if item.frame in mi.RELATIVE_FRAMES and item.command != mi.NAV_LAND \
-                and not 0.0 <= item.alt_m <= MAX_ALT_M:
-            raise mi.MissionItemError(f"item {item.seq}: altitude {item.alt_m:g} m outside 0..{MAX_ALT_M:g}",
-                                      mi.MISSION_INVALID_PARAM7)
+                raise mi.MissionItemError(
+                    f"item {item.seq}: {math.hypot(n, e):.0f} m > {MAX_RANGE_M:g} m GPS span",
+                    mi.MISSION_INVALID_PARAM5_X,
+                )
+        if item.frame in mi.RELATIVE_FRAMES and item.command != mi.NAV_LAND and not 0.0 <= item.alt_m <= MAX_ALT_M:
+            raise mi.MissionItemError(
+                f"item {item.seq}: altitude {item.alt_m:g} m outside 0..{MAX_ALT_M:g}", mi.MISSION_INVALID_PARAM7
+            )
 
     # -- hooks -----------------------------------------------------------------------------
     def on_armed(self) -> None:
@@ -299,7 +320,7 @@ class DoraStack(FlightStack):
             self._manual = (0.0, 0.0, 0.0)
             return
         k = self.params["PILOT_THR_MAX"] / 100.0
-        fwd = (self.rc[1] - 1500) / 500.0 * -1.0          # stick forward = PWM low
+        fwd = (self.rc[1] - 1500) / 500.0 * -1.0  # stick forward = PWM low
         yaw = (self.rc[3] - 1500) / 500.0
         up = (self.rc[2] - 1500) / 500.0
         t1 = k * self.t_max * (fwd + yaw) / 2.0
@@ -309,7 +330,7 @@ class DoraStack(FlightStack):
     # -- the control step ------------------------------------------------------------------
     def update(self, now_us: int) -> list[float]:
         self.now_us = now_us
-        self.failsafes.run(self)                  # GCS and battery: failsafe.py (Blimp: LAND)
+        self.failsafes.run(self)  # GCS and battery: failsafe.py (Blimp: LAND)
         if self.gps_ne is None or self.psi_meas is None:
             self._publish(None)
             self.outputs = [0.0, 0.0, 0.0]
@@ -363,15 +384,33 @@ class DoraStack(FlightStack):
     def _publish(self, s) -> None:
         if s is None:
             psi = self.psi_meas if self.psi_meas is not None else 0.0
-            self.est = Estimate(self.now_us, euler_to_quat(0.0, 0.0, psi), (0.0, 0.0, psi),
-                                (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
-                                self.origin, self.psi_meas is not None, False)
+            self.est = Estimate(
+                self.now_us,
+                euler_to_quat(0.0, 0.0, psi),
+                (0.0, 0.0, psi),
+                (0.0, 0.0, 0.0),
+                (0.0, 0.0, 0.0),
+                (0.0, 0.0, 0.0),
+                (0.0, 0.0, 0.0),
+                self.origin,
+                self.psi_meas is not None,
+                False,
+            )
             return
         x, y, psi, u, v, r = s
         c, sn = math.cos(psi), math.sin(psi)
-        self.est = Estimate(self.now_us, euler_to_quat(0.0, 0.0, psi), (0.0, 0.0, wrap_pi(psi)),
-                            (0.0, 0.0, r), (x, y, -self.alt.h), (u * c - v * sn, u * sn + v * c, -self.alt.w),
-                            (0.0, 0.0, 0.0), self.origin, True, True)
+        self.est = Estimate(
+            self.now_us,
+            euler_to_quat(0.0, 0.0, psi),
+            (0.0, 0.0, wrap_pi(psi)),
+            (0.0, 0.0, r),
+            (x, y, -self.alt.h),
+            (u * c - v * sn, u * sn + v * c, -self.alt.w),
+            (0.0, 0.0, 0.0),
+            self.origin,
+            True,
+            True,
+        )
 
     # -- telemetry -------------------------------------------------------------------------
     def servo_pwm(self) -> list[int]:
@@ -385,4 +424,3 @@ class DoraStack(FlightStack):
     @property
     def landed_state(self) -> int:
         return ON_GROUND if self.landed else IN_AIR
-

@@ -11,6 +11,7 @@ the wind transients (t >= SETTLED_S), the largest distance from the hover point,
 used (integral of |T1| + |T2|, and its mean). The wander is split into the estimation error
 (estimate minus truth), the control error (estimate minus setpoint) and the GPS error (held fix
 minus truth), each as a diameter."""
+
 from __future__ import annotations
 
 import math
@@ -29,10 +30,10 @@ from plants.dora.seed import HOVER_ALT_M, SEED_001, DoraParams
 from plants.dora.sensors import DoraAltimeter, DoraCompass, DoraGps
 
 DT_S = 0.01
-SETTLED_S = 90.0          # "after the initial wind condition": both wind changes are over by 35 s
-SEED_DIAMETERS_M = {1: 145.0, 2: 7.7, 3: 5.4}    # seed §6 L303-L305
-SEED_SETTLED_M = {3: 3.3}                         # seed §6 L305
-ACCEPT_M = 10.0                                   # seed §6 L303
+SETTLED_S = 90.0  # "after the initial wind condition": both wind changes are over by 35 s
+SEED_DIAMETERS_M = {1: 145.0, 2: 7.7, 3: 5.4}  # seed §6 L303-L305
+SEED_SETTLED_M = {3: 3.3}  # seed §6 L305
+ACCEPT_M = 10.0  # seed §6 L303
 
 
 @dataclass
@@ -43,9 +44,9 @@ class HoverRun:
     y: list = field(default_factory=list)
     xe: list = field(default_factory=list)
     ye: list = field(default_factory=list)
-    gx: list = field(default_factory=list)       # the held GPS fix
+    gx: list = field(default_factory=list)  # the held GPS fix
     gy: list = field(default_factory=list)
-    hold_xy: tuple = (0.0, 0.0)                  # the setpoint
+    hold_xy: tuple = (0.0, 0.0)  # the setpoint
     psi: list = field(default_factory=list)
     h: list = field(default_factory=list)
     thrust_ns: float = 0.0
@@ -59,15 +60,17 @@ def track_diameter(x, y) -> float:
         return 0.0
     try:
         from scipy.spatial import ConvexHull
+
         pts = pts[ConvexHull(pts).vertices]
-    except Exception:           # degenerate (collinear) tracks: use every point
+    except Exception:  # degenerate (collinear) tracks: use every point
         pass
     d = pts[:, None, :] - pts[None, :, :]
-    return float(np.sqrt((d ** 2).sum(-1)).max())
+    return float(np.sqrt((d**2).sum(-1)).max())
 
 
-def build_design(gains: DoraGains = DoraGains(), params: DoraParams = SEED_001,
-                 design_airspeed_mps: float | None = 3.0) -> DoraDesign:
+def build_design(
+    gains: DoraGains = DoraGains(), params: DoraParams = SEED_001, design_airspeed_mps: float | None = 3.0
+) -> DoraDesign:
     """Gains from the headwind hover point (default) or, with design_airspeed_mps=None, from
     the seed's literal still-air point u = v = 3 m/s."""
     plant = Dora(params)
@@ -76,12 +79,23 @@ def build_design(gains: DoraGains = DoraGains(), params: DoraParams = SEED_001,
     return design(linear_model(plant.headwind_model(design_airspeed_mps), HOVER_POINT), gains)
 
 
-def simulate(config: int, ctrl: str = "lqr", seconds: float = 600.0, seed: int = 1,
-             wind=SeedWind(), d: DoraDesign | None = None, params: DoraParams = SEED_001,
-             record_every: int = 10, gps_sigma_m: float | None = None,
-             compass_sigma_rad: float | None = None, feedforward: bool = True,
-             wvane_tau_s: float = 10.0, truth_feedback: bool = False,
-             gps_white: bool = False, gps_tau_scale: float = 1.0) -> HoverRun:
+def simulate(
+    config: int,
+    ctrl: str = "lqr",
+    seconds: float = 600.0,
+    seed: int = 1,
+    wind=SeedWind(),
+    d: DoraDesign | None = None,
+    params: DoraParams = SEED_001,
+    record_every: int = 10,
+    gps_sigma_m: float | None = None,
+    compass_sigma_rad: float | None = None,
+    feedforward: bool = True,
+    wvane_tau_s: float = 10.0,
+    truth_feedback: bool = False,
+    gps_white: bool = False,
+    gps_tau_scale: float = 1.0,
+) -> HoverRun:
     """Hover at 10 m where the first fix says the ship is; config = observer configuration 1-3,
     ctrl 'lqr' or 'pid'. For diagnosis only: gps_sigma_m / compass_sigma_rad override the noise,
     truth_feedback flies on truth, feedforward=False drops the force cancellation,
@@ -97,8 +111,9 @@ def simulate(config: int, ctrl: str = "lqr", seconds: float = 600.0, seed: int =
     if compass_sigma_rad is not None:
         compass.sigma_rad = compass_sigma_rad
     est = DoraEstimator(d, config)
-    law = LqrLaw(d.K, params.thrust_min_n, params.thrust_max_n,
-                 B_ff=d.B_ff if (feedforward and d.gains.disturbance) else None)
+    law = LqrLaw(
+        d.K, params.thrust_min_n, params.thrust_max_n, B_ff=d.B_ff if (feedforward and d.gains.disturbance) else None
+    )
     pid = PidCascade(CascadeGains(), params.d12_m / 2, params.thrust_min_n, params.thrust_max_n)
     hold = AltitudeHold(params.t3_max_n)
     x = plant.initial_state(h_m=HOVER_ALT_M)
@@ -108,7 +123,7 @@ def simulate(config: int, ctrl: str = "lqr", seconds: float = 600.0, seed: int =
     run = HoverRun(f"{DoraEstimator.NAMES[config]} + {ctrl.upper()}")
     fix = gps.sample(x[0], x[1])
     est.reset(fix[0], fix[1], compass.sample(x[2]))
-    hold_xy = (x[0], x[1]) if truth_feedback else (fix[0], fix[1])   # hold where we are, as LOITER
+    hold_xy = (x[0], x[1]) if truth_feedback else (fix[0], fix[1])  # hold where we are, as LOITER
     run.hold_xy = (float(hold_xy[0]), float(hold_xy[1]))
     vane = Weathervane(wvane_tau_s)
     vane.reset(est.state()[2])
@@ -155,9 +170,9 @@ class HoverMetrics:
     mean_thrust_n: float
     h_err_max_m: float
     # where the wander comes from: truth - setpoint = (estimate - setpoint) - (estimate - truth)
-    est_err_diameter_m: float     # D of estimate minus truth (estimation error)
-    ctrl_diameter_m: float        # D of estimate minus setpoint (control error)
-    gps_err_diameter_m: float     # D of the held fix minus truth (the GPS error itself)
+    est_err_diameter_m: float  # D of estimate minus truth (estimation error)
+    ctrl_diameter_m: float  # D of estimate minus setpoint (control error)
+    gps_err_diameter_m: float  # D of the held fix minus truth (the GPS error itself)
 
 
 def metrics(run: HoverRun, settled_s: float = SETTLED_S) -> HoverMetrics:
@@ -166,14 +181,17 @@ def metrics(run: HoverRun, settled_s: float = SETTLED_S) -> HoverMetrics:
     xe, ye, gx, gy = (np.asarray(v) for v in (run.xe, run.ye, run.gx, run.gy))
     late = t >= settled_s
     dur = t[-1] if len(t) else 0.0
-    return HoverMetrics(track_diameter(x, y),
-                        track_diameter(x[late], y[late]) if late.sum() > 1 else math.nan,
-                        float(np.hypot(x, y).max()), run.thrust_ns,
-                        run.thrust_ns / dur if dur else math.nan,
-                        float(np.abs(np.asarray(run.h) - HOVER_ALT_M).max()),
-                        track_diameter(xe - x, ye - y),
-                        track_diameter(xe - run.hold_xy[0], ye - run.hold_xy[1]),
-                        track_diameter(gx - x, gy - y))
+    return HoverMetrics(
+        track_diameter(x, y),
+        track_diameter(x[late], y[late]) if late.sum() > 1 else math.nan,
+        float(np.hypot(x, y).max()),
+        run.thrust_ns,
+        run.thrust_ns / dur if dur else math.nan,
+        float(np.abs(np.asarray(run.h) - HOVER_ALT_M).max()),
+        track_diameter(xe - x, ye - y),
+        track_diameter(xe - run.hold_xy[0], ye - run.hold_xy[1]),
+        track_diameter(gx - x, gy - y),
+    )
 
 
 SCENARIOS = ("wind-hover", "wind-hover-60s", "seed-observers", "seed-point", "still-air")
@@ -185,7 +203,7 @@ _SCENARIO_DOC = {
     "seed-point": "600 s wind; LQR and observers designed at the seed's still-air point u = v = 3 m/s",
     "still-air": "600 s without wind",
 }
-DEFAULT_SCENARIO = "seed-observers"     # the seed's own six-state observers (issue 17)
+DEFAULT_SCENARIO = "seed-observers"  # the seed's own six-state observers (issue 17)
 CASES = ((1, "lqr"), (2, "lqr"), (3, "lqr"), (3, "pid"))
 
 
@@ -196,16 +214,19 @@ class _Still:
 
 def _plot(runs, png: str, title: str) -> None:
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     fig, axes = plt.subplots(1, len(runs), figsize=(4.2 * len(runs), 4.4))
     for ax, (run, m) in zip(np.atleast_1d(axes), runs):
         ax.plot(run.y, run.x, lw=0.8, label="truth")
         ax.plot(0.0, 0.0, "k+", ms=10)
         circ = np.linspace(0, 2 * np.pi, 100)
         ax.plot(5.0 * np.sin(circ), 5.0 * np.cos(circ), "g--", lw=0.7, label="10 m circle")
-        ax.set_title(f"{run.label}\nD = {m.diameter_m:.1f} m (after {SETTLED_S:.0f} s {m.settled_diameter_m:.1f} m)",
-                     fontsize=8)
+        ax.set_title(
+            f"{run.label}\nD = {m.diameter_m:.1f} m (after {SETTLED_S:.0f} s {m.settled_diameter_m:.1f} m)", fontsize=8
+        )
         ax.set_xlabel("east (m)")
         ax.set_ylabel("north (m)")
         ax.set_aspect("equal", adjustable="datalim")
@@ -230,19 +251,25 @@ def run(scenario: str, seed: int, png_prefix: str) -> int:
     else:
         d = build_design()
     print(f"scenario {scenario}: {_SCENARIO_DOC[scenario]}")
-    print(f"DORA hover at {HOVER_ALT_M:.0f} m, {seconds:.0f} s, scenario {scenario}, seed {seed}; "
-          f"LQR Q = {d.gains.q_lqr}, R = {d.gains.r_lqr} I; rank(ctrb) = {d.ctrb_rank}")
-    print(f"{'config':<34} {'D (m)':>8} {'D late':>8} {'max r':>7} {'thrust N s':>11} {'mean N':>7} "
-          f"{'seed D':>7} {'D est-tru':>9} {'D est-set':>9} {'D gps err':>9} {'wall s':>7}")
+    print(
+        f"DORA hover at {HOVER_ALT_M:.0f} m, {seconds:.0f} s, scenario {scenario}, seed {seed}; "
+        f"LQR Q = {d.gains.q_lqr}, R = {d.gains.r_lqr} I; rank(ctrb) = {d.ctrb_rank}"
+    )
+    print(
+        f"{'config':<34} {'D (m)':>8} {'D late':>8} {'max r':>7} {'thrust N s':>11} {'mean N':>7} "
+        f"{'seed D':>7} {'D est-tru':>9} {'D est-set':>9} {'D gps err':>9} {'wall s':>7}"
+    )
     out = []
     for config, ctrl in CASES:
         r = simulate(config, ctrl, seconds, seed, wind, d)
         m = metrics(r)
         seed_d = SEED_DIAMETERS_M.get(config) if ctrl == "lqr" else None
-        print(f"{str(config) + ' ' + r.label:<34} {m.diameter_m:8.2f} {m.settled_diameter_m:8.2f} "
-              f"{m.max_dist_m:7.2f} {m.thrust_ns:11.0f} {m.mean_thrust_n:7.2f} "
-              f"{(f'{seed_d:.1f}' if seed_d else '-'):>7} {m.est_err_diameter_m:9.2f} {m.ctrl_diameter_m:9.2f} "
-              f"{m.gps_err_diameter_m:9.2f} {r.seconds:7.1f}")
+        print(
+            f"{str(config) + ' ' + r.label:<34} {m.diameter_m:8.2f} {m.settled_diameter_m:8.2f} "
+            f"{m.max_dist_m:7.2f} {m.thrust_ns:11.0f} {m.mean_thrust_n:7.2f} "
+            f"{(f'{seed_d:.1f}' if seed_d else '-'):>7} {m.est_err_diameter_m:9.2f} {m.ctrl_diameter_m:9.2f} "
+            f"{m.gps_err_diameter_m:9.2f} {r.seconds:7.1f}"
+        )
         out.append((r, m))
     png = f"{png_prefix}-{scenario}.png"
     _plot(out, png, f"DORA seed 001 hover, scenario {scenario}, seed {seed}")
