@@ -135,7 +135,9 @@ def test_a_worker_that_dies_is_retried_once_then_the_run_is_a_failed_row(cluster
         spec, str(tmp_path / "kill"), scheduler=cluster, progress=False, rev=REV, run_fn=_kill_own_worker_on_seed_2()
     )
     by_seed = {r["seed"]: r for r in res.rows}
-    assert by_seed[1]["status"] == "ok" and by_seed[1]["attempts"] == 1
+    # seed 1 flies once, or twice when the scheduler had queued it on the worker that seed 2
+    # killed (each worker runs one task at a time, and which one gets it is Dask's choice)
+    assert by_seed[1]["status"] == "ok" and by_seed[1]["attempts"] in (1, 2)
     assert by_seed[2]["status"] == "failed" and by_seed[2]["attempts"] == 2
     assert "worker lost twice" in by_seed[2]["error"]
     # the cluster is still usable: its nannies restarted the workers

@@ -16,7 +16,9 @@ from gcs_tools.ramp import TYPE_MASK
 
 def _ramp(ctrl: int, **params) -> dict:
     """Takeoff to 3 m, then what gcs_tools altitude-ramp --to 10 --rate 1 streams (10 Hz)."""
-    h = Harness(seed=7, plant="airship", extra_params={"CTRL_TYPE": ctrl, **params})
+    # shaping is opt-in (ASHIP_ALT_ACC 0 by default): it overshoots the gentle climb from the
+    # ground by 1.9 m over UDP (tests/e2e/test_airship_udp.py), so these tests ask for 0.1
+    h = Harness(seed=7, plant="airship", extra_params={"CTRL_TYPE": ctrl, "ASHIP_ALT_ACC": 0.1, **params})
     h.wait_position()
     assert h.command(m.MAV_CMD_DO_SET_MODE, m.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, am.LOITER).result == 0
     assert h.command(m.MAV_CMD_COMPONENT_ARM_DISARM, 1).result == 0

@@ -45,12 +45,12 @@ AIRSHIP_PARAMS = [
     ParamSpec("ASHIP_CLIMB_MAX", 1.0, 0.1, 3.0, "m/s", "fastest LOITER altitude-target change (seed steep ramp 1)"),
     ParamSpec(
         "ASHIP_ALT_ACC",
-        0.1,
+        0.0,
         0.0,
         5.0,
         "m/s/s",
         "LOITER streamed altitude targets: acceleration limit of the "
-        "shaped reference (0: the raw stream, as the seed's ramps)",
+        "shaped reference (0, the default: the raw stream, as the seed's ramps; 0.1 shapes)",
     ),
     ParamSpec("ASHIP_ALT_JERK", 1.0, 0.01, 20.0, "m/s/s/s", "LOITER streamed altitude targets: jerk limit"),
     ParamSpec(
