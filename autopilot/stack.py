@@ -15,12 +15,13 @@ from dataclasses import dataclass
 from autopilot import mission as mi
 from autopilot import mission_commands as mc
 from autopilot.estimation import Estimate
-from autopilot.failsafe import CopterPolicy, Failsafes, battery_specs, subscribe_checks
+from autopilot.failsafe import CopterPolicy, Failsafes, subscribe_checks
 from autopilot.fence_rally import Geofencing
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
 from autopilot.hal import BaroSample, BatterySample, GpsSample, ImuSample, MagSample
-from autopilot.params import ParamSpec, ParamStore
+from autopilot.params import ParamStore
 from autopilot.servo_relay import ServoRelay
+from autopilot.stack_params import gcs_params, identity_params  # noqa: F401 (part of the stack's API)
 
 # MAV_RESULT
 ACCEPTED, DENIED, UNSUPPORTED, FAILED = 0, 2, 3, 4
@@ -30,36 +31,6 @@ EMERGENCY, ALERT, CRITICAL, ERROR, WARNING, NOTICE, INFO, DEBUG = range(8)
 ON_GROUND, IN_AIR, TAKEOFF, LANDING = 1, 2, 3, 4
 # mode roles the MAVLink services may ask for (MAV_CMD_NAV_LAND -> "LAND", and so on)
 ROLE_NAMES = ("AUTO", "GUIDED", "LOITER", "RTL", "LAND")
-
-
-def identity_params(ctrl_doc: str = "control law: 0 cascaded PID, 1 LQR", ctrl_max: int = 1) -> list[ParamSpec]:
-    """SYSID_THISMAV, SYSID_MYGCS and CTRL_TYPE: the head of every vehicle's table."""
-    return [
-        ParamSpec("SYSID_THISMAV", 1, 1, 255, "", "MAVLink system id of this vehicle", integer=True),
-        ParamSpec("SYSID_MYGCS", 255, 1, 255, "", "system id of the ground station", integer=True),
-        ParamSpec("CTRL_TYPE", 0, 0, ctrl_max, "", ctrl_doc, integer=True),
-    ]
-
-
-def gcs_params(battery_mah: float = 5000, failsafe=CopterPolicy) -> list[ParamSpec]:
-    """Arming checks, RC override, the GCS failsafe of the vehicle family (failsafe.py), battery
-    capacity and battery failsafe: read by the base class and the MAVLink services."""
-    return [
-        ParamSpec("ARMING_CHECK", 1, 0, 1, "", "1 run pre-arm checks, 0 skip them", integer=True),
-        ParamSpec("RC_OVERRIDE_TIME", 3.0, -1.0, 120.0, "s", "RC override timeout (sim s), -1 never"),
-        *failsafe.specs(),
-        ParamSpec("BATT_CAPACITY", battery_mah, 100, 1e7, "mAh", "battery capacity"),
-        *battery_specs(),
-        ParamSpec(
-            "SYSID_ENFORCE",
-            0,
-            0,
-            1,
-            "",
-            "1: only SYSID_MYGCS may send commands and writes (mavlink/access.py)",
-            integer=True,
-        ),
-    ]
 
 
 @dataclass(frozen=True)

@@ -68,7 +68,7 @@ def test_with_surface_limits_the_seed_gain_sits_on_the_rudder_stop_and_still_rec
 def test_the_vehicle_tables_print_the_per_run_functions_metrics(tmp_path, monkeypatch, capsys):
     """_run_heading and _run_mission print what heading_step and circuit return (faked here:
     the whole-vehicle runs are minutes long; the campaign's runs call the real ones)."""
-    from autopilot.vehicles.b747 import study as st
+    from autopilot.vehicles.b747 import vehicle_study as st
 
     cols = ([0.0, 1.0], [0.0, 1.0], [0.0, 1.0], [0.0, 1.0])
     m = {
