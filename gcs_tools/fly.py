@@ -25,7 +25,7 @@ from gcs_tools.connect import (
     mode_name,
 )
 from gcs_tools.errors import FlightError, GcsError
-from gcs_tools.guided import arm_when_ready, on_ground, set_mode, takeoff, wait_altitude
+from gcs_tools.guided import arm_when_ready, on_ground, set_mode, takeoff, wait_altitude, wait_gps_fix
 from gcs_tools.mission import upload_mission
 from gcs_tools.track import TRACK_CSV_COLUMNS, TrackRecorder, load_track_csv, recording_track
 
@@ -210,6 +210,7 @@ def _fly(
         set_mode(link, guided, link.guided_mode)
     if not copter:
         progress.say(f"{link.mode_table_name()}: no takeoff, starting the mission where it is")
+        wait_gps_fix(link, out=progress.say)  # AUTO needs position; a vehicle just started may lack it
     elif already_flying:
         progress.say("vehicle already armed and flying; skipping takeoff")
     else:

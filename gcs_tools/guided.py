@@ -91,6 +91,27 @@ def arm_when_ready(
     return attempts
 
 
+def wait_gps_fix(link: VehicleLink, *, out: Output = None, quiet_s: float = 5.0) -> bool:
+    """Wait for a 3D fix in GPS_RAW_INT, as one waits for GPS lock before AUTO; True once seen.
+
+    Gives up (False, the vehicle will judge) if no GPS_RAW_INT at all arrives for ``quiet_s``
+    wall seconds; otherwise waits until the link deadline.
+    """
+    last = link.last.get("GPS_RAW_INT")
+    if last is not None and last.fix_type >= mavlink.GPS_FIX_TYPE_3D_FIX:
+        return True
+    said = False
+    while True:
+        msg = link.recv("GPS_RAW_INT", timeout=quiet_s)
+        if msg is None:
+            return False
+        if msg.fix_type >= mavlink.GPS_FIX_TYPE_3D_FIX:
+            return True
+        if not said:
+            _say(out, f"waiting for a 3D GPS fix ({enum_name('GPS_FIX_TYPE', msg.fix_type)})")
+            said = True
+
+
 def link_last_text(link: VehicleLink) -> str:
     msg = link.last.get("STATUSTEXT")
     return msg.text if msg is not None else ""

@@ -92,6 +92,8 @@ class FakeVehicle:
         climb_rate=5.0,
         wp_time=0.5,
         greeting=None,
+        mav_type=M.MAV_TYPE_QUADROTOR,
+        gps_lock_s=0.0,
     ):
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind(("127.0.0.1", 0))
@@ -123,6 +125,9 @@ class FakeVehicle:
         self.climb_rate = climb_rate
         self.wp_time = wp_time
         self.greeting = greeting
+        self.mav_type = mav_type
+        self.gps_lock_s = gps_lock_s  # wall s with no fix; AUTO is refused meanwhile
+        self.auto_mode = 10 if mav_type == M.MAV_TYPE_FIXED_WING else 3
         # observable state
         self.received = []
         self.counts_seen = 0
@@ -195,6 +200,9 @@ class FakeVehicle:
         except Exception as exc:  # surfaced in __exit__
             self.error = exc
 
+    def gps_locked(self):
+        return time.monotonic() - self._t0 >= self.gps_lock_s
+
     def _every(self, key, period_s, now):
         due = self._next.get(key, 0.0)
         if now >= due:
@@ -213,7 +221,7 @@ class FakeVehicle:
         if self.heartbeat_enabled and self._every("hb", 0.2, wall):
             base = M.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (M.MAV_MODE_FLAG_SAFETY_ARMED if self.armed else 0)
             self.mav.heartbeat_send(
-                M.MAV_TYPE_QUADROTOR,
+                self.mav_type,
                 M.MAV_AUTOPILOT_ARDUPILOTMEGA,
                 base,
                 self.mode,
@@ -239,7 +247,7 @@ class FakeVehicle:
             self.mav.extended_sys_state_send(M.MAV_VTOL_STATE_MC, landed)
         if self._every("slow", 1.0, vt):
             self.mav.vfr_hud_send(0, 1.5, 90, 50, self.alt, self.vz)
-            self.mav.gps_raw_int_send(0, 3, self.lat, self.lon, 0, 100, 100, 0, 0, 10)
+            self.mav.gps_raw_int_send(0, 3 if self.gps_locked() else 1, self.lat, self.lon, 0, 100, 100, 0, 0, 10)
             self.mav.sys_status_send(0, 0, 0, 0, 12600, 100, 87, 0, 0, 0, 0, 0, 0)
             self.mav.system_time_send(0, self.boot_ms())
             if self.mission:
@@ -299,6 +307,10 @@ class FakeVehicle:
         self.commands.append((msg.command, msg.param1, msg.param2, msg.param7))
         cmd = msg.command
         if cmd == M.MAV_CMD_DO_SET_MODE:
+            if int(msg.param2) == self.auto_mode and not self.gps_locked():
+                self.mav.statustext_send(M.MAV_SEVERITY_WARNING, b"Mode change failed: AUTO requires position")
+                self._ack(msg, M.MAV_RESULT_FAILED)
+                return
             self.mode = int(msg.param2)
             self._ack(msg, ACCEPTED)
         elif cmd == M.MAV_CMD_COMPONENT_ARM_DISARM:
@@ -321,7 +333,7 @@ class FakeVehicle:
             self.target_alt = msg.param7
             self._ack(msg, ACCEPTED)
         elif cmd == M.MAV_CMD_MISSION_START:
-            if self.mode != 3 or not self.armed:
+            if self.mode != self.auto_mode or not self.armed:
                 self._ack(msg, M.MAV_RESULT_FAILED)
                 return
             self.running = True
@@ -749,6 +761,24 @@ def test_fly_mission_end_to_end(tmp_path, capsys):
     assert max(r["relative_alt_m"] for r in rows) == pytest.approx(20.5, abs=0.3)
     assert {r["mission_seq"] for r in rows} >= {1, 2, 3, 4}
     assert any(r["lat_deg"] == pytest.approx(-35.361462) for r in rows)
+
+
+def test_fly_mission_plane_waits_for_gps_fix_before_auto(tmp_path, capsys):
+    """A plane already flying is put in AUTO only once GPS_RAW_INT shows a 3D fix: the fake
+    refuses AUTO before, as the 747 does when started a moment ago (stop 19's CI failure)."""
+    path = mission_file(tmp_path, "hover.waypoints", NO_TAKEOFF_HOVER)
+    with FakeVehicle(mav_type=M.MAV_TYPE_FIXED_WING, gps_lock_s=1.5, wp_time=0.1) as fake:
+        fake.armed, fake.landed, fake.alt = True, False, 10.0
+        t0 = time.monotonic()
+        rc = cli.main(["fly-mission", str(path), "--connect", fake.url, "--timeout", "15"])
+        auto_at = time.monotonic() - t0
+    out = capsys.readouterr().out
+    assert rc == EXIT_OK, out
+    assert "waiting for a 3D GPS fix (GPS_FIX_TYPE_NO_FIX)" in out
+    assert "requires position" not in out
+    modes = [c[2] for c in fake.commands if c[0] == M.MAV_CMD_DO_SET_MODE]
+    assert modes == [10]  # AUTO once, accepted
+    assert auto_at >= 1.0
 
 
 def test_fly_mission_takeoff_refused_exits_5(tmp_path, capsys):
