@@ -445,6 +445,14 @@ def _tlog_commands(commands) -> None:
         default=None,
         help="compare series only from aligned time S on (e.g. 0: from the alignment event)",
     )
+    p.add_argument(
+        "--time-tol",
+        dest="time_tol_s",
+        metavar="S",
+        type=float,
+        default=0.0,
+        help="let the run lead or lag the reference by up to S seconds (a tube; default 0)",
+    )
     p.add_argument("--fields", metavar="F", nargs="+", default=None, help="fields to compare (default: the list above)")
     p.add_argument(
         "--tol",
@@ -734,7 +742,13 @@ def cmd_compare(args: argparse.Namespace) -> int:
             from_config = set(tolerances) - {t.partition("=")[0].strip() for t in args.tol}
             tolerances = {k: v for k, v in tolerances.items() if k in args.fields or k not in from_config}
         result = compare_tlogs(
-            args.run, args.reference, fields=args.fields, tolerances=tolerances, align=args.align, start_s=args.start_s
+            args.run,
+            args.reference,
+            fields=args.fields,
+            tolerances=tolerances,
+            align=args.align,
+            start_s=args.start_s,
+            time_tol_s=args.time_tol_s,
         )
     except (ToleranceError, TlogError, ValueError) as exc:
         err(str(exc))

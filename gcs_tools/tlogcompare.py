@@ -5,7 +5,9 @@ INVALID). Both logs get a time axis in seconds from an alignment point: the firs
 vehicle message (``time``), the first arming (``arm``: a vehicle HEARTBEAT gaining
 MAV_MODE_FLAG_SAFETY_ARMED) or the first MISSION_ITEM_REACHED (``first-reached``).
 The run is linearly interpolated at the reference's sample times where the two
-overlap, and each field passes if no absolute deviation exceeds its tolerance.
+overlap, and each field passes if no absolute deviation exceeds its tolerance. With a time
+tolerance of T seconds the deviation at a reference sample is the smallest over run times
+within +-T of it (a tube: the run may lead or lag the reference by up to T).
 
 Fields are ``MESSAGE.field`` names of the ardupilotmega dialect, in the units
 below (raw units otherwise), plus ``mission_events``: the sequence of
@@ -446,7 +448,40 @@ def _exceeds(absdev, tol: float):
     return absdev > tol * (1 + 1e-9) + 1e-12  # no failure from float rounding at the limit
 
 
-def _compare_series(spec: FieldSpec, tol: float, ref, run, start_s: float | None = None) -> FieldResult:
+TIME_TOL_STEPS = 10  # shifts tried on each side of a sample within the time tolerance
+
+
+def _shifted_deviation(spec: FieldSpec, t, reference, run_t, run_v, time_tol_s: float):
+    """(value, deviation) of the run at each reference time, with the run shifted by the
+    shift in [-time_tol_s, +time_tol_s] (in TIME_TOL_STEPS steps a side) that deviates least;
+    only shifts that stay within the run count (shift 0 always does: see the caller's mask)."""
+    import numpy as np
+
+    series = np.unwrap(run_v, period=spec.wrap) if spec.wrap else run_v
+    best_value = best_dev = None
+    for shift in np.linspace(-time_tol_s, time_tol_s, 2 * TIME_TOL_STEPS + 1) if time_tol_s > 0 else (0.0,):
+        value = np.interp(t + shift, run_t, series)
+        if spec.wrap:
+            half = spec.wrap / 2
+            dev = (value - reference + half) % spec.wrap - half
+        else:
+            dev = value - reference
+        outside = (t + shift < run_t[0]) | (t + shift > run_t[-1])  # no run there to shift to
+        dev = np.where(outside, np.inf, dev)
+        if best_dev is None:
+            best_value, best_dev = value, dev
+        else:
+            better = np.abs(dev) < np.abs(best_dev)
+            best_value, best_dev = np.where(better, value, best_value), np.where(better, dev, best_dev)
+    if spec.wrap:
+        half = spec.wrap / 2
+        best_value = (best_value + half) % spec.wrap - half if reference.min() < 0 else best_value % spec.wrap
+    return best_value, best_dev
+
+
+def _compare_series(
+    spec: FieldSpec, tol: float, ref, run, start_s: float | None = None, time_tol_s: float = 0.0
+) -> FieldResult:
     import numpy as np
 
     ref_t, ref_v = ref
@@ -480,14 +515,7 @@ def _compare_series(spec: FieldSpec, tol: float, ref, run, start_s: float | None
         )
     t = ref_t[mask]
     reference = ref_v[mask]
-    if spec.wrap:
-        value = np.interp(t, run_t, np.unwrap(run_v, period=spec.wrap))
-        half = spec.wrap / 2
-        dev = (value - reference + half) % spec.wrap - half
-        value = (value + half) % spec.wrap - half if reference.min() < 0 else value % spec.wrap
-    else:
-        value = np.interp(t, run_t, run_v)
-        dev = value - reference
+    value, dev = _shifted_deviation(spec, t, reference, run_t, run_v, time_tol_s)
     absdev = np.abs(dev)
     bad = np.flatnonzero(_exceeds(absdev, tol))
     note = ""
@@ -549,10 +577,12 @@ def compare_tlogs(
     tolerances: Mapping[str, float] | None = None,
     align: str = "time",
     start_s: float | None = None,
+    time_tol_s: float = 0.0,
 ) -> ComparisonResult:
     """Compare the run's vehicle telemetry with the reference's (see the module doc).
     With ``start_s``, series are compared only from that aligned time on (e.g. 0: from the
-    alignment event, when what comes before it is paced by a GCS's wall clock).
+    alignment event, when what comes before it is paced by a GCS's wall clock); with
+    ``time_tol_s``, the run may lead or lag the reference by up to that many seconds.
 
     ``run``/``ref`` are tlog paths or loaded :class:`~gcs_tools.tlog.Tlog` objects;
     ``fields`` default to DEFAULT_FIELDS, ``tolerances`` ({field: absolute
@@ -562,6 +592,8 @@ def compare_tlogs(
     """
     if align not in ALIGNMENTS:
         raise ValueError(f"unknown alignment {align!r}: expected one of {', '.join(ALIGNMENTS)}")
+    if not (math.isfinite(time_tol_s) and time_tol_s >= 0):
+        raise ToleranceError(f"time tolerance must be a finite number of seconds >= 0, got {time_tol_s!r}")
     specs = resolve_fields(fields, tolerances)
     run_log = run if isinstance(run, Tlog) else load_tlog(run)
     ref_log = ref if isinstance(ref, Tlog) else load_tlog(ref)
@@ -574,7 +606,9 @@ def compare_tlogs(
             results.append(_compare_events(spec, ref_flight.events(), run_flight.events()))
         else:
             results.append(
-                _compare_series(spec, tol, ref_flight.series(spec, origin), run_flight.series(spec, origin), start_s)
+                _compare_series(
+                    spec, tol, ref_flight.series(spec, origin), run_flight.series(spec, origin), start_s, time_tol_s
+                )
             )
     return ComparisonResult(
         run_path=run_log.path,

@@ -38,6 +38,17 @@ def fly(v, mission: str) -> None:
     gcs(v, "fly-mission", mission)
 
 
+# The box flights are aligned on their first MISSION_ITEM_REACHED, but the sim time at which
+# that comes depends on the GCS's wall-clock pacing of arm and takeoff (it varied by 3 s
+# between runs), so the flight meets other sensor noise and turbulence draws, and its corners
+# come up to 0.24 s early or late (measured: item 3 reached 17.76 s vs 18.00 s after item 1).
+# At a corner the roll swings 0.6 rad in half a second, so that shift alone read as a 0.16 rad
+# roll error (stop 19 / issue 12 flake). One telemetry period (4 Hz) of lead or lag is allowed;
+# the amplitude tolerances stay the defaults, and test_the_comparison_fails_when_a_gain_is_changed
+# shows the comparison still catches a changed gain with the same allowance.
+BOX_TIME_TOL_S = 0.25
+
+
 @pytest.mark.parametrize("controller", ["pid", "lqr"])
 def test_box_mission_matches_its_reference_flight(sitl, controller):
     v = sitl(seed=1, speedup=10, controller=controller)
@@ -45,7 +56,9 @@ def test_box_mission_matches_its_reference_flight(sitl, controller):
     assert v.stop() == 0
     # aligned on the first MISSION_ITEM_REACHED: before it, the GCS's wall-clock pacing of
     # arm -> takeoff -> AUTO decides when things happen; after it the vehicle flies alone
-    assert_matches_reference(v.tlog, os.path.join(DATA, f"quad_box_{controller}.tlog"), align="first-reached")
+    assert_matches_reference(
+        v.tlog, os.path.join(DATA, f"quad_box_{controller}.tlog"), align="first-reached", time_tol_s=BOX_TIME_TOL_S
+    )
 
 
 def test_the_comparison_fails_when_a_gain_is_changed(sitl, tmp_path):
@@ -57,7 +70,9 @@ def test_the_comparison_fails_when_a_gain_is_changed(sitl, tmp_path):
     fly(v, BOX)
     v.stop()
     with pytest.raises(AssertionError) as err:
-        assert_matches_reference(v.tlog, os.path.join(DATA, "quad_box_pid.tlog"), align="first-reached")
+        assert_matches_reference(
+            v.tlog, os.path.join(DATA, "quad_box_pid.tlog"), align="first-reached", time_tol_s=BOX_TIME_TOL_S
+        )
     msg = str(err.value)
     assert "at t=" in msg and "reference" in msg and "tolerance" in msg
 

@@ -414,3 +414,24 @@ def test_from_compares_only_after_the_given_aligned_time(ref, tmp_path, capsys):
     assert later.field("GLOBAL_POSITION_INT.relative_alt").max_dev == pytest.approx(0.0, abs=1e-3)
     assert cli.main(["compare", run, ref, "--from", "8"]) == 0
     assert cli.main(["compare", run, ref, "--from", "5"]) == 1
+
+
+def test_time_tolerance_lets_the_run_lead_or_lag_but_not_deviate(ref, tmp_path, capsys):
+    # armed 0.5 s late, compared on the log's own clock: 2.5 m east of the reference at 5 m/s
+    # (recorded 1 s longer, so that the run covers the reference's last samples shifted)
+    late = make_flight(tmp_path / "late.tlog", arm_at=5.5, duration=41.0)
+    early = make_flight(tmp_path / "early.tlog", arm_at=4.5)
+    for run in (late, early):
+        assert "GLOBAL_POSITION_INT.lon" in [f.name for f in compare_tlogs(run, ref).failed]
+        assert not compare_tlogs(run, ref, time_tol_s=0.3).passed  # less than the shift: still fails
+        tube = compare_tlogs(run, ref, time_tol_s=0.5)
+        assert tube.passed, tube.failure_message()
+        assert tube.field("GLOBAL_POSITION_INT.lon").max_dev < 0.05
+        assert tube.field("ATTITUDE.yaw").max_dev < 0.01  # wrap-aware through the shift
+    # an amplitude error is not a time shift: 3 m of altitude fails whatever the allowance
+    higher = make_flight(tmp_path / "higher.tlog", alt_offset=lambda t: 3.0 if t > 20 else 0.0)
+    assert "GLOBAL_POSITION_INT.relative_alt" in [f.name for f in compare_tlogs(higher, ref, time_tol_s=2.0).failed]
+    assert cli.main(["compare", late, ref, "--time-tol", "0.5"]) == 0
+    assert cli.main(["compare", late, ref, "--time-tol", "0.3"]) == 1
+    assert cli.main(["compare", late, ref, "--time-tol", "-1"]) == 2
+    assert "time tolerance must be a finite number of seconds >= 0" in capsys.readouterr().err
