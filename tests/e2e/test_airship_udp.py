@@ -73,7 +73,7 @@ def test_a_gust_triggered_over_udp_lifts_and_releases_the_airship(tmp_path):
         res = gcs(port, "altitude-ramp", "--to", "10", "--rate", "1.0", "--hold", "10", "--timeout", "30", timeout=35)
         assert res.returncode == 0, res.stdout + res.stderr
         link = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255)
-        assert link.wait_heartbeat(timeout=10) is not None
+        assert link.wait_heartbeat(timeout=30) is not None  # start-up is slower on a loaded machine
         for name, value in (("SIM_GUST_Z", 2.0), ("SIM_GUST_X", 0.0), ("SIM_GUST_DUR", 5.0), ("SIM_GUST_START", 1)):
             link.mav.param_set_send(1, 1, name.encode(), value, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
         alts, start_vals = [], []

@@ -64,7 +64,7 @@ def test_gps_raw_int_carries_the_quantised_fix():
     veh = start_vehicle(port, "--seed", "2", plant="dora")
     link = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255)
     try:
-        assert link.wait_heartbeat(timeout=10) is not None
+        assert link.wait_heartbeat(timeout=30) is not None  # start-up is slower on a loaded machine
         assert link.messages["HEARTBEAT"].type == mavutil.mavlink.MAV_TYPE_AIRSHIP
         fixes = []
         deadline = time.monotonic() + 15

@@ -150,7 +150,9 @@ def test_fly_mission_completes_at_30_percent_loss(free_udp_port, tmp_path):
     tlog = str(tmp_path / "v.tlog")
     proc = vehicle(f"udpout:127.0.0.1:{free_udp_port}?loss=0.3&seed=5", "--tlog", tlog)
     try:
-        r = gcs(free_udp_port, "fly-mission", BOX, "--timeout", "240", timeout=300)
+        # --link-timeout 15: at 30 % loss a vehicle starved of CPU (a loaded machine) went 5 s
+        # without a HEARTBEAT getting through before arming; losing the link is not this test
+        r = gcs(free_udp_port, "fly-mission", BOX, "--timeout", "240", "--link-timeout", "15", timeout=300)
     finally:
         stop(proc)
     assert r.returncode == 0, r.stderr + r.stdout

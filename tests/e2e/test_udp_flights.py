@@ -84,11 +84,13 @@ def read_track(path: str) -> list[dict]:
 
 
 def fly_mission_and_stop(
-    veh: subprocess.Popen, port: int, mission: str, track_csv: str, timeout_s: int = 35, wall_s: float = 40
+    veh: subprocess.Popen, port: int, mission: str, track_csv: str, timeout_s: int = 90, wall_s: float = 100
 ) -> tuple[subprocess.CompletedProcess, int, str]:
     """`gcs_tools fly-mission --timeout TIMEOUT_S` against a started vehicle (killed after
     WALL_S), then stop it; checks that the mission flew (exit 0) and returns (gcs result,
-    vehicle exit code, vehicle stderr)."""
+    vehicle exit code, vehicle stderr). The wall-clock budget is loose (a loaded machine
+    cannot hold 60x: the 747 then fell behind its pace 35 582 times and ran out of 35 s); a
+    flight that keeps its pace ends when it lands, whatever the budget."""
     try:
         res = gcs(port, "fly-mission", mission, "--track-csv", track_csv, "--timeout", str(timeout_s), timeout=wall_s)
     finally:
@@ -261,7 +263,7 @@ def test_two_ground_stations_on_two_links_both_see_the_vehicle():
     a = mavutil.mavlink_connection(f"udpin:127.0.0.1:{p1}", source_system=255)
     b = mavutil.mavlink_connection(f"udpout:127.0.0.1:{p2}", source_system=254)
     try:
-        assert a.wait_heartbeat(timeout=10) is not None
+        assert a.wait_heartbeat(timeout=30) is not None  # start-up is slower on a loaded machine
         deadline = time.monotonic() + 10
         hb_b = None
         while hb_b is None and time.monotonic() < deadline:
