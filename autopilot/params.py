@@ -3,6 +3,7 @@ indexed in declaration order (the stable MAVLink param_index), saved atomically.
 
 from __future__ import annotations
 
+import bisect
 import math
 import os
 import tempfile
@@ -102,6 +103,8 @@ class ParamStore:
                 raise ParamError(f"parameter {s.name} declared twice")
             self._specs[s.name] = s
         self._names = list(self._specs)
+        self._sorted = sorted(self._names)  # group() finds a prefix's names by bisection
+        self._order = {n: i for i, n in enumerate(self._names)}
         self._values = {n: float(s.default) for n, s in self._specs.items()}
         self._listeners: list[tuple[str, Listener]] = []
         self.save_path: str | None = None
@@ -142,8 +145,19 @@ class ParamStore:
         return list(self._names)
 
     def group(self, prefix: str) -> dict[str, float]:
-        """Values whose names start with `prefix`, keyed by the rest of the name."""
-        return {n[len(prefix) :]: v for n, v in self._values.items() if n.startswith(prefix)}
+        """Values whose names start with `prefix`, keyed by the rest of the name, in
+        declaration order."""
+        if not prefix:
+            return dict(self._values)
+        names, i = self._sorted, bisect.bisect_left(self._sorted, prefix)
+        j = i
+        while j < len(names) and names[j].startswith(prefix):
+            j += 1
+        found = names[i:j]
+        if len(found) > 1:
+            found.sort(key=self._order.__getitem__)
+        k = len(prefix)
+        return {n[k:]: self._values[n] for n in found}
 
     # -- writing ---------------------------------------------------------------------------
     def subscribe(self, prefix: str, fn: Listener) -> None:

@@ -164,12 +164,17 @@ def test_kill9_during_a_flight_leaves_a_readable_tlog_losing_at_most_a_second(tm
         f"lost {lost_s:.2f} s"
     )
     assert lost_s <= 1.0
+    # pymavlink reads every record, none as BAD_DATA: the writer hands the OS whole records
+    # only. (The allowance of one record less was left from the buffered writer of f28a318,
+    # whose last 8 KB chunk could end inside a record that pymavlink then dropped.)
     log = mavutil.mavlink_connection(tlog, dialect="ardupilotmega")
-    n = 0
-    while log.recv_match() is not None:
+    n = bad = 0
+    while (msg := log.recv_match()) is not None:
         n += 1
-    assert n >= records - 1
+        bad += msg.get_type() == "BAD_DATA"
+    assert (n, bad) == (records, 0)
     r = subprocess.run(
         [sys.executable, "-m", "gcs_tools", "summary", tlog], cwd=ROOT, capture_output=True, text=True, timeout=60
     )
     assert r.returncode == 0, r.stderr
+    assert f"messages: {records} (" in r.stdout and "bad data skipped: 0 bytes" in r.stdout, r.stdout[:300]

@@ -1,15 +1,21 @@
 """Coverage-guided fuzz target for the parser and the parameter, mission, command and signing
 services: one input is a few messages (drawn by mavgen from the input's bytes) or raw bytes,
-fed to one quadcopter's MAVLink server. A crash is an exception escaping a handler, a
-well-framed message counted as corrupt, a parameter outside its range or an invalid stored
-mission. `one_input` is what atheris calls; tests/fuzz/test_fuzz_corpus.py replays the
-saved corpus through it without atheris.
+fed to a freshly built quadcopter's MAVLink server. A crash is an exception escaping a
+handler, a well-framed message counted as corrupt, a parameter outside its range or an
+invalid stored mission. `one_input` is what atheris calls; tests/fuzz/test_fuzz_corpus.py
+replays the saved corpus through it without atheris.
 
-    .venv/bin/python tests/fuzz/protocols_target.py -runs=1000000 tests/fuzz/corpus/protocols
+Every input starts from the same new vehicle (about 2 ms): with one vehicle kept across
+inputs, the first fuzzed SETUP_SIGNING that set a key made the vehicle ignore every later
+unsigned input, so most of a run exercised nothing but the signature check, and a finding
+depended on the inputs before it and could not be replayed from its own file.
+
+    .venv/bin/python tests/fuzz/protocols_target.py -max_len=512 -runs=1000000 tests/fuzz/corpus/protocols
 """
 
 from __future__ import annotations
 
+import gc
 import os
 import sys
 
@@ -19,36 +25,54 @@ sys.path[:0] = [HERE, os.path.dirname(HERE)]
 from mavgen import FOCUS, ByteSource, draw_message, m  # noqa: E402
 
 PROTOCOLS = [c for c in FOCUS if c.id != m.MAVLINK_MSG_ID_HEARTBEAT]
-_h = None
+POLL_US = 20_000  # one MAVLink poll of the vehicle (50 Hz), in simulated microseconds
+# modules that only build the SITL vehicle and its tables: not instrumented (each input pays
+# for building a vehicle, and their coverage says nothing about the protocols)
+BUILD_ONLY = [
+    "autopilot.sitl",
+    "autopilot.sitl.base",
+    "autopilot.sitl.can_attach",
+    "autopilot.sitl.copter",
+    "autopilot.sitl.pacer",
+    "autopilot.sitl.runner",
+    "autopilot.sitl.scheduler",
+    "autopilot.sitl.sim_params",
+    "autopilot.sitl.vehicles",
+    "autopilot.stack_params",
+    "autopilot.vehicles.copter.params",
+]
+_new = None  # support.Harness, imported late (see _imports)
 mi = None
-_t_us = 0
+_defaults: dict[str, float] = {}
 
 
 class FuzzFinding(AssertionError):
     pass
 
 
-def _harness():
+def _imports() -> None:
     """Imported here, not at the top, so that atheris can instrument the autopilot modules."""
-    global _h, mi
-    if _h is None:
+    global _new, mi, _defaults
+    if _new is None:
         from support import Harness
 
         from autopilot import mission
 
         mi = mission
-        _h = Harness(seed=1)
-        _h.run(1.0)
-    return _h
+        _new = Harness
+        _defaults = Harness(seed=1).c.params.group("")
 
 
 def check(h) -> None:
     if h.server.handler_errors:
         raise FuzzFinding(f"{h.server.handler_errors} exceptions escaped a handler")
-    for n in h.c.params.names():
-        s = h.c.params.spec(n)
-        if not s.min <= h.c.params[n] <= s.max:
-            raise FuzzFinding(f"{n} = {h.c.params[n]} outside [{s.min}, {s.max}]")
+    values = h.c.params.group("")
+    if values != _defaults:  # only the changed ones can be out of range (NaN != NaN is changed)
+        for n, v in values.items():
+            if v != _defaults.get(n):
+                s = h.c.params.spec(n)
+                if not s.min <= v <= s.max:
+                    raise FuzzFinding(f"{n} = {v} outside [{s.min}, {s.max}]")
     items = h.c.mission_items
     for i, it in enumerate(items):
         if it.seq != i:
@@ -58,8 +82,8 @@ def check(h) -> None:
 
 
 def one_input(data: bytes) -> None:
-    global _t_us
-    h = _harness()
+    _imports()
+    h = _new(seed=1)
     src = ByteSource(data)
     raw = src.below(8) == 0
     if raw:
@@ -71,10 +95,7 @@ def one_input(data: bytes) -> None:
             if src.exhausted:
                 break
     bad_before = h.server.bad_packets
-    _t_us += 20_000
-    h.server.poll(_t_us, _t_us * 1e-6)
-    h.transport.sent.clear()
-    h.gcs._seen = 0
+    h.server.poll(POLL_US, POLL_US * 1e-6)
     if not raw and h.server.bad_packets != bad_before:
         raise FuzzFinding("a well-framed message was counted as corrupt")
     check(h)
@@ -83,8 +104,10 @@ def one_input(data: bytes) -> None:
 def main() -> None:
     import atheris
 
-    with atheris.instrument_imports(include=["autopilot"]):  # coverage of the vehicle's own code
-        _harness()
+    # coverage of the vehicle's own code, less what only builds the vehicle for each input
+    with atheris.instrument_imports(include=["autopilot"], exclude=BUILD_ONLY):
+        _imports()
+    gc.freeze()  # the modules and tables stay: the collector need not walk them per input
     atheris.Setup(sys.argv, one_input)
     atheris.Fuzz()
 

@@ -123,6 +123,18 @@ def test_group_strips_the_prefix():
     assert len(g) == 8
 
 
+def test_group_keeps_declaration_order_and_matches_only_the_prefix():
+    # declared out of alphabetical order, with names that sort between and around the group
+    specs = [*pid_specs("RAT_", 1.0, 2.0, 3.0, 4.0), ParamSpec("RAT", 5.0, 0, 10), ParamSpec("RATE_MAX", 6.0, 0, 10)]
+    specs += [ParamSpec("A_FIRST", 7.0, 0, 10), ParamSpec("RAT_Z", 8.0, 0, 10)]
+    s = ParamStore(specs)
+    names = s.names()
+    for prefix in ("RAT_", "RAT", "R", "A_", "", "RAT_I", "ZZ", "RAT_ZZ"):
+        want = {n[len(prefix) :]: s[n] for n in names if n.startswith(prefix)}
+        assert list(s.group(prefix).items()) == list(want.items()), prefix
+    assert list(s.group("RAT_"))[:2] == ["P", "I"] and list(s.group("RAT_"))[-1] == "Z"
+
+
 # -- listeners -----------------------------------------------------------------------------
 def test_listener_fires_on_accepted_change_only_and_matches_prefix():
     s = _store()
