@@ -66,9 +66,12 @@ class MavCanBus(can.BusABC):
         target_component: int = 1,
         source_system: int = 255,
         source_component: int = MAV_COMP_ID_MAVCAN,
+        signing_key: bytes | None = None,
         **kwargs,
     ) -> None:
         from pymavlink import mavutil
+
+        from gcs_tools.signing import use_key
 
         if not 1 <= bus_number <= 255:
             raise UnknownBusSpecError(f"mavcan bus number must be 1..255, got {bus_number!r}")
@@ -78,6 +81,7 @@ class MavCanBus(can.BusABC):
             )
         except (OSError, ValueError) as exc:
             raise BusUnavailableError(f"CAN bus 'mavcan:{url}': cannot open the MAVLink connection: {exc}") from exc
+        use_key(self._conn, signing_key)  # MAV_CMD_CAN_FORWARD signed, only signed CAN_FRAMEs taken
         self.url = url
         self.bus_number = bus_number
         self.target_system = target_system
@@ -162,9 +166,13 @@ def open_monitor_bus(
     target_component: int = 1,
     source_system: int = 255,
     source_component: int = MAV_COMP_ID_MAVCAN,
+    signing_key: bytes | None = None,
 ) -> can.BusABC:
-    """Open a bus for the monitor; raises autopilot.can_mirror.CanBusError."""
+    """Open a bus for the monitor; raises autopilot.can_mirror.CanBusError. A signing key
+    is for mavcan: only (the other kinds carry no MAVLink): UnknownBusSpecError there."""
     kind, _, arg = spec.partition(":")
+    if signing_key is not None and kind != "mavcan":
+        raise UnknownBusSpecError(f"--signing-key signs MAVLink: it applies to a mavcan:URL bus only, not to {spec!r}")
     if kind == "mavcan":
         if not arg:
             raise UnknownBusSpecError(f"CAN bus spec {spec!r} needs a pymavlink URL: mavcan:URL")
@@ -175,6 +183,7 @@ def open_monitor_bus(
             target_component=target_component,
             source_system=source_system,
             source_component=source_component,
+            signing_key=signing_key,
         )
     if kind in ("virtual", "slcan", "socketcan"):
         return open_bus(spec)

@@ -34,7 +34,7 @@ from gcs_tools.errors import (
     ParamRefusedError,
     WaypointFileError,
 )
-from gcs_tools.signing import load_key_file
+from gcs_tools.signing import optional_key, use_key
 
 PROG = "python -m gcs_tools"
 
@@ -149,13 +149,7 @@ def _common_options(parser: argparse.ArgumentParser) -> None:
         default=s,
         help="overall limit in wall seconds (default depends on the command)",
     )
-    group.add_argument(
-        "--signing-key",
-        metavar="FILE",
-        default=s,
-        help="sign every frame with this MAVLink 2 key and accept only signed replies "
-        "(32-byte file, or one line of text: a passphrase, as MAVProxy's signing setup)",
-    )
+    _signing_key_option(group)
     group.add_argument(
         "--link-timeout",
         metavar="S",
@@ -163,6 +157,18 @@ def _common_options(parser: argparse.ArgumentParser) -> None:
         default=s,
         help=f"link lost after this many wall seconds without a vehicle HEARTBEAT (default {DEFAULT_LINK_TIMEOUT_S:g})",
     )
+
+
+SIGNING_KEY_HELP = (
+    "sign every frame with this MAVLink 2 key and accept only frames signed with it "
+    "(32-byte file, or one line of text: a passphrase, as MAVProxy's signing setup)"
+)
+# subcommands that read files and send no MAVLink: a --signing-key given to them is refused
+NO_LINK = ("summary", "compare")
+
+
+def _signing_key_option(parser) -> None:
+    parser.add_argument("--signing-key", metavar="FILE", default=argparse.SUPPRESS, help=SIGNING_KEY_HELP)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -298,6 +304,7 @@ def _can_monitor_command(commands) -> None:
     p.set_defaults(key="can-monitor")
     p.add_argument("--bus", metavar="SPEC", required=True, help="the CAN bus (see above)")
     p.add_argument("--csv", metavar="FILE", default=None, help="also write every channel value as a CSV row")
+    _signing_key_option(p)  # mavcan: only
     stop = p.add_mutually_exclusive_group()
     stop.add_argument("--count", metavar="N", type=positive_int, default=None, help="stop after N lines")
     stop.add_argument(
@@ -396,6 +403,7 @@ def _tlog_commands(commands) -> None:
         default=s,
         help=f"our MAVLink component id (default {DEFAULT_SOURCE_COMPONENT})",
     )
+    _signing_key_option(p)
     p.set_defaults(func=cmd_record)
 
     p = offline(
@@ -482,6 +490,7 @@ def _tlog_commands(commands) -> None:
         help="pace factor: 2 = twice as fast, 0 = as fast as possible (default 1)",
     )
     p.add_argument("--loop", action="store_true", help="start over at the end until interrupted")
+    _signing_key_option(p)  # each packet packed again and signed as it is sent
     p.set_defaults(func=cmd_replay)
 
 
@@ -510,7 +519,7 @@ def default_timeout(args: argparse.Namespace) -> float | None:
 
 def connect(args: argparse.Namespace) -> VehicleLink:
     """Open --connect, arm the --timeout deadline and wait for the vehicle HEARTBEAT."""
-    key = load_key_file(args.signing_key) if args.signing_key else None
+    key = optional_key(args.signing_key)
     link = VehicleLink(
         args.connect,
         source_system=args.source_system,
@@ -519,8 +528,7 @@ def connect(args: argparse.Namespace) -> VehicleLink:
         target_component=args.target_component,
         link_timeout=args.link_timeout,
     )
-    if key is not None:
-        link.master.setup_signing(key, sign_outgoing=True)
+    use_key(link.master, key)
     try:
         link.set_deadline(args.timeout, what=args.key)
         link.wait_vehicle(timeout=link.remaining() if args.timeout else 1e9)
@@ -698,6 +706,7 @@ def cmd_record(args: argparse.Namespace) -> int:
             stream_rate_hz=args.rate,
             stop=stop,
             out=out,
+            signing_key=optional_key(args.signing_key),
         )
     vehicles = ", ".join(str(v) for v in result.vehicles) or "none"
     out(
@@ -761,12 +770,21 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
     stop = threading.Event()
     with stop_on_signals(stop):
-        result = replay(args.file, args.mavlink, speed=args.speed, loop=args.loop, stop=stop, out=out)
+        result = replay(
+            args.file,
+            args.mavlink,
+            speed=args.speed,
+            loop=args.loop,
+            stop=stop,
+            out=out,
+            signing_key=optional_key(args.signing_key),
+        )
     out(
         f"sent {result.sent} packets of vehicle sysid {result.vehicle_sysid} in "
         f"{result.wall_s:.1f} s ({result.passes} complete pass"
         + ("es" if result.passes != 1 else "")
         + ("; interrupted" if result.stopped else "")
+        + (f"; {result.unsignable} of unknown message ids left out, they cannot be signed" if result.unsignable else "")
         + ")"
     )
     return EXIT_OK
@@ -791,6 +809,7 @@ def cmd_can_monitor(args: argparse.Namespace) -> int:
             target_component=args.target_component,
             source_system=args.source_system,
             source_component=args.source_component,
+            signing_key=optional_key(args.signing_key),
         )
     except UnknownBusSpecError as exc:
         err(str(exc))
@@ -816,6 +835,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parse_args(argv)
     except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
         return exc.code if isinstance(exc.code, int) else EXIT_USAGE
+    if args.key in NO_LINK and args.signing_key:
+        err(f"{args.key} reads tlog files and sends no MAVLink: --signing-key does not apply to it")
+        return EXIT_USAGE
     try:
         return args.func(args)
     except GcsError as exc:

@@ -3,7 +3,9 @@
 Like MAVProxy: records carry wall-clock timestamps, a GCS HEARTBEAT goes out once
 per wall second, and every vehicle that appears is asked for all its streams with
 REQUEST_DATA_STREAM (MAV_DATA_STREAM_ALL). The file is flushed at least once per
-wall second, so a killed recorder loses at most the last second.
+wall second, so a killed recorder loses at most the last second. With a signing key
+every frame sent is signed (always MAVLink 2 then) and only frames signed with the key
+are recorded; the others count as bad data.
 """
 
 from __future__ import annotations
@@ -71,11 +73,14 @@ def record(
     stream_rate_hz: int = DEFAULT_STREAM_RATE_HZ,
     stop: threading.Event | None = None,
     out: Output | None = None,
+    signing_key: bytes | None = None,
 ) -> RecordResult:
     """Record from ``url`` into the tlog ``path`` until ``duration`` wall seconds
     pass (forever if None) or ``stop`` is set."""
     from pymavlink import mavutil
     from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+    from gcs_tools.signing import use_key
 
     if duration is not None and duration <= 0:
         raise ValueError(f"duration must be positive, got {duration}")
@@ -92,13 +97,15 @@ def record(
         )
     except (OSError, ValueError, ImportError) as exc:
         raise ValueError(f"cannot open connection {url!r}: {exc}") from exc
+    use_key(conn, signing_key)
     result = RecordResult(path=str(path))
     writer = TlogWriter(path, flush_every_s=FLUSH_PERIOD_S)
     last_seen: dict[tuple[int, int], float] = {}
     speaks_v1: dict[int, bool] = {}  # vehicle sysid -> its HEARTBEATs are MAVLink 1
 
     def send(msg, force_v1: bool = False) -> None:
-        conn.mav.send(msg, force_mavlink1=force_v1)
+        # a MAVLink 1 frame cannot carry a signature: with a key everything goes as MAVLink 2
+        conn.mav.send(msg, force_mavlink1=force_v1 and signing_key is None)
         writer.write(int(time.time() * 1e6), msg.get_msgbuf())
         result.sent += 1
 
