@@ -128,3 +128,28 @@ def test_a_bad_key_file_is_one_line_and_exit_2_for_record_replay_and_can_monitor
         assert cli.main(argv) == 2, argv
         lines = capsys.readouterr().err.strip().splitlines()
         assert len(lines) == 1 and "--signing-key" in lines[0], (argv, lines)
+
+
+def test_replay_sends_a_mavlink1_recording_as_signed_mavlink2(tmp_path):
+    from gcs_tools.tlog import TlogWriter
+
+    v1 = mavlink2.MAVLink(None, srcSystem=3, srcComponent=1)
+    packets = [mavlink2.MAVLink_heartbeat_message(2, 3, 0x51, 0, 3, 3).pack(v1, force_mavlink1=True)]
+    packets += [
+        mavlink2.MAVLink_attitude_message(i, 0.1, 0, 0, 0, 0, 0).pack(v1, force_mavlink1=True) for i in range(5)
+    ]
+    path = str(tmp_path / "v1.tlog")
+    with TlogWriter(path) as w:
+        for i, raw in enumerate(packets):
+            assert raw[0] == 0xFE
+            w.write(1_700_000_000_000_000 + i * 100_000, raw)
+    (tmp_path / "key").write_bytes(KEY)
+    with UdpSink() as sink:
+        argv = ["replay", path, "--mavlink", f"udpout:127.0.0.1:{sink.port}", "--speed", "0"]
+        assert cli.main([*argv, "--signing-key", str(tmp_path / "key")]) == 0
+        sink.wait_for(len(packets))
+    assert [d[0] for d in sink.datagrams] == [0xFD] * len(packets)
+    good, bad = parse(keyed_parser(KEY), sink.datagrams)
+    assert (len(good), bad) == (len(packets), 0)
+    assert [m.get_srcSystem() for m in good] == [3] * len(packets)
+    assert [m.time_boot_ms for m in good[1:]] == list(range(5))
