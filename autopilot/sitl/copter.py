@@ -1,7 +1,9 @@
 """SimVehicle: wires the seed 002 plant, its sensors, wind and battery to the Copter flight
 stack on one Scheduler. Tick order at each time t (all tasks that are due):
 sensors sample truth at t -> estimator -> control (modes, cascade, mixer) -> sinks ->
-physics integrates t -> t + 1/1200 s with the new motor commands."""
+physics integrates t -> t + 1/SIM_RATE_HZ s (1200 Hz by default) with the new motor commands.
+SIM_RATE_HZ (as ArduPilot's) is read when the vehicle is built: a lower physics rate, down to
+the 400 Hz control rate, runs faster; a value that is not a multiple of 400 is refused."""
 
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ from autopilot.control.deferred import Deferred
 from autopilot.estimation import Estimator
 from autopilot.frames import quat_to_euler, wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
+from autopilot.params import ParamError
 from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
@@ -23,7 +26,7 @@ from plants.common.battery import Battery
 from plants.common.sensors import Truth
 from plants.copter.model import Quadcopter
 
-PHYSICS_HZ = 1200
+PHYSICS_HZ = 1200  # SIM_RATE_HZ's default
 CONTROL_HZ = 400
 IMU_HZ = 400
 BARO_HZ = 50
@@ -33,6 +36,15 @@ SENSOR_HZ = (IMU_HZ, BARO_HZ, GPS_HZ, MAG_HZ)
 SLOW_HZ = 10
 
 SIM_PARAMS = [*sim_specs("copter"), *can_params()]
+
+
+def physics_rate_hz(value: float) -> int:
+    """SIM_RATE_HZ as the scheduler's base rate; ParamError unless a multiple of CONTROL_HZ
+    (every task's rate must divide the base rate)."""
+    hz = int(value)
+    if hz != value or hz < CONTROL_HZ or hz % CONTROL_HZ:
+        raise ParamError(f"SIM_RATE_HZ {value:g}: the physics rate must be a multiple of {CONTROL_HZ} Hz")
+    return hz
 
 
 @dataclass
@@ -80,12 +92,15 @@ class SimVehicle(SimVehicleBase):
             sfb=Deferred(self._build_sfb),
         )
         self.est_error = EstimationErrorLog()
-        self.sched = Scheduler(PHYSICS_HZ)
+        p.subscribe("SIM_RATE_HZ", lambda n, v: physics_rate_hz(v))
+        self.physics_hz = physics_rate_hz(p["SIM_RATE_HZ"])
+        self._dt = 1.0 / self.physics_hz
+        self.sched = Scheduler(self.physics_hz)
         s = self.sched
         self.add_3d_sensor_tasks(SENSOR_HZ)
         s.add("control", CONTROL_HZ, self._control)
         s.add("slow", SLOW_HZ, self._slow)
-        s.add("physics", PHYSICS_HZ, self._physics)
+        s.add("physics", self.physics_hz, self._physics)
 
     @property
     def stack(self) -> Copter:
@@ -110,8 +125,9 @@ class SimVehicle(SimVehicleBase):
 
     def warm_up(self) -> None:
         """What a first CTRL_TYPE 1 would otherwise wait for: the LQR design (and the
-        navigation filter's library, which the CLI also preloads from its start). The CLI runs
-        this in a background thread once the first HEARTBEAT is out; the results do not
+        navigation filter's library, which the CLI also preloads from its start); then the
+        compiled physics step (numba, bit-identical: Quadcopter.use_compiled_step). The CLI
+        runs this in a background thread once the first HEARTBEAT is out; the results do not
         depend on when it runs."""
         import filterpy.kalman  # noqa: F401
 
@@ -119,6 +135,7 @@ class SimVehicle(SimVehicleBase):
             self.copter.lqr.get()
         except Exception as exc:  # reported again when CTRL_TYPE 1 asks for the LQR
             print(f"warning: LQR design failed: {exc}", file=sys.stderr)
+        self.plant.use_compiled_step()
 
     def _build_lqr(self):
         """The hover LQR, designed from this plant's own trim and linearisation (on first
@@ -184,7 +201,7 @@ class SimVehicle(SimVehicleBase):
         self._log_estimation_error(now_us)
 
     def _physics(self, now_us: int) -> None:
-        self.x = self.plant.step(now_us * 1e-6, self.x, self.u, 1.0 / PHYSICS_HZ)
+        self.x = self.plant.step(now_us * 1e-6, self.x, self.u, self._dt)
 
     # -- truth vs estimate -------------------------------------------------------------------
     def truth_pose(self) -> tuple[float, float, float, float, float, float]:

@@ -166,6 +166,19 @@ ROWS = [
         None,
         {"copter": _, "airship": _, "dora": _},
     ),
+    SimRow(
+        ParamSpec(
+            "SIM_RATE_HZ",
+            1200,
+            400,
+            4800,
+            "Hz",
+            "physics rate, a multiple of the 400 Hz control rate; read at start (lower is faster)",
+            integer=True,
+        ),
+        None,
+        {"copter": _},
+    ),
 ]
 _BY_NAME = {r.spec.name: r for r in ROWS}
 
@@ -183,6 +196,7 @@ VEHICLE_ORDER = {
         "WIND_DIR",
         "WIND_TURB",
         "BATT_VOLTAGE",
+        "RATE_HZ",
     ),
     "airship": (
         "GYR_RND",

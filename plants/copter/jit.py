@@ -1,11 +1,14 @@
-"""Optional compiled physics step for the quadcopter (numba), off unless MAVSITL_JIT=1.
+"""The quadcopter's physics step compiled by numba (a dependency; the pure-Python step is
+the fallback where it is missing).
 
 The kernel is the same generated source as the pure-Python `step_lag` (plants/copter/model.py),
 compiled by numba without fast-math, so it does the same IEEE operations in the same order:
 at load it is checked bit for bit against the Python step on a set of states, and refused
-(with a warning) if any result differs. numba is not a dependency: with MAVSITL_JIT unset, or
-numba not installed, nothing here is imported. The source is written once to a cache folder
-(MAVSITL_JIT_DIR, default ~/.cache/mavsitl/jit) so numba's cache=True can keep the machine code.
+(with a warning) if any result differs. Importing numba takes a second or more, so nothing
+here is imported at start-up: the CLI's warm-up thread swaps the compiled step in after the
+first HEARTBEAT (`Quadcopter.use_compiled_step`), MAVSITL_JIT=1 compiles it when a Quadcopter
+is built, MAVSITL_JIT=0 never. The source is written once to a cache folder (MAVSITL_JIT_DIR,
+default ~/.cache/mavsitl/jit) so numba's cache=True can keep the machine code.
 """
 
 from __future__ import annotations
@@ -48,8 +51,15 @@ CONSTANTS = (
 _LOADED: dict = {}
 
 
-def enabled() -> bool:
+def forced() -> bool:
+    """MAVSITL_JIT=1: every Quadcopter compiles its step when it is built."""
     return os.environ.get("MAVSITL_JIT", "") not in ("", "0")
+
+
+def allowed() -> bool:
+    """Unless MAVSITL_JIT=0, `Quadcopter.use_compiled_step()` may swap the compiled step in
+    (the CLI's warm-up thread does, after the first HEARTBEAT)."""
+    return os.environ.get("MAVSITL_JIT", "") != "0"
 
 
 def kernel_source(src: str) -> str:
@@ -67,13 +77,15 @@ def kernel_source(src: str) -> str:
     )
 
 
-def load(ns: dict, python_step, python_source: str):
+def load(ns: dict, python_step, python_source: str, quiet: bool = False):
     """The compiled step bound to the constants in `ns`, or None (numba missing, or the
-    check against `python_step`, whose source is `python_source`, failed)."""
+    check against `python_step`, whose source is `python_source`, failed). `quiet`: no
+    warning when numba is missing."""
     try:
         import numba  # noqa: F401
     except ImportError:
-        print("warning: MAVSITL_JIT=1 but numba is not installed; pure-Python physics", file=sys.stderr)
+        if not quiet:
+            print("warning: MAVSITL_JIT=1 but numba is not installed; pure-Python physics", file=sys.stderr)
         return None
     src = kernel_source(python_source)
     folder = os.environ.get("MAVSITL_JIT_DIR") or os.path.join(os.path.expanduser("~"), ".cache", "mavsitl", "jit")
@@ -92,8 +104,16 @@ def load(ns: dict, python_step, python_source: str):
         fn = _LOADED[path] = mod.step_lag
     k = tuple(float(ns[n]) for n in CONSTANTS)
 
-    def step(x, c1, c2, c3, c4, lh, l1, un, ue, ud, dt):
-        return list(fn(k, tuple(x), c1, c2, c3, c4, lh, l1, un, ue, ud, dt))
+    def compiled_step(x, c1, c2, c3, c4, lh, l1, un, ue, ud, dt):
+        """The Python step_lag's result: the kernel's state, then its rotor clamp in flight."""
+        out = list(fn(k, tuple(x), c1, c2, c3, c4, lh, l1, un, ue, ud, dt))
+        if out[2] < 0.0 and (out[13] < 0.0 or out[14] < 0.0 or out[15] < 0.0 or out[16] < 0.0):
+            for i in range(13, 17):
+                if out[i] < 0.0:
+                    out[i] = 0.0
+        return out
+
+    step = compiled_step
 
     rng = random.Random(1)
     for _ in range(200):  # bit-for-bit against the Python step, else refuse
@@ -102,7 +122,7 @@ def load(ns: dict, python_step, python_source: str):
         x[13:17] = [rng.uniform(0.0, 2600.0) for _ in range(4)]
         args = [rng.uniform(0.0, 2600.0) for _ in range(4)] + [0.98, 0.96, 1.0, -0.5, 0.2, 1 / 1200]
         want = python_step(list(x), *args)
-        if step(list(x), *args)[:13] != want[:13] or step(list(x), *args)[13:] != want[13:]:
+        if step(list(x), *args) != want:
             print("warning: the compiled physics step differs from the Python one; not used", file=sys.stderr)
             return None
     return step

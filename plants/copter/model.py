@@ -54,9 +54,27 @@ class Quadcopter:
         self._lag_dt = -1.0
         self._lag = (1.0, 1.0)
         self._wc = (0.0, 0.0, 0.0, 0.0)
-        self._rigid, self._rk4, self._rigid_sq, self._step_lag, self._specific_force = _make_rigid(
+        (self._rigid, self._rk4, self._rigid_sq, self._step_lag, self._specific_force, self._compile) = _make_rigid(
             p, self.layout, self._km_eff
         )
+
+    def use_compiled_step(self) -> bool:
+        """Swap in the numba-compiled physics step (plants/copter/jit.py: the same IEEE
+        operations in the same order, checked bit for bit when it loads) unless MAVSITL_JIT
+        is 0 or numba is missing; True if the compiled step is in use. Safe to call from
+        another thread while the vehicle runs: each step uses one kernel or the other, and
+        both give the same bits, so the trajectory does not depend on when the swap happens."""
+        if self._step_lag.__name__ == "compiled_step":
+            return True
+        from plants.copter import jit
+
+        if not jit.allowed():
+            return False
+        step = self._compile(quiet=not jit.forced())
+        if step is None:
+            return False
+        self._step_lag = step
+        return True
 
     # -- model ------------------------------------------------------------------------------
     def initial_state(self, yaw_rad: float = 0.0) -> list[float]:
@@ -220,11 +238,16 @@ def _make_rigid(p: QuadcopterParams, layout: RotorLayout, km: float):
         rz4=rz4,
     )
     deriv = FunctionType(_DERIV_CODE, ns)
-    step_lag = FunctionType(_STEP_LAG_CODE, ns)
+    python_step_lag = FunctionType(_STEP_LAG_CODE, ns)
     from plants.copter import jit
 
-    if jit.enabled():  # MAVSITL_JIT=1: the same step compiled (numba)
-        step_lag = _clamped(jit.load(ns, step_lag, _step_lag_source())) or step_lag
+    def compiled_step_lag(quiet: bool = False):
+        """The same step compiled by numba and checked bit for bit, or None (plants/copter/jit.py)."""
+        return jit.load(ns, python_step_lag, _step_lag_source(), quiet=quiet)
+
+    step_lag = python_step_lag
+    if jit.forced():  # MAVSITL_JIT=1: compiled from the start
+        step_lag = compiled_step_lag() or python_step_lag
     specific_force = FunctionType(_SPECIFIC_FORCE_CODE, ns)
 
     def rk4(x, w0, wh, w1, u, dt):
@@ -323,7 +346,7 @@ def _make_rigid(p: QuadcopterParams, layout: RotorLayout, km: float):
             ),
         ]
 
-    return rigid, rk4, rigid_sq, step_lag, specific_force
+    return rigid, rk4, rigid_sq, step_lag, specific_force, compiled_step_lag
 
 
 # -- the equations, written once as source text ------------------------------------------------
@@ -367,22 +390,6 @@ _DERIV_ROT = """\
 _DERIV = _DERIV_TRANS + _DERIV_ROT
 
 _STATE = ("pd", "vn", "ve", "vd", "qw", "qx", "qy", "qz", "wp", "wq", "wr")
-
-
-def _clamped(step):
-    """`step` (returning the state without the rotor clamp) with step_lag's rotor clamp."""
-    if step is None:
-        return None
-
-    def clamped(*args):
-        out = step(*args)
-        if out[2] < 0.0:
-            for i in range(13, 17):
-                if out[i] < 0.0:
-                    out[i] = 0.0
-        return out
-
-    return clamped
 
 
 def _indent(text: str) -> str:

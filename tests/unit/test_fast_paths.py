@@ -77,16 +77,55 @@ def test_specific_force_is_the_derivative_rotated_into_the_body():
 
 
 def test_compiled_step_when_asked_for_is_bit_identical(monkeypatch, tmp_path):
-    """MAVSITL_JIT=1 (only where numba is installed; it is not a dependency)."""
+    """MAVSITL_JIT=1 (only where numba is installed; the fallback without it is pure Python)."""
     pytest.importorskip("numba")
     monkeypatch.setenv("MAVSITL_JIT", "1")
     monkeypatch.setenv("MAVSITL_JIT_DIR", str(tmp_path))
     q = Quadcopter()
     monkeypatch.delenv("MAVSITL_JIT")
     plain = Quadcopter()
-    assert q._step_lag is not plain._step_lag and q._step_lag.__name__ == "clamped"
+    assert q._step_lag is not plain._step_lag and q._step_lag.__name__ == "compiled_step"
     rng = random.Random(3)
     for _ in range(2000):
         x = _random_state(rng)
         u = [rng.uniform(0.0, 1.0) for _ in range(4)] + [rng.uniform(-5.0, 5.0) for _ in range(3)]
         assert q.step(0.0, list(x), u, 1 / 1200) == plain.step(0.0, list(x), u, 1 / 1200)
+
+
+def _fly(v, seconds: float) -> None:
+    s = v.stack
+    v.run_until(lambda: s.est.position_ok, 60)
+    assert s.set_role("GUIDED")[0] == 0 and s.arm()[0] == 0
+    s.takeoff(10.0)
+    v.run_for(seconds)
+
+
+def test_compiled_step_swapped_in_mid_flight_leaves_the_flight_bit_identical(monkeypatch, tmp_path):
+    """What the CLI's warm-up thread does: the same seeded flight with the compiled step
+    swapped in after takeoff ends in exactly the state, estimate and outputs of the
+    pure-Python flight."""
+    pytest.importorskip("numba")
+    from autopilot.sitl.copter import SimVehicle
+
+    monkeypatch.delenv("MAVSITL_JIT", raising=False)
+    monkeypatch.setenv("MAVSITL_JIT_DIR", str(tmp_path))
+    plain, swapped = SimVehicle(seed=4), SimVehicle(seed=4)
+    _fly(plain, 3.0)
+    _fly(swapped, 1.0)
+    assert swapped.plant._step_lag.__name__ == "step_lag"  # nothing compiled at construction
+    assert swapped.plant.use_compiled_step()
+    assert swapped.plant._step_lag.__name__ == "compiled_step"
+    swapped.run_for(2.0)
+    assert swapped.sched.time_us == plain.sched.time_us
+    assert swapped.x == plain.x and swapped.x[2] < -3.0  # flying, bit for bit
+    assert swapped.copter.est.pos_ned_m == plain.copter.est.pos_ned_m
+    assert swapped.copter.outputs == plain.copter.outputs
+
+
+def test_compiled_step_is_never_used_with_jit_0(monkeypatch, tmp_path):
+    monkeypatch.setenv("MAVSITL_JIT", "0")
+    monkeypatch.setenv("MAVSITL_JIT_DIR", str(tmp_path))
+    q = Quadcopter()
+    assert not q.use_compiled_step()
+    assert q._step_lag.__name__ == "step_lag"
+    assert not list(tmp_path.iterdir())  # not even the kernel's source was written
