@@ -3,8 +3,9 @@
 default telemetry to a loopback UDP sink) run as fast as possible, flying: armed in its GUIDED
 role (a Blimp's LOITER) with a takeoff to 10 m (the 747 is airborne already and circles).
 Each vehicle first does what `python -m autopilot run` does around its first tick
-(`prepare()`, then `warm_up()`, which the CLI runs in a thread: deferred designs and, for the
-quadcopter, the numba-compiled physics step; MAVSITL_JIT=0 times the pure-Python step).
+(`prepare()`, then `warm_up()` and `use_compiled_physics()`, which the CLI runs in a thread at
+--speedup 0: deferred designs and, for the quadcopter, the numba-compiled physics step;
+MAVSITL_JIT=0 times the pure-Python step).
 
 Prints per plant the real-time factor (median of --repeat runs) and, from one more run with
 every scheduler task timed, the microseconds of wall time spent per simulated second in each
@@ -90,7 +91,8 @@ def one_run(plant: str, seconds: float, timed: bool = False) -> tuple[float, str
     sink.setblocking(False)
     v = vehicle_class(plant)(seed=7)
     v.prepare()
-    v.warm_up()  # what the CLI does in a thread after the first HEARTBEAT (designs, compiled step)
+    v.warm_up()  # what the CLI does in a thread after the first HEARTBEAT (designs, and at
+    v.use_compiled_physics()  # --speedup 0 the compiled physics step)
     server = attach_mavlink(v, [open_transport(f"udpout:127.0.0.1:{sink.getsockname()[1]}")], Pacer(0))
     timer = TaskTimer(v) if timed else None
     s = v.stack

@@ -121,6 +121,12 @@ class SimVehicleBase:
         """Work a vehicle may do in a background thread after its first HEARTBEAT (imports
         and designs deferred from start-up). Nothing by default."""
 
+    def use_compiled_physics(self) -> bool:
+        """Swap in a compiled physics step that gives the same bits, if the vehicle has one
+        (safe from another thread while it runs); True if in use. The CLI calls it after
+        warm_up() when the run goes fast enough for the compile to pay off. None by default."""
+        return False
+
     @property
     def time_s(self) -> float:
         return self.sched.time_us * 1e-6

@@ -125,9 +125,8 @@ class SimVehicle(SimVehicleBase):
 
     def warm_up(self) -> None:
         """What a first CTRL_TYPE 1 would otherwise wait for: the LQR design (and the
-        navigation filter's library, which the CLI also preloads from its start); then the
-        compiled physics step (numba, bit-identical: Quadcopter.use_compiled_step). The CLI
-        runs this in a background thread once the first HEARTBEAT is out; the results do not
+        navigation filter's library, which the CLI also preloads from its start). The CLI runs
+        this in a background thread once the first HEARTBEAT is out; the results do not
         depend on when it runs."""
         import filterpy.kalman  # noqa: F401
 
@@ -135,7 +134,10 @@ class SimVehicle(SimVehicleBase):
             self.copter.lqr.get()
         except Exception as exc:  # reported again when CTRL_TYPE 1 asks for the LQR
             print(f"warning: LQR design failed: {exc}", file=sys.stderr)
-        self.plant.use_compiled_step()
+
+    def use_compiled_physics(self) -> bool:
+        """The numba-compiled physics step, bit-identical (Quadcopter.use_compiled_step)."""
+        return self.plant.use_compiled_step()
 
     def _build_lqr(self):
         """The hover LQR, designed from this plant's own trim and linearisation (on first

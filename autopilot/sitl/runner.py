@@ -19,6 +19,9 @@ from autopilot.sitl.pacer import Pacer
 
 MAVLINK_HZ = 50
 PACE_HZ = 100
+# numba's import and cache load cost seconds of CPU; at a slower pace the physics step it
+# speeds up costs a few percent of a core, which would not repay that in a typical run
+COMPILE_MIN_SPEEDUP = 4.0
 
 
 @dataclass
@@ -74,6 +77,14 @@ class Runner:
     stop_event: threading.Event = field(default_factory=threading.Event)
     closers: list = field(default_factory=list)  # sinks to flush and close on exit
 
+    def _warm_up(self) -> None:
+        """After the first HEARTBEAT, in a thread: the vehicle's deferred work, then its
+        compiled physics when running unpaced or at COMPILE_MIN_SPEEDUP or faster."""
+        self.vehicle.warm_up()
+        speedup = self.options.speedup
+        if speedup == 0 or speedup >= COMPILE_MIN_SPEEDUP:
+            self.vehicle.use_compiled_physics()
+
     def run(self) -> None:
         sched = self.vehicle.sched
         pace_every = sched.base_rate_hz // PACE_HZ
@@ -87,7 +98,7 @@ class Runner:
                 sched.run_ticks(pace_every)
                 if warm_up:  # the first HEARTBEAT went out at tick 0
                     warm_up = False
-                    threading.Thread(target=self.vehicle.warm_up, name="warm-up", daemon=True).start()
+                    threading.Thread(target=self._warm_up, name="warm-up", daemon=True).start()
                 self.pacer.pace(sched.time_us)
                 if end_us is not None and sched.time_us >= end_us:
                     break

@@ -45,10 +45,10 @@ def test_deferred_build_error_propagates_and_a_later_call_tries_again():
     assert d.get() == 7 and len(calls) == 2
 
 
-def test_building_a_quadcopter_imports_neither_filterpy_nor_python_control():
+def test_building_a_quadcopter_imports_neither_filterpy_nor_python_control_nor_numba():
     code = (
         "import sys\nfrom autopilot.sitl.copter import SimVehicle\nv = SimVehicle(seed=1)\n"
-        "v.run_for(0.5)\nprint(sorted(m for m in ('filterpy', 'control', 'scipy', 'matplotlib') "
+        "v.run_for(0.5)\nprint(sorted(m for m in ('filterpy', 'control', 'scipy', 'matplotlib', 'numba') "
         "if m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
@@ -77,3 +77,23 @@ def test_lqr_designed_at_start_or_on_first_use_flies_bit_identically():
     assert eager == lazy
     assert "lqr" in {law for _, law in lazy}  # the LQR did fly
     assert lazy[-1][0][2] < -3.0  # and climbed towards 5 m
+
+
+@pytest.mark.parametrize(("speedup", "compiled"), [(0.0, True), (10.0, True), (4.0, True), (1.0, False), (2.5, False)])
+def test_warm_up_thread_compiles_the_physics_only_for_fast_runs(speedup, compiled):
+    """The CLI's warm-up (Runner._warm_up): the deferred work first, then the compiled step
+    when the run is unpaced or at COMPILE_MIN_SPEEDUP or more (a fake vehicle records it)."""
+    from autopilot.sitl.runner import Runner, RunOptions
+
+    calls = []
+
+    class Vehicle:
+        def warm_up(self):
+            calls.append("warm_up")
+
+        def use_compiled_physics(self):
+            calls.append("compiled")
+            return True
+
+    Runner(Vehicle(), server=None, pacer=None, options=RunOptions(speedup=speedup))._warm_up()
+    assert calls == (["warm_up", "compiled"] if compiled else ["warm_up"])
