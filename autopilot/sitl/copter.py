@@ -19,7 +19,7 @@ from autopilot.params import ParamError
 from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.scheduler import Scheduler
-from autopilot.sitl.sim_params import sim_specs
+from autopilot.sitl.sim_params import sim_spec, sim_specs
 from autopilot.vehicles.copter.params import COPTER_PARAMS
 from autopilot.vehicles.copter.stack import Copter
 from plants.common.battery import Battery
@@ -35,7 +35,8 @@ GPS_HZ = 10
 SENSOR_HZ = (IMU_HZ, BARO_HZ, GPS_HZ, MAG_HZ)
 SLOW_HZ = 10
 
-SIM_PARAMS = [*sim_specs("copter"), *can_params()]
+# SIM_RATE_HZ came last: the parameters before it keep their indices
+SIM_PARAMS = [*sim_specs("copter"), *can_params(), sim_spec("copter", "SIM_RATE_HZ")]
 
 
 def physics_rate_hz(value: float) -> int:

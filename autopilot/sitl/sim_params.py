@@ -196,7 +196,6 @@ VEHICLE_ORDER = {
         "WIND_DIR",
         "WIND_TURB",
         "BATT_VOLTAGE",
-        "RATE_HZ",
     ),
     "airship": (
         "GYR_RND",
@@ -245,6 +244,11 @@ VEHICLE_ORDER = {
 def sim_specs(vehicle: str) -> list[ParamSpec]:
     """The vehicle's SIM_ parameter specs, in its order."""
     return [_BY_NAME["SIM_" + n].for_vehicle(vehicle)[0] for n in VEHICLE_ORDER[vehicle]]
+
+
+def sim_spec(vehicle: str, name: str) -> ParamSpec:
+    """One SIM_ parameter's spec for `vehicle` (for a row placed after the vehicle's others)."""
+    return _BY_NAME[name].for_vehicle(vehicle)[0]
 
 
 def sim_target(vehicle: str, name: str) -> Target:
