@@ -166,6 +166,19 @@ ROWS = [
         None,
         {"copter": _, "airship": _, "dora": _},
     ),
+    SimRow(
+        ParamSpec(
+            "SIM_RATE_HZ",
+            1200,
+            400,
+            4800,
+            "Hz",
+            "physics rate, a multiple of the 400 Hz control rate; read at start (lower is faster)",
+            integer=True,
+        ),
+        None,
+        {"copter": _},
+    ),
 ]
 _BY_NAME = {r.spec.name: r for r in ROWS}
 
@@ -231,6 +244,11 @@ VEHICLE_ORDER = {
 def sim_specs(vehicle: str) -> list[ParamSpec]:
     """The vehicle's SIM_ parameter specs, in its order."""
     return [_BY_NAME["SIM_" + n].for_vehicle(vehicle)[0] for n in VEHICLE_ORDER[vehicle]]
+
+
+def sim_spec(vehicle: str, name: str) -> ParamSpec:
+    """One SIM_ parameter's spec for `vehicle` (for a row placed after the vehicle's others)."""
+    return _BY_NAME[name].for_vehicle(vehicle)[0]
 
 
 def sim_target(vehicle: str, name: str) -> Target:
