@@ -58,10 +58,12 @@ def test_altitude_ramp_drives_the_seeds_gentle_climb(tmp_path):
     rows = altitude_ramp_and_stop(
         veh, port, str(tmp_path / "ramp.csv"), "--to", "10", "--rate", "0.5", timeout_s=35, wall_s=40
     )
-    n, rate = climb_rate(rows, 2.0, 8.0)
+    # from 5 m: from the ground the airship, speeding up to cruise, leaps ahead of the shaped
+    # reference to about 3.5 m and waits for it there (docs/airship.md), which 2-8 m would average in
+    n, rate = climb_rate(rows, 5.0, 9.0)
     assert n > 20
     assert rate == pytest.approx(0.5, rel=0.15)
-    assert max(r["relative_alt_m"] for r in rows) < 11.5
+    assert max(r["relative_alt_m"] for r in rows) < 10.5  # shaped (the default): under 0.5 m over
 
 
 def test_a_gust_triggered_over_udp_lifts_and_releases_the_airship(tmp_path):

@@ -43,6 +43,7 @@ class AltitudeReference:
         self._ff = 0.0
         self._ff_left_s = 0.0
         self.shaper: KinematicShaper | None = None  # set: streamed targets are shaped
+        self.ff_gain = 1.0  # the share of the shaped velocity handed to the laws as climb_rate
         self._shaping = False
         self._stream = value_m
 
@@ -93,15 +94,15 @@ class AltitudeReference:
         return self.value
 
     def _step_shaped(self, dt_s: float, h_now_m: float | None = None) -> float:
-        """The streamed (target, climb) is the destination state; the reference reaches it
-        with limited acceleration and jerk (KinematicShaper), never faster than self.rate."""
-        ff = 0.0
+        """The streamed target (run on at its climb rate between messages) is the shaper's
+        destination; the reference reaches it with limited acceleration and jerk, never
+        faster than self.rate, and ff_gain of its velocity is the laws' climb feed-forward."""
         if self._ff_left_s > 0.0:
             self._ff_left_s -= dt_s
             self._stream += self._ff * dt_s  # the stream runs on between messages
-            ff = self._ff
         self.target = self._stream
-        self.value, self.climb_rate = self.shaper.step(self._stream, ff, self.rate, dt_s, h_now_m)
+        self.value, vel = self.shaper.step(self._stream, self.rate, dt_s, h_now_m)
+        self.climb_rate = self.ff_gain * vel
         if self._ff_left_s <= 0.0 and self.shaper.settled(self._stream):
             self.value, self.climb_rate = self._stream, 0.0
             self.shaper.start(self.value, 0.0)
@@ -114,34 +115,47 @@ class AltitudeReference:
 
 
 class KinematicShaper:
-    """A reference (position, velocity, acceleration) driven towards a moving target
-    (position p_t, velocity v_t) with |acceleration| <= accel_max and |jerk| <= jerk_max, as
-    ArduPilot's position controller shapes its targets: the velocity asked for is the target's
-    plus a square-root controller on the position error (braking at accel_max / 2 from any
-    distance), and the acceleration moves towards what reaches that velocity."""
+    """A reference (position, velocity, acceleration) driven towards a target position with
+    |acceleration| <= accel_max and |jerk| <= jerk_max, as ArduPilot's position controller
+    shapes its targets (square-root controllers: position error -> velocity, velocity error
+    -> acceleration, then the jerk limit). The velocity asked for is the fastest from which
+    the reference still stops at the target, braking at `brake` times both limits (the margin
+    the velocity loop needs), so a target that moves and then stops (a streamed ramp ending)
+    is reached without overshoot: the reference trails a moving target by its stopping
+    distance. The target's own velocity is not added: that would leave no room to stop."""
 
     def __init__(
-        self, accel_max: float, jerk_max: float, kp: float = 1.0, kv: float = 2.0, leash_m: float = math.inf
+        self,
+        accel_max: float,
+        jerk_max: float,
+        kp: float = 1.0,
+        kv: float = 2.0,
+        brake: float = 0.5,
+        leash_m: float = math.inf,
     ) -> None:
-        self.accel_max, self.jerk_max, self.kp, self.kv = accel_max, jerk_max, kp, kv
+        self.accel_max, self.jerk_max, self.kp, self.kv, self.brake = accel_max, jerk_max, kp, kv, brake
         self.leash_m = leash_m
         self.pos = self.vel = self.acc = 0.0
 
     def start(self, pos: float, vel: float) -> None:
         self.pos, self.vel, self.acc = pos, vel, 0.0
 
-    def _sqrt_controller(self, err: float) -> float:
-        a = 0.5 * self.accel_max
-        lin = a / (self.kp * self.kp)
-        if abs(err) <= lin:
-            return self.kp * err
-        return math.copysign(math.sqrt(2.0 * a * (abs(err) - 0.5 * lin)), err)
+    def stop_speed(self, dist_m: float) -> float:
+        """The fastest speed from which the reference stops within dist_m, braking at the
+        reduced limits (a, j): d = v^2/(2a) + v a/(2j); never more than kp * dist_m."""
+        a, j = self.brake * self.accel_max, self.brake * self.jerk_max
+        c = a / (2.0 * j)
+        d = abs(dist_m)
+        return min(self.kp * d, a * (math.sqrt(c * c + 2.0 * d / a) - c))
 
-    def step(
-        self, p_t: float, v_t: float, v_max: float, dt: float, follower_pos: float | None = None
-    ) -> tuple[float, float]:
-        v_des = max(-v_max, min(v_max, v_t + self._sqrt_controller(p_t - self.pos)))
-        a_des = max(-self.accel_max, min(self.accel_max, self.kv * (v_des - self.vel)))
+    def step(self, p_t: float, v_max: float, dt: float, follower_pos: float | None = None) -> tuple[float, float]:
+        """Advance by dt towards p_t, never faster than v_max; follower_pos (the vehicle)
+        keeps the reference within leash_m of it. Returns (position, velocity)."""
+        e = p_t - self.pos
+        v_des = math.copysign(min(v_max, self.stop_speed(e)), e)
+        ev = v_des - self.vel
+        a_des = math.copysign(min(self.kv * abs(ev), math.sqrt(2.0 * self.brake * self.jerk_max * abs(ev))), ev)
+        a_des = max(-self.accel_max, min(self.accel_max, a_des))
         dj = self.jerk_max * dt
         self.acc += max(-dj, min(dj, a_des - self.acc))
         self.vel += self.acc * dt

@@ -45,17 +45,25 @@ AIRSHIP_PARAMS = [
     ParamSpec("ASHIP_CLIMB_MAX", 1.0, 0.1, 3.0, "m/s", "fastest LOITER altitude-target change (seed steep ramp 1)"),
     ParamSpec(
         "ASHIP_ALT_ACC",
-        0.0,
+        1.0,
         0.0,
         5.0,
         "m/s/s",
-        "LOITER streamed altitude targets: acceleration limit of the "
-        "shaped reference (0, the default: the raw stream, as the seed's ramps; 0.1 shapes)",
+        "LOITER streamed altitude targets: acceleration limit of the shaped reference "
+        "(it brakes at half of it; 0: the raw stream, as the seed's ramps)",
     ),
     ParamSpec("ASHIP_ALT_JERK", 1.0, 0.01, 20.0, "m/s/s/s", "LOITER streamed altitude targets: jerk limit"),
     ParamSpec(
-        "ASHIP_ALT_LEASH",
+        "ASHIP_ALT_FF",
         0.5,
+        0.0,
+        1.0,
+        "",
+        "LOITER streamed altitude targets: share of the shaped velocity fed forward to the PID's D term",
+    ),
+    ParamSpec(
+        "ASHIP_ALT_LEASH",
+        5.0,
         0.05,
         100.0,
         "m",

@@ -106,6 +106,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         self.alt_ref.shaper = (
             KinematicShaper(acc, p["ASHIP_ALT_JERK"], leash_m=p["ASHIP_ALT_LEASH"]) if acc > 0.0 else None
         )
+        self.alt_ref.ff_gain = p["ASHIP_ALT_FF"]
 
     # -- laws ----------------------------------------------------------------------------------
     def _limits(self) -> ActuatorLimits:
