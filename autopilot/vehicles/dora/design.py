@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import control as ct
 import numpy as np
@@ -161,3 +161,20 @@ def design(sys: ct.StateSpace, gains: DoraGains = DoraGains()) -> DoraDesign:
         B_ff,
         g,
     )
+
+
+def per_axis_ackermann(d: DoraDesign, pole_rads: float) -> DoraDesign:
+    """A reading of the seed's single-output Ackermann design (§4.1, digest §10 item 14) for its
+    three outputs: one two-state Ackermann observer per axis, x -> (x, u), y -> (y, v),
+    psi -> (psi, r), each on its own 2x2 block of Ad with poles at -pole_rads (1, 1.1), the
+    couplings between axes ignored in the gain (the prediction still uses the whole Ad).
+    Returns `d` with this gain as L_pp (six-state observers only)."""
+    Ad = d.Ad
+    if Ad.shape[0] != 6:
+        raise DesignError("per-axis Ackermann is for the seed's six-state observers")
+    L = np.zeros((6, 3))
+    z = np.exp(-pole_rads * np.array([1.0, 1.1]) * d.gains.dt)
+    for i in range(3):
+        idx = [i, i + 3]
+        L[idx, i] = np.asarray(ct.acker(Ad[np.ix_(idx, idx)].T, np.array([[1.0], [0.0]]), z)).ravel()
+    return replace(d, L_pp=L, obs_poles=np.linalg.eigvals(Ad - L @ np.eye(6)[:3]))
