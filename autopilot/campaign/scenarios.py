@@ -18,7 +18,8 @@ from autopilot.sitl.vehicles import PLANTS, study_module, vehicle_class
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 # name -> the parameters that select it. "default" is the vehicle's own default law.
-_QUAD = {"pid": {"CTRL_TYPE": 0}, "lqr": {"CTRL_TYPE": 1}}
+_QUAD = {"pid": {"CTRL_TYPE": 0}, "lqr": {"CTRL_TYPE": 1}, "sfb": {"CTRL_TYPE": 2}}  # sfb: seed 002 SFB-Fuzzy
+_QUAD_LAW = {0: "PID", 1: "LQR", 2: "SFB"}
 _AIRSHIP = {
     "pid": {"CTRL_TYPE": 0},
     "lqr": {"CTRL_TYPE": 1, "LQR_XE_MODE": 1},
@@ -53,9 +54,16 @@ def _param_table(plant: str):
 
 
 def param_spec(plant: str, name: str):
-    """The ParamSpec of `name` on `plant`, or None if the vehicle has no such parameter."""
+    """The ParamSpec of `name` on `plant`, or None if the vehicle has no such parameter (DORA's
+    study-only PS_ factors count, for its study-* scenarios)."""
     store = _param_table(plant)
-    return store.spec(name) if name in store else None
+    if name in store:
+        return store.spec(name)
+    if plant == "dora":
+        from autopilot.vehicles.dora.campaign_study import SCALE_SPECS
+
+        return SCALE_SPECS.get(name)
+    return None
 
 
 def is_mission(scenario: str) -> bool:
@@ -81,7 +89,7 @@ def _quad(scenario: str):
     def run(plant: str, params: dict, seed: int) -> dict:
         study = study_module(plant)
         ctrl = int(params.get("CTRL_TYPE", 0))
-        r = study.run_scenario(scenario, ctrl, "LQR" if ctrl else "PID", seed, params=params)
+        r = study.run_scenario(scenario, ctrl, _QUAD_LAW[ctrl], seed, params=params)
         if r.note:
             raise ScenarioNotApplicable(r.note)
         return _flat(study.metrics(r, scenario))
@@ -112,7 +120,19 @@ def _dora_hover(seconds: float, seed_wind: bool):
     def run(plant: str, params: dict, seed: int) -> dict:
         from autopilot.campaign.flights import dora_hover
 
+        if any(k.startswith("PS_") for k in params):
+            raise ScenarioNotApplicable("PS_ factors scale the study's plant: use a study-* scenario")
+
         return dora_hover(plant, params, seed, seconds, seed_wind)
+
+    return run
+
+
+def _dora_study(seconds: float):
+    def run(plant: str, params: dict, seed: int) -> dict:
+        from autopilot.vehicles.dora.campaign_study import hover
+
+        return hover(params, seed, seconds)
 
     return run
 
@@ -132,6 +152,9 @@ SCENARIOS = {
         "wind-hover-60s": _dora_hover(60.0, True),
         "wind-hover-20s": _dora_hover(20.0, True),  # a short smoke run of the same flight
         "still-air": _dora_hover(600.0, False),
+        # the study's own loop (fast): seed observers, LQR weights and PS_ plant factors
+        "study-wind-hover": _dora_study(600.0),
+        "study-wind-hover-300s": _dora_study(300.0),
     },
     "b747": {"heading-step": _b747("heading-step"), "mission": _b747("mission")},
     "b747-consistent": {},
