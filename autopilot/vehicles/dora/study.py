@@ -48,6 +48,9 @@ class HoverRun:
     gy: list = field(default_factory=list)
     hold_xy: tuple = (0.0, 0.0)  # the setpoint
     psi: list = field(default_factory=list)
+    est6: list = field(default_factory=list)  # the estimate (x, y, psi, u, v, r), Fig. 4's blue
+    true6: list = field(default_factory=list)  # the true state, Fig. 4's red
+    psi_meas: list = field(default_factory=list)  # the compass sample
     h: list = field(default_factory=list)
     thrust_ns: float = 0.0
     seconds: float = 0.0
@@ -156,6 +159,9 @@ def simulate(
             run.gx.append(fix[0])
             run.gy.append(fix[1])
             run.psi.append(x[2])
+            run.est6.append(tuple(e))
+            run.true6.append(tuple(x[:6]))
+            run.psi_meas.append(psi_m)
             run.h.append(x[6])
     run.seconds = time.perf_counter() - wall
     return run
@@ -192,6 +198,33 @@ def metrics(run: HoverRun, settled_s: float = SETTLED_S) -> HoverMetrics:
         track_diameter(xe - run.hold_xy[0], ye - run.hold_xy[1]),
         track_diameter(gx - x, gy - y),
     )
+
+
+def fig4(run: HoverRun, settled_s: float = SETTLED_S) -> dict[str, dict[str, float]]:
+    """Seed Fig. 4 in numbers (true states against the estimates, after settled_s): per state
+    the mean (bias) and standard deviation of estimate minus truth, and for x, y, psi the same
+    for the measurement (held GPS fix, compass); `*_step` is the RMS change between records
+    (0.1 s), how smooth the estimate and the measurement read."""
+
+    def wrap(a):
+        return (a + math.pi) % (2 * math.pi) - math.pi
+
+    late = np.asarray(run.t) >= settled_s
+    est, tru = np.asarray(run.est6)[late], np.asarray(run.true6)[late]
+    meas = {0: np.asarray(run.gx)[late], 1: np.asarray(run.gy)[late], 2: np.asarray(run.psi_meas)[late]}
+    out = {}
+    for i, name in enumerate(("x", "y", "psi", "u", "v", "r")):
+        err = est[:, i] - tru[:, i]
+        err = wrap(err) if i == 2 else err
+        row = {"est_bias": float(err.mean()), "est_std": float(err.std())}
+        row["est_step"] = float(np.sqrt(np.mean(np.diff(est[:, i]) ** 2)))
+        if i in meas:
+            m = meas[i] - tru[:, i]
+            m = wrap(m) if i == 2 else m
+            row.update(meas_bias=float(m.mean()), meas_std=float(m.std()))
+            row["meas_step"] = float(np.sqrt(np.mean(np.diff(meas[i]) ** 2)))
+        out[name] = row
+    return out
 
 
 SCENARIOS = ("wind-hover", "wind-hover-60s", "seed-observers", "seed-point", "still-air")
