@@ -63,7 +63,9 @@ def test_altitude_ramp_drives_the_seeds_gentle_climb(tmp_path):
     n, rate = climb_rate(rows, 5.0, 9.0)
     assert n > 20
     assert rate == pytest.approx(0.5, rel=0.15)
-    assert max(r["relative_alt_m"] for r in rows) < 10.5  # shaped (the default): under 0.5 m over
+    top = max(r["relative_alt_m"] for r in rows)
+    print(f"gentle climb over UDP: {rate:.3f} m/s between 5 and 9 m, highest {top:.2f} m")
+    assert top < 10.5  # shaped (the default): under 0.5 m over
 
 
 def test_a_gust_triggered_over_udp_lifts_and_releases_the_airship(tmp_path):
