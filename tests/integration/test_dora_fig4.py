@@ -44,9 +44,10 @@ def test_the_position_estimate_cannot_average_the_gps_error_away(run3):
 
 
 def test_the_seeds_3_3_m_is_below_what_the_gps_error_alone_spans_after_the_transient(run3):
-    """After 90 s (both wind changes over) the held fix minus truth alone spans more than twice
-    the seed's 3.3 m, and the ship follows its estimate: the late diameter cannot reach 3.3 m
-    (tolerance: half the seed's figure) unless the GPS model were quieter than Tab.1's budget."""
+    """Seed 1, 600 s: after 90 s (both wind changes over) the held fix minus truth alone spans
+    more than twice the seed's 3.3 m, and the ship follows its estimate, so the late diameter
+    does not reach 3.3 m (tolerance: half the seed's figure). Other GPS draws and a shorter
+    window do come near it (docs/dora.md: 3 of 32 report seeds at 300 s)."""
     gps_late = _late_gps_err_diameter(run3)
     late = st.metrics(run3).settled_diameter_m
     assert gps_late > 2.0 * SEED_LATE_M
