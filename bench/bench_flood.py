@@ -29,14 +29,8 @@ from pymavlink import mavutil  # noqa: E402
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def free_port() -> int:
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
+sys.path.insert(0, ROOT)
+from autopilot.sitl.processes import free_port, spawn_vehicle  # noqa: E402
 
 
 def rss_kb(pid: int) -> int:
@@ -158,23 +152,8 @@ def main() -> int:
         ap.error("--seconds must be 1..120")
     port = free_port()
     total = 3 * a.seconds + 15
-    veh = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "autopilot",
-            "run",
-            "--mavlink",
-            f"udpin:127.0.0.1:{port}",
-            "--speedup",
-            str(a.speedup),
-            "--duration",
-            str(total * a.speedup),
-        ],
-        cwd=ROOT,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
+    veh = spawn_vehicle(
+        f"udpin:127.0.0.1:{port}", speedup=a.speedup, duration_s=total * a.speedup, cwd=ROOT, stdout=subprocess.DEVNULL
     )
     gcs = mavutil.mavlink_connection(
         f"udpout:127.0.0.1:{port}", source_system=255, source_component=190, dialect="ardupilotmega"

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import socket
 import statistics
 import subprocess
 import sys
@@ -17,6 +16,9 @@ import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+from autopilot.sitl.processes import free_port, module_argv, spawn_vehicle  # noqa: E402
+
 BOX = os.path.join(ROOT, "missions", "quad_box_30m.waypoints")
 CASES = [
     ("upload+download, 50 % loss", "loss=0.5", "mission"),
@@ -27,18 +29,10 @@ CASES = [
 ]
 
 
-def port() -> int:
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(("127.0.0.1", 0))
-    p = s.getsockname()[1]
-    s.close()
-    return p
-
-
 def gcs(p: int, *args: str, timeout: float = 300) -> tuple[int, float, str]:
     t0 = time.monotonic()
     r = subprocess.run(
-        [sys.executable, "-m", "gcs_tools", *args, "--connect", f"udpin:127.0.0.1:{p}"],
+        module_argv("gcs_tools", *args, "--connect", f"udpin:127.0.0.1:{p}"),
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -48,20 +42,11 @@ def gcs(p: int, *args: str, timeout: float = 300) -> tuple[int, float, str]:
 
 
 def run_case(faults: str, kind: str, seed: int, speedup: float, tmp: str) -> list[tuple[int, float, str]]:
-    p = port()
-    veh = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "autopilot",
-            "run",
-            "--mavlink",
-            f"udpout:127.0.0.1:{p}?{faults}&seed={seed}",
-            "--speedup",
-            str(speedup),
-            "--duration",
-            "3000",
-        ],
+    p = free_port()
+    veh = spawn_vehicle(
+        f"udpout:127.0.0.1:{p}?{faults}&seed={seed}",
+        speedup=speedup,
+        duration_s=3000,
         cwd=ROOT,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,

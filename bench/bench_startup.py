@@ -19,6 +19,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, ROOT)
+from autopilot.sitl.processes import spawn, vehicle_argv  # noqa: E402
 
 # as on a user's machine: compiled modules are cached (__pycache__), so only the first launch
 # after a change compiles; one unmeasured launch per plant does that
@@ -34,19 +35,8 @@ def first_heartbeat_s(plant: str, timeout_s: float = 120.0) -> float:
     sock.settimeout(0.05)
     port = sock.getsockname()[1]
     t0 = time.perf_counter()
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "autopilot",
-            "run",
-            "--plant",
-            plant,
-            "--mavlink",
-            f"udpout:127.0.0.1:{port}",
-            "--duration",
-            "60",
-        ],
+    proc = spawn(
+        vehicle_argv(f"udpout:127.0.0.1:{port}", plant=plant, duration_s=60),
         cwd=ROOT,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,

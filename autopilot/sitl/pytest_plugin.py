@@ -18,10 +18,11 @@ import shutil
 import signal
 import socket
 import subprocess
-import sys
 from dataclasses import dataclass
 
 import pytest
+
+from autopilot.sitl.processes import free_port, spawn_vehicle
 
 RERECORD_ENV = "MAVSITL_RERECORD"
 _rerecord = False
@@ -45,22 +46,14 @@ def rerecording() -> bool:
     return _rerecord or os.environ.get(RERECORD_ENV) == "1"
 
 
-def _free_port(kind: int) -> int:
-    s = socket.socket(socket.AF_INET, kind)
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
-
-
 def free_udp_port() -> int:
     """A UDP port on 127.0.0.1 that is free now (the vehicle binds it next)."""
-    return _free_port(socket.SOCK_DGRAM)
+    return free_port(socket.SOCK_DGRAM)
 
 
 def free_tcp_port() -> int:
     """A TCP port on 127.0.0.1 that is free now (a server binds it next)."""
-    return _free_port(socket.SOCK_STREAM)
+    return free_port(socket.SOCK_STREAM)
 
 
 @dataclass
@@ -97,28 +90,14 @@ def start_sitl(
     extra: tuple = (),
 ) -> SitlProcess:
     port = free_udp_port()
-    cmd = [
-        sys.executable,
-        "-m",
-        "autopilot",
-        "run",
-        "--plant",
-        plant,
-        "--seed",
-        str(seed),
-        "--speedup",
-        str(speedup),
-        "--mavlink",
-        f"udpout:127.0.0.1:{port}",
-        "--tlog",
-        tlog,
-        *extra,
-    ]
+    opts = ["--tlog", tlog, *extra]
     if params:
-        cmd += ["--params", params]
+        opts += ["--params", params]
     if controller:
-        cmd += ["--controller", controller]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        opts += ["--controller", controller]
+    proc = spawn_vehicle(
+        f"udpout:127.0.0.1:{port}", plant=plant, seed=seed, speedup=speedup, extra=opts, stdout=subprocess.DEVNULL
+    )
     return SitlProcess(proc, port, tlog)
 
 

@@ -19,6 +19,7 @@ import pytest
 from autopilot.campaign.driver import run_campaign
 from autopilot.campaign.runner import run_case
 from autopilot.campaign.spec import parse_spec
+from autopilot.sitl.processes import module_argv
 from autopilot.sitl.pytest_plugin import free_tcp_port
 
 pytestmark = pytest.mark.e2e
@@ -38,7 +39,7 @@ REV = "test-rev"
 
 def _dask_cli() -> list[str]:
     exe = os.path.join(os.path.dirname(sys.executable), "dask")
-    return [exe] if os.path.exists(exe) else [sys.executable, "-m", "dask"]
+    return [exe] if os.path.exists(exe) else module_argv("dask")
 
 
 def _stop(procs) -> None:
@@ -151,9 +152,7 @@ def test_sigterm_loses_no_finished_run_and_the_next_run_resumes(tmp_path):
     spec_path = tmp_path / "tiny.toml"
     spec_path.write_text(TINY.replace('seed = "1..2"', 'seed = "1..3"'))
     out = tmp_path / "res"
-    cmd = [
-        sys.executable,
-        "-m",
+    cmd = module_argv(
         "autopilot",
         "campaign",
         "run",
@@ -163,7 +162,7 @@ def test_sigterm_loses_no_finished_run_and_the_next_run_resumes(tmp_path):
         "--workers",
         "1",
         "--no-plots",
-    ]
+    )
     p = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     jsonl = out / "runs.jsonl"
     deadline = time.monotonic() + 600  # a cluster start and a 20 s hover, on a loaded machine too

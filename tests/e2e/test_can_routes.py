@@ -6,40 +6,22 @@ from __future__ import annotations
 import os
 import re
 import subprocess
-import sys
 
 import pytest
 from test_udp_flights import ROOT, free_udp_port, stop
+
+from autopilot.sitl.processes import module_argv, spawn_vehicle
 
 pytestmark = pytest.mark.e2e
 
 
 def vehicle(port: int, can_spec: str) -> subprocess.Popen:
-    return subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "autopilot",
-            "run",
-            "--mavlink",
-            f"udpout:127.0.0.1:{port}",
-            "--speedup",
-            "2",
-            "--duration",
-            "120",
-            "--can",
-            can_spec,
-        ],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    return spawn_vehicle(f"udpout:127.0.0.1:{port}", speedup=2, duration_s=120, extra=("--can", can_spec), cwd=ROOT)
 
 
 def monitor(bus: str, count: int = 2, timeout: float = 40.0) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "gcs_tools", "can-monitor", "--bus", bus, "--count", str(count)],
+        module_argv("gcs_tools", "can-monitor", "--bus", bus, "--count", str(count)),
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -76,7 +58,7 @@ def test_slcan_pty_route_reaches_another_process(tmp_path):
 
 def test_unknown_can_interface_fails_at_start():
     res = subprocess.run(
-        [sys.executable, "-m", "autopilot", "run", "--can", "carrier-pigeon:1", "--duration", "1"],
+        module_argv("autopilot", "run", "--can", "carrier-pigeon:1", "--duration", "1"),
         cwd=ROOT,
         capture_output=True,
         text=True,

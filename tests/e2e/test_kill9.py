@@ -9,13 +9,13 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
 import time
 
 import pytest
 from pymavlink import mavutil
 from test_udp_flights import MISSIONS, ROOT
 
+from autopilot.sitl.processes import module_argv, spawn_vehicle
 from autopilot.sitl.pytest_plugin import free_udp_port
 from autopilot.sitl.tlog_recorder import TLOG_EPOCH_US
 from autopilot.sitl.vehicles import vehicle_class
@@ -24,24 +24,8 @@ pytestmark = pytest.mark.e2e
 
 
 def start(port: int, *extra: str) -> subprocess.Popen:
-    return subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "autopilot",
-            "run",
-            "--mavlink",
-            f"udpout:127.0.0.1:{port}",
-            "--speedup",
-            "10",
-            "--duration",
-            "600",
-            *extra,
-        ],
-        cwd=ROOT,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
+    return spawn_vehicle(
+        f"udpout:127.0.0.1:{port}", speedup=10, duration_s=600, extra=extra, cwd=ROOT, stdout=subprocess.DEVNULL
     )
 
 
@@ -119,9 +103,7 @@ def test_kill9_during_a_flight_leaves_a_readable_tlog_losing_at_most_a_second(tm
     tlog = str(tmp_path / "flight.tlog")
     v = start(port, "--tlog", tlog, "--param-save", str(tmp_path / "p.parm"))
     fly = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
+        module_argv(
             "gcs_tools",
             "fly-mission",
             os.path.join(MISSIONS, "quad_box_30m.waypoints"),
@@ -129,7 +111,7 @@ def test_kill9_during_a_flight_leaves_a_readable_tlog_losing_at_most_a_second(tm
             f"udpin:127.0.0.1:{port}",
             "--timeout",
             "120",
-        ],
+        ),
         cwd=ROOT,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -169,7 +151,5 @@ def test_kill9_during_a_flight_leaves_a_readable_tlog_losing_at_most_a_second(tm
     while log.recv_match() is not None:
         n += 1
     assert n >= records - 1
-    r = subprocess.run(
-        [sys.executable, "-m", "gcs_tools", "summary", tlog], cwd=ROOT, capture_output=True, text=True, timeout=60
-    )
+    r = subprocess.run(module_argv("gcs_tools", "summary", tlog), cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr

@@ -6,13 +6,13 @@ from __future__ import annotations
 
 import os
 import subprocess
-import sys
 import time
 
 import pytest
 from pymavlink import mavutil
 from test_udp_flights import ROOT, gcs, stop
 
+from autopilot.sitl.processes import module_argv, spawn_vehicle
 from autopilot.sitl.pytest_plugin import free_udp_port as _port
 from formats.wpl import load_wpl
 
@@ -29,27 +29,7 @@ SPEEDUP = 10
 
 
 def vehicle(url: str, *extra: str, speedup: float = SPEEDUP, duration_s: float = 900):
-    return subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "autopilot",
-            "run",
-            "--plant",
-            "quadcopter",
-            "--mavlink",
-            url,
-            "--speedup",
-            str(speedup),
-            "--duration",
-            str(duration_s),
-            *extra,
-        ],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    return spawn_vehicle(url, plant="quadcopter", speedup=speedup, duration_s=duration_s, extra=extra, cwd=ROOT)
 
 
 def same_mission(got_path: str, want_path: str) -> None:
@@ -90,9 +70,7 @@ def test_mission_upload_and_download_identical_through_the_faults(free_udp_port,
 def test_mission_round_trip_through_the_external_proxy(free_udp_port, tmp_path):
     listen = _port()
     proxy = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
+        module_argv(
             "gcs_tools.linkproxy",
             "--listen",
             str(listen),
@@ -110,7 +88,7 @@ def test_mission_round_trip_through_the_external_proxy(free_udp_port, tmp_path):
             "3",
             "--duration",
             "150",
-        ],
+        ),
         cwd=ROOT,
         stderr=subprocess.PIPE,
         text=True,

@@ -10,13 +10,13 @@ import hashlib
 import importlib.util
 import os
 import subprocess
-import sys
 import time
 
 import pytest
 from pymavlink import mavutil
 from test_udp_flights import ROOT
 
+from autopilot.sitl.processes import module_argv, spawn_vehicle
 from autopilot.sitl.pytest_plugin import free_udp_port
 
 pytestmark = [
@@ -52,29 +52,14 @@ def read_param(c, name: str, timeout: float = 5.0):
 
 def test_mavproxy_signing_setup_then_only_the_keyed_client_is_heard(tmp_path):
     mp_port, gcs_port = free_udp_port(), free_udp_port()
-    vehicle = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "autopilot",
-            "run",
-            "--mavlink",
-            f"udpin:127.0.0.1:{mp_port}",
-            "--mavlink",
-            f"udpin:127.0.0.1:{gcs_port}",
-            "--speedup",
-            "1",
-            "--duration",
-            "300",
-            "--seed",
-            "1",
-            "--param-save",
-            str(tmp_path / "p.parm"),
-        ],
+    vehicle = spawn_vehicle(
+        f"udpin:127.0.0.1:{mp_port}",
+        f"udpin:127.0.0.1:{gcs_port}",
+        speedup=1,
+        duration_s=300,
+        extra=("--seed", "1", "--param-save", str(tmp_path / "p.parm")),
         cwd=ROOT,
         stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
     )
     home = tmp_path / "home"
     home.mkdir()
@@ -94,9 +79,7 @@ def test_mavproxy_signing_setup_then_only_the_keyed_client_is_heard(tmp_path):
         # MAVProxy runs --cmd before it has heard the vehicle, so it must send to a known
         # address (udpout to the vehicle's udpin) with the target named
         mavproxy = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
+            module_argv(
                 "MAVProxy.mavproxy",
                 f"--master=udpout:127.0.0.1:{mp_port}",
                 "--target-system=1",
@@ -107,7 +90,7 @@ def test_mavproxy_signing_setup_then_only_the_keyed_client_is_heard(tmp_path):
                 f"--state-basedir={tmp_path}",
                 "--default-modules=signing",
                 f"--cmd=signing setup {PASSPHRASE}",
-            ],
+            ),
             cwd=str(tmp_path),
             env=env,
             stdin=subprocess.DEVNULL,

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import os
 import subprocess
-import sys
 
 import pytest
 
+from autopilot.sitl.processes import module_argv
 from autopilot.sitl.pytest_plugin import assert_matches_reference, rerecording
 
 pytestmark = pytest.mark.e2e
@@ -25,7 +25,7 @@ AIRSHIP_PROFILE = os.path.join(ROOT, "missions", "airship_altitude_profile.waypo
 
 def gcs(v, *args: str, timeout_s: float = 100) -> None:
     res = subprocess.run(
-        [sys.executable, "-m", "gcs_tools", *args, "--connect", v.connect_url, "--timeout", str(timeout_s)],
+        module_argv("gcs_tools", *args, "--connect", v.connect_url, "--timeout", str(timeout_s)),
         cwd=ROOT,
         capture_output=True,
         text=True,

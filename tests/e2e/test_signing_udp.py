@@ -14,41 +14,18 @@ import pytest
 from pymavlink import mavutil
 from test_udp_flights import MISSIONS, ROOT, stop
 
+from autopilot.sitl.processes import module_argv, spawn_vehicle
 from autopilot.sitl.pytest_plugin import free_udp_port
 
 pytestmark = pytest.mark.e2e
 import subprocess  # noqa: E402
-import sys  # noqa: E402
 
 KEY = bytes(range(100, 132))
 
 
 def start(port: int, tmp_path, *extra: str, speedup: float = 10) -> subprocess.Popen:
-    return subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "autopilot",
-            "run",
-            "--mavlink",
-            f"udpin:127.0.0.1:{port}",
-            "--speedup",
-            str(speedup),
-            "--duration",
-            "600",
-            "--seed",
-            "1",
-            "--signing-key",
-            str(tmp_path / "key"),
-            "--param-save",
-            str(tmp_path / "p.parm"),
-            *extra,
-        ],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    opts = ["--seed", "1", "--signing-key", str(tmp_path / "key"), "--param-save", str(tmp_path / "p.parm"), *extra]
+    return spawn_vehicle(f"udpin:127.0.0.1:{port}", speedup=speedup, duration_s=600, extra=opts, cwd=ROOT)
 
 
 def signed_conn(port: int, sysid: int = 255):
@@ -129,9 +106,7 @@ def test_signed_gcs_flies_the_box_while_an_unsigned_peer_is_ignored(tmp_path):
         time.sleep(1.0)
         peer.start()
         r = subprocess.run(
-            [
-                sys.executable,
-                "-m",
+            module_argv(
                 "gcs_tools",
                 "fly-mission",
                 os.path.join(MISSIONS, "quad_box_30m.waypoints"),
@@ -141,7 +116,7 @@ def test_signed_gcs_flies_the_box_while_an_unsigned_peer_is_ignored(tmp_path):
                 f"udpout:127.0.0.1:{port}",
                 "--timeout",
                 "150",
-            ],
+            ),
             cwd=ROOT,
             capture_output=True,
             text=True,

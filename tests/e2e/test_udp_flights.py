@@ -9,12 +9,12 @@ import math
 import os
 import signal
 import subprocess
-import sys
 import time
 
 import pytest
 
 from autopilot.frames import geodetic_to_ne
+from autopilot.sitl.processes import module_argv, spawn_vehicle
 from autopilot.sitl.pytest_plugin import free_udp_port  # noqa: F401  (shared with the other e2e tests)
 from gcs_tools.waypoints import load_wpl
 
@@ -34,26 +34,8 @@ def start_vehicle(
     port: int, *extra: str, plant: str = "quadcopter", speedup: float = SPEEDUP, duration_s: float = 900
 ) -> subprocess.Popen:
     """A vehicle process sending to the GCS port (also used by the other vehicles' e2e tests)."""
-    return subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "autopilot",
-            "run",
-            "--plant",
-            plant,
-            "--mavlink",
-            f"udpout:127.0.0.1:{port}",
-            "--speedup",
-            str(speedup),
-            "--duration",
-            str(duration_s),
-            *extra,
-        ],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
+    return spawn_vehicle(
+        f"udpout:127.0.0.1:{port}", plant=plant, speedup=speedup, duration_s=duration_s, extra=extra, cwd=ROOT
     )
 
 
@@ -70,7 +52,7 @@ def stop(proc: subprocess.Popen) -> tuple[int, str]:
 
 def gcs(port: int, *args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "gcs_tools", *args, "--connect", f"udpin:127.0.0.1:{port}"],
+        module_argv("gcs_tools", *args, "--connect", f"udpin:127.0.0.1:{port}"),
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -226,7 +208,7 @@ def test_sigterm_stops_the_vehicle_cleanly():
 
 def test_bad_endpoint_fails_at_start_with_a_clear_message():
     res = subprocess.run(
-        [sys.executable, "-m", "autopilot", "run", "--mavlink", "serial:/dev/nothing"],
+        module_argv("autopilot", "run", "--mavlink", "serial:/dev/nothing"),
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -240,26 +222,7 @@ def test_two_ground_stations_on_two_links_both_see_the_vehicle():
     from pymavlink import mavutil
 
     p1, p2 = free_udp_port(), free_udp_port()
-    veh = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "autopilot",
-            "run",
-            "--mavlink",
-            f"udpout:127.0.0.1:{p1}",
-            "--mavlink",
-            f"udpin:127.0.0.1:{p2}",
-            "--speedup",
-            "1",
-            "--duration",
-            "60",
-        ],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    veh = spawn_vehicle(f"udpout:127.0.0.1:{p1}", f"udpin:127.0.0.1:{p2}", speedup=1, duration_s=60, cwd=ROOT)
     a = mavutil.mavlink_connection(f"udpin:127.0.0.1:{p1}", source_system=255)
     b = mavutil.mavlink_connection(f"udpout:127.0.0.1:{p2}", source_system=254)
     try:

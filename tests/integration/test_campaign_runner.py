@@ -8,6 +8,7 @@ import sys
 
 from autopilot.campaign.runner import run_case
 from autopilot.campaign.store import ResultStore
+from autopilot.sitl.processes import module_argv
 
 HOVER = {"plant": "dora", "controller": "obs3", "scenario": "wind-hover-20s", "seed": 5, "params": {}}
 
@@ -81,7 +82,7 @@ def _cli(*args, cwd=None):
     import subprocess
 
     return subprocess.run(
-        [sys.executable, "-m", "autopilot", "campaign", *args], capture_output=True, text=True, timeout=180, cwd=cwd
+        module_argv("autopilot", "campaign", *args), capture_output=True, text=True, timeout=180, cwd=cwd
     )
 
 

@@ -1,10 +1,10 @@
 """Argument parsing of ``python -m gcs_tools``."""
 
 import subprocess
-import sys
 
 import pytest
 
+from autopilot.sitl.processes import module_argv
 from gcs_tools import cli
 from gcs_tools.connect import DEFAULT_URL
 
@@ -133,7 +133,7 @@ def test_missing_file_fails_cleanly(tmp_path, capsys):
 
 def test_python_dash_m_entry_point():
     done = subprocess.run(
-        [sys.executable, "-m", "gcs_tools", "fly-mission", "--help"],
+        module_argv("gcs_tools", "fly-mission", "--help"),
         capture_output=True,
         text=True,
         timeout=60,

@@ -1,10 +1,10 @@
 """Argument parsing of the tlog subcommands (record, summary, compare, replay)."""
 
 import subprocess
-import sys
 
 import pytest
 
+from autopilot.sitl.processes import module_argv
 from gcs_tools import cli
 
 
@@ -86,7 +86,5 @@ def test_help_lists_and_explains_the_tlog_commands(capsys):
 
 
 def test_python_dash_m_replay_help():
-    done = subprocess.run(
-        [sys.executable, "-m", "gcs_tools", "replay", "--help"], capture_output=True, text=True, timeout=60
-    )
+    done = subprocess.run(module_argv("gcs_tools", "replay", "--help"), capture_output=True, text=True, timeout=60)
     assert done.returncode == 0 and "--speed" in done.stdout and "--loop" in done.stdout

@@ -17,6 +17,7 @@ os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2  # noqa: E402
 
+from autopilot.sitl.processes import module_argv
 from gcs_tools import cli  # noqa: E402
 from gcs_tools.record import record, stop_on_signals  # noqa: E402
 from gcs_tools.replay import replay  # noqa: E402
@@ -230,7 +231,7 @@ def test_record_killed_with_sigterm_loses_at_most_the_last_second(tmp_path):
     path = str(tmp_path / "term.tlog")
     with FakeVehicle() as fake:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "gcs_tools", "record", path, "--connect", f"udpout:127.0.0.1:{fake.port}"],
+            module_argv("gcs_tools", "record", path, "--connect", f"udpout:127.0.0.1:{fake.port}"),
             cwd=ROOT,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
