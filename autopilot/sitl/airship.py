@@ -59,20 +59,12 @@ class AirshipVehicle(SimVehicleBase):
 
     MAV_TYPE = 7  # MAV_TYPE_AIRSHIP
 
-    def __init__(
-        self,
-        home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
-        seed: int = 0,
-        params_file: str | None = None,
-        extra_params: dict | None = None,
-    ) -> None:
-        self.home = home
-        self.seed = seed
-        self.heading_rad = math.radians(home[3])
-        self.params = self.load_params(
-            [*identity_params(), *gcs_params(), *AIRSHIP_PARAMS, *STREAM_PARAMS, *SIM_PARAMS], params_file, extra_params
-        )
-        rngs = self.rngs(seed, 5)
+    def param_specs(self) -> list:
+        return [*identity_params(), *gcs_params(), *AIRSHIP_PARAMS, *STREAM_PARAMS, *SIM_PARAMS]
+
+    def build(self) -> None:
+        self.heading_rad = math.radians(self.home[3])
+        rngs = self.rngs(self.seed, 5)
         self.plant = Airship(SEED_000)
         self.actuators = AirshipActuators(SEED_000, (0.0, seed_trim().mu_deg, 0.0))
         self.x = self.plant.initial_state()
@@ -85,7 +77,7 @@ class AirshipVehicle(SimVehicleBase):
         p.subscribe("SIM_", self._on_sim_param)
         self._trims: dict[float, tuple] = {}
         est = TrackEstimator(Estimator(ESTIMATOR, imu_rate_hz=IMU_HZ), self.heading_rad)
-        self.airship = AirshipStack(p, est, CONTROL_HZ, Track(home[:2], self.heading_rad), self._model)
+        self.airship = AirshipStack(p, est, CONTROL_HZ, Track(self.home[:2], self.heading_rad), self._model)
         self.sched = Scheduler(PHYSICS_HZ)
         s = self.sched
         self.add_3d_sensor_tasks(SENSOR_HZ)

@@ -65,33 +65,25 @@ class B747Vehicle(SimVehicleBase):
     MAV_TYPE = 1  # MAV_TYPE_FIXED_WING
     FORM = "published"
 
-    def __init__(
-        self,
-        home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
-        seed: int = 0,
-        params_file: str | None = None,
-        extra_params: dict | None = None,
-    ) -> None:
-        self.seed = seed
-        pset = SEED_003 if self.FORM == "published" else SEED_003_CONSISTENT
-        self.home = (home[0], home[1], pset.alt_msl_m, home[3])
+    def param_specs(self) -> list:
         ident = [ctrl_type_spec() if s.name == "CTRL_TYPE" else s for s in identity_params(CTRL_DOC, 2)]
-        self.params = self.load_params(
-            [
-                *ident,
-                *gcs_params(failsafe=PlanePolicy),
-                *b747_specs(),
-                *STREAM_PARAMS,
-                *SIM_PARAMS,
-                *can_params(CONTROL_HZ),
-            ],
-            params_file,
-            extra_params,
-        )
-        rg, ra, rv, rgps, rw = self.rngs(seed, 5)
+        return [
+            *ident,
+            *gcs_params(failsafe=PlanePolicy),
+            *b747_specs(),
+            *STREAM_PARAMS,
+            *SIM_PARAMS,
+            *can_params(CONTROL_HZ),
+        ]
+
+    def build(self) -> None:
+        heading_rad = math.radians(self.home[3])
+        pset = SEED_003 if self.FORM == "published" else SEED_003_CONSISTENT
+        self.home = (self.home[0], self.home[1], pset.alt_msl_m, self.home[3])
+        rg, ra, rv, rgps, rw = self.rngs(self.seed, 5)
         p = self.params
         self.plant = B747Lateral(pset)
-        self.x = self.plant.initial_state(math.radians(home[3]))
+        self.x = self.plant.initial_state(heading_rad)
         self.u = [0.0] * 7
         self.gyro = RateGyro(rg, SENSOR_HZ, noise_rads=math.radians(p["SIM_GYR_RND"]))
         self.ahrs = Ahrs(ra, SENSOR_HZ, math.radians(p["SIM_AHRS_RND"]), math.radians(2 * p["SIM_AHRS_RND"]))
@@ -113,7 +105,7 @@ class B747Vehicle(SimVehicleBase):
             self.home[1],
             self.home[2],
             pset.u0_mps,
-            math.radians(home[3]),
+            heading_rad,
         )
         self.sched = Scheduler(PHYSICS_HZ)
         s = self.sched

@@ -21,6 +21,28 @@ class SimVehicleBase:
 
     SINKS_BEFORE = "physics"  # added tasks run after control, before this one
 
+    def __init__(
+        self,
+        home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
+        seed: int = 0,
+        params_file: str | None = None,
+        extra_params: dict | None = None,
+    ) -> None:
+        """home is (lat deg, lon deg, alt m MSL, heading deg); the parameter store is built from
+        param_specs(), then the file, then the extras; then build() makes the rest."""
+        self.home = home
+        self.seed = seed
+        self.params = self.load_params(self.param_specs(), params_file, extra_params)
+        self.build()
+
+    def param_specs(self) -> list[ParamSpec]:
+        """The vehicle's parameter rows, in store order."""
+        raise NotImplementedError
+
+    def build(self) -> None:
+        """Plant, sensors, stack and scheduler tasks, once the parameters are loaded."""
+        raise NotImplementedError
+
     def add_task(self, name: str, rate_hz: int, fn) -> None:
         """Add a sink or service task; it runs after control, before SINKS_BEFORE."""
         self.sched.add(name, rate_hz, fn, before=self.SINKS_BEFORE)

@@ -52,19 +52,13 @@ class SimVehicle(SimVehicleBase):
 
     MAV_TYPE = 2  # MAV_TYPE_QUADROTOR
 
-    def __init__(
-        self,
-        home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
-        seed: int = 0,
-        params_file: str | None = None,
-        extra_params: dict | None = None,
-    ) -> None:
-        self.home = home
-        self.seed = seed
-        self.params = self.load_params([*COPTER_PARAMS, *STREAM_PARAMS, *SIM_PARAMS], params_file, extra_params)
-        rngs = self.rngs(seed, 5)
+    def param_specs(self) -> list:
+        return [*COPTER_PARAMS, *STREAM_PARAMS, *SIM_PARAMS]
+
+    def build(self) -> None:
+        rngs = self.rngs(self.seed, 5)
         self.plant = Quadcopter()
-        self.x = self.plant.initial_state(math.radians(home[3]))
+        self.x = self.plant.initial_state(math.radians(self.home[3]))
         self.u = [0.0] * 7
         self.truth = Truth()
         p = self.params

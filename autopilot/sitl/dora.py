@@ -48,23 +48,15 @@ class DoraVehicle(SimVehicleBase):
     MAV_TYPE = 7  # MAV_TYPE_AIRSHIP
     SINKS_BEFORE = "slow"  # added tasks run after control, before the battery and wind task
 
-    def __init__(
-        self,
-        home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
-        seed: int = 0,
-        params_file: str | None = None,
-        extra_params: dict | None = None,
-    ) -> None:
-        self.home = home
-        self.seed = seed
-        self.params = self.load_params(
-            [*DORA_PARAMS, *STREAM_PARAMS, *SIM_PARAMS, *can_params(CONTROL_HZ)], params_file, extra_params
-        )
+    def param_specs(self) -> list:
+        return [*DORA_PARAMS, *STREAM_PARAMS, *SIM_PARAMS, *can_params(CONTROL_HZ)]
+
+    def build(self) -> None:
         p = self.params
-        r_gps, r_cmp, r_alt = self.rngs(seed, 3)
+        r_gps, r_cmp, r_alt = self.rngs(self.seed, 3)
         self.plant = Dora()
         pp = self.plant.params
-        self.x = self.plant.initial_state(0.0, math.radians(home[3]))
+        self.x = self.plant.initial_state(0.0, math.radians(self.home[3]))
         self.u = [0.0, 0.0, 0.0, 0.0, 0.0]
         self.gps = DoraGps(r_gps, scale=p["SIM_GPS_SCALE"])
         self.compass = DoraCompass(r_cmp, sigma_rad=p["SIM_MAG_RND"])
