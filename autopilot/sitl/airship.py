@@ -18,9 +18,8 @@ from autopilot.estimation import Estimator, EstimatorConfig
 from autopilot.frames import euler_to_quat, wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.sitl.airship_model import seed_trim
-from autopilot.sitl.base import SimVehicleBase
+from autopilot.sitl.base import BARO_HZ, GPS_HZ, MAG_HZ, SLOW_HZ, SimVehicleBase
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
-from autopilot.sitl.scheduler import Scheduler
 from autopilot.sitl.sim_params import sim_specs
 from autopilot.stack import gcs_params, identity_params
 from autopilot.vehicles.airship.estimation import TrackEstimator
@@ -36,11 +35,7 @@ from plants.common.sensors import Truth
 PHYSICS_HZ = 100
 CONTROL_HZ = 50
 IMU_HZ = 100
-BARO_HZ = 50
-MAG_HZ = 50
-GPS_HZ = 10
 SENSOR_HZ = (IMU_HZ, BARO_HZ, GPS_HZ, MAG_HZ)
-SLOW_HZ = 10
 
 # The shared estimator with airship tuning: an airship accelerates gently, so a lower
 # navigation-filter process noise (0.2 vs 0.6 m/s^2) and a slower tilt correction (0.1 vs 0.3)
@@ -77,13 +72,10 @@ class AirshipVehicle(SimVehicleBase):
         p.subscribe("SIM_", self._on_sim_param)
         self._trims: dict[float, tuple] = {}
         est = TrackEstimator(Estimator(ESTIMATOR, imu_rate_hz=IMU_HZ), self.heading_rad)
-        self.airship = AirshipStack(p, est, CONTROL_HZ, Track(self.home[:2], self.heading_rad), self._model)
-        self.sched = Scheduler(PHYSICS_HZ)
-        s = self.sched
-        self.add_3d_sensor_tasks(SENSOR_HZ)
-        s.add("control", CONTROL_HZ, self._control)
-        s.add("slow", SLOW_HZ, self._slow)
-        s.add("physics", PHYSICS_HZ, self._physics)
+        self.stack = self.airship = AirshipStack(
+            p, est, CONTROL_HZ, Track(self.home[:2], self.heading_rad), self._model
+        )
+        self.schedule(PHYSICS_HZ, CONTROL_HZ, self.sensor_tasks_3d(SENSOR_HZ))
 
     def _model(self, speed_mps: float):
         """Trim and linearisation of this plant at a cruise speed (alpha = 1 deg, gamma = 0)."""
@@ -94,16 +86,11 @@ class AirshipVehicle(SimVehicleBase):
         return self._trims[key]
 
     # -- the registry contract -------------------------------------------------------------------
-    @property
-    def stack(self) -> AirshipStack:
-        return self.airship
-
-    def banner(self) -> list[str]:
-        return [
-            "Blimp V4.6.0 (mavsitl emulator)",
-            "Frame: seed 000 airship, longitudinal",
-            f"Seed 000 airship, sim seed {self.seed}",
-        ]
+    BANNER = (
+        "Blimp V4.6.0 (mavsitl emulator)",
+        "Frame: seed 000 airship, longitudinal",
+        "Seed 000 airship, sim seed {v.seed}",
+    )
 
     def attach_can(self, bus):
         """Mirror the actuators on a python-can bus as DroneCAN (a sink): the two motors as

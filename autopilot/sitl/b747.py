@@ -20,7 +20,6 @@ from autopilot.frames import geodetic_to_ne, wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.can_attach import can_params
-from autopilot.sitl.scheduler import Scheduler
 from autopilot.sitl.sim_params import sim_specs
 from autopilot.stack import gcs_params, identity_params
 from autopilot.vehicles.b747.params import CTRL_DOC, b747_specs, ctrl_type_spec
@@ -107,20 +106,13 @@ class B747Vehicle(SimVehicleBase):
             pset.u0_mps,
             heading_rad,
         )
-        self.sched = Scheduler(PHYSICS_HZ)
-        s = self.sched
-        s.add("sensors", SENSOR_HZ, self._sensors)
-        s.add("gps", GPS_HZ, self._gps)
-        s.add("control", CONTROL_HZ, self._control)
-        s.add("slow", SLOW_HZ, self._slow)
-        s.add("physics", PHYSICS_HZ, self._physics)
+        self.schedule(PHYSICS_HZ, CONTROL_HZ, [("sensors", SENSOR_HZ, self._sensors), ("gps", GPS_HZ, self._gps)])
 
-    def banner(self) -> list[str]:
-        return [
-            "ArduPlane V4.5.0 (mavsitl emulator)",
-            f"Seed 003 Boeing 747 lateral model ({self.FORM})",
-            f"Cruise {self.plant.params.u0_mps:g} m/s at {self.home[2]:.0f} m MSL, sim seed {self.seed}",
-        ]
+    BANNER = (
+        "ArduPlane V4.5.0 (mavsitl emulator)",
+        "Seed 003 Boeing 747 lateral model ({v.FORM})",
+        "Cruise {v.plant.params.u0_mps:g} m/s at {v.home[2]:.0f} m MSL, sim seed {v.seed}",
+    )
 
     def messages(self, server):
         from autopilot.mavlink.messages import VehicleMessages

@@ -10,7 +10,15 @@ import numpy as np
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
 from autopilot.hal import BatterySample
 from autopilot.params import ParamSpec, ParamStore
+from autopilot.sitl.scheduler import Scheduler
 from autopilot.sitl.sim_params import apply_sim_target, sim_target
+
+# The shared 3D sensor models' rates (plants/common/sensors.py) and the slow task's (wind,
+# battery, logs), the same on every vehicle built on them.
+BARO_HZ = 50
+MAG_HZ = 50
+GPS_HZ = 10
+SLOW_HZ = 10
 
 
 class SimVehicleBase:
@@ -46,6 +54,12 @@ class SimVehicleBase:
     def add_task(self, name: str, rate_hz: int, fn) -> None:
         """Add a sink or service task; it runs after control, before SINKS_BEFORE."""
         self.sched.add(name, rate_hz, fn, before=self.SINKS_BEFORE)
+
+    BANNER: tuple[str, ...] = ()  # lines formatted with v = the vehicle
+
+    def banner(self) -> list[str]:
+        """The STATUSTEXT lines sent at start (firmware, frame, seed)."""
+        return [line.format(v=self) for line in self.BANNER]
 
     def messages(self, server):
         from autopilot.mavlink.messages import VehicleMessages
@@ -101,14 +115,25 @@ class SimVehicleBase:
         volts = self.battery.step(cur, dt_s)
         self.stack.feed_battery(BatterySample(now_us, volts, cur), dt_s)
 
-    def add_3d_sensor_tasks(self, rates_hz: tuple[int, int, int, int]) -> None:
+    def schedule(self, base_hz: int, control_hz: int, sensor_tasks, slow_hz: int = SLOW_HZ) -> None:
+        """self.sched: a Scheduler at base_hz with, in tick order (which the reference tlogs depend
+        on), the (name, rate_hz, fn) sensor tasks, then `_control`, `_slow` and `_physics` (at the
+        base rate)."""
+        self.sched = Scheduler(base_hz)
+        tasks = [*sensor_tasks, ("control", control_hz, self._control), ("slow", slow_hz, self._slow)]
+        for name, rate_hz, fn in [*tasks, ("physics", base_hz, self._physics)]:
+            self.sched.add(name, rate_hz, fn)
+
+    def sensor_tasks_3d(self, rates_hz: tuple[int, int, int, int]) -> list[tuple]:
         """Scheduler tasks imu, baro, mag, gps (in that order) feeding self.stack."""
         imu_hz, baro_hz, gps_hz, mag_hz = rates_hz
-        s, st = self.sched, self.stack
-        s.add("imu", imu_hz, self.imu_task)
-        s.add("baro", baro_hz, self.sensor_task(self.baro, self.truth, st.feed_baro))
-        s.add("mag", mag_hz, self.sensor_task(self.mag, self.truth, st.feed_mag))
-        s.add("gps", gps_hz, self.sensor_task(self.gps, self.truth, st.feed_gps))
+        st = self.stack
+        return [
+            ("imu", imu_hz, self.imu_task),
+            ("baro", baro_hz, self.sensor_task(self.baro, self.truth, st.feed_baro)),
+            ("mag", mag_hz, self.sensor_task(self.mag, self.truth, st.feed_mag)),
+            ("gps", gps_hz, self.sensor_task(self.gps, self.truth, st.feed_gps)),
+        ]
 
     @staticmethod
     def sensor_task(sensor, truth, feed):

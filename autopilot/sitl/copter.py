@@ -13,9 +13,8 @@ from autopilot.control.deferred import Deferred
 from autopilot.estimation import Estimator
 from autopilot.frames import quat_to_euler, wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
-from autopilot.sitl.base import SimVehicleBase
+from autopilot.sitl.base import BARO_HZ, GPS_HZ, MAG_HZ, SLOW_HZ, SimVehicleBase
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
-from autopilot.sitl.scheduler import Scheduler
 from autopilot.sitl.sim_params import sim_specs
 from autopilot.vehicles.copter.params import COPTER_PARAMS
 from autopilot.vehicles.copter.stack import Copter
@@ -26,11 +25,7 @@ from plants.copter.model import Quadcopter
 PHYSICS_HZ = 1200
 CONTROL_HZ = 400
 IMU_HZ = 400
-BARO_HZ = 50
-MAG_HZ = 50
-GPS_HZ = 10
 SENSOR_HZ = (IMU_HZ, BARO_HZ, GPS_HZ, MAG_HZ)
-SLOW_HZ = 10
 
 SIM_PARAMS = [*sim_specs("copter"), *can_params()]
 
@@ -65,7 +60,7 @@ class SimVehicle(SimVehicleBase):
         self.build_3d_sensors(rngs, SENSOR_HZ)
         self.battery = Battery(full_v=p["SIM_BATT_VOLTAGE"])
         p.subscribe("SIM_", self.apply_sim_param)
-        self.copter = Copter(
+        self.stack = self.copter = Copter(
             p,
             self.plant.layout,
             Estimator(imu_rate_hz=IMU_HZ),
@@ -74,24 +69,13 @@ class SimVehicle(SimVehicleBase):
             sfb=Deferred(self._build_sfb),
         )
         self.est_error = EstimationErrorLog()
-        self.sched = Scheduler(PHYSICS_HZ)
-        s = self.sched
-        self.add_3d_sensor_tasks(SENSOR_HZ)
-        s.add("control", CONTROL_HZ, self._control)
-        s.add("slow", SLOW_HZ, self._slow)
-        s.add("physics", PHYSICS_HZ, self._physics)
+        self.schedule(PHYSICS_HZ, CONTROL_HZ, self.sensor_tasks_3d(SENSOR_HZ))
 
-    @property
-    def stack(self) -> Copter:
-        """The flight stack the MAVLink services talk to."""
-        return self.copter
-
-    def banner(self) -> list[str]:
-        return [
-            "ArduCopter V4.5.0 (mavsitl emulator)",
-            f"Frame: {self.copter.layout.name}",
-            f"Seed 002 quadcopter, sim seed {self.seed}",
-        ]
+    BANNER = (
+        "ArduCopter V4.5.0 (mavsitl emulator)",
+        "Frame: {v.copter.layout.name}",
+        "Seed 002 quadcopter, sim seed {v.seed}",
+    )
 
     def prepare(self) -> None:
         """Before the first tick: with CTRL_TYPE 1 (2) at start the LQR (SFB) flies from the first

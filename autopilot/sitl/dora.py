@@ -18,7 +18,6 @@ from autopilot.hal import GpsSample
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.sitl.base import SimVehicleBase
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
-from autopilot.sitl.scheduler import Scheduler
 from autopilot.sitl.sim_params import sim_specs
 from autopilot.vehicles.dora.design import linear_model
 from autopilot.vehicles.dora.params import DORA_PARAMS
@@ -66,32 +65,28 @@ class DoraVehicle(SimVehicleBase):
         self._seed_t0: float | None = None
         self._h_meas = 0.0
         p.subscribe("SIM_", self._on_sim_param)
-        self.dora = DoraStack(
+        self.stack = self.dora = DoraStack(
             p, CONTROL_HZ, self._model_for, (pp.thrust_min_n, pp.thrust_max_n), pp.t3_max_n, pp.d12_m / 2.0
         )
-        self.sched = Scheduler(BASE_HZ)
-        s = self.sched
-        s.add("gps", GPS_HZ, self._gps)
-        s.add("compass", COMPASS_HZ, self._compass)
-        s.add("altimeter", ALT_HZ, self._altimeter)
-        s.add("control", CONTROL_HZ, self._control)
-        s.add("slow", SLOW_HZ, self._slow)
-        s.add("physics", BASE_HZ, self._physics)
+        self.schedule(
+            BASE_HZ,
+            CONTROL_HZ,
+            [
+                ("gps", GPS_HZ, self._gps),
+                ("compass", COMPASS_HZ, self._compass),
+                ("altimeter", ALT_HZ, self._altimeter),
+            ],
+        )
 
     def _model_for(self, airspeed_mps: float):
         """The planar model linearised hovering nose into a wind of airspeed_mps (design.py)."""
         return linear_model(self.plant.headwind_model(airspeed_mps), HOVER_POINT)
 
-    @property
-    def stack(self) -> DoraStack:
-        return self.dora
-
-    def banner(self) -> list[str]:
-        return [
-            "Blimp V4.5.0 (mavsitl emulator)",
-            "Frame: DORA airship, 2 forward + 1 vertical thruster",
-            f"Seed 001 DORA, sim seed {self.seed}",
-        ]
+    BANNER = (
+        "Blimp V4.5.0 (mavsitl emulator)",
+        "Frame: DORA airship, 2 forward + 1 vertical thruster",
+        "Seed 001 DORA, sim seed {v.seed}",
+    )
 
     def attach_can(self, bus):
         """Mirror the three thrusters on a python-can bus as DroneCAN (a sink). They are

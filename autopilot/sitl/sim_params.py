@@ -10,7 +10,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
-from autopilot.params import ParamSpec
+from autopilot.params import ParamSpec, int_spec
 
 Target = tuple[str, str, Callable[[float], object]] | None
 
@@ -149,15 +149,7 @@ ROWS = [
     SimRow(ParamSpec("SIM_GUST_DIR", 0.0, 0.0, 360.0, "deg", "direction the gust blows from"), None, {"dora": _}),
     SimRow(ParamSpec("SIM_GUST_LEN", 5.0, 0.5, 120.0, "s", "gust rise time dm (Eq.35) and hold"), None, {"dora": _}),
     SimRow(
-        ParamSpec(
-            "SIM_SEED_WIND",
-            0,
-            0,
-            1,
-            "",
-            "1 = the seed's wind (4 m/s from 15 deg at 3 s, 5 deg at 30 s) from now",
-            integer=True,
-        ),
+        int_spec("SIM_SEED_WIND", 0, 0, 1, "1 = the seed's wind (4 m/s from 15 deg at 3 s, 5 deg at 30 s) from now"),
         None,
         {"dora": _},
     ),
@@ -169,29 +161,14 @@ ROWS = [
 ]
 _BY_NAME = {r.spec.name: r for r in ROWS}
 
+# the shared 3D sensor models' noise parameters (plants/common/sensors.py), in index order
+_SENSORS_3D = ("GYR_RND", "ACC_RND", "BARO_RND", "GPS_NOISE", "GPS_VNOISE", "GPS_DISABLE", "MAG_RND")
+
 # each vehicle's SIM_ parameters in their parameter-index order (kept as they were numbered)
 VEHICLE_ORDER = {
-    "copter": (
-        "GYR_RND",
-        "ACC_RND",
-        "BARO_RND",
-        "GPS_NOISE",
-        "GPS_VNOISE",
-        "GPS_DISABLE",
-        "MAG_RND",
-        "WIND_SPD",
-        "WIND_DIR",
-        "WIND_TURB",
-        "BATT_VOLTAGE",
-    ),
+    "copter": (*_SENSORS_3D, "WIND_SPD", "WIND_DIR", "WIND_TURB", "BATT_VOLTAGE"),
     "airship": (
-        "GYR_RND",
-        "ACC_RND",
-        "BARO_RND",
-        "GPS_NOISE",
-        "GPS_VNOISE",
-        "GPS_DISABLE",
-        "MAG_RND",
+        *_SENSORS_3D,
         "WIND_SPD",
         "WIND_DIR",
         "WIND_DN",
