@@ -107,6 +107,21 @@ component_id = _number(int, lambda v: 0 <= v <= 255, "a component id (0..255)")
 positive_int = _number(int, lambda v: v >= 1, "a positive integer")
 
 
+def _id_options(parser, targets: bool = True, context: str = "") -> None:
+    """--source-system and --source-component (and --target-system, --target-component), each
+    SUPPRESSed so that a value given before the subcommand is not overwritten."""
+    options = [
+        ("--source-system", system_id, "our MAVLink system id", DEFAULT_SOURCE_SYSTEM),
+        ("--source-component", component_id, "our MAVLink component id", DEFAULT_SOURCE_COMPONENT),
+        ("--target-system", system_id, "vehicle system id", DEFAULT_TARGET_SYSTEM),
+        ("--target-component", component_id, "vehicle component id", DEFAULT_TARGET_COMPONENT),
+    ]
+    for flag, kind, what, default in options if targets else options[:2]:
+        parser.add_argument(
+            flag, metavar="N", type=kind, default=argparse.SUPPRESS, help=f"{what}{context} (default {default})"
+        )
+
+
 def _common_options(parser: argparse.ArgumentParser) -> None:
     # SUPPRESS keeps values given before the subcommand from being overwritten.
     group = parser.add_argument_group("connection")
@@ -114,34 +129,7 @@ def _common_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--connect", metavar="URL", default=s, help=f"pymavlink connection string (default {DEFAULT_URL})"
     )
-    group.add_argument(
-        "--source-system",
-        metavar="N",
-        type=system_id,
-        default=s,
-        help=f"our MAVLink system id (default {DEFAULT_SOURCE_SYSTEM})",
-    )
-    group.add_argument(
-        "--source-component",
-        metavar="N",
-        type=component_id,
-        default=s,
-        help=f"our MAVLink component id (default {DEFAULT_SOURCE_COMPONENT})",
-    )
-    group.add_argument(
-        "--target-system",
-        metavar="N",
-        type=system_id,
-        default=s,
-        help=f"vehicle system id (default {DEFAULT_TARGET_SYSTEM})",
-    )
-    group.add_argument(
-        "--target-component",
-        metavar="N",
-        type=component_id,
-        default=s,
-        help=f"vehicle component id (default {DEFAULT_TARGET_COMPONENT})",
-    )
+    _id_options(group)
     group.add_argument(
         "--timeout",
         metavar="S",
@@ -314,35 +302,7 @@ def _can_monitor_command(commands) -> None:
         default=1,
         help="vehicle CAN bus for mavcan: (1-based, default 1)",
     )
-    s = argparse.SUPPRESS
-    p.add_argument(
-        "--source-system",
-        metavar="N",
-        type=system_id,
-        default=s,
-        help=f"our MAVLink system id for mavcan: (default {DEFAULT_SOURCE_SYSTEM})",
-    )
-    p.add_argument(
-        "--source-component",
-        metavar="N",
-        type=component_id,
-        default=s,
-        help=f"our MAVLink component id for mavcan: (default {DEFAULT_SOURCE_COMPONENT})",
-    )
-    p.add_argument(
-        "--target-system",
-        metavar="N",
-        type=system_id,
-        default=s,
-        help=f"vehicle system id for mavcan: (default {DEFAULT_TARGET_SYSTEM})",
-    )
-    p.add_argument(
-        "--target-component",
-        metavar="N",
-        type=component_id,
-        default=s,
-        help=f"vehicle component id for mavcan: (default {DEFAULT_TARGET_COMPONENT})",
-    )
+    _id_options(p, context=" for mavcan:")
     p.set_defaults(func=cmd_can_monitor)
 
 
@@ -382,20 +342,7 @@ def _tlog_commands(commands) -> None:
         default=4,
         help="stream rate requested from the vehicle (default 4)",
     )
-    p.add_argument(
-        "--source-system",
-        metavar="N",
-        type=system_id,
-        default=s,
-        help=f"our MAVLink system id (default {DEFAULT_SOURCE_SYSTEM})",
-    )
-    p.add_argument(
-        "--source-component",
-        metavar="N",
-        type=component_id,
-        default=s,
-        help=f"our MAVLink component id (default {DEFAULT_SOURCE_COMPONENT})",
-    )
+    _id_options(p, targets=False)
     p.set_defaults(func=cmd_record)
 
     p = offline(
