@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from autopilot.params import ParamError, ParamSpec
+from autopilot.params import ParamError, ParamSpec, int_spec
 
 # MAV_SEVERITY
 CRITICAL, WARNING, INFO = 2, 4, 6
@@ -80,14 +80,12 @@ class CopterPolicy:
     @staticmethod
     def specs() -> list[ParamSpec]:
         return [
-            ParamSpec(
+            int_spec(
                 "FS_GCS_ENABLE",
                 0,
                 0,
                 5,
-                "",
                 "GCS heartbeat loss: 0 off, 1 RTL, 2 RTL or continue in AUTO, 3 SmartRTL/RTL, 4 SmartRTL/LAND, 5 LAND",
-                integer=True,
             ),
             ParamSpec("FS_GCS_TIMEOUT", 5, 2, 120, "s", "GCS heartbeat timeout (simulated s)"),
         ]
@@ -130,24 +128,8 @@ class PlanePolicy:
     @staticmethod
     def specs() -> list[ParamSpec]:
         return [
-            ParamSpec(
-                "FS_GCS_ENABL",
-                0,
-                0,
-                3,
-                "",
-                "GCS heartbeat loss: 0 off, 1 on, 3 only in AUTO (2, remrssi, refused)",
-                integer=True,
-            ),
-            ParamSpec(
-                "FS_LONG_ACTN",
-                0,
-                0,
-                3,
-                "",
-                "long failsafe: 0 RTL unless AUTO, 1 RTL (2 glide, 3 parachute refused)",
-                integer=True,
-            ),
+            int_spec("FS_GCS_ENABL", 0, 0, 3, "GCS heartbeat loss: 0 off, 1 on, 3 only in AUTO (2, remrssi, refused)"),
+            int_spec("FS_LONG_ACTN", 0, 0, 3, "long failsafe: 0 RTL unless AUTO, 1 RTL (2 glide, 3 parachute refused)"),
             ParamSpec("FS_LONG_TIMEOUT", 5, 1, 300, "s", "long failsafe timeout (simulated s)"),
         ]
 
@@ -171,15 +153,7 @@ def battery_specs() -> list[ParamSpec]:
     return [
         ParamSpec("BATT_LOW_VOLT", 0.0, 0.0, 60.0, "V", "low battery voltage, 0 off"),
         ParamSpec("BATT_LOW_TIMER", 10, 0, 120, "s", "time below BATT_LOW_VOLT before the failsafe (sim s)"),
-        ParamSpec(
-            "BATT_FS_LOW_ACT",
-            0,
-            0,
-            4,
-            "",
-            "low battery: 0 none, 1 LAND, 2 RTL, 3 SmartRTL/RTL, 4 SmartRTL/LAND",
-            integer=True,
-        ),
+        int_spec("BATT_FS_LOW_ACT", 0, 0, 4, "low battery: 0 none, 1 LAND, 2 RTL, 3 SmartRTL/RTL, 4 SmartRTL/LAND"),
     ]
 
 

@@ -44,7 +44,7 @@ from autopilot.fence_zones import (  # noqa: F401
     validate_fence_item,
     zones_breached,
 )
-from autopilot.params import ParamSpec
+from autopilot.params import ParamSpec, int_spec
 
 # FENCE_TYPE bits (AC_Fence.h)
 ALT_MAX, CIRCLE, POLYGON, ALT_MIN = 1, 2, 4, 8
@@ -70,14 +70,8 @@ FENCE_PARAMS: list[ParamSpec] = [
     ParamSpec(
         "FENCE_TYPE", 7, 0, 15, "", "bits: 1 max alt, 2 circle on home, 4 polygons/circles, 8 min alt", integer=True
     ),
-    ParamSpec(
-        "FENCE_ACTION",
-        1,
-        0,
-        5,
-        "",
-        "0 report, 1 RTL or land, 2 land, 3 SmartRTL/RTL/land, 4 brake/land, 5 SmartRTL/land",
-        integer=True,
+    int_spec(
+        "FENCE_ACTION", 1, 0, 5, "0 report, 1 RTL or land, 2 land, 3 SmartRTL/RTL/land, 4 brake/land, 5 SmartRTL/land"
     ),
     ParamSpec("FENCE_ALT_MAX", 100.0, 10.0, 1000.0, "m", "maximum altitude above home"),
     ParamSpec("FENCE_ALT_MIN", -10.0, -100.0, 100.0, "m", "minimum altitude above home"),

@@ -37,6 +37,11 @@ class ParamSpec:
             raise ParamError(f"{self.name}: default {self.default} outside [{self.min}, {self.max}]")
 
 
+def int_spec(name: str, default: int, lo: int, hi: int, doc: str) -> ParamSpec:
+    """An integer parameter without units (an option, a flag or a count)."""
+    return ParamSpec(name, default, lo, hi, "", doc, integer=True)
+
+
 def pid_specs(
     prefix: str,
     p: float,

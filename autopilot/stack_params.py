@@ -4,7 +4,7 @@ the GCS failsafe of the vehicle family and the battery (re-exported by autopilot
 from __future__ import annotations
 
 from autopilot.failsafe import CopterPolicy, battery_specs
-from autopilot.params import ParamSpec
+from autopilot.params import ParamSpec, int_spec
 
 
 def identity_params(ctrl_doc: str = "control law: 0 cascaded PID, 1 LQR", ctrl_max: int = 1) -> list[ParamSpec]:
@@ -25,13 +25,5 @@ def gcs_params(battery_mah: float = 5000, failsafe=CopterPolicy) -> list[ParamSp
         *failsafe.specs(),
         ParamSpec("BATT_CAPACITY", battery_mah, 100, 1e7, "mAh", "battery capacity"),
         *battery_specs(),
-        ParamSpec(
-            "SYSID_ENFORCE",
-            0,
-            0,
-            1,
-            "",
-            "1: only SYSID_MYGCS may send commands and writes (mavlink/access.py)",
-            integer=True,
-        ),
+        int_spec("SYSID_ENFORCE", 0, 0, 1, "1: only SYSID_MYGCS may send commands and writes (mavlink/access.py)"),
     ]

@@ -4,7 +4,7 @@ written beside each value."""
 
 from __future__ import annotations
 
-from autopilot.params import ParamSpec, pid_specs
+from autopilot.params import ParamSpec, int_spec, pid_specs
 
 # seed §3.2.1 (L542-556), digest §6.1: altitude -> elevator PID in rad of elevator per metre
 ALT_PID = pid_specs("ALT_PID_", 0.1752, 0.0001113, 0.6897, 0.35, p_max=10.0, imax_max=0.5, units="rad/m")
@@ -29,15 +29,7 @@ AIRSHIP_PARAMS = [
     ),
     ParamSpec(LQR_R_NAMES[0], _R[0], 1e-4, 1e4, "1/N^2", "LQR weight on thrust per motor (text 0.1, code 0.01)"),
     ParamSpec(LQR_R_NAMES[1], _R[1], 1e-4, 1e4, "1/deg^2", "LQR weight on the elevator (seed 10)"),
-    ParamSpec(
-        "LQR_XE_MODE",
-        1,
-        0,
-        1,
-        "",
-        "LQR x_e: 1 keep station with a point at cruise speed (seed reading), 0 none",
-        integer=True,
-    ),
+    int_spec("LQR_XE_MODE", 1, 0, 1, "LQR x_e: 1 keep station with a point at cruise speed (seed reading), 0 none"),
     ParamSpec("LQR_XE_MAX", 20.0, 1.0, 1000.0, "m", "largest along-track station error the LQR sees (ours)"),
     ParamSpec("LQR_PRESET", 0, 0, 1, "", "write to load weights: 0 seed text R=0.1, 1 seed code R=0.01", integer=True),
     ParamSpec("ASHIP_SPEED", 6.0, 3.0, 9.0, "m/s", "cruise speed along body X (seed trim V = 6)"),
