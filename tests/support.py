@@ -100,6 +100,22 @@ class Harness:
         assert acks, f"no COMMAND_ACK for command {command}"
         return acks[-1]
 
+    def send_global_target(
+        self,
+        lat_deg: float,
+        lon_deg: float,
+        alt_m: float,
+        type_mask: int = 0b110111111000,
+        vel_ned=(0, 0, 0),
+        time_ms=0,
+    ) -> None:
+        """SET_POSITION_TARGET_GLOBAL_INT (altitude relative to home) to system 1; by default
+        the type mask asks for the position only."""
+        lat_e7, lon_e7 = int(lat_deg * 1e7), int(lon_deg * 1e7)
+        frame = m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+        msg = m.MAVLink_set_position_target_global_int_message
+        self.gcs.send(msg(time_ms, 1, 1, frame, type_mask, lat_e7, lon_e7, alt_m, *vel_ned, 0, 0, 0, 0, 0))
+
     def statustexts(self) -> list[str]:
         return [s.text for s in self.gcs.of_type("STATUSTEXT")]
 

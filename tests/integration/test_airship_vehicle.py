@@ -99,25 +99,8 @@ def test_streamed_position_targets_ramp_the_altitude_in_loiter(ctrl):
     start = h.v.time_s
     for k in range(int(20 / 0.1)):
         alt = min(15.0, 5.0 + 0.5 * k * 0.1)
-        h.gcs.send(
-            m.MAVLink_set_position_target_global_int_message(
-                int(h.v.time_s * 1000),
-                1,
-                1,
-                m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-                RAMP_MASK,
-                int(lat * 1e7),
-                int(lon * 1e7),
-                alt,
-                0,
-                0,
-                -0.5 if alt < 15.0 else 0.0,
-                0,
-                0,
-                0,
-                0,
-                0,
-            )
+        h.send_global_target(
+            lat, lon, alt, RAMP_MASK, vel_ned=(0, 0, -0.5 if alt < 15.0 else 0.0), time_ms=int(h.v.time_s * 1000)
         )
         h.run(0.1)
         assert abs(h.v.x[5] - alt) < 1.5

@@ -163,26 +163,7 @@ def test_position_targets_outside_guided_or_at_another_altitude_are_refused():
 
     def target(alt):
         h.gcs.clear()
-        h.gcs.send(
-            m.MAVLink_set_position_target_global_int_message(
-                0,
-                1,
-                1,
-                m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-                0b110111111000,
-                int(lat * 1e7),
-                int(lon * 1e7),
-                alt,
-                0,
-                0,
-                0,
-                0,
-                0,
-                0,
-                0,
-                0,
-            )
-        )
+        h.send_global_target(lat, lon, alt)
         h.run(1.2)
         return h.statustexts()
 

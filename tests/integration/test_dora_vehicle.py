@@ -70,26 +70,7 @@ def test_position_target_in_loiter_moves_the_hold_point():
     p = h.c.est.pos_ned_m
     o = h.c.est.origin
     lat, lon, _ = ned_to_geodetic(o[0], o[1], o[2], p[0] + 20.0, p[1], 0.0)
-    h.gcs.send(
-        m.MAVLink_set_position_target_global_int_message(
-            0,
-            1,
-            1,
-            m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-            0b110111111000,
-            int(lat * 1e7),
-            int(lon * 1e7),
-            10.0,
-            0,
-            0,
-            0,
-            0,
-            0,
-            0,
-            0,
-            0,
-        )
-    )
+    h.send_global_target(lat, lon, 10.0)
     assert h.until(lambda: math.hypot(h.c.est.pos_ned_m[0] - p[0] - 20.0, h.c.est.pos_ned_m[1] - p[1]) < 5.0, 90)
 
 

@@ -354,26 +354,7 @@ def test_guided_global_target_is_flown_to(h):
 
     o = h.c.est.origin
     lat, lon, _ = ned_to_geodetic(o[0], o[1], o[2], 15.0, -10.0, 0.0)
-    h.gcs.send(
-        m.MAVLink_set_position_target_global_int_message(
-            0,
-            1,
-            1,
-            m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-            0b110111111000,
-            int(lat * 1e7),
-            int(lon * 1e7),
-            8.0,
-            0,
-            0,
-            0,
-            0,
-            0,
-            0,
-            0,
-            0,
-        )
-    )
+    h.send_global_target(lat, lon, 8.0)
     h.run(15.0)
     p = h.c.est.pos_ned_m
     assert math.hypot(p[0] - 15.0, p[1] + 10.0) < 0.5

@@ -248,31 +248,13 @@ def test_unsupported_and_bad_items_are_refused_at_upload(h):
 
 
 def wpl_items(path):
+    from dataclasses import replace
+
+    from formats.wpl import int_fields
     from gcs_tools.waypoints import load_wpl
 
-    out = []
-    for w in load_wpl(path):
-        frame = {0: m.MAV_FRAME_GLOBAL_INT, 3: m.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT}.get(w.frame, w.frame)
-        out.append(
-            m.MAVLink_mission_item_int_message(
-                1,
-                1,
-                w.seq,
-                frame,
-                w.command,
-                0,
-                1,
-                w.param1,
-                w.param2,
-                w.param3,
-                w.param4,
-                int(round(w.x * 1e7)),
-                int(round(w.y * 1e7)),
-                w.z,
-                0,
-            )
-        )
-    return out
+    items = [replace(w, current=0, autocontinue=1) for w in load_wpl(path)]
+    return [m.MAVLink_mission_item_int_message(1, 1, **int_fields(w), mission_type=0) for w in items]
 
 
 @pytest.mark.parametrize(
