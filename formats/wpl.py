@@ -97,6 +97,30 @@ class MissionItem:
         return "\t".join(fields)
 
 
+# Float-position frames in files (MAV_FRAME_GLOBAL, _RELATIVE_ALT, _TERRAIN_ALT) -> the *_INT
+# frames MISSION_ITEM_INT carries (pinned to pymavlink's constants in tests/unit/test_formats.py).
+FILE_TO_INT_FRAME = {0: 5, 3: 6, 10: 11}
+
+
+def int_fields(item: MissionItem) -> dict:
+    """The item as MISSION_ITEM_INT's fields (no target ids, no mission type): the frame as its
+    _INT twin, x and y in 1e-7 degrees."""
+    return dict(
+        seq=item.seq,
+        frame=FILE_TO_INT_FRAME.get(item.frame, item.frame),
+        command=item.command,
+        current=item.current,
+        autocontinue=item.autocontinue,
+        param1=item.param1,
+        param2=item.param2,
+        param3=item.param3,
+        param4=item.param4,
+        x=int(round(item.x * 1e7)),
+        y=int(round(item.y * 1e7)),
+        z=item.z,
+    )
+
+
 def _parse_int(text: str, name: str, path: str, lineno: int) -> int:
     try:
         value = int(text)

@@ -7,44 +7,20 @@ import time
 from collections.abc import Callable, Sequence
 
 from formats.numbers import shortest_float32
-from formats.wpl import MissionItem, check_sequence
+from formats.wpl import FILE_TO_INT_FRAME, MissionItem, check_sequence, int_fields
 from gcs_tools.connect import Message, VehicleLink, enum_name, mavlink
 from gcs_tools.errors import MissionError, MissionRejectedError, MissionTimeoutError
 
 MISSION_TYPE = mavlink.MAV_MISSION_TYPE_MISSION
 
-# Float-position frames in files -> the *_INT frames MISSION_ITEM_INT uses.
-FILE_TO_INT_FRAME = {
-    mavlink.MAV_FRAME_GLOBAL: mavlink.MAV_FRAME_GLOBAL_INT,
-    mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT: mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-    mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT: mavlink.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT,
-}
 INT_TO_FILE_FRAME = {v: k for k, v in FILE_TO_INT_FRAME.items()}
 
 Progress = Callable[[int, int], None] | None
 
 
-def _degrees_to_e7(value: float) -> int:
-    return int(round(value * 1e7))
-
-
 def item_int_fields(item: MissionItem, mission_type: int = MISSION_TYPE) -> dict:
     """Keyword arguments for ``mission_item_int_send`` (without target ids)."""
-    return dict(
-        seq=item.seq,
-        frame=FILE_TO_INT_FRAME.get(item.frame, item.frame),
-        command=item.command,
-        current=item.current,
-        autocontinue=item.autocontinue,
-        param1=item.param1,
-        param2=item.param2,
-        param3=item.param3,
-        param4=item.param4,
-        x=_degrees_to_e7(item.x),
-        y=_degrees_to_e7(item.y),
-        z=item.z,
-        mission_type=mission_type,
-    )
+    return dict(int_fields(item), mission_type=mission_type)
 
 
 def item_from_message(msg: Message) -> MissionItem:

@@ -181,33 +181,13 @@ def read_mission(path: str) -> list:
 
 
 def _mission_items(wpl: list) -> list:
-    frames = {
-        0: mav2.MAV_FRAME_GLOBAL_INT,
-        3: mav2.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-        10: mav2.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT,
-    }
-    out = []
-    for w in wpl:
-        out.append(
-            mav2.MAVLink_mission_item_int_message(
-                1,
-                1,
-                w.seq,
-                frames.get(w.frame, w.frame),
-                w.command,
-                0,
-                w.autocontinue,
-                w.param1,
-                w.param2,
-                w.param3,
-                w.param4,
-                int(round(w.x * 1e7)),
-                int(round(w.y * 1e7)),
-                w.z,
-                0,
-            )
-        )
-    return out
+    from dataclasses import replace
+
+    from formats.wpl import int_fields
+
+    return [
+        mav2.MAVLink_mission_item_int_message(1, 1, **int_fields(replace(w, current=0)), mission_type=0) for w in wpl
+    ]
 
 
 def _track_task(v, rows: list, current: list):

@@ -54,6 +54,11 @@ def test_wpl_command_and_frame_numbers_are_the_dialects():
         M.MAV_FRAME_GLOBAL,
         M.MAV_FRAME_GLOBAL_RELATIVE_ALT,
     )
+    assert wpl.FILE_TO_INT_FRAME == {
+        M.MAV_FRAME_GLOBAL: M.MAV_FRAME_GLOBAL_INT,
+        M.MAV_FRAME_GLOBAL_RELATIVE_ALT: M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+        M.MAV_FRAME_GLOBAL_TERRAIN_ALT: M.MAV_FRAME_GLOBAL_TERRAIN_ALT_INT,
+    }
 
 
 def test_a_wpl_row_becomes_the_vehicles_item_field_for_field():
