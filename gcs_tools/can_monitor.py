@@ -336,15 +336,7 @@ def run_can_monitor(
                 last_frame = time.monotonic()
             continue
         last_frame = time.monotonic()
-        t = decoder.feed(
-            msg.arbitration_id,
-            bytes(msg.data),
-            extended=msg.is_extended_id,
-            timestamp=msg.timestamp,
-            remote=msg.is_remote_frame,
-            error=msg.is_error_frame,
-            fd=msg.is_fd,
-        )
+        t = decoder.feed_message(msg)
         if t is None:
             continue
         ts = msg.timestamp if t.timestamp is None else t.timestamp

@@ -411,6 +411,18 @@ class TransferDecoder:
         self.orphans = 0
         self.last_problem = ""
 
+    def feed_message(self, msg) -> DecodedTransfer | None:
+        """feed() one python-can Message (its id, data, flags and timestamp)."""
+        return self.feed(
+            msg.arbitration_id,
+            bytes(msg.data),
+            extended=msg.is_extended_id,
+            timestamp=msg.timestamp,
+            remote=msg.is_remote_frame,
+            error=msg.is_error_frame,
+            fd=msg.is_fd,
+        )
+
     def feed(
         self,
         can_id: int,

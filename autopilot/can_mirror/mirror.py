@@ -287,15 +287,7 @@ class CanMirror:
             for fn in self.listeners:
                 fn(msg)
             before = self._decoder.malformed
-            self._decoder.feed(
-                msg.arbitration_id,
-                bytes(msg.data),
-                extended=msg.is_extended_id,
-                timestamp=msg.timestamp,
-                remote=msg.is_remote_frame,
-                error=msg.is_error_frame,
-                fd=msg.is_fd,
-            )
+            self._decoder.feed_message(msg)
             if self._decoder.malformed > before:
                 self.malformed_frames += 1
                 self.last_rx_problem = self._decoder.last_problem
