@@ -17,23 +17,10 @@ import time
 import traceback
 
 from autopilot.campaign import scenarios as sc
+from autopilot.campaign.store import FIRST_COLUMNS, STATUS_COLUMNS
 
 # a column name a metric may not take (they are the row's own)
-RESERVED = (
-    "campaign",
-    "spec_hash",
-    "case_hash",
-    "git_rev",
-    "plant",
-    "controller",
-    "scenario",
-    "seed",
-    "status",
-    "error",
-    "wall_s",
-    "attempts",
-    "worker",
-)
+RESERVED = (*FIRST_COLUMNS, *STATUS_COLUMNS)
 
 
 def run_case(case: dict) -> dict:

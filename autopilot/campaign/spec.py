@@ -25,7 +25,7 @@ import json
 import os
 import re
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 from autopilot.campaign import scenarios as sc
 
@@ -54,13 +54,10 @@ class Case:
     params: tuple[tuple[str, float], ...] = ()
 
     def as_dict(self) -> dict:
-        return {
-            "plant": self.plant,
-            "controller": self.controller,
-            "scenario": self.scenario,
-            "seed": self.seed,
-            "params": dict(self.params),
-        }
+        """The fields in declaration order, `params` as a dict."""
+        d = {f.name: getattr(self, f.name) for f in fields(self)}
+        d["params"] = dict(self.params)
+        return d
 
     @property
     def key(self) -> str:

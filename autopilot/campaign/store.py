@@ -18,6 +18,8 @@ import subprocess
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 FIRST_COLUMNS = ("campaign", "spec_hash", "case_hash", "git_rev", "plant", "controller", "scenario", "seed")
 STATUS_COLUMNS = ("status", "error", "attempts", "worker", "wall_s")
+INT_COLUMNS = ("seed", "attempts")  # the parquet column types; every other column is a float
+TEXT_COLUMNS = tuple(c for c in (*FIRST_COLUMNS, *STATUS_COLUMNS) if c not in (*INT_COLUMNS, "wall_s"))
 
 
 def git_revision(root: str = ROOT) -> str:
@@ -103,20 +105,9 @@ class ResultStore:
         data = {}
         for c in order:
             vals = [r.get(c) for r in rows]
-            if c in (
-                "campaign",
-                "spec_hash",
-                "case_hash",
-                "git_rev",
-                "plant",
-                "controller",
-                "scenario",
-                "status",
-                "error",
-                "worker",
-            ):
+            if c in TEXT_COLUMNS:
                 data[c] = pa.array([None if v is None else str(v) for v in vals], pa.string())
-            elif c in ("seed", "attempts"):
+            elif c in INT_COLUMNS:
                 data[c] = pa.array(vals, pa.int64())
             else:
                 data[c] = pa.array([math.nan if v is None else float(v) for v in vals], pa.float64())
