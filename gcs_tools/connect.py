@@ -161,6 +161,16 @@ class VehicleClock:
         return last_vehicle + min(ahead, self.max_extrapolation_s)
 
 
+def open_connection(url: str, source_system: int, source_component: int):
+    """pymavlink's connection for ``url`` (ardupilotmega dialect); ValueError if it cannot open."""
+    try:
+        return mavutil.mavlink_connection(
+            url, source_system=source_system, source_component=source_component, dialect="ardupilotmega"
+        )
+    except (OSError, ValueError, ImportError) as exc:
+        raise ValueError(f"cannot open connection {url!r}: {exc}") from exc
+
+
 class VehicleLink:
     """A pymavlink connection bound to one target vehicle (sysid/compid)."""
 
@@ -194,15 +204,7 @@ class VehicleLink:
         self.target_system = target_system
         self.target_component = target_component
         self.link_timeout = link_timeout
-        try:
-            self.master = mavutil.mavlink_connection(
-                url,
-                source_system=source_system,
-                source_component=source_component,
-                dialect="ardupilotmega",
-            )
-        except (OSError, ValueError, ImportError) as exc:
-            raise ValueError(f"cannot open connection {url!r}: {exc}") from exc
+        self.master = open_connection(url, source_system, source_component)
         self.hooks: list[Hook] = []
         self.last: dict[str, Message] = {}
         self.heartbeat: Message | None = None
@@ -549,25 +551,10 @@ class VehicleLink:
         return {msgid: self.set_message_interval(msgid, hz) for msgid, hz in intervals.items()}
 
 
-def open_link(
-    url: str = DEFAULT_URL,
-    *,
-    source_system: int = DEFAULT_SOURCE_SYSTEM,
-    source_component: int = DEFAULT_SOURCE_COMPONENT,
-    target_system: int = DEFAULT_TARGET_SYSTEM,
-    target_component: int = DEFAULT_TARGET_COMPONENT,
-    link_timeout: float = DEFAULT_LINK_TIMEOUT_S,
-    wait_timeout: float = 30.0,
-) -> VehicleLink:
-    """Open ``url`` and wait for the vehicle's HEARTBEAT; closes the link on failure."""
-    link = VehicleLink(
-        url,
-        source_system=source_system,
-        source_component=source_component,
-        target_system=target_system,
-        target_component=target_component,
-        link_timeout=link_timeout,
-    )
+def open_link(url: str = DEFAULT_URL, *, wait_timeout: float = 30.0, **link_options) -> VehicleLink:
+    """Open ``url`` (VehicleLink's keyword options: ids, link_timeout) and wait for the vehicle's
+    HEARTBEAT; closes the link on failure."""
+    link = VehicleLink(url, **link_options)
     try:
         link.wait_vehicle(wait_timeout)
     except BaseException:

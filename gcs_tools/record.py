@@ -74,8 +74,9 @@ def record(
 ) -> RecordResult:
     """Record from ``url`` into the tlog ``path`` until ``duration`` wall seconds
     pass (forever if None) or ``stop`` is set."""
-    from pymavlink import mavutil
     from pymavlink.dialects.v20 import ardupilotmega as mavlink
+
+    from gcs_tools.connect import open_connection
 
     if duration is not None and duration <= 0:
         raise ValueError(f"duration must be positive, got {duration}")
@@ -83,15 +84,7 @@ def record(
         raise ValueError(f"stream rate must be 1..65535 Hz, got {stream_rate_hz}")
     stop = stop if stop is not None else threading.Event()
     say = out or (lambda _text: None)
-    try:
-        conn = mavutil.mavlink_connection(
-            url,
-            source_system=source_system,
-            source_component=source_component,
-            dialect="ardupilotmega",
-        )
-    except (OSError, ValueError, ImportError) as exc:
-        raise ValueError(f"cannot open connection {url!r}: {exc}") from exc
+    conn = open_connection(url, source_system, source_component)
     result = RecordResult(path=str(path))
     writer = TlogWriter(path, flush_every_s=FLUSH_PERIOD_S)
     last_seen: dict[tuple[int, int], float] = {}
