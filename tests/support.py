@@ -1,9 +1,12 @@
 """Test helpers: an in-process vehicle with its MAVLink server on a MemoryTransport, and a
-tiny GCS that speaks to it with pymavlink's generated codec (no sockets, sim time only)."""
+tiny GCS that speaks to it with pymavlink's generated codec (no sockets, sim time only); and
+LoopbackUdpThread, the base of the unit tests' fake UDP peers."""
 
 from __future__ import annotations
 
 import os
+import socket
+import threading
 
 os.environ.setdefault("MAVLINK20", "1")
 
@@ -174,3 +177,28 @@ def record_scripted_flight(v, path: str, script: dict, script_hz: int, duration_
     runner = Runner(v, server, pacer, RunOptions(speedup, duration_s=duration_s))
     runner.closers.append(rec.close)
     runner.run()
+
+
+class LoopbackUdpThread:
+    """A UDP socket on 127.0.0.1 served by `_run` in a thread while the `with` block runs."""
+
+    def __init__(self, rcvbuf: int | None = None):
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        if rcvbuf is not None:
+            self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, rcvbuf)
+        self.sock.bind(("127.0.0.1", 0))
+        self.port = self.sock.getsockname()[1]
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def _run(self):
+        raise NotImplementedError
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join(timeout=5)
+        self.sock.close()

@@ -20,6 +20,7 @@ import pytest
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2  # noqa: E402
+from support import LoopbackUdpThread  # noqa: E402
 
 from gcs_tools import cli  # noqa: E402
 from gcs_tools.connect import VehicleLink  # noqa: E402
@@ -72,7 +73,7 @@ NO_TAKEOFF_HOVER = """QGC WPL 110
 FILE_TO_INT = {0: 5, 3: 6, 10: 11}
 
 
-class FakeVehicle:
+class FakeVehicle(LoopbackUdpThread):
     """Minimal ArduCopter stand-in on 127.0.0.1 (runs in a thread)."""
 
     def __init__(
@@ -95,9 +96,7 @@ class FakeVehicle:
         mav_type=M.MAV_TYPE_QUADROTOR,
         gps_lock_s=0.0,
     ):
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.bind(("127.0.0.1", 0))
-        self.port = self.sock.getsockname()[1]
+        super().__init__()
         self.peer = ("127.0.0.1", gcs_port) if gcs_port else None
         self.fixed_peer = self.peer is not None
         self.mav = M.MAVLink(self, srcSystem=1, srcComponent=1)
@@ -153,8 +152,6 @@ class FakeVehicle:
         self.landed = True
         # threading
         self._upload = None
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, daemon=True)
         self.error = None
         self._t0 = time.monotonic()
         self._last_step = self._t0
@@ -170,14 +167,8 @@ class FakeVehicle:
     def url(self):
         return f"udpout:127.0.0.1:{self.port}"
 
-    def __enter__(self):
-        self._thread.start()
-        return self
-
     def __exit__(self, *exc):
-        self._stop.set()
-        self._thread.join(timeout=5)
-        self.sock.close()
+        super().__exit__(*exc)
         assert not self._thread.is_alive(), "fake vehicle thread did not stop"
         if self.error is not None and exc[0] is None:
             raise self.error
@@ -468,6 +459,11 @@ def open_link(fake, **kw):
     return link
 
 
+def fly_mission(path, fake, timeout_s: int, *extra: str) -> int:
+    """`gcs_tools fly-mission` (in process) against the fake vehicle; returns the exit code."""
+    return cli.main(["fly-mission", str(path), "--connect", fake.url, "--timeout", str(timeout_s), *extra])
+
+
 def mission_file(tmp_path, name, text):
     path = tmp_path / name
     path.write_text(text)
@@ -726,18 +722,7 @@ def test_fly_mission_end_to_end(tmp_path, capsys):
     path = mission_file(tmp_path, "square.waypoints", TAKEOFF_SQUARE)
     track = tmp_path / "track.csv"
     with FakeVehicle(speedup=5.0, arm_refusals=1, climb_rate=10.0, wp_time=0.3) as fake:
-        rc = cli.main(
-            [
-                "fly-mission",
-                str(path),
-                "--connect",
-                fake.url,
-                "--timeout",
-                "30",
-                "--track-csv",
-                str(track),
-            ]
-        )
+        rc = fly_mission(path, fake, 30, "--track-csv", str(track))
     captured = capsys.readouterr()
     assert rc == EXIT_OK, captured.err
     assert_wire_matches(fake.mission, parse_wpl(TAKEOFF_SQUARE))
@@ -770,7 +755,7 @@ def test_fly_mission_plane_waits_for_gps_fix_before_auto(tmp_path, capsys):
     with FakeVehicle(mav_type=M.MAV_TYPE_FIXED_WING, gps_lock_s=1.5, wp_time=0.1) as fake:
         fake.armed, fake.landed, fake.alt = True, False, 10.0
         t0 = time.monotonic()
-        rc = cli.main(["fly-mission", str(path), "--connect", fake.url, "--timeout", "15"])
+        rc = fly_mission(path, fake, 15)
         auto_at = time.monotonic() - t0
     out = capsys.readouterr().out
     assert rc == EXIT_OK, out
@@ -784,7 +769,7 @@ def test_fly_mission_plane_waits_for_gps_fix_before_auto(tmp_path, capsys):
 def test_fly_mission_takeoff_refused_exits_5(tmp_path, capsys):
     path = mission_file(tmp_path, "hover.waypoints", NO_TAKEOFF_HOVER)
     with FakeVehicle(takeoff_result=M.MAV_RESULT_DENIED) as fake:
-        rc = cli.main(["fly-mission", str(path), "--connect", fake.url, "--timeout", "15"])
+        rc = fly_mission(path, fake, 15)
     assert rc == EXIT_REFUSED
     assert "takeoff refused: MAV_RESULT_DENIED" in capsys.readouterr().err
     takeoffs = [c for c in fake.commands if c[0] == M.MAV_CMD_NAV_TAKEOFF]
@@ -795,7 +780,7 @@ def test_fly_mission_overall_timeout_exits_4(tmp_path, capsys):
     path = mission_file(tmp_path, "hover.waypoints", NO_TAKEOFF_HOVER)
     with FakeVehicle(arm_refusals=1000) as fake:
         t0 = time.monotonic()
-        rc = cli.main(["fly-mission", str(path), "--connect", fake.url, "--timeout", "3"])
+        rc = fly_mission(path, fake, 3)
         elapsed = time.monotonic() - t0
     assert rc == EXIT_TIMEOUT
     err = capsys.readouterr().err
@@ -810,18 +795,7 @@ def test_fly_mission_link_lost_exits_3(tmp_path, capsys):
         timer = threading.Timer(1.0, lambda: setattr(fake, "heartbeat_enabled", False))
         timer.start()
         try:
-            rc = cli.main(
-                [
-                    "fly-mission",
-                    str(path),
-                    "--connect",
-                    fake.url,
-                    "--timeout",
-                    "20",
-                    "--link-timeout",
-                    "1.5",
-                ]
-            )
+            rc = fly_mission(path, fake, 20, "--link-timeout", "1.5")
         finally:
             timer.cancel()
     assert rc == EXIT_LINK

@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 import select
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -16,6 +15,7 @@ import pytest
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2  # noqa: E402
+from support import LoopbackUdpThread  # noqa: E402
 
 from autopilot.sitl.processes import module_argv
 from gcs_tools import cli  # noqa: E402
@@ -47,32 +47,7 @@ def small_flight(path, seconds=6.0, rate_hz=30):
     return str(path), vehicle_packets
 
 
-class _LoopbackUdpThread:
-    """A UDP socket on 127.0.0.1 served by `_run` in a thread while the `with` block runs."""
-
-    def __init__(self, rcvbuf: int | None = None):
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        if rcvbuf is not None:
-            self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, rcvbuf)
-        self.sock.bind(("127.0.0.1", 0))
-        self.port = self.sock.getsockname()[1]
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, daemon=True)
-
-    def _run(self):
-        raise NotImplementedError
-
-    def __enter__(self):
-        self._thread.start()
-        return self
-
-    def __exit__(self, *exc):
-        self._stop.set()
-        self._thread.join(timeout=5)
-        self.sock.close()
-
-
-class UdpSink(_LoopbackUdpThread):
+class UdpSink(LoopbackUdpThread):
     """A loopback UDP socket collecting datagrams in a thread."""
 
     def __init__(self):
@@ -128,7 +103,7 @@ def test_replay_loops_until_stopped(tmp_path):
     assert result.sent > 2 * len(vehicle_packets)
 
 
-class FakeVehicle(_LoopbackUdpThread):
+class FakeVehicle(LoopbackUdpThread):
     """Answers the first datagram's sender with HEARTBEAT (5 Hz) and ATTITUDE (20 Hz)."""
 
     def __init__(self):
