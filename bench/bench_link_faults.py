@@ -17,7 +17,7 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
-from autopilot.sitl.processes import free_port, module_argv, spawn_vehicle  # noqa: E402
+from autopilot.sitl.processes import free_port, module_argv, run_captured, spawn_vehicle  # noqa: E402
 
 BOX = os.path.join(ROOT, "missions", "quad_box_30m.waypoints")
 CASES = [
@@ -31,13 +31,7 @@ CASES = [
 
 def gcs(p: int, *args: str, timeout: float = 300) -> tuple[int, float, str]:
     t0 = time.monotonic()
-    r = subprocess.run(
-        module_argv("gcs_tools", *args, "--connect", f"udpin:127.0.0.1:{p}"),
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
+    r = run_captured(module_argv("gcs_tools", *args, "--connect", f"udpin:127.0.0.1:{p}"), cwd=ROOT, timeout=timeout)
     return r.returncode, time.monotonic() - t0, (r.stdout + r.stderr).strip().splitlines()[-1:]
 
 

@@ -52,3 +52,8 @@ def free_port(kind: int | None = None) -> int:
     port = s.getsockname()[1]
     s.close()
     return port
+
+
+def run_captured(argv: list[str], cwd: str | None = None, timeout: float | None = None) -> subprocess.CompletedProcess:
+    """Run to the end with both output streams captured as text (TimeoutExpired past `timeout`)."""
+    return subprocess.run(argv, cwd=cwd, capture_output=True, text=True, timeout=timeout)

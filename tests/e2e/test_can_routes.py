@@ -10,7 +10,7 @@ import subprocess
 import pytest
 from test_udp_flights import ROOT, free_udp_port, stop
 
-from autopilot.sitl.processes import module_argv, spawn_vehicle
+from autopilot.sitl.processes import module_argv, run_captured, spawn_vehicle
 
 pytestmark = pytest.mark.e2e
 
@@ -20,12 +20,8 @@ def vehicle(port: int, can_spec: str) -> subprocess.Popen:
 
 
 def monitor(bus: str, count: int = 2, timeout: float = 40.0) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        module_argv("gcs_tools", "can-monitor", "--bus", bus, "--count", str(count)),
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
+    return run_captured(
+        module_argv("gcs_tools", "can-monitor", "--bus", bus, "--count", str(count)), cwd=ROOT, timeout=timeout
     )
 
 
@@ -57,12 +53,8 @@ def test_slcan_pty_route_reaches_another_process(tmp_path):
 
 
 def test_unknown_can_interface_fails_at_start():
-    res = subprocess.run(
-        module_argv("autopilot", "run", "--can", "carrier-pigeon:1", "--duration", "1"),
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=30,
+    res = run_captured(
+        module_argv("autopilot", "run", "--can", "carrier-pigeon:1", "--duration", "1"), cwd=ROOT, timeout=30
     )
     assert res.returncode == 2
     assert "carrier-pigeon:1" in res.stderr

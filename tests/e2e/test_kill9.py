@@ -15,7 +15,7 @@ import pytest
 from pymavlink import mavutil
 from test_udp_flights import MISSIONS, ROOT
 
-from autopilot.sitl.processes import module_argv, spawn_vehicle
+from autopilot.sitl.processes import module_argv, run_captured, spawn_vehicle
 from autopilot.sitl.pytest_plugin import free_udp_port
 from autopilot.sitl.tlog_recorder import TLOG_EPOCH_US
 from autopilot.sitl.vehicles import vehicle_class
@@ -151,5 +151,5 @@ def test_kill9_during_a_flight_leaves_a_readable_tlog_losing_at_most_a_second(tm
     while log.recv_match() is not None:
         n += 1
     assert n >= records - 1
-    r = subprocess.run(module_argv("gcs_tools", "summary", tlog), cwd=ROOT, capture_output=True, text=True, timeout=60)
+    r = run_captured(module_argv("gcs_tools", "summary", tlog), cwd=ROOT, timeout=60)
     assert r.returncode == 0, r.stderr

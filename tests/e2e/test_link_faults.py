@@ -43,6 +43,16 @@ def same_mission(got_path: str, want_path: str) -> None:
     assert abs(got[0].lat - want[0].lat) < 2e-5 and abs(got[0].lon - want[0].lon) < 2e-5  # home
 
 
+def upload_and_download(port: int, tmp_path) -> str:
+    """Upload the box with gcs_tools, download it again (both must succeed); the downloaded file."""
+    up = gcs(port, "mission", "upload", BOX, "--timeout", "90")
+    assert up.returncode == 0, up.stderr
+    out = str(tmp_path / "down.waypoints")
+    down = gcs(port, "mission", "download", out, "--timeout", "90")
+    assert down.returncode == 0, down.stderr
+    return out
+
+
 def tlog_messages(path: str, types: tuple[str, ...]) -> list:
     mlog = mavutil.mavlink_connection(path, dialect="ardupilotmega")
     out = []
@@ -57,11 +67,7 @@ def tlog_messages(path: str, types: tuple[str, ...]) -> list:
 def test_mission_upload_and_download_identical_through_the_faults(free_udp_port, tmp_path, faults):
     proc = vehicle(f"udpout:127.0.0.1:{free_udp_port}?{faults}")
     try:
-        up = gcs(free_udp_port, "mission", "upload", BOX, "--timeout", "90")
-        assert up.returncode == 0, up.stderr
-        out = str(tmp_path / "down.waypoints")
-        down = gcs(free_udp_port, "mission", "download", out, "--timeout", "90")
-        assert down.returncode == 0, down.stderr
+        out = upload_and_download(free_udp_port, tmp_path)
     finally:
         stop(proc)
     same_mission(out, BOX)
@@ -95,11 +101,7 @@ def test_mission_round_trip_through_the_external_proxy(free_udp_port, tmp_path):
     )
     proc = vehicle(f"udpout:127.0.0.1:{listen}")
     try:
-        up = gcs(free_udp_port, "mission", "upload", BOX, "--timeout", "90")
-        assert up.returncode == 0, up.stderr
-        out = str(tmp_path / "down.waypoints")
-        down = gcs(free_udp_port, "mission", "download", out, "--timeout", "90")
-        assert down.returncode == 0, down.stderr
+        out = upload_and_download(free_udp_port, tmp_path)
     finally:
         stop(proc)
         proxy.terminate()

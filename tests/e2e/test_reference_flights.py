@@ -7,11 +7,10 @@ Re-record with:  ./run-tests tests/e2e/test_reference_flights.py --mavsitl-rerec
 from __future__ import annotations
 
 import os
-import subprocess
 
 import pytest
 
-from autopilot.sitl.processes import module_argv
+from autopilot.sitl.processes import module_argv, run_captured
 from autopilot.sitl.pytest_plugin import assert_matches_reference, rerecording
 
 pytestmark = pytest.mark.e2e
@@ -24,18 +23,25 @@ AIRSHIP_PROFILE = os.path.join(ROOT, "missions", "airship_altitude_profile.waypo
 
 
 def gcs(v, *args: str, timeout_s: float = 100) -> None:
-    res = subprocess.run(
+    res = run_captured(
         module_argv("gcs_tools", *args, "--connect", v.connect_url, "--timeout", str(timeout_s)),
         cwd=ROOT,
-        capture_output=True,
-        text=True,
         timeout=timeout_s + 30,
     )
     assert res.returncode == 0, res.stdout + res.stderr
 
 
-def fly(v, mission: str) -> None:
-    gcs(v, "fly-mission", mission)
+def fly(v, mission: str, timeout_s: float = 100) -> None:
+    gcs(v, "fly-mission", mission, timeout_s=timeout_s)
+
+
+def flies_as_its_reference(v, mission: str, reference: str, timeout_s: float = 100, **compare) -> None:
+    """Fly the mission with gcs_tools, stop the vehicle (exit 0) and compare its tlog with the
+    reference in tests/data (assert_matches_reference's options; aligned on the first item
+    reached unless told otherwise)."""
+    fly(v, mission, timeout_s)
+    assert v.stop() == 0
+    assert_matches_reference(v.tlog, os.path.join(DATA, reference), **{"align": "first-reached", **compare})
 
 
 # The box flights are aligned on their first MISSION_ITEM_REACHED, but the sim time at which
@@ -52,13 +58,9 @@ BOX_TIME_TOL_S = 0.25
 @pytest.mark.parametrize("controller", ["pid", "lqr"])
 def test_box_mission_matches_its_reference_flight(sitl, controller):
     v = sitl(seed=1, speedup=10, controller=controller)
-    fly(v, BOX)
-    assert v.stop() == 0
     # aligned on the first MISSION_ITEM_REACHED: before it, the GCS's wall-clock pacing of
     # arm -> takeoff -> AUTO decides when things happen; after it the vehicle flies alone
-    assert_matches_reference(
-        v.tlog, os.path.join(DATA, f"quad_box_{controller}.tlog"), align="first-reached", time_tol_s=BOX_TIME_TOL_S
-    )
+    flies_as_its_reference(v, BOX, f"quad_box_{controller}.tlog", time_tol_s=BOX_TIME_TOL_S)
 
 
 def test_the_comparison_fails_when_a_gain_is_changed(sitl, tmp_path):
@@ -86,12 +88,11 @@ def test_airship_profile_matches_its_reference_flight(sitl):
     runs north) and 0.15 rad on pitch (the climbs start up to a second apart); altitude, speed
     and the mission events keep the default tolerances."""
     v = sitl(plant="airship", seed=1, speedup=10)
-    gcs(v, "fly-mission", AIRSHIP_PROFILE, timeout_s=60)
-    assert v.stop() == 0
-    assert_matches_reference(
-        v.tlog,
-        os.path.join(DATA, "airship_profile.tlog"),
-        align="first-reached",
+    flies_as_its_reference(
+        v,
+        AIRSHIP_PROFILE,
+        "airship_profile.tlog",
+        timeout_s=60,
         start_s=0.0,
         tolerances={"GLOBAL_POSITION_INT.lat": 8.0, "ATTITUDE.pitch": 0.15},
     )
@@ -101,11 +102,10 @@ def test_b747_waypoints_match_their_reference_flight(sitl):
     """Two 5 km legs with a 60 degree turn in AUTO (aligned on the first waypoint reached);
     positions within 30 m, the scale of a 747's turn, attitude as the default."""
     v = sitl(plant="b747", seed=1, speedup=60)
-    gcs(v, "fly-mission", B747_LEGS, timeout_s=60)
-    assert v.stop() == 0
-    assert_matches_reference(
-        v.tlog,
-        os.path.join(DATA, "b747_two_legs.tlog"),
-        align="first-reached",
+    flies_as_its_reference(
+        v,
+        B747_LEGS,
+        "b747_two_legs.tlog",
+        timeout_s=60,
         tolerances={"GLOBAL_POSITION_INT.lat": 30.0, "GLOBAL_POSITION_INT.lon": 30.0},
     )

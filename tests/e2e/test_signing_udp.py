@@ -14,7 +14,7 @@ import pytest
 from pymavlink import mavutil
 from test_udp_flights import MISSIONS, ROOT, stop
 
-from autopilot.sitl.processes import module_argv, spawn_vehicle
+from autopilot.sitl.processes import module_argv, run_captured, spawn_vehicle
 from autopilot.sitl.pytest_plugin import free_udp_port
 
 pytestmark = pytest.mark.e2e
@@ -105,7 +105,7 @@ def test_signed_gcs_flies_the_box_while_an_unsigned_peer_is_ignored(tmp_path):
     try:
         time.sleep(1.0)
         peer.start()
-        r = subprocess.run(
+        r = run_captured(
             module_argv(
                 "gcs_tools",
                 "fly-mission",
@@ -118,8 +118,6 @@ def test_signed_gcs_flies_the_box_while_an_unsigned_peer_is_ignored(tmp_path):
                 "150",
             ),
             cwd=ROOT,
-            capture_output=True,
-            text=True,
             timeout=170,
         )
         r_connect = r

@@ -14,7 +14,7 @@ import time
 import pytest
 
 from autopilot.frames import geodetic_to_ne
-from autopilot.sitl.processes import module_argv, spawn_vehicle
+from autopilot.sitl.processes import module_argv, run_captured, spawn_vehicle
 from autopilot.sitl.pytest_plugin import free_udp_port  # noqa: F401  (shared with the other e2e tests)
 from gcs_tools.waypoints import load_wpl
 
@@ -51,12 +51,8 @@ def stop(proc: subprocess.Popen) -> tuple[int, str]:
 
 
 def gcs(port: int, *args: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        module_argv("gcs_tools", *args, "--connect", f"udpin:127.0.0.1:{port}"),
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
+    return run_captured(
+        module_argv("gcs_tools", *args, "--connect", f"udpin:127.0.0.1:{port}"), cwd=ROOT, timeout=timeout
     )
 
 
@@ -207,13 +203,7 @@ def test_sigterm_stops_the_vehicle_cleanly():
 
 
 def test_bad_endpoint_fails_at_start_with_a_clear_message():
-    res = subprocess.run(
-        module_argv("autopilot", "run", "--mavlink", "serial:/dev/nothing"),
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=30,
-    )
+    res = run_captured(module_argv("autopilot", "run", "--mavlink", "serial:/dev/nothing"), cwd=ROOT, timeout=30)
     assert res.returncode == 2
     assert "bad MAVLink endpoint 'serial:/dev/nothing'" in res.stderr
 

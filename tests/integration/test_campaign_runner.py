@@ -8,19 +8,18 @@ import sys
 
 from autopilot.campaign.runner import run_case
 from autopilot.campaign.store import ResultStore
-from autopilot.sitl.processes import module_argv
+from autopilot.sitl.processes import module_argv, run_captured
 
 HOVER = {"plant": "dora", "controller": "obs3", "scenario": "wind-hover-20s", "seed": 5, "params": {}}
 
 
 def test_the_runner_imports_no_dask():
-    import subprocess
 
     code = (
         "import sys; import autopilot.campaign.runner, autopilot.campaign.spec; "
         "print(any(m == 'dask' or m.startswith(('dask.', 'distributed')) for m in sys.modules))"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    out = run_captured([sys.executable, "-c", code], timeout=120)
     assert out.stdout.strip() == "False", out.stderr
 
 
@@ -79,11 +78,8 @@ def test_the_store_survives_a_torn_last_line_and_keys_by_revision(tmp_path):
 
 
 def _cli(*args, cwd=None):
-    import subprocess
 
-    return subprocess.run(
-        module_argv("autopilot", "campaign", *args), capture_output=True, text=True, timeout=180, cwd=cwd
-    )
+    return run_captured(module_argv("autopilot", "campaign", *args), cwd=cwd, timeout=180)
 
 
 def test_the_cli_refuses_a_bad_spec_before_anything_runs(tmp_path):

@@ -1,10 +1,8 @@
 """Argument parsing of ``python -m gcs_tools``."""
 
-import subprocess
-
 import pytest
 
-from autopilot.sitl.processes import module_argv
+from autopilot.sitl.processes import module_argv, run_captured
 from gcs_tools import cli
 from gcs_tools.connect import DEFAULT_URL
 
@@ -20,32 +18,10 @@ def test_defaults_for_mission_upload():
 
 
 def test_common_options_before_or_after_the_subcommand():
-    before = cli.parse_args(
-        [
-            "--connect",
-            "udpout:127.0.0.1:14551",
-            "--source-system",
-            "200",
-            "--timeout",
-            "7",
-            "mission",
-            "download",
-            "out.txt",
-        ]
-    )
-    after = cli.parse_args(
-        [
-            "mission",
-            "download",
-            "out.txt",
-            "--connect",
-            "udpout:127.0.0.1:14551",
-            "--source-system",
-            "200",
-            "--timeout",
-            "7",
-        ]
-    )
+    common = ["--connect", "udpout:127.0.0.1:14551", "--source-system", "200", "--timeout", "7"]
+    command = ["mission", "download", "out.txt"]
+    before = cli.parse_args([*common, *command])
+    after = cli.parse_args([*command, *common])
     for args in (before, after):
         assert args.func is cli.cmd_mission_download
         assert args.connect == "udpout:127.0.0.1:14551"
@@ -132,11 +108,6 @@ def test_missing_file_fails_cleanly(tmp_path, capsys):
 
 
 def test_python_dash_m_entry_point():
-    done = subprocess.run(
-        module_argv("gcs_tools", "fly-mission", "--help"),
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    done = run_captured(module_argv("gcs_tools", "fly-mission", "--help"), timeout=60)
     assert done.returncode == 0
     assert "--track-csv" in done.stdout and "--takeoff-alt" in done.stdout

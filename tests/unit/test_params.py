@@ -207,32 +207,26 @@ def test_save_replaces_the_file_whole_and_leaves_no_temp_file(tmp_path):
     assert s2["ALPHA"] == 0.125
 
 
-def test_save_failing_at_rename_keeps_old_file_and_removes_temp(tmp_path, monkeypatch):
+def _rename_fails(src, dst):
+    assert os.path.exists(src)  # the temp file was fully written before the rename
+    raise OSError(28, "No space left on device")
+
+
+def _fsync_fails(fd):
+    raise OSError(5, "Input/output error")
+
+
+@pytest.mark.parametrize(
+    "os_call,fake,match",
+    [("replace", _rename_fails, "No space"), ("fsync", _fsync_fails, "Input/output")],
+    ids=["at-rename", "during-write"],
+)
+def test_save_failing_keeps_old_file_and_removes_temp(tmp_path, monkeypatch, os_call, fake, match):
     path = tmp_path / "params.parm"
     path.write_text("ALPHA 9\n")
     s = _store()
-
-    def boom(src, dst):
-        assert os.path.exists(src)  # the temp file was fully written before the rename
-        raise OSError(28, "No space left on device")
-
-    monkeypatch.setattr(os, "replace", boom)
-    with pytest.raises(OSError, match="No space"):
-        s.save(str(path))
-    assert path.read_text() == "ALPHA 9\n"
-    assert sorted(os.listdir(tmp_path)) == ["params.parm"]
-
-
-def test_save_failing_during_write_keeps_old_file_and_removes_temp(tmp_path, monkeypatch):
-    path = tmp_path / "params.parm"
-    path.write_text("ALPHA 9\n")
-    s = _store()
-
-    def bad_fsync(fd):
-        raise OSError(5, "Input/output error")
-
-    monkeypatch.setattr(os, "fsync", bad_fsync)
-    with pytest.raises(OSError, match="Input/output"):
+    monkeypatch.setattr(os, os_call, fake)
+    with pytest.raises(OSError, match=match):
         s.save(str(path))
     assert path.read_text() == "ALPHA 9\n"
     assert sorted(os.listdir(tmp_path)) == ["params.parm"]

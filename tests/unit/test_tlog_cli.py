@@ -1,10 +1,8 @@
 """Argument parsing of the tlog subcommands (record, summary, compare, replay)."""
 
-import subprocess
-
 import pytest
 
-from autopilot.sitl.processes import module_argv
+from autopilot.sitl.processes import module_argv, run_captured
 from gcs_tools import cli
 
 
@@ -86,5 +84,5 @@ def test_help_lists_and_explains_the_tlog_commands(capsys):
 
 
 def test_python_dash_m_replay_help():
-    done = subprocess.run(module_argv("gcs_tools", "replay", "--help"), capture_output=True, text=True, timeout=60)
+    done = run_captured(module_argv("gcs_tools", "replay", "--help"), timeout=60)
     assert done.returncode == 0 and "--speed" in done.stdout and "--loop" in done.stdout
