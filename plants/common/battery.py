@@ -3,22 +3,21 @@ resistance; current from motor thrust. Assumed values (no seed gives a battery).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 
+
+@dataclass
 class Battery:
-    def __init__(
-        self,
-        full_v: float = 12.6,
-        empty_v: float = 10.5,
-        capacity_mah: float = 5000.0,
-        resistance_ohm: float = 0.02,
-        idle_a: float = 0.4,
-        thrust_a: float = 8.5,
-    ) -> None:
-        self.full_v, self.empty_v = full_v, empty_v
-        self.capacity_mah = capacity_mah
-        self.resistance_ohm = resistance_ohm
-        self.idle_a, self.thrust_a = idle_a, thrust_a
-        self.used_mah = 0.0
+    """Full and empty open-circuit volts, capacity, internal resistance, idle current and the
+    current at full thrust of every motor (thrust_a per motor at fraction 1); used_mah so far."""
+
+    full_v: float = 12.6
+    empty_v: float = 10.5
+    capacity_mah: float = 5000.0
+    resistance_ohm: float = 0.02
+    idle_a: float = 0.4
+    thrust_a: float = 8.5
+    used_mah: float = field(default=0.0, init=False)
 
     def current_a(self, motor_thrust_fracs) -> float:
         """Roughly 10 A at this airframe's hover (4 x 0.44 thrust fraction)."""

@@ -75,7 +75,16 @@ class Truth:
         self.specific_force_frd = (0.0, 0.0, -G0)
 
 
-class Imu:
+class _SampledSensor:
+    """What each sensor here keeps: its own RNG, its rate and the delay line of its samples."""
+
+    def __init__(self, rng: np.random.Generator, rate_hz: int, delay_us: int) -> None:
+        self.rng = rng
+        self.rate_hz = rate_hz
+        self._delay = _DelayLine(delay_us)
+
+
+class Imu(_SampledSensor):
     """Gyro + accelerometer. Noise levels are attributes so SIM_ parameters can change them."""
 
     GYRO_Q = Quantizer(-math.radians(2000.0), math.radians(2000.0), 16)
@@ -91,13 +100,11 @@ class Imu:
         gyro_bias_sigma_rads: float = math.radians(0.1),
         accel_bias_sigma_mps2: float = 0.03,
     ) -> None:
-        self.rng = rng
-        self.rate_hz = rate_hz
+        super().__init__(rng, rate_hz, delay_us)
         self.gyro_noise_rads = gyro_noise_rads
         self.accel_noise_mps2 = accel_noise_mps2
         self.gyro_bias = tuple(float(b) for b in rng.normal(0.0, gyro_bias_sigma_rads, 3))
         self.accel_bias = tuple(float(b) for b in rng.normal(0.0, accel_bias_sigma_mps2, 3))
-        self._delay = _DelayLine(delay_us)
         self._buf: list[float] = []
         self._buf_i = 0
         self._buf_rng = rng
@@ -140,7 +147,7 @@ def _quantise3(q: Quantizer, a: float, b: float, c: float) -> tuple[float, float
     return (lo + la * lsb, lo + lb * lsb, lo + lc * lsb)
 
 
-class Barometer:
+class Barometer(_SampledSensor):
     """Static pressure from the ISA at the true altitude; noise is given in metres (SIM_BARO_RND)."""
 
     PRESSURE_Q = Quantizer(30000.0, 110000.0, 20)
@@ -155,13 +162,11 @@ class Barometer:
         noise_m: float = 0.2,
         drift_mps: float = 0.0,
     ) -> None:
-        self.rng = rng
-        self.rate_hz = rate_hz
+        super().__init__(rng, rate_hz, delay_us)
         self.home_alt_msl_m = home_alt_msl_m
         self.noise_m = noise_m
         self.drift_mps = drift_mps
         self.offset_m = float(rng.normal(0.0, 1.0))  # pressure offset, a few metres on real parts
-        self._delay = _DelayLine(delay_us)
 
     def sample(self, now_us: int, truth: Truth) -> BaroSample | None:
         alt = self.home_alt_msl_m - truth.pos_ned_m[2] + self.offset_m
@@ -172,7 +177,7 @@ class Barometer:
         return self._delay.push_pop(now_us, s)
 
 
-class Gps:
+class Gps(_SampledSensor):
     """GNSS receiver: Gauss-Markov position error (noise_m 1-sigma, 5 s correlation), white
     velocity error, fixed lag, output quantised to UBX units. No fix for `lock_time_s`."""
 
@@ -187,9 +192,8 @@ class Gps:
         num_sats: int = 12,
         lock_time_s: float = 2.0,
     ) -> None:
-        self.rng = rng
+        super().__init__(rng, rate_hz, delay_us)
         self.home = (float(home[0]), float(home[1]), float(home[2]))
-        self.rate_hz = rate_hz
         self.noise_m = noise_m
         self.vel_noise_mps = vel_noise_mps
         self.num_sats = num_sats
@@ -197,7 +201,6 @@ class Gps:
         self.enabled = True
         self._err = [0.0, 0.0, 0.0]
         self._corr = math.exp(-1.0 / (rate_hz * 5.0))
-        self._delay = _DelayLine(delay_us)
 
     def sample(self, now_us: int, truth: Truth) -> GpsSample | None:
         n = self.rng.standard_normal(6)
@@ -225,7 +228,7 @@ class Gps:
         return self._delay.push_pop(now_us, sample)
 
 
-class Magnetometer:
+class Magnetometer(_SampledSensor):
     """Earth field rotated into the body, plus hard-iron offset and noise (SIM_MAG_RND, gauss)."""
 
     COUNTS_PER_GAUSS = 1090.0
@@ -240,12 +243,10 @@ class Magnetometer:
         noise_gauss: float = 0.003,
         offset_sigma_gauss: float = 0.005,
     ) -> None:
-        self.rng = rng
-        self.rate_hz = rate_hz
+        super().__init__(rng, rate_hz, delay_us)
         self.field_ned_gauss = tuple(field_ned_gauss)
         self.noise_gauss = noise_gauss
         self.offset = tuple(float(b) for b in rng.normal(0.0, offset_sigma_gauss, 3))
-        self._delay = _DelayLine(delay_us)
 
     def sample(self, now_us: int, truth: Truth) -> MagSample | None:
         b = rotate_ned_to_frd(truth.q_ned_frd, self.field_ned_gauss)
