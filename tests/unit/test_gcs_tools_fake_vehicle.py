@@ -73,8 +73,24 @@ NO_TAKEOFF_HOVER = """QGC WPL 110
 FILE_TO_INT = {0: 5, 3: 6, 10: 11}
 
 
+# FakeVehicle's behaviour knobs (keyword options, kept as attributes): by default a vehicle that
+# accepts everything; gps_lock_s is wall s with no fix (AUTO is refused meanwhile).
+FAKE_OPTIONS = dict(
+    request_int=False,
+    ignore_counts=0,
+    upload_result=M.MAV_MISSION_ACCEPTED,
+    arm_refusals=0,
+    takeoff_result=ACCEPTED,
+    climb_rate=5.0,
+    wp_time=0.5,
+    greeting=None,
+    mav_type=M.MAV_TYPE_QUADROTOR,
+    gps_lock_s=0.0,
+)
+
+
 class FakeVehicle(LoopbackUdpThread):
-    """Minimal ArduCopter stand-in on 127.0.0.1 (runs in a thread)."""
+    """Minimal ArduCopter stand-in on 127.0.0.1 (runs in a thread); options: FAKE_OPTIONS."""
 
     def __init__(
         self,
@@ -82,20 +98,14 @@ class FakeVehicle(LoopbackUdpThread):
         gcs_port=None,
         speedup=1.0,
         params=None,
-        request_int=False,
-        ignore_counts=0,
-        upload_result=M.MAV_MISSION_ACCEPTED,
         drop_item_requests=(),
         drop_param_indices=(),
         param_limits=None,
-        arm_refusals=0,
-        takeoff_result=ACCEPTED,
-        climb_rate=5.0,
-        wp_time=0.5,
-        greeting=None,
-        mav_type=M.MAV_TYPE_QUADROTOR,
-        gps_lock_s=0.0,
+        **options,
     ):
+        unknown = set(options) - set(FAKE_OPTIONS)
+        if unknown:
+            raise TypeError(f"unknown FakeVehicle options: {sorted(unknown)}")
         super().__init__()
         self.peer = ("127.0.0.1", gcs_port) if gcs_port else None
         self.fixed_peer = self.peer is not None
@@ -113,20 +123,11 @@ class FakeVehicle(LoopbackUdpThread):
                 "FS_GCS_ENABLE": (0.0, M.MAV_PARAM_TYPE_INT8),
             }
         )
-        self.request_int = request_int
-        self.ignore_counts = ignore_counts
-        self.upload_result = upload_result
+        vars(self).update({**FAKE_OPTIONS, **options})
         self.drop_item_requests = set(drop_item_requests)
         self.drop_param_indices = set(drop_param_indices)
         self.param_limits = dict(param_limits or {})
-        self.arm_refusals = arm_refusals
-        self.takeoff_result = takeoff_result
-        self.climb_rate = climb_rate
-        self.wp_time = wp_time
-        self.greeting = greeting
-        self.mav_type = mav_type
-        self.gps_lock_s = gps_lock_s  # wall s with no fix; AUTO is refused meanwhile
-        self.auto_mode = 10 if mav_type == M.MAV_TYPE_FIXED_WING else 3
+        self.auto_mode = 10 if self.mav_type == M.MAV_TYPE_FIXED_WING else 3
         # observable state
         self.received = []
         self.counts_seen = 0
