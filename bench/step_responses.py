@@ -11,22 +11,14 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
+from autopilot.analysis.compare import hovering_copter  # noqa: E402
 from autopilot.analysis.metrics import step_metrics  # noqa: E402
 from autopilot.frames import quat_to_euler  # noqa: E402
-from autopilot.sitl.copter import SimVehicle  # noqa: E402
 from autopilot.vehicles.copter import modes as md  # noqa: E402
 
 
 def hover(seed: int = 3, ctrl: int = 0):
-    v = SimVehicle(seed=seed, extra_params={"CTRL_TYPE": ctrl})
-    c = v.copter
-    v.run_until(lambda: c.est.position_ok, 30)
-    c.set_mode(md.GUIDED)
-    c.arm()
-    c.takeoff(10)
-    v.run_until(lambda: c.alt_above_home_m() > 9.7 and c.landed_state == 2, 40)
-    v.run_for(5)
-    return v, c
+    return hovering_copter(ctrl, seed, settle_s=5.0)
 
 
 def record(v, fn, seconds):

@@ -33,10 +33,12 @@ class Run:
 COMPARE_PARAMS = {"SIM_GPS_NOISE": 0.05}
 
 
-def _hovering(ctrl: int, seed: int, params: dict | None = None):
+def hovering_copter(ctrl: int, seed: int, params: dict | None = None, settle_s: float = 4.0):
+    """A quadcopter SITL (CTRL_TYPE ctrl, extra parameters) hovering at 10 m in GUIDED, settle_s
+    after reaching it; returns (vehicle, copter stack)."""
     from autopilot.sitl.copter import SimVehicle
 
-    v = SimVehicle(seed=seed, extra_params={**COMPARE_PARAMS, **(params or {}), "CTRL_TYPE": ctrl})
+    v = SimVehicle(seed=seed, extra_params={**(params or {}), "CTRL_TYPE": ctrl})
     c = v.copter
     if not v.run_until(lambda: c.est.position_ok, 30):
         raise RuntimeError("no position estimate")
@@ -44,7 +46,7 @@ def _hovering(ctrl: int, seed: int, params: dict | None = None):
     c.arm()
     c.takeoff(10.0)
     v.run_until(lambda: c.alt_above_home_m() > 9.7 and c.landed_state == 2, 40)
-    v.run_for(4.0)
+    v.run_for(settle_s)
     return v, c
 
 
@@ -69,7 +71,7 @@ def _record(v, c, run: Run, axes: dict, seconds: float, each=None) -> None:
 def run_scenario(name: str, ctrl: int, law: str, seed: int = 3, params: dict | None = None) -> Run:
     """One scenario under CTRL_TYPE `ctrl`; `params` (e.g. SIM_WIND_SPD) are set at start,
     over COMPARE_PARAMS (what a campaign varies)."""
-    v, c = _hovering(ctrl, seed, params)
+    v, c = hovering_copter(ctrl, seed, {**COMPARE_PARAMS, **(params or {})})
     run = Run(law)
     x = v.x
     if name == "step-xyz":

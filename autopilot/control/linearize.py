@@ -85,21 +85,8 @@ def jacobians(
     """(A, B) = (df/dx, df/du) at (x, u) by central differences."""
     x = np.asarray(x, dtype=float)
     u = np.asarray(u, dtype=float)
-    n, m = len(x), len(u)
-    A = np.zeros((n, n))
-    B = np.zeros((n, m))
-    for i in range(n):
-        h = rel_step * max(1.0, abs(x[i]))
-        xp, xm = x.copy(), x.copy()
-        xp[i] += h
-        xm[i] -= h
-        A[:, i] = (np.asarray(f(0.0, xp, u)) - np.asarray(f(0.0, xm, u))) / (2 * h)
-    for j in range(m):
-        h = rel_step * max(1.0, abs(u[j]))
-        up, um = u.copy(), u.copy()
-        up[j] += h
-        um[j] -= h
-        B[:, j] = (np.asarray(f(0.0, x, up)) - np.asarray(f(0.0, x, um))) / (2 * h)
+    A = _central_difference(lambda xi: f(0.0, xi, u), x, len(x), rel_step)
+    B = _central_difference(lambda ui: f(0.0, x, ui), u, len(x), rel_step)
     return A, B
 
 
@@ -125,3 +112,15 @@ def linearize(
         outputs=list(state_names),
         name=name,
     )
+
+
+def _central_difference(g, z: np.ndarray, rows: int, rel_step: float) -> np.ndarray:
+    """d g / d z by central differences, one column per element of z (step rel_step * max(1, |z_i|))."""
+    J = np.zeros((rows, len(z)))
+    for i in range(len(z)):
+        h = rel_step * max(1.0, abs(z[i]))
+        zp, zm = z.copy(), z.copy()
+        zp[i] += h
+        zm[i] -= h
+        J[:, i] = (np.asarray(g(zp)) - np.asarray(g(zm))) / (2 * h)
+    return J
