@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from formats.errors import WaypointFileError
-from formats.wpl import MissionItem
+from formats.wpl import MissionItem, read_text
 
 MAV_CMD_DO_JUMP = 177
 MAV_CMD_NAV_FENCE_RETURN_POINT = 5000
@@ -220,12 +220,7 @@ def parse_plan(text: str, *, path: str = "<string>") -> Plan:
 
 
 def load_plan(path: str | Path) -> Plan:
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise PlanFileError(f"not a text file: {exc}", path=str(path)) from exc
-    return parse_plan(text, path=str(path))
+    return parse_plan(read_text(path, PlanFileError), path=str(path))
 
 
 # -- writing ------------------------------------------------------------------------------------

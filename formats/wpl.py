@@ -181,14 +181,17 @@ def parse_wpl(text: str, *, path: str = "<string>") -> list[MissionItem]:
     return items
 
 
+def read_text(path: str | Path, error: type[Exception]) -> str:
+    """The file as UTF-8 text; `error` (a format error class taking path=) if it is not text."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"not a text file: {exc}", path=str(path)) from exc
+
+
 def load_wpl(path: str | Path) -> list[MissionItem]:
     """Read a QGC WPL 110 file; raises WaypointFileError or OSError."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise WaypointFileError(f"not a text file: {exc}", path=str(path)) from exc
-    return parse_wpl(text, path=str(path))
+    return parse_wpl(read_text(path, WaypointFileError), path=str(path))
 
 
 def check_sequence(items: Sequence[MissionItem]) -> None:
