@@ -107,6 +107,14 @@ component_id = _number(int, lambda v: 0 <= v <= 255, "a component id (0..255)")
 positive_int = _number(int, lambda v: v >= 1, "a positive integer")
 
 
+ID_NAMES = ("source_system", "source_component", "target_system", "target_component")
+
+
+def _ids(args: argparse.Namespace) -> dict:
+    """The four MAVLink ids the command line gave (or their defaults), as keyword arguments."""
+    return {name: getattr(args, name) for name in ID_NAMES}
+
+
 def _id_options(parser, targets: bool = True, context: str = "") -> None:
     """--source-system and --source-component (and --target-system, --target-component), each
     SUPPRESSed so that a value given before the subcommand is not overwritten."""
@@ -466,14 +474,7 @@ def default_timeout(args: argparse.Namespace) -> float | None:
 def connect(args: argparse.Namespace) -> VehicleLink:
     """Open --connect, arm the --timeout deadline and wait for the vehicle HEARTBEAT."""
     key = load_key_file(args.signing_key) if args.signing_key else None
-    link = VehicleLink(
-        args.connect,
-        source_system=args.source_system,
-        source_component=args.source_component,
-        target_system=args.target_system,
-        target_component=args.target_component,
-        link_timeout=args.link_timeout,
-    )
+    link = VehicleLink(args.connect, link_timeout=args.link_timeout, **_ids(args))
     if key is not None:
         link.master.setup_signing(key, sign_outgoing=True)
     try:
@@ -748,10 +749,7 @@ def cmd_can_monitor(args: argparse.Namespace) -> int:
             count=args.count,
             duration=args.duration,
             mavcan_bus=args.mavcan_bus,
-            target_system=args.target_system,
-            target_component=args.target_component,
-            source_system=args.source_system,
-            source_component=args.source_component,
+            **_ids(args),
         )
     except UnknownBusSpecError as exc:
         err(str(exc))

@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 import select
 import signal
-import subprocess
 import sys
 import threading
 import time
@@ -17,7 +16,7 @@ from pymavlink import mavutil  # noqa: E402
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2  # noqa: E402
 from support import LoopbackUdpThread  # noqa: E402
 
-from autopilot.sitl.processes import module_argv
+from autopilot.sitl.processes import module_argv, spawn
 from gcs_tools import cli  # noqa: E402
 from gcs_tools.record import record, stop_on_signals  # noqa: E402
 from gcs_tools.replay import replay  # noqa: E402
@@ -205,13 +204,7 @@ def test_stop_on_signals_turns_sigint_into_the_event():
 def test_record_killed_with_sigterm_loses_at_most_the_last_second(tmp_path):
     path = str(tmp_path / "term.tlog")
     with FakeVehicle() as fake:
-        proc = subprocess.Popen(
-            module_argv("gcs_tools", "record", path, "--connect", f"udpout:127.0.0.1:{fake.port}"),
-            cwd=ROOT,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-        )
+        proc = spawn(module_argv("gcs_tools", "record", path, "--connect", f"udpout:127.0.0.1:{fake.port}"), cwd=ROOT)
         try:
             end = time.monotonic() + 20
             while time.monotonic() < end and (not os.path.exists(path) or os.path.getsize(path) == 0):
