@@ -63,6 +63,16 @@ def count(n: int, gcs) -> None:
     gcs.send(m.MAVLink_mission_count_message(1, 1, n, 0))
 
 
+def begin_box_upload(h, wait_s: float) -> list:
+    """MISSION_COUNT for the box, wait_s of simulated time, then its first two items; the items."""
+    items = box_items()
+    count(len(items), h.gcs)
+    h.run(wait_s)
+    h.gcs.send(items[0])
+    h.gcs.send(items[1])
+    return items
+
+
 def test_missing_item_is_requested_again_every_simulated_second(h):
     count(3, h.gcs)
     h.run(0.5)
@@ -74,11 +84,7 @@ def test_missing_item_is_requested_again_every_simulated_second(h):
 
 def test_upload_cancelled_after_8_simulated_seconds_and_old_mission_kept(h):
     before = list(h.c.mission_items)
-    items = box_items()
-    count(len(items), h.gcs)
-    h.run(0.1)
-    h.gcs.send(items[0])
-    h.gcs.send(items[1])
+    begin_box_upload(h, 0.1)
     h.run(7.8)  # 7.9 s after the count, 7.8 s after the last item
     assert m.MAV_MISSION_OPERATION_CANCELLED not in h.acks()
     h.run(0.3)
@@ -115,11 +121,7 @@ def test_duplicate_item_is_ignored_and_item_from_the_future_re_requests(h):
 
 def test_new_count_from_the_uploading_gcs_restarts_and_clear_ends_at_once(h):
     before = list(h.c.mission_items)
-    items = box_items()
-    count(len(items), h.gcs)
-    h.run(0.05)
-    h.gcs.send(items[0])
-    h.gcs.send(items[1])
+    begin_box_upload(h, 0.05)
     h.run(0.05)
     h.gcs.clear()
     count(2, h.gcs)  # start again, shorter

@@ -81,6 +81,14 @@ def test_params_and_monitor_options():
         ["monitor", "--source-system", "0"],
         ["monitor", "--timeout", "-1"],
         ["bogus"],
+        ["record"],
+        ["record", "f", "--duration", "0"],
+        ["record", "f", "--rate", "0"],
+        ["summary"],
+        ["compare", "a"],
+        ["compare", "a", "b", "--align", "never"],
+        ["replay"],
+        ["replay", "f", "--speed", "-1"],
     ],
 )
 def test_usage_errors_exit_2(argv, capsys):

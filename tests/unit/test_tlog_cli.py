@@ -1,7 +1,5 @@
 """Argument parsing of the tlog subcommands (record, summary, compare, replay)."""
 
-import pytest
-
 from autopilot.sitl.processes import module_argv, run_captured
 from gcs_tools import cli
 
@@ -54,22 +52,7 @@ def test_replay_and_compare_defaults():
     assert cli.parse_args(["summary", "x.tlog"]).func is cli.cmd_summary
 
 
-@pytest.mark.parametrize(
-    "argv",
-    [
-        ["record"],
-        ["record", "f", "--duration", "0"],
-        ["record", "f", "--rate", "0"],
-        ["summary"],
-        ["compare", "a"],
-        ["compare", "a", "b", "--align", "never"],
-        ["replay"],
-        ["replay", "f", "--speed", "-1"],
-    ],
-)
-def test_usage_errors_exit_2(argv, capsys):
-    assert cli.main(argv) == 2
-    assert "usage:" in capsys.readouterr().err
+# the tlog commands' usage errors (exit 2) are among test_gcs_tools_cli.test_usage_errors_exit_2
 
 
 def test_help_lists_and_explains_the_tlog_commands(capsys):
