@@ -16,6 +16,7 @@ import math
 from collections.abc import Sequence
 
 from plants.airship.seed import SEED_000, AirshipParams
+from plants.common.integrators import rk4_step
 
 STATE_NAMES = ("u_mps", "w_mps", "theta_rad", "q_rads", "xe_m", "h_m")
 INPUT_NAMES = ("thrust_n", "mu_deg", "elevator_deg", "wind_x_mps", "wind_d_mps", "gust_u_mps", "gust_w_mps")
@@ -122,15 +123,8 @@ class Airship:
         return x
 
     def step(self, t_s: float, x: Sequence[float], u: Sequence[float], dt_s: float) -> list[float]:
-        """One classic RK4 step with u held, then the ground constraint."""
-        f = self.derivatives
-        h2 = 0.5 * dt_s
-        k1 = f(t_s, x, u)
-        k2 = f(t_s + h2, [a + h2 * b for a, b in zip(x, k1)], u)
-        k3 = f(t_s + h2, [a + h2 * b for a, b in zip(x, k2)], u)
-        k4 = f(t_s + dt_s, [a + dt_s * b for a, b in zip(x, k3)], u)
-        h6 = dt_s / 6.0
-        return self.constrain([a + h6 * (b + 2.0 * c + 2.0 * d + e) for a, b, c, d, e in zip(x, k1, k2, k3, k4)])
+        """One classic RK4 step with u held (plants.common.integrators), then the ground constraint."""
+        return self.constrain(rk4_step(self.derivatives, t_s, x, u, dt_s))
 
 
 class AirshipActuators:

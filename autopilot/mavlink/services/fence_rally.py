@@ -14,55 +14,46 @@ from autopilot import rally as ry
 m = mavlink2
 
 
-class FenceStore:
+class _GeofencingStore:
     """The MissionStore interface of autopilot.mavlink.services.mission (duck-typed, so that
-    the mission service may import this module)."""
+    the mission service may import this module) over one of Geofencing's item lists: KIND
+    names it (`<KIND>_items`, `set_<KIND>_items`)."""
 
+    KIND = ""
+    VALIDATE = None  # raises MissionItemError for an item the list cannot hold
+
+    def __init__(self, geofencing) -> None:
+        self.g = geofencing
+
+    def current(self) -> int:
+        return -1
+
+    def items(self) -> list[mi.MissionItem]:
+        return list(getattr(self.g, f"{self.KIND}_items"))
+
+    def validate(self, item: mi.MissionItem) -> None:
+        type(self).VALIDATE(item)
+
+    def commit(self, items: list[mi.MissionItem]) -> str:
+        return getattr(self.g, f"set_{self.KIND}_items")(items)
+
+    def clear(self) -> tuple[int, str | None]:
+        getattr(self.g, f"set_{self.KIND}_items")([])
+        return m.MAV_MISSION_ACCEPTED, None
+
+
+class FenceStore(_GeofencingStore):
+    KIND = "fence"
     mission_type = m.MAV_MISSION_TYPE_FENCE
     max_items = gf.MAX_FENCE_ITEMS
-
-    def __init__(self, geofencing) -> None:
-        self.g = geofencing
-
-    def current(self) -> int:
-        return -1
-
-    def items(self) -> list[mi.MissionItem]:
-        return list(self.g.fence_items)
-
-    def validate(self, item: mi.MissionItem) -> None:
-        gf.validate_fence_item(item)
-
-    def commit(self, items: list[mi.MissionItem]) -> str:
-        return self.g.set_fence_items(items)
-
-    def clear(self) -> tuple[int, str | None]:
-        self.g.set_fence_items([])
-        return m.MAV_MISSION_ACCEPTED, None
+    VALIDATE = gf.validate_fence_item
 
 
-class RallyStore:
+class RallyStore(_GeofencingStore):
+    KIND = "rally"
     mission_type = m.MAV_MISSION_TYPE_RALLY
     max_items = ry.MAX_RALLY_POINTS
-
-    def __init__(self, geofencing) -> None:
-        self.g = geofencing
-
-    def current(self) -> int:
-        return -1
-
-    def items(self) -> list[mi.MissionItem]:
-        return list(self.g.rally_items)
-
-    def validate(self, item: mi.MissionItem) -> None:
-        ry.validate_rally_item(item)
-
-    def commit(self, items: list[mi.MissionItem]) -> str:
-        return self.g.set_rally_items(items)
-
-    def clear(self) -> tuple[int, str | None]:
-        self.g.set_rally_items([])
-        return m.MAV_MISSION_ACCEPTED, None
+    VALIDATE = ry.validate_rally_item
 
 
 def stores_for(vehicle) -> list:
