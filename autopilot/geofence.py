@@ -66,10 +66,8 @@ MITIGATE_UNKNOWN = 0
 # fence item commands (MAV_CMD, common.xml)
 
 FENCE_PARAMS: list[ParamSpec] = [
-    ParamSpec("FENCE_ENABLE", 0, 0, 1, "", "1 enables the configured fences (the floor once above it)", integer=True),
-    ParamSpec(
-        "FENCE_TYPE", 7, 0, 15, "", "bits: 1 max alt, 2 circle on home, 4 polygons/circles, 8 min alt", integer=True
-    ),
+    int_spec("FENCE_ENABLE", 0, 0, 1, "1 enables the configured fences (the floor once above it)"),
+    int_spec("FENCE_TYPE", 7, 0, 15, "bits: 1 max alt, 2 circle on home, 4 polygons/circles, 8 min alt"),
     int_spec(
         "FENCE_ACTION", 1, 0, 5, "0 report, 1 RTL or land, 2 land, 3 SmartRTL/RTL/land, 4 brake/land, 5 SmartRTL/land"
     ),
@@ -77,8 +75,8 @@ FENCE_PARAMS: list[ParamSpec] = [
     ParamSpec("FENCE_ALT_MIN", -10.0, -100.0, 100.0, "m", "minimum altitude above home"),
     ParamSpec("FENCE_RADIUS", 300.0, 30.0, 10000.0, "m", "radius of the circle fence around home"),
     ParamSpec("FENCE_MARGIN", 2.0, 0.0, 10.0, "m", "distance to keep from the fence"),
-    ParamSpec("FENCE_OPTIONS", 0, 0, 7, "", "bit 1: allowed area is the union of the inclusion zones", integer=True),
-    ParamSpec("FENCE_TOTAL", 0, 0, MAX_FENCE_ITEMS, "", "number of fence items stored (read only)", integer=True),
+    int_spec("FENCE_OPTIONS", 0, 0, 7, "bit 1: allowed area is the union of the inclusion zones"),
+    int_spec("FENCE_TOTAL", 0, 0, MAX_FENCE_ITEMS, "number of fence items stored (read only)"),
 ]
 
 

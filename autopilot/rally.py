@@ -17,15 +17,15 @@ from dataclasses import dataclass
 
 from autopilot import mission as mi
 from autopilot import mission_commands as mc
-from autopilot.params import ParamSpec
+from autopilot.params import ParamSpec, int_spec
 
 NAV_RALLY_POINT = 5100
 MAX_RALLY_POINTS = 100
 
 RALLY_PARAMS: list[ParamSpec] = [
     ParamSpec("RALLY_LIMIT_KM", 0.3, 0.0, 1000.0, "km", "use home when every rally point is further than this; 0 off"),
-    ParamSpec("RALLY_INCL_HOME", 1, 0, 1, "", "1: home counts as a rally point when it is nearer", integer=True),
-    ParamSpec("RALLY_TOTAL", 0, 0, MAX_RALLY_POINTS, "", "number of rally points stored (read only)", integer=True),
+    int_spec("RALLY_INCL_HOME", 1, 0, 1, "1: home counts as a rally point when it is nearer"),
+    int_spec("RALLY_TOTAL", 0, 0, MAX_RALLY_POINTS, "number of rally points stored (read only)"),
 ]
 
 

@@ -10,9 +10,9 @@ from autopilot.params import ParamSpec, int_spec
 def identity_params(ctrl_doc: str = "control law: 0 cascaded PID, 1 LQR", ctrl_max: int = 1) -> list[ParamSpec]:
     """SYSID_THISMAV, SYSID_MYGCS and CTRL_TYPE: the head of every vehicle's table."""
     return [
-        ParamSpec("SYSID_THISMAV", 1, 1, 255, "", "MAVLink system id of this vehicle", integer=True),
-        ParamSpec("SYSID_MYGCS", 255, 1, 255, "", "system id of the ground station", integer=True),
-        ParamSpec("CTRL_TYPE", 0, 0, ctrl_max, "", ctrl_doc, integer=True),
+        int_spec("SYSID_THISMAV", 1, 1, 255, "MAVLink system id of this vehicle"),
+        int_spec("SYSID_MYGCS", 255, 1, 255, "system id of the ground station"),
+        int_spec("CTRL_TYPE", 0, 0, ctrl_max, ctrl_doc),
     ]
 
 
@@ -20,7 +20,7 @@ def gcs_params(battery_mah: float = 5000, failsafe=CopterPolicy) -> list[ParamSp
     """Arming checks, RC override, the GCS failsafe of the vehicle family (failsafe.py), battery
     capacity and battery failsafe: read by the base class and the MAVLink services."""
     return [
-        ParamSpec("ARMING_CHECK", 1, 0, 1, "", "1 run pre-arm checks, 0 skip them", integer=True),
+        int_spec("ARMING_CHECK", 1, 0, 1, "1 run pre-arm checks, 0 skip them"),
         ParamSpec("RC_OVERRIDE_TIME", 3.0, -1.0, 120.0, "s", "RC override timeout (sim s), -1 never"),
         *failsafe.specs(),
         ParamSpec("BATT_CAPACITY", battery_mah, 100, 1e7, "mAh", "battery capacity"),

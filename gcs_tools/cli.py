@@ -110,6 +110,17 @@ positive_int = _number(int, lambda v: v >= 1, "a positive integer")
 ID_NAMES = ("source_system", "source_component", "target_system", "target_component")
 
 
+def _duration_option(parser, until: str) -> None:
+    """--duration S: stop after S wall seconds (None: until `until`)."""
+    parser.add_argument(
+        "--duration",
+        metavar="S",
+        type=positive_float,
+        default=None,
+        help=f"stop after S wall seconds (default: until {until})",
+    )
+
+
 def _ids(args: argparse.Namespace) -> dict:
     """The four MAVLink ids the command line gave (or their defaults), as keyword arguments."""
     return {name: getattr(args, name) for name in ID_NAMES}
@@ -296,13 +307,7 @@ def _can_monitor_command(commands) -> None:
     p.add_argument("--csv", metavar="FILE", default=None, help="also write every channel value as a CSV row")
     stop = p.add_mutually_exclusive_group()
     stop.add_argument("--count", metavar="N", type=positive_int, default=None, help="stop after N lines")
-    stop.add_argument(
-        "--duration",
-        metavar="S",
-        type=positive_float,
-        default=None,
-        help="stop after S wall seconds (default: until interrupted)",
-    )
+    _duration_option(stop, "interrupted")
     p.add_argument(
         "--mavcan-bus",
         metavar="N",
@@ -336,13 +341,7 @@ def _tlog_commands(commands) -> None:
     p.add_argument("file", metavar="FILE", help="tlog to write (overwritten)")
     s = argparse.SUPPRESS
     p.add_argument("--connect", metavar="URL", default=s, help=f"pymavlink connection string (default {DEFAULT_URL})")
-    p.add_argument(
-        "--duration",
-        metavar="S",
-        type=positive_float,
-        default=None,
-        help="stop after S wall seconds (default: until SIGINT/SIGTERM)",
-    )
+    _duration_option(p, "SIGINT/SIGTERM")
     p.add_argument(
         "--rate",
         metavar="HZ",

@@ -5,13 +5,13 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-from autopilot.params import ParamSpec
+from autopilot.params import ParamSpec, int_spec
 
 
 def can_params(rate_hz: int = 400) -> list[ParamSpec]:
     """CAN_NODE_ID and CAN_ESC_RATE, for the vehicle's parameter table."""
     return [
-        ParamSpec("CAN_NODE_ID", 10, 1, 127, "", "DroneCAN node id of the actuator mirror", integer=True),
+        int_spec("CAN_NODE_ID", 10, 1, 127, "DroneCAN node id of the actuator mirror"),
         ParamSpec("CAN_ESC_RATE", rate_hz, 1, 400, "Hz", "actuator command rate (capped to the bus)", integer=True),
     ]
 

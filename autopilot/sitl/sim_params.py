@@ -76,7 +76,7 @@ ROWS = [
         {"copter": _, "airship": _, "b747": _},
     ),
     SimRow(
-        ParamSpec("SIM_GPS_DISABLE", 0, 0, 1, "", "1 = GPS reports no fix", integer=True),
+        int_spec("SIM_GPS_DISABLE", 0, 0, 1, "1 = GPS reports no fix"),
         ("gps", "enabled", lambda v: v == 0),
         {v: _ for v in ALL},
     ),
@@ -137,7 +137,7 @@ ROWS = [
     ),
     SimRow(ParamSpec("SIM_GUST_DUR", 5.0, 0.1, 60.0, "s", "gust duration (seed 5 s)"), None, {"airship": _}),
     SimRow(
-        ParamSpec("SIM_GUST_START", 0, 0, 1, "", "write 1: a gust starts now; back to 0 at its end", integer=True),
+        int_spec("SIM_GUST_START", 0, 0, 1, "write 1: a gust starts now; back to 0 at its end"),
         None,
         {"airship": _},
     ),

@@ -4,7 +4,7 @@ WP_LOITER_RAD, RLL_RATE_*, YAW_RATE_*), B7_ otherwise."""
 
 from __future__ import annotations
 
-from autopilot.params import ParamSpec, pid_specs
+from autopilot.params import ParamSpec, int_spec, pid_specs
 
 CTRL_PID, CTRL_LQR, CTRL_PP = 0, 1, 2
 
@@ -14,29 +14,27 @@ CTRL_DOC = "lateral law: 0 PID cascade, 1 LQR, 2 pole placement"
 
 def ctrl_type_spec() -> ParamSpec:
     """CTRL_TYPE for the 747: LQR by default (the seed's conclusion, §6)."""
-    return ParamSpec("CTRL_TYPE", CTRL_LQR, 0, 2, "", CTRL_DOC, integer=True)
+    return int_spec("CTRL_TYPE", CTRL_LQR, 0, 2, CTRL_DOC)
 
 
 def b747_specs() -> list[ParamSpec]:
     """The stack's own table (CTRL_TYPE comes with the identity parameters)."""
     S = ParamSpec
     return [
-        S("B7_OBSERVER", 1, 0, 1, "", "0 full state from the sensors, 1 observer on measured [v, r]", integer=True),
+        int_spec("B7_OBSERVER", 1, 0, 1, "0 full state from the sensors, 1 observer on measured [v, r]"),
         # pole placement, seed §5.2 (MIL-F-8785C Class III, Cat. A, Level 1)
         S("B7_PP_ROLL", -0.8, -5.0, -0.05, "1/s", "roll-subsidence pole (seed -0.8)"),
         S("B7_PP_DR_WN", 0.5, 0.05, 3.0, "rad/s", "Dutch-roll natural frequency (seed 0.5)"),
         S("B7_PP_DR_ZETA", 0.7, 0.1, 0.95, "", "Dutch-roll damping ratio (seed 0.7)"),
         S("B7_PP_SPIRAL", -0.0346, -2.0, -0.005, "1/s", "spiral pole (seed -0.0346)"),
         S("B7_PP_OBS_MUL", 2.0, 1.0, 10.0, "", "observer poles = this times the controller's (seed 2)"),
-        S(
+        int_spec(
             "B7_PP_GAIN",
             0,
             0,
             1,
-            "",
             "pole-placement gain: 0 python-control place on B7_PP_* poles, "
             "1 the seed's printed Eq.44 gain (places the seed's poles only)",
-            integer=True,
         ),
         # LQR, seed §5.3 Eq.46-47: Q = I4, R = 10 I2
         S("B7_LQR_QV", 1.0, 0.0, 1e4, "", "LQR state weight on v"),

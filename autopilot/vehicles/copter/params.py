@@ -5,7 +5,7 @@ and parameter files carry over; gains were tuned for the seed 002 airframe (docs
 from __future__ import annotations
 
 from autopilot.fence_rally import FENCE_RALLY_PARAMS
-from autopilot.params import ParamSpec, pid_specs
+from autopilot.params import ParamSpec, int_spec, pid_specs
 from autopilot.stack import gcs_params, identity_params
 
 COPTER_PARAMS: list[ParamSpec] = [
@@ -40,7 +40,7 @@ COPTER_PARAMS: list[ParamSpec] = [
     ParamSpec("WPNAV_SPEED_DN", 150, 10, 500, "cm/s", "descent speed in auto modes"),
     ParamSpec("WPNAV_ACCEL", 250, 50, 500, "cm/s/s", "horizontal acceleration on waypoint legs"),
     ParamSpec("WPNAV_JERK", 5.0, 0.5, 20.0, "m/s/s/s", "jerk limit on waypoint legs"),
-    ParamSpec("WP_YAW_BEHAVIOR", 0, 0, 1, "", "0 keep heading, 1 face next waypoint", integer=True),
+    int_spec("WP_YAW_BEHAVIOR", 0, 0, 1, "0 keep heading, 1 face next waypoint"),
     ParamSpec("LOIT_SPEED", 1250, 20, 3500, "cm/s", "loiter pilot speed at full stick"),
     ParamSpec("PILOT_SPEED_UP", 250, 50, 500, "cm/s", "pilot climb rate at full stick"),
     ParamSpec("PILOT_SPEED_DN", 0, 0, 500, "cm/s", "pilot descent rate, 0 = PILOT_SPEED_UP"),
@@ -106,7 +106,7 @@ LQR_PRESETS = {
 COPTER_PARAMS += [
     *(ParamSpec(n, q, 0.0, 1e6, "", "LQR state weight") for n, q in zip(LQR_Q_NAMES, DEFAULT_Q)),
     *(ParamSpec(n, r, 1e-6, 1e10, "", "LQR input weight") for n, r in zip(LQR_R_NAMES, DEFAULT_R)),
-    ParamSpec("LQR_PRESET", 0, 0, 3, "", "load Q/R: 1 seed manual, 2 seed GA(1), 3 seed GA(2)", integer=True),
+    int_spec("LQR_PRESET", 0, 0, 3, "load Q/R: 1 seed manual, 2 seed GA(1), 3 seed GA(2)"),
     # mission commands, fence, rally (appended so that the indices above stay where they were)
     ParamSpec("CIRCLE_RADIUS", 1000, 0, 200000, "cm", "NAV_LOITER_TURNS radius when the item gives 0"),
     ParamSpec("CIRCLE_RATE", 20, -90, 90, "deg/s", "NAV_LOITER_TURNS angular rate limit"),

@@ -6,13 +6,11 @@ gains kept)."""
 
 from __future__ import annotations
 
-from autopilot.params import ParamSpec
+from autopilot.params import ParamSpec, int_spec
 from autopilot.stack import gcs_params, identity_params
 
 DESIGN_PARAMS = [
-    ParamSpec(
-        "EST_TYPE", 3, 1, 3, "", "observer: 1 pole placement, 2 Kalman, 3 both in series (seed §6)", integer=True
-    ),
+    int_spec("EST_TYPE", 3, 1, 3, "observer: 1 pole placement, 2 Kalman, 3 both in series (seed §6)"),
     ParamSpec("DLQ_Q_X", 100.0, 0.0, 1e6, "", "LQR weight on along-heading error (seed start 100)"),
     ParamSpec("DLQ_Q_Y", 1000.0, 0.0, 1e6, "", "LQR weight on sideways error (seed start 100)"),
     ParamSpec("DLQ_Q_PSI", 0.0, 0.0, 1e6, "", "LQR weight on heading error"),
@@ -21,7 +19,7 @@ DESIGN_PARAMS = [
     ParamSpec("DLQ_Q_R", 0.0, 0.0, 1e6, "", "LQR weight on yaw rate"),
     ParamSpec("DLQ_R", 3.0, 1e-3, 1e6, "", "LQR weight on each thrust (seed start 1)"),
     ParamSpec("DLQ_AIRSPD", 3.0, 0.5, 8.0, "m/s", "design point: hover nose into a wind of this speed"),
-    ParamSpec("DLQ_FF", 1, 0, 1, "", "1 cancel the estimated wind force with thrust", integer=True),
+    int_spec("DLQ_FF", 1, 0, 1, "1 cancel the estimated wind force with thrust"),
     ParamSpec("DOBS_POLE", 4.0, 0.05, 20.0, "rad/s", "pole-placement observer speed"),
     ParamSpec("DKF_Q_VEL", 1.0, 0.0, 1e3, "", "Kalman process noise on u and v (per s)"),
     ParamSpec("DKF_Q_YAWR", 0.1, 0.0, 1e3, "", "Kalman process noise on r (per s)"),
@@ -53,4 +51,4 @@ DORA_PARAMS = [
     *NAV_PARAMS,
 ]
 # the seed's flight is the LQR; CTRL_TYPE defaults to it here
-DORA_PARAMS[2] = ParamSpec("CTRL_TYPE", 1, 0, 1, "", DORA_PARAMS[2].doc, integer=True)
+DORA_PARAMS[2] = int_spec("CTRL_TYPE", 1, 0, 1, DORA_PARAMS[2].doc)
