@@ -175,6 +175,15 @@ def _utc(timestamp_us: int) -> str:
     return time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime(timestamp_us / 1e6))
 
 
+def _figure(label: str, value: float | None, fmt: str, source: str, missing: str) -> str:
+    """'label: value unit (source)', with fmt as 'SPEC UNIT' (e.g. '.2f m'); 'label: n/a (missing)'
+    when there is no value."""
+    if value is None:
+        return f"{label}: n/a ({missing})"
+    spec, unit = fmt.split(" ", 1)
+    return f"{label}: {value:{spec}} {unit} ({source})"
+
+
 def format_summary(s: FlightSummary, *, max_statustexts: int = 10) -> str:
     """The summary as the text ``python -m gcs_tools summary`` prints."""
     lines = [
@@ -212,18 +221,12 @@ def format_summary(s: FlightSummary, *, max_statustexts: int = 10) -> str:
         lines.append("mission items reached: " + ", ".join(f"{seq} at t={t:.2f} s" for t, seq in s.reached))
     else:
         lines.append("mission items reached: none")
-    if s.max_rel_alt_m is not None:
-        lines.append(f"max relative altitude: {s.max_rel_alt_m:.2f} m ({s.alt_source})")
-    else:
-        lines.append("max relative altitude: n/a (no GLOBAL_POSITION_INT or VFR_HUD)")
-    if s.max_groundspeed_mps is not None:
-        lines.append(f"max ground speed: {s.max_groundspeed_mps:.2f} m/s ({s.speed_source})")
-    else:
-        lines.append("max ground speed: n/a (no VFR_HUD or GLOBAL_POSITION_INT)")
-    if s.distance_m is not None:
-        lines.append(f"distance flown: {s.distance_m:.1f} m (GLOBAL_POSITION_INT)")
-    else:
-        lines.append("distance flown: n/a (no GLOBAL_POSITION_INT with a position)")
+    gpi = "GLOBAL_POSITION_INT"
+    lines += [
+        _figure("max relative altitude", s.max_rel_alt_m, ".2f m", s.alt_source, f"no {gpi} or VFR_HUD"),
+        _figure("max ground speed", s.max_groundspeed_mps, ".2f m/s", s.speed_source, f"no VFR_HUD or {gpi}"),
+        _figure("distance flown", s.distance_m, ".1f m", gpi, f"no {gpi} with a position"),
+    ]
     lines.append(f"STATUSTEXT: {len(s.statustexts)}")
     for t, severity, text in s.statustexts[:max_statustexts]:
         lines.append(f"  t={t:8.2f} s  [{_enum_name('MAV_SEVERITY', severity, 'MAV_SEVERITY_')}] {text}")
