@@ -169,6 +169,14 @@ def _is_int(v: float) -> bool:
     return math.isfinite(v) and v == int(v)
 
 
+def _check_repeat(item: mi.MissionItem, count: float, count_p: int, cycle_s: float, cycle_p: int) -> None:
+    """A DO_REPEAT_* item's repeat count (>= 1, -1 forever) and cycle time (> 0)."""
+    if not (_is_int(count) and (count >= 1 or count == -1)):
+        raise _err(item, f"repeat count {count:g} must be >= 1 (-1 forever)", count_p)
+    if not cycle_s > 0:
+        raise _err(item, f"cycle time {cycle_s:g} s must be positive", cycle_p)
+
+
 def check_params(item: mi.MissionItem) -> None:
     """Per-command parameter checks (ranges ArduPilot's AP_Mission conversion or the
     MAVLink definition imposes). Raises MissionItemError naming the parameter."""
@@ -224,19 +232,13 @@ def check_params(item: mi.MissionItem) -> None:
         if not (_is_int(p2) and 0 <= p2 <= PWM_MAX):
             raise _err(item, f"PWM {p2:g} outside 0..{PWM_MAX}", P2)
     if c == DO_REPEAT_SERVO:
-        if not (_is_int(p3) and (p3 >= 1 or p3 == -1)):
-            raise _err(item, f"repeat count {p3:g} must be >= 1 (-1 forever)", P3)
-        if not p4 > 0:
-            raise _err(item, f"cycle time {p4:g} s must be positive", P4)
+        _check_repeat(item, p3, P3, p4, P4)
     if c in (DO_SET_RELAY, DO_REPEAT_RELAY) and not (_is_int(p1) and 0 <= p1 < RELAYS):
         raise _err(item, f"relay {p1:g} outside 0..{RELAYS - 1}", P1)
     if c == DO_SET_RELAY and p2 not in (0.0, 1.0, 2.0):
         raise _err(item, f"setting {p2:g} must be 0 (off), 1 (on) or 2 (toggle)", P2)
     if c == DO_REPEAT_RELAY:
-        if not (_is_int(p2) and (p2 >= 1 or p2 == -1)):
-            raise _err(item, f"repeat count {p2:g} must be >= 1 (-1 forever)", P2)
-        if not p3 > 0:
-            raise _err(item, f"cycle time {p3:g} s must be positive", P3)
+        _check_repeat(item, p2, P2, p3, P3)
     if c == DO_SET_ROI and not (_is_int(p1) and 0 <= p1 <= ROI_TARGET):
         raise _err(item, f"ROI mode {p1:g} outside 0..4", P1)
     if c == DO_FENCE_ENABLE and p1 not in (0.0, 1.0, 2.0):

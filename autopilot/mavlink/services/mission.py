@@ -167,16 +167,22 @@ class MissionService(Service):
     def _mtype(msg) -> int:
         return getattr(msg, "mission_type", 0) or 0
 
+    def _served(self, link, msg):
+        """(mission type, its store); MISSION_ACK UNSUPPORTED and no store for a type not served."""
+        mt = self._mtype(msg)
+        store = self.stores.get(mt)
+        if store is None:
+            self._ack(link, msg, m.MAV_MISSION_UNSUPPORTED, mt)
+        return mt, store
+
     @staticmethod
     def _same_gcs(up, msg) -> bool:
         return (up.sysid, up.compid) == (msg.get_srcSystem(), msg.get_srcComponent())
 
     # -- upload ------------------------------------------------------------------------------
     def _on_count(self, link, msg) -> None:
-        mt = self._mtype(msg)
-        store = self.stores.get(mt)
+        mt, store = self._served(link, msg)
         if store is None:
-            self._ack(link, msg, m.MAV_MISSION_UNSUPPORTED, mt)
             return
         up = self.uploads.get(mt)
         if up is not None and not self._same_gcs(up, msg):
@@ -295,10 +301,8 @@ class MissionService(Service):
         link.send(m.MAVLink_mission_count_message(msg.get_srcSystem(), msg.get_srcComponent(), n, mt))
 
     def _on_request(self, link, msg) -> None:
-        mt = self._mtype(msg)
-        store = self.stores.get(mt)
+        mt, store = self._served(link, msg)
         if store is None:
-            self._ack(link, msg, m.MAV_MISSION_UNSUPPORTED, mt)
             return
         items = store.items()
         if not 0 <= msg.seq < len(items):
