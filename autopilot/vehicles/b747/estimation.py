@@ -34,27 +34,24 @@ class B747Estimator:
     def _finite(*vals: float) -> bool:
         return all(math.isfinite(v) for v in vals)
 
+    def _take(self, source: str, **values: float) -> None:
+        """Keep the sample's values (and note that `source` has spoken) if all are finite; count
+        it as bad otherwise."""
+        if self._finite(*values.values()):
+            vars(self).update(values)
+            self.have[source] = True
+        else:
+            self.bad_samples += 1
+
     def on_gyro(self, s: ImuSample) -> None:
         p, _q, r = s.gyro_frd_rads
-        if self._finite(p, r):
-            self.p_rads, self.r_rads = p, r
-            self.have["gyro"] = True
-        else:
-            self.bad_samples += 1
+        self._take("gyro", p_rads=p, r_rads=r)
 
     def on_attitude(self, s: AttitudeSample) -> None:
-        if self._finite(s.roll_rad, s.heading_rad):
-            self.roll_rad, self.heading_rad = s.roll_rad, s.heading_rad
-            self.have["ahrs"] = True
-        else:
-            self.bad_samples += 1
+        self._take("ahrs", roll_rad=s.roll_rad, heading_rad=s.heading_rad)
 
     def on_air(self, s: AirDataSample) -> None:
-        if self._finite(s.airspeed_mps, s.sideslip_rad):
-            self.airspeed_mps, self.sideslip_rad = s.airspeed_mps, s.sideslip_rad
-            self.have["air"] = True
-        else:
-            self.bad_samples += 1
+        self._take("air", airspeed_mps=s.airspeed_mps, sideslip_rad=s.sideslip_rad)
 
     def on_gps(self, s: GpsSample) -> None:
         self.gps_fix_type, self.num_sats = s.fix_type, s.num_sats
