@@ -154,28 +154,14 @@ class MavCanBus(can.BusABC):
         self._conn.close()
 
 
-def open_monitor_bus(
-    spec: str,
-    *,
-    mavcan_bus: int = 1,
-    target_system: int = 1,
-    target_component: int = 1,
-    source_system: int = 255,
-    source_component: int = MAV_COMP_ID_MAVCAN,
-) -> can.BusABC:
-    """Open a bus for the monitor; raises autopilot.can_mirror.CanBusError."""
+def open_monitor_bus(spec: str, *, mavcan_bus: int = 1, **mavcan_ids) -> can.BusABC:
+    """Open a bus for the monitor (mavcan_ids: MavCanBus's target/source ids and their defaults);
+    raises autopilot.can_mirror.CanBusError."""
     kind, _, arg = spec.partition(":")
     if kind == "mavcan":
         if not arg:
             raise UnknownBusSpecError(f"CAN bus spec {spec!r} needs a pymavlink URL: mavcan:URL")
-        return MavCanBus(
-            arg,
-            bus_number=mavcan_bus,
-            target_system=target_system,
-            target_component=target_component,
-            source_system=source_system,
-            source_component=source_component,
-        )
+        return MavCanBus(arg, bus_number=mavcan_bus, **mavcan_ids)
     if kind in ("virtual", "slcan", "socketcan"):
         return open_bus(spec)
     raise UnknownBusSpecError(f"can-monitor cannot use CAN bus spec {spec!r}: use {MONITOR_SPECS}")
