@@ -33,6 +33,11 @@ class Run:
 COMPARE_PARAMS = {"SIM_GPS_NOISE": 0.05}
 
 
+def _hovering(ctrl: int, seed: int, params: dict | None = None):
+    """The comparison's start: hovering at 10 m with COMPARE_PARAMS (and `params`)."""
+    return hovering_copter(ctrl, seed, {**COMPARE_PARAMS, **(params or {})})
+
+
 def hovering_copter(ctrl: int, seed: int, params: dict | None = None, settle_s: float = 4.0):
     """A quadcopter SITL (CTRL_TYPE ctrl, extra parameters) hovering at 10 m in GUIDED, settle_s
     after reaching it; returns (vehicle, copter stack)."""
@@ -71,7 +76,7 @@ def _record(v, c, run: Run, axes: dict, seconds: float, each=None) -> None:
 def run_scenario(name: str, ctrl: int, law: str, seed: int = 3, params: dict | None = None) -> Run:
     """One scenario under CTRL_TYPE `ctrl`; `params` (e.g. SIM_WIND_SPD) are set at start,
     over COMPARE_PARAMS (what a campaign varies)."""
-    v, c = hovering_copter(ctrl, seed, {**COMPARE_PARAMS, **(params or {})})
+    v, c = _hovering(ctrl, seed, params)
     run = Run(law)
     x = v.x
     if name == "step-xyz":
