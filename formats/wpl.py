@@ -97,6 +97,30 @@ class MissionItem:
         return "\t".join(fields)
 
 
+# Float-position frames in files (MAV_FRAME_GLOBAL, _RELATIVE_ALT, _TERRAIN_ALT) -> the *_INT
+# frames MISSION_ITEM_INT carries (pinned to pymavlink's constants in tests/unit/test_formats.py).
+FILE_TO_INT_FRAME = {0: 5, 3: 6, 10: 11}
+
+
+def int_fields(item: MissionItem) -> dict:
+    """The item as MISSION_ITEM_INT's fields (no target ids, no mission type): the frame as its
+    _INT twin, x and y in 1e-7 degrees."""
+    return dict(
+        seq=item.seq,
+        frame=FILE_TO_INT_FRAME.get(item.frame, item.frame),
+        command=item.command,
+        current=item.current,
+        autocontinue=item.autocontinue,
+        param1=item.param1,
+        param2=item.param2,
+        param3=item.param3,
+        param4=item.param4,
+        x=int(round(item.x * 1e7)),
+        y=int(round(item.y * 1e7)),
+        z=item.z,
+    )
+
+
 def _parse_int(text: str, name: str, path: str, lineno: int) -> int:
     try:
         value = int(text)
@@ -157,14 +181,17 @@ def parse_wpl(text: str, *, path: str = "<string>") -> list[MissionItem]:
     return items
 
 
+def read_text(path: str | Path, error: type[Exception]) -> str:
+    """The file as UTF-8 text; `error` (a format error class taking path=) if it is not text."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"not a text file: {exc}", path=str(path)) from exc
+
+
 def load_wpl(path: str | Path) -> list[MissionItem]:
     """Read a QGC WPL 110 file; raises WaypointFileError or OSError."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise WaypointFileError(f"not a text file: {exc}", path=str(path)) from exc
-    return parse_wpl(text, path=str(path))
+    return parse_wpl(read_text(path, WaypointFileError), path=str(path))
 
 
 def check_sequence(items: Sequence[MissionItem]) -> None:

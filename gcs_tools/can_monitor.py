@@ -158,33 +158,17 @@ class MavCanBus(can.BusABC):
         self._conn.close()
 
 
-def open_monitor_bus(
-    spec: str,
-    *,
-    mavcan_bus: int = 1,
-    target_system: int = 1,
-    target_component: int = 1,
-    source_system: int = 255,
-    source_component: int = MAV_COMP_ID_MAVCAN,
-    signing_key: bytes | None = None,
-) -> can.BusABC:
-    """Open a bus for the monitor; raises autopilot.can_mirror.CanBusError. A signing key
-    is for mavcan: only (the other kinds carry no MAVLink): UnknownBusSpecError there."""
+def open_monitor_bus(spec: str, *, mavcan_bus: int = 1, signing_key: bytes | None = None, **mavcan_ids) -> can.BusABC:
+    """Open a bus for the monitor (mavcan_ids: MavCanBus's target/source ids and their defaults);
+    raises autopilot.can_mirror.CanBusError. A signing key is for mavcan: only (the other kinds
+    carry no MAVLink): UnknownBusSpecError there."""
     kind, _, arg = spec.partition(":")
     if signing_key is not None and kind != "mavcan":
         raise UnknownBusSpecError(f"--signing-key signs MAVLink: it applies to a mavcan:URL bus only, not to {spec!r}")
     if kind == "mavcan":
         if not arg:
             raise UnknownBusSpecError(f"CAN bus spec {spec!r} needs a pymavlink URL: mavcan:URL")
-        return MavCanBus(
-            arg,
-            bus_number=mavcan_bus,
-            target_system=target_system,
-            target_component=target_component,
-            source_system=source_system,
-            source_component=source_component,
-            signing_key=signing_key,
-        )
+        return MavCanBus(arg, bus_number=mavcan_bus, signing_key=signing_key, **mavcan_ids)
     if kind in ("virtual", "slcan", "socketcan"):
         return open_bus(spec)
     raise UnknownBusSpecError(f"can-monitor cannot use CAN bus spec {spec!r}: use {MONITOR_SPECS}")
@@ -345,15 +329,7 @@ def run_can_monitor(
                 last_frame = time.monotonic()
             continue
         last_frame = time.monotonic()
-        t = decoder.feed(
-            msg.arbitration_id,
-            bytes(msg.data),
-            extended=msg.is_extended_id,
-            timestamp=msg.timestamp,
-            remote=msg.is_remote_frame,
-            error=msg.is_error_frame,
-            fd=msg.is_fd,
-        )
+        t = decoder.feed_message(msg)
         if t is None:
             continue
         ts = msg.timestamp if t.timestamp is None else t.timestamp

@@ -107,6 +107,40 @@ component_id = _number(int, lambda v: 0 <= v <= 255, "a component id (0..255)")
 positive_int = _number(int, lambda v: v >= 1, "a positive integer")
 
 
+ID_NAMES = ("source_system", "source_component", "target_system", "target_component")
+
+
+def _duration_option(parser, until: str) -> None:
+    """--duration S: stop after S wall seconds (None: until `until`)."""
+    parser.add_argument(
+        "--duration",
+        metavar="S",
+        type=positive_float,
+        default=None,
+        help=f"stop after S wall seconds (default: until {until})",
+    )
+
+
+def _ids(args: argparse.Namespace) -> dict:
+    """The four MAVLink ids the command line gave (or their defaults), as keyword arguments."""
+    return {name: getattr(args, name) for name in ID_NAMES}
+
+
+def _id_options(parser, targets: bool = True, context: str = "") -> None:
+    """--source-system and --source-component (and --target-system, --target-component), each
+    SUPPRESSed so that a value given before the subcommand is not overwritten."""
+    options = [
+        ("--source-system", system_id, "our MAVLink system id", DEFAULT_SOURCE_SYSTEM),
+        ("--source-component", component_id, "our MAVLink component id", DEFAULT_SOURCE_COMPONENT),
+        ("--target-system", system_id, "vehicle system id", DEFAULT_TARGET_SYSTEM),
+        ("--target-component", component_id, "vehicle component id", DEFAULT_TARGET_COMPONENT),
+    ]
+    for flag, kind, what, default in options if targets else options[:2]:
+        parser.add_argument(
+            flag, metavar="N", type=kind, default=argparse.SUPPRESS, help=f"{what}{context} (default {default})"
+        )
+
+
 def _common_options(parser: argparse.ArgumentParser) -> None:
     # SUPPRESS keeps values given before the subcommand from being overwritten.
     group = parser.add_argument_group("connection")
@@ -114,34 +148,7 @@ def _common_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--connect", metavar="URL", default=s, help=f"pymavlink connection string (default {DEFAULT_URL})"
     )
-    group.add_argument(
-        "--source-system",
-        metavar="N",
-        type=system_id,
-        default=s,
-        help=f"our MAVLink system id (default {DEFAULT_SOURCE_SYSTEM})",
-    )
-    group.add_argument(
-        "--source-component",
-        metavar="N",
-        type=component_id,
-        default=s,
-        help=f"our MAVLink component id (default {DEFAULT_SOURCE_COMPONENT})",
-    )
-    group.add_argument(
-        "--target-system",
-        metavar="N",
-        type=system_id,
-        default=s,
-        help=f"vehicle system id (default {DEFAULT_TARGET_SYSTEM})",
-    )
-    group.add_argument(
-        "--target-component",
-        metavar="N",
-        type=component_id,
-        default=s,
-        help=f"vehicle component id (default {DEFAULT_TARGET_COMPONENT})",
-    )
+    _id_options(group)
     group.add_argument(
         "--timeout",
         metavar="S",
@@ -307,13 +314,7 @@ def _can_monitor_command(commands) -> None:
     _signing_key_option(p)  # mavcan: only
     stop = p.add_mutually_exclusive_group()
     stop.add_argument("--count", metavar="N", type=positive_int, default=None, help="stop after N lines")
-    stop.add_argument(
-        "--duration",
-        metavar="S",
-        type=positive_float,
-        default=None,
-        help="stop after S wall seconds (default: until interrupted)",
-    )
+    _duration_option(stop, "interrupted")
     p.add_argument(
         "--mavcan-bus",
         metavar="N",
@@ -321,35 +322,7 @@ def _can_monitor_command(commands) -> None:
         default=1,
         help="vehicle CAN bus for mavcan: (1-based, default 1)",
     )
-    s = argparse.SUPPRESS
-    p.add_argument(
-        "--source-system",
-        metavar="N",
-        type=system_id,
-        default=s,
-        help=f"our MAVLink system id for mavcan: (default {DEFAULT_SOURCE_SYSTEM})",
-    )
-    p.add_argument(
-        "--source-component",
-        metavar="N",
-        type=component_id,
-        default=s,
-        help=f"our MAVLink component id for mavcan: (default {DEFAULT_SOURCE_COMPONENT})",
-    )
-    p.add_argument(
-        "--target-system",
-        metavar="N",
-        type=system_id,
-        default=s,
-        help=f"vehicle system id for mavcan: (default {DEFAULT_TARGET_SYSTEM})",
-    )
-    p.add_argument(
-        "--target-component",
-        metavar="N",
-        type=component_id,
-        default=s,
-        help=f"vehicle component id for mavcan: (default {DEFAULT_TARGET_COMPONENT})",
-    )
+    _id_options(p, context=" for mavcan:")
     p.set_defaults(func=cmd_can_monitor)
 
 
@@ -375,13 +348,7 @@ def _tlog_commands(commands) -> None:
     p.add_argument("file", metavar="FILE", help="tlog to write (overwritten)")
     s = argparse.SUPPRESS
     p.add_argument("--connect", metavar="URL", default=s, help=f"pymavlink connection string (default {DEFAULT_URL})")
-    p.add_argument(
-        "--duration",
-        metavar="S",
-        type=positive_float,
-        default=None,
-        help="stop after S wall seconds (default: until SIGINT/SIGTERM)",
-    )
+    _duration_option(p, "SIGINT/SIGTERM")
     p.add_argument(
         "--rate",
         metavar="HZ",
@@ -389,20 +356,7 @@ def _tlog_commands(commands) -> None:
         default=4,
         help="stream rate requested from the vehicle (default 4)",
     )
-    p.add_argument(
-        "--source-system",
-        metavar="N",
-        type=system_id,
-        default=s,
-        help=f"our MAVLink system id (default {DEFAULT_SOURCE_SYSTEM})",
-    )
-    p.add_argument(
-        "--source-component",
-        metavar="N",
-        type=component_id,
-        default=s,
-        help=f"our MAVLink component id (default {DEFAULT_SOURCE_COMPONENT})",
-    )
+    _id_options(p, targets=False)
     _signing_key_option(p)
     p.set_defaults(func=cmd_record)
 
@@ -528,14 +482,7 @@ def default_timeout(args: argparse.Namespace) -> float | None:
 def connect(args: argparse.Namespace) -> VehicleLink:
     """Open --connect, arm the --timeout deadline and wait for the vehicle HEARTBEAT."""
     key = optional_key(args.signing_key)
-    link = VehicleLink(
-        args.connect,
-        source_system=args.source_system,
-        source_component=args.source_component,
-        target_system=args.target_system,
-        target_component=args.target_component,
-        link_timeout=args.link_timeout,
-    )
+    link = VehicleLink(args.connect, link_timeout=args.link_timeout, **_ids(args))
     use_key(link.master, key)
     try:
         link.set_deadline(args.timeout, what=args.key)
@@ -819,11 +766,8 @@ def cmd_can_monitor(args: argparse.Namespace) -> int:
             count=args.count,
             duration=args.duration,
             mavcan_bus=args.mavcan_bus,
-            target_system=args.target_system,
-            target_component=args.target_component,
-            source_system=args.source_system,
-            source_component=args.source_component,
             signing_key=optional_key(args.signing_key),
+            **_ids(args),
         )
     except UnknownBusSpecError as exc:
         err(str(exc))

@@ -34,9 +34,16 @@ COMPARE_PARAMS = {"SIM_GPS_NOISE": 0.05}
 
 
 def _hovering(ctrl: int, seed: int, params: dict | None = None):
+    """The comparison's start: hovering at 10 m with COMPARE_PARAMS (and `params`)."""
+    return hovering_copter(ctrl, seed, {**COMPARE_PARAMS, **(params or {})})
+
+
+def hovering_copter(ctrl: int, seed: int, params: dict | None = None, settle_s: float = 4.0):
+    """A quadcopter SITL (CTRL_TYPE ctrl, extra parameters) hovering at 10 m in GUIDED, settle_s
+    after reaching it; returns (vehicle, copter stack)."""
     from autopilot.sitl.copter import SimVehicle
 
-    v = SimVehicle(seed=seed, extra_params={**COMPARE_PARAMS, **(params or {}), "CTRL_TYPE": ctrl})
+    v = SimVehicle(seed=seed, extra_params={**(params or {}), "CTRL_TYPE": ctrl})
     c = v.copter
     if not v.run_until(lambda: c.est.position_ok, 30):
         raise RuntimeError("no position estimate")
@@ -44,7 +51,7 @@ def _hovering(ctrl: int, seed: int, params: dict | None = None):
     c.arm()
     c.takeoff(10.0)
     v.run_until(lambda: c.alt_above_home_m() > 9.7 and c.landed_state == 2, 40)
-    v.run_for(4.0)
+    v.run_for(settle_s)
     return v, c
 
 

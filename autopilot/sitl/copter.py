@@ -16,9 +16,8 @@ from autopilot.estimation import Estimator
 from autopilot.frames import quat_to_euler, wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.params import ParamError
-from autopilot.sitl.base import SimVehicleBase
+from autopilot.sitl.base import BARO_HZ, GPS_HZ, MAG_HZ, SLOW_HZ, SimVehicleBase
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
-from autopilot.sitl.scheduler import Scheduler
 from autopilot.sitl.sim_params import sim_spec, sim_specs
 from autopilot.vehicles.copter.params import COPTER_PARAMS
 from autopilot.vehicles.copter.stack import Copter
@@ -29,11 +28,7 @@ from plants.copter.model import Quadcopter
 PHYSICS_HZ = 1200  # SIM_RATE_HZ's default
 CONTROL_HZ = 400
 IMU_HZ = 400
-BARO_HZ = 50
-MAG_HZ = 50
-GPS_HZ = 10
 SENSOR_HZ = (IMU_HZ, BARO_HZ, GPS_HZ, MAG_HZ)
-SLOW_HZ = 10
 
 # SIM_RATE_HZ came last: the parameters before it keep their indices
 SIM_PARAMS = [*sim_specs("copter"), *can_params(), sim_spec("copter", "SIM_RATE_HZ")]
@@ -65,26 +60,20 @@ class SimVehicle(SimVehicleBase):
 
     MAV_TYPE = 2  # MAV_TYPE_QUADROTOR
 
-    def __init__(
-        self,
-        home: tuple[float, float, float, float] = (-35.363262, 149.165237, 584.0, 0.0),
-        seed: int = 0,
-        params_file: str | None = None,
-        extra_params: dict | None = None,
-    ) -> None:
-        self.home = home
-        self.seed = seed
-        self.params = self.load_params([*COPTER_PARAMS, *STREAM_PARAMS, *SIM_PARAMS], params_file, extra_params)
-        rngs = self.rngs(seed, 5)
+    def param_specs(self) -> list:
+        return [*COPTER_PARAMS, *STREAM_PARAMS, *SIM_PARAMS]
+
+    def build(self) -> None:
+        rngs = self.rngs(self.seed, 5)
         self.plant = Quadcopter()
-        self.x = self.plant.initial_state(math.radians(home[3]))
+        self.x = self.plant.initial_state(math.radians(self.home[3]))
         self.u = [0.0] * 7
         self.truth = Truth()
         p = self.params
         self.build_3d_sensors(rngs, SENSOR_HZ)
         self.battery = Battery(full_v=p["SIM_BATT_VOLTAGE"])
         p.subscribe("SIM_", self.apply_sim_param)
-        self.copter = Copter(
+        self.stack = self.copter = Copter(
             p,
             self.plant.layout,
             Estimator(imu_rate_hz=IMU_HZ),
@@ -96,24 +85,13 @@ class SimVehicle(SimVehicleBase):
         p.subscribe("SIM_RATE_HZ", lambda n, v: physics_rate_hz(v))
         self.physics_hz = physics_rate_hz(p["SIM_RATE_HZ"])
         self._dt = 1.0 / self.physics_hz
-        self.sched = Scheduler(self.physics_hz)
-        s = self.sched
-        self.add_3d_sensor_tasks(SENSOR_HZ)
-        s.add("control", CONTROL_HZ, self._control)
-        s.add("slow", SLOW_HZ, self._slow)
-        s.add("physics", self.physics_hz, self._physics)
+        self.schedule(self.physics_hz, CONTROL_HZ, self.sensor_tasks_3d(SENSOR_HZ))
 
-    @property
-    def stack(self) -> Copter:
-        """The flight stack the MAVLink services talk to."""
-        return self.copter
-
-    def banner(self) -> list[str]:
-        return [
-            "ArduCopter V4.5.0 (mavsitl emulator)",
-            f"Frame: {self.copter.layout.name}",
-            f"Seed 002 quadcopter, sim seed {self.seed}",
-        ]
+    BANNER = (
+        "ArduCopter V4.5.0 (mavsitl emulator)",
+        "Frame: {v.copter.layout.name}",
+        "Seed 002 quadcopter, sim seed {v.seed}",
+    )
 
     def prepare(self) -> None:
         """Before the first tick: with CTRL_TYPE 1 (2) at start the LQR (SFB) flies from the first

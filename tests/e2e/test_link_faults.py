@@ -6,13 +6,13 @@ from __future__ import annotations
 
 import os
 import subprocess
-import sys
 import time
 
 import pytest
 from pymavlink import mavutil
 from test_udp_flights import ROOT, gcs, stop
 
+from autopilot.sitl.processes import module_argv, spawn_vehicle
 from autopilot.sitl.pytest_plugin import free_udp_port as _port
 from formats.wpl import load_wpl
 
@@ -29,27 +29,7 @@ SPEEDUP = 10
 
 
 def vehicle(url: str, *extra: str, speedup: float = SPEEDUP, duration_s: float = 900):
-    return subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "autopilot",
-            "run",
-            "--plant",
-            "quadcopter",
-            "--mavlink",
-            url,
-            "--speedup",
-            str(speedup),
-            "--duration",
-            str(duration_s),
-            *extra,
-        ],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    return spawn_vehicle(url, plant="quadcopter", speedup=speedup, duration_s=duration_s, extra=extra, cwd=ROOT)
 
 
 def same_mission(got_path: str, want_path: str) -> None:
@@ -61,6 +41,16 @@ def same_mission(got_path: str, want_path: str) -> None:
     wire = [replace(w, x=round(w.x, 7), y=round(w.y, 7)) for w in want]
     assert [replace(g, x=round(g.x, 7), y=round(g.y, 7)) for g in got[1:]] == wire[1:]
     assert abs(got[0].lat - want[0].lat) < 2e-5 and abs(got[0].lon - want[0].lon) < 2e-5  # home
+
+
+def upload_and_download(port: int, tmp_path) -> str:
+    """Upload the box with gcs_tools, download it again (both must succeed); the downloaded file."""
+    up = gcs(port, "mission", "upload", BOX, "--timeout", "90")
+    assert up.returncode == 0, up.stderr
+    out = str(tmp_path / "down.waypoints")
+    down = gcs(port, "mission", "download", out, "--timeout", "90")
+    assert down.returncode == 0, down.stderr
+    return out
 
 
 def tlog_messages(path: str, types: tuple[str, ...]) -> list:
@@ -77,11 +67,7 @@ def tlog_messages(path: str, types: tuple[str, ...]) -> list:
 def test_mission_upload_and_download_identical_through_the_faults(free_udp_port, tmp_path, faults):
     proc = vehicle(f"udpout:127.0.0.1:{free_udp_port}?{faults}")
     try:
-        up = gcs(free_udp_port, "mission", "upload", BOX, "--timeout", "90")
-        assert up.returncode == 0, up.stderr
-        out = str(tmp_path / "down.waypoints")
-        down = gcs(free_udp_port, "mission", "download", out, "--timeout", "90")
-        assert down.returncode == 0, down.stderr
+        out = upload_and_download(free_udp_port, tmp_path)
     finally:
         stop(proc)
     same_mission(out, BOX)
@@ -90,9 +76,7 @@ def test_mission_upload_and_download_identical_through_the_faults(free_udp_port,
 def test_mission_round_trip_through_the_external_proxy(free_udp_port, tmp_path):
     listen = _port()
     proxy = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
+        module_argv(
             "gcs_tools.linkproxy",
             "--listen",
             str(listen),
@@ -110,18 +94,14 @@ def test_mission_round_trip_through_the_external_proxy(free_udp_port, tmp_path):
             "3",
             "--duration",
             "150",
-        ],
+        ),
         cwd=ROOT,
         stderr=subprocess.PIPE,
         text=True,
     )
     proc = vehicle(f"udpout:127.0.0.1:{listen}")
     try:
-        up = gcs(free_udp_port, "mission", "upload", BOX, "--timeout", "90")
-        assert up.returncode == 0, up.stderr
-        out = str(tmp_path / "down.waypoints")
-        down = gcs(free_udp_port, "mission", "download", out, "--timeout", "90")
-        assert down.returncode == 0, down.stderr
+        out = upload_and_download(free_udp_port, tmp_path)
     finally:
         stop(proc)
         proxy.terminate()

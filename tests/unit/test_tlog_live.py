@@ -5,8 +5,6 @@ from __future__ import annotations
 import os
 import select
 import signal
-import socket
-import subprocess
 import sys
 import threading
 import time
@@ -16,7 +14,9 @@ import pytest
 os.environ["MAVLINK20"] = "1"
 from pymavlink import mavutil  # noqa: E402
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2  # noqa: E402
+from support import LoopbackUdpThread  # noqa: E402
 
+from autopilot.sitl.processes import module_argv, spawn
 from gcs_tools import cli  # noqa: E402
 from gcs_tools.record import record, stop_on_signals  # noqa: E402
 from gcs_tools.replay import replay  # noqa: E402
@@ -46,32 +46,7 @@ def small_flight(path, seconds=6.0, rate_hz=30):
     return str(path), vehicle_packets
 
 
-class _LoopbackUdpThread:
-    """A UDP socket on 127.0.0.1 served by `_run` in a thread while the `with` block runs."""
-
-    def __init__(self, rcvbuf: int | None = None):
-        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        if rcvbuf is not None:
-            self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, rcvbuf)
-        self.sock.bind(("127.0.0.1", 0))
-        self.port = self.sock.getsockname()[1]
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, daemon=True)
-
-    def _run(self):
-        raise NotImplementedError
-
-    def __enter__(self):
-        self._thread.start()
-        return self
-
-    def __exit__(self, *exc):
-        self._stop.set()
-        self._thread.join(timeout=5)
-        self.sock.close()
-
-
-class UdpSink(_LoopbackUdpThread):
+class UdpSink(LoopbackUdpThread):
     """A loopback UDP socket collecting datagrams in a thread."""
 
     def __init__(self):
@@ -127,7 +102,7 @@ def test_replay_loops_until_stopped(tmp_path):
     assert result.sent > 2 * len(vehicle_packets)
 
 
-class FakeVehicle(_LoopbackUdpThread):
+class FakeVehicle(LoopbackUdpThread):
     """Answers the first datagram's sender with HEARTBEAT (5 Hz) and ATTITUDE (20 Hz)."""
 
     def __init__(self):
@@ -229,13 +204,7 @@ def test_stop_on_signals_turns_sigint_into_the_event():
 def test_record_killed_with_sigterm_loses_at_most_the_last_second(tmp_path):
     path = str(tmp_path / "term.tlog")
     with FakeVehicle() as fake:
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "gcs_tools", "record", path, "--connect", f"udpout:127.0.0.1:{fake.port}"],
-            cwd=ROOT,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-        )
+        proc = spawn(module_argv("gcs_tools", "record", path, "--connect", f"udpout:127.0.0.1:{fake.port}"), cwd=ROOT)
         try:
             end = time.monotonic() + 20
             while time.monotonic() < end and (not os.path.exists(path) or os.path.getsize(path) == 0):
