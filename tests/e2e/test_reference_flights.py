@@ -49,9 +49,21 @@ def fly(v, mission: str) -> None:
 BOX_TIME_TOL_S = 0.25
 
 
+# The box references were recorded when the quadcopter stopped at every waypoint; it now flies
+# through hold-0 waypoints as ArduCopter does (WP_PASS_THRU 1), so they are flown with the
+# old behaviour's parameter (the box's waypoints all have hold 0: nothing in the file says stop)
+STOP_AT_WAYPOINTS = "WP_PASS_THRU 0\n"
+
+
+def stop_at_waypoints(tmp_path, extra: str = "") -> str:
+    path = tmp_path / "stop.parm"
+    path.write_text(STOP_AT_WAYPOINTS + extra)
+    return str(path)
+
+
 @pytest.mark.parametrize("controller", ["pid", "lqr"])
-def test_box_mission_matches_its_reference_flight(sitl, controller):
-    v = sitl(seed=1, speedup=10, controller=controller)
+def test_box_mission_matches_its_reference_flight(sitl, controller, tmp_path):
+    v = sitl(seed=1, speedup=10, controller=controller, params=stop_at_waypoints(tmp_path))
     fly(v, BOX)
     assert v.stop() == 0
     # aligned on the first MISSION_ITEM_REACHED: before it, the GCS's wall-clock pacing of
@@ -64,9 +76,8 @@ def test_box_mission_matches_its_reference_flight(sitl, controller):
 def test_the_comparison_fails_when_a_gain_is_changed(sitl, tmp_path):
     if rerecording():
         pytest.skip("re-recording references")
-    params = tmp_path / "soft.parm"
-    params.write_text("PSC_VELXY_P 0.6\nPSC_POSXY_P 0.4\n")  # a much softer horizontal loop
-    v = sitl(seed=1, speedup=10, params=str(params))
+    # a much softer horizontal loop
+    v = sitl(seed=1, speedup=10, params=stop_at_waypoints(tmp_path, "PSC_VELXY_P 0.6\nPSC_POSXY_P 0.4\n"))
     fly(v, BOX)
     v.stop()
     with pytest.raises(AssertionError) as err:

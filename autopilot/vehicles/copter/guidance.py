@@ -1,6 +1,13 @@
 """Waypoint navigation of the quadcopter (ArduCopter's AC_WPNav): a straight leg from the
 position target to a point, flown by moving the target along it with a jerk-limited speed
-profile at WPNAV_SPEED / WPNAV_ACCEL / WPNAV_JERK."""
+profile at WPNAV_SPEED / WPNAV_ACCEL / WPNAV_JERK.
+
+Pass-through ("fast") waypoints, as AC_WPNav's S-curves blend two legs: with a next leg set
+(`set_next`), once this leg's target starts braking for its end the next leg's own profile
+starts too and the two displacements add up, so the target rounds the corner without
+stopping; the corner is cut by about half the braking distance. The leg ends (fly returns
+True) when this leg's part reaches its end; `start` of the next leg then carries the next
+leg's progress on."""
 
 from __future__ import annotations
 
@@ -18,6 +25,9 @@ class WaypointNav:
         self._s = 0.0
         self._v = 0.0
         self._a = 0.0
+        self.next_end: tuple[float, float, float] | None = None
+        self._n = (0.0, 0.0, 0.0)  # the next leg's (s, v, a) while blending
+        self._blending = False
 
     @property
     def active(self) -> bool:
@@ -25,15 +35,33 @@ class WaypointNav:
 
     def clear(self) -> None:
         self.leg = None
+        self.next_end = None
+        self._blending = False
+
+    @property
+    def passing(self) -> bool:
+        """True if the leg flows into a next one (its end is a pass-through waypoint)."""
+        return self.leg is not None and self.next_end is not None
+
+    def set_next(self, end_ned) -> None:
+        """The leg after this one (AC_WPNav's set_wp_destination_next): blend into it."""
+        self.next_end = tuple(end_ned)
+        self._n = (0.0, 0.0, 0.0)
+        self._blending = False
 
     def start(self, end_ned) -> None:
         """A new leg from the present position target to `end_ned` (WP_YAW_BEHAVIOR 1 faces it)."""
         c = self.c
         start = tuple(c.pos_target_ned)
+        carried = self._blending and self.leg is not None and self.next_end == tuple(end_ned)
+        if carried:  # the blended next leg becomes this one, with its progress
+            start = self.leg[1]
+            self._s, self._v, self._a = self._n
+        else:
+            self._s = self._v = self._a = 0.0
         self.leg = (start, tuple(end_ned))
-        self._s = 0.0
-        self._v = 0.0
-        self._a = 0.0
+        self.next_end = None
+        self._blending = False
         if c.params["WP_YAW_BEHAVIOR"] == 1:
             dn, de = end_ned[0] - start[0], end_ned[1] - start[1]
             if math.hypot(dn, de) > 2.0:
@@ -62,38 +90,59 @@ class WaypointNav:
             c.climb_to(ed, dt_s)
             return True
         un, ue, ud = dn / length, de / length, dd / length
-        speed = c.speed_override_mps or p["WPNAV_SPEED"] / 100.0
-        # vertical component within the climb/descent limits
-        vlim = (p["WPNAV_SPEED_UP"] if ud < 0 else p["WPNAV_SPEED_DN"]) / 100.0
-        if abs(ud) > 1e-6:
-            speed = min(speed, vlim / abs(ud))
-        acc = p["WPNAV_ACCEL"] / 100.0
-        jerk = p["WPNAV_JERK"]
-        remaining = length - self._s
-        v, a = self._v, self._a
-        # jerk-limited bang-bang profile: brake when the remaining distance is what a
-        # jerk-limited stop from (v, a) needs, else accelerate towards the leg speed
-        if remaining <= stopping_distance(v, a, acc, jerk) + v * dt_s:
-            a_want = -acc
-        else:
-            a_want = max(-acc, min(acc, (speed - v) * LEG_SPEED_GAIN))
-        # the target may not run more than a few metres ahead of the vehicle
-        if c.distance_from_target() > 4.0 and a_want > 0.0:
-            a_want = min(a_want, 0.0)
-        a = min(a_want, a + jerk * dt_s) if a_want > a else max(a_want, a - jerk * dt_s)
-        v += a * dt_s
-        if v <= 0.0:
-            # stopped: creep the rest of the way at the final-approach speed
-            v, a = (min(0.5, remaining / max(dt_s, 1e-6)) if remaining > 1e-3 else 0.0), 0.0
-        v = min(v, speed)
-        self._s = s = min(length, self._s + v * dt_s)
-        if s >= length:
-            v = a = 0.0
-        self._v, self._a = v, a
-        c.pos_target_ned = [sn + un * s, se + ue * s, sd + ud * s]
-        c.fly_to_target(dt_s, vel_ff=(un * v, ue * v), accel_ff=(un * a, ue * a))
-        c.climb_to(c.pos_target_ned[2], dt_s, vel_ff_d=ud * v)
+        ahead_ok = c.distance_from_target() <= 4.0  # the target may not run far ahead of the vehicle
+        s, v, a, braking = _profile_step(p, (un, ue, ud), length, self._s, self._v, self._a, c, dt_s, ahead_ok)
+        self._s, self._v, self._a = s, v, a
+        tn, te, td = sn + un * s, se + ue * s, sd + ud * s
+        vel = [un * v, ue * v, ud * v]
+        acc = [un * a, ue * a]
+        if self.next_end is not None and (braking or self._blending):
+            self._blending = True
+            (xn, xe, xd), (yn, ye, yd) = self.leg[1], self.next_end
+            m = math.sqrt((yn - xn) ** 2 + (ye - xe) ** 2 + (yd - xd) ** 2)
+            if m > 1e-3:
+                u2 = ((yn - xn) / m, (ye - xe) / m, (yd - xd) / m)
+                s2, v2, a2, _b = _profile_step(p, u2, m, *self._n, c, dt_s, ahead_ok)
+                self._n = (s2, v2, a2)
+                tn, te, td = tn + u2[0] * s2, te + u2[1] * s2, td + u2[2] * s2
+                vel = [vel[0] + u2[0] * v2, vel[1] + u2[1] * v2, vel[2] + u2[2] * v2]
+                acc = [acc[0] + u2[0] * a2, acc[1] + u2[1] * a2]
+        c.pos_target_ned = [tn, te, td]
+        c.fly_to_target(dt_s, vel_ff=(vel[0], vel[1]), accel_ff=(acc[0], acc[1]))
+        c.climb_to(td, dt_s, vel_ff_d=vel[2])
         return s >= length
+
+
+def _profile_step(p, u, length, s, v, a, c, dt_s, ahead_ok):
+    """One step of the jerk-limited bang-bang profile along a leg of `length` m in direction u:
+    brake when the remaining distance is what a jerk-limited stop from (v, a) needs, else
+    accelerate towards the leg speed. Returns (s, v, a, braking)."""
+    speed = c.speed_override_mps or p["WPNAV_SPEED"] / 100.0
+    # vertical component within the climb/descent limits
+    ud = u[2]
+    vlim = (p["WPNAV_SPEED_UP"] if ud < 0 else p["WPNAV_SPEED_DN"]) / 100.0
+    if abs(ud) > 1e-6:
+        speed = min(speed, vlim / abs(ud))
+    acc = p["WPNAV_ACCEL"] / 100.0
+    jerk = p["WPNAV_JERK"]
+    remaining = length - s
+    braking = remaining <= stopping_distance(v, a, acc, jerk) + v * dt_s
+    if braking:
+        a_want = -acc
+    else:
+        a_want = max(-acc, min(acc, (speed - v) * LEG_SPEED_GAIN))
+    if not ahead_ok and a_want > 0.0:
+        a_want = min(a_want, 0.0)
+    a = min(a_want, a + jerk * dt_s) if a_want > a else max(a_want, a - jerk * dt_s)
+    v += a * dt_s
+    if v <= 0.0:
+        # stopped: creep the rest of the way at the final-approach speed
+        v, a = (min(0.5, remaining / max(dt_s, 1e-6)) if remaining > 1e-3 else 0.0), 0.0
+    v = min(v, speed)
+    s = min(length, s + v * dt_s)
+    if s >= length:
+        v = a = 0.0
+    return s, v, a, braking
 
 
 def stopping_distance(v: float, a: float, a_max: float, jerk: float) -> float:

@@ -98,11 +98,27 @@ class CopterMission(mi.MissionCommands):
             c.land_start()
 
     def start_waypoint(self, item: mi.MissionItem) -> None:
+        c = self.stack
         self.stage = "leg"
-        self.nav_target = self.stack.item_target_ned(item)
-        self.stack.wpnav.start(self.nav_target)
+        self.nav_target = c.item_target_ned(item)
+        c.wpnav.start(self.nav_target)
+        nxt = self._pass_through_to(item)
+        if nxt is not None:
+            c.wpnav.set_next(c.item_target_ned(nxt))
 
     start_loiter_time = start_loiter_unlim = start_waypoint
+
+    def _pass_through_to(self, item: mi.MissionItem) -> mi.MissionItem | None:
+        """The NAV item a waypoint flies into without stopping, or None (stop there). As
+        ArduCopter's mode_auto (set_next_wp): a NAV_WAYPOINT with no hold time, followed
+        (DO items skipped, not through a DO_JUMP) by a WAYPOINT, LOITER_UNLIM or LOITER_TIME
+        with a location; anything else (LAND, RTL, TAKEOFF, LOITER_TURNS, a spline) stops.
+        WP_PASS_THRU 0 stops at every waypoint (the reference flights were recorded so)."""
+        if item.command != mc.NAV_WAYPOINT or item.param1 > 0 or self.stack.params["WP_PASS_THRU"] != 1:
+            return None
+        nxt = self._following_nav(item)
+        ok = (mc.NAV_WAYPOINT, mc.NAV_LOITER_UNLIM, mc.NAV_LOITER_TIME)
+        return nxt if nxt is not None and nxt.command in ok and nxt.has_position else None
 
     def start_delay(self, item: mi.MissionItem) -> None:
         c = self.stack
@@ -200,7 +216,10 @@ class CopterMission(mi.MissionCommands):
     def verify_waypoint(self, item: mi.MissionItem, dt_s: float) -> int:
         c = self.stack
         if self.stage == "leg":
+            passing = c.wpnav.passing
             arrived = c.wpnav.fly(dt_s)
+            if arrived and passing:
+                return REACHED  # a fast waypoint: done once the target is there (AC_WPNav)
             radius = (
                 item.param2 if item.command == mi.NAV_WAYPOINT and item.param2 > 0 else c.params["WPNAV_RADIUS"] / 100.0
             )
