@@ -98,6 +98,16 @@ class Geofencing:
             inside_fence,
         )
 
+    def fence_return_ne(self) -> tuple[float, float]:
+        """The fence return point (MAV_CMD_NAV_FENCE_RETURN_POINT) as NE, or home without one."""
+        s = self.stack
+        o = s.est.origin
+        rp = self.fence.zones.return_point
+        if rp is not None and o is not None:
+            return geodetic_to_ne(o[0], o[1], rp[0], rp[1])
+        hn, he, _ = s.home_ned()
+        return (hn, he)
+
     # -- checks -------------------------------------------------------------------------------------
     def prearm_failure(self) -> str | None:
         return self.fence.prearm_failure(self._position())
@@ -128,7 +138,8 @@ class Geofencing:
         self.last_breach_us = now_us
         s.request_message("FENCE_STATUS")  # at once, as AC_Fence::record_breach
         alt_max = bool(self.fence.breaches & gf.ALT_MAX)
-        response = gf.breach_response(
+        respond = getattr(s, "FENCE_RESPONSE", gf.breach_response)  # ArduCopter's unless the vehicle's
+        response = respond(
             int(self.params["FENCE_ACTION"]), self.fence.breach_distance(new), s.landed, alt_max_breached=alt_max
         )
         self.last_response = response
@@ -142,6 +153,8 @@ class Geofencing:
                 return
             res, _text = s.set_role(name)
             if res == 0:
+                if name == "GUIDED" and hasattr(s, "guided_target"):
+                    s.guided_target = self.fence_return_ne()  # ArduPlane: guided to the return point
                 return
         if response:
             s.say(WARNING, f"Fence: no {' or '.join(response)} mode on the {s.VEHICLE_NAME}")

@@ -367,6 +367,23 @@ class Fence:
         return FenceStatus(int(b != 0), self.breach_count, kind, self.breach_time_ms)
 
 
+# FENCE_ACTION, ArduPlane's numbers (ArduPlane/fence.cpp): 0 report, 1 RTL, 6 GUIDED to the
+# fence return point (home without one), 7 the same with throttle pass-through; 2-5 report only
+PLANE_RTL, PLANE_GUIDED, PLANE_GUIDED_THR_PASS = 1, 6, 7
+PLANE_FENCE_ACTION = ParamSpec(
+    "FENCE_ACTION", 1, 0, 7, "", "0 report, 1 RTL, 6 guided to the return point, 7 guided (throttle pass)", integer=True
+)
+
+
+def plane_breach_response(action: int, breach_distance_m: float, landed: bool, **_ignored) -> tuple[str, ...]:
+    """What ArduPlane's fence_check does with a fresh breach: RTL, GUIDED, or only report."""
+    if action == PLANE_RTL:
+        return ("RTL",)
+    if action in (PLANE_GUIDED, PLANE_GUIDED_THR_PASS):
+        return ("GUIDED",)
+    return ()
+
+
 def breach_response(
     action: int,
     breach_distance_m: float,

@@ -205,6 +205,7 @@ COMMAND_NAMES = {
     # the rest of ArduCopter's set (autopilot.mission_commands says which vehicle flies which)
     82: "spline_waypoint",
     18: "loiter_turns",
+    31: "loiter_to_alt",
     93: "delay",
     112: "condition_delay",
     114: "condition_distance",
@@ -286,6 +287,9 @@ class MissionCommands:
 
     def do_repeat_relay(self, item: MissionItem) -> None:
         self._say(self.stack.do_repeat_relay(int(item.param1), int(item.param2), item.param3))
+
+    def do_fence_enable(self, item: MissionItem) -> None:
+        self._say(self.stack.fence_enable(int(item.param1)))
 
     def do_change_speed(self, item: MissionItem) -> None:
         """DO_CHANGE_SPEED: param2 m/s (if > 0) becomes the leg speed."""

@@ -295,6 +295,7 @@ _SERVO_RELAY = {
     DO_SET_RELAY: "relay n on/off/toggle, shown as SERVO(13+n) at 2000/1000 us",
     DO_REPEAT_RELAY: "toggles relay n, count cycles of the given period",
 }
+_FENCE_ENABLE_NOTE = "param1 1 enables the fence, 0 disables it, 2 disables the floor only"
 _COMMON_DO = {
     DO_JUMP: "jumps to an item, repeat times (-1 forever)",
     DO_CHANGE_SPEED: "sets the horizontal speed (param2 m/s; -1 no change)",
@@ -327,7 +328,7 @@ COPTER = CommandSet(
         DO_SET_ROI_NONE: "stops pointing at the ROI; yaw goes back to WP_YAW_BEHAVIOR",
         DO_LAND_START: "marks the start of a landing sequence (MAV_CMD_DO_LAND_START jumps here)",
         DO_PAUSE_CONTINUE: "param1 0 pauses the mission (holds position) until DO_PAUSE_CONTINUE 1 is sent",
-        DO_FENCE_ENABLE: "param1 1 enables the fence, 0 disables it, 2 disables the floor only",
+        DO_FENCE_ENABLE: _FENCE_ENABLE_NOTE,
         DO_GUIDED_LIMITS: "stored, reported; used by NAV_GUIDED_ENABLE, which this vehicle does not fly",
         **_COMMON_DO,
     },
@@ -350,7 +351,11 @@ COPTER = CommandSet(
     },
 )
 
-_PAYLOAD_AND_OUTPUTS = {**_SERVO_RELAY, **{c: _PAYLOAD_NOTE for c in PAYLOAD_COMMANDS}}
+_PAYLOAD_AND_OUTPUTS = {
+    **_SERVO_RELAY,
+    **{c: _PAYLOAD_NOTE for c in PAYLOAD_COMMANDS},
+    DO_FENCE_ENABLE: _FENCE_ENABLE_NOTE,
+}
 _NO_COPTER_EXTRAS = {
     NAV_SPLINE_WAYPOINT: "{v} flies straight legs only",
     NAV_LOITER_TURNS: "{v} does not circle a point in AUTO",
@@ -361,7 +366,6 @@ _NO_COPTER_EXTRAS = {
     DO_SET_ROI: "{v} has no ROI yaw",
     DO_SET_ROI_LOCATION: "{v} has no ROI yaw",
     DO_SET_ROI_NONE: "{v} has no ROI yaw",
-    DO_FENCE_ENABLE: "{v} has no geofence here",
     DO_PAUSE_CONTINUE: "{v} cannot pause in AUTO",
     DO_GUIDED_LIMITS: "{v} has no GUIDED mission items",
 }
@@ -374,10 +378,15 @@ def _refusals(vehicle: str, extra: dict[int, str]) -> dict[int, str]:
     return out
 
 
+def _command_set(vehicle: str, supported: dict[int, str], refused: dict[int, str]) -> CommandSet:
+    """A CommandSet whose refusals leave out what it supports."""
+    return CommandSet(vehicle, supported, {c: r for c, r in refused.items() if c not in supported})
+
+
 # Blimp (airship and DORA): ArduPilot's Blimp AUTO flies NAV_WAYPOINT legs (Blimp/mode_auto.cpp);
 # here each airship flies what its model allows (its own checks follow: the seed 000 airship
 # flies one straight track, DORA hover points), plus AP_Mission's shared DO items.
-BLIMP = CommandSet(
+BLIMP = _command_set(
     "airship",
     {
         NAV_WAYPOINT: "flies to the point (airship: an along-track point and altitude; DORA: a hover point)",
@@ -394,29 +403,39 @@ BLIMP = CommandSet(
     _refusals("a Blimp", {}),
 )
 
-# ArduPlane's set, as far as the seed 003 747 (lateral-directional, in cruise) can fly it
-PLANE = CommandSet(
+# ArduPlane's set (ArduPlane/commands_logic.cpp), as far as the seed 003 747 (lateral-directional,
+# in cruise at one airspeed and altitude) can fly it
+PLANE = _command_set(
     "b747",
     {
-        NAV_WAYPOINT: "flies to the point at the cruise altitude (relative altitude 0)",
-        NAV_LOITER_UNLIM: "circles the point at WP_LOITER_RAD",
-        NAV_RETURN_TO_LAUNCH: "turns back and circles home",
+        NAV_WAYPOINT: "flies an L1 leg to the point at the cruise altitude (relative altitude 0); reached inside "
+        "WP_RADIUS (or param2 if larger) or past the finish line",
+        NAV_LOITER_UNLIM: "circles the point at WP_LOITER_RAD, clockwise",
+        NAV_LOITER_TIME: "circles the point at WP_LOITER_RAD for param1 s, counted from reaching the circle",
+        NAV_LOITER_TURNS: "circles the point param1 turns at radius abs(param3) m (0 = WP_LOITER_RAD; "
+        "negative = counter-clockwise; below the 747's turn radius at ROLL_LIMIT_DEG refused)",
+        NAV_LOITER_TO_ALT: "circles the point (radius param2) until at the altitude: the lateral model holds "
+        "its altitude, so only the held one is accepted and the item is done on reaching the circle",
+        NAV_RETURN_TO_LAUNCH: "switches to RTL: flies to the nearest rally point or home and circles it",
+        DO_JUMP: "jumps to an item, repeat times (-1 forever)",
+        DO_CHANGE_SPEED: "accepted for the trim airspeed or -1/-2 (no change); another speed is refused at "
+        "upload (one linear model at its trim airspeed)",
         DO_SET_HOME: "home at the current position or the location",
-        DO_LAND_START: "accepted as a marker; the 747 model cannot land",
+        DO_LAND_START: "accepted as a marker; the landing after it cannot be flown (NAV_LAND is refused)",
         **_PAYLOAD_AND_OUTPUTS,
     },
     _refusals(
         "the 747 model",
         {
             NAV_TAKEOFF: "the 747 model starts airborne in cruise and cannot take off",
-            NAV_LAND: "the 747 model is a cruise model and cannot land",
-            NAV_LOITER_TIME: "the 747 model's loiter is NAV_LOITER_UNLIM only",
-            NAV_LOITER_TURNS: "the 747 model's loiter is NAV_LOITER_UNLIM only",
-            NAV_LOITER_TO_ALT: "the 747 model holds its cruise altitude (lateral model)",
+            NAV_LAND: "the 747 model is a cruise model (no flare, no ground contact) and cannot land",
             NAV_CONTINUE_AND_CHANGE_ALT: "the 747 model holds its cruise altitude (lateral model)",
             NAV_SPLINE_WAYPOINT: "ArduPlane has no spline waypoints",
-            DO_CHANGE_SPEED: "the 747 model flies at its trim airspeed (one linear model)",
-            DO_JUMP: "not flown by the 747 model",
+            NAV_DELAY: "a fixed wing cannot hold in place for a delay",
+            CONDITION_DELAY: "the 747 here runs no CONDITION items (ArduPlane does)",
+            CONDITION_DISTANCE: "the 747 here runs no CONDITION items (ArduPlane does)",
+            CONDITION_YAW: "a fixed wing does not yaw to a heading in AUTO",
+            DO_PAUSE_CONTINUE: "the 747 here cannot pause a mission",
         },
     ),
 )

@@ -23,7 +23,7 @@ from autopilot.sitl.can_attach import can_params
 from autopilot.sitl.scheduler import Scheduler
 from autopilot.sitl.sim_params import sim_specs
 from autopilot.stack import gcs_params, identity_params
-from autopilot.vehicles.b747.params import CTRL_DOC, b747_specs, ctrl_type_spec
+from autopilot.vehicles.b747.params import CTRL_DOC, b747_specs, ctrl_type_spec, plane_fence_rally_params
 from autopilot.vehicles.b747.stack import B747Stack
 from plants.b747.model import B747Lateral
 from plants.b747.seed import SEED_003, SEED_003_CONSISTENT
@@ -84,6 +84,7 @@ class B747Vehicle(SimVehicleBase):
                 *STREAM_PARAMS,
                 *SIM_PARAMS,
                 *can_params(CONTROL_HZ),
+                *plane_fence_rally_params(),  # last, so the older parameters keep their indexes
             ],
             params_file,
             extra_params,

@@ -87,6 +87,9 @@ class VehicleMission(MissionStore):
         if cs is not None and (item.command not in cs.supported or item.command not in mi.SUPPORTED_COMMANDS):
             cs.validate(item)  # a named refusal, or a command the shared engine runs
             if item.command not in mi.SUPPORTED_COMMANDS and cs is not mc.COPTER:
+                extra = getattr(self.vehicle, "check_extra_item", None)  # the model's own limits
+                if extra is not None:
+                    extra(item)
                 return
         self.vehicle.validate_item(item)
 

@@ -4,6 +4,7 @@ written beside each value."""
 
 from __future__ import annotations
 
+from autopilot.fence_rally import FENCE_RALLY_PARAMS
 from autopilot.params import ParamSpec, pid_specs
 
 # seed §3.2.1 (L542-556), digest §6.1: altitude -> elevator PID in rad of elevator per metre
@@ -70,4 +71,5 @@ AIRSHIP_PARAMS = [
     ParamSpec("WP_RADIUS", 2.0, 0.0, 100.0, "m", "along-track distance at which a waypoint counts as reached"),
     ParamSpec("LAND_SPEED", 0.3, 0.05, 1.0, "m/s", "LAND sink rate"),
     ParamSpec("LAND_ALT_LOW", 0.3, 0.0, 5.0, "m", "below this LAND cuts thrust and disarms when stopped"),
+    *FENCE_RALLY_PARAMS,  # last, so the older parameters keep their indexes
 ]

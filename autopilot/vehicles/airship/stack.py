@@ -318,6 +318,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         self.est = self.estimator.estimate()
         self.long = longitudinal(self.est, self.track.heading_rad, self.home_ned()[2])
         self._failsafes()
+        self.housekeeping(now_us)  # servo/relay repeats, the fence check
         self.demand = "idle"
         if self.armed:
             self.mode.run(self, self.dt)

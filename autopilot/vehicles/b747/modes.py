@@ -10,7 +10,8 @@ from autopilot.frames import wrap_pi
 from autopilot.stack import CTRL_ATTITUDE, CTRL_RATE, Mode, ModeRefused
 from autopilot.vehicles.b747 import guidance
 
-NAV_ITEMS = {mi.NAV_WAYPOINT, mi.NAV_LOITER_UNLIM, mi.NAV_RETURN_TO_LAUNCH}
+NAV_ITEMS = {mi.NAV_WAYPOINT, mi.NAV_LOITER_UNLIM, mi.NAV_LOITER_TIME, mi.NAV_RETURN_TO_LAUNCH}
+AUTO_NAV_ITEMS = NAV_ITEMS | {18, 31}  # NAV_LOITER_TURNS, NAV_LOITER_TO_ALT
 
 
 def _stick(pwm: int) -> float:
@@ -72,12 +73,16 @@ class Loiter(Mode):
 
 
 class Rtl(Mode):
-    """Fly home and circle there."""
+    """Fly to the nearest rally point (RALLY_LIMIT_KM) or home and circle there (ArduPlane)."""
 
     number, name, needs_position, guided_flag = 11, "RTL", True, True
 
+    def enter(self, s) -> None:
+        g = s.geofencing
+        s.rtl_centre = g.return_target().ne_m if g is not None and g.rally_items else s.home_ne()
+
     def run(self, s, dt: float) -> None:
-        s.fly_circle(s.home_ne())
+        s.fly_circle(getattr(s, "rtl_centre", None) or s.home_ne())
 
 
 class Guided(Mode):
@@ -97,7 +102,7 @@ class Auto(Mode):
     number, name, needs_position, guided_flag = 10, "AUTO", True, True
 
     def enter(self, s) -> None:
-        if not any(it.command in NAV_ITEMS for it in s.mission_items[1:]):
+        if not any(it.command in AUTO_NAV_ITEMS for it in s.mission_items[1:]):
             raise ModeRefused("Mode change failed: AUTO needs a mission with waypoints")
         s.auto.start()
 

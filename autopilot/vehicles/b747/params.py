@@ -4,6 +4,8 @@ WP_LOITER_RAD, RLL_RATE_*, YAW_RATE_*), B7_ otherwise."""
 
 from __future__ import annotations
 
+from autopilot import geofence as gf
+from autopilot.fence_rally import FENCE_RALLY_PARAMS
 from autopilot.params import ParamSpec, pid_specs
 
 CTRL_PID, CTRL_LQR, CTRL_PP = 0, 1, 2
@@ -15,6 +17,11 @@ CTRL_DOC = "lateral law: 0 PID cascade, 1 LQR, 2 pole placement"
 def ctrl_type_spec() -> ParamSpec:
     """CTRL_TYPE for the 747: LQR by default (the seed's conclusion, §6)."""
     return ParamSpec("CTRL_TYPE", CTRL_LQR, 0, 2, "", CTRL_DOC, integer=True)
+
+
+def plane_fence_rally_params() -> list[ParamSpec]:
+    """The shared fence and rally table with ArduPlane's FENCE_ACTION numbers."""
+    return [gf.PLANE_FENCE_ACTION if s.name == "FENCE_ACTION" else s for s in FENCE_RALLY_PARAMS]
 
 
 def b747_specs() -> list[ParamSpec]:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+from autopilot import geofence as gf
 from autopilot import mission as mi
 from autopilot import mission_commands as mc
 from autopilot.estimation import Estimate
@@ -42,6 +43,7 @@ class B747Stack(FlightStack):
     VEHICLE_NAME = "b747"
     COMMANDS = mc.PLANE  # the mission commands it flies (autopilot.mission_commands)
     FAILSAFE_POLICY = PlanePolicy
+    FENCE_RESPONSE = staticmethod(gf.plane_breach_response)  # ArduPlane's FENCE_ACTION
 
     def __init__(
         self,
@@ -110,17 +112,23 @@ class B747Stack(FlightStack):
             return self.nav.pos_ne_m
         return geodetic_to_ne(self.origin[0], self.origin[1], item.lat_deg, item.lon_deg)
 
-    def fly_circle(self, centre: tuple[float, float]) -> None:
+    def fly_circle(self, centre: tuple[float, float], radius_m: float = 0.0, clockwise: bool = True) -> float:
+        """Circle `centre` (radius 0: WP_LOITER_RAD); returns the distance to the centre."""
         self.pos_target_ned = [centre[0], centre[1], 0.0]
-        self.r_ref, _ = guidance.loiter(
+        self.r_ref, d = guidance.loiter(
             self.nav.pos_ne_m,
             self.nav.vel_ne_mps,
             centre,
-            self.params["WP_LOITER_RAD"],
-            True,
+            radius_m or self.params["WP_LOITER_RAD"],
+            clockwise,
             self.heading_gain(),
             self.r_max(),
         )
+        return d
+
+    def min_turn_radius_m(self) -> float:
+        """The tightest circle at ROLL_LIMIT_DEG: V / r_max."""
+        return self.u0_mps / self.r_max()
 
     def fly_leg(self, a: tuple[float, float], b: tuple[float, float]) -> guidance.L1Result:
         self.pos_target_ned = [b[0], b[1], 0.0]
@@ -153,6 +161,7 @@ class B747Stack(FlightStack):
         self.failsafes.run(self)  # FS_GCS_ENABL / FS_LONG_ACTN: failsafe.py
         self.nav.tick(now_us)
         self._refresh_est()
+        self.housekeeping(now_us)  # servo/relay repeats, the fence check
         if not self.nav.attitude_ok:
             self.outputs = [0.0, 0.0]
             self.law = "idle"
@@ -230,10 +239,10 @@ class B747Stack(FlightStack):
             return
         if item.command in (mi.NAV_TAKEOFF, mi.NAV_LAND):
             raise mi.MissionItemError(f"item {item.seq}: the 747 model cannot take off or land", mi.MISSION_UNSUPPORTED)
-        if item.command in (mi.DO_CHANGE_SPEED, mi.DO_JUMP, mi.NAV_LOITER_TIME):
-            raise mi.MissionItemError(
-                f"item {item.seq}: command {item.command} not supported by the b747", mi.MISSION_UNSUPPORTED
-            )
+        if item.command == mi.DO_CHANGE_SPEED:
+            mi.validate_item(item)
+            self.check_extra_item(item)
+            return
         if item.command in NAV_ITEMS and item.command != mi.NAV_RETURN_TO_LAUNCH:
             if item.frame in mi.ABSOLUTE_FRAMES:
                 d = self.alt_msl_m - item.alt_m
@@ -248,12 +257,47 @@ class B747Stack(FlightStack):
             return
         mi.validate_item(item)
 
+    def check_extra_item(self, item: mi.MissionItem) -> None:
+        """What the 747 model adds to the command set's checks (mission_commands.PLANE): the
+        held altitude for positioned NAV items, a loiter radius it can turn, and an airspeed
+        change only to the one it flies."""
+        c = item.command
+        if c == mi.DO_CHANGE_SPEED:
+            if item.param2 > 0 and abs(item.param2 - self.u0_mps) > 0.01:
+                raise mi.MissionItemError(
+                    f"item {item.seq}: speed {item.param2:g} m/s: the 747 model holds {self.u0_mps:g} m/s "
+                    "(one linear model at its trim airspeed)",
+                    mi.MISSION_INVALID_PARAM2,
+                )
+            return
+        if c == mc.NAV_LOITER_TURNS and item.param3 != 0:
+            r_min = self.min_turn_radius_m()
+            if abs(item.param3) < r_min:
+                raise mi.MissionItemError(
+                    f"item {item.seq}: radius {abs(item.param3):g} m below the 747's {r_min:.0f} m turn "
+                    f"at ROLL_LIMIT_DEG",
+                    mi.MISSION_INVALID_PARAM3,
+                )
+        if c in (mc.NAV_LOITER_TURNS, mc.NAV_LOITER_TO_ALT) and math.isfinite(item.alt_m):
+            if item.frame in mi.ABSOLUTE_FRAMES:
+                d = self.alt_msl_m - item.alt_m
+            elif item.frame in mi.RELATIVE_FRAMES:
+                d = -item.alt_m
+            else:
+                d = 0.0
+            why = self.altitude_refusal(d)
+            if why:
+                raise mi.MissionItemError(
+                    f"item {item.seq}: {why} (the lateral model holds its altitude)", mi.MISSION_INVALID_PARAM7
+                )
+
     # -- telemetry ---------------------------------------------------------------------------------
     def airspeed_mps(self) -> float:
         return self.nav.airspeed_mps
 
-    def servo_pwm(self) -> list[int]:
-        """Aileron and rudder, -1..1 of travel as 1000..2000 us."""
+    def motor_pwm(self) -> list[int]:
+        """Aileron and rudder, -1..1 of travel as 1000..2000 us (SERVO1, SERVO2; DO_SET_SERVO
+        outputs follow them in SERVO_OUTPUT_RAW)."""
         return [int(round(1500 + 500 * max(-1.0, min(1.0, o)))) for o in self.outputs]
 
     @property

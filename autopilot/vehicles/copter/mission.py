@@ -338,9 +338,6 @@ class CopterMission(mi.MissionCommands):
     def do_set_roi_none(self, item: mi.MissionItem) -> None:
         self.roi_ne = None
 
-    def do_fence_enable(self, item: mi.MissionItem) -> None:
-        self._say(self.stack.fence_enable(int(item.param1)))
-
     def do_pause_continue(self, item: mi.MissionItem) -> None:
         if item.param1 == 0:
             self._say(self.pause(True))

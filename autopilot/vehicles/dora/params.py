@@ -6,6 +6,7 @@ gains kept)."""
 
 from __future__ import annotations
 
+from autopilot.fence_rally import FENCE_RALLY_PARAMS
 from autopilot.params import ParamSpec
 from autopilot.stack import gcs_params, identity_params
 
@@ -51,6 +52,7 @@ DORA_PARAMS = [
     *gcs_params(10000),
     *DESIGN_PARAMS,
     *NAV_PARAMS,
+    *FENCE_RALLY_PARAMS,  # last, so the older parameters keep their indexes
 ]
 # the seed's flight is the LQR; CTRL_TYPE defaults to it here
 DORA_PARAMS[2] = ParamSpec("CTRL_TYPE", 1, 0, 1, "", DORA_PARAMS[2].doc, integer=True)

@@ -226,7 +226,8 @@ class DoraStack(FlightStack):
 
     def rtl_start(self) -> None:
         h = max(self.params["RTL_ALT"] / 100.0 - self.home_ned()[2], self.height_m())
-        hn = self.home_ned()
+        g = self.geofencing
+        hn = g.return_target().ne_m if g is not None and g.rally_items else self.home_ned()
         self.start_leg(hn[0], hn[1], h)
         self.rtl_stage = "return"
 
@@ -331,6 +332,7 @@ class DoraStack(FlightStack):
     def update(self, now_us: int) -> list[float]:
         self.now_us = now_us
         self.failsafes.run(self)  # GCS and battery: failsafe.py (Blimp: LAND)
+        self.housekeeping(now_us)  # servo/relay repeats, the fence check
         if self.gps_ne is None or self.psi_meas is None:
             self._publish(None)
             self.outputs = [0.0, 0.0, 0.0]
@@ -413,8 +415,9 @@ class DoraStack(FlightStack):
         )
 
     # -- telemetry -------------------------------------------------------------------------
-    def servo_pwm(self) -> list[int]:
-        """Reversible thrusters: 1500 us is zero thrust, 1000/2000 us full reverse/forward."""
+    def motor_pwm(self) -> list[int]:
+        """Reversible thrusters: 1500 us is zero thrust, 1000/2000 us full reverse/forward
+        (DO_SET_SERVO outputs follow them in SERVO_OUTPUT_RAW)."""
         return [int(round(1500 + 500 * min(max(o, -1.0), 1.0))) for o in self.outputs]
 
     def nav_output(self):
