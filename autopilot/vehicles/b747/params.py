@@ -4,6 +4,8 @@ WP_LOITER_RAD, RLL_RATE_*, YAW_RATE_*), B7_ otherwise."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from autopilot import geofence as gf
 from autopilot.fence_rally import FENCE_RALLY_PARAMS
 from autopilot.params import ParamSpec, pid_specs
@@ -20,8 +22,18 @@ def ctrl_type_spec() -> ParamSpec:
 
 
 def plane_fence_rally_params() -> list[ParamSpec]:
-    """The shared fence and rally table with ArduPlane's FENCE_ACTION numbers."""
-    return [gf.PLANE_FENCE_ACTION if s.name == "FENCE_ACTION" else s for s in FENCE_RALLY_PARAMS]
+    """The shared fence and rally table with ArduPlane's FENCE_ACTION numbers and its rally
+    defaults (RALLY_LIMIT_KM 5, RALLY_INCL_HOME 0: ArduPlane's Parameters.cpp / AP_Rally)."""
+    plane = {
+        "FENCE_ACTION": gf.PLANE_FENCE_ACTION,
+        "RALLY_LIMIT_KM": replace(_spec("RALLY_LIMIT_KM"), default=5.0),
+        "RALLY_INCL_HOME": replace(_spec("RALLY_INCL_HOME"), default=0),
+    }
+    return [plane.get(s.name, s) for s in FENCE_RALLY_PARAMS]
+
+
+def _spec(name: str) -> ParamSpec:
+    return next(s for s in FENCE_RALLY_PARAMS if s.name == name)
 
 
 def b747_specs() -> list[ParamSpec]:
