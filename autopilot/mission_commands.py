@@ -307,9 +307,9 @@ _COMMON_DO = {
 COPTER = CommandSet(
     "copter",
     {
-        NAV_WAYPOINT: "flies a straight leg to the location (0,0 = here) and holds param1 s; param2 acceptance "
-        "radius (0 = WPNAV_RADIUS). The leg planner stops at every waypoint (no pass-through: "
-        "NAV_SPLINE_WAYPOINT flies through its points)",
+        NAV_WAYPOINT: "flies a straight leg to the location (0,0 = here); param1 > 0: stops there and holds "
+        "param1 s (param2 acceptance radius, 0 = WPNAV_RADIUS); param1 0 and a WAYPOINT / LOITER item next: "
+        "flies through without stopping, the corner rounded (ArduCopter's fast waypoints; WP_PASS_THRU 0 stops)",
         NAV_LOITER_UNLIM: "flies to the location and holds it until the mode or current item changes",
         NAV_LOITER_TURNS: "circles the location param1 turns at radius abs(param3) m (0 = CIRCLE_RADIUS), "
         "clockwise, counter-clockwise if param3 < 0",

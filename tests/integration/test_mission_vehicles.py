@@ -250,3 +250,26 @@ def test_every_vehicle_claims_fence_and_rally(plant):
     h.command(m.MAV_CMD_REQUEST_MESSAGE, m.MAVLINK_MSG_ID_AUTOPILOT_VERSION)
     caps = h.gcs.of_type("AUTOPILOT_VERSION")[-1].capabilities
     assert caps & m.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE and caps & m.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY
+
+
+def test_b747_loiter_example_mission_flies_to_its_rtl():
+    import os
+
+    from test_mission_commands import wpl_items
+
+    path = os.path.join(
+        os.path.dirname(os.path.dirname(os.path.dirname(__file__))), "missions", "b747_loiters_jump.waypoints"
+    )
+    h = b747(CTRL_TYPE=0)
+    assert upload(h, wpl_items(path)).type == 0
+    assert h.command(m.MAV_CMD_DO_SET_MODE, 1, AUTO).result == 0
+    seqs = []
+
+    def watch():
+        seqs.extend(r.seq for r in h.gcs.of_type("MISSION_ITEM_REACHED"))
+        h.gcs.clear()
+        return h.c.mode.number == RTL
+
+    assert h.until(watch, 900)
+    assert seqs == [2, 3, 5, 5, 7, 8]
+    assert h.c.servo_pwm()[5] == 1700
