@@ -143,6 +143,9 @@ def test_b747_accepts_its_speed_and_the_land_start_marker():
     h = b747()
     rows = [(mc.DO_CHANGE_SPEED, None, None, 0, 85.75), (mc.DO_LAND_START, 3000, 0), (mc.NAV_WAYPOINT, 3000, 0)]
     assert plan(h, *rows).type == 0
+    # the command that would fly the landing sequence is refused with the reason
+    assert h.command(m.MAV_CMD_DO_LAND_START).result == m.MAV_RESULT_UNSUPPORTED
+    assert any("cannot land" in t for t in h.statustexts())
 
 
 @pytest.mark.parametrize("action,mode", [(gf.PLANE_RTL, RTL), (gf.PLANE_GUIDED, GUIDED)])

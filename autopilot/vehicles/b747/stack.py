@@ -202,6 +202,9 @@ class B747Stack(FlightStack):
     def takeoff(self, alt_m: float) -> tuple[int, str | None]:
         return UNSUPPORTED, "Takeoff refused: the 747 starts airborne in cruise"
 
+    def start_landing_sequence(self) -> tuple[int, str | None]:
+        return UNSUPPORTED, "Land start refused: the 747 model is a cruise model and cannot land"
+
     def set_speed_override(self, speed_mps: float) -> tuple[int, str | None]:
         return DENIED, f"Change speed refused: airspeed is held at {self.u0_mps:g} m/s"
 

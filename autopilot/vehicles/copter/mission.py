@@ -24,7 +24,8 @@ WAYPOINT_KINDS = (mc.NAV_WAYPOINT, mc.NAV_SPLINE_WAYPOINT)
 
 class CopterMission(mi.MissionCommands):
     """TAKEOFF climbs; WAYPOINT / LOITER_TIME fly a leg, then hold param1 s (a WAYPOINT's
-    param2 > 0 is its acceptance radius, else WPNAV_RADIUS); LOITER_UNLIM holds at its point;
+    param2 > 0 is its acceptance radius, else WPNAV_RADIUS), except that a hold-0 WAYPOINT
+    followed by a straight-leg item is flown through (`_pass_through_to`); LOITER_UNLIM holds at its point;
     SPLINE_WAYPOINT flies a Hermite curve; LOITER_TURNS circles; DELAY holds; LAND (at its
     position, if it has one) and RTL end the mission at the touchdown. ROI and CONDITION_YAW
     steer the nose on top of whichever NAV item flies."""
