@@ -302,7 +302,7 @@ def test_the_example_missions_fly_to_the_end(h, name, last):
         ("airship", mc.NAV_SPLINE_WAYPOINT, "a Blimp flies straight legs only"),
         ("dora", mc.CONDITION_YAW, "a Blimp does not yaw to a heading"),
         ("b747", mc.NAV_TAKEOFF, "cannot take off"),
-        ("b747", mc.NAV_LOITER_TURNS, "NAV_LOITER_UNLIM only"),
+        ("b747", mc.NAV_SPLINE_WAYPOINT, "ArduPlane has no spline waypoints"),
     ],
 )
 def test_other_vehicles_refuse_with_the_reason(plant, cmd, words):

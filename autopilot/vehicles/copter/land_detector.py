@@ -27,8 +27,9 @@ class LandDetector:
         descending = c.landing or c.z_mode == "throttle" or c.vd_target > 0.0
         # ArduCopter also wants the vehicle still (its filtered earth-frame acceleration under
         # 1 m/s/s): a copter braking from cruise, its throttle low while a yaw saturates the
-        # mixer, is not landing; here the horizontal speed under 1 m/s stands for "still"
-        still = abs(e.vel_ned_mps[0]) < 1.0 and abs(e.vel_ned_mps[1]) < 1.0
+        # mixer, is not landing; here the horizontal speed under 1 m/s stands for "still", when
+        # it is known (without a position fix the estimate's horizontal speed drifts)
+        still = not e.position_ok or (abs(e.vel_ned_mps[0]) < 1.0 and abs(e.vel_ned_mps[1]) < 1.0)
         if low and descending and still and abs(e.vel_ned_mps[2]) < 1.0:
             self.land_timer_s += dt_s
         else:
