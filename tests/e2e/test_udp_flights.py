@@ -24,10 +24,13 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 MISSIONS = os.path.join(ROOT, "missions")
 SPEEDUP = 10
 # Measured on the GCS-reported position (GLOBAL_POSITION_INT), more than 3 m from either end
-# of a leg: worst 0.35 / 0.12 / 0.11 m (box seed 1 / survey seed 2 / loiter seed 3) under the
-# PID cascade, 0.38 / 0.35 / 0.13 m under LQR.
+# of a leg when every waypoint stopped: worst 0.35 / 0.12 / 0.11 m (box seed 1 / survey seed 2 /
+# loiter seed 3) under the PID cascade, 0.38 / 0.35 / 0.13 m under LQR; since waypoints are
+# flown through, more than CORNER_M from every corner: 0.39 / 0.26 / 0.12 m (PID), 0.53 / 0.36 /
+# 0.42 m (LQR).
 CROSS_TRACK_BOUND_M = 0.75
 PASS_RADIUS_M = 2.5
+CORNER_M = 6.0  # the corner zone left out of the cross-track check
 
 
 def start_vehicle(
@@ -164,15 +167,16 @@ def test_fly_mission_over_udp_follows_the_waypoints(tmp_path, mission, seed, con
     for seq, _a, b in legs(items):
         closest = min(math.hypot(p[0] - b[0], p[1] - b[1]) for p, _s, _r in pts)
         assert closest < PASS_RADIUS_M, f"{mission}: item {seq} passed at {closest:.2f} m"
-    # mid-leg cross-track error (away from the corners, where the acceptance radius cuts)
+    # mid-leg cross-track error: distance to the nearest leg, away from the corners (the
+    # acceptance radius cuts them and a hold-0 waypoint is flown through, its corner rounded
+    # from about the braking distance, 5 m at 5 m/s, before it: the reported mission_seq
+    # changes there, so points are not matched to a leg by it)
     worst = 0.0
-    for seq, a, b in legs(items):
-        length = math.hypot(b[0] - a[0], b[1] - a[1])
-        if length < 8.0:
-            continue
-        for p, s, _r in pts:
-            if s == seq and math.hypot(p[0] - a[0], p[1] - a[1]) > 3.0 and math.hypot(p[0] - b[0], p[1] - b[1]) > 3.0:
-                worst = max(worst, seg_distance(p, a, b))
+    flown = [(a, b) for _seq, a, b in legs(items) if math.hypot(b[0] - a[0], b[1] - a[1]) >= 8.0]
+    corners = [b for _seq, _a, b in legs(items)] + [(0.0, 0.0)]
+    for p, _s, _r in pts:
+        if min(math.hypot(p[0] - c[0], p[1] - c[1]) for c in corners) > CORNER_M:
+            worst = max(worst, min(seg_distance(p, a, b) for a, b in flown))
     print(f"{mission} {controller}: worst mid-leg cross-track {worst:.2f} m")
     assert worst < CROSS_TRACK_BOUND_M, f"{mission}: cross-track {worst:.2f} m"
     assert "Reached" in res.stdout or "reached" in res.stdout
