@@ -4,6 +4,10 @@ WP_LOITER_RAD, RLL_RATE_*, YAW_RATE_*), B7_ otherwise."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
+from autopilot import geofence as gf
+from autopilot.fence_rally import FENCE_RALLY_PARAMS
 from autopilot.params import ParamSpec, int_spec, pid_specs
 
 CTRL_PID, CTRL_LQR, CTRL_PP = 0, 1, 2
@@ -15,6 +19,21 @@ CTRL_DOC = "lateral law: 0 PID cascade, 1 LQR, 2 pole placement"
 def ctrl_type_spec() -> ParamSpec:
     """CTRL_TYPE for the 747: LQR by default (the seed's conclusion, §6)."""
     return int_spec("CTRL_TYPE", CTRL_LQR, 0, 2, CTRL_DOC)
+
+
+def plane_fence_rally_params() -> list[ParamSpec]:
+    """The shared fence and rally table with ArduPlane's FENCE_ACTION numbers and its rally
+    defaults (RALLY_LIMIT_KM 5, RALLY_INCL_HOME 0: ArduPlane's Parameters.cpp / AP_Rally)."""
+    plane = {
+        "FENCE_ACTION": gf.PLANE_FENCE_ACTION,
+        "RALLY_LIMIT_KM": replace(_spec("RALLY_LIMIT_KM"), default=5.0),
+        "RALLY_INCL_HOME": replace(_spec("RALLY_INCL_HOME"), default=0),
+    }
+    return [plane.get(s.name, s) for s in FENCE_RALLY_PARAMS]
+
+
+def _spec(name: str) -> ParamSpec:
+    return next(s for s in FENCE_RALLY_PARAMS if s.name == name)
 
 
 def b747_specs() -> list[ParamSpec]:

@@ -40,6 +40,13 @@ COPTER_PARAMS: list[ParamSpec] = [
     ParamSpec("WPNAV_SPEED_DN", 150, 10, 500, "cm/s", "descent speed in auto modes"),
     ParamSpec("WPNAV_ACCEL", 250, 50, 500, "cm/s/s", "horizontal acceleration on waypoint legs"),
     ParamSpec("WPNAV_JERK", 5.0, 0.5, 20.0, "m/s/s/s", "jerk limit on waypoint legs"),
+    int_spec(
+        "WP_PASS_THRU",
+        1,
+        0,
+        1,
+        "1 fly through hold-0 waypoints into the next (ArduCopter), 0 stop at each (reference flights)",
+    ),
     int_spec("WP_YAW_BEHAVIOR", 0, 0, 1, "0 keep heading, 1 face next waypoint"),
     ParamSpec("LOIT_SPEED", 1250, 20, 3500, "cm/s", "loiter pilot speed at full stick"),
     ParamSpec("PILOT_SPEED_UP", 250, 50, 500, "cm/s", "pilot climb rate at full stick"),
