@@ -10,7 +10,14 @@ inputs, the first fuzzed SETUP_SIGNING that set a key made the vehicle ignore ev
 unsigned input, so most of a run exercised nothing but the signature check, and a finding
 depended on the inputs before it and could not be replayed from its own file.
 
-    .venv/bin/python tests/fuzz/protocols_target.py -max_len=512 -runs=1000000 tests/fuzz/corpus/protocols
+    .venv/bin/python tests/fuzz/protocols_target.py -max_len=512 -runs=1000000 CORPUS_DIR
+
+Kept corpus: tests/fuzz/corpus/protocols, minimised with libFuzzer's `-merge=1 NEW_DIR
+CORPUS_DIR...` (merge re-executes argv[0], so run it through an executable wrapper). The
+run of 2026-12-17: 1 039 031 inputs or more (two processes resumed from the corpus in chunks:
+500 000, and 539 031 counted to the last status line before it was stopped; 1 744 of them
+replays of the corpus at chunk starts), 0 findings;
+merged corpus 312 files (15 KB), 795 coverage edges, 1718 features.
 """
 
 from __future__ import annotations

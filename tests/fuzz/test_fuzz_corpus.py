@@ -14,7 +14,7 @@ FILES = sorted(os.listdir(CORPUS)) if os.path.isdir(CORPUS) else []
 
 
 def test_the_corpus_is_kept():
-    assert len(FILES) >= 20, "the fuzz corpus is missing: re-run protocols_target.py"
+    assert len(FILES) >= 200, "the fuzz corpus is missing: re-run protocols_target.py"
 
 
 def test_every_corpus_input_replays_without_a_finding():
