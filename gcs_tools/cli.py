@@ -188,30 +188,25 @@ def build_parser() -> argparse.ArgumentParser:
     _common_options(parser)
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    def leaf(sub, name: str, key: str, help_text: str) -> argparse.ArgumentParser:
+    def leaf(sub, name: str, key: str, help_text: str, func=None, file: bool = False) -> argparse.ArgumentParser:
+        """A subcommand with the common options (and a FILE argument, and its function)."""
         p = sub.add_parser(name, help=help_text, description=help_text)
         _common_options(p)
         p.set_defaults(key=key)
+        if file:
+            p.add_argument("file", metavar="FILE")
+        if func is not None:
+            p.set_defaults(func=func)
         return p
 
     mission = commands.add_parser("mission", help="upload, download or clear the mission")
     mission_sub = mission.add_subparsers(dest="action", metavar="ACTION", required=True)
-    p = leaf(
-        mission_sub,
-        "upload",
-        "mission upload",
-        "upload a QGC WPL 110 file, or a QGroundControl .plan (mission, geofence and rally points)",
+    upload = "upload a QGC WPL 110 file, or a QGroundControl .plan (mission, geofence and rally points)"
+    leaf(mission_sub, "upload", "mission upload", upload, cmd_mission_upload, file=True)
+    download = (
+        "download the vehicle's mission into a QGC WPL 110 file, or mission, geofence and rally points into FILE.plan"
     )
-    p.add_argument("file", metavar="FILE")
-    p.set_defaults(func=cmd_mission_upload)
-    p = leaf(
-        mission_sub,
-        "download",
-        "mission download",
-        "download the vehicle's mission into a QGC WPL 110 file, or mission, geofence and rally points into FILE.plan",
-    )
-    p.add_argument("file", metavar="FILE")
-    p.set_defaults(func=cmd_mission_download)
+    leaf(mission_sub, "download", "mission download", download, cmd_mission_download, file=True)
     p = leaf(mission_sub, "clear", "mission clear", "clear the vehicle's mission")
     p.add_argument("--all", action="store_true", help="also clear the geofence and the rally points")
     p.set_defaults(func=cmd_mission_clear)
@@ -645,24 +640,30 @@ def cmd_monitor(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def cmd_record(args: argparse.Namespace) -> int:
+def _until_signalled(run, *args, **kw):
+    """run(*args, stop=EVENT, out=out, **kw), EVENT set by SIGINT/SIGTERM (record, replay)."""
     import threading
 
-    from gcs_tools.record import record, stop_on_signals
+    from gcs_tools.record import stop_on_signals
 
     stop = threading.Event()
     with stop_on_signals(stop):
-        result = record(
-            args.connect,
-            args.file,
-            duration=args.duration,
-            source_system=args.source_system,
-            source_component=args.source_component,
-            stream_rate_hz=args.rate,
-            stop=stop,
-            out=out,
-            signing_key=optional_key(args.signing_key),
-        )
+        return run(*args, stop=stop, out=out, **kw)
+
+
+def cmd_record(args: argparse.Namespace) -> int:
+    from gcs_tools.record import record
+
+    result = _until_signalled(
+        record,
+        args.connect,
+        args.file,
+        duration=args.duration,
+        source_system=args.source_system,
+        source_component=args.source_component,
+        stream_rate_hz=args.rate,
+        signing_key=optional_key(args.signing_key),
+    )
     vehicles = ", ".join(str(v) for v in result.vehicles) or "none"
     out(
         f"recorded {result.received} messages received and {result.sent} sent in "
@@ -724,22 +725,11 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
-    import threading
-
-    from gcs_tools.record import stop_on_signals
     from gcs_tools.replay import replay
 
-    stop = threading.Event()
-    with stop_on_signals(stop):
-        result = replay(
-            args.file,
-            args.mavlink,
-            speed=args.speed,
-            loop=args.loop,
-            stop=stop,
-            out=out,
-            signing_key=optional_key(args.signing_key),
-        )
+    result = _until_signalled(
+        replay, args.file, args.mavlink, speed=args.speed, loop=args.loop, signing_key=optional_key(args.signing_key)
+    )
     out(
         f"sent {result.sent} packets of vehicle sysid {result.vehicle_sysid} in "
         f"{result.wall_s:.1f} s ({result.passes} complete pass"
