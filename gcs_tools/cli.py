@@ -392,7 +392,8 @@ def _tlog_commands(commands) -> None:
         choices=ALIGNMENTS,
         default="time",
         help="t=0 at the first vehicle message (time, default), the first arming "
-        "(arm) or the first MISSION_ITEM_REACHED (first-reached)",
+        "(arm), the first MISSION_ITEM_REACHED (first-reached), or that and again at every "
+        "later one (each-reached: each leg from its own start)",
     )
     p.add_argument(
         "--from",

@@ -4,6 +4,10 @@ Only the vehicle's messages are used (the system whose HEARTBEAT has autopilot !
 INVALID). Both logs get a time axis in seconds from an alignment point: the first
 vehicle message (``time``), the first arming (``arm``: a vehicle HEARTBEAT gaining
 MAV_MODE_FLAG_SAFETY_ARMED) or the first MISSION_ITEM_REACHED (``first-reached``).
+``each-reached`` starts as ``first-reached`` and re-aligns the run at every later
+MISSION_ITEM_REACHED that matches the reference's (same seq, same order): each leg of a
+mission is compared from its own start, so a leg reached a telemetry period late does not
+shift every leg after it.
 The run is linearly interpolated at the reference's sample times where the two
 overlap, and each field passes if no absolute deviation exceeds its tolerance. With a time
 tolerance of T seconds the deviation at a reference sample is the smallest over run times
@@ -38,7 +42,7 @@ from gcs_tools.tlog import (
 )
 
 MISSION_EVENTS = "mission_events"
-ALIGNMENTS = ("time", "arm", "first-reached")
+ALIGNMENTS = ("time", "arm", "first-reached", "each-reached")
 EARTH_RADIUS_M = 6371000.0  # pymavlink's mean radius (mavextra.distance_lat_lon), as summary uses
 # Note in the report when the run covers less of the reference than this at either end.
 COVERAGE_NOTE_S = 0.5
@@ -381,12 +385,12 @@ def _alignment_us(tlog: Tlog, vehicle: VehicleInfo, records: list, align: str) -
             f"{tlog.path}: cannot align by arm: no vehicle HEARTBEAT gaining "
             f"MAV_MODE_FLAG_SAFETY_ARMED{extra}; try --align time"
         )
-    if align == "first-reached":
+    if align in ("first-reached", "each-reached"):
         for ts, msg in records:
             if msg.get_type() == "MISSION_ITEM_REACHED":
                 return ts
         raise AlignmentError(
-            f"{tlog.path}: cannot align by first-reached: no MISSION_ITEM_REACHED from the vehicle; "
+            f"{tlog.path}: cannot align by {align}: no MISSION_ITEM_REACHED from the vehicle; "
             "try --align time or arm"
         )
     raise ValueError(f"unknown alignment {align!r}: expected one of {', '.join(ALIGNMENTS)}")
@@ -442,6 +446,27 @@ class _Flight:
 
     def events(self) -> list[tuple[float, int]]:
         return [(t, msg.seq) for t, msg in self.by_type.get("MISSION_ITEM_REACHED", ())]
+
+    def realign_on(self, reference: _Flight) -> None:
+        """Shift each stretch of this flight that starts at a MISSION_ITEM_REACHED so that the
+        event falls where the reference's same event does (events compared in order; from the
+        first that differs in seq on, the last common shift holds)."""
+        import bisect
+
+        anchors: list[tuple[float, float]] = []  # (this flight's event time, shift)
+        for (t_self, seq_self), (t_ref, seq_ref) in zip(self.events(), reference.events()):
+            if seq_self != seq_ref:
+                break
+            anchors.append((t_self, t_ref - t_self))
+        if not anchors:
+            return
+        starts = [t for t, _shift in anchors]
+        for msg_type, records in self.by_type.items():
+            shifted = []
+            for t, msg in records:
+                i = bisect.bisect_right(starts, t) - 1
+                shifted.append((t + anchors[i][1] if i >= 0 else t, msg))
+            self.by_type[msg_type] = shifted
 
 
 def _exceeds(absdev, tol: float):
@@ -599,6 +624,8 @@ def compare_tlogs(
     ref_log = ref if isinstance(ref, Tlog) else load_tlog(ref)
     run_flight = _Flight(run_log, align)
     ref_flight = _Flight(ref_log, align)
+    if align == "each-reached":
+        run_flight.realign_on(ref_flight)
     origin = ref_flight.first_fix()
     results = []
     for spec, tol in specs:

@@ -46,12 +46,16 @@ def flies_as_its_reference(v, mission: str, reference: str, timeout_s: float = 1
 
 # The box flights are aligned on their first MISSION_ITEM_REACHED, but the sim time at which
 # that comes depends on the GCS's wall-clock pacing of arm and takeoff (it varied by 3 s
-# between runs), so the flight meets other sensor noise and turbulence draws, and its corners
-# come up to 0.24 s early or late (measured: item 3 reached 17.76 s vs 18.00 s after item 1).
-# At a corner the roll swings 0.6 rad in half a second, so that shift alone read as a 0.16 rad
-# roll error (stop 19 / issue 12 flake). One telemetry period (4 Hz) of lead or lag is allowed;
-# the amplitude tolerances stay the defaults, and test_the_comparison_fails_when_a_gain_is_changed
-# shows the comparison still catches a changed gain with the same allowance.
+# between runs), so the flight meets other sensor noise draws, and each corner may come a
+# GPS or telemetry period early or late (measured: item 3 reached 17.76 s vs 18.00 s after
+# item 1). At a corner the roll swings 0.6 rad in half a second, so that shift alone read as
+# a 0.16 rad roll error (stop 19), and the shifts add up leg after leg: stop 20's CI had the
+# roll 0.15 off 4 s after the last corner with a 0.25 s tube. So the box flights are
+# re-aligned at every item reached (each leg compared from its own start) and one telemetry
+# period (4 Hz) of lead or lag is allowed within a leg; the amplitude tolerances stay the
+# defaults, and test_the_comparison_fails_when_a_gain_is_changed shows the comparison still
+# catches a changed gain with the same allowances (roll 0.14 off against 0.10).
+BOX_ALIGN = "each-reached"
 BOX_TIME_TOL_S = 0.25
 
 
@@ -70,9 +74,9 @@ def stop_at_waypoints(tmp_path, extra: str = "") -> str:
 @pytest.mark.parametrize("controller", ["pid", "lqr"])
 def test_box_mission_matches_its_reference_flight(sitl, controller, tmp_path):
     v = sitl(seed=1, speedup=10, controller=controller, params=stop_at_waypoints(tmp_path))
-    # aligned on the first MISSION_ITEM_REACHED: before it, the GCS's wall-clock pacing of
+    # aligned on each MISSION_ITEM_REACHED: before the first, the GCS's wall-clock pacing of
     # arm -> takeoff -> AUTO decides when things happen; after it the vehicle flies alone
-    flies_as_its_reference(v, BOX, f"quad_box_{controller}.tlog", time_tol_s=BOX_TIME_TOL_S)
+    flies_as_its_reference(v, BOX, f"quad_box_{controller}.tlog", align=BOX_ALIGN, time_tol_s=BOX_TIME_TOL_S)
 
 
 def test_the_comparison_fails_when_a_gain_is_changed(sitl, tmp_path):
@@ -84,7 +88,7 @@ def test_the_comparison_fails_when_a_gain_is_changed(sitl, tmp_path):
     v.stop()
     with pytest.raises(AssertionError) as err:
         assert_matches_reference(
-            v.tlog, os.path.join(DATA, "quad_box_pid.tlog"), align="first-reached", time_tol_s=BOX_TIME_TOL_S
+            v.tlog, os.path.join(DATA, "quad_box_pid.tlog"), align=BOX_ALIGN, time_tol_s=BOX_TIME_TOL_S
         )
     msg = str(err.value)
     assert "at t=" in msg and "reference" in msg and "tolerance" in msg

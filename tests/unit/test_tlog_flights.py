@@ -54,14 +54,18 @@ def make_flight(
     gcs_junk=False,
     v1=False,
     rate_hz=10,
+    hold=None,
 ):
     """A synthetic ArduCopter tlog: vehicle sysid 1 (quad, ArduPilot) and a GCS (255).
 
     The flight is a function of the time since arming ``ft``: climb at 2 m/s to 10 m,
     east at 5 m/s for ft 5..15 s (50 m), yaw turning at 0.5 rad/s (wrapping), reaching
     ``reached`` items at the given ft, GUIDED until ft 5 then AUTO, disarm at ft 30.
-    ``alt_offset(t)`` adds metres at log time t (seconds from the first record).
+    ``alt_offset(t)`` adds metres at log time t (seconds from the first record);
+    ``hold=(ft, s)`` freezes the flight for s seconds at ft (what comes after is s late).
     """
+    if hold is not None:
+        reached = tuple((f + hold[1] if f > hold[0] else f, seq) for f, seq in reached)
     vehicle = M.MAVLink(None, srcSystem=1, srcComponent=1)
     gcs = M.MAVLink(None, srcSystem=255, srcComponent=190)
     pending = sorted(reached)
@@ -71,6 +75,8 @@ def make_flight(
             t = i / rate_hz
             ts = start_us + int(round(t * 1e6))
             ft = t - arm_at
+            if hold is not None and ft > hold[0]:
+                ft = max(hold[0], ft - hold[1])
             armed = 0 <= ft < 30
             alt = min(10.0, max(0.0, 2.0 * ft)) if ft >= 0 and ft < 30 else 0.0
             alt += alt_offset(t)
@@ -300,6 +306,25 @@ def test_alignment_by_arming_shifts_the_flights(tmp_path):
     assert by_reached.passed and by_reached.run_t0_s == pytest.approx(14.0)
     assert cli.main(["compare", run, ref, "--align", "arm"]) == 0
     assert cli.main(["compare", run, ref]) == 1
+
+
+def test_each_reached_realigns_every_leg(ref, tmp_path):
+    # item 2 is reached 0.6 s late and everything after it is 0.6 s late: aligned on the
+    # first item only, the landing at ft 30 comes 0.6 s late (10 m of altitude off); realigned
+    # at every item the legs match
+    run = make_flight(tmp_path / "late.tlog", hold=(14.9, 0.6))
+    fields = ["GLOBAL_POSITION_INT.relative_alt", "GLOBAL_POSITION_INT.lon", "mission_events"]
+    first = compare_tlogs(run, ref, fields=fields, align="first-reached")
+    assert [f.name for f in first.failed] == ["GLOBAL_POSITION_INT.relative_alt"]
+    assert first.field("GLOBAL_POSITION_INT.relative_alt").first_fail_s == pytest.approx(25.0, abs=0.11)
+    each = compare_tlogs(run, ref, fields=fields, align="each-reached")
+    assert each.passed, each.failure_message()
+    assert each.field("GLOBAL_POSITION_INT.relative_alt").max_dev < 0.01
+    assert cli.main(["compare", run, ref, "--align", "each-reached", "--fields", *fields]) == 0
+    # a run that skips item 2 keeps its first shift from there on, and its events fail
+    skipped = make_flight(tmp_path / "skip.tlog", reached=((5.0, 1), (25.0, 3)))
+    result = compare_tlogs(skipped, ref, fields=fields, align="each-reached")
+    assert [f.name for f in result.failed] == ["mission_events"]
 
 
 def test_mission_events_mismatch_fails(ref, tmp_path):
