@@ -390,8 +390,7 @@ def _alignment_us(tlog: Tlog, vehicle: VehicleInfo, records: list, align: str) -
             if msg.get_type() == "MISSION_ITEM_REACHED":
                 return ts
         raise AlignmentError(
-            f"{tlog.path}: cannot align by {align}: no MISSION_ITEM_REACHED from the vehicle; "
-            "try --align time or arm"
+            f"{tlog.path}: cannot align by {align}: no MISSION_ITEM_REACHED from the vehicle; try --align time or arm"
         )
     raise ValueError(f"unknown alignment {align!r}: expected one of {', '.join(ALIGNMENTS)}")
 
