@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """Campaign throughput on Dask: one fixed campaign (DORA's 60 s hover in the seed's wind, the
 three observers x 4 seeds = 12 runs) on a LocalCluster with 1 and with 2 worker processes.
-Prints, for each, the runs per second (cluster start included, and from the first result to
-the last), their ratio, the mean cost of one run, the scheduler's overhead per task (empty
-tasks through the same cluster) and the size of a stored result row.
+Prints, for each, the runs per second (cold: a new cluster, its start and the workers' first
+imports included; warm: a cluster whose every worker has already flown one case, as in a long
+campaign or on a cluster that stays up), their ratios, the mean cost of one run, the
+scheduler's overhead per task (empty tasks through the same cluster) and the size of a stored
+result row.
 
 Usage: python bench/bench_campaign.py [--workers 1,2] [--seeds 4] [--scenario wind-hover-60s]
 The machine's load is printed too: on a shared machine the ratio says more about the other
@@ -58,6 +60,30 @@ def scheduler_overhead_s(workers: int, n: int = 400) -> float:
         return (time.perf_counter() - t) / n
 
 
+def warm_throughput(spec, workers: int) -> float:
+    """Runs per second of the spec on a LocalCluster of `workers` processes that have each flown
+    the spec's first case before the clock starts."""
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    from autopilot.campaign.runner import run_case
+
+    with (
+        LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
+        ) as cl,
+        Client(cl) as c,
+        tempfile.TemporaryDirectory() as d,
+    ):
+        c.run(run_case, spec.cases()[0].as_dict())  # every worker imports and flies once
+        t0 = time.perf_counter()
+        res = run_campaign(spec, d, scheduler=cl.scheduler_address, progress=False, rev=f"bench-{time.time_ns()}")
+        total = time.perf_counter() - t0
+        assert len(res.rows) == len(spec.cases()) and all(r["status"] == "ok" for r in res.rows)
+        return len(res.rows) / total
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--workers", default="1,2")
@@ -85,15 +111,21 @@ def main() -> int:
             f"mean run {per_run:.2f} s, row {row_bytes:.0f} bytes as JSON; load {os.getloadavg()[0]:.1f}"
         )
     ws = sorted(results)
+    warm = {}
+    for w in ws:
+        warm[w] = warm_throughput(spec, w)
+        print(f"{w} worker(s), warm cluster: {warm[w]:.3f} runs/s; load {os.getloadavg()[0]:.1f}")
     if len(ws) >= 2:
         a, b = ws[0], ws[-1]
-        print(f"ratio {b} vs {a} workers: {results[b][0] / results[a][0]:.2f}x (goal on 2 idle cores: >= 1.8x)")
+        print(f"ratio {b} vs {a} workers, cold: {results[b][0] / results[a][0]:.2f}x, warm: {warm[b] / warm[a]:.2f}x")
+        print("  (goal on 2 idle cores: >= 1.8x)")
     ov = scheduler_overhead_s(ws[-1])
     print(f"scheduler overhead: {1e3 * ov:.2f} ms per task ({ws[-1]} workers, empty tasks)")
     print(
         json.dumps(
             {
                 "runs_per_s": {str(k): v[0] for k, v in results.items()},
+                "warm_runs_per_s": {str(k): v for k, v in warm.items()},
                 "mean_run_s": {str(k): v[1] for k, v in results.items()},
                 "overhead_s_per_task": ov,
             }
