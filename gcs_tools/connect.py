@@ -215,6 +215,7 @@ class VehicleLink:
         self._last_gcs_heartbeat: float | None = None  # wall s of the last one sent
         self._last_gcs_heartbeat_vehicle_s: float | None = None  # vehicle s of the last one
         self._last_vehicle_heartbeat: float | None = None  # wall s of the last vehicle HEARTBEAT
+        self._last_heard: float | None = None  # wall s of the last message from the vehicle
 
     # -- lifecycle -----------------------------------------------------------------
 
@@ -389,6 +390,7 @@ class VehicleLink:
         return True, msg
 
     def _note(self, msg: Message) -> None:
+        self._last_heard = time.monotonic()
         mtype = msg.get_type()
         if mtype == "HEARTBEAT":
             if not self.is_vehicle_heartbeat(msg):
@@ -415,25 +417,39 @@ class VehicleLink:
         types: Iterable[str] | str | None = None,
         timeout: float = 0.0,
         condition: Callable[[Message], bool] | None = None,
+        *,
+        through_stalls: bool = False,
     ) -> Message | None:
         """Next vehicle message of ``types`` satisfying ``condition``, or None.
 
         Waits at most ``timeout`` wall seconds; other messages are consumed
-        (hooks still see them).
+        (hooks still see them). With ``through_stalls`` (a retry's wait, counted in vehicle
+        time), a vehicle heard before but silent since the wait began has not used up any of
+        its time: the wait lasts until ``timeout`` after it is heard again (a process stalled
+        by a loaded machine), or until the link timeout raises LinkLostError.
         """
         if isinstance(types, str):
             types = (types,)
         wanted = frozenset(types) if types is not None else None
-        end = time.monotonic() + max(0.0, timeout)
+        began = time.monotonic()
+        end = began + max(0.0, timeout)
+        stalled = False
         while True:
             self.tick()
             consumed, msg = self._read_one()
             if msg is not None and (wanted is None or msg.get_type() in wanted):
                 if condition is None or condition(msg):
                     return msg
-            remaining = end - time.monotonic()
+            now = time.monotonic()
+            if stalled and self._last_heard is not None and self._last_heard >= began:
+                stalled = False
+                end = self._last_heard + max(0.0, timeout)  # the vehicle is back: its full wait
+            remaining = end - now
             if remaining <= 0:
-                return None
+                if not (through_stalls and self._last_heard is not None and self._last_heard < began):
+                    return None
+                stalled = True
+                remaining = 0.05
             if not consumed:
                 self.master.select(min(remaining, 0.05))
 
@@ -494,7 +510,7 @@ class VehicleLink:
             )
             wait = backoff.next()
             while True:
-                ack = self.recv("COMMAND_ACK", timeout=wait, condition=is_ack)
+                ack = self.recv("COMMAND_ACK", timeout=wait, condition=is_ack, through_stalls=True)
                 if ack is None:
                     break
                 if ack.result == mavlink.MAV_RESULT_IN_PROGRESS:

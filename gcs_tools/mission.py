@@ -141,7 +141,7 @@ def upload_mission(
                 f"mission upload did not finish within {timeout:g} s "
                 f"({len(sent)}/{count} items requested, {restarts} restarts)"
             )
-        msg = link.recv(types, timeout=min(wait, left), condition=ours)
+        msg = link.recv(types, timeout=min(wait, left), condition=ours, through_stalls=True)
         if msg is None:
             if expected is None:
                 send_count()
@@ -225,7 +225,10 @@ def download_mission(
             raise MissionError(f"mission download: no MISSION_COUNT after {tries} requests")
         link.mav.mission_request_list_send(link.target_system, link.target_component, mission_type)
         count_msg = link.recv(
-            ("MISSION_COUNT", "MISSION_ACK"), timeout=min(wait, left("no count")), condition=refusal_or_item
+            ("MISSION_COUNT", "MISSION_ACK"),
+            timeout=min(wait, left("no count")),
+            condition=refusal_or_item,
+            through_stalls=True,
         )
     if count_msg.get_type() == "MISSION_ACK":
         raise _rejected(count_msg, "download")
@@ -247,7 +250,10 @@ def download_mission(
             if remaining <= 0:
                 break
             msg = link.recv(
-                ("MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK"), timeout=remaining, condition=refusal_or_item
+                ("MISSION_ITEM_INT", "MISSION_ITEM", "MISSION_ACK"),
+                timeout=remaining,
+                condition=refusal_or_item,
+                through_stalls=True,
             )
             if msg is None:
                 break
@@ -271,7 +277,7 @@ def clear_mission(link: VehicleLink, *, timeout: float = 0.4, tries: int = 8, mi
     backoff = link.backoff(timeout, max(2.0, timeout), tries)
     for _ in range(max(1, tries)):
         link.mav.mission_clear_all_send(link.target_system, link.target_component, mission_type)
-        ack = link.recv("MISSION_ACK", timeout=backoff.next(), condition=ours)
+        ack = link.recv("MISSION_ACK", timeout=backoff.next(), condition=ours, through_stalls=True)
         if ack is None:
             continue
         if ack.type != mavlink.MAV_MISSION_ACCEPTED:

@@ -73,7 +73,7 @@ def read_param(link: VehicleLink, name: str, *, timeout: float = 0.4, tries: int
     backoff = link.backoff(timeout, max(2.0, timeout), max(1, tries))
     for _ in range(max(1, tries)):
         link.mav.param_request_read_send(link.target_system, link.target_component, name.encode("ascii"), -1)
-        msg = link.recv("PARAM_VALUE", timeout=backoff.next(), condition=_value_named(name))
+        msg = link.recv("PARAM_VALUE", timeout=backoff.next(), condition=_value_named(name), through_stalls=True)
         if msg is not None:
             return param_from_message(msg)
     raise ParamNotFoundError(f"vehicle did not return parameter {name} (unknown name?) after {tries} requests")
@@ -119,7 +119,7 @@ def set_param(
             remaining = end - time.monotonic()
             if remaining <= 0:
                 break
-            msg = link.recv("PARAM_VALUE", timeout=remaining, condition=_value_named(name))
+            msg = link.recv("PARAM_VALUE", timeout=remaining, condition=_value_named(name), through_stalls=True)
             if msg is None:
                 break
             echoed = float(msg.param_value)

@@ -29,6 +29,7 @@ from gcs_tools.errors import (  # noqa: E402
     EXIT_OK,
     EXIT_REFUSED,
     EXIT_TIMEOUT,
+    LinkLostError,
     MissionError,
     MissionRejectedError,
     NoVehicleError,
@@ -140,6 +141,7 @@ class FakeVehicle(LoopbackUdpThread):
         self.takeoff_alts = []
         self.arm_attempts = 0
         self.heartbeat_enabled = True
+        self._stalled_until = 0.0
         # flight state
         self.armed = False
         self.mode = 0
@@ -177,9 +179,18 @@ class FakeVehicle(LoopbackUdpThread):
     def boot_ms(self):
         return int((time.monotonic() - self._t0) * self.speedup * 1000)
 
+    def stall(self, seconds: float) -> None:
+        """Neither read nor send for `seconds` of wall time (a vehicle process starved of CPU);
+        what arrives meanwhile waits in the socket. Returns once the stall has begun."""
+        self._stalled_until = time.monotonic() + seconds
+        time.sleep(0.05)  # the thread may be inside one select() of 5 ms
+
     def _run(self):
         try:
             while not self._stop.is_set():
+                if time.monotonic() < self._stalled_until:
+                    time.sleep(0.005)
+                    continue
                 ready, _, _ = select.select([self.sock], [], [], 0.005)
                 if ready:
                     data, addr = self.sock.recvfrom(65535)
@@ -668,6 +679,43 @@ def test_params_get_and_set():
         ("RTL_ALT", M.MAV_PARAM_TYPE_INT32),
         ("ANGLE_MAX", M.MAV_PARAM_TYPE_INT16),
     ]
+
+
+def test_retries_wait_out_a_stalled_vehicle_in_vehicle_time():
+    # at speedup 10 six tries of back-off last under 1 s of wall time; a vehicle that stalls
+    # for 1.5 s (stop 21: the e2e params test failed so under a load average of 10) has not
+    # let any vehicle time pass, so the retries wait for it instead of giving up
+    with FakeVehicle(speedup=10.0) as fake:
+        link = open_link(fake)
+        try:
+            link.recv("GLOBAL_POSITION_INT", timeout=2.0)
+            fake.stall(1.5)
+            t0 = time.monotonic()
+            assert set_param(link, "WPNAV_SPEED", 750.0, param_type=M.MAV_PARAM_TYPE_REAL32) == 750.0
+            assert time.monotonic() - t0 >= 1.4
+            fake.stall(1.5)
+            assert get_params(link, ["RTL_ALT"]) == {"RTL_ALT": 1500.0}
+            fake.stall(1.5)
+            assert link.command_long(M.MAV_CMD_COMPONENT_ARM_DISARM, (1,)) == ACCEPTED
+            # a vehicle that answers nothing but keeps talking still runs the retries out
+            with pytest.raises(ParamNotFoundError):
+                get_params(link, ["NO_SUCH"], timeout=0.2, tries=2)
+        finally:
+            link.close()
+
+
+def test_a_vehicle_silent_past_the_link_timeout_is_a_lost_link():
+    with FakeVehicle(speedup=10.0) as fake:
+        link = open_link(fake, link_timeout=1.0)
+        try:
+            link.recv("GLOBAL_POSITION_INT", timeout=2.0)
+            fake.stall(5.0)
+            t0 = time.monotonic()
+            with pytest.raises(LinkLostError):
+                set_param(link, "WPNAV_SPEED", 750.0, param_type=M.MAV_PARAM_TYPE_REAL32)
+            assert time.monotonic() - t0 < 3.0
+        finally:
+            link.close()
 
 
 def test_params_set_cli_refused_exits_1(capsys):
