@@ -215,7 +215,6 @@ class VehicleLink:
         self._last_gcs_heartbeat: float | None = None  # wall s of the last one sent
         self._last_gcs_heartbeat_vehicle_s: float | None = None  # vehicle s of the last one
         self._last_vehicle_heartbeat: float | None = None  # wall s of the last vehicle HEARTBEAT
-        self._last_heard: float | None = None  # wall s of the last message from the vehicle
 
     # -- lifecycle -----------------------------------------------------------------
 
@@ -390,7 +389,6 @@ class VehicleLink:
         return True, msg
 
     def _note(self, msg: Message) -> None:
-        self._last_heard = time.monotonic()
         mtype = msg.get_type()
         if mtype == "HEARTBEAT":
             if not self.is_vehicle_heartbeat(msg):
@@ -423,17 +421,20 @@ class VehicleLink:
         """Next vehicle message of ``types`` satisfying ``condition``, or None.
 
         Waits at most ``timeout`` wall seconds; other messages are consumed
-        (hooks still see them). With ``through_stalls`` (a retry's wait, counted in vehicle
-        time), a vehicle heard before but silent since the wait began has not used up any of
-        its time: the wait lasts until ``timeout`` after it is heard again (a process stalled
-        by a loaded machine), or until the link timeout raises LinkLostError.
+        (hooks still see them). With ``through_stalls`` (a retry's wait, meant in vehicle
+        time), the wait also lasts until the vehicle's clock has run half the vehicle time it
+        was meant to cover at the speedup seen when it began: a vehicle slowed or stalled by a
+        loaded machine does not use up the retries while hardly any of its time passes. That
+        extension ends after the link timeout at most (and tick() raises LinkLostError for a
+        vehicle that sends no HEARTBEAT that long).
         """
         if isinstance(types, str):
             types = (types,)
         wanted = frozenset(types) if types is not None else None
         began = time.monotonic()
         end = began + max(0.0, timeout)
-        stalled = False
+        v0 = self.clock.last_sample_s if through_stalls else None
+        vehicle_due = 0.5 * max(0.0, timeout) * self.clock.speedup()
         while True:
             self.tick()
             consumed, msg = self._read_one()
@@ -441,14 +442,12 @@ class VehicleLink:
                 if condition is None or condition(msg):
                     return msg
             now = time.monotonic()
-            if stalled and self._last_heard is not None and self._last_heard >= began:
-                stalled = False
-                end = self._last_heard + max(0.0, timeout)  # the vehicle is back: its full wait
             remaining = end - now
             if remaining <= 0:
-                if not (through_stalls and self._last_heard is not None and self._last_heard < began):
+                v1 = self.clock.last_sample_s
+                behind = v0 is not None and v1 is not None and v1 - v0 < vehicle_due
+                if not behind or now - began > max(timeout, self.link_timeout):
                     return None
-                stalled = True
                 remaining = 0.05
             if not consumed:
                 self.master.select(min(remaining, 0.05))
