@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
+
+from formats.mission_item import MissionItem
 
 # MAV_CMD numbers used here (common.xml); written out because the core may not import pymavlink
 # (tests/unit/test_formats.py pins them, the frames and the results to its dialect)
@@ -57,50 +59,6 @@ MISSION_INVALID_PARAM7 = 12
 MISSION_INVALID_SEQUENCE = 13
 MISSION_DENIED = 14
 MISSION_OPERATION_CANCELLED = 15
-
-
-@dataclass(frozen=True)
-class MissionItem:
-    """One item in MISSION_ITEM_INT terms: lat/lon in degrees, altitude in metres."""
-
-    seq: int
-    command: int
-    frame: int = FRAME_GLOBAL_RELATIVE_ALT_INT
-    param1: float = 0.0
-    param2: float = 0.0
-    param3: float = 0.0
-    param4: float = 0.0
-    lat_deg: float = 0.0
-    lon_deg: float = 0.0
-    alt_m: float = 0.0
-    current: int = 0
-    autocontinue: int = 1
-
-    @property
-    def has_position(self) -> bool:
-        """False for lat = lon = 0, MAVLink's "no position: use the current one"."""
-        return not (self.lat_deg == 0.0 and self.lon_deg == 0.0)
-
-    def with_seq(self, seq: int) -> MissionItem:
-        return replace(self, seq=seq)
-
-
-def from_wpl(row) -> MissionItem:
-    """The vehicle's item for one row of a QGC WPL file (a ``formats.wpl.MissionItem``)."""
-    return MissionItem(
-        row.seq,
-        row.command,
-        row.frame,
-        row.param1,
-        row.param2,
-        row.param3,
-        row.param4,
-        row.x,
-        row.y,
-        row.z,
-        row.current,
-        row.autocontinue,
-    )
 
 
 # The fields (0-3 param1..4, 4 x/lat, 5 y/lon, 6 z/alt) each command reads. The others are

@@ -33,7 +33,7 @@ MISSION = os.path.join(os.path.dirname(HERE), "missions", "quad_box_30m.waypoint
 
 
 def mission_items() -> list[mi.MissionItem]:
-    return [mi.from_wpl(w) for w in load_wpl(MISSION)]
+    return load_wpl(MISSION)
 
 
 def one_run(seconds: float, can_mirror: bool = False) -> tuple[float, int]:

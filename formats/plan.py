@@ -30,7 +30,8 @@ from pathlib import Path
 from typing import Any
 
 from formats.errors import WaypointFileError
-from formats.wpl import MissionItem, read_text
+from formats.mission_item import MissionItem
+from formats.wpl import read_text
 
 MAV_CMD_DO_JUMP = 177
 MAV_CMD_NAV_FENCE_RETURN_POINT = 5000
@@ -110,7 +111,7 @@ def _simple_items(items: Any, path: str, where: str = "mission.items") -> list[d
 
 def _mission(m: dict, path: str) -> tuple[list[MissionItem], dict]:
     home = _latlon(m.get("plannedHomePosition"), "mission.plannedHomePosition", path, 3)
-    items = [MissionItem(0, 0, FRAME_GLOBAL, 16, x=home[0], y=home[1], z=home[2])]
+    items = [MissionItem(0, 16, FRAME_GLOBAL, lat_deg=home[0], lon_deg=home[1], alt_m=home[2])]
     simple = _simple_items(m.get("items", []), path)
     jump_ids: dict[int, int] = {}
     for k, it in enumerate(simple):
@@ -127,9 +128,8 @@ def _mission(m: dict, path: str) -> tuple[list[MissionItem], dict]:
         items.append(
             MissionItem(
                 seq,
-                0,
-                it["frame"],
                 it["command"],
+                it["frame"],
                 p[0],
                 p[1],
                 p[2],
@@ -137,7 +137,7 @@ def _mission(m: dict, path: str) -> tuple[list[MissionItem], dict]:
                 0.0 if math.isnan(p[4]) else p[4],
                 0.0 if math.isnan(p[5]) else p[5],
                 0.0 if math.isnan(p[6]) else p[6],
-                1 if it.get("autoContinue", True) else 0,
+                autocontinue=1 if it.get("autoContinue", True) else 0,
             )
         )
     for k, item in enumerate(items):
@@ -161,7 +161,7 @@ def _fence(g: dict, path: str) -> list[MissionItem]:
         cmd = FENCE_POLYGON[0] if poly.get("inclusion", True) else FENCE_POLYGON[1]
         for v in pts:
             lat, lon = _latlon(v, f"geoFence.polygons[{k}] vertex", path)
-            out.append(MissionItem(len(out), 0, FRAME_GLOBAL, cmd, float(len(pts)), x=lat, y=lon))
+            out.append(MissionItem(len(out), cmd, FRAME_GLOBAL, float(len(pts)), lat_deg=lat, lon_deg=lon))
     for k, c in enumerate(g.get("circles") or []):
         circle = c.get("circle") if isinstance(c, dict) else None
         if not isinstance(circle, dict):
@@ -171,13 +171,15 @@ def _fence(g: dict, path: str) -> list[MissionItem]:
         if not r > 0:
             raise PlanFileError(f"geoFence.circles[{k}].radius {r:g} must be positive", path=path)
         cmd = FENCE_CIRCLE[0] if c.get("inclusion", True) else FENCE_CIRCLE[1]
-        out.append(MissionItem(len(out), 0, FRAME_GLOBAL, cmd, r, x=lat, y=lon))
+        out.append(MissionItem(len(out), cmd, FRAME_GLOBAL, r, lat_deg=lat, lon_deg=lon))
     ret = g.get("breachReturn")
     if isinstance(ret, list) and len(ret) >= 2 and not (ret[0] == 0 and ret[1] == 0):
         lat, lon = _latlon(ret, "geoFence.breachReturn", path)
         alt = _num(ret[2], "geoFence.breachReturn altitude", path) if len(ret) > 2 else 0.0
         out.append(
-            MissionItem(len(out), 0, FRAME_GLOBAL_RELATIVE_ALT, MAV_CMD_NAV_FENCE_RETURN_POINT, x=lat, y=lon, z=alt)
+            MissionItem(
+                len(out), MAV_CMD_NAV_FENCE_RETURN_POINT, FRAME_GLOBAL_RELATIVE_ALT, lat_deg=lat, lon_deg=lon, alt_m=alt
+            )
         )
     return out
 
@@ -186,7 +188,9 @@ def _rally(r: dict, path: str) -> list[MissionItem]:
     out = []
     for k, pt in enumerate(r.get("points") or []):
         lat, lon, alt = _latlon(pt, f"rallyPoints.points[{k}]", path, 3)
-        out.append(MissionItem(k, 0, FRAME_GLOBAL_RELATIVE_ALT, MAV_CMD_NAV_RALLY_POINT, x=lat, y=lon, z=alt))
+        out.append(
+            MissionItem(k, MAV_CMD_NAV_RALLY_POINT, FRAME_GLOBAL_RELATIVE_ALT, lat_deg=lat, lon_deg=lon, alt_m=alt)
+        )
     return out
 
 
@@ -236,12 +240,15 @@ def _simple(item: MissionItem) -> dict:
         "command": item.command,
         "doJumpId": item.seq,
         "frame": item.frame,
-        "params": [_json_num(v) for v in (item.param1, item.param2, item.param3, item.param4, item.x, item.y, item.z)],
+        "params": [
+            _json_num(v)
+            for v in (item.param1, item.param2, item.param3, item.param4, item.lat_deg, item.lon_deg, item.alt_m)
+        ],
         "type": "SimpleItem",
     }
-    if item.frame in ALTITUDE_MODE and not (item.x == 0.0 and item.y == 0.0):
+    if item.frame in ALTITUDE_MODE and item.has_position:
         d.update(
-            {"AMSLAltAboveTerrain": None, "Altitude": _json_num(item.z), "AltitudeMode": ALTITUDE_MODE[item.frame]}
+            {"AMSLAltAboveTerrain": None, "Altitude": _json_num(item.alt_m), "AltitudeMode": ALTITUDE_MODE[item.frame]}
         )
     return d
 
@@ -257,20 +264,24 @@ def _fence_json(items: list[MissionItem]) -> dict:
             if n < 3 or len(group) < n or any(g.command != it.command for g in group):
                 raise ValueError(f"fence item {i}: polygon of {n} vertices is incomplete")
             polygons.append(
-                {"inclusion": it.command == FENCE_POLYGON[0], "polygon": [[g.x, g.y] for g in group], "version": 1}
+                {
+                    "inclusion": it.command == FENCE_POLYGON[0],
+                    "polygon": [[g.lat_deg, g.lon_deg] for g in group],
+                    "version": 1,
+                }
             )
             i += n
             continue
         if it.command in FENCE_CIRCLE:
             circles.append(
                 {
-                    "circle": {"center": [it.x, it.y], "radius": _json_num(it.param1)},
+                    "circle": {"center": [it.lat_deg, it.lon_deg], "radius": _json_num(it.param1)},
                     "inclusion": it.command == FENCE_CIRCLE[0],
                     "version": 1,
                 }
             )
         elif it.command == MAV_CMD_NAV_FENCE_RETURN_POINT:
-            ret = [it.x, it.y, it.z]
+            ret = [it.lat_deg, it.lon_deg, it.alt_m]
         else:
             raise ValueError(f"fence item {i}: command {it.command} is not a fence item")
         i += 1
@@ -295,11 +306,11 @@ def format_plan(plan: Plan) -> str:
             "globalPlanAltitudeMode": 1,
             "hoverSpeed": _json_num(plan.hover_speed),
             "items": [_simple(it) for it in plan.mission[1:]],
-            "plannedHomePosition": [home.x, home.y, home.z],
+            "plannedHomePosition": [home.lat_deg, home.lon_deg, home.alt_m],
             "vehicleType": plan.vehicle_type,
             "version": 2,
         },
-        "rallyPoints": {"points": [[it.x, it.y, it.z] for it in plan.rally], "version": 2},
+        "rallyPoints": {"points": [[it.lat_deg, it.lon_deg, it.alt_m] for it in plan.rally], "version": 2},
         "version": 1,
     }
     return json.dumps(doc, indent=4, sort_keys=False) + "\n"

@@ -4,19 +4,18 @@ Line 1 is ``QGC WPL 110``; every further line is one item with 12 tab-separated
 fields ``seq current frame command p1 p2 p3 p4 x(lat) y(lon) z(alt) autocontinue``.
 Item 0 is the home position, as ArduPilot stores it.
 
-:class:`MissionItem` is the file's row (x/y/z, as the file and MISSION_ITEM name them); the
-vehicle turns rows into its own validated ``autopilot.mission.MissionItem``
-(``autopilot.mission.from_wpl``), whose constructor is keyed for the flight code.
+Rows are :class:`formats.mission_item.MissionItem`, the type the vehicle's mission engine and
+the ground tools use too (x, y, z are its ``lat_deg``, ``lon_deg``, ``alt_m``).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 from formats.errors import WaypointFileError
+from formats.mission_item import MissionItem
 from formats.numbers import format_fixed
 
 HEADER = "QGC WPL 110"
@@ -34,6 +33,7 @@ FIELD_NAMES = (
     "z",
     "autocontinue",
 )
+_ITEM_FIELD = {"x": "lat_deg", "y": "lon_deg", "z": "alt_m"}  # the file's column -> the item's field
 _INT_FIELDS = {"seq", "current", "frame", "command", "autocontinue"}
 _INT_LIMITS = {
     "seq": (0, 65535),
@@ -49,52 +49,23 @@ MAV_FRAME_GLOBAL = 0
 MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
 
 
-@dataclass(frozen=True)
-class MissionItem:
-    """One mission item as stored in a QGC WPL file (x/y in degrees for global frames)."""
-
-    seq: int
-    current: int
-    frame: int
-    command: int
-    param1: float = 0.0
-    param2: float = 0.0
-    param3: float = 0.0
-    param4: float = 0.0
-    x: float = 0.0
-    y: float = 0.0
-    z: float = 0.0
-    autocontinue: int = 1
-
-    @property
-    def lat(self) -> float:
-        return self.x
-
-    @property
-    def lon(self) -> float:
-        return self.y
-
-    @property
-    def alt(self) -> float:
-        return self.z
-
-    def to_line(self) -> str:
-        """The item as one tab-separated WPL line (no newline)."""
-        fields = [
-            str(self.seq),
-            str(self.current),
-            str(self.frame),
-            str(self.command),
-            format_fixed(self.param1, 8),
-            format_fixed(self.param2, 8),
-            format_fixed(self.param3, 8),
-            format_fixed(self.param4, 8),
-            format_fixed(self.x, 8),
-            format_fixed(self.y, 8),
-            format_fixed(self.z, 6),
-            str(self.autocontinue),
-        ]
-        return "\t".join(fields)
+def to_line(item: MissionItem) -> str:
+    """The item as one tab-separated WPL line (no newline)."""
+    fields = [
+        str(item.seq),
+        str(item.current),
+        str(item.frame),
+        str(item.command),
+        format_fixed(item.param1, 8),
+        format_fixed(item.param2, 8),
+        format_fixed(item.param3, 8),
+        format_fixed(item.param4, 8),
+        format_fixed(item.lat_deg, 8),
+        format_fixed(item.lon_deg, 8),
+        format_fixed(item.alt_m, 6),
+        str(item.autocontinue),
+    ]
+    return "\t".join(fields)
 
 
 # Float-position frames in files (MAV_FRAME_GLOBAL, _RELATIVE_ALT, _TERRAIN_ALT) -> the *_INT
@@ -115,9 +86,9 @@ def int_fields(item: MissionItem) -> dict:
         param2=item.param2,
         param3=item.param3,
         param4=item.param4,
-        x=int(round(item.x * 1e7)),
-        y=int(round(item.y * 1e7)),
-        z=item.z,
+        x=int(round(item.lat_deg * 1e7)),
+        y=int(round(item.lon_deg * 1e7)),
+        z=item.alt_m,
     )
 
 
@@ -161,7 +132,7 @@ def parse_line(line: str, *, path: str = "<string>", lineno: int = 0) -> Mission
             values[name] = _parse_int(text, name, path, lineno)
         else:
             values[name] = _parse_float(text, name, path, lineno)
-    return MissionItem(**values)
+    return MissionItem(**{_ITEM_FIELD.get(name, name): value for name, value in values.items()})
 
 
 def parse_wpl(text: str, *, path: str = "<string>") -> list[MissionItem]:
@@ -205,7 +176,7 @@ def format_wpl(items: Iterable[MissionItem]) -> str:
     """QGC WPL 110 text for ``items`` (newline-terminated)."""
     items = list(items)
     check_sequence(items)
-    return "\n".join([HEADER, *(item.to_line() for item in items)]) + "\n"
+    return "\n".join([HEADER, *(to_line(item) for item in items)]) + "\n"
 
 
 def save_wpl(path: str | Path, items: Iterable[MissionItem]) -> None:
@@ -223,6 +194,6 @@ def takeoff_altitude(items: Sequence[MissionItem]) -> float | None:
         if item.command != MAV_CMD_NAV_TAKEOFF:
             continue
         if item.frame in (MAV_FRAME_GLOBAL, 5) and items:
-            return item.z - items[0].z
-        return item.z
+            return item.alt_m - items[0].alt_m
+        return item.alt_m
     return None

@@ -40,9 +40,9 @@ def item_from_message(msg: Message) -> MissionItem:
         param2=shortest_float32(msg.param2),
         param3=shortest_float32(msg.param3),
         param4=shortest_float32(msg.param4),
-        x=x,
-        y=y,
-        z=shortest_float32(msg.z),
+        lat_deg=x,
+        lon_deg=y,
+        alt_m=shortest_float32(msg.z),
         autocontinue=msg.autocontinue,
     )
 

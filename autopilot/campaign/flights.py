@@ -242,7 +242,7 @@ def fly_mission(plant: str, params: dict, seed: int, path: str) -> dict:
     current = [-1]
     v.add_task("campaign-track", TRACK_HZ, _track_task(v, rows, current))
     if copter:
-        alt = next((w.z for w in wpl if w.command == mav2.MAV_CMD_NAV_TAKEOFF and w.z > 0), 10.0)
+        alt = next((w.alt_m for w in wpl if w.command == mav2.MAV_CMD_NAV_TAKEOFF and w.alt_m > 0), 10.0)
         if g.command(mav2.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, alt) != mav2.MAV_RESULT_ACCEPTED:
             raise FlightError("takeoff refused")
         if not v.run_until(lambda: v.truth_pose()[2] >= 0.9 * alt, 60.0):
@@ -281,9 +281,9 @@ def fly_mission(plant: str, params: dict, seed: int, path: str) -> dict:
     prev = None
     xt: list[float] = []
     for w in wpl[1:]:
-        if w.command not in NAV_POSITION_CMDS or (w.x == 0 and w.y == 0):
+        if w.command not in NAV_POSITION_CMDS or not w.has_position:
             continue
-        ne = geodetic_to_ne(home[0], home[1], w.x, w.y)
+        ne = geodetic_to_ne(home[0], home[1], w.lat_deg, w.lon_deg)
         m[f"wp{w.seq}_closest_m"] = min((math.hypot(r[1] - ne[0], r[2] - ne[1]) for r in flight), default=math.nan)
         if prev is not None and w.command == mav2.MAV_CMD_NAV_WAYPOINT:
             xt += _cross_track(flight, prev, ne, w.seq)

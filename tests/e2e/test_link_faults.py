@@ -38,8 +38,8 @@ def same_mission(got_path: str, want_path: str) -> None:
 
     got, want = load_wpl(got_path), load_wpl(want_path)
     assert len(got) == len(want)
-    wire = [replace(w, x=round(w.x, 7), y=round(w.y, 7)) for w in want]
-    assert [replace(g, x=round(g.x, 7), y=round(g.y, 7)) for g in got[1:]] == wire[1:]
+    wire = [replace(w, lat_deg=round(w.lat_deg, 7), lon_deg=round(w.lon_deg, 7)) for w in want]
+    assert [replace(g, lat_deg=round(g.lat_deg, 7), lon_deg=round(g.lon_deg, 7)) for g in got[1:]] == wire[1:]
     assert abs(got[0].lat - want[0].lat) < 2e-5 and abs(got[0].lon - want[0].lon) < 2e-5  # home
 
 

@@ -42,8 +42,8 @@ def test_plan_with_fence_breach_returns_to_the_rally_point(tmp_path):
     assert "uploaded 4 fence items and 1 rally points" in res.stdout
     assert rc == 0, err
     plan = load_plan(PLAN)
-    home = (plan.mission[0].x, plan.mission[0].y)
-    rally = geodetic_to_ne(home[0], home[1], plan.rally[0].x, plan.rally[0].y)
+    home = (plan.mission[0].lat_deg, plan.mission[0].lon_deg)
+    rally = geodetic_to_ne(home[0], home[1], plan.rally[0].lat_deg, plan.rally[0].lon_deg)
     track = read_track(track_csv)
     pts = [geodetic_to_ne(home[0], home[1], r["lat_deg"], r["lon_deg"]) for r in track]
     # it went past the fence's north edge (n = 60 m), but not far, and never near the 90 m waypoint

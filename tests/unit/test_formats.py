@@ -61,22 +61,22 @@ def test_wpl_command_and_frame_numbers_are_the_dialects():
     }
 
 
-def test_a_wpl_row_becomes_the_vehicles_item_field_for_field():
-    rows = wpl.load_wpl(os.path.join(MISSIONS, "quad_loiter_speed.waypoints"))
-    items = [mi.from_wpl(r) for r in rows]
-    for r, it in zip(rows, items):
-        assert (it.seq, it.command, it.frame, it.current, it.autocontinue) == (
-            r.seq,
-            r.command,
-            r.frame,
-            r.current,
-            r.autocontinue,
-        )
-        assert (it.param1, it.param2, it.param3, it.param4) == (r.param1, r.param2, r.param3, r.param4)
-        assert (it.lat_deg, it.lon_deg, it.alt_m) == (r.lat, r.lon, r.alt)
+def test_a_wpl_row_is_the_vehicles_item_column_for_column():
+    path = os.path.join(MISSIONS, "quad_loiter_speed.waypoints")
+    items = wpl.load_wpl(path)
+    with open(path, encoding="utf-8") as f:
+        rows = [line.split() for line in f.read().splitlines()[1:] if line.strip()]
+    assert len(rows) == len(items)
+    for row, it in zip(rows, items):
+        assert isinstance(it, mi.MissionItem)
+        assert [it.seq, it.current, it.frame, it.command, it.autocontinue] == [int(row[k]) for k in (0, 1, 2, 3, 11)]
+        got = (it.param1, it.param2, it.param3, it.param4, it.lat_deg, it.lon_deg, it.alt_m)
+        assert got == tuple(float(v) for v in row[4:11])
+        assert (it.lat, it.lon, it.alt) == (it.lat_deg, it.lon_deg, it.alt_m)
     assert {it.command for it in items} >= {mi.NAV_WAYPOINT, mi.DO_CHANGE_SPEED}
     for it in items:
         mi.validate_item(it)
+    assert mi.MissionItem(1, mi.NAV_WAYPOINT).frame == M.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
 
 
 def test_malformed_wpl_is_a_format_error_with_its_line():

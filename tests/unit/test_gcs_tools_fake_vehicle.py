@@ -483,9 +483,9 @@ def expected_wire(item):
         item.param2,
         item.param3,
         item.param4,
-        int(round(item.x * 1e7)),
-        int(round(item.y * 1e7)),
-        item.z,
+        int(round(item.lat_deg * 1e7)),
+        int(round(item.lon_deg * 1e7)),
+        item.alt_m,
     )
 
 

@@ -49,9 +49,9 @@ def test_ramp_takeoff_altitude():
 
 
 def test_resolve_takeoff_alt():
-    home = MissionItem(0, 0, 0, 16, x=1, y=2, z=100)
-    wp = MissionItem(1, 0, 3, 16, z=30)
-    takeoff = MissionItem(2, 0, 3, 22, z=25)
+    home = MissionItem(0, 16, 0, lat_deg=1, lon_deg=2, alt_m=100)
+    wp = MissionItem(1, 16, 3, alt_m=30)
+    takeoff = MissionItem(2, 22, 3, alt_m=25)
     assert resolve_takeoff_alt([home, wp, takeoff], None) == 25.0
     assert resolve_takeoff_alt([home, wp], None) == 10.0
     assert resolve_takeoff_alt([home, wp, takeoff], 7.5) == 7.5
@@ -60,7 +60,7 @@ def test_resolve_takeoff_alt():
 
 
 def test_item_int_conversion_round_trip():
-    item = MissionItem(3, 0, 3, 16, 1.5, 0, 0, 45.0, -35.3614621, 149.1654379, 20.5, 1)
+    item = MissionItem(3, 16, 3, 1.5, 0, 0, 45.0, -35.3614621, 149.1654379, 20.5, 0, 1)
     fields = item_int_fields(item)
     assert (fields["frame"], fields["x"], fields["y"], fields["z"]) == (6, -353614621, 1491654379, 20.5)
     msg = mavlink2.MAVLink_mission_item_int_message(1, 1, **fields)

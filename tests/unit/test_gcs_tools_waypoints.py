@@ -28,13 +28,13 @@ def test_parse_fields_and_types():
     items = parse_wpl(SQUARE)
     assert len(items) == 5
     home, takeoff, wp1, wp2, land = items
-    assert home == MissionItem(0, 1, 0, 16, 0.0, 0.0, 0.0, 0.0, -35.363262, 149.165237, 584.09, 1)
-    assert (takeoff.command, takeoff.frame, takeoff.z) == (22, 3, 15.0)
+    assert home == MissionItem(0, 16, 0, 0.0, 0.0, 0.0, 0.0, -35.363262, 149.165237, 584.09, 1, 1)
+    assert (takeoff.command, takeoff.frame, takeoff.alt_m) == (22, 3, 15.0)
     assert (wp2.param1, wp2.lat, wp2.lon, wp2.alt) == (2.5, -35.361462, 149.165437, 20.5)
     assert land.command == 21
-    assert all(isinstance(i.seq, int) and isinstance(i.x, float) for i in items)
+    assert all(isinstance(i.seq, int) and isinstance(i.lat_deg, float) for i in items)
     with pytest.raises(AttributeError):
-        home.z = 3.0  # frozen
+        home.alt_m = 3.0  # frozen
 
 
 def test_round_trip_through_file_is_exact(tmp_path):
@@ -51,8 +51,8 @@ def test_round_trip_through_file_is_exact(tmp_path):
 
 def test_round_trip_keeps_awkward_floats():
     items = [
-        MissionItem(0, 0, 0, 16, x=0.1 + 0.2, y=-179.99999999, z=1e-9),
-        MissionItem(1, 0, 3, 16, param1=123456.789012345, x=47.3977419, y=8.5455938, z=12.3),
+        MissionItem(0, 16, 0, lat_deg=0.1 + 0.2, lon_deg=-179.99999999, alt_m=1e-9),
+        MissionItem(1, 16, 3, param1=123456.789012345, lat_deg=47.3977419, lon_deg=8.5455938, alt_m=12.3),
     ]
     assert parse_wpl(format_wpl(items)) == items
 
@@ -103,14 +103,14 @@ def test_load_reports_path(tmp_path):
 
 def test_writer_rejects_bad_sequence():
     with pytest.raises(ValueError, match="seq must count up"):
-        format_wpl([MissionItem(1, 0, 0, 16)])
+        format_wpl([MissionItem(1, 16, 0)])
 
 
 def test_takeoff_altitude():
     items = parse_wpl(SQUARE)
     assert takeoff_altitude(items) == 15.0
     assert takeoff_altitude(items[:1] + items[2:]) is None
-    absolute = [items[0], MissionItem(1, 0, 0, 22, z=items[0].z + 12.0)]
+    absolute = [items[0], MissionItem(1, 22, 0, alt_m=items[0].alt_m + 12.0)]
     assert takeoff_altitude(absolute) == pytest.approx(12.0)
     assert takeoff_altitude([]) is None
 

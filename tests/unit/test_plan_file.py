@@ -100,13 +100,13 @@ QGC_PLAN = {
 def test_reads_a_qgroundcontrol_plan():
     p = pf.parse_plan(json.dumps(QGC_PLAN))
     assert [i.command for i in p.mission] == [16, 22, 16, 16, 177, 20]
-    assert (p.mission[0].x, p.mission[0].y, p.mission[0].z) == (-35.363262, 149.165237, 584)
-    assert math.isnan(p.mission[1].param4) and p.mission[1].z == 20
+    assert (p.mission[0].lat_deg, p.mission[0].lon_deg, p.mission[0].alt_m) == (-35.363262, 149.165237, 584)
+    assert math.isnan(p.mission[1].param4) and p.mission[1].alt_m == 20
     assert p.mission[4].param1 == 2.0  # doJumpId 2 is sequence 2 here
     fence = [(i.command, i.param1) for i in p.fence]
     assert fence == [(5001, 4.0)] * 4 + [(5002, 3.0)] * 3 + [(5003, 150.0)]
     assert [i.seq for i in p.fence] == list(range(8))
-    assert [(i.command, i.frame, i.x, i.y, i.z) for i in p.rally] == [(5100, 3, -35.364, 149.166, 25)]
+    assert [(i.command, i.frame, i.lat_deg, i.lon_deg, i.alt_m) for i in p.rally] == [(5100, 3, -35.364, 149.166, 25)]
 
 
 def test_round_trip_write_then_read():
@@ -116,8 +116,8 @@ def test_round_trip_write_then_read():
     assert doc["fileType"] == "Plan" and doc["version"] == 1
     assert doc["mission"]["items"][0]["params"][3] is None  # NaN is written as null
     q = pf.parse_plan(text)
-    assert [(i.command, i.param1, i.x, i.y, i.z) for i in q.mission[1:]] == [
-        (i.command, i.param1, i.x, i.y, i.z) for i in p.mission[1:]
+    assert [(i.command, i.param1, i.lat_deg, i.lon_deg, i.alt_m) for i in q.mission[1:]] == [
+        (i.command, i.param1, i.lat_deg, i.lon_deg, i.alt_m) for i in p.mission[1:]
     ]
     assert q.fence == p.fence and q.rally == p.rally
 
@@ -168,5 +168,5 @@ def test_not_json_and_plan_detection(tmp_path):
     b = tmp_path / "y.json"
     b.write_text(json.dumps(QGC_PLAN))
     assert not pf.is_plan_file(a) and pf.is_plan_file(b) and pf.is_plan_file(tmp_path / "z.plan")
-    pf.save_plan(tmp_path / "out.plan", pf.Plan([MissionItem(0, 0, 0, 16, x=1.0, y=2.0, z=3.0)]))
-    assert pf.load_plan(tmp_path / "out.plan").mission[0].z == 3.0
+    pf.save_plan(tmp_path / "out.plan", pf.Plan([MissionItem(0, 16, 0, lat_deg=1.0, lon_deg=2.0, alt_m=3.0)]))
+    assert pf.load_plan(tmp_path / "out.plan").mission[0].alt_m == 3.0

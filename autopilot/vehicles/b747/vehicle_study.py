@@ -111,11 +111,10 @@ def _run_heading(png_prefix: str, seed: int) -> None:
 def _circuit_items():
     import os
 
-    from autopilot import mission as mi
     from formats.wpl import load_wpl
 
     path_wpl = os.path.join(os.path.dirname(__file__), "..", "..", "..", "missions", "b747_cruise_circuit.waypoints")
-    return [mi.from_wpl(row) for row in load_wpl(path_wpl)]
+    return load_wpl(path_wpl)
 
 
 def circuit(ctrl: int, seed: int, extra: dict | None = None) -> tuple[list, tuple, dict]:
