@@ -126,9 +126,7 @@ class Fence:
         self.breach_count = 0
         self.breach_time_ms = 0
         self.distances: dict[int, float] = {}
-        self._alt_max_backup = 0.0
-        self._alt_min_backup = 0.0
-        self._circle_backup = 0.0
+        self._backup: dict[int, float] = {}  # by fence bit: the value a repeated breach counts at
         self._floor_manual: bool | None = None
         self.messages: list[str] = []  # NOTICE texts since the last `take_messages`
         self._sync_enable()
@@ -196,51 +194,32 @@ class Fence:
         self.breach_count = min(self.breach_count + 1, 65500)
         self.breaches |= bit
 
-    def _check_alt_max(self, alt: float, now_ms: int) -> bool:
-        top = self.params["FENCE_ALT_MAX"]
-        self.distances[ALT_MAX] = alt - top
-        if alt >= top:
-            if not self.breaches & ALT_MAX or (self._alt_max_backup and alt >= self._alt_max_backup):
-                self._record(ALT_MAX, now_ms)
-                self._alt_max_backup = alt + BACKUP_DISTANCE_M
-                return True
-            return False
-        self._margin(ALT_MAX, alt >= top - self.params["FENCE_MARGIN"])
-        if self.breaches & ALT_MAX:
-            self.breaches &= ~ALT_MAX
-            self._alt_max_backup = 0.0
-        return False
+    def _check_limit(self, bit: int, value: float, limit: float, upper: bool, now_ms: int) -> bool:
+        """One AC_Fence limit (the altitude ceiling, the floor, the home circle): `value` is out
+        at or beyond `limit` (above it if `upper`, else below). A breach recorded, it counts
+        again only BACKUP_DISTANCE_M further out, until the vehicle is back inside."""
 
-    def _check_alt_min(self, alt: float, now_ms: int) -> bool:
-        floor = self.params["FENCE_ALT_MIN"]
-        self.distances[ALT_MIN] = floor - alt
-        if alt <= floor:
-            if not self.breaches & ALT_MIN or (self._alt_min_backup and alt <= self._alt_min_backup):
-                self._record(ALT_MIN, now_ms)
-                self._alt_min_backup = alt - BACKUP_DISTANCE_M
+        def beyond(a: float, b: float) -> bool:
+            return a >= b if upper else a <= b
+
+        self.distances[bit] = value - limit if upper else limit - value
+        if beyond(value, limit):
+            backup = self._backup.get(bit, 0.0)
+            if not self.breaches & bit or (backup and beyond(value, backup)):
+                self._record(bit, now_ms)
+                self._backup[bit] = value + BACKUP_DISTANCE_M if upper else value - BACKUP_DISTANCE_M
                 return True
             return False
-        self._margin(ALT_MIN, alt <= floor + self.params["FENCE_MARGIN"])
-        if self.breaches & ALT_MIN:
-            self.breaches &= ~ALT_MIN
-            self._alt_min_backup = 0.0
+        margin = self.params["FENCE_MARGIN"]
+        self._margin(bit, beyond(value, limit - margin if upper else limit + margin))
+        if self.breaches & bit:
+            self.breaches &= ~bit
+            self._backup[bit] = 0.0
         return False
 
     def _check_circle(self, pos: Position, now_ms: int) -> bool:
-        r = self.params["FENCE_RADIUS"]
         d = math.hypot(pos.ne_m[0] - pos.home_ne_m[0], pos.ne_m[1] - pos.home_ne_m[1])
-        self.distances[CIRCLE] = d - r
-        if d >= r:
-            if not self.breaches & CIRCLE or (self._circle_backup and d >= self._circle_backup):
-                self._record(CIRCLE, now_ms)
-                self._circle_backup = d + BACKUP_DISTANCE_M
-                return True
-            return False
-        self._margin(CIRCLE, d >= r - self.params["FENCE_MARGIN"])
-        if self.breaches & CIRCLE:
-            self.breaches &= ~CIRCLE
-            self._circle_backup = 0.0
-        return False
+        return self._check_limit(CIRCLE, d, self.params["FENCE_RADIUS"], True, now_ms)
 
     def _check_polygon(self, pos: Position, now_ms: int) -> bool:
         union = bool(int(self.params["FENCE_OPTIONS"]) & OPTION_INCLUSION_UNION)
@@ -272,9 +251,9 @@ class Fence:
                 self.breaches &= ~ALT_MIN
         en = self.enabled()
         new = 0
-        if en & ALT_MAX and self._check_alt_max(pos.alt_m, now_ms):
+        if en & ALT_MAX and self._check_limit(ALT_MAX, pos.alt_m, self.params["FENCE_ALT_MAX"], True, now_ms):
             new |= ALT_MAX
-        if en & ALT_MIN and self._check_alt_min(pos.alt_m, now_ms):
+        if en & ALT_MIN and self._check_limit(ALT_MIN, pos.alt_m, self.params["FENCE_ALT_MIN"], False, now_ms):
             new |= ALT_MIN
         if (
             self.configured() & ALT_MIN
