@@ -75,31 +75,23 @@ class Scheduler:
 
     def step(self) -> None:
         """Run every task due at the current time, then advance time by one base period."""
-        k = self.tick
-        table = self._table or self._build_table()
-        now = self.time_us
-        for fn in table[k % len(table)]:
-            fn(now)
-        self.tick = k + 1
-        self.time_us = (k + 1) * 1_000_000 // self.base_rate_hz
+        self._run(self.tick + 1, None)
 
     def run_ticks(self, n: int) -> None:
         """step() n times."""
-        rate = self.base_rate_hz
-        for _ in range(n):
-            k = self.tick
-            table = self._table or self._build_table()
-            now = self.time_us
-            for fn in table[k % len(table)]:
-                fn(now)
-            self.tick = k + 1
-            self.time_us = (k + 1) * 1_000_000 // rate
+        self._run(self.tick + n, None)
 
     def run_until(self, time_us: int, stop: Callable[[], bool] | None = None) -> bool:
         """Step while time is before time_us, or until stop() (checked after every tick)
         returns True; returns whether stop() ended it."""
+        # the first tick whose time floor(k * 1e6 / rate) is at or after time_us
+        return self._run(-(-math.ceil(time_us) * self.base_rate_hz // 1_000_000), stop)
+
+    def _run(self, end_tick: int, stop: Callable[[], bool] | None) -> bool:
+        """The loop (one for all three callers: it is the simulation's hot path): step until
+        the tick count reaches end_tick or stop() returns True after a tick."""
         rate = self.base_rate_hz
-        while self.time_us < time_us:
+        while self.tick < end_tick:
             k = self.tick
             table = self._table or self._build_table()
             now = self.time_us
