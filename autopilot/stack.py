@@ -18,7 +18,7 @@ from autopilot.estimation import Estimate
 from autopilot.failsafe import CopterPolicy, Failsafes, subscribe_checks
 from autopilot.fence_rally import Geofencing
 from autopilot.frames import geodetic_to_ne, ned_to_geodetic
-from autopilot.hal import BaroSample, BatterySample, GpsSample, ImuSample, MagSample
+from autopilot.hal import BaroSample, BatterySample, GpsSample, ImuSample, MagSample, Vec3
 from autopilot.params import ParamStore
 from autopilot.servo_relay import ServoRelay
 from autopilot.stack_params import gcs_params, identity_params  # noqa: F401 (part of the stack's API)
@@ -299,12 +299,7 @@ class FlightStack:
         return UNSUPPORTED, f"Takeoff: not supported by the {self.VEHICLE_NAME}"
 
     def guided_position(
-        self,
-        n: float,
-        e: float,
-        d: float,
-        yaw: float | None = None,
-        vel_ff_ned: tuple[float, float, float] | None = None,
+        self, n: float, e: float, d: float, yaw: float | None = None, vel_ff_ned: Vec3 | None = None
     ) -> tuple[int, str | None]:
         return UNSUPPORTED, f"Position targets: not supported by the {self.VEHICLE_NAME}"
 

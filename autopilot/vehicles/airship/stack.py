@@ -19,6 +19,7 @@ from autopilot import mission_commands as mc
 from autopilot.control.lqr import LqrDesignError
 from autopilot.control.pid import PidGains
 from autopilot.failsafe import BlimpPolicy
+from autopilot.hal import Vec3
 from autopilot.params import ParamError, ParamStore
 from autopilot.stack import (
     ACCEPTED,
@@ -224,12 +225,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         return ACCEPTED, None
 
     def guided_position(
-        self,
-        n: float,
-        e: float,
-        d: float,
-        yaw: float | None = None,
-        vel_ff_ned: tuple[float, float, float] | None = None,
+        self, n: float, e: float, d: float, yaw: float | None = None, vel_ff_ned: Vec3 | None = None
     ) -> tuple[int, str | None]:
         """A LOITER altitude target (SET_POSITION_TARGET_*): only the altitude is used; the
         horizontal part is ignored (the airship flies its speed along the track). Reached at

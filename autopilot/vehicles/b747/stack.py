@@ -20,7 +20,7 @@ from autopilot import mission_commands as mc
 from autopilot.estimation import Estimate
 from autopilot.failsafe import PlanePolicy
 from autopilot.frames import euler_to_quat, geodetic_to_ne
-from autopilot.hal import AirDataSample, AttitudeSample, GpsSample, ImuSample
+from autopilot.hal import AirDataSample, AttitudeSample, GpsSample, ImuSample, Vec3
 from autopilot.params import ParamStore
 from autopilot.stack import ACCEPTED, DENIED, FAILED, IN_AIR, INFO, UNSUPPORTED, FlightStack, Mode
 from autopilot.vehicles.b747 import guidance
@@ -217,7 +217,7 @@ class B747Stack(FlightStack):
         return None
 
     def guided_position(
-        self, n: float, e: float, d: float, yaw: float | None = None, vel_ff_ned=None
+        self, n: float, e: float, d: float, yaw: float | None = None, vel_ff_ned: Vec3 | None = None
     ) -> tuple[int, str | None]:
         if self.mode.number != Guided.number:
             return FAILED, "Guided target ignored: not in GUIDED"

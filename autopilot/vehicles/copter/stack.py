@@ -19,6 +19,7 @@ from autopilot.control.attitude import AttitudeController
 from autopilot.control.position import PositionController
 from autopilot.estimation import NAV_DIVIDER, Estimate, Estimator
 from autopilot.frames import geodetic_to_ne, wrap_pi
+from autopilot.hal import Vec3
 from autopilot.mixer import Mixer
 from autopilot.params import ParamStore
 from autopilot.stack import (
@@ -190,12 +191,7 @@ class Copter(EstimatorFeeds, FlightStack):
         return ACCEPTED, None
 
     def guided_position(
-        self,
-        n: float,
-        e: float,
-        d: float,
-        yaw: float | None = None,
-        vel_ff_ned: tuple[float, float, float] | None = None,
+        self, n: float, e: float, d: float, yaw: float | None = None, vel_ff_ned: Vec3 | None = None
     ) -> tuple[int, str | None]:
         """Fly to a NED point. A target far from the current one is flown as a straight leg;
         a near one, or one sent with a velocity (a streamed trajectory), becomes the position

@@ -22,7 +22,7 @@ from autopilot.control.pid import PidGains
 from autopilot.estimation import Estimate
 from autopilot.failsafe import BlimpPolicy
 from autopilot.frames import euler_to_quat, geodetic_to_ne, wrap_pi
-from autopilot.hal import GpsSample
+from autopilot.hal import GpsSample, Vec3
 from autopilot.params import ParamStore
 from autopilot.stack import ACCEPTED, DENIED, FAILED, IN_AIR, INFO, ON_GROUND, WARNING, FlightStack, Mode
 from autopilot.vehicles.dora.design import DesignError, DoraGains, design
@@ -266,7 +266,7 @@ class DoraStack(FlightStack):
         return ACCEPTED, None
 
     def guided_position(
-        self, n: float, e: float, d: float, yaw: float | None = None, vel_ff_ned=None
+        self, n: float, e: float, d: float, yaw: float | None = None, vel_ff_ned: Vec3 | None = None
     ) -> tuple[int, str | None]:
         if self.mode.number != LOITER:
             return FAILED, "Position targets: only in LOITER"
