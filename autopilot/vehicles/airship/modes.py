@@ -50,14 +50,21 @@ class Manual(Mode):
         stack.demand = "direct"
 
 
-class Velocity(Mode):
-    number, name = VELOCITY, "VELOCITY"
+class _Refused(Mode):
+    """A Blimp mode this model lists but cannot fly: entering it is refused with `why`."""
+
+    why = ""
 
     def enter(self, stack) -> None:
-        raise ModeRefused("VELOCITY: the airship has no lateral axes; use LOITER")
+        raise ModeRefused(self.why)
 
     def run(self, stack, dt_s: float) -> None:  # never entered
         stack.demand = "idle"
+
+
+class Velocity(_Refused):
+    number, name = VELOCITY, "VELOCITY"
+    why = "VELOCITY: the airship has no lateral axes; use LOITER"
 
 
 class Loiter(Mode):
@@ -73,14 +80,9 @@ class Loiter(Mode):
         stack.fly()
 
 
-class Rtl(Mode):
+class Rtl(_Refused):
     number, name = RTL, "RTL"
-
-    def enter(self, stack) -> None:
-        raise ModeRefused("RTL: the airship cannot turn back; use LAND")
-
-    def run(self, stack, dt_s: float) -> None:  # never entered
-        stack.demand = "idle"
+    why = "RTL: the airship cannot turn back; use LAND"
 
 
 class Auto(Mode):
