@@ -22,7 +22,8 @@ from autopilot.campaign.spec import parse_spec
 from autopilot.sitl.processes import module_argv
 from autopilot.sitl.pytest_plugin import free_tcp_port
 
-pytestmark = pytest.mark.e2e
+# no vehicle paced against the wall clock here: safe beside CPU-bound tests
+pytestmark = [pytest.mark.e2e, pytest.mark.unpaced]
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 TINY = """\
