@@ -115,10 +115,13 @@ class LqrController:
         target = self.u_trim - self.d.Kx @ e - np.asarray(u_now, dtype=float)
         self.z = np.linalg.lstsq(Kz, target, rcond=None)[0]
 
-    def update(self, e: np.ndarray, int_err: np.ndarray) -> np.ndarray:
-        """e = x - x_ref; int_err = the integrated outputs' error this step."""
+    def update(self, e: np.ndarray, int_err: np.ndarray, u_ff: np.ndarray | None = None) -> np.ndarray:
+        """e = x - x_ref; int_err = the integrated outputs' error this step; u_ff a
+        reference feed-forward added to the input before saturation."""
         self._last_e = e
         u = self.unsaturated(e)
+        if u_ff is not None:
+            u = u + u_ff
         sat_hi = u > self.u_max
         sat_lo = u < self.u_min
         self.saturated = sat_hi | sat_lo

@@ -1,8 +1,9 @@
 """LOITER altitude targets streamed by a GCS are shaped by default (acceleration and jerk
 limited, the reference trailing the stream by its stopping distance, half its velocity fed
-forward to the PID), so `gcs_tools altitude-ramp --to 10 --rate 1` and the gentle 0.5 m/s
-climb end without the 1-3 m overshoot of the raw stream; missions and the seed scenarios
-keep the raw ramp."""
+forward to the PID; under the LQR a state reference and input feed-forward from the seed's
+linear model, x_e anti-windup and a jerk within the thrust's pitch authority), so `gcs_tools
+altitude-ramp --to 10 --rate 1` and the gentle 0.5 m/s climb end without the 1-3 m overshoot
+of the raw stream under either law; missions and the seed scenarios keep the raw ramp."""
 
 from __future__ import annotations
 
@@ -114,10 +115,40 @@ def test_regression_shaped_ramp_figures(pid_runs):
     assert pid_runs["gentle"]["over_m"] == pytest.approx(0.185, abs=0.02)
 
 
-def test_regression_lqr_shaped_ramps():
-    """The LQR takes no climb feed-forward: the gentle climb ends 0.30 m over, the steep ramp
-    1.50 m over (the raw stream: 1.42 m), see docs/airship.md."""
-    assert _ramp(1, rate=0.5, from_ground=True, seed=4)["over_m"] == pytest.approx(0.298, abs=0.03)
+@pytest.fixture(scope="module")
+def lqr_runs() -> dict:
+    return {"steep": _ramp(1), "gentle": _ramp(1, rate=0.5, from_ground=True, seed=4)}
+
+
+@pytest.mark.parametrize("case", ["steep", "gentle"])
+def test_shaped_ramps_end_less_than_half_a_metre_over_under_the_lqr(lqr_runs, case):
+    """CTRL_TYPE 1 with the defaults (LQR_REF_FF 1): the same two ramps as the PID's. On the
+    seed's level reference (LQR_REF_FF 0, below) the steep one ends 1.50 m over."""
+    r = lqr_runs[case]
+    assert r["over_m"] < 0.5
+    assert r["ref_over_m"] < 0.05
+    assert r["final_m"] == pytest.approx(10.0, abs=0.3)
+    assert r["climb_max"] <= 1.0 + 1e-9
+
+
+@pytest.mark.parametrize("case, lag_max", [("steep", 4.0), ("gentle", 2.0)])
+def test_the_lqrs_shaped_ramp_is_still_tracked(lqr_runs, case, lag_max):
+    """The jerk limit (about 0.16 m/s^3) costs lag: bounded, and under the PID's on the steep ramp."""
+    assert lqr_runs[case]["lag_m"] < lag_max
+
+
+def test_the_lqr_on_the_seeds_level_reference_overshoots_the_steep_ramp():
+    """LQR_REF_FF 0: theta_ref at trim while the reference climbs; the LQR climbs by speeding
+    up on full thrust and cannot brake (thrust >= 0): more than a metre over."""
+    assert _ramp(1, LQR_REF_FF=0)["over_m"] > 1.0
+
+
+def test_regression_lqr_shaped_ramps(lqr_runs):
+    """Ours: LQR steep (seed 7) 0.27 m over, 3.28 m behind the stream; gentle (seed 4) 0.19 m;
+    on the seed's level reference (LQR_REF_FF 0) the gentle climb 0.30 m, see docs/airship.md."""
+    assert lqr_runs["steep"]["over_m"] == pytest.approx(0.269, abs=0.03)
+    assert lqr_runs["gentle"]["over_m"] == pytest.approx(0.19, abs=0.03)
+    assert _ramp(1, rate=0.5, from_ground=True, seed=4, LQR_REF_FF=0)["over_m"] == pytest.approx(0.298, abs=0.03)
 
 
 def test_shaper_respects_its_limits_and_stops_on_a_still_target():

@@ -46,17 +46,20 @@ class AltitudeReference:
         self.ff_gain = 1.0  # the share of the shaped velocity handed to the laws as climb_rate
         self._shaping = False
         self._stream = value_m
+        self.shaped: tuple[float, float] | None = None  # (climb m/s, accel m/s^2) while shaping
 
     def reset(self, value_m: float) -> None:
         self.value = self.target = value_m
         self.climb_rate = self._ff = self._ff_left_s = 0.0
         self._shaping = False
+        self.shaped = None
 
     def go(self, target_m: float, rate_mps: float) -> None:
         self.target = target_m
         self.rate = rate_mps
         self._ff = self._ff_left_s = 0.0
         self._shaping = False
+        self.shaped = None
 
     def follow(self, target_m: float, climb_mps: float, max_rate_mps: float) -> None:
         climb = max(-max_rate_mps, min(max_rate_mps, climb_mps))
@@ -79,7 +82,9 @@ class AltitudeReference:
         reference within the shaper's leash of the vehicle, as ArduPilot limits its position
         error, so a vehicle that lags is not asked to catch up the whole way at once."""
         if getattr(self, "_shaping", False):
-            return self._step_shaped(dt_s, h_now_m)
+            if self.shaper is not None:
+                return self._step_shaped(dt_s, h_now_m)
+            self._shaping, self.shaped = False, None  # shaping turned off mid-stream: raw from here
         if self._ff_left_s > 0.0 and self.value == self.target:
             self._ff_left_s -= dt_s
             self.value += self._ff * dt_s
@@ -103,10 +108,12 @@ class AltitudeReference:
         self.target = self._stream
         self.value, vel = self.shaper.step(self._stream, self.rate, dt_s, h_now_m)
         self.climb_rate = self.ff_gain * vel
+        self.shaped = (vel, self.shaper.acc)
         if self._ff_left_s <= 0.0 and self.shaper.settled(self._stream):
             self.value, self.climb_rate = self._stream, 0.0
             self.shaper.start(self.value, 0.0)
             self._shaping = False
+            self.shaped = None
         return self.value
 
     @property

@@ -39,6 +39,7 @@ import numpy as np
 
 from autopilot.control.lqr import LqrController, LqrDesign, design
 from autopilot.control.pid import Pid, PidGains
+from autopilot.vehicles.airship.climb_ff import ClimbFeedForward, climb_feed_forward
 
 R2D = 180.0 / math.pi
 
@@ -74,6 +75,9 @@ class LongTarget:
     speed_mps: float  # along the body X axis (the seed's speed loop flies u)
     alt_m: float  # above home
     climb_mps: float = 0.0  # the reference's rate of change (the D term's h_dot_ref)
+    # a shaped reference's own climb rate and acceleration (the LQR's reference feed-forward,
+    # climb_ff.py); None: a raw reference, flown as the seed's LQR flies it
+    shaped: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -187,6 +191,9 @@ class SeedLqrLaw:
         xe_err_max_m: float = XE_ERR_MAX_M,
     ) -> None:
         self.model = lqr_model(sys)
+        self.ref_ff = True  # feed a shaped reference forward (LQR_REF_FF); raw ones never
+        self._climb_ff: ClimbFeedForward | None = None  # from the model on first use
+        self._xe_last: float | None = None
         self.xe_mode = xe_mode
         self.xe_ref: float | None = None
         self.xe_err_max_m = xe_err_max_m
@@ -207,10 +214,21 @@ class SeedLqrLaw:
         self.ctrl.set_design(d)
         return d
 
+    def climb_ff(self) -> ClimbFeedForward:
+        """The reference feed-forward of the seed's linear model (computed on first use)."""
+        if self._climb_ff is None:
+            self._climb_ff = climb_feed_forward(self.model.A, self.model.B)
+        return self._climb_ff
+
+    def shaped_jerk_max(self) -> float:
+        """The jerk limit a shaped altitude reference needs for this law (climb_ff.py)."""
+        margin = min(self.trim.thrust_n - self.limits.thrust_min_n, self.limits.thrust_max_n - self.trim.thrust_n)
+        return float(self.climb_ff().jerk_max(float(np.asarray(self.model.B)[3, 0]), max(margin, 0.0)))
+
     def reset(self) -> None:
         """Restart: the virtual along-track point starts again where the airship is."""
         self.ctrl.reset()
-        self.xe_ref = None
+        self.xe_ref = self._xe_last = None
 
     def update(self, s: LongState, tgt: LongTarget, mu_deg: float, dt_s: float) -> LongCommand:
         x = s.vector()
@@ -218,16 +236,37 @@ class SeedLqrLaw:
         k = tgt.speed_mps / self.trim.x[0]  # same angle of attack at another speed
         ref[0] = tgt.speed_mps
         ref[1] = self.trim.x[1] * k
+        shaped = tgt.shaped is not None and self.ref_ff
+        dx = u_ff = None
+        if shaped:
+            dx, u_ff = self.climb_ff().reference(*tgt.shaped)
         if self.xe_mode == 1:
             th = self.trim.x[2]
             if self.xe_ref is None:
                 self.xe_ref = s.xe_m
+            elif shaped and self.ctrl.saturated[0] and self._xe_last is not None:
+                # anti-windup: the along-track error is the integral of the speed error;
+                # while the thrust is on a limit it is held (the point moves with the airship)
+                self.xe_ref += s.xe_m - self._xe_last
             else:
                 self.xe_ref += k * (self.trim.x[0] * math.cos(th) + self.trim.x[1] * math.sin(th)) * dt_s
+                if shaped:  # the point flies the reference's own ground speed
+                    self.xe_ref += _ground_speed_change(self.trim.x, dx) * dt_s
+            self._xe_last = s.xe_m
             err = min(max(s.xe_m - self.xe_ref, -self.xe_err_max_m), self.xe_err_max_m)
             ref[XE_INDEX] = s.xe_m - err
         else:
             ref[XE_INDEX] = x[XE_INDEX]
         ref[5] = tgt.alt_m
-        u = self.ctrl.update(x - ref, np.zeros(0))
+        if dx is not None:
+            ref += dx
+        u = self.ctrl.update(x - ref, np.zeros(0), u_ff)
         return LongCommand(float(u[0]), mu_deg, float(u[1]))
+
+
+def _ground_speed_change(x_trim: Sequence[float], dx: np.ndarray) -> float:
+    """How much slower than at trim a state x_trim + dx covers ground (u cos theta +
+    w sin theta, exactly: the linear model has no first-order term in theta)."""
+    u, w, th = x_trim[0] + dx[0], x_trim[1] + dx[1], x_trim[2] + dx[2]
+    u0, w0, th0 = x_trim[0], x_trim[1], x_trim[2]
+    return u * math.cos(th) + w * math.sin(th) - (u0 * math.cos(th0) + w0 * math.sin(th0))

@@ -71,5 +71,13 @@ AIRSHIP_PARAMS = [
     ParamSpec("WP_RADIUS", 2.0, 0.0, 100.0, "m", "along-track distance at which a waypoint counts as reached"),
     ParamSpec("LAND_SPEED", 0.3, 0.05, 1.0, "m/s", "LAND sink rate"),
     ParamSpec("LAND_ALT_LOW", 0.3, 0.0, 5.0, "m", "below this LAND cuts thrust and disarms when stopped"),
-    *FENCE_RALLY_PARAMS,  # last, so the older parameters keep their indexes
+    *FENCE_RALLY_PARAMS,  # the older parameters keep their indexes: new ones after this
+    int_spec(
+        "LQR_REF_FF",
+        1,
+        0,
+        1,
+        "LQR on a shaped LOITER altitude target: 1 reference feed-forward from the seed's linear "
+        "model, x_e anti-windup, jerk within the thrust's pitch authority; 0 the seed's level reference",
+    ),
 ]

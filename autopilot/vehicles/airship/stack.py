@@ -80,7 +80,6 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         self.auto = mi.MissionEngine(self, AirshipMission(self))
         self.outputs = [0.0, 0.0, (0.0 + OUT_MU_DEG) / (2 * OUT_MU_DEG), 0.5]
         self.alt_ref = AltitudeReference(0.0)
-        self._set_alt_shaper()
         self.speed_target = params["ASHIP_SPEED"]
         self.speed_override: float | None = None
         self.long = LongState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -100,12 +99,21 @@ class AirshipStack(EstimatorFeeds, FlightStack):
 
     def _set_alt_shaper(self) -> None:
         """Streamed LOITER altitude targets are shaped (acceleration and jerk limited, as
-        ArduPilot's position controller shapes its targets) unless ASHIP_ALT_ACC is 0."""
-        acc = self.params["ASHIP_ALT_ACC"]
+        ArduPilot's position controller shapes its targets) unless ASHIP_ALT_ACC is 0. Under
+        the LQR with LQR_REF_FF the jerk is also held within what its thrust can pitch
+        (climb_ff.py). Limits change in place: a stream being shaped goes on from where it is."""
         p = self.params
-        self.alt_ref.shaper = (
-            KinematicShaper(acc, p["ASHIP_ALT_JERK"], leash_m=p["ASHIP_ALT_LEASH"]) if acc > 0.0 else None
-        )
+        acc, jerk = p["ASHIP_ALT_ACC"], p["ASHIP_ALT_JERK"]
+        self.lqr.ref_ff = p["LQR_REF_FF"] == 1
+        if p["CTRL_TYPE"] == 1 and self.lqr.ref_ff:
+            jerk = min(jerk, self.lqr.shaped_jerk_max())
+        sh = self.alt_ref.shaper
+        if acc <= 0.0:
+            self.alt_ref.shaper = None
+        elif sh is None:
+            self.alt_ref.shaper = KinematicShaper(acc, jerk, leash_m=p["ASHIP_ALT_LEASH"])
+        else:
+            sh.accel_max, sh.jerk_max, sh.leash_m = acc, jerk, p["ASHIP_ALT_LEASH"]
         self.alt_ref.ff_gain = p["ASHIP_ALT_FF"]
 
     # -- laws ----------------------------------------------------------------------------------
@@ -137,6 +145,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         self.lqr = lqr
         alt, spd = self._pid_gains()
         self.pid = SeedPidLaw(trim, self._limits(), alt, spd)
+        self._set_alt_shaper()  # the LQR's jerk limit depends on its trim and limits
 
     def _on_speed(self, name: str, v: float) -> None:
         try:
@@ -147,6 +156,9 @@ class AirshipStack(EstimatorFeeds, FlightStack):
             self.speed_target = v
 
     def _on_lqr_param(self, name: str, value: float) -> None:
+        if name == "LQR_REF_FF":
+            self._set_alt_shaper()
+            return
         if name in ("LQR_XE_MODE", "LQR_XE_MAX"):
             self.lqr.xe_mode = int(self.params["LQR_XE_MODE"])
             self.lqr.xe_err_max_m = self.params["LQR_XE_MAX"]
@@ -168,6 +180,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
     def _reset_laws(self) -> None:
         self.pid.reset()
         self.lqr.reset()
+        self._set_alt_shaper()  # the LQR's jerk limit
 
     @property
     def active_law(self):
@@ -335,7 +348,8 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         else:
             h_ref = self.alt_ref.step(self.dt, self.long.h_m)
             law = self.active_law
-            c = law.update(self.long, LongTarget(self.speed_target, h_ref, self.alt_ref.climb_rate), mu, self.dt)
+            tgt = LongTarget(self.speed_target, h_ref, self.alt_ref.climb_rate, self.alt_ref.shaped)
+            c = law.update(self.long, tgt, mu, self.dt)
             cmd = (c.thrust_n, c.mu_deg, c.elevator_deg)
             self.law = "lqr" if law is self.lqr else "pid"
         self.command = cmd
