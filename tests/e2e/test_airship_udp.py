@@ -52,11 +52,16 @@ def test_altitude_profile_mission_over_udp(tmp_path, controller):
     assert max(p[1] for p in pts) < 22.0
 
 
-def test_altitude_ramp_drives_the_seeds_gentle_climb(tmp_path):
+@pytest.mark.parametrize("controller", ["pid", "lqr"])
+def test_altitude_ramp_drives_the_seeds_gentle_climb(tmp_path, controller):
+    """Under both laws (the LQR with its reference feed-forward, LQR_REF_FF 1, the default)."""
     port = free_udp_port()
-    veh = start_vehicle(port, "--seed", "4", plant="airship", speedup=SPEEDUP)
+    veh = start_vehicle(port, "--seed", "4", "--controller", controller, plant="airship", speedup=SPEEDUP)
+    # the LQR comes in slower (jerk-limited reference): held 15 s, so an overshoot after it
+    # first reaches the band would be recorded
+    hold = ("--hold", "15") if controller == "lqr" else ()
     rows = altitude_ramp_and_stop(
-        veh, port, str(tmp_path / "ramp.csv"), "--to", "10", "--rate", "0.5", timeout_s=35, wall_s=40
+        veh, port, str(tmp_path / "ramp.csv"), "--to", "10", "--rate", "0.5", *hold, timeout_s=50, wall_s=55
     )
     # from 5 m: from the ground the airship, speeding up to cruise, leaps ahead of the shaped
     # reference to about 3.5 m and waits for it there (docs/airship.md), which 2-8 m would average in
@@ -64,7 +69,7 @@ def test_altitude_ramp_drives_the_seeds_gentle_climb(tmp_path):
     assert n > 20
     assert rate == pytest.approx(0.5, rel=0.15)
     top = max(r["relative_alt_m"] for r in rows)
-    print(f"gentle climb over UDP: {rate:.3f} m/s between 5 and 9 m, highest {top:.2f} m")
+    print(f"{controller} gentle climb over UDP: {rate:.3f} m/s between 5 and 9 m, highest {top:.2f} m")
     assert top < 10.5  # shaped (the default): under 0.5 m over
 
 

@@ -143,6 +143,31 @@ def test_the_lqr_on_the_seeds_level_reference_overshoots_the_steep_ramp():
     assert _ramp(1, LQR_REF_FF=0)["over_m"] > 1.0
 
 
+def test_the_lqrs_jerk_limit_follows_the_law_and_is_set_in_place():
+    """CTRL_TYPE 1 caps the shaper's jerk at the LQR's (ASHIP_ALT_JERK above it); CTRL_TYPE 0
+    or LQR_REF_FF 0 gives ASHIP_ALT_JERK back. The shaper is changed in place, so a stream
+    being shaped goes on from where it is; a thrust limit below trim keeps a usable jerk."""
+    h = Harness(seed=1, plant="airship")
+    c = h.c
+    sh = c.alt_ref.shaper
+    sh.start(4.2, 0.3)
+    assert sh.jerk_max == 1.0
+    c.params.set("CTRL_TYPE", 1)
+    assert c.alt_ref.shaper is sh and (sh.pos, sh.vel) == (4.2, 0.3)
+    assert sh.jerk_max == pytest.approx(c.lqr.shaped_jerk_max()) and 0.15 < sh.jerk_max < 0.18
+    c.params.set("ASHIP_ALT_JERK", 0.05)
+    assert sh.jerk_max == 0.05
+    c.params.set("ASHIP_ALT_JERK", 1.0)
+    c.params.set("LQR_REF_FF", 0)
+    assert sh.jerk_max == 1.0 and not c.lqr.ref_ff
+    c.params.set("LQR_REF_FF", 1)
+    assert sh.jerk_max < 0.18 and c.lqr.ref_ff
+    c.params.set("ASHIP_THR_MAX", 2.0)  # below the trim thrust (4.47 N): no margin at all
+    assert c.alt_ref.shaper.jerk_max == 0.01
+    c.params.set("CTRL_TYPE", 0)
+    assert c.alt_ref.shaper.jerk_max == 1.0
+
+
 def test_regression_lqr_shaped_ramps(lqr_runs):
     """Ours: LQR steep (seed 7) 0.27 m over, 3.28 m behind the stream; gentle (seed 4) 0.19 m;
     on the seed's level reference (LQR_REF_FF 0) the gentle climb 0.30 m, see docs/airship.md."""

@@ -221,9 +221,11 @@ class SeedLqrLaw:
         return self._climb_ff
 
     def shaped_jerk_max(self) -> float:
-        """The jerk limit a shaped altitude reference needs for this law (climb_ff.py)."""
+        """The jerk limit a shaped altitude reference needs for this law (climb_ff.py); never
+        below 0.01 m/s^3 (ASHIP_ALT_JERK's floor), even with a thrust limit under trim."""
         margin = min(self.trim.thrust_n - self.limits.thrust_min_n, self.limits.thrust_max_n - self.trim.thrust_n)
-        return float(self.climb_ff().jerk_max(float(np.asarray(self.model.B)[3, 0]), max(margin, 0.0)))
+        j = self.climb_ff().jerk_max(float(np.asarray(self.model.B)[3, 0]), max(margin, 0.0))
+        return max(float(j), 0.01)
 
     def reset(self) -> None:
         """Restart: the virtual along-track point starts again where the airship is."""
