@@ -26,7 +26,11 @@ the seed's Q, so regulated against something) two readings, `xe_mode`:
     settles it, docs/airship.md);
   0 x_e_ref = x_e: no along-track feedback (a pure speed hold; settles in a few seconds).
 Designed by the shared `autopilot.control.lqr.design` (discrete, zero-order hold at the
-control rate)."""
+control rate).
+On a shaped reference (LongTarget.shaped: the vehicle's LOITER shaper gives its climb rate and
+acceleration) the LQR gets, with the same K, a state reference and input feed-forward
+consistent with the linear model (climb_ff.py) and x_e anti-windup while the thrust is on a
+limit; raw references (the seed's ramps, missions) keep the level x_ref above."""
 
 from __future__ import annotations
 
@@ -267,8 +271,9 @@ class SeedLqrLaw:
 
 
 def _ground_speed_change(x_trim: Sequence[float], dx: np.ndarray) -> float:
-    """How much slower than at trim a state x_trim + dx covers ground (u cos theta +
-    w sin theta, exactly: the linear model has no first-order term in theta)."""
+    """The change of ground speed (u cos theta + w sin theta) from x_trim to x_trim + dx,
+    computed exactly: the linear model has no first-order term in theta (a 1 m/s climb
+    covers ground about 0.08 m/s slower)."""
     u, w, th = x_trim[0] + dx[0], x_trim[1] + dx[1], x_trim[2] + dx[2]
     u0, w0, th0 = x_trim[0], x_trim[1], x_trim[2]
     return u * math.cos(th) + w * math.sin(th) - (u0 * math.cos(th0) + w0 * math.sin(th0))
