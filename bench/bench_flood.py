@@ -2,13 +2,18 @@
 
 Runs a quadcopter process on udpin:127.0.0.1:PORT at --speedup, a pymavlink GCS that asks
 PARAM_REQUEST_READ (a new index each time, so answers match requests) every 0.6 s wall, with
-no retries, and
-one flooder process that sends as fast as it can for --seconds (bounded by --max-datagrams),
-first raw junk datagrams (not MAVLink), then valid MAVLink HEARTBEATs from sysid 200. For a
-quiet baseline and each flood it prints: the flood rate reached, the pacing ratio (vehicle
-seconds per wall second over the asked speedup, from the time_boot_ms the GCS receives),
-PARAM_REQUEST_READ answered within 2 s and the latencies, the vehicle's RSS growth, and
-SYS_STATUS drop_rate_comm / errors_comm. Loopback only, bounded in count and time.
+no retries, and one flooder process that sends as fast as it can for --seconds (bounded by
+--max-datagrams). Phases (--phases, in order): `quiet` (no flood), `decoy` (the same junk flood
+sent to another socket that nobody reads: the vehicle's socket is untouched, so what pacing
+loses here is the CPU the flooder takes on this machine, not the vehicle's receive path),
+`junk` (raw junk datagrams, not MAVLink, to the vehicle's port) and `valid` (MAVLink
+HEARTBEATs from sysid 200). After a 5 s warm-up, for each phase it prints: the flood rate
+reached, the pacing ratio (vehicle seconds per wall second over the asked speedup, from the
+time_boot_ms the GCS receives), the vehicle's CPU per simulated second, PARAM_REQUEST_READ
+answered within 2 s and the latencies, the vehicle's RSS growth, SYS_STATUS drop_rate_comm
+(median over the phase) and errors_comm (uint16, wraps), the load, and whether issue 13's goals
+hold (pacing within 10 %, every request answered within 2 s, RSS growth < 10 MB, drops counted).
+Loopback only, bounded in count and time.
 
     .venv/bin/python bench/bench_flood.py --seconds 20 --speedup 5
 """
@@ -48,33 +53,39 @@ def cpu_s(pid: int) -> float:
     return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
 
 
+PHASES = ("quiet", "decoy", "junk", "valid")
+
+
 def flooder(port: int, kind: str, seconds: float, max_datagrams: int, out) -> None:
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    if kind == "raw":
+    if kind in ("junk", "decoy"):
         payloads = [bytes([0x55]) + os.urandom(60) for _ in range(64)]
     else:
         enc = mavlink2.MAVLink(None, srcSystem=200, srcComponent=1)
         payloads = [mavlink2.MAVLink_heartbeat_message(6, 8, 0, 0, 4, 3).pack(enc) for _ in range(64)]
-    addr = ("127.0.0.1", port)
+    s.connect(("127.0.0.1", port))
+    send = s.send
     n = 0
     end = time.monotonic() + seconds
     while n < max_datagrams and time.monotonic() < end:
         for p in payloads:
             try:
-                s.sendto(p, addr)
+                send(p)
             except OSError:
                 pass
         n += len(payloads)
     out.put(n)
 
 
-def phase(
-    label: str, gcs, pid: int, port: int, speedup: float, seconds: float, kind: str | None, max_datagrams: int
-) -> dict:
+def phase(label: str, gcs, pid: int, port: int, speedup: float, seconds: float, max_datagrams: int) -> dict:
     q = mp.Queue()
-    proc = None
-    if kind is not None:
-        proc = mp.Process(target=flooder, args=(port, kind, seconds, max_datagrams, q), daemon=True)
+    proc = decoy = None
+    if label != "quiet":
+        if label == "decoy":  # bound and never read: the kernel drops what its buffer cannot hold
+            decoy = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            decoy.bind(("127.0.0.1", 0))
+            port = decoy.getsockname()[1]
+        proc = mp.Process(target=flooder, args=(port, label, seconds, max_datagrams, q), daemon=True)
         proc.start()
     rss0 = rss_kb(pid)
     cpu0 = cpu_s(pid)
@@ -84,10 +95,10 @@ def phase(
     latencies, asked = [], 0
     pending: dict[int, float] = {}
     next_ask = t0
-    status = None
+    drops, errors = [], None
     while time.monotonic() - t0 < seconds:
         now = time.monotonic()
-        if now >= next_ask:
+        if now >= next_ask and now - t0 < seconds - 2.0:  # each one has its 2 s inside the phase
             gcs.mav.param_request_read_send(1, 1, b"", asked)  # by index: answers are matched
             pending[asked] = now
             asked += 1
@@ -101,8 +112,9 @@ def phase(
                 if tb0 is None:
                     tb0 = (time.monotonic(), m.time_boot_ms)
                 tb1 = (time.monotonic(), m.time_boot_ms)
-            elif t == "SYS_STATUS":
-                status = m
+            elif t == "SYS_STATUS" and m.get_srcSystem() == 1:
+                drops.append(m.drop_rate_comm / 100)
+                errors = m.errors_comm
             elif t == "HEARTBEAT" and m.get_srcSystem() == 1:
                 gcs.mav.heartbeat_send(6, 8, 0, 0, 4)
             m = gcs.recv_match(blocking=False)
@@ -110,12 +122,15 @@ def phase(
     if proc is not None:
         proc.join(timeout=5)
         rate = q.get(timeout=5) / seconds if not q.empty() else 0.0
+    if decoy is not None:
+        decoy.close()
     pacing = None
     cpu_per_sim = None
     if tb0 and tb1 and tb1[0] > tb0[0]:
         pacing = (tb1[1] - tb0[1]) / 1000.0 / (tb1[0] - tb0[0]) / speedup
         cpu_per_sim = (cpu_s(pid) - cpu0) / max((tb1[1] - tb0[1]) / 1000.0, 1e-3)
     within = sum(1 for x in latencies if x <= 2.0)
+    rss_mb = (rss_kb(pid) - rss0) / 1024
     res = dict(
         label=label,
         rate=rate,
@@ -125,18 +140,27 @@ def phase(
         answered=within,
         lat_med=statistics.median(latencies) if latencies else None,
         lat_max=max(latencies) if latencies else None,
-        rss_mb=(rss_kb(pid) - rss0) / 1024,
-        drop=None if status is None else status.drop_rate_comm / 100,
-        errors=None if status is None else status.errors_comm,
+        rss_mb=rss_mb,
+        drop=statistics.median(drops) if drops else None,  # the flooder may stop a little early
+        errors=errors,
     )
     pace = "n/a" if pacing is None else f"{pacing:.2f}"
     lat = "n/a" if not latencies else f"median {res['lat_med'] * 1000:.0f} ms, max {res['lat_max'] * 1000:.0f} ms"
     cpu = "n/a" if cpu_per_sim is None else f"{cpu_per_sim * 1000:.0f}"
+    goals = [
+        ("pacing", pacing is not None and abs(pacing - 1) <= 0.1),
+        ("answers", asked > 0 and within == asked),
+        ("rss", rss_mb < 10),
+    ]
+    if label in ("junk", "valid"):
+        goals.append(("drops counted", bool(res["drop"]) and bool(res["errors"])))
+    verdict = ", ".join(f"{name} {'ok' if good else 'MISSED'}" for name, good in goals)
     print(
         f"{label:>10}: {rate / 1000:7.1f} k datagrams/s | pacing {pace} of {speedup:g}x | "
         f"vehicle CPU {cpu} ms per sim s | "
         f"PARAM_REQUEST_READ {within}/{asked} within 2 s ({lat}) | RSS {res['rss_mb']:+.1f} MB | "
-        f"SYS_STATUS drop {res['drop']} %, errors_comm {res['errors']}",
+        f"SYS_STATUS drop {res['drop']} % (median), errors_comm {res['errors']} | goals: {verdict} | "
+        f"load {os.getloadavg()[0]:.1f}",
         flush=True,
     )
     return res
@@ -147,11 +171,15 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=20.0, help="length of each phase (wall s)")
     ap.add_argument("--speedup", type=float, default=5.0)
     ap.add_argument("--max-datagrams", type=int, default=10_000_000, help="bound per flood")
+    ap.add_argument("--phases", default=",".join(PHASES), help=f"comma-separated, of {', '.join(PHASES)}")
     a = ap.parse_args()
+    phases = [p.strip() for p in a.phases.split(",") if p.strip()]
+    if not phases or any(p not in PHASES for p in phases):
+        ap.error(f"--phases takes a comma-separated list of {', '.join(PHASES)}")
     if not 1 <= a.seconds <= 120:
         ap.error("--seconds must be 1..120")
     port = free_port()
-    total = 3 * a.seconds + 15
+    total = len(phases) * a.seconds + 20
     veh = spawn_vehicle(
         f"udpin:127.0.0.1:{port}", speedup=a.speedup, duration_s=total * a.speedup, cwd=ROOT, stdout=subprocess.DEVNULL
     )
@@ -172,9 +200,12 @@ def main() -> int:
             f"vehicle pid {veh.pid}, udpin:127.0.0.1:{port}, speedup {a.speedup:g}, "
             f"{a.seconds:g} s per phase, {os.cpu_count()} CPUs (load {os.getloadavg()[0]:.1f})"
         )
-        phase("quiet", gcs, veh.pid, port, a.speedup, a.seconds, None, 0)
-        phase("raw junk", gcs, veh.pid, port, a.speedup, a.seconds, "raw", a.max_datagrams)
-        phase("valid", gcs, veh.pid, port, a.speedup, a.seconds, "valid", a.max_datagrams)
+        t_warm = time.monotonic() + 5  # lazy start-up work (imports, first designs) is not growth
+        while time.monotonic() < t_warm:
+            if gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5) is not None:
+                gcs.mav.heartbeat_send(6, 8, 0, 0, 4)
+        for p in phases:
+            phase(p, gcs, veh.pid, port, a.speedup, a.seconds, a.max_datagrams)
     finally:
         gcs.close()
         veh.terminate()

@@ -3,13 +3,14 @@
 `udpin:HOST:PORT` (bind, learn peers from what arrives), `tcpin:HOST:PORT` (listen, accept
 clients), `tcp:HOST:PORT` (connect out). All are non-blocking and polled by the server.
 
-A flood must not take the loop down: each UDP `recv()` takes at most MAX_READS_PER_POLL
-datagrams off the socket (the kernel drops what its buffer cannot hold beyond that) and
-passes on at most MAX_DATAGRAMS_PER_POLL of them, MAX_DATAGRAMS_PER_PEER per sender, so a
-flooder uses up its own share and the GCS's requests still get through; TCP reads at most
-MAX_BYTES_PER_POLL per client. `dropped` counts what was lost before parsing: datagrams that
-do not start with a MAVLink magic byte, those over the shares, and on Linux the socket's own
-overflow counter (SO_RXQ_OVFL). A query string on the URL (`?loss=0.3&seed=7`) asks for
+A flood must not take the loop down: on Linux a socket filter drops in the kernel what cannot
+be MAVLink and throttles a sender that floods (udpguard.py); each UDP `recv()` then takes at
+most MAX_READS_PER_POLL datagrams off the socket (the kernel drops what its buffer cannot hold
+beyond that) and passes on at most MAX_DATAGRAMS_PER_POLL of them, MAX_DATAGRAMS_PER_PEER per
+sender, so a flooder uses up its own share and the GCS's requests still get through; TCP reads
+at most MAX_BYTES_PER_POLL per client. `dropped` counts what was lost before parsing: what the
+kernel dropped (filtered, throttled, overflowed: SO_MEMINFO), datagrams that do not start with
+a MAVLink magic byte and those over the shares. A query string on the URL (`?loss=0.3&seed=7`) asks for
 link faults (autopilot/mavlink/linkfault.py); `endpoints.open_transport` opens either."""
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ from __future__ import annotations
 import errno
 import socket
 from dataclasses import dataclass, field
+
+from autopilot.mavlink.udpguard import KernelGuard
 
 
 class TransportError(OSError):
@@ -32,7 +35,6 @@ MAX_BYTES_PER_POLL = 65536  # per TCP client and poll
 MAX_UDP_PEERS = 16  # udpin: further senders are not answered until one times out
 MAX_TCP_CLIENTS = 8
 MAVLINK_MAGIC = (0xFD, 0xFE)  # v2, v1: the first byte of every MAVLink datagram
-SO_RXQ_OVFL = getattr(socket, "SO_RXQ_OVFL", 40)  # Linux: kernel drop counter per datagram
 
 
 @dataclass(frozen=True)
@@ -100,34 +102,29 @@ class Transport:
 def _udp_socket() -> socket.socket:
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     s.setblocking(False)
-    try:
-        s.setsockopt(socket.SOL_SOCKET, SO_RXQ_OVFL, 1)
-    except OSError:
-        pass  # not Linux: kernel drops are not counted
     return s
 
 
 class _UdpReader:
-    """Bounded reads with per-sender shares and the kernel's drop counter (module docstring);
-    junk costs one recv and a byte test."""
+    """Bounded reads with per-sender shares (module docstring), behind the kernel filter of
+    udpguard.py; what the kernel dropped is added to `dropped` at every poll. Without the
+    filter, junk costs one recv and a byte test."""
 
-    _ovfl = 0
+    guard: KernelGuard
 
-    def _read(self, sock: socket.socket) -> list[tuple[bytes, object]]:
+    def _read(self, sock: socket.socket, now_s: float) -> list[tuple[bytes, object]]:
         out = []
         shares: dict[object, int] = {}
+        seen: dict[object, int] = {}
+        recvfrom = sock.recvfrom
         for _ in range(MAX_READS_PER_POLL):
             try:
-                data, anc, _flags, addr = sock.recvmsg(65535, 64)
+                data, addr = recvfrom(65535)
             except ConnectionRefusedError:  # udpout with nobody listening yet: ICMP bounce
                 continue
             except OSError:  # BlockingIOError: nothing more waiting
                 break
-            for level, kind, value in anc:
-                if level == socket.SOL_SOCKET and kind == SO_RXQ_OVFL and len(value) >= 4:
-                    total = int.from_bytes(value[:4], "little")
-                    self.dropped += (total - self._ovfl) & 0xFFFFFFFF
-                    self._ovfl = total
+            seen[addr] = seen.get(addr, 0) + 1
             if not data or data[0] not in MAVLINK_MAGIC:
                 self.dropped += 1
                 continue
@@ -137,6 +134,8 @@ class _UdpReader:
                 continue
             shares[addr] = n + 1
             out.append((data, addr))
+        self.guard.observe(seen, now_s)
+        self.dropped += self.guard.new_drops()
         return out
 
 
@@ -144,6 +143,7 @@ class UdpOut(_UdpReader, Transport):
     def __init__(self, ep: Endpoint) -> None:
         super().__init__(ep)
         self.sock = _udp_socket()
+        self.guard = KernelGuard(self.sock)
         try:
             self.addr = (socket.gethostbyname(ep.host), ep.port)
         except OSError as exc:
@@ -152,7 +152,7 @@ class UdpOut(_UdpReader, Transport):
         self._peers[self.addr] = 0.0
 
     def recv(self, now_s: float) -> list[Datagram]:
-        return [Datagram(data, self.addr) for data, _ in self._read(self.sock)]
+        return [Datagram(data, self.addr) for data, _ in self._read(self.sock, now_s)]
 
     def send(self, data: bytes) -> None:
         try:
@@ -179,10 +179,11 @@ class UdpIn(_UdpReader, Transport):
             if exc.errno == errno.EADDRINUSE:
                 why = "port in use by another program (sharing a UDP port, e.g. through SO_REUSEADDR, is refused)"
             raise TransportError(f"{ep}: cannot bind: {why}") from None
+        self.guard = KernelGuard(self.sock)
 
     def recv(self, now_s: float) -> list[Datagram]:
         out = []
-        for data, addr in self._read(self.sock):
+        for data, addr in self._read(self.sock, now_s):
             if addr in self._peers or len(self._peers) < MAX_UDP_PEERS:
                 self._peers[addr] = now_s
             out.append(Datagram(data, addr))
