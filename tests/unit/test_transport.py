@@ -85,10 +85,10 @@ def test_udpin_learns_its_peer_from_a_datagram_and_replies_to_it(udpin, client):
     assert not udpin.has_peer()
     udpin.send(b"nobody")  # no peer yet: nothing sent, no error
     assert udpin.send_errors == 0
-    client.sendto(b"\xfd hello", ("127.0.0.1", port))
+    client.sendto(b"\xfd hello world", ("127.0.0.1", port))
     _wait_readable(udpin.sock)
     got = udpin.recv(now_s=1.0)
-    assert [d.data for d in got] == [b"\xfd hello"]
+    assert [d.data for d in got] == [b"\xfd hello world"]
     assert got[0].peer == client.getsockname()
     assert udpin.has_peer()
     udpin.send(b"reply")
@@ -98,7 +98,7 @@ def test_udpin_learns_its_peer_from_a_datagram_and_replies_to_it(udpin, client):
 
 def test_udpin_forgets_a_silent_peer_after_the_timeout(udpin, client):
     port = udpin.sock.getsockname()[1]
-    client.sendto(b"\xfdx", ("127.0.0.1", port))
+    client.sendto(b"\xfd hello world", ("127.0.0.1", port))
     _wait_readable(udpin.sock)
     udpin.recv(now_s=100.0)
     udpin.recv(now_s=100.0 + PEER_TIMEOUT_S)  # exactly the timeout: kept
