@@ -7,7 +7,7 @@ no retries, and one flooder process that sends as fast as it can for --seconds (
 sent to another socket that nobody reads: the vehicle's socket is untouched, so what pacing
 loses here is the CPU the flooder takes on this machine, not the vehicle's receive path),
 `junk` (raw junk datagrams, not MAVLink, to the vehicle's port) and `valid` (MAVLink
-HEARTBEATs from sysid 200). After a 5 s warm-up, for each phase it prints: the flood rate
+HEARTBEATs from sysid 200). After a warm-up (until the RSS holds), for each phase it prints: the flood rate
 reached, the pacing ratio (vehicle seconds per wall second over the asked speedup, from the
 time_boot_ms the GCS receives), the vehicle's CPU per simulated second, PARAM_REQUEST_READ
 answered within 2 s and the latencies, the vehicle's RSS growth, SYS_STATUS drop_rate_comm
@@ -56,7 +56,9 @@ def cpu_s(pid: int) -> float:
 PHASES = ("quiet", "decoy", "junk", "valid")
 
 
-def flooder(port: int, kind: str, seconds: float, max_datagrams: int, out) -> None:
+def flooder(port: int, kind: str, seconds: float, max_datagrams: int, out, nice: int = 0) -> None:
+    if nice:
+        os.nice(nice)
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     if kind in ("junk", "decoy"):
         payloads = [bytes([0x55]) + os.urandom(60) for _ in range(64)]
@@ -77,7 +79,9 @@ def flooder(port: int, kind: str, seconds: float, max_datagrams: int, out) -> No
     out.put(n)
 
 
-def phase(label: str, gcs, pid: int, port: int, speedup: float, seconds: float, max_datagrams: int) -> dict:
+def phase(
+    label: str, gcs, pid: int, port: int, speedup: float, seconds: float, max_datagrams: int, nice: int = 0
+) -> dict:
     q = mp.Queue()
     proc = decoy = None
     if label != "quiet":
@@ -85,7 +89,7 @@ def phase(label: str, gcs, pid: int, port: int, speedup: float, seconds: float, 
             decoy = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             decoy.bind(("127.0.0.1", 0))
             port = decoy.getsockname()[1]
-        proc = mp.Process(target=flooder, args=(port, label, seconds, max_datagrams, q), daemon=True)
+        proc = mp.Process(target=flooder, args=(port, label, seconds, max_datagrams, q, nice), daemon=True)
         proc.start()
     rss0 = rss_kb(pid)
     cpu0 = cpu_s(pid)
@@ -130,6 +134,7 @@ def phase(label: str, gcs, pid: int, port: int, speedup: float, seconds: float, 
         pacing = (tb1[1] - tb0[1]) / 1000.0 / (tb1[0] - tb0[0]) / speedup
         cpu_per_sim = (cpu_s(pid) - cpu0) / max((tb1[1] - tb0[1]) / 1000.0, 1e-3)
     within = sum(1 for x in latencies if x <= 2.0)
+    late, lost = len(latencies) - within, len(pending)
     rss_mb = (rss_kb(pid) - rss0) / 1024
     res = dict(
         label=label,
@@ -158,7 +163,8 @@ def phase(label: str, gcs, pid: int, port: int, speedup: float, seconds: float, 
     print(
         f"{label:>10}: {rate / 1000:7.1f} k datagrams/s | pacing {pace} of {speedup:g}x | "
         f"vehicle CPU {cpu} ms per sim s | "
-        f"PARAM_REQUEST_READ {within}/{asked} within 2 s ({lat}) | RSS {res['rss_mb']:+.1f} MB | "
+        f"PARAM_REQUEST_READ {within}/{asked} within 2 s ({lat}; {late} late, {lost} lost) | "
+        f"RSS {res['rss_mb']:+.1f} MB | "
         f"SYS_STATUS drop {res['drop']} % (median), errors_comm {res['errors']} | goals: {verdict} | "
         f"load {os.getloadavg()[0]:.1f}",
         flush=True,
@@ -172,6 +178,12 @@ def main() -> int:
     ap.add_argument("--speedup", type=float, default=5.0)
     ap.add_argument("--max-datagrams", type=int, default=10_000_000, help="bound per flood")
     ap.add_argument("--phases", default=",".join(PHASES), help=f"comma-separated, of {', '.join(PHASES)}")
+    ap.add_argument(
+        "--flooder-nice",
+        type=int,
+        default=0,
+        help="nice increment of the flooder (e.g. 19: it gets the CPU the vehicle leaves, less contention)",
+    )
     a = ap.parse_args()
     phases = [p.strip() for p in a.phases.split(",") if p.strip()]
     if not phases or any(p not in PHASES for p in phases):
@@ -200,12 +212,18 @@ def main() -> int:
             f"vehicle pid {veh.pid}, udpin:127.0.0.1:{port}, speedup {a.speedup:g}, "
             f"{a.seconds:g} s per phase, {os.cpu_count()} CPUs (load {os.getloadavg()[0]:.1f})"
         )
-        t_warm = time.monotonic() + 5  # lazy start-up work (imports, first designs) is not growth
-        while time.monotonic() < t_warm:
+        # warm-up: lazy start-up work (imports, first designs) is not growth. Until the RSS has
+        # held within 1 MB for 3 s (at least 5 s, at most 40 s)
+        t_start, held = time.monotonic(), []
+        while time.monotonic() - t_start < 40:
             if gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5) is not None:
                 gcs.mav.heartbeat_send(6, 8, 0, 0, 4)
+            held = [(t, r) for t, r in held if time.monotonic() - t <= 3] + [(time.monotonic(), rss_kb(veh.pid))]
+            steady = time.monotonic() - held[0][0] >= 2.9 and max(r for _, r in held) - held[0][1] < 1024
+            if steady and time.monotonic() - t_start >= 5:
+                break
         for p in phases:
-            phase(p, gcs, veh.pid, port, a.speedup, a.seconds, a.max_datagrams)
+            phase(p, gcs, veh.pid, port, a.speedup, a.seconds, a.max_datagrams, a.flooder_nice)
     finally:
         gcs.close()
         veh.terminate()
