@@ -1,19 +1,19 @@
 """Flood benchmark (issue 13, point 5): does a flood take the vehicle's loop down?
 
 Runs a quadcopter process on udpin:127.0.0.1:PORT at --speedup, a pymavlink GCS that asks
-PARAM_REQUEST_READ (a new index each time, so answers match requests) every 0.6 s wall, with
-no retries, and one flooder process that sends as fast as it can for --seconds (bounded by
+PARAM_REQUEST_READ (a new index each time, so answers match requests) every 0.6 s wall, with no
+retries, and one flooder process that sends as fast as it can for --seconds (bounded by
 --max-datagrams). Phases (--phases, in order): `quiet` (no flood), `decoy` (the same junk flood
 sent to another socket that nobody reads: the vehicle's socket is untouched, so what pacing
-loses here is the CPU the flooder takes on this machine, not the vehicle's receive path),
-`junk` (raw junk datagrams, not MAVLink, to the vehicle's port) and `valid` (MAVLink
-HEARTBEATs from sysid 200). After a warm-up (until the RSS holds), for each phase it prints: the flood rate
+loses here is the CPU the flooder takes on this machine, not the vehicle's receive path), `junk`
+(raw junk datagrams, not MAVLink, to the vehicle's port) and `valid` (MAVLink HEARTBEATs from
+sysid 200). After a warm-up (until the RSS holds), for each phase it prints: the flood rate
 reached, the pacing ratio (vehicle seconds per wall second over the asked speedup, from the
 time_boot_ms the GCS receives), the vehicle's CPU per simulated second, PARAM_REQUEST_READ
 answered within 2 s and the latencies, the vehicle's RSS growth, SYS_STATUS drop_rate_comm
-(median over the phase) and errors_comm (uint16, wraps), the load, and whether issue 13's goals
-hold (pacing within 10 %, every request answered within 2 s, RSS growth < 10 MB, drops counted).
-Loopback only, bounded in count and time.
+(median and max over the phase) and errors_comm (uint16, wraps), the load, and whether issue
+13's goals hold (pacing within 10 %, every request answered within 2 s, RSS growth < 10 MB,
+drops counted). Loopback only, bounded in count and time.
 
     .venv/bin/python bench/bench_flood.py --seconds 20 --speedup 5
 """
@@ -147,6 +147,7 @@ def phase(
         lat_max=max(latencies) if latencies else None,
         rss_mb=rss_mb,
         drop=statistics.median(drops) if drops else None,  # the flooder may stop a little early
+        drop_max=max(drops) if drops else None,
         errors=errors,
     )
     pace = "n/a" if pacing is None else f"{pacing:.2f}"
@@ -158,14 +159,15 @@ def phase(
         ("rss", rss_mb < 10),
     ]
     if label in ("junk", "valid"):
-        goals.append(("drops counted", bool(res["drop"]) and bool(res["errors"])))
+        goals.append(("drops counted", bool(res["drop_max"]) and bool(res["errors"])))
     verdict = ", ".join(f"{name} {'ok' if good else 'MISSED'}" for name, good in goals)
     print(
         f"{label:>10}: {rate / 1000:7.1f} k datagrams/s | pacing {pace} of {speedup:g}x | "
         f"vehicle CPU {cpu} ms per sim s | "
         f"PARAM_REQUEST_READ {within}/{asked} within 2 s ({lat}; {late} late, {lost} lost) | "
         f"RSS {res['rss_mb']:+.1f} MB | "
-        f"SYS_STATUS drop {res['drop']} % (median), errors_comm {res['errors']} | goals: {verdict} | "
+        f"SYS_STATUS drop {res['drop']} % median, {res['drop_max']} % max, errors_comm {res['errors']} | "
+        f"goals: {verdict} | "
         f"load {os.getloadavg()[0]:.1f}",
         flush=True,
     )

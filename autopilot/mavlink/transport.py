@@ -32,6 +32,9 @@ MAX_DATAGRAMS_PER_POLL = 64  # parsed per endpoint and poll (50 Hz of sim time)
 MAX_DATAGRAMS_PER_PEER = 16  # parsed per sender and poll: a flooder cannot crowd out the GCS
 MAX_READS_PER_POLL = 1024  # datagrams taken off the socket per poll; the kernel drops the rest
 MAX_BYTES_PER_POLL = 65536  # per TCP client and poll
+# asked socket buffer: Linux's default (212992 B) holds only ~256 small datagrams, which a flood
+# fills between two polls of a loop short of CPU, before the flooder is throttled
+UDP_RCVBUF_BYTES = 1 << 20
 MAX_UDP_PEERS = 16  # udpin: further senders are not answered until one times out
 MAX_TCP_CLIENTS = 8
 MAVLINK_MAGIC = (0xFD, 0xFE)  # v2, v1: the first byte of every MAVLink datagram
@@ -102,6 +105,10 @@ class Transport:
 def _udp_socket() -> socket.socket:
     s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     s.setblocking(False)
+    try:  # the kernel caps it at net.core.rmem_max without an error
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, UDP_RCVBUF_BYTES)
+    except OSError:
+        pass
     return s
 
 

@@ -13,7 +13,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 from support import FakeClock, m
 
 from autopilot.mavlink import udpguard
-from autopilot.mavlink.transport import Endpoint, UdpIn
+from autopilot.mavlink.transport import UDP_RCVBUF_BYTES, Endpoint, UdpIn
 from autopilot.sitl.runner import attach_mavlink
 from autopilot.sitl.vehicles import vehicle_class
 
@@ -103,6 +103,9 @@ def test_a_sender_flooding_valid_mavlink_is_throttled_and_released_when_it_stops
     assert set(asked) <= answered
     assert udp.guard.throttled == {me} and udp.guard.throttles == 1  # the flooder only, not the GCS
     assert udp.guard.kernel_dropped > 0.9 * sent  # in the kernel, before any recv
+    with open("/proc/sys/net/core/rmem_max") as fh:  # room for a flood's onset (transport.py)
+        room = min(2 * UDP_RCVBUF_BYTES, 2 * int(fh.read()))
+    assert udp.sock.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF) == room
     assert udp.dropped >= udp.guard.kernel_dropped
     v.run_for(2.5)  # the flood has stopped: two rate windows later the sender is free again
     assert udp.guard.throttled == set()
