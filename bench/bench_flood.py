@@ -35,6 +35,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
+from autopilot.mavlink.udpguard import kernel_drops  # noqa: E402
 from autopilot.sitl.processes import free_port, spawn_vehicle  # noqa: E402
 
 
@@ -91,6 +92,7 @@ def phase(
             port = decoy.getsockname()[1]
         proc = mp.Process(target=flooder, args=(port, label, seconds, max_datagrams, q, nice), daemon=True)
         proc.start()
+    gcs_drops0 = kernel_drops(gcs.port) or 0
     rss0 = rss_kb(pid)
     cpu0 = cpu_s(pid)
     t0 = time.monotonic()
@@ -135,6 +137,7 @@ def phase(
         cpu_per_sim = (cpu_s(pid) - cpu0) / max((tb1[1] - tb0[1]) / 1000.0, 1e-3)
     within = sum(1 for x in latencies if x <= 2.0)
     late, lost = len(latencies) - within, len(pending)
+    gcs_drops = (kernel_drops(gcs.port) or 0) - gcs_drops0
     rss_mb = (rss_kb(pid) - rss0) / 1024
     res = dict(
         label=label,
@@ -164,7 +167,8 @@ def phase(
     print(
         f"{label:>10}: {rate / 1000:7.1f} k datagrams/s | pacing {pace} of {speedup:g}x | "
         f"vehicle CPU {cpu} ms per sim s | "
-        f"PARAM_REQUEST_READ {within}/{asked} within 2 s ({lat}; {late} late, {lost} lost) | "
+        f"PARAM_REQUEST_READ {within}/{asked} within 2 s ({lat}; {late} late, {lost} lost; "
+        f"{gcs_drops} datagrams dropped by the GCS's own socket) | "
         f"RSS {res['rss_mb']:+.1f} MB | "
         f"SYS_STATUS drop {res['drop']} % median, {res['drop_max']} % max, errors_comm {res['errors']} | "
         f"goals: {verdict} | "
@@ -200,6 +204,9 @@ def main() -> int:
     gcs = mavutil.mavlink_connection(
         f"udpout:127.0.0.1:{port}", source_system=255, source_component=190, dialect="ardupilotmega"
     )
+    # this process is starved too on a busy machine: ~0.3 s of 10 Hz streams at 5x fill the default
+    # buffer, and an answer lost there is not the vehicle's fault (the GCS's own drops are printed)
+    gcs.port.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4 << 20)
     try:
         deadline = time.monotonic() + 30
         while time.monotonic() < deadline:
