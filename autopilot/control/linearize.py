@@ -1,14 +1,16 @@
 """Plant-agnostic trim and linearisation. Works on any `f(t, x, u) -> dx/dt` with named
-states and inputs; returns python-control StateSpace models. No plant is imported here."""
+states and inputs; returns `lti.LinearModel`s (`.to_statespace()` for python-control). No
+plant is imported here, nor python-control or scipy.optimize at import (vehicles trim and
+linearise before their first HEARTBEAT)."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-import control as ct
 import numpy as np
-from scipy.optimize import least_squares
+
+from autopilot.control.lti import LinearModel
 
 Deriv = Callable[[float, Sequence[float], Sequence[float]], Sequence[float]]
 
@@ -44,6 +46,8 @@ def trim(
 
     zero_derivs defaults to every state. Raises TrimError if the best residual (max abs
     derivative) is above tol, for example when the plant cannot hold that condition."""
+    from scipy.optimize import least_squares
+
     x0 = np.asarray(x0, dtype=float)
     u0 = np.asarray(u0, dtype=float)
     fx, fu = list(free_x), list(free_u)
@@ -98,20 +102,10 @@ def linearize(
     input_names: Sequence[str],
     rel_step: float = REL_STEP,
     name: str = "linear",
-) -> ct.StateSpace:
-    """A python-control StateSpace (full-state output) of f about (x, u)."""
+) -> LinearModel:
+    """The linear model (full-state output) of f about (x, u)."""
     A, B = jacobians(f, x, u, rel_step)
-    n = len(state_names)
-    return ct.ss(
-        A,
-        B,
-        np.eye(n),
-        np.zeros((n, len(input_names))),
-        states=list(state_names),
-        inputs=list(input_names),
-        outputs=list(state_names),
-        name=name,
-    )
+    return LinearModel.of(A, B, states=state_names, inputs=input_names, outputs=state_names, name=name)
 
 
 def _central_difference(g, z: np.ndarray, rows: int, rel_step: float) -> np.ndarray:

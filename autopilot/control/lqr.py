@@ -1,4 +1,5 @@
-"""Discrete LQR with integral action, designed with python-control at the controller's rate.
+"""Discrete LQR with integral action, designed at the controller's rate (python-control's
+numerics through autopilot.control.lti, without importing python-control).
 
 Model: x_{k+1} = Ad x_k + Bd u_k (zero-order hold of the continuous plant at dt), augmented
 with integrators z_{k+1} = z_k + dt (Ci x_k - r) of chosen outputs. Law:
@@ -9,12 +10,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:
-    import control as ct
+from autopilot.control import lti
 
 
 class LqrDesignError(ValueError):
@@ -32,12 +31,9 @@ class LqrDesign:
     input_names: tuple[str, ...]
 
 
-def design(
-    sys: ct.StateSpace, Q: Sequence[float], R: Sequence[float], dt: float, integrate: Sequence[int] = ()
-) -> LqrDesign:
-    """Q: weights of the states then of the integrators; R: weights of the inputs (diagonals)."""
-    import control as ct  # here, not at import: python-control takes seconds to import
-
+def design(sys, Q: Sequence[float], R: Sequence[float], dt: float, integrate: Sequence[int] = ()) -> LqrDesign:
+    """sys: an lti.LinearModel or a control.StateSpace. Q: weights of the states then of the
+    integrators; R: weights of the inputs (diagonals)."""
     n, m = sys.nstates, sys.ninputs
     ni = len(integrate)
     Q = np.asarray(Q, dtype=float)
@@ -46,8 +42,7 @@ def design(
         raise LqrDesignError(f"Q needs {n + ni} weights and R {m}; got {Q.size} and {R.size}")
     if not (np.all(np.isfinite(Q)) and np.all(np.isfinite(R))) or np.any(Q < 0) or np.any(R <= 0):
         raise LqrDesignError("weights must be finite, Q >= 0 and R > 0")
-    sysd = ct.c2d(sys, dt, method="zoh")
-    Ad, Bd = np.asarray(sysd.A), np.asarray(sysd.B)
+    Ad, Bd = lti.c2d_zoh(sys.A, sys.B, dt)
     Ci = np.zeros((ni, n))
     for k, i in enumerate(integrate):
         Ci[k, i] = 1.0
@@ -58,8 +53,8 @@ def design(
         np.vstack([np.asarray(sys.B), np.zeros((ni, m))]),
     )
     try:
-        K, _S, E = ct.dlqr(Aa, Ba, np.diag(Q), np.diag(R))
-    except Exception as exc:  # python-control raises several types from the Riccati solver
+        K, _S, E = lti.dlqr(Aa, Ba, np.diag(Q), np.diag(R))
+    except Exception as exc:  # scipy raises several types from the Riccati solver
         raise LqrDesignError(f"Riccati solution failed: {exc}") from None
     K = np.asarray(K)
     E = np.asarray(E)

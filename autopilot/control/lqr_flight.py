@@ -1,6 +1,7 @@
 """Full-state LQR flight about hover: the estimate's 12 states (NED position and velocity,
 Euler angles, body rates) and three position integrators to four motor thrust fractions.
-Designed from a StateSpace of the plant's own linearisation (built by the composition root)."""
+Designed from a linear model (autopilot.control.lti) of the plant's own linearisation (built
+by the composition root)."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from autopilot.control.lqr import LqrController, LqrDesign, design
 from autopilot.frames import wrap_pi
 
 if TYPE_CHECKING:
-    import control as ct
+    from autopilot.control.lti import LinearModel
 
 INTEGRATED = (0, 1, 2)  # n, e, d position errors
 # the position error the law sees is limited, as the PID cascade limits speed: a far target
@@ -32,7 +33,7 @@ DEFAULT_R = (10.0, 10.0, 10.0, 10.0)
 class HoverLqr:
     def __init__(
         self,
-        sys: ct.StateSpace,
+        sys: LinearModel,
         u_trim: Sequence[float],
         u_min: float,
         u_max: float,

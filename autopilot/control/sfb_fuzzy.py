@@ -24,11 +24,11 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import control as ct
 import numpy as np
 
 from autopilot.control.lqr import LqrController, design
 from autopilot.control.lqr_flight import DEFAULT_Q, HoverLqr
+from autopilot.control.lti import LinearModel
 
 # membership centres and widths [cm], order ML-, L-, P-, MP, P+, L+, ML+ ((3-149)-(3-163))
 XY_SETS = ((-150.0, 15.0), (-80.0, 10.0), (-40.0, 10.0), (0.0, 10.0), (40.0, 10.0), (80.0, 10.0), (150.0, 15.0))
@@ -78,7 +78,7 @@ class SfbFuzzy:
 
     def __init__(
         self,
-        sys: ct.StateSpace,
+        sys: LinearModel,
         u_trim: Sequence[float],
         u_min: float,
         u_max: float,

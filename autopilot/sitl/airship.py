@@ -77,6 +77,11 @@ class AirshipVehicle(SimVehicleBase):
         )
         self.schedule(PHYSICS_HZ, CONTROL_HZ, self.sensor_tasks_3d(SENSOR_HZ))
 
+    def warm_up(self) -> None:
+        """filterpy (a second or more to import) for the navigation filter, built at the first
+        GPS fix (2 s after start): the CLI runs this in a thread once the first HEARTBEAT is out."""
+        import filterpy.kalman  # noqa: F401
+
     def _model(self, speed_mps: float):
         """Trim and linearisation of this plant at a cruise speed (alpha = 1 deg, gamma = 0)."""
         key = round(speed_mps, 6)

@@ -7,10 +7,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import control as ct
 import numpy as np
 
 from autopilot.control.linearize import TrimResult, linearize, trim
+from autopilot.control.lti import LinearModel
 from plants.airship.model import CONTROL_INPUTS, INPUT_NAMES, STATE_NAMES, Airship
 from plants.airship.seed import SEED_000, TRIM_ALPHA_DEG, TRIM_SPEED_MPS, AirshipParams
 
@@ -21,7 +21,7 @@ class AirshipTrim:
     thrust_n: float  # per motor
     mu_deg: float
     elevator_deg: float
-    sys: ct.StateSpace  # inputs thrust_n, mu_deg, elevator_deg (per degree, as the seed)
+    sys: LinearModel  # inputs thrust_n, mu_deg, elevator_deg (per degree, as the seed)
 
     @property
     def u(self) -> tuple[float, float, float]:
@@ -46,7 +46,7 @@ def seed_trim(
     u0 = [params.thrust_max_n / 3.0, 0.0, 0.0] + [0.0] * (len(INPUT_NAMES) - CONTROL_INPUTS)
     r: TrimResult = trim(plant.derivatives, x0, u0, free_u=[0, 1, 2], zero_derivs=[0, 1, 3])
     full = linearize(plant.derivatives, r.x, r.u, STATE_NAMES, INPUT_NAMES, name="airship_trim")
-    sys = ct.ss(
+    sys = LinearModel.of(
         full.A,
         np.asarray(full.B)[:, :CONTROL_INPUTS],
         full.C,

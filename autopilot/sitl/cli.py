@@ -216,10 +216,6 @@ def _join_values(argv: list[str]) -> list[str]:
     return out
 
 
-def _preload() -> None:
-    import filterpy.kalman  # noqa: F401
-
-
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(_join_values(argv))
@@ -232,8 +228,6 @@ def main(argv: list[str] | None = None) -> int:
     # handle SIGINT/SIGTERM from the first moment, so a stop during start-up is clean too
     import threading
 
-    # filterpy (seconds to import) is first needed at the first GPS fix: import it alongside
-    threading.Thread(target=_preload, name="preload", daemon=True).start()
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())

@@ -1,16 +1,16 @@
 """Linear models for LQR design, built from each plant's own equations through the shared
 trim and linearisation (`autopilot.control.linearize`). This module is part of the
-composition root: it may import plants; the autopilot core receives only StateSpace models."""
+composition root: it may import plants; the autopilot core receives only linear models (autopilot.control.lti)."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
 
-import control as ct
 import numpy as np
 
 from autopilot.control.linearize import linearize, trim
+from autopilot.control.lti import LinearModel
 from autopilot.frames import euler_to_quat
 from plants.copter.model import Quadcopter
 from plants.copter.seed import QuadcopterParams
@@ -35,7 +35,7 @@ HOVER_ALT_M = 10.0  # linearise in the air, away from the ground-contact branch
 
 @dataclass(frozen=True)
 class HoverModel:
-    sys: ct.StateSpace  # 12 states (QUAD_STATES), 4 motor thrust-fraction inputs
+    sys: LinearModel  # 12 states (QUAD_STATES), 4 motor thrust-fraction inputs
     u_trim: np.ndarray
     trim_residual: float
 

@@ -34,10 +34,10 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import control as ct
 import numpy as np
 
 from autopilot.control.lqr import LqrController, LqrDesign, design
+from autopilot.control.lti import LinearModel
 from autopilot.control.pid import Pid, PidGains
 
 R2D = 180.0 / math.pi
@@ -153,11 +153,11 @@ def _no_d(g: PidGains) -> PidGains:
     return PidGains(p=g.p, i=g.i, d=0.0, ff=g.ff, imax=g.imax, fltt_hz=g.fltt_hz, flte_hz=g.flte_hz)
 
 
-def lqr_model(sys: ct.StateSpace) -> ct.StateSpace:
+def lqr_model(sys) -> LinearModel:
     """The seed's B_lqr = [B(:,1), B(:,3)]: thrust and elevator, vectoring held (App. C)."""
     B = np.asarray(sys.B)
     cols = [list(sys.input_labels).index("thrust_n"), list(sys.input_labels).index("elevator_deg")]
-    return ct.ss(
+    return LinearModel.of(
         sys.A,
         B[:, cols],
         sys.C,
@@ -177,7 +177,7 @@ class SeedLqrLaw:
 
     def __init__(
         self,
-        sys: ct.StateSpace,
+        sys,
         trim: TrimPoint,
         limits: ActuatorLimits,
         dt_s: float,

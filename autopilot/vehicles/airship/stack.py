@@ -46,7 +46,7 @@ OUT_MU_DEG = 90.0
 OUT_ELEV_DEG = 25.0
 LANDED_SPEED_MPS = 1.0
 
-# (speed m/s) -> (TrimPoint, StateSpace with inputs thrust_n, mu_deg, elevator_deg); built by
+# (speed m/s) -> (TrimPoint, LinearModel with inputs thrust_n, mu_deg, elevator_deg); built by
 # the composition root from the plant's own trim and linearisation
 ModelFn = Callable[[float], tuple[TrimPoint, object]]
 

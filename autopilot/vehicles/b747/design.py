@@ -2,9 +2,10 @@
 
 Sign conventions are the seed's: u = -K x (so A - B K is the closed loop) and the observer
 xhat' = A xhat + B u + L (y - C xhat) (error dynamics A - L C). Pole placement uses
-python-control `place` (scipy's Yang-Tits algorithm): multi-input placement is not unique,
+python-control's `place` (scipy's Yang-Tits algorithm): multi-input placement is not unique,
 so our K places the seed's poles exactly but differs from the seed's Scilab `ppol` gain
-(Eq.44); LQR is unique and reproduces Eq.49 and Eq.53."""
+(Eq.44); LQR is unique and reproduces Eq.49 and Eq.53. Both go through autopilot.control.lti
+(python-control's numerics without importing it; place imports scipy.signal when used)."""
 
 from __future__ import annotations
 
@@ -12,8 +13,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import control as ct
 import numpy as np
+
+from autopilot.control import lti
 
 C_VR = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]])  # y = [v, r], seed Eq.20
 
@@ -48,7 +50,7 @@ SEED_EQ44_K_PP = ((0.4801967, 7.1693373, 3.8188348, 0.4540873), (2.73062155, 1.1
 def place_gain(A, B, poles: Sequence[complex]) -> np.ndarray:
     """K with eig(A - B K) = poles (python-control `place`)."""
     try:
-        K = ct.place(np.asarray(A, float), np.asarray(B, float), list(poles))
+        K = lti.place(np.asarray(A, float), np.asarray(B, float), list(poles))
     except Exception as exc:  # scipy raises ValueError / LinAlgError for bad requests
         raise DesignError(f"pole placement failed: {exc}") from None
     return _checked(K, "pole-placement gain")
@@ -57,7 +59,7 @@ def place_gain(A, B, poles: Sequence[complex]) -> np.ndarray:
 def lqr_gain(A, B, Q, R) -> np.ndarray:
     """Continuous LQR gain K = R^-1 B' P (python-control `lqr`), seed Eq.45-49."""
     try:
-        K, _S, _E = ct.lqr(np.asarray(A, float), np.asarray(B, float), np.asarray(Q, float), np.asarray(R, float))
+        K, _S, _E = lti.lqr(np.asarray(A, float), np.asarray(B, float), np.asarray(Q, float), np.asarray(R, float))
     except Exception as exc:
         raise DesignError(f"LQR design failed: {exc}") from None
     return _checked(K, "LQR gain")
@@ -105,8 +107,7 @@ def discrete_observer(A, B, C, L, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Zero-order-hold discretisation of xhat' = (A - L C) xhat + [B L] [u; y]: returns
     (F, G) with xhat_{k+1} = F xhat_k + G [u_k; y_k] (exact for inputs held over dt)."""
     A, B, C, L = (np.asarray(M, float) for M in (A, B, C, L))
-    sysd = ct.c2d(ct.ss(A - L @ C, np.hstack([B, L]), np.eye(A.shape[0]), 0.0), dt, method="zoh")
-    return np.asarray(sysd.A), np.asarray(sysd.B)
+    return lti.c2d_zoh(A - L @ C, np.hstack([B, L]), dt)
 
 
 @dataclass(frozen=True)

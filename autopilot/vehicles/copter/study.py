@@ -10,6 +10,7 @@ import control as ct
 import numpy as np
 
 from autopilot.control.linearize import linearize
+from autopilot.control.lti import LinearModel
 from autopilot.control.pid import Pid, PidGains
 from autopilot.frames import quat_to_euler
 from autopilot.sitl.lqr_models import QUAD_STATES, quad_controller_dynamics
@@ -96,7 +97,7 @@ def z_pid_step(step_m: float = 0.4, seconds: float = 4.0, dt: float = 1e-4) -> S
     return _simulate(Pid(Z_PID), lambda x: x[2] + HOVER_ALT_M, lambda u: (s_eq + u * k,) * 4, step_m, seconds, dt)
 
 
-def paper_linear_model() -> ct.StateSpace:
+def paper_linear_model() -> LinearModel:
     """The plant linearised at hover with the four rotor speeds (rad/s) as inputs, as the seed's LQR."""
     plant = Quadcopter(PAPER)
     f = quad_controller_dynamics(plant, speed_of=lambda w: w)

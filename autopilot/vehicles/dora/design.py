@@ -27,9 +27,9 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
-import control as ct
 import numpy as np
 
+from autopilot.control import lti
 from autopilot.control.linearize import linearize
 from autopilot.control.lqr import design as lqr_design
 
@@ -86,27 +86,27 @@ class DoraDesign:
 
     @property
     def ctrb_rank(self) -> int:
-        return int(np.linalg.matrix_rank(ct.ctrb(self.A, self.B)))
+        return int(np.linalg.matrix_rank(lti.ctrb(self.A, self.B)))
 
 
-def linear_model(f6: Callable, op: Sequence[float]) -> ct.StateSpace:
+def linear_model(f6: Callable, op: Sequence[float]) -> lti.LinearModel:
     """Central-difference linearisation of the planar model at op with zero thrust (seed §3.1)."""
     return linearize(f6, op, [0.0, 0.0], STATES, INPUTS, name="dora")
 
 
-def observer_model(sys: ct.StateSpace, disturbance: bool) -> ct.StateSpace:
+def observer_model(sys, disturbance: bool) -> lti.LinearModel:
     """The observers' model: the linearisation, plus (if asked) three constant body-axis
     accelerations d = (d_u, d_v, d_r) that stand for the unknown wind forces."""
     A, B = np.asarray(sys.A), np.asarray(sys.B)
     if not disturbance:
-        return ct.ss(A, B, np.eye(6), 0)
+        return lti.LinearModel.of(A, B)
     E = np.vstack([np.zeros((3, 3)), np.eye(3)])
     Aa = np.block([[A, E], [np.zeros((3, 9))]])
     Ba = np.vstack([B, np.zeros((3, 2))])
-    return ct.ss(Aa, Ba, np.eye(9), 0)
+    return lti.LinearModel.of(Aa, Ba)
 
 
-def design(sys: ct.StateSpace, gains: DoraGains = DoraGains()) -> DoraDesign:
+def design(sys, gains: DoraGains = DoraGains()) -> DoraDesign:
     g = gains
     n = g.n_obs
     if len(g.q_lqr) != 6 or len(g.kf_q) != 9 or len(g.kf_r) != 3:
@@ -121,8 +121,8 @@ def design(sys: ct.StateSpace, gains: DoraGains = DoraGains()) -> DoraDesign:
         lq = lqr_design(sys, g.q_lqr, [g.r_lqr, g.r_lqr], g.dt)
     except ValueError as exc:
         raise DesignError(f"LQR: {exc}") from None
-    sysd = ct.c2d(observer_model(sys, g.disturbance), g.dt, method="zoh")
-    Ad, Bd = np.asarray(sysd.A), np.asarray(sysd.B)
+    obs = observer_model(sys, g.disturbance)
+    Ad, Bd = lti.c2d_zoh(obs.A, obs.B, g.dt)
     C3 = np.eye(n)[:3]
     C6 = np.eye(n)[:6]
     zd = np.exp(-g.obs_pole_rads * (1.0 + 0.1 * np.arange(n)) * g.dt)
@@ -131,7 +131,7 @@ def design(sys: ct.StateSpace, gains: DoraGains = DoraGains()) -> DoraDesign:
             # scipy's YT iteration warns when its robustness measure stalls; the poles are
             # still exact, which is checked below
             warnings.simplefilter("ignore", UserWarning)
-            L_pp = np.asarray(ct.place(Ad.T, C3.T, zd)).T
+            L_pp = np.asarray(lti.place(Ad.T, C3.T, zd)).T
     except Exception as exc:  # scipy's place_poles raises ValueError and others
         raise DesignError(f"pole placement: {exc}") from None
     got = np.sort_complex(np.linalg.eigvals(Ad - L_pp @ C3))
@@ -140,8 +140,8 @@ def design(sys: ct.StateSpace, gains: DoraGains = DoraGains()) -> DoraDesign:
     Qd = np.diag(g.kf_q[:n]) * g.dt
     r_held = [g.kf_r[0] * g.gps_hold, g.kf_r[1] * g.gps_hold, g.kf_r[2]]
     try:
-        L_kf, _P, E = ct.dlqe(Ad, np.eye(n), C3, Qd, np.diag(r_held))
-        L_kf6, _P6, E6 = ct.dlqe(Ad, np.eye(n), C6, Qd, np.diag([*r_held, g.kf_r_extra, g.kf_r_extra, g.kf_r_extra]))
+        L_kf, _P, E = lti.dlqe(Ad, np.eye(n), C3, Qd, np.diag(r_held))
+        L_kf6, _P6, E6 = lti.dlqe(Ad, np.eye(n), C6, Qd, np.diag([*r_held, g.kf_r_extra, g.kf_r_extra, g.kf_r_extra]))
     except Exception as exc:
         raise DesignError(f"Kalman: {exc}") from None
     B_ff = np.linalg.pinv(np.asarray(sys.B)[3:6])
@@ -169,6 +169,8 @@ def per_axis_ackermann(d: DoraDesign, pole_rads: float) -> DoraDesign:
     psi -> (psi, r), each on its own 2x2 block of Ad with poles at -pole_rads (1, 1.1), the
     couplings between axes ignored in the gain (the prediction still uses the whole Ad).
     Returns `d` with this gain as L_pp (six-state observers only)."""
+    import control as ct  # the study's variant only; python-control takes seconds to import
+
     Ad = d.Ad
     if Ad.shape[0] != 6:
         raise DesignError("per-axis Ackermann is for the seed's six-state observers")
