@@ -8,8 +8,8 @@ tests/unit/test_lti.py holds them equal to `control.c2d`, `lqr`, `dlqr`, `dlqe` 
 
 `LinearModel` carries what the designs read of a `control.StateSpace` (A, B, C, D, sizes and
 signal labels); `to_statespace()` gives the python-control object for analyses that want one.
-Pole placement needs scipy.signal (about a second to import), so `place` imports it when
-called."""
+Pole placement needs scipy.signal (about half a second to import) and iterates for as long
+again, so `place` imports it only to compute a gain its on-disk memo does not hold."""
 
 from __future__ import annotations
 
@@ -17,6 +17,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
+from autopilot.control import design_cache
 
 
 @dataclass(frozen=True, eq=False)
@@ -142,14 +144,33 @@ def dlqe(A, G, C, QN, RN) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return LT.T, P, eigvals(At - Ct @ LT)
 
 
-def place(A, B, poles: Sequence[complex]) -> np.ndarray:
+def place(A, B, poles: Sequence[complex], memo: bool = True) -> np.ndarray:
     """K with eig(A - B K) = poles by scipy's robust (Yang-Tits) placement, as `control.place`.
-    Imports scipy.signal on first use."""
-    from scipy.signal import place_poles
+    The iteration and scipy.signal's import take about a second, so the gain is memoised on
+    disk by its inputs (design_cache); a stored gain is used only if it places the poles."""
+    import scipy
 
     A, B = _matrices(A, B)
     p = np.atleast_1d(np.squeeze(np.asarray(poles)))
-    return place_poles(A, B, p, method="YT").gain_matrix
+    name = design_cache.key("place-yt", scipy.__version__, A, B, p.astype(complex)) if memo else None
+    K = design_cache.load(name, (B.shape[1], A.shape[0])) if name else None
+    if K is not None and _places(A, B, K, p):
+        return K
+    from scipy.signal import place_poles
+
+    K = place_poles(A, B, p, method="YT").gain_matrix
+    if name:
+        design_cache.store(name, K)
+    return K
+
+
+def _places(A: np.ndarray, B: np.ndarray, K: np.ndarray, poles: np.ndarray) -> bool:
+    """eig(A - B K) are the poles (to 1e-6 of their size, the placement's own check)."""
+    if not np.all(np.isfinite(K)):
+        return False
+    got = np.sort_complex(np.linalg.eigvals(A - B @ K))
+    want = np.sort_complex(poles.astype(complex))
+    return bool(np.all(np.abs(got - want) <= 1e-6 * np.maximum(1.0, np.abs(want))))
 
 
 def ctrb(A, B) -> np.ndarray:

@@ -3,6 +3,8 @@ LQR design) without changing what the vehicle does."""
 
 from __future__ import annotations
 
+import ast
+import os
 import subprocess
 import sys
 
@@ -97,3 +99,40 @@ def test_warm_up_thread_compiles_the_physics_only_for_fast_runs(speedup, compile
 
     Runner(Vehicle(), server=None, pacer=None, options=RunOptions(speedup=speedup))._warm_up()
     assert calls == (["warm_up", "compiled"] if compiled else ["warm_up"])
+
+
+HEAVY = ("filterpy", "control", "scipy.signal", "matplotlib", "numba")
+
+
+def _modules_after_build(cls_path: str, env: dict) -> list[str]:
+    module, _, name = cls_path.partition(":")
+    code = (
+        f"import sys\nfrom {module} import {name}\nv = {name}(seed=1)\nv.run_for(0.5)\n"
+        f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=env)
+    assert out.returncode == 0, out.stderr
+    return ast.literal_eval(out.stdout.strip())
+
+
+@pytest.mark.parametrize(
+    "cls_path",
+    [
+        "autopilot.sitl.airship:AirshipVehicle",
+        "autopilot.sitl.b747:B747Vehicle",
+        "autopilot.sitl.b747:B747ConsistentVehicle",
+        "autopilot.sitl.dora:DoraVehicle",
+    ],
+)
+def test_building_a_designed_vehicle_imports_no_python_control_filterpy_or_scipy_signal(cls_path, tmp_path):
+    """The airship, DORA and the 747 design their laws when built (LQR, observers, Kalman) on
+    scipy.linalg alone. DORA's pole-placement observer needs scipy.signal the first time only:
+    the gain is memoised on disk by its inputs (autopilot.control.design_cache)."""
+    env = {**os.environ, "MAVSITL_CACHE_DIR": str(tmp_path)}
+    first = _modules_after_build(cls_path, env)
+    if "dora" in cls_path:
+        assert first == ["scipy.signal"]  # the placement computed, once
+        assert len(list(tmp_path.glob("place-yt-*.npy"))) == 1
+    else:
+        assert first == []
+    assert _modules_after_build(cls_path, env) == []

@@ -2,6 +2,8 @@
 time (without importing python-control) must give python-control's numbers, so that a gain,
 an observer and every trajectory flown on them stay what they were."""
 
+import sys
+
 import control as ct
 import numpy as np
 import pytest
@@ -79,3 +81,41 @@ def test_linear_model_round_trips_through_statespace():
     assert tuple(s.state_labels) == ("a", "b", "c") and tuple(s.input_labels) == ("u",)
     with pytest.raises(ValueError, match="inconsistent"):
         lti.LinearModel.of(A, B[:2])
+
+
+POLES = [-0.8, complex(-0.35, 0.357), complex(-0.35, -0.357), -0.0346]
+
+
+def test_place_memo_reads_back_the_same_bits_without_importing_scipy_signal(tmp_path, monkeypatch):
+    monkeypatch.setenv("MAVSITL_CACHE_DIR", str(tmp_path))
+    A, B = _plant(n=4, m=2, seed=7)
+    want = ct.place(A, B, POLES)
+    _exact(lti.place(A, B, POLES), want)
+    assert len(list(tmp_path.glob("place-yt-*.npy"))) == 1
+    monkeypatch.setitem(sys.modules, "scipy.signal", None)  # any import of it now fails
+    _exact(lti.place(A, B, POLES), want)
+    with pytest.raises(ImportError):
+        lti.place(A, B, [-1.0, -2.0, -3.0, -4.0])  # another key: computed, so scipy.signal needed
+
+
+def test_place_memo_recomputes_a_stored_gain_that_does_not_place_the_poles(tmp_path, monkeypatch):
+    monkeypatch.setenv("MAVSITL_CACHE_DIR", str(tmp_path))
+    A, B = _plant(n=4, m=2, seed=7)
+    lti.place(A, B, POLES)
+    (entry,) = tmp_path.glob("place-yt-*.npy")
+    np.save(entry, np.zeros((2, 4)))  # right shape, wrong gain
+    _exact(lti.place(A, B, POLES), ct.place(A, B, POLES))
+    _exact(np.load(entry), ct.place(A, B, POLES))  # and the entry is put right
+    entry.write_bytes(b"not an array")
+    _exact(lti.place(A, B, POLES), ct.place(A, B, POLES))
+
+
+def test_place_memo_off_or_unwritable_still_places(tmp_path, monkeypatch):
+    A, B = _plant(n=4, m=2, seed=7)
+    monkeypatch.setenv("MAVSITL_CACHE_DIR", "")
+    _exact(lti.place(A, B, POLES), ct.place(A, B, POLES))
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    monkeypatch.setenv("MAVSITL_CACHE_DIR", str(blocker / "sub"))  # cannot be created
+    _exact(lti.place(A, B, POLES), ct.place(A, B, POLES))
+    assert list(tmp_path.iterdir()) == [blocker]
