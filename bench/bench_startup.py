@@ -3,6 +3,10 @@
 it sends (a UDP socket on 127.0.0.1 listens where the vehicle's udpout points). Median of
 --repeat launches per plant; also prints the interpreter's own bare start-up for scale.
 
+Each plant first runs once with an empty design memo (a fresh MAVSITL_CACHE_DIR, see
+autopilot/control/design_cache.py: DORA's pole placement) and that launch is printed as
+"first"; the measured launches then find the memo filled, as every launch after a user's first.
+
 Usage: python bench/bench_startup.py [--plant NAME|all] [--repeat 5]
 """
 
@@ -14,6 +18,7 @@ import socket
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -28,7 +33,7 @@ ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 PLANT_NAMES = ("quadcopter", "airship", "dora", "b747", "b747-consistent")
 
 
-def first_heartbeat_s(plant: str, timeout_s: float = 120.0) -> float:
+def first_heartbeat_s(plant: str, env: dict, timeout_s: float = 120.0) -> float:
     """Seconds from Popen to the first datagram that holds a MAVLink 2 HEARTBEAT (msgid 0)."""
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sock.bind(("127.0.0.1", 0))
@@ -40,7 +45,7 @@ def first_heartbeat_s(plant: str, timeout_s: float = 120.0) -> float:
         cwd=ROOT,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
-        env=ENV,
+        env=env,
     )
     try:
         while time.perf_counter() - t0 < timeout_s:
@@ -78,11 +83,13 @@ def main() -> None:
     bare = statistics.median(bare_python_s() for _ in range(a.repeat))
     print(f"bare interpreter start-up: {bare:.3f} s")
     for plant in PLANT_NAMES if a.plant == "all" else (a.plant,):
-        first_heartbeat_s(plant)  # writes the bytecode caches
-        ts = [first_heartbeat_s(plant) for _ in range(a.repeat)]
+        with tempfile.TemporaryDirectory() as memo:
+            env = {**ENV, "MAVSITL_CACHE_DIR": memo}
+            first = first_heartbeat_s(plant, env)  # also writes the bytecode caches
+            ts = [first_heartbeat_s(plant, env) for _ in range(a.repeat)]
         print(
             f"{plant:16s} first HEARTBEAT after {statistics.median(ts):.3f} s "
-            f"(median of {a.repeat}, min {min(ts):.3f}, max {max(ts):.3f})",
+            f"(median of {a.repeat}, min {min(ts):.3f}, max {max(ts):.3f}; first launch {first:.3f})",
             flush=True,
         )
 
