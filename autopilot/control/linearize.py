@@ -1,7 +1,7 @@
 """Plant-agnostic trim and linearisation. Works on any `f(t, x, u) -> dx/dt` with named
 states and inputs; returns `lti.LinearModel`s (`.to_statespace()` for python-control). No
 plant is imported here, nor python-control or scipy.optimize at import (vehicles trim and
-linearise before their first HEARTBEAT)."""
+linearise before their first HEARTBEAT; a square trim needs no scipy.optimize at all)."""
 
 from __future__ import annotations
 
@@ -45,9 +45,13 @@ def trim(
     """Find x, u with the chosen derivatives zero, moving only the free states and inputs.
 
     zero_derivs defaults to every state. Raises TrimError if the best residual (max abs
-    derivative) is above tol, for example when the plant cannot hold that condition."""
-    from scipy.optimize import least_squares
+    derivative) is above tol, for example when the plant cannot hold that condition.
 
+    A square problem without bounds (as many free values as zeroed derivatives, as the
+    airship's) is solved by Newton's method on the central-difference Jacobian, without
+    scipy.optimize (0.15-0.5 s to import before a first HEARTBEAT); on the airship it lands
+    within an ulp of least squares' root, with a smaller residual. Otherwise, or if Newton does
+    not converge, scipy's least_squares."""
     x0 = np.asarray(x0, dtype=float)
     u0 = np.asarray(u0, dtype=float)
     fx, fu = list(free_x), list(free_u)
@@ -72,15 +76,43 @@ def trim(
         lo[len(fx) :] = np.asarray(bounds_u[0], dtype=float)[fu]
         hi[len(fx) :] = np.asarray(bounds_u[1], dtype=float)[fu]
     z0 = np.clip(z0, np.where(np.isfinite(lo), lo, z0), np.where(np.isfinite(hi), hi, z0))
-    sol = least_squares(resid, z0, bounds=(lo, hi), xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=2000)
-    x, u = unpack(sol.x)
-    r = float(np.max(np.abs(resid(sol.x)))) if rows else 0.0
+    z = _newton(resid, z0) if bounds_u is None and len(rows) == len(z0) else None
+    if z is None:
+        from scipy.optimize import least_squares
+
+        z = least_squares(resid, z0, bounds=(lo, hi), xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=2000).x
+    x, u = unpack(z)
+    r = float(np.max(np.abs(resid(z)))) if rows else 0.0
     if not np.isfinite(r) or r > tol:
         raise TrimError(
             f"no trim: residual {r:.3g} > {tol:g} with free states {fx} and free inputs {fu}"
             " (the condition may be outside what the actuators can hold)"
         )
     return TrimResult(x, u, r)
+
+
+def _newton(resid, z0: np.ndarray, max_iter: int = 50) -> np.ndarray | None:
+    """The root of a square resid(z) = 0 from z0, or None if Newton's steps do not settle
+    (singular or non-finite Jacobian, no convergence). Stops when the residual is zero or a
+    step is below 4 ulp of z."""
+    z = z0.copy()
+    for _ in range(max_iter):
+        r = resid(z)
+        if not np.all(np.isfinite(r)):
+            return None
+        if not np.any(r):
+            return z
+        J = _central_difference(resid, z, len(z), REL_STEP)
+        try:
+            dz = np.linalg.solve(J, -r)
+        except np.linalg.LinAlgError:
+            return None
+        if not np.all(np.isfinite(dz)):
+            return None
+        z = z + dz
+        if np.max(np.abs(dz)) <= 4 * np.finfo(float).eps * max(1.0, float(np.max(np.abs(z)))):
+            return z
+    return None
 
 
 def jacobians(

@@ -34,6 +34,20 @@ def test_trim_finds_the_holding_torque():
     assert tr.u[0] == pytest.approx(MASS * G * L * math.sin(0.3), abs=1e-8)
 
 
+def test_square_trim_by_newton_lands_on_the_least_squares_root():
+    """One free input, one zeroed derivative (omega_dot): Newton's path; the same root as
+    scipy's least_squares (the path a bounded trim takes) to a few ulp."""
+    from scipy.optimize import least_squares
+
+    newton = trim(pendulum, [0.3, 0.0], [0.0], free_u=[0], zero_derivs=[1])
+    lsq = least_squares(lambda z: [pendulum(0.0, [0.3, 0.0], z)[1]], [0.0], xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    assert newton.u[0] == pytest.approx(lsq.x[0], rel=1e-14)
+    assert newton.u[0] == pytest.approx(MASS * G * L * math.sin(0.3), rel=1e-12)
+    assert newton.residual <= 1e-15
+    with pytest.raises(TrimError, match="no trim: residual"):  # no root: Newton fails, least squares reports
+        trim(lambda t, x, u: [x[1], 1.0 + u[0] ** 2], [0.3, 0.0], [0.0], free_u=[0], zero_derivs=[1])
+
+
 def test_trim_that_the_actuator_cannot_hold_is_refused_with_the_residual():
     with pytest.raises(TrimError, match="no trim: residual"):
         trim(pendulum, [0.3, 0.0], [0.0], free_u=[0], bounds_u=([-0.1], [0.1]))
