@@ -113,6 +113,11 @@ class AirshipVehicle(SimVehicleBase):
             else:
                 self.gust_until_us = None
 
+    def use_compiled_physics(self) -> bool:
+        """The numba-compiled physics step and IMU specific force, bit-identical
+        (Airship.use_compiled_step)."""
+        return self.plant.use_compiled_step()
+
     def gust_active(self) -> bool:
         return self.gust_until_us is not None
 

@@ -13,6 +13,7 @@ The first three inputs must already be inside the actuator envelope (`AirshipAct
 from __future__ import annotations
 
 import math
+import random
 from collections.abc import Sequence
 
 from plants.airship.seed import SEED_000, AirshipParams
@@ -126,6 +127,35 @@ class Airship:
         """One classic RK4 step with u held (plants.common.integrators), then the ground constraint."""
         return self.constrain(rk4_step(self.derivatives, t_s, x, u, dt_s))
 
+    def use_compiled_step(self) -> bool:
+        """Swap in `step` and `specific_force_frd` compiled by numba (plants/airship/kernel.py,
+        the same operations in the same order, checked bit for bit here) unless MAVSITL_JIT=0
+        or numba is missing; True if they are in use. Safe while the vehicle runs in another
+        thread: both versions give the same bits."""
+        if "step" in self.__dict__:
+            return True
+        from plants.common import compiled
+
+        kern = compiled.kernel("plants.airship.kernel")
+        if kern is None:
+            return False
+        k, rk4, sf, constrain = kern.constants(self), kern.rk4, kern.specific_force, self.constrain
+
+        def step(t_s, x, u, dt_s):
+            return constrain(list(rk4(k, tuple(x), tuple(u), dt_s)))
+
+        def specific_force_frd(x, u):
+            return sf(k, tuple(x), tuple(u))
+
+        if not (
+            compiled.checked(step, self.step, _cases(), "airship step")
+            and compiled.checked(specific_force_frd, self.specific_force_frd, [c[1:3] for c in _cases()], "airship IMU")
+        ):
+            return False
+        self.specific_force_frd = specific_force_frd
+        self.step = step
+        return True
+
 
 class AirshipActuators:
     """Thrust, vectoring and elevator servos: position limits and slew rates (assumed, see
@@ -152,6 +182,21 @@ class AirshipActuators:
             lim = self.rate[i] * dt_s
             out[i] += min(max(c - out[i], -lim), lim)
         return list(out)
+
+
+def _cases(n: int = 200) -> list[tuple]:
+    """Random (t, x, u, dt) in and around the flight envelope for the compiled step's check."""
+    rng = random.Random(1)
+    out = []
+    for i in range(n):
+        x = [rng.uniform(-8.0, 8.0), rng.uniform(-3.0, 3.0), rng.uniform(-0.6, 0.6), rng.uniform(-0.5, 0.5)]
+        x += [rng.uniform(-100.0, 100.0), rng.uniform(-0.5, 30.0) if i % 4 else 0.0]
+        u = [rng.uniform(0.0, 10.0), rng.uniform(-30.0, 120.0), rng.uniform(-25.0, 25.0)]
+        u += [rng.uniform(-5.0, 5.0) if i % 3 else 0.0 for _ in range(4)]
+        if i % 10 == 0:
+            x[:2] = [0.0, 0.0]
+        out.append((0.0, x, u, 0.01))
+    return out
 
 
 def _inv3(a: list[list[float]]) -> list[list[float]]:

@@ -1,0 +1,42 @@
+"""Loading a plant's numba-compiled physics kernel and checking it bit for bit.
+
+A kernel module (plants/<plant>/kernel.py) imports numba, so it is imported only here, when a
+vehicle's `use_compiled_physics()` asks (the CLI's warm-up thread does, after the first
+HEARTBEAT). Its functions do the same IEEE operations in the same order as the pure-Python
+plant (no fast-math), and `checked` refuses a kernel whose results differ from the Python
+ones on a set of random cases, so swapping it in mid-flight leaves the trajectory as it was.
+MAVSITL_JIT=0 keeps every plant on its Python step (plants/copter/jit.py reads the same variable).
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import sys
+from collections.abc import Callable, Iterable
+
+
+def allowed() -> bool:
+    """Unless MAVSITL_JIT=0, a plant may swap its compiled step in."""
+    return os.environ.get("MAVSITL_JIT", "") != "0"
+
+
+def kernel(module: str):
+    """The kernel module `module` (importing numba), or None where numba is missing or
+    MAVSITL_JIT=0."""
+    if not allowed():
+        return None
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return None
+    return importlib.import_module(module)
+
+
+def checked(fast: Callable, slow: Callable, cases: Iterable[tuple], name: str) -> bool:
+    """True if fast(*case) == slow(*case) (as lists) on every case; else a warning."""
+    for case in cases:
+        if list(fast(*case)) != list(slow(*case)):
+            print(f"warning: the compiled {name} differs from the Python one; not used", file=sys.stderr)
+            return False
+    return True
