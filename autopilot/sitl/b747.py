@@ -28,7 +28,6 @@ from plants.b747.model import B747Lateral
 from plants.b747.seed import SEED_003, SEED_003_CONSISTENT
 from plants.b747.sensors import Ahrs, RateGyro, SideslipVane
 from plants.common.environment import Wind
-from plants.common.integrators import rk4_step
 from plants.common.sensors import Gps, Truth
 
 PHYSICS_HZ = 100
@@ -159,7 +158,11 @@ class B747Vehicle(SimVehicleBase):
         self.u[5], self.u[6] = wn, we
 
     def _physics(self, now_us: int) -> None:
-        self.x = self.plant.constrain(rk4_step(self.plant.derivatives, now_us * 1e-6, self.x, self.u, 1.0 / PHYSICS_HZ))
+        self.x = self.plant.step(now_us * 1e-6, self.x, self.u, 1.0 / PHYSICS_HZ)
+
+    def use_compiled_physics(self) -> bool:
+        """The numba-compiled physics step, bit-identical (B747Lateral.use_compiled_step)."""
+        return self.plant.use_compiled_step()
 
     # -- truth vs estimate -------------------------------------------------------------------
     def truth_pose(self) -> tuple[float, float, float, float, float, float]:

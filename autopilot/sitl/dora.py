@@ -161,9 +161,11 @@ class DoraVehicle(SimVehicleBase):
         self.step_battery(now_us, [abs(o) for o in self.dora.outputs], dt)
 
     def _physics(self, now_us: int) -> None:
-        from plants.common.integrators import rk4_step
+        self.x = self.plant.step(now_us * 1e-6, self.x, self.u, 1.0 / BASE_HZ)
 
-        self.x = rk4_step(self.plant.derivatives, now_us * 1e-6, self.x, self.u, 1.0 / BASE_HZ)
+    def use_compiled_physics(self) -> bool:
+        """The numba-compiled physics step, bit-identical (Dora.use_compiled_step)."""
+        return self.plant.use_compiled_step()
 
     # -- truth -----------------------------------------------------------------------------
     def truth_pose(self) -> tuple[float, float, float, float, float, float]:

@@ -132,29 +132,19 @@ class Airship:
         the same operations in the same order, checked bit for bit here) unless MAVSITL_JIT=0
         or numba is missing; True if they are in use. Safe while the vehicle runs in another
         thread: both versions give the same bits."""
-        if "step" in self.__dict__:
-            return True
         from plants.common import compiled
 
-        kern = compiled.kernel("plants.airship.kernel")
-        if kern is None:
-            return False
-        k, rk4, sf, constrain = kern.constants(self), kern.rk4, kern.specific_force, self.constrain
+        def make(kern):
+            k, rk4, sf, constrain = kern.constants(self), kern.rk4, kern.specific_force, self.constrain
+            return {
+                "step": lambda t_s, x, u, dt_s: constrain(list(rk4(k, tuple(x), tuple(u), dt_s))),
+                "specific_force_frd": lambda x, u: sf(k, tuple(x), tuple(u)),
+            }
 
-        def step(t_s, x, u, dt_s):
-            return constrain(list(rk4(k, tuple(x), tuple(u), dt_s)))
-
-        def specific_force_frd(x, u):
-            return sf(k, tuple(x), tuple(u))
-
-        if not (
-            compiled.checked(step, self.step, _cases(), "airship step")
-            and compiled.checked(specific_force_frd, self.specific_force_frd, [c[1:3] for c in _cases()], "airship IMU")
-        ):
-            return False
-        self.specific_force_frd = specific_force_frd
-        self.step = step
-        return True
+        cases = _cases()
+        return compiled.swap_in(
+            self, "plants.airship.kernel", make, {"step": cases, "specific_force_frd": [c[1:3] for c in cases]}
+        )
 
 
 class AirshipActuators:

@@ -22,10 +22,12 @@ Pure: no RNG, clock or I/O.
 from __future__ import annotations
 
 import math
+import random
 from collections.abc import Sequence
 
 from autopilot.frames import wrap_pi
 from plants.b747.seed import SEED_003, B747Params, lateral_matrices
+from plants.common.integrators import rk4_step
 
 STATE_NAMES = ("v_mps", "p_rads", "r_rads", "phi_rad", "psi_rad", "pn_m", "pe_m", "da_rad", "dr_rad")
 INPUT_NAMES = ("da_cmd_rad", "dr_cmd_rad", "gust_v_mps", "gust_p_rads", "gust_r_rads", "wind_n_mps", "wind_e_mps")
@@ -87,6 +89,36 @@ class B747Lateral:
         x[8] = _clip(x[8], p.rudder_max_rad)
         x[4] = wrap_pi(x[4])
         return x
+
+    def step(self, t_s: float, x: Sequence[float], u: Sequence[float], dt_s: float) -> list[float]:
+        """One classic RK4 step with u held (plants.common.integrators), then `constrain`."""
+        return self.constrain(rk4_step(self.derivatives, t_s, x, u, dt_s))
+
+    def use_compiled_step(self) -> bool:
+        """Swap in `step` compiled by numba (plants/b747/kernel.py, the same operations in the
+        same order, checked bit for bit here) unless MAVSITL_JIT=0 or numba is missing; True
+        if it is in use. Safe while the vehicle runs in another thread: both give the same bits."""
+        from plants.common import compiled
+
+        def make(kern):
+            k, rk4, constrain = kern.constants(self), kern.rk4, self.constrain
+            return {"step": lambda t_s, x, u, dt_s: constrain(list(rk4(k, tuple(x), tuple(u), dt_s)))}
+
+        rng = random.Random(1)
+        cases = []
+        for _ in range(200):
+            x = [rng.uniform(-5.0, 5.0), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.8, 0.8)]
+            x += [rng.uniform(-3.2, 3.2), rng.uniform(-1e4, 1e4), rng.uniform(-1e4, 1e4)]
+            x += [rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4)]
+            u = [rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), rng.uniform(-3.0, 3.0)]
+            u += [
+                rng.uniform(-0.05, 0.05),
+                rng.uniform(-0.05, 0.05),
+                rng.uniform(-10.0, 10.0),
+                rng.uniform(-10.0, 10.0),
+            ]
+            cases.append((0.0, x, u, 0.01))
+        return compiled.swap_in(self, "plants.b747.kernel", make, {"step": cases})
 
     def airspeed_mps(self, x: Sequence[float], u: Sequence[float]) -> float:
         """True airspeed: u0 along the body axis and the air-relative lateral velocity."""

@@ -40,3 +40,20 @@ def checked(fast: Callable, slow: Callable, cases: Iterable[tuple], name: str) -
             print(f"warning: the compiled {name} differs from the Python one; not used", file=sys.stderr)
             return False
     return True
+
+
+def swap_in(plant, module: str, make: Callable, cases: dict[str, list[tuple]]) -> bool:
+    """Give `plant` the compiled versions of its methods: make(kernel module) returns
+    {method name: function}; each is checked against the Python method on cases[name] and
+    all are set (as instance attributes) only if every one agrees. True if they are in use."""
+    if all(name in plant.__dict__ for name in cases):
+        return True
+    kern = kernel(module)
+    if kern is None:
+        return False
+    fast = make(kern)
+    if not all(checked(fast[n], getattr(plant, n), cases[n], f"{type(plant).__name__}.{n}") for n in cases):
+        return False
+    for n in cases:
+        setattr(plant, n, fast[n])
+    return True
