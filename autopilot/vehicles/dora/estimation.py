@@ -33,6 +33,7 @@ class HeadingFrameObserver:
         self.psi = 0.0
         self.nu = np.zeros(3)
         self.dist = np.zeros(Ad.shape[0] - 6)  # force states (empty for the seed's 6)
+        self._xl = np.zeros(Ad.shape[0])
         self.initialised = False
 
     def reset(self, x_m: float, y_m: float, psi_rad: float) -> None:
@@ -45,25 +46,31 @@ class HeadingFrameObserver:
     def update(self, y: Sequence[float], u: Sequence[float], psi_ref: float = 0.0) -> None:
         """y = (x, y, psi[, u, v, r]) measured this step; u = the thrust applied over it;
         psi_ref = the heading the model's heading column is taken about (the design's 0)."""
-        if not all(math.isfinite(v) for v in y):
-            y = [self.pos[0], self.pos[1], self.psi, *self.nu][: self.n_meas]  # drop a bad sample
+        if not all(map(math.isfinite, y)):
+            y = [self.pos[0], self.pos[1], self.psi, *self.nu.tolist()][: self.n_meas]  # drop a bad sample
         if not self.initialised:
             self.reset(y[0], y[1], y[2])
-        c, s = math.cos(self.psi), math.sin(self.psi)
-        dx, dy = y[0] - self.pos[0], y[1] - self.pos[1]
-        innov = [c * dx + s * dy, -s * dx + c * dy, wrap_pi(y[2] - self.psi)]
+        pos, psi = self.pos, self.psi
+        c, s = math.cos(psi), math.sin(psi)
+        dx, dy = y[0] - pos[0], y[1] - pos[1]
+        innov = [c * dx + s * dy, -s * dx + c * dy, wrap_pi(y[2] - psi)]
         if self.n_meas == 6:
-            innov += [y[3] - self.nu[0], y[4] - self.nu[1], y[5] - self.nu[2]]
-        dpsi = wrap_pi(self.psi - psi_ref)
-        xl = np.concatenate([[0.0, 0.0, dpsi], self.nu, self.dist])
-        xn = self.Ad @ xl + self.Bd @ np.asarray(u, dtype=float) + self.L @ np.asarray(innov)
-        self.pos = [float(self.pos[0] + c * xn[0] - s * xn[1]), float(self.pos[1] + s * xn[0] + c * xn[1])]
-        self.psi = wrap_pi(psi_ref + float(xn[2]))
+            nu = self.nu.tolist()
+            innov += [y[3] - nu[0], y[4] - nu[1], y[5] - nu[2]]
+        # the linear state (0, 0, dpsi, nu, dist), in a buffer kept between steps
+        xl = self._xl
+        xl[2] = wrap_pi(psi - psi_ref)
+        xl[3:6] = self.nu
+        xl[6:] = self.dist
+        xn = self.Ad @ xl + self.Bd @ np.array(u, dtype=float) + self.L @ np.array(innov)
+        x0, x1, x2 = xn[:3].tolist()
+        self.pos = [pos[0] + c * x0 - s * x1, pos[1] + s * x0 + c * x1]
+        self.psi = wrap_pi(psi_ref + x2)
         self.nu = xn[3:6]
         self.dist = xn[6:]
 
     def state(self) -> tuple[float, float, float, float, float, float]:
-        return (self.pos[0], self.pos[1], self.psi, float(self.nu[0]), float(self.nu[1]), float(self.nu[2]))
+        return (self.pos[0], self.pos[1], self.psi, *self.nu.tolist())
 
 
 class DoraEstimator:
@@ -89,12 +96,12 @@ class DoraEstimator:
 
     def update(self, gps_xy: Sequence[float], psi_meas: float, u: Sequence[float], psi_ref: float = 0.0) -> None:
         y = (gps_xy[0], gps_xy[1], psi_meas)
-        n = self.first.nu.copy()  # observer 1's (u, v, r) for this same step
+        n = self.first.nu.tolist()  # observer 1's (u, v, r) for this same step
         self.first.update(y, u, psi_ref)
         if self.second is not None:
             if not self.second.initialised:
                 self.second.reset(*self.first.pos, self.first.psi)
-            self.second.update((*y, float(n[0]), float(n[1]), float(n[2])), u, psi_ref)
+            self.second.update((*y, *n), u, psi_ref)
 
     def state(self) -> tuple[float, float, float, float, float, float]:
         return (self.second or self.first).state()

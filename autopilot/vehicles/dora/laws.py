@@ -64,6 +64,7 @@ class LqrLaw:
         self.t_min, self.t_max = t_min_n, t_max_n
         self.err_max_m = err_max_m
         self.B_ff = B_ff  # (2, 3): thrust that cancels an estimated force, None = off
+        self._neg_k = (None, None)
 
     def error(self, est: Sequence[float], ref: Reference) -> np.ndarray:
         c, s = math.cos(ref.psi_rad), math.sin(ref.psi_rad)
@@ -76,7 +77,9 @@ class LqrLaw:
 
     def update(self, est: Sequence[float], ref: Reference, dist: Sequence[float] | None = None) -> tuple[float, float]:
         """dist: estimated body accelerations (d_u, d_v, d_r); cancelled when B_ff is set."""
-        t = -self.K @ self.error(est, ref)
+        if self._neg_k[0] is not self.K:  # -K, negated once per gain matrix
+            self._neg_k = (self.K, -self.K)
+        t = self._neg_k[1] @ self.error(est, ref)
         if self.B_ff is not None and dist is not None and len(dist) == 3:
             t = t - self.B_ff @ np.asarray(dist, dtype=float)
         return mix_surge_first(float(t[0]), float(t[1]), self.t_min, self.t_max)
