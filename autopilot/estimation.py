@@ -28,6 +28,14 @@ def _baro_alt_m(pressure_pa: float) -> float:
     return 44330.77 * (1.0 - (pressure_pa / _SEA_LEVEL_PA) ** 0.190263)
 
 
+def _inv(s: np.ndarray) -> np.ndarray:
+    """filterpy's innovation-covariance inverse: 1 / s for the baro's 1 x 1 (what LAPACK's
+    inverse gives for it, bit for bit, without its call overhead), numpy.linalg.inv otherwise."""
+    if s.shape == (1, 1):
+        return np.array([[1.0 / s[0, 0]]])
+    return np.linalg.inv(s)
+
+
 @dataclass(slots=True)
 class Estimate:
     """What the controllers fly on. Position is NED from the estimator origin. Treat it as
@@ -117,6 +125,7 @@ class Estimator:
         kf.Q = g @ g.T * qa
         kf.x = self._x0
         kf.P = np.diag([100.0, 100.0, 100.0, 10.0, 10.0, 10.0])
+        kf.inv = _inv
         return kf
 
     # -- samples ----------------------------------------------------------------------------

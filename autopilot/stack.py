@@ -187,11 +187,16 @@ class FlightStack:
 
     # -- geometry ----------------------------------------------------------------------------
     def home_ned(self) -> tuple[float, float, float]:
-        o = self.est.origin
-        if self.home is None or o is None:
+        """Home in the estimator's NED frame (kept until home or the origin changes)."""
+        o, h = self.est.origin, self.home
+        if h is None or o is None:
             return (0.0, 0.0, 0.0)
-        n, e = geodetic_to_ne(o[0], o[1], self.home[0], self.home[1])
-        return (n, e, o[2] - self.home[2])
+        key = (o, tuple(h))
+        cached = self.__dict__.get("_home_ned")
+        if cached is None or cached[0] != key:
+            n, e = geodetic_to_ne(o[0], o[1], h[0], h[1])
+            cached = self._home_ned = (key, (n, e, o[2] - h[2]))
+        return cached[1]
 
     def alt_above_home_m(self) -> float:
         return self.home_ned()[2] - self.est.pos_ned_m[2]

@@ -30,28 +30,25 @@ class B747Estimator:
         self.now_us = 0
         self.bad_samples = 0
 
-    @staticmethod
-    def _finite(*vals: float) -> bool:
-        return all(math.isfinite(v) for v in vals)
-
-    def _take(self, source: str, **values: float) -> None:
-        """Keep the sample's values (and note that `source` has spoken) if all are finite; count
-        it as bad otherwise."""
-        if self._finite(*values.values()):
-            vars(self).update(values)
+    def _take(self, source: str, names: tuple[str, str], a: float, b: float) -> None:
+        """Keep the sample's two values as attributes `names` (and note that `source` has
+        spoken) if both are finite; count it as bad otherwise."""
+        if math.isfinite(a) and math.isfinite(b):
+            setattr(self, names[0], a)
+            setattr(self, names[1], b)
             self.have[source] = True
         else:
             self.bad_samples += 1
 
     def on_gyro(self, s: ImuSample) -> None:
         p, _q, r = s.gyro_frd_rads
-        self._take("gyro", p_rads=p, r_rads=r)
+        self._take("gyro", ("p_rads", "r_rads"), p, r)
 
     def on_attitude(self, s: AttitudeSample) -> None:
-        self._take("ahrs", roll_rad=s.roll_rad, heading_rad=s.heading_rad)
+        self._take("ahrs", ("roll_rad", "heading_rad"), s.roll_rad, s.heading_rad)
 
     def on_air(self, s: AirDataSample) -> None:
-        self._take("air", airspeed_mps=s.airspeed_mps, sideslip_rad=s.sideslip_rad)
+        self._take("air", ("airspeed_mps", "sideslip_rad"), s.airspeed_mps, s.sideslip_rad)
 
     def on_gps(self, s: GpsSample) -> None:
         self.gps_fix_type, self.num_sats = s.fix_type, s.num_sats
