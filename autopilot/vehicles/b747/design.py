@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import control as ct
 import numpy as np
@@ -81,7 +82,7 @@ class TurnTrim:
     x_per_r: np.ndarray  # (4,)
     u_per_r: np.ndarray  # (2,)
 
-    @property
+    @cached_property
     def phi_per_r(self) -> float:
         return float(self.x_per_r[3])
 

@@ -39,7 +39,8 @@ class LateralState:
 
 
 def _clip2(u: np.ndarray, u_max: Sequence[float]) -> tuple[float, float]:
-    return (float(min(max(u[0], -u_max[0]), u_max[0])), float(min(max(u[1], -u_max[1]), u_max[1])))
+    u0, u1 = u.tolist()
+    return (float(min(max(u0, -u_max[0]), u_max[0])), float(min(max(u1, -u_max[1]), u_max[1])))
 
 
 class Observer:
@@ -55,11 +56,10 @@ class Observer:
         self.xhat = np.zeros(self.F.shape[0]) if xhat is None else np.asarray(xhat, float).copy()
 
     def estimate(self) -> LateralState:
-        x = self.xhat
-        return LateralState(float(x[0]), float(x[1]), float(x[2]), float(x[3]))
+        return LateralState(*self.xhat.tolist())
 
     def update(self, u: Sequence[float], y: Sequence[float]) -> None:
-        if not all(math.isfinite(a) for a in (*u, *y)):
+        if not all(map(math.isfinite, (*u, *y))):
             return  # a bad sample is skipped; the estimate coasts on the model
         self.xhat = self.F @ self.xhat + self.G @ np.array([u[0], u[1], y[0], y[1]])
 

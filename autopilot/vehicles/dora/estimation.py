@@ -43,9 +43,12 @@ class HeadingFrameObserver:
         self.dist = np.zeros_like(self.dist)
         self.initialised = True
 
-    def update(self, y: Sequence[float], u: Sequence[float], psi_ref: float = 0.0) -> None:
+    def update(
+        self, y: Sequence[float], u: Sequence[float], psi_ref: float = 0.0, bu: np.ndarray | None = None
+    ) -> None:
         """y = (x, y, psi[, u, v, r]) measured this step; u = the thrust applied over it;
-        psi_ref = the heading the model's heading column is taken about (the design's 0)."""
+        psi_ref = the heading the model's heading column is taken about (the design's 0);
+        bu = Bd @ u when the caller has it already (observers sharing Bd)."""
         if not all(map(math.isfinite, y)):
             y = [self.pos[0], self.pos[1], self.psi, *self.nu.tolist()][: self.n_meas]  # drop a bad sample
         if not self.initialised:
@@ -62,7 +65,9 @@ class HeadingFrameObserver:
         xl[2] = wrap_pi(psi - psi_ref)
         xl[3:6] = self.nu
         xl[6:] = self.dist
-        xn = self.Ad @ xl + self.Bd @ np.array(u, dtype=float) + self.L @ np.array(innov)
+        if bu is None:
+            bu = self.Bd @ np.array(u, dtype=float)
+        xn = self.Ad @ xl + bu + self.L @ np.array(innov)
         x0, x1, x2 = xn[:3].tolist()
         self.pos = [pos[0] + c * x0 - s * x1, pos[1] + s * x0 + c * x1]
         self.psi = wrap_pi(psi_ref + x2)
@@ -97,11 +102,12 @@ class DoraEstimator:
     def update(self, gps_xy: Sequence[float], psi_meas: float, u: Sequence[float], psi_ref: float = 0.0) -> None:
         y = (gps_xy[0], gps_xy[1], psi_meas)
         n = self.first.nu.tolist()  # observer 1's (u, v, r) for this same step
-        self.first.update(y, u, psi_ref)
+        bu = self.first.Bd @ np.array(u, dtype=float)  # the same product for both (one Bd)
+        self.first.update(y, u, psi_ref, bu)
         if self.second is not None:
             if not self.second.initialised:
                 self.second.reset(*self.first.pos, self.first.psi)
-            self.second.update((*y, *n), u, psi_ref)
+            self.second.update((*y, *n), u, psi_ref, bu if self.second.Bd is self.first.Bd else None)
 
     def state(self) -> tuple[float, float, float, float, float, float]:
         return (self.second or self.first).state()
