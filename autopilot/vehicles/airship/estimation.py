@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 from autopilot.estimation import Estimate, Estimator
-from autopilot.frames import euler_to_quat, quat_to_euler
+from autopilot.frames import euler_to_quat
 from autopilot.vehicles.airship.laws import LongState
 
 
@@ -51,7 +51,7 @@ class TrackEstimator:
         xt = self.along(e.pos_ned_m[:2])
         vt = self.along(e.vel_ned_mps[:2])
         at = self.along(e.accel_ned_mps2[:2])
-        pitch = quat_to_euler(e.q_ned_frd)[1]
+        pitch = e.euler_rad[1]  # quat_to_euler(e.q_ned_frd), computed by the estimator
         return Estimate(
             time_us=e.time_us,
             q_ned_frd=euler_to_quat(0.0, pitch, self.heading_rad),
