@@ -135,9 +135,10 @@ class Airship:
         from plants.common import compiled
 
         def make(kern):
-            k, rk4, sf, constrain = kern.constants(self), kern.rk4, kern.specific_force, self.constrain
+            k, sf, constrain = kern.constants(self), kern.specific_force, self.constrain
+            rk4 = compiled.rk4_over(kern.deriv, k)
             return {
-                "step": lambda t_s, x, u, dt_s: constrain(list(rk4(k, tuple(x), tuple(u), dt_s))),
+                "step": lambda t_s, x, u, dt_s: constrain(rk4(t_s, x, u, dt_s)),
                 "specific_force_frd": lambda x, u: sf(k, tuple(x), tuple(u)),
             }
 

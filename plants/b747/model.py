@@ -101,8 +101,8 @@ class B747Lateral:
         from plants.common import compiled
 
         def make(kern):
-            k, rk4, constrain = kern.constants(self), kern.rk4, self.constrain
-            return {"step": lambda t_s, x, u, dt_s: constrain(list(rk4(k, tuple(x), tuple(u), dt_s)))}
+            rk4, constrain = compiled.rk4_over(kern.deriv, kern.constants(self)), self.constrain
+            return {"step": lambda t_s, x, u, dt_s: constrain(rk4(t_s, x, u, dt_s))}
 
         rng = random.Random(1)
         cases = []

@@ -57,3 +57,15 @@ def swap_in(plant, module: str, make: Callable, cases: dict[str, list[tuple]]) -
     for n in cases:
         setattr(plant, n, fast[n])
     return True
+
+
+def rk4_over(deriv, k) -> Callable:
+    """step(t, x, u, dt): plants.common.integrators.rk4_step (the same Python RK4, so the same
+    additions in the same order) over the compiled derivative deriv(k, x, u)."""
+    from plants.common.integrators import rk4_step
+
+    def step(t_s: float, x, u, dt_s: float) -> list[float]:
+        ut = tuple(u)
+        return rk4_step(lambda _t, xs, _u: deriv(k, tuple(xs), ut), t_s, x, u, dt_s)
+
+    return step

@@ -69,6 +69,20 @@ class SeedWind:
         return -mag * math.cos(d), -mag * math.sin(d)
 
 
+def ground_contact(
+    h: float, w: float, fz: float, uu: float, vv: float, r: float, du: float, dv: float, dr: float, dw: float
+):
+    """(du, dv, dr, dh, dw): the airborne rates, or resting on the ground (h <= 0, not
+    climbing): no sinking, horizontal motion dies out. Plain floats, so the compiled kernel
+    (plants/dora/kernel.py) compiles this same function."""
+    dh = w
+    if h <= 0.0 and (w < 0.0 or (w == 0.0 and fz <= 0.0)):
+        dh, dw = 0.0, -w * GROUND_FRICTION_PER_S
+        if fz <= 0.0:
+            du, dv, dr = (-uu * GROUND_FRICTION_PER_S, -vv * GROUND_FRICTION_PER_S, -r * GROUND_FRICTION_PER_S)
+    return du, dv, dr, dh, dw
+
+
 class Dora:
     """Truth physics of the DORA airship; see plants/dora/seed.py for the numbers."""
 
@@ -132,16 +146,8 @@ class Dora:
         fz = (
             t3 - p.heaviness_kg * p.gravity_mps2 - self._half_rho * p.heave_cda_m2 * abs(w) * w - p.lin_damp_uv_nspm * w
         )
-        dw = fz / self._mh
-        dh = w
-        dpn = uu * c - vv * s
-        dpe = uu * s + vv * c
-        if h <= 0.0 and (w < 0.0 or (w == 0.0 and fz <= 0.0)):
-            # resting on the ground: no sinking, horizontal motion dies out
-            dh, dw = 0.0, -w * GROUND_FRICTION_PER_S
-            if fz <= 0.0:
-                du, dv, dr = (-uu * GROUND_FRICTION_PER_S, -vv * GROUND_FRICTION_PER_S, -r * GROUND_FRICTION_PER_S)
-        return [dpn, dpe, r, du, dv, dr, dh, dw]
+        du, dv, dr, dh, dw = ground_contact(h, w, fz, uu, vv, r, du, dv, dr, fz / self._mh)
+        return [uu * c - vv * s, uu * s + vv * c, r, du, dv, dr, dh, dw]
 
     def step(self, t_s: float, x: Sequence[float], u: Sequence[float], dt_s: float) -> list[float]:
         """One classic RK4 step with u held (plants.common.integrators)."""
@@ -154,8 +160,7 @@ class Dora:
         from plants.common import compiled
 
         def make(kern):
-            k, rk4 = kern.constants(self), kern.rk4
-            return {"step": lambda t_s, x, u, dt_s: list(rk4(k, tuple(x), tuple(u), dt_s))}
+            return {"step": compiled.rk4_over(kern.deriv, kern.constants(self))}
 
         rng = random.Random(1)
         cases = []
