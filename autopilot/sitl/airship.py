@@ -115,8 +115,10 @@ class AirshipVehicle(SimVehicleBase):
 
     def use_compiled_physics(self) -> bool:
         """The numba-compiled physics step and IMU specific force, bit-identical
-        (Airship.use_compiled_step)."""
-        return self.plant.use_compiled_step()
+        (plants/common/kernels.py)."""
+        from plants.common import compiled
+
+        return compiled.use_compiled_step(self.plant)
 
     def gust_active(self) -> bool:
         return self.gust_until_us is not None

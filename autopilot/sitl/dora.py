@@ -164,8 +164,10 @@ class DoraVehicle(SimVehicleBase):
         self.x = self.plant.step(now_us * 1e-6, self.x, self.u, 1.0 / BASE_HZ)
 
     def use_compiled_physics(self) -> bool:
-        """The numba-compiled physics step, bit-identical (Dora.use_compiled_step)."""
-        return self.plant.use_compiled_step()
+        """The numba-compiled physics step, bit-identical (plants/common/kernels.py)."""
+        from plants.common import compiled
+
+        return compiled.use_compiled_step(self.plant)
 
     # -- truth -----------------------------------------------------------------------------
     def truth_pose(self) -> tuple[float, float, float, float, float, float]:

@@ -1,6 +1,6 @@
 """The seed 000 airship's derivative and specific force compiled by numba: the expressions
 of plants/airship/model.py over a constants array k, in the same order (no fast-math), so
-each result is bit for bit the Python one (`Airship.use_compiled_step` checks it at load).
+each result is bit for bit the Python one (plants/common/kernels.py checks it at load).
 Imports numba: load it through plants.common.compiled.kernel only."""
 
 from __future__ import annotations
@@ -9,6 +9,10 @@ import math
 
 import numpy as np
 from numba import njit
+
+from plants.airship import model
+
+PLANT = 0  # its number in plants/common/kernels.py's RK4
 
 PARAMS = "air_density_kgpm3 cx1 cx2 cz1 cz2 cz3 cz4 cm1 cm2 cm3 cm4 elevator_surfaces length_m cmq".split()
 PARAMS += "cg_forward_m cg_below_cv_m motors_below_cv_m motors_forward_m".split()
@@ -24,6 +28,7 @@ def constants(plant) -> np.ndarray:
 
 
 D2R = math.pi / 180.0
+_air = njit(cache=True)(model.air_relative_velocity)
 
 
 @njit(cache=True)
@@ -32,8 +37,7 @@ def deriv(k, x, u):
     ub, wb, th, q = x[0], x[1], x[2], x[3]
     thrust, mu, de = u[0], u[1] * D2R, u[2] * D2R
     sth, cth = math.sin(th), math.cos(th)
-    ua = ub - (u[3] * cth - u[4] * sth) - u[5]
-    wa = wb - (u[3] * sth + u[4] * cth) - u[6]
+    ua, wa = _air(ub, wb, sth, cth, u)
     vt2 = ua * ua + wa * wa
     qbar = 0.5 * k[0] * vt2
     if vt2 > 0.0:
@@ -52,13 +56,15 @@ def deriv(k, x, u):
     fx = xa + -wb_ * sth + 2.0 * thrust * cmu + (-k[20] * wb * q + m * ax * q * q)
     fz = za + wb_ * cth + -2.0 * thrust * smu + (k[19] * q * ub + m * az * q * q)
     fm = ma + gm + pm + -(ax * q * ub + az * wb * q) * k[23]
-    return (
-        k[25] * fx + k[26] * fz + k[27] * fm,
-        k[28] * fx + k[29] * fz + k[30] * fm,
-        q,
-        k[31] * fx + k[32] * fz + k[33] * fm,
-        ub * cth + wb * sth,
-        ub * sth - wb * cth,
+    return np.array(
+        (
+            k[25] * fx + k[26] * fz + k[27] * fm,
+            k[28] * fx + k[29] * fz + k[30] * fm,
+            q,
+            k[31] * fx + k[32] * fz + k[33] * fm,
+            ub * cth + wb * sth,
+            ub * sth - wb * cth,
+        )
     )
 
 

@@ -25,6 +25,13 @@ CONTROL_INPUTS = 3
 D2R = math.pi / 180.0
 
 
+def air_relative_velocity(ub: float, wb: float, sth: float, cth: float, u: Sequence[float]) -> tuple[float, float]:
+    """Body-axis (u, w) of the air-relative velocity at pitch sin/cos (sth, cth): the ground
+    velocity less the earth wind (along track, down) turned into body axes, less the gust.
+    Plain floats, so plants/airship/kernel.py compiles this same function."""
+    return ub - (u[3] * cth - u[4] * sth) - u[5], wb - (u[3] * sth + u[4] * cth) - u[6]
+
+
 class Airship:
     """Truth physics of the seed 000 airship; constants in plants/airship/seed.py."""
 
@@ -52,9 +59,7 @@ class Airship:
         ub, wb, th, q = x[0], x[1], x[2], x[3]
         thrust, mu, de = u[0], u[1] * D2R, u[2] * D2R
         sth, cth = math.sin(th), math.cos(th)
-        # air-relative velocity: earth wind (along track, down) into body axes, plus the gust
-        ua = ub - (u[3] * cth - u[4] * sth) - u[5]
-        wa = wb - (u[3] * sth + u[4] * cth) - u[6]
+        ua, wa = air_relative_velocity(ub, wb, sth, cth, u)
         vt2 = ua * ua + wa * wa
         qbar = 0.5 * p.air_density_kgpm3 * vt2
         if vt2 > 0.0:
@@ -127,26 +132,6 @@ class Airship:
         """One classic RK4 step with u held (plants.common.integrators), then the ground constraint."""
         return self.constrain(rk4_step(self.derivatives, t_s, x, u, dt_s))
 
-    def use_compiled_step(self) -> bool:
-        """Swap in `step` and `specific_force_frd` compiled by numba (plants/airship/kernel.py,
-        the same operations in the same order, checked bit for bit here) unless MAVSITL_JIT=0
-        or numba is missing; True if they are in use. Safe while the vehicle runs in another
-        thread: both versions give the same bits."""
-        from plants.common import compiled
-
-        def make(kern):
-            k, sf, constrain = kern.constants(self), kern.specific_force, self.constrain
-            rk4 = compiled.rk4_over(kern.deriv, k)
-            return {
-                "step": lambda t_s, x, u, dt_s: constrain(rk4(t_s, x, u, dt_s)),
-                "specific_force_frd": lambda x, u: sf(k, tuple(x), tuple(u)),
-            }
-
-        cases = _cases()
-        return compiled.swap_in(
-            self, "plants.airship.kernel", make, {"step": cases, "specific_force_frd": [c[1:3] for c in cases]}
-        )
-
 
 class AirshipActuators:
     """Thrust, vectoring and elevator servos: position limits and slew rates (assumed, see
@@ -175,8 +160,9 @@ class AirshipActuators:
         return list(out)
 
 
-def _cases(n: int = 200) -> list[tuple]:
-    """Random (t, x, u, dt) in and around the flight envelope for the compiled step's check."""
+def check_cases(n: int = 200) -> list[tuple]:
+    """Random (t, x, u, dt) in and around the flight envelope, on which the compiled step is
+    checked against this one (plants/common/kernels.py)."""
     rng = random.Random(1)
     out = []
     for i in range(n):

@@ -1,6 +1,6 @@
 """The seed 003 747's derivative compiled by numba: `B747Lateral.derivatives`
 (plants/b747/model.py) over a constants array k, the same operations in the same order (no
-fast-math), so each step is bit for bit the Python one (`B747Lateral.use_compiled_step`
+fast-math), so each step is bit for bit the Python one (plants/common/kernels.py
 checks it at load). Imports numba: load it through plants.common.compiled.kernel only."""
 
 from __future__ import annotations
@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 from numba import njit
+
+PLANT = 2  # its number in plants/common/kernels.py's RK4
 
 LIMITS = "u0_mps servo_tau_s aileron_max_rad rudder_max_rad aileron_rate_rads rudder_rate_rads".split()
 
@@ -37,14 +39,16 @@ def deriv(k, x, u):
     c, s = math.cos(x[4]), math.sin(x[4])
     dda = (_clip(u[0], k[38]) - x[7]) / k[37]
     ddr = (_clip(u[1], k[39]) - x[8]) / k[37]
-    return (
-        lat[0],
-        lat[1],
-        lat[2],
-        lat[3],
-        x[2],
-        k[36] * c - x[0] * s + u[5],
-        k[36] * s + x[0] * c + u[6],
-        _clip(dda, k[40]),
-        _clip(ddr, k[41]),
+    return np.array(
+        (
+            lat[0],
+            lat[1],
+            lat[2],
+            lat[3],
+            x[2],
+            k[36] * c - x[0] * s + u[5],
+            k[36] * s + x[0] * c + u[6],
+            _clip(dda, k[40]),
+            _clip(ddr, k[41]),
+        )
     )

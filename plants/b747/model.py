@@ -41,6 +41,26 @@ def _clip(v: float, lim: float) -> float:
     return v
 
 
+def check_cases() -> list[tuple]:
+    """Random (t, x, u, dt) around the flight envelope, on which the compiled step is checked
+    against this one (plants/common/kernels.py)."""
+    rng = random.Random(1)
+    cases = []
+    for _ in range(200):
+        x = [rng.uniform(-5.0, 5.0), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.8, 0.8)]
+        x += [rng.uniform(-3.2, 3.2), rng.uniform(-1e4, 1e4), rng.uniform(-1e4, 1e4)]
+        x += [rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4)]
+        u = [rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), rng.uniform(-3.0, 3.0)]
+        u += [
+            rng.uniform(-0.05, 0.05),
+            rng.uniform(-0.05, 0.05),
+            rng.uniform(-10.0, 10.0),
+            rng.uniform(-10.0, 10.0),
+        ]
+        cases.append((0.0, x, u, 0.01))
+    return cases
+
+
 class B747Lateral:
     """Truth physics of the seed 003 airframe; `params.form` selects the model form."""
 
@@ -93,32 +113,6 @@ class B747Lateral:
     def step(self, t_s: float, x: Sequence[float], u: Sequence[float], dt_s: float) -> list[float]:
         """One classic RK4 step with u held (plants.common.integrators), then `constrain`."""
         return self.constrain(rk4_step(self.derivatives, t_s, x, u, dt_s))
-
-    def use_compiled_step(self) -> bool:
-        """Swap in `step` compiled by numba (plants/b747/kernel.py, the same operations in the
-        same order, checked bit for bit here) unless MAVSITL_JIT=0 or numba is missing; True
-        if it is in use. Safe while the vehicle runs in another thread: both give the same bits."""
-        from plants.common import compiled
-
-        def make(kern):
-            rk4, constrain = compiled.rk4_over(kern.deriv, kern.constants(self)), self.constrain
-            return {"step": lambda t_s, x, u, dt_s: constrain(rk4(t_s, x, u, dt_s))}
-
-        rng = random.Random(1)
-        cases = []
-        for _ in range(200):
-            x = [rng.uniform(-5.0, 5.0), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.8, 0.8)]
-            x += [rng.uniform(-3.2, 3.2), rng.uniform(-1e4, 1e4), rng.uniform(-1e4, 1e4)]
-            x += [rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4)]
-            u = [rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), rng.uniform(-3.0, 3.0)]
-            u += [
-                rng.uniform(-0.05, 0.05),
-                rng.uniform(-0.05, 0.05),
-                rng.uniform(-10.0, 10.0),
-                rng.uniform(-10.0, 10.0),
-            ]
-            cases.append((0.0, x, u, 0.01))
-        return compiled.swap_in(self, "plants.b747.kernel", make, {"step": cases})
 
     def airspeed_mps(self, x: Sequence[float], u: Sequence[float]) -> float:
         """True airspeed: u0 along the body axis and the air-relative lateral velocity."""

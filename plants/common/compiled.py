@@ -42,16 +42,10 @@ def checked(fast: Callable, slow: Callable, cases: Iterable[tuple], name: str) -
     return True
 
 
-def swap_in(plant, module: str, make: Callable, cases: dict[str, list[tuple]]) -> bool:
-    """Give `plant` the compiled versions of its methods: make(kernel module) returns
-    {method name: function}; each is checked against the Python method on cases[name] and
-    all are set (as instance attributes) only if every one agrees. True if they are in use."""
-    if all(name in plant.__dict__ for name in cases):
-        return True
-    kern = kernel(module)
-    if kern is None:
-        return False
-    fast = make(kern)
+def swap_in(plant, fast: dict[str, Callable], cases: dict[str, list[tuple]]) -> bool:
+    """Give `plant` the compiled versions `fast` of its methods: each is checked against the
+    Python method on cases[name], and all are set (as instance attributes) only if every one
+    agrees. True if they are in use."""
     if not all(checked(fast[n], getattr(plant, n), cases[n], f"{type(plant).__name__}.{n}") for n in cases):
         return False
     for n in cases:
@@ -59,13 +53,11 @@ def swap_in(plant, module: str, make: Callable, cases: dict[str, list[tuple]]) -
     return True
 
 
-def rk4_over(deriv, k) -> Callable:
-    """step(t, x, u, dt): plants.common.integrators.rk4_step (the same Python RK4, so the same
-    additions in the same order) over the compiled derivative deriv(k, x, u)."""
-    from plants.common.integrators import rk4_step
-
-    def step(t_s: float, x, u, dt_s: float) -> list[float]:
-        ut = tuple(u)
-        return rk4_step(lambda _t, xs, _u: deriv(k, tuple(xs), ut), t_s, x, u, dt_s)
-
-    return step
+def use_compiled_step(plant) -> bool:
+    """Swap the plant's compiled physics in (plants/common/kernels.py) unless MAVSITL_JIT=0 or
+    numba is missing; True if it is in use. Safe while the vehicle runs in another thread:
+    both versions give the same bits, so the trajectory does not depend on when it happens."""
+    if "step" in vars(plant):
+        return True
+    kern = kernel("plants.common.kernels")
+    return kern is not None and kern.use_compiled_step(plant)

@@ -83,6 +83,23 @@ def ground_contact(
     return du, dv, dr, dh, dw
 
 
+def check_cases() -> list[tuple]:
+    """Random (t, x, u, dt) around the flight envelope, on the ground and in still air, on
+    which the compiled step is checked against this one (plants/common/kernels.py)."""
+    rng = random.Random(1)
+    cases = []
+    for i in range(200):
+        x = [rng.uniform(-50.0, 50.0), rng.uniform(-50.0, 50.0), rng.uniform(-4.0, 4.0)]
+        x += [rng.uniform(-3.0, 3.0), rng.uniform(-1.0, 1.0), rng.uniform(-0.5, 0.5)]
+        x += [rng.uniform(-0.2, 20.0) if i % 4 else 0.0, rng.uniform(-1.0, 1.0) if i % 5 else 0.0]
+        u = [rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(-2.0, 2.0)]
+        u += [rng.uniform(-6.0, 6.0), rng.uniform(-6.0, 6.0)] if i % 7 else [0.0, 0.0]
+        if i % 7 == 0:
+            x[3] = x[4] = 0.0  # in still air at rest: no aerodynamic force
+        cases.append((0.0, x, u, 0.01))
+    return cases
+
+
 class Dora:
     """Truth physics of the DORA airship; see plants/dora/seed.py for the numbers."""
 
@@ -152,28 +169,6 @@ class Dora:
     def step(self, t_s: float, x: Sequence[float], u: Sequence[float], dt_s: float) -> list[float]:
         """One classic RK4 step with u held (plants.common.integrators)."""
         return rk4_step(self.derivatives, t_s, x, u, dt_s)
-
-    def use_compiled_step(self) -> bool:
-        """Swap in `step` compiled by numba (plants/dora/kernel.py, the same operations in the
-        same order, checked bit for bit here) unless MAVSITL_JIT=0 or numba is missing; True
-        if it is in use. Safe while the vehicle runs in another thread: both give the same bits."""
-        from plants.common import compiled
-
-        def make(kern):
-            return {"step": compiled.rk4_over(kern.deriv, kern.constants(self))}
-
-        rng = random.Random(1)
-        cases = []
-        for i in range(200):
-            x = [rng.uniform(-50.0, 50.0), rng.uniform(-50.0, 50.0), rng.uniform(-4.0, 4.0)]
-            x += [rng.uniform(-3.0, 3.0), rng.uniform(-1.0, 1.0), rng.uniform(-0.5, 0.5)]
-            x += [rng.uniform(-0.2, 20.0) if i % 4 else 0.0, rng.uniform(-1.0, 1.0) if i % 5 else 0.0]
-            u = [rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(-2.0, 2.0)]
-            u += [rng.uniform(-6.0, 6.0), rng.uniform(-6.0, 6.0)] if i % 7 else [0.0, 0.0]
-            if i % 7 == 0:
-                x[3] = x[4] = 0.0  # in still air at rest: no aerodynamic force
-            cases.append((0.0, x, u, 0.01))
-        return compiled.swap_in(self, "plants.dora.kernel", make, {"step": cases})
 
     def horizontal_derivatives(
         self, t_s: float, x6: Sequence[float], u2: Sequence[float], wind_n_mps: float = 0.0, wind_e_mps: float = 0.0

@@ -1,0 +1,85 @@
+"""One numba-compiled RK4 step for the airship, DORA and 747 kernels (plants/<plant>/kernel.py):
+plants.common.integrators.rk4_step's additions in the same order over the compiled derivative
+of the plant named by its index, so a step is bit for bit the Python one. Imports numba and
+the kernels: load it through plants.common.compiled.kernel only."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from plants.airship import kernel as airship_kernel
+from plants.airship import model as airship_model
+from plants.airship.kernel import PLANT as AIRSHIP
+from plants.airship.kernel import deriv as _airship
+from plants.b747 import kernel as b747_kernel
+from plants.b747 import model as b747_model
+from plants.b747.kernel import deriv as _b747
+from plants.common.compiled import swap_in
+from plants.dora import kernel as dora_kernel
+from plants.dora import model as dora_model
+from plants.dora.kernel import PLANT as DORA
+from plants.dora.kernel import deriv as _dora
+
+
+@njit(cache=True)
+def _deriv(plant, k, x, u):
+    if plant == AIRSHIP:
+        return _airship(k, x, u)
+    if plant == DORA:
+        return _dora(k, x, u)
+    return _b747(k, x, u)
+
+
+@njit(cache=True)
+def _stage(x, d, h):
+    out = np.empty(len(x))
+    for i in range(len(x)):
+        out[i] = x[i] + h * d[i]
+    return out
+
+
+@njit(cache=True)
+def rk4(plant, k, x, u, dt):
+    """rk4_step of the plant's derivative (x and u arrays); returns the new state."""
+    h2 = 0.5 * dt
+    a = _deriv(plant, k, x, u)
+    b = _deriv(plant, k, _stage(x, a, h2), u)
+    c = _deriv(plant, k, _stage(x, b, h2), u)
+    d = _deriv(plant, k, _stage(x, c, dt), u)
+    h6 = dt / 6.0
+    out = np.empty(len(x))
+    for i in range(len(x)):
+        out[i] = x[i] + h6 * (a[i] + 2.0 * b[i] + 2.0 * c[i] + d[i])
+    return out
+
+
+def rk4_over(plant: int, k: np.ndarray):
+    """step(t, x, u, dt) -> list: `rk4` of plant number `plant` with constants k."""
+
+    def step(t_s: float, x, u, dt_s: float) -> list[float]:
+        return rk4(plant, k, np.array(x, dtype=float), np.array(u, dtype=float), dt_s).tolist()
+
+    return step
+
+
+def use_compiled_step(plant) -> bool:
+    """Give an Airship, Dora or B747Lateral its compiled `step` (and the airship its
+    `specific_force_frd`), checked bit for bit on the model's check_cases(); True if in use."""
+    if isinstance(plant, airship_model.Airship):
+        k, constrain = airship_kernel.constants(plant), plant.constrain
+        step, sf = rk4_over(AIRSHIP, k), airship_kernel.specific_force
+        cases = airship_model.check_cases()
+        fast = {
+            "step": lambda t_s, x, u, dt_s: constrain(step(t_s, x, u, dt_s)),
+            "specific_force_frd": lambda x, u: sf(k, tuple(x), tuple(u)),
+        }
+        return swap_in(plant, fast, {"step": cases, "specific_force_frd": [c[1:3] for c in cases]})
+    if isinstance(plant, dora_model.Dora):
+        fast = {"step": rk4_over(DORA, dora_kernel.constants(plant))}
+        return swap_in(plant, fast, {"step": dora_model.check_cases()})
+    if isinstance(plant, b747_model.B747Lateral):
+        step, constrain = rk4_over(b747_kernel.PLANT, b747_kernel.constants(plant)), plant.constrain
+        fast = {"step": lambda t_s, x, u, dt_s: constrain(step(t_s, x, u, dt_s))}
+        return swap_in(plant, fast, {"step": b747_model.check_cases()})
+    return False
