@@ -4,7 +4,8 @@ default telemetry to a loopback UDP sink) run as fast as possible, flying: armed
 role (a Blimp's LOITER) with a takeoff to 10 m (the 747 is airborne already and circles).
 Each vehicle first does what `python -m autopilot run` does around its first tick
 (`prepare()`, then `warm_up()` and `use_compiled_physics()`, which the CLI runs in a thread at
---speedup 0: deferred designs and, for the quadcopter, the numba-compiled physics step;
+--speedup 0: deferred designs and the numba-compiled physics steps of the quadcopter, airship,
+DORA and 747;
 MAVSITL_JIT=0 times the pure-Python step).
 
 Prints per plant the real-time factor (median of --repeat runs) and, from one more run with
