@@ -118,6 +118,13 @@ class AirshipVehicle(SimVehicleBase):
             else:
                 self.gust_until_us = None
 
+    def use_compiled_physics(self) -> bool:
+        """The numba-compiled physics step and IMU specific force, bit-identical
+        (plants/common/kernels.py)."""
+        from plants.common import compiled
+
+        return compiled.use_compiled_step(self.plant)
+
     def gust_active(self) -> bool:
         return self.gust_until_us is not None
 

@@ -13,6 +13,7 @@ The first three inputs must already be inside the actuator envelope (`AirshipAct
 from __future__ import annotations
 
 import math
+import random
 from collections.abc import Sequence
 
 from plants.airship.seed import SEED_000, AirshipParams
@@ -22,6 +23,13 @@ STATE_NAMES = ("u_mps", "w_mps", "theta_rad", "q_rads", "xe_m", "h_m")
 INPUT_NAMES = ("thrust_n", "mu_deg", "elevator_deg", "wind_x_mps", "wind_d_mps", "gust_u_mps", "gust_w_mps")
 CONTROL_INPUTS = 3
 D2R = math.pi / 180.0
+
+
+def air_relative_velocity(ub: float, wb: float, sth: float, cth: float, u: Sequence[float]) -> tuple[float, float]:
+    """Body-axis (u, w) of the air-relative velocity at pitch sin/cos (sth, cth): the ground
+    velocity less the earth wind (along track, down) turned into body axes, less the gust.
+    Plain floats, so plants/airship/kernel.py compiles this same function."""
+    return ub - (u[3] * cth - u[4] * sth) - u[5], wb - (u[3] * sth + u[4] * cth) - u[6]
 
 
 class Airship:
@@ -51,9 +59,7 @@ class Airship:
         ub, wb, th, q = x[0], x[1], x[2], x[3]
         thrust, mu, de = u[0], u[1] * D2R, u[2] * D2R
         sth, cth = math.sin(th), math.cos(th)
-        # air-relative velocity: earth wind (along track, down) into body axes, plus the gust
-        ua = ub - (u[3] * cth - u[4] * sth) - u[5]
-        wa = wb - (u[3] * sth + u[4] * cth) - u[6]
+        ua, wa = air_relative_velocity(ub, wb, sth, cth, u)
         vt2 = ua * ua + wa * wa
         qbar = 0.5 * p.air_density_kgpm3 * vt2
         if vt2 > 0.0:
@@ -152,6 +158,22 @@ class AirshipActuators:
             lim = self.rate[i] * dt_s
             out[i] += min(max(c - out[i], -lim), lim)
         return list(out)
+
+
+def check_cases(n: int = 200) -> list[tuple]:
+    """Random (t, x, u, dt) in and around the flight envelope, on which the compiled step is
+    checked against this one (plants/common/kernels.py)."""
+    rng = random.Random(1)
+    out = []
+    for i in range(n):
+        x = [rng.uniform(-8.0, 8.0), rng.uniform(-3.0, 3.0), rng.uniform(-0.6, 0.6), rng.uniform(-0.5, 0.5)]
+        x += [rng.uniform(-100.0, 100.0), rng.uniform(-0.5, 30.0) if i % 4 else 0.0]
+        u = [rng.uniform(0.0, 10.0), rng.uniform(-30.0, 120.0), rng.uniform(-25.0, 25.0)]
+        u += [rng.uniform(-5.0, 5.0) if i % 3 else 0.0 for _ in range(4)]
+        if i % 10 == 0:
+            x[:2] = [0.0, 0.0]
+        out.append((0.0, x, u, 0.01))
+    return out
 
 
 def _inv3(a: list[list[float]]) -> list[list[float]]:

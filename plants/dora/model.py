@@ -27,10 +27,12 @@ Yaw from thrust is differential (the seed's (T1 + T2) d12 cannot yaw; digest §2
 from __future__ import annotations
 
 import math
+import random
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 from plants.common.environment import one_minus_cos
+from plants.common.integrators import rk4_step
 from plants.dora.seed import SEED_001, DoraParams
 
 STATE_NAMES = ("pn_m", "pe_m", "psi_rad", "u_mps", "v_mps", "r_rads", "h_m", "w_up_mps")
@@ -65,6 +67,37 @@ class SeedWind:
         k = one_minus_cos(t_s - self.t_turn_s, self.ramp_s)
         d = math.radians(self.dir1_deg + k * (self.dir2_deg - self.dir1_deg))
         return -mag * math.cos(d), -mag * math.sin(d)
+
+
+def ground_contact(
+    h: float, w: float, fz: float, uu: float, vv: float, r: float, du: float, dv: float, dr: float, dw: float
+):
+    """(du, dv, dr, dh, dw): the airborne rates, or resting on the ground (h <= 0, not
+    climbing): no sinking, horizontal motion dies out. Plain floats, so the compiled kernel
+    (plants/dora/kernel.py) compiles this same function."""
+    dh = w
+    if h <= 0.0 and (w < 0.0 or (w == 0.0 and fz <= 0.0)):
+        dh, dw = 0.0, -w * GROUND_FRICTION_PER_S
+        if fz <= 0.0:
+            du, dv, dr = (-uu * GROUND_FRICTION_PER_S, -vv * GROUND_FRICTION_PER_S, -r * GROUND_FRICTION_PER_S)
+    return du, dv, dr, dh, dw
+
+
+def check_cases() -> list[tuple]:
+    """Random (t, x, u, dt) around the flight envelope, on the ground and in still air, on
+    which the compiled step is checked against this one (plants/common/kernels.py)."""
+    rng = random.Random(1)
+    cases = []
+    for i in range(200):
+        x = [rng.uniform(-50.0, 50.0), rng.uniform(-50.0, 50.0), rng.uniform(-4.0, 4.0)]
+        x += [rng.uniform(-3.0, 3.0), rng.uniform(-1.0, 1.0), rng.uniform(-0.5, 0.5)]
+        x += [rng.uniform(-0.2, 20.0) if i % 4 else 0.0, rng.uniform(-1.0, 1.0) if i % 5 else 0.0]
+        u = [rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(-2.0, 2.0)]
+        u += [rng.uniform(-6.0, 6.0), rng.uniform(-6.0, 6.0)] if i % 7 else [0.0, 0.0]
+        if i % 7 == 0:
+            x[3] = x[4] = 0.0  # in still air at rest: no aerodynamic force
+        cases.append((0.0, x, u, 0.01))
+    return cases
 
 
 class Dora:
@@ -130,16 +163,12 @@ class Dora:
         fz = (
             t3 - p.heaviness_kg * p.gravity_mps2 - self._half_rho * p.heave_cda_m2 * abs(w) * w - p.lin_damp_uv_nspm * w
         )
-        dw = fz / self._mh
-        dh = w
-        dpn = uu * c - vv * s
-        dpe = uu * s + vv * c
-        if h <= 0.0 and (w < 0.0 or (w == 0.0 and fz <= 0.0)):
-            # resting on the ground: no sinking, horizontal motion dies out
-            dh, dw = 0.0, -w * GROUND_FRICTION_PER_S
-            if fz <= 0.0:
-                du, dv, dr = (-uu * GROUND_FRICTION_PER_S, -vv * GROUND_FRICTION_PER_S, -r * GROUND_FRICTION_PER_S)
-        return [dpn, dpe, r, du, dv, dr, dh, dw]
+        du, dv, dr, dh, dw = ground_contact(h, w, fz, uu, vv, r, du, dv, dr, fz / self._mh)
+        return [uu * c - vv * s, uu * s + vv * c, r, du, dv, dr, dh, dw]
+
+    def step(self, t_s: float, x: Sequence[float], u: Sequence[float], dt_s: float) -> list[float]:
+        """One classic RK4 step with u held (plants.common.integrators)."""
+        return rk4_step(self.derivatives, t_s, x, u, dt_s)
 
     def horizontal_derivatives(
         self, t_s: float, x6: Sequence[float], u2: Sequence[float], wind_n_mps: float = 0.0, wind_e_mps: float = 0.0
