@@ -22,11 +22,11 @@ Pure: no RNG, clock or I/O.
 from __future__ import annotations
 
 import math
-import random
 from collections.abc import Sequence
 
 from autopilot.frames import wrap_pi
 from plants.b747.seed import SEED_003, B747Params, lateral_matrices
+from plants.common.compiled import uniform_cases
 from plants.common.integrators import rk4_step
 
 STATE_NAMES = ("v_mps", "p_rads", "r_rads", "phi_rad", "psi_rad", "pn_m", "pe_m", "da_rad", "dr_rad")
@@ -41,24 +41,16 @@ def _clip(v: float, lim: float) -> float:
     return v
 
 
+# where the compiled step is checked: states and inputs in STATE_NAMES / INPUT_NAMES order
+CHECK_X_BOX = ((-5.0, 5.0), (-0.3, 0.3), (-0.3, 0.3), (-0.8, 0.8), (-3.2, 3.2), (-1e4, 1e4), (-1e4, 1e4))
+CHECK_X_BOX += ((-0.4, 0.4), (-0.4, 0.4))
+CHECK_U_BOX = ((-0.6, 0.6), (-0.6, 0.6), (-3.0, 3.0), (-0.05, 0.05), (-0.05, 0.05), (-10.0, 10.0), (-10.0, 10.0))
+
+
 def check_cases() -> list[tuple]:
     """Random (t, x, u, dt) around the flight envelope, on which the compiled step is checked
     against this one (plants/common/kernels.py)."""
-    rng = random.Random(1)
-    cases = []
-    for _ in range(200):
-        x = [rng.uniform(-5.0, 5.0), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.8, 0.8)]
-        x += [rng.uniform(-3.2, 3.2), rng.uniform(-1e4, 1e4), rng.uniform(-1e4, 1e4)]
-        x += [rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4)]
-        u = [rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), rng.uniform(-3.0, 3.0)]
-        u += [
-            rng.uniform(-0.05, 0.05),
-            rng.uniform(-0.05, 0.05),
-            rng.uniform(-10.0, 10.0),
-            rng.uniform(-10.0, 10.0),
-        ]
-        cases.append((0.0, x, u, 0.01))
-    return cases
+    return uniform_cases(CHECK_X_BOX, CHECK_U_BOX)
 
 
 class B747Lateral:

@@ -33,6 +33,14 @@ def kernel(module: str):
     return importlib.import_module(module)
 
 
+def uniform_cases(x_box, u_box, n: int = 200, dt: float = 0.01, seed: int = 1) -> list[tuple]:
+    """n cases (0, x, u, dt) with every state and input drawn uniformly in its (low, high)."""
+    import random
+
+    rng = random.Random(seed)
+    return [(0.0, [rng.uniform(*r) for r in x_box], [rng.uniform(*r) for r in u_box], dt) for _ in range(n)]
+
+
 def checked(fast: Callable, slow: Callable, cases: Iterable[tuple], name: str) -> bool:
     """True if fast(*case) == slow(*case) (as lists) on every case; else a warning."""
     for case in cases:
