@@ -29,6 +29,7 @@ import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy loads, as python -m autopilot does
 sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 
