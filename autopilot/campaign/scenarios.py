@@ -197,4 +197,6 @@ def run_scenario(plant: str, controller: str, scenario: str, seed: int, params: 
 
         return fly_mission(plant, p, seed, mission_path(scenario))
     out = SCENARIOS[plant][scenario](plant, p, seed)
-    return {k: float(v) if v is not None else math.nan for k, v in out.items()}
+    # a column in upper case is a parameter axis (report.cell_axes): compare's IAE / ISE of a
+    # one-axis scenario are metrics, so they are stored as iae / ise
+    return {(k.lower() if k.isupper() else k): float(v) if v is not None else math.nan for k, v in out.items()}

@@ -125,3 +125,21 @@ def test_show_and_compare_read_campaign_directories(tmp_path):
     assert moved.returncode == 1 and "1 of 1 cell metrics moved" in moved.stdout and "+4" in moved.stdout
     missing = _cli("show", str(tmp_path / "nowhere"))
     assert missing.returncode == 2 and "not a campaign directory" in missing.stderr
+
+
+def test_a_one_axis_scenarios_iae_is_a_metric_not_an_axis():
+    # stop 21: the full quad_seed002 campaign summarised its altitude-ramp cells one run each,
+    # because the bare IAE / ISE columns (upper case) were taken for parameter axes
+    from autopilot.campaign import report
+
+    case = {"plant": "quadcopter", "controller": "pid", "scenario": "altitude-ramp", "params": {}}
+    rows = []
+    for seed in (1, 2):
+        r = run_case({**case, "seed": seed})
+        assert r["status"] == "ok", r["error"]
+        assert {"iae", "ise"} <= set(r["metrics"]) and not any(k.isupper() for k in r["metrics"])
+        rows.append({"plant": "quadcopter", "controller": "pid", "scenario": "altitude-ramp", "seed": seed,
+                     "status": "ok", **r["metrics"]})  # fmt: skip
+    assert report.cell_axes(rows) == ["plant", "controller", "scenario"]
+    _axes, cells = report.summarise(rows)
+    assert {c["count"] for c in cells if c["metric"] == "iae"} == {2}
