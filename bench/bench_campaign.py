@@ -43,18 +43,22 @@ def _noop(x):
     return x
 
 
-def scheduler_overhead_s(workers: int, n: int = 400) -> float:
-    """Seconds per empty task through a fresh LocalCluster (submit, run, gather)."""
+def _local_cluster(workers: int):
+    """A LocalCluster as the campaign driver starts one: `workers` processes of one thread."""
     import logging
 
-    from distributed import Client, LocalCluster
+    from distributed import LocalCluster
 
-    with (
-        LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
-        ) as cl,
-        Client(cl) as c,
-    ):
+    return LocalCluster(
+        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
+    )
+
+
+def scheduler_overhead_s(workers: int, n: int = 400) -> float:
+    """Seconds per empty task through a fresh LocalCluster (submit, run, gather)."""
+    from distributed import Client
+
+    with _local_cluster(workers) as cl, Client(cl) as c:
         c.gather(c.map(_noop, range(20), pure=False))  # warm
         t = time.perf_counter()
         c.gather(c.map(_noop, range(n), pure=False))
@@ -64,19 +68,11 @@ def scheduler_overhead_s(workers: int, n: int = 400) -> float:
 def warm_throughput(spec, workers: int) -> float:
     """Runs per second of the spec on a LocalCluster of `workers` processes that have each flown
     the spec's first case before the clock starts."""
-    import logging
-
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     from autopilot.campaign.runner import run_case
 
-    with (
-        LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
-        ) as cl,
-        Client(cl) as c,
-        tempfile.TemporaryDirectory() as d,
-    ):
+    with _local_cluster(workers) as cl, Client(cl) as c, tempfile.TemporaryDirectory() as d:
         c.run(run_case, spec.cases()[0].as_dict())  # every worker imports and flies once
         t0 = time.perf_counter()
         res = run_campaign(spec, d, scheduler=cl.scheduler_address, progress=False, rev=f"bench-{time.time_ns()}")
