@@ -404,6 +404,14 @@ def _tlog_commands(commands) -> None:
         help="compare series only from aligned time S on (e.g. 0: from the alignment event)",
     )
     p.add_argument(
+        "--until",
+        dest="end_s",
+        metavar="S",
+        type=float,
+        default=None,
+        help="compare series only up to aligned time S (mission events are always compared whole)",
+    )
+    p.add_argument(
         "--time-tol",
         dest="time_tol_s",
         metavar="S",
@@ -707,6 +715,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
             align=args.align,
             start_s=args.start_s,
             time_tol_s=args.time_tol_s,
+            end_s=args.end_s,
         )
     except (ToleranceError, TlogError, ValueError) as exc:
         err(str(exc))

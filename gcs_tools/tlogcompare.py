@@ -504,7 +504,13 @@ def _shifted_deviation(spec: FieldSpec, t, reference, run_t, run_v, time_tol_s: 
 
 
 def _compare_series(
-    spec: FieldSpec, tol: float, ref, run, start_s: float | None = None, time_tol_s: float = 0.0
+    spec: FieldSpec,
+    tol: float,
+    ref,
+    run,
+    start_s: float | None = None,
+    time_tol_s: float = 0.0,
+    end_s: float | None = None,
 ) -> FieldResult:
     import numpy as np
 
@@ -527,6 +533,8 @@ def _compare_series(
     mask = (ref_t >= run_t[0]) & (ref_t <= run_t[-1])
     if start_s is not None:
         mask &= ref_t >= start_s
+    if end_s is not None:
+        mask &= ref_t <= end_s
     if not mask.any():
         return FieldResult(
             max_dev=None,
@@ -543,7 +551,9 @@ def _compare_series(
     absdev = np.abs(dev)
     bad = np.flatnonzero(_exceeds(absdev, tol))
     note = ""
-    if ref_t[0] < t[0] - COVERAGE_NOTE_S or ref_t[-1] > t[-1] + COVERAGE_NOTE_S:
+    lo = ref_t[0] if start_s is None else max(ref_t[0], start_s)
+    hi = ref_t[-1] if end_s is None else min(ref_t[-1], end_s)
+    if lo < t[0] - COVERAGE_NOTE_S or hi > t[-1] + COVERAGE_NOTE_S:
         note = f"compared t={t[0]:.2f}..{t[-1]:.2f} s only, where the run has samples"
     first = int(bad[0]) if len(bad) else None
     return FieldResult(
@@ -602,10 +612,12 @@ def compare_tlogs(
     align: str = "time",
     start_s: float | None = None,
     time_tol_s: float = 0.0,
+    end_s: float | None = None,
 ) -> ComparisonResult:
     """Compare the run's vehicle telemetry with the reference's (see the module doc).
     With ``start_s``, series are compared only from that aligned time on (e.g. 0: from the
-    alignment event, when what comes before it is paced by a GCS's wall clock); with
+    alignment event, when what comes before it is paced by a GCS's wall clock), and with
+    ``end_s`` up to that aligned time (a stretch the events alone should judge); with
     ``time_tol_s``, the run may lead or lag the reference by up to that many seconds.
 
     ``run``/``ref`` are tlog paths or loaded :class:`~gcs_tools.tlog.Tlog` objects;
@@ -616,6 +628,8 @@ def compare_tlogs(
     """
     if align not in ALIGNMENTS:
         raise ValueError(f"unknown alignment {align!r}: expected one of {', '.join(ALIGNMENTS)}")
+    if start_s is not None and end_s is not None and not end_s > start_s:
+        raise ToleranceError(f"the comparison window is empty: from {start_s:g} s until {end_s:g} s")
     if not (math.isfinite(time_tol_s) and time_tol_s >= 0):
         raise ToleranceError(f"time tolerance must be a finite number of seconds >= 0, got {time_tol_s!r}")
     specs = resolve_fields(fields, tolerances)
@@ -631,11 +645,8 @@ def compare_tlogs(
         if spec.kind == "events":
             results.append(_compare_events(spec, ref_flight.events(), run_flight.events()))
         else:
-            results.append(
-                _compare_series(
-                    spec, tol, ref_flight.series(spec, origin), run_flight.series(spec, origin), start_s, time_tol_s
-                )
-            )
+            ref_series, run_series = ref_flight.series(spec, origin), run_flight.series(spec, origin)
+            results.append(_compare_series(spec, tol, ref_series, run_series, start_s, time_tol_s, end_s))
     return ComparisonResult(
         run_path=run_log.path,
         ref_path=ref_log.path,

@@ -125,10 +125,11 @@ def assert_matches_reference(
     fields=None,
     start_s: float | None = None,
     time_tol_s: float = 0.0,
+    end_s: float | None = None,
 ) -> None:
     """Fail with 'FIELD at t=...: value ..., reference ..., tolerance ...' unless the run
-    matches the reference (from aligned time `start_s` on, if given; leading or lagging it by
-    up to `time_tol_s`); with re-recording on, replace the reference instead."""
+    matches the reference (between aligned times `start_s` and `end_s`, if given; leading or
+    lagging it by up to `time_tol_s`); with re-recording on, replace the reference instead."""
     from gcs_tools.tlogcompare import compare_tlogs
 
     if rerecording():
@@ -138,7 +139,14 @@ def assert_matches_reference(
     if not os.path.exists(reference):
         raise AssertionError(f"no reference {reference}: record it with pytest --mavsitl-rerecord")
     result = compare_tlogs(
-        run_tlog, reference, fields=fields, tolerances=tolerances, align=align, start_s=start_s, time_tol_s=time_tol_s
+        run_tlog,
+        reference,
+        fields=fields,
+        tolerances=tolerances,
+        align=align,
+        start_s=start_s,
+        time_tol_s=time_tol_s,
+        end_s=end_s,
     )
     if not result.passed:
         raise AssertionError(result.failure_message())

@@ -12,6 +12,8 @@ import pytest
 
 from autopilot.sitl.processes import module_argv, run_captured
 from autopilot.sitl.pytest_plugin import assert_matches_reference, rerecording
+from gcs_tools.tlog import load_tlog
+from gcs_tools.tlogcompare import MISSION_EVENTS
 
 pytestmark = pytest.mark.e2e
 
@@ -49,14 +51,28 @@ def flies_as_its_reference(v, mission: str, reference: str, timeout_s: float = 1
 # between runs), so the flight meets other sensor noise draws, and each corner may come a
 # GPS or telemetry period early or late (measured: item 3 reached 17.76 s vs 18.00 s after
 # item 1). At a corner the roll swings 0.6 rad in half a second, so that shift alone read as
-# a 0.16 rad roll error (stop 19), and the shifts add up leg after leg: stop 20's CI had the
-# roll 0.15 off 4 s after the last corner with a 0.25 s tube. So the box flights are
-# re-aligned at every item reached (each leg compared from its own start) and one telemetry
-# period (4 Hz) of lead or lag is allowed within a leg; the amplitude tolerances stay the
-# defaults, and test_the_comparison_fails_when_a_gain_is_changed shows the comparison still
-# catches a changed gain with the same allowances (roll 0.14 off against 0.10).
+# a 0.16 rad roll error (stop 19). So the box flights are re-aligned at every item reached
+# (each leg compared from its own start) and one telemetry period (4 Hz) of lead or lag is
+# allowed within a leg; the amplitude tolerances stay the defaults, and
+# test_the_comparison_fails_when_a_gain_is_changed shows the comparison still catches a
+# changed gain with the same allowances (roll 0.14 off against 0.10).
 BOX_ALIGN = "each-reached"
 BOX_TIME_TOL_S = 0.25
+# The box's last item is RTL from its last corner, which is home: the copter climbs to RTL_ALT
+# and then closes what is left between its position estimate and home, a GPS-noise-sized
+# error, so that stretch's attitude is a noise sample. Stops 20 and 21's CI runs both failed
+# there (t=39.74 s, 4 s after the last corner) and nowhere else: a 0.37 rad roll peak in the
+# reference, 0.22 and 0.25 on CI; eight noise draws in process (the same flight armed 0 to
+# 1.3 s later) gave peaks of 0.28 to 0.38 under the PID and 0.30 to 0.39 under the LQR. So
+# every field is compared up to the last corner, and the RTL by where the copter flies, its
+# speed and its events (RTL_FIELDS).
+RTL_FIELDS = (
+    "GLOBAL_POSITION_INT.lat",
+    "GLOBAL_POSITION_INT.lon",
+    "GLOBAL_POSITION_INT.relative_alt",
+    "VFR_HUD.groundspeed",
+    MISSION_EVENTS,
+)
 
 
 # The box references were recorded when the quadcopter stopped at every waypoint; it now flies
@@ -71,12 +87,26 @@ def stop_at_waypoints(tmp_path, extra: str = "") -> str:
     return str(path)
 
 
+def reached_s(reference: str) -> dict[int, float]:
+    """When a flight reached each mission item, in seconds after its first MISSION_ITEM_REACHED
+    (the first-reached time base)."""
+    log = load_tlog(reference)
+    stamps = [(ts, m.seq) for ts, m in log.from_system(log.vehicle().sysid) if m.get_type() == "MISSION_ITEM_REACHED"]
+    return {seq: (ts - stamps[0][0]) * 1e-6 for ts, seq in reversed(stamps)}
+
+
 @pytest.mark.parametrize("controller", ["pid", "lqr"])
 def test_box_mission_matches_its_reference_flight(sitl, controller, tmp_path):
     v = sitl(seed=1, speedup=10, controller=controller, params=stop_at_waypoints(tmp_path))
+    reference = os.path.join(DATA, f"quad_box_{controller}.tlog")
+    fly(v, BOX)
+    assert v.stop() == 0
     # aligned on each MISSION_ITEM_REACHED: before the first, the GCS's wall-clock pacing of
     # arm -> takeoff -> AUTO decides when things happen; after it the vehicle flies alone
-    flies_as_its_reference(v, BOX, f"quad_box_{controller}.tlog", align=BOX_ALIGN, time_tol_s=BOX_TIME_TOL_S)
+    box = dict(align=BOX_ALIGN, time_tol_s=BOX_TIME_TOL_S)
+    last_corner_s = reached_s(reference)[5]
+    assert_matches_reference(v.tlog, reference, end_s=last_corner_s, **box)
+    assert_matches_reference(v.tlog, reference, fields=RTL_FIELDS, **box)
 
 
 def test_the_comparison_fails_when_a_gain_is_changed(sitl, tmp_path):
@@ -86,9 +116,10 @@ def test_the_comparison_fails_when_a_gain_is_changed(sitl, tmp_path):
     v = sitl(seed=1, speedup=10, params=stop_at_waypoints(tmp_path, "PSC_VELXY_P 0.6\nPSC_POSXY_P 0.4\n"))
     fly(v, BOX)
     v.stop()
-    with pytest.raises(AssertionError) as err:
+    reference = os.path.join(DATA, "quad_box_pid.tlog")
+    with pytest.raises(AssertionError) as err:  # the box test's comparison, up to the last corner
         assert_matches_reference(
-            v.tlog, os.path.join(DATA, "quad_box_pid.tlog"), align=BOX_ALIGN, time_tol_s=BOX_TIME_TOL_S
+            v.tlog, reference, align=BOX_ALIGN, time_tol_s=BOX_TIME_TOL_S, end_s=reached_s(reference)[5]
         )
     msg = str(err.value)
     assert "at t=" in msg and "reference" in msg and "tolerance" in msg

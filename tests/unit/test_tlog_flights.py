@@ -441,6 +441,22 @@ def test_from_compares_only_after_the_given_aligned_time(ref, tmp_path, capsys):
     assert cli.main(["compare", run, ref, "--from", "5"]) == 1
 
 
+def test_until_compares_only_up_to_the_given_aligned_time(ref, tmp_path, capsys):
+    # an altitude difference from t = 20 s on (say, a noise-driven last stretch), none before
+    run = make_flight(tmp_path / "run.tlog", alt_offset=lambda t: 3.0 if t >= 20.0 else 0.0)
+    assert "GLOBAL_POSITION_INT.relative_alt" in [f.name for f in compare_tlogs(run, ref).failed]
+    earlier = compare_tlogs(run, ref, end_s=19.0)
+    assert earlier.passed
+    assert earlier.field("GLOBAL_POSITION_INT.relative_alt").max_dev == pytest.approx(0.0, abs=1e-3)
+    assert earlier.field("GLOBAL_POSITION_INT.relative_alt").note == ""  # the window is not a coverage gap
+    assert not compare_tlogs(run, ref, start_s=5.0, end_s=25.0).passed
+    assert cli.main(["compare", run, ref, "--until", "19"]) == 0
+    assert cli.main(["compare", run, ref, "--until", "25"]) == 1
+    with pytest.raises(ToleranceError, match="window is empty"):
+        compare_tlogs(run, ref, start_s=10.0, end_s=10.0)
+    assert cli.main(["compare", run, ref, "--from", "10", "--until", "5"]) == 2
+
+
 def test_time_tolerance_lets_the_run_lead_or_lag_but_not_deviate(ref, tmp_path, capsys):
     # armed 0.5 s late, compared on the log's own clock: 2.5 m east of the reference at 5 m/s
     # (recorded 1 s longer, so that the run covers the reference's last samples shifted)
