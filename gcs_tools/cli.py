@@ -707,16 +707,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
             # Fields given explicitly: the config file may hold tolerances for others.
             from_config = set(tolerances) - {t.partition("=")[0].strip() for t in args.tol}
             tolerances = {k: v for k, v in tolerances.items() if k in args.fields or k not in from_config}
-        result = compare_tlogs(
-            args.run,
-            args.reference,
-            fields=args.fields,
-            tolerances=tolerances,
-            align=args.align,
-            start_s=args.start_s,
-            time_tol_s=args.time_tol_s,
-            end_s=args.end_s,
-        )
+        window = dict(align=args.align, start_s=args.start_s, end_s=args.end_s, time_tol_s=args.time_tol_s)
+        result = compare_tlogs(args.run, args.reference, fields=args.fields, tolerances=tolerances, **window)
     except (ToleranceError, TlogError, ValueError) as exc:
         err(str(exc))
         return EXIT_USAGE
