@@ -173,7 +173,10 @@ class UdpOut(_UdpReader, Transport):
 
 class UdpIn(_UdpReader, Transport):
     """Bound without SO_REUSEADDR: a port another socket holds (even one that set
-    SO_REUSEADDR, as pymavlink's udpin does) is refused instead of silently shared."""
+    SO_REUSEADDR, as pymavlink's udpin does) is refused instead of silently shared. Peers are
+    learnt from what arrives, as pymavlink's udpin `clients`, except a sender the kernel guard
+    throttles: while it floods it is not a peer (no telemetry is sent to it and it holds none of
+    the MAX_UDP_PEERS slots); once freed, its next datagram makes it one again."""
 
     def __init__(self, ep: Endpoint) -> None:
         super().__init__(ep)
@@ -190,8 +193,11 @@ class UdpIn(_UdpReader, Transport):
 
     def recv(self, now_s: float) -> list[Datagram]:
         out = []
+        throttled = self.guard.throttled
         for data, addr in self._read(self.sock, now_s):
-            if addr in self._peers or len(self._peers) < MAX_UDP_PEERS:
+            if addr in throttled:  # a flooder: heard, but not sent the telemetry nor given a slot
+                self._peers.pop(addr, None)
+            elif addr in self._peers or len(self._peers) < MAX_UDP_PEERS:
                 self._peers[addr] = now_s
             out.append(Datagram(data, addr))
         for addr, seen in list(self._peers.items()):

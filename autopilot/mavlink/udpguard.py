@@ -26,7 +26,7 @@ SK_MEMINFO_DROPS = 8  # index of the drop counter in SO_MEMINFO's u32 array
 MIN_FRAME = 8  # bytes: a MAVLink v1 frame with an empty payload (v2 needs 12)
 UDP_HEADER = 8  # a UDP socket's filter sees the UDP header before the payload
 FLOOD_RATE = 2000.0  # datagrams per second (of the transport's clock) from one sender
-THROTTLE_SAMPLE = 64  # a throttled sender gets one datagram in this many through
+THROTTLE_SAMPLE = 256  # a throttled sender gets one datagram in this many through (a power of 2)
 MAX_THROTTLED = 8  # senders throttled at once (keeps the program short)
 WINDOW_S = 1.0  # rate window
 

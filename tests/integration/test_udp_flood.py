@@ -69,6 +69,17 @@ def _flood_and_ask(v, addr, flooder, payloads, steps: int, per_step: int):
     return asked, answered, sent, status
 
 
+def _drain(s: socket.socket) -> int:
+    """Datagrams waiting on `s`, read and counted."""
+    n = 0
+    while True:
+        try:
+            s.recv(65536)
+        except BlockingIOError:
+            return n
+        n += 1
+
+
 @pytest.fixture
 def linux_filter():
     s = _socket()
@@ -107,13 +118,18 @@ def test_a_sender_flooding_valid_mavlink_is_throttled_and_released_when_it_stops
         room = min(2 * UDP_RCVBUF_BYTES, 2 * int(fh.read()))
     assert udp.sock.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF) == room
     assert udp.dropped >= udp.guard.kernel_dropped
+    assert me not in udp._peers and len(udp._peers) == 1  # the GCS's slot only: no telemetry to a flooder
+    _drain(flooder)
     v.run_for(2.5)  # the flood has stopped: two rate windows later the sender is free again
     assert udp.guard.throttled == set()
+    assert _drain(flooder) == 0  # 2.5 s of HEARTBEATs went out, none to it
     got_before = server.links[0].stats.received
     for _ in range(5):
         flooder.sendto(beats[0], addr)
     v.run_for(0.1)
     assert server.links[0].stats.received - got_before == 5  # all through again
+    v.run_for(1.0)
+    assert me in udp._peers and _drain(flooder) > 0  # a peer again, sent the telemetry
     flooder.close()
     udp.close()
 
