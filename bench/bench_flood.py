@@ -13,9 +13,14 @@ time_boot_ms the GCS receives), the vehicle's CPU per simulated second, PARAM_RE
 answered within 2 s and the latencies, the vehicle's RSS growth, SYS_STATUS drop_rate_comm
 (median and max over the phase) and errors_comm (uint16, wraps), the load, and whether issue
 13's goals hold (pacing within 10 %, every request answered within 2 s, RSS growth < 10 MB,
-drops counted). Loopback only, bounded in count and time.
+drops counted), with the time the vehicle's main thread waited for a CPU (schedstat: what the
+machine, not the vehicle, costs it). With --repeat N the phases run N rounds in turn and the
+medians follow; each flood's pacing is also given relative to the decoy phase of its round, the
+share of pacing the vehicle's own receive path loses once the flooder's CPU is set aside (on a
+2-core machine the flooder takes one core, which no code in the vehicle can win back). Both the
+absolute and the relative figure are printed. Loopback only, bounded in count and time.
 
-    .venv/bin/python bench/bench_flood.py --seconds 20 --speedup 5
+    .venv/bin/python bench/bench_flood.py --seconds 20 --speedup 5 --repeat 3
 """
 
 from __future__ import annotations
@@ -52,6 +57,15 @@ def cpu_s(pid: int) -> float:
     with open(f"/proc/{pid}/stat") as fh:
         f = fh.read().rsplit(")", 1)[1].split()
     return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def run_wait_s(pid: int) -> float:
+    """Time the vehicle's main thread spent runnable but waiting for a CPU (schedstat), s."""
+    try:
+        with open(f"/proc/{pid}/schedstat") as fh:
+            return int(fh.read().split()[1]) * 1e-9
+    except (OSError, IndexError, ValueError):
+        return 0.0
 
 
 PHASES = ("quiet", "decoy", "junk", "valid")
@@ -95,6 +109,7 @@ def phase(
     gcs_drops0 = kernel_drops(gcs.port) or 0
     rss0 = rss_kb(pid)
     cpu0 = cpu_s(pid)
+    wait0 = run_wait_s(pid)
     t0 = time.monotonic()
     tb0 = None
     tb1 = None
@@ -130,6 +145,7 @@ def phase(
         rate = q.get(timeout=5) / seconds if not q.empty() else 0.0
     if decoy is not None:
         decoy.close()
+    wait = (run_wait_s(pid) - wait0) / max(time.monotonic() - t0, 1e-3)
     pacing = None
     cpu_per_sim = None
     if tb0 and tb1 and tb1[0] > tb0[0]:
@@ -144,6 +160,7 @@ def phase(
         rate=rate,
         pacing=pacing,
         cpu_per_sim=cpu_per_sim,
+        wait=wait,
         asked=asked,
         answered=within,
         lat_med=statistics.median(latencies) if latencies else None,
@@ -166,7 +183,7 @@ def phase(
     verdict = ", ".join(f"{name} {'ok' if good else 'MISSED'}" for name, good in goals)
     print(
         f"{label:>10}: {rate / 1000:7.1f} k datagrams/s | pacing {pace} of {speedup:g}x | "
-        f"vehicle CPU {cpu} ms per sim s | "
+        f"vehicle CPU {cpu} ms per sim s, waited for a CPU {wait * 1000:.0f} ms per wall s | "
         f"PARAM_REQUEST_READ {within}/{asked} within 2 s ({lat}; {late} late, {lost} lost; "
         f"{gcs_drops} datagrams dropped by the GCS's own socket) | "
         f"RSS {res['rss_mb']:+.1f} MB | "
@@ -176,6 +193,51 @@ def phase(
         flush=True,
     )
     return res
+
+
+def _median(xs: list) -> float | None:
+    xs = [x for x in xs if x is not None]
+    return statistics.median(xs) if xs else None
+
+
+def _ms(rs: list[dict], key: str) -> float | None:
+    x = _median([r[key] for r in rs])
+    return None if x is None else 1000 * x
+
+
+def summary(rounds: list[dict], phases: list[str]) -> None:
+    """Medians over the rounds, and the pacing of each flood relative to the decoy phase of the
+    same round: the decoy costs the vehicle only the CPU the flooder process takes from this
+    machine, so the ratio is what the vehicle's own receive path loses to the flood."""
+
+    def fmt(x, f="{:.2f}"):
+        return "n/a" if x is None else f.format(x)
+
+    print(f"medians over {len(rounds)} round(s):")
+    for p in phases:
+        rs = [r[p] for r in rounds]
+        pace = _median([x["pacing"] for x in rs])
+        line = (
+            f"{p:>10}: pacing {fmt(pace)} (runs {', '.join(fmt(x['pacing']) for x in rs)}) | "
+            f"vehicle CPU {fmt(_ms(rs, 'cpu_per_sim'), '{:.0f}')} ms per sim s | "
+            f"waited for a CPU {fmt(_ms(rs, 'wait'), '{:.0f}')} ms per wall s | "
+            f"answered {sum(x['answered'] for x in rs)}/{sum(x['asked'] for x in rs)} within 2 s | "
+            f"RSS max {max(x['rss_mb'] for x in rs):+.1f} MB"
+        )
+        if p in ("junk", "valid") and "decoy" in phases:
+            rel = [
+                r[p]["pacing"] / r["decoy"]["pacing"] if r[p]["pacing"] and r["decoy"]["pacing"] else None
+                for r in rounds
+            ]
+            mrel = _median(rel)
+            ok = mrel is not None and abs(mrel - 1) <= 0.1
+            line += (
+                f" | relative to decoy {fmt(mrel)} (runs {', '.join(fmt(x) for x in rel)}): "
+                f"{'within' if ok else 'NOT within'} 10 %"
+            )
+        if pace is not None:
+            line += f" | absolute: {'within' if abs(pace - 1) <= 0.1 else 'NOT within'} 10 % of the asked speedup"
+        print(line, flush=True)
 
 
 def main() -> int:
@@ -190,14 +252,17 @@ def main() -> int:
         default=0,
         help="nice increment of the flooder (e.g. 19: it gets the CPU the vehicle leaves, less contention)",
     )
+    ap.add_argument("--repeat", type=int, default=1, help="rounds of all the phases, in turn (medians are printed)")
     a = ap.parse_args()
     phases = [p.strip() for p in a.phases.split(",") if p.strip()]
     if not phases or any(p not in PHASES for p in phases):
         ap.error(f"--phases takes a comma-separated list of {', '.join(PHASES)}")
     if not 1 <= a.seconds <= 120:
         ap.error("--seconds must be 1..120")
+    if not 1 <= a.repeat <= 10:
+        ap.error("--repeat must be 1..10")
     port = free_port()
-    total = len(phases) * a.seconds + 20
+    total = a.repeat * len(phases) * a.seconds + 60
     veh = spawn_vehicle(
         f"udpin:127.0.0.1:{port}", speedup=a.speedup, duration_s=total * a.speedup, cwd=ROOT, stdout=subprocess.DEVNULL
     )
@@ -231,8 +296,14 @@ def main() -> int:
             steady = time.monotonic() - held[0][0] >= 2.9 and max(r for _, r in held) - held[0][1] < 1024
             if steady and time.monotonic() - t_start >= 5:
                 break
-        for p in phases:
-            phase(p, gcs, veh.pid, port, a.speedup, a.seconds, a.max_datagrams, a.flooder_nice)
+        rounds = []
+        for r in range(a.repeat):
+            if a.repeat > 1:
+                print(f"round {r + 1} of {a.repeat}", flush=True)
+            rounds.append(
+                {p: phase(p, gcs, veh.pid, port, a.speedup, a.seconds, a.max_datagrams, a.flooder_nice) for p in phases}
+            )
+        summary(rounds, phases)
     finally:
         gcs.close()
         veh.terminate()
