@@ -21,6 +21,9 @@ share of pacing the vehicle's own receive path loses once the flooder's CPU is s
 absolute and the relative figure are printed. Loopback only, bounded in count and time.
 
     .venv/bin/python bench/bench_flood.py --seconds 20 --speedup 5 --repeat 3
+
+--poll-cost runs the vehicle in this process instead and prints the CPU time its MAVLink polls
+take per wall second in each phase (the thread's own CPU time: waiting for a CPU is not in it).
 """
 
 from __future__ import annotations
@@ -240,6 +243,85 @@ def summary(rounds: list[dict], phases: list[str]) -> None:
         print(line, flush=True)
 
 
+def poll_cost(speedup: float, seconds: float, max_datagrams: int, phases: list[str]) -> None:
+    """--poll-cost: a quadcopter in this process on a real udpin socket, paced at `speedup`, a
+    GCS socket asking for 10 Hz streams, and for each phase the CPU time (this thread's, so
+    waiting for a CPU is not counted) the MAVLink server's polls take per wall second: what the
+    vehicle's own receive, dispatch and send paths cost under the flood, apart from the machine."""
+    from autopilot.mavlink.transport import Endpoint, UdpIn
+    from autopilot.sitl.pacer import Pacer
+    from autopilot.sitl.runner import attach_mavlink
+    from autopilot.sitl.vehicles import vehicle_class
+
+    v = vehicle_class("quadcopter")(seed=1)
+    pacer = Pacer(speedup)
+    udp = UdpIn(Endpoint("udpin", "127.0.0.1", 0))
+    server = attach_mavlink(v, [udp], pacer)
+    port = udp.sock.getsockname()[1]
+    spent = [0.0, 0]
+    poll = server.poll
+
+    def timed(now_us: int, wall_s: float) -> None:
+        t = time.thread_time()
+        poll(now_us, wall_s)
+        spent[0] += time.thread_time() - t
+        spent[1] += 1
+
+    server.poll = timed
+    gcs = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    gcs.bind(("127.0.0.1", 0))
+    gcs.setblocking(False)
+    enc = mavlink2.MAVLink(None, srcSystem=255, srcComponent=190)
+    beat = mavlink2.MAVLink_heartbeat_message(6, 8, 0, 0, 4, 3).pack(enc)
+    gcs.sendto(beat, ("127.0.0.1", port))
+    gcs.sendto(mavlink2.MAVLink_request_data_stream_message(1, 1, 0, 10, 1).pack(enc), ("127.0.0.1", port))
+    print(f"poll cost: quadcopter in this process, udpin:127.0.0.1:{port}, speedup {speedup:g}", flush=True)
+    for label in ["warm-up"] + phases:
+        proc = decoy = None
+        if label not in ("quiet", "warm-up"):
+            target = port
+            if label == "decoy":
+                decoy = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+                decoy.bind(("127.0.0.1", 0))
+                target = decoy.getsockname()[1]
+            proc = mp.Process(target=flooder, args=(target, label, seconds, max_datagrams, mp.Queue()), daemon=True)
+            proc.start()
+        received, got, sim0 = server.links[0].stats.received, 0, v.sched.time_us
+        spent[:] = [0.0, 0]
+        pacer.reset(v.sched.time_us)
+        t0 = next_beat = time.monotonic()
+        while time.monotonic() - t0 < seconds:
+            v.run_for(0.02)
+            pacer.pace(v.sched.time_us)
+            while True:
+                try:
+                    gcs.recv(65536)
+                except BlockingIOError:
+                    break
+                got += 1
+            if time.monotonic() >= next_beat:
+                gcs.sendto(beat, ("127.0.0.1", port))
+                next_beat += 1.0 / speedup  # 1 Hz of vehicle time
+        wall = time.monotonic() - t0
+        if proc is not None:
+            proc.join(timeout=5)
+        if decoy is not None:
+            decoy.close()
+        if label == "warm-up":
+            continue
+        print(
+            f"{label:>10}: server polls {spent[0] / wall * 1000:5.1f} ms CPU per wall s "
+            f"({spent[0] / max(spent[1], 1) * 1e6:4.0f} us per poll, {spent[1] / wall:.0f} polls/s) | "
+            f"{(server.links[0].stats.received - received) / wall:6.0f} messages/s parsed | "
+            f"{got / wall:4.0f} datagrams/s to the GCS | "
+            f"pacing {(v.sched.time_us - sim0) * 1e-6 / wall / speedup:.2f} | "
+            f"peers {len(udp._peers)}, throttled {len(udp.guard.throttled)}",
+            flush=True,
+        )
+    udp.close()
+    gcs.close()
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seconds", type=float, default=20.0, help="length of each phase (wall s)")
@@ -252,6 +334,11 @@ def main() -> int:
         default=0,
         help="nice increment of the flooder (e.g. 19: it gets the CPU the vehicle leaves, less contention)",
     )
+    ap.add_argument(
+        "--poll-cost",
+        action="store_true",
+        help="instead: the vehicle in this process, the CPU its MAVLink polls take per phase",
+    )
     ap.add_argument("--repeat", type=int, default=1, help="rounds of all the phases, in turn (medians are printed)")
     a = ap.parse_args()
     phases = [p.strip() for p in a.phases.split(",") if p.strip()]
@@ -261,6 +348,10 @@ def main() -> int:
         ap.error("--seconds must be 1..120")
     if not 1 <= a.repeat <= 10:
         ap.error("--repeat must be 1..10")
+    if a.poll_cost:
+        for _ in range(a.repeat):
+            poll_cost(a.speedup, a.seconds, a.max_datagrams, phases)
+        return 0
     port = free_port()
     total = a.repeat * len(phases) * a.seconds + 60
     veh = spawn_vehicle(
