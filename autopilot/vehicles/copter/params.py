@@ -118,4 +118,5 @@ COPTER_PARAMS += [
     ParamSpec("CIRCLE_RADIUS", 1000, 0, 200000, "cm", "NAV_LOITER_TURNS radius when the item gives 0"),
     ParamSpec("CIRCLE_RATE", 20, -90, 90, "deg/s", "NAV_LOITER_TURNS angular rate limit"),
     *FENCE_RALLY_PARAMS,
+    int_spec("FS_CRASH_CHECK", 1, 0, 1, "crash check: 0 off, 1 disarm after 2 s beyond 30 deg of the wanted lean"),
 ]
