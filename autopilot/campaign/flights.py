@@ -20,6 +20,7 @@ os.environ.setdefault("MAVLINK20", "1")
 from pymavlink import mavutil  # noqa: E402
 from pymavlink.dialects.v20 import ardupilotmega as mav2  # noqa: E402
 
+from autopilot.campaign import mission_end as me  # noqa: E402
 from autopilot.mavlink.transport import MemoryTransport  # noqa: E402
 from autopilot.sitl.pacer import SimClock  # noqa: E402
 from autopilot.sitl.runner import attach_mavlink  # noqa: E402
@@ -35,7 +36,6 @@ NAV_POSITION_CMDS = (
     mav2.MAV_CMD_NAV_LAND,
 )
 CRASH_TILT_DEG = 75.0
-MISSION_TIMEOUT_S = 1800.0
 
 
 class FlightError(RuntimeError):
@@ -220,15 +220,19 @@ def _cross_track(rows, a, b, seq) -> list[float]:
     return out
 
 
-def fly_mission(plant: str, params: dict, seed: int, path: str) -> dict:
+def fly_mission(plant: str, params: dict, seed: int, path: str, limits: dict | None = None) -> dict:
     """Fly a QGC WPL mission on `plant`; metrics: items reached of total, success, mission time,
     closest approach to each position item (truth), cross-track max and RMS on the legs between
-    waypoints, largest altitude, crashed (tilt beyond CRASH_TILT_DEG)."""
-    from autopilot.frames import geodetic_to_ne
-
+    waypoints, largest altitude, crashed (tilt beyond CRASH_TILT_DEG). A flight past its time
+    limit or without progress (mission_end.py; `limits` may set time_limit_s, no_progress_s)
+    raises FlightEnded with the reason and these metrics."""
     wpl = read_mission(path)
     items = _mission_items(wpl)
     v = _vehicle(plant, params, seed)
+    limits = limits or {}
+    speed = v.stack.params.get("WPNAV_SPEED")
+    limit_s = limits.get("time_limit_s") or me.time_limit_s(wpl, speed / 100.0 if speed else None)
+    watch = me.ProgressWatch(wpl, limits.get("no_progress_s") or me.NO_PROGRESS_S)
     g = InProcessGcs(v)
     g.wait_heartbeat()
     copter = g.heartbeat.type in COPTER_TYPES
@@ -256,7 +260,11 @@ def fly_mission(plant: str, params: dict, seed: int, path: str) -> dict:
     reached: set[int] = set()
     last = len(items) - 1
     complete = False
-    while v.time_s - t0 < MISSION_TIMEOUT_S:
+    ended = None
+    while ended is None:
+        if v.time_s - t0 >= limit_s:
+            ended = f"mission time limit {limit_s:.0f} s reached at item {current[0]}"
+            break
         g.step(0.1)
         for mc in g.take("MISSION_CURRENT"):
             current[0] = mc.seq
@@ -269,7 +277,19 @@ def fly_mission(plant: str, params: dict, seed: int, path: str) -> dict:
         if not copter and (complete or last in reached or not g.armed):
             complete = True
             break
+        n, e, up = v.truth_pose()[:3]
+        ended = watch.update(current[0], (n, e, up), v.time_s)
     g.inbox.clear()
+    m = _mission_metrics(v, wpl, rows, reached, t0, complete)
+    if ended:
+        raise me.FlightEnded(ended, m)
+    return m
+
+
+def _mission_metrics(v, wpl: list, rows: list, reached: set, t0: float, complete: bool) -> dict:
+    from autopilot.frames import geodetic_to_ne
+
+    last = len(wpl) - 1
     home = v.home
     m = {
         "items_total": float(last),

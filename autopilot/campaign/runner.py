@@ -29,7 +29,12 @@ def run_case(case: dict) -> dict:
     start = time.perf_counter()
     try:
         metrics = sc.run_scenario(
-            case["plant"], case["controller"], case["scenario"], int(case["seed"]), dict(case.get("params", {}))
+            case["plant"],
+            case["controller"],
+            case["scenario"],
+            int(case["seed"]),
+            dict(case.get("params", {})),
+            dict(case.get("limits", {})),
         )
         status, error = "ok", ""
         clean = {}
@@ -41,7 +46,9 @@ def run_case(case: dict) -> dict:
     except Exception as exc:  # a raising run is a failed row, not a lost campaign
         tb = traceback.extract_tb(exc.__traceback__)
         where = f" at {os.path.basename(tb[-1].filename)}:{tb[-1].lineno}" if tb else ""
-        status, error, metrics = "failed", f"{type(exc).__name__}: {exc}{where}", {}
+        status, error = "failed", f"{type(exc).__name__}: {exc}{where}"
+        # a flight ended early (mission_end.FlightEnded) keeps the metrics of the part flown
+        metrics = {k: float(v) for k, v in getattr(exc, "metrics", {}).items() if k not in RESERVED}
     return {
         "status": status,
         "error": error,

@@ -186,8 +186,11 @@ def check_scenario(plant: str, scenario) -> str | None:
     return None
 
 
-def run_scenario(plant: str, controller: str, scenario: str, seed: int, params: dict) -> dict:
-    """Fly one case; returns its metrics. Raises on failure (the runner records it)."""
+def run_scenario(
+    plant: str, controller: str, scenario: str, seed: int, params: dict, limits: dict | None = None
+) -> dict:
+    """Fly one case; returns its metrics. Raises on failure (the runner records it). `limits`
+    (the spec's time_limit_s, no_progress_s) end a mission flight early (mission_end.py)."""
     p = {**params, **controller_params(plant, controller)}
     if plant == "airship":
         p["_law"] = _AIRSHIP_LAW[controller]
@@ -195,7 +198,7 @@ def run_scenario(plant: str, controller: str, scenario: str, seed: int, params: 
         p.pop("_law", None)
         from autopilot.campaign.flights import fly_mission
 
-        return fly_mission(plant, p, seed, mission_path(scenario))
+        return fly_mission(plant, p, seed, mission_path(scenario), limits)
     out = SCENARIOS[plant][scenario](plant, p, seed)
     # a column in upper case is a parameter axis (report.cell_axes): compare's IAE / ISE of a
     # one-axis scenario are metrics, so they are stored as iae / ise

@@ -28,6 +28,7 @@ import tomllib
 from dataclasses import dataclass, field, fields
 
 from autopilot.campaign import scenarios as sc
+from autopilot.campaign.mission_end import LIMIT_KEYS
 
 CORE_AXES = ("plant", "controller", "scenario", "seed")
 _SEED_RANGE = re.compile(r"^\s*(-?\d+)\s*\.\.\s*(-?\d+)\s*$")
@@ -52,11 +53,16 @@ class Case:
     scenario: str
     seed: int
     params: tuple[tuple[str, float], ...] = ()
+    limits: tuple[tuple[str, float], ...] = ()  # the spec's flight limits (mission_end.LIMIT_KEYS)
 
     def as_dict(self) -> dict:
-        """The fields in declaration order, `params` as a dict."""
+        """The fields in declaration order, `params` as a dict; `limits` only when set (so a
+        case without them keeps the hash it always had)."""
         d = {f.name: getattr(self, f.name) for f in fields(self)}
         d["params"] = dict(self.params)
+        d["limits"] = dict(self.limits)
+        if not self.limits:
+            del d["limits"]
         return d
 
     @property
@@ -82,6 +88,7 @@ class Spec:
     axes: dict[str, list]  # axis -> values, in the file's order
     constants: dict[str, float] = field(default_factory=dict)
     description: str = ""
+    limits: dict[str, float] = field(default_factory=dict)  # [campaign] time_limit_s, no_progress_s
 
     @property
     def param_axes(self) -> list[str]:
@@ -98,7 +105,16 @@ class Spec:
         for combo in itertools.product(*(self.axes[n] for n in names)):
             d = dict(zip(names, combo))
             params = {**self.constants, **{a: float(d[a]) for a in self.param_axes}}
-            out.append(Case(d["plant"], d["controller"], d["scenario"], int(d["seed"]), tuple(sorted(params.items()))))
+            out.append(
+                Case(
+                    d["plant"],
+                    d["controller"],
+                    d["scenario"],
+                    int(d["seed"]),
+                    tuple(sorted(params.items())),
+                    tuple(sorted(self.limits.items())),
+                )
+            )
         return out
 
 
@@ -169,9 +185,19 @@ def parse_spec(text: str, path: str = "<spec>") -> Spec:
                 f"unknown table [{top}]; a spec has [campaign], [axes] and optionally [params]",
             )
     camp = doc.get("campaign", {})
+    limits = {}
     for k in camp:
-        if k not in ("name", "description"):
-            err(f"unknown key campaign.{k}; [campaign] takes name and description", k, "campaign")
+        if k in LIMIT_KEYS:
+            v = camp[k]
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v <= 86400:
+                err(f"campaign.{k}: a number of simulated seconds in (0, 86400], got {v!r}", k, "campaign")
+            limits[k] = float(v)
+        elif k not in ("name", "description"):
+            err(
+                f"unknown key campaign.{k}; [campaign] takes name, description, {', '.join(LIMIT_KEYS)}",
+                k,
+                "campaign",
+            )
     name = camp.get("name") or os.path.splitext(os.path.basename(path))[0]
     if not isinstance(name, str) or not re.match(r"^[A-Za-z0-9_.-]+$", name):
         err("campaign.name: letters, digits, '_', '-', '.' only", "name", "campaign")
@@ -254,7 +280,6 @@ def parse_spec(text: str, path: str = "<spec>") -> Spec:
         n *= len(vals)
     if n > MAX_CASES:
         raise SpecError(path, 0, f"{n} runs is more than {MAX_CASES}; split the campaign")
-    text_hash = hashlib.sha256(json.dumps({"axes": axes, "constants": constants}, sort_keys=True).encode()).hexdigest()[
-        :16
-    ]
-    return Spec(path, name, text_hash, axes, constants, camp.get("description", ""))
+    hashed = {"axes": axes, "constants": constants, **({"limits": limits} if limits else {})}
+    text_hash = hashlib.sha256(json.dumps(hashed, sort_keys=True).encode()).hexdigest()[:16]
+    return Spec(path, name, text_hash, axes, constants, camp.get("description", ""), limits)

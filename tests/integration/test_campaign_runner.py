@@ -143,3 +143,24 @@ def test_a_one_axis_scenarios_iae_is_a_metric_not_an_axis():
     assert report.cell_axes(rows) == ["plant", "controller", "scenario"]
     _axes, cells = report.summarise(rows)
     assert {c["count"] for c in cells if c["metric"] == "iae"} == {2}
+
+
+def test_a_mission_that_cannot_progress_ends_soon_as_a_failed_row_with_its_reason():
+    # at WPNAV_SPEED 20 cm/s the copter cannot close 1 m on the first corner in 3 s
+    case = {
+        "plant": "quadcopter",
+        "controller": "pid",
+        "scenario": "missions/quad_box_30m.waypoints",
+        "seed": 1,
+        "params": {"WPNAV_SPEED": 20.0},
+        "limits": {"no_progress_s": 3.0},
+    }
+    r = run_case(case)
+    assert r["status"] == "failed"
+    assert r["error"].startswith("FlightEnded: no progress towards item 2 for 3 s"), r["error"]
+    m = r["metrics"]  # the part flown is kept
+    assert m["items_reached"] == 1.0 and m["success"] == 0.0
+    assert m["mission_time_s"] < 10.0
+    r = run_case({**case, "limits": {"time_limit_s": 4.0, "no_progress_s": 60.0}})
+    assert r["error"].startswith("FlightEnded: mission time limit 4 s reached at item 2"), r["error"]
+    assert 4.0 <= r["metrics"]["mission_time_s"] < 4.2
