@@ -6,6 +6,7 @@ compensated from a short state history."""
 from __future__ import annotations
 
 import math
+import sys
 from collections import deque
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -91,6 +92,7 @@ class Estimator:
         self._acc_sum = [0.0, 0.0, 0.0]
         self._acc_n = 0
         self._kf: KalmanFilter | None = None  # built when the origin is set (see kf)
+        self._fast_filter = None  # navfilter_kernel.fast_methods once use_compiled_filter agreed
         self._x0 = np.zeros(6)  # the navigation state until then
         self._h_gps = np.zeros((5, 6))
         self._h_gps[0, 0] = self._h_gps[1, 1] = 1.0
@@ -126,7 +128,27 @@ class Estimator:
         kf.x = self._x0
         kf.P = np.diag([100.0, 100.0, 100.0, 10.0, 10.0, 10.0])
         kf.inv = _inv
+        if self._fast_filter is not None:
+            for name, fn in self._fast_filter(kf).items():
+                setattr(kf, name, fn)
         return kf
+
+    def use_compiled_filter(self, kernel) -> bool:
+        """Give the navigation filter the compiled predict and update of `kernel`
+        (autopilot/navfilter_kernel.py, loaded by the caller), if on random cases they give
+        filterpy's state and covariance bit for bit; else a warning and filterpy stays. Safe
+        while the vehicle runs in another thread: both give the same bits."""
+        if self._fast_filter is not None:
+            return True
+        gps, baro = (self._r_gps, self._h_gps), (self._r_baro, self._h_baro)
+        if not kernel.agrees(self._make_kf(), self._make_kf(), gps, baro):
+            print("warning: the compiled navigation filter differs from filterpy's; not used", file=sys.stderr)
+            return False
+        self._fast_filter = kernel.fast_methods
+        if self._kf is not None:
+            for name, fn in kernel.fast_methods(self._kf).items():
+                setattr(self._kf, name, fn)
+        return True
 
     # -- samples ----------------------------------------------------------------------------
     def imu(self, s: ImuSample) -> None:

@@ -119,11 +119,14 @@ class AirshipVehicle(SimVehicleBase):
                 self.gust_until_us = None
 
     def use_compiled_physics(self) -> bool:
-        """The numba-compiled physics step and IMU specific force, bit-identical
-        (plants/common/kernels.py)."""
+        """The numba-compiled physics step and IMU specific force (plants/common/kernels.py)
+        and the navigation filter's predict and update (autopilot/navfilter_kernel.py), each
+        bit-identical to the Python one; True if both are in use."""
         from plants.common import compiled
 
-        return compiled.use_compiled_step(self.plant)
+        kern = compiled.kernel("autopilot.navfilter_kernel")
+        nav = kern is not None and self.airship.estimator.inner.use_compiled_filter(kern)
+        return compiled.use_compiled_step(self.plant) and nav
 
     def gust_active(self) -> bool:
         return self.gust_until_us is not None
