@@ -164,10 +164,14 @@ class DoraVehicle(SimVehicleBase):
         self.x = self.plant.step(now_us * 1e-6, self.x, self.u, 1.0 / BASE_HZ)
 
     def use_compiled_physics(self) -> bool:
-        """The numba-compiled physics step, bit-identical (plants/common/kernels.py)."""
+        """The numba-compiled physics step (plants/common/kernels.py) and observer step
+        (autopilot/vehicles/dora/observer_kernel.py), each bit-identical to the Python one;
+        True if both are in use."""
         from plants.common import compiled
 
-        return compiled.use_compiled_step(self.plant)
+        kern = compiled.kernel("autopilot.vehicles.dora.observer_kernel")
+        obs = kern is not None and kern.use_compiled(self.stack)
+        return compiled.use_compiled_step(self.plant) and obs
 
     # -- truth -----------------------------------------------------------------------------
     def truth_pose(self) -> tuple[float, float, float, float, float, float]:

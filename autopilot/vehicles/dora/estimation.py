@@ -89,6 +89,7 @@ class DoraEstimator:
         self.config = config
         self.first = HeadingFrameObserver(d.Ad, d.Bd, d.L_kf if config == 2 else d.L_pp)
         self.second = HeadingFrameObserver(d.Ad, d.Bd, d.L_kf6) if config == 3 else None
+        self.fast = None  # observer_kernel.fast_update once checked: the same step, compiled
 
     @property
     def initialised(self) -> bool:
@@ -101,6 +102,15 @@ class DoraEstimator:
 
     def update(self, gps_xy: Sequence[float], psi_meas: float, u: Sequence[float], psi_ref: float = 0.0) -> None:
         y = (gps_xy[0], gps_xy[1], psi_meas)
+        f, s = self.first, self.second
+        if (
+            self.fast is not None
+            and f.initialised
+            and (s is None or s.initialised)
+            and all(map(math.isfinite, (*y, *f.nu.tolist())))
+        ):
+            self.fast(self, y, u, psi_ref)
+            return
         n = self.first.nu.tolist()  # observer 1's (u, v, r) for this same step
         bu = self.first.Bd @ np.array(u, dtype=float)  # the same product for both (one Bd)
         self.first.update(y, u, psi_ref, bu)

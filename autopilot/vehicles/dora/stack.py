@@ -99,6 +99,9 @@ class DoraStack(FlightStack):
         self.d = d
         keep = self.estr.state() if getattr(self, "estr", None) is not None and self.estr.initialised else None
         self.estr = DoraEstimator(d, int(self.params["EST_TYPE"]))
+        check = getattr(self, "check_observer", None)  # set by observer_kernel.use_compiled
+        if check is not None:
+            self.estr.fast = check(self.estr)
         if keep is not None:
             self.estr.reset(keep[0], keep[1], keep[2])
         self.lqr = LqrLaw(d.K, self.t_min, self.t_max, B_ff=d.B_ff if self.params["DLQ_FF"] else None)
