@@ -37,6 +37,58 @@ def _inv(s: np.ndarray) -> np.ndarray:
     return np.linalg.inv(s)
 
 
+def attitude_step(q, b, w, f, acc_ref, mag_err, kp, kidt, dt):
+    """One IMU period of the complementary attitude filter: the gyro w less the bias b,
+    corrected by the tilt error (specific force f against the GPS-derived acceleration
+    acc_ref) and the held heading error mag_err, with gains kp and ki * dt = kidt. Returns
+    (q, bias, rates, accel_ned). Float arithmetic on tuples only, so numba compiles this
+    source to the same bits (autopilot/navfilter_kernel.py)."""
+    gx, gy, gz = w[0] - b[0], w[1] - b[1], w[2] - b[2]
+    qw, qx, qy, qz = q
+    # body->NED rotation matrix, used for every rotation below
+    r00 = 1 - 2 * (qy * qy + qz * qz)
+    r01 = 2 * (qx * qy - qw * qz)
+    r02 = 2 * (qx * qz + qw * qy)
+    r10 = 2 * (qx * qy + qw * qz)
+    r11 = 1 - 2 * (qx * qx + qz * qz)
+    r12 = 2 * (qy * qz - qw * qx)
+    r20 = 2 * (qx * qz - qw * qy)
+    r21 = 2 * (qy * qz + qw * qx)
+    r22 = 1 - 2 * (qx * qx + qy * qy)
+    # tilt error: measured specific-force direction vs. the one predicted from the
+    # GPS-derived acceleration, both in the body frame
+    fx, fy, fz = f
+    fn = math.sqrt(fx * fx + fy * fy + fz * fz)
+    ex, ey, ez = mag_err
+    if 0.5 * GRAVITY_MPS2 < fn < 1.5 * GRAVITY_MPS2:
+        an, ae, ad = acc_ref[0], acc_ref[1], acc_ref[2] - GRAVITY_MPS2
+        px, py, pz = (
+            r00 * an + r10 * ae + r20 * ad,
+            r01 * an + r11 * ae + r21 * ad,
+            r02 * an + r12 * ae + r22 * ad,
+        )
+        k = 1.0 / (fn * math.sqrt(px * px + py * py + pz * pz))
+        ex += (fy * pz - fz * py) * k
+        ey += (fz * px - fx * pz) * k
+        ez += (fx * py - fy * px) * k
+    bias = (b[0] - kidt * ex, b[1] - kidt * ey, b[2] - kidt * ez)
+    wx, wy, wz = gx + kp * ex, gy + kp * ey, gz + kp * ez
+    h = 0.5 * dt
+    qw, qx, qy, qz = (
+        qw + h * (-qx * wx - qy * wy - qz * wz),
+        qx + h * (qw * wx + qy * wz - qz * wy),
+        qy + h * (qw * wy - qx * wz + qz * wx),
+        qz + h * (qw * wz + qx * wy - qy * wx),
+    )
+    n = 1.0 / math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    accel_ned = (
+        r00 * fx + r01 * fy + r02 * fz,
+        r10 * fx + r11 * fy + r12 * fz,
+        r20 * fx + r21 * fy + r22 * fz + GRAVITY_MPS2,
+    )
+    return (qw * n, qx * n, qy * n, qz * n), bias, (gx, gy, gz), accel_ned
+
+
 @dataclass(slots=True)
 class Estimate:
     """What the controllers fly on. Position is NED from the estimator origin. Treat it as
@@ -70,6 +122,7 @@ class Estimator:
     """Fed by `imu`, `gps`, `baro`, `mag` calls in time order; `estimate()` gives the result."""
 
     HISTORY_S = 0.5
+    _attitude_step = staticmethod(attitude_step)  # an instance's is the compiled one once swapped
 
     def __init__(self, config: EstimatorConfig | None = None, imu_rate_hz: int = 400) -> None:
         self.cfg = config or EstimatorConfig()
@@ -134,16 +187,18 @@ class Estimator:
         return kf
 
     def use_compiled_filter(self, kernel) -> bool:
-        """Give the navigation filter the compiled predict and update of `kernel`
-        (autopilot/navfilter_kernel.py, loaded by the caller), if on random cases they give
-        filterpy's state and covariance bit for bit; else a warning and filterpy stays. Safe
-        while the vehicle runs in another thread: both give the same bits."""
+        """Step the attitude filter and the navigation filter with the compiled attitude step,
+        predict and update of `kernel` (autopilot/navfilter_kernel.py, loaded by the caller),
+        if on random cases they give the Python results (filterpy's state and covariance) bit
+        for bit; else a warning and the Python steps stay. Safe while the vehicle runs in
+        another thread: both give the same bits."""
         if self._fast_filter is not None:
             return True
         gps, baro = (self._r_gps, self._h_gps), (self._r_baro, self._h_baro)
-        if not kernel.agrees(self._make_kf(), self._make_kf(), gps, baro):
-            print("warning: the compiled navigation filter differs from filterpy's; not used", file=sys.stderr)
+        if not (kernel.attitude_agrees() and kernel.agrees(self._make_kf(), self._make_kf(), gps, baro)):
+            print("warning: the compiled estimator steps differ from the Python ones; not used", file=sys.stderr)
             return False
+        self._attitude_step = kernel.attitude_step
         self._fast_filter = kernel.fast_methods
         if self._kf is not None:
             for name, fn in kernel.fast_methods(self._kf).items():
@@ -159,56 +214,11 @@ class Estimator:
             self._init_attitude(f)
             return
         cfg, dt = self.cfg, self.dt
-        b = self.gyro_bias
-        w = s.gyro_frd_rads
-        gx, gy, gz = w[0] - b[0], w[1] - b[1], w[2] - b[2]
-        qw, qx, qy, qz = self.q
-        # body->NED rotation matrix, used for every rotation below
-        r00 = 1 - 2 * (qy * qy + qz * qz)
-        r01 = 2 * (qx * qy - qw * qz)
-        r02 = 2 * (qx * qz + qw * qy)
-        r10 = 2 * (qx * qy + qw * qz)
-        r11 = 1 - 2 * (qx * qx + qz * qz)
-        r12 = 2 * (qy * qz - qw * qx)
-        r20 = 2 * (qx * qz - qw * qy)
-        r21 = 2 * (qy * qz + qw * qx)
-        r22 = 1 - 2 * (qx * qx + qy * qy)
-        # tilt error: measured specific-force direction vs. the one predicted from the
-        # GPS-derived acceleration, both in the body frame
-        fx, fy, fz = f
-        fn = math.sqrt(fx * fx + fy * fy + fz * fz)
-        ex, ey, ez = self._mag_err
-        if 0.5 * GRAVITY_MPS2 < fn < 1.5 * GRAVITY_MPS2:
-            an, ae, ad = self._acc_ref[0], self._acc_ref[1], self._acc_ref[2] - GRAVITY_MPS2
-            px, py, pz = (
-                r00 * an + r10 * ae + r20 * ad,
-                r01 * an + r11 * ae + r21 * ad,
-                r02 * an + r12 * ae + r22 * ad,
-            )
-            k = 1.0 / (fn * math.sqrt(px * px + py * py + pz * pz))
-            ex += (fy * pz - fz * py) * k
-            ey += (fz * px - fx * pz) * k
-            ez += (fx * py - fy * px) * k
-        kp, kidt = cfg.att_kp, cfg.att_ki * dt
-        b[0] -= kidt * ex
-        b[1] -= kidt * ey
-        b[2] -= kidt * ez
-        wx, wy, wz = gx + kp * ex, gy + kp * ey, gz + kp * ez
-        h = 0.5 * dt
-        qw, qx, qy, qz = (
-            qw + h * (-qx * wx - qy * wy - qz * wz),
-            qx + h * (qw * wx + qy * wz - qz * wy),
-            qy + h * (qw * wy - qx * wz + qz * wx),
-            qz + h * (qw * wz + qx * wy - qy * wx),
-        )
-        n = 1.0 / math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-        self.q = (qw * n, qx * n, qy * n, qz * n)
-        self.rates = (gx, gy, gz)
-        self.accel_ned = (
-            r00 * fx + r01 * fy + r02 * fz,
-            r10 * fx + r11 * fy + r12 * fz,
-            r20 * fx + r21 * fy + r22 * fz + GRAVITY_MPS2,
-        )
+        self.q, b, self.rates, self.accel_ned = self._attitude_step(
+            self.q, tuple(self.gyro_bias), tuple(s.gyro_frd_rads), tuple(f), tuple(self._acc_ref),
+            self._mag_err, cfg.att_kp, cfg.att_ki * dt, dt,
+        )  # fmt: skip
+        self.gyro_bias = list(b)
         if self.origin is not None:
             # the navigation filter runs at imu_rate / NAV_DIVIDER on the mean acceleration,
             # as ArduPilot's EKF down-samples its IMU

@@ -1,16 +1,23 @@
-"""filterpy's KalmanFilter.predict and update for the estimator's navigation filter, compiled
-by numba: the same products (np.dot, which numba hands to the same OpenBLAS kernels numpy
-uses), sums and order as filterpy 2.0's code, in one call each instead of twenty numpy calls.
-The GPS's 5 x 5 innovation inverse is solve(S, I), LAPACK's gesv as numpy's inv (numba's own
-inv is another routine); the baro's 1 x 1 is 1 / s, as autopilot.estimation._inv. `use_compiled(kf)` checks the
-results bit for bit against filterpy's on random cases before it swaps them in, so a swap in
-mid-flight leaves the trajectory as it was. Imports numba: load it through
-plants.common.compiled.kernel only."""
+"""The estimator's hot steps compiled by numba: its attitude step (estimation.attitude_step,
+the same source) and, for the navigation filter, filterpy's KalmanFilter.predict and update:
+the same products (np.dot, which numba hands to the same OpenBLAS kernels numpy uses), sums and
+order as filterpy 2.0's code, in one call each instead of twenty numpy calls. The GPS's 5 x 5
+innovation inverse is solve(S, I), LAPACK's gesv as numpy's inv (numba's own inv is another
+routine); the baro's 1 x 1 is 1 / s, as autopilot.estimation._inv.
+Estimator.use_compiled_filter checks the results bit for bit against the Python ones
+(filterpy's) on random cases before it swaps them in, so a swap in mid-flight leaves the
+trajectory as it was. Imports numba: load it through plants.common.compiled.kernel only."""
 
 from __future__ import annotations
 
+import random
+
 import numpy as np
 from numba import njit
+
+from autopilot import estimation
+
+attitude_step = njit(cache=True)(estimation.attitude_step)
 
 
 @njit(cache=True)
@@ -95,4 +102,19 @@ def agrees(reference, kf, gps: tuple, baro: tuple, n: int = 100, methods=fast_me
             fast[call](*args, **kw)
             if not (np.array_equal(reference.x, kf.x) and np.array_equal(reference.P, kf.P)):
                 return False
+    return True
+
+
+def attitude_agrees(n: int = 300, seed: int = 1) -> bool:
+    """True if the compiled attitude_step gives the Python one's result on n random cases
+    (unit quaternions, rates, specific forces inside and outside the tilt-correction band)."""
+    rng = random.Random(seed)
+    for _ in range(n):
+        q = [rng.gauss(0, 1) for _ in range(4)]
+        norm = sum(v * v for v in q) ** 0.5
+        vec = lambda s: tuple(rng.uniform(-s, s) for _ in range(3))  # noqa: E731
+        f = (rng.gauss(0, 2), rng.gauss(0, 2), -rng.uniform(0.0, 2.0) * estimation.GRAVITY_MPS2)
+        args = (tuple(v / norm for v in q), vec(0.05), vec(3.0), f, vec(3.0), vec(0.1), 0.3, 0.02 / 400, 1 / 400)
+        if attitude_step(*args) != estimation.attitude_step(*args):
+            return False
     return True

@@ -64,11 +64,21 @@ def test_a_kernel_that_differs_is_refused_and_filterpy_stays(kernel, capsys):
 
         return {**m, "predict": predict}
 
-    off = SimpleNamespace(fast_methods=off_methods, agrees=functools.partial(kernel.agrees, methods=off_methods))
+    off = SimpleNamespace(
+        attitude_agrees=kernel.attitude_agrees,
+        attitude_step=kernel.attitude_step,
+        fast_methods=off_methods,
+        agrees=functools.partial(kernel.agrees, methods=off_methods),
+    )
     e = Estimator(imu_rate_hz=100)
     assert not e.use_compiled_filter(off)
-    assert "differs" in capsys.readouterr().err
+    assert "differ from the Python ones" in capsys.readouterr().err
     assert "predict" not in vars(e.kf)  # the library's method
+    assert "_attitude_step" not in vars(e)  # the Python attitude step
+
+
+def test_compiled_attitude_step_equals_the_python_one(kernel):
+    assert kernel.attitude_agrees(n=3000, seed=9)
 
 
 def test_the_swap_reaches_a_filter_built_before_or_after_it(kernel):
@@ -77,3 +87,4 @@ def test_the_swap_reaches_a_filter_built_before_or_after_it(kernel):
     assert before.use_compiled_filter(kernel) and after.use_compiled_filter(kernel)
     assert "predict" in vars(kf) and "update" in vars(kf)
     assert "predict" in vars(after.kf) and "update" in vars(after.kf)
+    assert before._attitude_step is kernel.attitude_step
