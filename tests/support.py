@@ -202,3 +202,17 @@ class LoopbackUdpThread:
         self._stop.set()
         self._thread.join(timeout=5)
         self.sock.close()
+
+
+def compiled_kernel_or_skip(module: str):
+    """The numba kernel module `module` (plants.common.compiled.kernel), or skip the test where
+    numba is missing or MAVSITL_JIT=0."""
+    import pytest
+
+    from plants.common import compiled
+
+    pytest.importorskip("numba")
+    k = compiled.kernel(module)
+    if k is None:
+        pytest.skip("MAVSITL_JIT=0")
+    return k

@@ -7,20 +7,15 @@ import math
 
 import numpy as np
 import pytest
+from support import compiled_kernel_or_skip
 
 from autopilot.sitl.vehicles import vehicle_class
 from autopilot.vehicles.dora.estimation import DoraEstimator
-from plants.common import compiled
-
-pytest.importorskip("numba")
 
 
 @pytest.fixture(scope="module")
 def kernel():
-    k = compiled.kernel("autopilot.vehicles.dora.observer_kernel")
-    if k is None:
-        pytest.skip("MAVSITL_JIT=0")
-    return k
+    return compiled_kernel_or_skip("autopilot.vehicles.dora.observer_kernel")
 
 
 @pytest.fixture(scope="module")

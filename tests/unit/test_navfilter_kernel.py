@@ -8,20 +8,16 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from support import compiled_kernel_or_skip
 
 from autopilot.estimation import Estimator
-from plants.common import compiled
 
-pytest.importorskip("numba")
 pytest.importorskip("filterpy")
 
 
 @pytest.fixture(scope="module")
 def kernel():
-    k = compiled.kernel("autopilot.navfilter_kernel")
-    if k is None:
-        pytest.skip("MAVSITL_JIT=0")
-    return k
+    return compiled_kernel_or_skip("autopilot.navfilter_kernel")
 
 
 @pytest.mark.parametrize("imu_hz", [100, 400])
