@@ -90,19 +90,35 @@ def _fields(est) -> list:
     return [(o.pos, o.psi, o.nu.tolist(), o.dist.tolist()) for o in (est.first, est.second) if o is not None]
 
 
+def _copy(est, states):
+    """A copy of est whose observers start from `states` (pos, psi, nu, dist per observer),
+    sharing est's gain matrices as they are (their layouts decide the bits)."""
+    c = copy.copy(est)
+    c.fast = None
+    c.first, c.second = (copy.copy(o) if o is not None else None for o in (est.first, est.second))
+    for o, (pos, psi, nu, dist) in zip((c.first, c.second), states):
+        if o is not None:
+            o.reset(pos[0], pos[1], psi)
+            o.nu, o.dist = np.array(nu), np.array(dist)
+    return c
+
+
 def agrees(est, n: int = 200, seed: int = 1) -> bool:
     """True if fast_update gives the Python update's observer states bit for bit on n random
-    steps, each from a copy of `est` (its gains) with a random state and sample."""
+    steps of est's observers (its gains), each from a random state and sample."""
     rng = random.Random(seed)
+    n_dist = len(est.first.dist)
     for _ in range(n):
-        slow = copy.deepcopy(est)
-        slow.fast = None
-        for o in (slow.first, slow.second):
-            if o is not None:
-                o.reset(rng.uniform(-300, 300), rng.uniform(-300, 300), rng.uniform(-7, 7))
-                o.nu = np.array([rng.uniform(-3, 3), rng.uniform(-1, 1), rng.uniform(-0.5, 0.5)])
-                o.dist = np.array([rng.uniform(-0.5, 0.5) for _ in o.dist])
-        fast = copy.deepcopy(slow)
+        states = [
+            (
+                (rng.uniform(-300, 300), rng.uniform(-300, 300)),
+                rng.uniform(-7, 7),
+                (rng.uniform(-3, 3), rng.uniform(-1, 1), rng.uniform(-0.5, 0.5)),
+                tuple(rng.uniform(-0.5, 0.5) for _ in range(n_dist)),
+            )
+            for _ in range(2)
+        ]
+        slow, fast = _copy(est, states), _copy(est, states)
         f = slow.first
         y = (f.pos[0] + rng.gauss(0, 3), f.pos[1] + rng.gauss(0, 3), rng.uniform(-4, 4))
         u, psi_ref = (rng.uniform(-30, 30), rng.uniform(-30, 30)), rng.uniform(-4, 4)
