@@ -161,10 +161,14 @@ class B747Vehicle(SimVehicleBase):
         self.x = self.plant.step(now_us * 1e-6, self.x, self.u, 1.0 / PHYSICS_HZ)
 
     def use_compiled_physics(self) -> bool:
-        """The numba-compiled physics step, bit-identical (plants/common/kernels.py)."""
+        """The numba-compiled physics step (plants/common/kernels.py) and state-feedback tick
+        (autopilot/vehicles/b747/law_kernel.py), each bit-identical to the Python one; True if
+        both are in use."""
         from plants.common import compiled
 
-        return compiled.use_compiled_step(self.plant)
+        kern = compiled.kernel("autopilot.vehicles.b747.law_kernel")
+        law = kern is not None and self.stack.ctl.use_compiled(kern)
+        return compiled.use_compiled_step(self.plant) and law
 
     # -- truth vs estimate -------------------------------------------------------------------
     def truth_pose(self) -> tuple[float, float, float, float, float, float]:

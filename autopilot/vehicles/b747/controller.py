@@ -34,6 +34,8 @@ class LateralController:
         self._observer: Observer | None = None
         self._feedback: StateFeedback | None = None
         self._sf_active = False  # a state-feedback law flew the last tick
+        self.fast = None  # law_kernel.fast_update once checked: the same tick, compiled
+        self.check_fast = None  # law_kernel.checked once the kernel is in use (redesigns)
         self.cascade = PidCascade(self._cascade_gains(), self.u_max)
         self.redesign()
         params.subscribe("", self._on_param)
@@ -107,6 +109,8 @@ class LateralController:
         if xhat is not None:
             self._observer.reset(xhat)
         self.cascade.set_gains(self._cascade_gains())
+        if self.check_fast is not None:
+            self.fast = self.check_fast(self)
 
     # -- running --------------------------------------------------------------------------
     @property
@@ -116,6 +120,17 @@ class LateralController:
     @property
     def uses_observer(self) -> bool:
         return self.kind != CTRL_PID and int(self.params["B7_OBSERVER"]) == 1
+
+    def use_compiled(self, kernel) -> bool:
+        """Fly the state-feedback ticks through `kernel` (law_kernel.py, loaded by the caller)
+        if it agrees with the Python tick on these gains, and check it again at each redesign.
+        True if in use."""
+        fast = kernel.checked(self)
+        if fast is None:
+            return False
+        self.check_fast = lambda ctl: kernel.checked(ctl, 50)
+        self.fast = fast
+        return True
 
     def reset(self, measured: LateralState) -> None:
         """Start the observer at the measured state and re-seed the PIDs (mode or law change)."""
@@ -146,6 +161,9 @@ class LateralController:
             if not self._sf_active and self._feedback.reference is not None:
                 self._feedback.reference.reset(x)
             self._sf_active = True
+            if self.fast is not None:
+                self.last_u = u = self.fast(self, x, r_ref, measured)  # the observer's step too
+                return u
             u = self._feedback.update(x, r_ref)
         # the observer runs every tick, whichever law flies, so a switch finds it converged
         self._observer.update(u, (measured.v_mps, measured.r_rads))

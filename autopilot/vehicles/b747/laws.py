@@ -61,7 +61,12 @@ class Observer:
     def update(self, u: Sequence[float], y: Sequence[float]) -> None:
         if not all(map(math.isfinite, (*u, *y))):
             return  # a bad sample is skipped; the estimate coasts on the model
-        self.xhat = self.F @ self.xhat + self.G @ np.array([u[0], u[1], y[0], y[1]])
+        self.xhat = observer_step(self.F, self.G, self.xhat, u[0], u[1], y[0], y[1])
+
+
+def observer_step(F, G, xhat, u0, u1, y0, y1):
+    """F xhat + G [u0, u1, y0, y1] (numpy, or numba compiling this source: law_kernel.py)."""
+    return F @ xhat + G @ np.array([u0, u1, y0, y1])
 
 
 class ReferenceModel:
@@ -81,20 +86,31 @@ class ReferenceModel:
 
     def step(self, r_ref: float) -> tuple[np.ndarray, np.ndarray]:
         """Advance one tick towards the turn at r_ref; returns (x_ref, u_ref)."""
-        wn = self.wn
-        phi_c = self.trim.phi_per_r * r_ref
-        pdot = wn * wn * (phi_c - self.phi) - 2.0 * wn * self.p
-        pdot = min(max(pdot, -self.pdot_max), self.pdot_max)
-        if abs(self.p) >= self.p_max and pdot * self.p > 0.0:
-            pdot = 0.0
-        s = np.array([self.p, self.r, self.phi, pdot])
-        u = self.ref.u_coef @ s
-        x = np.array([0.0, self.p, self.r, self.phi])
-        rdot = float(self.ref.r_coef @ s)
-        self.phi += self.p * self.dt
-        self.p = min(max(self.p + pdot * self.dt, -self.p_max), self.p_max)
-        self.r += rdot * self.dt
+        x, u, (self.phi, self.p, self.r) = self.advance(r_ref)
         return x, u
+
+    def advance(self, r_ref: float):
+        """reference_step from this model's state and constants."""
+        ref = self.ref
+        return reference_step(
+            self.phi, self.p, self.r, r_ref, self.wn, self.trim.phi_per_r, self.pdot_max, self.p_max, self.dt,
+            ref.u_coef, ref.r_coef,
+        )  # fmt: skip
+
+
+def reference_step(phi, p, r, r_ref, wn, phi_per_r, pdot_max, p_max, dt, u_coef, r_coef):
+    """One Euler step of ReferenceModel from (phi, p, r): returns (x_ref, u_ref, the next
+    (phi, p, r)). Numpy, or numba compiling this source (law_kernel.py)."""
+    phi_c = phi_per_r * r_ref
+    pdot = wn * wn * (phi_c - phi) - 2.0 * wn * p
+    pdot = min(max(pdot, -pdot_max), pdot_max)
+    if abs(p) >= p_max and pdot * p > 0.0:
+        pdot = 0.0
+    s = np.array([p, r, phi, pdot])
+    u = u_coef @ s
+    x = np.array([0.0, p, r, phi])
+    rdot = float(r_coef @ s)
+    return x, u, (phi + p * dt, min(max(p + pdot * dt, -p_max), p_max), r + rdot * dt)
 
 
 class StateFeedback:
@@ -114,8 +130,13 @@ class StateFeedback:
             x_ref, u_ref = self.reference.step(r_ref)
         else:
             x_ref, u_ref = r_ref * self.trim.x_per_r, r_ref * self.trim.u_per_r
-        u = u_ref - self.K @ (x.vector() - x_ref)
-        return _clip2(u, self.u_max)
+        return feedback(self.K, x.vector(), x_ref, u_ref, self.u_max)
+
+
+def feedback(K, x, x_ref, u_ref, u_max):
+    """u_ref - K (x - x_ref) clipped to +-u_max (numpy, or numba compiling this source)."""
+    u0, u1 = u_ref - K @ (x - x_ref)
+    return (float(min(max(u0, -u_max[0]), u_max[0])), float(min(max(u1, -u_max[1]), u_max[1])))
 
 
 @dataclass(frozen=True)
