@@ -32,6 +32,27 @@ class _Sink:
 FakeClock = SimClock  # the sim clock as the server's wall clock (deterministic timeouts)
 
 
+class _Received(list):
+    """The messages received, in order, and the same messages by type (`by_type`), so that a
+    test polling `of_type` every tick costs the messages of that type, not all of them."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.by_type: dict[str, list] = {}
+
+    def append(self, msg) -> None:
+        super().append(msg)
+        self.by_type.setdefault(msg.get_type(), []).append(msg)
+
+    def extend(self, msgs) -> None:
+        for msg in msgs:
+            self.append(msg)
+
+    def clear(self) -> None:
+        super().clear()
+        self.by_type.clear()
+
+
 class MemoryGcs:
     """Sends with `send(msg)`, collects everything the vehicle sent in `received`."""
 
@@ -41,7 +62,7 @@ class MemoryGcs:
         self.mav = mavlink2.MAVLink(self.sink, srcSystem=sysid, srcComponent=compid)
         self.parser = mavlink2.MAVLink(None)
         self.parser.robust_parsing = True
-        self.received: list = []
+        self.received = _Received()
         self._seen = 0
 
     def send(self, msg) -> None:
@@ -66,7 +87,7 @@ class MemoryGcs:
 
     def of_type(self, name: str) -> list:
         self.pump()
-        return [x for x in self.received if x.get_type() == name]
+        return list(self.received.by_type.get(name, ()))
 
     def clear(self) -> None:
         self.pump()
