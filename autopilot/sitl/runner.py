@@ -22,6 +22,13 @@ PACE_HZ = 100
 # numba's import and cache load cost seconds of CPU; at a slower pace the physics step it
 # speeds up costs a few percent of a core, which would not repay that in a typical run
 COMPILE_MIN_SPEEDUP = 4.0
+# a paced run at COMPILE_MIN_SPEEDUP or more loads its compiled physics only once it has flown
+# BEHIND_SIM_S of simulated time behind its pace since the warm-up (Pacer.overruns counts the
+# pace checks, PACE_HZ a simulated second, that were late): a run that keeps pace on the Python
+# step (a short test flight) never pays the ~2.5 s of CPU, and a moment's lag on a busy machine
+# does not make it pay them; the compiled step gives the same bits, so when it comes in does
+# not change the trajectory
+BEHIND_SIM_S = 5.0
 
 
 @dataclass
@@ -76,14 +83,25 @@ class Runner:
     options: RunOptions
     stop_event: threading.Event = field(default_factory=threading.Event)
     closers: list = field(default_factory=list)  # sinks to flush and close on exit
+    # the Pacer.overruns count at which run() loads the compiled physics (set by _warm_up)
+    compile_at: int | None = None
 
     def _warm_up(self) -> None:
         """After the first HEARTBEAT, in a thread: the vehicle's deferred work, then its
-        compiled physics when running unpaced or at COMPILE_MIN_SPEEDUP or faster."""
+        compiled physics when running unpaced; at COMPILE_MIN_SPEEDUP or faster, arms
+        `compile_at` so that run() loads it once the loop falls behind its pace."""
         self.vehicle.warm_up()
         speedup = self.options.speedup
-        if speedup == 0 or speedup >= COMPILE_MIN_SPEEDUP:
+        if speedup == 0:
             self.vehicle.use_compiled_physics()
+        elif speedup >= COMPILE_MIN_SPEEDUP:
+            self.compile_at = self.pacer.overruns + int(BEHIND_SIM_S * PACE_HZ)
+
+    def _compile_if_behind(self) -> None:
+        """Load the compiled physics in a thread once the pacer has counted `compile_at` overruns."""
+        if self.compile_at is not None and self.pacer.overruns >= self.compile_at:
+            self.compile_at = None
+            threading.Thread(target=self.vehicle.use_compiled_physics, name="compile", daemon=True).start()
 
     def run(self) -> None:
         sched = self.vehicle.sched
@@ -100,6 +118,7 @@ class Runner:
                     warm_up = False
                     threading.Thread(target=self._warm_up, name="warm-up", daemon=True).start()
                 self.pacer.pace(sched.time_us)
+                self._compile_if_behind()
                 if end_us is not None and sched.time_us >= end_us:
                     break
         finally:

@@ -1,11 +1,12 @@
 """Loading a plant's numba-compiled physics kernel and checking it bit for bit.
 
 A kernel module (plants/<plant>/kernel.py) imports numba, so it is imported only here, when a
-vehicle's `use_compiled_physics()` asks (the CLI's warm-up thread does, after the first
-HEARTBEAT). Its functions do the same IEEE operations in the same order as the pure-Python
-plant (no fast-math), and `checked` refuses a kernel whose results differ from the Python
-ones on a set of random cases, so swapping it in mid-flight leaves the trajectory as it was.
-MAVSITL_JIT=0 keeps every plant on its Python step (plants/copter/jit.py reads the same variable).
+vehicle's `use_compiled_physics()` asks (the CLI does, in a thread after the first HEARTBEAT,
+when the run is unpaced or falls behind a fast pace: autopilot/sitl/runner.py). Its functions
+do the same IEEE operations in the same order as the pure-Python plant (no fast-math), and
+`checked` refuses a kernel whose results differ from the Python ones on a set of random cases,
+so swapping it in mid-flight leaves the trajectory as it was. MAVSITL_JIT=0 keeps every
+plant on its Python step (plants/copter/jit.py reads the same variable).
 """
 
 from __future__ import annotations

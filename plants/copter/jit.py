@@ -5,9 +5,9 @@ The kernel is the same generated source as the pure-Python `step_lag` (plants/co
 compiled by numba without fast-math, so it does the same IEEE operations in the same order:
 at load it is checked bit for bit against the Python step on a set of states, and refused
 (with a warning) if any result differs. Importing numba takes a second or more, so nothing
-here is imported at start-up: the CLI's warm-up thread swaps the compiled step in after the
-first HEARTBEAT when the run is fast enough to repay the load (`Quadcopter.use_compiled_step`,
-runner.COMPILE_MIN_SPEEDUP), MAVSITL_JIT=1 compiles it whenever a Quadcopter is built,
+here is imported at start-up: the CLI swaps the compiled step in after the first
+HEARTBEAT when the run is unpaced or falls behind a fast pace (`Quadcopter.use_compiled_step`,
+runner.COMPILE_MIN_SPEEDUP and BEHIND_SIM_S), MAVSITL_JIT=1 compiles it whenever a Quadcopter is built,
 MAVSITL_JIT=0 never. The source is written once to a cache folder (MAVSITL_JIT_DIR,
 default ~/.cache/mavsitl/jit) so numba's cache=True can keep the machine code.
 """

@@ -7,6 +7,7 @@ import ast
 import os
 import subprocess
 import sys
+import threading
 
 import pytest
 
@@ -81,13 +82,19 @@ def test_lqr_designed_at_start_or_on_first_use_flies_bit_identically():
     assert lazy[-1][0][2] < -3.0  # and climbed towards 5 m
 
 
-@pytest.mark.parametrize(("speedup", "compiled"), [(0.0, True), (10.0, True), (4.0, True), (1.0, False), (2.5, False)])
-def test_warm_up_thread_compiles_the_physics_only_for_fast_runs(speedup, compiled):
+@pytest.mark.parametrize(
+    ("speedup", "compiled", "when_behind"),
+    [(0.0, True, True), (10.0, False, True), (4.0, False, True), (1.0, False, False), (2.5, False, False)],
+)
+def test_warm_up_thread_compiles_the_physics_only_for_fast_runs(speedup, compiled, when_behind):
     """The CLI's warm-up (Runner._warm_up): the deferred work first, then the compiled step
-    when the run is unpaced or at COMPILE_MIN_SPEEDUP or more (a fake vehicle records it)."""
-    from autopilot.sitl.runner import Runner, RunOptions
+    at once when the run is unpaced; at COMPILE_MIN_SPEEDUP or more only once the loop has
+    flown BEHIND_SIM_S behind its pace (Pacer.overruns), never on a slower pace (a fake
+    vehicle records it)."""
+    from autopilot.sitl.runner import BEHIND_SIM_S, PACE_HZ, Runner, RunOptions
 
     calls = []
+    done = threading.Event()
 
     class Vehicle:
         def warm_up(self):
@@ -95,10 +102,26 @@ def test_warm_up_thread_compiles_the_physics_only_for_fast_runs(speedup, compile
 
         def use_compiled_physics(self):
             calls.append("compiled")
+            done.set()
             return True
 
-    Runner(Vehicle(), server=None, pacer=None, options=RunOptions(speedup=speedup))._warm_up()
+    class Pacer:
+        overruns = 7  # overruns before the warm-up ends do not count
+
+    runner = Runner(Vehicle(), server=None, pacer=Pacer(), options=RunOptions(speedup=speedup))
+    runner._warm_up()
     assert calls == (["warm_up", "compiled"] if compiled else ["warm_up"])
+    if compiled:
+        return
+    Pacer.overruns += int(BEHIND_SIM_S * PACE_HZ) - 1  # a moment's lag short of the threshold
+    runner._compile_if_behind()
+    assert calls == ["warm_up"]
+    Pacer.overruns += 1
+    runner._compile_if_behind()
+    assert done.wait(10.0 if when_behind else 0.0) == when_behind
+    assert calls == (["warm_up", "compiled"] if when_behind else ["warm_up"])
+    runner._compile_if_behind()  # once only
+    assert calls.count("compiled") == (1 if when_behind else 0)
 
 
 HEAVY = ("filterpy", "control", "scipy.signal", "scipy.optimize", "matplotlib", "numba")
