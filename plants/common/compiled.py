@@ -14,6 +14,7 @@ from __future__ import annotations
 import importlib
 import os
 import sys
+import warnings
 from collections.abc import Callable, Iterable
 
 
@@ -29,8 +30,12 @@ def kernel(module: str):
         return None
     try:
         import numba  # noqa: F401
+        from numba.core.errors import NumbaPerformanceWarning
     except ImportError:
         return None
+    # The estimator kernels take the flight's own (strided) gain matrices on purpose: a
+    # contiguous copy would send the products down another BLAS path and change the last bits.
+    warnings.filterwarnings("ignore", message=r".*is faster on contiguous arrays", category=NumbaPerformanceWarning)
     return importlib.import_module(module)
 
 
