@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """Campaign throughput on Dask: one fixed campaign (DORA's 60 s hover in the seed's wind, the
-three observers x 4 seeds = 12 runs) on a LocalCluster with 1 and with 2 worker processes.
+three observers x 8 seeds = 24 runs) on a LocalCluster with 1 and with 2 worker processes.
 Prints, for each, the runs per second (cold: a new cluster, its start and the workers' first
 imports included; warm: a cluster whose every worker has already flown one case, as in a long
 campaign or on a cluster that stays up), their ratios, the mean cost of one run, the
 scheduler's overhead per task (empty tasks through the same cluster) and the size of a stored
 result row.
 
-Usage: python bench/bench_campaign.py [--workers 1,2] [--seeds 4] [--scenario wind-hover-60s]
+Usage: python bench/bench_campaign.py [--workers 1,2] [--seeds 8] [--scenario wind-hover-60s]
 The machine's load is printed too: on a shared machine the ratio says more about the other
 processes than about Dask.
 """
@@ -84,7 +84,7 @@ def warm_throughput(spec, workers: int) -> float:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--workers", default="1,2")
-    ap.add_argument("--seeds", type=int, default=4)
+    ap.add_argument("--seeds", type=int, default=8)  # 12 runs: the cluster start weighs as much as the runs
     ap.add_argument("--scenario", default="wind-hover-60s")
     args = ap.parse_args()
     spec = parse_spec(SPEC.format(scenario=args.scenario, seeds=args.seeds), "bench.toml")
