@@ -104,7 +104,7 @@ def test_box_mission_matches_its_reference_flight(sitl, controller, tmp_path):
     # aligned on each MISSION_ITEM_REACHED: before the first, the GCS's wall-clock pacing of
     # arm -> takeoff -> AUTO decides when things happen; after it the vehicle flies alone
     box = dict(align=BOX_ALIGN, time_tol_s=BOX_TIME_TOL_S)
-    last_corner_s = reached_s(reference)[5]
+    last_corner_s = None if rerecording() else reached_s(reference)[5]  # re-recording: no reference yet
     assert_matches_reference(v.tlog, reference, end_s=last_corner_s, **box)
     assert_matches_reference(v.tlog, reference, fields=RTL_FIELDS, **box)
 
