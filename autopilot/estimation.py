@@ -128,12 +128,12 @@ class Estimator:
         self.cfg = config or EstimatorConfig()
         self.dt = 1.0 / imu_rate_hz
         self.q = (1.0, 0.0, 0.0, 0.0)
-        self.gyro_bias = [0.0, 0.0, 0.0]
+        self.gyro_bias = (0.0, 0.0, 0.0)
         self.rates = (0.0, 0.0, 0.0)
         self.accel_ned = (0.0, 0.0, 0.0)
         self._att_init = False
         self._att_samples = 0
-        self._acc_ref = [0.0, 0.0, 0.0]
+        self._acc_ref = (0.0, 0.0, 0.0)  # tuples, as the compiled attitude step takes them
         self._last_gps_vel: tuple[float, float, float] | None = None
         self._last_gps_us = 0
         self._mag: tuple[float, float, float] | None = None
@@ -214,11 +214,9 @@ class Estimator:
             self._init_attitude(f)
             return
         cfg, dt = self.cfg, self.dt
-        self.q, b, self.rates, self.accel_ned = self._attitude_step(
-            self.q, tuple(self.gyro_bias), tuple(s.gyro_frd_rads), tuple(f), tuple(self._acc_ref),
-            self._mag_err, cfg.att_kp, cfg.att_ki * dt, dt,
-        )  # fmt: skip
-        self.gyro_bias = list(b)
+        self.q, self.gyro_bias, self.rates, self.accel_ned = self._attitude_step(
+            self.q, self.gyro_bias, s.gyro_frd_rads, f, self._acc_ref, self._mag_err, cfg.att_kp, cfg.att_ki * dt, dt
+        )
         if self.origin is not None:
             # the navigation filter runs at imu_rate / NAV_DIVIDER on the mean acceleration,
             # as ArduPilot's EKF down-samples its IMU
@@ -262,8 +260,8 @@ class Estimator:
         if self._last_gps_vel is not None and s.time_us > self._last_gps_us:
             dt = (s.time_us - self._last_gps_us) * 1e-6
             k = min(1.0, dt / 0.3)
-            for i in range(3):
-                self._acc_ref[i] += k * ((v[i] - self._last_gps_vel[i]) / dt - self._acc_ref[i])
+            a, v0 = self._acc_ref, self._last_gps_vel
+            self._acc_ref = tuple(a[i] + k * ((v[i] - v0[i]) / dt - a[i]) for i in range(3))
         self._last_gps_vel, self._last_gps_us = v, s.time_us
         if self.origin is None:
             if not self._att_init or self._baro_ref_m is None:
