@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 
-from autopilot.frames import euler_to_quat
+from autopilot.frames import euler_to_quat, rotate_frd_to_ned
 from autopilot.stack import EMERGENCY
 
 CRASH_TRIGGER_S = 2.0
@@ -30,8 +30,7 @@ GRAVITY = 9.80665
 
 def thrust_axis(q) -> tuple[float, float, float]:
     """The body's down axis in NED (the direction opposite to thrust) of a unit quaternion."""
-    w, x, y, z = q
-    return (2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y))
+    return rotate_frd_to_ned(q, (0.0, 0.0, 1.0))
 
 
 def angle_between(a, b) -> float:
