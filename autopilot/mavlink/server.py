@@ -1,5 +1,6 @@
 """The MAVLink router: links (a transport plus pymavlink's generated codec each) and the
-services that handle message types. The router holds no protocol logic of its own."""
+services that handle message types. The router holds no protocol logic of its own. Unsigned
+frames are packed by framing.py (pymavlink's bytes, cheaper); signed ones by pymavlink."""
 
 from __future__ import annotations
 
@@ -13,6 +14,8 @@ from dataclasses import dataclass, field
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
+from autopilot.mavlink.framing import frame_v2
+from autopilot.mavlink.services import Service
 from autopilot.mavlink.transport import Transport
 
 log = logging.getLogger(__name__)
@@ -20,15 +23,13 @@ Handler = Callable[["Link", object], None]
 
 
 class _Writer:
-    """File-like object the pymavlink codec writes packed frames into."""
+    """File-like object the pymavlink codec writes packed (signed) frames into."""
 
     def __init__(self, link: Link) -> None:
         self.link = link
 
     def write(self, data: bytes) -> None:
-        self.link.transport.send(bytes(data))
-        for tap in self.link.server.taps:
-            tap("tx", self.link, bytes(data))
+        self.link.write(bytes(data))
 
 
 @dataclass
@@ -92,8 +93,24 @@ class Link:
         return msgs
 
     def send(self, msg) -> None:
-        self.mav.send(msg)
+        """Pack and send one message with the link's next sequence number (signed by
+        pymavlink when the link signs, else packed by framing.frame_v2)."""
+        mav = self.mav
+        if mav.signing.sign_outgoing:
+            mav.send(msg)
+        else:
+            data = frame_v2(msg, mav.seq, mav.srcSystem, mav.srcComponent)
+            self.transport.send(data)
+            for tap in self.server.taps:
+                tap("tx", self, data)
+            mav.seq = (mav.seq + 1) & 0xFF  # after the write, as pymavlink's send
         self.stats.sent += 1
+
+    def write(self, data: bytes) -> None:
+        """Send a packed frame (pymavlink's signed ones come this way)."""
+        self.transport.send(data)
+        for tap in self.server.taps:
+            tap("tx", self, data)
 
 
 @dataclass
@@ -113,6 +130,7 @@ class MavlinkServer:
     signing: object = None  # a signing.SigningPolicy: checks incoming, signs outgoing
     gate: Callable[[Link, object], bool] | None = None  # access.WriteGate: who may steer
     _comm_last: tuple = (0, 0)
+    _ticking: list | None = None  # services whose tick does something (None: to be listed)
 
     def add_link(self, transport: Transport) -> Link:
         link = Link(self, len(self.links), transport)
@@ -123,6 +141,12 @@ class MavlinkServer:
         self.services.append(service)
         for name, fn in service.handlers().items():
             self.handlers.setdefault(name, []).append(fn)
+        self._ticking = None
+
+    def _services_that_tick(self) -> list:
+        """The services with periodic work (a tick of their own), in the order added."""
+        self._ticking = [s for s in self.services if type(s).tick is not Service.tick or "tick" in vars(s)]
+        return self._ticking
 
     def addressed_to_us(self, msg) -> bool:
         ts = getattr(msg, "target_system", None)
@@ -137,22 +161,27 @@ class MavlinkServer:
         self.now_us, self.wall_s = now_us, wall_s
         for link in self.links:
             link.transport.advance(now_us)
-            for msg in link.receive(wall_s):
-                fns = self.handlers.get(msg.get_type())
-                if not fns or not self.addressed_to_us(msg) or (self.gate is not None and not self.gate(link, msg)):
-                    link.stats.ignored += 1
-                    continue
-                self.current_msg = msg
-                for fn in fns:
-                    try:
-                        fn(link, msg)
-                    except Exception as exc:  # a bug in one handler must not stop the flight
-                        self.handler_errors += 1
-                        log.exception("MAVLink handler for %s failed", msg.get_type())
-                        text = f"Error handling {msg.get_type()}: {type(exc).__name__}"[:50]
-                        link.send(mavlink2.MAVLink_statustext_message(mavlink2.MAV_SEVERITY_ERROR, text.encode()))
-        for s in self.services:
+            msgs = link.receive(wall_s)
+            if msgs:
+                self._dispatch(link, msgs)
+        for s in self._ticking or self._services_that_tick():
             s.tick(now_us)
+
+    def _dispatch(self, link: Link, msgs: list) -> None:
+        for msg in msgs:
+            fns = self.handlers.get(msg.get_type())
+            if not fns or not self.addressed_to_us(msg) or (self.gate is not None and not self.gate(link, msg)):
+                link.stats.ignored += 1
+                continue
+            self.current_msg = msg
+            for fn in fns:
+                try:
+                    fn(link, msg)
+                except Exception as exc:  # a bug in one handler must not stop the flight
+                    self.handler_errors += 1
+                    log.exception("MAVLink handler for %s failed", msg.get_type())
+                    text = f"Error handling {msg.get_type()}: {type(exc).__name__}"[:50]
+                    link.send(mavlink2.MAVLink_statustext_message(mavlink2.MAV_SEVERITY_ERROR, text.encode()))
 
     def broadcast(self, msg) -> None:
         for link in self.links:

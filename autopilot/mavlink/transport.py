@@ -8,14 +8,17 @@ be MAVLink and throttles a sender that floods (udpguard.py); each UDP `recv()` t
 most MAX_READS_PER_POLL datagrams off the socket (the kernel drops what its buffer cannot hold
 beyond that) and passes on at most MAX_DATAGRAMS_PER_POLL of them, MAX_DATAGRAMS_PER_PEER per
 sender, so a flooder uses up its own share and the GCS's requests still get through; TCP reads
-at most MAX_BYTES_PER_POLL per client. `dropped` counts what was lost before parsing: what the
-kernel dropped (filtered, throttled, overflowed: SO_MEMINFO), datagrams that do not start with
-a MAVLink magic byte and those over the shares. A query string on the URL (`?loss=0.3&seed=7`) asks for
-link faults (autopilot/mavlink/linkfault.py); `endpoints.open_transport` opens either."""
+at most MAX_BYTES_PER_POLL per client; a UDP socket with nothing waiting costs one poll(2) with
+a zero timeout, not a failing recv. `dropped` counts what was lost before parsing: what the
+kernel dropped (filtered, throttled, overflowed: SO_MEMINFO, read when `dropped` is), datagrams
+that do not start with a MAVLink magic byte and those over the shares. A query string on the
+URL (`?loss=0.3&seed=7`) asks for link faults (autopilot/mavlink/linkfault.py);
+`endpoints.open_transport` opens either."""
 
 from __future__ import annotations
 
 import errno
+import select
 import socket
 from dataclasses import dataclass, field
 
@@ -114,12 +117,31 @@ def _udp_socket() -> socket.socket:
 
 class _UdpReader:
     """Bounded reads with per-sender shares (module docstring), behind the kernel filter of
-    udpguard.py; what the kernel dropped is added to `dropped` at every poll. Without the
+    udpguard.py; `dropped` is what was dropped here plus what the kernel dropped. Without the
     filter, junk costs one recv and a byte test."""
 
     guard: KernelGuard
+    _dropped_here = 0  # junk and datagrams over the shares
+    _ready = None  # a select.poll on the socket (none where the platform has no poll(2))
+
+    @property
+    def dropped(self) -> int:
+        return self._dropped_here + self.guard.kernel_dropped
+
+    @dropped.setter
+    def dropped(self, value: int) -> None:  # the base class's field (0 at construction)
+        guard = getattr(self, "guard", None)
+        self._dropped_here = value - (guard.kernel_dropped if guard is not None else 0)
+
+    def _watch(self, sock: socket.socket) -> None:
+        if hasattr(select, "poll"):
+            self._ready = select.poll()
+            self._ready.register(sock, select.POLLIN)
 
     def _read(self, sock: socket.socket, now_s: float) -> list[tuple[bytes, object]]:
+        if self._ready is not None and not self._ready.poll(0):  # nothing waiting, no error
+            self.guard.idle(now_s)
+            return []
         out = []
         shares: dict[object, int] = {}
         seen: dict[object, int] = {}
@@ -133,16 +155,15 @@ class _UdpReader:
                 break
             seen[addr] = seen.get(addr, 0) + 1
             if not data or data[0] not in MAVLINK_MAGIC:
-                self.dropped += 1
+                self._dropped_here += 1
                 continue
             n = shares.get(addr, 0)
             if n >= MAX_DATAGRAMS_PER_PEER or len(out) >= MAX_DATAGRAMS_PER_POLL:
-                self.dropped += 1
+                self._dropped_here += 1
                 continue
             shares[addr] = n + 1
             out.append((data, addr))
         self.guard.observe(seen, now_s)
-        self.dropped += self.guard.new_drops()
         return out
 
 
@@ -151,6 +172,7 @@ class UdpOut(_UdpReader, Transport):
         super().__init__(ep)
         self.sock = _udp_socket()
         self.guard = KernelGuard(self.sock)
+        self._watch(self.sock)
         try:
             self.addr = (socket.gethostbyname(ep.host), ep.port)
         except OSError as exc:
@@ -159,7 +181,8 @@ class UdpOut(_UdpReader, Transport):
         self._peers[self.addr] = 0.0
 
     def recv(self, now_s: float) -> list[Datagram]:
-        return [Datagram(data, self.addr) for data, _ in self._read(self.sock, now_s)]
+        got = self._read(self.sock, now_s)
+        return [Datagram(data, self.addr) for data, _ in got] if got else got
 
     def send(self, data: bytes) -> None:
         try:
@@ -190,6 +213,7 @@ class UdpIn(_UdpReader, Transport):
                 why = "port in use by another program (sharing a UDP port, e.g. through SO_REUSEADDR, is refused)"
             raise TransportError(f"{ep}: cannot bind: {why}") from None
         self.guard = KernelGuard(self.sock)
+        self._watch(self.sock)
 
     def recv(self, now_s: float) -> list[Datagram]:
         out = []

@@ -8,7 +8,8 @@ buffer is full. A sender that goes on past FLOOD_RATE datagrams per second (no G
 of that) is throttled in the same filter: one of its datagrams in THROTTLE_SAMPLE is let through,
 at random (SKF_AD_RANDOM), so that the vehicle still sees it and lifts the throttle when it has
 calmed down. What the kernel drops (filtered, throttled, buffer overflow) is read with
-SO_MEMINFO (SK_MEMINFO_DROPS) once per poll and counted with the transport's drops.
+SO_MEMINFO (SK_MEMINFO_DROPS) when it is asked for (`KernelGuard.kernel_dropped`, which the
+transport's `dropped` and so SYS_STATUS read), not at every poll.
 
 Elsewhere (or when the kernel refuses the filter) `KernelGuard.active` is False and the
 transport's user-space checks and shares do the same job at the cost of one recv per datagram."""
@@ -96,27 +97,34 @@ def kernel_drops(sock: socket.socket) -> int | None:
 
 class KernelGuard:
     """The filter of one UDP socket and the throttling of its flooders. `observe()` takes the
-    datagrams read per sender in one poll; `new_drops()` what the kernel dropped since."""
+    datagrams read per sender in one poll (`idle()` a poll that read none); `kernel_dropped`
+    is what the kernel dropped since the socket was opened, read from the socket when asked
+    (the last count once the socket is closed)."""
 
     def __init__(self, sock: socket.socket) -> None:
         self.sock = sock
         self.active = attach(sock)
         self.throttled: set[tuple[str, int]] = set()
         self.throttles = 0  # times a sender was throttled
-        self.kernel_dropped = 0  # datagrams the kernel dropped since the socket was opened
+        self._kernel_dropped = 0
         self._drops = kernel_drops(sock) if self.active else None
         self._counts: dict[object, int] = {}
         self._window0: float | None = None
 
-    def new_drops(self) -> int:
-        if self._drops is None:
-            return 0
-        now = kernel_drops(self.sock)
-        if now is None:
-            return 0
-        n, self._drops = (now - self._drops) & 0xFFFFFFFF, now
-        self.kernel_dropped += n
-        return n
+    @property
+    def kernel_dropped(self) -> int:
+        if self._drops is not None:
+            now = kernel_drops(self.sock)
+            if now is not None:  # the u32 counter may wrap between two reads
+                self._kernel_dropped += (now - self._drops) & 0xFFFFFFFF
+                self._drops = now
+        return self._kernel_dropped
+
+    def idle(self, now_s: float) -> None:
+        """observe() of a poll that read nothing: only the rate window can move on."""
+        w0 = self._window0
+        if self.active and (w0 is None or now_s - w0 >= WINDOW_S):
+            self.observe({}, now_s)
 
     def observe(self, per_sender: dict[object, int], now_s: float) -> None:
         if not self.active:

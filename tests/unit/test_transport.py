@@ -7,7 +7,15 @@ import socket
 
 import pytest
 
-from autopilot.mavlink.transport import PEER_TIMEOUT_S, Endpoint, MemoryTransport, TransportError, UdpIn, parse_endpoint
+from autopilot.mavlink.transport import (
+    PEER_TIMEOUT_S,
+    Endpoint,
+    MemoryTransport,
+    TransportError,
+    UdpIn,
+    UdpOut,
+    parse_endpoint,
+)
 
 WAIT_S = 2.0  # upper bound for loopback delivery; normally microseconds
 
@@ -105,6 +113,46 @@ def test_udpin_forgets_a_silent_peer_after_the_timeout(udpin, client):
     assert udpin.has_peer()
     udpin.recv(now_s=100.0 + PEER_TIMEOUT_S + 0.5)
     assert not udpin.has_peer()
+
+
+def test_a_quiet_socket_reads_nothing_and_the_next_datagram_is_not_missed(udpin, client):
+    port = udpin.sock.getsockname()[1]
+    for k in range(3):  # the readiness check says "nothing" without consuming anything
+        assert udpin.recv(now_s=1.0 + k) == []
+    client.sendto(b"\xfd frame one", ("127.0.0.1", port))
+    client.sendto(b"\xfd frame two", ("127.0.0.1", port))
+    _wait_readable(udpin.sock)
+    assert [d.data for d in udpin.recv(now_s=2.0)] == [b"\xfd frame one", b"\xfd frame two"]
+    assert udpin.recv(now_s=2.1) == [] and udpin.dropped == 0
+
+
+def test_udpout_to_a_closed_port_clears_the_icmp_error_and_keeps_reading(client):
+    port = client.getsockname()[1]
+    client.close()  # nobody listens there any more: each send comes back as ICMP refused
+    t = UdpOut(Endpoint("udpout", "127.0.0.1", port))
+    try:
+        for k in range(5):
+            t.send(b"\xfd frame")
+            select.select([t.sock], [], [], WAIT_S)  # the ICMP error makes the socket ready
+            assert t.recv(now_s=float(k)) == []  # the error is read off, not raised
+        assert t.dropped == 0
+        assert t.send_errors <= 5
+    finally:
+        t.close()
+
+
+def test_the_kernels_drop_count_is_read_when_asked_and_kept_after_close(udpin, client):
+    if not udpin.guard.active:
+        pytest.skip("no kernel socket filter on this platform")
+    port = udpin.sock.getsockname()[1]
+    for _ in range(10):
+        client.sendto(b"junk that is not MAVLink", ("127.0.0.1", port))
+    client.sendto(b"\xfd the last frame", ("127.0.0.1", port))
+    _wait_readable(udpin.sock)  # FIFO: the junk before it has been filtered by now
+    assert udpin.dropped == 10 and udpin.guard.kernel_dropped == 10  # no recv() was needed
+    assert [d.data for d in udpin.recv(now_s=1.0)] == [b"\xfd the last frame"]
+    udpin.close()
+    assert udpin.dropped == 10
 
 
 def test_udpin_bind_failure_is_a_transport_error_naming_the_endpoint():

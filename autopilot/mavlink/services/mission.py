@@ -380,6 +380,8 @@ class MissionService(Service):
                     break
 
     def tick(self, now_us: int) -> None:
+        if not self.uploads:
+            return
         for mt, up in list(self.uploads.items()):
             if now_us - up.last_receive_us > TIMEOUT_S * 1e6:
                 del self.uploads[mt]

@@ -32,6 +32,7 @@ STREAM_PARAMS = [
 ]
 
 MAX_RATE_HZ = 50.0
+NEVER = 1 << 62  # a due time no flight reaches (sim us)
 
 
 def msg_id(name: str) -> int:
@@ -61,6 +62,7 @@ class TelemetryService(Service):
                 "interval_us": {},
                 "next_us": {},
                 "plan": None,
+                "wake_us": 0,  # the earliest due time in the plan (0: look at every stream)
             }
             link.state["streams"] = sch
         return sch
@@ -78,7 +80,7 @@ class TelemetryService(Service):
     def set_group_rate(self, link, stream_id: int, hz: float, start: bool) -> None:
         sch = self._schedule(link)
         hz = min(max(hz, 0.0), MAX_RATE_HZ) if start else 0.0
-        sch["plan"] = None
+        sch["plan"], sch["wake_us"] = None, 0
         for g, (sid, _rate, _msgs) in GROUPS.items():
             if stream_id in (m.MAV_DATA_STREAM_ALL, sid):
                 sch["group_hz"][g] = hz
@@ -93,7 +95,7 @@ class TelemetryService(Service):
         if not math.isfinite(interval_us) or interval_us < -1:
             return m.MAV_RESULT_DENIED, "Interval must be -1, 0 or positive"
         sch = self._schedule(link)
-        sch["plan"] = None
+        sch["plan"], sch["wake_us"] = None, 0
         if interval_us == 0:
             sch["interval_us"].pop(name, None)
         elif interval_us < 0:
@@ -126,27 +128,37 @@ class TelemetryService(Service):
         self.set_group_rate(link, msg.req_stream_id, float(msg.req_message_rate), bool(msg.start_stop))
 
     def _plan(self, sch) -> list:
-        """(name, builder, interval) of every message this link streams, in builder order;
-        kept until a rate changes."""
+        """[due us, interval us, name, builder] of every message this link streams, in builder
+        order (due 0: not sent yet); kept until a rate changes, the due times also in
+        `next_us`, which outlives the plan."""
         plan = sch.get("plan")
         if plan is None:
             plan = []
             for name, build in self.builders.items():
                 iv = self._interval_us(sch, name)
                 if iv is not None:
-                    plan.append((name, build, iv))
+                    plan.append([sch["next_us"].get(name, 0), iv, name, build])
             sch["plan"] = plan
         return plan
 
     def tick(self, now_us: int) -> None:
+        """Send what is due on each link, in builder order; a link with nothing due before its
+        `wake_us` costs one comparison."""
         for link in self.server.links:
             sch = link.state.get("streams") or self._schedule(link)
+            if now_us < sch["wake_us"]:
+                continue
             nxt = sch["next_us"]
-            for name, build, iv in sch.get("plan") or self._plan(sch):
-                due = nxt.get(name, 0)
+            wake = NEVER
+            for entry in sch["plan"] or self._plan(sch):
+                due = entry[0]
                 if now_us >= due:
                     # keep the phase without bursting after a rate change
-                    nxt[name] = max(due + iv, now_us) if due else now_us + iv
-                    msg = build()
+                    iv = entry[1]
+                    due = entry[0] = nxt[entry[2]] = max(due + iv, now_us) if due else now_us + iv
+                    msg = entry[3]()
                     if msg is not None:
                         link.send(msg)
+                if due < wake:
+                    wake = due
+            sch["wake_us"] = wake  # NEVER when nothing is streamed: until a rate changes
