@@ -48,6 +48,8 @@ class Link:
         self.server = server
         self.index = index
         self.transport = transport
+        # the transport's advance(), None when it has none of its own (nothing to call per poll)
+        self.advance = transport.advance if type(transport).advance is not Transport.advance else None
         self.mav = mavlink2.MAVLink(_Writer(self), srcSystem=server.sysid, srcComponent=server.compid)
         self._parsers: dict[object, mavlink2.MAVLink] = {}
         self.stats = LinkStats()
@@ -68,9 +70,12 @@ class Link:
         return p
 
     def receive(self, now_s: float) -> list:
+        dgs = self.transport.recv(now_s)
+        if not dgs:
+            return dgs
         msgs = []
         sig = self.server.signing
-        for dg in self.transport.recv(now_s):
+        for dg in dgs:
             refused = sig.refused if sig is not None else 0
             try:
                 parsed = self._parser(dg.peer).parse_buffer(dg.data) or []
@@ -129,6 +134,7 @@ class MavlinkServer:
     current_msg: object = None  # the message being dispatched (who asked, for services)
     signing: object = None  # a signing.SigningPolicy: checks incoming, signs outgoing
     gate: Callable[[Link, object], bool] | None = None  # access.WriteGate: who may steer
+    wall_clock: Callable[[], float] | None = None  # the wall time of a poll given none (Pacer.wall_s)
     _comm_last: tuple = (0, 0)
     _ticking: list | None = None  # services whose tick does something (None: to be listed)
 
@@ -155,12 +161,16 @@ class MavlinkServer:
         tc = getattr(msg, "target_component", None)
         return tc in (None, 0, self.compid)
 
-    def poll(self, now_us: int, wall_s: float) -> None:
+    def poll(self, now_us: int, wall_s: float | None = None) -> None:
         """Receive and dispatch what is waiting (each transport reads a bounded amount per
-        poll), then let each service do its periodic work."""
+        poll), then let each service do its periodic work. `wall_s` defaults to `wall_clock()`
+        (so that the poll is itself the scheduler task)."""
+        if wall_s is None:
+            wall_s = self.wall_clock()
         self.now_us, self.wall_s = now_us, wall_s
         for link in self.links:
-            link.transport.advance(now_us)
+            if link.advance is not None:
+                link.advance(now_us)
             msgs = link.receive(wall_s)
             if msgs:
                 self._dispatch(link, msgs)

@@ -45,9 +45,12 @@ class SigningError(SigningKeyError):
     """A key file or signing store that cannot be used; the message says why."""
 
 
+SIM_EPOCH_TIMESTAMP = (SIM_EPOCH_UNIX_S - SIGNING_EPOCH_UNIX_S) * 100_000
+
+
 def sim_timestamp(now_us: int) -> int:
     """The signing timestamp (10 us units since 2015) of a simulated time."""
-    return (SIM_EPOCH_UNIX_S - SIGNING_EPOCH_UNIX_S) * 100_000 + now_us // 10
+    return SIM_EPOCH_TIMESTAMP + now_us // 10
 
 
 class SigningPolicy:
@@ -178,7 +181,7 @@ class SigningPolicy:
     # -- time --------------------------------------------------------------------------------------
     def tick(self, now_us: int) -> None:
         """Keep the outgoing timestamp at least the simulated clock's; store it now and then."""
-        floor = sim_timestamp(now_us)
+        floor = SIM_EPOCH_TIMESTAMP + now_us // 10  # sim_timestamp(now_us), at every poll
         for st in self._states:
             if st.timestamp < floor:
                 st.timestamp = floor

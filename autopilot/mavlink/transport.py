@@ -139,9 +139,7 @@ class _UdpReader:
             self._ready.register(sock, select.POLLIN)
 
     def _read(self, sock: socket.socket, now_s: float) -> list[tuple[bytes, object]]:
-        if self._ready is not None and not self._ready.poll(0):  # nothing waiting, no error
-            self.guard.idle(now_s)
-            return []
+        """What is waiting; the caller has seen the socket ready (or has no poll(2))."""
         out = []
         shares: dict[object, int] = {}
         seen: dict[object, int] = {}
@@ -181,8 +179,10 @@ class UdpOut(_UdpReader, Transport):
         self._peers[self.addr] = 0.0
 
     def recv(self, now_s: float) -> list[Datagram]:
-        got = self._read(self.sock, now_s)
-        return [Datagram(data, self.addr) for data, _ in got] if got else got
+        if self._ready is not None and not self._ready.poll(0):  # nothing waiting, no error
+            self.guard.idle(now_s)
+            return []
+        return [Datagram(data, self.addr) for data, _ in self._read(self.sock, now_s)]
 
     def send(self, data: bytes) -> None:
         try:
@@ -217,8 +217,13 @@ class UdpIn(_UdpReader, Transport):
 
     def recv(self, now_s: float) -> list[Datagram]:
         out = []
+        if self._ready is not None and not self._ready.poll(0):  # nothing waiting, no error
+            self.guard.idle(now_s)
+            got = ()
+        else:
+            got = self._read(self.sock, now_s)
         throttled = self.guard.throttled
-        for data, addr in self._read(self.sock, now_s):
+        for data, addr in got:
             if addr in throttled:  # a flooder: heard, but not sent the telemetry nor given a slot
                 self._peers.pop(addr, None)
             elif addr in self._peers or len(self._peers) < MAX_UDP_PEERS:

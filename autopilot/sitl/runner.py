@@ -71,7 +71,8 @@ def attach_mavlink(
     server.add_service(GuidedService(server, c))
     server.add_service(FtpRefusalService(server, c))
     server.add_service(SigningService(server, c, server.signing))
-    vehicle.add_task("mavlink", MAVLINK_HZ, lambda now_us: server.poll(now_us, pacer.wall_s()))
+    server.wall_clock = pacer.wall_s
+    vehicle.add_task("mavlink", MAVLINK_HZ, server.poll)  # the poll reads the pacer's wall clock
     return server
 
 

@@ -60,7 +60,7 @@ class TelemetryService(Service):
             sch = {
                 "group_hz": {g: float(params[f"SR0_{g}"]) for g in GROUPS},
                 "interval_us": {},
-                "next_us": {},
+                "next_us": {},  # per message, kept over a rate change (the plan holds it meanwhile)
                 "plan": None,
                 "wake_us": 0,  # the earliest due time in the plan (0: look at every stream)
             }
@@ -80,7 +80,7 @@ class TelemetryService(Service):
     def set_group_rate(self, link, stream_id: int, hz: float, start: bool) -> None:
         sch = self._schedule(link)
         hz = min(max(hz, 0.0), MAX_RATE_HZ) if start else 0.0
-        sch["plan"], sch["wake_us"] = None, 0
+        _replan(sch)
         for g, (sid, _rate, _msgs) in GROUPS.items():
             if stream_id in (m.MAV_DATA_STREAM_ALL, sid):
                 sch["group_hz"][g] = hz
@@ -95,7 +95,7 @@ class TelemetryService(Service):
         if not math.isfinite(interval_us) or interval_us < -1:
             return m.MAV_RESULT_DENIED, "Interval must be -1, 0 or positive"
         sch = self._schedule(link)
-        sch["plan"], sch["wake_us"] = None, 0
+        _replan(sch)
         if interval_us == 0:
             sch["interval_us"].pop(name, None)
         elif interval_us < 0:
@@ -128,17 +128,17 @@ class TelemetryService(Service):
         self.set_group_rate(link, msg.req_stream_id, float(msg.req_message_rate), bool(msg.start_stop))
 
     def _plan(self, sch) -> list:
-        """[due us, interval us, name, builder] of every message this link streams, in builder
-        order (due 0: not sent yet); kept until a rate changes, the due times also in
-        `next_us`, which outlives the plan."""
+        """The messages this link streams as cohorts [due us, interval us, members]: messages
+        with the same interval and due time (0: not sent yet), which stay in step, members
+        (builder index, name, builder) in builder order; kept until a rate changes."""
         plan = sch.get("plan")
         if plan is None:
-            plan = []
-            for name, build in self.builders.items():
+            cohorts: dict[tuple[int, int], list] = {}
+            for index, (name, build) in enumerate(self.builders.items()):
                 iv = self._interval_us(sch, name)
                 if iv is not None:
-                    plan.append([sch["next_us"].get(name, 0), iv, name, build])
-            sch["plan"] = plan
+                    cohorts.setdefault((sch["next_us"].get(name, 0), iv), []).append((index, name, build))
+            plan = sch["plan"] = [[due, iv, members] for (due, iv), members in cohorts.items()]
         return plan
 
     def tick(self, now_us: int) -> None:
@@ -148,17 +148,26 @@ class TelemetryService(Service):
             sch = link.state.get("streams") or self._schedule(link)
             if now_us < sch["wake_us"]:
                 continue
-            nxt = sch["next_us"]
-            wake = NEVER
-            for entry in sch["plan"] or self._plan(sch):
-                due = entry[0]
+            wake, due_now = NEVER, None
+            for cohort in sch["plan"] or self._plan(sch):
+                due = cohort[0]
                 if now_us >= due:
                     # keep the phase without bursting after a rate change
-                    iv = entry[1]
-                    due = entry[0] = nxt[entry[2]] = max(due + iv, now_us) if due else now_us + iv
-                    msg = entry[3]()
-                    if msg is not None:
-                        link.send(msg)
+                    iv = cohort[1]
+                    due = cohort[0] = max(due + iv, now_us) if due else now_us + iv
+                    due_now = cohort[2] if due_now is None else sorted(due_now + cohort[2])
                 if due < wake:
                     wake = due
             sch["wake_us"] = wake  # NEVER when nothing is streamed: until a rate changes
+            for _index, _name, build in due_now or ():
+                msg = build()
+                if msg is not None:
+                    link.send(msg)
+
+
+def _replan(sch: dict) -> None:
+    """Before a rate change: the plan's due times back into `next_us`, the plan to be made again."""
+    for due, _iv, members in sch["plan"] or ():
+        for _index, name, _build in members:
+            sch["next_us"][name] = due
+    sch["plan"], sch["wake_us"] = None, 0
