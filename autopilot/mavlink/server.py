@@ -141,6 +141,8 @@ class MavlinkServer:
     def add_link(self, transport: Transport) -> Link:
         link = Link(self, len(self.links), transport)
         self.links.append(link)
+        for s in self.services:
+            s.wake_us = 0  # a new link: every service looks at it
         return link
 
     def add_service(self, service) -> None:
@@ -175,7 +177,8 @@ class MavlinkServer:
             if msgs:
                 self._dispatch(link, msgs)
         for s in self._ticking or self._services_that_tick():
-            s.tick(now_us)
+            if now_us >= s.wake_us:
+                s.tick(now_us)
 
     def _dispatch(self, link: Link, msgs: list) -> None:
         for msg in msgs:

@@ -1,12 +1,18 @@
 """One service per MAVLink microservice. Each has `handlers()` (message type -> callable)
-and `tick(now_us)` for periodic work."""
+and `tick(now_us)` for periodic work, which the server skips while the poll's time is before
+the service's `wake_us` (0: every poll; a service that sets it later resets it to 0 when new
+work comes in; the server resets it when a link is added)."""
 
 from __future__ import annotations
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
+NEVER = 1 << 62  # a simulated time (us) no flight reaches
+
 
 class Service:
+    wake_us = 0
+
     def __init__(self, server, vehicle) -> None:
         self.server = server
         self.vehicle = vehicle

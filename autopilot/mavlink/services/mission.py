@@ -29,7 +29,7 @@ from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
 from autopilot import mission as mi
 from autopilot import mission_commands as mc
-from autopilot.mavlink.services import Service
+from autopilot.mavlink.services import NEVER, Service
 from autopilot.mavlink.services.fence_rally import stores_for
 
 m = mavlink2
@@ -202,6 +202,7 @@ class MissionService(Service):
         now = self.server.now_us
         self.committed.pop(mt, None)
         self.uploads[mt] = Upload(link, msg.get_srcSystem(), msg.get_srcComponent(), mt, msg.count, last_receive_us=now)
+        self.wake_us = 0
         self._request_next(self.uploads[mt])
 
     def _request_next(self, up: Upload) -> None:
@@ -381,6 +382,7 @@ class MissionService(Service):
 
     def tick(self, now_us: int) -> None:
         if not self.uploads:
+            self.wake_us = NEVER  # until an upload starts
             return
         for mt, up in list(self.uploads.items()):
             if now_us - up.last_receive_us > TIMEOUT_S * 1e6:

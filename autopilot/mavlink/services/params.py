@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
-from autopilot.mavlink.services import Service
+from autopilot.mavlink.services import NEVER, Service
 from autopilot.params import ParamError, ParamStore
 
 m = mavlink2
@@ -35,6 +35,7 @@ class ParamService(Service):
 
     def _on_list(self, link, msg) -> None:
         link.state["param_queue"] = list(range(len(self.store)))
+        self.wake_us = 0
 
     def _on_read(self, link, msg) -> None:
         try:
@@ -59,9 +60,13 @@ class ParamService(Service):
         self.server.broadcast(self.value_msg(name))
 
     def tick(self, now_us: int) -> None:
+        busy = False
         for link in self.server.links:
             q = link.state.get("param_queue")
             if q:
                 for idx in q[:PARAMS_PER_TICK]:
                     link.send(self.value_msg(self.store.name_at(idx)))
                 del q[:PARAMS_PER_TICK]
+                busy = busy or bool(q)
+        if not busy:
+            self.wake_us = NEVER  # until the next PARAM_REQUEST_LIST

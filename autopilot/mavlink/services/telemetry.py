@@ -7,7 +7,7 @@ import math
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
-from autopilot.mavlink.services import Service
+from autopilot.mavlink.services import NEVER, Service
 from autopilot.params import ParamSpec
 
 m = mavlink2
@@ -32,7 +32,6 @@ STREAM_PARAMS = [
 ]
 
 MAX_RATE_HZ = 50.0
-NEVER = 1 << 62  # a due time no flight reaches (sim us)
 
 
 def msg_id(name: str) -> int:
@@ -81,6 +80,7 @@ class TelemetryService(Service):
         sch = self._schedule(link)
         hz = min(max(hz, 0.0), MAX_RATE_HZ) if start else 0.0
         _replan(sch)
+        self.wake_us = 0
         for g, (sid, _rate, _msgs) in GROUPS.items():
             if stream_id in (m.MAV_DATA_STREAM_ALL, sid):
                 sch["group_hz"][g] = hz
@@ -96,6 +96,7 @@ class TelemetryService(Service):
             return m.MAV_RESULT_DENIED, "Interval must be -1, 0 or positive"
         sch = self._schedule(link)
         _replan(sch)
+        self.wake_us = 0
         if interval_us == 0:
             sch["interval_us"].pop(name, None)
         elif interval_us < 0:
@@ -143,10 +144,12 @@ class TelemetryService(Service):
 
     def tick(self, now_us: int) -> None:
         """Send what is due on each link, in builder order; a link with nothing due before its
-        `wake_us` costs one comparison."""
+        `wake_us` costs one comparison (and the service is not ticked before the earliest)."""
+        first = NEVER
         for link in self.server.links:
             sch = link.state.get("streams") or self._schedule(link)
             if now_us < sch["wake_us"]:
+                first = min(first, sch["wake_us"])
                 continue
             wake, due_now = NEVER, None
             for cohort in sch["plan"] or self._plan(sch):
@@ -159,10 +162,12 @@ class TelemetryService(Service):
                 if due < wake:
                     wake = due
             sch["wake_us"] = wake  # NEVER when nothing is streamed: until a rate changes
+            first = min(first, wake)
             for _index, _name, build in due_now or ():
                 msg = build()
                 if msg is not None:
                     link.send(msg)
+        self.wake_us = first
 
 
 def _replan(sch: dict) -> None:
