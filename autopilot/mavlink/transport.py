@@ -22,7 +22,7 @@ import select
 import socket
 from dataclasses import dataclass, field
 
-from autopilot.mavlink.udpguard import KernelGuard
+from autopilot.mavlink.udpguard import WINDOW_S, KernelGuard
 
 
 class TransportError(OSError):
@@ -180,7 +180,8 @@ class UdpOut(_UdpReader, Transport):
 
     def recv(self, now_s: float) -> list[Datagram]:
         if self._ready is not None and not self._ready.poll(0):  # nothing waiting, no error
-            self.guard.idle(now_s)
+            if now_s - self.guard.window_start >= WINDOW_S:  # the flood guard's window moves on
+                self.guard.idle(now_s)
             return []
         return [Datagram(data, self.addr) for data, _ in self._read(self.sock, now_s)]
 
@@ -218,7 +219,8 @@ class UdpIn(_UdpReader, Transport):
     def recv(self, now_s: float) -> list[Datagram]:
         out = []
         if self._ready is not None and not self._ready.poll(0):  # nothing waiting, no error
-            self.guard.idle(now_s)
+            if now_s - self.guard.window_start >= WINDOW_S:  # the flood guard's window moves on
+                self.guard.idle(now_s)
             got = ()
         else:
             got = self._read(self.sock, now_s)

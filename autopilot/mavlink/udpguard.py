@@ -17,6 +17,7 @@ transport's user-space checks and shares do the same job at the cost of one recv
 from __future__ import annotations
 
 import ctypes
+import math
 import socket
 import struct
 import sys
@@ -109,7 +110,8 @@ class KernelGuard:
         self._kernel_dropped = 0
         self._drops = kernel_drops(sock) if self.active else None
         self._counts: dict[object, int] = {}
-        self._window0: float | None = None
+        # when the rate window began: -inf before the first poll, inf without a filter (no window)
+        self.window_start = -math.inf if self.active else math.inf
 
     @property
     def kernel_dropped(self) -> int:
@@ -121,16 +123,16 @@ class KernelGuard:
         return self._kernel_dropped
 
     def idle(self, now_s: float) -> None:
-        """observe() of a poll that read nothing: only the rate window can move on."""
-        w0 = self._window0
-        if self.active and (w0 is None or now_s - w0 >= WINDOW_S):
+        """observe() of a poll that read nothing: only the rate window can move on (the
+        transport calls it only once `now_s - window_start >= WINDOW_S`)."""
+        if now_s - self.window_start >= WINDOW_S:
             self.observe({}, now_s)
 
     def observe(self, per_sender: dict[object, int], now_s: float) -> None:
         if not self.active:
             return
-        if self._window0 is None:
-            self._window0 = now_s
+        if self.window_start == -math.inf:
+            self.window_start = now_s
         changed = False
         for addr, n in per_sender.items():
             c = self._counts.get(addr, 0) + n
@@ -144,14 +146,14 @@ class KernelGuard:
                 self.throttled.add(addr)  # at once: the buffer must not fill meanwhile
                 self.throttles += 1
                 changed = True
-        elapsed = now_s - self._window0
+        elapsed = now_s - self.window_start
         if elapsed >= WINDOW_S:
             for addr in list(self.throttled):
                 if self._counts.get(addr, 0) * THROTTLE_SAMPLE < 0.5 * FLOOD_RATE * elapsed:
                     self.throttled.discard(addr)  # calmed down
                     changed = True
             self._counts.clear()
-            self._window0 = now_s
+            self.window_start = now_s
         if changed and not attach(self.sock, sorted(self.throttled)):
             self.throttled.clear()
 

@@ -18,8 +18,7 @@ class Pacer:
         self._wall0 = time.monotonic()
         self._sim0_us = 0
 
-    def wall_s(self) -> float:
-        return time.monotonic()
+    wall_s = staticmethod(time.monotonic)  # the wall clock (s); read at every MAVLink poll
 
     def reset(self, sim_us: int) -> None:
         self._wall0 = time.monotonic()
