@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import re
 import struct
+from collections import namedtuple
 from operator import attrgetter
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
@@ -46,7 +47,9 @@ class _Layout:
 
     def __init__(self, cls, sample) -> None:
         # a char field pymavlink keeps decoded also keeps the bytes given (`_NAME_raw`), and
-        # packs those; which fields do is seen on an instance of the class
+        # packs those; which fields do is seen on an instance of the class (a light message
+        # holds the bytes given in the field itself)
+        cls = getattr(cls, "pymavlink_class", cls)
         names = [f"_{n}_raw" if hasattr(sample, f"_{n}_raw") else n for n in cls.ordered_fieldnames]
         tokens = _TOKEN.findall(cls.unpacker.format.lstrip("<>=!@"))
         if len(tokens) != len(names):
@@ -94,3 +97,26 @@ def frame_v2(msg, seq: int, sysid: int, compid: int) -> bytes:
         payload = payload.rstrip(b"\x00") or payload[:1]
     body = _HEADER.pack(len(payload), 0, 0, seq, sysid, compid, lay.id_lo, lay.id_hi) + payload
     return MAGIC_V2 + body + _CRC.pack(_crc16(body + lay.extra, 0xFFFF))
+
+
+def light(cls):
+    """A light stand-in for the pymavlink message class `cls`, for messages made only to be
+    sent: a named tuple of its fields, built with the same arguments (and defaults) as
+    `cls`, framed by frame_v2 to the same bytes, at a third of the cost of `cls`'s
+    constructor (no header, buffer or bookkeeping objects). `get_type()` as pymavlink's;
+    `to_pymavlink()` gives the real message (server.Link.send uses it to sign)."""
+    # the constructor's parameters are the fields in `fieldnames` order (test_framing checks)
+    base = namedtuple(cls.msgname, cls.fieldnames, defaults=cls.__init__.__defaults__)
+    name = cls.msgname
+
+    def get_type(self) -> str:
+        return name
+
+    def to_pymavlink(self):
+        return cls(*self)
+
+    return type(
+        f"{name}_light",
+        (base,),
+        {"__slots__": (), "pymavlink_class": cls, "get_type": get_type, "to_pymavlink": to_pymavlink},
+    )

@@ -1,5 +1,6 @@
 """Telemetry message builders for any FlightStack: each reads the stack's estimate and
-outputs (never truth) and returns a pymavlink message, or None if not ready. A vehicle whose
+outputs (never truth) and returns a message (a framing.light stand-in of pymavlink's class,
+which frames to the same bytes), or None if not ready. A vehicle whose
 telemetry differs subclasses VehicleMessages and overrides the builders it needs."""
 
 from __future__ import annotations
@@ -8,6 +9,7 @@ import math
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
+from autopilot.mavlink.framing import light
 from autopilot.stack import CTRL_ALL, mode_control_bits
 
 m = mavlink2
@@ -53,6 +55,28 @@ CAPABILITIES = (
 )
 FENCE_RALLY_CAPABILITIES = m.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE | m.MAV_PROTOCOL_CAPABILITY_MISSION_RALLY
 FIRMWARE_VERSION = (4, 5, 0)  # the ArduCopter behaviour this emulates
+
+# what the builders return: light stand-ins of pymavlink's classes (framing.light), built at a
+# third of the cost and sent as the same bytes
+ATTITUDE = light(m.MAVLink_attitude_message)
+AUTOPILOT_VERSION = light(m.MAVLink_autopilot_version_message)
+BATTERY_STATUS = light(m.MAVLink_battery_status_message)
+EXTENDED_SYS_STATE = light(m.MAVLink_extended_sys_state_message)
+FENCE_STATUS = light(m.MAVLink_fence_status_message)
+GLOBAL_POSITION_INT = light(m.MAVLink_global_position_int_message)
+GPS_RAW_INT = light(m.MAVLink_gps_raw_int_message)
+HOME_POSITION = light(m.MAVLink_home_position_message)
+LOCAL_POSITION_NED = light(m.MAVLink_local_position_ned_message)
+MISSION_CURRENT = light(m.MAVLink_mission_current_message)
+NAMED_VALUE_INT = light(m.MAVLink_named_value_int_message)
+NAV_CONTROLLER_OUTPUT = light(m.MAVLink_nav_controller_output_message)
+RAW_IMU = light(m.MAVLink_raw_imu_message)
+RC_CHANNELS = light(m.MAVLink_rc_channels_message)
+SCALED_PRESSURE = light(m.MAVLink_scaled_pressure_message)
+SERVO_OUTPUT_RAW = light(m.MAVLink_servo_output_raw_message)
+SYS_STATUS = light(m.MAVLink_sys_status_message)
+SYSTEM_TIME = light(m.MAVLink_system_time_message)
+VFR_HUD = light(m.MAVLink_vfr_hud_message)
 
 
 def _hdg_cdeg(yaw: float) -> int:
@@ -101,7 +125,7 @@ class VehicleMessages:
         if g is None or not g.fence.is_enabled():
             return None
         st = g.fence.status()
-        return m.MAVLink_fence_status_message(
+        return FENCE_STATUS(
             st.breach_status, st.breach_count, st.breach_type, st.breach_time_ms & 0xFFFFFFFF, st.breach_mitigation
         )
 
@@ -120,7 +144,7 @@ class VehicleMessages:
     def control_law(self):
         """NAMED_VALUE_INT "CTRL_LAW": the law flying now (LAW_NUMBERS, -1 for any other)."""
         law = self.LAW_NUMBERS.get(self.v.law, -1)
-        return m.MAVLink_named_value_int_message(self.boot_ms(), b"CTRL_LAW", law)
+        return NAMED_VALUE_INT(self.boot_ms(), b"CTRL_LAW", law)
 
     def _remaining_pct(self) -> int:
         cap = self.v.params[self.cap_param]
@@ -142,7 +166,7 @@ class VehicleMessages:
             health &= ~m.MAV_SYS_STATUS_PREARM_CHECK
         b = v.battery
         present, enabled, health = self._fence_bits(SENSORS, enabled, health)
-        return m.MAVLink_sys_status_message(
+        return SYS_STATUS(
             present,
             enabled,
             health,
@@ -164,7 +188,7 @@ class VehicleMessages:
         vn, ve, _vd = g.vel_ned_mps
         spd = math.hypot(vn, ve)
         cog = int(round(math.degrees(math.atan2(ve, vn)) * 100)) % 36000 if spd > 0.1 else UINT16_MAX
-        return m.MAVLink_gps_raw_int_message(
+        return GPS_RAW_INT(
             g.time_us,
             g.fix_type,
             g.lat_e7,
@@ -188,16 +212,16 @@ class VehicleMessages:
             state = m.MISSION_STATE_COMPLETE
         else:
             state = m.MISSION_STATE_NOT_STARTED
-        return m.MAVLink_mission_current_message(v.mission_current, total, state, 1 if v.in_auto() else 0)
+        return MISSION_CURRENT(v.mission_current, total, state, 1 if v.in_auto() else 0)
 
     def nav_controller_output(self):
         roll, pitch, nav_bearing, target_bearing, dist, alt_err = self.v.nav_output()
-        return m.MAVLink_nav_controller_output_message(
+        return NAV_CONTROLLER_OUTPUT(
             roll, pitch, int(nav_bearing) % 360, int(round(target_bearing)), int(min(dist, 65535)), alt_err, 0.0, 0.0
         )
 
     def extended_sys_state(self):
-        return m.MAVLink_extended_sys_state_message(m.MAV_VTOL_STATE_UNDEFINED, self.v.landed_state)
+        return EXTENDED_SYS_STATE(m.MAV_VTOL_STATE_UNDEFINED, self.v.landed_state)
 
     def raw_imu(self):
         s, mag = self.v.last_imu, self.v.last_mag
@@ -206,27 +230,23 @@ class VehicleMessages:
         a = [int(round(x / 9.80665 * 1000)) for x in s.accel_frd_mps2]
         g = [int(round(x * 1000)) for x in s.gyro_frd_rads]
         mg = [int(round(x * 1000)) for x in mag.field_frd_gauss] if mag else [0, 0, 0]
-        return m.MAVLink_raw_imu_message(s.time_us, *a, *g, *mg, 0, 0)
+        return RAW_IMU(s.time_us, *a, *g, *mg, 0, 0)
 
     def scaled_pressure(self):
         b = self.v.last_baro
         if b is None:
             return None
-        return m.MAVLink_scaled_pressure_message(
-            self.boot_ms(), b.pressure_pa / 100.0, 0.0, int(round(b.temperature_c * 100))
-        )
+        return SCALED_PRESSURE(self.boot_ms(), b.pressure_pa / 100.0, 0.0, int(round(b.temperature_c * 100)))
 
     def servo_output_raw(self):
         pwm = (self.v.servo_pwm() + [0] * 16)[:16]
-        return m.MAVLink_servo_output_raw_message((self.server.now_us) & 0xFFFFFFFF, 0, *pwm)
+        return SERVO_OUTPUT_RAW((self.server.now_us) & 0xFFFFFFFF, 0, *pwm)
 
     def rc_channels(self):
         v = self.v
         rc = list(v.rc) if v.rc_fresh() else [0, 0, 0, 0]
         chans = (rc + [0] * 18)[:18]
-        return m.MAVLink_rc_channels_message(
-            self.boot_ms(), 4 if v.rc_fresh() else 0, *chans, 255 if v.rc_fresh() else 0
-        )
+        return RC_CHANNELS(self.boot_ms(), 4 if v.rc_fresh() else 0, *chans, 255 if v.rc_fresh() else 0)
 
     def global_position_int(self):
         v = self.v
@@ -235,7 +255,7 @@ class VehicleMessages:
             return None
         e = v.est
         vn, ve, vd = e.vel_ned_mps
-        return m.MAVLink_global_position_int_message(
+        return GLOBAL_POSITION_INT(
             self.boot_ms(),
             int(round(pos[0] * 1e7)),
             int(round(pos[1] * 1e7)),
@@ -251,11 +271,11 @@ class VehicleMessages:
         e = self.v.est
         if e.origin is None:
             return None
-        return m.MAVLink_local_position_ned_message(self.boot_ms(), *e.pos_ned_m, *e.vel_ned_mps)
+        return LOCAL_POSITION_NED(self.boot_ms(), *e.pos_ned_m, *e.vel_ned_mps)
 
     def attitude(self):
         e = self.v.est
-        return m.MAVLink_attitude_message(self.boot_ms(), *e.euler_rad, *e.rates_frd_rads)
+        return ATTITUDE(self.boot_ms(), *e.euler_rad, *e.rates_frd_rads)
 
     def vfr_hud(self):
         v = self.v
@@ -264,16 +284,14 @@ class VehicleMessages:
         pos = v.position_geodetic()
         hdg = int(math.degrees(e.euler_rad[2])) % 360
         throttle_pct = int(round(100 * min(max(v.throttle_out, 0.0), 1.0)))
-        return m.MAVLink_vfr_hud_message(
-            v.airspeed_mps(), gs, hdg, throttle_pct, pos[2] if pos else 0.0, -e.vel_ned_mps[2]
-        )
+        return VFR_HUD(v.airspeed_mps(), gs, hdg, throttle_pct, pos[2] if pos else 0.0, -e.vel_ned_mps[2])
 
     def battery_status(self):
         v = self.v
         b = v.battery
         mv = int(b.voltage_v * 1000)
         cells = [min(mv, UINT16_MAX - 1)] + [UINT16_MAX] * 9
-        return m.MAVLink_battery_status_message(
+        return BATTERY_STATUS(
             0,
             m.MAV_BATTERY_FUNCTION_ALL,
             m.MAV_BATTERY_TYPE_LIPO,
@@ -286,7 +304,7 @@ class VehicleMessages:
         )
 
     def system_time(self):
-        return m.MAVLink_system_time_message(0, self.boot_ms())
+        return SYSTEM_TIME(0, self.boot_ms())
 
     def home_position(self):
         v = self.v
@@ -294,7 +312,7 @@ class VehicleMessages:
             return None
         lat, lon, alt = v.home
         n, e, d = v.home_ned()
-        return m.MAVLink_home_position_message(
+        return HOME_POSITION(
             int(round(lat * 1e7)),
             int(round(lon * 1e7)),
             int(round(alt * 1000)),
@@ -311,6 +329,6 @@ class VehicleMessages:
         major, minor, patch = FIRMWARE_VERSION
         sw = (major << 24) | (minor << 16) | (patch << 8) | m.FIRMWARE_VERSION_TYPE_DEV
         caps = CAPABILITIES | (FENCE_RALLY_CAPABILITIES if getattr(self.v, "geofencing", None) else 0)
-        return m.MAVLink_autopilot_version_message(
+        return AUTOPILOT_VERSION(
             caps, sw, 0, 0, 0, list(b"mavsitl\x00"), [0] * 8, [0] * 8, 0, 0, 0x4D53 << 16 | self.server.sysid
         )

@@ -98,11 +98,11 @@ class Link:
         return msgs
 
     def send(self, msg) -> None:
-        """Pack and send one message with the link's next sequence number (signed by
-        pymavlink when the link signs, else packed by framing.frame_v2)."""
+        """Pack and send one message (pymavlink's or a framing.light one) with the link's next
+        sequence number: signed by pymavlink when the link signs, else packed by frame_v2."""
         mav = self.mav
         if mav.signing.sign_outgoing:
-            mav.send(msg)
+            mav.send(msg.to_pymavlink() if hasattr(msg, "pymavlink_class") else msg)
         else:
             data = frame_v2(msg, mav.seq, mav.srcSystem, mav.srcComponent)
             self.transport.send(data)

@@ -135,3 +135,30 @@ def test_without_fastcrc_the_python_crc_gives_the_same_frames(monkeypatch):
     fast = [framing.frame_v2(msg, 9, 1, 1) for msg in msgs]
     monkeypatch.setattr(framing, "_crc16", framing._crc_python)
     assert [framing.frame_v2(msg, 9, 1, 1) for msg in msgs] == fast
+
+
+def test_a_light_message_frames_as_the_pymavlink_message_it_stands_for():
+    rng = random.Random(7)
+    for cls in CLASSES:
+        lite = framing.light(cls)
+        for mode in ("random", "zeros", "tail"):
+            msg = _message(cls, rng, mode)
+            kw = {name: getattr(msg, f"_{name}_raw", getattr(msg, name)) for name in cls.fieldnames}
+            one = lite(**kw)
+            assert one.get_type() == cls.msgname
+            assert framing.frame_v2(one, 4, 2, 3) == _pymavlink(msg, 4, 2, 3), cls.msgname
+            assert _pymavlink(one.to_pymavlink(), 4, 2, 3) == _pymavlink(msg, 4, 2, 3), cls.msgname
+    # positional arguments and the defaults of the extension fields, as pymavlink's constructor
+    bat = framing.light(mavlink2.MAVLink_battery_status_message)(0, 1, 2, 300, [4000] * 10, 5, 6, 7, 80)
+    ref = mavlink2.MAVLink_battery_status_message(0, 1, 2, 300, [4000] * 10, 5, 6, 7, 80)
+    assert bat.voltages_ext == (0, 0, 0, 0) and framing.frame_v2(bat, 0, 1, 1) == _pymavlink(ref, 0, 1, 1)
+    with pytest.raises(TypeError):
+        framing.light(mavlink2.MAVLink_attitude_message)(1, 2, 3)  # missing fields, as pymavlink
+
+
+def test_pymavlink_constructors_take_the_fields_in_fieldnames_order():
+    """What framing.light relies on to take the same arguments."""
+    import inspect
+
+    for cls in CLASSES:
+        assert list(inspect.signature(cls.__init__).parameters)[1:] == cls.fieldnames, cls.msgname
