@@ -12,9 +12,11 @@ from __future__ import annotations
 from pymavlink import mavftp_op as ftp
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
+from autopilot.mavlink.framing import light
 from autopilot.mavlink.services import Service
 
 m = mavlink2
+HEARTBEAT = light(m.MAVLink_heartbeat_message)
 
 
 class HeartbeatService(Service):
@@ -39,8 +41,9 @@ class HeartbeatService(Service):
                 for line in self.banner:
                     self.statustext(m.MAV_SEVERITY_INFO, line, link)
 
-    def heartbeat(self) -> mavlink2.MAVLink_heartbeat_message:
-        """The vehicle's HEARTBEAT now: ArduPilot base-mode flags, custom mode, MAV_STATE."""
+    def heartbeat(self):
+        """The vehicle's HEARTBEAT now: ArduPilot base-mode flags, custom mode, MAV_STATE (a
+        framing.light message)."""
         v = self.vehicle
         base = (
             m.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
@@ -57,7 +60,7 @@ class HeartbeatService(Service):
             status = m.MAV_STATE_STANDBY
         else:
             status = m.MAV_STATE_ACTIVE
-        return m.MAVLink_heartbeat_message(self.mav_type, m.MAV_AUTOPILOT_ARDUPILOTMEGA, base, v.mode.number, status, 3)
+        return HEARTBEAT(self.mav_type, m.MAV_AUTOPILOT_ARDUPILOTMEGA, base, v.mode.number, status, 3)
 
     def tick(self, now_us: int) -> None:
         """Send the 1 Hz HEARTBEAT, update gcs_lost, and send the queued STATUSTEXT events."""

@@ -5,11 +5,13 @@ from __future__ import annotations
 
 from pymavlink.dialects.v20 import ardupilotmega as mavlink2
 
+from autopilot.mavlink.framing import light
 from autopilot.mavlink.services import NEVER, Service
 from autopilot.params import ParamError, ParamStore
 
 m = mavlink2
 PARAMS_PER_TICK = 20
+PARAM_VALUE = light(m.MAVLink_param_value_message)
 
 
 def _name(raw) -> str:
@@ -26,12 +28,11 @@ class ParamService(Service):
     def handlers(self) -> dict:
         return {"PARAM_REQUEST_LIST": self._on_list, "PARAM_REQUEST_READ": self._on_read, "PARAM_SET": self._on_set}
 
-    def value_msg(self, name: str) -> mavlink2.MAVLink_param_value_message:
+    def value_msg(self, name: str):
+        """PARAM_VALUE of `name` (a framing.light message: sent as pymavlink's bytes)."""
         spec = self.store.spec(name)
         ptype = m.MAV_PARAM_TYPE_INT32 if spec.integer else m.MAV_PARAM_TYPE_REAL32
-        return m.MAVLink_param_value_message(
-            name.encode(), float(self.store[name]), ptype, len(self.store), self.store.index(name)
-        )
+        return PARAM_VALUE(name.encode(), float(self.store[name]), ptype, len(self.store), self.store.index(name))
 
     def _on_list(self, link, msg) -> None:
         link.state["param_queue"] = list(range(len(self.store)))
