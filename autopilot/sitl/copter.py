@@ -115,8 +115,15 @@ class SimVehicle(SimVehicleBase):
             print(f"warning: LQR design failed: {exc}", file=sys.stderr)
 
     def use_compiled_physics(self) -> bool:
-        """The numba-compiled physics step, bit-identical (Quadcopter.use_compiled_step)."""
-        return self.plant.use_compiled_step()
+        """The numba-compiled physics step (Quadcopter.use_compiled_step) and the estimator's
+        attitude step, navigation-filter predict and update (autopilot/navfilter_kernel.py, as
+        the airship's), each bit-identical to the Python one; True if all are in use."""
+        from plants.common import compiled
+
+        step = self.plant.use_compiled_step()
+        kern = compiled.kernel("autopilot.navfilter_kernel")
+        nav = kern is not None and self.copter.estimator.use_compiled_filter(kern)
+        return step and nav
 
     def _build_lqr(self):
         """The hover LQR, designed from this plant's own trim and linearisation (on first

@@ -57,6 +57,8 @@ class Quadcopter:
         (self._rigid, self._rk4, self._rigid_sq, self._step_lag, self._specific_force, self._compile) = _make_rigid(
             p, self.layout, self._km_eff
         )
+        if self._step_lag.__name__ == "compiled_step":  # MAVSITL_JIT=1
+            self._use_whole_step()
 
     def use_compiled_step(self) -> bool:
         """Swap in the numba-compiled physics step (plants/copter/jit.py: the same IEEE
@@ -74,7 +76,18 @@ class Quadcopter:
         if step is None:
             return False
         self._step_lag = step
+        self._use_whole_step()
         return True
+
+    def _use_whole_step(self) -> None:
+        """With the compiled step_lag in use: `step` itself as one compiled call where it
+        gives the same bits (plants/copter/jit.py whole_step); an instance attribute."""
+        from plants.copter import jit
+
+        if self.params.motor_tau_s > 0.0:
+            fast = jit.whole_step(self, self._step_lag)
+            if fast is not None:
+                self.step = fast
 
     # -- model ------------------------------------------------------------------------------
     def initial_state(self, yaw_rad: float = 0.0) -> list[float]:
@@ -243,7 +256,7 @@ def _make_rigid(p: QuadcopterParams, layout: RotorLayout, km: float):
 
     def compiled_step_lag(quiet: bool = False):
         """The same step compiled by numba and checked bit for bit, or None (plants/copter/jit.py)."""
-        return jit.load(ns, python_step_lag, _step_lag_source(), quiet=quiet)
+        return jit.load(ns, p.rotor_speed_max_rads, python_step_lag, _step_lag_source(), quiet=quiet)
 
     step_lag = python_step_lag
     if jit.forced():  # MAVSITL_JIT=1: compiled from the start

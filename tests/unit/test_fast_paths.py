@@ -87,11 +87,15 @@ def test_compiled_step_when_asked_for_is_bit_identical(monkeypatch, tmp_path):
     monkeypatch.delenv("MAVSITL_JIT")
     plain = Quadcopter()
     assert q._step_lag is not plain._step_lag and q._step_lag.__name__ == "compiled_step"
+    assert "step" in vars(q) and "step" not in vars(plain)  # the whole step in one compiled call
     rng = random.Random(3)
     for _ in range(2000):
         x = _random_state(rng)
         u = [rng.uniform(0.0, 1.0) for _ in range(4)] + [rng.uniform(-5.0, 5.0) for _ in range(3)]
-        assert q.step(0.0, list(x), u, 1 / 1200) == plain.step(0.0, list(x), u, 1 / 1200)
+        for i in range(rng.randrange(5)):  # command edge cases
+            u[i] = rng.choice([0.0, -0.2, 1.0, 1.5, math.nan])
+        dt = rng.choice([1 / 1200, 1 / 400])
+        assert q.step(0.0, list(x), u, dt) == plain.step(0.0, list(x), u, dt)
 
 
 def _fly(v, seconds: float) -> None:
@@ -133,8 +137,9 @@ def test_compiled_step_is_never_used_with_jit_0(monkeypatch, tmp_path):
     assert not list(tmp_path.iterdir())  # not even the kernel's source was written
 
 
-# -- the airship, DORA and 747 kernels (plants/<plant>/kernel.py, plants/common/kernels.py) --
-VEHICLES = ("airship", "dora", "b747", "b747-consistent")
+# -- every vehicle's use_compiled_physics: the quadcopter's whole step and estimator kernels,
+# the airship, DORA and 747 kernels (plants/<plant>/kernel.py, plants/common/kernels.py) --
+VEHICLES = ("quadcopter", "airship", "dora", "b747", "b747-consistent")
 
 
 @pytest.mark.parametrize("plant", VEHICLES)
