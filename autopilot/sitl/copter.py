@@ -115,15 +115,19 @@ class SimVehicle(SimVehicleBase):
             print(f"warning: LQR design failed: {exc}", file=sys.stderr)
 
     def use_compiled_physics(self) -> bool:
-        """The numba-compiled physics step (Quadcopter.use_compiled_step) and the estimator's
+        """The numba-compiled physics step (Quadcopter.use_compiled_step), the estimator's
         attitude step, navigation-filter predict and update (autopilot/navfilter_kernel.py, as
-        the airship's), each bit-identical to the Python one; True if all are in use."""
+        the airship's) and the inner control loop (autopilot/control/cascade.py), each
+        bit-identical to the Python one; True if all are in use."""
+        from autopilot.control import cascade
         from plants.common import compiled
 
         step = self.plant.use_compiled_step()
         kern = compiled.kernel("autopilot.navfilter_kernel")
         nav = kern is not None and self.copter.estimator.use_compiled_filter(kern)
-        return step and nav
+        kern = compiled.kernel("autopilot.control.cascade_kernel")
+        inner = kern is not None and cascade.use_kernel(self.copter, kern)
+        return step and nav and inner
 
     def _build_lqr(self):
         """The hover LQR, designed from this plant's own trim and linearisation (on first

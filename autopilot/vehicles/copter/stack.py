@@ -15,6 +15,7 @@ import math
 from autopilot import mission as mi
 from autopilot import mission_commands as mc
 from autopilot.airframe import RotorLayout
+from autopilot.control import cascade
 from autopilot.control.attitude import AttitudeController
 from autopilot.control.position import PositionController
 from autopilot.estimation import NAV_DIVIDER, Estimate, Estimator
@@ -71,6 +72,7 @@ class Copter(EstimatorFeeds, FlightStack):
         self.layout = layout
         self.estimator = estimator
         self.mixer = Mixer(layout)
+        self.inner_step = cascade.python_step  # the loop after the mode; cascade.use_kernel swaps it
         self.att = AttitudeController(attitude_gains(params))
         self.pos = PositionController(position_gains(params))
         self.laws = LawSwitch(self)  # subscribes to ATC_, PSC_, CTRL_TYPE, LQR_
@@ -405,7 +407,8 @@ class Copter(EstimatorFeeds, FlightStack):
         """Run the mode (every NAV_DIVIDER calls), the cascade and the mixer; returns motor
         thrust fractions. Navigation (mode logic, position and velocity loops) runs at
         control rate / NAV_DIVIDER, as ArduCopter 3.x ran its position controller at 100 Hz;
-        the vertical acceleration loop, attitude and rate loops and the mixer run every call."""
+        the vertical acceleration loop, attitude and rate loops and the mixer run every call
+        (`inner_step`: autopilot/control/cascade.py)."""
         self.now_us = now_us
         self.est = self.estimator.estimate()
         dt = self.dt
@@ -446,21 +449,7 @@ class Copter(EstimatorFeeds, FlightStack):
             return self.outputs
         if self.law != "pid":
             self.laws.enter_pid()
-        lim = self.mixer.limits
-        if self.z_mode == "throttle":
-            thr = self._throttle_cmd
-            self.pos.reset_z(thr)
-        else:
-            tilt = math.cos(e.euler_rad[0]) * math.cos(e.euler_rad[1])
-            thr = self.pos.update_z_vel(
-                e.vel_ned_mps[2], e.accel_ned_mps2[2], self.vd_target, tilt, dt, lim.throttle_lower, lim.throttle_upper
-            )
-        self.att.angle_to_rate(e.q_ned_frd, self.roll_t, self.pitch_t, self.yaw_t, self.yaw_rate_ff)
-        roll, pitch, yaw = self.att.rate_to_torque(e.rates_frd_rads, dt, lim.roll_pitch, lim.yaw)
-        out = self.mixer.mix(thr, roll, pitch, yaw)
-        spin_min = self.params["MOT_SPIN_MIN"]
-        self.outputs = [max(v, spin_min) for v in out]
-        self.throttle_out = thr
+        self.throttle_out = self.inner_step(self, e, dt)
         self.land_detector.update(dt)
         return self.outputs
 
