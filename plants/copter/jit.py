@@ -14,6 +14,7 @@ default ~/.cache/mavsitl/jit) so numba's cache=True can keep the machine code.
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import importlib
 import math
@@ -167,7 +168,8 @@ def load(ns: dict, wmax: float, python_step, python_source: str, quiet: bool = F
 def whole_step(plant, step_lag):
     """`plant.step` (Quadcopter.step, motor lag on) as one call of the compiled step with
     its rotor speed commands (`step_lag` is `load`'s result), or None if the check against
-    `plant.step` on random states and commands finds one bit different."""
+    `plant.step` on random states and commands finds one bit different. Safe while another
+    thread steps `plant`: the check runs on a copy."""
     kern = step_lag.kernel_cmd
     tau, constrain = plant.params.motor_tau_s, plant.constrain
     lag = [-1.0, 1.0, 1.0]  # the dt the motor-lag factors are for, then the factors
@@ -181,6 +183,7 @@ def whole_step(plant, step_lag):
             return constrain(xn, normalised=True)
         return xn
 
+    ref = copy.copy(plant)  # its own command and lag caches: the flight may be using plant's
     rng = random.Random(2)
     for i in range(300):
         x = [rng.uniform(-3.0, 3.0) for _ in range(17)]
@@ -189,7 +192,7 @@ def whole_step(plant, step_lag):
         u = [rng.choice([0.0, -0.1, 1.0, 1.2, rng.uniform(0.0, 1.0)]) for _ in range(4)]
         u += [rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0), rng.uniform(-1.0, 1.0)]
         dt = (1 / 1200, 1 / 400)[i % 2]
-        if fast_step(0.0, list(x), u, dt) != plant.step(0.0, list(x), u, dt):
+        if fast_step(0.0, list(x), u, dt) != ref.step(0.0, list(x), u, dt):
             print("warning: the compiled whole physics step differs from the Python one; not used", file=sys.stderr)
             return None
     return fast_step
