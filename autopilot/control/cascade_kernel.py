@@ -16,6 +16,7 @@ import math
 import numpy as np
 from numba import njit
 
+from autopilot.control import attitude, pid
 from autopilot.mixer import ROLL_PITCH_SCALE, YAW_SCALE
 
 # the state array: four PIDs (vertical acceleration, roll, pitch, yaw rate) of PID_N slots
@@ -32,12 +33,9 @@ VEL_Z_P = 41  # then vel_z_p, accel_z_max, hover_throttle of PositionGains
 GAINS_N = 44
 
 
-@njit(cache=True)
-def lowpass_alpha(cutoff_hz, dt_s):
-    if cutoff_hz <= 0.0 or dt_s <= 0.0:
-        return 1.0
-    rc = 1.0 / (2.0 * math.pi * cutoff_hz)
-    return dt_s / (dt_s + rc)
+# the Python functions themselves, compiled
+lowpass_alpha = njit(cache=True)(pid.lowpass_alpha)
+sqrt_controller = njit(cache=True)(attitude.sqrt_controller)
 
 
 @njit(cache=True)
@@ -77,16 +75,6 @@ def pid_update(st, gn, j, target, measurement, dt_s, limit):
     st[b + 4] = gn[b] * e
     st[b + 5] = gn[b + 2] * st[b + 3]
     return st[b + 4] + st[b] + st[b + 5]
-
-
-@njit(cache=True)
-def sqrt_controller(error, p, accel_max):
-    if accel_max <= 0.0 or p <= 0.0:
-        return p * error
-    linear = accel_max / (p * p)
-    if abs(error) <= linear:
-        return p * error
-    return math.copysign(math.sqrt(2.0 * accel_max * (abs(error) - 0.5 * linear)), error)
 
 
 @njit(cache=True)
