@@ -98,6 +98,26 @@ def test_compiled_step_when_asked_for_is_bit_identical(monkeypatch, tmp_path):
         assert q.step(0.0, list(x), u, dt) == plain.step(0.0, list(x), u, dt)
 
 
+def test_a_whole_step_one_bit_off_is_refused(monkeypatch, tmp_path, capsys):
+    pytest.importorskip("numba")
+    from plants.copter import jit
+
+    monkeypatch.delenv("MAVSITL_JIT", raising=False)
+    monkeypatch.setenv("MAVSITL_JIT_DIR", str(tmp_path))
+    q = Quadcopter()
+    assert q.use_compiled_step() and "step" in vars(q)
+    good = q._step_lag.kernel_cmd
+
+    def nudged(x, *args):
+        out = good(x, *args)
+        return (*out[:3], math.nextafter(out[3], 9.0), *out[4:])
+
+    step_lag = lambda *a: None  # noqa: E731
+    step_lag.kernel_cmd = nudged
+    assert jit.whole_step(Quadcopter(), step_lag) is None
+    assert "whole physics step differs" in capsys.readouterr().err
+
+
 def _fly(v, seconds: float) -> None:
     s = v.stack
     v.run_until(lambda: s.est.position_ok, 60)
