@@ -35,7 +35,12 @@ def _clip(v: float, lo: float, hi: float) -> float:
     return lo if v < lo else hi if v > hi else v
 
 
-def mix_surge_first(t1: float, t2: float, lo: float, hi: float, yaw_reserve: float = 0.3) -> tuple[float, float]:
+YAW_RESERVE = 0.3  # mix_surge_first's share of the range kept for the differential
+
+
+def mix_surge_first(
+    t1: float, t2: float, lo: float, hi: float, yaw_reserve: float = YAW_RESERVE
+) -> tuple[float, float]:
     """Fit (T1, T2) into [lo, hi]: the common thrust may use (1 - yaw_reserve) of the range,
     the differential gets what is left. In a wind the weathercock moment outweighs what 1 m of
     thruster spacing can give, so spending the motors on yaw would leave nothing to hold
@@ -53,6 +58,14 @@ def mix_surge_first(t1: float, t2: float, lo: float, hi: float, yaw_reserve: flo
     return mean + half, mean - half
 
 
+def heading_frame_error(est: Sequence[float], ref: Reference) -> tuple[float, float, float]:
+    """The position error of est from ref in the frame of the reference heading, and its length."""
+    c, s = math.cos(ref.psi_rad), math.sin(ref.psi_rad)
+    dx, dy = est[0] - ref.x_m, est[1] - ref.y_m
+    ex, ey = c * dx + s * dy, -s * dx + c * dy
+    return ex, ey, math.hypot(ex, ey)
+
+
 class LqrLaw:
     """T = -K e with e = (R(-psi_ref)(p - p_ref), psi - psi_ref, u - u_ref, v, r); the position error is
     limited to `err_max_m` so a far target gives a bounded (saturated) push, not a huge one."""
@@ -66,20 +79,21 @@ class LqrLaw:
         self.B_ff = B_ff  # (2, 3): thrust that cancels an estimated force, None = off
         self._neg_k = (None, None)
 
+    def neg_k(self) -> np.ndarray:
+        """-K, negated once per gain matrix."""
+        if self._neg_k[0] is not self.K:
+            self._neg_k = (self.K, -self.K)
+        return self._neg_k[1]
+
     def error(self, est: Sequence[float], ref: Reference) -> np.ndarray:
-        c, s = math.cos(ref.psi_rad), math.sin(ref.psi_rad)
-        dx, dy = est[0] - ref.x_m, est[1] - ref.y_m
-        ex, ey = c * dx + s * dy, -s * dx + c * dy
-        d = math.hypot(ex, ey)
+        ex, ey, d = heading_frame_error(est, ref)
         if d > self.err_max_m:
             ex, ey = ex * self.err_max_m / d, ey * self.err_max_m / d
         return np.array([ex, ey, wrap_pi(est[2] - ref.psi_rad), est[3] - ref.u_ref_mps, est[4], est[5]])
 
     def update(self, est: Sequence[float], ref: Reference, dist: Sequence[float] | None = None) -> tuple[float, float]:
         """dist: estimated body accelerations (d_u, d_v, d_r); cancelled when B_ff is set."""
-        if self._neg_k[0] is not self.K:  # -K, negated once per gain matrix
-            self._neg_k = (self.K, -self.K)
-        t = self._neg_k[1] @ self.error(est, ref)
+        t = self.neg_k() @ self.error(est, ref)
         if self.B_ff is not None and dist is not None and len(dist) == 3:
             t = t - self.B_ff @ np.asarray(dist, dtype=float)
         return mix_surge_first(float(t[0]), float(t[1]), self.t_min, self.t_max)

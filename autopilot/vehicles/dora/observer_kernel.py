@@ -1,9 +1,11 @@
 """DoraEstimator.update (the one or two HeadingFrameObservers of a step) compiled by numba:
 the same expressions in the same order, the products by np.dot (which numba hands to the same
-OpenBLAS kernels numpy's @ uses), in one call instead of about thirty. `use_compiled(stack)`
-checks it bit for bit against the Python update on random cases before the stack's
-estimators use it, so a swap in mid-flight leaves the trajectory as it was. Imports numba:
-load it through plants.common.compiled.kernel only."""
+OpenBLAS kernels numpy's @ uses), in one call instead of about thirty; and DoraStack.update's
+LQR branch (LqrLaw.update, the motor clip) fused with that step into one call (`fast_lqr`),
+the error's length from Python's math.hypot (numba's hypot differs in the last bit on a few
+inputs). `use_compiled(stack)` checks both bit for bit against the Python code on random
+cases before the stack uses them, so a swap in mid-flight leaves the trajectory as it was.
+Imports numba: load it through plants.common.compiled.kernel only."""
 
 from __future__ import annotations
 
@@ -11,11 +13,13 @@ import copy
 import math
 import random
 import sys
+from types import SimpleNamespace
 
 import numpy as np
 from numba import njit
 
 from autopilot import frames
+from autopilot.vehicles.dora import laws
 
 _wrap = njit(cache=True)(frames.wrap_pi)
 
@@ -44,46 +48,133 @@ def _observe(Ad, L, bu, pos0, pos1, psi, nu, dist, y, psi_ref):
 
 
 @njit(cache=True)
-def step(Ad, Bd, L1, L2, two, u, y, p1, nu1, dist1, p2, nu2, dist2, psi_ref):
-    """Both observers of one DoraEstimator.update: y = (x, y, psi), p = (x, y, psi) of each
-    observer, u the two thrusts; the second (if `two`) sees observer 1's (u, v, r) from before
-    its step. Returns (xn1, pos and psi 1, xn2, pos and psi 2)."""
+def _steps(Ad, Bd, L1, L2, two, u0, u1, y0, y1, y2, f0, f1, fpsi, nu1, dist1, o0, o1, opsi, nu2, dist2, psi_ref, out):
+    """Both observers of one DoraEstimator.update: y = the measured (x, y, psi), (f0, f1, fpsi)
+    and (o0, o1, opsi) the first and second observer's position and heading, (u0, u1) the two
+    thrusts; the second (if `two`) sees observer 1's (u, v, r) from before its step. The new
+    (u, v, r) and forces are written into nu and dist in place, the new positions and
+    headings into out[0:6] (first, then second)."""
+    u = np.empty(2)
+    u[0], u[1] = u0, u1
     bu = np.dot(Bd, u)
     y6 = np.empty(6)
-    y6[:3] = y
+    y6[0], y6[1], y6[2] = y0, y1, y2
     y6[3:] = nu1
-    a, a0, a1, apsi = _observe(Ad, L1, bu, p1[0], p1[1], p1[2], nu1, dist1, y, psi_ref)
-    if not two:
-        return a, (a0, a1, apsi), a, (a0, a1, apsi)
-    b, b0, b1, bpsi = _observe(Ad, L2, bu, p2[0], p2[1], p2[2], nu2, dist2, y6, psi_ref)
-    return a, (a0, a1, apsi), b, (b0, b1, bpsi)
+    a, out[0], out[1], out[2] = _observe(Ad, L1, bu, f0, f1, fpsi, nu1, dist1, y6[:3], psi_ref)
+    if two:
+        b, out[3], out[4], out[5] = _observe(Ad, L2, bu, o0, o1, opsi, nu2, dist2, y6, psi_ref)
+        nu2[:] = b[3:6]
+        dist2[:] = b[6:]
+    nu1[:] = a[3:6]
+    dist1[:] = a[6:]
+
+
+@njit(cache=True)
+def _pmin(a, b):
+    """Python's min(a, b): a unless b is smaller."""
+    return b if b < a else a
+
+
+@njit(cache=True)
+def _pmax(a, b):
+    return b if b > a else a
+
+
+@njit(cache=True)
+def _clip(v, lo, hi):
+    return lo if v < lo else hi if v > hi else v
+
+
+@njit(cache=True)
+def _mix(t1, t2, lo, hi, yaw_reserve):
+    """laws.mix_surge_first."""
+    if lo <= t1 <= hi and lo <= t2 <= hi:
+        return t1, t2
+    if not (math.isfinite(t1) and math.isfinite(t2)):
+        return 0.0, 0.0
+    k = 1.0 - yaw_reserve
+    mean = _clip(0.5 * (t1 + t2), k * lo, k * hi)
+    room = _pmin(hi - mean, mean - lo)
+    half = _clip(0.5 * (t1 - t2), -room, room)
+    return mean + half, mean - half
+
+
+@njit(cache=True)
+def _lqr_steps(
+    neg_k, b_ff, ff, ex, ey, d, err_max, u_ref, t_min, t_max, reserve,
+    Ad, Bd, L1, L2, two, u0, u1, y0, y1, y2, f0, f1, fpsi, nu1, dist1, o0, o1, opsi, nu2, dist2, psi_ref, out,
+):  # fmt: skip
+    """LqrLaw.update on the estimate (observer 2's, or 1's alone), given its heading-frame
+    position error (ex, ey) and its Python math.hypot d, the thrusts clipped to the motor
+    limits as DoraStack.update does (into out[6:8]), then _steps with them (u0, u1 unused)."""
+    if d > err_max:
+        ex, ey = ex * err_max / d, ey * err_max / d
+    e = np.empty(6)
+    e[0], e[1], e[2] = ex, ey, _wrap(opsi - psi_ref)
+    e[3], e[4], e[5] = nu2[0] - u_ref, nu2[1], nu2[2]
+    t = np.dot(neg_k, e)
+    if ff:
+        t = t - np.dot(b_ff, dist2)
+    t1, t2 = _mix(t[0], t[1], t_min, t_max, reserve)
+    t1 = _pmin(t_max, _pmax(t_min, t1))
+    t2 = _pmin(t_max, _pmax(t_min, t2))
+    out[6], out[7] = t1, t2
+    _steps(Ad, Bd, L1, L2, two, t1, t2, y0, y1, y2, f0, f1, fpsi, nu1, dist1, o0, o1, opsi, nu2, dist2, psi_ref, out)
+
+
+def fast_lqr(stack, e) -> tuple[float, float] | None:
+    """DoraStack.update's LQR branch and its estimator step in one compiled call: the thrusts
+    (t1, t2), clipped, with stack.estr stepped on them; None (nothing done) where the compiled
+    observer step does not apply. e: stack.estr.state() before the step."""
+    est, law, ref = stack.estr, stack.lqr, stack.target
+    y = (stack.gps_ne[0], stack.gps_ne[1], stack.psi_meas)
+    if not _ready(est, y):
+        return None
+    ex, ey, d = laws.heading_frame_error(e, ref)
+    dist = est.disturbance
+    ff = law.B_ff is not None and len(dist) == 3
+    b_ff = law.B_ff if ff else _NO_FF
+    lq = (law.neg_k(), b_ff, ff, ex, ey, d, law.err_max_m, ref.u_ref_mps, law.t_min, law.t_max, laws.YAW_RESERVE)
+    r = _run(est, y, 0.0, 0.0, ref.psi_rad, _lqr_steps, *lq)
+    return r[6], r[7]
+
+
+_NO_FF = np.zeros((2, 3))
+
+
+def _ready(est, y) -> bool:
+    """The compiled step applies: checked, both observers initialised, finite samples and
+    (u, v, r) (else DoraEstimator.update's Python step handles the case)."""
+    f, s = est.first, est.second
+    return (
+        est.fast is not None
+        and f.initialised
+        and (s is None or s.initialised)
+        and all(map(math.isfinite, (*y, *f.nu.tolist())))
+    )
+
+
+def _run(est, y, u0, u1, psi_ref, fn, *lqr) -> list:
+    """fn (_steps or _lqr_steps) on est's observers, then their new positions and headings
+    set from what it wrote; returns the output list."""
+    f, s = est.first, est.second
+    two = s is not None
+    o = s if two else f
+    out = np.empty(8)
+    fp, op = f.pos, o.pos
+    fn(*lqr, f.Ad, f.Bd, f.L, o.L, two, u0, u1, y[0], y[1], y[2], fp[0], fp[1], f.psi, f.nu, f.dist,
+       op[0], op[1], o.psi, o.nu, o.dist, psi_ref, out)  # fmt: skip
+    r = out.tolist()
+    f.pos, f.psi = [r[0], r[1]], r[2]
+    if two:
+        s.pos, s.psi = [r[3], r[4]], r[5]
+    return r
 
 
 def fast_update(est, y, u, psi_ref: float) -> None:
     """What DoraEstimator.update does on a step with finite samples and both observers
     initialised (the caller checks)."""
-    f, s = est.first, est.second
-    two = s is not None
-    o = s if two else f
-    a, pa, b, pb = step(
-        f.Ad,
-        f.Bd,
-        f.L,
-        o.L,
-        two,
-        np.array(u, dtype=float),
-        np.array(y),
-        (f.pos[0], f.pos[1], f.psi),
-        f.nu,
-        f.dist,
-        (o.pos[0], o.pos[1], o.psi),
-        o.nu,
-        o.dist,
-        psi_ref,
-    )
-    f.pos, f.psi, f.nu, f.dist = [pa[0], pa[1]], pa[2], a[3:6], a[6:]
-    if two:
-        s.pos, s.psi, s.nu, s.dist = [pb[0], pb[1]], pb[2], b[3:6], b[6:]
+    _run(est, y, float(u[0]), float(u[1]), psi_ref, _steps)
 
 
 def _fields(est) -> list:
@@ -103,21 +194,26 @@ def _copy(est, states):
     return c
 
 
+def _random_states(rng, n_dist: int) -> list:
+    """Two random observer states (pos, psi, nu, dist) as _copy takes them."""
+    return [
+        (
+            (rng.uniform(-300, 300), rng.uniform(-300, 300)),
+            rng.uniform(-7, 7),
+            (rng.uniform(-3, 3), rng.uniform(-1, 1), rng.uniform(-0.5, 0.5)),
+            tuple(rng.uniform(-0.5, 0.5) for _ in range(n_dist)),
+        )
+        for _ in range(2)
+    ]
+
+
 def agrees(est, n: int = 200, seed: int = 1) -> bool:
     """True if fast_update gives the Python update's observer states bit for bit on n random
     steps of est's observers (its gains), each from a random state and sample."""
     rng = random.Random(seed)
     n_dist = len(est.first.dist)
     for _ in range(n):
-        states = [
-            (
-                (rng.uniform(-300, 300), rng.uniform(-300, 300)),
-                rng.uniform(-7, 7),
-                (rng.uniform(-3, 3), rng.uniform(-1, 1), rng.uniform(-0.5, 0.5)),
-                tuple(rng.uniform(-0.5, 0.5) for _ in range(n_dist)),
-            )
-            for _ in range(2)
-        ]
+        states = _random_states(rng, n_dist)
         slow, fast = _copy(est, states), _copy(est, states)
         f = slow.first
         y = (f.pos[0] + rng.gauss(0, 3), f.pos[1] + rng.gauss(0, 3), rng.uniform(-4, 4))
@@ -138,13 +234,51 @@ def checked(est, n: int = 200):
     return None
 
 
+def agrees_lqr(stack, n: int = 200, seed: int = 2) -> bool:
+    """True if fast_lqr gives what DoraStack.update's LQR branch does (LqrLaw.update, the
+    motor clip, the estimator step) bit for bit on n random cases of the stack's gains: random
+    observer states, samples and references, near (linear) and far (the error limited)."""
+    rng = random.Random(seed)
+    law, est = stack.lqr, stack.estr
+    for k in range(n):
+        states = _random_states(rng, len(est.first.dist))
+        slow, fast = _copy(est, states), _copy(est, states)
+        fast.fast = fast_update
+        o = slow.second or slow.first
+        spread = 30.0 if k % 2 else 2.0
+        ref = laws.Reference(
+            o.pos[0] + rng.gauss(0, spread), o.pos[1] + rng.gauss(0, spread), rng.uniform(-4, 4), rng.uniform(0, 3)
+        )
+        gps, psi_m = (o.pos[0] + rng.gauss(0, 3), o.pos[1] + rng.gauss(0, 3)), rng.uniform(-4, 4)
+        t1, t2 = law.update(slow.state(), ref, slow.disturbance)
+        t1 = min(law.t_max, max(law.t_min, t1))
+        t2 = min(law.t_max, max(law.t_min, t2))
+        slow.update(gps, psi_m, (t1, t2), ref.psi_rad)
+        view = SimpleNamespace(estr=fast, lqr=law, target=ref, gps_ne=gps, psi_meas=psi_m)
+        if fast_lqr(view, fast.state()) != (t1, t2) or _fields(slow) != _fields(fast):
+            return False
+    return True
+
+
+def checked_lqr(stack, n: int = 200):
+    """fast_lqr if it agrees with the stack's Python LQR step (agrees_lqr), else None and a
+    warning."""
+    if agrees_lqr(stack, n):
+        return fast_lqr
+    print("warning: the compiled DORA LQR step differs from the Python one; not used", file=sys.stderr)
+    return None
+
+
 def use_compiled(stack) -> bool:
-    """Let the DORA stack's estimator step through fast_update, and each one a redesign
-    builds once it is checked in turn (stack.check_observer). True if in use."""
+    """Let the DORA stack's estimator step through fast_update and its LQR branch through
+    fast_lqr, and each estimator and law a redesign builds once it is checked in turn
+    (stack.check_observer, stack.check_lqr). True if in use."""
     est = stack.estr
     fast = checked(est)
     if fast is None:
         return False
     stack.check_observer = lambda e: checked(e, 50)
     est.fast = fast  # a redesign since `est` was read checks its own
+    stack.check_lqr = lambda s: checked_lqr(s, 50)
+    stack.fast_lqr = checked_lqr(stack)
     return True

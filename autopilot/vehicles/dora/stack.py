@@ -105,6 +105,8 @@ class DoraStack(FlightStack):
         if keep is not None:
             self.estr.reset(keep[0], keep[1], keep[2])
         self.lqr = LqrLaw(d.K, self.t_min, self.t_max, B_ff=d.B_ff if self.params["DLQ_FF"] else None)
+        check = getattr(self, "check_lqr", None)  # set by observer_kernel.use_compiled
+        self.fast_lqr = check(self) if check is not None else None
         p = self.params
         self.pid = PidCascade(
             CascadeGains(
@@ -344,7 +346,7 @@ class DoraStack(FlightStack):
             self.estr.reset(self.gps_ne[0], self.gps_ne[1], self.psi_meas)
             self.hold_here()
         e = self.estr.state()
-        self._manual = None
+        self._manual = stepped = None
         self.mode.run(self, self.dt)
         t1 = t2 = t3 = 0.0
         if not self.armed:
@@ -356,7 +358,9 @@ class DoraStack(FlightStack):
             if self.landed and self.alt_target_m < LANDED_ALT_M and self.climb_t is None:
                 self.law = "idle"
             elif int(self.params["CTRL_TYPE"]) == 1 and self.leg_end is None and not self.approach:
-                t1, t2 = self.lqr.update(e, self.target, self.estr.disturbance)
+                # fast_lqr (compiled): the same thrusts, and the estimator stepped with them
+                stepped = self.fast_lqr is not None and self.fast_lqr(self, e)
+                t1, t2 = stepped or self.lqr.update(e, self.target, self.estr.disturbance)
                 self.law = "lqr"
             else:
                 if self.law != "pid":
@@ -368,7 +372,8 @@ class DoraStack(FlightStack):
         t1 = min(self.t_max, max(self.t_min, t1))
         t2 = min(self.t_max, max(self.t_min, t2))
         t3 = min(self.t3_max, max(-self.t3_max, t3))
-        self.estr.update(self.gps_ne, self.psi_meas, (t1, t2), self.target.psi_rad)
+        if not stepped:
+            self.estr.update(self.gps_ne, self.psi_meas, (t1, t2), self.target.psi_rad)
         self.thrust = (t1, t2, t3)
         self._update_landed()
         self._publish(self.estr.state())
