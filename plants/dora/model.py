@@ -123,8 +123,10 @@ class Dora:
     def clamp_inputs(self, t1: float, t2: float, t3: float) -> tuple[float, float, float]:
         """Thrust limits of the motors (what a real ESC + propeller can give)."""
         p = self.params
-        lo, hi = p.thrust_min_n, p.thrust_max_n
-        return (min(hi, max(lo, t1)), min(hi, max(lo, t2)), min(p.t3_max_n, max(-p.t3_max_n, t3)))
+        lo, hi, t3_max = p.thrust_min_n, p.thrust_max_n, p.t3_max_n
+        # min(hi, max(lo, t)) with the builtins' choices spelt out: the same results, faster
+        t1, t2, t3 = (t1 if t1 > lo else lo), (t2 if t2 > lo else lo), (t3 if t3 > -t3_max else -t3_max)
+        return (t1 if t1 < hi else hi), (t2 if t2 < hi else hi), (t3 if t3 < t3_max else t3_max)
 
     def aero(self, ua: float, va: float, r: float) -> tuple[float, float, float]:
         """Aerodynamic (X, Y, N) in body axes for air-relative body velocity (ua, va)."""

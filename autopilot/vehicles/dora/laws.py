@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -20,10 +21,10 @@ from autopilot.control.pid import Pid, PidGains
 from autopilot.frames import wrap_pi
 
 
-@dataclass(frozen=True)
-class Reference:
+class Reference(NamedTuple):
     """Where to be: north, east (m from the origin), heading (rad), and the surge speed the
-    target moves with along that heading (a waypoint leg's carrot; 0 for a hover)."""
+    target moves with along that heading (a waypoint leg's carrot; 0 for a hover). A named
+    tuple: one is made every control step, at a third of a frozen dataclass's cost."""
 
     x_m: float
     y_m: float
@@ -33,6 +34,16 @@ class Reference:
 
 def _clip(v: float, lo: float, hi: float) -> float:
     return lo if v < lo else hi if v > hi else v
+
+
+def clamp3(t1: float, t2: float, t3: float, lo: float, hi: float, t3_max: float) -> tuple[float, float, float]:
+    """(min(hi, max(lo, t1)), min(hi, max(lo, t2)), min(t3_max, max(-t3_max, t3))) with the
+    builtins' choices spelt out (max(a, b) is b only if b > a; min(a, b) b only if b < a):
+    the same results, NaN and signed zeros included, without six calls."""
+    t1 = t1 if t1 > lo else lo
+    t2 = t2 if t2 > lo else lo
+    t3 = t3 if t3 > -t3_max else -t3_max
+    return (t1 if t1 < hi else hi), (t2 if t2 < hi else hi), (t3 if t3 < t3_max else t3_max)
 
 
 YAW_RESERVE = 0.3  # mix_surge_first's share of the range kept for the differential

@@ -101,12 +101,12 @@ def _mix(t1, t2, lo, hi, yaw_reserve):
 
 @njit(cache=True)
 def _lqr_steps(
-    neg_k, b_ff, ff, ex, ey, d, err_max, u_ref, t_min, t_max, reserve,
-    Ad, Bd, L1, L2, two, u0, u1, y0, y1, y2, f0, f1, fpsi, nu1, dist1, o0, o1, opsi, nu2, dist2, psi_ref, out,
+    neg_k, b_ff, ff, err_max, t_min, t_max, reserve, Ad, Bd, L1, L2, two,
+    ex, ey, d, u_ref, y0, y1, y2, f0, f1, fpsi, nu1, dist1, o0, o1, opsi, nu2, dist2, psi_ref, out,
 ):  # fmt: skip
     """LqrLaw.update on the estimate (observer 2's, or 1's alone), given its heading-frame
     position error (ex, ey) and its Python math.hypot d, the thrusts clipped to the motor
-    limits as DoraStack.update does (into out[6:8]), then _steps with them (u0, u1 unused)."""
+    limits as DoraStack.update does (into out[6:8]), then _steps with them."""
     if d > err_max:
         ex, ey = ex * err_max / d, ey * err_max / d
     e = np.empty(6)
@@ -122,59 +122,74 @@ def _lqr_steps(
     _steps(Ad, Bd, L1, L2, two, t1, t2, y0, y1, y2, f0, f1, fpsi, nu1, dist1, o0, o1, opsi, nu2, dist2, psi_ref, out)
 
 
+def _constants(est, law) -> tuple:
+    """_lqr_steps' arguments that stay for one estimator and law (matrices, limits)."""
+    f, s = est.first, est.second
+    o = s or f
+    ff = law.B_ff is not None and len(o.dist) == 3
+    b_ff = law.B_ff if ff else _NO_FF
+    return (
+        law.neg_k(),
+        b_ff,
+        ff,
+        law.err_max_m,
+        law.t_min,
+        law.t_max,
+        laws.YAW_RESERVE,
+        f.Ad,
+        f.Bd,
+        f.L,
+        o.L,
+        s is not None,
+    )
+
+
 def fast_lqr(stack, e) -> tuple[float, float] | None:
     """DoraStack.update's LQR branch and its estimator step in one compiled call: the thrusts
     (t1, t2), clipped, with stack.estr stepped on them; None (nothing done) where the compiled
-    observer step does not apply. e: stack.estr.state() before the step."""
+    observer step does not apply (DoraEstimator.update's conditions). e: stack.estr.state()
+    before the step."""
     est, law, ref = stack.estr, stack.lqr, stack.target
-    y = (stack.gps_ne[0], stack.gps_ne[1], stack.psi_meas)
-    if not _ready(est, y):
+    f, s = est.first, est.second
+    if est.fast is None or not f.initialised or (s is not None and not s.initialised):
         return None
+    (y0, y1), y2 = stack.gps_ne, stack.psi_meas
+    n = f.nu.tolist()
+    if not math.isfinite(y0 + y1 + y2 + n[0] + n[1] + n[2]):  # finite sum: every term finite
+        return None
+    c = stack.__dict__.get("_lqr_constants")
+    if c is None or c[0] is not est or c[1] is not law:
+        c = stack._lqr_constants = (est, law, _constants(est, law))
+    o = s or f
     ex, ey, d = laws.heading_frame_error(e, ref)
-    dist = est.disturbance
-    ff = law.B_ff is not None and len(dist) == 3
-    b_ff = law.B_ff if ff else _NO_FF
-    lq = (law.neg_k(), b_ff, ff, ex, ey, d, law.err_max_m, ref.u_ref_mps, law.t_min, law.t_max, laws.YAW_RESERVE)
-    r = _run(est, y, 0.0, 0.0, ref.psi_rad, _lqr_steps, *lq)
+    out = np.empty(8)
+    fp, op = f.pos, o.pos
+    _lqr_steps(*c[2], ex, ey, d, ref.u_ref_mps, y0, y1, y2, fp[0], fp[1], f.psi, f.nu, f.dist,
+               op[0], op[1], o.psi, o.nu, o.dist, ref.psi_rad, out)  # fmt: skip
+    r = out.tolist()
+    f.pos, f.psi = [r[0], r[1]], r[2]
+    if s is not None:
+        s.pos, s.psi = [r[3], r[4]], r[5]
     return r[6], r[7]
 
 
 _NO_FF = np.zeros((2, 3))
 
 
-def _ready(est, y) -> bool:
-    """The compiled step applies: checked, both observers initialised, finite samples and
-    (u, v, r) (else DoraEstimator.update's Python step handles the case)."""
-    f, s = est.first, est.second
-    return (
-        est.fast is not None
-        and f.initialised
-        and (s is None or s.initialised)
-        and all(map(math.isfinite, (*y, *f.nu.tolist())))
-    )
-
-
-def _run(est, y, u0, u1, psi_ref, fn, *lqr) -> list:
-    """fn (_steps or _lqr_steps) on est's observers, then their new positions and headings
-    set from what it wrote; returns the output list."""
+def fast_update(est, y, u, psi_ref: float) -> None:
+    """What DoraEstimator.update does on a step with finite samples and both observers
+    initialised (the caller checks)."""
     f, s = est.first, est.second
     two = s is not None
     o = s if two else f
     out = np.empty(8)
     fp, op = f.pos, o.pos
-    fn(*lqr, f.Ad, f.Bd, f.L, o.L, two, u0, u1, y[0], y[1], y[2], fp[0], fp[1], f.psi, f.nu, f.dist,
-       op[0], op[1], o.psi, o.nu, o.dist, psi_ref, out)  # fmt: skip
+    _steps(f.Ad, f.Bd, f.L, o.L, two, float(u[0]), float(u[1]), y[0], y[1], y[2], fp[0], fp[1], f.psi, f.nu,
+           f.dist, op[0], op[1], o.psi, o.nu, o.dist, psi_ref, out)  # fmt: skip
     r = out.tolist()
     f.pos, f.psi = [r[0], r[1]], r[2]
     if two:
         s.pos, s.psi = [r[3], r[4]], r[5]
-    return r
-
-
-def fast_update(est, y, u, psi_ref: float) -> None:
-    """What DoraEstimator.update does on a step with finite samples and both observers
-    initialised (the caller checks)."""
-    _run(est, y, float(u[0]), float(u[1]), psi_ref, _steps)
 
 
 def _fields(est) -> list:

@@ -27,13 +27,28 @@ from autopilot.params import ParamStore
 from autopilot.stack import ACCEPTED, DENIED, FAILED, IN_AIR, INFO, ON_GROUND, WARNING, FlightStack, Mode
 from autopilot.vehicles.dora.design import DesignError, DoraGains, design
 from autopilot.vehicles.dora.estimation import DoraEstimator
-from autopilot.vehicles.dora.laws import AltitudeHold, CascadeGains, LqrLaw, PidCascade, Reference, Weathervane
+from autopilot.vehicles.dora.laws import (
+    AltitudeHold,
+    CascadeGains,
+    LqrLaw,
+    PidCascade,
+    Reference,
+    Weathervane,
+    clamp3,
+)
 from autopilot.vehicles.dora.mission import DoraMission
 from autopilot.vehicles.dora.modes import AUTO, LAND, LOITER, MANUAL, MODES, RTL, VELOCITY  # noqa: F401
 
 MAX_RANGE_M = 1000.0  # the GPS quantiser spans +-1024 m about home
 MAX_ALT_M = 500.0
 LANDED_ALT_M = 0.3
+
+
+def yaw_quat(psi: float) -> tuple[float, float, float, float]:
+    """frames.euler_to_quat(0.0, 0.0, psi) bit for bit, its products by cos(0) = 1 and
+    sin(0) = 0 done: the same sums of the same terms, two trigonometric calls instead of six."""
+    cy, sy = math.cos(psi / 2), math.sin(psi / 2)
+    return (cy + 0.0 * sy, 0.0 * cy - 0.0 * sy, 0.0 * cy + 0.0 * sy, sy - 0.0 * cy)
 
 
 class DoraStack(FlightStack):
@@ -369,9 +384,7 @@ class DoraStack(FlightStack):
                 self.law = "pid"
             if self.law != "idle":
                 t3 = self.alt.update(self.alt_target_m, self.dt, self.climb_t)
-        t1 = min(self.t_max, max(self.t_min, t1))
-        t2 = min(self.t_max, max(self.t_min, t2))
-        t3 = min(self.t3_max, max(-self.t3_max, t3))
+        t1, t2, t3 = clamp3(t1, t2, t3, self.t_min, self.t_max, self.t3_max)
         if not stepped:
             self.estr.update(self.gps_ne, self.psi_meas, (t1, t2), self.target.psi_rad)
         self.thrust = (t1, t2, t3)
@@ -411,7 +424,7 @@ class DoraStack(FlightStack):
         c, sn = math.cos(psi), math.sin(psi)
         self.est = Estimate(
             self.now_us,
-            euler_to_quat(0.0, 0.0, psi),
+            yaw_quat(psi),
             (0.0, 0.0, wrap_pi(psi)),
             (0.0, 0.0, r),
             (x, y, -self.alt.h),
