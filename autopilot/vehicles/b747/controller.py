@@ -157,12 +157,17 @@ class LateralController:
             u = self.cascade.update(measured, self.phi_for_rate(r_ref), r_ref, dt)
             self._sf_active = False
         else:
-            x = self._observer.estimate() if self.uses_observer else measured
+            estimated = self.uses_observer
+            if self.fast is not None and self._sf_active:  # the tick and the observer's step,
+                # on the estimate as the observer holds it (the values estimate() would copy)
+                self.last_u = u = self.fast(self, None if estimated else measured, r_ref, measured)
+                return u
+            x = self._observer.estimate() if estimated else measured
             if not self._sf_active and self._feedback.reference is not None:
                 self._feedback.reference.reset(x)
             self._sf_active = True
             if self.fast is not None:
-                self.last_u = u = self.fast(self, x, r_ref, measured)  # the observer's step too
+                self.last_u = u = self.fast(self, x, r_ref, measured)
                 return u
             u = self._feedback.update(x, r_ref)
         # the observer runs every tick, whichever law flies, so a switch finds it converged

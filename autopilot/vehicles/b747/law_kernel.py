@@ -27,37 +27,54 @@ _NO_COEF = (np.zeros((2, 4)), np.zeros(4))  # the reference's arrays when there 
 
 
 @njit(cache=True)
-def sf_step(x, r_ref, use_ref, rs, rc, u_coef, r_coef, x_per_r, u_per_r, K, u_max, F, G, xhat, y0, y1):
-    """StateFeedback.update then Observer.update: rs = the reference's (phi, p, r), rc = its
-    (wn, phi_per_r, pdot_max, p_max, dt). Returns (u, the next rs, the next xhat)."""
+def sf_step(
+    use_ref, wn, phi_per_r, pdot_max, p_max, dt, u_coef, r_coef, x_per_r, u_per_r, K, u_max, F, G,
+    x, r_ref, phi, p, r, xhat, y0, y1, out,
+):  # fmt: skip
+    """StateFeedback.update then Observer.update: (phi, p, r) = the reference's state, (wn,
+    phi_per_r, pdot_max, p_max, dt) its constants. Writes the surfaces and the reference's
+    next state into out[0:5] and the observer's next estimate into xhat (in place; x may be
+    xhat itself: it is read before)."""
     if use_ref:
-        x_ref, u_ref, rs = _reference(rs[0], rs[1], rs[2], r_ref, rc[0], rc[1], rc[2], rc[3], rc[4], u_coef, r_coef)
+        x_ref, u_ref, rs = _reference(phi, p, r, r_ref, wn, phi_per_r, pdot_max, p_max, dt, u_coef, r_coef)
+        out[2], out[3], out[4] = rs
     else:
         x_ref, u_ref = r_ref * x_per_r, r_ref * u_per_r
     u = _feedback(K, x, x_ref, u_ref, u_max)
+    out[0], out[1] = u
     if math.isfinite(u[0]) and math.isfinite(u[1]) and math.isfinite(y0) and math.isfinite(y1):
-        xhat = _observer(F, G, xhat, u[0], u[1], y0, y1)
-    return u, rs, xhat
+        xhat[:] = _observer(F, G, xhat, u[0], u[1], y0, y1)
+
+
+def _constants(fb, obs) -> tuple:
+    """sf_step's arguments that stay for one feedback law and observer (gains, limits)."""
+    ref, trim = fb.reference, fb.trim
+    if ref is None:
+        rc, (u_coef, r_coef) = (0.0, 0.0, 0.0, 0.0, 0.0), _NO_COEF
+    else:
+        rc, (u_coef, r_coef) = (
+            (ref.wn, ref.trim.phi_per_r, ref.pdot_max, ref.p_max, ref.dt),
+            (ref.ref.u_coef, ref.ref.r_coef),
+        )
+    return (ref is not None, *rc, u_coef, r_coef, trim.x_per_r, trim.u_per_r, fb.K, np.array(fb.u_max), obs.F, obs.G)
 
 
 def fast_update(ctl, x, r_ref: float, measured) -> tuple[float, float]:
     """What LateralController.update does on a state-feedback tick once x (measured or
-    estimated) is chosen and the reference model started."""
+    estimated; None: the observer's estimate) is chosen and the reference model started."""
     fb, obs = ctl._feedback, ctl._observer
     ref = fb.reference
-    if ref is None:
-        rs, rc, (u_coef, r_coef) = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0, 0.0), _NO_COEF
-    else:
-        rs, rc = (ref.phi, ref.p, ref.r), (ref.wn, ref.trim.phi_per_r, ref.pdot_max, ref.p_max, ref.dt)
-        u_coef, r_coef = ref.ref.u_coef, ref.ref.r_coef
-    trim = fb.trim
-    u, rs, obs.xhat = sf_step(
-        x.vector(), r_ref, ref is not None, rs, rc, u_coef, r_coef, trim.x_per_r, trim.u_per_r, fb.K, fb.u_max,
-        obs.F, obs.G, obs.xhat, measured.v_mps, measured.r_rads,
-    )  # fmt: skip
+    c = ctl.__dict__.get("_kernel_constants")
+    if c is None or c[0] is not fb or c[1] is not obs:
+        c = ctl._kernel_constants = (fb, obs, _constants(fb, obs))
+    xhat = obs.xhat
+    rs = (ref.phi, ref.p, ref.r) if ref is not None else (0.0, 0.0, 0.0)
+    out = np.empty(5)
+    sf_step(*c[2], xhat if x is None else x.vector(), r_ref, *rs, xhat, measured.v_mps, measured.r_rads, out)
+    u0, u1, phi, p, r = out.tolist()
     if ref is not None:
-        ref.phi, ref.p, ref.r = rs
-    return u
+        ref.phi, ref.p, ref.r = phi, p, r
+    return u0, u1
 
 
 def _copy(ctl, ref_state, xhat):
@@ -75,18 +92,22 @@ def _copy(ctl, ref_state, xhat):
 
 def agrees(ctl, n: int = 200, seed: int = 1) -> bool:
     """True if fast_update gives the Python tick's surfaces, reference state and observer
-    estimate bit for bit on n random ticks with ctl's gains (with and without a reference)."""
+    estimate bit for bit on n random ticks with ctl's gains (with and without a reference, on
+    a given state and on the observer's estimate)."""
     rng = random.Random(seed)
     for i in range(n):
         ref_state = tuple(rng.uniform(-0.6, 0.6) for _ in range(3)) if i % 4 != 3 else None
         xhat = [rng.uniform(-3, 3), rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 0.1), rng.uniform(-0.6, 0.6)]
         slow, fast = _copy(ctl, ref_state, xhat), _copy(ctl, ref_state, xhat)
         x = laws.LateralState(rng.uniform(-3, 3), rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 0.1), rng.uniform(-1, 1))
+        on_estimate = i % 2 == 1  # x is the observer's estimate: fast_update reads it there (None)
+        if on_estimate:
+            x = slow._observer.estimate()
         meas = laws.LateralState(rng.uniform(-3, 3), 0.0, rng.uniform(-0.1, 0.1), 0.0)
         r_ref = rng.uniform(-0.05, 0.05)
         u = slow._feedback.update(x, r_ref)
         slow._observer.update(u, (meas.v_mps, meas.r_rads))
-        got = fast_update(fast, x, r_ref, meas)
+        got = fast_update(fast, None if on_estimate else x, r_ref, meas)
         refs = [(m._feedback.reference.phi, m._feedback.reference.p, m._feedback.reference.r)
                 for m in (slow, fast) if m._feedback.reference is not None]  # fmt: skip
         if got != u or slow._observer.xhat.tolist() != fast._observer.xhat.tolist() or refs[:1] != refs[1:]:

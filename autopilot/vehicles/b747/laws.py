@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -25,9 +26,9 @@ from autopilot.control.pid import Pid, PidGains
 from autopilot.vehicles.b747.design import RollReference, TurnTrim
 
 
-@dataclass(frozen=True)
-class LateralState:
-    """[v, p, r, phi] as the controller sees it (measured or estimated)."""
+class LateralState(NamedTuple):
+    """[v, p, r, phi] as the controller sees it (measured or estimated); a named tuple (two
+    or three are made every control tick, at a third of a frozen dataclass's cost)."""
 
     v_mps: float
     p_rads: float

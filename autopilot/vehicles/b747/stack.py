@@ -19,19 +19,29 @@ from autopilot import mission as mi
 from autopilot import mission_commands as mc
 from autopilot.estimation import Estimate
 from autopilot.failsafe import PlanePolicy
-from autopilot.frames import euler_to_quat, geodetic_to_ne
+from autopilot.frames import geodetic_to_ne
 from autopilot.hal import AirDataSample, AttitudeSample, GpsSample, ImuSample, Vec3
 from autopilot.params import ParamStore
 from autopilot.stack import ACCEPTED, DENIED, FAILED, IN_AIR, INFO, UNSUPPORTED, FlightStack, Mode
 from autopilot.vehicles.b747 import guidance
 from autopilot.vehicles.b747.controller import LateralController
 from autopilot.vehicles.b747.estimation import B747Estimator
+from autopilot.vehicles.b747.laws import LateralState
 from autopilot.vehicles.b747.mission import B747Mission
 from autopilot.vehicles.b747.modes import MODES, NAV_ITEMS, Auto, Cruise, Fbwa, Guided, Loiter, Manual, Rtl
 from autopilot.vehicles.b747.params import CTRL_LQR, CTRL_PID, CTRL_PP
 
 ALT_TOL_M = 1.0  # a target within this of the held altitude is "the same altitude"
 LAW_NAMES = {CTRL_PID: "pid", CTRL_LQR: "lqr", CTRL_PP: "pp"}
+
+
+def roll_yaw_quat(roll: float, yaw: float) -> tuple[float, float, float, float]:
+    """frames.euler_to_quat(roll, 0.0, yaw) bit for bit, its products by cos(0) = 1 done (those
+    by sin(0) = 0 kept: they decide the signs of zeros): four trigonometric calls, not six."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    sr0, cr0 = sr * 0.0, cr * 0.0
+    return (cr * cy + sr0 * sy, sr * cy - cr0 * sy, cr0 * cy + sr * sy, cr * sy - sr0 * cy)
 
 
 class B747Stack(FlightStack):
@@ -138,14 +148,15 @@ class B747Stack(FlightStack):
         return res
 
     # -- the control step ---------------------------------------------------------------------
-    def _refresh_est(self) -> None:
+    def _refresh_est(self) -> LateralState:
+        """The Estimate from the navigation state; returns the lateral state it was built on."""
         n = self.nav
         lat = n.lateral()
         pn, pe = n.pos_ne_m
         vn, ve = n.vel_ne_mps
         self.est = Estimate(
             self.now_us,
-            euler_to_quat(lat.phi_rad, 0.0, n.heading_rad),
+            roll_yaw_quat(lat.phi_rad, n.heading_rad),
             (lat.phi_rad, 0.0, n.heading_rad),
             (lat.p_rads, 0.0, lat.r_rads),
             (pn, pe, 0.0),
@@ -155,18 +166,18 @@ class B747Stack(FlightStack):
             n.attitude_ok,
             n.position_ok,
         )
+        return lat
 
     def update(self, now_us: int) -> list[float]:
         self.now_us = now_us
         self.failsafes.run(self)  # FS_GCS_ENABL / FS_LONG_ACTN: failsafe.py
         self.nav.tick(now_us)
-        self._refresh_est()
+        meas = self._refresh_est()  # the sensors' lateral state (nothing feeds them before the law)
         self.housekeeping(now_us)  # servo/relay repeats, the fence check
         if not self.nav.attitude_ok:
             self.outputs = [0.0, 0.0]
             self.law = "idle"
             return self.outputs
-        meas = self.nav.lateral()
         if self.ctl.kind != self._law_kind:
             self._law_kind = self.ctl.kind
             self.ctl.cascade.reset()
