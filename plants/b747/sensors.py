@@ -21,6 +21,8 @@ from autopilot.frames import wrap_pi
 from autopilot.hal import AirDataSample, AttitudeSample, ImuSample
 from plants.common.sensors import Quantizer
 
+LEVEL_1G = (0.0, 0.0, -9.80665)  # what the accelerometer of RateGyro's ImuSample reads
+
 
 class RateGyro:
     """Body rates p and r (q is not modelled: the plant has no pitch). Returned as an
@@ -41,14 +43,10 @@ class RateGyro:
         self.bias = tuple(float(b) for b in rng.normal(0.0, bias_sigma_rads, 2))
 
     def sample(self, now_us: int, p_rads: float, r_rads: float) -> ImuSample:
-        n = self.rng.standard_normal(2)
+        n0, n1 = self.rng.standard_normal(2).tolist()
         q = self.GYRO_Q
         s = self.noise_rads
-        return ImuSample(
-            now_us,
-            (q(p_rads + self.bias[0] + s * float(n[0])), 0.0, q(r_rads + self.bias[1] + s * float(n[1]))),
-            (0.0, 0.0, -9.80665),
-        )
+        return ImuSample(now_us, (q(p_rads + self.bias[0] + s * n0), 0.0, q(r_rads + self.bias[1] + s * n1)), LEVEL_1G)
 
 
 class Ahrs:
@@ -69,12 +67,11 @@ class Ahrs:
         self.heading_noise_rad = heading_noise_rad
 
     def sample(self, now_us: int, roll_rad: float, heading_rad: float) -> AttitudeSample:
-        n = self.rng.standard_normal(2)
+        n0, n1 = self.rng.standard_normal(2).tolist()
         q = self.ANGLE_Q
-        roll = q(roll_rad + self.roll_noise_rad * float(n[0]))
-        hdg = heading_rad + self.heading_noise_rad * float(n[1])
-        hdg = wrap_pi(hdg)
-        return AttitudeSample(now_us, roll, q(hdg))
+        return AttitudeSample(
+            now_us, q(roll_rad + self.roll_noise_rad * n0), q(wrap_pi(heading_rad + self.heading_noise_rad * n1))
+        )
 
 
 class SideslipVane:

@@ -66,10 +66,9 @@ def fast_update(ctl, x, r_ref: float, measured) -> tuple[float, float]:
     ref = fb.reference
     c = ctl.__dict__.get("_kernel_constants")
     if c is None or c[0] is not fb or c[1] is not obs:
-        c = ctl._kernel_constants = (fb, obs, _constants(fb, obs))
-    xhat = obs.xhat
+        c = ctl._kernel_constants = (fb, obs, _constants(fb, obs), np.empty(5))  # + the output buffer
+    xhat, out = obs.xhat, c[3]
     rs = (ref.phi, ref.p, ref.r) if ref is not None else (0.0, 0.0, 0.0)
-    out = np.empty(5)
     sf_step(*c[2], xhat if x is None else x.vector(), r_ref, *rs, xhat, measured.v_mps, measured.r_rads, out)
     u0, u1, phi, p, r = out.tolist()
     if ref is not None:

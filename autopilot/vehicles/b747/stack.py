@@ -87,6 +87,7 @@ class B747Stack(FlightStack):
         self.outputs = [0.0, 0.0]
         self.yaw_t = heading_rad
         self._law_kind = self.ctl.kind
+        self._r_max = (None, None, 0.0)  # r_max's (limit, trim, value)
         self._refresh_est()
 
     # -- sensor inputs ------------------------------------------------------------------------
@@ -109,8 +110,13 @@ class B747Stack(FlightStack):
         return self.params["B7_HDG_GAIN" if self.ctl.kind == CTRL_PID else "B7_HDG_GAIN_SF"]
 
     def r_max(self) -> float:
-        """The turn rate whose coordinated-turn bank is ROLL_LIMIT_DEG."""
-        return math.radians(self.params["ROLL_LIMIT_DEG"]) / abs(self.ctl.trim.phi_per_r)
+        """The turn rate whose coordinated-turn bank is ROLL_LIMIT_DEG (kept per limit and
+        turn trim: it is asked for twice a tick)."""
+        lim, trim = self.params["ROLL_LIMIT_DEG"], self.ctl.trim
+        k = self._r_max
+        if k[0] != lim or k[1] is not trim:
+            k = self._r_max = (lim, trim, math.radians(lim) / abs(trim.phi_per_r))
+        return k[2]
 
     def home_ne(self) -> tuple[float, float]:
         if self.home is None:

@@ -159,10 +159,9 @@ def fast_lqr(stack, e) -> tuple[float, float] | None:
         return None
     c = stack.__dict__.get("_lqr_constants")
     if c is None or c[0] is not est or c[1] is not law:
-        c = stack._lqr_constants = (est, law, _constants(est, law))
-    o = s or f
+        c = stack._lqr_constants = (est, law, _constants(est, law), np.empty(8))  # + the output buffer
+    o, out = s or f, c[3]
     ex, ey, d = laws.heading_frame_error(e, ref)
-    out = np.empty(8)
     fp, op = f.pos, o.pos
     _lqr_steps(*c[2], ex, ey, d, ref.u_ref_mps, y0, y1, y2, fp[0], fp[1], f.psi, f.nu, f.dist,
                op[0], op[1], o.psi, o.nu, o.dist, ref.psi_rad, out)  # fmt: skip
