@@ -10,6 +10,8 @@ import math
 import numpy as np
 from numba import njit
 
+from autopilot import frames
+
 PLANT = 2  # its number in plants/common/kernels.py's RK4
 
 LIMITS = "u0_mps servo_tau_s aileron_max_rad rudder_max_rad aileron_rate_rads rudder_rate_rads".split()
@@ -24,6 +26,17 @@ def constants(plant) -> np.ndarray:
 @njit(cache=True)
 def _clip(v, lim):
     return lim if v > lim else -lim if v < -lim else v
+
+
+_wrap = njit(cache=True)(frames.wrap_pi)
+
+
+@njit(cache=True)
+def constrain(k, x):
+    """B747Lateral.constrain, in place: the surfaces inside their travel, psi in [-pi, pi)."""
+    x[7] = _clip(x[7], k[38])
+    x[8] = _clip(x[8], k[39])
+    x[4] = _wrap(x[4])
 
 
 @njit(cache=True)

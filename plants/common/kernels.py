@@ -54,6 +54,14 @@ def rk4(plant, k, x, u, dt):
     return out
 
 
+@njit(cache=True)
+def rk4_b747(k, x, u, dt):
+    """rk4 of the 747's derivative, then its constrain (one call instead of two)."""
+    out = rk4(b747_kernel.PLANT, k, x, u, dt)
+    b747_kernel.constrain(k, out)
+    return out
+
+
 def rk4_over(plant: int, k: np.ndarray):
     """step(t, x, u, dt) -> list: `rk4` of plant number `plant` with constants k."""
 
@@ -79,7 +87,11 @@ def use_compiled_step(plant) -> bool:
         fast = {"step": rk4_over(DORA, dora_kernel.constants(plant))}
         return swap_in(plant, fast, {"step": dora_model.check_cases()})
     if isinstance(plant, b747_model.B747Lateral):
-        step, constrain = rk4_over(b747_kernel.PLANT, b747_kernel.constants(plant)), plant.constrain
-        fast = {"step": lambda t_s, x, u, dt_s: constrain(step(t_s, x, u, dt_s))}
+        k = b747_kernel.constants(plant)
+        fast = {
+            "step": lambda t_s, x, u, dt_s: rk4_b747(
+                k, np.array(x, dtype=float), np.array(u, dtype=float), dt_s
+            ).tolist()
+        }
         return swap_in(plant, fast, {"step": b747_model.check_cases()})
     return False
