@@ -61,11 +61,13 @@ def mix_surge_first(
         return t1, t2
     if not (math.isfinite(t1) and math.isfinite(t2)):
         return 0.0, 0.0
+    # the clips and min() spelt out, so that numba compiles this source (observer_kernel.py)
     k = 1.0 - yaw_reserve
-    mean = _clip(0.5 * (t1 + t2), k * lo, k * hi)
+    mean, m_lo, m_hi = 0.5 * (t1 + t2), k * lo, k * hi
+    mean = m_lo if mean < m_lo else m_hi if mean > m_hi else mean
     half = 0.5 * (t1 - t2)
-    room = min(hi - mean, mean - lo)
-    half = _clip(half, -room, room)
+    room = mean - lo if mean - lo < hi - mean else hi - mean  # min(hi - mean, mean - lo)
+    half = -room if half < -room else room if half > room else half
     return mean + half, mean - half
 
 

@@ -80,23 +80,7 @@ def _pmax(a, b):
     return b if b > a else a
 
 
-@njit(cache=True)
-def _clip(v, lo, hi):
-    return lo if v < lo else hi if v > hi else v
-
-
-@njit(cache=True)
-def _mix(t1, t2, lo, hi, yaw_reserve):
-    """laws.mix_surge_first."""
-    if lo <= t1 <= hi and lo <= t2 <= hi:
-        return t1, t2
-    if not (math.isfinite(t1) and math.isfinite(t2)):
-        return 0.0, 0.0
-    k = 1.0 - yaw_reserve
-    mean = _clip(0.5 * (t1 + t2), k * lo, k * hi)
-    room = _pmin(hi - mean, mean - lo)
-    half = _clip(0.5 * (t1 - t2), -room, room)
-    return mean + half, mean - half
+_mix = njit(cache=True)(laws.mix_surge_first)
 
 
 @njit(cache=True)
