@@ -62,6 +62,8 @@ class B747Lateral:
     def __init__(self, params: B747Params = SEED_003) -> None:
         self.params = params
         self.A, self.B, self.Bg = lateral_matrices(params)
+        # each row of [A B Bg] as one tuple of 9, for derivatives' unrolled products
+        self._rows = [(*self.A[i], *self.B[i], *self.Bg[i]) for i in range(4)]
 
     def initial_state(self, heading_rad: float = 0.0) -> list[float]:
         """Trimmed cruise, wings level, at the origin, on the given heading."""
@@ -70,29 +72,26 @@ class B747Lateral:
     def derivatives(self, t_s: float, x: Sequence[float], u: Sequence[float]) -> list[float]:
         """dx/dt for state x and input u (see module docstring)."""
         p = self.params
-        A, B, Bg = self.A, self.B, self.Bg
-        v, pr, r, phi, psi = x[0], x[1], x[2], x[3], x[4]
-        da, dr = x[7], x[8]
-        gv, gp, gr = u[2], u[3], u[4]
-        lat = []
-        for i in range(4):
-            a, b, g = A[i], B[i], Bg[i]
-            lat.append(
-                a[0] * v + a[1] * pr + a[2] * r + a[3] * phi + b[0] * da + b[1] * dr + g[0] * gv + g[1] * gp + g[2] * gr
-            )
+        v, pr, r, phi, psi, _pn, _pe, da, dr = x
+        da_c, dr_c, gv, gp, gr, wn, we = u
+        # A x + B d + Bg g row by row, each sum in the order a0 v + a1 p + ... + g2 r_g
+        out = [
+            a0 * v + a1 * pr + a2 * r + a3 * phi + b0 * da + b1 * dr + g0 * gv + g1 * gp + g2 * gr
+            for a0, a1, a2, a3, b0, b1, g0, g1, g2 in self._rows
+        ]
         u0 = p.u0_mps
         c, s = math.cos(psi), math.sin(psi)
         tau = p.servo_tau_s
-        dda = (_clip(u[0], p.aileron_max_rad) - da) / tau
-        ddr = (_clip(u[1], p.rudder_max_rad) - dr) / tau
-        return [
-            *lat,
+        dda = (_clip(da_c, p.aileron_max_rad) - da) / tau
+        ddr = (_clip(dr_c, p.rudder_max_rad) - dr) / tau
+        out += (
             r,
-            u0 * c - v * s + u[5],
-            u0 * s + v * c + u[6],
+            u0 * c - v * s + wn,
+            u0 * s + v * c + we,
             _clip(dda, p.aileron_rate_rads),
             _clip(ddr, p.rudder_rate_rads),
-        ]
+        )
+        return out
 
     def constrain(self, x: list[float]) -> list[float]:
         """Keep the surfaces inside their travel (RK4 may step a hair past) and psi in [-pi, pi)."""
