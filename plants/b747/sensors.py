@@ -1,4 +1,5 @@
-"""Sensors of the 747 vehicle: truth in, quantised samples out, each with its own seeded RNG.
+"""Sensors of the 747 vehicle: truth in, quantised samples out, each with its own seeded RNG
+(its unit normals read a block at a time: plants/common/noise.py, the same numbers).
 
 The seed (Sec. 2-3, digest §3.5) names a Pitot tube for v and an L3G4200 gyro for r and models
 no noise. We fly on these instead (a Pitot tube cannot see lateral velocity, digest §9.16):
@@ -19,6 +20,7 @@ import numpy as np
 
 from autopilot.frames import wrap_pi
 from autopilot.hal import AirDataSample, AttitudeSample, ImuSample
+from plants.common.noise import NormalBlock
 from plants.common.sensors import Quantizer
 
 LEVEL_1G = (0.0, 0.0, -9.80665)  # what the accelerometer of RateGyro's ImuSample reads
@@ -41,9 +43,10 @@ class RateGyro:
         self.rate_hz = rate_hz
         self.noise_rads = noise_rads
         self.bias = tuple(float(b) for b in rng.normal(0.0, bias_sigma_rads, 2))
+        self.noise = NormalBlock(rng)  # after the bias: the draws that followed it
 
     def sample(self, now_us: int, p_rads: float, r_rads: float) -> ImuSample:
-        n0, n1 = self.rng.standard_normal(2).tolist()
+        n0, n1 = self.noise.take(2)
         q = self.GYRO_Q
         s = self.noise_rads
         return ImuSample(now_us, (q(p_rads + self.bias[0] + s * n0), 0.0, q(r_rads + self.bias[1] + s * n1)), LEVEL_1G)
@@ -65,9 +68,10 @@ class Ahrs:
         self.rate_hz = rate_hz
         self.roll_noise_rad = roll_noise_rad
         self.heading_noise_rad = heading_noise_rad
+        self.noise = NormalBlock(rng)
 
     def sample(self, now_us: int, roll_rad: float, heading_rad: float) -> AttitudeSample:
-        n0, n1 = self.rng.standard_normal(2).tolist()
+        n0, n1 = self.noise.take(2)
         q = self.ANGLE_Q
         return AttitudeSample(
             now_us, q(roll_rad + self.roll_noise_rad * n0), q(wrap_pi(heading_rad + self.heading_noise_rad * n1))
@@ -85,7 +89,8 @@ class SideslipVane:
         self.rng = rng
         self.rate_hz = rate_hz
         self.noise_rad = noise_rad
+        self.noise = NormalBlock(rng)
 
     def sample(self, now_us: int, airspeed_mps: float, sideslip_rad: float) -> AirDataSample:
-        n = float(self.rng.standard_normal())
+        n = self.noise.one()
         return AirDataSample(now_us, self.TAS_Q(airspeed_mps), self.BETA_Q(sideslip_rad + self.noise_rad * n))

@@ -31,6 +31,7 @@ import math
 import numpy as np
 
 from autopilot.frames import wrap_pi
+from plants.common.noise import NormalBlock
 from plants.common.sensors import Quantizer
 
 # Tab.1 terms without the clock (Eq.34), metres 1-sigma, with our correlation times (s)
@@ -112,9 +113,10 @@ class DoraCompass:
         self.sigma_rad = sigma_rad
         self.period_s = period_s
         self.quant = Quantizer(-math.pi, math.pi, bits)
+        self.noise = NormalBlock(rng)  # the generator's unit normals, a block at a time
 
     def sample(self, psi_rad: float) -> float:
-        v = wrap_pi(psi_rad + self.sigma_rad * float(self.rng.standard_normal()))
+        v = wrap_pi(psi_rad + self.sigma_rad * self.noise.one())
         if v >= math.pi - 0.5 * self.quant.lsb:  # would round to +pi: that level is -pi
             v -= 2.0 * math.pi
         return self.quant(v)
@@ -128,6 +130,7 @@ class DoraAltimeter:
         self.sigma_m = sigma_m
         self.period_s = period_s
         self.quant = Quantizer(-100.0, 1000.0, 16)
+        self.noise = NormalBlock(rng)
 
     def sample(self, h_m: float) -> float:
-        return self.quant(h_m + self.sigma_m * float(self.rng.standard_normal()))
+        return self.quant(h_m + self.sigma_m * self.noise.one())
