@@ -114,10 +114,11 @@ class DoraCompass:
         self.period_s = period_s
         self.quant = Quantizer(-math.pi, math.pi, bits)
         self.noise = NormalBlock(rng)  # the generator's unit normals, a block at a time
+        self._top = math.pi - 0.5 * self.quant.lsb  # from here up v would round to +pi
 
     def sample(self, psi_rad: float) -> float:
         v = wrap_pi(psi_rad + self.sigma_rad * self.noise.one())
-        if v >= math.pi - 0.5 * self.quant.lsb:  # would round to +pi: that level is -pi
+        if v >= self._top:  # would round to +pi: that level is -pi
             v -= 2.0 * math.pi
         return self.quant(v)
 

@@ -157,7 +157,7 @@ class LateralController:
             u = self.cascade.update(measured, self.phi_for_rate(r_ref), r_ref, dt)
             self._sf_active = False
         else:
-            estimated = self.uses_observer
+            estimated = int(self.params["B7_OBSERVER"]) == 1  # uses_observer, the kind known
             if self.fast is not None and self._sf_active:  # the tick and the observer's step,
                 # on the estimate as the observer holds it (the values estimate() would copy)
                 self.last_u = u = self.fast(self, None if estimated else measured, r_ref, measured)
