@@ -10,7 +10,7 @@ import math
 import numpy as np
 from numba import njit
 
-from autopilot import frames
+from autopilot.frames import wrap_pi
 
 PLANT = 2  # its number in plants/common/kernels.py's RK4
 
@@ -28,7 +28,7 @@ def _clip(v, lim):
     return lim if v > lim else -lim if v < -lim else v
 
 
-_wrap = njit(cache=True)(frames.wrap_pi)
+_wrap = njit(cache=True)(wrap_pi)
 
 
 @njit(cache=True)
