@@ -189,6 +189,7 @@ def _copy(est, states):
         if o is not None:
             o.reset(pos[0], pos[1], psi)
             o.nu, o.dist = np.array(nu), np.array(dist)
+            o._xl = np.zeros_like(o._xl)  # its own step buffer: the check runs beside the flight
     return c
 
 
