@@ -27,28 +27,33 @@ class B747Estimator:
         self.gps_fix_type = 0
         self.num_sats = 0
         self.have = {"gyro": False, "ahrs": False, "air": False}
+        self._all_spoken = False  # every source has spoken (it stays so: attitude_ok)
         self.now_us = 0
         self.bad_samples = 0
 
-    def _take(self, source: str, names: tuple[str, str], a: float, b: float) -> None:
-        """Keep the sample's two values as attributes `names` (and note that `source` has
-        spoken) if both are finite; count it as bad otherwise."""
+    def _good(self, source: str, a: float, b: float) -> bool:
+        """True (and `source` noted as having spoken) if both of a sample's values are
+        finite; else the sample is counted as bad and is not to be kept."""
         if math.isfinite(a) and math.isfinite(b):
-            setattr(self, names[0], a)
-            setattr(self, names[1], b)
-            self.have[source] = True
-        else:
-            self.bad_samples += 1
+            if not self._all_spoken:
+                self.have[source] = True
+                self._all_spoken = all(self.have.values())
+            return True
+        self.bad_samples += 1
+        return False
 
     def on_gyro(self, s: ImuSample) -> None:
         p, _q, r = s.gyro_frd_rads
-        self._take("gyro", ("p_rads", "r_rads"), p, r)
+        if self._good("gyro", p, r):
+            self.p_rads, self.r_rads = p, r
 
     def on_attitude(self, s: AttitudeSample) -> None:
-        self._take("ahrs", ("roll_rad", "heading_rad"), s.roll_rad, s.heading_rad)
+        if self._good("ahrs", s.roll_rad, s.heading_rad):
+            self.roll_rad, self.heading_rad = s.roll_rad, s.heading_rad
 
     def on_air(self, s: AirDataSample) -> None:
-        self._take("air", ("airspeed_mps", "sideslip_rad"), s.airspeed_mps, s.sideslip_rad)
+        if self._good("air", s.airspeed_mps, s.sideslip_rad):
+            self.airspeed_mps, self.sideslip_rad = s.airspeed_mps, s.sideslip_rad
 
     def on_gps(self, s: GpsSample) -> None:
         self.gps_fix_type, self.num_sats = s.fix_type, s.num_sats
@@ -64,7 +69,8 @@ class B747Estimator:
     # -- outputs --------------------------------------------------------------------------
     @property
     def attitude_ok(self) -> bool:
-        return all(self.have.values())
+        """Every attitude source (gyro, AHRS, air data) has given a finite sample."""
+        return self._all_spoken
 
     @property
     def position_ok(self) -> bool:
