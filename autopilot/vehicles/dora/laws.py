@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -20,10 +21,10 @@ from autopilot.control.pid import Pid, PidGains
 from autopilot.frames import wrap_pi
 
 
-@dataclass(frozen=True)
-class Reference:
+class Reference(NamedTuple):
     """Where to be: north, east (m from the origin), heading (rad), and the surge speed the
-    target moves with along that heading (a waypoint leg's carrot; 0 for a hover)."""
+    target moves with along that heading (a waypoint leg's carrot; 0 for a hover). A named
+    tuple: one is made every control step, at a third of a frozen dataclass's cost."""
 
     x_m: float
     y_m: float
@@ -35,7 +36,22 @@ def _clip(v: float, lo: float, hi: float) -> float:
     return lo if v < lo else hi if v > hi else v
 
 
-def mix_surge_first(t1: float, t2: float, lo: float, hi: float, yaw_reserve: float = 0.3) -> tuple[float, float]:
+def clamp3(t1: float, t2: float, t3: float, lo: float, hi: float, t3_max: float) -> tuple[float, float, float]:
+    """(min(hi, max(lo, t1)), min(hi, max(lo, t2)), min(t3_max, max(-t3_max, t3))) with the
+    builtins' choices spelt out (max(a, b) is b only if b > a; min(a, b) b only if b < a):
+    the same results, NaN and signed zeros included, without six calls."""
+    t1 = t1 if t1 > lo else lo
+    t2 = t2 if t2 > lo else lo
+    t3 = t3 if t3 > -t3_max else -t3_max
+    return (t1 if t1 < hi else hi), (t2 if t2 < hi else hi), (t3 if t3 < t3_max else t3_max)
+
+
+YAW_RESERVE = 0.3  # mix_surge_first's share of the range kept for the differential
+
+
+def mix_surge_first(
+    t1: float, t2: float, lo: float, hi: float, yaw_reserve: float = YAW_RESERVE
+) -> tuple[float, float]:
     """Fit (T1, T2) into [lo, hi]: the common thrust may use (1 - yaw_reserve) of the range,
     the differential gets what is left. In a wind the weathercock moment outweighs what 1 m of
     thruster spacing can give, so spending the motors on yaw would leave nothing to hold
@@ -45,12 +61,22 @@ def mix_surge_first(t1: float, t2: float, lo: float, hi: float, yaw_reserve: flo
         return t1, t2
     if not (math.isfinite(t1) and math.isfinite(t2)):
         return 0.0, 0.0
+    # the clips and min() spelt out, so that numba compiles this source (observer_kernel.py)
     k = 1.0 - yaw_reserve
-    mean = _clip(0.5 * (t1 + t2), k * lo, k * hi)
+    mean, m_lo, m_hi = 0.5 * (t1 + t2), k * lo, k * hi
+    mean = m_lo if mean < m_lo else m_hi if mean > m_hi else mean
     half = 0.5 * (t1 - t2)
-    room = min(hi - mean, mean - lo)
-    half = _clip(half, -room, room)
+    room = mean - lo if mean - lo < hi - mean else hi - mean  # min(hi - mean, mean - lo)
+    half = -room if half < -room else room if half > room else half
     return mean + half, mean - half
+
+
+def heading_frame_error(est: Sequence[float], ref: Reference) -> tuple[float, float, float]:
+    """The position error of est from ref in the frame of the reference heading, and its length."""
+    c, s = math.cos(ref.psi_rad), math.sin(ref.psi_rad)
+    dx, dy = est[0] - ref.x_m, est[1] - ref.y_m
+    ex, ey = c * dx + s * dy, -s * dx + c * dy
+    return ex, ey, math.hypot(ex, ey)
 
 
 class LqrLaw:
@@ -66,20 +92,21 @@ class LqrLaw:
         self.B_ff = B_ff  # (2, 3): thrust that cancels an estimated force, None = off
         self._neg_k = (None, None)
 
+    def neg_k(self) -> np.ndarray:
+        """-K, negated once per gain matrix."""
+        if self._neg_k[0] is not self.K:
+            self._neg_k = (self.K, -self.K)
+        return self._neg_k[1]
+
     def error(self, est: Sequence[float], ref: Reference) -> np.ndarray:
-        c, s = math.cos(ref.psi_rad), math.sin(ref.psi_rad)
-        dx, dy = est[0] - ref.x_m, est[1] - ref.y_m
-        ex, ey = c * dx + s * dy, -s * dx + c * dy
-        d = math.hypot(ex, ey)
+        ex, ey, d = heading_frame_error(est, ref)
         if d > self.err_max_m:
             ex, ey = ex * self.err_max_m / d, ey * self.err_max_m / d
         return np.array([ex, ey, wrap_pi(est[2] - ref.psi_rad), est[3] - ref.u_ref_mps, est[4], est[5]])
 
     def update(self, est: Sequence[float], ref: Reference, dist: Sequence[float] | None = None) -> tuple[float, float]:
         """dist: estimated body accelerations (d_u, d_v, d_r); cancelled when B_ff is set."""
-        if self._neg_k[0] is not self.K:  # -K, negated once per gain matrix
-            self._neg_k = (self.K, -self.K)
-        t = self._neg_k[1] @ self.error(est, ref)
+        t = self.neg_k() @ self.error(est, ref)
         if self.B_ff is not None and dist is not None and len(dist) == 3:
             t = t - self.B_ff @ np.asarray(dist, dtype=float)
         return mix_surge_first(float(t[0]), float(t[1]), self.t_min, self.t_max)

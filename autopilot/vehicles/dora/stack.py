@@ -27,13 +27,28 @@ from autopilot.params import ParamStore
 from autopilot.stack import ACCEPTED, DENIED, FAILED, IN_AIR, INFO, ON_GROUND, WARNING, FlightStack, Mode
 from autopilot.vehicles.dora.design import DesignError, DoraGains, design
 from autopilot.vehicles.dora.estimation import DoraEstimator
-from autopilot.vehicles.dora.laws import AltitudeHold, CascadeGains, LqrLaw, PidCascade, Reference, Weathervane
+from autopilot.vehicles.dora.laws import (
+    AltitudeHold,
+    CascadeGains,
+    LqrLaw,
+    PidCascade,
+    Reference,
+    Weathervane,
+    clamp3,
+)
 from autopilot.vehicles.dora.mission import DoraMission
 from autopilot.vehicles.dora.modes import AUTO, LAND, LOITER, MANUAL, MODES, RTL, VELOCITY  # noqa: F401
 
 MAX_RANGE_M = 1000.0  # the GPS quantiser spans +-1024 m about home
 MAX_ALT_M = 500.0
 LANDED_ALT_M = 0.3
+
+
+def yaw_quat(psi: float) -> tuple[float, float, float, float]:
+    """frames.euler_to_quat(0.0, 0.0, psi) bit for bit, its products by cos(0) = 1 and
+    sin(0) = 0 done: the same sums of the same terms, two trigonometric calls instead of six."""
+    cy, sy = math.cos(psi / 2), math.sin(psi / 2)
+    return (cy + 0.0 * sy, 0.0 * cy - 0.0 * sy, 0.0 * cy + 0.0 * sy, sy - 0.0 * cy)
 
 
 class DoraStack(FlightStack):
@@ -105,6 +120,8 @@ class DoraStack(FlightStack):
         if keep is not None:
             self.estr.reset(keep[0], keep[1], keep[2])
         self.lqr = LqrLaw(d.K, self.t_min, self.t_max, B_ff=d.B_ff if self.params["DLQ_FF"] else None)
+        check = getattr(self, "check_lqr", None)  # set by observer_kernel.use_compiled
+        self.fast_lqr = check(self) if check is not None else None
         p = self.params
         self.pid = PidCascade(
             CascadeGains(
@@ -344,7 +361,7 @@ class DoraStack(FlightStack):
             self.estr.reset(self.gps_ne[0], self.gps_ne[1], self.psi_meas)
             self.hold_here()
         e = self.estr.state()
-        self._manual = None
+        self._manual = stepped = None
         self.mode.run(self, self.dt)
         t1 = t2 = t3 = 0.0
         if not self.armed:
@@ -356,7 +373,9 @@ class DoraStack(FlightStack):
             if self.landed and self.alt_target_m < LANDED_ALT_M and self.climb_t is None:
                 self.law = "idle"
             elif int(self.params["CTRL_TYPE"]) == 1 and self.leg_end is None and not self.approach:
-                t1, t2 = self.lqr.update(e, self.target, self.estr.disturbance)
+                # fast_lqr (compiled): the same thrusts, and the estimator stepped with them
+                stepped = self.fast_lqr is not None and self.fast_lqr(self, e)
+                t1, t2 = stepped or self.lqr.update(e, self.target, self.estr.disturbance)
                 self.law = "lqr"
             else:
                 if self.law != "pid":
@@ -365,10 +384,9 @@ class DoraStack(FlightStack):
                 self.law = "pid"
             if self.law != "idle":
                 t3 = self.alt.update(self.alt_target_m, self.dt, self.climb_t)
-        t1 = min(self.t_max, max(self.t_min, t1))
-        t2 = min(self.t_max, max(self.t_min, t2))
-        t3 = min(self.t3_max, max(-self.t3_max, t3))
-        self.estr.update(self.gps_ne, self.psi_meas, (t1, t2), self.target.psi_rad)
+        t1, t2, t3 = clamp3(t1, t2, t3, self.t_min, self.t_max, self.t3_max)
+        if not stepped:
+            self.estr.update(self.gps_ne, self.psi_meas, (t1, t2), self.target.psi_rad)
         self.thrust = (t1, t2, t3)
         self._update_landed()
         self._publish(self.estr.state())
@@ -406,7 +424,7 @@ class DoraStack(FlightStack):
         c, sn = math.cos(psi), math.sin(psi)
         self.est = Estimate(
             self.now_us,
-            euler_to_quat(0.0, 0.0, psi),
+            yaw_quat(psi),
             (0.0, 0.0, wrap_pi(psi)),
             (0.0, 0.0, r),
             (x, y, -self.alt.h),
