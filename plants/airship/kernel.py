@@ -29,6 +29,7 @@ def constants(plant) -> np.ndarray:
 
 D2R = math.pi / 180.0
 _air = njit(cache=True)(model.air_relative_velocity)
+constrain = njit(cache=True)(model.ground_constrain)
 
 
 @njit(cache=True)

@@ -32,6 +32,21 @@ def air_relative_velocity(ub: float, wb: float, sth: float, cth: float, u: Seque
     return ub - (u[3] * cth - u[4] * sth) - u[5], wb - (u[3] * sth + u[4] * cth) - u[6]
 
 
+def ground_constrain(x):
+    """The state x (changed in place and returned) held on or above the ground: h >= 0, and
+    on the ground no velocity into it (the along-ground part is kept). Indexing only, so
+    plants/airship/kernel.py compiles this same function."""
+    if x[5] < 0.0:
+        x[5] = 0.0
+        th = x[2]
+        sth, cth = math.sin(th), math.cos(th)
+        vt = x[0] * cth + x[1] * sth
+        vh = x[0] * sth - x[1] * cth
+        if vh < 0.0:
+            x[0], x[1] = vt * cth, vt * sth
+    return x
+
+
 class Airship:
     """Truth physics of the seed 000 airship; constants in plants/airship/seed.py."""
 
@@ -118,15 +133,7 @@ class Airship:
 
     def constrain(self, x: list[float]) -> list[float]:
         """Keep the envelope on or above the ground (h >= 0): no descent through it."""
-        if x[5] < 0.0:
-            x[5] = 0.0
-            th = x[2]
-            sth, cth = math.sin(th), math.cos(th)
-            vt = x[0] * cth + x[1] * sth
-            vh = x[0] * sth - x[1] * cth
-            if vh < 0.0:
-                x[0], x[1] = vt * cth, vt * sth
-        return x
+        return ground_constrain(x)
 
     def step(self, t_s: float, x: Sequence[float], u: Sequence[float], dt_s: float) -> list[float]:
         """One classic RK4 step with u held (plants.common.integrators), then the ground constraint."""
@@ -149,14 +156,24 @@ class AirshipActuators:
         self.value = [min(max(v, lo), hi) for v, lo, hi in zip(values, self.lo, self.hi)]
 
     def step(self, cmd: Sequence[float], dt_s: float) -> list[float]:
+        # min(max(c, lo), hi) written as the two comparisons max and min make, in their
+        # order (the same result for every float, signed zeros included): no calls per axis
         out = self.value
-        for i in range(3):
+        for i, lo, hi, rate in zip((0, 1, 2), self.lo, self.hi, self.rate):
             c = cmd[i]
             if c != c:
                 continue
-            c = min(max(c, self.lo[i]), self.hi[i])
-            lim = self.rate[i] * dt_s
-            out[i] += min(max(c - out[i], -lim), lim)
+            if lo > c:
+                c = lo
+            if hi < c:
+                c = hi
+            lim = rate * dt_s
+            d = c - out[i]
+            if -lim > d:
+                d = -lim
+            if lim < d:
+                d = lim
+            out[i] += d
         return list(out)
 
 

@@ -11,6 +11,7 @@ from numba import njit
 from plants.airship import kernel as airship_kernel
 from plants.airship import model as airship_model
 from plants.airship.kernel import PLANT as AIRSHIP
+from plants.airship.kernel import constrain as airship_constrain
 from plants.airship.kernel import deriv as _airship
 from plants.b747 import kernel as b747_kernel
 from plants.b747 import model as b747_model
@@ -54,6 +55,18 @@ def rk4(plant, k, x, u, dt):
     return out
 
 
+@njit(cache=True)
+def airship_step(k, x, u, dt):
+    """Airship.step(t, x, u, dt) for x and u given as tuples of 6 and 7 numbers (a tuple
+    crosses into numba faster than a list becomes an array): rk4, then the ground
+    constraint; returns the new state as a tuple."""
+    xa, ua = np.empty(6), np.empty(7)
+    xa[0], xa[1], xa[2], xa[3], xa[4], xa[5] = x
+    ua[0], ua[1], ua[2], ua[3], ua[4], ua[5], ua[6] = u
+    xn = airship_constrain(rk4(AIRSHIP, k, xa, ua, dt))
+    return (xn[0], xn[1], xn[2], xn[3], xn[4], xn[5])
+
+
 def rk4_over(plant: int, k: np.ndarray):
     """step(t, x, u, dt) -> list: `rk4` of plant number `plant` with constants k."""
 
@@ -67,11 +80,10 @@ def use_compiled_step(plant) -> bool:
     """Give an Airship, Dora or B747Lateral its compiled `step` (and the airship its
     `specific_force_frd`), checked bit for bit on the model's check_cases(); True if in use."""
     if isinstance(plant, airship_model.Airship):
-        k, constrain = airship_kernel.constants(plant), plant.constrain
-        step, sf = rk4_over(AIRSHIP, k), airship_kernel.specific_force
+        k, sf = airship_kernel.constants(plant), airship_kernel.specific_force
         cases = airship_model.check_cases()
         fast = {
-            "step": lambda t_s, x, u, dt_s: constrain(step(t_s, x, u, dt_s)),
+            "step": lambda t_s, x, u, dt_s: list(airship_step(k, tuple(x), tuple(u), dt_s)),
             "specific_force_frd": lambda x, u: sf(k, tuple(x), tuple(u)),
         }
         return swap_in(plant, fast, {"step": cases, "specific_force_frd": [c[1:3] for c in cases]})

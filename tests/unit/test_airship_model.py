@@ -229,3 +229,50 @@ def test_actuators_enforce_limits_and_slew_rates_and_hold_on_nan():
     assert out == pytest.approx([SEED_000.thrust_max_n, SEED_000.mu_max_deg, -SEED_000.elevator_max_deg])
     out = act.step((-5.0, math.nan, math.nan), 10.0)
     assert out == pytest.approx([0.0, SEED_000.mu_max_deg, -SEED_000.elevator_max_deg])  # no reverse thrust
+
+
+def _clamped_reference(value, lo, hi, rate, cmd, dt):
+    """The actuator step as min/max clamps (its first form): the oracle for the written-out one."""
+    out = list(value)
+    for i in range(3):
+        c = cmd[i]
+        if c != c:
+            continue
+        c = min(max(c, lo[i]), hi[i])
+        lim = rate[i] * dt
+        out[i] += min(max(c - out[i], -lim), lim)
+    return out
+
+
+def test_actuator_step_is_bit_for_bit_the_min_max_clamps_signed_zeros_included():
+    import random
+
+    rng = random.Random(5)
+    act = AirshipActuators(SEED_000, (4.0, 1.6, 0.0))
+    specials = [0.0, -0.0, math.nan, 1e-300, -1e-300, 12.0, -25.0, 120.0]
+    for n in range(3000):
+        cmd = [rng.choice(specials) if rng.random() < 0.2 else rng.uniform(-150.0, 150.0) for _ in range(3)]
+        dt = rng.choice([0.01, 0.0, 1e-9, 0.5])
+        want = _clamped_reference(act.value, act.lo, act.hi, act.rate, cmd, dt)
+        got = act.step(cmd, dt)
+        assert [math.copysign(1.0, v) for v in got] == [math.copysign(1.0, v) for v in want]
+        assert got == want and act.value == want
+        if n % 50 == 0:
+            act.reset([rng.choice([0.0, -0.0, 3.0]) for _ in range(3)])
+
+
+def test_compiled_airship_step_is_the_python_step_bit_for_bit_ints_and_ground_included(monkeypatch):
+    pytest.importorskip("numba")
+    monkeypatch.delenv("MAVSITL_JIT", raising=False)
+    from plants.airship import kernel as airship_kernel
+    from plants.airship.model import check_cases
+    from plants.common import compiled
+
+    kern = compiled.kernel("plants.common.kernels")
+    plant = Airship(SEED_000)
+    k = airship_kernel.constants(plant)
+    cases = check_cases()
+    assert sum(plant.step(*c)[5] == 0.0 for c in cases) > 10  # the ground constraint acts on some
+    cases.append((0.0, [0, 0, 0, 0, 0, 5], [3, 10, 0, 0, 0, 0, 0], 0.01))  # a hand-set state of ints
+    for t, x, u, dt in cases:
+        assert list(kern.airship_step(k, tuple(x), tuple(u), dt)) == plant.step(t, list(x), u, dt)
