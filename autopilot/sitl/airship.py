@@ -15,14 +15,14 @@ from __future__ import annotations
 import math
 
 from autopilot.estimation import Estimator, EstimatorConfig
-from autopilot.frames import euler_to_quat, wrap_pi
+from autopilot.frames import wrap_pi
 from autopilot.mavlink.services.telemetry import STREAM_PARAMS
 from autopilot.sitl.airship_model import seed_trim
 from autopilot.sitl.base import BARO_HZ, GPS_HZ, MAG_HZ, SLOW_HZ, SimVehicleBase
 from autopilot.sitl.can_attach import attach_can_mirror, can_params
 from autopilot.sitl.sim_params import sim_specs
 from autopilot.stack import gcs_params, identity_params
-from autopilot.vehicles.airship.estimation import TrackEstimator
+from autopilot.vehicles.airship.estimation import TrackEstimator, TrackTrig, track_quat
 from autopilot.vehicles.airship.guidance import Track
 from autopilot.vehicles.airship.laws import TrimPoint
 from autopilot.vehicles.airship.params import AIRSHIP_PARAMS
@@ -59,6 +59,7 @@ class AirshipVehicle(SimVehicleBase):
 
     def build(self) -> None:
         self.heading_rad = math.radians(self.home[3])
+        self._trig = TrackTrig(self.heading_rad)
         rngs = self.rngs(self.seed, 5)
         self.plant = Airship(SEED_000)
         self.actuators = AirshipActuators(SEED_000, (0.0, seed_trim().mu_deg, 0.0))
@@ -134,13 +135,15 @@ class AirshipVehicle(SimVehicleBase):
     # -- tasks -------------------------------------------------------------------------------------
     def _refresh_truth(self) -> None:
         x, t = self.x, self.truth
-        c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
+        tr = self._trig = self._trig.of(self.heading_rad)  # the track's cos and sin, kept
+        c, s = tr.c, tr.s
         th = x[2]
-        vt = x[0] * math.cos(th) + x[1] * math.sin(th)
-        vup = x[0] * math.sin(th) - x[1] * math.cos(th)
+        cth, sth = math.cos(th), math.sin(th)
+        vt = x[0] * cth + x[1] * sth
+        vup = x[0] * sth - x[1] * cth
         t.pos_ned_m = (x[4] * c, x[4] * s, -x[5])
         t.vel_ned_mps = (vt * c, vt * s, -vup)
-        t.q_ned_frd = euler_to_quat(0.0, th, self.heading_rad)
+        t.q_ned_frd = track_quat(th, tr.cy, tr.sy)  # euler_to_quat(0.0, th, heading)
         t.rates_frd_rads = (0.0, x[3], 0.0)
         t.specific_force_frd = self.plant.specific_force_frd(x, self.u)
 
@@ -161,7 +164,10 @@ class AirshipVehicle(SimVehicleBase):
 
     def _physics(self, now_us: int) -> None:
         dt = 1.0 / PHYSICS_HZ
-        cmd = getattr(self, "cmd", (0.0, self.actuators.value[1], 0.0))
+        try:
+            cmd = self.cmd
+        except AttributeError:  # before the first control step
+            cmd = (0.0, self.actuators.value[1], 0.0)
         self.u[0:3] = self.actuators.step(cmd, dt)
         self.x = self.plant.step(now_us * 1e-6, self.x, self.u, dt)
 

@@ -14,8 +14,36 @@ from __future__ import annotations
 import math
 
 from autopilot.estimation import Estimate, Estimator
-from autopilot.frames import euler_to_quat
 from autopilot.vehicles.airship.laws import LongState
+
+
+def track_quat(pitch_rad: float, cy: float, sy: float) -> tuple[float, float, float, float]:
+    """frames.euler_to_quat(0.0, pitch_rad, yaw) given cy, sy = cos(yaw / 2), sin(yaw / 2) (a
+    fixed track's, computed once): the same operations on the same values, so the same bits."""
+    cr, sr = 1.0, 0.0  # cos(0.0 / 2), sin(0.0 / 2)
+    cp, sp = math.cos(pitch_rad / 2), math.sin(pitch_rad / 2)
+    return (
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    )
+
+
+class TrackTrig:
+    """cos, sin of a heading and of half of it, recomputed only when the heading changes."""
+
+    __slots__ = ("heading_rad", "c", "s", "cy", "sy")
+
+    def __init__(self, heading_rad: float) -> None:
+        self.heading_rad = heading_rad
+        self.c, self.s = math.cos(heading_rad), math.sin(heading_rad)
+        self.cy, self.sy = math.cos(heading_rad / 2), math.sin(heading_rad / 2)
+
+    def of(self, heading_rad: float) -> TrackTrig:
+        """This one if it is for this very heading object, else a new one (identity, not
+        equality: -0.0 == 0.0, but their sines differ in sign)."""
+        return self if heading_rad is self.heading_rad else TrackTrig(heading_rad)
 
 
 class TrackEstimator:
@@ -24,6 +52,7 @@ class TrackEstimator:
     def __init__(self, estimator: Estimator, heading_rad: float) -> None:
         self.inner = estimator
         self.heading_rad = heading_rad
+        self._trig = TrackTrig(heading_rad)
 
     # the sample feeds are the shared estimator's
     def imu(self, s) -> None:
@@ -47,34 +76,39 @@ class TrackEstimator:
 
     def estimate(self) -> Estimate:
         e = self.inner.estimate()
-        c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
-        xt = self.along(e.pos_ned_m[:2])
-        vt = self.along(e.vel_ned_mps[:2])
-        at = self.along(e.accel_ned_mps2[:2])
+        tr = self._trig = self._trig.of(self.heading_rad)
+        c, s, psi = tr.c, tr.s, self.heading_rad
+        p, v, a = e.pos_ned_m, e.vel_ned_mps, e.accel_ned_mps2
+        xt = p[0] * c + p[1] * s  # self.along(...), with the cached cos and sin
+        vt = v[0] * c + v[1] * s
+        at = a[0] * c + a[1] * s
         pitch = e.euler_rad[1]  # quat_to_euler(e.q_ned_frd), computed by the estimator
         return Estimate(
-            time_us=e.time_us,
-            q_ned_frd=euler_to_quat(0.0, pitch, self.heading_rad),
-            euler_rad=(0.0, pitch, self.heading_rad),
-            rates_frd_rads=(0.0, e.rates_frd_rads[1], 0.0),
-            pos_ned_m=(xt * c, xt * s, e.pos_ned_m[2]),
-            vel_ned_mps=(vt * c, vt * s, e.vel_ned_mps[2]),
-            accel_ned_mps2=(at * c, at * s, e.accel_ned_mps2[2]),
-            origin=e.origin,
-            attitude_ok=e.attitude_ok,
-            position_ok=e.position_ok,
+            e.time_us,
+            track_quat(pitch, tr.cy, tr.sy),
+            (0.0, pitch, psi),
+            (0.0, e.rates_frd_rads[1], 0.0),
+            (xt * c, xt * s, p[2]),
+            (vt * c, vt * s, v[2]),
+            (at * c, at * s, a[2]),
+            e.origin,
+            e.attitude_ok,
+            e.position_ok,
         )
 
 
 def longitudinal(e: Estimate, heading_rad: float, home_down_m: float = 0.0) -> LongState:
     """The seed's six states from a track-projected estimate; h is above home (NED down of
     home `home_down_m` in the estimator's frame)."""
-    c, s = math.cos(heading_rad), math.sin(heading_rad)
-    xt = e.pos_ned_m[0] * c + e.pos_ned_m[1] * s
-    vt = e.vel_ned_mps[0] * c + e.vel_ned_mps[1] * s
-    vup = -e.vel_ned_mps[2]
+    return longitudinal_cs(e, math.cos(heading_rad), math.sin(heading_rad), home_down_m)
+
+
+def longitudinal_cs(e: Estimate, c: float, s: float, home_down_m: float = 0.0) -> LongState:
+    """`longitudinal` given the heading's cos c and sin s."""
+    p, v = e.pos_ned_m, e.vel_ned_mps
+    xt = p[0] * c + p[1] * s
+    vt = v[0] * c + v[1] * s
+    vup = -v[2]
     th = e.euler_rad[1]
     ct_, st = math.cos(th), math.sin(th)
-    return LongState(
-        vt * ct_ + vup * st, vt * st - vup * ct_, th, e.rates_frd_rads[1], xt, home_down_m - e.pos_ned_m[2]
-    )
+    return LongState(vt * ct_ + vup * st, vt * st - vup * ct_, th, e.rates_frd_rads[1], xt, home_down_m - p[2])

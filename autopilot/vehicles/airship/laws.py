@@ -58,10 +58,12 @@ XE_INDEX = 4
 XE_ERR_MAX_M = 20.0  # the vehicle's limit on the station-keeping error (ours; the study: none)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class LongState:
     """What the laws fly on (from the estimator): body velocities, pitch, pitch rate,
-    along-track position and altitude above home."""
+    along-track position and altitude above home. LongState, LongTarget and LongCommand are
+    built at every control tick: treat them as immutable (nothing writes to one); they are
+    slots dataclasses, not frozen ones, as autopilot.estimation.Estimate, for speed."""
 
     u_mps: float
     w_mps: float
@@ -74,7 +76,7 @@ class LongState:
         return np.array([self.u_mps, self.w_mps, self.theta_rad, self.q_rads, self.xe_m, self.h_m])
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class LongTarget:
     speed_mps: float  # along the body X axis (the seed's speed loop flies u)
     alt_m: float  # above home
@@ -97,7 +99,7 @@ class ActuatorLimits:
         )
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class LongCommand:
     thrust_n: float
     mu_deg: float

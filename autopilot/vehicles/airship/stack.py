@@ -35,7 +35,7 @@ from autopilot.stack import (
     FlightStack,
 )
 from autopilot.vehicles.airship import modes as am
-from autopilot.vehicles.airship.estimation import TrackEstimator, longitudinal
+from autopilot.vehicles.airship.estimation import TrackEstimator, TrackTrig, longitudinal_cs
 from autopilot.vehicles.airship.guidance import AltitudeReference, KinematicShaper, Track, item_alt_above_home
 from autopilot.vehicles.airship.laws import ActuatorLimits, LongState, LongTarget, SeedLqrLaw, SeedPidLaw, TrimPoint
 from autopilot.vehicles.airship.mission import AirshipMission
@@ -77,6 +77,7 @@ class AirshipStack(EstimatorFeeds, FlightStack):
         super().__init__(params, control_rate_hz)
         self.estimator = estimator
         self.track = track
+        self._trig = TrackTrig(track.heading_rad)
         self.model_fn = model_fn
         self.auto = mi.MissionEngine(self, AirshipMission(self))
         self.outputs = [0.0, 0.0, (0.0 + OUT_MU_DEG) / (2 * OUT_MU_DEG), 0.5]
@@ -326,7 +327,8 @@ class AirshipStack(EstimatorFeeds, FlightStack):
     def update(self, now_us: int) -> list[float]:
         self.now_us = now_us
         self.est = self.estimator.estimate()
-        self.long = longitudinal(self.est, self.track.heading_rad, self.home_ned()[2])
+        tr = self._trig = self._trig.of(self.track.heading_rad)
+        self.long = longitudinal_cs(self.est, tr.c, tr.s, self.home_ned()[2])
         self._failsafes()
         self.housekeeping(now_us)  # servo/relay repeats, the fence check
         self.demand = "idle"
