@@ -68,54 +68,69 @@ class Airship:
         return [0.0] * 6
 
     # -- model ----------------------------------------------------------------------------------
+    def _constants(self) -> tuple:
+        """The products of constants the model uses, each formed as its expression forms it
+        (a * b * x is (a * b) * x), so that taking them from here gives the same bits."""
+        p, m = self.params, self.m
+        ax, az = p.cg_forward_m, p.cg_below_cv_m
+        wb_ = self.weight_n - self.buoyancy_n
+        return (
+            (0.5 * p.air_density_kgpm3, p.cx1, p.cx2, p.cz1, p.cz2, p.cz3, p.elevator_surfaces * p.cz4),
+            (p.cm1, p.cm2, p.cm3, p.elevator_surfaces * p.cm4, p.length_m * p.cmq),
+            (ax, az, -az, -wb_, wb_, self.weight_n, p.motors_below_cv_m, p.motors_forward_m),
+            (-self.mz, m * ax, self.mx, m * az, m if p.pitch_inertial_uses_mass else 1.0),
+        )
+
     def forces(self, x: Sequence[float], u: Sequence[float]) -> tuple[float, float, float]:
         """Generalised forces A + G + P + F_d (X N, Z N, M N m) of eq. (2.6) in body axes."""
-        p = self.params
+        return self._forces(x, u)[:3]
+
+    def _forces(self, x: Sequence[float], u: Sequence[float]) -> tuple[float, float, float, float, float]:
+        """forces(x, u) and the sin and cos of the pitch."""
+        try:
+            aero, aero_m, geom, inert = self._k
+        except AttributeError:  # params are fixed at construction, as the mass matrix is
+            aero, aero_m, geom, inert = self._k = self._constants()
         ub, wb, th, q = x[0], x[1], x[2], x[3]
         thrust, mu, de = u[0], u[1] * D2R, u[2] * D2R
         sth, cth = math.sin(th), math.cos(th)
         ua, wa = air_relative_velocity(ub, wb, sth, cth, u)
         vt2 = ua * ua + wa * wa
-        qbar = 0.5 * p.air_density_kgpm3 * vt2
+        half_rho, cx1, cx2, cz1, cz2, cz3, es_cz4 = aero
+        qbar = half_rho * vt2
         if vt2 > 0.0:
+            cm1, cm2, cm3, es_cm4, l_cmq = aero_m
             a = math.atan2(wa, ua)
             ca, sa, s2a, ch = math.cos(a), math.sin(a), math.sin(2.0 * a), math.cos(0.5 * a)
-            xa = qbar * (p.cx1 * ca * abs(ca) + p.cx2 * s2a * math.sin(0.5 * a))
-            za = qbar * (p.cz1 * ch * s2a + p.cz2 * s2a + p.cz3 * sa * abs(sa) + p.elevator_surfaces * p.cz4 * de)
-            ma = qbar * (
-                p.cm1 * ch * s2a
-                + p.cm2 * s2a
-                + p.cm3 * sa * abs(sa)
-                + p.elevator_surfaces * p.cm4 * de
-                + p.length_m * p.cmq * q
-            )
+            xa = qbar * (cx1 * ca * abs(ca) + cx2 * s2a * math.sin(0.5 * a))
+            za = qbar * (cz1 * ch * s2a + cz2 * s2a + cz3 * sa * abs(sa) + es_cz4 * de)
+            ma = qbar * (cm1 * ch * s2a + cm2 * s2a + cm3 * sa * abs(sa) + es_cm4 * de + l_cmq * q)
         else:
             xa = za = ma = 0.0
-        m, ax, az = self.m, p.cg_forward_m, p.cg_below_cv_m
-        wb_ = self.weight_n - self.buoyancy_n
-        gx = -wb_ * sth
+        ax, az, neg_az, neg_wb_, wb_, weight, mot_below, mot_fwd = geom
+        neg_mz, m_ax, mx, m_az, pitch_fac = inert
+        gx = neg_wb_ * sth
         gz = wb_ * cth
-        gm = (-az * sth - ax * cth) * self.weight_n
+        gm = (neg_az * sth - ax * cth) * weight
         cmu, smu = math.cos(mu), math.sin(mu)
         px = 2.0 * thrust * cmu
         pz = -2.0 * thrust * smu
-        pm = 2.0 * thrust * (p.motors_below_cv_m * cmu + p.motors_forward_m * smu)
-        fx = -self.mz * wb * q + m * ax * q * q  # (2.37)
-        fz = self.mx * q * ub + m * az * q * q  # (2.39)
-        fm = -(ax * q * ub + az * wb * q) * (m if p.pitch_inertial_uses_mass else 1.0)  # App. D / (2.41)
-        return xa + gx + px + fx, za + gz + pz + fz, ma + gm + pm + fm
+        pm = 2.0 * thrust * (mot_below * cmu + mot_fwd * smu)
+        fx = neg_mz * wb * q + m_ax * q * q  # (2.37)
+        fz = mx * q * ub + m_az * q * q  # (2.39)
+        fm = -(ax * q * ub + az * wb * q) * pitch_fac  # App. D / (2.41); pitch_fac m or 1
+        return xa + gx + px + fx, za + gz + pz + fz, ma + gm + pm + fm, sth, cth
 
     def derivatives(self, t_s: float, x: Sequence[float], u: Sequence[float]) -> list[float]:
         """dx/dt for state x and input u (see module docstring)."""
-        fx, fz, fm = self.forces(x, u)
-        mi = self._minv
-        ub, wb, th, q = x[0], x[1], x[2], x[3]
-        sth, cth = math.sin(th), math.cos(th)
+        fx, fz, fm, sth, cth = self._forces(x, u)
+        (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = self._minv
+        ub, wb, q = x[0], x[1], x[3]
         return [
-            mi[0][0] * fx + mi[0][1] * fz + mi[0][2] * fm,
-            mi[1][0] * fx + mi[1][1] * fz + mi[1][2] * fm,
+            m00 * fx + m01 * fz + m02 * fm,
+            m10 * fx + m11 * fz + m12 * fm,
             q,
-            mi[2][0] * fx + mi[2][1] * fz + mi[2][2] * fm,
+            m20 * fx + m21 * fz + m22 * fm,
             ub * cth + wb * sth,  # = V cos(gamma), App. D
             ub * sth - wb * cth,
         ]  # = V sin(gamma), App. D
