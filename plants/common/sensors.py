@@ -250,7 +250,11 @@ class Magnetometer(_SampledSensor):
 
     def sample(self, now_us: int, truth: Truth) -> MagSample | None:
         b = rotate_ned_to_frd(truth.q_ned_frd, self.field_ned_gauss)
-        n = self.rng.standard_normal(3)
-        q, s = self.FIELD_Q, self.noise_gauss
-        smp = MagSample(now_us, tuple(q(bi + oi + s * float(ni)) for bi, oi, ni in zip(b, self.offset, n)))
+        n0, n1, n2 = self.rng.standard_normal(3).tolist()
+        o, s = self.offset, self.noise_gauss
+        smp = MagSample(
+            now_us, _quantise3(self.FIELD_Q, b[0] + o[0] + s * n0, b[1] + o[1] + s * n1, b[2] + o[2] + s * n2)
+        )
+        if self._delay.delay_us == 0 and not self._delay._queue:
+            return smp  # what push_pop returns with no delay, without the queue
         return self._delay.push_pop(now_us, smp)

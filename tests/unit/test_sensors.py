@@ -231,3 +231,33 @@ def test_imu_mean_reading_is_truth_plus_its_bias():
     a = np.array([imu.sample(k * 2500, truth).accel_frd_mps2 for k in range(2000)])
     np.testing.assert_allclose(g.mean(axis=0), np.add(rates, imu.gyro_bias), atol=2e-4)
     np.testing.assert_allclose(a.mean(axis=0), np.add(f, imu.accel_bias), atol=6e-3)
+
+
+def test_magnetometer_sample_is_the_per_axis_quantiser_of_field_offset_and_noise_bit_for_bit():
+    from autopilot.frames import euler_to_quat, rotate_ned_to_frd
+
+    rng = np.random.default_rng(11)
+    mag = Magnetometer(np.random.default_rng(7), noise_gauss=0.01)
+    twin = np.random.default_rng(7)
+    twin.normal(0.0, 0.005, 3)  # the offset draw, as the constructor takes it
+    truth = Truth()
+    for k in range(300):
+        truth.q_ned_frd = euler_to_quat(*rng.uniform(-3.0, 3.0, 3))
+        if k % 50 == 7:
+            mag.field_ned_gauss = (2.5, 0.0, -2.5)  # off the part's +-1.88 G scale: clipped
+        elif k % 50 == 8:
+            mag.field_ned_gauss = (math.nan, 0.2, 0.4)  # a fault stays visible
+        else:
+            mag.field_ned_gauss = tuple(rng.uniform(-0.6, 0.6, 3))
+        b = rotate_ned_to_frd(truth.q_ned_frd, mag.field_ned_gauss)
+        n = twin.standard_normal(3)
+        want = tuple(Magnetometer.FIELD_Q(bi + oi + 0.01 * float(ni)) for bi, oi, ni in zip(b, mag.offset, n))
+        got = mag.sample(k * 20000, truth).field_frd_gauss
+        assert str(got) == str(want)  # NaN included
+
+
+def test_a_delayed_magnetometer_sample_comes_out_after_its_delay():
+    mag = Magnetometer(np.random.default_rng(3), delay_us=40000)
+    truth = Truth()
+    assert mag.sample(0, truth) is None and mag.sample(20000, truth) is None
+    assert mag.sample(40000, truth).time_us == 0
