@@ -19,15 +19,12 @@ from autopilot.vehicles.airship.laws import LongState
 
 def track_quat(pitch_rad: float, cy: float, sy: float) -> tuple[float, float, float, float]:
     """frames.euler_to_quat(0.0, pitch_rad, yaw) given cy, sy = cos(yaw / 2), sin(yaw / 2) (a
-    fixed track's, computed once): the same operations on the same values, so the same bits."""
-    cr, sr = 1.0, 0.0  # cos(0.0 / 2), sin(0.0 / 2)
+    fixed track's, computed once): the same operations on the same values, so the same bits.
+    With roll 0, cr = 1.0 and sr = 0.0, and each of its products cr * cp * cy is
+    (cr * cp) * cy: the four (cr|sr) * (cp|sp) products are formed once here."""
     cp, sp = math.cos(pitch_rad / 2), math.sin(pitch_rad / 2)
-    return (
-        cr * cp * cy + sr * sp * sy,
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-    )
+    cr_cp, sr_sp, sr_cp, cr_sp = 1.0 * cp, 0.0 * sp, 0.0 * cp, 1.0 * sp
+    return (cr_cp * cy + sr_sp * sy, sr_cp * cy - cr_sp * sy, cr_sp * cy + sr_cp * sy, cr_cp * sy - sr_sp * cy)
 
 
 class TrackTrig:
