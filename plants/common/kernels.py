@@ -16,7 +16,7 @@ from plants.airship.kernel import deriv as _airship
 from plants.b747 import kernel as b747_kernel
 from plants.b747 import model as b747_model
 from plants.b747.kernel import deriv as _b747
-from plants.common.compiled import swap_in
+from plants.common.compiled import checked, swap_in
 from plants.dora import kernel as dora_kernel
 from plants.dora import model as dora_model
 from plants.dora.kernel import PLANT as DORA
@@ -59,12 +59,41 @@ def rk4(plant, k, x, u, dt):
 def airship_step(k, x, u, dt):
     """Airship.step(t, x, u, dt) for x and u given as tuples of 6 and 7 numbers (a tuple
     crosses into numba faster than a list becomes an array): rk4, then the ground
-    constraint; returns the new state as a tuple."""
+    constraint; returns the new state and Airship.specific_force_frd there (at the same u)
+    as one 9-tuple."""
     xa, ua = np.empty(6), np.empty(7)
     xa[0], xa[1], xa[2], xa[3], xa[4], xa[5] = x
     ua[0], ua[1], ua[2], ua[3], ua[4], ua[5], ua[6] = u
     xn = airship_constrain(rk4(AIRSHIP, k, xa, ua, dt))
-    return (xn[0], xn[1], xn[2], xn[3], xn[4], xn[5])
+    f = airship_kernel.specific_force(k, xn, ua)
+    return (xn[0], xn[1], xn[2], xn[3], xn[4], xn[5], f[0], f[1], f[2])
+
+
+class AirshipFast:
+    """An Airship's compiled step and specific force. A step also leaves the specific force
+    at its new state (the IMU reads it there at the next tick, with the same input), so
+    specific_force_frd(x, u) on the list the step returned, still holding those values,
+    with an equal u, is that kept result: the same bits as computing it again."""
+
+    def __init__(self, plant) -> None:
+        self.k = airship_kernel.constants(plant)
+        self._last: tuple | None = None  # (new state list, a copy of it, u list copy, force)
+
+    def step(self, t_s: float, x, u, dt_s: float) -> list[float]:
+        r = airship_step(self.k, tuple(x), tuple(u), dt_s)
+        xn = list(r[:6])
+        self._last = (xn, list(xn), list(u), r[6:])
+        return xn
+
+    def specific_force_frd(self, x, u) -> tuple[float, float, float]:
+        last = self._last
+        if last is not None and x is last[0] and x == last[1] and u == last[2]:
+            return last[3]
+        return airship_kernel.specific_force(self.k, tuple(x), tuple(u))
+
+    def after_step(self, t_s: float, x, u, dt_s: float) -> tuple[float, float, float]:
+        """The specific force at the state a step reaches, through the kept result."""
+        return self.specific_force_frd(self.step(t_s, x, u, dt_s), u)
 
 
 def rk4_over(plant: int, k: np.ndarray):
@@ -80,13 +109,12 @@ def use_compiled_step(plant) -> bool:
     """Give an Airship, Dora or B747Lateral its compiled `step` (and the airship its
     `specific_force_frd`), checked bit for bit on the model's check_cases(); True if in use."""
     if isinstance(plant, airship_model.Airship):
-        k, sf = airship_kernel.constants(plant), airship_kernel.specific_force
-        cases = airship_model.check_cases()
-        fast = {
-            "step": lambda t_s, x, u, dt_s: list(airship_step(k, tuple(x), tuple(u), dt_s)),
-            "specific_force_frd": lambda x, u: sf(k, tuple(x), tuple(u)),
-        }
-        return swap_in(plant, fast, {"step": cases, "specific_force_frd": [c[1:3] for c in cases]})
+        fast, cases = AirshipFast(plant), airship_model.check_cases()
+        slow = lambda t_s, x, u, dt_s: plant.specific_force_frd(plant.step(t_s, x, u, dt_s), u)  # noqa: E731
+        if not checked(fast.after_step, slow, cases, "Airship step's specific force"):
+            return False
+        methods = {"step": fast.step, "specific_force_frd": fast.specific_force_frd}
+        return swap_in(plant, methods, {"step": cases, "specific_force_frd": [c[1:3] for c in cases]})
     if isinstance(plant, dora_model.Dora):
         fast = {"step": rk4_over(DORA, dora_kernel.constants(plant))}
         return swap_in(plant, fast, {"step": dora_model.check_cases()})

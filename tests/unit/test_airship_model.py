@@ -275,4 +275,27 @@ def test_compiled_airship_step_is_the_python_step_bit_for_bit_ints_and_ground_in
     assert sum(plant.step(*c)[5] == 0.0 for c in cases) > 10  # the ground constraint acts on some
     cases.append((0.0, [0, 0, 0, 0, 0, 5], [3, 10, 0, 0, 0, 0, 0], 0.01))  # a hand-set state of ints
     for t, x, u, dt in cases:
-        assert list(kern.airship_step(k, tuple(x), tuple(u), dt)) == plant.step(t, list(x), u, dt)
+        r = kern.airship_step(k, tuple(x), tuple(u), dt)
+        xn = plant.step(t, list(x), u, dt)
+        assert list(r[:6]) == xn and r[6:] == plant.specific_force_frd(xn, u)
+
+
+def test_compiled_specific_force_after_a_step_is_kept_only_for_that_state_and_input(monkeypatch):
+    pytest.importorskip("numba")
+    monkeypatch.delenv("MAVSITL_JIT", raising=False)
+    from plants.common import compiled
+
+    kern = compiled.kernel("plants.common.kernels")
+    plant = Airship(SEED_000)
+    fast = kern.AirshipFast(plant)
+    x, u = [5.0, 0.1, 0.02, 0.01, 10.0, 8.0], [3.0, 5.0, 1.0, 0.5, 0.1, 0.0, 0.0]
+    xn = fast.step(0.0, x, u, 0.01)
+    assert xn == plant.step(0.0, x, u, 0.01)
+    assert fast.specific_force_frd(xn, u) is fast._last[3]  # kept
+    assert fast.specific_force_frd(xn, u) == plant.specific_force_frd(xn, u)
+    u2 = list(u)
+    u2[3] = 2.0  # the wind changed since the step
+    assert fast.specific_force_frd(xn, u2) == plant.specific_force_frd(xn, u2) != fast._last[3]
+    xn[0] = 7.0  # the state changed by hand, in place
+    assert fast.specific_force_frd(xn, u) == plant.specific_force_frd(xn, u) != fast._last[3]
+    assert fast.specific_force_frd(list(fast._last[1]), u) == fast._last[3]  # a copy: computed, same bits
