@@ -261,14 +261,20 @@ def test_actuator_step_is_bit_for_bit_the_min_max_clamps_signed_zeros_included()
             act.reset([rng.choice([0.0, -0.0, 3.0]) for _ in range(3)])
 
 
-def test_compiled_airship_step_is_the_python_step_bit_for_bit_ints_and_ground_included(monkeypatch):
+@pytest.fixture
+def kern(monkeypatch):
+    """plants/common/kernels.py (numba), loaded as the vehicles load it."""
     pytest.importorskip("numba")
     monkeypatch.delenv("MAVSITL_JIT", raising=False)
-    from plants.airship import kernel as airship_kernel
-    from plants.airship.model import check_cases
     from plants.common import compiled
 
-    kern = compiled.kernel("plants.common.kernels")
+    return compiled.kernel("plants.common.kernels")
+
+
+def test_compiled_airship_step_is_the_python_step_bit_for_bit_ints_and_ground_included(kern):
+    from plants.airship import kernel as airship_kernel
+    from plants.airship.model import check_cases
+
     plant = Airship(SEED_000)
     k = airship_kernel.constants(plant)
     cases = check_cases()
@@ -280,12 +286,7 @@ def test_compiled_airship_step_is_the_python_step_bit_for_bit_ints_and_ground_in
         assert list(r[:6]) == xn and r[6:] == plant.specific_force_frd(xn, u)
 
 
-def test_compiled_specific_force_after_a_step_is_kept_only_for_that_state_and_input(monkeypatch):
-    pytest.importorskip("numba")
-    monkeypatch.delenv("MAVSITL_JIT", raising=False)
-    from plants.common import compiled
-
-    kern = compiled.kernel("plants.common.kernels")
+def test_compiled_specific_force_after_a_step_is_kept_only_for_that_state_and_input(kern):
     plant = Airship(SEED_000)
     fast = kern.AirshipFast(plant)
     x, u = [5.0, 0.1, 0.02, 0.01, 10.0, 8.0], [3.0, 5.0, 1.0, 0.5, 0.1, 0.0, 0.0]
