@@ -203,27 +203,28 @@ class Gps(_SampledSensor):
         self._corr = math.exp(-1.0 / (rate_hz * 5.0))
 
     def sample(self, now_us: int, truth: Truth) -> GpsSample | None:
-        n = self.rng.standard_normal(6)
+        # the draws as floats: the same IEEE arithmetic as on numpy scalars, without their cost
+        n0, n1, n2, n3, n4, n5 = self.rng.standard_normal(6).tolist()
         a = self._corr
         s = self.noise_m * math.sqrt(1.0 - a * a)
-        self._err = [a * self._err[0] + s * n[0], a * self._err[1] + s * n[1], a * self._err[2] + 1.5 * s * n[2]]
-        pn, pe, pd = truth.pos_ned_m
-        lat, lon, alt = ned_to_geodetic(
-            self.home[0], self.home[1], self.home[2], pn + self._err[0], pe + self._err[1], pd + self._err[2]
-        )
-        v = truth.vel_ned_mps
-        vs = self.vel_noise_mps
+        e = self._err = [a * self._err[0] + s * n0, a * self._err[1] + s * n1, a * self._err[2] + 1.5 * s * n2]
         locked = self.enabled and now_us >= self.lock_time_s * 1e6
+        if not locked:
+            sample = GpsSample(now_us, 0, 0, 0, (0.0, 0.0, 0.0), 1, 0, 99.99, 99.99)
+            return self._delay.push_pop(now_us, sample)
+        pn, pe, pd = truth.pos_ned_m
+        lat, lon, alt = ned_to_geodetic(self.home[0], self.home[1], self.home[2], pn + e[0], pe + e[1], pd + e[2])
+        v, vs, err_m = truth.vel_ned_mps, self.vel_noise_mps, max(self.noise_m, 0.01)
         sample = GpsSample(
             now_us,
-            lat_e7=int(round(lat * 1e7)) if locked else 0,
-            lon_e7=int(round(lon * 1e7)) if locked else 0,
-            alt_msl_mm=int(round(alt * 1000.0)) if locked else 0,
-            vel_ned_mps=tuple(round(vi + vs * float(ni), 3) for vi, ni in zip(v, n[3:])) if locked else (0.0, 0.0, 0.0),
-            fix_type=3 if locked else 1,
-            num_sats=self.num_sats if locked else 0,
-            eph_m=max(self.noise_m, 0.01) * 2.0 if locked else 99.99,
-            epv_m=max(self.noise_m, 0.01) * 3.0 if locked else 99.99,
+            lat_e7=int(round(lat * 1e7)),
+            lon_e7=int(round(lon * 1e7)),
+            alt_msl_mm=int(round(alt * 1000.0)),
+            vel_ned_mps=(round(v[0] + vs * n3, 3), round(v[1] + vs * n4, 3), round(v[2] + vs * n5, 3)),
+            fix_type=3,
+            num_sats=self.num_sats,
+            eph_m=err_m * 2.0,
+            epv_m=err_m * 3.0,
         )
         return self._delay.push_pop(now_us, sample)
 

@@ -261,3 +261,45 @@ def test_a_delayed_magnetometer_sample_comes_out_after_its_delay():
     truth = Truth()
     assert mag.sample(0, truth) is None and mag.sample(20000, truth) is None
     assert mag.sample(40000, truth).time_us == 0
+
+
+def _gps_as_first_written(gps, twin, err, now_us, truth):
+    """The GPS solution as the first version formed it, on numpy scalars (the oracle)."""
+    from autopilot.frames import ned_to_geodetic
+
+    n = twin.standard_normal(6)
+    a = gps._corr
+    s = gps.noise_m * math.sqrt(1.0 - a * a)
+    err[:] = [a * err[0] + s * n[0], a * err[1] + s * n[1], a * err[2] + 1.5 * s * n[2]]
+    pn, pe, pd = truth.pos_ned_m
+    lat, lon, alt = ned_to_geodetic(*gps.home, pn + err[0], pe + err[1], pd + err[2])
+    locked = gps.enabled and now_us >= gps.lock_time_s * 1e6
+    vel = tuple(round(vi + gps.vel_noise_mps * float(ni), 3) for vi, ni in zip(truth.vel_ned_mps, n[3:]))
+    if not locked:
+        return (now_us, 0, 0, 0, (0.0, 0.0, 0.0), 1, 0, 99.99, 99.99)
+    e = max(gps.noise_m, 0.01)
+    return (
+        now_us,
+        int(round(lat * 1e7)),
+        int(round(lon * 1e7)),
+        int(round(alt * 1000.0)),
+        vel,
+        3,
+        12,
+        e * 2.0,
+        e * 3.0,
+    )
+
+
+def test_gps_solution_is_the_first_versions_on_numpy_scalars_bit_for_bit():
+    rng = np.random.default_rng(4)
+    gps = Gps(np.random.default_rng(9), HOME, noise_m=1.5, vel_noise_mps=0.3, delay_us=0, lock_time_s=1.0)
+    twin, err = np.random.default_rng(9), [0.0, 0.0, 0.0]
+    for k in range(400):
+        truth = _truth()
+        truth.pos_ned_m = tuple(rng.uniform(-3000.0, 3000.0, 3))
+        truth.vel_ned_mps = tuple(rng.uniform(-30.0, 30.0, 3))
+        if k == 250:
+            gps.enabled = False  # SIM_GPS_DISABLE: no fix
+        now = k * 100_000
+        assert tuple(gps.sample(now, truth)) == _gps_as_first_written(gps, twin, err, now, truth)
