@@ -126,7 +126,9 @@ class AirshipVehicle(SimVehicleBase):
         from plants.common import compiled
 
         kern = compiled.kernel("autopilot.navfilter_kernel")
-        nav = kern is not None and self.airship.estimator.inner.use_compiled_filter(kern)
+        est = self.airship.estimator
+        nav = kern is not None and est.inner.use_compiled_filter(kern)
+        est.bind_feeds()  # in case the estimator swapped a feed of its own
         return compiled.use_compiled_step(self.plant) and nav
 
     def gust_active(self) -> bool:

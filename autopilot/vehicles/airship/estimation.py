@@ -50,19 +50,13 @@ class TrackEstimator:
         self.inner = estimator
         self.heading_rad = heading_rad
         self._trig = TrackTrig(heading_rad)
+        self.bind_feeds()
 
-    # the sample feeds are the shared estimator's
-    def imu(self, s) -> None:
-        self.inner.imu(s)
-
-    def gps(self, s) -> None:
-        self.inner.gps(s)
-
-    def baro(self, s) -> None:
-        self.inner.baro(s)
-
-    def mag(self, s) -> None:
-        self.inner.mag(s)
+    def bind_feeds(self) -> None:
+        """The sample feeds imu, gps, baro, mag are the shared estimator's own methods, bound
+        here (one call less per sample than forwarding); bind again if it swaps its own."""
+        e = self.inner
+        self.imu, self.gps, self.baro, self.mag = e.imu, e.gps, e.baro, e.mag
 
     @property
     def position_ok(self) -> bool:
