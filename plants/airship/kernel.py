@@ -34,7 +34,13 @@ constrain = njit(cache=True)(model.ground_constrain)
 
 @njit(cache=True)
 def deriv(k, x, u):
-    """Airship.derivatives(t, x, u)."""
+    """Airship.derivatives(t, x, u) as an array (the shared RK4's form)."""
+    return np.array(deriv_tuple(k, x, u))
+
+
+@njit(cache=True)
+def deriv_tuple(k, x, u):
+    """Airship.derivatives(t, x, u) as a tuple (no array to allocate)."""
     ub, wb, th, q = x[0], x[1], x[2], x[3]
     thrust, mu, de = u[0], u[1] * D2R, u[2] * D2R
     sth, cth = math.sin(th), math.cos(th)
@@ -57,22 +63,49 @@ def deriv(k, x, u):
     fx = xa + -wb_ * sth + 2.0 * thrust * cmu + (-k[20] * wb * q + m * ax * q * q)
     fz = za + wb_ * cth + -2.0 * thrust * smu + (k[19] * q * ub + m * az * q * q)
     fm = ma + gm + pm + -(ax * q * ub + az * wb * q) * k[23]
-    return np.array(
-        (
-            k[25] * fx + k[26] * fz + k[27] * fm,
-            k[28] * fx + k[29] * fz + k[30] * fm,
-            q,
-            k[31] * fx + k[32] * fz + k[33] * fm,
-            ub * cth + wb * sth,
-            ub * sth - wb * cth,
-        )
+    return (
+        k[25] * fx + k[26] * fz + k[27] * fm,
+        k[28] * fx + k[29] * fz + k[30] * fm,
+        q,
+        k[31] * fx + k[32] * fz + k[33] * fm,
+        ub * cth + wb * sth,
+        ub * sth - wb * cth,
     )
+
+
+@njit(cache=True)
+def _ahead(x, d, h):
+    """x + h d over six components, as a tuple."""
+    return (x[0] + h * d[0], x[1] + h * d[1], x[2] + h * d[2], x[3] + h * d[3], x[4] + h * d[4], x[5] + h * d[5])
+
+
+@njit(cache=True)
+def rk4_tuple(k, x, u, dt):
+    """plants.common.integrators.rk4_step of the derivative over tuples: the stages
+    x + (dt/2) k1, x + (dt/2) k2, x + dt k3, and x + (dt/6) (((k1 + 2 k2) + 2 k3) + 1.0 k4),
+    its sum in its order (1.0 * k4 is k4 exactly)."""
+    d = deriv_tuple(k, x, u)
+    acc = d
+    for h, w in ((0.5 * dt, 2.0), (0.5 * dt, 2.0), (dt, 1.0)):
+        d = deriv_tuple(k, _ahead(x, d, h), u)
+        acc = _ahead(acc, d, w)
+    return _ahead(x, acc, dt / 6.0)
+
+
+@njit(cache=True)
+def step(k, x, u, dt):
+    """Airship.step(t, x, u, dt) for x and u given as tuples of 6 and 7 numbers (a tuple
+    crosses into numba faster than a list becomes an array), then Airship.specific_force_frd
+    at the new state (the same u): one 9-tuple."""
+    xn = constrain(np.array(rk4_tuple(k, x, u, dt)))
+    f = specific_force(k, xn, u)
+    return (xn[0], xn[1], xn[2], xn[3], xn[4], xn[5], f[0], f[1], f[2])
 
 
 @njit(cache=True)
 def specific_force(k, x, u):
     """Airship.specific_force_frd(x, u)."""
-    d = deriv(k, x, u)
+    d = deriv_tuple(k, x, u)
     ub, wb, th, q = x[0], x[1], x[2], x[3]
     sth, cth = math.sin(th), math.cos(th)
     a_track = d[0] * cth - ub * sth * q + d[1] * sth + wb * cth * q

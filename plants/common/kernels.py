@@ -11,7 +11,6 @@ from numba import njit
 from plants.airship import kernel as airship_kernel
 from plants.airship import model as airship_model
 from plants.airship.kernel import PLANT as AIRSHIP
-from plants.airship.kernel import constrain as airship_constrain
 from plants.airship.kernel import deriv as _airship
 from plants.b747 import kernel as b747_kernel
 from plants.b747 import model as b747_model
@@ -55,18 +54,8 @@ def rk4(plant, k, x, u, dt):
     return out
 
 
-@njit(cache=True)
-def airship_step(k, x, u, dt):
-    """Airship.step(t, x, u, dt) for x and u given as tuples of 6 and 7 numbers (a tuple
-    crosses into numba faster than a list becomes an array): rk4, then the ground
-    constraint; returns the new state and Airship.specific_force_frd there (at the same u)
-    as one 9-tuple."""
-    xa, ua = np.empty(6), np.empty(7)
-    xa[0], xa[1], xa[2], xa[3], xa[4], xa[5] = x
-    ua[0], ua[1], ua[2], ua[3], ua[4], ua[5], ua[6] = u
-    xn = airship_constrain(rk4(AIRSHIP, k, xa, ua, dt))
-    f = airship_kernel.specific_force(k, xn, ua)
-    return (xn[0], xn[1], xn[2], xn[3], xn[4], xn[5], f[0], f[1], f[2])
+# Airship.step and the specific force at the new state, over tuples (plants/airship/kernel.py)
+airship_step = airship_kernel.step
 
 
 class AirshipFast:
