@@ -229,3 +229,74 @@ def test_actuators_enforce_limits_and_slew_rates_and_hold_on_nan():
     assert out == pytest.approx([SEED_000.thrust_max_n, SEED_000.mu_max_deg, -SEED_000.elevator_max_deg])
     out = act.step((-5.0, math.nan, math.nan), 10.0)
     assert out == pytest.approx([0.0, SEED_000.mu_max_deg, -SEED_000.elevator_max_deg])  # no reverse thrust
+
+
+def _clamped_reference(value, lo, hi, rate, cmd, dt):
+    """The actuator step as min/max clamps (its first form): the oracle for the written-out one."""
+    out = list(value)
+    for i in range(3):
+        c = cmd[i]
+        if c != c:
+            continue
+        c = min(max(c, lo[i]), hi[i])
+        lim = rate[i] * dt
+        out[i] += min(max(c - out[i], -lim), lim)
+    return out
+
+
+def test_actuator_step_is_bit_for_bit_the_min_max_clamps_signed_zeros_included():
+    import random
+
+    rng = random.Random(5)
+    act = AirshipActuators(SEED_000, (4.0, 1.6, 0.0))
+    specials = [0.0, -0.0, math.nan, 1e-300, -1e-300, 12.0, -25.0, 120.0]
+    for n in range(3000):
+        cmd = [rng.choice(specials) if rng.random() < 0.2 else rng.uniform(-150.0, 150.0) for _ in range(3)]
+        dt = rng.choice([0.01, 0.0, 1e-9, 0.5])
+        want = _clamped_reference(act.value, act.lo, act.hi, act.rate, cmd, dt)
+        got = act.step(cmd, dt)
+        assert [math.copysign(1.0, v) for v in got] == [math.copysign(1.0, v) for v in want]
+        assert got == want and act.value == want
+        if n % 50 == 0:
+            act.reset([rng.choice([0.0, -0.0, 3.0]) for _ in range(3)])
+
+
+@pytest.fixture
+def kern(monkeypatch):
+    """plants/common/kernels.py (numba), loaded as the vehicles load it."""
+    pytest.importorskip("numba")
+    monkeypatch.delenv("MAVSITL_JIT", raising=False)
+    from plants.common import compiled
+
+    return compiled.kernel("plants.common.kernels")
+
+
+def test_compiled_airship_step_is_the_python_step_bit_for_bit_ints_and_ground_included(kern):
+    from plants.airship import kernel as airship_kernel
+    from plants.airship.model import check_cases
+
+    plant = Airship(SEED_000)
+    k = airship_kernel.constants(plant)
+    cases = check_cases()
+    assert sum(plant.step(*c)[5] == 0.0 for c in cases) > 10  # the ground constraint acts on some
+    cases.append((0.0, [0, 0, 0, 0, 0, 5], [3, 10, 0, 0, 0, 0, 0], 0.01))  # a hand-set state of ints
+    for t, x, u, dt in cases:
+        r = kern.airship_step(k, tuple(x), tuple(u), dt)
+        xn = plant.step(t, list(x), u, dt)
+        assert list(r[:6]) == xn and r[6:] == plant.specific_force_frd(xn, u)
+
+
+def test_compiled_specific_force_after_a_step_is_kept_only_for_that_state_and_input(kern):
+    plant = Airship(SEED_000)
+    fast = kern.AirshipFast(plant)
+    x, u = [5.0, 0.1, 0.02, 0.01, 10.0, 8.0], [3.0, 5.0, 1.0, 0.5, 0.1, 0.0, 0.0]
+    xn = fast.step(0.0, x, u, 0.01)
+    assert xn == plant.step(0.0, x, u, 0.01)
+    assert fast.specific_force_frd(xn, u) is fast._last[3]  # kept
+    assert fast.specific_force_frd(xn, u) == plant.specific_force_frd(xn, u)
+    u2 = list(u)
+    u2[3] = 2.0  # the wind changed since the step
+    assert fast.specific_force_frd(xn, u2) == plant.specific_force_frd(xn, u2) != fast._last[3]
+    xn[0] = 7.0  # the state changed by hand, in place
+    assert fast.specific_force_frd(xn, u) == plant.specific_force_frd(xn, u) != fast._last[3]
+    assert fast.specific_force_frd(list(fast._last[1]), u) == fast._last[3]  # a copy: computed, same bits
