@@ -158,7 +158,10 @@ def place(A, B, poles: Sequence[complex], memo: bool = True) -> np.ndarray:
         return K
     from scipy.signal import place_poles
 
-    K = place_poles(A, B, p, method="YT").gain_matrix
+    # place_poles gives a strided view; the memo gives back a C-ordered array. Products with
+    # the two layouts take different BLAS paths and differ in the last bits, so a fresh design
+    # is made C-ordered too: the first launch on a machine flies the bits of every later one
+    K = np.ascontiguousarray(place_poles(A, B, p, method="YT").gain_matrix)
     if name:
         design_cache.store(name, K)
     return K

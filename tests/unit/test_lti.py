@@ -119,3 +119,17 @@ def test_place_memo_off_or_unwritable_still_places(tmp_path, monkeypatch):
     monkeypatch.setenv("MAVSITL_CACHE_DIR", str(blocker / "sub"))  # cannot be created
     _exact(lti.place(A, B, POLES), ct.place(A, B, POLES))
     assert list(tmp_path.iterdir()) == [blocker]
+
+
+def test_a_fresh_placement_has_the_memos_layout_so_products_give_the_same_bits(tmp_path, monkeypatch):
+    """A memoised gain comes back C-ordered; the fresh one must too, else a product with it
+    (another BLAS path) differs in the last bits between a machine's first launch and later
+    ones (DORA's observer gain did, and its compiled observer check then failed)."""
+    A, B = _plant(n=9, m=3, seed=11)
+    poles = [-0.5, -0.6, -0.7, -0.8, -0.9, -1.0, -1.1, -1.2, -1.3]
+    monkeypatch.setenv("MAVSITL_CACHE_DIR", str(tmp_path))
+    fresh = lti.place(A, B, poles)
+    memo = lti.place(A, B, poles)
+    assert fresh.flags.c_contiguous and memo.flags.c_contiguous
+    v = np.random.default_rng(3).normal(size=(9, 200))
+    assert np.array_equal(fresh.T @ v[:3], memo.T @ v[:3]) and np.array_equal(fresh @ v, memo @ v)
