@@ -181,7 +181,7 @@ class SigningPolicy:
     # -- time --------------------------------------------------------------------------------------
     def tick(self, now_us: int) -> None:
         """Keep the outgoing timestamp at least the simulated clock's; store it now and then."""
-        floor = SIM_EPOCH_TIMESTAMP + now_us // 10  # sim_timestamp(now_us), at every poll
+        floor = sim_timestamp(now_us)
         for st in self._states:
             if st.timestamp < floor:
                 st.timestamp = floor

@@ -138,6 +138,15 @@ class _UdpReader:
             self._ready = select.poll()
             self._ready.register(sock, select.POLLIN)
 
+    def _nothing_waiting(self, now_s: float) -> bool:
+        """True if poll(2) sees nothing on the socket (then the flood guard's rate window may
+        still move on); False if something is waiting or there is no poll(2)."""
+        if self._ready is None or self._ready.poll(0):
+            return False
+        if now_s - self.guard.window_start >= WINDOW_S:
+            self.guard.observe({}, now_s)
+        return True
+
     def _read(self, sock: socket.socket, now_s: float) -> list[tuple[bytes, object]]:
         """What is waiting; the caller has seen the socket ready (or has no poll(2))."""
         out = []
@@ -179,9 +188,7 @@ class UdpOut(_UdpReader, Transport):
         self._peers[self.addr] = 0.0
 
     def recv(self, now_s: float) -> list[Datagram]:
-        if self._ready is not None and not self._ready.poll(0):  # nothing waiting, no error
-            if now_s - self.guard.window_start >= WINDOW_S:  # the flood guard's window moves on
-                self.guard.idle(now_s)
+        if self._nothing_waiting(now_s):
             return []
         return [Datagram(data, self.addr) for data, _ in self._read(self.sock, now_s)]
 
@@ -218,12 +225,7 @@ class UdpIn(_UdpReader, Transport):
 
     def recv(self, now_s: float) -> list[Datagram]:
         out = []
-        if self._ready is not None and not self._ready.poll(0):  # nothing waiting, no error
-            if now_s - self.guard.window_start >= WINDOW_S:  # the flood guard's window moves on
-                self.guard.idle(now_s)
-            got = ()
-        else:
-            got = self._read(self.sock, now_s)
+        got = () if self._nothing_waiting(now_s) else self._read(self.sock, now_s)
         throttled = self.guard.throttled
         for data, addr in got:
             if addr in throttled:  # a flooder: heard, but not sent the telemetry nor given a slot

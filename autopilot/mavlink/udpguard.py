@@ -98,7 +98,7 @@ def kernel_drops(sock: socket.socket) -> int | None:
 
 class KernelGuard:
     """The filter of one UDP socket and the throttling of its flooders. `observe()` takes the
-    datagrams read per sender in one poll (`idle()` a poll that read none); `kernel_dropped`
+    datagrams read per sender in one poll (`{}` for a poll that read none); `kernel_dropped`
     is what the kernel dropped since the socket was opened, read from the socket when asked
     (the last count once the socket is closed)."""
 
@@ -121,12 +121,6 @@ class KernelGuard:
                 self._kernel_dropped += (now - self._drops) & 0xFFFFFFFF
                 self._drops = now
         return self._kernel_dropped
-
-    def idle(self, now_s: float) -> None:
-        """observe() of a poll that read nothing: only the rate window can move on (the
-        transport calls it only once `now_s - window_start >= WINDOW_S`)."""
-        if now_s - self.window_start >= WINDOW_S:
-            self.observe({}, now_s)
 
     def observe(self, per_sender: dict[object, int], now_s: float) -> None:
         if not self.active:

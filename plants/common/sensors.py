@@ -21,6 +21,7 @@ import numpy as np
 from autopilot.frames import ned_to_geodetic, rotate_ned_to_frd
 from autopilot.hal import BaroSample, GpsSample, ImuSample, MagSample
 from plants.common.environment import isa_pressure_pa, isa_temperature_c
+from plants.common.noise import NormalBlock
 
 G0 = 9.80665
 
@@ -55,6 +56,8 @@ class _DelayLine:
         self._queue: deque = deque()
 
     def push_pop(self, now_us: int, sample):
+        if self.delay_us == 0 and not self._queue:
+            return sample  # what the queue would give back at once
         self._queue.append((now_us + self.delay_us, sample))
         out = None
         while self._queue and self._queue[0][0] <= now_us:
@@ -105,25 +108,11 @@ class Imu(_SampledSensor):
         self.accel_noise_mps2 = accel_noise_mps2
         self.gyro_bias = tuple(float(b) for b in rng.normal(0.0, gyro_bias_sigma_rads, 3))
         self.accel_bias = tuple(float(b) for b in rng.normal(0.0, accel_bias_sigma_mps2, 3))
-        self._buf: list[float] = []
-        self._buf_i = 0
-        self._buf_rng = rng
-
-    NOISE_BLOCK = 64  # samples' worth of normal draws taken from the RNG at once
-
-    def _noise(self) -> list[float]:
-        """The next six standard normal draws. Drawn in blocks: the generator yields the
-        same numbers in the same order either way, and only this sensor draws from it."""
-        buf, i = self._buf, self._buf_i
-        if i >= len(buf) or self._buf_rng is not self.rng:
-            self._buf_rng = self.rng
-            buf = self._buf = self.rng.standard_normal(6 * self.NOISE_BLOCK).tolist()
-            i = 0
-        self._buf_i = i + 6
-        return buf[i : i + 6]
+        # the six draws of a sample, 64 samples' worth at a time (the same numbers: noise.py)
+        self.noise = NormalBlock(rng, size=6 * 64)
 
     def sample(self, now_us: int, truth: Truth) -> ImuSample | None:
-        n0, n1, n2, n3, n4, n5 = self._noise()
+        n0, n1, n2, n3, n4, n5 = self.noise.take(6)
         gs, as_ = self.gyro_noise_rads, self.accel_noise_mps2
         w, f, gb, ab = truth.rates_frd_rads, truth.specific_force_frd, self.gyro_bias, self.accel_bias
         s = ImuSample(
@@ -256,6 +245,4 @@ class Magnetometer(_SampledSensor):
         smp = MagSample(
             now_us, _quantise3(self.FIELD_Q, b[0] + o[0] + s * n0, b[1] + o[1] + s * n1, b[2] + o[2] + s * n2)
         )
-        if self._delay.delay_us == 0 and not self._delay._queue:
-            return smp  # what push_pop returns with no delay, without the queue
         return self._delay.push_pop(now_us, smp)

@@ -68,8 +68,7 @@ class HeartbeatService(Service):
         if now_us >= self._next_us:
             self._next_us = now_us + 1_000_000
             self.server.broadcast(self.heartbeat())
-        fs = v.failsafes
-        v.gcs_lost = fs.gcs.last_heartbeat_us is not None and fs.gcs_lost(now_us, v.params)  # never heard: not lost
+        v.gcs_lost = v.failsafes.gcs_lost(now_us, v.params)
         while v.events:
             ev = v.events.popleft()
             if ev.kind == "statustext":
